@@ -1,0 +1,23 @@
+from setuptools import find_packages, setup
+
+package_name = "sync_control"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    description="Cross-coupled synchronization control laws (pure core) and the agent and planner nodes.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "controller = sync_control.nodes.agent:main",
+            "planner = sync_control.nodes.planner:main",
+        ],
+    },
+)

@@ -1,0 +1,22 @@
+from setuptools import find_packages, setup
+
+package_name = "sync_sim"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    description="Plant models (motion axes, Pinocchio manipulators), the sim node and fault injection.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "sim = sync_sim.nodes.sim:main",
+        ],
+    },
+)
