@@ -1,0 +1,73 @@
+"""The planner node `/planner`: desired motion and coupling for every agent, and the ring.
+
+It owns the task geometry (the scenario's `plan` section): for each agent i and step k it
+publishes a DesiredState (x^d, x^d', x^d'', c, c', c'') on /agent_<i>/desired, staying
+`lookahead_steps` ahead of the sim's /clock so agents never wait for it. It latches /ring.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+from rosgraph_msgs.msg import Clock
+from sync_msgs.msg import DesiredState, NodeStatus, RingStatus
+
+from sync_control.core.plan import build_plan
+from sync_control.core.timebase import step_time
+from sync_control.ros import convert
+from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, desired_topic
+from sync_control.ros.params import declare_config
+from sync_control.ros.qos import DATA, LATCHED
+from sync_control.ros.runtime import GraphNode, run
+
+
+class PlannerNode(GraphNode):
+    def __init__(self):
+        super().__init__("planner")
+        scenario_file = declare_config(self, "scenario_file", "", "resolved scenario YAML (its plan section)")
+        self.n = declare_config(self, "n", 2, "number of agents", 2, 1000)
+        closed = declare_config(self, "closed", True, "closed ring (true) or open chain (false)")
+        self.dt_ns = declare_config(self, "dt_ns", 250_000, "control period (ns)", 10_000, 100_000_000)
+        self.steps = declare_config(self, "steps", 1, "number of control steps of the run", 1, 10**9)
+        self.lookahead = declare_config(self, "lookahead_steps", 50, "steps published ahead of /clock", 1, 800)
+        start = declare_config(self, "start_positions", [0.0, 0.0], "initial positions of the agents (plan start)")
+        try:
+            raw = yaml.safe_load(Path(scenario_file).read_text())
+        except OSError as err:
+            raise ValueError(f"parameter scenario_file: {err}") from None
+        self.plan = build_plan(raw["plan"], list(start))
+        if self.plan.n != self.n:
+            raise ValueError(f"plan has {self.plan.n} agents, parameter n = {self.n}")
+        self.pubs = [self.create_publisher(DesiredState, desired_topic(i), DATA) for i in range(1, self.n + 1)]
+        ring = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
+        ring.publish(RingStatus(n=self.n, closed=closed))
+        self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
+        self.follow_sim()
+        self.published = 0
+        self.ready_timer = self.steady_timer(0.02, self.check_ready)
+
+    def publish_until(self, k_end: int) -> None:
+        """Publish every agent's desired state for steps published..k_end-1."""
+        for k in range(self.published, min(k_end, self.steps)):
+            t = step_time(k, self.dt_ns)
+            for i, pub in enumerate(self.pubs, start=1):
+                pub.publish(convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t)))
+            self.published = k + 1
+
+    def check_ready(self) -> None:
+        if self.matched([(p, 1 + self.recorders) for p in self.pubs], []):
+            self.ready_timer.cancel()
+            self.publish_until(self.lookahead)
+            self.set_status(NodeStatus.READY)
+
+    def on_clock(self, msg: Clock) -> None:
+        if self.state != NodeStatus.STARTING:
+            self.publish_until(convert.stamp_ns(msg.clock) // self.dt_ns + self.lookahead)
+
+
+def main(argv=None) -> int:
+    raise SystemExit(run(PlannerNode, argv))
+
+
+if __name__ == "__main__":
+    main()

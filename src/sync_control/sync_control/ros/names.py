@@ -1,0 +1,36 @@
+"""Topic and node names of the graph (DESIGN.md "Names"); one place so nodes and tools agree."""
+
+
+def agent_namespace(i: int) -> str:
+    return f"/agent_{i}"
+
+
+def controller_node(i: int) -> str:
+    return f"{agent_namespace(i)}/controller"
+
+
+def state_topic(i: int) -> str:
+    return f"{agent_namespace(i)}/state"
+
+
+def command_topic(i: int) -> str:
+    return f"{agent_namespace(i)}/command"
+
+
+def desired_topic(i: int) -> str:
+    return f"{agent_namespace(i)}/desired"
+
+
+def sync_error_topic(i: int) -> str:
+    return f"{agent_namespace(i)}/sync_error"
+
+
+def status_topic(node_name: str) -> str:
+    """Each node's latched life-cycle status, e.g. /agent_1/controller/status, /sim/status."""
+    return f"{node_name}/status"
+
+
+SIM_NODE = "/sim"
+PLANNER_NODE = "/planner"
+RING_TOPIC = "/ring"
+CLOCK_TOPIC = "/clock"

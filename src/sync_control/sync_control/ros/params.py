@@ -1,0 +1,70 @@
+"""A law's gains as ROS 2 parameters: declared with descriptors and ranges, validated on change.
+
+Scalar gains of a one-DOF agent are DOUBLE parameters, per-DOF gains of a multi-DOF agent are
+DOUBLE_ARRAY. A change is checked by the law's own `ParameterSpec` (type, length, finite, range);
+a refused change returns the reason through the standard parameter service and leaves the law as
+it was; an accepted one is applied at once, so it is used from the next control step on.
+"""
+from __future__ import annotations
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from sync_control.core.params import Gains
+
+
+def declare_gains(node: Node, gains: Gains) -> None:
+    """Declare every gain with its descriptor and apply the value from the parameter file.
+
+    Raises ValueError naming the gain if the file's value is refused.
+    """
+    n_dof = gains.n_dof
+    for name, spec in gains.specs.items():
+        scalar = n_dof == 1 or not spec.per_dof
+        uniform = " Must be equal on every agent (the stability proof needs it)." if spec.ring_uniform else ""
+        descriptor = ParameterDescriptor(
+            name=name,
+            type=ParameterType.PARAMETER_DOUBLE if scalar else ParameterType.PARAMETER_DOUBLE_ARRAY,
+            description=f"{spec.description} [{spec.unit}]{uniform}",
+            additional_constraints=f"finite, in [{spec.low}, {spec.high}]" + ("" if scalar else f", {n_dof} values"),
+            floating_point_range=[FloatingPointRange(from_value=spec.low, to_value=spec.high)] if scalar else [])
+        value = getattr(gains, name)
+        given = node.declare_parameter(name, float(value[0]) if scalar else value.tolist(), descriptor).value
+        gains.set(name, given)
+    node.add_on_set_parameters_callback(lambda params: _apply(node, gains, params))
+
+
+def _apply(node: Node, gains: Gains, params: list[Parameter]) -> SetParametersResult:
+    """All-or-nothing: validate every changed gain first, then apply them together."""
+    checked = []
+    for p in params:
+        if p.name not in gains.specs:
+            continue
+        try:
+            checked.append((p.name, gains.specs[p.name].check(p.value, gains.n_dof)))
+        except ValueError as err:
+            node.get_logger().warning(f"refused {p.name} = {p.value!r}: {err}")
+            return SetParametersResult(successful=False, reason=str(err))
+    for name, value in checked:
+        gains.set(name, value)
+        node.get_logger().info(f"{name} = {value.tolist()} from the next step on")
+    return SetParametersResult(successful=True)
+
+
+def declare_config(node: Node, name: str, default, description: str, low=None, high=None):
+    """Declare a read-only structural parameter (index, sizes, mode) and return its value.
+
+    Numeric ones carry their range; the value from the parameter file is checked against it here,
+    since ROS applies descriptor ranges only to later changes.
+    """
+    descriptor = ParameterDescriptor(name=name, description=description, read_only=True)
+    if isinstance(default, int) and not isinstance(default, bool):
+        descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+    elif isinstance(default, float):
+        descriptor.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
+    value = node.declare_parameter(name, default, descriptor).value
+    if low is not None and not low <= value <= high:
+        raise ValueError(f"parameter {name} = {value} outside the allowed range [{low}, {high}]")
+    return value

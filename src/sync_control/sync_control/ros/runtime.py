@@ -1,0 +1,103 @@
+"""Life cycle shared by the graph's nodes: status, readiness, steady timers, the spin loop.
+
+Every node publishes a latched sync_msgs/NodeStatus on `<node>/status`. It reports READY once its
+publishers have matched every subscriber the run needs (reliable volatile writers deliver only to
+readers they have matched, so this is what makes the first lockstep step safe), and it exits when
+the sim reports DONE or FAILED. Timers run on the steady clock: with use_sim_time a ROS timer
+would not fire before the first /clock.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Callable
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from sync_msgs.msg import NodeStatus
+
+from .convert import time_msg
+from .names import SIM_NODE, status_topic
+from .qos import LATCHED
+
+
+class GraphNode(Node):
+    """A node of the synchronization graph with a status topic and an exit code."""
+
+    def __init__(self, name: str, **kwargs):
+        super().__init__(name, **kwargs)
+        self.declare_parameter("expect_recorder", False)
+        self.recorders = 1 if self.get_parameter("expect_recorder").value else 0
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.exit_code: int | None = None
+        self.state = NodeStatus.STARTING
+        self._status_pub = self.create_publisher(NodeStatus, status_topic(self.get_fully_qualified_name()), LATCHED)
+        self.set_status(NodeStatus.STARTING)
+
+    def set_status(self, state: int, detail: str = "", t_ns: int = 0) -> None:
+        if state == self.state and state != NodeStatus.STARTING and not detail:
+            return
+        self.state = state
+        msg = NodeStatus(node=self.get_fully_qualified_name(), state=state, detail=detail)
+        msg.header.stamp = time_msg(t_ns)
+        self._status_pub.publish(msg)
+
+    def steady_timer(self, period_s: float, callback: Callable[[], None]):
+        return self.create_timer(period_s, callback, clock=self.steady)
+
+    def finish(self, code: int, state: int, detail: str = "") -> None:
+        """End the node's run: publish the final status; the spin loop then exits with `code`."""
+        if self.exit_code is None:
+            if detail:
+                (self.get_logger().error if code else self.get_logger().info)(detail)
+            self.set_status(state, detail)
+            self.exit_code = code
+
+    def follow_sim(self) -> None:
+        """Exit when the sim reports DONE (code 0) or FAILED (code 1)."""
+        def on_status(msg: NodeStatus) -> None:
+            if msg.state == NodeStatus.DONE:
+                self.finish(0, NodeStatus.DONE)
+            elif msg.state == NodeStatus.FAILED:
+                self.finish(1, NodeStatus.FAILED, f"sim failed: {msg.detail}")
+        self.create_subscription(NodeStatus, status_topic(SIM_NODE), on_status, LATCHED)
+
+    @staticmethod
+    def matched(publishers: list[tuple[object, int]], subscriptions: list[object]) -> bool:
+        """True when each publisher has matched its needed subscribers and each subscription a publisher."""
+        return (all(p.get_subscription_count() >= n for p, n in publishers)
+                and all(s.get_publisher_count() >= 1 for s in subscriptions))
+
+
+def run(make_node: Callable[[], GraphNode], argv: list[str] | None = None) -> int:
+    """Create the node, spin it until it finishes, flush its publishers; returns the exit code.
+
+    A node that cannot be configured (bad parameters) prints one error line and returns 2.
+    SIGINT and SIGTERM end the node cleanly (exit code 130 / 143 unless it had finished).
+    """
+    rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        try:
+            node = make_node()
+        except ValueError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, lambda s, _f: node.finish(128 + s, NodeStatus.FAILED, f"stopped by signal {s}"))
+        executor = EventsExecutor()
+        executor.add_node(node)
+        # The EventsExecutor's timeout-less spin hangs in this wheel: spin in slices.
+        while node.exit_code is None:
+            executor.spin_once(timeout_sec=0.1)
+        for publisher in node.publishers:
+            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=1.0))
+        executor.shutdown(timeout_sec=1.0)
+        return node.exit_code
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,133 @@
+"""The sim node `/sim`: integrates every agent's plant and publishes /clock and the states.
+
+Lockstep mode: publish /clock and every /agent_<i>/state for step k, wait until every agent's
+command for step k is in, integrate to k+1, repeat; a missing command fails the run after
+`lockstep_timeout` seconds, naming the agents that did not answer. Realtime mode: a steady-clock
+timer integrates one period at a time with the newest command of each agent (held otherwise).
+The sim is the time source, so it does not itself use sim time.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from sync_msgs.msg import NodeStatus
+
+from sync_control.core.timebase import step_time
+from sync_control.ros import convert
+from sync_control.ros.names import CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, state_topic, status_topic
+from sync_control.ros.params import declare_config
+from sync_control.ros.qos import DATA, LATCHED
+from sync_control.ros.runtime import GraphNode, run
+from sync_sim.plants import PlantSet
+
+STARTUP_TIMEOUT_S = 60.0
+
+
+class SimNode(GraphNode):
+    def __init__(self):
+        super().__init__("sim")
+        scenario_file = declare_config(self, "scenario_file", "", "resolved scenario YAML (agents, disturbances, sim)")
+        self.dt_ns = declare_config(self, "dt_ns", 250_000, "control period (ns)", 10_000, 100_000_000)
+        self.steps = declare_config(self, "steps", 1, "number of control steps of the run", 1, 10**9)
+        self.lockstep = declare_config(self, "mode", "lockstep", "lockstep or realtime") == "lockstep"
+        self.timeout_s = declare_config(self, "lockstep_timeout", 10.0, "seconds to wait for a step's commands",
+                                        0.1, 600.0)
+        try:
+            raw = yaml.safe_load(Path(scenario_file).read_text())
+        except OSError as err:
+            raise ValueError(f"parameter scenario_file: {err}") from None
+        self.plants = PlantSet.from_scenario(raw)
+        self.n = len(self.plants.plants)
+        self.dt = self.dt_ns * 1e-9
+        self.names = [[f"agent_{i}_joint_{j + 1}" for j in range(p.n_dof)]
+                      for i, p in enumerate(self.plants.plants, start=1)]
+        self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, DATA)
+        self.state_pubs = [self.create_publisher(JointState, state_topic(i), DATA) for i in range(1, self.n + 1)]
+        self.command_subs = [self.create_subscription(JointState, command_topic(i),
+                                                      lambda msg, i=i: self.on_command(i, msg), DATA)
+                             for i in range(1, self.n + 1)]
+        self.ready_nodes: set[str] = set()
+        self.waiting_for = {controller_node(i) for i in range(1, self.n + 1)} | {PLANNER_NODE}
+        for name in self.waiting_for:
+            self.create_subscription(NodeStatus, status_topic(name), self.on_status, LATCHED)
+        self.commands = [np.zeros(p.n_dof) for p in self.plants.plants]
+        self.answered = [False] * self.n
+        self.k = 0
+        self.started = self.steady.now()
+        self.last_progress = self.started
+        self.start_timer = self.steady_timer(0.02, self.try_start)
+        self.steady_timer(0.25, self.watchdog)
+
+    def on_status(self, msg: NodeStatus) -> None:
+        if msg.state == NodeStatus.FAILED and self.exit_code is None:
+            self.finish(1, NodeStatus.FAILED, f"{msg.node} failed: {msg.detail}")
+        elif msg.state != NodeStatus.STARTING:
+            self.ready_nodes.add(msg.node)
+
+    def try_start(self) -> None:
+        # Every use_sim_time node (agents, and the planner twice) subscribes to /clock.
+        pubs = [(p, 1 + self.recorders) for p in self.state_pubs] + [(self.clock_pub, self.n + 2 + self.recorders)]
+        if self.waiting_for <= self.ready_nodes and self.matched(pubs, self.command_subs):
+            self.start_timer.cancel()
+            self.set_status(NodeStatus.RUNNING)
+            self.last_progress = self.steady.now()
+            self.publish_step()
+            if not self.lockstep:
+                self.steady_timer(self.dt, self.realtime_tick)
+
+    def watchdog(self) -> None:
+        now = self.steady.now()
+        if self.state == NodeStatus.STARTING:
+            if (now - self.started).nanoseconds * 1e-9 > STARTUP_TIMEOUT_S:
+                missing = sorted(self.waiting_for - self.ready_nodes)
+                self.finish(1, NodeStatus.FAILED, f"not ready after {STARTUP_TIMEOUT_S:.0f} s: {', '.join(missing) or 'links'}")
+        elif self.lockstep and (now - self.last_progress).nanoseconds * 1e-9 > self.timeout_s:
+            missing = [f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok]
+            self.finish(1, NodeStatus.FAILED,
+                        f"no command for step {self.k} within {self.timeout_s} s from {', '.join(missing)}")
+
+    def publish_step(self) -> None:
+        t_ns = self.k * self.dt_ns
+        self.clock_pub.publish(Clock(clock=convert.time_msg(t_ns)))
+        for i, pub in enumerate(self.state_pubs):
+            pub.publish(convert.state_to_msg(t_ns, self.names[i], self.plants.q[i], self.plants.v[i],
+                                             self.plants.applied[i]))
+
+    def on_command(self, i: int, msg: JointState) -> None:
+        try:
+            effort = convert.effort_from_msg(msg, self.plants.plants[i - 1].n_dof)
+        except ValueError as err:
+            self.get_logger().warning(f"dropped command of agent {i}: {err}", throttle_duration_sec=1.0)
+            return
+        if self.lockstep and convert.stamp_ns(msg.header.stamp) != self.k * self.dt_ns:
+            return
+        self.commands[i - 1] = effort
+        self.answered[i - 1] = True
+        if self.lockstep and all(self.answered):
+            self.answered = [False] * self.n
+            self.advance()
+
+    def advance(self) -> None:
+        self.plants.step(step_time(self.k, self.dt_ns), self.dt, self.commands)
+        self.k += 1
+        self.last_progress = self.steady.now()
+        if self.k >= self.steps:
+            self.finish(0, NodeStatus.DONE, f"done: {self.steps} steps")
+        else:
+            self.publish_step()
+
+    def realtime_tick(self) -> None:
+        if self.exit_code is None:
+            self.advance()
+
+
+def main(argv=None) -> int:
+    raise SystemExit(run(SimNode, argv))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,200 @@
+"""The launcher: validate a scenario, start every node as its own process, wait, stop cleanly.
+
+    python -m sync_tools.launch SCENARIO [--record DIR] [--mode lockstep|realtime] [--set key=value]...
+
+The scenario is validated before any process starts (one error line naming the bad field, exit
+2). The resolved scenario and a ROS 2 parameter file per node are written to the run directory
+(the bag directory's parent with --record, else runs/<name>-<time>/). With --record the recorder
+starts first and subscribes to every topic of the graph up front, so nothing is missed. The run
+ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node, and the recorder is
+stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from sync_control.ros.names import (CLOCK_TOPIC, RING_TOPIC, SIM_NODE, PLANNER_NODE, command_topic, controller_node,
+                                    desired_topic, state_topic, status_topic, sync_error_topic)
+
+from .scenario import Scenario, ScenarioError, load
+
+STOP_GRACE_S = 5.0
+
+
+def graph_topics(n: int) -> list[dict]:
+    """Every topic of an n-agent graph with its type (what --record records)."""
+    topics = [{"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
+              {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"}]
+    for node in [SIM_NODE, PLANNER_NODE] + [controller_node(i) for i in range(1, n + 1)]:
+        topics.append({"name": status_topic(node), "type": "sync_msgs/msg/NodeStatus"})
+    for i in range(1, n + 1):
+        topics += [{"name": state_topic(i), "type": "sensor_msgs/msg/JointState"},
+                   {"name": command_topic(i), "type": "sensor_msgs/msg/JointState"},
+                   {"name": desired_topic(i), "type": "sync_msgs/msg/DesiredState"},
+                   {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"}]
+    return topics
+
+
+def node_parameters(s: Scenario, scenario_file: Path, recording: bool) -> dict:
+    """The ROS 2 parameter file content: one section per node, keyed by its full name."""
+    common = {"expect_recorder": recording, "dt_ns": s.dt_ns, "mode": s.mode}
+    params = {
+        SIM_NODE: {**common, "scenario_file": str(scenario_file), "steps": s.steps,
+                   "lockstep_timeout": s.lockstep_timeout},
+        PLANNER_NODE: {**common, "use_sim_time": True, "scenario_file": str(scenario_file), "n": s.n,
+                       "closed": s.topology.closed, "steps": s.steps,
+                       "start_positions": [float(q) for q in s.initial_positions()]},
+    }
+    for i, plant in enumerate(s.plants(), start=1):
+        gains = {k: (v if isinstance(v, list) else float(v)) for k, v in s.gains(i).items()}
+        params[controller_node(i)] = {
+            **common, "use_sim_time": True, "index": i, "n": s.n, "closed": s.topology.closed,
+            "n_dof": plant.n_dof, "law": s.law_name, "lockstep_timeout": s.lockstep_timeout,
+            "stale_after_steps": s.stale_after_steps, "fault_policy": s.fault_policy, **gains}
+    return {name: {"ros__parameters": p} for name, p in params.items()}
+
+
+def _node_command(module: str, namespace: str, name: str, params_file: Path) -> list[str]:
+    return [sys.executable, "-m", module, "--ros-args", "-r", f"__ns:={namespace}", "-r", f"__node:={name}",
+            "--params-file", str(params_file)]
+
+
+def _stop(proc: subprocess.Popen, first=signal.SIGINT) -> int:
+    """End a child by its PID: `first`, then SIGTERM, then SIGKILL, each with a grace period."""
+    for sig in (first, signal.SIGTERM, signal.SIGKILL):
+        if proc.poll() is not None:
+            break
+        proc.send_signal(sig)
+        try:
+            proc.wait(timeout=STOP_GRACE_S)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.wait()
+
+
+class Launch:
+    def __init__(self, scenario: Scenario, run_dir: Path, bag_dir: Path | None):
+        self.scenario = scenario
+        self.run_dir = run_dir
+        self.bag_dir = bag_dir
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.interrupted = False
+
+    def prepare(self) -> Path:
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        scenario_file = self.run_dir / "scenario.yaml"
+        scenario_file.write_text(yaml.safe_dump(self.scenario.raw, sort_keys=False))
+        params_file = self.run_dir / "params.yaml"
+        params_file.write_text(yaml.safe_dump(node_parameters(self.scenario, scenario_file, self.bag_dir is not None)))
+        return params_file
+
+    def start_recorder(self) -> None:
+        topics_file = self.run_dir / "topics.yaml"
+        topics_file.write_text(yaml.safe_dump(graph_topics(self.scenario.n)))
+        ready = self.run_dir / "recorder.ready"
+        ready.unlink(missing_ok=True)
+        self.procs["recorder"] = subprocess.Popen(
+            [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
+             "--topics-file", str(topics_file), "--ready-file", str(ready)])
+        deadline = time.monotonic() + 30.0
+        while not ready.exists():
+            if self.procs["recorder"].poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError("the recorder did not start")
+            time.sleep(0.02)
+
+    def start_nodes(self, params_file: Path) -> None:
+        s = self.scenario
+        for i in range(1, s.n + 1):
+            self.procs[controller_node(i)] = subprocess.Popen(
+                _node_command("sync_control.nodes.agent", f"/agent_{i}", "controller", params_file))
+        self.procs[PLANNER_NODE] = subprocess.Popen(_node_command("sync_control.nodes.planner", "/", "planner", params_file))
+        self.procs[SIM_NODE] = subprocess.Popen(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
+
+    def wait(self) -> dict[str, int]:
+        """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE."""
+        nodes = {k: p for k, p in self.procs.items() if k != "recorder"}
+        codes: dict[str, int] = {}
+        while len(codes) < len(nodes) and not self.interrupted:
+            for name, proc in nodes.items():
+                if name not in codes and proc.poll() is not None:
+                    codes[name] = proc.returncode
+            if SIM_NODE in codes or any(codes.values()):
+                break
+            time.sleep(0.05)
+        deadline = time.monotonic() + STOP_GRACE_S
+        for name, proc in nodes.items():
+            if name not in codes:
+                try:
+                    codes[name] = proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    codes[name] = _stop(proc)
+        return codes
+
+    def stop_all(self) -> None:
+        for name, proc in self.procs.items():
+            if name != "recorder":
+                _stop(proc)
+        if "recorder" in self.procs:
+            _stop(self.procs["recorder"])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="launch.sh", description="Run a scenario as a ROS 2 node graph.")
+    parser.add_argument("scenario", help="scenario YAML file")
+    parser.add_argument("--record", metavar="DIR", help="record every topic to a rosbag2 MCAP directory DIR")
+    parser.add_argument("--mode", choices=("lockstep", "realtime"), help="override the scenario's mode")
+    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
+                        help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)")
+    args = parser.parse_args(argv)
+    overrides = list(args.overrides) + ([f"mode={args.mode}"] if args.mode else [])
+    try:
+        scenario = load(args.scenario, overrides)
+    except ScenarioError as err:
+        print(f"launch: error: {err}", file=sys.stderr)
+        return 2
+    bag_dir = Path(args.record).resolve() if args.record else None
+    if bag_dir is not None and bag_dir.exists() and any(bag_dir.iterdir()):
+        print(f"launch: error: --record {bag_dir}: directory exists and is not empty", file=sys.stderr)
+        return 2
+    if bag_dir is not None:
+        run_dir = bag_dir.parent / f".{bag_dir.name}.run"
+    else:
+        run_dir = Path(os.environ.get("SYNC_ROOT", ".")) / "runs" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    launch = Launch(scenario, run_dir, bag_dir)
+
+    def on_signal(signum, _frame):
+        launch.interrupted = True
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        params_file = launch.prepare()
+        if bag_dir is not None:
+            launch.start_recorder()
+        launch.start_nodes(params_file)
+        codes = launch.wait()
+    except RuntimeError as err:
+        print(f"launch: error: {err}", file=sys.stderr)
+        return 1
+    finally:
+        launch.stop_all()
+    failed = {name: code for name, code in codes.items() if code != 0}
+    if launch.interrupted:
+        print("launch: interrupted; every node stopped", file=sys.stderr)
+        return 130
+    if failed:
+        print("launch: failed: " + ", ".join(f"{n} exited {c}" for n, c in sorted(failed.items())), file=sys.stderr)
+        return 1
+    print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
