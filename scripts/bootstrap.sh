@@ -57,4 +57,4 @@ import rclpy, pinocchio, mcap, numpy            # noqa: F401
 from sync_msgs.msg import SyncError             # noqa: F401
 import sync_control.core, sync_sim.plants, sync_tools  # noqa: F401
 PY
-log "ok"
+[ -n "${BOOTSTRAP_QUIET:-}" ] || log "ok"

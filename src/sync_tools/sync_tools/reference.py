@@ -6,36 +6,14 @@ must reproduce its numbers to round-off. It is also the fast way to study a law.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from sync_control.core.signals import AgentState
 from sync_control.core.timebase import step_time
 from sync_sim.plants import PlantSet
 
+from .runs import Run
 from .scenario import Scenario
-
-
-@dataclass
-class Run:
-    """Per-step records, arrays of shape (steps, n) for one-DOF agents (steps, n, m) otherwise."""
-
-    t: np.ndarray
-    q: np.ndarray
-    x_d: np.ndarray
-    e: np.ndarray
-    w: np.ndarray
-    w_dot: np.ndarray
-    z: np.ndarray
-    tau: np.ndarray
-
-    def eps(self, closed: bool = True) -> np.ndarray:
-        """eps_i = w_i - w_{i+1} (2.9), eps_n := 0 on an open chain."""
-        eps = self.w - np.roll(self.w, -1, axis=1)
-        if not closed:
-            eps[:, -1] = 0.0
-        return eps
 
 
 def run_reference(scenario: Scenario) -> Run:
@@ -64,7 +42,7 @@ def run_reference(scenario: Scenario) -> Run:
             rec["w_dot"][k, i] = signals[i].w_dot
             rec["z"][k, i] = signals[i].z if signals[i].z.size else 0.0
             rec["tau"][k, i] = efforts[i]
-        plants.step(t, scenario.dt, efforts)
+        plants.step(t, step_time(1, dt_ns), efforts)
     squeeze = shape[2] == 1
     return Run(t=np.arange(steps) * dt_ns * 1e-9,
                **{k: (v[:, :, 0] if squeeze else v) for k, v in rec.items()})

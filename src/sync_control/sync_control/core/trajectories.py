@@ -42,7 +42,7 @@ def _zero_like(x):
 
 
 class Setpoint:
-    """The book's setpoint experiment (Exp 1, Figs 3.3-3.5): x^d steps from start to target at t = 0.
+    """The book's setpoint experiment (Exp 1, Figs 3.3-3.5): x^d steps from start to target at 0 s.
 
     x^d = target and x^d' = x^d'' = 0 for t >= 0 (the setpoint case (3.15)); x^d = start before.
     """
@@ -72,7 +72,8 @@ class RestToRest:
     down, so every DOF stays within the limits.
 
     Book Exp 2 (6.28 rad, 120.14 rad/s, 1201.4 rad/s^2, 12014 rad/s^3): neither limit is reached,
-    T_j = (6.28 / (2 j))^(1/3) = 63.9 ms, peaks 49.1 rad/s and 768 rad/s^2, duration 4 T_j = 0.256 s.
+    T_j = (6.28 / (2 j))^(1/3) = 63.9 ms, peaks 49.1 rad/s and 768 rad/s^2, duration 4 T_j =
+    0.256 s.
     """
 
     def __init__(self, start, target, v_max: float, a_max: float, j_max: float):
@@ -135,7 +136,7 @@ class RestToRest:
 
     @property
     def switch_times(self) -> tuple[float, ...]:
-        """The 8 segment boundaries 0 = t_0 <= ... <= t_7 = duration (equal where a phase is empty)."""
+        """The 8 segment boundaries 0 = t_0 <= ... <= t_7 = duration (equal around empty phases)."""
         return (*self._t_starts, self._duration)
 
     def sample(self, t: float):

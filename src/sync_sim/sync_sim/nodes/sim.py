@@ -42,7 +42,7 @@ class SimNode(GraphNode):
             raise ValueError(f"parameter scenario_file: {err}") from None
         self.plants = PlantSet.from_scenario(raw)
         self.n = len(self.plants.plants)
-        self.dt = self.dt_ns * 1e-9
+        self.dt = step_time(1, self.dt_ns)
         self.names = [[f"agent_{i}_joint_{j + 1}" for j in range(p.n_dof)]
                       for i, p in enumerate(self.plants.plants, start=1)]
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, DATA)

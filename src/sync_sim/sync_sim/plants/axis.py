@@ -1,0 +1,230 @@
+"""Ball-screw motion axes: the book's Ch.3 plant (3.17), one axis per agent.
+
+Each axis obeys, in motor coordinates (x_i in motor rad, effort in drive current A),
+
+    H_i x_i'' + C_i x_i' + G_i + F_c,i tanh(x_i' / v_s) = sat(tau_i + d_i(t)),
+
+the diagonal form of (3.17) H(x)x'' + C(x, x')x' = tau with the gravity and friction terms a real
+axis has and the book's model leaves out. tau_i is the current command, d_i an injected current
+offset (the book's Fig 3.11 disturbance), and sat() the drive's peak-current limit. The drive's
+current loop (20 kHz in the book) is taken as ideal: the commanded current is the motor current,
+so back-EMF and winding dynamics do not appear.
+
+The book gives no plant numbers (seeds/book-ch1-3.md §3), so `AxisParameters` builds H, C, G, F_c
+from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from numbers import Real
+from typing import ClassVar
+
+import numpy as np
+
+STANDARD_GRAVITY_M_S2 = 9.80665
+
+
+@dataclass(frozen=True)
+class AxisParameters:
+    """Physical data of one ball-screw axis driven by a current-controlled servo motor.
+
+    Positive motor rotation moves the load in the screw's positive direction; on a vertical axis
+    that direction is up, so gravity pulls x towards negative values.
+    """
+
+    rotor_inertia_kgm2: float
+    load_mass_kg: float  # carriage and everything it carries, moved by the screw
+    screw_lead_m: float  # carriage travel per motor revolution (direct coupling)
+    screw_inertia_kgm2: float
+    torque_constant_Nm_per_A: float
+    viscous_Nms_per_rad: float  # at the motor shaft
+    coulomb_Nm: float  # at the motor shaft
+    coulomb_velocity_rad_s: float  # smoothing width v_s of tanh(x'/v_s)
+    gravity_load_kg: float = 0.0  # mass lifted by a vertical axis; 0 for a horizontal one
+    current_limit_A: float = math.inf  # drive peak current; inf for an ideal drive
+
+    # Per field: (lower bound, whether the bound itself is allowed, whether inf is allowed).
+    _RANGES: ClassVar[dict[str, tuple[float, bool, bool]]] = {
+        "rotor_inertia_kgm2": (0.0, False, False),
+        "load_mass_kg": (0.0, True, False),
+        "screw_lead_m": (0.0, False, False),
+        "screw_inertia_kgm2": (0.0, True, False),
+        "torque_constant_Nm_per_A": (0.0, False, False),
+        "viscous_Nms_per_rad": (0.0, True, False),
+        "coulomb_Nm": (0.0, True, False),
+        "coulomb_velocity_rad_s": (0.0, False, False),
+        "gravity_load_kg": (0.0, True, False),
+        "current_limit_A": (0.0, False, True),
+    }
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            low, low_ok, inf_ok = self._RANGES[f.name]
+            value = getattr(self, f.name)
+            allowed = f"{'[' if low_ok else '('}{low:g}, inf{']' if inf_ok else ')'}"
+            real = isinstance(value, Real) and not isinstance(value, bool)
+            x = float(value) if real else math.nan
+            if (math.isnan(x) or (math.isinf(x) and not inf_ok)
+                    or x < low or (x == low and not low_ok)):
+                raise ValueError(f"AxisParameters.{f.name} must be a real number in {allowed}, "
+                                 f"got {value!r}")
+        if self.gravity_load_kg > self.load_mass_kg:
+            raise ValueError(f"AxisParameters.gravity_load_kg must be in [0, load_mass_kg = "
+                             f"{self.load_mass_kg:g}]: the lifted mass is part of the moved mass, "
+                             f"got {self.gravity_load_kg!r}")
+
+    @property
+    def screw_ratio_m_per_rad(self) -> float:
+        """Carriage travel per motor radian, lead / 2 pi."""
+        return self.screw_lead_m / (2.0 * math.pi)
+
+    @property
+    def reflected_inertia_kgm2(self) -> float:
+        """J = J_rotor + J_screw + m (lead / 2 pi)^2, the total inertia seen by the motor."""
+        return (self.rotor_inertia_kgm2 + self.screw_inertia_kgm2
+                + self.load_mass_kg * self.screw_ratio_m_per_rad ** 2)
+
+    @property
+    def H(self) -> float:
+        """Inertia H_i of (3.17) in current units, J / K_t (A s^2/rad)."""
+        return self.reflected_inertia_kgm2 / self.torque_constant_Nm_per_A
+
+    @property
+    def C(self) -> float:
+        """Viscous coefficient C_i of (3.17) in current units, b / K_t (A s/rad)."""
+        return self.viscous_Nms_per_rad / self.torque_constant_Nm_per_A
+
+    @property
+    def G(self) -> float:
+        """Holding current against gravity, m_g g lead / 2 pi / K_t (A); 0 on horizontal axes."""
+        return (self.gravity_load_kg * STANDARD_GRAVITY_M_S2 * self.screw_ratio_m_per_rad
+                / self.torque_constant_Nm_per_A)
+
+    @property
+    def F_c(self) -> float:
+        """Coulomb friction level in current units, T_c / K_t (A)."""
+        return self.coulomb_Nm / self.torque_constant_Nm_per_A
+
+
+class MotionAxis:
+    """One axis of (3.17) as a 1-DOF plant: state q = [x] (motor rad), v = [x'] (rad/s)."""
+
+    n_dof = 1
+
+    def __init__(self, params: AxisParameters):
+        self.params = params
+        # Plain floats: the integrator calls acceleration() 4 times per RK4 substep.
+        self._inv_h = 1.0 / params.H
+        self._c = params.C
+        self._g = params.G
+        self._f_c = params.F_c
+        self._inv_v_s = 1.0 / params.coulomb_velocity_rad_s
+        self._limit = params.current_limit_A
+
+    def applied_current(self, tau, disturbance=0.0) -> float:
+        """sat(tau + d) in A: what the drive actually delivers."""
+        u = _scalar(tau) + _scalar(disturbance)
+        return min(max(u, -self._limit), self._limit)
+
+    def acceleration(self, t: float, q, v, tau, disturbance=0.0):
+        """x'' in rad/s^2: a new 1-element array for array state, a float for float state.
+
+        q, v are the state (1-element arrays, or floats for the cheaper scalar path: the
+        integrators keep floats as floats, several times faster than 1-element arrays); tau is the
+        command and disturbance the injected offset, both in A (floats or 1-element arrays). t is
+        unused (the axis is time-invariant) but part of the plant interface. Results are never
+        reused buffers, because the integrators keep every stage's result.
+        """
+        is_array = isinstance(v, np.ndarray)
+        vel = v.item() if is_array else v
+        u = self.applied_current(tau, disturbance)
+        friction = self._c * vel + self._f_c * math.tanh(vel * self._inv_v_s)
+        acc = (u - self._g - friction) * self._inv_h
+        if not is_array:
+            return acc
+        out = np.empty(1)
+        out[0] = acc
+        return out
+
+
+def _scalar(x) -> float:
+    """The value of a float or of a size-1 array, cheaply (no array conversion)."""
+    return x.item() if isinstance(x, np.ndarray) else float(x)
+
+
+def _steel_shaft_inertia_kgm2(diameter_m: float, length_m: float) -> float:
+    """Polar inertia of a solid steel cylinder, pi rho L d^4 / 32 (rho = 7850 kg/m^3)."""
+    return math.pi * 7850.0 * length_m * diameter_m ** 4 / 32.0
+
+
+def ch3_pcb_drill_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters]:
+    """The x, y, z axes of a small PCB drilling machine like the book's Ch.3 test bed.
+
+    Chosen once from catalogue-typical data, not fitted to any controller result. All three axes
+    share the motor, the drive and the screw (the book: equal pitch); they differ in what they
+    carry, in screw length and guide friction, and in gravity (z is vertical). The stack is
+    x carries y carries z carries the spindle.
+
+    ===================  =====================  =================================================
+    quantity             x / y / z              reasoning
+    ===================  =====================  =================================================
+    motor                same on all axes       medium-inertia 750 W, 3000 rpm, 80 mm flange AC
+                                                servo (the family of the book's Ch.4 Sanyo
+                                                Denki motor, Table 4.1): rated 2.4 Nm at 4.8 A
+    rotor inertia        1.4e-4 kg m^2          catalogue range 1.0-1.6e-4 for that class. Not
+                                                a low-inertia 400 W rotor (~0.3e-4): the book's
+                                                own robust design (3.27) bounds |K_H - H| <=
+                                                Delta_H, i.e. H in [1.59, 4.77]e-4 A s^2/rad,
+                                                and its K_D = 1.114 A s/rad would make a
+                                                lighter axis unstable at 4 kHz (K_D dt / H > 2)
+    K_t                  0.5 Nm/A               2.4 Nm / 4.8 A rated
+    current limit        15 A                   drive peak = 3 x rated, usual servo rating
+    screw lead           10 mm (all)            one motor rev = 10 mm = the book's 6.28 rad move;
+                                                120 rad/s -> 0.19 m/s, a fast PCB driller
+    screw inertia        d 16 mm steel,         strokes ~400 / 300 / 100 mm plus nut and bearing
+                         L 0.5 / 0.4 / 0.2 m    lengths; pi rho L d^4 / 32
+    load mass            20 / 9 / 3 kg          z: 2 kg spindle + 1 kg carriage and clamp;
+                                                y: z's 3 kg + 3.5 kg z column, rails, motor,
+                                                screw + 2.5 kg y carriage; x: y's 9 kg + 6 kg
+                                                y beam, rails, motor, screw + 5 kg x carriage
+    gravity load         0 / 0 / 3 kg           z lifts spindle and carriage, no counterbalance
+    Coulomb torque       0.047 / 0.046 /        0.035 Nm motor seal, nut preload drag and support
+                         0.040 Nm               bearings, plus guide drag F lead / (2 pi 0.9):
+                                                seals 1.5 N per block (4 / 4 / 2 blocks) and
+                                                rolling mu = 0.005 on the weight (horizontal only)
+    viscous              3.0 / 2.5 / 2.0 e-4    grease drag of nut, bearings and guides, ~0.02-
+                         Nm s/rad               0.03 Nm at 100 rad/s; more blocks and longer
+                                                rails lower in the stack
+    v_s                  0.1 rad/s (all)        presliding width (0.16 mm/s); keeps the friction
+                                                stiffness F_c / (H v_s) <= 1e4 /s, inside RK4 and
+                                                semi-implicit Euler stability for substeps of
+                                                0.25 ms / 4
+    ===================  =====================  =================================================
+    """
+    ratio = 0.010 / (2.0 * math.pi)
+    guide_efficiency = 0.9  # ball-screw forward efficiency converting guide drag to motor torque
+
+    def coulomb(blocks: int, horizontal_mass_kg: float) -> float:
+        force_N = 1.5 * blocks + 0.005 * horizontal_mass_kg * STANDARD_GRAVITY_M_S2
+        return 0.035 + force_N * ratio / guide_efficiency
+
+    def axis(screw_length_m, load_kg, blocks, viscous, gravity_kg) -> AxisParameters:
+        return AxisParameters(
+            rotor_inertia_kgm2=1.4e-4,
+            load_mass_kg=load_kg,
+            screw_lead_m=0.010,
+            screw_inertia_kgm2=_steel_shaft_inertia_kgm2(0.016, screw_length_m),
+            torque_constant_Nm_per_A=0.5,
+            viscous_Nms_per_rad=viscous,
+            coulomb_Nm=coulomb(blocks, 0.0 if gravity_kg else load_kg),
+            coulomb_velocity_rad_s=0.1,
+            gravity_load_kg=gravity_kg,
+            current_limit_A=15.0,
+        )
+
+    return (
+        axis(0.5, 20.0, 4, 3.0e-4, 0.0),
+        axis(0.4, 9.0, 4, 2.5e-4, 0.0),
+        axis(0.2, 3.0, 2, 2.0e-4, 3.0),
+    )

@@ -1,0 +1,140 @@
+"""The rosbag2 bag description (`metadata.yaml`, version 9) and its QoS encoding.
+
+Shared by the writer, which produces it when a bag is closed, and by `reindex`, which rebuilds it
+from the .mcap files of a bag whose recorder was killed. The layout follows Jazzy's rosbag2 so that
+`ros2 bag` and rosbags read our bags.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, List
+
+import yaml
+
+METADATA_FILE = "metadata.yaml"
+VERSION = 9
+ROS_DISTRO = "jazzy"
+
+
+@dataclass
+class TopicStats:
+    """One topic of a bag as metadata.yaml lists it."""
+
+    name: str
+    type: str
+    offered_qos_profiles: List[dict]
+    type_hash: str
+    message_count: int = 0
+
+
+@dataclass
+class FileStats:
+    """One .mcap file of a bag: its name relative to the bag directory and its message span."""
+
+    path: str
+    start_ns: int
+    end_ns: int
+    message_count: int
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """PyYAML writes anchors (&id001) for objects that occur twice; rosbag2's parser rejects them."""
+
+    def ignore_aliases(self, data):
+        return True
+
+
+def dump_yaml(data) -> str:
+    """YAML text in rosbag2's style: block style, keys in insertion order, no anchors."""
+    return yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, default_flow_style=False)
+
+
+def _duration(nanoseconds: int) -> dict:
+    return {"sec": nanoseconds // 1_000_000_000, "nsec": nanoseconds % 1_000_000_000}
+
+
+def qos_dict(profile) -> dict:
+    """An rclpy QoSProfile as a v9 offered-QoS entry (lowercase policy names, sec/nsec durations).
+
+    A dict is taken to be such an entry already and returned as a copy.
+    """
+    if isinstance(profile, dict):
+        return dict(profile)
+    return {
+        "history": profile.history.name.lower(),
+        "depth": profile.depth,
+        "reliability": profile.reliability.name.lower(),
+        "durability": profile.durability.name.lower(),
+        "deadline": _duration(profile.deadline.nanoseconds),
+        "lifespan": _duration(profile.lifespan.nanoseconds),
+        "liveliness": profile.liveliness.name.lower(),
+        "liveliness_lease_duration": _duration(profile.liveliness_lease_duration.nanoseconds),
+        "avoid_ros_namespace_conventions": profile.avoid_ros_namespace_conventions,
+    }
+
+
+def qos_yaml(profiles: Iterable) -> str:
+    """The offered QoS profiles as the YAML string an MCAP channel carries."""
+    return dump_yaml([qos_dict(p) for p in profiles])
+
+
+def parse_qos_yaml(text: str) -> List[dict]:
+    """The inverse of `qos_yaml`; an empty string gives an empty list."""
+    return yaml.safe_load(text) or []
+
+
+def bag_metadata(topics: Iterable[TopicStats], files: Iterable[FileStats]) -> dict:
+    """The `rosbag2_bagfile_information` mapping of metadata.yaml for the given topics and files."""
+    files = list(files)
+    spans = [f for f in files if f.message_count]
+    start = min((f.start_ns for f in spans), default=0)
+    end = max((f.end_ns for f in spans), default=0)
+    return {
+        "version": VERSION,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": end - start},
+        "starting_time": {"nanoseconds_since_epoch": start},
+        "message_count": sum(f.message_count for f in files),
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": t.name,
+                    "type": t.type,
+                    "serialization_format": "cdr",
+                    "offered_qos_profiles": [qos_dict(p) for p in t.offered_qos_profiles],
+                    "type_description_hash": t.type_hash,
+                },
+                "message_count": t.message_count,
+            }
+            for t in topics
+        ],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [f.path for f in files],
+        "files": [
+            {
+                "path": f.path,
+                "starting_time": {"nanoseconds_since_epoch": f.start_ns},
+                "duration": {"nanoseconds": f.end_ns - f.start_ns},
+                "message_count": f.message_count,
+            }
+            for f in files
+        ],
+        "custom_data": None,
+        "ros_distro": ROS_DISTRO,
+    }
+
+
+def write_metadata_file(directory: Path, metadata: dict) -> Path:
+    """Write metadata.yaml into the bag directory, replacing any old one atomically."""
+    path = Path(directory) / METADATA_FILE
+    tmp = path.with_name(METADATA_FILE + ".tmp")
+    tmp.write_text(dump_yaml({"rosbag2_bagfile_information": metadata}))
+    tmp.replace(path)
+    return path
+
+
+def read_metadata_file(directory: Path) -> dict:
+    """The `rosbag2_bagfile_information` mapping of a bag directory's metadata.yaml."""
+    text = (Path(directory) / METADATA_FILE).read_text()
+    return yaml.safe_load(text)["rosbag2_bagfile_information"]

@@ -1,0 +1,252 @@
+"""Read rosbag2 MCAP bags, including ones whose recorder was killed, and repair their metadata.
+
+A bag is complete when its .mcap ends with a summary and its directory has metadata.yaml. A
+SIGKILLed recorder leaves neither: the .mcap stops after its last completed chunk, possibly with
+a torn record behind it. `read_messages` and `bag_info` then read the file sequentially up to the
+last complete record; `reindex` finishes such files and rebuilds metadata.yaml, after which
+rosbags and `ros2 bag` open the bag again.
+"""
+
+import functools
+import heapq
+import importlib
+import io
+import struct
+from operator import itemgetter
+from pathlib import Path
+from typing import Dict, Iterable, Iterator, List, Optional, Tuple, Union
+
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
+from rclpy.serialization import deserialize_message
+from zstandard import ZstdError
+
+from .metadata import (METADATA_FILE, FileStats, TopicStats, bag_metadata, parse_qos_yaml,
+                       read_metadata_file, write_metadata_file)
+from .writer import McapFile
+
+MessageRecord = Tuple[str, str, int, bytes]
+
+_MAGIC = b"\x89MCAP0\r\n"
+# What the mcap library raises on a record cut short: a read past the end, a length or CRC made
+# of garbage, a half-written compressed chunk.
+_TORN_RECORD = (McapError, struct.error, ValueError, ZstdError)
+
+
+def mcap_files(bag: Union[str, Path]) -> List[Path]:
+    """The .mcap files of a bag directory (from metadata.yaml if present), or the file itself."""
+    bag = Path(bag)
+    if bag.is_file():
+        return [bag]
+    if (bag / METADATA_FILE).exists():
+        paths = [bag / p for p in read_metadata_file(bag)["relative_file_paths"]]
+    else:
+        paths = sorted(bag.glob("*.mcap"))
+    if not paths:
+        raise FileNotFoundError(f"no .mcap files in {bag}")
+    return paths
+
+
+def _summary(stream) -> Optional[SeekingReader]:
+    """A seeking reader over a file whose summary (indexes, statistics) is intact, else None."""
+    stream.seek(0, io.SEEK_END)
+    if stream.tell() < 2 * len(_MAGIC):
+        return None
+    stream.seek(-len(_MAGIC), io.SEEK_END)
+    if stream.read(len(_MAGIC)) != _MAGIC:
+        return None
+    stream.seek(0)
+    try:
+        reader = SeekingReader(stream)
+        summary = reader.get_summary()
+    except _TORN_RECORD:
+        return None
+    return reader if summary is not None and summary.statistics is not None else None
+
+
+def _complete_records(stream) -> Iterator:
+    """The file's records in file order, stopping quietly before the first torn one."""
+    stream.seek(0)
+    records = StreamReader(stream).records
+    try:
+        yield from records
+    except _TORN_RECORD:
+        return
+
+
+def _file_messages(path: Path, topics: Optional[set]) -> Iterator[MessageRecord]:
+    with open(path, "rb") as stream:
+        reader = _summary(stream)
+        if reader is not None:
+            for schema, channel, message in reader.iter_messages(topics=topics):
+                yield channel.topic, schema.name if schema else "", message.log_time, message.data
+            return
+        type_names: Dict[int, str] = {}
+        channels: Dict[int, Tuple[str, str]] = {}
+        messages: List[MessageRecord] = []
+        for record in _complete_records(stream):
+            if isinstance(record, Schema):
+                type_names[record.id] = record.name
+            elif isinstance(record, Channel):
+                channels[record.id] = (record.topic, type_names.get(record.schema_id, ""))
+            elif isinstance(record, Message):
+                topic, type_name = channels[record.channel_id]
+                if topics is None or topic in topics:
+                    messages.append((topic, type_name, record.log_time, record.data))
+    messages.sort(key=itemgetter(2))
+    yield from messages
+
+
+def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
+                  ) -> Iterator[MessageRecord]:
+    """(topic, type_name, log_time_ns, raw CDR bytes) of a bag or .mcap file, in log-time order.
+
+    `topics` restricts the result to those topic names. Works on a killed recorder's file too.
+    """
+    wanted = None if topics is None else {topics} if isinstance(topics, str) else set(topics)
+    files = [_file_messages(path, wanted) for path in mcap_files(bag)]
+    return files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
+
+
+@functools.lru_cache(maxsize=None)
+def message_class(type_name: str):
+    """The Python class of a message type such as "sync_msgs/msg/SyncError"."""
+    try:
+        from rosidl_runtime_py.utilities import get_message
+    except ImportError:
+        parts = type_name.split("/")
+        return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[-1])
+    return get_message(type_name)
+
+
+def decode(type_name: str, raw: bytes):
+    """Deserialize a raw CDR message of the given type into its rclpy message object."""
+    return deserialize_message(raw, message_class(type_name))
+
+
+def _topic_stats(channel: Channel, type_name: str) -> TopicStats:
+    return TopicStats(channel.topic, type_name,
+                      parse_qos_yaml(channel.metadata.get("offered_qos_profiles", "")),
+                      channel.metadata.get("topic_type_hash", ""))
+
+
+def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
+    """Message span and per-topic counts of one .mcap, and whether its summary is intact."""
+    name = path.name
+    with open(path, "rb") as stream:
+        reader = _summary(stream)
+        if reader is not None:
+            summary = reader.get_summary()
+            statistics = summary.statistics
+            topics = []
+            for channel_id, channel in summary.channels.items():
+                schema = summary.schemas.get(channel.schema_id)
+                topic = _topic_stats(channel, schema.name if schema else "")
+                topic.message_count = statistics.channel_message_counts.get(channel_id, 0)
+                topics.append(topic)
+            file = FileStats(name, statistics.message_start_time, statistics.message_end_time,
+                             statistics.message_count)
+            return file, topics, True
+        type_names: Dict[int, str] = {}
+        by_channel: Dict[int, TopicStats] = {}
+        count, start, end = 0, 2**63, 0
+        for record in _complete_records(stream):
+            if isinstance(record, Schema):
+                type_names[record.id] = record.name
+            elif isinstance(record, Channel):
+                by_channel.setdefault(
+                    record.id, _topic_stats(record, type_names.get(record.schema_id, "")))
+            elif isinstance(record, Message):
+                by_channel[record.channel_id].message_count += 1
+                count += 1
+                start = min(start, record.log_time)
+                end = max(end, record.log_time)
+    file = FileStats(name, start if count else 0, end if count else 0, count)
+    return file, list(by_channel.values()), False
+
+
+def _merge_topics(per_file: Iterable[List[TopicStats]]) -> List[TopicStats]:
+    merged: Dict[str, TopicStats] = {}
+    for topics in per_file:
+        for topic in topics:
+            if topic.name in merged:
+                merged[topic.name].message_count += topic.message_count
+            else:
+                merged[topic.name] = topic
+    return list(merged.values())
+
+
+def bag_info(bag_dir: Union[str, Path]) -> dict:
+    """What `ros2 bag info` shows, as a dict, read from the .mcap files themselves.
+
+    Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete (every
+    file has its summary, i.e. was closed cleanly) and topics ({name: {type, message_count}}).
+    """
+    bag_dir = Path(bag_dir)
+    paths = mcap_files(bag_dir)
+    stats = [_file_stats(path) for path in paths]
+    metadata = bag_metadata(_merge_topics(topics for _, topics, _ in stats),
+                            [file for file, _, _ in stats])
+    start = metadata["starting_time"]["nanoseconds_since_epoch"]
+    duration = metadata["duration"]["nanoseconds"]
+    return {
+        "path": str(bag_dir),
+        "files": [file.path for file, _, _ in stats],
+        "size_bytes": sum(path.stat().st_size for path in paths),
+        "start_ns": start,
+        "end_ns": start + duration,
+        "duration_ns": duration,
+        "message_count": metadata["message_count"],
+        "complete": all(complete for _, _, complete in stats),
+        "topics": {
+            entry["topic_metadata"]["name"]: {"type": entry["topic_metadata"]["type"],
+                                              "message_count": entry["message_count"]}
+            for entry in metadata["topics_with_message_count"]},
+    }
+
+
+def _finish_file(path: Path, metadata: dict) -> None:
+    """Rewrite a killed recorder's .mcap with its complete records and a summary.
+
+    rosbags (unlike rosbag2) refuses an .mcap without its footer, so reindexing must end the
+    file, not only rebuild metadata.yaml. The torn tail is unreadable anyway and is dropped.
+    """
+    tmp = path.with_name(path.name + ".reindex")
+    out = McapFile(tmp)
+    schema_ids: Dict[int, int] = {}
+    channel_ids: Dict[int, int] = {}
+    with open(path, "rb") as stream:
+        for record in _complete_records(stream):
+            if isinstance(record, Schema) and record.id not in schema_ids:
+                schema_ids[record.id] = out.writer.register_schema(
+                    record.name, record.encoding, record.data)
+            elif isinstance(record, Channel) and record.id not in channel_ids:
+                channel_ids[record.id] = out.writer.register_channel(
+                    record.topic, record.message_encoding, schema_ids.get(record.schema_id, 0),
+                    record.metadata)
+            elif isinstance(record, Message):
+                out.writer.add_message(channel_ids[record.channel_id], record.log_time,
+                                       record.data, record.publish_time, record.sequence)
+    out.close(metadata)
+    tmp.replace(path)
+
+
+def reindex(bag_dir: Union[str, Path]) -> Path:
+    """Rebuild metadata.yaml of a bag directory from its .mcap files alone; returns its path.
+
+    Files without a summary (a killed recorder) are first rewritten up to their last complete
+    record and finished, so every reader can open the bag.
+    """
+    bag_dir = Path(bag_dir)
+    paths = sorted(bag_dir.glob("*.mcap"))
+    if not paths:
+        raise FileNotFoundError(f"no .mcap files in {bag_dir}")
+    stats = [_file_stats(path) for path in paths]
+    metadata = bag_metadata(_merge_topics(topics for _, topics, _ in stats),
+                            [file for file, _, _ in stats])
+    for path, (_, _, complete) in zip(paths, stats):
+        if not complete:
+            _finish_file(path, metadata)
+    return write_metadata_file(bag_dir, metadata)

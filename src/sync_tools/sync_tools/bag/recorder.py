@@ -1,0 +1,193 @@
+"""The `/recorder` node: records ROS 2 topics into a rosbag2 MCAP bag (there is no `ros2 bag`).
+
+    recorder -o DIR [TOPIC ...] [--topics-file FILE] [--ready-file PATH]
+
+With no topics it records every topic it discovers. Messages are taken raw (CDR bytes straight
+into the bag, no deserialization), stamped with the wall-clock time of receipt. SIGINT or
+SIGTERM closes the bag cleanly and exits 0.
+"""
+
+import argparse
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Dict, List, Optional, Set
+
+import rclpy
+import yaml
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
+from rclpy.utilities import remove_ros_args
+
+from .reader import message_class
+from .writer import BagWriter, message_definition, type_hash
+
+DISCOVERY_PERIOD_S = 0.2
+# Bounds what a SIGKILL can lose to about this much recording, however slow the topics are.
+FLUSH_PERIOD_S = 1.0
+SPIN_SLICE_S = 0.1
+DEPTH = 1000
+# On shutdown, keep taking messages that already arrived until a slice brings none, at most this.
+DRAIN_LIMIT_S = 2.0
+# A type without a Python module, a .msg file or a type hash here: such topics are skipped.
+_UNKNOWN_TYPE = (ImportError, AttributeError, KeyError, ValueError, OSError)
+
+
+def subscription_qos(publishers) -> QoSProfile:
+    """A QoS that matches every publisher of a topic (from `get_publishers_info_by_topic`).
+
+    Reliable only if all publishers are reliable, and transient-local only if all are: DDS
+    matches no best-effort writer to a reliable reader and no volatile writer to a transient-local
+    reader, so asking for more than the weakest publisher offers would lose its messages.
+    """
+    profiles = [p.qos_profile for p in publishers]
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+    latched = bool(profiles) and all(
+        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class Recorder(Node):
+    """Subscribes raw to the wanted topics and writes what arrives into a BagWriter.
+
+    `topics` None means every topic discovered. `preset` ({name: type}) topics are subscribed at
+    once with reliable depth-1000 QoS; they enter the bag on their first message, when the
+    publishers (and so the QoS they offer) are known.
+    """
+
+    def __init__(self, bag: BagWriter, topics: Optional[Set[str]], preset: Dict[str, str]):
+        super().__init__("recorder", enable_rosout=False, start_parameter_services=False)
+        self.bag = bag
+        self._wanted = None if topics is None else set(topics) | set(preset)
+        self._recorded: Dict[str, object] = {}
+        self._unrecordable: Set[str] = set()
+        reliable = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        for name, type_name in preset.items():
+            self._subscribe(name, type_name, reliable)
+        if self._wanted is None or self._wanted - set(self._recorded):
+            self.create_timer(DISCOVERY_PERIOD_S, self._discover)
+        self.create_timer(FLUSH_PERIOD_S, bag.flush)
+
+    @property
+    def subscribed_topics(self) -> List[str]:
+        return sorted(self._recorded)
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name in self._recorded or name in self._unrecordable:
+                continue
+            if self._wanted is None and topic_or_service_is_hidden(name):
+                continue
+            if self._wanted is not None and name not in self._wanted:
+                continue
+            publishers = self.get_publishers_info_by_topic(name)
+            if publishers:
+                self._subscribe(name, types[0], subscription_qos(publishers),
+                                [p.qos_profile for p in publishers])
+
+    def _subscribe(self, name: str, type_name: str, qos: QoSProfile, offered=None) -> None:
+        """Subscribe raw; with `offered` (the publishers' QoS) also add the topic to the bag."""
+        try:
+            msg_class = message_class(type_name)
+            # Resolved now so that adding the topic later, on its first message, cannot fail.
+            message_definition(type_name)
+            type_hash(type_name)
+            if offered is not None:
+                self.bag.add_topic(name, type_name, offered)
+        except _UNKNOWN_TYPE as error:
+            self.get_logger().warning(f"not recording {name} ({type_name}): {error}")
+            self._unrecordable.add(name)
+            return
+        self._recorded[name] = self.create_subscription(
+            msg_class, name, self._callback(name, type_name), qos, raw=True)
+
+    def _callback(self, topic: str, type_name: str):
+        bag = self.bag
+        write = bag.write
+
+        # EventsExecutor cannot deliver message info (its two-argument callbacks fail with
+        # "SystemError: null argument"), so publish time is the receipt time as well.
+        def on_message(data: bytes) -> None:
+            now = time.time_ns()
+            if not bag.has_topic(topic):
+                bag.add_topic(topic, type_name,
+                              [p.qos_profile for p in self.get_publishers_info_by_topic(topic)])
+            write(topic, data, now, now)
+
+        return on_message
+
+
+def _read_topics_file(path: Path) -> Dict[str, str]:
+    entries = yaml.safe_load(Path(path).read_text()) or []
+    return {entry["name"]: entry["type"] for entry in entries}
+
+
+def _write_ready_file(path: Path, topics: List[str]) -> None:
+    # Written whole and renamed into place, so a poller never reads a partial file.
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(f"{topic}\n" for topic in topics))
+    tmp.replace(path)
+
+
+def _parse_args(argv: List[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="recorder", description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", required=True, type=Path,
+                        help="bag directory to create (must not exist or be empty)")
+    parser.add_argument("topics", nargs="*", help="topics to record (default: all discovered)")
+    parser.add_argument("--topics-file", type=Path,
+                        help="YAML list of {name, type} to subscribe to before publishers exist")
+    parser.add_argument("--ready-file", type=Path,
+                        help="file to write once the --topics-file subscriptions exist")
+    return parser.parse_args(argv)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    argv = sys.argv if argv is None else argv
+    args = _parse_args(remove_ros_args(argv)[1:])
+    preset = _read_topics_file(args.topics_file) if args.topics_file else {}
+    wanted = set(args.topics) if args.topics or preset else None
+
+    try:
+        bag = BagWriter(args.output)
+    except ValueError as error:
+        print(f"recorder: {error}", file=sys.stderr)
+        return 2
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = Recorder(bag, wanted, preset)
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        if args.ready_file:
+            _write_ready_file(args.ready_file, node.subscribed_topics)
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_SLICE_S)
+        deadline = time.monotonic() + DRAIN_LIMIT_S
+        count = -1
+        while bag.message_count != count and time.monotonic() < deadline:
+            count = bag.message_count
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        # The bag first: the node teardown below can hang, and the data must not depend on it.
+        bag.close()
+        node.get_logger().info(
+            f"recorder: {bag.message_count} messages on {bag.topic_count} topics -> {args.output}")
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,75 @@
+"""Book Ch.3 Exp.2 (Figs 3.6-3.12) through the real graph in lockstep, asserted from the bags.
+
+The book's hardware shows ~5x smaller peak eps under synchronization. For three axes with equal
+c the coupling alone scales the synchronization dynamics by |1 + alpha lambda|, lambda = 1.5 +/-
+0.87j (1.8x at alpha = 0.5); the tolerances below ask for at least 1.3x (README explains why our
+plant cannot give the book's 5x).
+"""
+import numpy as np
+import pytest
+
+from conftest import SCENARIOS, launch
+from sync_tools.report import metrics
+from sync_tools.runs import run_from_bag
+
+RUNS = {
+    "sync": ("ch3_tracking_sync.yaml", []),
+    "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=0.1"]),
+    "sync_alpha_1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=1.0"]),
+    "pd": ("ch3_tracking_pd.yaml", []),
+    "ablation": ("ch3_tracking_ablation.yaml", []),
+    "disturbed_sync": ("ch3_disturbed_sync.yaml", []),
+    "disturbed_pd": ("ch3_disturbed_pd.yaml", []),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("ch3_tracking")
+    out = {}
+    for offset, (name, (scenario, extra)) in enumerate(RUNS.items()):
+        bag = base / name
+        # Module-scoped, so it takes domains outside the per-test range of conftest.domain_id.
+        done = launch(SCENARIOS / scenario, "--record", bag, *extra, domain=200 + offset)
+        assert done.returncode == 0, done.stderr[-2000:]
+        out[name] = run_from_bag(bag)
+    return out
+
+
+def peak_eps(run):
+    return metrics(run).peak_eps.max()
+
+
+def test_synchronization_reduces_peak_eps_in_tracking(runs):
+    ratio = peak_eps(runs["pd"]) / peak_eps(runs["sync"])
+    assert ratio > 1.3, f"PD / sync peak |eps| = {ratio:.2f}"
+    # tracking stays comparable (the book: e not necessarily smaller with coupling)
+    assert metrics(runs["sync"]).peak_e.max() < 2.0 * metrics(runs["pd"]).peak_e.max()
+
+
+def test_alpha_u_shape(runs):
+    """Figs 3.7, 3.9, 3.10: alpha = 0.5 beats 0.1, and a too large alpha = 1 makes eps grow."""
+    assert peak_eps(runs["sync"]) < peak_eps(runs["sync_alpha_0.1"]) <= peak_eps(runs["pd"])
+    assert peak_eps(runs["sync_alpha_1"]) > peak_eps(runs["sync"])
+
+
+def test_ablation_shows_the_gain_is_synchronization(runs):
+    """alpha = 0 with K_e and K_N kept is within 10% of PD: the extra damping is not the gain."""
+    assert peak_eps(runs["ablation"]) == pytest.approx(peak_eps(runs["pd"]), rel=0.1)
+
+
+def test_disturbance_on_axis_3(runs):
+    """Figs 3.11-3.12: +1 A on axis 3 (90-130 ms) raises eps far less under synchronization."""
+    ratio = peak_eps(runs["disturbed_pd"]) / peak_eps(runs["disturbed_sync"])
+    assert ratio > 1.3, f"disturbed PD / sync peak |eps| = {ratio:.2f}"
+    # Under PD the axes are decoupled: axes 1 and 2 do not notice the pulse at all ...
+    assert np.abs(runs["disturbed_pd"].e[:, :2] - runs["pd"].e[:, :2]).max() < 1e-12
+    # ... under synchronization they respond with a sizeable share of axis 3's deviation.
+    de = np.abs(runs["disturbed_sync"].e - runs["sync"].e).max(axis=0)
+    assert de[0] > 0.1 * de[2] and de[1] > 0.1 * de[2], de
+
+
+@pytest.mark.parametrize("name", ["sync", "pd", "disturbed_sync", "disturbed_pd"])
+def test_errors_vanish_at_the_end_of_the_move(runs, name):
+    m = metrics(runs[name])
+    assert m.final_e.max() < 1e-3 and m.final_eps.max() < 1e-3, (m.final_e, m.final_eps)
