@@ -12,7 +12,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 
-from conftest import SCENARIOS, launch
+from support import SCENARIOS, launch
 from sync_tools.reference import run_reference
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import load

@@ -9,7 +9,7 @@ import dataclasses
 
 import pytest
 
-from conftest import SCENARIOS, launch
+from support import SCENARIOS, launch
 from sync_sim.plants import AXIS_PRESETS
 from sync_tools.reference import run_reference
 from sync_tools.report import metrics

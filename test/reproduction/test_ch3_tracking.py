@@ -8,7 +8,7 @@ plant cannot give the book's 5x).
 import numpy as np
 import pytest
 
-from conftest import SCENARIOS, launch
+from support import SCENARIOS, launch
 from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 

@@ -74,7 +74,7 @@ class SimNode(GraphNode):
         if self.waiting_for <= self.ready_nodes and self.matched(pubs, self.command_subs):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)
-            self.last_progress = self.steady.now()
+            self.last_progress = self.run_started = self.steady.now()
             self.publish_step()
             if not self.lockstep:
                 self.steady_timer(self.dt, self.realtime_tick)
@@ -116,7 +116,9 @@ class SimNode(GraphNode):
         self.k += 1
         self.last_progress = self.steady.now()
         if self.k >= self.steps:
-            self.finish(0, NodeStatus.DONE, f"done: {self.steps} steps")
+            seconds = (self.steady.now() - self.run_started).nanoseconds * 1e-9
+            self.finish(0, NodeStatus.DONE, f"done: {self.steps} steps in {seconds:.2f} s "
+                                            f"({self.steps / seconds:.0f} steps/s)")
         else:
             self.publish_step()
 

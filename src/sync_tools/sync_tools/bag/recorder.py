@@ -31,7 +31,10 @@ DISCOVERY_PERIOD_S = 0.2
 # Bounds what a SIGKILL can lose to about this much recording, however slow the topics are.
 FLUSH_PERIOD_S = 1.0
 SPIN_SLICE_S = 0.1
-DEPTH = 1000
+# Subscription history: how far the Python callback may fall behind before messages are dropped.
+# At 1000, a 20000-message burst on a loaded 2-core machine lost 724; at 10000 it lost none.
+# Fast DDS allocates the history as it fills, so an idle deep history costs nothing.
+DEPTH = 10000
 # On shutdown, keep taking messages that already arrived until a slice brings none, at most this.
 DRAIN_LIMIT_S = 2.0
 # A type without a Python module, a .msg file or a type hash here: such topics are skipped.
@@ -59,7 +62,7 @@ class Recorder(Node):
     """Subscribes raw to the wanted topics and writes what arrives into a BagWriter.
 
     `topics` None means every topic discovered. `preset` ({name: type}) topics are subscribed at
-    once with reliable depth-1000 QoS; they enter the bag on their first message, when the
+    once with reliable QoS of depth DEPTH; they enter the bag on their first message, when the
     publishers (and so the QoS they offer) are known.
     """
 

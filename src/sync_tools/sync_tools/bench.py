@@ -1,0 +1,62 @@
+"""Benchmark: lockstep steps/s of the graph (n = 3, 6) and of the in-process reference, one run.
+
+Ratios measured in one run on one machine are what to compare; absolute numbers depend on load.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from .reference import run_reference
+from .scenario import validate
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def ring_scenario(n: int, steps: int) -> dict:
+    raw = yaml.safe_load((ROOT / "scenarios" / "ch3_tracking_sync.yaml").read_text())
+    raw["agents"] = [{"kind": "axis", "plant": f"pcb_drill_{'xyz'[i % 3]}"} for i in range(n)]
+    raw["plan"]["displacement"] = [6.28] * n
+    raw["duration"] = steps * raw["dt"]
+    return raw
+
+
+def graph_rate(raw: dict) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.yaml"
+        path.write_text(yaml.safe_dump(raw))
+        done = subprocess.run([sys.executable, "-m", "sync_tools.launch", str(path)], capture_output=True, text=True)
+    found = re.search(r"\((\d+) steps/s\)", done.stderr + done.stdout)
+    if done.returncode != 0 or not found:
+        raise SystemExit(f"bench: graph run failed:\n{done.stderr[-2000:]}")
+    return float(found.group(1))
+
+
+def reference_rate(raw: dict) -> float:
+    scenario = validate(raw)
+    t0 = time.perf_counter()
+    run_reference(scenario)
+    return scenario.steps / (time.perf_counter() - t0)
+
+
+def main() -> int:
+    steps = 3000
+    rows = []
+    for n in (3, 6):
+        raw = ring_scenario(n, steps)
+        rows.append((n, graph_rate(raw), reference_rate(raw)))
+    print(f"{'n':>3s} {'graph steps/s':>14s} {'reference steps/s':>18s} {'graph/reference':>16s}")
+    for n, graph, ref in rows:
+        print(f"{n:3d} {graph:14.0f} {ref:18.0f} {graph / ref:16.3f}")
+    print(f"graph n=6 / n=3: {rows[1][1] / rows[0][1]:.2f}   (yardstick, minimal ring, EventsExecutor: 450/890 = 0.51)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
