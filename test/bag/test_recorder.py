@@ -14,6 +14,9 @@ from sync_tools.bag.reader import bag_info, decode, read_messages
 
 PUBLISHER = Path(__file__).with_name("sync_error_publisher.py")
 SYNC_TYPE = "sync_msgs/msg/SyncError"
+# Another pytest session (CI, a colleague) may use the same domain at the same time; topics of
+# our own keep its messages out of what we assert on.
+SUFFIX = f"_{os.getpid()}"
 
 
 def _start_recorder(args, env, children):
@@ -48,23 +51,25 @@ def _steps(bag, topic):
 def test_records_every_discovered_topic_and_closes_on_sigint(tmp_path, ros_env, children):
     bag = tmp_path / "all"
     recorder = _start_recorder(["-o", bag], ros_env, children)
-    _publish("/sync_test", 2000, ros_env, children)
+    topic = "/sync_test" + SUFFIX
+    _publish(topic, 2000, ros_env, children)
     out = _stop_recorder(recorder)
 
     assert re.search(rf"recorder: \d+ messages on \d+ topics -> {re.escape(str(bag))}", out), out
-    assert _steps(bag, "/sync_test") == list(range(2000))
+    assert _steps(bag, topic) == list(range(2000))
     info = bag_info(bag)
     assert info["complete"] is True
-    assert info["topics"]["/sync_test"] == {"type": SYNC_TYPE, "message_count": 2000}
+    assert info["topics"][topic] == {"type": SYNC_TYPE, "message_count": 2000}
     metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     topics = {t["topic_metadata"]["name"]: t["topic_metadata"]
               for t in metadata["topics_with_message_count"]}
-    assert topics["/sync_test"]["offered_qos_profiles"][0]["reliability"] == "reliable"
+    assert topics[topic]["offered_qos_profiles"][0]["reliability"] == "reliable"
 
 
 def test_topics_file_subscribes_up_front_and_writes_the_ready_file(tmp_path, ros_env, children):
     bag, topics_file, ready = tmp_path / "preset", tmp_path / "topics.yaml", tmp_path / "ready"
-    topics_file.write_text(yaml.safe_dump([{"name": "/sync_early", "type": SYNC_TYPE}]))
+    topic = "/sync_early" + SUFFIX
+    topics_file.write_text(yaml.safe_dump([{"name": topic, "type": SYNC_TYPE}]))
     recorder = _start_recorder(["-o", bag, "--topics-file", topics_file, "--ready-file", ready],
                                ros_env, children)
     deadline = time.monotonic() + 10
@@ -72,10 +77,10 @@ def test_topics_file_subscribes_up_front_and_writes_the_ready_file(tmp_path, ros
         assert recorder.poll() is None, recorder.communicate()[0]
         assert time.monotonic() < deadline, "recorder wrote no ready file"
         time.sleep(0.02)
-    assert ready.read_text() == "/sync_early\n"
+    assert ready.read_text() == f"{topic}\n"
 
-    _publish("/sync_early", 500, ros_env, children)
+    _publish(topic, 500, ros_env, children)
     _stop_recorder(recorder)
 
-    assert _steps(bag, "/sync_early") == list(range(500))
-    assert set(bag_info(bag)["topics"]) == {"/sync_early"}
+    assert _steps(bag, topic) == list(range(500))
+    assert set(bag_info(bag)["topics"]) == {topic}
