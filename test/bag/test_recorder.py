@@ -1,4 +1,4 @@
-"""The recorder node live: a publisher in another process, the recorder ended by SIGINT."""
+"""The recorder node live: a publisher in another process, the recorder ended by a signal."""
 
 import os
 import re
@@ -36,9 +36,10 @@ def _publish(topic, count, env, children):
     assert publisher.returncode == 0, f"publisher failed: {out}"
 
 
-def _stop_recorder(recorder) -> str:
+def _stop_recorder(recorder, sig) -> str:
+    """Signal the recorder by PID; it must close the bag and exit 0. Returns its output."""
     assert recorder.poll() is None, recorder.communicate()[0]
-    os.kill(recorder.pid, signal.SIGINT)
+    os.kill(recorder.pid, sig)
     out, _ = recorder.communicate(timeout=15)
     assert recorder.returncode == 0, out
     return out
@@ -53,7 +54,7 @@ def test_records_every_discovered_topic_and_closes_on_sigint(tmp_path, ros_env, 
     recorder = _start_recorder(["-o", bag], ros_env, children)
     topic = "/sync_test" + SUFFIX
     _publish(topic, 2000, ros_env, children)
-    out = _stop_recorder(recorder)
+    out = _stop_recorder(recorder, signal.SIGINT)
 
     assert re.search(rf"recorder: \d+ messages on \d+ topics -> {re.escape(str(bag))}", out), out
     assert _steps(bag, topic) == list(range(2000))
@@ -66,7 +67,7 @@ def test_records_every_discovered_topic_and_closes_on_sigint(tmp_path, ros_env, 
     assert topics[topic]["offered_qos_profiles"][0]["reliability"] == "reliable"
 
 
-def test_topics_file_subscribes_up_front_and_writes_the_ready_file(tmp_path, ros_env, children):
+def test_topics_file_subscribes_up_front_and_closes_on_sigterm(tmp_path, ros_env, children):
     bag, topics_file, ready = tmp_path / "preset", tmp_path / "topics.yaml", tmp_path / "ready"
     topic = "/sync_early" + SUFFIX
     topics_file.write_text(yaml.safe_dump([{"name": topic, "type": SYNC_TYPE}]))
@@ -80,7 +81,7 @@ def test_topics_file_subscribes_up_front_and_writes_the_ready_file(tmp_path, ros
     assert ready.read_text() == f"{topic}\n"
 
     _publish(topic, 500, ros_env, children)
-    _stop_recorder(recorder)
+    _stop_recorder(recorder, signal.SIGTERM)
 
     assert _steps(bag, topic) == list(range(500))
     assert set(bag_info(bag)["topics"]) == {topic}

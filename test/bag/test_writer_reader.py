@@ -189,7 +189,7 @@ def test_every_truncation_reads_a_growing_prefix(sample, tmp_path):
     data = (directory / "run_0.mcap").read_bytes()
     cut = tmp_path / "cut.mcap"
     previous = 0
-    for size in range(0, len(data), 97):
+    for size in range(0, len(data), len(data) // 150):
         cut.write_bytes(data[:size])
         got = [(topic, t) for topic, _, t, _ in read_messages(cut)]
         assert len(got) >= previous

@@ -38,7 +38,7 @@ class FileStats:
 
 
 class _NoAliasDumper(yaml.SafeDumper):
-    """PyYAML writes anchors (&id001) for objects that occur twice; rosbag2's parser rejects them."""
+    """No anchors (&id001) for objects that occur twice: rosbag2 never writes them."""
 
     def ignore_aliases(self, data):
         return True
@@ -84,7 +84,7 @@ def parse_qos_yaml(text: str) -> List[dict]:
 
 
 def bag_metadata(topics: Iterable[TopicStats], files: Iterable[FileStats]) -> dict:
-    """The `rosbag2_bagfile_information` mapping of metadata.yaml for the given topics and files."""
+    """The `rosbag2_bagfile_information` mapping of metadata.yaml for these topics and files."""
     files = list(files)
     spans = [f for f in files if f.message_count]
     start = min((f.start_ns for f in spans), default=0)

@@ -103,9 +103,12 @@ def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
                   ) -> Iterator[MessageRecord]:
     """(topic, type_name, log_time_ns, raw CDR bytes) of a bag or .mcap file, in log-time order.
 
-    `topics` restricts the result to those topic names. Works on a killed recorder's file too.
+    `topics` restricts the result to those topic names. A killed recorder's file (no summary,
+    so no index to merge chunks by) is read whole into memory and sorted.
     """
-    wanted = None if topics is None else {topics} if isinstance(topics, str) else set(topics)
+    if isinstance(topics, str):
+        topics = [topics]
+    wanted = None if topics is None else set(topics)
     files = [_file_messages(path, wanted) for path in mcap_files(bag)]
     return files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
 
@@ -134,7 +137,6 @@ def _topic_stats(channel: Channel, type_name: str) -> TopicStats:
 
 def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
     """Message span and per-topic counts of one .mcap, and whether its summary is intact."""
-    name = path.name
     with open(path, "rb") as stream:
         reader = _summary(stream)
         if reader is not None:
@@ -146,8 +148,8 @@ def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
                 topic = _topic_stats(channel, schema.name if schema else "")
                 topic.message_count = statistics.channel_message_counts.get(channel_id, 0)
                 topics.append(topic)
-            file = FileStats(name, statistics.message_start_time, statistics.message_end_time,
-                             statistics.message_count)
+            file = FileStats(path.name, statistics.message_start_time,
+                             statistics.message_end_time, statistics.message_count)
             return file, topics, True
         type_names: Dict[int, str] = {}
         by_channel: Dict[int, TopicStats] = {}
@@ -163,19 +165,24 @@ def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
                 count += 1
                 start = min(start, record.log_time)
                 end = max(end, record.log_time)
-    file = FileStats(name, start if count else 0, end if count else 0, count)
+    file = FileStats(path.name, start if count else 0, end if count else 0, count)
     return file, list(by_channel.values()), False
 
 
-def _merge_topics(per_file: Iterable[List[TopicStats]]) -> List[TopicStats]:
+def _scan_bag(paths: List[Path]) -> Tuple[dict, List[bool]]:
+    """The bag's metadata.yaml mapping built from its .mcap files, and which files are intact."""
     merged: Dict[str, TopicStats] = {}
-    for topics in per_file:
+    files, intact = [], []
+    for path in paths:
+        file, topics, complete = _file_stats(path)
+        files.append(file)
+        intact.append(complete)
         for topic in topics:
             if topic.name in merged:
                 merged[topic.name].message_count += topic.message_count
             else:
                 merged[topic.name] = topic
-    return list(merged.values())
+    return bag_metadata(merged.values(), files), intact
 
 
 def bag_info(bag_dir: Union[str, Path]) -> dict:
@@ -186,20 +193,18 @@ def bag_info(bag_dir: Union[str, Path]) -> dict:
     """
     bag_dir = Path(bag_dir)
     paths = mcap_files(bag_dir)
-    stats = [_file_stats(path) for path in paths]
-    metadata = bag_metadata(_merge_topics(topics for _, topics, _ in stats),
-                            [file for file, _, _ in stats])
+    metadata, intact = _scan_bag(paths)
     start = metadata["starting_time"]["nanoseconds_since_epoch"]
     duration = metadata["duration"]["nanoseconds"]
     return {
         "path": str(bag_dir),
-        "files": [file.path for file, _, _ in stats],
+        "files": metadata["relative_file_paths"],
         "size_bytes": sum(path.stat().st_size for path in paths),
         "start_ns": start,
         "end_ns": start + duration,
         "duration_ns": duration,
         "message_count": metadata["message_count"],
-        "complete": all(complete for _, _, complete in stats),
+        "complete": all(intact),
         "topics": {
             entry["topic_metadata"]["name"]: {"type": entry["topic_metadata"]["type"],
                                               "message_count": entry["message_count"]}
@@ -237,16 +242,14 @@ def reindex(bag_dir: Union[str, Path]) -> Path:
     """Rebuild metadata.yaml of a bag directory from its .mcap files alone; returns its path.
 
     Files without a summary (a killed recorder) are first rewritten up to their last complete
-    record and finished, so every reader can open the bag.
+    record and finished, so every reader can open the bag. No process may still be writing it.
     """
     bag_dir = Path(bag_dir)
     paths = sorted(bag_dir.glob("*.mcap"))
     if not paths:
         raise FileNotFoundError(f"no .mcap files in {bag_dir}")
-    stats = [_file_stats(path) for path in paths]
-    metadata = bag_metadata(_merge_topics(topics for _, topics, _ in stats),
-                            [file for file, _, _ in stats])
-    for path, (_, _, complete) in zip(paths, stats):
+    metadata, intact = _scan_bag(paths)
+    for path, complete in zip(paths, intact):
         if not complete:
             _finish_file(path, metadata)
     return write_metadata_file(bag_dir, metadata)
