@@ -1,30 +1,14 @@
 """Shared setup of the bag-layer tests: the ROS environment and ending child processes."""
 
 import os
-import signal
-import subprocess
 import sys
 
 import pytest
 
+from sync_tools.launch import stop_process
+
 # ament_index_python (used to find .msg files) needs it; the venv bootstrapper does not set it.
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
-
-# Escalation when ending a child: signal, then how long to wait for it to exit.
-_END_SEQUENCE = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0))
-
-
-def end_process(process: subprocess.Popen) -> None:
-    """End a child by its PID: SIGINT, then SIGTERM, then SIGKILL, each with a timeout."""
-    for sig, timeout in _END_SEQUENCE:
-        if process.poll() is not None:
-            return
-        os.kill(process.pid, sig)
-        try:
-            process.wait(timeout=timeout)
-            return
-        except subprocess.TimeoutExpired:
-            continue
 
 
 @pytest.fixture
@@ -35,7 +19,7 @@ def children():
         yield started
     finally:
         for process in started:
-            end_process(process)
+            stop_process(process)
 
 
 @pytest.fixture

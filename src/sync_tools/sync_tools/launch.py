@@ -67,7 +67,7 @@ def _node_command(module: str, namespace: str, name: str, params_file: Path) -> 
             "--params-file", str(params_file)]
 
 
-def _stop(proc: subprocess.Popen, first=signal.SIGINT) -> int:
+def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
     """End a child by its PID: `first`, then SIGTERM, then SIGKILL, each with a grace period."""
     for sig in (first, signal.SIGTERM, signal.SIGKILL):
         if proc.poll() is not None:
@@ -135,15 +135,15 @@ class Launch:
                 try:
                     codes[name] = proc.wait(timeout=max(0.0, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
-                    codes[name] = _stop(proc)
+                    codes[name] = stop_process(proc)
         return codes
 
     def stop_all(self) -> None:
         for name, proc in self.procs.items():
             if name != "recorder":
-                _stop(proc)
+                stop_process(proc)
         if "recorder" in self.procs:
-            _stop(self.procs["recorder"])
+            stop_process(self.procs["recorder"])
 
 
 def main(argv: list[str] | None = None) -> int:
