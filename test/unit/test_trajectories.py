@@ -180,3 +180,79 @@ def test_bad_arguments_are_refused(kwargs):
     args = dict(start=0.0, target=1.0, v_max=V, a_max=A, j_max=J) | kwargs
     with pytest.raises(ValueError):
         RestToRest(**args)
+
+
+# --- Ch.4-5 moves -------------------------------------------------------------------------------
+
+def _derivative_errors(traj, duration, n=20001):
+    """Max |d/dt x - x'| and |d/dt x' - x''| away from the acceleration steps, by central differences."""
+    t = np.linspace(0.0, duration, n)
+    x, v, a = (np.array([np.atleast_1d(traj.sample(tk)[j]) for tk in t]) for j in range(3))
+    dt = t[1] - t[0]
+    dx = (x[2:] - x[:-2]) / (2 * dt)
+    dv = (v[2:] - v[:-2]) / (2 * dt)
+    smooth = np.all(np.abs(a[2:] - a[:-2]) < 0.01 * np.max(np.abs(a)), axis=1)  # away from acceleration steps
+    return np.max(np.abs(dx - v[1:-1])), np.max(np.abs(dv - a[1:-1])[smooth]), v
+
+
+def test_trapezoidal_move_covers_the_distance_in_the_duration_at_the_given_acceleration():
+    from sync_control.core.trajectories import TrapezoidalMove
+    move = TrapezoidalMove(np.array([0.0, 0.1]), np.array([0.5, -0.2]), 4.0, 0.5)
+    x_end, v_end, _ = move.sample(4.0)
+    assert np.allclose(x_end, [0.5, -0.2]) and np.allclose(v_end, 0.0)
+    err_x, err_v, v = _derivative_errors(move, 4.0)
+    assert err_x < 1e-4 and err_v < 1e-6  # x' has kinks at the phase switches: O(a dt) there
+    # D = v (T - v / a) with v = (aT - sqrt(a^2 T^2 - 4 a D)) / 2: 0.1340 m/s for 0.5 m in 4 s at 0.5 m/s^2.
+    assert np.max(v[:, 0]) == pytest.approx((2.0 - np.sqrt(4.0 - 1.0)) / 2, rel=1e-6)
+    assert np.max(np.abs(np.array([move.sample(t)[2] for t in np.linspace(0, 4, 401)]))) == pytest.approx(0.5)
+
+
+def test_trapezoidal_move_refuses_an_acceleration_too_low_for_the_distance():
+    from sync_control.core.trajectories import TrapezoidalMove
+    with pytest.raises(ValueError, match="need accel >= 4"):
+        TrapezoidalMove(0.0, 1.0, 1.0, 0.5)
+
+
+def test_cubic_move_rests_at_both_ends_and_peaks_at_mid_time():
+    from sync_control.core.trajectories import CubicMove
+    move = CubicMove(np.radians([73.334, 60.333]), np.radians([90.0, 63.609]), 3.0)
+    x, v, _ = move.sample(1.5)
+    assert np.allclose(x, np.radians([(73.334 + 90) / 2, (60.333 + 63.609) / 2]))
+    assert np.allclose(v, 1.5 * np.radians([90 - 73.334, 63.609 - 60.333]) / 3.0)  # 3D / 2T
+    err_x, err_v, _ = _derivative_errors(move, 3.0)
+    assert err_x < 1e-6 and err_v < 1e-5
+    assert np.allclose(move.sample(3.0)[1], 0.0) and np.allclose(move.sample(0.0)[1], 0.0)
+
+
+def test_exponential_approach_is_book_5_33():
+    from sync_control.core.trajectories import ExponentialApproach
+    move = ExponentialApproach(np.array([1.0, 2.0]), np.array([1.5, 1.0]), 1.0)
+    x, v, a = move.sample(0.7)
+    decay = np.exp(-0.7)
+    assert np.allclose(x, [1.0 + 0.5 * (1 - decay), 2.0 - (1 - decay)])
+    assert np.allclose(v, [0.5 * decay, -decay]) and np.allclose(a, [-0.5 * decay, decay])
+
+
+def test_waypoint_plan_gives_each_agent_its_knots_and_coupling():
+    from sync_control.core.plan import build_plan
+    plan = build_plan({"kind": "waypoints", "profile": {"kind": "trapezoidal", "accel": 0.5},
+                       "times": [[0, 4], [0, 2, 4]], "points": [[0, 0.5], [0, 0.3, 0]], "coupling": [1, 2]},
+                      [0.0, 0.0])
+    assert plan.n == 2
+    assert plan.desired(2, 2.0).x == pytest.approx([0.3]) and plan.desired(2, 2.0).x_dot == pytest.approx([0.0])
+    assert plan.desired(2, 3.0).x_dot[0] < 0.0 < plan.desired(1, 3.0).x_dot[0]
+    assert plan.desired(2, 1.0).c == pytest.approx([2.0])
+
+
+@pytest.mark.parametrize("config, message", [
+    ({"profile": {"kind": "spline"}}, "plan.profile.kind"),
+    ({"profile": {"kind": "trapezoidal"}, "points": [[0, 1], [0, 1]], "times": [0, 1]}, "plan.profile.accel"),
+    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0]}, "plan.times"),
+    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, [1, 2]]], "times": [0, 1]}, "plan.points.1"),
+    ({"profile": {"kind": "exponential", "time_constant": 1.0}, "points": [[0, 1, 2], [0, 1, 2]]}, "exactly 2 knots"),
+    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0, 1], "coupling": [1, 0]}, "plan.coupling.1"),
+])
+def test_waypoint_plan_errors_name_the_field(config, message):
+    from sync_control.core.plan import build_plan
+    with pytest.raises(ValueError, match=message):
+        build_plan({"kind": "waypoints", **config}, [0.0, 0.0])

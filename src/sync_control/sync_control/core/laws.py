@@ -26,6 +26,8 @@ class SynchronizationLaw(ABC):
 
     name: ClassVar[str]
     parameters: ClassVar[tuple[ParameterSpec, ...]]
+    # Laws that need the plant model and the control period take keyword arguments dt and model.
+    uses_model: ClassVar[bool] = False
 
     def __init__(self, index: int, topology: RingTopology, n_dof: int = 1, gains: dict | None = None):
         self.index = index
@@ -173,12 +175,29 @@ LAWS: dict[str, type[SynchronizationLaw]] = {
 }
 
 
-def build_law(name: str, index: int, topology: RingTopology, n_dof: int, gains: dict) -> SynchronizationLaw:
-    """The law `name` for agent `index` with `gains`; raises ValueError naming what is wrong."""
+def build_law(name: str, index: int, topology: RingTopology, n_dof: int, gains: dict, *,
+              dt: float | None = None, model=None) -> SynchronizationLaw:
+    """The law `name` for agent `index` with `gains`; raises ValueError naming what is wrong.
+
+    Laws with `uses_model` (Ch.4-5) also need the control period `dt` (s) and a
+    `manipulator_laws.ManipulatorModel`; the others ignore both.
+    """
     law = LAWS.get(name)
     if law is None:
         raise ValueError(f"law.name: {name!r} is not one of {', '.join(sorted(LAWS))}")
+    extra = {}
+    if law.uses_model:
+        if model is None:
+            raise ValueError(f"law.model: law {name} needs a model (regressor, task, theta)")
+        if dt is None or not dt > 0:
+            raise ValueError(f"dt: law {name} needs the control period dt > 0, got {dt!r}")
+        extra = {"dt": dt, "model": model}
     try:
-        return law(index, topology, n_dof, gains)
+        return law(index, topology, n_dof, gains, **extra)
     except ValueError as err:
         raise ValueError(f"law.gains (agent {index}): {err}") from None
+
+
+# The Ch.4-5 laws register themselves in LAWS; their module imports this one's base class, so it
+# is imported last (in either import order LAWS ends up complete).
+from . import manipulator_laws  # noqa: E402,F401

@@ -84,3 +84,20 @@ class Gains:
 
     def as_dict(self) -> dict[str, list[float]]:
         return {name: getattr(self, name).tolist() for name in self._specs}
+
+
+def ring_uniform_mismatch(values: dict[int, dict[str, np.ndarray]]) -> str | None:
+    """Which ring-uniform gain differs between agents, as one line, or None if all agree.
+
+    `values` maps agent index -> {gain name: value (one, or one per DOF)}; a scalar equals a
+    per-DOF value whose entries are all that scalar.
+    """
+    agents = sorted(values)
+    for name in sorted(values[agents[0]]) if agents else ():
+        first = np.atleast_1d(values[agents[0]][name])
+        for i in agents[1:]:
+            other = np.atleast_1d(values[i][name])
+            if first.shape != other.shape and 1 not in (first.size, other.size) or not np.all(first == other):
+                listing = ", ".join(f"agent {j}: {np.atleast_1d(values[j][name]).tolist()}" for j in agents)
+                return f"{name} differs ({listing})"
+    return None

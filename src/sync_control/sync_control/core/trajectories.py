@@ -153,3 +153,135 @@ class RestToRest:
         a_now = a + j * d
         u = self._dir
         return self.start + u * s_now, u * v_now, u * a_now
+
+
+def _positive(owner: str, name: str, value) -> float:
+    if isinstance(value, bool) or not (isinstance(value, Real) and math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{owner}.{name} must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+class _TimedMove:
+    """A rest-to-rest move over [0, duration]: at start before it, at target after it.
+
+    Subclasses give the motion inside, `_moving(t)` for 0 < t < duration.
+    """
+
+    def __init__(self, start, target, duration: float):
+        self.start, self.target = _endpoints(start, target)
+        self._duration = _positive(type(self).__name__, "duration", duration)
+        self._zero = _zero_like(self.start)
+
+    @property
+    def duration(self) -> float:
+        return self._duration
+
+    def sample(self, t: float):
+        if t >= self._duration:
+            return self.target, self._zero, self._zero
+        if t <= 0.0:
+            return self.start, self._zero, self._zero
+        return self._moving(t)
+
+
+class TrapezoidalMove(_TimedMove):
+    """Rest-to-rest move of given duration T with a trapezoidal velocity (book Ch.4, Fig 4.3).
+
+    The book's CNC command is "a trapezoidal signal defined by the acceleration and the distance":
+    each DOF accelerates at +a to its cruise speed v, cruises, and decelerates at -a, covering
+    D = v (T - v / a), so v = (a T - sqrt(a^2 T^2 - 4 a |D|)) / 2, which needs a T^2 >= 4 |D|.
+    """
+
+    def __init__(self, start, target, duration: float, accel: float):
+        super().__init__(start, target, duration)
+        a = _positive("TrapezoidalMove", "accel", accel)
+        delta = np.asarray(self.target - self.start, dtype=float)
+        distance = np.abs(delta)
+        discriminant = a * a * self._duration ** 2 - 4.0 * a * distance
+        if np.any(discriminant < 0.0):
+            needed = 4.0 * float(np.max(distance)) / self._duration ** 2
+            raise ValueError(f"TrapezoidalMove: accel {a} cannot cover {float(np.max(distance))} in "
+                             f"{self._duration} s; need accel >= {needed:.6g}")
+        cruise = 0.5 * (a * self._duration - np.sqrt(discriminant))
+        self._accel = np.sign(delta) * a
+        self._t_ramp = np.where(distance > 0.0, cruise / a, 0.0)
+        self._scalar = isinstance(self.start, float)
+
+    def _moving(self, t: float):
+        a, t_r, T = self._accel, self._t_ramp, self._duration
+        rising, falling = t < t_r, t > T - t_r
+        t_fall = T - t
+        acc = np.where(rising, a, np.where(falling, -a, 0.0))
+        vel = np.where(rising, a * t, np.where(falling, a * t_fall, a * t_r))
+        # Position from the start, or back from the target in the deceleration phase.
+        from_start = np.where(rising, 0.5 * a * t * t, a * t_r * (t - 0.5 * t_r))
+        pos = np.where(falling, self.target - 0.5 * a * t_fall * t_fall - self.start, from_start)
+        x = self.start + pos
+        if self._scalar:
+            return float(x), float(vel), float(acc)
+        return x, vel, acc
+
+
+class CubicMove(_TimedMove):
+    """Cubic-polynomial rest-to-rest joint move (book Ch.5 experiment, Table 5.1):
+
+        x^d(t) = x_0 + (x_f - x_0)(3 s^2 - 2 s^3),  s = t / T,
+
+    zero velocity at both ends (the acceleration steps at t = 0 and t = T).
+    """
+
+    def _moving(self, t: float):
+        T = self._duration
+        s = t / T
+        d = self.target - self.start
+        return (self.start + d * (s * s * (3.0 - 2.0 * s)), d * (6.0 * s * (1.0 - s) / T),
+                d * ((6.0 - 12.0 * s) / (T * T)))
+
+
+class ExponentialApproach:
+    """First-order approach to the target (book (5.33)): x^d = x_0 + (x_f - x_0)(1 - exp(-t / tau)).
+
+    The book uses tau = 1 s. It never arrives, so `duration` is infinite.
+    """
+
+    def __init__(self, start, target, time_constant: float = 1.0):
+        self.start, self.target = _endpoints(start, target)
+        self.time_constant = _positive("ExponentialApproach", "time_constant", time_constant)
+        self._delta = self.target - self.start
+        self._zero = _zero_like(self.start)
+
+    @property
+    def duration(self) -> float:
+        return math.inf
+
+    def sample(self, t: float):
+        if t < 0.0:  # at t = 0 it already moves: x^d'(0) = (x_f - x_0) / tau
+            return self.start, self._zero, self._zero
+        tau = self.time_constant
+        decay = math.exp(-t / tau)
+        d = self._delta
+        return self.start + d * (1.0 - decay), d * (decay / tau), d * (-decay / (tau * tau))
+
+
+class Waypoints:
+    """Moves through knots x_0, x_1, ... at times t_0 = 0 < t_1 < ...: one move per segment, then rest.
+
+    `move(start, target, duration)` builds each segment (e.g. a TrapezoidalMove or CubicMove), so
+    velocity is continuous (zero) at every knot.
+    """
+
+    def __init__(self, points, times, move):
+        if len(points) != len(times) or len(points) < 2:
+            raise ValueError(f"Waypoints: need >= 2 points and as many times, got {len(points)} and {len(times)}")
+        if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+            raise ValueError(f"Waypoints: times must start at 0 and increase, got {list(times)}")
+        self._times = [float(t) for t in times]
+        self._moves = [move(a, b, t1 - t0) for a, b, t0, t1 in zip(points, points[1:], self._times, self._times[1:])]
+
+    @property
+    def duration(self) -> float:
+        return self._times[-1]
+
+    def sample(self, t: float):
+        k = min(max(bisect_right(self._times, t) - 1, 0), len(self._moves) - 1)
+        return self._moves[k].sample(t - self._times[k])
