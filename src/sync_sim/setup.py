@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = "sync_sim"
@@ -9,7 +11,10 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        # Also under share/ so ROS tools find them by package path; the plants read the package data.
+        ("share/" + package_name + "/urdf", glob(package_name + "/urdf/*.urdf")),
     ],
+    package_data={package_name: ["urdf/*.urdf"]},
     install_requires=["setuptools"],
     zip_safe=True,
     description="Plant models (motion axes, Pinocchio manipulators), the sim node and fault injection.",

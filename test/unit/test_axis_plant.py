@@ -71,10 +71,10 @@ def test_float_state_gives_the_same_acceleration_as_a_float():
 
 def test_saturation_applies_to_command_plus_disturbance():
     axis = MotionAxis(make(gravity_load_kg=0.0))
-    assert axis.applied_current(100.0) == 6.0
-    assert axis.applied_current(-100.0) == -6.0
-    assert axis.applied_current(6.0, 1.0) == 6.0           # the offset cannot exceed the drive
-    assert axis.applied_current(6.0, -1.0) == 5.0           # but it can pull a saturated command
+    assert axis.applied_effort(100.0) == 6.0
+    assert axis.applied_effort(-100.0) == -6.0
+    assert axis.applied_effort(6.0, 1.0) == 6.0           # the offset cannot exceed the drive
+    assert axis.applied_effort(6.0, -1.0) == 5.0           # but it can pull a saturated command
     assert axis.acceleration(0.0, 0.0, 0.0, 100.0) == pytest.approx(6.0 / axis.params.H)
 
 

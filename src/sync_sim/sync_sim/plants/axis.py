@@ -43,6 +43,11 @@ class AxisParameters:
     coulomb_velocity_rad_s: float  # smoothing width v_s of tanh(x'/v_s)
     gravity_load_kg: float = 0.0  # mass lifted by a vertical axis; 0 for a horizontal one
     current_limit_A: float = math.inf  # drive peak current; inf for an ideal drive
+    # State coordinate: "motor_rad" (the motor angle, book Ch.3) or "carriage_m" (the carriage
+    # position, book Ch.4's table in mm); the effort unit stays that of torque_constant.
+    position_unit: str = "motor_rad"
+
+    POSITION_UNITS: ClassVar[tuple[str, ...]] = ("motor_rad", "carriage_m")
 
     # Per field: (lower bound, whether the bound itself is allowed, whether inf is allowed).
     _RANGES: ClassVar[dict[str, tuple[float, bool, bool]]] = {
@@ -59,7 +64,12 @@ class AxisParameters:
     }
 
     def __post_init__(self) -> None:
+        if self.position_unit not in self.POSITION_UNITS:
+            raise ValueError(f"AxisParameters.position_unit must be one of {', '.join(self.POSITION_UNITS)}, "
+                             f"got {self.position_unit!r}")
         for f in fields(self):
+            if f.name not in self._RANGES:
+                continue
             low, low_ok, inf_ok = self._RANGES[f.name]
             value = getattr(self, f.name)
             allowed = f"{'[' if low_ok else '('}{low:g}, inf{']' if inf_ok else ')'}"
@@ -86,14 +96,19 @@ class AxisParameters:
                 + self.load_mass_kg * self.screw_ratio_m_per_rad ** 2)
 
     @property
+    def motor_rad_per_unit(self) -> float:
+        """Motor radians per state unit: 1, or 2 pi / lead for carriage metres."""
+        return 1.0 if self.position_unit == "motor_rad" else 1.0 / self.screw_ratio_m_per_rad
+
+    @property
     def H(self) -> float:
-        """Inertia H_i of (3.17) in current units, J / K_t (A s^2/rad)."""
-        return self.reflected_inertia_kgm2 / self.torque_constant_Nm_per_A
+        """Inertia H_i of (3.17) in effort units, J k / K_t (A s^2/rad for k = 1 motor rad per unit)."""
+        return self.reflected_inertia_kgm2 * self.motor_rad_per_unit / self.torque_constant_Nm_per_A
 
     @property
     def C(self) -> float:
-        """Viscous coefficient C_i of (3.17) in current units, b / K_t (A s/rad)."""
-        return self.viscous_Nms_per_rad / self.torque_constant_Nm_per_A
+        """Viscous coefficient C_i of (3.17) in effort units, b k / K_t (A s/rad for k = 1)."""
+        return self.viscous_Nms_per_rad * self.motor_rad_per_unit / self.torque_constant_Nm_per_A
 
     @property
     def G(self) -> float:
@@ -119,11 +134,11 @@ class MotionAxis:
         self._c = params.C
         self._g = params.G
         self._f_c = params.F_c
-        self._inv_v_s = 1.0 / params.coulomb_velocity_rad_s
+        self._inv_v_s = params.motor_rad_per_unit / params.coulomb_velocity_rad_s
         self._limit = params.current_limit_A
 
-    def applied_current(self, tau, disturbance=0.0) -> float:
-        """sat(tau + d) in A: what the drive actually delivers."""
+    def applied_effort(self, tau, disturbance=0.0) -> float:
+        """sat(tau + d) in A: the current the drive actually delivers."""
         u = _scalar(tau) + _scalar(disturbance)
         return min(max(u, -self._limit), self._limit)
 
@@ -138,7 +153,7 @@ class MotionAxis:
         """
         is_array = isinstance(v, np.ndarray)
         vel = v.item() if is_array else v
-        u = self.applied_current(tau, disturbance)
+        u = self.applied_effort(tau, disturbance)
         friction = self._c * vel + self._f_c * math.tanh(vel * self._inv_v_s)
         acc = (u - self._g - friction) * self._inv_h
         if not is_array:
@@ -228,3 +243,43 @@ def ch3_pcb_drill_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters
         axis(0.4, 9.0, 4, 2.5e-4, 0.0),
         axis(0.2, 3.0, 2, 2.0e-4, 3.0),
     )
+
+
+def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
+    """The x and y axes of the book's Ch.4 CNC turret punch / plasma cutter table (Sec 4.4).
+
+    The book gives the motor (Table 4.1: Sanyo Denki P50B08100DXS, 1 kW, rotor 2.651e-4 kg m^2,
+    rated 3.18 N m) and the table (600 x 600 mm); the rest is chosen once, from catalogue-typical
+    data, never fitted to a controller result:
+
+    ===================  =====================  =================================================
+    quantity             x / y                  reasoning
+    ===================  =====================  =================================================
+    state                carriage position, m   the book's errors and path are in mm
+    effort               motor torque, N m      the gains are in N m s/rad, N m/rad s (Sec 4.4):
+                                                the controller commands torque and the drive's
+                                                current loop (taken as ideal) divides by K_t =
+                                                0.553 N m/A, so K_t = 1 here makes effort = torque
+    torque limit         9.5 N m                drive peak = 3 x rated 3.18 N m
+    rotor inertia        2.651e-4 kg m^2        Table 4.1
+    screw                lead 10 mm, d 25 mm,   a 600 mm stroke plus nut and bearing lengths
+                         L 0.9 m (2.7e-4 kg m^2)
+    moved mass           100 / 40 kg            y: sheet clamp carriage with a sheet; x: the
+                                                table carrying the y axis, its motor and screw
+    Coulomb torque       0.15 / 0.10 N m        seals, nut preload and four guide blocks
+    viscous              1.0e-3 Nms/rad         grease drag at ~80 rad/s (0.13 m/s)
+    v_s                  0.1 rad/s              presliding width at the motor (0.16 mm/s)
+    ===================  =====================  =================================================
+
+    H = 0.50 / 0.40 N m s^2/m, so the book's k_r = 100 gives k_r / H = 200-250 /s: the law needs a
+    control period well below 2 H / k_r = 8 ms (README: why we run it at 1 kHz, not the book's 100 Hz).
+    """
+    screw_inertia = _steel_shaft_inertia_kgm2(0.025, 0.9)
+
+    def axis(load_kg: float, coulomb_Nm: float) -> AxisParameters:
+        return AxisParameters(
+            rotor_inertia_kgm2=2.651e-4, load_mass_kg=load_kg, screw_lead_m=0.010,
+            screw_inertia_kgm2=screw_inertia, torque_constant_Nm_per_A=1.0, viscous_Nms_per_rad=1.0e-3,
+            coulomb_Nm=coulomb_Nm, coulomb_velocity_rad_s=0.1, current_limit_A=9.5, position_unit="carriage_m")
+
+    return axis(100.0, 0.15), axis(40.0, 0.10)

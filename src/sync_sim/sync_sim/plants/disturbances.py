@@ -1,7 +1,12 @@
-"""Injected effort disturbances d_i(t) added to an agent's command before the drive saturates.
+"""Injected disturbances: effort pulses d_i(t) and end-effector force pulses f_i(t).
 
-The book's Fig 3.11/3.12 experiment adds +1 A to the current command of axis 3 from 90 to 130 ms:
+An effort pulse is added to an agent's command before the drive saturates. The book's Fig
+3.11/3.12 experiment adds +1 A to the current command of axis 3 from 90 to 130 ms:
 ``EffortPulse(agent=3, start_s=0.090, end_s=0.130, amplitude=1.0)``.
+
+A force pulse pushes on a frame of an arm (the book's Ch.5 Figs 5.14-5.17 push robot 1 during
+0.5 <= t < 0.75 s; magnitude and direction are not given): the plant maps it to joint torque
+J_v(q)^T f, outside the drive's saturation since it is not the drive's doing.
 """
 from __future__ import annotations
 
@@ -26,15 +31,7 @@ class EffortPulse:
     amplitude: float | Sequence[float]
 
     def __post_init__(self) -> None:
-        if isinstance(self.agent, bool) or not isinstance(self.agent, int) or self.agent < 1:
-            raise ValueError(f"EffortPulse.agent must be a ring index >= 1, got {self.agent!r}")
-        for name in ("start_s", "end_s"):
-            if not _finite(getattr(self, name)):
-                raise ValueError(f"EffortPulse.{name} must be a finite time in s, "
-                                 f"got {getattr(self, name)!r}")
-        if not self.end_s > self.start_s:
-            raise ValueError(f"EffortPulse.end_s must be > start_s = {self.start_s!r}, "
-                             f"got {self.end_s!r}")
+        _check_window(self)
         per_dof = np.ndim(self.amplitude) > 0
         values = tuple(self.amplitude) if per_dof else (self.amplitude,)
         if not values or not all(_finite(a) for a in values):
@@ -47,6 +44,47 @@ class EffortPulse:
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
         return self.start_s <= t < self.end_s
+
+
+@dataclass(frozen=True)
+class ForcePulse:
+    """A constant force on a frame of one arm over the window start_s <= t < end_s.
+
+    agent is the 1-based ring index; force is (fx, fy, fz) in N in the arm's world-aligned axes
+    (the URDF root frame's orientation); frame names the frame whose origin it acts on, None for
+    the arm's end-effector frame.
+    """
+
+    agent: int
+    start_s: float
+    end_s: float
+    force: Sequence[float]
+    frame: str | None = None
+
+    def __post_init__(self) -> None:
+        _check_window(self)
+        values = tuple(self.force) if np.ndim(self.force) == 1 else ()
+        if len(values) != 3 or not all(_finite(f) for f in values):
+            raise ValueError(f"ForcePulse.force must be 3 finite numbers [fx, fy, fz] in N, got {self.force!r}")
+        if self.frame is not None and not isinstance(self.frame, str):
+            raise ValueError(f"ForcePulse.frame must be a frame name, got {self.frame!r}")
+        object.__setattr__(self, "force", tuple(float(f) for f in values))
+
+    def active(self, t: float) -> bool:
+        """Whether t lies in the window [start_s, end_s)."""
+        return self.start_s <= t < self.end_s
+
+
+def _check_window(pulse) -> None:
+    """The fields both pulses share: a ring index >= 1 and a finite window with end > start."""
+    name = type(pulse).__name__
+    if isinstance(pulse.agent, bool) or not isinstance(pulse.agent, int) or pulse.agent < 1:
+        raise ValueError(f"{name}.agent must be a ring index >= 1, got {pulse.agent!r}")
+    for field in ("start_s", "end_s"):
+        if not _finite(getattr(pulse, field)):
+            raise ValueError(f"{name}.{field} must be a finite time in s, got {getattr(pulse, field)!r}")
+    if not pulse.end_s > pulse.start_s:
+        raise ValueError(f"{name}.end_s must be > start_s = {pulse.start_s!r}, got {pulse.end_s!r}")
 
 
 def disturbance_at(pulses: Iterable[EffortPulse], agent: int, t: float, n_dof: int) -> np.ndarray:

@@ -1,0 +1,301 @@
+"""Serial manipulators as plants: Pinocchio models built from URDF (book Ch.5, (5.1)).
+
+Each arm obeys, in joint coordinates q (rad for revolute joints, m for prismatic ones),
+
+    M(q) q'' + C(q, q') q' + g(q) + F_v q' + F_c tanh(q' / v_s) = sat(tau + d(t)) + J(q)^T f_ext(t),
+
+the book's (5.1) H(q) q'' + C(q, q') q' + F(q, q') = tau with F split into gravity g(q), viscous
+friction F_v = diag(viscous) and Coulomb friction F_c = diag(coulomb) smoothed over the velocity
+width v_s (tanh, so the right-hand side stays Lipschitz for the fixed-step integrators). tau is
+the controller's joint torque, d an injected joint-torque offset (an `EffortPulse`), sat() the
+per-joint torque limit of the drives (unlimited by default) and f_ext a force on a frame of the
+arm, expressed in world-aligned axes, mapped to joint torque through the linear rows J_v of that
+frame's LOCAL_WORLD_ALIGNED Jacobian (virtual work, f . dp = (J_v^T f) . dq).
+
+q'' comes from the articulated-body algorithm (`pinocchio.aba`, Featherstone, *Rigid Body Dynamics
+Algorithms*, 2008, Table 7.1) with the friction and external torques folded into its torque
+argument: q'' = ABA(q, q', sat(tau + d) - F_v q' - F_c tanh(q'/v_s) + J_v^T f).
+
+A payload is a rigid body (mass m, centre of mass at `offset` in a named frame, rotational inertia
+about that centre in the frame's axes) added to the inertia of the link carrying the frame
+(`model.inertias[parent joint] += placement.act(I_payload)`). It is a plant property: the URDF
+published as robot_description is the arm without it, so an adaptive controller has something to
+learn.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .axis import STANDARD_GRAVITY_M_S2
+
+URDF_PACKAGE = "sync_sim"
+URDF_DIR = "urdf"
+DEFAULT_GRAVITY = (0.0, 0.0, -STANDARD_GRAVITY_M_S2)
+
+
+def shipped_urdfs() -> list[str]:
+    """Names (without .urdf) of the URDF files installed with the package."""
+    folder = resources.files(URDF_PACKAGE) / URDF_DIR
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".urdf"))
+
+
+def read_urdf(name_or_path: str) -> str:
+    """The XML of a shipped URDF (by name, e.g. 'planar_2link') or of a .urdf file (by path).
+
+    A relative path is taken from the current working directory.
+    """
+    if not isinstance(name_or_path, str) or not name_or_path:
+        raise ValueError(f"urdf: a shipped URDF name ({', '.join(shipped_urdfs())}) or a path to a .urdf "
+                         f"file, got {name_or_path!r}")
+    shipped = resources.files(URDF_PACKAGE) / URDF_DIR / f"{name_or_path}.urdf"
+    if shipped.is_file():
+        return shipped.read_text()
+    path = Path(name_or_path)
+    try:
+        return path.read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValueError(f"urdf: {name_or_path!r} is neither a shipped URDF ({', '.join(shipped_urdfs())}) "
+                         f"nor a readable file ({err.__class__.__name__})") from None
+
+
+def _positive_list(values, name: str, n: int | None = None) -> list[float]:
+    ok = isinstance(values, Sequence) and not isinstance(values, str) and len(values) > 0
+    ok = ok and (n is None or len(values) == n)
+    ok = ok and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+                    for x in values)
+    if not ok:
+        count = f"{n}" if n is not None else "one or more"
+        raise ValueError(f"{name}: need {count} finite number(s) > 0, got {values!r}")
+    return [float(x) for x in values]
+
+
+def _check_name(value, name: str) -> str:
+    if not isinstance(value, str) or not value.replace("_", "").isalnum():
+        raise ValueError(f"{name}: need a name of letters, digits and '_', got {value!r}")
+    return value
+
+
+def planar_arm_urdf(lengths: Sequence[float], masses: Sequence[float], name: str = "planar_arm",
+                    tool_frame: str = "tool") -> str:
+    """URDF of a planar serial arm of uniform thin rods, all joints revolute about z.
+
+    Link j is a rod of length l_j and mass m_j along its x axis, centre of mass at l_j / 2, inertia
+    about the centre diag(0, m_j l_j^2 / 12, m_j l_j^2 / 12) (thin rod), so about its joint
+    m_j l_j^2 / 3 as the book's (5.34) uses. Joint j+1 sits at the tip of link j; a fixed frame
+    `tool_frame` marks the tip of the last link. The arm moves in the x-y plane, so the default
+    gravity (along -z) does no work; a gravity vector in the plane gives the vertical-plane arm.
+    The joint limits are there because URDF requires them on revolute joints; the plant ignores
+    them (its torque limit is a plant option).
+    """
+    lengths = _positive_list(lengths, "lengths")
+    masses = _positive_list(masses, "masses", len(lengths))
+    _check_name(name, "name")
+    _check_name(tool_frame, "tool_frame")
+    lines = ['<?xml version="1.0"?>',
+             f"<!-- Generated by sync_sim.plants.arm.planar_arm_urdf(lengths={lengths}, masses={masses}, "
+             f"name={name!r}, tool_frame={tool_frame!r}). -->",
+             f'<robot name="{name}">',
+             '  <link name="base_link"/>']
+    parent, x_joint = "base_link", 0.0
+    for j, (l, m) in enumerate(zip(lengths, masses), start=1):
+        i_perp = m * l * l / 12.0
+        lines += [
+            f'  <joint name="joint_{j}" type="revolute">',
+            f'    <parent link="{parent}"/>',
+            f'    <child link="link_{j}"/>',
+            f'    <origin xyz="{x_joint!r} 0 0" rpy="0 0 0"/>',
+            '    <axis xyz="0 0 1"/>',
+            '    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000" velocity="100"/>',
+            '  </joint>',
+            f'  <link name="link_{j}">',
+            '    <inertial>',
+            f'      <origin xyz="{l / 2.0!r} 0 0" rpy="0 0 0"/>',
+            f'      <mass value="{m!r}"/>',
+            f'      <inertia ixx="0" ixy="0" ixz="0" iyy="{i_perp!r}" iyz="0" izz="{i_perp!r}"/>',
+            '    </inertial>',
+            '    <visual>',
+            f'      <origin xyz="{l / 2.0!r} 0 0" rpy="0 1.5707963267948966 0"/>',
+            f'      <geometry><cylinder radius="0.015" length="{l!r}"/></geometry>',
+            '    </visual>',
+            '  </link>']
+        parent, x_joint = f"link_{j}", l
+    lines += [f'  <joint name="{tool_frame}_joint" type="fixed">',
+              f'    <parent link="{parent}"/>',
+              f'    <child link="{tool_frame}"/>',
+              f'    <origin xyz="{x_joint!r} 0 0" rpy="0 0 0"/>',
+              '  </joint>',
+              f'  <link name="{tool_frame}"/>',
+              '</robot>', '']
+    return "\n".join(lines)
+
+
+def _finite_vector(value, name: str, n: int) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        a = np.array([np.nan])
+    if isinstance(value, (bool, str)) or a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: need {n} finite numbers, got {value!r}")
+    return a
+
+
+def _per_joint(value, name: str, n: int, default: float, positive: bool, inf_ok: bool) -> np.ndarray:
+    """One number for every joint or one per joint, each >= 0 (or > 0), inf only if inf_ok."""
+    allowed = f"{'(' if positive else '['}0, inf{']' if inf_ok else ')'}"
+    if value is None:
+        return np.full(n, default)
+    scalar = isinstance(value, (int, float)) and not isinstance(value, bool)
+    try:
+        a = np.full(n, float(value)) if scalar else np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        a = np.array([np.nan])
+    bad = (isinstance(value, (bool, str)) or a.shape != (n,) or np.any(np.isnan(a))
+           or (not inf_ok and not np.all(np.isfinite(a))) or np.any(a < 0) or (positive and np.any(a == 0)))
+    if bad:
+        raise ValueError(f"{name}: need one number or {n} numbers in {allowed}, got {value!r}")
+    return a
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A rigid body carried by the arm: mass (kg) with its centre at `offset` (m) in `frame`.
+
+    inertia is (ixx, iyy, izz, ixy, ixz, iyz) in kg m^2 about the centre of mass, in the frame's
+    axes; all zero (the default) makes a point mass.
+    """
+
+    mass: float
+    frame: str = "tool"
+    offset: Sequence[float] = (0.0, 0.0, 0.0)
+    inertia: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        m = self.mass
+        if isinstance(m, bool) or not isinstance(m, (int, float)) or not math.isfinite(m) or m <= 0:
+            raise ValueError(f"payload.mass: need a finite number in (0, inf) kg, got {m!r}")
+        if not isinstance(self.frame, str):
+            raise ValueError(f"payload.frame: need a frame name, got {self.frame!r}")
+        offset = _finite_vector(self.offset, "payload.offset", 3)
+        ixx, iyy, izz, ixy, ixz, iyz = _finite_vector(self.inertia, "payload.inertia", 6)
+        rotational = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        principal = np.linalg.eigvalsh(rotational)
+        tol = 1e-12 * max(1.0, float(np.abs(principal).max()))
+        # A real body: positive semi-definite, and each principal moment at most the sum of the others.
+        if principal[0] < -tol or principal[2] > principal[0] + principal[1] + tol:
+            raise ValueError(f"payload.inertia: (ixx, iyy, izz, ixy, ixz, iyz) is not the inertia of a real "
+                             f"body (principal moments {principal.tolist()}), got {list(self.inertia)!r}")
+        object.__setattr__(self, "mass", float(m))
+        object.__setattr__(self, "offset", tuple(offset.tolist()))
+        object.__setattr__(self, "inertia", tuple(float(x) for x in self.inertia))
+
+    def spatial_inertia(self) -> pin.Inertia:
+        """The payload's spatial inertia expressed in its frame."""
+        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
+        rotational = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        return pin.Inertia(self.mass, np.array(self.offset), rotational)
+
+
+class Manipulator:
+    """A fixed-base serial arm as a plant: state q, v (one entry per joint), effort in N m (or N).
+
+    Keyword arguments are the scenario's plant fields (their names are in the ValueErrors):
+    gravity True (9.80665 m/s^2 along -z of the base), False (none) or a 3-vector in m/s^2;
+    viscous F_v (N m s/rad) and coulomb F_c (N m), one number or one per joint, >= 0;
+    coulomb_velocity v_s > 0 (rad/s); torque_limit in (0, inf], default inf; payload a `Payload`;
+    ee_frame the end-effector frame that force disturbances act on by default.
+    """
+
+    def __init__(self, urdf_xml: str, *, gravity=True, viscous=None, coulomb=None, coulomb_velocity=0.05,
+                 torque_limit=None, payload: Payload | None = None, ee_frame: str = "tool"):
+        try:
+            model = pin.buildModelFromXML(urdf_xml)
+        except (ValueError, RuntimeError, TypeError):
+            raise ValueError("urdf: not a valid URDF model (the parser's message is above)") from None
+        if model.nv < 1 or model.nq != model.nv:
+            raise ValueError(f"urdf: robot {model.name!r} needs revolute or prismatic joints only "
+                             f"(nq = {model.nq}, nv = {model.nv}; continuous and floating joints are not supported)")
+        self.urdf_xml = urdf_xml
+        self.model = model
+        self.n_dof = model.nv
+        self.joint_names = tuple(model.names[1:])
+        if gravity is True:
+            g = np.array(DEFAULT_GRAVITY)
+        elif gravity is False:
+            g = np.zeros(3)
+        else:
+            g = _finite_vector(gravity, "gravity", 3)
+        model.gravity = pin.Motion(g, np.zeros(3))
+        n = self.n_dof
+        self.viscous = _per_joint(viscous, "viscous", n, 0.0, positive=False, inf_ok=False)
+        self.coulomb = _per_joint(coulomb, "coulomb", n, 0.0, positive=False, inf_ok=False)
+        vs = coulomb_velocity
+        if isinstance(vs, bool) or not isinstance(vs, (int, float)) or not math.isfinite(vs) or vs <= 0:
+            raise ValueError(f"coulomb_velocity: need a finite number in (0, inf) rad/s, got {vs!r}")
+        self.coulomb_velocity = float(vs)
+        self.torque_limit = _per_joint(torque_limit, "torque_limit", n, math.inf, positive=True, inf_ok=True)
+        self.ee_frame = ee_frame
+        self.ee_frame_id = self.frame_id(ee_frame, "ee_frame")
+        if payload is not None:
+            fid = self.frame_id(payload.frame, "payload.frame")
+            frame = model.frames[fid]
+            if frame.parentJoint == 0:
+                raise ValueError(f"payload.frame: {payload.frame!r} is fixed to the base; pick a frame on a moving link")
+            model.inertias[frame.parentJoint] = (model.inertias[frame.parentJoint]
+                                                 + frame.placement.act(payload.spatial_inertia()))
+        self.payload = payload
+        self.data = model.createData()
+        # Hot-path constants: which terms exist, so absent ones cost nothing.
+        self._viscous_on = bool(np.any(self.viscous))
+        self._coulomb_on = bool(np.any(self.coulomb))
+        self._inv_vs = 1.0 / self.coulomb_velocity
+        self._limited = bool(np.any(np.isfinite(self.torque_limit)))
+        self._neg_limit = -self.torque_limit
+
+    def frame_id(self, name: str, field: str = "frame") -> int:
+        """Pinocchio's index of a frame (link or joint name); ValueError naming `field` if absent."""
+        if isinstance(name, str) and self.model.existFrame(name):
+            return self.model.getFrameId(name)
+        frames = ", ".join(f.name for f in self.model.frames if f.name != "universe")
+        raise ValueError(f"{field}: {name!r} is not a frame of {self.model.name!r}; frames: {frames}")
+
+    def applied_effort(self, tau, disturbance=0.0) -> np.ndarray:
+        """sat(tau + d) per joint: the torque the drives deliver (a new array)."""
+        u = np.add(tau, disturbance)
+        if self._limited:
+            np.minimum(u, self.torque_limit, out=u)
+            np.maximum(u, self._neg_limit, out=u)
+        return u
+
+    def force_torque(self, q: np.ndarray, frame_id: int, force) -> np.ndarray:
+        """J_v(q)^T f: the joint torque of a world-aligned force f (N) applied at the frame's origin."""
+        jac = pin.computeFrameJacobian(self.model, self.data, q, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return jac[:3].T @ force
+
+    def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau, disturbance=0.0, forces=()) -> np.ndarray:
+        """q'' (a new array) from ABA with friction and external torques folded into tau.
+
+        tau and disturbance are joint torques (arrays of n_dof, or a number for d); forces is a
+        sequence of (frame_id, f) pairs, f a world-aligned 3-vector in N. t is unused (the arm is
+        time-invariant; the caller holds tau, d and f over the control period) but part of the
+        plant interface.
+        """
+        u = self.applied_effort(tau, disturbance)
+        if self._viscous_on:
+            u -= self.viscous * v
+        if self._coulomb_on:
+            u -= self.coulomb * np.tanh(v * self._inv_vs)
+        for frame_id, force in forces:
+            u += self.force_torque(q, frame_id, force)
+        return pin.aba(self.model, self.data, q, v, u)
+
+    def energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """Kinetic plus potential energy, 1/2 v^T M(q) v + U(q) (J), with the plant's gravity."""
+        return (pin.computeKineticEnergy(self.model, self.data, q, v)
+                + pin.computePotentialEnergy(self.model, self.data, q))
