@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Lockstep speed of the graph for n = 3 and n = 6 axis agents, and the in-process reference, in one run.
+# Lockstep speed of the graph (3 and 6 axes, 4 arms) and the in-process reference, and the plant cost, in one run.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BOOTSTRAP_QUIET=1 "$root/scripts/bootstrap.sh"

@@ -1,4 +1,5 @@
-"""Benchmark: lockstep steps/s of the graph (n = 3, 6) and of the in-process reference, one run.
+"""Benchmark, one run: lockstep steps/s of the graph and of the in-process reference for rings of
+n = 3 and 6 Ch.3 axes and for the four Ch.5 arms, and the sim's plant cost per step.
 
 Ratios measured in one run on one machine are what to compare; absolute numbers depend on load.
 """
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import yaml
 
+from sync_sim.bench_plants import ARM, us_per_step
+
 from .reference import run_reference
 from .scenario import validate
 
@@ -23,6 +26,12 @@ def ring_scenario(n: int, steps: int) -> dict:
     raw = yaml.safe_load((ROOT / "scenarios" / "ch3_tracking_sync.yaml").read_text())
     raw["agents"] = [{"kind": "axis", "plant": f"pcb_drill_{'xyz'[i % 3]}"} for i in range(n)]
     raw["plan"]["displacement"] = [6.28] * n
+    raw["duration"] = steps * raw["dt"]
+    return raw
+
+
+def four_arms_scenario(steps: int) -> dict:
+    raw = yaml.safe_load((ROOT / "scenarios" / "ch5_four_arms_sync.yaml").read_text())
     raw["duration"] = steps * raw["dt"]
     return raw
 
@@ -50,11 +59,16 @@ def main() -> int:
     rows = []
     for n in (3, 6):
         raw = ring_scenario(n, steps)
-        rows.append((n, graph_rate(raw), reference_rate(raw)))
-    print(f"{'n':>3s} {'graph steps/s':>14s} {'reference steps/s':>18s} {'graph/reference':>16s}")
-    for n, graph, ref in rows:
-        print(f"{n:3d} {graph:14.0f} {ref:18.0f} {graph / ref:16.3f}")
+        rows.append((f"{n} axes", graph_rate(raw), reference_rate(raw)))
+    arms = four_arms_scenario(2000)
+    rows.append(("4 arms", graph_rate(arms), reference_rate(arms)))
+    print(f"{'agents':>8s} {'graph steps/s':>14s} {'reference steps/s':>18s} {'graph/reference':>16s}")
+    for name, graph, ref in rows:
+        print(f"{name:>8s} {graph:14.0f} {ref:18.0f} {graph / ref:16.3f}")
     print(f"graph n=6 / n=3: {rows[1][1] / rows[0][1]:.2f}   (yardstick, minimal ring, EventsExecutor: 450/890 = 0.51)")
+    sim = arms.get("sim") or {}
+    cost = us_per_step([ARM] * 4, sim.get("integrator", "rk4"), sim.get("substeps", 4), arms["dt"], 2000)
+    print(f"sim plant cost, four arms ({sim.get('integrator', 'rk4')} x {sim.get('substeps', 4)}): {cost:.0f} us/step")
     return 0
 
 

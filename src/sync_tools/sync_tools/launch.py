@@ -12,6 +12,7 @@ stopped last with SIGINT so the bag is closed. Exit code 0 only if every node ex
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import os
 import signal
 import subprocess
@@ -22,15 +23,17 @@ from pathlib import Path
 import yaml
 
 from sync_control.ros.names import (CLOCK_TOPIC, RING_TOPIC, SIM_NODE, PLANNER_NODE, command_topic, controller_node,
-                                    desired_topic, state_topic, status_topic, sync_error_topic)
+                                    desired_topic, robot_description_topic, state_topic, status_topic,
+                                    sync_error_topic)
 
 from .scenario import Scenario, ScenarioError, load
 
 STOP_GRACE_S = 5.0
 
 
-def graph_topics(n: int) -> list[dict]:
-    """Every topic of an n-agent graph with its type (what --record records)."""
+def graph_topics(s: Scenario) -> list[dict]:
+    """Every topic of the scenario's graph with its type (what --record records)."""
+    n = s.n
     topics = [{"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
               {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"}]
     for node in [SIM_NODE, PLANNER_NODE] + [controller_node(i) for i in range(1, n + 1)]:
@@ -40,7 +43,25 @@ def graph_topics(n: int) -> list[dict]:
                    {"name": command_topic(i), "type": "sensor_msgs/msg/JointState"},
                    {"name": desired_topic(i), "type": "sync_msgs/msg/DesiredState"},
                    {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"}]
+    topics += [{"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
+               for i, plant in enumerate(s.plants(), start=1) if plant.robot_description is not None]
     return topics
+
+
+def recorded_run_dir(bag_dir: Path) -> Path:
+    """Where a recorded run's resolved scenario and parameter files go: `.<bag name>.run` beside it."""
+    return bag_dir.parent / f".{bag_dir.name}.run"
+
+
+def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
+    """The topics whose name matches one of the fnmatch `patterns` (all of them for None)."""
+    if patterns is None:
+        return topics
+    for pattern in patterns:
+        if not any(fnmatch.fnmatchcase(t["name"], pattern) for t in topics):
+            raise ValueError(f"--topics {pattern!r}: matches no topic of this graph; topics: "
+                             + ", ".join(t["name"] for t in topics))
+    return [t for t in topics if any(fnmatch.fnmatchcase(t["name"], p) for p in patterns)]
 
 
 def node_parameters(s: Scenario, scenario_file: Path, recording: bool) -> dict:
@@ -54,11 +75,15 @@ def node_parameters(s: Scenario, scenario_file: Path, recording: bool) -> dict:
                        "start_positions": [float(q) for q in s.initial_positions()]},
     }
     for i, plant in enumerate(s.plants(), start=1):
-        gains = {k: (v if isinstance(v, list) else float(v)) for k, v in s.gains(i).items()}
+        # Gains are double parameters: YAML integers (k_r: [80, 80, 100]) must not declare them as ints.
+        gains = {k: ([float(x) for x in v] if isinstance(v, list) else float(v)) for k, v in s.gains(i).items()}
+        model = s.law_model(i, plant)
         params[controller_node(i)] = {
             **common, "use_sim_time": True, "index": i, "n": s.n, "closed": s.topology.closed,
             "n_dof": plant.n_dof, "law": s.law_name, "lockstep_timeout": s.lockstep_timeout,
-            "stale_after_steps": s.stale_after_steps, "fault_policy": s.fault_policy, **gains}
+            "stale_after_steps": s.stale_after_steps, "fault_policy": s.fault_policy,
+            "robot_description": plant.robot_description or "",
+            "model": "" if model is None else yaml.safe_dump(model, default_flow_style=True).strip(), **gains}
     return {name: {"ros__parameters": p} for name, p in params.items()}
 
 
@@ -81,10 +106,12 @@ def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
 
 
 class Launch:
-    def __init__(self, scenario: Scenario, run_dir: Path, bag_dir: Path | None):
+    def __init__(self, scenario: Scenario, run_dir: Path, bag_dir: Path | None,
+                 record_topics: list[dict] | None = None):
         self.scenario = scenario
         self.run_dir = run_dir
         self.bag_dir = bag_dir
+        self.record_topics = graph_topics(scenario) if record_topics is None else record_topics
         self.procs: dict[str, subprocess.Popen] = {}
         self.interrupted = False
 
@@ -98,12 +125,17 @@ class Launch:
 
     def start_recorder(self) -> None:
         topics_file = self.run_dir / "topics.yaml"
-        topics_file.write_text(yaml.safe_dump(graph_topics(self.scenario.n)))
+        every = graph_topics(self.scenario)
+        topics_file.write_text(yaml.safe_dump(every))
+        # Every node waits for the recorder on each of its publishers, so the recorder subscribes
+        # to all of them and only leaves the unselected ones out of the bag.
+        unselected = [t["name"] for t in every if t not in self.record_topics]
         ready = self.run_dir / "recorder.ready"
         ready.unlink(missing_ok=True)
         self.procs["recorder"] = subprocess.Popen(
             [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
-             "--topics-file", str(topics_file), "--ready-file", str(ready)])
+             "--topics-file", str(topics_file), "--ready-file", str(ready)]
+            + (["--match-only", *unselected] if unselected else []))
         deadline = time.monotonic() + 30.0
         while not ready.exists():
             if self.procs["recorder"].poll() is not None or time.monotonic() > deadline:
@@ -150,6 +182,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="launch.sh", description="Run a scenario as a ROS 2 node graph.")
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--record", metavar="DIR", help="record every topic to a rosbag2 MCAP directory DIR")
+    parser.add_argument("--topics", metavar="PATTERN", nargs="+",
+                        help="with --record: record only the graph topics matching these fnmatch patterns, "
+                             "e.g. '/agent_*/sync_error' (default: every topic)")
     parser.add_argument("--mode", choices=("lockstep", "realtime"), help="override the scenario's mode")
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                         help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)")
@@ -161,14 +196,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"launch: error: {err}", file=sys.stderr)
         return 2
     bag_dir = Path(args.record).resolve() if args.record else None
+    if args.topics and bag_dir is None:
+        print("launch: error: --topics: only allowed with --record DIR", file=sys.stderr)
+        return 2
+    try:
+        record_topics = select_topics(graph_topics(scenario), args.topics)
+    except ValueError as err:
+        print(f"launch: error: {err}", file=sys.stderr)
+        return 2
     if bag_dir is not None and bag_dir.exists() and any(bag_dir.iterdir()):
         print(f"launch: error: --record {bag_dir}: directory exists and is not empty", file=sys.stderr)
         return 2
     if bag_dir is not None:
-        run_dir = bag_dir.parent / f".{bag_dir.name}.run"
+        run_dir = recorded_run_dir(bag_dir)
     else:
         run_dir = Path(os.environ.get("SYNC_ROOT", ".")) / "runs" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    launch = Launch(scenario, run_dir, bag_dir)
+    launch = Launch(scenario, run_dir, bag_dir, record_topics)
 
     def on_signal(signum, _frame):
         launch.interrupted = True

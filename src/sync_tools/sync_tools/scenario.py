@@ -12,11 +12,16 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+import pinocchio as pin
 import yaml
 
-from sync_control.core.laws import SynchronizationLaw, build_law
-from sync_control.core.plan import LinePlan, build_plan
+from sync_control.core.laws import LAWS, SynchronizationLaw, build_law
+from sync_control.core.manipulator_laws import build_model
+from sync_control.core.plan import BackAndForth, LinePlan, WaypointPlan, build_plan, repeat_plan
 from sync_control.core.ring import RingTopology
+from sync_control.core.tasks import CartesianSpace
+from sync_control.core.timebase import step_time
 from sync_sim.plants import Plant, build_disturbances, build_plant
 
 MODES = ("lockstep", "realtime")
@@ -114,8 +119,8 @@ class Scenario:
     def initial_positions(self) -> list[float]:
         return [q for p in self.plants() for q in p.initial_q]
 
-    def plan(self) -> LinePlan:
-        return build_plan(self.raw["plan"], self.initial_positions())
+    def plan(self) -> LinePlan | WaypointPlan | BackAndForth:
+        return repeat_plan(build_plan(self.raw["plan"], self.initial_positions()), self.raw["plan"])
 
     def gains(self, index: int) -> dict:
         """Gains of agent `index` (1-based): law.gains, overridden by agents[i-1].gains."""
@@ -123,12 +128,57 @@ class Scenario:
         gains.update(self.raw["agents"][index - 1].get("gains") or {})
         return gains
 
+    def law_model(self, index: int, plant: Plant) -> dict | None:
+        """The manipulator model config of agent `index`: law.model, overridden by agents[i-1].model.
+
+        `base: auto` (Cartesian task) places the robot's base so that its frame starts on the
+        plan's first point: base = x^d(0) - x(q_0) in the task axes (book Table 5.2: the bases are
+        where the tools start). None for laws without a model.
+        """
+        config = dict(self.raw["law"].get("model") or {})
+        config.update(self.raw["agents"][index - 1].get("model") or {})
+        if not config:
+            return None
+        if config.get("base") == "auto":
+            if config.get("task") != "cartesian" or not plant.robot_description:
+                raise ValueError(f"agents.{index - 1}.model.base: auto needs task cartesian on an arm")
+            try:
+                task = CartesianSpace(pin.buildModelFromXML(plant.robot_description), config.get("frame"),
+                                      config.get("axes", list(range(plant.n_dof))))
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"law.model.{err}") from None
+            x0, _ = task.update(plant.q0, np.zeros(plant.n_dof))
+            base = np.zeros(3)
+            base[task.axes] = self.plan().desired(index, 0.0).x - x0
+            config["base"] = base.tolist()
+        return config
+
+    def law(self, index: int, plant: Plant) -> SynchronizationLaw:
+        """Agent `index`'s law, built exactly as its controller node builds it."""
+        config = self.law_model(index, plant)
+        model = None if config is None else build_model(config, plant.robot_description, plant.n_dof)
+        return build_law(self.law_name, index, self.topology, plant.n_dof, self.gains(index),
+                         dt=step_time(1, self.dt_ns), model=model)
+
     def laws(self) -> list[SynchronizationLaw]:
-        return [build_law(self.law_name, i, self.topology, p.n_dof, self.gains(i))
-                for i, p in zip(range(1, self.n + 1), self.plants())]
+        return [self.law(i, p) for i, p in enumerate(self.plants(), start=1)]
+
+    def task_unit(self) -> str:
+        """The unit of the agents' task coordinates (x^d, e, and eps for c = 1): "rad" or "m".
+
+        An axis is in motor rad or carriage m (its position_unit); an arm in joint rad, or m for a
+        Cartesian task. "state units" if the agents differ.
+        """
+        units = set()
+        for i, plant in enumerate(self.plants(), start=1):
+            if plant.robot_description is None:
+                units.add("m" if plant.model.params.position_unit == "carriage_m" else "rad")
+            else:
+                units.add("m" if (self.law_model(i, plant) or {}).get("task") == "cartesian" else "rad")
+        return units.pop() if len(units) == 1 else "state units"
 
     def disturbances(self):
-        return build_disturbances(self.raw.get("disturbances") or [], self.n)
+        return build_disturbances(self.raw.get("disturbances") or [], self.plants())
 
     def integrator(self) -> tuple[str, int]:
         sim = self.raw.get("sim") or {}
@@ -170,11 +220,25 @@ def validate(raw: dict) -> Scenario:
     try:
         scenario.plants()
         scenario.plan()
-        scenario.laws()
+        laws = scenario.laws()
         scenario.disturbances()
     except ValueError as err:
         raise ScenarioError(str(err)) from None
+    _check_ring_uniform(scenario, laws)
     return scenario
+
+
+def _check_ring_uniform(scenario: Scenario, laws: list[SynchronizationLaw]) -> None:
+    """Refuse agents whose ring-uniform gains differ: the Ch.4-5 proofs need equal beta, Lambda, K_eps."""
+    uniform = [spec.name for spec in LAWS[scenario.law_name].parameters if spec.ring_uniform]
+    for name in uniform:
+        first = getattr(laws[0].gains, name)
+        for i, law in enumerate(laws[1:], start=1):
+            value = getattr(law.gains, name)
+            if value.shape != first.shape or not np.array_equal(value, first):
+                raise ScenarioError(
+                    f"agents.{i}.gains.{name}: {value.tolist()} differs from agent 1's {first.tolist()}; the "
+                    f"stability proof (Theorems 4.1, 5.1) needs {', '.join(uniform)} equal on every agent")
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> Scenario:

@@ -10,15 +10,19 @@ neighbour with w = 0, book Ch.8 Remark 8.3).
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
+import yaml
 from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, NodeStatus, RingStatus, SyncError
 
 from sync_control.core.laws import LAWS, build_law
+from sync_control.core.manipulator_laws import build_model
 from sync_control.core.ring import RingTopology
 from sync_control.core.signals import SyncSignal
+from sync_control.core.timebase import step_time
 from sync_control.ros import convert
-from sync_control.ros.names import (RING_TOPIC, command_topic, desired_topic, state_topic,
-                                    sync_error_topic)
+from sync_control.ros.names import (RING_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
+                                    state_topic, sync_error_topic)
 from sync_control.ros.params import declare_config, declare_gains
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
@@ -40,20 +44,33 @@ class ControllerNode(GraphNode):
                                              "realtime stale neighbour: hold its last data or virtual (w = 0)") == "virtual"
         self.timeout_s = declare_config(self, "lockstep_timeout", 10.0, "seconds without progress before failing",
                                         0.1, 600.0)
+        robot_description = declare_config(self, "robot_description", "",
+                                           "URDF XML of this agent's arm (manipulator laws; empty for an axis)")
+        model_config = declare_config(self, "model", "", "the scenario's law.model for this agent, as YAML "
+                                      "(manipulator laws: regressor, task, theta, ...; empty for Ch.3 laws)")
         if self.index > n:
             raise ValueError(f"parameter index = {self.index} outside 1..n = {n}")
         topology = RingTopology(n, closed)
-        self.law = build_law(law_name, self.index, topology, self.n_dof, {})
+        model = None
+        if model_config:
+            try:
+                config = yaml.safe_load(model_config)
+            except yaml.YAMLError as err:
+                raise ValueError(f"parameter model: not valid YAML ({err})") from None
+            model = build_model(config, robot_description or None, self.n_dof)
+        self.law = build_law(law_name, self.index, topology, self.n_dof, {}, dt=step_time(1, self.dt_ns), model=model)
         declare_gains(self, self.law.gains)
         self.predecessor = topology.predecessor(self.index)
         self.successor = topology.successor(self.index)
-        self.joint_names = [f"agent_{self.index}_joint_{j + 1}" for j in range(self.n_dof)]
+        # The sim names an arm's joints after its URDF, an axis agent_<i>_joint_<j>; commands match.
+        self.joint_names = (list(pin.buildModelFromXML(robot_description).names)[1:] if robot_description
+                            else [f"agent_{self.index}_joint_{j + 1}" for j in range(self.n_dof)])
 
         self.sync_pub = self.create_publisher(SyncError, sync_error_topic(self.index), DATA)
         self.command_pub = self.create_publisher(JointState, command_topic(self.index), DATA)
         self.subs = [self.create_subscription(JointState, state_topic(self.index), self.on_state, DATA),
                      self.create_subscription(DesiredState, desired_topic(self.index), self.on_desired, DATA)]
-        self.readers = len(topology.neighbours(self.index)) + self.recorders
+        self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(self.index)))
         self.subs += [self.create_subscription(SyncError, sync_error_topic(j), self.on_neighbour, DATA)
                       for j in topology.neighbours(self.index)]
         self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
@@ -73,7 +90,7 @@ class ControllerNode(GraphNode):
         self.steady_timer(0.5, self.watchdog)
 
     def check_ready(self) -> None:
-        if self.matched([(self.sync_pub, self.readers), (self.command_pub, 1 + self.recorders)], self.subs):
+        if self.matched([(self.sync_pub, self.sync_readers), (self.command_pub, self.readers(SIM_NODE))], self.subs):
             self.ready_timer.cancel()
             self.set_status(NodeStatus.READY)
 

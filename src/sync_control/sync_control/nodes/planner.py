@@ -8,14 +8,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import yaml
+from rcl_interfaces.msg import ParameterEvent
+from rclpy.parameter import parameter_value_to_python
+from rclpy.qos import qos_profile_parameter_events
 from rosgraph_msgs.msg import Clock
 from sync_msgs.msg import DesiredState, NodeStatus, RingStatus
 
-from sync_control.core.plan import build_plan
+from sync_control.core.laws import LAWS
+from sync_control.core.params import ring_uniform_mismatch
+from sync_control.core.plan import build_plan, repeat_plan
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
-from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, desired_topic
+from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, controller_node, desired_topic
 from sync_control.ros.params import declare_config
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
@@ -35,16 +41,58 @@ class PlannerNode(GraphNode):
             raw = yaml.safe_load(Path(scenario_file).read_text())
         except OSError as err:
             raise ValueError(f"parameter scenario_file: {err}") from None
-        self.plan = build_plan(raw["plan"], list(start))
+        self.plan = repeat_plan(build_plan(raw["plan"], list(start)), raw["plan"])
         if self.plan.n != self.n:
             raise ValueError(f"plan has {self.plan.n} agents, parameter n = {self.n}")
         self.pubs = [self.create_publisher(DesiredState, desired_topic(i), DATA) for i in range(1, self.n + 1)]
         ring = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
         ring.publish(RingStatus(n=self.n, closed=closed))
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
+        self.watch_ring_uniform_gains(raw)
         self.follow_sim()
         self.published = 0
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
+
+    def watch_ring_uniform_gains(self, raw: dict) -> None:
+        """Follow every agent's ring-uniform gains (beta, Lambda, K_eps of Ch.4-5) on /parameter_events.
+
+        The proofs (Theorems 4.1, 5.1) need them equal on all agents. A live change on some agents
+        only is not refused (each agent keeps the value it accepted, so a change can be rolled out
+        agent by agent): the planner logs an error and reports DEGRADED with the differing values
+        until they agree again.
+        """
+        law = LAWS.get((raw.get("law") or {}).get("name"))
+        names = [spec.name for spec in law.parameters if spec.ring_uniform] if law else []
+        if not names:
+            return
+        defaults = {spec.name: spec.default for spec in law.parameters}
+        gains = (raw["law"].get("gains") or {})
+        self.uniform = {i: {name: np.atleast_1d(np.asarray({**gains, **(agent.get("gains") or {})}
+                                                           .get(name, defaults[name]), dtype=float))
+                            for name in names}
+                        for i, agent in enumerate(raw["agents"], start=1)}
+        self.controllers = {controller_node(i): i for i in self.uniform}
+        self.mismatch: str | None = None
+        self.create_subscription(ParameterEvent, "/parameter_events", self.on_parameter_event, qos_profile_parameter_events)
+
+    def on_parameter_event(self, msg: ParameterEvent) -> None:
+        i = self.controllers.get(msg.node)
+        if i is None:
+            return
+        changed = {p.name: p.value for p in msg.changed_parameters if p.name in self.uniform[i]}
+        if not changed:
+            return
+        for name, value in changed.items():
+            self.uniform[i][name] = np.atleast_1d(np.asarray(parameter_value_to_python(value), dtype=float))
+        mismatch = ring_uniform_mismatch(self.uniform)
+        if mismatch and mismatch != self.mismatch:
+            self.get_logger().error(f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
+                                    "agent; each agent keeps its own value (synctl param set --all-agents sets all)")
+            self.set_status(NodeStatus.DEGRADED, mismatch)
+        elif not mismatch and self.mismatch:
+            self.get_logger().info("ring-uniform gains agree again on every agent")
+            self.set_status(NodeStatus.READY, "ring-uniform gains agree")
+        self.mismatch = mismatch
 
     def publish_until(self, k_end: int) -> None:
         """Publish every agent's desired state for steps published..k_end-1."""
@@ -55,7 +103,7 @@ class PlannerNode(GraphNode):
             self.published = k + 1
 
     def check_ready(self) -> None:
-        if self.matched([(p, 1 + self.recorders) for p in self.pubs], []):
+        if self.matched([(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)], []):
             self.ready_timer.cancel()
             self.publish_until(self.lookahead)
             self.set_status(NodeStatus.READY)

@@ -25,6 +25,11 @@ def sync_error_topic(i: int) -> str:
     return f"{agent_namespace(i)}/sync_error"
 
 
+def robot_description_topic(i: int) -> str:
+    """An arm agent's URDF (std_msgs/String, latched), published by the sim."""
+    return f"{agent_namespace(i)}/robot_description"
+
+
 def status_topic(node_name: str) -> str:
     """Each node's latched life-cycle status, e.g. /agent_1/controller/status, /sim/status."""
     return f"{node_name}/status"
@@ -32,5 +37,6 @@ def status_topic(node_name: str) -> str:
 
 SIM_NODE = "/sim"
 PLANNER_NODE = "/planner"
+RECORDER_NODE = "/recorder"
 RING_TOPIC = "/ring"
 CLOCK_TOPIC = "/clock"

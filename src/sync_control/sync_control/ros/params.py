@@ -28,8 +28,10 @@ def declare_gains(node: Node, gains: Gains) -> None:
             name=name,
             type=ParameterType.PARAMETER_DOUBLE if scalar else ParameterType.PARAMETER_DOUBLE_ARRAY,
             description=f"{spec.description} [{spec.unit}]{uniform}",
-            additional_constraints=f"finite, in [{spec.low}, {spec.high}]" + ("" if scalar else f", {n_dof} values"),
-            floating_point_range=[FloatingPointRange(from_value=spec.low, to_value=spec.high)] if scalar else [])
+            additional_constraints=f"finite, in [{spec.low}, {spec.high}]" + ("" if scalar else f", one or {n_dof} values"),
+            floating_point_range=[FloatingPointRange(from_value=spec.low, to_value=spec.high)] if scalar else [],
+            # A per-DOF gain takes one value for all DOFs or one per DOF (`k_r 100` or `k_r [80, 80, 100]`).
+            dynamic_typing=not scalar)
         value = getattr(gains, name)
         given = node.declare_parameter(name, float(value[0]) if scalar else value.tolist(), descriptor).value
         gains.set(name, given)

@@ -20,7 +20,7 @@ from rclpy.signals import SignalHandlerOptions
 from sync_msgs.msg import NodeStatus
 
 from .convert import time_msg
-from .names import SIM_NODE, status_topic
+from .names import RECORDER_NODE, SIM_NODE, status_topic
 from .qos import LATCHED
 
 
@@ -30,7 +30,7 @@ class GraphNode(Node):
     def __init__(self, name: str, **kwargs):
         super().__init__(name, **kwargs)
         self.declare_parameter("expect_recorder", False)
-        self.recorders = 1 if self.get_parameter("expect_recorder").value else 0
+        self.expect_recorder = bool(self.get_parameter("expect_recorder").value)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
         self.state = NodeStatus.STARTING
@@ -65,11 +65,24 @@ class GraphNode(Node):
                 self.finish(1, NodeStatus.FAILED, f"sim failed: {msg.detail}")
         self.create_subscription(NodeStatus, status_topic(SIM_NODE), on_status, LATCHED)
 
-    @staticmethod
-    def matched(publishers: list[tuple[object, int]], subscriptions: list[object]) -> bool:
-        """True when each publisher has matched its needed subscribers and each subscription a publisher."""
-        return (all(p.get_subscription_count() >= n for p, n in publishers)
-                and all(s.get_publisher_count() >= 1 for s in subscriptions))
+    def readers(self, *nodes: str) -> set[str]:
+        """The subscriber nodes a publisher of this node must have matched: `nodes`, and the recorder."""
+        return set(nodes) | ({RECORDER_NODE} if self.expect_recorder else set())
+
+    def matched(self, publishers: list[tuple[object, set[str]]], subscriptions: list[object]) -> bool:
+        """True when every publisher has matched its needed reader nodes and every subscription a publisher.
+
+        A count of matched readers is not enough: an outside reader (record.sh, ros2 topic echo) could
+        stand in for an agent whose reader has not matched yet, and the agent would miss step 0. So
+        the needed nodes must be among the topic's discovered readers, and every discovered reader
+        must be matched.
+        """
+        for publisher, needed in publishers:
+            infos = self.get_subscriptions_info_by_topic(publisher.topic_name)
+            found = {f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos}
+            if not needed <= found or publisher.get_subscription_count() < len(infos):
+                return False
+        return all(s.get_publisher_count() >= 1 for s in subscriptions)
 
 
 def run(make_node: Callable[[], GraphNode], argv: list[str] | None = None) -> int:

@@ -4,7 +4,8 @@ Lockstep mode: publish /clock and every /agent_<i>/state for step k, wait until 
 command for step k is in, integrate to k+1, repeat; a missing command fails the run after
 `lockstep_timeout` seconds, naming the agents that did not answer. Realtime mode: a steady-clock
 timer integrates one period at a time with the newest command of each agent (held otherwise).
-The sim is the time source, so it does not itself use sim time.
+The sim is the time source, so it does not itself use sim time. Each arm's URDF is latched once on
+/agent_<i>/robot_description (std_msgs/String), so robot_state_publisher and RViz can show it.
 """
 from __future__ import annotations
 
@@ -14,11 +15,13 @@ import numpy as np
 import yaml
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from sync_msgs.msg import NodeStatus
 
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
-from sync_control.ros.names import CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, state_topic, status_topic
+from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, robot_description_topic,
+                                    state_topic, status_topic)
 from sync_control.ros.params import declare_config
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
@@ -43,8 +46,13 @@ class SimNode(GraphNode):
         self.plants = PlantSet.from_scenario(raw)
         self.n = len(self.plants.plants)
         self.dt = step_time(1, self.dt_ns)
-        self.names = [[f"agent_{i}_joint_{j + 1}" for j in range(p.n_dof)]
-                      for i, p in enumerate(self.plants.plants, start=1)]
+        self.names = [p.joint_names(i) for i, p in enumerate(self.plants.plants, start=1)]
+        self.description_pubs = []
+        for i, plant in enumerate(self.plants.plants, start=1):
+            if plant.robot_description is not None:
+                pub = self.create_publisher(String, robot_description_topic(i), LATCHED)
+                pub.publish(String(data=plant.robot_description))
+                self.description_pubs.append(pub)
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, DATA)
         self.state_pubs = [self.create_publisher(JointState, state_topic(i), DATA) for i in range(1, self.n + 1)]
         self.command_subs = [self.create_subscription(JointState, command_topic(i),
@@ -69,8 +77,10 @@ class SimNode(GraphNode):
             self.ready_nodes.add(msg.node)
 
     def try_start(self) -> None:
-        # Every use_sim_time node (agents, and the planner twice) subscribes to /clock.
-        pubs = [(p, 1 + self.recorders) for p in self.state_pubs] + [(self.clock_pub, self.n + 2 + self.recorders)]
+        # Every use_sim_time node (agents and planner) subscribes to /clock.
+        agents = [controller_node(i) for i in range(1, self.n + 1)]
+        pubs = [(p, self.readers(agent)) for p, agent in zip(self.state_pubs, agents)]
+        pubs.append((self.clock_pub, self.readers(PLANNER_NODE, *agents)))
         if self.waiting_for <= self.ready_nodes and self.matched(pubs, self.command_subs):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)

@@ -1,0 +1,62 @@
+"""Book Ch.4 case study (Sec 4.4, Figs 4.4-4.5) through the real graph in lockstep, from the bags.
+
+Two axes of a CNC table under the adaptive law (4.28-4.31) with the book's gains: independent
+(beta = K_eps = 0, Fig 4.4) against synchronized (Fig 4.5). The book reports position errors
+within about +-0.8 mm in both and a synchronization error about 5x smaller with coupling; our
+plant (sync_sim.plants.axis.ch4_cnc_table_axes, chosen before any run) gives far more than 5x
+(README: no encoder, velocity or friction spread in our model). The ablation keeps K_eps and
+drops beta, to show where the gain comes from.
+"""
+import numpy as np
+import pytest
+
+from support import SCENARIOS, launch
+from sync_tools.runs import run_from_bag
+
+RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml",
+        "ablation": "ch4_cnc_ablation.yaml"}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("ch4_cnc")
+    out = {}
+    for offset, (name, scenario) in enumerate(RUNS.items()):
+        bag = base / name
+        done = launch(SCENARIOS / scenario, "--record", bag, domain=212 + offset)
+        assert done.returncode == 0, done.stderr[-2000:]
+        out[name] = run_from_bag(bag)
+    return out
+
+
+def peak_eps_mm(run):
+    return 1e3 * np.max(np.abs(run.eps()))
+
+
+def peak_e_mm(run):
+    return 1e3 * np.max(np.abs(run.e), axis=0)
+
+
+def test_synchronization_error_is_at_least_five_times_smaller(runs):
+    """Figs 4.4(b) vs 4.5(b): peak |eps| about 1 mm independent, within 0.2 mm synchronized."""
+    ratio = peak_eps_mm(runs["independent"]) / peak_eps_mm(runs["sync"])
+    assert ratio >= 5.0, f"independent / sync peak |eps| = {ratio:.1f}"
+
+
+def test_position_errors_are_similar_and_sub_millimetre(runs):
+    """Figs 4.4(a), 4.5(a): both within about +-0.8 mm; coupling does not buy sync with tracking."""
+    sync, independent = peak_e_mm(runs["sync"]), peak_e_mm(runs["independent"])
+    assert np.all((0.1 < independent) & (independent < 2.0)), independent
+    assert np.allclose(sync, independent, rtol=0.25), (sync, independent)
+
+
+def test_independent_errors_mirror_after_the_y_reversal(runs):
+    """Fig 4.4: after y reverses at 2 s the two errors have opposite signs, so eps peaks."""
+    run = runs["independent"]
+    k = int(np.argmax(np.abs(run.eps()[:, 0])))
+    assert run.t[k] > 2.0 and run.e[k, 0] * run.e[k, 1] < 0.0
+
+
+def test_ablation_shows_the_gain_is_the_beta_coupling(runs):
+    """beta = 0 with K_eps = 8 kept stays within 10 % of independent control."""
+    assert peak_eps_mm(runs["ablation"]) == pytest.approx(peak_eps_mm(runs["independent"]), rel=0.1)
