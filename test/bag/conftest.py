@@ -22,7 +22,7 @@ def children():
             stop_process(process)
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def ros_env():
     """The environment for ROS child processes, on a DDS domain of their own per xdist worker.
 

@@ -35,6 +35,21 @@ _MAGIC = b"\x89MCAP0\r\n"
 _TORN_RECORD = (McapError, struct.error, ValueError, ZstdError)
 
 
+def _split_index(path: Path) -> Tuple[int, str]:
+    """Sort key of a bag's files: the split number of `<name>_<i>.mcap`, so _10 follows _9."""
+    stem, _, index = path.stem.rpartition("_")
+    return (int(index), stem) if index.isdigit() else (-1, path.stem)
+
+
+def _directory_files(bag_dir: Path) -> List[Path]:
+    if not bag_dir.is_dir():
+        raise FileNotFoundError(f"{bag_dir}: no such bag directory or .mcap file")
+    paths = sorted(bag_dir.glob("*.mcap"), key=_split_index)
+    if not paths:
+        raise FileNotFoundError(f"no .mcap files in {bag_dir}")
+    return paths
+
+
 def mcap_files(bag: Union[str, Path]) -> List[Path]:
     """The .mcap files of a bag directory (from metadata.yaml if present), or the file itself."""
     bag = Path(bag)
@@ -42,11 +57,9 @@ def mcap_files(bag: Union[str, Path]) -> List[Path]:
         return [bag]
     if (bag / METADATA_FILE).exists():
         paths = [bag / p for p in read_metadata_file(bag)["relative_file_paths"]]
-    else:
-        paths = sorted(bag.glob("*.mcap"))
-    if not paths:
-        raise FileNotFoundError(f"no .mcap files in {bag}")
-    return paths
+        if paths:
+            return paths
+    return _directory_files(bag)
 
 
 def _summary(stream) -> Optional[SeekingReader]:
@@ -185,11 +198,21 @@ def _scan_bag(paths: List[Path]) -> Tuple[dict, List[bool]]:
     return bag_metadata(merged.values(), files), intact
 
 
+def scan_metadata(bag: Union[str, Path]) -> Tuple[dict, bool]:
+    """The metadata.yaml mapping of a bag (directory or .mcap) built from its .mcap files alone.
+
+    Also returns whether every file is complete (has its summary), i.e. was closed cleanly.
+    """
+    metadata, intact = _scan_bag(mcap_files(bag))
+    return metadata, all(intact)
+
+
 def bag_info(bag_dir: Union[str, Path]) -> dict:
     """What `ros2 bag info` shows, as a dict, read from the .mcap files themselves.
 
     Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete (every
     file has its summary, i.e. was closed cleanly) and topics ({name: {type, message_count}}).
+    `scan_metadata` gives the full metadata.yaml mapping (QoS, type hashes) instead.
     """
     bag_dir = Path(bag_dir)
     paths = mcap_files(bag_dir)
@@ -245,9 +268,7 @@ def reindex(bag_dir: Union[str, Path]) -> Path:
     record and finished, so every reader can open the bag. No process may still be writing it.
     """
     bag_dir = Path(bag_dir)
-    paths = sorted(bag_dir.glob("*.mcap"))
-    if not paths:
-        raise FileNotFoundError(f"no .mcap files in {bag_dir}")
+    paths = _directory_files(bag_dir)
     metadata, intact = _scan_bag(paths)
     for path, complete in zip(paths, intact):
         if not complete:

@@ -1,10 +1,13 @@
 """The `/recorder` node: records ROS 2 topics into a rosbag2 MCAP bag (there is no `ros2 bag`).
 
     recorder -o DIR [TOPIC ...] [--topics-file FILE] [--ready-file PATH]
+             [--compression zstd|lz4|none] [--max-bag-size BYTES] [--max-bag-duration S]
 
-With no topics it records every topic it discovers. Messages are taken raw (CDR bytes straight
-into the bag, no deserialization), stamped with the wall-clock time of receipt. SIGINT or
-SIGTERM closes the bag cleanly and exits 0.
+With no topics it records every topic of the ROS domain: it polls the graph and subscribes to each
+new (non-hidden) topic as it appears, with a QoS that matches all its publishers, and stores
+their offered QoS with the topic. Messages are taken raw (CDR bytes straight into the bag, no
+deserialization), stamped with the wall-clock time of receipt. SIGINT or SIGTERM closes the bag
+cleanly and exits 0; after a SIGKILL every completed chunk stays readable (`bag.sh reindex`).
 """
 
 import argparse
@@ -25,7 +28,7 @@ from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.utilities import remove_ros_args
 
 from .reader import message_class
-from .writer import BagWriter, message_definition, type_hash
+from .writer import COMPRESSIONS, BagWriter, message_definition, type_hash
 
 DISCOVERY_PERIOD_S = 0.2
 # Bounds what a SIGKILL can lose to about this much recording, however slow the topics are.
@@ -37,6 +40,10 @@ SPIN_SLICE_S = 0.1
 DEPTH = 10000
 # On shutdown, keep taking messages that already arrived until a slice brings none, at most this.
 DRAIN_LIMIT_S = 2.0
+# Split limits: below 64 KiB or 0.1 s a file would be mostly its own schemas, channels and summary.
+MIN_SPLIT_SIZE = 64 * 1024
+MAX_SPLIT_SIZE = 2**40
+MIN_SPLIT_S, MAX_SPLIT_S = 0.1, 86400.0
 # A type without a Python module, a .msg file or a type hash here: such topics are skipped.
 _UNKNOWN_TYPE = (ImportError, AttributeError, KeyError, ValueError, OSError)
 
@@ -62,28 +69,52 @@ class Recorder(Node):
     """Subscribes raw to the wanted topics and writes what arrives into a BagWriter.
 
     `topics` None means every topic discovered. `preset` ({name: type}) topics are subscribed at
-    once with reliable QoS of depth DEPTH; they enter the bag on their first message, when the
-    publishers (and so the QoS they offer) are known.
+    once with reliable volatile QoS of depth DEPTH; they enter the bag on their first message,
+    when the publishers (and so the QoS they offer) are known. A volatile reader never receives
+    what a latched publisher sent before they matched (a /ring published at start-up), so once a
+    preset topic's publishers turn out to be all transient-local and nothing has arrived yet,
+    its subscription is replaced by a transient-local one, which DDS hands the latched sample.
+    `match_only` topics are subscribed but not written: their publishers still see the recorder
+    they wait for (`expect_recorder`).
     """
 
-    def __init__(self, bag: BagWriter, topics: Optional[Set[str]], preset: Dict[str, str]):
+    def __init__(self, bag: BagWriter, topics: Optional[Set[str]], preset: Dict[str, str],
+                 match_only: Set[str] = frozenset()):
         super().__init__("recorder", enable_rosout=False, start_parameter_services=False)
         self.bag = bag
+        self._match_only = set(match_only)
         self._wanted = None if topics is None else set(topics) | set(preset)
         self._recorded: Dict[str, object] = {}
         self._unrecordable: Set[str] = set()
         reliable = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         for name, type_name in preset.items():
             self._subscribe(name, type_name, reliable)
-        if self._wanted is None or self._wanted - set(self._recorded):
-            self.create_timer(DISCOVERY_PERIOD_S, self._discover)
+        # Preset topics whose publishers have not been seen yet (see the class docstring).
+        self._unsettled = {name: preset[name] for name in self._recorded
+                           if name not in self._match_only}
+        self.create_timer(DISCOVERY_PERIOD_S, self._discover)
         self.create_timer(FLUSH_PERIOD_S, bag.flush)
 
     @property
     def subscribed_topics(self) -> List[str]:
         return sorted(self._recorded)
 
+    def _settle_latched(self) -> None:
+        for name, type_name in list(self._unsettled.items()):
+            publishers = self.get_publishers_info_by_topic(name)
+            if not publishers:
+                continue
+            del self._unsettled[name]
+            qos = subscription_qos(publishers)
+            if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL and not self.bag.has_topic(name):
+                self.destroy_subscription(self._recorded.pop(name))
+                self._subscribe(name, type_name, qos, [p.qos_profile for p in publishers])
+
     def _discover(self) -> None:
+        if self._unsettled:
+            self._settle_latched()
+        if self._wanted is not None and not self._wanted - set(self._recorded):
+            return
         for name, types in self.get_topic_names_and_types():
             if name in self._recorded or name in self._unrecordable:
                 continue
@@ -113,6 +144,8 @@ class Recorder(Node):
             msg_class, name, self._callback(name, type_name), qos, raw=True)
 
     def _callback(self, topic: str, type_name: str):
+        if topic in self._match_only:
+            return lambda data: None
         bag = self.bag
         write = bag.write
 
@@ -150,7 +183,31 @@ def _parse_args(argv: List[str]) -> argparse.Namespace:
                         help="YAML list of {name, type} to subscribe to before publishers exist")
     parser.add_argument("--ready-file", type=Path,
                         help="file to write once the --topics-file subscriptions exist")
+    parser.add_argument("--match-only", nargs="+", default=[], metavar="TOPIC",
+                        help="subscribe to these topics but write none of their messages")
+    parser.add_argument("--compression", choices=sorted(COMPRESSIONS), default="zstd",
+                        help="MCAP chunk compression (default zstd, as rosbag2_storage_mcap)")
+    parser.add_argument("--max-bag-size", type=_split_size, default=0, metavar="BYTES",
+                        help=f"split into a new .mcap past this size; 0 (default) or "
+                             f"{MIN_SPLIT_SIZE}..{MAX_SPLIT_SIZE}")
+    parser.add_argument("--max-bag-duration", type=_split_duration, default=0.0, metavar="S",
+                        help=f"split into a new .mcap after this many seconds; 0 (default) or "
+                             f"{MIN_SPLIT_S}..{MAX_SPLIT_S:.0f}")
     return parser.parse_args(argv)
+
+
+def _split_limit(kind, low, high, unit: str):
+    """An argparse type: 0 (no split) or a `kind` (int or float) in [low, high] `unit`."""
+    def parse(text: str):
+        value = kind(text)
+        if value != 0 and not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be 0 or in [{low}, {high}] {unit}, got {text}")
+        return value
+    return parse
+
+
+_split_size = _split_limit(int, MIN_SPLIT_SIZE, MAX_SPLIT_SIZE, "bytes")
+_split_duration = _split_limit(float, MIN_SPLIT_S, MAX_SPLIT_S, "s")
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -160,7 +217,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     wanted = set(args.topics) if args.topics or preset else None
 
     try:
-        bag = BagWriter(args.output)
+        bag = BagWriter(args.output, compression=args.compression,
+                        max_bag_size_bytes=args.max_bag_size,
+                        max_bag_duration_ns=int(args.max_bag_duration * 1e9))
     except ValueError as error:
         print(f"recorder: {error}", file=sys.stderr)
         return 2
@@ -168,7 +227,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = Recorder(bag, wanted, preset)
+    node = Recorder(bag, wanted, preset, set(args.match_only))
     executor = EventsExecutor()
     executor.add_node(node)
     try:

@@ -1,7 +1,8 @@
 """Write rosbag2 bags (storage `mcap`, profile `ros2`) from raw CDR messages.
 
-There is no rosbag2 on PyPI, so this reproduces what Jazzy's `rosbag2_storage_mcap` writes: one
-`<dirname>_0.mcap` with zstd-compressed chunks, a `ros2msg` schema per type, a `cdr` channel per
+There is no rosbag2 on PyPI, so this reproduces what Jazzy's `rosbag2_storage_mcap` writes, on the
+`mcap` library: `<dirname>_0.mcap` (then `_1`, `_2`, ... when split by size or duration) with
+zstd-compressed chunks (lz4 or none on request), a `ros2msg` schema per type, a `cdr` channel per
 topic carrying the offered QoS and the type hash, a `rosbag2` metadata record, and metadata.yaml.
 """
 
@@ -10,7 +11,7 @@ import io
 import json
 import re
 from pathlib import Path
-from typing import Dict, Iterable, List
+from typing import Dict, Iterable, List, Optional
 
 from ament_index_python import get_package_share_directory
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
@@ -20,6 +21,8 @@ from .metadata import (FileStats, TopicStats, bag_metadata, dump_yaml, qos_dict,
 
 # rosbag2_storage_mcap's default chunk size.
 DEFAULT_CHUNK_SIZE = 768 * 1024
+# Chunk compressions the mcap library writes (lz4 needs the `lz4` module, which mcap depends on).
+COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 LIBRARY = f"sync_tools.bag; {LIBRARY_IDENTIFIER}"
 
 # The field-type pattern and primitive set of rosbag2's LocalMessageDefinitionSource, so that our
@@ -105,11 +108,19 @@ class McapFile:
     `writer` is the mcap library's Writer; `close` ends the file the way rosbag2 does.
     """
 
-    def __init__(self, path: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE):
+    def __init__(self, path: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE,
+                 compression: str = "zstd"):
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression {compression!r}: allowed are {', '.join(COMPRESSIONS)}")
         self._stream = _FlushingFile(io.FileIO(path, "wb"))
         self.writer = Writer(self._stream, chunk_size=chunk_size_bytes,
-                             compression=CompressionType.ZSTD)
+                             compression=COMPRESSIONS[compression])
         self.writer.start(profile="ros2", library=LIBRARY)
+
+    @property
+    def size_bytes(self) -> int:
+        """Bytes on disk so far: every completed chunk (the one being built is still in memory)."""
+        return self._stream.tell()
 
     def close(self, metadata: dict) -> None:
         """Write the `rosbag2` metadata record and the summary, then close the file."""
@@ -122,25 +133,58 @@ class McapFile:
 class BagWriter:
     """A rosbag2 bag directory being written: add topics, write raw CDR messages, close.
 
+    `max_bag_size_bytes` / `max_bag_duration_ns` (0: no limit) split the bag like `ros2 bag record
+    -b / -d`: once the current file reaches the size (counted in completed chunks) or its first
+    message is that much older than the next, the file is finished and `<dirname>_<i+1>.mcap`
+    begins, with every topic registered again so that each file reads on its own.
     Not thread-safe: call it from one thread (the recorder's executor thread).
     """
 
-    def __init__(self, directory: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE):
+    def __init__(self, directory: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE,
+                 compression: str = "zstd", max_bag_size_bytes: int = 0,
+                 max_bag_duration_ns: int = 0):
         directory = Path(directory)
         if directory.exists() and any(directory.iterdir()):
             raise ValueError(f"bag directory {directory} already exists and is not empty")
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression {compression!r}: allowed are {', '.join(COMPRESSIONS)}")
+        if max_bag_size_bytes < 0 or max_bag_duration_ns < 0:
+            raise ValueError("split limits must be >= 0 (0 = no split)")
         directory.mkdir(parents=True, exist_ok=True)
         self.directory = directory
-        self.path = directory / f"{directory.name}_0.mcap"
-        self._file = McapFile(self.path, chunk_size_bytes)
-        self._mcap = self._file.writer
-        self._schema_ids: Dict[str, int] = {}
+        self._chunk_size = chunk_size_bytes
+        self._compression = compression
+        self._max_size = max_bag_size_bytes
+        self._max_duration = max_bag_duration_ns
         self._topics: Dict[str, TopicStats] = {}
         # Per topic [channel id, message count]: one dict lookup per message on the hot path.
         self._channels: Dict[str, list] = {}
-        self._start_ns = 2**63
-        self._end_ns = 0
+        self._files: List[FileStats] = []
         self._closed = False
+        self._open_file()
+
+    def _open_file(self) -> None:
+        self.path = self.directory / f"{self.directory.name}_{len(self._files)}.mcap"
+        self._file = McapFile(self.path, self._chunk_size, self._compression)
+        self._mcap = self._file.writer
+        self._schema_ids: Dict[str, int] = {}
+        # Messages, first and last log time of the current file.
+        self._file_count = 0
+        self._start_ns: Optional[int] = None
+        self._end_ns = 0
+        for topic in self._topics.values():
+            self._channels[topic.name][0] = self._register(topic)
+
+    def _register(self, topic: TopicStats) -> int:
+        """The channel id of a topic in the current file (its schema registered first, once)."""
+        if topic.type not in self._schema_ids:
+            self._schema_ids[topic.type] = self._mcap.register_schema(
+                name=topic.type, encoding="ros2msg",
+                data=message_definition(topic.type).encode())
+        return self._mcap.register_channel(
+            topic=topic.name, message_encoding="cdr", schema_id=self._schema_ids[topic.type],
+            metadata={"offered_qos_profiles": qos_yaml(topic.offered_qos_profiles),
+                      "topic_type_hash": topic.type_hash})
 
     def __enter__(self) -> "BagWriter":
         return self
@@ -156,17 +200,9 @@ class BagWriter:
         """
         if name in self._topics:
             raise ValueError(f"topic {name} was already added")
-        profiles = [qos_dict(p) for p in offered_qos]
-        digest = type_hash(type_name)
-        if type_name not in self._schema_ids:
-            self._schema_ids[type_name] = self._mcap.register_schema(
-                name=type_name, encoding="ros2msg",
-                data=message_definition(type_name).encode())
-        channel_id = self._mcap.register_channel(
-            topic=name, message_encoding="cdr", schema_id=self._schema_ids[type_name],
-            metadata={"offered_qos_profiles": qos_yaml(profiles), "topic_type_hash": digest})
-        self._topics[name] = TopicStats(name, type_name, profiles, digest)
-        self._channels[name] = [channel_id, 0]
+        topic = TopicStats(name, type_name, [qos_dict(p) for p in offered_qos], type_hash(type_name))
+        self._channels[name] = [self._register(topic), 0]
+        self._topics[name] = topic
 
     def has_topic(self, name: str) -> bool:
         return name in self._topics
@@ -177,9 +213,15 @@ class BagWriter:
             channel = self._channels[topic]
         except KeyError:
             raise ValueError(f"topic {topic} was not added to the bag") from None
+        if self._file_count and (
+                (self._max_size and self._file.size_bytes >= self._max_size)
+                or (self._max_duration and log_time_ns - self._start_ns >= self._max_duration)):
+            self._finish_file()
+            self._open_file()
         self._mcap.add_message(channel[0], log_time_ns, data, publish_time_ns)
         channel[1] += 1
-        if log_time_ns < self._start_ns:
+        self._file_count += 1
+        if self._start_ns is None or log_time_ns < self._start_ns:
             self._start_ns = log_time_ns
         if log_time_ns > self._end_ns:
             self._end_ns = log_time_ns
@@ -192,20 +234,31 @@ class BagWriter:
     def topic_count(self) -> int:
         return len(self._topics)
 
+    @property
+    def files(self) -> List[Path]:
+        """The bag's .mcap files so far, the one being written last."""
+        return [self.directory / f.path for f in self._files] + [self.path]
+
     def flush(self) -> None:
         """End the current chunk now and hand it to the OS, so a crash cannot lose it."""
         self._mcap.flush()
+
+    def _metadata(self, files: List[FileStats]) -> dict:
+        for name, channel in self._channels.items():
+            self._topics[name].message_count = channel[1]
+        return bag_metadata(self._topics.values(), files)
+
+    def _finish_file(self) -> None:
+        """End the current file with its summary; its `rosbag2` record describes the bag so far."""
+        count = self._file_count
+        self._files.append(FileStats(self.path.name, self._start_ns if count else 0,
+                                     self._end_ns if count else 0, count))
+        self._file.close(self._metadata(self._files))
 
     def close(self) -> None:
         """Finish the MCAP (summary, statistics, `rosbag2` record) and write metadata.yaml."""
         if self._closed:
             return
         self._closed = True
-        for name, channel in self._channels.items():
-            self._topics[name].message_count = channel[1]
-        count = self.message_count
-        start_ns, end_ns = (self._start_ns, self._end_ns) if count else (0, 0)
-        file_stats = FileStats(self.path.name, start_ns, end_ns, count)
-        metadata = bag_metadata(self._topics.values(), [file_stats])
-        self._file.close(metadata)
-        write_metadata_file(self.directory, metadata)
+        self._finish_file()
+        write_metadata_file(self.directory, self._metadata(self._files))
