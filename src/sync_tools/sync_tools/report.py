@@ -1,25 +1,44 @@
-"""Metrics of a run (peak and RMS tracking and synchronization errors per agent) and tables.
+"""Report of recorded runs: per-agent metrics, ratios between runs, JSON, and PNG plots.
 
-    python -m sync_tools.report BAG [BAG ...]
+    python -m sync_tools.report BAG [BAG ...] [--json] [--band B | --band-percent P] [--no-plots]
 
-prints one table row per bag and agent. Errors are in the agents' state units (rad for the Ch.3
-axes); eps_i is recomputed from the recorded w_i of the neighbours, as an observer would.
+Per agent i: peak and RMS of the tracking error e_i and of the synchronization error eps_i =
+w_i - w_{i+1} (2.9), recomputed from the recorded w of both neighbours as an observer would (the
+agents' own `SyncError.eps` lags one step), and the settling times of both (`settling_time`). A
+row `all` sums up the ring as the README's tables do: peak = max over agents, RMS = mean of the
+agents' RMS, settling = the last agent's. With several bags, each bag's metrics are also shown as
+ratios to the first bag's (the reference). Plots go to <bag>/plots/ (sync_tools.plots).
+Errors are shown in thousandths of the scenario's state unit (mrad for rad); JSON has them in
+state units. Bad input: one error line naming the bag, exit 1.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .runs import Run, run_from_bag
+from .runs import BagRun, Run, display_unit, load_bag
+
+DEFAULT_BAND_PERCENT = 2.0
+BAND_PERCENT_RANGE = (0.01, 50.0)
+BAND_RANGE = (1e-12, 1e6)
+# A signal that still leaves its band in this last share of the run is not called settled.
+SETTLE_HOLD_FRACTION = 0.05
+# Metric name -> (table heading, kind): "error" in state units, "time" in s.
+COLUMNS = {"peak_e": ("peak|e|", "error"), "rms_e": ("rms e", "error"), "final_e": ("|e(T)|", "error"),
+           "peak_eps": ("peak|ε|", "error"), "rms_eps": ("rms ε", "error"), "final_eps": ("|ε(T)|", "error"),
+           "settle_e": ("t_s(e) s", "time"), "settle_eps": ("t_s(ε) s", "time")}
 
 
 @dataclass
 class Metrics:
-    """Per-agent arrays (length n) of one run."""
+    """Per-agent arrays (length n) of one run; errors in state units, settling times in s (NaN:
+    not settled within the run)."""
 
     peak_e: np.ndarray
     rms_e: np.ndarray
@@ -27,38 +46,231 @@ class Metrics:
     rms_eps: np.ndarray
     final_e: np.ndarray
     final_eps: np.ndarray
+    settle_e: np.ndarray
+    settle_eps: np.ndarray
+
+    def summary(self) -> dict[str, float]:
+        """The ring as one row: peak and final = max over agents, RMS = mean, settling = max (NaN if
+        any is)."""
+        return {"peak_e": float(np.max(self.peak_e)), "rms_e": float(np.mean(self.rms_e)),
+                "final_e": float(np.max(self.final_e)),
+                "peak_eps": float(np.max(self.peak_eps)), "rms_eps": float(np.mean(self.rms_eps)),
+                "final_eps": float(np.max(self.final_eps)),
+                "settle_e": float(np.max(self.settle_e)), "settle_eps": float(np.max(self.settle_eps))}
+
+    def agent(self, i: int) -> dict[str, float]:
+        """The COLUMNS metrics of agent i (0-based)."""
+        return {name: float(getattr(self, name)[i]) for name in COLUMNS}
 
 
-def metrics(run: Run, closed: bool = True) -> Metrics:
+def magnitude(x: np.ndarray) -> np.ndarray:
+    """|x_i(t)| per step and agent, shape (steps, n): the largest |component| for m-DOF agents."""
+    return np.abs(x) if x.ndim == 2 else np.max(np.abs(x), axis=2)
+
+
+def rms(x: np.ndarray) -> np.ndarray:
+    """sqrt(mean x^2) over the steps (and the DOF) of each agent, skipping unrecorded steps."""
+    return np.sqrt(np.nanmean((x ** 2).reshape(x.shape[0], x.shape[1], -1), axis=(0, 2)))
+
+
+def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Settling time of each agent: from when on x_i stays within band_i of its final value.
+
+    t_s,i = t[k_i + 1], k_i = max{k : |x_i(t_k) - x_i(T)| > band_i} (the classic definition, about
+    the final value: a friction-held steady-state error |x_i(T)| is reported on its own); t[0] if
+    x_i never leaves the band; NaN (not settled) if it leaves it within the last
+    SETTLE_HOLD_FRACTION of the run, too late to tell a settled signal from a passing one.
+    """
+    outside = magnitude(x - x[-1]) > band
+    last = x.shape[0] - 1 - np.argmax(outside[::-1], axis=0)
+    settle = t[np.minimum(last + 1, x.shape[0] - 1)]
+    settle = np.where(settle > t[-1] - SETTLE_HOLD_FRACTION * (t[-1] - t[0]), np.nan, settle)
+    return np.where(outside.any(axis=0), settle, t[0])
+
+
+def metrics(run: Run, closed: bool = True, band_percent: float = DEFAULT_BAND_PERCENT,
+            band: float | None = None) -> Metrics:
+    """The metrics of a run. Settling bands (around the final value): `band` (state units) if
+    given, else `band_percent` of each agent's own peak |e_i| (for t_s(e)) and peak |eps_i|."""
     eps = run.eps(closed)
-    return Metrics(peak_e=np.abs(run.e).max(axis=0), rms_e=np.sqrt(np.mean(run.e ** 2, axis=0)),
-                   peak_eps=np.abs(eps).max(axis=0), rms_eps=np.sqrt(np.mean(eps ** 2, axis=0)),
-                   final_e=np.abs(run.e[-1]), final_eps=np.abs(eps[-1]))
+    e_mag, eps_mag = magnitude(run.e), magnitude(eps)
+    peak_e, peak_eps = np.nanmax(e_mag, axis=0), np.nanmax(eps_mag, axis=0)
+    band_e = peak_e * band_percent / 100.0 if band is None else np.full(run.n, band)
+    band_eps = peak_eps * band_percent / 100.0 if band is None else np.full(run.n, band)
+    return Metrics(peak_e=peak_e, rms_e=rms(run.e), peak_eps=peak_eps, rms_eps=rms(eps),
+                   final_e=e_mag[-1], final_eps=eps_mag[-1],
+                   settle_e=settling_time(run.t, run.e, band_e),
+                   settle_eps=settling_time(run.t, eps, band_eps))
 
 
-def table(named: dict[str, Metrics], unit: str = "rad") -> str:
-    """A plain-text table: one row per run and agent, errors in `unit`."""
-    head = f"{'run':28s} {'agent':>5s} {'peak|e|':>10s} {'rms e':>10s} {'peak|eps|':>10s} {'rms eps':>10s}"
-    lines = [head + f"   ({unit})", "-" * len(head)]
-    for name, m in named.items():
-        for i in range(m.peak_e.size):
-            lines.append(f"{name:28s} {i + 1:5d} {m.peak_e[i]:10.3e} {m.rms_e[i]:10.3e} "
-                         f"{m.peak_eps[i]:10.3e} {m.rms_eps[i]:10.3e}")
+def ratio(value: float, reference: float) -> float:
+    """value / reference; NaN where it has no meaning (a zero or unsettled reference)."""
+    if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0.0:
+        return math.nan
+    return value / reference
+
+
+def ratios(m: Metrics, reference: Metrics) -> dict:
+    """Every metric of `m` over the reference's, per agent (agents beyond the reference's: NaN)."""
+    n_ref = reference.peak_e.size
+    agents = [{name: (ratio(v, reference.agent(i)[name]) if i < n_ref else math.nan)
+               for name, v in m.agent(i).items()} for i in range(m.peak_e.size)]
+    ref_all = reference.summary()
+    return {"agents": agents, "all": {name: ratio(v, ref_all[name]) for name, v in m.summary().items()}}
+
+
+@dataclass
+class Report:
+    """One bag's report: its run and context, metrics, and the label that names it in tables."""
+
+    label: str
+    bag: BagRun
+    metrics: Metrics
+    plots: dict[str, Path]
+
+
+def band_text(band_percent: float, band: float | None, unit: str) -> str:
+    if band is not None:
+        return f"t_s: last exit from ±{band:g} {unit} around the final value"
+    return f"t_s: last exit from ±{band_percent:g} % of the agent's peak around the final value"
+
+
+def _fmt(value: float, kind: str, factor: float) -> str:
+    if not math.isfinite(value):
+        return "—" if kind == "time" else "nan"
+    return f"{value:.4g}" if kind == "time" else f"{value * factor:.4g}"
+
+
+def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: float | None = None) -> str:
+    """The per-agent table of one bag, errors in display units (mrad for rad)."""
+    b, m = report.bag, report.metrics
+    factor, shown = display_unit(b.unit)
+    steps = b.run.t.size
+    dt = b.run.t[1] - b.run.t[0]
+    lines = [f"{report.label}  [{b.name}: {b.path}]",
+             f"  {b.run.n} agents, {steps} steps over {steps * dt:.4g} s, "
+             f"{'closed ring' if b.closed else 'open chain'}; errors in {shown}; "
+             + band_text(band_percent, band, b.unit)]
+    head = f"  {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())
+    lines += [head, "  " + "-" * (len(head) - 2)]
+    rows = [(str(i + 1), m.agent(i)) for i in range(b.run.n)] + [("all", m.summary())]
+    for name, values in rows:
+        lines.append(f"  {name:>5s}" + "".join(f" {_fmt(values[k], kind, factor):>10s}"
+                                              for k, (_, kind) in COLUMNS.items()))
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="report", description="Metrics table of recorded graph runs.")
-    parser.add_argument("bags", nargs="+", help="rosbag2 MCAP directories recorded with launch.sh --record")
-    args = parser.parse_args(argv)
-    named = {}
-    for bag in args.bags:
+def _fmt_ratio(value: float) -> str:
+    if not math.isfinite(value):
+        return "—"
+    return f"{value:.2f}×" if 0.01 <= value < 1000 else f"{value:.3g}×"
+
+
+def ratio_table(reports: list[Report]) -> str:
+    """Each later bag's metrics over the first bag's, per agent and for the ring."""
+    reference = reports[0]
+    width = max(len(r.label) for r in reports)
+    lines = [f"Ratios to the reference (the first bag) {reference.label}: each bag's metric / the reference's",
+             f"{'bag':{width}s} {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())]
+    lines.append("-" * len(lines[-1]))
+    for r in reports[1:]:
+        rs = ratios(r.metrics, reference.metrics)
+        rows = [(str(i + 1), v) for i, v in enumerate(rs["agents"])] + [("all", rs["all"])]
+        for name, values in rows:
+            cells = "".join(f" {_fmt_ratio(values[k]):>10s}" for k in COLUMNS)
+            lines.append(f"{r.label:{width}s} {name:>5s}" + cells)
+    return "\n".join(lines)
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, band: float | None = None) -> dict:
+    """The JSON report: metrics per bag and agent in state units and s, ratios to the first bag."""
+    def clean(values: dict) -> dict:
+        return {k: _finite(v) for k, v in values.items()}
+
+    bags = []
+    for r in reports:
+        b = r.bag
+        bags.append({
+            "label": r.label, "path": str(b.path), "scenario": b.name, "unit": b.unit, "n": b.run.n,
+            "steps": int(b.run.t.size), "dt_s": float(b.run.t[1] - b.run.t[0]),
+            "closed": b.closed, "complete": b.complete, "agent_messages": b.messages, "warnings": b.warnings,
+            "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],
+            "all": clean(r.metrics.summary()),
+            "plots": {kind: str(path) for kind, path in r.plots.items()}})
+    out = {"reference": reports[0].label,
+           "settling": {"band_percent": None if band is not None else band_percent, "band": band,
+                        "definition": "first sample time after |x_i - x_i(T)| last exceeds the band "
+                                      "(x_i(T): final value); null if that is within the last "
+                                      f"{SETTLE_HOLD_FRACTION:.0%} of the run"},
+           "bags": bags, "ratios": []}
+    for r in reports[1:]:
+        rs = ratios(r.metrics, reports[0].metrics)
+        out["ratios"].append({"bag": r.label, "reference": reports[0].label,
+                              "agents": [{"agent": i + 1, **clean(v)} for i, v in enumerate(rs["agents"])],
+                              "all": clean(rs["all"])})
+    return out
+
+
+def labels(paths: list[Path]) -> list[str]:
+    """Bag directory names, or the paths as given where two names collide."""
+    names = [p.name for p in paths]
+    return [p.name if names.count(p.name) == 1 else str(p) for p in paths]
+
+
+def _in_range(low: float, high: float):
+    def parse(text: str) -> float:
         try:
-            named[Path(bag).name] = metrics(run_from_bag(bag))
-        except (OSError, ValueError) as err:
-            print(f"report: error: {bag}: {err}", file=sys.stderr)
-            return 2
-    print(table(named))
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number in [{low:g}, {high:g}], got {text!r}") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(f"{text} outside the allowed range [{low:g}, {high:g}]")
+        return value
+    return parse
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="report.sh", description="Metrics table and plots of recorded graph runs.")
+    parser.add_argument("bags", nargs="+", type=Path, help="rosbag2 MCAP directories recorded with launch.sh --record; "
+                                                           "the first is the reference of the ratios")
+    parser.add_argument("--json", action="store_true", help="print one JSON document instead of the tables")
+    bands = parser.add_mutually_exclusive_group()
+    bands.add_argument("--band-percent", type=_in_range(*BAND_PERCENT_RANGE), default=DEFAULT_BAND_PERCENT,
+                       metavar="P", help=f"settling band, %% of each agent's peak (default {DEFAULT_BAND_PERCENT:g}, "
+                                         f"range {BAND_PERCENT_RANGE[0]:g}..{BAND_PERCENT_RANGE[1]:g})")
+    bands.add_argument("--band", type=_in_range(*BAND_RANGE), metavar="B",
+                       help=f"absolute settling band in state units (range {BAND_RANGE[0]:g}..{BAND_RANGE[1]:g})")
+    parser.add_argument("--no-plots", action="store_true", help="do not write <bag>/plots/*.png")
+    args = parser.parse_args(argv)
+    reports = []
+    for label, path in zip(labels(args.bags), args.bags):
+        try:
+            bag = load_bag(path)
+            m = metrics(bag.run, bag.closed, args.band_percent, args.band)
+        except (OSError, ValueError, RuntimeError) as err:
+            print(f"report: error: {path}: {err}", file=sys.stderr)
+            return 1
+        for warning in bag.warnings:
+            print(f"report: warning: {path}: {warning}", file=sys.stderr)
+        reports.append(Report(label, bag, m, {}))
+    if not args.no_plots:
+        from .plots import write_plots  # matplotlib is imported only when plots are wanted
+        for r in reports:
+            r.plots = write_plots(r.bag, r.bag.path / "plots")
+    if args.json:
+        json.dump(document(reports, args.band_percent, args.band), sys.stdout, indent=2, ensure_ascii=False)
+        print()
+        return 0
+    print("\n\n".join(table(r, args.band_percent, args.band) for r in reports))
+    if len(reports) > 1:
+        print("\n" + ratio_table(reports))
+    for r in reports:
+        if r.plots:
+            print(f"plots: {', '.join(str(p) for p in r.plots.values())}")
     return 0
 
 

@@ -1,15 +1,37 @@
 """A run as per-step arrays, from the in-process reference or read back from a recorded bag.
 
 Both sources fill the same `Run`, so a lockstep graph run and its reference compare field by field.
+`load_bag` also gathers what a report needs around the arrays: the resolved scenario the launcher
+wrote beside the bag, the ring topology, and whether the recorder closed the bag.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from .bag.reader import decode, read_messages
+from .bag.reader import bag_info, decode, mcap_files, read_messages
+from .launch import recorded_run_dir
+from .scenario import ScenarioError, validate
+
+# The per-step quantities of a graph run: Run field -> (agent topic suffix, message field, indexed by).
+# sync_error carries its step index; the other topics are matched to steps by their stamp.
+_FIELDS = {"e": ("sync_error", "e", "step"), "w": ("sync_error", "w", "step"),
+           "w_dot": ("sync_error", "w_dot", "step"), "z": ("sync_error", "z", "step"),
+           "tau": ("command", "effort", "stamp"), "q": ("state", "position", "stamp"),
+           "x_d": ("desired", "x", "stamp")}
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+UNKNOWN_UNIT = "state units"
+# SI state units that tables and plots show in thousandths: Ch.3 errors are fractions of a mrad.
+_MILLI = ("rad", "m")
+
+
+def display_unit(unit: str, peak: float = 0.0) -> tuple[float, str]:
+    """(factor, label) to show errors of a state `unit`: mrad for rad, mm for m, else unscaled;
+    unscaled too if their `peak` reaches one unit (a plot of a 6 rad step reads better in rad)."""
+    return (1e3, "m" + unit) if unit in _MILLI and peak < 1.0 else (1.0, unit)
 
 
 @dataclass
@@ -17,6 +39,7 @@ class Run:
     """Per-step records, arrays of shape (steps, n) (one-DOF agents; (steps, n, m) for m DOF).
 
     q: measured positions, x_d: desired, e = x_d - q, w = c e, w_dot, z (law signal), tau: command.
+    A topic a bag did not record leaves its array NaN.
     """
 
     t: np.ndarray
@@ -40,34 +63,132 @@ class Run:
         return eps
 
 
-def run_from_bag(bag: str | Path) -> Run:
-    """Rebuild the per-step arrays of a recorded graph run from its agents' topics."""
+@dataclass
+class BagRun:
+    """A recorded run and its context, as `load_bag` reads it.
+
+    scenario: the resolved scenario (raw mapping) the launcher wrote beside the bag, or None.
+    closed: ring topology (from /ring, else the scenario, else closed). complete: the recorder closed
+    the bag (every .mcap has its summary). messages: agent messages read. warnings: for the reader.
+    """
+
+    path: Path
+    run: Run
+    scenario: dict | None
+    closed: bool
+    complete: bool
+    messages: int
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.scenario["name"] if self.scenario and self.scenario.get("name") else self.path.name
+
+    @property
+    def unit(self) -> str:
+        """The agents' task unit from the resolved scenario (Scenario.task_unit); UNKNOWN_UNIT if none."""
+        if not self.scenario:
+            return UNKNOWN_UNIT
+        try:
+            return validate(self.scenario).task_unit()
+        except ScenarioError:
+            return UNKNOWN_UNIT
+
+
+def _stamp_ns(msg) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> Run:
+    """Stack the messages into (steps, n[, m]) arrays; m is taken from each field's first message."""
+    fields = {}
+    for name, (suffix, attr, index) in _FIELDS.items():
+        per_agent = []
+        for i in range(1, n + 1):
+            messages = by_topic.get(f"/agent_{i}/{suffix}", [])
+            m = max(1, len(getattr(messages[0], attr))) if messages else 1
+            out = np.full((steps, m), np.nan)
+            for msg in messages:
+                k = msg.step if index == "step" else _stamp_ns(msg) // dt_ns
+                values = getattr(msg, attr)
+                if k < steps:
+                    # A law without z publishes it empty: zero, as in the reference.
+                    out[k] = values if len(values) else 0.0
+            per_agent.append(out)
+        width = max(a.shape[1] for a in per_agent)
+        stacked = np.full((steps, n, width), np.nan)
+        for i, a in enumerate(per_agent):
+            stacked[:, i, :a.shape[1]] = a
+        fields[name] = stacked[:, :, 0] if width == 1 else stacked
+    return Run(t=np.arange(steps) * dt_ns * 1e-9, **fields)
+
+
+def _check_readable(bag: Path) -> list[Path]:
+    """The bag's .mcap files; raises ValueError (one line) if `bag` is not a readable MCAP bag."""
+    if not bag.exists():
+        raise ValueError("no such file or directory")
+    try:
+        paths = mcap_files(bag)
+    except FileNotFoundError:
+        raise ValueError("not a rosbag2 bag: no .mcap file in it") from None
+    except (OSError, yaml.YAMLError, KeyError, TypeError) as err:
+        raise ValueError(f"not a rosbag2 bag: unreadable metadata.yaml ({err})") from None
+    for path in paths:
+        try:
+            with open(path, "rb") as stream:
+                magic = stream.read(len(_MCAP_MAGIC))
+        except OSError as err:
+            raise ValueError(f"cannot read {path.name}: {err.strerror}") from None
+        if magic != _MCAP_MAGIC:
+            raise ValueError(f"{path.name} is not an MCAP file (bad magic bytes)")
+    return paths
+
+
+def load_bag(bag: str | Path) -> BagRun:
+    """Read a recorded graph run; raises ValueError with a one-line reason if it cannot.
+
+    A bag whose recorder was killed is read up to its last complete chunk; the steps every agent
+    has are kept, and the warnings say how many messages that was.
+    """
+    bag = Path(bag)
+    _check_readable(bag)
     by_topic: dict[str, list] = {}
+    ring = None
     for topic, type_name, _t, raw in read_messages(bag):
-        if topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"):
+        if topic == "/ring":
+            ring = decode(type_name, raw)
+        elif topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"):
             by_topic.setdefault(topic, []).append(decode(type_name, raw))
     n = sum(1 for t in by_topic if t.endswith("/sync_error"))
-    if n == 0:
-        raise ValueError(f"{bag}: no /agent_<i>/sync_error messages; is this a graph run?")
+    if n == 0 or any(f"/agent_{i}/sync_error" not in by_topic for i in range(1, n + 1)):
+        found = ", ".join(sorted(by_topic)) or "none"
+        raise ValueError(f"no /agent_1..n/sync_error topics (agent topics found: {found}); "
+                         "record a graph run with launch.sh --record")
     errors = [by_topic[f"/agent_{i}/sync_error"] for i in range(1, n + 1)]
-    steps = min(len(e) for e in errors)
-    sample = next(m for m in errors[0] if m.step > 0)
-    dt_ns = (sample.header.stamp.sec * 1_000_000_000 + sample.header.stamp.nanosec) // sample.step
+    # Steps 0..steps-1 that every agent has (a killed recorder leaves the last ones ragged).
+    steps = min(1 + max(m.step for m in msgs) for msgs in errors)
+    sample = next((m for m in errors[0] if m.step > 0), None)
+    if sample is None:
+        raise ValueError("fewer than two control steps recorded; nothing to report")
+    dt_ns = _stamp_ns(sample) // sample.step
+    run = _run_from_messages(by_topic, n, steps, dt_ns)
+    scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
+    scenario = yaml.safe_load(scenario_file.read_text()) if scenario_file.is_file() else None
+    closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
+    info = bag_info(bag)
+    messages = sum(len(v) for v in by_topic.values())
+    warnings = []
+    if not info["complete"]:
+        warnings.append(f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
+                        f"({messages} of agents) up to its last complete chunk, {steps} steps")
+    missing = int(np.isnan(run.e).any(axis=tuple(range(1, run.e.ndim))).sum())
+    if missing:
+        warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
+    if scenario is None:
+        warnings.append(f"no resolved scenario at {scenario_file}; units unknown")
+    return BagRun(bag, run, scenario, closed, info["complete"], messages, warnings)
 
-    def per_step(topic: str, field: str, index=None) -> np.ndarray:
-        out = np.full(steps, np.nan)
-        for m in by_topic.get(topic, []):
-            k = m.step if index is None else (m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec) // dt_ns
-            if k < steps:
-                values = getattr(m, field)
-                out[k] = values[0] if len(values) else 0.0
-        return out
 
-    fields = {}
-    for name, suffix, field, by_stamp in (("e", "sync_error", "e", False), ("w", "sync_error", "w", False),
-                                          ("w_dot", "sync_error", "w_dot", False), ("z", "sync_error", "z", False),
-                                          ("tau", "command", "effort", True), ("q", "state", "position", True),
-                                          ("x_d", "desired", "x", True)):
-        fields[name] = np.stack([per_step(f"/agent_{i}/{suffix}", field, by_stamp or None)
-                                 for i in range(1, n + 1)], axis=1)
-    return Run(t=np.arange(steps) * dt_ns * 1e-9, **fields)
+def run_from_bag(bag: str | Path) -> Run:
+    """Rebuild the per-step arrays of a recorded graph run from its agents' topics."""
+    return load_bag(bag).run
