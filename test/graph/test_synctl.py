@@ -1,0 +1,148 @@
+"""synctl against a real graph: four agents in realtime mode at 100 Hz, started by the launcher.
+
+Four agents, so that a ring neighbour (i +- 1) and a non-neighbour (i + 2) differ. Every check
+runs synctl as its own process, as a user would, on the test's ROS domain.
+"""
+import math
+import re
+import time
+
+import pytest
+import yaml
+
+from support import SCENARIOS, start_launch, synctl
+from sync_tools.launch import stop_process
+
+N = 4
+DT = 0.01
+
+
+def _scenario(tmp_path) -> str:
+    """ch3_live_tuning with four agents at dt = 10 ms: a 100 Hz realtime graph this machine keeps up with."""
+    raw = yaml.safe_load((SCENARIOS / "ch3_live_tuning.yaml").read_text())
+    raw["agents"] = [{"kind": "axis", "plant": f"pcb_drill_{'xyzx'[i]}"} for i in range(N)]
+    raw["plan"]["displacement"] = [6.28] * N
+    raw["dt"] = DT
+    # gains for 100 Hz, with margin for commands a few periods late on a loaded machine
+    raw["law"]["gains"].update(k_p=0.3, k_d=0.005, k_e=0.002)
+    path = tmp_path / "ring4_realtime.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return str(path)
+
+
+def _ok(done):
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.fixture
+def graph(tmp_path, domain_id):
+    proc = start_launch(_scenario(tmp_path), domain=domain_id, log=tmp_path / "launch.log")
+    expected = {f"/agent_{i}/controller" for i in range(1, N + 1)} | {"/sim", "/planner"}
+    deadline = time.monotonic() + 90.0
+    try:
+        while True:
+            listed = set(synctl("node", "list", domain=domain_id).stdout.split())
+            ring = synctl("ring", domain=domain_id).stdout
+            if listed >= expected and ring.count("RUNNING") + ring.count("DEGRADED") == N:
+                break
+            assert proc.poll() is None, (tmp_path / "launch.log").read_text()[-3000:]
+            assert time.monotonic() < deadline, f"graph not running after 90 s; nodes {sorted(listed)}\n{ring}"
+        yield domain_id, listed
+    finally:
+        code = stop_process(proc)
+        assert code == 130, (tmp_path / "launch.log").read_text()[-3000:]
+
+
+def test_synctl_inspects_and_tunes_a_running_graph(graph):
+    domain, listed = graph
+
+    def run(*args, **kw):
+        return synctl(*args, domain=domain, **kw)
+
+    assert listed == {f"/agent_{i}/controller" for i in range(1, N + 1)} | {"/sim", "/planner"}
+    topics = _ok(run("topic", "list", "-t")).splitlines()
+    assert "/agent_3/sync_error [sync_msgs/msg/SyncError]" in topics
+    assert "/clock [rosgraph_msgs/msg/Clock]" in topics and "/ring [sync_msgs/msg/RingStatus]" in topics
+    assert all(re.fullmatch(r"/\S+ \[\w+/msg/\w+\]", line) for line in topics), topics
+
+    # echo: YAML in message field order, '---' after each message
+    out = _ok(run("topic", "echo", "/agent_2/sync_error", "--once"))
+    assert out.endswith("\n---\n") and out.count("---\n") == 1
+    msg = yaml.safe_load(out.split("---\n")[0])
+    assert list(msg) == ["header", "agent", "step", "e", "w", "w_dot", "eps", "z", "status"]
+    assert msg["agent"] == 2 and len(msg["w"]) == 1 and isinstance(msg["w"][0], float)
+    assert msg["header"]["stamp"]["sec"] * 10**9 + msg["header"]["stamp"]["nanosec"] == round(msg["step"] * DT * 1e9)
+    steps = [yaml.safe_load(doc) for doc in _ok(run("topic", "echo", "/agent_1/sync_error", "-n", "3",
+                                                    "--field", "step")).split("---\n")[:-1]]
+    assert len(steps) == 3 and steps == sorted(steps) and len(set(steps)) == 3
+    done = run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "nope")
+    assert done.returncode == 1 and "'nope' is not a field of SyncError" in done.stderr
+
+    # hz: the sim steps at 1 / dt = 100 Hz
+    out = _ok(run("topic", "hz", "/agent_1/state", "--duration", "4", "--window", "300"))
+    rates = [float(r) for r in re.findall(r"average rate: ([\d.]+)", out)]
+    assert re.search(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", out), out
+    assert len(rates) >= 3 and abs(rates[-1] - 1 / DT) < 0.1 / DT, out
+
+    # param list / get / describe
+    names = _ok(run("param", "list", "/agent_2/controller")).splitlines()
+    assert "  alpha" in names and "  k_p" in names and names == sorted(names)
+    everything = _ok(run("param", "list"))
+    assert "/agent_4/controller:\n" in everything and "/sim:\n" in everything
+    assert _ok(run("param", "get", "/agent_2/controller", "alpha")) == "Double value is: 0.5\n"
+    described = _ok(run("param", "describe", "/agent_2/controller", "alpha"))
+    assert described.startswith("Parameter name: alpha\n  Type: double\n  Description: coupling weight")
+    assert "    Min value: 0.0\n    Max value: 10.0\n" in described
+    assert "    Read only: true" in _ok(run("param", "describe", "/agent_2/controller", "index"))
+
+    # param set: an integer for a double gain works; refusals give the node's reason and exit 1
+    assert _ok(run("param", "set", "/agent_2/controller", "k_p", "1")) == "Set parameter successful\n"
+    assert _ok(run("param", "get", "/agent_2/controller", "k_p")) == "Double value is: 1.0\n"
+    refused = run("param", "set", "/agent_2/controller", "alpha", "20")
+    assert refused.returncode == 1 and refused.stdout == ""
+    assert refused.stderr.startswith("Setting parameter failed: ") and "10.0" in refused.stderr
+    wrong_type = run("param", "set", "/agent_2/controller", "alpha", "abc")
+    assert wrong_type.returncode == 1 and "Setting parameter failed: " in wrong_type.stderr
+    assert "type" in wrong_type.stderr.lower()
+    assert _ok(run("param", "get", "/agent_2/controller", "alpha")) == "Double value is: 0.5\n"
+    read_only = run("param", "set", "/agent_2/controller", "index", "3")
+    assert read_only.returncode == 1 and "read-only" in read_only.stderr
+    unknown = run("param", "get", "/agent_2/controller", "nope")
+    assert unknown.returncode == 1 and len(unknown.stderr.splitlines()) == 1
+    assert "has no parameter 'nope'; parameters: alpha," in unknown.stderr
+    missing = run("--timeout", "1", "param", "get", "/agent_9/controller", "alpha")
+    assert missing.returncode == 1 and "node /agent_9/controller not found" in missing.stderr
+    assert run("param", "set", "/agent_2/controller").returncode == 2
+
+    # --all-agents: every controller, reported per node; one refusal anywhere means exit 1
+    out = _ok(run("param", "set", "--all-agents", "alpha", "0.8"))
+    assert out.splitlines() == [f"/agent_{i}/controller: Set parameter successful" for i in range(1, N + 1)]
+    for i in range(1, N + 1):
+        assert _ok(run("param", "get", f"/agent_{i}/controller", "alpha")) == "Double value is: 0.8\n"
+    refused = run("param", "set", "--all-agents", "alpha", "-1")
+    assert refused.returncode == 1 and refused.stderr.count("Setting parameter failed") == N
+
+    # ring: agent i reads the sync_error of i-1 and i+1 only
+    out = _ok(run("ring")).splitlines()
+    assert out[0].startswith(f"ring: {N} agents, closed ring (/ring); /clock ")
+    rows = {int(line.split()[0]): line for line in out[2:]}
+    assert sorted(rows) == list(range(1, N + 1))
+    for i, line in rows.items():
+        neighbours = sorted({(i - 2) % N + 1, i % N + 1})
+        fields = re.match(r"(\d+)\s+(\S+)\s+([\d, ]+?)\s+(RUNNING|DEGRADED)\s+step (\d+), age (-?[\d.]+) s", line)
+        assert fields, line
+        assert fields[2] == f"/agent_{i}/controller"
+        assert [int(j) for j in fields[3].split(",")] == neighbours, line
+        assert 0.0 <= float(fields[6]) < 1.0, line
+
+    # watch: one line per second with every agent's peak |eps|
+    out = _ok(run("watch", "-n", "2")).splitlines()
+    assert len(out) == 3 and out[0].startswith("peak |eps_i| over each 1 s")
+    times = []
+    for line in out[1:]:
+        peaks = [float(v) for v in re.findall(r"eps_\d ([\d.e+-]+)", line)]
+        assert len(peaks) == N and all(0.0 < p < math.inf for p in peaks), line
+        assert int(re.search(r"steps\s+(\d+)", line)[1]) > 0, line
+        times.append(float(re.match(r"t\s+([\d.]+) s", line)[1]))
+    assert times[1] > times[0]
