@@ -1,8 +1,8 @@
 name: ch4_cnc_sync
 description: >
-  Book Ch.4 case study (Sec 4.4, Fig 4.5): the x-y table of a CNC turret punch / plasma cutter
-  under adaptive synchronization (4.28-4.31) with the book's gains. x moves 500 mm in 4 s, y 300 mm
-  out and back (reversing at 2 s), both with trapezoidal velocity (Fig 4.3); c_1 = c_2 = 1, so the
+  Book Ch.4 case study (Sec 4.4, Fig 4.5): the x-y table of a CNC turret punch / plasma cutter under
+  adaptive synchronization (4.28-4.31) with the book's gains. x moves 500 mm in 4 s, y 300 mm out
+  and back (reversing at 2 s), both with trapezoidal velocity (Fig 4.3); c_1 = c_2 = 1, so the
   synchronization error is e_1 - e_2 as in the book. State: carriage m; effort: motor N m.
 dt: 0.001            # the book samples at 100 Hz; its gains need dt << 2 H / k_r = 8 ms (README)
 duration: 4.5

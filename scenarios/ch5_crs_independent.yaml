@@ -1,10 +1,10 @@
 name: ch5_crs_independent
 description: >
-  Book Ch.5 experiment (Sec 5.4, Figs 5.3-5.7): two CRS A460 arms (waist, shoulder, elbow; wrist
-  and gripper lumped at the forearm tip) under adaptive synchronization (5.13-5.16) in joint space
-  with the book's gains and theta_hat(0) = 0. Each moves from its Table 5.1 initial to its final
-  joint angles by a cubic polynomial; c = 1, so eps = e_1 - e_2 per joint, as in the book. Each
-  arm carries half of a 1 kg shared part at its tool (the book's compliant grippers).
+  Book Ch.5 experiment (Sec 5.4, Figs 5.3-5.7): two CRS A460 arms (waist, shoulder, elbow; wrist and
+  gripper lumped at the forearm tip) under adaptive synchronization (5.13-5.16) in joint space with
+  the book's gains and theta_hat(0) = 0. Each moves from its Table 5.1 initial to its final joint
+  angles by a cubic polynomial; c = 1, so eps = e_1 - e_2 per joint, as in the book. Each arm
+  carries half of a 1 kg shared part at its tool (the book's compliant grippers).
 dt: 0.001            # the book gives no sample time; 1 kHz is the A460 controller's servo rate
 duration: 4.0
 sim: {integrator: rk4, substeps: 2}

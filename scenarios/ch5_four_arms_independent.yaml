@@ -1,11 +1,12 @@
 name: ch5_four_arms_independent
 description: >
-  Book Ch.5 simulation (Sec 5.5, Figs 5.10-5.11): four planar 2-link arms (0.3 m, 1 kg uniform rods,
-  horizontal plane, no friction) on a ring 1-2-3-4-1 under independent adaptive control (beta = K_eps = 0, Figs 5.12-5.13) in Cartesian
-  space through the Jacobian, with the book's gains. Each tool follows (5.33) from its Table 5.2
-  start to its goal (the formation turns 0.02 rad clockwise on circles R = 5 m and R + D = 6 m);
-  c = [6, 5, 5, 6] (5.31). phi = 0.15 rad (the book gives none; README). Bases are placed so the
-  tools start on the plan (base: auto); theta_hat(0) from l = 0.2 m, m = 0.8 kg (Sec 5.5).
+  Book Ch.5 simulation (Sec 5.5): four planar 2-link arms (0.3 m, 1 kg uniform rods,
+  horizontal plane, no friction) on a ring 1-2-3-4-1 under independent adaptive control (beta =
+  K_eps = 0, Figs 5.12-5.13) in Cartesian space through the Jacobian, with the book's gains. Each
+  tool follows (5.33) from its Table 5.2 start to its goal (the formation turns 0.02 rad clockwise
+  on circles R = 5 m and R + D = 6 m); c = [6, 5, 5, 6] (5.31). phi = 0.15 rad (the book gives none;
+  README). Bases are placed so the tools start on the plan (base: auto); theta_hat(0) from l = 0.2
+  m, m = 0.8 kg (Sec 5.5).
 dt: 0.001
 duration: 5.0
 sim: {integrator: rk4, substeps: 2}

@@ -1,11 +1,11 @@
 name: ch5_four_arms_model_based
 description: >
-  Book Ch.5 simulation (Sec 5.5, Figs 5.10-5.11): four planar 2-link arms (0.3 m, 1 kg uniform rods,
-  horizontal plane, no friction) on a ring 1-2-3-4-1 under model-based cross-coupling control (4.12) with the true theta (the Lyapunov test) in Cartesian
-  space through the Jacobian, with the book's gains. Each tool follows (5.33) from its Table 5.2
-  start to its goal (the formation turns 0.02 rad clockwise on circles R = 5 m and R + D = 6 m);
-  c = [6, 5, 5, 6] (5.31). phi = 0.15 rad (the book gives none; README). Bases are placed so the
-  tools start on the plan (base: auto); theta is the URDF's own (no theta given).
+  Book Ch.5 simulation setup (Sec 5.5) under model-based cross-coupling control (4.12) with the true
+  theta (the URDF's own): the run along which test_ch5.py checks that the Lyapunov function (4.14)
+  does not increase. Four planar 2-link arms (0.3 m, 1 kg uniform rods, horizontal plane, no
+  friction) on a ring 1-2-3-4-1 in Cartesian space through the Jacobian, with the book's gains; each
+  tool follows (5.33) from its Table 5.2 start (phi = 0.15 rad) to its goal; c = [6, 5, 5, 6]
+  (5.31).
 dt: 0.001
 duration: 2.0
 sim: {integrator: rk4, substeps: 2}
