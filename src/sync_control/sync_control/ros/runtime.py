@@ -8,8 +8,10 @@ would not fire before the first /clock.
 """
 from __future__ import annotations
 
+import os
 import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rclpy
@@ -22,6 +24,9 @@ from sync_msgs.msg import NodeStatus
 from .convert import time_msg
 from .names import RECORDER_NODE, SIM_NODE, status_topic
 from .qos import LATCHED
+
+
+CLEANUP_TIMEOUT_S = 3.0
 
 
 class GraphNode(Node):
@@ -106,6 +111,13 @@ def run(make_node: Callable[[], GraphNode], argv: list[str] | None = None) -> in
         # The EventsExecutor's timeout-less spin hangs in this wheel: spin in slices.
         while node.exit_code is None:
             executor.spin_once(timeout_sec=0.1)
+        # rclpy rarely hangs in its shutdown (destroy_node, executor shutdown) where no Python signal
+        # handler runs: past CLEANUP_TIMEOUT_S the process ends with the run's exit code anyway.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        watchdog = threading.Timer(CLEANUP_TIMEOUT_S, os._exit, args=(node.exit_code,))
+        watchdog.daemon = True
+        watchdog.start()
         for publisher in node.publishers:
             publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=1.0))
         executor.shutdown(timeout_sec=1.0)
