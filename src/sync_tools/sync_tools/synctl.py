@@ -24,7 +24,6 @@ input prints one error line and exits 1 (usage errors exit 2). synctl's own node
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import os
 import re
@@ -48,6 +47,8 @@ from sync_msgs.msg import NodeStatus, RingStatus, SyncError
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
                                     sync_error_topic)
 from sync_control.ros.qos import DATA, LATCHED
+
+from .bag.reader import message_class as bag_message_class
 
 DEFAULT_TIMEOUT_S = 5.0
 # The graph counts as discovered once nothing new appeared for this long (and every agent /ring
@@ -130,10 +131,9 @@ def message_to_yaml(value) -> str:
 
 def message_class(type_name: str):
     """The Python class of a type name as the graph reports it, e.g. sync_msgs/msg/SyncError."""
-    package, _, name = type_name.rpartition("/")
     try:
-        return getattr(importlib.import_module(package.replace("/", ".")), name)
-    except (ImportError, AttributeError):
+        return bag_message_class(type_name)
+    except (ImportError, AttributeError, ValueError):
         raise SynctlError(f"message type {type_name}: not importable in this environment") from None
 
 
