@@ -18,6 +18,7 @@ import yaml
 
 from sync_control.core.laws import LAWS, SynchronizationLaw, build_law
 from sync_control.core.manipulator_laws import build_model
+from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plan import BackAndForth, LinePlan, WaypointPlan, build_plan, repeat_plan
 from sync_control.core.ring import RingTopology
 from sync_control.core.tasks import CartesianSpace
@@ -231,14 +232,14 @@ def validate(raw: dict) -> Scenario:
 def _check_ring_uniform(scenario: Scenario, laws: list[SynchronizationLaw]) -> None:
     """Refuse agents whose ring-uniform gains differ: the Ch.4-5 proofs need equal beta, Lambda, K_eps."""
     uniform = [spec.name for spec in LAWS[scenario.law_name].parameters if spec.ring_uniform]
-    for name in uniform:
-        first = getattr(laws[0].gains, name)
-        for i, law in enumerate(laws[1:], start=1):
-            value = getattr(law.gains, name)
-            if value.shape != first.shape or not np.array_equal(value, first):
-                raise ScenarioError(
-                    f"agents.{i}.gains.{name}: {value.tolist()} differs from agent 1's {first.tolist()}; the "
-                    f"stability proof (Theorems 4.1, 5.1) needs {', '.join(uniform)} equal on every agent")
+    values = {i: {name: getattr(law.gains, name) for name in uniform} for i, law in enumerate(laws, start=1)}
+    found = ring_uniform_mismatch(values)
+    if found is not None:
+        name, i = found
+        raise ScenarioError(
+            f"agents.{i - 1}.gains.{name}: {values[i][name].tolist()} differs from agent 1's "
+            f"{values[1][name].tolist()}; the stability proof (Theorems 4.1, 5.1) needs "
+            f"{', '.join(uniform)} equal on every agent")
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> Scenario:

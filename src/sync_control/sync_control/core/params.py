@@ -86,11 +86,11 @@ class Gains:
         return {name: getattr(self, name).tolist() for name in self._specs}
 
 
-def ring_uniform_mismatch(values: dict[int, dict[str, np.ndarray]]) -> str | None:
-    """Which ring-uniform gain differs between agents, as one line, or None if all agree.
+def ring_uniform_mismatch(values: dict[int, dict[str, np.ndarray]]) -> tuple[str, int] | None:
+    """The first (gain name, agent index) whose ring-uniform gain differs from the lowest agent's.
 
     `values` maps agent index -> {gain name: value (one, or one per DOF)}; a scalar equals a
-    per-DOF value whose entries are all that scalar.
+    per-DOF value whose entries are all that scalar. None if every agent agrees.
     """
     agents = sorted(values)
     for name in sorted(values[agents[0]]) if agents else ():
@@ -98,6 +98,5 @@ def ring_uniform_mismatch(values: dict[int, dict[str, np.ndarray]]) -> str | Non
         for i in agents[1:]:
             other = np.atleast_1d(values[i][name])
             if first.shape != other.shape and 1 not in (first.size, other.size) or not np.all(first == other):
-                listing = ", ".join(f"agent {j}: {np.atleast_1d(values[j][name]).tolist()}" for j in agents)
-                return f"{name} differs ({listing})"
+                return name, i
     return None

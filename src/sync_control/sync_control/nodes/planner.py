@@ -84,7 +84,12 @@ class PlannerNode(GraphNode):
             return
         for name, value in changed.items():
             self.uniform[i][name] = np.atleast_1d(np.asarray(parameter_value_to_python(value), dtype=float))
-        mismatch = ring_uniform_mismatch(self.uniform)
+        found = ring_uniform_mismatch(self.uniform)
+        mismatch = None
+        if found is not None:
+            name = found[0]
+            listing = ", ".join(f"agent {j}: {gains[name].tolist()}" for j, gains in sorted(self.uniform.items()))
+            mismatch = f"{name} differs ({listing})"
         if mismatch and mismatch != self.mismatch:
             self.get_logger().error(f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
                                     "agent; each agent keeps its own value (synctl param set --all-agents sets all)")
