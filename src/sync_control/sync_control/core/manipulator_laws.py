@@ -106,13 +106,29 @@ def _numbers(config: Mapping, key: str, length: int) -> np.ndarray | None:
     return np.array(value, dtype=float)
 
 
-def _robot(robot_description: str | None, why: str) -> pin.Model:
-    if not robot_description:
-        raise ValueError(f"robot_description: {why} needs the robot's URDF, none was given")
-    try:
-        return pin.buildModelFromXML(robot_description)
-    except ValueError:
-        raise ValueError("robot_description: not a valid URDF model") from None
+class _Robot:
+    """The agent's URDF parsed on first use, once, with its joint count checked against n_dof."""
+
+    def __init__(self, robot_description: str | None, n_dof: int):
+        self.description, self.n_dof = robot_description, n_dof
+        self._model: pin.Model | None = None
+
+    def model(self, why: str) -> pin.Model:
+        if self._model is None:
+            if not self.description:
+                raise ValueError(f"robot_description: {why} needs the robot's URDF, none was given")
+            try:
+                self._model = pin.buildModelFromXML(self.description)
+            except ValueError:
+                raise ValueError("robot_description: not a valid URDF model") from None
+        return self._model
+
+    def checked_model(self, why: str) -> pin.Model:
+        """model(), refusing a URDF whose joint count is not the agent's DOF."""
+        model = self.model(why)
+        if model.nv != self.n_dof:
+            raise ValueError(f"robot_description: the URDF has {model.nv} joints, the agent {self.n_dof} DOF")
+        return model
 
 
 def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> ManipulatorModel:
@@ -136,6 +152,7 @@ def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> M
     if friction and kind != "pinocchio":
         raise ValueError("law.model.friction: only the pinocchio regressor takes viscous columns "
                          "(crs_a460 has its own fv1..fv3)")
+    robot = _Robot(robot_description, n_dof)
     dof = {"two_link_planar": 2, "crs_a460": 3}.get(kind, n_dof)
     if kind == "axis":
         regressor: Regressor = AxisRegressor(n_dof)
@@ -144,7 +161,7 @@ def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> M
     elif kind == "crs_a460":
         regressor = CrsA460Regressor()
     elif kind == "pinocchio":
-        regressor = PinocchioRegressor(_robot(robot_description, "regressor pinocchio"), friction)
+        regressor = PinocchioRegressor(robot.model("regressor pinocchio"), friction)
         dof = regressor.n_dof
     else:
         raise ValueError(f"law.model.regressor: {kind!r} is not one of {', '.join(REGRESSORS)}")
@@ -158,9 +175,7 @@ def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> M
             raise ValueError(f"law.model.{extra[0]}: only for task cartesian")
         task: JointSpace | CartesianSpace = JointSpace(n_dof)
     elif task_kind == "cartesian":
-        robot = _robot(robot_description, "task cartesian")
-        if robot.nv != n_dof:
-            raise ValueError(f"robot_description: the URDF has {robot.nv} joints, the agent {n_dof} DOF")
+        model = robot.checked_model("task cartesian")
         frame = config.get("frame")
         if not isinstance(frame, str):
             raise ValueError(f"law.model.frame: task cartesian needs a frame name, got {frame!r}")
@@ -172,7 +187,7 @@ def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> M
         if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
             raise ValueError(f"law.model.singular_tolerance: expected a number in [0, 1), got {tolerance!r}")
         try:
-            task = CartesianSpace(robot, frame, axes, np.zeros(3) if base is None else base, float(tolerance))
+            task = CartesianSpace(model, frame, axes, np.zeros(3) if base is None else base, float(tolerance))
         except ValueError as err:
             raise ValueError(f"law.model.{err}") from None
     else:
@@ -182,11 +197,9 @@ def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> M
     if theta is None:
         if kind == "axis":
             raise ValueError(f"law.model.theta: required for the axis regressor ({', '.join(regressor.names)})")
-        robot = _robot(robot_description, "law.model without theta")
-        if robot.nv != n_dof:
-            raise ValueError(f"robot_description: the URDF has {robot.nv} joints, the agent {n_dof} DOF")
+        model = robot.checked_model("law.model without theta")
         try:
-            theta = true_theta(regressor, robot)
+            theta = true_theta(regressor, model)
         except ValueError as err:
             raise ValueError(f"law.model.theta: {err} (robot_description); give theta") from None
     bounds = [_numbers(config, key, regressor.n_params) for key in ("theta_min", "theta_max")]

@@ -101,12 +101,12 @@ def _agent_points(raw, path: str) -> list[np.ndarray]:
 
 
 class WaypointPlan:
-    """Each agent moves through its own knots at shared knot times, with constant coupling c_i.
+    """Each agent moves through its own knots, with constant coupling c_i.
 
-    Knot times are shared or per agent. Book Ch.4 (CNC, Fig 4.3: trapezoidal velocity between knots), Ch.5 experiment (Table 5.1: one
-    cubic joint move) and Ch.5 simulation ((5.33): exponential approach in Cartesian space, with
-    c = [6, 5, 5, 6] from (5.31)). Knots are in the agent's task space (joint or Cartesian); the
-    shared times are the common time base the ring integrals need (seeds/book-ch4-5.md §5).
+    Knot times are shared or per agent, on the one time base the ring integrals need
+    (seeds/book-ch4-5.md §5). Book Ch.4 (CNC, Fig 4.3: trapezoidal velocity between knots), Ch.5
+    experiment (Table 5.1: one cubic joint move) and Ch.5 simulation ((5.33): exponential approach
+    in Cartesian space, c = [6, 5, 5, 6] from (5.31)). Knots are in the agent's task space.
     """
 
     def __init__(self, config: dict):
@@ -148,7 +148,6 @@ class WaypointPlan:
             if not np.all(np.isfinite(c)) or np.any(c == 0.0):
                 raise ValueError(f"plan.coupling.{i}: c_i must be finite and non-zero (it is inverted), got {coupling[i]!r}")
             self.coupling.append(c)
-        self.start = [p[0] for p in points]
         self._zeros = [np.zeros_like(p[0]) for p in points]
 
     @property
