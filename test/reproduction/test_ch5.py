@@ -14,6 +14,7 @@ import pytest
 from support import SCENARIOS, launch
 from sync_control.core.manipulator_laws import lyapunov_function
 from sync_control.core.tasks import CartesianSpace
+from sync_control.ros.convert import stamp_ns
 from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import recorded_run_dir
 from sync_tools.reference import run_reference
@@ -140,7 +141,7 @@ def lyapunov_along(bag):
         out = np.full((steps, n, len(fields), 2), np.nan)
         for i in range(1, n + 1):
             for m in by_topic[f"/agent_{i}/{topic}"]:
-                k = m.step if topic == "sync_error" else (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) // s.dt_ns
+                k = m.step if topic == "sync_error" else stamp_ns(m.header.stamp) // s.dt_ns
                 if k < steps:
                     out[k, i - 1] = [getattr(m, f) for f in fields]
         return out

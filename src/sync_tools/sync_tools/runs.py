@@ -7,10 +7,13 @@ wrote beside the bag, the ring topology, and whether the recorder closed the bag
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from sync_control.ros.convert import stamp_ns
 
 from .bag.reader import bag_info, decode, mcap_files, read_messages
 from .launch import recorded_run_dir
@@ -84,19 +87,18 @@ class BagRun:
     def name(self) -> str:
         return self.scenario["name"] if self.scenario and self.scenario.get("name") else self.path.name
 
-    @property
+    @cached_property
     def unit(self) -> str:
-        """The agents' task unit from the resolved scenario (Scenario.task_unit); UNKNOWN_UNIT if none."""
+        """The agents' task unit from the resolved scenario (Scenario.task_unit); UNKNOWN_UNIT if none.
+
+        Cached: it validates the whole scenario (plants included), and plots ask once per agent.
+        """
         if not self.scenario:
             return UNKNOWN_UNIT
         try:
             return validate(self.scenario).task_unit()
         except ScenarioError:
             return UNKNOWN_UNIT
-
-
-def _stamp_ns(msg) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
 def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> Run:
@@ -109,7 +111,7 @@ def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int
             m = max(1, len(getattr(messages[0], attr))) if messages else 1
             out = np.full((steps, m), np.nan)
             for msg in messages:
-                k = msg.step if index == "step" else _stamp_ns(msg) // dt_ns
+                k = msg.step if index == "step" else stamp_ns(msg.header.stamp) // dt_ns
                 values = getattr(msg, attr)
                 if k < steps:
                     # A law without z publishes it empty: zero, as in the reference.
@@ -170,7 +172,7 @@ def load_bag(bag: str | Path) -> BagRun:
     sample = next((m for m in errors[0] if m.step > 0), None)
     if sample is None:
         raise ValueError("fewer than two control steps recorded; nothing to report")
-    dt_ns = _stamp_ns(sample) // sample.step
+    dt_ns = stamp_ns(sample.header.stamp) // sample.step
     run = _run_from_messages(by_topic, n, steps, dt_ns)
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
     scenario = yaml.safe_load(scenario_file.read_text()) if scenario_file.is_file() else None

@@ -44,6 +44,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sync_msgs.msg import NodeStatus, RingStatus, SyncError
 
+from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
                                     sync_error_topic)
 from sync_control.ros.qos import DATA, LATCHED
@@ -441,7 +442,7 @@ def _follow_agents(g: Graph, agents: list[int]) -> dict:
     seen = {"clock_ns": None, "status": {}, "newest": {}, "w": {}}
 
     def on_clock(msg: ClockMsg) -> None:
-        seen["clock_ns"] = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        seen["clock_ns"] = stamp_ns(msg.clock)
 
     def on_status(i: int, msg: NodeStatus) -> None:
         seen["status"][i] = msg
@@ -465,7 +466,7 @@ def cmd_ring(g: Graph, args) -> int:
     g.poll(lambda: len(seen["status"]) == len(agents) and len(seen["newest"]) == len(agents)
            and (seen["clock_ns"] is not None or not clocked))
     # The graph's time is at least the newest stamp any agent published: /clock may reach us later.
-    stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in seen["newest"].values()]
+    stamps = [stamp_ns(m.header.stamp) for m in seen["newest"].values()]
     clock_ns = max([seen["clock_ns"], *stamps]) if seen["clock_ns"] is not None else None
     ring = g.ring
     header = f"ring: {len(agents)} agents" + (f", {'closed ring' if ring.closed else 'open chain'} (/ring)" if ring else "")
@@ -482,8 +483,8 @@ def cmd_ring(g: Graph, args) -> int:
         if msg is None:
             newest = f"none within {g.timeout:g} s"
         else:
-            stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            newest = f"step {msg.step}" + (f", age {(clock_ns - stamp_ns) * 1e-9:.3f} s" if clock_ns is not None else "")
+            age = f", age {(clock_ns - stamp_ns(msg.header.stamp)) * 1e-9:.3f} s" if clock_ns is not None else ""
+            newest = f"step {msg.step}{age}"
         print(f"{i:<6} {name:<22} {', '.join(map(str, sources)) or '-':<16} {state:<9} {newest}")
     return 0
 
@@ -513,7 +514,7 @@ def cmd_watch(g: Graph, args) -> int:
             for i, e in eps.items():
                 peaks[i - 1] = max(peaks[i - 1], float(np.max(np.abs(e))))
             newest = next(iter(ws.values()))[0]
-        t = f"t {newest.sec + newest.nanosec * 1e-9:9.3f} s" if newest is not None else "t       --- s"
+        t = f"t {stamp_ns(newest) * 1e-9:9.3f} s" if newest is not None else "t       --- s"
         print(f"{t}  steps {complete:5d}  " + "  ".join(f"eps_{i} {p:.3e}" for i, p in zip(agents, peaks)), flush=True)
         lines += 1
     return 0
