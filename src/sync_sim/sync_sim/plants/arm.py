@@ -163,6 +163,12 @@ def _per_joint(value, name: str, n: int, default: float, positive: bool, inf_ok:
     return a
 
 
+def _rotational_inertia(six) -> np.ndarray:
+    """The symmetric 3x3 matrix of (ixx, iyy, izz, ixy, ixz, iyz), URDF's order."""
+    ixx, iyy, izz, ixy, ixz, iyz = six
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
 @dataclass(frozen=True)
 class Payload:
     """A rigid body carried by the arm: mass (kg) with its centre at `offset` (m) in `frame`.
@@ -183,9 +189,7 @@ class Payload:
         if not isinstance(self.frame, str):
             raise ValueError(f"payload.frame: need a frame name, got {self.frame!r}")
         offset = _finite_vector(self.offset, "payload.offset", 3)
-        ixx, iyy, izz, ixy, ixz, iyz = _finite_vector(self.inertia, "payload.inertia", 6)
-        rotational = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        principal = np.linalg.eigvalsh(rotational)
+        principal = np.linalg.eigvalsh(_rotational_inertia(_finite_vector(self.inertia, "payload.inertia", 6)))
         tol = 1e-12 * max(1.0, float(np.abs(principal).max()))
         # A real body: positive semi-definite, and each principal moment at most the sum of the others.
         if principal[0] < -tol or principal[2] > principal[0] + principal[1] + tol:
@@ -197,9 +201,7 @@ class Payload:
 
     def spatial_inertia(self) -> pin.Inertia:
         """The payload's spatial inertia expressed in its frame."""
-        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
-        rotational = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        return pin.Inertia(self.mass, np.array(self.offset), rotational)
+        return pin.Inertia(self.mass, np.array(self.offset), _rotational_inertia(self.inertia))
 
 
 class Manipulator:
