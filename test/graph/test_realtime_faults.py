@@ -4,6 +4,7 @@ The agent process of agent 2 is frozen (SIGSTOP) while the realtime graph runs: 
 stepping on the sim's clock, finds agent 2's newest error older than faults.stale_after_steps,
 switches to the virtual neighbour (w = 0, book Remark 8.3), reports DEGRADED on its status and
 NEIGHBOUR_STALE in its own SyncError; once agent 2 continues (SIGCONT), agent 1 is RUNNING again.
+The graph runs on UDP only, so the frozen process holds no shared-memory ports of other tests.
 """
 import os
 import signal
@@ -31,8 +32,15 @@ def child_pid(parent: int, namespace: str) -> int:
 
 
 def field(topic: str, name: str, domain: int) -> int | None:
-    done = synctl("--timeout", "10", "topic", "echo", topic, "--once", "--field", name, domain=domain)
-    return int(done.stdout.split()[0]) if done.returncode == 0 and done.stdout.split() else None
+    """One integer field of the topic's next message, or None.
+
+    Fast DDS prints its own log lines to stdout (shared-memory warnings while agent 2 is frozen),
+    so the value is the first line that is an integer, not simply the first line.
+    """
+    done = synctl("--timeout", "10", "topic", "echo", topic, "--once", "--field", name, domain=domain,
+                  udp_only=True)
+    values = [line.strip() for line in done.stdout.splitlines() if line.strip().isdigit()]
+    return int(values[0]) if done.returncode == 0 and values else None
 
 
 def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60.0) -> None:
@@ -46,9 +54,12 @@ def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60
 
 
 def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
+    # lockstep_timeout also bounds an agent's own time without progress: the frozen agent 2 would
+    # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take.
     graph = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--set", "duration=120.0",
                          "--set", "faults.policy=virtual", "--set", "faults.stale_after_steps=25",
-                         domain=domain_id, log=tmp_path / "launch.log")
+                         "--set", "lockstep_timeout=300.0", domain=domain_id, log=tmp_path / "launch.log",
+                         udp_only=True)
     try:
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)
         frozen = child_pid(graph.pid, "/agent_2")
