@@ -39,7 +39,7 @@ from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import get_parameter_value
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sync_msgs.msg import NodeStatus, RingStatus, SyncError
@@ -49,6 +49,7 @@ from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_N
                                     sync_error_topic)
 from sync_control.ros.qos import DATA, LATCHED
 
+from .bag.qos import discovered, weakest_qos
 from .bag.reader import message_class as bag_message_class
 
 DEFAULT_TIMEOUT_S = 5.0
@@ -255,13 +256,8 @@ class Graph:
         return found
 
     def qos_for(self, topic: str, depth: int) -> QoSProfile:
-        """Reliable and transient-local only if every publisher is (as ros2 topic echo chooses)."""
-        pubs = self.node.get_publishers_info_by_topic(topic)
-        reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
-        latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-        return QoSProfile(depth=depth,
-                          reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        """A QoS that meets every publisher of the topic (as ros2 topic echo chooses)."""
+        return weakest_qos(discovered(self.node.get_publishers_info_by_topic(topic)), depth)
 
     def call_all(self, calls: list[tuple[str, type, str, object]]) -> list:
         """Call several services at once: (node, service type, service suffix, request) -> responses."""

@@ -22,11 +22,12 @@ import rclpy
 import yaml
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.utilities import remove_ros_args
 
+from .qos import discovered, weakest_qos
 from .reader import message_class
 from .writer import COMPRESSIONS, BagWriter, message_definition, type_hash
 
@@ -49,20 +50,8 @@ _UNKNOWN_TYPE = (ImportError, AttributeError, KeyError, ValueError, OSError)
 
 
 def subscription_qos(publishers) -> QoSProfile:
-    """A QoS that matches every publisher of a topic (from `get_publishers_info_by_topic`).
-
-    Reliable only if all publishers are reliable, and transient-local only if all are: DDS
-    matches no best-effort writer to a reliable reader and no volatile writer to a transient-local
-    reader, so asking for more than the weakest publisher offers would lose its messages.
-    """
-    profiles = [p.qos_profile for p in publishers]
-    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
-    latched = bool(profiles) and all(
-        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    """A QoS that matches every publisher of a topic (from `get_publishers_info_by_topic`)."""
+    return weakest_qos(discovered(publishers), DEPTH)
 
 
 class Recorder(Node):

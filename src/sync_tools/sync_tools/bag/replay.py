@@ -39,6 +39,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from .qos import recorded, weakest_qos
 from .reader import message_class, read_messages, scan_metadata
 
 CLOCK_TOPIC = "/clock"
@@ -75,23 +76,12 @@ def timing_summary(errors_ns: Sequence[int]) -> Dict[str, float]:
 
 
 def replay_qos(offered: List[dict]) -> QoSProfile:
-    """A publisher QoS from a topic's recorded offered profiles (v9 dicts).
-
-    Reliable and transient-local only where every recorded publisher was, so that every
-    subscription the originals matched also matches the replay.
-    """
-    if not offered:
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_DEPTH,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-    reliable = all(p.get("reliability") == "reliable" for p in offered)
-    latched = all(p.get("durability") == "transient_local" for p in offered)
-    depth = max(int(p.get("depth") or 0) for p in offered) or (
-        LATCHED_DEPTH if latched else DEFAULT_DEPTH)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    """A publisher QoS from a topic's recorded offered profiles (v9 dicts): `qos.weakest_qos`, so that
+    every subscription the originals matched also matches the replay; depth the largest recorded."""
+    qos = weakest_qos(recorded(offered), DEFAULT_DEPTH)
+    latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    qos.depth = max((int(p.get("depth") or 0) for p in offered), default=0) or (LATCHED_DEPTH if latched else DEFAULT_DEPTH)
+    return qos
 
 
 def clock_source(bag_topics: Iterable[str], want_clock: bool) -> Optional[str]:
