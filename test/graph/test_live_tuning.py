@@ -19,6 +19,7 @@ from rosgraph_msgs.msg import Clock
 
 from support import SCENARIOS, start_launch, synctl
 from sync_control.core.laws import build_law
+from sync_control.core.specs import thaw
 from sync_control.ros import convert
 from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import stop_process
@@ -96,9 +97,13 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
     steps = scenario.steps
     assert all(len(msgs[t]) == steps for t in topics), {t: len(v) for t, v in msgs.items()}
 
-    gains = scenario.gains(AGENT)
-    old = build_law(scenario.law_name, AGENT, scenario.topology, 1, gains)
-    new = build_law(scenario.law_name, AGENT, scenario.topology, 1, {**gains, "k_p": float(NEW_K_P)})
+    spec = scenario.agents[AGENT - 1]
+    gains = thaw(spec.gains)
+    old = build_law(spec.law, AGENT, spec.ring(), 1, gains)
+    new = build_law(spec.law, AGENT, spec.ring(), 1, {**gains, "k_p": float(NEW_K_P)})
+    # With a successor, (3.26)'s damping share uses the successor's y of the step itself, so the
+    # law's state does not enter the command.
+    law_state = old.initial_state()
     alpha = old.gains.alpha[0]
     recorded, effort_old, effort_new, coupled_error = (np.empty(steps) for _ in range(4))
     for k in range(steps):
@@ -107,8 +112,8 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
         own, pred, succ = (convert.signal_from_msg(msgs[f"/agent_{i}/sync_error"][k], 1)
                            for i in (AGENT, PREDECESSOR, SUCCESSOR))
         recorded[k] = msgs[f"/agent_{AGENT}/command"][k].effort[0]
-        effort_old[k] = old.effort(state, desired, own, pred, succ)[0]
-        effort_new[k] = new.effort(state, desired, own, pred, succ)[0]
+        effort_old[k] = old.effort(law_state, state, desired, own, pred, succ).tau[0]
+        effort_new[k] = new.effort(law_state, state, desired, own, pred, succ).tau[0]
         coupled_error[k] = (own.e + alpha * (own.w - succ.w))[0]      # E of (3.13): tau is linear in k_p E
 
     def matches(model):

@@ -4,16 +4,26 @@ The agent process of agent 2 is frozen (SIGSTOP) while the realtime graph runs: 
 stepping on the sim's clock, finds agent 2's newest error older than faults.stale_after_steps,
 switches to the virtual neighbour (w = 0, book Remark 8.3), reports DEGRADED on its status and
 NEIGHBOUR_STALE in its own SyncError; once agent 2 continues (SIGCONT), agent 1 is RUNNING again.
-The graph runs on UDP only, so the frozen process holds no shared-memory ports of other tests.
+The recorded commands show that w = 0 reached the law: on every stale step agent 1's command is
+(3.26) with a virtual successor, computed offline from its recorded state, desired motion and
+own SyncError. The graph runs on UDP only, so the frozen process holds no shared-memory ports of
+other tests.
 """
 import os
 import signal
 import time
 from pathlib import Path
 
+import numpy as np
+
 from support import SCENARIOS, start_launch, synctl
+from sync_control.core.signals import SyncSignal
+from sync_control.core.specs import build_stepper
+from sync_control.ros import convert
 from sync_msgs.msg import NodeStatus, SyncError
-from sync_tools.launch import stop_process
+from sync_tools.bag.reader import decode, read_messages
+from sync_tools.launch import RUN_SPEC_FILE, recorded_run_dir, stop_process
+from sync_tools.scenario import RunSpec
 
 
 def child_pid(parent: int, namespace: str) -> int:
@@ -56,10 +66,11 @@ def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60
 def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     # lockstep_timeout also bounds an agent's own time without progress: the frozen agent 2 would
     # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take.
+    bag = tmp_path / "bag"
     graph = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--set", "duration=120.0",
                          "--set", "faults.policy=virtual", "--set", "faults.stale_after_steps=25",
-                         "--set", "lockstep_timeout=300.0", domain=domain_id, log=tmp_path / "launch.log",
-                         udp_only=True)
+                         "--set", "lockstep_timeout=300.0", "--record", bag, "--topics", "/agent_1/*",
+                         domain=domain_id, log=tmp_path / "launch.log", udp_only=True)
     try:
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)
         frozen = child_pid(graph.pid, "/agent_2")
@@ -74,3 +85,38 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
         assert graph.poll() is None, (tmp_path / "launch.log").read_text()[-2000:]
     finally:
         stop_process(graph)
+    steps, stale, matching = virtual_successor_steps(bag)
+    assert len(stale) > 25, f"only {len(stale)} stale steps recorded"
+    assert matching[stale].all(), f"stale steps whose command is not the virtual-neighbour one: {stale[~matching[stale]][:5]}"
+    fresh = steps[~np.isin(steps, stale)]
+    assert fresh.size > 100 and matching[fresh].mean() < 0.01, "the formula would also explain the fresh steps"
+
+
+def virtual_successor_steps(bag):
+    """(recorded steps, those of them that were stale, whether each command equals (3.26) with w_2 = 0).
+
+    SyncError.status of step k+1 says whether step k was stale (the status is the node's after the
+    step). (3.26) reads only the successor; with a successor its damping share uses the successor's
+    z of the step, not the law's state, so the command follows from agent 1's own recorded data."""
+    spec = RunSpec.read(recorded_run_dir(bag) / RUN_SPEC_FILE).agents[0]
+    law = build_stepper(spec).law
+    by = {"state": {}, "desired": {}, "command": {}, "sync_error": {}}
+    for topic, type_name, _t, raw in read_messages(bag):
+        kind = topic.rsplit("/", 1)[1]
+        if kind in by:
+            m = decode(type_name, raw)
+            by[kind][m.step if kind == "sync_error" else convert.stamp_ns(m.header.stamp) // spec.dt_ns] = m
+    steps = sorted(k for k in by["command"] if k in by["state"] and k in by["desired"] and k in by["sync_error"])
+    matching = np.zeros(max(steps) + 1, dtype=bool)
+    stale = []
+    virtual = SyncSignal.virtual(1)
+    for k in steps:
+        effort = law.effort(law.initial_state(), convert.state_from_msg(by["state"][k], 1),
+                            convert.desired_from_msg(by["desired"][k], 1),
+                            convert.signal_from_msg(by["sync_error"][k], 1), None, virtual).tau[0]
+        recorded = by["command"][k].effort[0]
+        matching[k] = effort == recorded
+        after = by["sync_error"].get(k + 1)
+        if after is not None and after.status == SyncError.STATUS_NEIGHBOUR_STALE:
+            stale.append(k)
+    return np.array(steps), np.array(stale, dtype=int), matching

@@ -9,8 +9,10 @@ import yaml
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import String
 
+from sync_control.core.specs import write_json
 from sync_control.ros.names import robot_description_topic
 from sync_control.ros.qos import LATCHED
+from sync_sim.plants import SimSpec, resolve_plant
 from sync_sim.plants.arm import planar_arm_urdf, read_urdf
 from sync_tools.launch import stop_process
 
@@ -20,11 +22,12 @@ AGENTS = [{"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2
 
 
 def test_sim_latches_each_arms_urdf_and_nothing_for_axes(tmp_path, domain_id):
-    scenario = tmp_path / "arms.yaml"
-    scenario.write_text(yaml.safe_dump({"agents": AGENTS}))
+    spec = SimSpec(plants=tuple(resolve_plant(a).spec for a in AGENTS), disturbances=(), integrator="rk4", substeps=1,
+                   dt_ns=1_000_000, steps=10, mode="lockstep", lockstep_timeout=10.0)
+    spec_file = tmp_path / "run_spec.json"
+    write_json(spec_file, {"sim": spec})
     params = tmp_path / "sim.yaml"
-    params.write_text(yaml.safe_dump({"/sim": {"ros__parameters": {
-        "scenario_file": str(scenario), "dt_ns": 1_000_000, "steps": 10, "mode": "lockstep"}}}))
+    params.write_text(yaml.safe_dump({"/sim": {"ros__parameters": {"spec_file": str(spec_file)}}}))
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
     sim = subprocess.Popen([sys.executable, "-m", "sync_sim.nodes.sim", "--ros-args", "-r", "__node:=sim",
                             "--params-file", str(params)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)

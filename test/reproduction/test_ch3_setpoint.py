@@ -10,6 +10,7 @@ import dataclasses
 import pytest
 
 from support import SCENARIOS, launch
+from sync_control.core.specs import thaw
 from sync_sim.plants import AXIS_PRESETS
 from sync_tools.reference import run_reference
 from sync_tools.report import metrics
@@ -44,7 +45,7 @@ def test_saturated_setpoint_sync_still_not_worse(runs):
 def test_unsaturated_setpoint_ablation_shows_the_coupling_gain():
     """Same scenarios with an ideal (unlimited) drive, in-process: peak eps at least 1.5x smaller."""
     def run(name):
-        raw = load(SCENARIOS / f"ch3_setpoint_{name}.yaml").raw
+        raw = thaw(load(SCENARIOS / f"ch3_setpoint_{name}.yaml").scenario)
         for agent in raw["agents"]:
             agent["plant"] = dataclasses.asdict(AXIS_PRESETS[agent["plant"]]) | {"current_limit_A": float("inf")}
         return metrics(run_reference(validate(raw)))

@@ -12,14 +12,15 @@ import pinocchio as pin
 import pytest
 
 from support import SCENARIOS, launch
-from sync_control.core.manipulator_laws import lyapunov_function
+from sync_control.core.laws.manipulator import lyapunov_function
 from sync_control.core.tasks import CartesianSpace
+from sync_control.core.urdf import robot_model
 from sync_control.ros.convert import stamp_ns
 from sync_tools.bag.reader import decode, read_messages
-from sync_tools.launch import recorded_run_dir
+from sync_tools.launch import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.reference import run_reference
 from sync_tools.runs import run_from_bag
-from sync_tools.scenario import load
+from sync_tools.scenario import RunSpec, load
 
 GRAPH_RUNS = {"crs_sync": 215, "crs_independent": 216, "four_arms_sync": 217, "four_arms_independent": 218,
               "four_arms_disturbed_sync": 219, "four_arms_disturbed_independent": 220, "four_arms_model_based": 221}
@@ -123,13 +124,12 @@ def test_a_push_on_arm_1_moves_every_arm_only_under_synchronization(runs):
 
 def lyapunov_along(bag):
     """V(t_k) of (4.14) from a recorded run: joint states, desired motion and the published w."""
-    s = load(recorded_run_dir(bag) / "scenario.yaml")
-    gains = s.raw["law"]["gains"]
+    s = RunSpec.read(recorded_run_dir(bag) / RUN_SPEC_FILE)
+    gains = s.agents[0].gains
     beta, lam, k_eps = gains["beta"], gains["lam"], gains["k_eps"]
     tasks = []
-    for i, plant in enumerate(s.plants(), start=1):
-        config = s.law_model(i, plant)
-        model = pin.buildModelFromXML(plant.robot_description)
+    for agent in s.agents:
+        model, config = robot_model(agent.robot_description), agent.model
         tasks.append((model, model.createData(), CartesianSpace(model, config["frame"], config["axes"], config["base"])))
     by_topic = {}
     for topic, type_name, _t, raw in read_messages(bag):
@@ -149,15 +149,14 @@ def lyapunov_along(bag):
     q, v = np.moveaxis(per_step("state", ("position", "velocity")), 2, 0)
     x_dot_d, c = np.moveaxis(per_step("desired", ("x_dot", "c")), 2, 0)
     w = per_step("sync_error", ("w",))[:, :, 0]
-    eps = w - np.roll(w, -1, axis=1)  # closed ring: eps_i = w_i - w_{i+1}
-    d_eps = eps - np.roll(eps, 1, axis=1)
+    eps, d_eps = s.topology.eps_all(w), s.topology.laplacian_all(w)
     integral = np.concatenate([np.zeros((1, n, 2)), np.cumsum(dt * d_eps, axis=0)[:-1]])
     values = []
     for k in range(steps):
         inertia, slide = [], []
         for i, (model, data, task) in enumerate(tasks):
-            _, x_dot = task.update(q[k, i], v[k, i])
-            j_inv = np.linalg.inv(task.jacobian)
+            point = task.update(q[k, i], v[k, i])
+            x_dot, j_inv = point.x_dot, point.inverse
             inertia.append(j_inv.T @ pin.crba(model, data, q[k, i]) @ j_inv)
             big_e = w[k, i] + beta * integral[k, i]
             r = c[k, i] * (x_dot_d[k, i] - x_dot) + beta * d_eps[k, i] + lam * big_e

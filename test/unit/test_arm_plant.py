@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sync_sim.plants import PlantSet, build_disturbances, build_plant
+from sync_sim.plants import PlantSet, build_disturbances, resolve_disturbances, resolve_plant
 from sync_sim.plants.arm import Manipulator, Payload, planar_arm_urdf, read_urdf, shipped_urdfs
 from sync_sim.plants.disturbances import ForcePulse
 from sync_sim.plants.integrators import step_rk4
@@ -72,7 +72,7 @@ def test_shipped_planar_2link_is_the_generator_for_the_books_numbers():
     assert m_half[1, 1] == pytest.approx(0.03, rel=1e-12)
     assert m_half[0, 0] - m_half[1, 1] == pytest.approx(0.12, rel=1e-12)
     assert (m_zero[0, 1] - m_half[1, 1]) == pytest.approx(0.045, rel=1e-12)
-    assert book.joint_names == ("joint_1", "joint_2")
+    assert book.joints == ("joint_1", "joint_2")
     # the tool frame sits at the tip: 0.6 m out along x at q = 0
     pin.framesForwardKinematics(book.model, data, np.zeros(2))
     assert data.oMf[book.ee_frame_id].translation == pytest.approx([0.6, 0.0, 0.0], abs=1e-15)
@@ -220,10 +220,10 @@ def _arm_entry(**plant):
 
 
 def test_plantset_force_pulse_acts_in_its_window_and_is_not_recorded_as_effort():
-    plants = [build_plant(_arm_entry()), build_plant(_arm_entry())]
+    plants = [resolve_plant(_arm_entry()), resolve_plant(_arm_entry())]
     raw = [{"agent": 1, "start": 0.010, "end": 0.020, "force": [5.0, 5.0, 0.0]}]
-    pushed = PlantSet(plants, build_disturbances(raw, plants), "rk4", 2)
-    quiet = PlantSet([build_plant(_arm_entry()), build_plant(_arm_entry())], [], "rk4", 2)
+    pushed = PlantSet(plants, build_disturbances(resolve_disturbances(raw, plants)), "rk4", 2)
+    quiet = PlantSet([resolve_plant(_arm_entry()), resolve_plant(_arm_entry())], [], "rk4", 2)
     tau = [np.array([0.01, -0.01])] * 2
     moved = []
     for k in range(30):
@@ -239,10 +239,10 @@ def test_plantset_force_pulse_acts_in_its_window_and_is_not_recorded_as_effort()
 
 
 def test_effort_pulse_on_an_arm_adds_joint_torques():
-    plants = [build_plant(_arm_entry()), build_plant(_arm_entry())]
+    plants = [resolve_plant(_arm_entry()), resolve_plant(_arm_entry())]
     raw = [{"agent": 2, "start": 0.0, "end": 1.0, "amplitude": [0.3, -0.1]},
            {"agent": 2, "start": 0.0, "end": 1.0, "amplitude": 0.1}]
-    s = PlantSet(plants, build_disturbances(raw, plants), "rk4", 2)
+    s = PlantSet(plants, build_disturbances(resolve_disturbances(raw, plants)), "rk4", 2)
     s.step(0.0, 1e-3, [np.zeros(2), np.array([1.0, 1.0])])
     assert s.applied[1] == pytest.approx([1.4, 1.0])
 
@@ -250,14 +250,14 @@ def test_effort_pulse_on_an_arm_adds_joint_torques():
 def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
     path = tmp_path / "arm.urdf"
     path.write_text(planar_arm_urdf(L, MASS))
-    from_file = build_plant({"kind": "arm", "plant": {"urdf": str(path)}, "initial": {"q": [0.1, 0.2]}})
-    generated = build_plant({"kind": "arm", "plant": {"model": "planar_arm", "lengths": list(L),
+    from_file = resolve_plant({"kind": "arm", "plant": {"urdf": str(path)}, "initial": {"q": [0.1, 0.2]}})
+    generated = resolve_plant({"kind": "arm", "plant": {"model": "planar_arm", "lengths": list(L),
                                                       "masses": list(MASS)}, "initial": {"q": [0.1, 0.2]}})
     assert from_file.robot_description == generated.robot_description == path.read_text()
     q, v, tau = np.array([0.1, 0.2]), np.array([1.0, 2.0]), np.array([0.3, 0.4])
     assert np.array_equal(from_file.model.acceleration(0, q, v, tau), generated.model.acceleration(0, q, v, tau))
     assert from_file.joint_names(3) == ["joint_1", "joint_2"]
-    axis = build_plant({"kind": "axis", "plant": "pcb_drill_x"})
+    axis = resolve_plant({"kind": "axis", "plant": "pcb_drill_x"})
     assert axis.robot_description is None and axis.joint_names(3) == ["agent_3_joint_1"]
 
 
@@ -289,7 +289,7 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
 ])
 def test_scenario_builder_names_the_bad_field(entry, message):
     with pytest.raises(ValueError, match=message):
-        build_plant(entry, "agents.0.")
+        resolve_plant(entry, "agents.0.")
 
 
 def test_urdf_with_continuous_joints_is_refused(tmp_path):
@@ -297,7 +297,7 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
     path = tmp_path / "wheel.urdf"
     path.write_text(text)
     with pytest.raises(ValueError, match=r"agents\.1\.plant\.urdf: robot 'planar_arm' needs revolute or prismatic"):
-        build_plant({"kind": "arm", "plant": {"urdf": str(path)}}, "agents.1.")
+        resolve_plant({"kind": "arm", "plant": {"urdf": str(path)}}, "agents.1.")
 
 
 @pytest.mark.parametrize("entry, message", [
@@ -312,7 +312,7 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
     ({"start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0: missing 'agent'"),
 ])
 def test_disturbance_builder_checks_pulses_against_the_plants(entry, message):
-    plants = [build_plant({"kind": "axis", "plant": "pcb_drill_x"}), build_plant(_arm_entry())]
+    plants = [resolve_plant({"kind": "axis", "plant": "pcb_drill_x"}), resolve_plant(_arm_entry())]
     with pytest.raises(ValueError, match=message):
-        build_disturbances([entry], plants)
+        resolve_disturbances([entry], plants)
     assert ForcePulse(agent=2, start_s=0.5, end_s=0.75, force=[5, 5, 0]).force == (5.0, 5.0, 0.0)

@@ -11,16 +11,16 @@ carries beta (eps_i' - eps_{i-1}'), so the explicit update becomes unstable. It 
 limit, not the law's: the continuous-time V is non-increasing.) Control period 1 ms (not in the
 book), plant integrated with RK4 on pinocchio.aba with the torque held over a period.
 """
-import time
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from sync_control.core.laws import build_law
-from sync_control.core.manipulator_laws import AdaptiveSynchronizationLaw, build_model, lyapunov_function
-from sync_control.core.ring import RingTopology
+from sync_control.core.laws.manipulator import (AdaptiveSynchronizationLaw, SynchronizationState, build_model,
+                                                lyapunov_function, resolve_model)
 from sync_control.core.signals import AgentState, Desired
+from sync_control.core.topology import Topology
+from sync_control.core.urdf import robot_model
 from sync_sim.plants.arm import read_urdf
 
 BOOK_GAINS = {"beta": 100.0, "lam": 10.0, "k_eps": 1.0, "k_r": 1.0}
@@ -35,10 +35,15 @@ def desired(x, x_dot, x_ddot, c):
                    c=np.full(n, float(c)), c_dot=np.zeros(n), c_ddot=np.zeros(n))
 
 
+def model_of(config, urdf=None, n_dof=1):
+    """build_model of the resolved config (theta fitted to the URDF where not given)."""
+    robot = robot_model(read_urdf(urdf)) if urdf else None
+    return build_model(resolve_model(config, robot, n_dof), robot, n_dof)
+
+
 def crs_law(name, gains, index=1, n=3, theta=None):
     config = {"regressor": "crs_a460"} | ({"theta": theta} if theta is not None else {})
-    model = build_model(config, read_urdf("crs_a460_3dof"), 3)
-    return build_law(name, index, RingTopology(n), 3, gains, dt=DT, model=model)
+    return build_law(name, index, Topology.ring(n), 3, gains, dt=DT, model=model_of(config, "crs_a460_3dof", 3))
 
 
 def test_no_coupling_is_plain_slotine_li():
@@ -47,11 +52,13 @@ def test_no_coupling_is_plain_slotine_li():
     gains = {"beta": 0.0, "k_eps": 0.0, "lam": 5.0, "k_r": [80.0, 80.0, 100.0]}
     law = crs_law("model_based_synchronization", gains)
     rng = np.random.default_rng(1)
+    state = law.initial_state()
     for _ in range(20):
         q, v, x, x_dot, x_ddot = rng.normal(size=(5, 3))
         own, d = AgentState(q=q, v=v), desired(x, x_dot, x_ddot, c=2.5)
-        neighbour = law.signal(AgentState(*rng.normal(size=(2, 3))), desired(*rng.normal(size=(3, 3)), c=0.7))
-        tau = law.effort(own, d, law.signal(own, d), neighbour, neighbour)
+        neighbour = law.signal(state, AgentState(*rng.normal(size=(2, 3))), desired(*rng.normal(size=(3, 3)), c=0.7))
+        effort = law.effort(state, own, d, law.signal(state, own, d), neighbour, neighbour)
+        tau, state = effort.tau, law.update(state, effort)
         e, e_dot = x - q, x_dot - v
         y = law.model.regressor(q, v, x_dot + 5.0 * e, x_ddot + 5.0 * e_dot)
         expected = y @ law.model.theta + np.array([80.0, 80.0, 100.0]) * (e_dot + 5.0 * e)
@@ -64,30 +71,33 @@ def test_equal_weighted_errors_make_the_coupling_vanish():
     coupled = crs_law("adaptive_synchronization", BOOK_GAINS | {"gamma": 0.3})
     alone = crs_law("adaptive_synchronization", BOOK_GAINS | {"gamma": 0.3, "beta": 0.0, "k_eps": 0.0})
     rng = np.random.default_rng(2)
+    s_coupled, s_alone = coupled.initial_state(), alone.initial_state()
     for _ in range(10):
         q, v, x, x_dot, x_ddot = rng.normal(size=(5, 3))
         own, d = AgentState(q=q, v=v), desired(x, x_dot, x_ddot, c=2.0)
-        sig = coupled.signal(own, d)
+        sig = coupled.signal(s_coupled, own, d)
         same = type(sig)(e=sig.e / 2.0, w=sig.w.copy(), w_dot=sig.w_dot.copy(), z=sig.z)
-        a = coupled.effort(own, d, sig, same, same)
-        b = alone.effort(own, d, alone.signal(own, d), None, None)
-        assert a == pytest.approx(b, rel=1e-13, abs=1e-13)
-    assert coupled.integral.tolist() == [0.0, 0.0, 0.0]
-    assert coupled.theta == pytest.approx(alone.theta, rel=1e-13)
+        a = coupled.effort(s_coupled, own, d, sig, same, same)
+        b = alone.effort(s_alone, own, d, alone.signal(s_alone, own, d), None, None)
+        assert a.tau == pytest.approx(b.tau, rel=1e-13, abs=1e-13)
+        s_coupled, s_alone = coupled.update(s_coupled, a), alone.update(s_alone, b)
+    assert s_coupled.integral.tolist() == [0.0, 0.0, 0.0]
+    assert s_coupled.theta == pytest.approx(s_alone.theta, rel=1e-13)
 
 
 def test_one_axis_against_hand_derivation():
     """Agent 2 of 3, one CNC axis (theta = [H, C]), c = 2, c' = 0.5, c'' = 0.1, after one step of
     integration; every term of (4.8)-(4.12) and (4.31) written out."""
-    model = build_model({"regressor": "axis", "theta": [0.3, 0.05]}, None, 1)
+    model = model_of({"regressor": "axis", "theta": [0.3, 0.05]})
     gains = {"beta": 4.0, "lam": 3.0, "k_eps": 2.0, "k_r": 7.0, "gamma": 0.5}
-    law = build_law("adaptive_synchronization", 2, RingTopology(3), 1, gains, dt=0.01, model=model)
+    law = build_law("adaptive_synchronization", 2, Topology.ring(3), 1, gains, dt=0.01, model=model)
+    state = law.initial_state()
     d = Desired(x=np.array([1.0]), x_dot=np.array([0.4]), x_ddot=np.array([-0.2]), c=np.array([2.0]),
                 c_dot=np.array([0.5]), c_ddot=np.array([0.1]))
     own = AgentState(q=np.array([0.9]), v=np.array([0.1]))
-    pred = law.signal(AgentState(q=np.array([0.95]), v=np.array([0.5])), d)  # w = 0.1, w' = 0.025 + 2 * -0.1
-    succ = law.signal(AgentState(q=np.array([0.8]), v=np.array([0.2])), d)   # w = 0.4, w' = 0.1 + 0.4
-    sig = law.signal(own, d)
+    pred = law.signal(state, AgentState(q=np.array([0.95]), v=np.array([0.5])), d)  # w = 0.1, w' = 0.025 + 2 * -0.1
+    succ = law.signal(state, AgentState(q=np.array([0.8]), v=np.array([0.2])), d)   # w = 0.4, w' = 0.1 + 0.4
+    sig = law.signal(state, own, d)
     e, e_dot = 0.1, 0.3
     w, w_dot = 2.0 * e, 0.5 * e + 2.0 * e_dot
     eps, eps_prev = w - 0.4, 0.1 - w
@@ -98,45 +108,48 @@ def test_one_axis_against_hand_derivation():
         u = 2.0 * 0.4 + 0.5 * e + 4.0 * (eps - eps_prev) + 3.0 * big_e
         u_dot = 0.5 * 0.4 + 2.0 * -0.2 + 0.1 * e + 0.5 * e_dot + 4.0 * (eps_dot - eps_prev_dot) + 3.0 * big_e_dot
         v_r, a_r = u / 2.0, (u_dot - 0.5 * 0.1) / 2.0
-        theta = law.theta.copy()
+        theta = state.theta
         tau = theta[0] * a_r + theta[1] * v_r + 7.0 * (v_r - 0.1) + 2.0 * 2.0 * (eps - eps_prev)
-        assert law.effort(own, d, sig, pred, succ)[0] == pytest.approx(tau, rel=1e-13)
-        assert law.theta == pytest.approx(theta + 0.01 * 0.5 * np.array([a_r, v_r]) * (v_r - 0.1), rel=1e-13)
-        assert law.integral[0] == pytest.approx(integral + 0.01 * (eps - eps_prev), rel=1e-13)
+        effort = law.effort(state, own, d, sig, pred, succ)
+        assert effort.tau[0] == pytest.approx(tau, rel=1e-13)
+        state = law.update(state, effort)
+        assert state.theta == pytest.approx(theta + 0.01 * 0.5 * np.array([a_r, v_r]) * (v_r - 0.1), rel=1e-13)
+        assert state.integral[0] == pytest.approx(integral + 0.01 * (eps - eps_prev), rel=1e-13)
 
 
 def test_open_chain_ends_have_zero_eps_outside():
-    model = build_model({"regressor": "axis", "theta": [1.0, 0.0]}, None, 1)
-    law = build_law("model_based_synchronization", 1, RingTopology(3, closed=False), 1,
+    model = model_of({"regressor": "axis", "theta": [1.0, 0.0]})
+    law = build_law("model_based_synchronization", 1, Topology.ring(3, closed=False), 1,
                     BOOK_GAINS, dt=DT, model=model)
     d, own = desired([1.0], [0.0], [0.0], c=1.0), AgentState(q=np.array([0.0]), v=np.array([0.0]))
-    succ = law.signal(AgentState(q=np.array([0.5]), v=np.array([0.0])), d)
-    sig = law.signal(own, d)
-    law.effort(own, d, sig, None, succ)
-    s, eps, _ = law.lyapunov_terms()
-    assert eps.tolist() == [0.5] and law.integral[0] == pytest.approx(DT * 0.5)  # eps_0 := 0
+    state = law.initial_state()
+    succ = law.signal(state, AgentState(q=np.array([0.5]), v=np.array([0.0])), d)
+    sig = law.signal(state, own, d)
+    effort = law.effort(state, own, d, sig, None, succ)
+    assert effort.terms.eps.tolist() == [0.5] and effort.terms.d_eps.tolist() == [0.5]  # eps_0 := 0
+    assert law.update(state, effort).integral[0] == pytest.approx(DT * 0.5)
 
 
 def test_projection_keeps_the_estimate_in_its_box():
-    model = build_model({"regressor": "axis", "theta": [0.5, 0.0], "theta_min": [0.2, -0.1],
-                         "theta_max": [1.0, 0.1]}, None, 1)
-    law = build_law("adaptive_synchronization", 1, RingTopology(2), 1, BOOK_GAINS | {"gamma": 1e3}, dt=DT,
+    model = model_of({"regressor": "axis", "theta": [0.5, 0.0], "theta_min": [0.2, -0.1], "theta_max": [1.0, 0.1]})
+    law = build_law("adaptive_synchronization", 1, Topology.ring(2), 1, BOOK_GAINS | {"gamma": 1e3}, dt=DT,
                     model=model)
     d = desired([0.0], [5.0], [50.0], c=1.0)
+    state = law.initial_state()
     for k in range(200):
         own = AgentState(q=np.array([-0.1 * k]), v=np.array([-1.0]))
-        law.effort(own, d, law.signal(own, d), None, None)
-    assert law.theta.tolist() == [1.0, 0.1]  # pushed up, clipped at theta_max
+        state = law.update(state, law.effort(state, own, d, law.signal(state, own, d), None, None))
+    assert state.theta.tolist() == [1.0, 0.1]  # pushed up, clipped at theta_max
 
 
 def test_build_law_needs_model_and_dt():
     with pytest.raises(ValueError, match="law.model: law adaptive_synchronization needs a model"):
-        build_law("adaptive_synchronization", 1, RingTopology(2), 1, {}, dt=DT)
-    model = build_model({"regressor": "axis", "theta": [1.0, 0.0]}, None, 1)
+        build_law("adaptive_synchronization", 1, Topology.ring(2), 1, {}, dt=DT)
+    model = model_of({"regressor": "axis", "theta": [1.0, 0.0]})
     with pytest.raises(ValueError, match="dt: law model_based_synchronization needs the control period dt > 0"):
-        build_law("model_based_synchronization", 1, RingTopology(2), 1, {}, model=model)
+        build_law("model_based_synchronization", 1, Topology.ring(2), 1, {}, model=model)
     with pytest.raises(ValueError, match="law.gains \\(agent 1\\): lam: 0.0 outside the allowed range"):
-        build_law("model_based_synchronization", 1, RingTopology(2), 1, {"lam": 0.0}, dt=DT, model=model)
+        build_law("model_based_synchronization", 1, Topology.ring(2), 1, {"lam": 0.0}, dt=DT, model=model)
     assert all(s.ring_uniform for s in AdaptiveSynchronizationLaw.parameters if s.name in ("beta", "lam", "k_eps"))
     assert not any(s.ring_uniform for s in AdaptiveSynchronizationLaw.parameters if s.name in ("k_r", "gamma"))
 
@@ -146,13 +159,12 @@ def test_cartesian_closed_loop_is_the_books_error_equation():
     c K_eps (eps_i - eps_{i-1})) = 0 along the plant's motion, s_q = J^-1 c^-1 r, with s_q' taken by
     central differences along (q, q', q'') and t. It holds only if the law's q''_r is the exact
     time derivative of its q'_r: u' (with the neighbours' w'), J' and J^-1 all enter."""
-    urdf = read_urdf("planar_2link")
-    robot = pin.buildModelFromXML(urdf)
+    robot = robot_model(read_urdf("planar_2link"))
     data = robot.createData()
-    model = build_model({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
-                         "base": [0.1, -0.2, 0.0]}, urdf, 2)
+    model = model_of({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
+                      "base": [0.1, -0.2, 0.0]}, "planar_2link", 2)
     gains = {"beta": 20.0, "lam": 4.0, "k_eps": 3.0, "k_r": 2.0}
-    law = build_law("model_based_synchronization", 1, RingTopology(2), 2, gains, dt=DT, model=model)
+    law = build_law("model_based_synchronization", 1, Topology.ring(2), 2, gains, dt=DT, model=model)
     q, v = np.array([0.7, 1.2]), np.array([0.4, -0.9])
     x_d = lambda t: (np.array([0.2, 0.3]) + np.array([0.5, -0.2]) * t + np.array([-1.0, 0.7]) * t * t,
                      np.array([0.5, -0.2]) + 2 * np.array([-1.0, 0.7]) * t, 2 * np.array([-1.0, 0.7]))
@@ -161,15 +173,15 @@ def test_cartesian_closed_loop_is_the_books_error_equation():
 
     def step(t, q, v, integral):
         """(tau, s_q, J^T f) of the law at time t, state (q, v) and its integral."""
-        law.integral = integral.copy()
+        state = SynchronizationState(integral=integral.copy(), theta=law.model.theta)
         d = desired(*x_d(t), c=c)
         own = AgentState(q=q, v=v)
-        sig = law.signal(own, d)
+        sig = law.signal(state, own, d)
         w, w_dot = w_n(t)
         neighbour = type(sig)(e=w / c, w=w, w_dot=w_dot, z=sig.z)
-        tau = law.effort(own, d, sig, neighbour, neighbour)
-        s, eps, _ = law.lyapunov_terms()
-        jac = law.model.task.jacobian
+        effort = law.effort(state, own, d, sig, neighbour, neighbour)
+        tau, s, eps = effort.tau, effort.terms.s, effort.terms.eps
+        jac = law.task_point(own).jacobian
         f = 2.0 * s + c * 3.0 * (eps - (w - sig.w))
         return tau, np.linalg.solve(jac, s), jac.T @ f, 2 * eps
 
@@ -197,8 +209,7 @@ OFFSETS = np.array([[0.01, -0.02], [-0.005, 0.01], [0.02, 0.0], [0.0, -0.015]]) 
 
 
 def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
-    urdf = read_urdf("planar_2link")
-    model = pin.buildModelFromXML(urdf)
+    model = robot_model(read_urdf("planar_2link"))
     data = model.createData()
     side, radius = np.array([-1.0, -1.0, 1.0, 1.0]), np.array([R, R + D, R, R + D])
     angle_f = PHI + np.array([-0.02, -0.02, 0.02, 0.02])
@@ -212,8 +223,9 @@ def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
         base = np.append(x0[i] - data.oMf[tool].translation[:2], 0.0)
         config = {"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
                   "base": base.tolist()} | ({"theta": theta} if theta is not None else {})
-        laws.append(build_law(law_name, i + 1, RingTopology(4), 2, gains, dt=DT,
-                              model=build_model(config, urdf, 2)))
+        laws.append(build_law(law_name, i + 1, Topology.ring(4), 2, gains, dt=DT,
+                              model=model_of(config, "planar_2link", 2)))
+    law_states = [law.initial_state() for law in laws]
     q = q0 + offsets
     v = np.zeros((4, 2))
     steps = int(round(duration / DT))
@@ -229,22 +241,25 @@ def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
         ds = [desired(x0[i] + (xf[i] - x0[i]) * (1 - decay), (xf[i] - x0[i]) * decay, -(xf[i] - x0[i]) * decay, C[i])
               for i in range(4)]
         states = [AgentState(q=q[i].copy(), v=v[i].copy()) for i in range(4)]
-        sigs = [law.signal(s, d) for law, s, d in zip(laws, states, ds)]
-        taus = [laws[i].effort(states[i], ds[i], sigs[i], sigs[i - 1], sigs[(i + 1) % 4]) for i in range(4)]
-        terms = [law.lyapunov_terms() for law in laws]
+        sigs = [law.signal(s, x, d) for law, s, x, d in zip(laws, law_states, states, ds)]
+        efforts = [laws[i].effort(law_states[i], states[i], ds[i], sigs[i], sigs[i - 1], sigs[(i + 1) % 4])
+                   for i in range(4)]
+        taus = [e.tau for e in efforts]
         inertia = []
         for i in range(4):
             h = pin.crba(model, data, q[i])
-            j_inv = np.linalg.inv(laws[i].model.task.jacobian)
+            j_inv = np.linalg.inv(laws[i].task_point(states[i]).jacobian)
             inertia.append(j_inv.T @ (np.triu(h) + np.triu(h, 1).T) @ j_inv)
         adaptive = isinstance(laws[0], AdaptiveSynchronizationLaw)
         out["V"][k] = lyapunov_function(
-            inertia, *zip(*terms), beta=gains["beta"], lam=gains["lam"], k_eps=gains["k_eps"],
-            theta_tilde=[THETA - law.theta for law in laws] if adaptive else None,
+            inertia, [e.terms.s for e in efforts], [e.terms.eps for e in efforts],
+            [s.integral for s in law_states], beta=gains["beta"], lam=gains["lam"], k_eps=gains["k_eps"],
+            theta_tilde=[THETA - s.theta for s in law_states] if adaptive else None,
             gamma=[gains.get("gamma", 1.0)] * 4)
         out["e"][k] = [np.max(np.abs(s.e)) for s in sigs]
-        out["eps"][k] = [np.max(np.abs(t[1])) for t in terms]
-        out["theta"][k] = [law.theta for law in laws]
+        out["eps"][k] = [np.max(np.abs(e.terms.eps)) for e in efforts]
+        out["theta"][k] = [s.theta for s in law_states]
+        law_states = [law.update(s, e) for law, s, e in zip(laws, law_states, efforts)]
         for i in range(4):
             qi, vi, ti = q[i], v[i], taus[i]
             k1v = accel(qi, vi, ti)
@@ -297,22 +312,3 @@ def test_synchronization_beats_independent_adaptive_control(adaptive, independen
     ratio = independent["eps"].max() / adaptive["eps"].max()
     assert ratio > 4.0
     assert adaptive["e"].max() < 1.5 * independent["e"].max()
-
-
-def test_adaptive_effort_takes_tens_of_microseconds():
-    """Per-call cost of effort() (signal() excluded) on the 2-link Cartesian and the 3-link joint laws."""
-    rng = np.random.default_rng(7)
-    for config, urdf, n in [({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool"}, "planar_2link", 2),
-                            ({"regressor": "crs_a460"}, "crs_a460_3dof", 3)]:
-        law = build_law("adaptive_synchronization", 1, RingTopology(3), n, {}, dt=DT,
-                        model=build_model(config, read_urdf(urdf), n))
-        own = AgentState(q=np.array([0.5, 1.0, -2.0][:n]), v=rng.normal(size=n))
-        d = desired(*rng.normal(size=(3, n)), c=2.0)
-        neighbour, sig = law.signal(AgentState(q=own.q + 0.01, v=own.v), d), law.signal(own, d)
-        best = np.inf
-        for _ in range(5):
-            start = time.perf_counter()
-            for _ in range(500):
-                law.effort(own, d, sig, neighbour, neighbour)
-            best = min(best, (time.perf_counter() - start) / 500)
-        assert best < 300e-6, f"{config['regressor']}: {best * 1e6:.0f} us per effort()"

@@ -3,17 +3,24 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sync_control.core.manipulator_laws import build_model
+from sync_control.core.laws.manipulator import build_model, resolve_model
 from sync_control.core.regressors import (AxisRegressor, CrsA460Regressor, PinocchioRegressor,
                                           TwoLinkPlanarRegressor, fit_theta, inverse_dynamics, true_theta)
 from sync_control.core.tasks import CartesianSpace, SingularConfiguration
+from sync_control.core.urdf import robot_model
 from sync_sim.plants.arm import read_urdf
 
 BOOK_THETA = np.array([0.12, 0.03, 0.045])  # (5.34) with l = 0.3 m, m = 1 kg
 
 
 def model_of(name):
-    return pin.buildModelFromXML(read_urdf(name))
+    return robot_model(read_urdf(name))
+
+
+def resolved_model(config, urdf, n_dof):
+    """build_model of the config with its defaults made explicit (theta fitted), as the launcher does."""
+    robot = model_of(urdf) if urdf else None
+    return build_model(resolve_model(config, robot, n_dof), robot, n_dof)
 
 
 def dynamics_terms(model, q, v):
@@ -123,30 +130,29 @@ def test_cartesian_map_of_the_planar_arm():
     model = model_of("planar_2link")
     task = CartesianSpace(model, "tool", axes=[0, 1], base=[1.0, 2.0, 0.0])
     q, v = np.array([0.4, 1.1]), np.array([0.7, -0.3])
-    x, x_dot = task.update(q, v)
+    point = task.update(q, v)
+    x, x_dot = point.x, point.x_dot
     l1 = l2 = 0.3
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q.sum()), np.cos(q.sum())
     assert x == pytest.approx([1.0 + l1 * c1 + l2 * c12, 2.0 + l1 * s1 + l2 * s12], abs=1e-14)
     jac = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
-    assert task.jacobian == pytest.approx(jac, abs=1e-14)
+    assert point.jacobian == pytest.approx(jac, abs=1e-14)
     assert x_dot == pytest.approx(jac @ v, abs=1e-14)
     # J' q' is the tool's classical acceleration at q'' = 0, and J' = dJ/dt along q'.
     data = model.createData()
     pin.forwardKinematics(model, data, q, v, np.zeros(2))
     accel = pin.getFrameClassicalAcceleration(model, data, model.getFrameId("tool"),
                                               pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).linear[:2]
-    assert task.jacobian_dot @ v == pytest.approx(accel, abs=1e-12)
+    assert point.jacobian_dot @ v == pytest.approx(accel, abs=1e-12)
     step = 1e-6
-    jacobians = [CartesianSpace(model, "tool", [0, 1]) for _ in range(2)]
-    jacobians[0].update(q + step * v, v)
-    jacobians[1].update(q - step * v, v)
-    assert task.jacobian_dot == pytest.approx((jacobians[0].jacobian - jacobians[1].jacobian) / (2 * step), abs=1e-8)
+    ahead, behind = task.update(q + step * v, v), task.update(q - step * v, v)
+    assert point.jacobian_dot == pytest.approx((ahead.jacobian - behind.jacobian) / (2 * step), abs=1e-8)
     # The joint reference is d/dt (J^-1 x'_r): q''_r = J^-1 (x''_r - J' q'_r).
     x_r_dot, x_r_ddot = np.array([0.2, -0.1]), np.array([1.0, 0.5])
-    q_r_dot, q_r_ddot = task.joint_reference(x_r_dot, x_r_ddot)
+    q_r_dot, q_r_ddot = point.joint_reference(x_r_dot, x_r_ddot)
     assert jac @ q_r_dot == pytest.approx(x_r_dot, abs=1e-14)
-    assert jac @ q_r_ddot + task.jacobian_dot @ q_r_dot == pytest.approx(x_r_ddot, abs=1e-13)
-    assert task.to_joint(np.array([1.0, 2.0])) == pytest.approx(jac.T @ [1.0, 2.0], abs=1e-14)
+    assert jac @ q_r_ddot + point.jacobian_dot @ q_r_dot == pytest.approx(x_r_ddot, abs=1e-13)
+    assert point.to_joint(np.array([1.0, 2.0])) == pytest.approx(jac.T @ [1.0, 2.0], abs=1e-14)
 
 
 def test_singular_arm_is_refused():
@@ -168,15 +174,14 @@ def test_cartesian_map_refuses_bad_arguments(kwargs, message):
 
 
 def test_build_model_defaults_theta_to_the_urdf():
-    urdf = read_urdf("crs_a460_3dof")
-    model = build_model({"regressor": "crs_a460"}, urdf, 3)
-    assert model.theta == pytest.approx(fit_theta(CrsA460Regressor(), pin.buildModelFromXML(urdf))[0], abs=1e-12)
-    planar = build_model({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
-                          "base": [1.0, 0.0, 0.0]}, read_urdf("planar_2link"), 2)
+    model = resolved_model({"regressor": "crs_a460"}, "crs_a460_3dof", 3)
+    assert model.theta == pytest.approx(fit_theta(CrsA460Regressor(), model_of("crs_a460_3dof"))[0], abs=1e-12)
+    planar = resolved_model({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
+                             "base": [1.0, 0.0, 0.0]}, "planar_2link", 2)
     assert planar.theta == pytest.approx(BOOK_THETA, abs=1e-12)
     assert isinstance(planar.task, CartesianSpace)
-    given = build_model({"regressor": "axis", "theta": [1.0, 2.0], "theta_min": [0.0, 0.0],
-                         "theta_max": [5.0, 5.0]}, None, 1)
+    given = resolved_model({"regressor": "axis", "theta": [1.0, 2.0], "theta_min": [0.0, 0.0],
+                            "theta_max": [5.0, 5.0]}, None, 1)
     assert given.theta.tolist() == [1.0, 2.0] and given.theta_max.tolist() == [5.0, 5.0]
 
 
@@ -189,7 +194,6 @@ def test_build_model_defaults_theta_to_the_urdf():
     ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: expected 2 finite numbers"),
     ({"regressor": "axis", "theta": [1.0, float("nan")]}, None, 1, "law.model.theta: expected 2 finite"),
     ({"regressor": "crs_a460"}, None, 3, "robot_description: law.model without theta needs the robot's URDF"),
-    ({"regressor": "pinocchio"}, "<robot", 2, "robot_description: not a valid URDF"),
     ({"regressor": "two_link_planar", "friction": True}, None, 2, "law.model.friction: only the pinocchio"),
     ({"regressor": "two_link_planar", "task": "polar"}, None, 2, "law.model.task: 'polar' is not one of"),
     ({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool"}, None, 2,
@@ -203,7 +207,12 @@ def test_build_model_defaults_theta_to_the_urdf():
      "law.model.theta_min: above theta_max"),
 ])
 def test_build_model_refuses_bad_config(config, urdf, n_dof, message):
-    if urdf in ("planar_2link", "crs_a460_3dof"):
-        urdf = read_urdf(urdf)
     with pytest.raises(ValueError, match=message):
-        build_model(config, urdf, n_dof)
+        resolved_model(config, urdf, n_dof)
+
+
+def test_build_model_needs_theta_that_the_resolution_fills_in():
+    with pytest.raises(ValueError, match="law.model.theta: missing"):
+        build_model({"regressor": "crs_a460"}, model_of("crs_a460_3dof"), 3)
+    with pytest.raises(ValueError, match="not a valid URDF"):
+        robot_model("<robot")

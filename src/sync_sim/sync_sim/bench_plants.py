@@ -14,14 +14,14 @@ import time
 
 import numpy as np
 
-from .plants import PlantSet, build_plant
+from .plants import PlantSet, resolve_plant
 
 ARM = {"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2.0944, -0.5236], "v": [0.5, -0.3]}}
 SETTINGS = (("rk4", 1), ("rk4", 2), ("rk4", 4), ("semi_implicit_euler", 4))
 
 
 def us_per_step(entries: list[dict], integrator: str, substeps: int, dt: float, steps: int) -> float:
-    plants = PlantSet([build_plant(e) for e in entries], [], integrator, substeps)
+    plants = PlantSet([resolve_plant(e) for e in entries], [], integrator, substeps)
     efforts = [np.full(p.n_dof, 0.01) for p in plants.plants]
     t0 = time.perf_counter()
     for k in range(steps):

@@ -3,8 +3,9 @@
     python -m sync_tools.launch SCENARIO [--record DIR] [--mode lockstep|realtime] [--set key=value]...
 
 The scenario is validated before any process starts (one error line naming the bad field, exit
-2). The resolved scenario and a ROS 2 parameter file per node are written to the run directory
-(the bag directory's parent with --record, else runs/<name>-<time>/). With --record the recorder
+2). The scenario as given (with --set applied), the run spec resolved from it (RUN_SPEC_FILE,
+which every node reads its part of) and the ROS 2 parameter file are written to the run
+directory (`.<bag>.run/` beside the bag with --record, else runs/<name>-<time>/). With --record the recorder
 starts first and subscribes to every topic of the graph up front, so nothing is missed. The run
 ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node, and the recorder is
 stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0.
@@ -22,16 +23,18 @@ from pathlib import Path
 
 import yaml
 
+from sync_control.core.specs import thaw
 from sync_control.ros.names import (CLOCK_TOPIC, RING_TOPIC, SIM_NODE, PLANNER_NODE, command_topic, controller_node,
                                     desired_topic, robot_description_topic, state_topic, status_topic,
                                     sync_error_topic)
 
-from .scenario import Scenario, ScenarioError, load
+from .scenario import RunSpec, ScenarioError, load
 
 STOP_GRACE_S = 5.0
+RUN_SPEC_FILE = "run_spec.json"
 
 
-def graph_topics(s: Scenario) -> list[dict]:
+def graph_topics(s: RunSpec) -> list[dict]:
     """Every topic of the scenario's graph with its type (what --record records)."""
     n = s.n
     topics = [{"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
@@ -44,7 +47,7 @@ def graph_topics(s: Scenario) -> list[dict]:
                    {"name": desired_topic(i), "type": "sync_msgs/msg/DesiredState"},
                    {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"}]
     topics += [{"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
-               for i, plant in enumerate(s.plants(), start=1) if plant.robot_description is not None]
+               for i, agent in enumerate(s.agents, start=1) if agent.robot_description is not None]
     return topics
 
 
@@ -64,26 +67,13 @@ def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
     return [t for t in topics if any(fnmatch.fnmatchcase(t["name"], p) for p in patterns)]
 
 
-def node_parameters(s: Scenario, scenario_file: Path, recording: bool) -> dict:
-    """The ROS 2 parameter file content: one section per node, keyed by its full name."""
-    common = {"expect_recorder": recording, "dt_ns": s.dt_ns, "mode": s.mode}
-    params = {
-        SIM_NODE: {**common, "scenario_file": str(scenario_file), "steps": s.steps,
-                   "lockstep_timeout": s.lockstep_timeout},
-        PLANNER_NODE: {**common, "use_sim_time": True, "scenario_file": str(scenario_file), "n": s.n,
-                       "closed": s.topology.closed, "steps": s.steps,
-                       "start_positions": [float(q) for q in s.initial_positions()]},
-    }
-    for i, plant in enumerate(s.plants(), start=1):
-        # Gains are double parameters: YAML integers (k_r: [80, 80, 100]) must not declare them as ints.
-        gains = {k: ([float(x) for x in v] if isinstance(v, list) else float(v)) for k, v in s.gains(i).items()}
-        model = s.law_model(i, plant)
-        params[controller_node(i)] = {
-            **common, "use_sim_time": True, "index": i, "n": s.n, "closed": s.topology.closed,
-            "n_dof": plant.n_dof, "law": s.law_name, "lockstep_timeout": s.lockstep_timeout,
-            "stale_after_steps": s.stale_after_steps, "fault_policy": s.fault_policy,
-            "robot_description": plant.robot_description or "",
-            "model": "" if model is None else yaml.safe_dump(model, default_flow_style=True).strip(), **gains}
+def node_parameters(s: RunSpec, spec_file: Path, recording: bool) -> dict:
+    """The ROS 2 parameter file content: one section per node, keyed by its full name. Each node
+    finds its part of the run in `spec_file`; agents also get their ring index."""
+    common = {"expect_recorder": recording, "spec_file": str(spec_file)}
+    params = {SIM_NODE: common, PLANNER_NODE: {**common, "use_sim_time": True}}
+    for i in range(1, s.n + 1):
+        params[controller_node(i)] = {**common, "use_sim_time": True, "index": i}
     return {name: {"ros__parameters": p} for name, p in params.items()}
 
 
@@ -106,26 +96,27 @@ def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
 
 
 class Launch:
-    def __init__(self, scenario: Scenario, run_dir: Path, bag_dir: Path | None,
+    def __init__(self, spec: RunSpec, run_dir: Path, bag_dir: Path | None,
                  record_topics: list[dict] | None = None):
-        self.scenario = scenario
+        self.spec = spec
         self.run_dir = run_dir
         self.bag_dir = bag_dir
-        self.record_topics = graph_topics(scenario) if record_topics is None else record_topics
+        self.record_topics = graph_topics(spec) if record_topics is None else record_topics
         self.procs: dict[str, subprocess.Popen] = {}
         self.interrupted = False
 
     def prepare(self) -> Path:
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        scenario_file = self.run_dir / "scenario.yaml"
-        scenario_file.write_text(yaml.safe_dump(self.scenario.raw, sort_keys=False))
+        (self.run_dir / "scenario.yaml").write_text(yaml.safe_dump(thaw(self.spec.scenario), sort_keys=False))
+        spec_file = self.run_dir / RUN_SPEC_FILE
+        self.spec.write(spec_file)
         params_file = self.run_dir / "params.yaml"
-        params_file.write_text(yaml.safe_dump(node_parameters(self.scenario, scenario_file, self.bag_dir is not None)))
+        params_file.write_text(yaml.safe_dump(node_parameters(self.spec, spec_file, self.bag_dir is not None)))
         return params_file
 
     def start_recorder(self) -> None:
         topics_file = self.run_dir / "topics.yaml"
-        every = graph_topics(self.scenario)
+        every = graph_topics(self.spec)
         topics_file.write_text(yaml.safe_dump(every))
         # Every node waits for the recorder on each of its publishers, so the recorder subscribes
         # to all of them and only leaves the unselected ones out of the bag.
@@ -143,7 +134,7 @@ class Launch:
             time.sleep(0.02)
 
     def start_nodes(self, params_file: Path) -> None:
-        s = self.scenario
+        s = self.spec
         for i in range(1, s.n + 1):
             self.procs[controller_node(i)] = subprocess.Popen(
                 _node_command("sync_control.nodes.agent", f"/agent_{i}", "controller", params_file))

@@ -1,46 +1,93 @@
-"""The in-process reference: the same scenario, the same core objects, no ROS at all.
+"""The in-process reference: the same run spec, the same core objects, no ROS at all.
 
-It runs each step exactly as the lockstep graph does (every agent's `signal`, then every agent's
-`effort` with its neighbours' signals of the step, then `PlantSet.step`), so a lockstep graph run
-must reproduce its numbers to round-off. It is also the fast way to study a law.
+It drives every agent's `AgentStepper` exactly as the graph does (offer the state and desired
+motion of step k, publish, hand each signal to the agent's neighbours, complete), then
+`PlantSet.step`, so a lockstep graph run must reproduce its numbers to round-off. Because the
+stepper owns the neighbour rule, the reference also runs what the graph does when data go
+missing: `Delivery` says which signals reach the neighbours when (a realtime delay, an agent
+that goes silent, an agent the supervisor abandons at a step). It is also the fast way to study a
+law.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
 import numpy as np
 
+from sync_control.core.plan import build_plan
 from sync_control.core.signals import AgentState
+from sync_control.core.specs import build_stepper, thaw
 from sync_control.core.timebase import step_time
 from sync_sim.plants import PlantSet
 
 from .runs import Run
-from .scenario import Scenario
+from .scenario import RunSpec
 
 
-def run_reference(scenario: Scenario) -> Run:
-    plants = PlantSet.from_scenario(scenario.raw)
-    laws = scenario.laws()
-    plan = scenario.plan()
-    topology = scenario.topology
-    n, steps, dt_ns = scenario.n, scenario.steps, scenario.dt_ns
+@dataclass(frozen=True)
+class Delivery:
+    """Which signals reach the neighbours, and when.
+
+    delay_steps: a signal of step k reaches the neighbours before step k + d (realtime only; 0 is
+    the graph's ideal: each step sees its neighbours' newest, the one of k itself).
+    silent: agent -> (first, last + 1) steps whose signals never arrive.
+    abandoned: agent -> the step from which the supervisor abandons it (/ring).
+    """
+
+    delay_steps: int = 0
+    silent: Mapping[int, tuple[int, int]] = field(default_factory=dict)
+    abandoned: Mapping[int, int] = field(default_factory=dict)
+
+    def delivered(self, agent: int, step: int) -> bool:
+        first, end = self.silent.get(agent, (0, 0))
+        return not first <= step < end
+
+
+class StepWaits(RuntimeError):
+    """A lockstep step cannot complete: an agent waits for a signal that never comes."""
+
+
+def run_reference(spec: RunSpec, delivery: Delivery = Delivery()) -> Run:
+    plants = PlantSet.from_spec(spec.sim)
+    steppers = [build_stepper(a) for a in spec.agents]
+    plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+    if delivery.delay_steps and spec.mode == "lockstep":
+        raise ValueError("Delivery.delay_steps: lockstep steps wait for each step's signals; delays need mode realtime")
+    n, steps, dt_ns = spec.n, spec.steps, spec.dt_ns
     shape = (steps, n, plants.plants[0].n_dof)
     rec = {name: np.zeros(shape) for name in ("q", "x_d", "e", "w", "w_dot", "z", "tau")}
-    pred = [topology.predecessor(i) for i in range(1, n + 1)]
-    succ = [topology.successor(i) for i in range(1, n + 1)]
+    sent: dict[int, list] = {}  # step -> [(agent, signal)] not yet delivered
     for k in range(steps):
         t = step_time(k, dt_ns)
-        desired = [plan.desired(i, t) for i in range(1, n + 1)]
-        states = [AgentState(q=plants.q[i].copy(), v=plants.v[i].copy()) for i in range(n)]
-        signals = [law.signal(s, d) for law, s, d in zip(laws, states, desired)]
-        efforts = [law.effort(states[i], desired[i], signals[i],
-                              signals[pred[i] - 1] if pred[i] else None,
-                              signals[succ[i] - 1] if succ[i] else None) for i, law in enumerate(laws)]
-        for i in range(n):
-            rec["q"][k, i] = states[i].q
-            rec["x_d"][k, i] = desired[i].x
-            rec["e"][k, i] = signals[i].e
-            rec["w"][k, i] = signals[i].w
-            rec["w_dot"][k, i] = signals[i].w_dot
-            rec["z"][k, i] = signals[i].z if signals[i].z.size else 0.0
+        abandoned = {j for j, first in delivery.abandoned.items() if k >= first}
+        signals = []
+        for i, stepper in enumerate(steppers, start=1):
+            desired = plan.desired(i, t)
+            stepper.abandon(abandoned)
+            stepper.offer_state(k, AgentState(q=plants.q[i - 1].copy(), v=plants.v[i - 1].copy()))
+            stepper.offer_desired(k, desired)
+            signal = stepper.publish()
+            signals.append(signal)
+            rec["x_d"][k, i - 1] = desired.x
+            if delivery.delivered(i, k):
+                sent.setdefault(k + delivery.delay_steps, []).append((i, signal))
+        for j, signal in sent.pop(k, []):
+            for stepper in steppers:
+                stepper.offer_signal(j, k - delivery.delay_steps, signal)
+        efforts = []
+        for i, stepper in enumerate(steppers, start=1):
+            result = stepper.complete()
+            if result is None:
+                raise StepWaits(f"step {k}: agent {i} waits for a neighbour's signal that never comes "
+                                "(a lockstep graph would time out)")
+            efforts.append(result.tau)
+        for i, signal in enumerate(signals):
+            rec["q"][k, i] = plants.q[i]
+            rec["e"][k, i] = signal.e
+            rec["w"][k, i] = signal.w
+            rec["w_dot"][k, i] = signal.w_dot
+            rec["z"][k, i] = signal.z if signal.z.size else 0.0
             rec["tau"][k, i] = efforts[i]
         plants.step(t, step_time(1, dt_ns), efforts)
     squeeze = shape[2] == 1

@@ -13,11 +13,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
 
 from .bag.reader import bag_info, decode, mcap_files, read_messages
-from .launch import recorded_run_dir
-from .scenario import ScenarioError, validate
+from .launch import RUN_SPEC_FILE, recorded_run_dir
+from .scenario import UNKNOWN_UNIT, RunSpec, ScenarioError, validate
 
 # The per-step quantities of a graph run: Run field -> (agent topic suffix, message field, indexed by).
 # sync_error carries its step index; the other topics are matched to steps by their stamp.
@@ -26,7 +27,6 @@ _FIELDS = {"e": ("sync_error", "e", "step"), "w": ("sync_error", "w", "step"),
            "tau": ("command", "effort", "stamp"), "q": ("state", "position", "stamp"),
            "x_d": ("desired", "x", "stamp")}
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
-UNKNOWN_UNIT = "state units"
 # SI state units that tables and plots show in thousandths: Ch.3 errors are fractions of a mrad.
 _MILLI = ("rad", "m")
 
@@ -60,10 +60,7 @@ class Run:
 
     def eps(self, closed: bool = True) -> np.ndarray:
         """eps_i = w_i - w_{i+1} (2.9) from every agent's published w; eps_n := 0 on an open chain."""
-        eps = self.w - np.roll(self.w, -1, axis=1)
-        if not closed:
-            eps[:, -1] = 0.0
-        return eps
+        return Topology.ring(self.n, closed).eps_all(self.w)
 
 
 @dataclass
@@ -89,15 +86,14 @@ class BagRun:
 
     @cached_property
     def unit(self) -> str:
-        """The agents' task unit from the resolved scenario (Scenario.task_unit); UNKNOWN_UNIT if none.
-
-        Cached: it validates the whole scenario (plants included), and plots ask once per agent.
-        """
-        if not self.scenario:
-            return UNKNOWN_UNIT
+        """The agents' task unit (RunSpec.unit) from the run spec beside the bag, or from its scenario
+        (bags recorded before run specs); UNKNOWN_UNIT if neither. Cached: plots ask once per agent."""
+        spec_file = recorded_run_dir(self.path.resolve()) / RUN_SPEC_FILE
         try:
-            return validate(self.scenario).task_unit()
-        except ScenarioError:
+            if spec_file.is_file():
+                return RunSpec.read(spec_file).unit
+            return validate(self.scenario).unit if self.scenario else UNKNOWN_UNIT
+        except (ScenarioError, ValueError):
             return UNKNOWN_UNIT
 
 
@@ -187,7 +183,7 @@ def load_bag(bag: str | Path) -> BagRun:
     if missing:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:
-        warnings.append(f"no resolved scenario at {scenario_file}; units unknown")
+        warnings.append(f"no scenario at {scenario_file}; units unknown")
     return BagRun(bag, run, scenario, closed, info["complete"], messages, warnings)
 
 

@@ -1,34 +1,41 @@
-"""Scenario files: load, override (--set), validate, and split into per-node parameters.
+"""Scenario files: load, override (--set), validate, and resolve into one spec per node.
 
-A scenario is a YAML mapping (format in the README). Validation happens here, before any process
-starts, and reports the first bad field by its dotted path. Each section is validated by the
-package that owns it (plans by sync_control.core, plants by sync_sim.plants), so the nodes and the
-launcher share one definition of what is valid.
+A scenario is a YAML mapping (format in the README). It is read and checked once, here, before
+any process starts; the first bad field is reported by its dotted path. Each section is checked
+by the package that owns it (plans and laws by sync_control.core, plants by sync_sim.plants), and
+resolved into the `RunSpec`: the sim's `SimSpec`, the planner's `PlannerSpec` and every agent's
+`AgentSpec`, with every default explicit. Nodes and the in-process reference start from those.
+
+    from sync_tools.scenario import load
+    from sync_tools.reference import run_reference
+    run = run_reference(load("scenarios/ch3_tracking_sync.yaml", ["law.gains.alpha=0.3"]))
 """
 from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import yaml
 
-from sync_control.core.laws import LAWS, SynchronizationLaw, build_law
-from sync_control.core.manipulator_laws import build_model
+from sync_control.core.laws import LAWS, build_law
+from sync_control.core.laws.manipulator import build_model, resolve_model, task_map
 from sync_control.core.params import ring_uniform_mismatch
-from sync_control.core.plan import BackAndForth, LinePlan, WaypointPlan, build_plan, repeat_plan
-from sync_control.core.ring import RingTopology
-from sync_control.core.tasks import CartesianSpace
-from sync_control.core.timebase import step_time
-from sync_sim.plants import Plant, build_disturbances, build_plant
+from sync_control.core.plan import build_plan
+from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
+from sync_control.core.topology import Topology
+from sync_control.core.urdf import robot_model
+from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_plant
 
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
+INTEGRATORS = ("rk4", "semi_implicit_euler")
 TOP_LEVEL = {"name", "description", "mode", "dt", "duration", "topology", "agents", "law", "plan",
              "disturbances", "sim", "faults", "lockstep_timeout"}
+UNKNOWN_UNIT = "state units"
 
 
 class ScenarioError(ValueError):
@@ -51,6 +58,13 @@ def _choice(raw: dict, key: str, choices, default, path: str = "") -> str:
     value = raw.get(key, default)
     if value not in choices:
         raise ScenarioError(f"{path}{key}: {value!r} is not one of {', '.join(map(str, choices))}")
+    return value
+
+
+def _mapping(raw: dict, key: str, path: str = "") -> dict:
+    value = raw.get(key) or {}
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{path}{key}: expected a mapping, got {value!r}")
     return value
 
 
@@ -86,108 +100,83 @@ def apply_override(raw: dict, assignment: str) -> None:
         raise ScenarioError(f"--set {key}: parent is not a mapping or list")
 
 
-@dataclass
-class Scenario:
-    """A validated scenario and the core objects it describes."""
+@dataclass(frozen=True)
+class RunSpec:
+    """A checked scenario resolved into the specs of its nodes; `scenario` is the raw mapping."""
 
-    raw: dict
     name: str
+    description: str
     mode: str
-    dt: float
-    duration: float
-    topology: RingTopology
-    law_name: str
+    dt_ns: int
+    steps: int
     lockstep_timeout: float
-    stale_after_steps: int
-    fault_policy: str
+    sim: SimSpec
+    planner: PlannerSpec
+    agents: tuple[AgentSpec, ...]
+    scenario: Mapping
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "agents", tuple(self.agents))
+        object.__setattr__(self, "scenario", freeze(self.scenario))
 
     @property
     def n(self) -> int:
-        return self.topology.n
+        return len(self.agents)
 
     @property
-    def dt_ns(self) -> int:
-        return round(self.dt * 1e9)
+    def dt(self) -> float:
+        return self.dt_ns * 1e-9
 
     @property
-    def steps(self) -> int:
-        """Number of control steps k = 0 .. steps-1."""
-        return round(self.duration / self.dt)
+    def topology(self) -> Topology:
+        return self.planner.ring()
 
-    def plants(self) -> list[Plant]:
-        return [build_plant(a, f"agents.{i}.") for i, a in enumerate(self.raw["agents"])]
+    @property
+    def unit(self) -> str:
+        """The agents' task unit ("rad" or "m"; UNKNOWN_UNIT if the agents differ)."""
+        units = {a.unit for a in self.agents}
+        return units.pop() if len(units) == 1 else UNKNOWN_UNIT
 
-    def initial_positions(self) -> list[float]:
-        return [q for p in self.plants() for q in p.initial_q]
+    def write(self, path: Path) -> None:
+        """The run spec file every node reads its section of (JSON, floats exact)."""
+        write_json(path, self)
 
-    def plan(self) -> LinePlan | WaypointPlan | BackAndForth:
-        return repeat_plan(build_plan(self.raw["plan"], self.initial_positions()), self.raw["plan"])
-
-    def gains(self, index: int) -> dict:
-        """Gains of agent `index` (1-based): law.gains, overridden by agents[i-1].gains."""
-        gains = dict(self.raw["law"].get("gains") or {})
-        gains.update(self.raw["agents"][index - 1].get("gains") or {})
-        return gains
-
-    def law_model(self, index: int, plant: Plant) -> dict | None:
-        """The manipulator model config of agent `index`: law.model, overridden by agents[i-1].model.
-
-        `base: auto` (Cartesian task) places the robot's base so that its frame starts on the
-        plan's first point: base = x^d(0) - x(q_0) in the task axes (book Table 5.2: the bases are
-        where the tools start). None for laws without a model.
-        """
-        config = dict(self.raw["law"].get("model") or {})
-        config.update(self.raw["agents"][index - 1].get("model") or {})
-        if not config:
-            return None
-        if config.get("base") == "auto":
-            if config.get("task") != "cartesian" or not plant.robot_description:
-                raise ValueError(f"agents.{index - 1}.model.base: auto needs task cartesian on an arm")
-            try:
-                task = CartesianSpace(pin.buildModelFromXML(plant.robot_description), config.get("frame"),
-                                      config.get("axes", list(range(plant.n_dof))))
-            except (TypeError, ValueError) as err:
-                raise ValueError(f"law.model.{err}") from None
-            x0, _ = task.update(plant.q0, np.zeros(plant.n_dof))
-            base = np.zeros(3)
-            base[task.axes] = self.plan().desired(index, 0.0).x - x0
-            config["base"] = base.tolist()
-        return config
-
-    def law(self, index: int, plant: Plant) -> SynchronizationLaw:
-        """Agent `index`'s law, built exactly as its controller node builds it."""
-        config = self.law_model(index, plant)
-        model = None if config is None else build_model(config, plant.robot_description, plant.n_dof)
-        return build_law(self.law_name, index, self.topology, plant.n_dof, self.gains(index),
-                         dt=step_time(1, self.dt_ns), model=model)
-
-    def laws(self) -> list[SynchronizationLaw]:
-        return [self.law(i, p) for i, p in enumerate(self.plants(), start=1)]
-
-    def task_unit(self) -> str:
-        """The unit of the agents' task coordinates (x^d, e, and eps for c = 1): "rad" or "m".
-
-        An axis is in motor rad or carriage m (its position_unit); an arm in joint rad, or m for a
-        Cartesian task. "state units" if the agents differ.
-        """
-        units = set()
-        for i, plant in enumerate(self.plants(), start=1):
-            if plant.robot_description is None:
-                units.add("m" if plant.model.params.position_unit == "carriage_m" else "rad")
-            else:
-                units.add("m" if (self.law_model(i, plant) or {}).get("task") == "cartesian" else "rad")
-        return units.pop() if len(units) == 1 else "state units"
-
-    def disturbances(self):
-        return build_disturbances(self.raw.get("disturbances") or [], self.plants())
-
-    def integrator(self) -> tuple[str, int]:
-        sim = self.raw.get("sim") or {}
-        return sim.get("integrator", "rk4"), int(sim.get("substeps", 4))
+    @classmethod
+    def read(cls, path: Path) -> "RunSpec":
+        return from_data(cls, read_json(path))
 
 
-def validate(raw: dict) -> Scenario:
-    """Check every field; returns the Scenario or raises ScenarioError naming the first bad field."""
+def _float_gains(gains: dict) -> dict:
+    """Gains as doubles (YAML integers like k_r: [80, 80, 100] would declare integer parameters)."""
+    return {k: ([float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)) if not isinstance(v, bool) else v
+            for k, v in gains.items()}
+
+
+def _agent_gains(raw: dict, i: int) -> dict:
+    """law.gains, overridden by agents[i].gains (0-based i)."""
+    gains = dict(_mapping(raw["law"], "gains", "law."))
+    gains.update(_mapping(raw["agents"][i], "gains", f"agents.{i}."))
+    return gains
+
+
+def _agent_model(raw: dict, i: int) -> dict:
+    """law.model, overridden by agents[i].model (0-based i)."""
+    config = dict(_mapping(raw["law"], "model", "law."))
+    config.update(_mapping(raw["agents"][i], "model", f"agents.{i}."))
+    return config
+
+
+def _unit(plant: Plant, model_config: dict | None, robot) -> str:
+    """The agent's task unit: the task map's (Cartesian: m) or else the plant's state unit."""
+    if model_config:
+        unit = task_map(model_config, robot, plant.n_dof).unit
+        if unit:
+            return unit
+    return plant.model.unit
+
+
+def validate(raw: dict) -> RunSpec:
+    """Check every field and resolve; returns the RunSpec or raises ScenarioError naming the first bad field."""
     if not isinstance(raw, dict):
         raise ScenarioError("the scenario must be a YAML mapping")
     unknown = sorted(set(raw) - TOP_LEVEL)
@@ -199,51 +188,79 @@ def validate(raw: dict) -> Scenario:
     mode = _choice(raw, "mode", MODES, "lockstep")
     dt = _number(raw, "dt", 1e-5, 0.1)
     duration = _number(raw, "duration", dt, 3600.0)
-    topology_raw = raw.get("topology") or {}
+    dt_ns, steps = round(dt * 1e9), round(duration / dt)
+    topology_raw = _mapping(raw, "topology")
     if not isinstance(topology_raw.get("closed", True), bool):
         raise ScenarioError("topology.closed: expected true (closed ring) or false (open chain)")
     agents = raw.get("agents")
     if not isinstance(agents, list) or len(agents) < 2:
         raise ScenarioError("agents: need a list of at least 2 agents")
-    topology = RingTopology(len(agents), topology_raw.get("closed", True))
+    topology = Topology.ring(len(agents), topology_raw.get("closed", True))
     law_raw = raw.get("law")
     if not isinstance(law_raw, dict) or not isinstance(law_raw.get("gains", {}), dict):
         raise ScenarioError("law: need a mapping with name and gains")
-    faults = raw.get("faults") or {}
-    stale = _number(faults, "stale_after_steps", 1, 1e6, 10, "faults.")
-    scenario = Scenario(
-        raw=raw, name=name, mode=mode, dt=dt, duration=duration, topology=topology,
-        law_name=law_raw.get("name"), lockstep_timeout=_number(raw, "lockstep_timeout", 0.1, 600.0, 10.0),
-        stale_after_steps=int(stale), fault_policy=_choice(faults, "policy", FAULT_POLICIES, "hold", "faults."))
-    sim = raw.get("sim") or {}
-    _choice(sim, "integrator", ("rk4", "semi_implicit_euler"), "rk4", "sim.")
-    _number(sim, "substeps", 1, 100, 4, "sim.")
+    faults = _mapping(raw, "faults")
+    stale = int(_number(faults, "stale_after_steps", 1, 1e6, 10, "faults."))
+    policy = _choice(faults, "policy", FAULT_POLICIES, "hold", "faults.")
+    timeout = _number(raw, "lockstep_timeout", 0.1, 600.0, 10.0)
+    sim = _mapping(raw, "sim")
+    integrator = _choice(sim, "integrator", INTEGRATORS, "rk4", "sim.")
+    substeps = int(_number(sim, "substeps", 1, 100, 4, "sim."))
     try:
-        scenario.plants()
-        scenario.plan()
-        laws = scenario.laws()
-        scenario.disturbances()
+        plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
+        start = [q for p in plants for q in p.spec.q0]
+        plan = build_plan(raw.get("plan"), start)
+        law = LAWS.get(law_raw.get("name"))
+        if law is None:
+            raise ValueError(f"law.name: {law_raw.get('name')!r} is not one of {', '.join(sorted(LAWS))}")
+        agent_specs, uniform = [], {}
+        for i, plant in enumerate(plants, start=1):
+            robot = robot_model(plant.robot_description) if plant.robot_description else None
+            gains = _float_gains(_agent_gains(raw, i - 1))
+            config = _agent_model(raw, i - 1) or None
+            if config is not None and not law.uses_model:
+                raise ValueError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
+            model = None
+            if config is not None:
+                config = resolve_model(config, robot, plant.n_dof, plant.q0, plan.desired(i, 0.0).x)
+                model = build_model(config, robot, plant.n_dof)
+            built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
+            complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
+            uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
+            agent_specs.append(AgentSpec(
+                index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
+                gains=complete, model=config, n_dof=plant.n_dof, joint_names=plant.joint_names(i),
+                robot_description=plant.robot_description, unit=_unit(plant, config, robot), dt_ns=dt_ns,
+                mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout))
+        disturbances = resolve_disturbances(raw.get("disturbances") or [], plants)
     except ValueError as err:
         raise ScenarioError(str(err)) from None
-    _check_ring_uniform(scenario, laws)
-    return scenario
+    _check_ring_uniform(law, uniform)
+    return RunSpec(
+        name=name, description=str(raw.get("description") or ""), mode=mode, dt_ns=dt_ns, steps=steps,
+        lockstep_timeout=timeout,
+        sim=SimSpec(plants=tuple(p.spec for p in plants), disturbances=disturbances, integrator=integrator,
+                    substeps=substeps, dt_ns=dt_ns, steps=steps, mode=mode, lockstep_timeout=timeout),
+        planner=PlannerSpec(n=topology.n, topology=topology.kind, virtual=topology.virtual, dt_ns=dt_ns, steps=steps,
+                            plan=raw["plan"], start=start, law=law.name,
+                            ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs)),
+        agents=tuple(agent_specs), scenario=raw)
 
 
-def _check_ring_uniform(scenario: Scenario, laws: list[SynchronizationLaw]) -> None:
+def _check_ring_uniform(law, values: dict[int, dict[str, np.ndarray]]) -> None:
     """Refuse agents whose ring-uniform gains differ: the Ch.4-5 proofs need equal beta, Lambda, K_eps."""
-    uniform = [spec.name for spec in LAWS[scenario.law_name].parameters if spec.ring_uniform]
-    values = {i: {name: getattr(law.gains, name) for name in uniform} for i, law in enumerate(laws, start=1)}
     found = ring_uniform_mismatch(values)
     if found is not None:
         name, i = found
+        uniform = [spec.name for spec in law.parameters if spec.ring_uniform]
         raise ScenarioError(
             f"agents.{i - 1}.gains.{name}: {values[i][name].tolist()} differs from agent 1's "
             f"{values[1][name].tolist()}; the stability proof (Theorems 4.1, 5.1) needs "
             f"{', '.join(uniform)} equal on every agent")
 
 
-def load(path: str | Path, overrides: list[str] = ()) -> Scenario:
-    """Read, override and validate a scenario file; errors are prefixed with the file name."""
+def load(path: str | Path, overrides: list[str] = ()) -> RunSpec:
+    """Read, override and resolve a scenario file; errors are prefixed with the file name."""
     path = Path(path)
     try:
         raw = yaml.safe_load(path.read_text())

@@ -44,6 +44,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sync_msgs.msg import NodeStatus, RingStatus, SyncError
 
+from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
                                     sync_error_topic)
@@ -146,15 +147,14 @@ def hz_stats(stamps_ns: list[int]) -> tuple[float, float, float, float, int]:
     return (1.0 / mean if mean > 0 else 0.0, intervals.min(), intervals.max(), intervals.std(), intervals.size)
 
 
-def ring_eps(w: dict[int, float], n: int, closed: bool) -> dict[int, float]:
-    """eps_i = w_i - w_{i+1} (2.9) for every i whose w_i and w_{i+1} are both known; eps_n := 0 on a chain."""
-    eps = {}
+def ring_eps(w: dict[int, np.ndarray], n: int, closed: bool) -> dict[int, np.ndarray]:
+    """eps_i = w_i - w_{i+1} (2.9, `Topology.eps`) for every i whose w_i and successor's w are both
+    known; eps_n := 0 on a chain."""
+    topology, eps = Topology.ring(n, closed), {}
     for i in range(1, n + 1):
-        j = i % n + 1
-        if i == n and not closed:
-            eps[i] = 0.0
-        elif i in w and j in w:
-            eps[i] = w[i] - w[j]
+        j = topology.successor(i)
+        if i in w and (j is None or j in w):
+            eps[i] = Topology.eps(np.asarray(w[i], dtype=float), None if j is None else np.asarray(w[j], dtype=float))
     return eps
 
 

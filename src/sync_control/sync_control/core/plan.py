@@ -1,7 +1,8 @@
 """Task plans: the desired motion x_i^d(t) and coupling c_i(t) of every agent (book Ch.2-5).
 
 The planner node owns the task geometry and publishes one `Desired` per agent per step; agents stay
-generic. A plan maps (agent index, t) to a `Desired`.
+generic. A plan maps (agent index, t) to a `Desired`. `PLANS` maps a scenario's `plan.kind` to its
+class, each built from the plan section and the agents' start positions.
 """
 from __future__ import annotations
 
@@ -10,40 +11,29 @@ from collections.abc import Sequence
 import numpy as np
 
 from .coupling import line_coupling
+from .registry import registrar
 from .signals import Desired
 from .trajectories import CubicMove, ExponentialApproach, RestToRest, Setpoint, TrapezoidalMove, Waypoints
 
-
-def build_plan(config: dict, start: Sequence[float]) -> "LinePlan | WaypointPlan":
-    """The plan of a scenario's `plan` section; `start` are the agents' initial positions.
-
-    Raises ValueError naming the offending field.
-    """
-    kind = config.get("kind")
-    if kind == "waypoints":
-        try:
-            return WaypointPlan(config)
-        except (TypeError, ValueError) as err:
-            message = str(err)
-            raise ValueError(message if message.startswith("plan.") else f"plan: {message}") from None
-    if kind != "line":
-        raise ValueError(f"plan.kind: {kind!r} is not one of 'line', 'waypoints'")
-    if "displacement" not in config:
-        raise ValueError("plan.displacement: missing (one displacement per agent, state units)")
-    displacement = config["displacement"]
-    if not isinstance(displacement, list) or len(displacement) != len(start):
-        raise ValueError(f"plan.displacement: need a list of {len(start)} numbers (one per agent), got {displacement!r}")
-    profile = config.get("profile")
-    if not isinstance(profile, dict):
-        raise ValueError("plan.profile: missing; e.g. {kind: setpoint} or {kind: rest_to_rest, v_max, a_max, j_max}")
-    try:
-        return LinePlan(start, displacement, profile)
-    except (KeyError, TypeError) as err:
-        raise ValueError(f"plan.profile: {err} (rest_to_rest needs v_max, a_max, j_max)") from None
-    except ValueError as err:
-        raise ValueError(f"plan: {err}") from None
+PLANS: dict[str, type] = {}
 
 
+# Class decorator: make a plan buildable by its `kind` (scenario `plan.kind`).
+register_plan = registrar(PLANS, "kind")
+
+
+def build_plan(config: dict, start: Sequence[float]):
+    """The plan of a scenario's `plan` section (with its `repeat`); `start` are the agents' initial
+    positions. Raises ValueError naming the offending field."""
+    if not isinstance(config, dict):
+        raise ValueError("plan: need a mapping with kind")
+    plan = PLANS.get(config.get("kind"))
+    if plan is None:
+        raise ValueError(f"plan.kind: {config.get('kind')!r} is not one of {', '.join(map(repr, PLANS))}")
+    return repeat_plan(plan.from_config(config, start), config)
+
+
+@register_plan
 class LinePlan:
     """n axes moving together along a straight line in n-D (book Ch.3, (3.1) and (3.9)).
 
@@ -51,6 +41,26 @@ class LinePlan:
     D_ref = max |D_i| (a step for the setpoint experiment, a jerk-limited rest-to-rest move for the
     tracking one, its limits applying to the axis that moves farthest); c_i = D_ref / D_i (3.37).
     """
+
+    kind = "line"
+
+    @classmethod
+    def from_config(cls, config: dict, start: Sequence[float]) -> "LinePlan":
+        if "displacement" not in config:
+            raise ValueError("plan.displacement: missing (one displacement per agent, state units)")
+        displacement = config["displacement"]
+        if not isinstance(displacement, list) or len(displacement) != len(start):
+            raise ValueError(f"plan.displacement: need a list of {len(start)} numbers (one per agent), "
+                             f"got {displacement!r}")
+        profile = config.get("profile")
+        if not isinstance(profile, dict):
+            raise ValueError("plan.profile: missing; e.g. {kind: setpoint} or {kind: rest_to_rest, v_max, a_max, j_max}")
+        try:
+            return cls(start, displacement, profile)
+        except (KeyError, TypeError) as err:
+            raise ValueError(f"plan.profile: {err} (rest_to_rest needs v_max, a_max, j_max)") from None
+        except ValueError as err:
+            raise ValueError(f"plan: {err}") from None
 
     def __init__(self, start: Sequence[float], displacement: Sequence[float], profile: dict):
         self.start = np.asarray(start, dtype=float)
@@ -100,6 +110,7 @@ def _agent_points(raw, path: str) -> list[np.ndarray]:
     return points
 
 
+@register_plan
 class WaypointPlan:
     """Each agent moves through its own knots, with constant coupling c_i.
 
@@ -108,6 +119,16 @@ class WaypointPlan:
     experiment (Table 5.1: one cubic joint move) and Ch.5 simulation ((5.33): exponential approach
     in Cartesian space, c = [6, 5, 5, 6] from (5.31)). Knots are in the agent's task space.
     """
+
+    kind = "waypoints"
+
+    @classmethod
+    def from_config(cls, config: dict, start: Sequence[float]) -> "WaypointPlan":
+        try:
+            return cls(config)
+        except (TypeError, ValueError) as err:
+            message = str(err)
+            raise ValueError(message if message.startswith("plan.") else f"plan: {message}") from None
 
     def __init__(self, config: dict):
         profile = config.get("profile")

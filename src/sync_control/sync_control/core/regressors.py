@@ -14,21 +14,32 @@ K_r in the closed loop (5.17) instead of a term the proof has to bound.
 
 Regressors here: the Ch.4 CNC axis, the book's planar 2-link arm (5.35), the CRS A460's first
 three joints (Sec 5.4, 12 parameters) and a general one from Pinocchio. `fit_theta` fits any of
-them to a Pinocchio model by least squares (the "true" theta of a URDF).
+them to a Pinocchio model by least squares (the "true" theta of a URDF). `REGRESSORS` maps a
+scenario's `law.model.regressor` to its class; a new regressor registers with `register_regressor`.
 """
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
+
+from .registry import registrar
 
 
 class Regressor(ABC):
     """Y(q, v, v_r, a_r) of shape (n_dof, n_params); `names` are the parameters' symbols."""
 
+    name: ClassVar[str]
     n_dof: int
     names: tuple[str, ...]
+
+    @classmethod
+    def from_config(cls, robot: pin.Model | None, n_dof: int, friction: bool) -> "Regressor":
+        """The regressor for an agent of n_dof with URDF model `robot` (None for an axis)."""
+        _no_friction_columns(friction)
+        return cls()
 
     @property
     def n_params(self) -> int:
@@ -39,11 +50,32 @@ class Regressor(ABC):
         """Y with Y theta = H(q) a_r + C(q, v) v_r + F(q, v_r)."""
 
 
+def _no_friction_columns(friction: bool) -> None:
+    if friction:
+        raise ValueError("friction: only the pinocchio regressor takes viscous columns "
+                         "(crs_a460 has its own fv1..fv3)")
+
+
+REGRESSORS: dict[str, type[Regressor]] = {}
+
+
+# Class decorator: make a regressor buildable by its `name` (scenario `law.model.regressor`).
+register_regressor = registrar(REGRESSORS)
+
+
+@register_regressor
 class AxisRegressor(Regressor):
     """Ch.4 CNC axes H_j x'' + C_j x' = tau_j, theta = [H_1, C_1, H_2, C_2, ...] (digest §3).
 
     Axis j's row is [a_r,j, v_r,j] in columns 2j, 2j+1; with c = 1 that is the book's [u', u].
     """
+
+    name = "axis"
+
+    @classmethod
+    def from_config(cls, robot, n_dof, friction):
+        _no_friction_columns(friction)
+        return cls(n_dof)
 
     def __init__(self, n_dof: int):
         self.n_dof = n_dof
@@ -57,6 +89,7 @@ class AxisRegressor(Regressor):
         return y
 
 
+@register_regressor
 class TwoLinkPlanarRegressor(Regressor):
     """The book's planar 2-link arm (5.34-5.35), no gravity, no friction:
 
@@ -68,6 +101,7 @@ class TwoLinkPlanarRegressor(Regressor):
     skew-symmetry of H' - 2C) needs q1', the fix used here (test: equals Pinocchio's torques).
     """
 
+    name = "two_link_planar"
     n_dof = 2
     names = ("m1 l1^2/3 + m2 l1^2", "m2 l2^2/3", "m2 l1 l2/2")
 
@@ -80,6 +114,7 @@ class TwoLinkPlanarRegressor(Regressor):
         ])
 
 
+@register_regressor
 class CrsA460Regressor(Regressor):
     """The CRS A460's waist, shoulder and elbow (book Sec 5.4, Sun & Mills 1999), 12 parameters
 
@@ -96,6 +131,7 @@ class CrsA460Regressor(Regressor):
     Joint angles are the book's (Table 5.1); crs_a460_3dof.urdf in sync_sim documents the geometry.
     """
 
+    name = "crs_a460"
     n_dof = 3
     names = ("w1", "w2", "w3", "w4", "w12", "w13", "w14", "g21", "g31", "fv1", "fv2", "fv3")
 
@@ -127,6 +163,7 @@ class CrsA460Regressor(Regressor):
         return y
 
 
+@register_regressor
 class PinocchioRegressor(Regressor):
     """The Slotine-Li regressor of any Pinocchio model, from its joint torque regressor.
 
@@ -140,6 +177,14 @@ class PinocchioRegressor(Regressor):
     `friction`, n_dof columns diag(v_r) for viscous coefficients follow (Pinocchio's inverse
     dynamics has none; `theta()` takes them from the URDF's joint damping).
     """
+
+    name = "pinocchio"
+
+    @classmethod
+    def from_config(cls, robot, n_dof, friction):
+        if robot is None:
+            raise ValueError("robot_description: regressor pinocchio needs the robot's URDF, none was given")
+        return cls(robot, friction)
 
     def __init__(self, model: pin.Model, friction: bool = False):
         self.model, self.data = model, model.createData()

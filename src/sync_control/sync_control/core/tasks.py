@@ -1,42 +1,84 @@
 """Task-space maps of a manipulator agent: joint space (identity) or Cartesian (a frame's position).
 
 A law sees its own state in joint space (q, q') and its desired motion in task space (x^d, ...).
-A task map gives x(q), x' = J q', and turns the task-space reference velocity and acceleration
-into joint ones (book Sec 5.5, the 4-arm simulation):
+A task map evaluates, at (q, q'), a `TaskPoint`: x(q), x' = J q', and what it takes to turn the
+task-space reference velocity and acceleration into joint ones (book Sec 5.5, the 4-arm
+simulation):
 
     q'_r = J^-1 x'_r,   q''_r = J^-1 (x''_r - J' q'_r)
 
 which is exactly d/dt (J^-1 x'_r) (since d/dt J^-1 = -J^-1 J' J^-1), and a task-space force f
 into joint torques J^T f. The Jacobian is square: the task has as many components as the arm
 has joints, as the book's J^-1 assumes.
+
+`TASKS` maps a scenario's `law.model.task` to its map; each map builds itself from the model
+config (`from_config`) and names the fields it takes and the unit of x.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 import pinocchio as pin
+
+from .registry import registrar
 
 
 class SingularConfiguration(ValueError):
     """The arm is at (or too near) a singular configuration: J^-1 does not exist."""
 
 
+@dataclass(frozen=True, slots=True)
+class TaskPoint:
+    """A task map evaluated at one (q, q'): x, x' and J, J', J^-1 (None in joint space: J = I)."""
+
+    x: np.ndarray
+    x_dot: np.ndarray
+    jacobian: np.ndarray | None = None
+    jacobian_dot: np.ndarray | None = None
+    inverse: np.ndarray | None = None
+
+    def joint_reference(self, x_r_dot: np.ndarray, x_r_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """q'_r = J^-1 x'_r, q''_r = J^-1 (x''_r - J' q'_r)."""
+        if self.inverse is None:
+            return x_r_dot, x_r_ddot
+        q_r_dot = self.inverse @ x_r_dot
+        return q_r_dot, self.inverse @ (x_r_ddot - self.jacobian_dot @ q_r_dot)
+
+    def to_joint(self, f: np.ndarray) -> np.ndarray:
+        """J^T f."""
+        return f if self.jacobian is None else self.jacobian.T @ f
+
+
+TASKS: dict[str, type] = {}
+
+
+# Class decorator: make a task map buildable by its `name` (scenario `law.model.task`).
+register_task = registrar(TASKS)
+
+
+@register_task
 class JointSpace:
     """x = q: the task is the joint vector (the two-arm CRS A460 experiment, Sec 5.4)."""
+
+    name: ClassVar[str] = "joint"
+    fields: ClassVar[tuple[str, ...]] = ()
+    unit: ClassVar[str | None] = None  # the plant's own state unit
 
     def __init__(self, n_dof: int):
         self.n_dof = n_dof
 
-    def update(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """x and x' at (q, q')."""
-        return q, v
+    @classmethod
+    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> "JointSpace":
+        return cls(n_dof)
 
-    def joint_reference(self, x_r_dot: np.ndarray, x_r_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return x_r_dot, x_r_ddot
-
-    def to_joint(self, f: np.ndarray) -> np.ndarray:
-        return f
+    def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
+        return TaskPoint(q, v)
 
 
+@register_task
 class CartesianSpace:
     """x = (base + p_frame(q))[axes], the world position of `frame` with the robot's base at `base`.
 
@@ -47,6 +89,10 @@ class CartesianSpace:
     |det J| / prod(|J columns|) (1 for orthogonal columns, 0 at a singularity; scale-free) is
     below `singular_tolerance`.
     """
+
+    name: ClassVar[str] = "cartesian"
+    fields: ClassVar[tuple[str, ...]] = ("frame", "axes", "base", "singular_tolerance")
+    unit: ClassVar[str | None] = "m"
 
     def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0),
                  singular_tolerance: float = 1e-3):
@@ -69,32 +115,40 @@ class CartesianSpace:
         self.axes = np.array(axes)
         self.base = base[self.axes]
         self.singular_tolerance = singular_tolerance
-        self.jacobian = np.zeros((self.n_dof, self.n_dof))
-        self.jacobian_dot = np.zeros((self.n_dof, self.n_dof))
-        self._inverse = np.eye(self.n_dof)
 
-    def update(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """x and x' = J q' at (q, q'); keeps J, J' and J^-1 for the calls below."""
+    @classmethod
+    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> "CartesianSpace":
+        """From law.model: frame (required), axes (default 0..n_dof-1), base, singular_tolerance."""
+        if robot is None:
+            raise ValueError("robot_description: task cartesian needs the robot's URDF, none was given")
+        frame = config.get("frame")
+        if not isinstance(frame, str):
+            raise ValueError(f"frame: task cartesian needs a frame name, got {frame!r}")
+        axes = config.get("axes", list(range(n_dof)))
+        if not isinstance(axes, (list, tuple)) or any(isinstance(a, bool) or not isinstance(a, int) for a in axes):
+            raise ValueError(f"axes: expected a list of world axes (0, 1, 2), got {axes!r}")
+        base = config.get("base", (0.0, 0.0, 0.0))
+        if (not isinstance(base, (list, tuple)) or len(base) != 3
+                or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in base)):
+            raise ValueError(f"base: expected 3 finite numbers or auto, got {base!r}")
+        tolerance = config.get("singular_tolerance", 1e-3)
+        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
+            raise ValueError(f"singular_tolerance: expected a number in [0, 1), got {tolerance!r}")
+        return cls(robot, frame, axes, base, float(tolerance))
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
+        """x, x' = J q', J, J' and J^-1 at (q, q')."""
         m, d, f = self.model, self.data, self.frame_id
         pin.computeJointJacobiansTimeVariation(m, d, q, v)
         pin.updateFramePlacement(m, d, f)
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        self.jacobian = pin.getFrameJacobian(m, d, f, frame)[self.axes]
-        self.jacobian_dot = pin.getFrameJacobianTimeVariation(m, d, f, frame)[self.axes]
-        det = np.linalg.det(self.jacobian)
-        scale = np.prod(np.linalg.norm(self.jacobian, axis=0))
+        jacobian = pin.getFrameJacobian(m, d, f, frame)[self.axes]
+        jacobian_dot = pin.getFrameJacobianTimeVariation(m, d, f, frame)[self.axes]
+        det = np.linalg.det(jacobian)
+        scale = np.prod(np.linalg.norm(jacobian, axis=0))
         if not abs(det) > self.singular_tolerance * scale:
             raise SingularConfiguration(
                 f"frame {self.frame!r}: singular configuration at q = {np.round(q, 6).tolist()} "
                 f"(|det J| = {abs(det):.3g}, below {self.singular_tolerance} x the column norms' product {scale:.3g})")
-        self._inverse = np.linalg.inv(self.jacobian)
-        return self.base + d.oMf[f].translation[self.axes], self.jacobian @ v
-
-    def joint_reference(self, x_r_dot: np.ndarray, x_r_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """q'_r = J^-1 x'_r, q''_r = J^-1 (x''_r - J' q'_r) at the last `update`."""
-        q_r_dot = self._inverse @ x_r_dot
-        return q_r_dot, self._inverse @ (x_r_ddot - self.jacobian_dot @ q_r_dot)
-
-    def to_joint(self, f: np.ndarray) -> np.ndarray:
-        """J^T f at the last `update`."""
-        return self.jacobian.T @ f
+        return TaskPoint(self.base + d.oMf[f].translation[self.axes], jacobian @ v, jacobian, jacobian_dot,
+                         np.linalg.inv(jacobian))

@@ -1,28 +1,25 @@
 """The planner node `/planner`: desired motion and coupling for every agent, and the ring.
 
-It owns the task geometry (the scenario's `plan` section): for each agent i and step k it
-publishes a DesiredState (x^d, x^d', x^d'', c, c', c'') on /agent_<i>/desired, staying
-`lookahead_steps` ahead of the sim's /clock so agents never wait for it. It latches /ring.
+It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
+DesiredState (x^d, x^d', x^d'', c, c', c'') on /agent_<i>/desired, staying `lookahead_steps`
+ahead of the sim's /clock so agents never wait for it. It latches /ring.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import yaml
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import qos_profile_parameter_events
 from rosgraph_msgs.msg import Clock
 from sync_msgs.msg import DesiredState, NodeStatus, RingStatus
 
-from sync_control.core.laws import LAWS
 from sync_control.core.params import ring_uniform_mismatch
-from sync_control.core.plan import build_plan, repeat_plan
+from sync_control.core.plan import build_plan
+from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, controller_node, desired_topic
-from sync_control.ros.params import declare_config
+from sync_control.ros.params import declare_spec, spec_section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 
@@ -30,30 +27,23 @@ from sync_control.ros.runtime import GraphNode, run
 class PlannerNode(GraphNode):
     def __init__(self):
         super().__init__("planner")
-        scenario_file = declare_config(self, "scenario_file", "", "resolved scenario YAML (its plan section)")
-        self.n = declare_config(self, "n", 2, "number of agents", 2, 1000)
-        closed = declare_config(self, "closed", True, "closed ring (true) or open chain (false)")
-        self.dt_ns = declare_config(self, "dt_ns", 250_000, "control period (ns)", 10_000, 100_000_000)
-        self.steps = declare_config(self, "steps", 1, "number of control steps of the run", 1, 10**9)
-        self.lookahead = declare_config(self, "lookahead_steps", 50, "steps published ahead of /clock", 1, 800)
-        start = declare_config(self, "start_positions", [0.0, 0.0], "initial positions of the agents (plan start)")
-        try:
-            raw = yaml.safe_load(Path(scenario_file).read_text())
-        except OSError as err:
-            raise ValueError(f"parameter scenario_file: {err}") from None
-        self.plan = repeat_plan(build_plan(raw["plan"], list(start)), raw["plan"])
-        if self.plan.n != self.n:
-            raise ValueError(f"plan has {self.plan.n} agents, parameter n = {self.n}")
+        spec = self.spec = from_data(PlannerSpec, spec_section(self, "planner"))
+        declare_spec(self, "n", spec.n, "number of agents")
+        declare_spec(self, "dt_ns", spec.dt_ns, "control period (ns)")
+        declare_spec(self, "steps", spec.steps, "number of control steps of the run")
+        declare_spec(self, "lookahead_steps", spec.lookahead_steps, "steps published ahead of /clock")
+        self.n, self.dt_ns, self.steps, self.lookahead = spec.n, spec.dt_ns, spec.steps, spec.lookahead_steps
+        self.plan = build_plan(thaw(spec.plan), list(spec.start))
         self.pubs = [self.create_publisher(DesiredState, desired_topic(i), DATA) for i in range(1, self.n + 1)]
         ring = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
-        ring.publish(RingStatus(n=self.n, closed=closed))
+        ring.publish(RingStatus(n=self.n, closed=spec.ring().closed))
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
-        self.watch_ring_uniform_gains(raw)
+        self.watch_ring_uniform_gains()
         self.follow_sim()
         self.published = 0
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
 
-    def watch_ring_uniform_gains(self, raw: dict) -> None:
+    def watch_ring_uniform_gains(self) -> None:
         """Follow every agent's ring-uniform gains (beta, Lambda, K_eps of Ch.4-5) on /parameter_events.
 
         The proofs (Theorems 4.1, 5.1) need them equal on all agents. A live change on some agents
@@ -61,16 +51,10 @@ class PlannerNode(GraphNode):
         agent by agent): the planner logs an error and reports DEGRADED with the differing values
         until they agree again.
         """
-        law = LAWS.get((raw.get("law") or {}).get("name"))
-        names = [spec.name for spec in law.parameters if spec.ring_uniform] if law else []
-        if not names:
+        if not self.spec.ring_uniform[0]:
             return
-        defaults = {spec.name: spec.default for spec in law.parameters}
-        gains = (raw["law"].get("gains") or {})
-        self.uniform = {i: {name: np.atleast_1d(np.asarray({**gains, **(agent.get("gains") or {})}
-                                                           .get(name, defaults[name]), dtype=float))
-                            for name in names}
-                        for i, agent in enumerate(raw["agents"], start=1)}
+        self.uniform = {i: {name: np.atleast_1d(np.asarray(value, dtype=float)) for name, value in gains.items()}
+                        for i, gains in enumerate(self.spec.ring_uniform, start=1)}
         self.controllers = {controller_node(i): i for i in self.uniform}
         self.mismatch: str | None = None
         self.create_subscription(ParameterEvent, "/parameter_events", self.on_parameter_event, qos_profile_parameter_events)

@@ -1,24 +1,31 @@
-"""A law's gains as ROS 2 parameters: declared with descriptors and ranges, validated on change.
+"""Parameters of the graph's nodes: the run spec they start from, structural values, live gains.
 
-Scalar gains of a one-DOF agent are DOUBLE parameters, per-DOF gains of a multi-DOF agent are
-DOUBLE_ARRAY. A change is checked by the law's own `ParameterSpec` (type, length, finite, range);
-a refused change returns the reason through the standard parameter service and leaves the law as
-it was; an accepted one is applied at once, so it is used from the next control step on.
+A node reads its part of the run spec (`spec_section`) from the resolved JSON the launcher wrote
+(read-only parameter `spec_file`). Structural values are read-only parameters, declared with the
+spec's values so that `ros2 param get` shows what the node runs with (`declare_spec`).
+
+A law's gains are live parameters: scalar gains of a one-DOF agent are DOUBLE parameters, per-DOF
+gains of a multi-DOF agent DOUBLE_ARRAY. A change is checked by the law's own `ParameterSpec`
+(type, length, finite, range); a refused change returns the reason through the standard
+parameter service and leaves the law as it was; an accepted one is applied at once, so it is used
+from the next control step on.
 """
 from __future__ import annotations
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from sync_control.core.params import Gains
+from sync_control.core.specs import read_json
 
 
 def declare_gains(node: Node, gains: Gains) -> None:
-    """Declare every gain with its descriptor and apply the value from the parameter file.
+    """Declare every gain with its descriptor and the law's value (a `--ros-args -p` override wins).
 
-    Raises ValueError naming the gain if the file's value is refused.
+    Raises ValueError naming the gain if an override is refused.
     """
     n_dof = gains.n_dof
     for name, spec in gains.specs.items():
@@ -56,7 +63,7 @@ def _apply(node: Node, gains: Gains, params: list[Parameter]) -> SetParametersRe
 
 
 def declare_config(node: Node, name: str, default, description: str, low=None, high=None):
-    """Declare a read-only structural parameter (index, sizes, mode) and return its value.
+    """Declare a read-only parameter the launcher sets (index, spec_file) and return its value.
 
     Numeric ones carry their range; the value from the parameter file is checked against it here,
     since ROS applies descriptor ranges only to later changes.
@@ -66,7 +73,30 @@ def declare_config(node: Node, name: str, default, description: str, low=None, h
         descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
     elif isinstance(default, float):
         descriptor.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
-    value = node.declare_parameter(name, default, descriptor).value
+    try:
+        value = node.declare_parameter(name, default, descriptor).value
+    except (InvalidParameterValueException, InvalidParameterTypeException):
+        raise ValueError(f"parameter {name}: outside the allowed range [{low}, {high}] or of the wrong type "
+                         f"(expected {type(default).__name__})") from None
     if low is not None and not low <= value <= high:
         raise ValueError(f"parameter {name} = {value} outside the allowed range [{low}, {high}]")
     return value
+
+
+def declare_spec(node: Node, name: str, value, description: str) -> None:
+    """A read-only parameter showing a value of the node's spec; an override must agree with it."""
+    given = node.declare_parameter(name, value, ParameterDescriptor(
+        name=name, description=f"{description} (from the run spec; read-only)", read_only=True)).value
+    if given != value:
+        raise ValueError(f"parameter {name} = {given!r}: the run spec sets {value!r}; drop the override")
+
+
+def spec_section(node: Node, key: str):
+    """Section `key` of the run spec named by the read-only parameter `spec_file`."""
+    path = declare_config(node, "spec_file", "", "the run spec (JSON) the launcher resolved from the scenario")
+    if not path:
+        raise ValueError("parameter spec_file: not set (start the graph with launch.sh)")
+    data = read_json(path)
+    if key not in data:
+        raise ValueError(f"spec file {path}: no section {key!r}")
+    return data[key]

@@ -9,23 +9,21 @@ The sim is the time source, so it does not itself use sim time. Each arm's URDF 
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import yaml
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from sync_msgs.msg import NodeStatus
 
+from sync_control.core.specs import from_data
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, robot_description_topic,
                                     state_topic, status_topic)
-from sync_control.ros.params import declare_config
+from sync_control.ros.params import declare_spec, spec_section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
-from sync_sim.plants import PlantSet
+from sync_sim.plants import PlantSet, SimSpec
 
 STARTUP_TIMEOUT_S = 60.0
 
@@ -33,17 +31,14 @@ STARTUP_TIMEOUT_S = 60.0
 class SimNode(GraphNode):
     def __init__(self):
         super().__init__("sim")
-        scenario_file = declare_config(self, "scenario_file", "", "resolved scenario YAML (agents, disturbances, sim)")
-        self.dt_ns = declare_config(self, "dt_ns", 250_000, "control period (ns)", 10_000, 100_000_000)
-        self.steps = declare_config(self, "steps", 1, "number of control steps of the run", 1, 10**9)
-        self.lockstep = declare_config(self, "mode", "lockstep", "lockstep or realtime") == "lockstep"
-        self.timeout_s = declare_config(self, "lockstep_timeout", 10.0, "seconds to wait for a step's commands",
-                                        0.1, 600.0)
-        try:
-            raw = yaml.safe_load(Path(scenario_file).read_text())
-        except OSError as err:
-            raise ValueError(f"parameter scenario_file: {err}") from None
-        self.plants = PlantSet.from_scenario(raw)
+        spec = from_data(SimSpec, spec_section(self, "sim"))
+        declare_spec(self, "dt_ns", spec.dt_ns, "control period (ns)")
+        declare_spec(self, "steps", spec.steps, "number of control steps of the run")
+        declare_spec(self, "mode", spec.mode, "lockstep or realtime")
+        declare_spec(self, "lockstep_timeout", spec.lockstep_timeout, "seconds to wait for a step's commands")
+        self.dt_ns, self.steps, self.timeout_s = spec.dt_ns, spec.steps, spec.lockstep_timeout
+        self.lockstep = spec.mode == "lockstep"
+        self.plants = PlantSet.from_spec(spec)
         self.n = len(self.plants.plants)
         self.dt = step_time(1, self.dt_ns)
         self.names = [p.joint_names(i) for i, p in enumerate(self.plants.plants, start=1)]

@@ -1,150 +1,36 @@
-"""Plant models and their integration (numpy only; no ROS).
+"""Plant models and their integration (numpy and Pinocchio only; no ROS).
 
-`build_plant` turns one entry of a scenario's `agents` list into a plant with its initial state;
-`PlantSet` integrates all agents' plants over one control period. The sim node and the in-process
-reference both step through `PlantSet.step`, so they compute identical numbers.
-
-Every plant model offers `n_dof`, `applied_effort(tau, d)` (what the drive delivers, recorded as
-JointState.effort) and `acceleration(t, q, v, tau, d)`; a `Manipulator` also takes the active
-end-effector forces, `acceleration(t, q, v, tau, d, forces)`.
+A scenario's agent entry is resolved into a `PlantSpec` by its kind (`PLANT_KINDS`: `axis` in
+axis.py, `arm` in arm.py; a new kind is a new module registering itself, imported below);
+`SimSpec` holds every plant of a run with the disturbances and the integrator, and `PlantSet`
+integrates all of them over one control period. The sim node and the in-process reference both
+step through `PlantSet.step`, so they compute identical numbers.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from sync_control.core.specs import freeze
+
+from . import arm, axis  # noqa: F401  (plant kind registration)
 from .arm import Manipulator, Payload, planar_arm_urdf, read_urdf
-from .axis import AxisParameters, MotionAxis, ch3_pcb_drill_axes, ch4_cnc_table_axes
+from .axis import AXIS_PRESETS, AxisParameters, MotionAxis, ch3_pcb_drill_axes, ch4_cnc_table_axes
+from .base import PLANT_KINDS, Plant, PlantSpec, build_plant, resolve_plant
 from .disturbances import EffortPulse, ForcePulse, disturbance_at
 from .integrators import step_rk4, step_semi_implicit_euler
 
-AXIS_PRESETS: dict[str, AxisParameters] = {
-    **dict(zip(("pcb_drill_x", "pcb_drill_y", "pcb_drill_z"), ch3_pcb_drill_axes())),
-    **dict(zip(("cnc_table_x", "cnc_table_y"), ch4_cnc_table_axes())),
-}
 INTEGRATORS = {"rk4": step_rk4, "semi_implicit_euler": step_semi_implicit_euler}
-KINDS = ("axis", "arm")
-ARM_OPTIONS = ("gravity", "viscous", "coulomb", "coulomb_velocity", "torque_limit", "payload", "ee_frame")
-ARM_FIELDS = ("urdf", "model", "lengths", "masses") + ARM_OPTIONS
+
+__all__ = ["AXIS_PRESETS", "AxisParameters", "EffortPulse", "ForcePulse", "INTEGRATORS", "Manipulator", "MotionAxis",
+           "PLANT_KINDS", "Payload", "Plant", "PlantSet", "PlantSpec", "SimSpec", "build_disturbances", "build_plant", "ch3_pcb_drill_axes",
+           "ch4_cnc_table_axes", "planar_arm_urdf", "read_urdf", "resolve_disturbances", "resolve_plant"]
 
 
-@dataclass
-class Plant:
-    """One agent's plant model and its initial state (q0, v0 per DOF).
-
-    robot_description is the URDF XML an arm was built from (None for an axis): the sim publishes
-    it and the launcher hands it to the controller.
-    """
-
-    model: MotionAxis | Manipulator
-    q0: np.ndarray
-    v0: np.ndarray
-    robot_description: str | None = None
-
-    @property
-    def n_dof(self) -> int:
-        return self.model.n_dof
-
-    @property
-    def initial_q(self) -> list[float]:
-        return self.q0.tolist()
-
-    def joint_names(self, index: int) -> list[str]:
-        """JointState names of agent `index` (1-based): the URDF's joints, or agent_<i>_joint_<j>."""
-        if self.robot_description is not None:
-            return list(self.model.joint_names)
-        return [f"agent_{index}_joint_{j + 1}" for j in range(self.n_dof)]
-
-
-def _vector(raw: dict, key: str, n_dof: int, path: str) -> np.ndarray:
-    value = raw.get(key, [0.0] * n_dof)
-    value = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
-    try:
-        a = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([np.nan])
-    if a.shape != (n_dof,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{path}{key}: need {n_dof} finite number(s), got {value!r}")
-    return a
-
-
-def _arm_urdf(plant: dict, path: str) -> str:
-    """The URDF XML of an arm entry: a shipped name or file (`urdf`) or a generated model."""
-    if ("urdf" in plant) == ("model" in plant):
-        raise ValueError(f"{path}plant: give either urdf (a shipped name or a .urdf path) or model: planar_arm")
-    try:
-        if "urdf" in plant:
-            if "lengths" in plant or "masses" in plant:
-                raise ValueError("lengths: only with model: planar_arm")
-            return read_urdf(plant["urdf"])
-        if plant["model"] != "planar_arm":
-            raise ValueError(f"model: {plant['model']!r} is not one of 'planar_arm'")
-        if "lengths" not in plant or "masses" not in plant:
-            raise ValueError("lengths: model planar_arm needs lengths and masses (one per link)")
-        return planar_arm_urdf(plant["lengths"], plant["masses"])
-    except ValueError as err:
-        raise ValueError(f"{path}plant.{err}") from None
-
-
-def _build_arm(plant, path: str) -> tuple[Manipulator, str]:
-    if not isinstance(plant, dict):
-        raise ValueError(f"{path}plant: an arm needs a mapping with urdf (or model: planar_arm) and options")
-    unknown = sorted(set(plant) - set(ARM_FIELDS))
-    if unknown:
-        raise ValueError(f"{path}plant.{unknown[0]}: unknown field; allowed: {', '.join(ARM_FIELDS)}")
-    xml = _arm_urdf(plant, path)
-    options = {k: plant[k] for k in ARM_OPTIONS if k in plant}
-    try:
-        if "payload" in options:
-            payload = options["payload"]
-            if not isinstance(payload, dict) or not set(payload) <= {"mass", "frame", "offset", "inertia"}:
-                raise ValueError(f"payload: need a mapping with mass and optional frame, offset, inertia, got {payload!r}")
-            if "mass" not in payload:
-                raise ValueError("payload.mass: missing (kg, > 0)")
-            options["payload"] = Payload(**payload)
-        return Manipulator(xml, **options), xml
-    except ValueError as err:
-        raise ValueError(f"{path}plant.{err}") from None
-
-
-def _build_axis(plant, path: str) -> MotionAxis:
-    if isinstance(plant, str):
-        if plant not in AXIS_PRESETS:
-            raise ValueError(f"{path}plant: unknown preset {plant!r}; presets: {', '.join(AXIS_PRESETS)}")
-        params = AXIS_PRESETS[plant]
-    elif isinstance(plant, dict):
-        try:
-            params = AxisParameters(**plant)
-        except TypeError as err:
-            raise ValueError(f"{path}plant: {err}") from None
-        except ValueError as err:
-            raise ValueError(f"{path}plant: {err}") from None
-    else:
-        raise ValueError(f"{path}plant: a preset name ({', '.join(AXIS_PRESETS)}) or a mapping of AxisParameters")
-    return MotionAxis(params)
-
-
-def build_plant(raw: dict, path: str = "") -> Plant:
-    """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`."""
-    if not isinstance(raw, dict):
-        raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
-    kind = raw.get("kind")
-    if kind not in KINDS:
-        raise ValueError(f"{path}kind: {kind!r} is not one of {', '.join(map(repr, KINDS))}")
-    if kind == "arm":
-        model, description = _build_arm(raw.get("plant"), path)
-    else:
-        model, description = _build_axis(raw.get("plant"), path), None
-    initial = raw.get("initial") or {}
-    if not isinstance(initial, dict):
-        raise ValueError(f"{path}initial: expected a mapping {{q: ..., v: ...}}")
-    return Plant(model, _vector(initial, "q", model.n_dof, f"{path}initial."),
-                 _vector(initial, "v", model.n_dof, f"{path}initial."), description)
-
-
-def build_disturbances(raw: list, plants: list[Plant]) -> list[EffortPulse | ForcePulse]:
-    """The scenario's `disturbances` list, checked against the agents' plants.
+def resolve_disturbances(raw: list, plants: list[Plant]) -> tuple[dict, ...]:
+    """The scenario's `disturbances` list, checked against the agents' plants, as pulse fields.
 
     Each entry is an effort pulse {agent (1..n), start, end (s), amplitude (effort units, one value
     or one per DOF)} or, on an arm, a force pulse {agent, start, end, force: [fx, fy, fz] (N,
@@ -179,8 +65,39 @@ def build_disturbances(raw: list, plants: list[Plant]) -> list[EffortPulse | For
         elif isinstance(pulse.amplitude, tuple) and len(pulse.amplitude) != model.n_dof:
             raise ValueError(f"{where}.amplitude: {len(pulse.amplitude)} values for agent {pulse.agent}'s "
                              f"{model.n_dof} DOF (give one value or {model.n_dof})")
-        pulses.append(pulse)
+        pulses.append({"kind": "force" if isinstance(pulse, ForcePulse) else "effort", **asdict(pulse)})
+    return tuple(pulses)
+
+
+def build_disturbances(resolved) -> list[EffortPulse | ForcePulse]:
+    """The pulses of `resolve_disturbances`'s fields."""
+    pulses = []
+    for fields in resolved:
+        fields = dict(fields)
+        pulses.append((ForcePulse if fields.pop("kind") == "force" else EffortPulse)(**fields))
     return pulses
+
+
+@dataclass(frozen=True)
+class SimSpec:
+    """What the sim integrates: every agent's plant, the disturbances, the integrator, the clock."""
+
+    plants: tuple[PlantSpec, ...]
+    disturbances: tuple[Mapping, ...]
+    integrator: str
+    substeps: int
+    dt_ns: int
+    steps: int
+    mode: str
+    lockstep_timeout: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "plants", tuple(self.plants))
+        object.__setattr__(self, "disturbances", freeze(self.disturbances))
+
+    @property
+    def dt(self) -> float:
+        return self.dt_ns * 1e-9
 
 
 class PlantSet:
@@ -202,11 +119,9 @@ class PlantSet:
         self.applied = [np.zeros(p.n_dof) for p in plants]
 
     @classmethod
-    def from_scenario(cls, raw: dict) -> "PlantSet":
-        plants = [build_plant(a, f"agents.{i}.") for i, a in enumerate(raw["agents"])]
-        sim = raw.get("sim") or {}
-        return cls(plants, build_disturbances(raw.get("disturbances") or [], plants),
-                   sim.get("integrator", "rk4"), int(sim.get("substeps", 4)))
+    def from_spec(cls, spec: SimSpec) -> "PlantSet":
+        return cls([build_plant(p) for p in spec.plants], build_disturbances(spec.disturbances),
+                   spec.integrator, spec.substeps)
 
     def step(self, t: float, dt: float, efforts: list[np.ndarray]) -> None:
         """Advance every plant from t to t + dt with its effort held (disturbances at t).

@@ -33,7 +33,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from sync_control.core.urdf import robot_model
+
 from .axis import STANDARD_GRAVITY_M_S2
+from .base import register_plant_kind
 
 URDF_PACKAGE = "sync_sim"
 URDF_DIR = "urdf"
@@ -217,16 +220,18 @@ class Manipulator:
     def __init__(self, urdf_xml: str, *, gravity=True, viscous=None, coulomb=None, coulomb_velocity=0.05,
                  torque_limit=None, payload: Payload | None = None, ee_frame: str = "tool"):
         try:
-            model = pin.buildModelFromXML(urdf_xml)
-        except (ValueError, RuntimeError, TypeError):
-            raise ValueError("urdf: not a valid URDF model (the parser's message is above)") from None
+            # Its own copy: gravity and a payload change the model.
+            model = pin.Model(robot_model(urdf_xml))
+        except ValueError as err:
+            raise ValueError(f"urdf: {err}") from None
         if model.nv < 1 or model.nq != model.nv:
             raise ValueError(f"urdf: robot {model.name!r} needs revolute or prismatic joints only "
                              f"(nq = {model.nq}, nv = {model.nv}; continuous and floating joints are not supported)")
-        self.urdf_xml = urdf_xml
+        self.robot_description = urdf_xml
         self.model = model
         self.n_dof = model.nv
-        self.joint_names = tuple(model.names[1:])
+        self.joints = tuple(model.names[1:])
+        self.unit = "rad"
         if gravity is True:
             g = np.array(DEFAULT_GRAVITY)
         elif gravity is False:
@@ -242,6 +247,7 @@ class Manipulator:
             raise ValueError(f"coulomb_velocity: need a finite number in (0, inf) rad/s, got {vs!r}")
         self.coulomb_velocity = float(vs)
         self.torque_limit = _per_joint(torque_limit, "torque_limit", n, math.inf, positive=True, inf_ok=True)
+        self.effort_limit = tuple(self.torque_limit.tolist())
         self.ee_frame = ee_frame
         self.ee_frame_id = self.frame_id(ee_frame, "ee_frame")
         if payload is not None:
@@ -259,6 +265,21 @@ class Manipulator:
         self._inv_vs = 1.0 / self.coulomb_velocity
         self._limited = bool(np.any(np.isfinite(self.torque_limit)))
         self._neg_limit = -self.torque_limit
+
+    def config(self) -> dict:
+        """The canonical plant fields (every default explicit): what `ArmKind.build` takes back."""
+        payload = self.payload
+        return {"urdf": self.robot_description, "gravity": self.model.gravity.linear.tolist(),
+                "viscous": self.viscous.tolist(), "coulomb": self.coulomb.tolist(),
+                "coulomb_velocity": self.coulomb_velocity, "torque_limit": self.torque_limit.tolist(),
+                "payload": None if payload is None else {"mass": payload.mass, "frame": payload.frame,
+                                                         "offset": list(payload.offset),
+                                                         "inertia": list(payload.inertia)},
+                "ee_frame": self.ee_frame}
+
+    def joint_names(self, index: int) -> list[str]:
+        """The URDF's joints (the same for every agent index)."""
+        return list(self.joints)
 
     def frame_id(self, name: str, field: str = "frame") -> int:
         """Pinocchio's index of a frame (link or joint name); ValueError naming `field` if absent."""
@@ -301,3 +322,59 @@ class Manipulator:
         """Kinetic plus potential energy, 1/2 v^T M(q) v + U(q) (J), with the plant's gravity."""
         return (pin.computeKineticEnergy(self.model, self.data, q, v)
                 + pin.computePotentialEnergy(self.model, self.data, q))
+
+
+ARM_OPTIONS = ("gravity", "viscous", "coulomb", "coulomb_velocity", "torque_limit", "payload", "ee_frame")
+ARM_FIELDS = ("urdf", "model", "lengths", "masses") + ARM_OPTIONS
+
+
+def _arm_urdf(plant: dict, path: str) -> str:
+    """The URDF XML of an arm entry: a shipped name or file (`urdf`) or a generated model."""
+    if ("urdf" in plant) == ("model" in plant):
+        raise ValueError(f"{path}plant: give either urdf (a shipped name or a .urdf path) or model: planar_arm")
+    try:
+        if "urdf" in plant:
+            if "lengths" in plant or "masses" in plant:
+                raise ValueError("lengths: only with model: planar_arm")
+            return read_urdf(plant["urdf"])
+        if plant["model"] != "planar_arm":
+            raise ValueError(f"model: {plant['model']!r} is not one of 'planar_arm'")
+        if "lengths" not in plant or "masses" not in plant:
+            raise ValueError("lengths: model planar_arm needs lengths and masses (one per link)")
+        return planar_arm_urdf(plant["lengths"], plant["masses"])
+    except ValueError as err:
+        raise ValueError(f"{path}plant.{err}") from None
+
+
+@register_plant_kind
+class ArmKind:
+    """`kind: arm`: `plant` is {urdf: NAME or PATH} or {model: planar_arm, lengths, masses}, + ARM_OPTIONS."""
+
+    name = "arm"
+
+    @staticmethod
+    def resolve(plant, path: str) -> Manipulator:
+        if not isinstance(plant, dict):
+            raise ValueError(f"{path}plant: an arm needs a mapping with urdf (or model: planar_arm) and options")
+        unknown = sorted(set(plant) - set(ARM_FIELDS))
+        if unknown:
+            raise ValueError(f"{path}plant.{unknown[0]}: unknown field; allowed: {', '.join(ARM_FIELDS)}")
+        xml = _arm_urdf(plant, path)
+        options = {k: plant[k] for k in ARM_OPTIONS if k in plant}
+        if "payload" in options:
+            payload = options["payload"]
+            if not isinstance(payload, dict) or not set(payload) <= {"mass", "frame", "offset", "inertia"}:
+                raise ValueError(f"{path}plant.payload: need a mapping with mass and optional frame, offset, "
+                                 f"inertia, got {payload!r}")
+            if "mass" not in payload:
+                raise ValueError(f"{path}plant.payload.mass: missing (kg, > 0)")
+        try:
+            return ArmKind.build({**options, "urdf": xml})
+        except ValueError as err:
+            raise ValueError(f"{path}plant.{err}") from None
+
+    @staticmethod
+    def build(config: dict) -> Manipulator:
+        options = dict(config)
+        payload = options.pop("payload", None)
+        return Manipulator(options.pop("urdf"), payload=None if payload is None else Payload(**payload), **options)

@@ -16,11 +16,13 @@ from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from numbers import Real
 from typing import ClassVar
 
 import numpy as np
+
+from .base import register_plant_kind
 
 STANDARD_GRAVITY_M_S2 = 9.80665
 
@@ -126,9 +128,12 @@ class MotionAxis:
     """One axis of (3.17) as a 1-DOF plant: state q = [x] (motor rad), v = [x'] (rad/s)."""
 
     n_dof = 1
+    robot_description = None
 
     def __init__(self, params: AxisParameters):
         self.params = params
+        self.unit = "m" if params.position_unit == "carriage_m" else "rad"
+        self.effort_limit = (params.current_limit_A,)
         # Plain floats: the integrator calls acceleration() 4 times per RK4 substep.
         self._inv_h = 1.0 / params.H
         self._c = params.C
@@ -136,6 +141,14 @@ class MotionAxis:
         self._f_c = params.F_c
         self._inv_v_s = params.motor_rad_per_unit / params.coulomb_velocity_rad_s
         self._limit = params.current_limit_A
+
+    def config(self) -> dict:
+        """The AxisParameters fields: what `AxisKind.build` takes back."""
+        return asdict(self.params)
+
+    @staticmethod
+    def joint_names(index: int) -> list[str]:
+        return [f"agent_{index}_joint_1"]
 
     def applied_effort(self, tau, disturbance=0.0) -> float:
         """sat(tau + d) in A: the current the drive actually delivers."""
@@ -283,3 +296,33 @@ def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
             coulomb_Nm=coulomb_Nm, coulomb_velocity_rad_s=0.1, current_limit_A=9.5, position_unit="carriage_m")
 
     return axis(100.0, 0.15), axis(40.0, 0.10)
+
+
+AXIS_PRESETS: dict[str, AxisParameters] = {
+    **dict(zip(("pcb_drill_x", "pcb_drill_y", "pcb_drill_z"), ch3_pcb_drill_axes())),
+    **dict(zip(("cnc_table_x", "cnc_table_y"), ch4_cnc_table_axes())),
+}
+
+
+@register_plant_kind
+class AxisKind:
+    """`kind: axis`: `plant` is a preset name (AXIS_PRESETS) or a mapping of AxisParameters fields."""
+
+    name = "axis"
+
+    @staticmethod
+    def resolve(plant, path: str) -> MotionAxis:
+        if isinstance(plant, str):
+            if plant not in AXIS_PRESETS:
+                raise ValueError(f"{path}plant: unknown preset {plant!r}; presets: {', '.join(AXIS_PRESETS)}")
+            return MotionAxis(AXIS_PRESETS[plant])
+        if not isinstance(plant, dict):
+            raise ValueError(f"{path}plant: a preset name ({', '.join(AXIS_PRESETS)}) or a mapping of AxisParameters")
+        try:
+            return AxisKind.build(plant)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{path}plant: {err}") from None
+
+    @staticmethod
+    def build(config: dict) -> MotionAxis:
+        return MotionAxis(AxisParameters(**config))

@@ -26,13 +26,14 @@ eps_{i-1}) = Y theta~ with s = q'_r - q' = J^-1 c^-1 r, and V (5.18) with the ki
 1/2 s^T H_q s has V' containing s^T Y theta~ - theta~^T Gamma^-1 theta_hat', which cancels for
 theta_hat' = Gamma Y^T s = Gamma Y^T J^-1 c^-1 r: the digest's reading, kept.
 
-Only w and w' of the two neighbours enter (eps' = w' - w'_{i+1}); no other neighbour data. On an
-open chain eps_n := 0: a missing successor gives eps_i = 0, a missing predecessor eps_{i-1} = 0.
+Only w and w' of the two neighbours enter (eps' = w' - w'_{i+1}, `Topology.laplacian`); no other
+neighbour data. On an open chain eps_n := 0: a missing successor gives eps_i = 0, a missing
+predecessor eps_{i-1} = 0.
 For n = 2 the ring gives eps_2 = -eps_1, so eps_1 - eps_0 = 2 eps_1 (the book's "eps = e1 - e2"
 leaves the factor open; the ring definition, for which the proof holds, is kept).
 
 Discrete time: the integral Int (eps_i - eps_{i-1}) and theta_hat are explicit Euler steps with
-the control period dt on the sampled signals, updated in effort() after tau of step k is computed.
+the control period dt on the sampled signals, updated by update() from the terms of step k's effort().
 Since sum_i (eps_i - eps_{i-1}) = 0 at every step, the agents' integrals still sum to zero.
 
 Projection (an engineering addition, not in the book; off unless the model gives theta_min or
@@ -48,12 +49,12 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .laws import LAWS, SynchronizationLaw
-from .params import ParameterSpec
-from .regressors import (AxisRegressor, CrsA460Regressor, PinocchioRegressor, Regressor,
-                         TwoLinkPlanarRegressor, true_theta)
-from .signals import AgentState, Desired, SyncSignal, weighted_errors
-from .tasks import CartesianSpace, JointSpace
+from ..params import ParameterSpec
+from ..regressors import REGRESSORS, Regressor, true_theta
+from ..signals import AgentState, Desired, SyncSignal, weighted_errors
+from ..tasks import TASKS, TaskPoint
+from ..topology import Topology
+from .base import Effort, LawState, SynchronizationLaw, register_law
 
 # The book's gains of the 4-arm simulation (Sec 5.5) as defaults.
 BETA = ParameterSpec("beta", 100.0, 0.0, 1e4, "1/s",
@@ -70,10 +71,8 @@ K_R = ParameterSpec("k_r", 1.0, 0.0, 1e6, "effort*s/task unit",
 GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "(theta unit)^2/(effort*joint unit)",
                       "adaptation gain, Gamma = gamma I in theta_hat' = Gamma Y^T c^-1 r (5.16)", per_dof=False)
 
-REGRESSORS = ("axis", "two_link_planar", "crs_a460", "pinocchio")
-TASKS = ("joint", "cartesian")
-_FIELDS = ("regressor", "task", "frame", "axes", "base", "theta", "theta_min", "theta_max", "friction",
-           "singular_tolerance")
+# law.model fields: these, plus each task map's own (tasks.TASKS[...].fields).
+_FIELDS = ("regressor", "task", "theta", "theta_min", "theta_max", "friction")
 
 
 @dataclass
@@ -85,7 +84,7 @@ class ManipulatorModel:
     """
 
     regressor: Regressor
-    task: JointSpace | CartesianSpace
+    task: object
     theta: np.ndarray
     theta_min: np.ndarray | None = None
     theta_max: np.ndarray | None = None
@@ -106,108 +105,132 @@ def _numbers(config: Mapping, key: str, length: int) -> np.ndarray | None:
     return np.array(value, dtype=float)
 
 
-class _Robot:
-    """The agent's URDF parsed on first use, once, with its joint count checked against n_dof."""
-
-    def __init__(self, robot_description: str | None, n_dof: int):
-        self.description, self.n_dof = robot_description, n_dof
-        self._model: pin.Model | None = None
-
-    def model(self, why: str) -> pin.Model:
-        if self._model is None:
-            if not self.description:
-                raise ValueError(f"robot_description: {why} needs the robot's URDF, none was given")
-            try:
-                self._model = pin.buildModelFromXML(self.description)
-            except ValueError:
-                raise ValueError("robot_description: not a valid URDF model") from None
-        return self._model
-
-    def checked_model(self, why: str) -> pin.Model:
-        """model(), refusing a URDF whose joint count is not the agent's DOF."""
-        model = self.model(why)
-        if model.nv != self.n_dof:
-            raise ValueError(f"robot_description: the URDF has {model.nv} joints, the agent {self.n_dof} DOF")
-        return model
+def _choice(config: Mapping, key: str, registry: dict, default=None):
+    kind = config.get(key, default)
+    if kind not in registry:
+        raise ValueError(f"law.model.{key}: {kind!r} is not one of {', '.join(registry)}")
+    return registry[kind]
 
 
-def build_model(config: Mapping, robot_description: str | None, n_dof: int) -> ManipulatorModel:
-    """A ManipulatorModel from a scenario's `law.model` mapping; ValueError names the bad field.
-
-    Fields: regressor (axis | two_link_planar | crs_a460 | pinocchio), task (joint | cartesian,
-    default joint), frame, axes, base (cartesian: the frame, world components, base position),
-    theta (default: the robot_description's own values, fitted to the regressor; required for
-    axis), theta_min, theta_max (projection bounds, default none), friction (pinocchio only:
-    viscous columns), singular_tolerance (cartesian, default 1e-3).
-    """
+def _check_fields(config) -> None:
     if not isinstance(config, Mapping):
         raise ValueError(f"law.model: expected a mapping, got {type(config).__name__}")
-    unknown = sorted(set(config) - set(_FIELDS))
+    task = _choice(config, "task", TASKS, "joint")
+    allowed = _FIELDS + task.fields
+    unknown = sorted(set(config) - set(allowed))
     if unknown:
-        raise ValueError(f"law.model: unknown field(s) {', '.join(unknown)}; allowed: {', '.join(_FIELDS)}")
-    kind = config.get("regressor")
+        owners = [t.name for t in TASKS.values() if unknown[0] in t.fields]
+        if owners:
+            raise ValueError(f"law.model.{unknown[0]}: only for task {' or '.join(owners)}")
+        raise ValueError(f"law.model: unknown field(s) {', '.join(unknown)}; allowed: {', '.join(allowed)}")
+
+
+def task_map(config: Mapping, robot: pin.Model | None, n_dof: int):
+    """The task map of a `law.model` mapping (`tasks.TASKS`); ValueError names the bad field."""
+    _check_fields(config)
+    task = _choice(config, "task", TASKS, "joint")
+    try:
+        return task.from_config(config, robot, n_dof)
+    except ValueError as err:
+        message = str(err)
+        raise ValueError(message if message.startswith("robot_description") else f"law.model.{message}") from None
+
+
+def _regressor(config: Mapping, robot: pin.Model | None, n_dof: int) -> Regressor:
+    kind = _choice(config, "regressor", REGRESSORS)
     friction = config.get("friction", False)
     if not isinstance(friction, bool):
         raise ValueError(f"law.model.friction: expected true or false, got {friction!r}")
-    if friction and kind != "pinocchio":
-        raise ValueError("law.model.friction: only the pinocchio regressor takes viscous columns "
-                         "(crs_a460 has its own fv1..fv3)")
-    robot = _Robot(robot_description, n_dof)
-    dof = {"two_link_planar": 2, "crs_a460": 3}.get(kind, n_dof)
-    if kind == "axis":
-        regressor: Regressor = AxisRegressor(n_dof)
-    elif kind == "two_link_planar":
-        regressor = TwoLinkPlanarRegressor()
-    elif kind == "crs_a460":
-        regressor = CrsA460Regressor()
-    elif kind == "pinocchio":
-        regressor = PinocchioRegressor(robot.model("regressor pinocchio"), friction)
-        dof = regressor.n_dof
-    else:
-        raise ValueError(f"law.model.regressor: {kind!r} is not one of {', '.join(REGRESSORS)}")
-    if dof != n_dof:
-        raise ValueError(f"law.model.regressor: {kind} has {dof} DOF, the agent {n_dof}")
+    try:
+        regressor = kind.from_config(robot, n_dof, friction)
+    except ValueError as err:
+        message = str(err)
+        raise ValueError(message if message.startswith("robot_description") else f"law.model.{message}") from None
+    if regressor.n_dof != n_dof:
+        raise ValueError(f"law.model.regressor: {kind.name} has {regressor.n_dof} DOF, the agent {n_dof}")
+    return regressor
 
-    task_kind = config.get("task", "joint")
-    if task_kind == "joint":
-        extra = sorted({"frame", "axes", "base", "singular_tolerance"} & set(config))
-        if extra:
-            raise ValueError(f"law.model.{extra[0]}: only for task cartesian")
-        task: JointSpace | CartesianSpace = JointSpace(n_dof)
-    elif task_kind == "cartesian":
-        model = robot.checked_model("task cartesian")
-        frame = config.get("frame")
-        if not isinstance(frame, str):
-            raise ValueError(f"law.model.frame: task cartesian needs a frame name, got {frame!r}")
-        axes = config.get("axes", list(range(n_dof)))
-        if not isinstance(axes, (list, tuple)) or any(isinstance(a, bool) or not isinstance(a, int) for a in axes):
-            raise ValueError(f"law.model.axes: expected a list of world axes (0, 1, 2), got {axes!r}")
-        base = _numbers(config, "base", 3)
-        tolerance = config.get("singular_tolerance", 1e-3)
-        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
-            raise ValueError(f"law.model.singular_tolerance: expected a number in [0, 1), got {tolerance!r}")
-        try:
-            task = CartesianSpace(model, frame, axes, np.zeros(3) if base is None else base, float(tolerance))
-        except ValueError as err:
-            raise ValueError(f"law.model.{err}") from None
-    else:
-        raise ValueError(f"law.model.task: {task_kind!r} is not one of {', '.join(TASKS)}")
 
-    theta = _numbers(config, "theta", regressor.n_params)
-    if theta is None:
-        if kind == "axis":
+def _check_robot(robot: pin.Model | None, n_dof: int, why: str) -> pin.Model:
+    if robot is None:
+        raise ValueError(f"robot_description: {why} needs the robot's URDF, none was given")
+    if robot.nv != n_dof:
+        raise ValueError(f"robot_description: the URDF has {robot.nv} joints, the agent {n_dof} DOF")
+    return robot
+
+
+def resolve_model(config: Mapping, robot: pin.Model | None, n_dof: int, q0: np.ndarray | None = None,
+                  x_d0: np.ndarray | None = None) -> dict:
+    """A `law.model` mapping with every default made explicit, as the agent gets it.
+
+    `base: auto` (Cartesian task) places the robot's base so that its frame starts on the plan's
+    first point x_d0 at the initial joints q0 (book Table 5.2: the bases are where the tools
+    start); a missing theta becomes the robot's own values fitted to the regressor. ValueError
+    names the bad field.
+    """
+    _check_fields(config)
+    resolved = dict(config)
+    if config.get("base") == "auto":
+        if config.get("task") != "cartesian" or robot is None or q0 is None or x_d0 is None:
+            raise ValueError("law.model.base: auto needs task cartesian on an arm (and its start)")
+        task = task_map({**config, "base": [0.0, 0.0, 0.0]}, _check_robot(robot, n_dof, "base auto"), n_dof)
+        base = np.zeros(3)
+        base[task.axes] = x_d0 - task.update(q0, np.zeros(n_dof)).x
+        resolved["base"] = base.tolist()
+    else:
+        task_map(config, robot, n_dof)
+    regressor = _regressor(config, robot, n_dof)
+    if "theta" not in config:
+        if regressor.name == "axis":
             raise ValueError(f"law.model.theta: required for the axis regressor ({', '.join(regressor.names)})")
-        model = robot.checked_model("law.model without theta")
+        model = _check_robot(robot, n_dof, "law.model without theta")
         try:
-            theta = true_theta(regressor, model)
+            resolved["theta"] = true_theta(regressor, model).tolist()
         except ValueError as err:
             raise ValueError(f"law.model.theta: {err} (robot_description); give theta") from None
+    return resolved
+
+
+def build_model(config: Mapping, robot: pin.Model | None, n_dof: int) -> ManipulatorModel:
+    """A ManipulatorModel from a resolved `law.model` mapping; ValueError names the bad field.
+
+    Fields: regressor (regressors.REGRESSORS), task (tasks.TASKS, default joint) and the task's
+    own fields, theta (required here; `resolve_model` fills it in), theta_min, theta_max
+    (projection bounds, default none), friction (pinocchio only: viscous columns).
+    """
+    if robot is not None:
+        _check_robot(robot, n_dof, "the law")
+    task = task_map(config, robot, n_dof)
+    regressor = _regressor(config, robot, n_dof)
+    theta = _numbers(config, "theta", regressor.n_params)
+    if theta is None:
+        raise ValueError(f"law.model.theta: missing ({', '.join(regressor.names)}); resolve_model fills it in")
     bounds = [_numbers(config, key, regressor.n_params) for key in ("theta_min", "theta_max")]
     if bounds[0] is not None and bounds[1] is not None and np.any(bounds[0] > bounds[1]):
         raise ValueError("law.model.theta_min: above theta_max for some parameter")
     return ManipulatorModel(regressor, task, theta, *bounds)
 
 
+@dataclass(frozen=True)
+class SynchronizationState(LawState):
+    """Int_0^t (eps_i - eps_{i-1}) (4.8) and theta (the adaptive law's theta_hat)."""
+
+    integral: np.ndarray
+    theta: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class SynchronizationTerms:
+    """The values of one step that the state update and the Lyapunov function (4.14) read."""
+
+    y: np.ndarray          # the regressor Y(q, q', q'_r, q''_r)
+    s_joint: np.ndarray    # q'_r - q' = J^-1 c^-1 r
+    s: np.ndarray          # c^-1 r = x'_r - x'
+    eps: np.ndarray        # eps_i
+    d_eps: np.ndarray      # eps_i - eps_{i-1}
+
+
+@register_law
 class ModelBasedSynchronizationLaw(SynchronizationLaw):
     """Model-based cross-coupling synchronization (4.12), joint or Cartesian task (module docstring)."""
 
@@ -221,77 +244,75 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         self.dt = dt
         self.model = model
         super().__init__(index, topology, n_dof, gains)
+        # signal() and effort() of a step see the same AgentState; the task map is evaluated once.
+        self._seen: tuple[AgentState, TaskPoint] | None = None
 
-    def reset(self) -> None:
-        self.integral = np.zeros(self.n_dof)
-        self.theta = self.model.theta.copy()
-        self._state_seen: AgentState | None = None
-        self._x_dot = np.zeros(self.n_dof)
-        self._terms: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    def initial_state(self) -> SynchronizationState:
+        return SynchronizationState(integral=np.zeros(self.n_dof), theta=self.model.theta.copy())
 
-    def _task_velocity(self, own: AgentState) -> np.ndarray:
-        """x' of `own`, updating the task map (J, J') unless signal() already did for this state."""
-        if own is not self._state_seen:
-            self._x, self._x_dot = self.model.task.update(own.q, own.v)
-            self._state_seen = own
-        return self._x_dot
+    def task_point(self, own: AgentState) -> TaskPoint:
+        """The task map at `own` (x, x', J, J', J^-1), from the cache if signal() already had it."""
+        if self._seen is None or own is not self._seen[0]:
+            self._seen = (own, self.model.task.update(own.q, own.v))
+        return self._seen[1]
 
-    def signal(self, own: AgentState, desired: Desired) -> SyncSignal:
-        x_dot = self._task_velocity(own)
-        e, e_dot = desired.x - self._x, desired.x_dot - x_dot
+    def signal(self, state: LawState, own: AgentState, desired: Desired) -> SyncSignal:
+        point = self.task_point(own)
+        e, e_dot = desired.x - point.x, desired.x_dot - point.x_dot
         w, w_dot = weighted_errors(e, e_dot, desired)
         return SyncSignal(e=e, w=w, w_dot=w_dot, z=np.zeros(0))
 
-    def effort(self, own, desired, own_signal, predecessor, successor):
-        g, task = self.gains, self.model.task
+    def effort(self, state, own, desired, own_signal, predecessor, successor):
+        g = self.gains
         c, c_dot = desired.c, desired.c_dot
-        x_dot = self._task_velocity(own)
+        point = self.task_point(own)
+        x_dot = point.x_dot
         e, w, w_dot = own_signal.e, own_signal.w, own_signal.w_dot
         e_dot = desired.x_dot - x_dot
-        eps = w - successor.w if successor is not None else np.zeros(self.n_dof)
-        eps_dot = w_dot - successor.w_dot if successor is not None else 0.0
-        d_eps = eps - (predecessor.w - w if predecessor is not None else 0.0)
-        d_eps_dot = eps_dot - (predecessor.w_dot - w_dot if predecessor is not None else 0.0)
-        big_e = w + g.beta * self.integral
+        eps = Topology.eps(w, successor.w if successor is not None else None)
+        d_eps = Topology.laplacian(predecessor.w if predecessor is not None else None, w,
+                                   successor.w if successor is not None else None)
+        d_eps_dot = Topology.laplacian(predecessor.w_dot if predecessor is not None else None, w_dot,
+                                       successor.w_dot if successor is not None else None)
+        big_e = w + g.beta * state.integral
         big_e_dot = w_dot + g.beta * d_eps
         u = c * desired.x_dot + c_dot * e + g.beta * d_eps + g.lam * big_e
         u_dot = (c_dot * desired.x_dot + c * desired.x_ddot + desired.c_ddot * e + c_dot * e_dot
                  + g.beta * d_eps_dot + g.lam * big_e_dot)
         x_r_dot = u / c
-        q_r_dot, q_r_ddot = task.joint_reference(x_r_dot, (u_dot - c_dot * x_dot) / c)
+        q_r_dot, q_r_ddot = point.joint_reference(x_r_dot, (u_dot - c_dot * x_dot) / c)
         y = self.model.regressor(own.q, own.v, q_r_dot, q_r_ddot)
         s = x_r_dot - x_dot
-        tau = y @ self.theta + task.to_joint(g.k_r * s + c * g.k_eps * d_eps)
-        self._terms = (s, eps, self.integral)
-        self.adapt(y, q_r_dot - own.v)
-        self.integral = self.integral + self.dt * d_eps
-        return tau
+        tau = y @ state.theta + point.to_joint(g.k_r * s + c * g.k_eps * d_eps)
+        return Effort(tau, SynchronizationTerms(y=y, s_joint=q_r_dot - own.v, s=s, eps=eps, d_eps=d_eps))
 
-    def adapt(self, y: np.ndarray, s_joint: np.ndarray) -> None:
-        """Update theta after step k (the model-based law keeps the true theta)."""
+    def update(self, state: SynchronizationState, effort: Effort) -> SynchronizationState:
+        """Int += dt (eps_i - eps_{i-1}); theta by `adapt` (unchanged in the model-based law)."""
+        terms = effort.terms
+        return SynchronizationState(integral=state.integral + self.dt * terms.d_eps,
+                                    theta=self.adapt(state.theta, terms))
 
-    def lyapunov_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(c^-1 r_i, eps_i, Int(eps_i - eps_{i-1})) as used by the last effort(), for `lyapunov_function`."""
-        if self._terms is None:
-            raise RuntimeError("lyapunov_terms: no effort() computed since reset()")
-        return self._terms
+    def adapt(self, theta: np.ndarray, terms: SynchronizationTerms) -> np.ndarray:
+        """theta after step k (the model-based law keeps the true theta)."""
+        return theta
 
 
+@register_law
 class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
     """Adaptive synchronization (4.28-4.31, 5.13-5.16): (4.12) with theta_hat, Gamma = gamma I.
 
     theta_hat(k+1) = theta_hat(k) + dt gamma Y^T (q'_r - q'), clipped to the model's bounds if any.
-    `theta` holds theta_hat.
     """
 
     name = "adaptive_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R, GAMMA)
 
-    def adapt(self, y, s_joint):
-        self.theta = self.theta + (self.dt * self.gains.gamma[0]) * (y.T @ s_joint)
+    def adapt(self, theta, terms):
+        theta = theta + (self.dt * self.gains.gamma[0]) * (terms.y.T @ terms.s_joint)
         lo, hi = self.model.theta_min, self.model.theta_max
         if lo is not None or hi is not None:
-            self.theta = np.clip(self.theta, lo, hi)
+            theta = np.clip(theta, lo, hi)
+        return theta
 
 
 def lyapunov_function(inertia, s, eps, integral, beta, lam, k_eps, theta_tilde=None, gamma=None) -> float:
@@ -316,5 +337,3 @@ def lyapunov_function(inertia, s, eps, integral, beta, lam, k_eps, theta_tilde=N
         v += 0.5 * np.sum(np.asarray(theta_tilde, dtype=float) ** 2 / gamma[:, None])
     return float(v)
 
-
-LAWS.update({law.name: law for law in (ModelBasedSynchronizationLaw, AdaptiveSynchronizationLaw)})

@@ -1,0 +1,127 @@
+"""What every synchronization law is: gains, an explicit state, and the three calls of a step.
+
+A law runs on one agent and sees only its own state, its own desired motion and the `SyncSignal`s
+its neighbours published for the same step. A step has two phases because neighbours need each
+other's data, and a state update after them:
+
+    signal(state, own, desired)                       what agent i publishes for step k
+    effort(state, own, desired, own_signal, pred, succ)  tau_i of step k and the terms it used
+    update(state, effort)                              the law's state for step k+1
+
+All three are pure: the law object holds only its gains and configuration; the state it carries
+from step to step (integrals, estimates, remembered neighbour data) is a `LawState` value that the
+caller keeps (`core.stepper.AgentStepper`), so it can be read, set, copied and linearized.
+
+Gains are in effort units per state unit: for the Ch.3 motion axes the effort is a motor current
+(A) and the state motor rad, so k_p is in A/rad, k_d in A*s/rad and k_h in A*s^2/rad.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, fields
+from typing import ClassVar
+
+import numpy as np
+
+from ..params import Gains, ParameterSpec
+from ..registry import registrar
+from ..signals import AgentState, Desired, SyncSignal
+from ..topology import Topology
+
+
+@dataclass(frozen=True)
+class LawState:
+    """A law's state between steps: every field a float array, never changed in place."""
+
+    def vector(self) -> np.ndarray:
+        """All fields, flattened and concatenated (for linearization)."""
+        parts = [np.ravel(getattr(self, f.name)) for f in fields(self)]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def from_vector(self, x: np.ndarray) -> "LawState":
+        """A state of this one's shapes filled from `vector()`'s layout."""
+        values, start = {}, 0
+        for f in fields(self):
+            shape = np.shape(getattr(self, f.name))
+            size = int(np.prod(shape))
+            values[f.name] = np.array(x[start:start + size], dtype=float).reshape(shape)
+            start += size
+        return type(self)(**values)
+
+
+@dataclass(frozen=True)
+class Stateless(LawState):
+    """The state of a law that keeps none (PD)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Effort:
+    """tau_i of one step and the law's own terms of it, which `update` and analyses read."""
+
+    tau: np.ndarray
+    terms: object = None
+
+
+class SynchronizationLaw(ABC):
+    """One agent's decentralized law; subclasses list their gains in `parameters`."""
+
+    name: ClassVar[str]
+    parameters: ClassVar[tuple[ParameterSpec, ...]]
+    # Laws that need the plant model and the control period take keyword arguments dt and model.
+    uses_model: ClassVar[bool] = False
+
+    def __init__(self, index: int, topology: Topology, n_dof: int = 1, gains: dict | None = None):
+        self.index = index
+        self.topology = topology
+        self.n_dof = n_dof
+        self.gains = Gains(self.parameters, n_dof, gains)
+
+    def initial_state(self) -> LawState:
+        """The state at step 0."""
+        return Stateless()
+
+    @abstractmethod
+    def signal(self, state: LawState, own: AgentState, desired: Desired) -> SyncSignal:
+        """Phase 1 of step k: what this agent publishes for its neighbours."""
+
+    @abstractmethod
+    def effort(self, state: LawState, own: AgentState, desired: Desired, own_signal: SyncSignal,
+               predecessor: SyncSignal | None, successor: SyncSignal | None) -> Effort:
+        """Phase 2 of step k: tau_i, given the neighbours' signals of step k.
+
+        A neighbour is None only where the topology has none (the ends of an open chain).
+        """
+
+    def update(self, state: LawState, effort: Effort) -> LawState:
+        """The state for step k+1, from the state of step k and that step's effort."""
+        return state
+
+
+LAWS: dict[str, type[SynchronizationLaw]] = {}
+
+
+# Class decorator: make a law buildable by its `name` (scenario `law.name`).
+register_law = registrar(LAWS)
+
+
+def build_law(name: str, index: int, topology: Topology, n_dof: int, gains: dict, *,
+              dt: float | None = None, model=None) -> SynchronizationLaw:
+    """The law `name` for agent `index` with `gains`; raises ValueError naming what is wrong.
+
+    Laws with `uses_model` (Ch.4-5) also need the control period `dt` (s) and a
+    `manipulator.ManipulatorModel`; the others ignore both.
+    """
+    law = LAWS.get(name)
+    if law is None:
+        raise ValueError(f"law.name: {name!r} is not one of {', '.join(sorted(LAWS))}")
+    extra = {}
+    if law.uses_model:
+        if model is None:
+            raise ValueError(f"law.model: law {name} needs a model (regressor, task, theta)")
+        if dt is None or not dt > 0:
+            raise ValueError(f"dt: law {name} needs the control period dt > 0, got {dt!r}")
+        extra = {"dt": dt, "model": model}
+    try:
+        return law(index, topology, n_dof, gains, **extra)
+    except ValueError as err:
+        raise ValueError(f"law.gains (agent {index}): {err}") from None

@@ -1,0 +1,105 @@
+"""What a plant kind is: a scenario entry resolved into a `PlantSpec`, and a model built from it.
+
+`PLANT_KINDS` maps a scenario's `agents[].kind` to its kind; a module that defines a kind
+registers it with `register_plant_kind`. A kind has
+- `resolve(plant, path)`: the model of the entry's `plant` field, validated (ValueError naming
+  the field by `path`), and
+- `build(config)`: the model from the canonical config that `model.config()` gives back, which
+  is what travels in the spec (presets expanded, URDFs inlined, defaults explicit).
+
+Every model offers `n_dof`, `unit` (of q), `robot_description` (URDF XML or None), `effort_limit`
+(per DOF), `config()`, `joint_names(index)`, `applied_effort(tau, d)` and
+`acceleration(t, q, v, tau, d[, forces])`.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from sync_control.core.registry import registrar
+from sync_control.core.specs import freeze, thaw
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """One agent's plant: its kind, canonical config, and initial state (per DOF)."""
+
+    kind: str
+    config: Mapping
+    q0: tuple[float, ...]
+    v0: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "config", freeze(self.config))
+        object.__setattr__(self, "q0", tuple(float(x) for x in self.q0))
+        object.__setattr__(self, "v0", tuple(float(x) for x in self.v0))
+
+
+PLANT_KINDS: dict[str, type] = {}
+
+
+# Class decorator: make a plant kind resolvable by its `name` (scenario `agents[].kind`).
+register_plant_kind = registrar(PLANT_KINDS)
+
+
+@dataclass
+class Plant:
+    """One agent's plant model with its initial state, and the spec it came from."""
+
+    spec: PlantSpec
+    model: object
+
+    @property
+    def n_dof(self) -> int:
+        return self.model.n_dof
+
+    @property
+    def q0(self) -> np.ndarray:
+        return np.array(self.spec.q0)
+
+    @property
+    def v0(self) -> np.ndarray:
+        return np.array(self.spec.v0)
+
+    @property
+    def robot_description(self) -> str | None:
+        return self.model.robot_description
+
+    def joint_names(self, index: int) -> list[str]:
+        """JointState names of agent `index` (1-based): the URDF's joints, or agent_<i>_joint_<j>."""
+        return list(self.model.joint_names(index))
+
+
+def _vector(raw: dict, key: str, n_dof: int, path: str) -> tuple[float, ...]:
+    value = raw.get(key, [0.0] * n_dof)
+    value = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        a = np.array([np.nan])
+    if a.shape != (n_dof,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{path}{key}: need {n_dof} finite number(s), got {value!r}")
+    return tuple(a.tolist())
+
+
+def resolve_plant(raw: dict, path: str = "") -> Plant:
+    """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`."""
+    if not isinstance(raw, dict):
+        raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
+    kind = PLANT_KINDS.get(raw.get("kind"))
+    if kind is None:
+        raise ValueError(f"{path}kind: {raw.get('kind')!r} is not one of {', '.join(map(repr, PLANT_KINDS))}")
+    model = kind.resolve(raw.get("plant"), path)
+    initial = raw.get("initial") or {}
+    if not isinstance(initial, dict):
+        raise ValueError(f"{path}initial: expected a mapping {{q: ..., v: ...}}")
+    q0 = _vector(initial, "q", model.n_dof, f"{path}initial.")
+    v0 = _vector(initial, "v", model.n_dof, f"{path}initial.")
+    return Plant(PlantSpec(kind.name, model.config(), q0, v0), model)
+
+
+def build_plant(spec: PlantSpec) -> Plant:
+    """The plant of a resolved spec."""
+    return Plant(spec, PLANT_KINDS[spec.kind].build(thaw(spec.config)))

@@ -1,0 +1,90 @@
+"""ros/params.py on a real rclpy node (no graph): gain descriptors, refusals, structural values, the spec file."""
+import json
+
+import pytest
+import rclpy
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter
+
+from sync_control.core.laws import build_law
+from sync_control.core.topology import Topology
+from sync_control.ros.params import declare_config, declare_gains, declare_spec, spec_section
+
+
+@pytest.fixture
+def make_node(domain_id):
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    nodes = []
+
+    def make(overrides=()):
+        node = rclpy.create_node(f"params_probe_{len(nodes)}", context=context, parameter_overrides=list(overrides))
+        nodes.append(node)
+        return node
+    yield make
+    for node in nodes:
+        node.destroy_node()
+    rclpy.shutdown(context=context)
+
+
+def test_gains_are_declared_with_ranges_and_refused_changes_leave_the_law_alone(make_node):
+    node = make_node()
+    law = build_law("synchronous_tracking", 1, Topology.ring(3), 1, {"alpha": 0.5})
+    declare_gains(node, law.gains)
+    descriptor = node.describe_parameter("alpha")
+    assert descriptor.type == ParameterType.PARAMETER_DOUBLE and not descriptor.read_only
+    assert (descriptor.floating_point_range[0].from_value, descriptor.floating_point_range[0].to_value) == (0.0, 10.0)
+    assert node.get_parameter("k_p").value == 2069.0
+    refused = node.set_parameters([Parameter("alpha", value=11.0)])[0]
+    assert not refused.successful and "out of range" in refused.reason  # the descriptor's range, checked by rclpy
+    refused = node.set_parameters([Parameter("alpha", value=float("nan"))])[0]
+    assert not refused.successful
+    assert law.gains.alpha.tolist() == [0.5]
+    # All or nothing: one bad value in a batch changes none of them.
+    results = node.set_parameters_atomically([Parameter("alpha", value=0.2), Parameter("k_p", value=-1.0)])
+    assert not results.successful and law.gains.alpha.tolist() == [0.5]
+    assert node.set_parameters([Parameter("alpha", value=0.2)])[0].successful
+    assert law.gains.alpha.tolist() == [0.2]
+
+
+def test_per_dof_gains_take_one_value_or_one_per_dof(make_node):
+    node = make_node([Parameter("k_r", value=[80.0, 80.0, 100.0])])
+    law = build_law("model_based_synchronization", 1, Topology.ring(2), 3, {}, dt=1e-3,
+                    model=_axis_model(3))
+    declare_gains(node, law.gains)
+    assert law.gains.k_r.tolist() == [80.0, 80.0, 100.0]  # the override at start was applied
+    assert node.describe_parameter("k_r").type == ParameterType.PARAMETER_DOUBLE_ARRAY
+    assert node.set_parameters([Parameter("k_r", value=50.0)])[0].successful
+    assert law.gains.k_r.tolist() == [50.0, 50.0, 50.0]
+    refused = node.set_parameters([Parameter("k_r", value=[1.0, 2.0])])[0]
+    assert not refused.successful and "3 values (one per DOF) or one" in refused.reason
+    refused = node.set_parameters([Parameter("k_r", value=[1.0, float("nan"), 2.0])])[0]
+    assert not refused.successful and "nan is not finite" in refused.reason  # no descriptor range on arrays: ours
+    assert law.gains.k_r.tolist() == [50.0, 50.0, 50.0]
+
+
+def _axis_model(n):
+    from sync_control.core.laws.manipulator import build_model
+    return build_model({"regressor": "axis", "theta": [1.0, 0.0] * n}, None, n)
+
+
+def test_structural_parameters_are_read_only_and_checked(make_node):
+    node = make_node([Parameter("index", value=0), Parameter("n", value=4)])
+    with pytest.raises(ValueError, match=r"parameter index: outside the allowed range \[1, 1000\]"):
+        declare_config(node, "index", 1, "ring index", 1, 1000)
+    with pytest.raises(ValueError, match="parameter n = 4: the run spec sets 3; drop the override"):
+        declare_spec(node, "n", 3, "number of agents")
+    declare_spec(node, "law", "pd", "control law")
+    assert not node.set_parameters([Parameter("law", value="pd")])[0].successful  # read-only
+
+
+def test_the_spec_file_is_read_by_section(make_node, tmp_path):
+    path = tmp_path / "run_spec.json"
+    path.write_text(json.dumps({"sim": {"steps": 3}}))
+    assert spec_section(make_node([Parameter("spec_file", value=str(path))]), "sim") == {"steps": 3}
+    with pytest.raises(ValueError, match="no section 'planner'"):
+        spec_section(make_node([Parameter("spec_file", value=str(path))]), "planner")
+    with pytest.raises(ValueError, match="No such file"):
+        spec_section(make_node([Parameter("spec_file", value=str(tmp_path / "none.json"))]), "sim")
+    with pytest.raises(ValueError, match="spec_file: not set"):
+        spec_section(make_node(), "sim")

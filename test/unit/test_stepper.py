@@ -1,0 +1,142 @@
+"""The agent stepper: the step protocol and the neighbour rule (lockstep, stale, virtual, abandoned).
+
+Agent 1 of a 3-ring runs (3.16) with K_P = alpha = 1 and no damping, so tau_1 = e_1 + (w_1 - w_2):
+the command shows exactly which successor data the step used (agent 2's w, or 0 for a virtual one).
+"""
+import numpy as np
+import pytest
+
+from sync_control.core.laws.multiaxis import SetpointSynchronizationLaw
+from sync_control.core.signals import AgentState, Desired, SyncSignal
+from sync_control.core.stepper import AgentStepper, NeighbourPolicy
+from sync_control.core.topology import Topology
+
+ONE = np.ones(1)
+ZERO = np.zeros(1)
+GAINS = {"k_p": 1.0, "k_d": 0.0, "alpha": 1.0, "k_e": 0.0}
+
+
+def stepper(policy=NeighbourPolicy(), topology=Topology.ring(3)):
+    return AgentStepper(SetpointSynchronizationLaw(1, topology, gains=GAINS), topology, policy)
+
+
+def signal(w):
+    return SyncSignal(e=np.array([w]), w=np.array([w]), w_dot=ZERO, z=ZERO)
+
+
+def offer_own(s, k, q=0.0):
+    """Agent 1 at q with x^d = 1: e_1 = w_1 = 1 - q."""
+    s.offer_state(k, AgentState(q=np.array([q]), v=ZERO))
+    s.offer_desired(k, Desired(x=ONE, x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO))
+
+
+def test_lockstep_waits_for_both_neighbours_of_the_same_step():
+    s = stepper()
+    offer_own(s, 0)
+    assert s.complete() is None  # nothing published yet
+    own = s.publish()
+    assert own.w.tolist() == [1.0] and s.publish() is None  # phase 1 runs once per step
+    s.offer_signal(2, 1, signal(0.25))  # a later step's signal does not count for step 0
+    s.offer_signal(2, 0, signal(0.5))
+    assert s.complete() is None  # the predecessor (3) is still missing
+    s.offer_signal(3, 0, signal(9.0))
+    result = s.complete()
+    assert result.k == 0 and result.tau.tolist() == [1.0 + (1.0 - 0.5)]
+    assert result.eps.tolist() == [0.5] and result.stale == () and s.k == 1
+    # Step 1 now uses the early signal of agent 2 that was kept for it.
+    offer_own(s, 1, q=0.5)
+    s.publish()
+    s.offer_signal(3, 1, signal(0.0))
+    assert s.complete().tau.tolist() == [0.5 + (0.5 - 0.25)]
+
+
+def test_signals_from_non_neighbours_are_ignored():
+    s = AgentStepper(SetpointSynchronizationLaw(1, Topology.ring(5), gains=GAINS), Topology.ring(5))
+    offer_own(s, 0)
+    s.publish()
+    s.offer_signal(3, 0, signal(0.5))  # agent 3 is no neighbour of agent 1 on a 5-ring
+    s.offer_signal(5, 0, signal(0.0))
+    assert s.complete() is None
+
+
+def test_an_abandoned_neighbour_is_virtual_and_not_waited_for():
+    s = stepper()
+    s.abandon({2})
+    offer_own(s, 0)
+    s.publish()
+    s.offer_signal(2, 0, signal(0.5))  # what an abandoned agent still sends is not used
+    s.offer_signal(3, 0, signal(0.0))
+    result = s.complete()
+    assert result.tau.tolist() == [1.0 + (1.0 - 0.0)] and result.stale == ()
+    s.abandon(set())  # back on the ring: waited for again
+    offer_own(s, 1)
+    s.publish()
+    s.offer_signal(3, 1, signal(0.0))
+    assert s.complete() is None
+
+
+def test_a_virtual_member_of_the_topology_stands_in_from_the_start():
+    s = stepper(topology=Topology(3, "ring", virtual={2}))
+    offer_own(s, 0)
+    s.publish()
+    s.offer_signal(3, 0, signal(0.0))
+    assert s.complete().tau.tolist() == [2.0]
+    s.abandon(set())  # the supervisor cannot bring a virtual member back
+    assert 2 in s.abandoned
+
+
+@pytest.mark.parametrize("virtual", [False, True])
+def test_realtime_uses_the_newest_signal_and_past_the_bound_holds_or_goes_virtual(virtual):
+    s = stepper(NeighbourPolicy(lockstep=False, stale_after_steps=2, virtual_when_stale=virtual))
+    s.offer_signal(2, 0, signal(0.5))
+    s.offer_signal(3, 0, signal(0.0))
+    taus, stale = [], []
+    for k in range(5):
+        offer_own(s, k)
+        s.publish()
+        if k == 0:
+            s.offer_signal(2, 0, signal(0.75))  # same step again: the newer copy wins
+        s.offer_signal(3, k, signal(0.0))  # agent 3 keeps answering, agent 2 went quiet after step 0
+        result = s.complete()  # realtime never waits
+        taus.append(result.tau[0])
+        stale.append(result.stale)
+    held = 1.0 + (1.0 - 0.75)
+    assert taus[:3] == [held] * 3 and stale[:3] == [(), (), ()]  # ages 0, 1, 2: within the bound
+    assert stale[3:] == [(2,), (2,)] and s.degraded
+    assert taus[3:] == ([2.0] * 2 if virtual else [held] * 2)
+    assert dict(result.ages) == {3: 0, 2: 4}
+
+
+def test_realtime_a_neighbour_never_heard_is_virtual_and_stale():
+    s = stepper(NeighbourPolicy(lockstep=False, stale_after_steps=5))
+    offer_own(s, 0)
+    s.publish()
+    result = s.complete()
+    assert result.tau.tolist() == [2.0] and set(result.stale) == {2, 3}
+
+
+def test_realtime_a_newer_state_starts_its_step_and_older_ones_are_dropped():
+    s = stepper(NeighbourPolicy(lockstep=False))
+    offer_own(s, 0)
+    s.offer_state(3, AgentState(q=np.array([0.5]), v=ZERO))  # state 3 arrives before step 0 published
+    assert s.publish() is None  # no desired motion for step 3 yet
+    s.offer_desired(3, Desired(x=ONE, x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO))
+    assert s.publish().w.tolist() == [0.5]
+    assert s.complete().k == 3 and s.k == 4
+    s.offer_state(2, AgentState(q=ZERO, v=ZERO))  # stale state: ignored
+    assert s.publish() is None
+
+
+def test_the_state_moves_only_when_a_step_completes():
+    """(3.16) keeps the successor's y; it enters the next step's published z, not before."""
+    law = SetpointSynchronizationLaw(1, Topology.ring(3), gains={"alpha": 1.0, "k_e": 1.0})
+    s = AgentStepper(law, Topology.ring(3))
+    offer_own(s, 0)
+    first = s.publish()
+    s.offer_signal(2, 0, SyncSignal(e=ZERO, w=ZERO, w_dot=ZERO, z=np.array([0.4])))
+    assert s.state.successor_y.tolist() == [0.0]
+    s.offer_signal(3, 0, signal(0.0))
+    s.complete()
+    assert s.state.successor_y.tolist() == [0.4]
+    offer_own(s, 1)
+    assert s.publish().z[0] == pytest.approx(first.z[0] + 0.4 / 2.0)  # (K_e e' + alpha y) / (1 + alpha c)
