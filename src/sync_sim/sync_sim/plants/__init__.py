@@ -20,12 +20,13 @@ from .arm import Manipulator, Payload, planar_arm_urdf, read_urdf
 from .axis import AXIS_PRESETS, AxisParameters, MotionAxis, ch3_pcb_drill_axes, ch4_cnc_table_axes
 from .base import PLANT_KINDS, Plant, PlantSpec, build_plant, resolve_plant
 from .disturbances import EffortPulse, ForcePulse, disturbance_at
-from .integrators import step_rk4, step_semi_implicit_euler
+from .integrators import step_rk4, step_rk4_tangent, step_semi_implicit_euler, step_semi_implicit_euler_tangent
 
 INTEGRATORS = {"rk4": step_rk4, "semi_implicit_euler": step_semi_implicit_euler}
+TANGENTS = {"rk4": step_rk4_tangent, "semi_implicit_euler": step_semi_implicit_euler_tangent}
 
 __all__ = ["AXIS_PRESETS", "AxisParameters", "EffortPulse", "ForcePulse", "INTEGRATORS", "Manipulator", "MotionAxis",
-           "PLANT_KINDS", "Payload", "Plant", "PlantSet", "PlantSpec", "SimSpec", "build_disturbances", "build_plant", "ch3_pcb_drill_axes",
+           "PLANT_KINDS", "Payload", "Plant", "PlantSet", "PlantSpec", "SimSpec", "TANGENTS", "build_disturbances", "build_plant", "ch3_pcb_drill_axes",
            "ch4_cnc_table_axes", "planar_arm_urdf", "read_urdf", "resolve_disturbances", "resolve_plant"]
 
 
@@ -90,6 +91,11 @@ class SimSpec:
     steps: int
     mode: str
     lockstep_timeout: float
+    # Realtime watch: the largest command delay (steps) the check found stable (None: unchecked),
+    # and the share of a window of steps beyond it that makes the run DEGRADED.
+    command_delay_limit: int | None = None
+    delay_window_steps: int = 200
+    delay_fraction: float = 0.05
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "plants", tuple(self.plants))
@@ -112,6 +118,7 @@ class PlantSet:
                         if isinstance(p, ForcePulse) and p.agent == i]
                        for i, plant in enumerate(plants, start=1)]
         self.integrate = INTEGRATORS[integrator]
+        self.tangent = TANGENTS[integrator]
         self.substeps = substeps
         self.q = [p.q0.copy() for p in plants]
         self.v = [p.v0.copy() for p in plants]
@@ -123,6 +130,12 @@ class PlantSet:
         return cls([build_plant(p) for p in spec.plants], build_disturbances(spec.disturbances),
                    spec.integrator, spec.substeps)
 
+    def _inputs(self, i: int, t: float):
+        """Agent i's (0-based) disturbance and active end-effector forces at t."""
+        model = self.plants[i].model
+        d = disturbance_at(self.pulses, i + 1, t, model.n_dof) if self.pulses else 0.0
+        return d, [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
+
     def step(self, t: float, dt: float, efforts: list[np.ndarray]) -> None:
         """Advance every plant from t to t + dt with its effort held (disturbances at t).
 
@@ -131,11 +144,34 @@ class PlantSet:
         """
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
             model = plant.model
-            d = disturbance_at(self.pulses, i + 1, t, model.n_dof) if self.pulses else 0.0
+            d, forces = self._inputs(i, t)
             self.applied[i] = np.array(model.applied_effort(tau, d), dtype=float, ndmin=1)
-            forces = [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
             if forces:
                 accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d, forces)
             else:
                 accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d)
             self.q[i], self.v[i] = self.integrate(accel, t, self.q[i], self.v[i], dt, self.substeps)
+
+    def diverged(self, k: int) -> str | None:
+        """Why the plants' states after step k cannot go on (one is not finite), or None."""
+        for i, (q, v) in enumerate(zip(self.q, self.v), start=1):
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+                return f"diverged at step {k}: the state of agent {i} is not finite (its plant blew up)"
+        return None
+
+    def linearize(self, t: float, dt: float, efforts: list[np.ndarray],
+                  disturbed: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per agent, (Phi, Gamma) of the period from t at the current states with `efforts` held:
+        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau), exactly as `step` integrates (the drive
+        unsaturated; without the disturbances unless `disturbed`); the states are not changed."""
+        out = []
+        for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
+            model, (d, forces) = plant.model, self._inputs(i, t) if disturbed else (0.0, [])
+            extra = (forces,) if forces else ()
+            q, v = np.atleast_1d(self.q[i]).astype(float), np.atleast_1d(self.v[i]).astype(float)
+            _, _, phi, gamma = self.tangent(
+                lambda tk, qk, vk: np.atleast_1d(model.acceleration(tk, qk, vk, tau, d, *extra)),
+                lambda tk, qk, vk: model.acceleration_jacobian(tk, qk, vk, tau, d, *extra),
+                t, q, v, dt, self.substeps, model.n_dof)
+            out.append((phi, gamma))
+        return out

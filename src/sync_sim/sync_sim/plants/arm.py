@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from sync_control.core.regressors import fit_theta
 from sync_control.core.urdf import robot_model
 
 from .axis import STANDARD_GRAVITY_M_S2
@@ -317,6 +318,53 @@ class Manipulator:
         for frame_id, force in forces:
             u += self.force_torque(q, frame_id, force)
         return pin.aba(self.model, self.data, q, v, u)
+
+    def acceleration_jacobian(self, t: float, q: np.ndarray, v: np.ndarray, tau, disturbance=0.0, forces=()):
+        """(dq''/dq, dq''/dq', dq''/dtau) at (q, q') from Pinocchio's ABA derivatives, for the
+        sampled-loop check: the drives taken unsaturated (small-signal gain 1), friction by its
+        slope at q', an end-effector force's J_v(q)^T f by central differences in q."""
+        u = np.add(tau, disturbance)
+        damping = np.zeros(self.n_dof)
+        if self._viscous_on:
+            u = u - self.viscous * v
+            damping = damping + self.viscous
+        if self._coulomb_on:
+            t_v = np.tanh(v * self._inv_vs)
+            u = u - self.coulomb * t_v
+            damping = damping + self.coulomb * self._inv_vs * (1.0 - t_v * t_v)
+        dforce = np.zeros((self.n_dof, self.n_dof))
+        for frame_id, force in forces:
+            u = u + self.force_torque(q, frame_id, force)
+            for j, e in enumerate(np.eye(self.n_dof) * 1e-7):
+                dforce[:, j] += (self.force_torque(q + e, frame_id, force)
+                                 - self.force_torque(q - e, frame_id, force)) / 2e-7
+        a_q, a_v, minv = (np.array(x) for x in pin.computeABADerivatives(self.model, self.data, q, v, u))
+        return a_q + minv @ dforce, a_v - minv * damping, minv
+
+    def true_parameters(self, regressor) -> np.ndarray:
+        """This arm's theta in `regressor`'s parameters: the least-squares fit to its Pinocchio model
+        (payload and gravity included; Coulomb friction and the plant's own viscous F_v are not)."""
+        return fit_theta(regressor, self.model)[0]
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """M(q) with the payload (crba fills the upper triangle; symmetrized)."""
+        m = pin.crba(self.model, self.data, q)
+        return np.triu(m) + np.triu(m, 1).T
+
+    def bounds(self, q_path: np.ndarray) -> dict:
+        """What the theorems' conditions need of this arm over the path q_path (samples, n_dof): the
+        range of each diagonal entry of M(q), the viscous coefficients; `outside` names the terms the
+        URDF the controller gets does not describe (gravity is in it, so is not listed)."""
+        diagonal = np.array([np.diag(self.inertia(q)) for q in q_path])
+        outside = {}
+        if self._coulomb_on:
+            outside["coulomb"] = f"Coulomb friction F_c = {self.coulomb.tolist()} N m"
+        if self._limited:
+            outside["limit"] = f"torque limit {self.torque_limit.tolist()} N m"
+        if self.payload is not None:
+            outside["payload"] = f"payload {self.payload.mass:g} kg on {self.payload.frame} (not in the URDF)"
+        return {"inertia_min": tuple(diagonal.min(axis=0)), "inertia_max": tuple(diagonal.max(axis=0)),
+                "viscous_min": tuple(self.viscous), "viscous_max": tuple(self.viscous), "outside": outside}
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
         """Kinetic plus potential energy, 1/2 v^T M(q) v + U(q) (J), with the plant's gravity."""

@@ -176,6 +176,44 @@ class MotionAxis:
         return out
 
 
+    def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
+        """(dx''/dx, dx''/dx', dx''/dtau) as 1x1 arrays at (x, x'), for the sampled-loop check.
+
+        The drive is taken unsaturated (small-signal gain 1: a saturated loop has no feedback, which
+        the run-time watch, not the linearization, reports); friction by its tanh slope at x'.
+        """
+        slope = 1.0 - math.tanh(_scalar(v) * self._inv_v_s) ** 2
+        return (np.zeros((1, 1)), np.full((1, 1), -(self._c + self._f_c * self._inv_v_s * slope) * self._inv_h),
+                np.full((1, 1), self._inv_h))
+
+    def true_parameters(self, regressor) -> np.ndarray:
+        """This axis's theta in `regressor`'s parameters: [H, C] of the axis regressor (its viscous C;
+        gravity and Coulomb friction are not in that model)."""
+        if regressor.name != "axis":
+            raise ValueError(f"an axis has no parameters in the {regressor.name} regressor")
+        return np.array([self.params.H, self.params.C])
+
+    def inertia(self, q) -> np.ndarray:
+        """H as a 1x1 matrix (effort units per state acceleration)."""
+        return np.full((1, 1), self.params.H)
+
+    def bounds(self, q_path: np.ndarray) -> dict:
+        """What the theorems' conditions need of this plant over the path, and its terms they leave out.
+
+        H and C are constant (per DOF); `outside` names the plant's terms that (3.17) H x'' + C x' = tau
+        does not have."""
+        p = self.params
+        outside = {}
+        if p.G:
+            outside["gravity"] = f"gravity G = {p.G:.3g} A"
+        if p.F_c:
+            outside["coulomb"] = f"Coulomb friction F_c = {p.F_c:.3g} A"
+        if math.isfinite(self._limit):
+            outside["limit"] = f"drive limit {self._limit:g} A"
+        return {"inertia_min": (p.H,), "inertia_max": (p.H,), "viscous_min": (p.C,), "viscous_max": (p.C,),
+                "outside": outside}
+
+
 def _scalar(x) -> float:
     """The value of a float or of a size-1 array, cheaply (no array conversion)."""
     return x.item() if isinstance(x, np.ndarray) else float(x)

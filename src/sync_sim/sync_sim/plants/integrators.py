@@ -9,10 +9,16 @@ q and v may be floats or ndarrays of any shape (one axis, or the joints of an ar
 arithmetic is used, with no conversions, so floats stay floats (several times faster for a single
 axis than 1-element arrays). Neither argument is modified; new (q, v) are returned. accel_fn must
 return a new value each call: RK4 keeps all four stages.
+
+Each integrator has a tangent twin that also returns the exact Jacobian of its one-period map,
+(Phi, Gamma) with d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau), from the plant's derivatives
+`jacobian_fn(t, q, v) -> (dq''/dq, dq''/dv, dq''/dtau)` at every stage (the sampled-loop check).
 """
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 
 def _check(dt: float, substeps: int) -> None:
@@ -58,3 +64,55 @@ def step_semi_implicit_euler(accel_fn, t: float, q, v, dt: float, substeps: int 
         v = v + h * accel_fn(t + k * h, q, v)
         q = q + h * v
     return q, v
+
+
+def _tangent_seeds(q: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """d q / d[q0, v0, tau], d v / d[...] at the start, and d tau / d[...] (held over the period)."""
+    n = q.size
+    eye = np.eye(2 * n + m)
+    return eye[:n], eye[n:2 * n], eye[2 * n:]
+
+
+def _stage(jacobian_fn, t, q, v, dq, dv, du):
+    a_q, a_v, a_u = jacobian_fn(t, q, v)
+    return a_q @ dq + a_v @ dv + a_u @ du
+
+
+def _split(dq: np.ndarray, dv: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    tangent = np.vstack((dq, dv))
+    return tangent[:, :2 * n], tangent[:, 2 * n:]
+
+
+def step_rk4_tangent(accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int,
+                     m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`step_rk4` on arrays, and (Phi, Gamma) of its map, forward-mode through every stage; m inputs."""
+    _check(dt, substeps)
+    h = dt / substeps
+    h2, h6 = 0.5 * h, h / 6.0
+    dq, dv, du = _tangent_seeds(q, m)
+    for k in range(substeps):
+        tk = t + k * h
+        a1, d1 = accel_fn(tk, q, v), _stage(jacobian_fn, tk, q, v, dq, dv, du)
+        q2, v2, dq2, dv2 = q + h2 * v, v + h2 * a1, dq + h2 * dv, dv + h2 * d1
+        a2, d2 = accel_fn(tk + h2, q2, v2), _stage(jacobian_fn, tk + h2, q2, v2, dq2, dv2, du)
+        q3, v3, dq3, dv3 = q + h2 * v2, v + h2 * a2, dq + h2 * dv2, dv + h2 * d2
+        a3, d3 = accel_fn(tk + h2, q3, v3), _stage(jacobian_fn, tk + h2, q3, v3, dq3, dv3, du)
+        q4, v4, dq4, dv4 = q + h * v3, v + h * a3, dq + h * dv3, dv + h * d3
+        a4, d4 = accel_fn(tk + h, q4, v4), _stage(jacobian_fn, tk + h, q4, v4, dq4, dv4, du)
+        q, dq = q + h6 * (v + 2.0 * (v2 + v3) + v4), dq + h6 * (dv + 2.0 * (dv2 + dv3) + dv4)
+        v, dv = v + h6 * (a1 + 2.0 * (a2 + a3) + a4), dv + h6 * (d1 + 2.0 * (d2 + d3) + d4)
+    return (q, v, *_split(dq, dv, q.size))
+
+
+def step_semi_implicit_euler_tangent(accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float,
+                                     substeps: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`step_semi_implicit_euler` on arrays, and (Phi, Gamma) of its map; m inputs."""
+    _check(dt, substeps)
+    h = dt / substeps
+    dq, dv, du = _tangent_seeds(q, m)
+    for k in range(substeps):
+        tk = t + k * h
+        a, da = accel_fn(tk, q, v), _stage(jacobian_fn, tk, q, v, dq, dv, du)
+        v, dv = v + h * a, dv + h * da
+        q, dq = q + h * v, dq + h * dv
+    return (q, v, *_split(dq, dv, q.size))
