@@ -15,7 +15,7 @@ cases=(
   "setpoint_pd ch3_setpoint_pd.yaml"
   "tracking_sync ch3_tracking_sync.yaml"
   "tracking_sync_alpha_0.1 ch3_tracking_sync.yaml --set law.gains.alpha=0.1"
-  "tracking_sync_alpha_1 ch3_tracking_sync.yaml --set law.gains.alpha=1.0"
+  "tracking_sync_alpha_1 ch3_tracking_sync.yaml --set law.gains.alpha=1.0 --set allow_unproven=true --set monitor.max_limit_reversals=200"
   "tracking_pd ch3_tracking_pd.yaml"
   "tracking_ablation ch3_tracking_ablation.yaml"
   "disturbed_sync ch3_disturbed_sync.yaml"

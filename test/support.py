@@ -41,3 +41,16 @@ def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = False) -
     env = child_env(domain, udp_only)
     return subprocess.run([sys.executable, "-m", "sync_tools.synctl", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=timeout)
+
+
+def record_runs(base: Path, runs: dict) -> dict:
+    """Launch and record each {name: (scenario file, [launcher args], domain)} under `base`, every
+    run on its own fixed domain (module fixtures keep outside conftest.domain_id's range: 200-232);
+    returns {name: bag directory}. Each must end with exit 0."""
+    bags = {}
+    for name, (scenario, extra, domain) in runs.items():
+        bag = base / name
+        done = launch(scenario, "--record", bag, *extra, domain=domain)
+        assert done.returncode == 0, done.stderr[-2000:]
+        bags[name] = bag
+    return bags

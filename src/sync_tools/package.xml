@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sync_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>sync_control</exec_depend>
   <exec_depend>sync_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -3,7 +3,9 @@
 The agent process of agent 2 is frozen (SIGSTOP) while the realtime graph runs: agent 1 keeps
 stepping on the sim's clock, finds agent 2's newest error older than faults.stale_after_steps,
 switches to the virtual neighbour (w = 0, book Remark 8.3), reports DEGRADED on its status and
-NEIGHBOUR_STALE in its own SyncError; once agent 2 continues (SIGCONT), agent 1 is RUNNING again.
+NEIGHBOUR_STALE in its own SyncError, and the sim, integrating agent 2's ever older command,
+reports DEGRADED (commands older than the delay the start check found stable); once agent 2
+continues (SIGCONT), both are RUNNING again.
 The recorded commands show that w = 0 reached the law: on every stale step agent 1's command is
 (3.26) with a virtual successor, computed offline from its recorded state, desired motion and
 own SyncError. The graph runs on UDP only, so the frozen process holds no shared-memory ports of
@@ -22,7 +24,8 @@ from sync_control.core.specs import build_stepper
 from sync_control.ros import convert
 from sync_msgs.msg import NodeStatus, SyncError
 from sync_tools.bag.reader import decode, read_messages
-from sync_tools.launch import RUN_SPEC_FILE, recorded_run_dir, stop_process
+from sync_tools.launch import stop_process
+from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.scenario import RunSpec
 
 
@@ -78,10 +81,14 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
         try:
             wait_for("/agent_1/controller/status", "state", NodeStatus.DEGRADED, domain_id)
             wait_for("/agent_1/sync_error", "status", SyncError.STATUS_NEIGHBOUR_STALE, domain_id)
+            # The sim integrates agent 2's last command for ever longer: older than the command
+            # delay the start check found stable, so the run is outside its guarantees.
+            wait_for("/sim/status", "state", NodeStatus.DEGRADED, domain_id)
         finally:
             os.kill(frozen, signal.SIGCONT)
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)
         wait_for("/agent_1/sync_error", "status", SyncError.STATUS_OK, domain_id)
+        wait_for("/sim/status", "state", NodeStatus.RUNNING, domain_id)
         assert graph.poll() is None, (tmp_path / "launch.log").read_text()[-2000:]
     finally:
         stop_process(graph)

@@ -23,8 +23,10 @@ def _scenario(tmp_path) -> str:
     raw["agents"] = [{"kind": "axis", "plant": f"pcb_drill_{'xyzx'[i]}"} for i in range(N)]
     raw["plan"]["displacement"] = [6.28] * N
     raw["dt"] = DT
-    # gains for 100 Hz, with margin for commands a few periods late on a loaded machine
-    raw["law"]["gains"].update(k_p=0.3, k_d=0.005, k_e=0.002)
+    # gains the start check proves for four agents at 100 Hz with commands up to a period late
+    # (alpha up to 1); the scenario's own are for three
+    raw["law"]["gains"].update(k_p=0.1, k_d=0.005, k_e=0.001, robust_width=20.0)
+    raw["check"] = {"command_delay_steps": 1}
     path = tmp_path / "ring4_realtime.yaml"
     path.write_text(yaml.safe_dump(raw))
     return str(path)
@@ -97,8 +99,8 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
     assert "    Read only: true" in _ok(run("param", "describe", "/agent_2/controller", "index"))
 
     # param set: an integer for a double gain works; refusals give the node's reason and exit 1
-    assert _ok(run("param", "set", "/agent_2/controller", "k_p", "1")) == "Set parameter successful\n"
-    assert _ok(run("param", "get", "/agent_2/controller", "k_p")) == "Double value is: 1.0\n"
+    assert _ok(run("param", "set", "/agent_2/controller", "robust_width", "10")) == "Set parameter successful\n"
+    assert _ok(run("param", "get", "/agent_2/controller", "robust_width")) == "Double value is: 10.0\n"
     refused = run("param", "set", "/agent_2/controller", "alpha", "20")
     assert refused.returncode == 1 and refused.stdout == ""
     assert refused.stderr.startswith("Setting parameter failed: ") and "10.0" in refused.stderr

@@ -9,7 +9,7 @@ import dataclasses
 
 import pytest
 
-from support import SCENARIOS, launch
+from support import SCENARIOS, record_runs
 from sync_control.core.specs import thaw
 from sync_sim.plants import AXIS_PRESETS
 from sync_tools.reference import run_reference
@@ -20,14 +20,10 @@ from sync_tools.scenario import load, validate
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    base = tmp_path_factory.mktemp("ch3_setpoint")
-    out = {}
-    for offset, name in enumerate(("sync", "pd")):
-        bag = base / name
-        done = launch(SCENARIOS / f"ch3_setpoint_{name}.yaml", "--record", bag, domain=210 + offset)
-        assert done.returncode == 0, done.stderr[-2000:]
-        out[name] = run_from_bag(bag)
-    return out
+    bags = record_runs(tmp_path_factory.mktemp("ch3_setpoint"),
+                       {name: (SCENARIOS / f"ch3_setpoint_{name}.yaml", [], 210 + offset)
+                        for offset, name in enumerate(("sync", "pd"))})
+    return {name: run_from_bag(bag) for name, bag in bags.items()}
 
 
 def test_setpoint_errors_vanish(runs):

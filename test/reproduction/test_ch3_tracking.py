@@ -8,14 +8,17 @@ plant cannot give the book's 5x).
 import numpy as np
 import pytest
 
-from support import SCENARIOS, launch
+from support import SCENARIOS, record_runs
 from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 
 RUNS = {
     "sync": ("ch3_tracking_sync.yaml", []),
     "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=0.1"]),
-    "sync_alpha_1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=1.0"]),
+    # Outside the sampled loop's stability (the start check refuses it; README): it runs allowed, its
+    # limit cycle bounded by the drive limit, the run-time watch's limit-cycle test off.
+    "sync_alpha_1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=1.0", "--set", "allow_unproven=true",
+                                                "--set", "monitor.max_limit_reversals=200"]),
     "pd": ("ch3_tracking_pd.yaml", []),
     "ablation": ("ch3_tracking_ablation.yaml", []),
     "disturbed_sync": ("ch3_disturbed_sync.yaml", []),
@@ -25,15 +28,10 @@ RUNS = {
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    base = tmp_path_factory.mktemp("ch3_tracking")
-    out = {}
-    for offset, (name, (scenario, extra)) in enumerate(RUNS.items()):
-        bag = base / name
-        # Module-scoped, so it takes domains outside the per-test range of conftest.domain_id.
-        done = launch(SCENARIOS / scenario, "--record", bag, *extra, domain=200 + offset)
-        assert done.returncode == 0, done.stderr[-2000:]
-        out[name] = run_from_bag(bag)
-    return out
+    bags = record_runs(tmp_path_factory.mktemp("ch3_tracking"),
+                       {name: (SCENARIOS / scenario, extra, 200 + offset)
+                        for offset, (name, (scenario, extra)) in enumerate(RUNS.items())})
+    return {name: run_from_bag(bag) for name, bag in bags.items()}
 
 
 def peak_eps(run):

@@ -10,7 +10,7 @@ drops beta, to show where the gain comes from.
 import numpy as np
 import pytest
 
-from support import SCENARIOS, launch
+from support import SCENARIOS, record_runs
 from sync_tools.runs import run_from_bag
 
 RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml",
@@ -19,14 +19,9 @@ RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml",
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    base = tmp_path_factory.mktemp("ch4_cnc")
-    out = {}
-    for offset, (name, scenario) in enumerate(RUNS.items()):
-        bag = base / name
-        done = launch(SCENARIOS / scenario, "--record", bag, domain=212 + offset)
-        assert done.returncode == 0, done.stderr[-2000:]
-        out[name] = run_from_bag(bag)
-    return out
+    bags = record_runs(tmp_path_factory.mktemp("ch4_cnc"),
+                       {name: (SCENARIOS / scenario, [], 212 + offset) for offset, (name, scenario) in enumerate(RUNS.items())})
+    return {name: run_from_bag(bag) for name, bag in bags.items()}
 
 
 def peak_eps_mm(run):

@@ -11,13 +11,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from support import SCENARIOS, launch
+from support import SCENARIOS, record_runs
 from sync_control.core.laws.manipulator import lyapunov_function
 from sync_control.core.tasks import CartesianSpace
 from sync_control.core.urdf import robot_model
 from sync_control.ros.convert import stamp_ns
 from sync_tools.bag.reader import decode, read_messages
-from sync_tools.launch import RUN_SPEC_FILE, recorded_run_dir
+from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.reference import run_reference
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import RunSpec, load
@@ -28,13 +28,8 @@ GRAPH_RUNS = {"crs_sync": 215, "crs_independent": 216, "four_arms_sync": 217, "f
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory):
-    base = tmp_path_factory.mktemp("ch5")
-    out = {}
-    for name, domain in GRAPH_RUNS.items():
-        done = launch(SCENARIOS / f"ch5_{name}.yaml", "--record", base / name, domain=domain)
-        assert done.returncode == 0, done.stderr[-2000:]
-        out[name] = base / name
-    return out
+    return record_runs(tmp_path_factory.mktemp("ch5"),
+                       {name: (SCENARIOS / f"ch5_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()})
 
 
 @pytest.fixture(scope="module")

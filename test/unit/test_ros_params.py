@@ -8,7 +8,7 @@ from rclpy.parameter import Parameter
 
 from sync_control.core.laws import build_law
 from sync_control.core.topology import Topology
-from sync_control.ros.params import declare_config, declare_gains, declare_spec, spec_section
+from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
 
 
 @pytest.fixture
@@ -81,10 +81,24 @@ def test_structural_parameters_are_read_only_and_checked(make_node):
 def test_the_spec_file_is_read_by_section(make_node, tmp_path):
     path = tmp_path / "run_spec.json"
     path.write_text(json.dumps({"sim": {"steps": 3}}))
-    assert spec_section(make_node([Parameter("spec_file", value=str(path))]), "sim") == {"steps": 3}
+    spec = read_spec(make_node([Parameter("spec_file", value=str(path))]))
+    assert section(spec, "sim") == {"steps": 3}
     with pytest.raises(ValueError, match="no section 'planner'"):
-        spec_section(make_node([Parameter("spec_file", value=str(path))]), "planner")
+        section(spec, "planner")
     with pytest.raises(ValueError, match="No such file"):
-        spec_section(make_node([Parameter("spec_file", value=str(tmp_path / "none.json"))]), "sim")
+        read_spec(make_node([Parameter("spec_file", value=str(tmp_path / "none.json"))]))
     with pytest.raises(ValueError, match="spec_file: not set"):
-        spec_section(make_node(), "sim")
+        read_spec(make_node())
+
+
+def test_a_gain_change_the_ring_check_refuses_changes_nothing(make_node):
+    node = make_node()
+    law = build_law("synchronous_tracking", 1, Topology.ring(3), 1, {"alpha": 0.5})
+    seen = []
+    declare_gains(node, law.gains, validate=lambda changes: "too much" if changes.get("k_d", [0])[0] > 2 else None,
+                  accepted=seen.append)
+    refused = node.set_parameters([Parameter("k_d", value=3.0)])[0]
+    assert not refused.successful and refused.reason == "outside the run's guarantees: too much"
+    assert law.gains.k_d.tolist() == [1.114] and seen == []
+    assert node.set_parameters([Parameter("k_d", value=1.5)])[0].successful
+    assert law.gains.k_d.tolist() == [1.5] and seen == [{"k_d": [1.5]}]

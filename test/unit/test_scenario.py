@@ -76,12 +76,33 @@ def test_the_json_form_reads_back_exactly_and_runs_the_same(tmp_path, name):
     (lambda r: r.update(sim={"integrator": "euler"}), "sim.integrator: 'euler' is not one of"),
     (lambda r: r.update(disturbances=[{"agent": 4, "start": 0, "end": 1, "amplitude": 1}]),
      "disturbances.0.agent: 4 outside 1..3"),
+    (lambda r: r.update(allow_unproven="yes"), "allow_unproven: expected true, false or a list"),
+    (lambda r: r.update(allow_unproven=["Lemma 2"]), "allow_unproven: expected true, false or a list"),
+    (lambda r: r.update(check={"points": 0}), "check.points: 0 outside the allowed range \\[1, 500\\]"),
+    (lambda r: r.update(check={"command_delay_steps": 1}), "check.command_delay_steps: lockstep runs have no delay"),
+    (lambda r: r.update(check={"every": 3}), "check.every: unknown field"),
+    (lambda r: r.update(monitor={"max_limit_reversals": 500}), "monitor.max_limit_reversals: 500 outside"),
+    (lambda r: r["law"].update(normalize_alpha="yes"), "law.normalize_alpha: expected true or false"),
+    (lambda r: r["law"].update(extra=1), "law.extra: unknown field"),
+    (lambda r: (r["law"].update(normalize_alpha=True), r["agents"][1].update(gains={"alpha": 0.2})),
+     "agents.1.gains.alpha: law.normalize_alpha sets each agent's alpha"),
 ])
 def test_bad_fields_are_named(edit, message):
     scenario = raw("ch3_tracking_sync.yaml")
     edit(scenario)
     with pytest.raises(ScenarioError, match=message):
         validate(scenario)
+
+
+def test_allow_unproven_and_normalize_alpha_resolve():
+    spec = load(SCENARIOS / "ch3_tracking_sync.yaml", ["plan.displacement=[6.28, 3.14, 4.71]",
+                                                     "law.normalize_alpha=true", "allow_unproven=true"])
+    assert [a.gains["alpha"] for a in spec.agents] == [(0.5,), (0.25,), (0.375,)]
+    assert spec.allow_unproven == ("",)
+    assert load(SCENARIOS / "ch3_tracking_sync.yaml").allow_unproven == ("Theorem 3.2",)
+    realtime = load(SCENARIOS / "ch3_live_tuning.yaml").check_settings
+    assert (realtime.neighbour_delay_steps, realtime.command_delay_steps) == (1, 0)
+    assert load(SCENARIOS / "ch3_tracking_pd.yaml").agents[0].monitor.effort_limit == (15.0,)
 
 
 def test_ring_uniform_gains_must_agree():

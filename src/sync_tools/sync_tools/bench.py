@@ -1,5 +1,6 @@
 """Benchmark, one run: lockstep steps/s of the graph and of the in-process reference for rings of
-n = 3 and 6 Ch.3 axes and for the four Ch.5 arms, and the sim's plant cost per step.
+n = 3 and 6 Ch.3 axes and for the four Ch.5 arms, the sim's plant cost per step, one agent's law
+step (signal, effort, update) and the guarantees' start check and live check.
 
 Ratios measured in one run on one machine are what to compare; absolute numbers depend on load.
 """
@@ -12,12 +13,20 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from sync_sim.bench_plants import ARM, us_per_step
 
+from sync_control.core.guarantees import RingCheck
+from sync_control.core.laws import LAWS
+from sync_control.core.plan import build_plan
+from sync_control.core.signals import AgentState
+from sync_control.core.specs import thaw
+
+from . import check
 from .reference import run_reference
-from .scenario import validate
+from .scenario import load, validate
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -54,6 +63,40 @@ def reference_rate(raw: dict) -> float:
     return scenario.steps / (time.perf_counter() - t0)
 
 
+def law_step_us(raw: dict, repeats: int = 2000) -> float:
+    """Microseconds of agent 1's signal + effort + update at its start (best of 5)."""
+    spec = validate(raw)
+    law = check.laws_of(spec)[0]
+    d = spec.agents[0]
+    desired = build_plan(thaw(spec.planner.plan), list(spec.planner.start)).desired(1, 0.1)
+    own = AgentState(q=np.array(spec.sim.plants[0].q0) + 1e-3, v=np.full(d.n_dof, 0.01))
+    state = law.initial_state()
+    best = np.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            x = AgentState(q=own.q, v=own.v)  # a new state object each step, as in a run
+            sig = law.signal(state, x, desired)
+            law.update(state, law.effort(state, x, desired, sig, sig, sig))
+        best = min(best, (time.perf_counter() - t0) / repeats)
+    return best * 1e6
+
+
+def check_seconds(name: str) -> tuple[float, float]:
+    """(start check: prepare + evaluate, s; live check of one gain change, s) of a shipped scenario."""
+    spec = load(ROOT / "scenarios" / name)
+    t0 = time.perf_counter()
+    prepared = check.prepare(spec)
+    check.evaluate(spec, prepared.check)
+    start = time.perf_counter() - t0
+    ring = RingCheck(spec.agents, prepared.check, spec.topology)
+    ring.report()
+    gain = LAWS[spec.agents[0].law].parameters[0].name
+    t0 = time.perf_counter()
+    ring.refusal(1, {gain: float(np.max(spec.agents[0].gains[gain])) * 1.01})
+    return start, time.perf_counter() - t0
+
+
 def main() -> int:
     steps = 3000
     rows = []
@@ -69,6 +112,11 @@ def main() -> int:
     sim = arms.get("sim") or {}
     cost = us_per_step([ARM] * 4, sim.get("integrator", "rk4"), sim.get("substeps", 4), arms["dt"], 2000)
     print(f"sim plant cost, four arms ({sim.get('integrator', 'rk4')} x {sim.get('substeps', 4)}): {cost:.0f} us/step")
+    print(f"one agent's law step (signal + effort + update): (3.26) {law_step_us(ring_scenario(3, 10)):.0f} us, "
+          f"adaptive Cartesian 2-link {law_step_us(four_arms_scenario(10)):.0f} us")
+    for name in ("ch3_tracking_sync.yaml", "ch4_cnc_sync.yaml", "ch5_four_arms_sync.yaml"):
+        start, live = check_seconds(name)
+        print(f"guarantees, {name}: start check {start:.2f} s, live check of one gain change {live:.2f} s")
     return 0
 
 

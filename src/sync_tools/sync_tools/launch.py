@@ -1,9 +1,13 @@
 """The launcher: validate a scenario, start every node as its own process, wait, stop cleanly.
 
-    python -m sync_tools.launch SCENARIO [--record DIR] [--mode lockstep|realtime] [--set key=value]...
+    python -m sync_tools.launch SCENARIO [--check] [--record DIR] [--mode lockstep|realtime] [--set key=value]...
 
 The scenario is validated before any process starts (one error line naming the bad field, exit
-2). The scenario as given (with --set applied), the run spec resolved from it (RUN_SPEC_FILE,
+2), then checked (`check`): the conditions of the law's theorem, the sampled loop's stability and
+the in-process run with the run-time watch. A scenario outside its guarantees is refused (exit 2,
+the violations named) unless its `allow_unproven` lets them stand (true, or a list such as
+[Theorem 3.2]); then it runs and the planner reports DEGRADED. `--check` prints the whole check with the margins and exits (0 inside the
+guarantees, 1 outside) without starting anything. The scenario as given (with --set applied), the run spec resolved from it (RUN_SPEC_FILE,
 which every node reads its part of) and the ROS 2 parameter file are written to the run
 directory (`.<bag>.run/` beside the bag with --record, else runs/<name>-<time>/). With --record the recorder
 starts first and subscribes to every topic of the graph up front, so nothing is missed. The run
@@ -28,10 +32,11 @@ from sync_control.ros.names import (CLOCK_TOPIC, RING_TOPIC, SIM_NODE, PLANNER_N
                                     desired_topic, robot_description_topic, state_topic, status_topic,
                                     sync_error_topic)
 
+from . import check
+from .rundir import CHECK_FILE, RUN_SPEC_FILE, STATUS_DIR, final_statuses, recorded_run_dir
 from .scenario import RunSpec, ScenarioError, load
 
 STOP_GRACE_S = 5.0
-RUN_SPEC_FILE = "run_spec.json"
 
 
 def graph_topics(s: RunSpec) -> list[dict]:
@@ -49,11 +54,6 @@ def graph_topics(s: RunSpec) -> list[dict]:
     topics += [{"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
                for i, agent in enumerate(s.agents, start=1) if agent.robot_description is not None]
     return topics
-
-
-def recorded_run_dir(bag_dir: Path) -> Path:
-    """Where a recorded run's resolved scenario and parameter files go: `.<bag name>.run` beside it."""
-    return bag_dir.parent / f".{bag_dir.name}.run"
 
 
 def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
@@ -74,7 +74,9 @@ def node_parameters(s: RunSpec, spec_file: Path, recording: bool) -> dict:
     params = {SIM_NODE: common, PLANNER_NODE: {**common, "use_sim_time": True}}
     for i in range(1, s.n + 1):
         params[controller_node(i)] = {**common, "use_sim_time": True, "index": i}
-    return {name: {"ros__parameters": p} for name, p in params.items()}
+    status = spec_file.parent / STATUS_DIR
+    return {name: {"ros__parameters": {**p, "status_file": str(status / f"{name.strip('/').replace('/', '.')}.yaml")}}
+            for name, p in params.items()}
 
 
 def _node_command(module: str, namespace: str, name: str, params_file: Path) -> list[str]:
@@ -107,6 +109,7 @@ class Launch:
 
     def prepare(self) -> Path:
         self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / STATUS_DIR).mkdir(exist_ok=True)
         (self.run_dir / "scenario.yaml").write_text(yaml.safe_dump(thaw(self.spec.scenario), sort_keys=False))
         spec_file = self.run_dir / RUN_SPEC_FILE
         self.spec.write(spec_file)
@@ -172,6 +175,9 @@ class Launch:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="launch.sh", description="Run a scenario as a ROS 2 node graph.")
     parser.add_argument("scenario", help="scenario YAML file")
+    parser.add_argument("--check", action="store_true",
+                        help="print the theorem conditions, the sampled-loop margins and the in-process run's "
+                             "verdict, without running (exit 0 inside the guarantees, 1 outside)")
     parser.add_argument("--record", metavar="DIR", help="record every topic to a rosbag2 MCAP directory DIR")
     parser.add_argument("--topics", metavar="PATTERN", nargs="+",
                         help="with --record: record only the graph topics matching these fnmatch patterns, "
@@ -186,6 +192,24 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as err:
         print(f"launch: error: {err}", file=sys.stderr)
         return 2
+    prepared = check.prepare(scenario)
+    report = check.evaluate(scenario, prepared.check)
+    if args.check:
+        print(f"check: {scenario.name} ({scenario.agents[0].law}, {scenario.n} agents, dt {scenario.dt * 1e3:g} ms, "
+              f"{scenario.mode}; {len(prepared.check.points)} operating points over {check.horizon_steps(scenario)} "
+              "steps)")
+        print("\n".join(report.lines() + ["margins:"] + [f"  {m}" for m in check.margins(scenario, prepared)]))
+        return 0 if report.proven else 1
+    violations = report.violations()
+    refused = [v for v in violations if not prepared.check.allowed(v)]
+    if refused:
+        print(f"launch: error: {args.scenario}: outside its guarantees: " + "; ".join(refused)
+              + " (launch.sh --check shows every condition and margin; allow_unproven runs it anyway)",
+              file=sys.stderr)
+        return 2
+    if violations:
+        print("launch: warning: running unproven (allow_unproven): " + "; ".join(violations), file=sys.stderr)
+    scenario = check.attach(scenario, prepared.check, report)
     bag_dir = Path(args.record).resolve() if args.record else None
     if args.topics and bag_dir is None:
         print("launch: error: --topics: only allowed with --record DIR", file=sys.stderr)
@@ -210,6 +234,7 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     try:
         params_file = launch.prepare()
+        (run_dir / CHECK_FILE).write_text("\n".join(report.lines()) + "\n")
         if bag_dir is not None:
             launch.start_recorder()
         launch.start_nodes(params_file)
@@ -224,9 +249,12 @@ def main(argv: list[str] | None = None) -> int:
         print("launch: interrupted; every node stopped", file=sys.stderr)
         return 130
     if failed:
-        print("launch: failed: " + ", ".join(f"{n} exited {c}" for n, c in sorted(failed.items())), file=sys.stderr)
+        causes = [f"{s['node']}: {s['detail']}" for s in final_statuses(run_dir) if s["state"] == "FAILED"]
+        print("launch: failed: " + ", ".join(f"{n} exited {c}" for n, c in sorted(failed.items()))
+              + (f"; {causes[0]}" if causes else ""), file=sys.stderr)
         return 1
-    print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else ""))
+    print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else "")
+          + (" (unproven: outside its guarantees, see check.txt)" if violations else ""))
     return 0
 
 

@@ -48,22 +48,31 @@ class StepWaits(RuntimeError):
     """A lockstep step cannot complete: an agent waits for a signal that never comes."""
 
 
-def run_reference(spec: RunSpec, delivery: Delivery = Delivery()) -> Run:
+class Diverged(RuntimeError):
+    """A plant's state stopped being finite (the sim fails the graph run with the same reason)."""
+
+
+def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, steps: int | None = None) -> Run:
+    """Run `spec` in-process (its first `steps` steps, default all). `on_step(k, t, plants, steppers,
+    desired, results)`, if given, sees every step after its commands (each agent's StepResult) and
+    before the plants move."""
     plants = PlantSet.from_spec(spec.sim)
     steppers = [build_stepper(a) for a in spec.agents]
     plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
     if delivery.delay_steps and spec.mode == "lockstep":
         raise ValueError("Delivery.delay_steps: lockstep steps wait for each step's signals; delays need mode realtime")
-    n, steps, dt_ns = spec.n, spec.steps, spec.dt_ns
+    n, dt_ns = spec.n, spec.dt_ns
+    steps = spec.steps if steps is None else steps
     shape = (steps, n, plants.plants[0].n_dof)
     rec = {name: np.zeros(shape) for name in ("q", "x_d", "e", "w", "w_dot", "z", "tau")}
     sent: dict[int, list] = {}  # step -> [(agent, signal)] not yet delivered
     for k in range(steps):
         t = step_time(k, dt_ns)
         abandoned = {j for j, first in delivery.abandoned.items() if k >= first}
-        signals = []
+        signals, desired_k = [], []
         for i, stepper in enumerate(steppers, start=1):
             desired = plan.desired(i, t)
+            desired_k.append(desired)
             stepper.abandon(abandoned)
             stepper.offer_state(k, AgentState(q=plants.q[i - 1].copy(), v=plants.v[i - 1].copy()))
             stepper.offer_desired(k, desired)
@@ -75,13 +84,14 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery()) -> Run:
         for j, signal in sent.pop(k, []):
             for stepper in steppers:
                 stepper.offer_signal(j, k - delivery.delay_steps, signal)
-        efforts = []
+        results = []
         for i, stepper in enumerate(steppers, start=1):
             result = stepper.complete()
             if result is None:
                 raise StepWaits(f"step {k}: agent {i} waits for a neighbour's signal that never comes "
                                 "(a lockstep graph would time out)")
-            efforts.append(result.tau)
+            results.append(result)
+        efforts = [r.tau for r in results]
         for i, signal in enumerate(signals):
             rec["q"][k, i] = plants.q[i]
             rec["e"][k, i] = signal.e
@@ -89,7 +99,12 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery()) -> Run:
             rec["w_dot"][k, i] = signal.w_dot
             rec["z"][k, i] = signal.z if signal.z.size else 0.0
             rec["tau"][k, i] = efforts[i]
+        if on_step is not None:
+            on_step(k, t, plants, steppers, desired_k, results)
         plants.step(t, step_time(1, dt_ns), efforts)
+        reason = plants.diverged(k)
+        if reason:
+            raise Diverged(reason)
     squeeze = shape[2] == 1
     return Run(t=np.arange(steps) * dt_ns * 1e-9,
                **{k: (v[:, :, 0] if squeeze else v) for k, v in rec.items()})

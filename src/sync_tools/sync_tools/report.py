@@ -151,6 +151,10 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
              f"  {b.run.n} agents, {steps} steps over {steps * dt:.4g} s, "
              f"{'closed ring' if b.closed else 'open chain'}; errors in {shown}; "
              + band_text(band_percent, band, b.unit)]
+    if b.failure:
+        lines.append(f"  RUN FAILED: {b.failure}")
+    if b.unproven:
+        lines.append(f"  unproven (started outside its guarantees): {b.unproven}")
     head = f"  {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())
     lines += [head, "  " + "-" * (len(head) - 2)]
     rows = [(str(i + 1), m.agent(i)) for i in range(b.run.n)] + [("all", m.summary())]
@@ -198,6 +202,7 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
             "label": r.label, "path": str(b.path), "scenario": b.name, "unit": b.unit, "n": b.run.n,
             "steps": int(b.run.t.size), "dt_s": float(b.run.t[1] - b.run.t[0]),
             "closed": b.closed, "complete": b.complete, "agent_messages": b.messages, "warnings": b.warnings,
+            "failure": b.failure, "unproven": b.unproven,
             "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],
             "all": clean(r.metrics.summary()),
             "plots": {kind: str(path) for kind, path in r.plots.items()}})

@@ -15,9 +15,11 @@ import yaml
 
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
+from sync_control.ros.runtime import STATE_NAMES
+from sync_msgs.msg import NodeStatus
 
 from .bag.reader import bag_info, decode, mcap_files, read_messages
-from .launch import RUN_SPEC_FILE, recorded_run_dir
+from .rundir import RUN_SPEC_FILE, recorded_run_dir
 from .scenario import UNKNOWN_UNIT, RunSpec, ScenarioError, validate
 
 # The per-step quantities of a graph run: Run field -> (agent topic suffix, message field, indexed by).
@@ -70,6 +72,8 @@ class BagRun:
     scenario: the resolved scenario (raw mapping) the launcher wrote beside the bag, or None.
     closed: ring topology (from /ring, else the scenario, else closed). complete: the recorder closed
     the bag (every .mcap has its summary). messages: agent messages read. warnings: for the reader.
+    statuses: each node's last recorded NodeStatus, {node: (state name, detail)}. degraded: every
+    distinct (node, detail) a node reported DEGRADED with during the run.
     """
 
     path: Path
@@ -79,6 +83,24 @@ class BagRun:
     complete: bool
     messages: int
     warnings: list[str] = field(default_factory=list)
+    statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
+    degraded: list[tuple[str, str]] = field(default_factory=list)
+
+    @property
+    def failure(self) -> str | None:
+        """Why the run failed, from the recorded statuses: the first node that failed for its own
+        reason (one whose detail does not just pass on another's failure); None if none did."""
+        failed = [(node, detail) for node, (state, detail) in self.statuses.items() if state == "FAILED"]
+        failed.sort(key=lambda f: " failed: " in f[1])
+        return f"{failed[0][0]}: {failed[0][1]}" if failed else None
+
+    @property
+    def unproven(self) -> str | None:
+        """What the start check found outside the guarantees of a run started with allow_unproven."""
+        for _node, detail in self.degraded:
+            if detail.startswith("unproven: "):
+                return detail[len("unproven: "):]
+        return None
 
     @property
     def name(self) -> str:
@@ -152,9 +174,16 @@ def load_bag(bag: str | Path) -> BagRun:
     _check_readable(bag)
     by_topic: dict[str, list] = {}
     ring = None
+    statuses: dict[str, tuple[str, str]] = {}
+    degraded: list[tuple[str, str]] = []
     for topic, type_name, _t, raw in read_messages(bag):
         if topic == "/ring":
             ring = decode(type_name, raw)
+        elif topic.endswith("/status") and type_name == "sync_msgs/msg/NodeStatus":
+            msg = decode(type_name, raw)
+            statuses[msg.node] = (STATE_NAMES.get(msg.state, str(msg.state)), msg.detail)
+            if msg.state == NodeStatus.DEGRADED and (msg.node, msg.detail) not in degraded:
+                degraded.append((msg.node, msg.detail))
         elif topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"):
             by_topic.setdefault(topic, []).append(decode(type_name, raw))
     n = sum(1 for t in by_topic if t.endswith("/sync_error"))
@@ -184,7 +213,12 @@ def load_bag(bag: str | Path) -> BagRun:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:
         warnings.append(f"no scenario at {scenario_file}; units unknown")
-    return BagRun(bag, run, scenario, closed, info["complete"], messages, warnings)
+    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded)
+    if result.failure:
+        warnings.append(f"the run FAILED: {result.failure}")
+    if result.unproven:
+        warnings.append(f"the run was started outside its guarantees (allow_unproven): {result.unproven}")
+    return result
 
 
 def run_from_bag(bag: str | Path) -> Run:

@@ -22,7 +22,9 @@ import numpy as np
 import yaml
 
 from sync_control.core.laws import LAWS, build_law
+from sync_control.core.guarantees import CheckSpec
 from sync_control.core.laws.manipulator import build_model, resolve_model, task_map
+from sync_control.core.monitor import MonitorSpec
 from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plan import build_plan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
@@ -34,7 +36,10 @@ MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
 INTEGRATORS = ("rk4", "semi_implicit_euler")
 TOP_LEVEL = {"name", "description", "mode", "dt", "duration", "topology", "agents", "law", "plan",
-             "disturbances", "sim", "faults", "lockstep_timeout"}
+             "disturbances", "sim", "faults", "lockstep_timeout", "allow_unproven", "check", "monitor"}
+LAW_FIELDS = {"name", "gains", "model", "normalize_alpha"}
+CHECK_FIELDS = {"points", "horizon", "neighbour_delay_steps", "command_delay_steps", "max_delay_steps"}
+MONITOR_FIELDS = {"window_steps", "max_limit_reversals", "error_bound", "delay_fraction"}
 UNKNOWN_UNIT = "state units"
 
 
@@ -101,8 +106,26 @@ def apply_override(raw: dict, assignment: str) -> None:
 
 
 @dataclass(frozen=True)
+class CheckSettings:
+    """The scenario's `check` section: operating points of the sampled-loop check, the in-process
+    run's horizon (s; None: the plan's, see `check.prepare`), the delays (steps) the run must
+    tolerate (realtime; lockstep has none): of neighbour data (default 1: a neighbour's signal of
+    the same step has usually not arrived yet) and of commands (default 0: a command that arrives
+    within the period is applied at the next tick), and how far the delay scans go."""
+
+    points: int = 24
+    horizon: float | None = None
+    neighbour_delay_steps: int = 0
+    command_delay_steps: int = 0
+    max_delay_steps: int = 4
+
+
+@dataclass(frozen=True)
 class RunSpec:
-    """A checked scenario resolved into the specs of its nodes; `scenario` is the raw mapping."""
+    """A checked scenario resolved into the specs of its nodes; `scenario` is the raw mapping.
+
+    `check` holds what the start check computed (`check.prepare`), for the nodes' live checks;
+    None before it ran."""
 
     name: str
     description: str
@@ -114,6 +137,9 @@ class RunSpec:
     planner: PlannerSpec
     agents: tuple[AgentSpec, ...]
     scenario: Mapping
+    allow_unproven: tuple[str, ...] = ()
+    check_settings: CheckSettings = CheckSettings()
+    check: CheckSpec | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "agents", tuple(self.agents))
@@ -175,6 +201,57 @@ def _unit(plant: Plant, model_config: dict | None, robot) -> str:
     return plant.model.unit
 
 
+def _section(raw: dict, key: str, fields: set) -> dict:
+    section = _mapping(raw, key)
+    unknown = sorted(set(section) - fields)
+    if unknown:
+        raise ScenarioError(f"{key}.{unknown[0]}: unknown field; allowed: {', '.join(sorted(fields))}")
+    return section
+
+
+ALLOWABLE = ("Theorem", "sampled loop", "in-process run")
+
+
+def _allow_unproven(value) -> tuple[str, ...]:
+    """allow_unproven: false, true (every violation may stand), or a list of what may: theorem names
+    ("Theorem 3.2"), "sampled loop", "in-process run" (each a prefix of the violations it allows)."""
+    if value is False:
+        return ()
+    if value is True:
+        return ("",)
+    if isinstance(value, list) and value and all(isinstance(v, str) and v.startswith(ALLOWABLE) for v in value):
+        return tuple(value)
+    raise ScenarioError(f"allow_unproven: expected true, false or a list of theorem names ('Theorem 3.2'), "
+                        f"'sampled loop', 'in-process run'; got {value!r}")
+
+
+def _check_settings(raw: dict, mode: str, dt: float) -> CheckSettings:
+    check = _section(raw, "check", CHECK_FIELDS)
+    horizon = check.get("horizon")
+    if horizon is not None:
+        horizon = _number(check, "horizon", 10 * dt, 3600.0, path="check.")
+    realtime = mode == "realtime"
+    delays = [int(_number(check, key, 0, 50, default if realtime else 0, "check."))
+              for key, default in (("neighbour_delay_steps", 1), ("command_delay_steps", 0))]
+    for key, d in zip(("neighbour_delay_steps", "command_delay_steps"), delays):
+        if d and not realtime:
+            raise ScenarioError(f"check.{key}: lockstep runs have no delay; only mode realtime takes one")
+    return CheckSettings(points=int(_number(check, "points", 1, 500, 24, "check.")), horizon=horizon,
+                         neighbour_delay_steps=delays[0], command_delay_steps=delays[1],
+                         max_delay_steps=int(_number(check, "max_delay_steps", max(delays), 50, max(4, *delays),
+                                                     "check.")))
+
+
+def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
+    monitor = _section(raw, "monitor", MONITOR_FIELDS)
+    window = int(_number(monitor, "window_steps", 10, 1e6, 200, "monitor."))
+    return MonitorSpec(window_steps=window,
+                       max_limit_reversals=int(_number(monitor, "max_limit_reversals", 0, window, 20, "monitor.")),
+                       error_bound=_number(monitor, "error_bound", 0.0, 1e12, 1e12, "monitor."),
+                       delay_fraction=_number(monitor, "delay_fraction", 0.0, 1.0, 0.05, "monitor."),
+                       effort_limit=plant.model.effort_limit)
+
+
 def validate(raw: dict) -> RunSpec:
     """Check every field and resolve; returns the RunSpec or raises ScenarioError naming the first bad field."""
     if not isinstance(raw, dict):
@@ -199,6 +276,10 @@ def validate(raw: dict) -> RunSpec:
     law_raw = raw.get("law")
     if not isinstance(law_raw, dict) or not isinstance(law_raw.get("gains", {}), dict):
         raise ScenarioError("law: need a mapping with name and gains")
+    _section(raw, "law", LAW_FIELDS)
+    normalize = law_raw.get("normalize_alpha", False)
+    if not isinstance(normalize, bool):
+        raise ScenarioError(f"law.normalize_alpha: expected true or false, got {normalize!r}")
     faults = _mapping(raw, "faults")
     stale = int(_number(faults, "stale_after_steps", 1, 1e6, 10, "faults."))
     policy = _choice(faults, "policy", FAULT_POLICIES, "hold", "faults.")
@@ -206,6 +287,8 @@ def validate(raw: dict) -> RunSpec:
     sim = _mapping(raw, "sim")
     integrator = _choice(sim, "integrator", INTEGRATORS, "rk4", "sim.")
     substeps = int(_number(sim, "substeps", 1, 100, 4, "sim."))
+    allow_unproven = _allow_unproven(raw.get("allow_unproven", False))
+    check_settings = _check_settings(raw, mode, dt)
     try:
         plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
         start = [q for p in plants for q in p.spec.q0]
@@ -217,6 +300,8 @@ def validate(raw: dict) -> RunSpec:
         for i, plant in enumerate(plants, start=1):
             robot = robot_model(plant.robot_description) if plant.robot_description else None
             gains = _float_gains(_agent_gains(raw, i - 1))
+            if normalize:
+                gains["alpha"] = _normalized_alpha(raw, law, gains, plan, i, steps, dt)
             config = _agent_model(raw, i - 1) or None
             if config is not None and not law.uses_model:
                 raise ValueError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
@@ -231,7 +316,8 @@ def validate(raw: dict) -> RunSpec:
                 index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
                 gains=complete, model=config, n_dof=plant.n_dof, joint_names=plant.joint_names(i),
                 robot_description=plant.robot_description, unit=_unit(plant, config, robot), dt_ns=dt_ns,
-                mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout))
+                mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout,
+                monitor=_monitor(raw, plant)))
         disturbances = resolve_disturbances(raw.get("disturbances") or [], plants)
     except ValueError as err:
         raise ScenarioError(str(err)) from None
@@ -244,7 +330,24 @@ def validate(raw: dict) -> RunSpec:
         planner=PlannerSpec(n=topology.n, topology=topology.kind, virtual=topology.virtual, dt_ns=dt_ns, steps=steps,
                             plan=raw["plan"], start=start, law=law.name,
                             ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs)),
-        agents=tuple(agent_specs), scenario=raw)
+        agents=tuple(agent_specs), scenario=raw, allow_unproven=allow_unproven, check_settings=check_settings)
+
+
+def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt: float) -> list[float]:
+    """alpha_i = alpha / c_i per DOF (law.normalize_alpha): every agent's own error gain in E_i is
+    then 1 + alpha, whatever its c_i (the book's (3.13) with alpha diagonal, as it allows). Needs
+    the Ch.3 laws' constant c and one common alpha."""
+    if "alpha" not in {p.name for p in law.parameters}:
+        raise ValueError(f"law.normalize_alpha: law {law.name} has no alpha")
+    if "alpha" in _mapping(raw["agents"][i - 1], "gains", f"agents.{i - 1}."):
+        raise ValueError(f"agents.{i - 1}.gains.alpha: law.normalize_alpha sets each agent's alpha from c_i; "
+                         "give one alpha in law.gains")
+    start, end = plan.desired(i, 0.0), plan.desired(i, (steps - 1) * dt)
+    if np.any(start.c_dot) or np.any(start.c != end.c):
+        raise ValueError("law.normalize_alpha: needs a constant c_i (the Ch.3 laws' plans)")
+    alpha = np.broadcast_to(np.asarray(gains.get("alpha", next(p.default for p in law.parameters
+                                                                if p.name == "alpha")), dtype=float), start.c.shape)
+    return (alpha / np.abs(start.c)).tolist()
 
 
 def _check_ring_uniform(law, values: dict[int, dict[str, np.ndarray]]) -> None:

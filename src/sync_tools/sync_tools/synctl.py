@@ -10,9 +10,11 @@
     synctl param describe NODE NAME
     synctl ring
     synctl watch [--period S] [--duration S]
+    synctl check
 
 It uses only the standard ROS 2 graph API and the standard parameter services (rcl_interfaces
-List/Get/Set/DescribeParameters), and prints what ros2cli prints, so `ros2 node/topic/param`
+List/Get/Set/DescribeParameters; `check` calls the planner's std_srvs/Trigger `/planner/check`), and
+prints what ros2cli prints, so `ros2 node/topic/param`
 behave the same against the graph where ROS is installed. Discovery is polled until the graph is
 complete (the agents /ring announces, /sim and /planner, and nothing new for SETTLE_S) or
 `--timeout` passes.
@@ -42,6 +44,7 @@ from rclpy.parameter import get_parameter_value
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import Trigger
 from sync_msgs.msg import NodeStatus, RingStatus, SyncError
 
 from sync_control.core.topology import Topology
@@ -401,8 +404,10 @@ def cmd_param_set(g: Graph, args) -> int:
                  SetParameters.Request(parameters=[Parameter(name=name, value=parse_value(text, d.type))]))
                 for n, d in zip(nodes, descriptors)]
     failed = 0
-    for node, response in zip(nodes, g.call_all(requests)):
-        result = response.results[0]
+    # One agent after the other: each checks its change against the ring's guarantees with the
+    # changes before it already applied (it follows the others' accepted gains).
+    for node, request in zip(nodes, requests):
+        result = g.call_all([request])[0].results[0]
         prefix = f"{node}: " if args.all_agents else ""
         if result.successful:
             print(prefix + "Set parameter successful" + (f": {result.reason}" if result.reason else ""))
@@ -452,6 +457,14 @@ def _follow_agents(g: Graph, agents: list[int]) -> dict:
                                    lambda msg, i=i: on_status(i, msg), LATCHED)
         g.node.create_subscription(SyncError, sync_error_topic(i), on_error, DATA)
     return seen
+
+
+def cmd_check(g: Graph, args) -> int:
+    """The run's theorem conditions and sampled-loop margin with the gains the agents run with now
+    (the planner's `/planner/check`); exit 1 if it is outside its guarantees."""
+    response = g.call(g.require_node(PLANNER_NODE), Trigger, "check", Trigger.Request())
+    print(response.message)
+    return 0 if response.success else 1
 
 
 def cmd_ring(g: Graph, args) -> int:
@@ -561,6 +574,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("targets", nargs="+", metavar="ARG", help="NODE NAME VALUE (NAME VALUE with --all-agents)")
     p.set_defaults(run=cmd_param_set, parser=p)
 
+    p = groups.add_parser("check", parents=[common], help="the running ring's conditions and sampled-loop margin")
+    p.set_defaults(run=cmd_check)
     p = groups.add_parser("ring", parents=[common], help="per agent: neighbour subscriptions, state, newest error")
     p.set_defaults(run=cmd_ring)
     p = groups.add_parser("watch", parents=[common], help="per-agent peak |eps| once per period")

@@ -84,6 +84,11 @@ class LinePlan:
     def n(self) -> int:
         return self.displacement.size
 
+    @property
+    def horizon(self) -> float:
+        """The span (s) that holds every motion of the plan: until x^d rests for good."""
+        return self.profile.duration
+
     def desired(self, index: int, t: float) -> Desired:
         """x_i^d, x_i^d', x_i^d'' and the constant c_i of agent `index` (1-based) at time t (s)."""
         s, s_dot, s_ddot = self.profile.sample(t)
@@ -175,6 +180,11 @@ class WaypointPlan:
     def n(self) -> int:
         return len(self.trajectories)
 
+    @property
+    def horizon(self) -> float:
+        """The span (s) that holds every motion: until every x^d rests (inf for an exponential approach)."""
+        return max(t.duration for t in self.trajectories)
+
     def desired(self, index: int, t: float) -> Desired:
         x, x_dot, x_ddot = self.trajectories[index - 1].sample(t)
         zero = self._zeros[index - 1]
@@ -219,6 +229,11 @@ class BackAndForth:
     @property
     def n(self) -> int:
         return self.plan.n
+
+    @property
+    def horizon(self) -> float:
+        """One period holds every motion there is."""
+        return self.period
 
     def desired(self, index: int, t: float) -> Desired:
         tau = t % self.period

@@ -21,6 +21,7 @@ import numpy as np
 
 from .laws import build_law
 from .laws.manipulator import build_model
+from .monitor import MonitorSpec
 from .stepper import AgentStepper, NeighbourPolicy
 from .topology import Topology
 from .urdf import robot_model
@@ -118,6 +119,7 @@ class AgentSpec:
     stale_after_steps: int
     fault_policy: str
     lockstep_timeout: float
+    monitor: MonitorSpec = MonitorSpec()
 
     def __post_init__(self) -> None:
         for name in ("gains", "model", "joint_names", "virtual"):
@@ -155,12 +157,14 @@ class PlannerSpec:
     law: str
     ring_uniform: tuple[Mapping, ...]  # per agent 1..n: {gain: value} of the ring-uniform gains
     lookahead_steps: int = 50
+    unproven: tuple[str, ...] = ()  # what the start check found outside the guarantees (allow_unproven)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "plan", freeze(self.plan))
         object.__setattr__(self, "ring_uniform", freeze(self.ring_uniform))
         object.__setattr__(self, "start", tuple(float(q) for q in self.start))
         object.__setattr__(self, "virtual", frozenset(self.virtual))
+        object.__setattr__(self, "unproven", tuple(self.unproven))
 
     def ring(self) -> Topology:
         return Topology(self.n, self.topology, self.virtual)

@@ -42,10 +42,12 @@ class NeighbourPolicy:
 
 @dataclass(frozen=True, slots=True)
 class StepResult:
-    """What phase 2 of step k produced: the command, eps_i of the step, and stale neighbours."""
+    """What phase 2 of step k produced: the command, the agent's own error e and eps_i of the step,
+    and stale neighbours."""
 
     k: int
     tau: np.ndarray
+    e: np.ndarray
     eps: np.ndarray
     stale: tuple[int, ...] = ()
     # Steps between k and the step of each neighbour signal used (0 in lockstep), by neighbour.
@@ -152,4 +154,4 @@ class AgentStepper:
             self._signals.pop((j, k), None)
         self._own = None
         self.k = k + 1
-        return StepResult(k, effort.tau, self.eps, stale, ages)
+        return StepResult(k, effort.tau, own.e, self.eps, stale, ages)

@@ -77,6 +77,10 @@ class JointSpace:
     def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
         return TaskPoint(q, v)
 
+    def nominal(self, x: np.ndarray, x_dot: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') with x(q) = x and x' = x_dot."""
+        return np.array(x, dtype=float), np.array(x_dot, dtype=float)
+
 
 @register_task
 class CartesianSpace:
@@ -152,3 +156,16 @@ class CartesianSpace:
                 f"(|det J| = {abs(det):.3g}, below {self.singular_tolerance} x the column norms' product {scale:.3g})")
         return TaskPoint(self.base + d.oMf[f].translation[self.axes], jacobian @ v, jacobian, jacobian_dot,
                          np.linalg.inv(jacobian))
+
+    def nominal(self, x: np.ndarray, x_dot: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') with x(q) = x and J q' = x_dot: Newton's method from q_guess (inverse kinematics
+        on the branch of q_guess; SingularConfiguration if it meets a singularity)."""
+        q = np.array(q_guess, dtype=float)
+        zero = np.zeros(self.n_dof)
+        for _ in range(50):
+            point = self.update(q, zero)
+            step = point.inverse @ (x - point.x)
+            q = q + step
+            if np.max(np.abs(step)) < 1e-13:
+                break
+        return q, self.update(q, zero).inverse @ x_dot

@@ -4,18 +4,23 @@ A thin adapter around `core.stepper.AgentStepper`: it offers what arrives (its o
 desired motion, its neighbours' SyncErrors from /agent_<i-1>/sync_error and /agent_<i+1>/sync_error,
 the abandoned set from /ring), publishes its SyncError when the stepper's phase 1 is done and its
 command when phase 2 is. Everything it runs with comes from its resolved spec (`spec_file`); its
-gains are ROS 2 parameters.
+gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
+(`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
+watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
+ones make the agent DEGRADED.
 """
 from __future__ import annotations
 
 from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, NodeStatus, RingStatus, SyncError
 
+from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.ros import convert
+from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (RING_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
-from sync_control.ros.params import declare_config, declare_gains, declare_spec, spec_section
+from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 
@@ -23,8 +28,9 @@ from sync_control.ros.runtime import GraphNode, run
 class ControllerNode(GraphNode):
     def __init__(self):
         super().__init__("controller")
+        self.run_spec = read_spec(self)
         index = declare_config(self, "index", 1, "ring index i of this agent (1..n)", 1, 1000)
-        agents = spec_section(self, "agents")
+        agents = section(self.run_spec, "agents")
         if index > len(agents):
             raise ValueError(f"parameter index = {index}: the run spec has agents 1..{len(agents)}")
         spec = self.spec = from_data(AgentSpec, agents[index - 1])
@@ -37,7 +43,13 @@ class ControllerNode(GraphNode):
                      "URDF XML of this agent's arm (empty for an axis)")
         self.index, self.dt_ns, self.lockstep = index, spec.dt_ns, spec.mode == "lockstep"
         self.stepper = build_stepper(spec)
-        declare_gains(self, self.stepper.law.gains)
+        self.monitor = LoopMonitor(spec.monitor)
+        self.check = ring_check(self)
+        declare_gains(self, self.stepper.law.gains,
+                      validate=None if self.check is None else lambda changes: self.check.refusal(index, changes),
+                      accepted=None if self.check is None else lambda changes: self.check.accept(index, changes))
+        if self.check is not None:
+            follow_ring_gains(self, self.check, exclude=index)
         topology = spec.ring()
 
         self.sync_pub = self.create_publisher(SyncError, sync_error_topic(index), DATA)
@@ -102,24 +114,37 @@ class ControllerNode(GraphNode):
         stepper = self.stepper
         while self.exit_code is None:
             k = stepper.k
-            signal = stepper.publish()
-            if signal is not None:
-                self.sync_pub.publish(convert.signal_to_msg(self.index, k, k * self.dt_ns, signal, stepper.eps,
-                                                            self.status_code()))
-                self.set_status(NodeStatus.RUNNING)
-            result = stepper.complete()
+            try:
+                signal = stepper.publish()
+                if signal is not None:
+                    self.sync_pub.publish(convert.signal_to_msg(self.index, k, k * self.dt_ns, signal, stepper.eps,
+                                                                self.status_code()))
+                    if self.state == NodeStatus.READY:
+                        self.set_status(NodeStatus.RUNNING)
+                result = stepper.complete()
+            except ValueError as err:  # e.g. a singular configuration the arm was driven into
+                return self.finish(1, NodeStatus.FAILED, f"diverged at step {k}: {err}")
             if result is None:
                 return
+            reason = self.monitor.observe(k, result.tau, result.e, max((a for _, a in result.ages), default=0))
+            if reason:
+                return self.finish(1, NodeStatus.FAILED, reason)
             self.command_pub.publish(convert.effort_to_msg(k * self.dt_ns, self.spec.joint_names, result.tau))
-            self.set_status(NodeStatus.DEGRADED if result.stale else NodeStatus.RUNNING)
+            if result.stale:
+                self.set_status(NodeStatus.DEGRADED, f"neighbour(s) {', '.join(map(str, result.stale))} stale")
+            elif self.monitor.late_detail:
+                self.set_status(NodeStatus.DEGRADED, self.monitor.late_detail)
+            else:
+                self.set_status(NodeStatus.RUNNING)
             self.last_progress = self.steady.now()
             if not self.lockstep:
                 return
 
     def status_code(self) -> int:
+        """ABANDONED, or NEIGHBOUR_STALE if the last step used a stale neighbour's data, else OK."""
         if self.index in self.stepper.abandoned:
             return SyncError.STATUS_ABANDONED
-        return SyncError.STATUS_NEIGHBOUR_STALE if self.state == NodeStatus.DEGRADED else SyncError.STATUS_OK
+        return SyncError.STATUS_NEIGHBOUR_STALE if self.stepper.degraded else SyncError.STATUS_OK
 
 
 def main(argv=None) -> int:

@@ -2,15 +2,16 @@
 
 It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
 DesiredState (x^d, x^d', x^d'', c, c', c'') on /agent_<i>/desired, staying `lookahead_steps`
-ahead of the sim's /clock so agents never wait for it. It latches /ring.
+ahead of the sim's /clock so agents never wait for it. It latches /ring. It supervises the ring:
+DEGRADED while ring-uniform gains differ or when the run was started outside its guarantees,
+and the service `/planner/check` (std_srvs/Trigger) reports the conditions and the sampled loop
+with the gains the agents run with now.
 """
 from __future__ import annotations
 
 import numpy as np
-from rcl_interfaces.msg import ParameterEvent
-from rclpy.parameter import parameter_value_to_python
-from rclpy.qos import qos_profile_parameter_events
 from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
 from sync_msgs.msg import DesiredState, NodeStatus, RingStatus
 
 from sync_control.core.params import ring_uniform_mismatch
@@ -18,8 +19,9 @@ from sync_control.core.plan import build_plan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
+from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, controller_node, desired_topic
-from sync_control.ros.params import declare_spec, spec_section
+from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 
@@ -27,7 +29,8 @@ from sync_control.ros.runtime import GraphNode, run
 class PlannerNode(GraphNode):
     def __init__(self):
         super().__init__("planner")
-        spec = self.spec = from_data(PlannerSpec, spec_section(self, "planner"))
+        self.run_spec = read_spec(self)
+        spec = self.spec = from_data(PlannerSpec, section(self.run_spec, "planner"))
         declare_spec(self, "n", spec.n, "number of agents")
         declare_spec(self, "dt_ns", spec.dt_ns, "control period (ns)")
         declare_spec(self, "steps", spec.steps, "number of control steps of the run")
@@ -38,50 +41,72 @@ class PlannerNode(GraphNode):
         ring = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
         ring.publish(RingStatus(n=self.n, closed=spec.ring().closed))
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
-        self.watch_ring_uniform_gains()
+        self.watch_gains()
         self.follow_sim()
         self.published = 0
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
 
-    def watch_ring_uniform_gains(self) -> None:
-        """Follow every agent's ring-uniform gains (beta, Lambda, K_eps of Ch.4-5) on /parameter_events.
+    def watch_gains(self) -> None:
+        """Follow every agent's accepted gains (/parameter_events) for the check service and for the
+        ring-uniform gains (beta, Lambda, K_eps of Ch.4-5).
 
-        The proofs (Theorems 4.1, 5.1) need them equal on all agents. A live change on some agents
+        The proofs (Theorems 4.1, 5.1) need those equal on all agents. A live change on some agents
         only is not refused (each agent keeps the value it accepted, so a change can be rolled out
         agent by agent): the planner logs an error and reports DEGRADED with the differing values
         until they agree again.
         """
-        if not self.spec.ring_uniform[0]:
-            return
-        self.uniform = {i: {name: np.atleast_1d(np.asarray(value, dtype=float)) for name, value in gains.items()}
-                        for i, gains in enumerate(self.spec.ring_uniform, start=1)}
-        self.controllers = {controller_node(i): i for i in self.uniform}
         self.mismatch: str | None = None
-        self.create_subscription(ParameterEvent, "/parameter_events", self.on_parameter_event, qos_profile_parameter_events)
+        self.check = ring_check(self)
+        if self.check is None:
+            return
+        self.create_service(Trigger, "~/check", self.on_check)
+        follow_ring_gains(self, self.check, on_change=lambda i, changes: self.on_gains())
 
-    def on_parameter_event(self, msg: ParameterEvent) -> None:
-        i = self.controllers.get(msg.node)
-        if i is None:
-            return
-        changed = {p.name: p.value for p in msg.changed_parameters if p.name in self.uniform[i]}
-        if not changed:
-            return
-        for name, value in changed.items():
-            self.uniform[i][name] = np.atleast_1d(np.asarray(parameter_value_to_python(value), dtype=float))
-        found = ring_uniform_mismatch(self.uniform)
+    def on_check(self, request, response):
+        """`synctl check`: the conditions and the sampled loop with the gains the ring runs with now."""
+        report = self.check.report()
+        response.success = report.proven
+        response.message = "\n".join(report.lines())
+        return response
+
+    def on_gains(self) -> None:
+        """After an agent's accepted change: the ring-uniform gains, then the whole check again (a
+        change each agent accepted on its own can still take the ring outside its guarantees)."""
+        names = self.spec.ring_uniform[0].keys()
+        if not names:
+            return self.settle_status()
+        uniform = {i: {name: np.atleast_1d(np.asarray(gains[name], dtype=float)) for name in names}
+                   for i, gains in enumerate(self.check.gains, start=1)}
+        found = ring_uniform_mismatch(uniform)
         mismatch = None
         if found is not None:
             name = found[0]
-            listing = ", ".join(f"agent {j}: {gains[name].tolist()}" for j, gains in sorted(self.uniform.items()))
+            listing = ", ".join(f"agent {j}: {gains[name].tolist()}" for j, gains in sorted(uniform.items()))
             mismatch = f"{name} differs ({listing})"
         if mismatch and mismatch != self.mismatch:
             self.get_logger().error(f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
                                     "agent; each agent keeps its own value (synctl param set --all-agents sets all)")
             self.set_status(NodeStatus.DEGRADED, mismatch)
-        elif not mismatch and self.mismatch:
-            self.get_logger().info("ring-uniform gains agree again on every agent")
-            self.set_status(NodeStatus.READY, "ring-uniform gains agree")
+        elif not mismatch:
+            if self.mismatch:
+                self.get_logger().info("ring-uniform gains agree again on every agent")
+            self.settle_status("ring-uniform gains agree" if self.mismatch else "")
         self.mismatch = mismatch
+
+    def settle_status(self, note: str = "") -> None:
+        """READY; DEGRADED for a run started outside its guarantees (allow_unproven), or one that live
+        changes took outside them (checked after each change; not at start, the launcher did)."""
+        live = []
+        if self.check is not None and self.state not in (NodeStatus.STARTING, None):
+            live = [v for v in self.check.report().violations() if not self.check.check.allowed(v)]
+        if live:
+            self.get_logger().error(f"outside the run's guarantees after a live change: {'; '.join(live)}")
+            self.set_status(NodeStatus.DEGRADED, f"outside its guarantees: {'; '.join(live)}")
+        elif self.spec.unproven:
+            detail = f"unproven: {'; '.join(self.spec.unproven)}" + (f" ({note})" if note else "")
+            self.set_status(NodeStatus.DEGRADED, detail)
+        else:
+            self.set_status(NodeStatus.READY, note)
 
     def publish_until(self, k_end: int) -> None:
         """Publish every agent's desired state for steps published..k_end-1."""
@@ -95,7 +120,7 @@ class PlannerNode(GraphNode):
         if self.matched([(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)], []):
             self.ready_timer.cancel()
             self.publish_until(self.lookahead)
-            self.set_status(NodeStatus.READY)
+            self.settle_status()
 
     def on_clock(self, msg: Clock) -> None:
         if self.state != NodeStatus.STARTING:

@@ -22,9 +22,11 @@ from sync_control.core.params import Gains
 from sync_control.core.specs import read_json
 
 
-def declare_gains(node: Node, gains: Gains) -> None:
+def declare_gains(node: Node, gains: Gains, validate=None, accepted=None) -> None:
     """Declare every gain with its descriptor and the law's value (a `--ros-args -p` override wins).
 
+    A change must pass the gains' own checks and then `validate({name: value})`, which returns the
+    reason to refuse it or None (the ring's guarantees); `accepted(changes)` learns what was applied.
     Raises ValueError naming the gain if an override is refused.
     """
     n_dof = gains.n_dof
@@ -42,10 +44,10 @@ def declare_gains(node: Node, gains: Gains) -> None:
         value = getattr(gains, name)
         given = node.declare_parameter(name, float(value[0]) if scalar else value.tolist(), descriptor).value
         gains.set(name, given)
-    node.add_on_set_parameters_callback(lambda params: _apply(node, gains, params))
+    node.add_on_set_parameters_callback(lambda params: _apply(node, gains, params, validate, accepted))
 
 
-def _apply(node: Node, gains: Gains, params: list[Parameter]) -> SetParametersResult:
+def _apply(node: Node, gains: Gains, params: list[Parameter], validate, accepted) -> SetParametersResult:
     """All-or-nothing: validate every changed gain first, then apply them together."""
     checked = []
     for p in params:
@@ -56,9 +58,17 @@ def _apply(node: Node, gains: Gains, params: list[Parameter]) -> SetParametersRe
         except ValueError as err:
             node.get_logger().warning(f"refused {p.name} = {p.value!r}: {err}")
             return SetParametersResult(successful=False, reason=str(err))
+    changes = {name: value.tolist() for name, value in checked}
+    reason = validate(changes) if validate is not None and changes else None
+    if reason:
+        reason = f"outside the run's guarantees: {reason}"
+        node.get_logger().warning(f"refused {', '.join(changes)}: {reason}")
+        return SetParametersResult(successful=False, reason=reason)
     for name, value in checked:
         gains.set(name, value)
         node.get_logger().info(f"{name} = {value.tolist()} from the next step on")
+    if accepted is not None and changes:
+        accepted(changes)
     return SetParametersResult(successful=True)
 
 
@@ -91,12 +101,16 @@ def declare_spec(node: Node, name: str, value, description: str) -> None:
         raise ValueError(f"parameter {name} = {given!r}: the run spec sets {value!r}; drop the override")
 
 
-def spec_section(node: Node, key: str):
-    """Section `key` of the run spec named by the read-only parameter `spec_file`."""
+def read_spec(node: Node) -> dict:
+    """The run spec named by the read-only parameter `spec_file` (its JSON form, by section)."""
     path = declare_config(node, "spec_file", "", "the run spec (JSON) the launcher resolved from the scenario")
     if not path:
         raise ValueError("parameter spec_file: not set (start the graph with launch.sh)")
-    data = read_json(path)
-    if key not in data:
-        raise ValueError(f"spec file {path}: no section {key!r}")
-    return data[key]
+    return read_json(path)
+
+
+def section(spec: dict, key: str):
+    """Section `key` of a run spec read by `read_spec`; ValueError if it has none."""
+    if key not in spec:
+        raise ValueError(f"the run spec has no section {key!r}")
+    return spec[key]

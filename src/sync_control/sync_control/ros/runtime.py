@@ -3,8 +3,9 @@
 Every node publishes a latched sync_msgs/NodeStatus on `<node>/status`. It reports READY once its
 publishers have matched every subscriber the run needs (reliable volatile writers deliver only to
 readers they have matched, so this is what makes the first lockstep step safe), and it exits when
-the sim reports DONE or FAILED. Timers run on the steady clock: with use_sim_time a ROS timer
-would not fire before the first /clock.
+the sim reports DONE or FAILED. Its final status also goes to the file named by the parameter
+`status_file` (the launcher's, to name the cause of a failed run). Timers run on the steady
+clock: with use_sim_time a ROS timer would not fire before the first /clock.
 """
 from __future__ import annotations
 
@@ -13,6 +14,9 @@ import signal
 import sys
 import threading
 from collections.abc import Callable
+from pathlib import Path
+
+import yaml
 
 import rclpy
 from rclpy.clock import Clock, ClockType
@@ -27,6 +31,7 @@ from .qos import LATCHED
 
 
 CLEANUP_TIMEOUT_S = 3.0
+STATE_NAMES = {getattr(NodeStatus, n): n for n in ("STARTING", "READY", "RUNNING", "DEGRADED", "DONE", "FAILED")}
 
 
 class GraphNode(Node):
@@ -36,16 +41,18 @@ class GraphNode(Node):
         super().__init__(name, **kwargs)
         self.declare_parameter("expect_recorder", False)
         self.expect_recorder = bool(self.get_parameter("expect_recorder").value)
+        self.status_file = str(self.declare_parameter("status_file", "").value)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
-        self.state = NodeStatus.STARTING
+        self.state, self.detail = None, ""
         self._status_pub = self.create_publisher(NodeStatus, status_topic(self.get_fully_qualified_name()), LATCHED)
         self.set_status(NodeStatus.STARTING)
 
     def set_status(self, state: int, detail: str = "", t_ns: int = 0) -> None:
-        if state == self.state and state != NodeStatus.STARTING and not detail:
+        """Publish the node's status when it changes (state or detail)."""
+        if state == self.state and detail == self.detail:
             return
-        self.state = state
+        self.state, self.detail = state, detail
         msg = NodeStatus(node=self.get_fully_qualified_name(), state=state, detail=detail)
         msg.header.stamp = time_msg(t_ns)
         self._status_pub.publish(msg)
@@ -60,6 +67,10 @@ class GraphNode(Node):
                 (self.get_logger().error if code else self.get_logger().info)(detail)
             self.set_status(state, detail)
             self.exit_code = code
+            if self.status_file:
+                Path(self.status_file).write_text(yaml.safe_dump(
+                    {"node": self.get_fully_qualified_name(), "state": STATE_NAMES.get(state, str(state)),
+                     "detail": detail, "exit_code": code}))
 
     def follow_sim(self) -> None:
         """Exit when the sim reports DONE (code 0) or FAILED (code 1)."""

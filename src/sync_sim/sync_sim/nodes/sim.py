@@ -6,6 +6,9 @@ command for step k is in, integrate to k+1, repeat; a missing command fails the 
 timer integrates one period at a time with the newest command of each agent (held otherwise).
 The sim is the time source, so it does not itself use sim time. Each arm's URDF is latched once on
 /agent_<i>/robot_description (std_msgs/String), so robot_state_publisher and RViz can show it.
+A plant state that stops being finite fails the run ("diverged at step k: ..."); in realtime, the
+age of the commands it integrates is watched against the largest command delay the start check
+found stable (DEGRADED while too many are older).
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, robot_description_topic,
                                     state_topic, status_topic)
-from sync_control.ros.params import declare_spec, spec_section
+from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 from sync_sim.plants import PlantSet, SimSpec
@@ -31,7 +34,8 @@ STARTUP_TIMEOUT_S = 60.0
 class SimNode(GraphNode):
     def __init__(self):
         super().__init__("sim")
-        spec = from_data(SimSpec, spec_section(self, "sim"))
+        self.run_spec = read_spec(self)
+        spec = from_data(SimSpec, section(self.run_spec, "sim"))
         declare_spec(self, "dt_ns", spec.dt_ns, "control period (ns)")
         declare_spec(self, "steps", spec.steps, "number of control steps of the run")
         declare_spec(self, "mode", spec.mode, "lockstep or realtime")
@@ -58,6 +62,9 @@ class SimNode(GraphNode):
         for name in self.waiting_for:
             self.create_subscription(NodeStatus, status_topic(name), self.on_status, LATCHED)
         self.commands = [np.zeros(p.n_dof) for p in self.plants.plants]
+        self.command_steps = [0] * self.n
+        self.delay_limit, self.delay_fraction = spec.command_delay_limit, spec.delay_fraction
+        self.late = np.zeros(spec.delay_window_steps, dtype=bool)
         self.answered = [False] * self.n
         self.k = 0
         self.started = self.steady.now()
@@ -111,13 +118,19 @@ class SimNode(GraphNode):
         if self.lockstep and convert.stamp_ns(msg.header.stamp) != self.k * self.dt_ns:
             return
         self.commands[i - 1] = effort
+        self.command_steps[i - 1] = convert.stamp_ns(msg.header.stamp) // self.dt_ns
         self.answered[i - 1] = True
         if self.lockstep and all(self.answered):
             self.answered = [False] * self.n
             self.advance()
 
     def advance(self) -> None:
+        if self.delay_limit is not None and not self.lockstep:
+            self.watch_delay()
         self.plants.step(step_time(self.k, self.dt_ns), self.dt, self.commands)
+        reason = self.plants.diverged(self.k)
+        if reason:
+            return self.finish(1, NodeStatus.FAILED, reason)
         self.k += 1
         self.last_progress = self.steady.now()
         if self.k >= self.steps:
@@ -126,6 +139,18 @@ class SimNode(GraphNode):
                                             f"({self.steps / seconds:.0f} steps/s)")
         else:
             self.publish_step()
+
+    def watch_delay(self) -> None:
+        """Realtime: how old the commands integrated now are, against the checked limit."""
+        age = self.k - min(self.command_steps)
+        self.late[self.k % self.late.size] = age > self.delay_limit
+        fraction = float(self.late[:min(self.k + 1, self.late.size)].mean())
+        if fraction > self.delay_fraction:
+            self.set_status(NodeStatus.DEGRADED, f"commands older than the {self.delay_limit} step(s) the loop is "
+                                                 f"checked stable for, on more than {self.delay_fraction:.0%} of the "
+                                                 f"last {self.late.size} steps (outside its guarantees)")
+        elif self.state == NodeStatus.DEGRADED:
+            self.set_status(NodeStatus.RUNNING)
 
     def realtime_tick(self) -> None:
         if self.exit_code is None:

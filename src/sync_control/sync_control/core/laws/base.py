@@ -69,6 +69,9 @@ class SynchronizationLaw(ABC):
     parameters: ClassVar[tuple[ParameterSpec, ...]]
     # Laws that need the plant model and the control period take keyword arguments dt and model.
     uses_model: ClassVar[bool] = False
+    # The gain that weighs the coupling (alpha in Ch.3, beta in Ch.4-5), whose largest stable value
+    # the sampled-loop check reports.
+    coupling_gain: ClassVar[str | None] = None
 
     def __init__(self, index: int, topology: Topology, n_dof: int = 1, gains: dict | None = None):
         self.index = index
@@ -95,6 +98,45 @@ class SynchronizationLaw(ABC):
     def update(self, state: LawState, effort: Effort) -> LawState:
         """The state for step k+1, from the state of step k and that step's effort."""
         return state
+
+    @classmethod
+    def conditions(cls, context) -> list:
+        """The conditions of this law's theorem over the ring, evaluated in a
+        `guarantees.ConditionContext` (every agent's law, plant bounds, c along the plan)."""
+        return []
+
+    def linearizable(self) -> "SynchronizationLaw":
+        """This law as the sampled-loop check linearizes it: terms with zero slope almost everywhere
+        (a sign function) left out, since central differences across their jump would be wrong."""
+        return self
+
+    @property
+    def regressor(self):
+        """The law's model regressor (`core.regressors`), None for a law without a plant model."""
+        return None
+
+    def task_inertia(self, inertia: np.ndarray, own: AgentState) -> np.ndarray:
+        """The plant's inertia (joint space) in the space the law's sliding variable lives in; here x = q."""
+        return inertia
+
+    def equilibrium_state(self, plant_theta: np.ndarray | None = None) -> LawState:
+        """The law state of the loop at rest on its plan (e = 0): what the sampled-loop check
+        linearizes about. `plant_theta` is the plant's own parameter vector in the law's model, if
+        it has one (an adaptive estimate at equilibrium equals it)."""
+        return self.initial_state()
+
+    def nominal_state(self, desired: Desired, near: AgentState) -> AgentState:
+        """The agent's state on its desired motion (e = 0, e' = 0), on the branch of `near`: the
+        operating point the sampled-loop check linearizes about. Here x = q."""
+        return AgentState(q=np.array(desired.x, dtype=float), v=np.array(desired.x_dot, dtype=float))
+
+    def ring_invariants(self) -> list[np.ndarray]:
+        """Directions d in the law state whose ring sum, sum_i d . s_i, no step changes."""
+        return []
+
+    def model_covers(self) -> frozenset[str]:
+        """The kinds of plant terms (`guarantees.PlantBounds.outside`) this law's model accounts for."""
+        return frozenset()
 
 
 LAWS: dict[str, type[SynchronizationLaw]] = {}

@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..conditions import Condition
 from ..params import ParameterSpec
 from ..regressors import REGRESSORS, Regressor, true_theta
 from ..signals import AgentState, Desired, SyncSignal, weighted_errors
@@ -296,6 +297,45 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         """theta after step k (the model-based law keeps the true theta)."""
         return theta
 
+    theorem = "Theorem 4.1"
+    coupling_gain = "beta"
+
+    @classmethod
+    def conditions(cls, context) -> list[Condition]:
+        """beta, Lambda, K_eps equal on every agent (the proof sums over the ring), Lambda > 0, and
+        lambda_min(K_r,i) >= lambda_max(H_i (d/dt c_i^-1) c_i) along the plan, with H_i the plant's
+        inertia in the space of c^-1 r (PlantBounds.task_inertia_rate)."""
+        laws, out = context.laws, []
+        for name in ("beta", "lam", "k_eps"):
+            values = np.array([getattr(law.gains, name) for law in laws])
+            out.append(Condition(cls.theorem, f"{name} equal on every agent: 0 >= its spread", None, 0.0,
+                                 float(values.max() - values.min()), uniform=True))
+        out.append(Condition(cls.theorem, "Lambda > 0", None, min(float(law.gains.lam.min()) for law in laws), 0.0,
+                             strict=True))
+        for i, (law, b) in enumerate(zip(laws, context.check.bounds), start=1):
+            out.append(Condition(cls.theorem, "lambda_min(K_r) >= lambda_max(H (d/dt c^-1) c) along the plan", i,
+                                 float(law.gains.k_r.min()), b.task_inertia_rate))
+        return out
+
+    @property
+    def regressor(self) -> Regressor:
+        return self.model.regressor
+
+    def task_inertia(self, inertia: np.ndarray, own: AgentState) -> np.ndarray:
+        """J^-T H_q J^-1 for a Cartesian task (H_q in joint space), H_q itself in joint space."""
+        inverse = self.model.task.update(own.q, own.v).inverse
+        return inertia if inverse is None else inverse.T @ inertia @ inverse
+
+    def nominal_state(self, desired: Desired, near: AgentState) -> AgentState:
+        """q, q' with the task map's x(q) = x^d and x' = x^d' (inverse kinematics from `near`)."""
+        q, v = self.model.task.nominal(desired.x, desired.x_dot, near.q)
+        return AgentState(q=q, v=v)
+
+    def ring_invariants(self) -> list[np.ndarray]:
+        """The ring's integrals sum to zero at every step (sum_i (eps_i - eps_{i-1}) = 0), as the
+        proof needs: each DOF's summed integral is conserved."""
+        return list(np.eye(self.n_dof))
+
 
 @register_law
 class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
@@ -306,6 +346,24 @@ class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
 
     name = "adaptive_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R, GAMMA)
+    theorem = "Theorem 5.1"
+
+    @classmethod
+    def conditions(cls, context) -> list[Condition]:
+        """Theorem 4.1's, and Gamma_i = gamma_i I > 0 (the Lyapunov function holds Gamma^-1)."""
+        return super().conditions(context) + [
+            Condition(cls.theorem, "Gamma > 0", i, float(law.gains.gamma[0]), 0.0, strict=True)
+            for i, law in enumerate(context.laws, start=1)]
+
+    def model_covers(self) -> frozenset[str]:
+        """A payload changes the arm's parameters, which the estimate adapts to."""
+        return frozenset({"payload"})
+
+    def equilibrium_state(self, plant_theta=None):
+        """Integrals zero and theta_hat = the plant's theta: only there is e = 0 a rest point."""
+        state = self.initial_state()
+        return state if plant_theta is None else SynchronizationState(integral=state.integral,
+                                                                     theta=np.array(plant_theta, dtype=float))
 
     def adapt(self, theta, terms):
         theta = theta + (self.dt * self.gains.gamma[0]) * (terms.y.T @ terms.s_joint)

@@ -4,11 +4,13 @@ Each uses only its successor's data: eps_i = w_i - w_{i+1} (3.10), from `Topolog
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import ParameterSpec
+from ..conditions import Condition
+from ..params import Gains, ParameterSpec
 from ..signals import SyncSignal, tracking_errors, weighted_errors
 from ..topology import Topology
 from .base import Effort, LawState, SynchronizationLaw, register_law
@@ -103,6 +105,35 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
     def update(self, state, effort):
         return DampingSolveState(successor_y=effort.terms)
 
+    coupling_gain = "alpha"
+
+    @classmethod
+    def conditions(cls, context) -> list[Condition]:
+        """Theorem 3.1: (I + alpha T) positive (its symmetric part positive definite, so invertible)
+        for every c along the plan, with alpha = diag(alpha_i) and c_i as they are (unequal c or
+        alpha_i are where it can fail); T constant (c' = 0: the Ch.3 laws have no c' terms, book
+        §3.6); and lambda_min(K_e) >= ||alpha T (H'/2 - C)|| with the plants' viscous C (H constant
+        on an axis, so H' = 0), per DOF."""
+        laws, check, top = context.laws, context.check, context.topology
+        coupling, rate = np.asarray(check.coupling), np.asarray(check.coupling_rate)
+        out = []
+        for d in range(laws[0].n_dof):
+            tag = f" (DOF {d + 1})" if laws[0].n_dof > 1 else ""
+            alpha = np.diag([law.gains.alpha[d] for law in laws])
+            viscous = np.diag([b.viscous_max[d] for b in check.bounds])
+            positive, coupling_norm = np.inf, 0.0
+            for c in coupling[:, :, d]:
+                m = np.eye(top.n) + alpha @ top.sync_matrix(c)
+                positive = min(positive, float(np.linalg.eigvalsh(0.5 * (m + m.T)).min()))
+                coupling_norm = max(coupling_norm, float(np.linalg.norm(alpha @ top.sync_matrix(c) @ viscous, 2)))
+            out.append(Condition("Theorem 3.1", f"(I + alpha T) positive: lambda_min of its symmetric part{tag}",
+                                 None, positive, 0.0, strict=True))
+            out.append(Condition("Theorem 3.1", f"T constant: 0 >= max |c_i'| along the plan{tag}", None, 0.0,
+                                 float(np.abs(rate[:, :, d]).max()) if rate.size else 0.0))
+            out.append(Condition("Theorem 3.1", f"lambda_min(K_e) >= ||alpha T (H'/2 - C)||{tag}", None,
+                                 min(law.gains.k_e[d] for law in laws), coupling_norm))
+        return out
+
 
 @register_law
 class SynchronousTrackingLaw(SetpointSynchronizationLaw):
@@ -125,6 +156,34 @@ class SynchronousTrackingLaw(SetpointSynchronizationLaw):
         width = g.robust_width
         sgn = np.where(width > 0.0, np.tanh(e_big_dot / np.where(width > 0.0, width, 1.0)), np.sign(e_big_dot))
         return Effort(tau + g.k_h * desired.x_ddot + g.k_c * desired.x_dot + k_n * sgn, successor_y)
+
+    @classmethod
+    def conditions(cls, context) -> list[Condition]:
+        """Theorem 3.1's, and Theorem 3.2's robust bounds Delta_H >= |K_H - H_i| and
+        Delta_C >= |K_C - C_i| over each plant's range of H and C (per agent and DOF)."""
+        out = super().conditions(context)
+        for i, (law, b) in enumerate(zip(context.laws, context.check.bounds), start=1):
+            g = law.gains
+            for d in range(law.n_dof):
+                tag = f" (DOF {d + 1})" if law.n_dof > 1 else ""
+                h = max(abs(g.k_h[d] - b.inertia_min[d]), abs(g.k_h[d] - b.inertia_max[d]))
+                c = max(abs(g.k_c[d] - b.viscous_min[d]), abs(g.k_c[d] - b.viscous_max[d]))
+                out.append(Condition("Theorem 3.2", f"Delta_H >= |K_H - H_i|{tag}", i, g.delta_h[d], h))
+                out.append(Condition("Theorem 3.2", f"Delta_C >= |K_C - C_i|{tag}", i, g.delta_c[d], c))
+        return out
+
+    def linearizable(self):
+        """Without the sign(E') term (where robust_width = 0): its slope is zero almost everywhere."""
+        width = self.gains.robust_width
+        if np.all(width > 0.0):
+            return self
+        clone = copy.copy(self)
+        values = self.gains.as_dict()
+        for name in ("delta_h", "delta_c"):
+            values[name] = np.where(width > 0.0, getattr(self.gains, name), 0.0).tolist()
+        clone.gains = Gains(self.parameters, self.n_dof, values if self.n_dof > 1 else
+                            {k: v[0] for k, v in values.items()})
+        return clone
 
 
 @register_law

@@ -1,0 +1,463 @@
+"""Whether a run is inside its guarantees: the theorems' conditions and the sampled loop's stability.
+
+Two checks, both from the same law code the agents run:
+
+1. **Conditions.** Each law class declares the conditions of its theorem (`conditions`), evaluated
+   with the gains of every agent and with plant bounds taken from the plant models over the run's
+   path (`PlantBounds`) and the coupling c, c' along the plan (`CheckSpec.coupling`).
+2. **The sampled loop.** The theorems are continuous-time; the graph is a sampled loop with a
+   one-step exchange and, in realtime, delays. `closed_loop` linearizes plants + laws + ring exchange
+   (+ steps of delay on neighbour data and on commands) about operating points along the run:
+   the plants' exact one-period Jacobians (`CheckSpec.points`, from `PlantSet.linearize`) and the
+   laws' Jacobians by central differences of `signal`/`effort`/`update` (exact to round-off for
+   the linear Ch.3 laws). A point is stable when no eigenvalue leaves the unit circle by more than
+   `NEUTRAL`; eigenvalues within NEUTRAL of it are neutral modes the theorems allow (the ring's
+   summed integrals, which the proofs keep at zero, are taken out exactly; parameter estimates
+   without excitation stay where they are).
+
+Discontinuous terms (sign(E') in (3.26)) have zero slope almost everywhere and leave the
+linearization (`SynchronizationLaw.linearizable`); saturation is not linearized either (a saturated
+drive has no feedback): the run-time watch (`core.monitor`) reports what they do.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .conditions import Condition
+from .laws import SynchronizationLaw
+from .signals import AgentState, Desired, SyncSignal
+from .specs import AgentSpec, build_stepper, freeze, thaw
+from .topology import Topology
+
+NEUTRAL = 1e-6
+
+
+@dataclass(frozen=True)
+class PlantBounds:
+    """One agent's plant over the run's path, per DOF: the range of its inertia's diagonal, its
+    viscous coefficient, the largest lambda_max(sym(H_s diag(-c'/c))) in the law's task space
+    (Theorems 4.1, 5.1), and the plant terms (by kind) that the theorems' plant models leave out."""
+
+    inertia_min: tuple[float, ...]
+    inertia_max: tuple[float, ...]
+    viscous_min: tuple[float, ...]
+    viscous_max: tuple[float, ...]
+    outside: Mapping = field(default_factory=dict)
+    task_inertia_rate: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "outside", freeze(self.outside))
+
+
+@dataclass(frozen=True)
+class AgentPoint:
+    """One agent at an operating point: state, law state (`LawState.vector`), desired motion
+    (x, x_dot, x_ddot, c, c_dot, c_ddot) and its plant's one-period Jacobians Phi, Gamma."""
+
+    q: tuple[float, ...]
+    v: tuple[float, ...]
+    law_state: tuple[float, ...]
+    desired: tuple[tuple[float, ...], ...]
+    phi: tuple[tuple[float, ...], ...]
+    gamma: tuple[tuple[float, ...], ...]
+
+    def __post_init__(self) -> None:
+        for name in ("q", "v", "law_state", "desired", "phi", "gamma"):
+            object.__setattr__(self, name, freeze(np.asarray(getattr(self, name), dtype=float)))
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """All agents at step k of the in-process run."""
+
+    k: int
+    agents: tuple[AgentPoint, ...]
+
+
+@dataclass(frozen=True)
+class CheckSpec:
+    """What the checks need besides the laws: operating points, plant bounds, c and c' along the
+    plan (samples x agents x DOF), the delays the run must tolerate (steps: neighbour data, and
+    commands, both 0 in lockstep), how far the delay scans go, and how the in-process run of the
+    scenario ended (None: it finished)."""
+
+    points: tuple[OperatingPoint, ...]
+    bounds: tuple[PlantBounds, ...]
+    coupling: tuple[tuple[tuple[float, ...], ...], ...]
+    coupling_rate: tuple[tuple[tuple[float, ...], ...], ...]
+    neighbour_delay_steps: int = 0
+    command_delay_steps: int = 0
+    max_delay_steps: int = 4
+    reference_failure: str | None = None
+    reference_steps: int = 0
+    # The scenario's allow_unproven: violations that start with one of these may stand ("" allows all).
+    allow_unproven: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "coupling", freeze(np.asarray(self.coupling, dtype=float)))
+        object.__setattr__(self, "coupling_rate", freeze(np.asarray(self.coupling_rate, dtype=float)))
+        object.__setattr__(self, "allow_unproven", tuple(self.allow_unproven))
+
+    @property
+    def delays(self) -> tuple[int, int]:
+        return self.neighbour_delay_steps, self.command_delay_steps
+
+    def allowed(self, violation: str) -> bool:
+        """Whether the scenario's allow_unproven lets `violation` stand."""
+        return any(violation.startswith(prefix) for prefix in self.allow_unproven)
+
+
+@dataclass(frozen=True)
+class SampledMargin:
+    """The sampled loop with `delays` (neighbour data, commands; steps): the largest |eigenvalue|
+    outside the neutral band over the points (`rho`, at step `k`), how many points had an
+    eigenvalue beyond 1 + NEUTRAL, and the neutral modes' count at the worst point."""
+
+    delays: tuple[int, int]
+    rho: float
+    k: int
+    unstable_points: int
+    points: int
+    neutral: int
+
+    @property
+    def stable(self) -> bool:
+        return self.unstable_points == 0
+
+    def describe(self) -> str:
+        verdict = "stable" if self.stable else f"UNSTABLE at {self.unstable_points} of {self.points} points"
+        neutral = f", {self.neutral} neutral mode(s)" if self.neutral else ""
+        delay = "" if self.delays == (0, 0) else (f", neighbour data {self.delays[0]} and commands "
+                                                  f"{self.delays[1]} step(s) old")
+        return (f"sampled loop{delay}: spectral radius {self.rho:.6f} "
+                f"(worst at step {self.k}{neutral}): {verdict}")
+
+
+def _signal_vector(s: SyncSignal) -> np.ndarray:
+    return np.concatenate((s.e, s.w, s.w_dot, s.z))
+
+
+def _signal_from(vec: np.ndarray, n: int, nz: int) -> SyncSignal:
+    return SyncSignal(e=vec[:n], w=vec[n:2 * n], w_dot=vec[2 * n:3 * n], z=vec[3 * n:3 * n + nz])
+
+
+def _desired(values) -> Desired:
+    x, x_dot, x_ddot, c, c_dot, c_ddot = (np.array(v, dtype=float) for v in values)
+    return Desired(x=x, x_dot=x_dot, x_ddot=x_ddot, c=c, c_dot=c_dot, c_ddot=c_ddot)
+
+
+class _Agent:
+    """One agent's law at one operating point as functions of vectors, for central differences."""
+
+    def __init__(self, law: SynchronizationLaw, point: AgentPoint):
+        self.law = law.linearizable()
+        self.m = law.n_dof
+        self.template = law.initial_state()
+        self.desired = _desired(point.desired)
+        self.x0 = np.concatenate((point.q, point.v, point.law_state))
+        self.nz = self.signal(self.x0).z.size
+
+    def split(self, x: np.ndarray):
+        m = self.m
+        return AgentState(q=x[:m].copy(), v=x[m:2 * m].copy()), self.template.from_vector(x[2 * m:])
+
+    def signal(self, x: np.ndarray) -> SyncSignal:
+        own, state = self.split(x)
+        return self.law.signal(state, own, self.desired)
+
+    def step(self, x: np.ndarray, pred: SyncSignal | None, succ: SyncSignal | None) -> np.ndarray:
+        """[tau; next law state] from this agent's x and its neighbours' signals."""
+        own, state = self.split(x)
+        sig = self.law.signal(state, own, self.desired)
+        effort = self.law.effort(state, own, self.desired, sig, pred, succ)
+        return np.concatenate((effort.tau, self.law.update(state, effort).vector()))
+
+
+def _jacobian(f, x0: np.ndarray) -> np.ndarray:
+    """Central differences of f at x0, step 1e-6 relative (floor 1e-6)."""
+    columns = []
+    for j in range(x0.size):
+        h = 1e-6 * max(1.0, abs(x0[j]))
+        up, down = x0.copy(), x0.copy()
+        up[j] += h
+        down[j] -= h
+        columns.append((f(up) - f(down)) / (2.0 * h))
+    return np.column_stack(columns) if columns else np.zeros((np.size(f(x0)), 0))
+
+
+def _fingerprint(law: SynchronizationLaw) -> tuple:
+    """What a law's linearization depends on besides the point: its class, gains and period."""
+    return (type(law).__name__, getattr(law, "dt", None),
+            tuple((name, tuple(v)) for name, v in sorted(law.gains.as_dict().items())))
+
+
+def _agent_blocks(agents: list[_Agent], i: int, topology: Topology):
+    """Agent i's (0-based) Jacobians: d sigma_i/d x_i, and of [tau_i; next law state] w.r.t. x_i and
+    each neighbour's signal ({j: block}), by central differences."""
+    a = agents[i]
+    s_jac = _jacobian(lambda x: _signal_vector(a.signal(x)), a.x0)
+    j_p, j_s = topology.predecessor(i + 1), topology.successor(i + 1)
+    # n = 2 on a ring: predecessor and successor are one agent, whose signal enters once.
+    unique = list(dict.fromkeys(j for j in (j_p, j_s) if j is not None))
+    sizes = {j: _signal_vector(agents[j - 1].signal(agents[j - 1].x0)).size for j in unique}
+
+    def f(u):
+        x, rest, vals = u[:a.x0.size], u[a.x0.size:], {}
+        for j in unique:
+            b = agents[j - 1]
+            vals[j], rest = _signal_from(rest[:sizes[j]], b.m, b.nz), rest[sizes[j]:]
+        return a.step(x, vals.get(j_p), vals.get(j_s))
+    u0 = np.concatenate([a.x0] + [_signal_vector(agents[j - 1].signal(agents[j - 1].x0)) for j in unique])
+    jac = _jacobian(f, u0)
+    blocks, col = {}, a.x0.size
+    for j in unique:
+        blocks[j] = jac[:, col:col + sizes[j]]
+        col += sizes[j]
+    return s_jac, jac[:, :a.x0.size], blocks
+
+
+def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: OperatingPoint,
+                delays: tuple[int, int] = (0, 0), cache: dict | None = None) -> np.ndarray:
+    """The linearized closed loop over one period at `point`, with neighbour signals delays[0] and
+    commands delays[1] steps old (`_assemble`); x = every agent's [q; v; law state], sigma = every
+    agent's published signal, tau = every command. With `cache` (a dict kept by the caller), an
+    agent's Jacobians are reused while its own and its neighbours' laws are unchanged, so a live
+    change of one agent's gains relinearizes three agents, not the ring."""
+    agents = [_Agent(law, p) for law, p in zip(laws, point.agents)]
+    prints = [_fingerprint(law) for law in laws]
+    x_size = [a.x0.size for a in agents]
+    x_at = np.concatenate(([0], np.cumsum(x_size)))
+    s_size = [_signal_vector(a.signal(a.x0)).size for a in agents]
+    s_at = np.concatenate(([0], np.cumsum(s_size)))
+    m_at = np.concatenate(([0], np.cumsum([a.m for a in agents])))
+    nx, ns, nt = x_at[-1], s_at[-1], m_at[-1]
+    S = np.zeros((ns, nx))       # sigma = S x
+    Tx = np.zeros((nt, nx))      # tau = Tx x + Tn sigma_used
+    Tn = np.zeros((nt, ns))
+    Ux = np.zeros((nx, nx))      # next law state (in x's layout) = Ux x + Un sigma_used
+    Un = np.zeros((nx, ns))
+    plant = np.zeros((nx, nx))   # next [q; v] (in x's layout) = plant x + Gamma tau_applied
+    gamma = np.zeros((nx, nt))
+    for i, a in enumerate(agents):
+        xi, m = slice(x_at[i], x_at[i + 1]), a.m
+        key = (id(point), i, prints[i], tuple(prints[j - 1] for j in topology.neighbours(i + 1)))
+        blocks = cache.get(key) if cache is not None else None
+        if blocks is None:
+            blocks = _agent_blocks(agents, i, topology)
+            if cache is not None:
+                cache[key] = blocks
+        s_jac, x_jac, neighbour_jac = blocks
+        S[s_at[i]:s_at[i + 1], xi] = s_jac
+        law_rows = slice(x_at[i] + 2 * m, x_at[i + 1])
+        Tx[m_at[i]:m_at[i + 1], xi] = x_jac[:m]
+        Ux[law_rows, xi] = x_jac[m:]
+        for j, jac in neighbour_jac.items():
+            Tn[m_at[i]:m_at[i + 1], s_at[j - 1]:s_at[j]] += jac[:m]
+            Un[law_rows, s_at[j - 1]:s_at[j]] += jac[m:]
+        phi, g = np.array(point.agents[i].phi), np.array(point.agents[i].gamma)
+        plant_rows = slice(x_at[i], x_at[i] + 2 * m)
+        plant[plant_rows, x_at[i]:x_at[i] + 2 * m] = phi
+        gamma[plant_rows, m_at[i]:m_at[i + 1]] = g
+    return _assemble(S, Tx, Tn, Ux, Un, plant, gamma, *delays)
+
+
+def _assemble(S, Tx, Tn, Ux, Un, plant, gamma, neighbour_delay: int, command_delay: int) -> np.ndarray:
+    """Z(k+1) = A Z(k) with Z = [x(k); sigma(k-1..k-dn); tau(k-1..k-dc)]: each agent uses its
+    neighbours' signals of k - dn, and the plants get the commands of k - dc."""
+    nx, ns, nt = S.shape[1], S.shape[0], Tx.shape[0]
+    dn, dc = neighbour_delay, command_delay
+    size = nx + dn * ns + dc * nt
+    A = np.zeros((size, size))
+    # sigma_used = S x (dn = 0) or the buffered sigma(k - dn); likewise tau_applied.
+    sig_used = np.zeros((ns, size))
+    if dn == 0:
+        sig_used[:, :nx] = S
+    else:
+        sig_used[:, nx + (dn - 1) * ns:nx + dn * ns] = np.eye(ns)
+    tau_now = Tx @ np.eye(nx, size) + Tn @ sig_used
+    tau_applied = tau_now if dc == 0 else np.eye(nt, size, nx + dn * ns + (dc - 1) * nt)
+    A[:nx] = (plant + Ux) @ np.eye(nx, size) + Un @ sig_used + gamma @ tau_applied
+    if dn:
+        A[nx:nx + ns, :nx] = S
+        for j in range(1, dn):
+            A[nx + j * ns:nx + (j + 1) * ns, nx + (j - 1) * ns:nx + j * ns] = np.eye(ns)
+    if dc:
+        start = nx + dn * ns
+        A[start:start + nt] = tau_now
+        for j in range(1, dc):
+            A[start + j * nt:start + (j + 1) * nt, start + (j - 1) * nt:start + j * nt] = np.eye(nt)
+    return A
+
+
+def _invariants(laws: list[SynchronizationLaw], size: int) -> np.ndarray:
+    """Row vectors l with l A = l that the laws declare (the ring's summed integrals), in Z's layout."""
+    rows = []
+    offsets = np.cumsum([0] + [2 * law.n_dof + law.initial_state().vector().size for law in laws])
+    for direction in laws[0].ring_invariants():
+        row = np.zeros(size)
+        for law, start in zip(laws, offsets):
+            row[start + 2 * law.n_dof:start + 2 * law.n_dof + direction.size] = direction
+        rows.append(row)
+    return np.array(rows).reshape(len(rows), size)
+
+
+def point_spectrum(laws, topology, point, delays: tuple[int, int] = (0, 0), cache: dict | None = None) -> np.ndarray:
+    """|eigenvalues| of the closed loop at `point`, the conserved directions the laws declare taken out."""
+    A = closed_loop(laws, topology, point, delays, cache)
+    rows = _invariants(laws, A.shape[0])
+    scale = 1e-7 * max(1.0, float(np.abs(A).max()))
+    rows = rows[[float(np.abs(r @ A - r).max()) <= scale for r in rows]] if rows.size else rows
+    if rows.size:
+        # The complement of the conserved directions is invariant under A (l A = l); restrict to it.
+        basis = np.linalg.svd(rows)[2][rows.shape[0]:].T
+        A = basis.T @ A @ basis
+    return np.abs(np.linalg.eigvals(A))
+
+
+def sampled_margin(laws: list[SynchronizationLaw], topology: Topology, check: CheckSpec,
+                   delays: tuple[int, int] | None = None, cache: dict | None = None) -> SampledMargin:
+    """The sampled loop's stability over every operating point of `check` (at its delays by default)."""
+    delays = check.delays if delays is None else delays
+    worst, worst_k, unstable, neutral = 0.0, 0, 0, 0
+    for point in check.points:
+        mags = point_spectrum(laws, topology, point, delays, cache)
+        outside_band = mags[np.abs(mags - 1.0) > NEUTRAL]
+        rho = float(outside_band.max()) if outside_band.size else 0.0
+        unstable += bool(np.any(mags > 1.0 + NEUTRAL))
+        if rho >= worst:
+            worst, worst_k, neutral = rho, point.k, int(np.sum(np.abs(mags - 1.0) <= NEUTRAL))
+    return SampledMargin(delays, worst, worst_k, unstable, len(check.points), neutral)
+
+
+def stable_delays(laws, topology, check: CheckSpec, cache: dict | None = None) -> tuple[int | None, int | None]:
+    """The largest neighbour-data delay (with the run's command delay) and the largest command delay
+    (with the run's neighbour delay), each <= check.max_delay_steps, up to which the loop is stable
+    for every smaller one too; None where even the smallest is unstable."""
+    found = []
+    for vary in (0, 1):
+        best = None
+        for d in range(check.max_delay_steps + 1):
+            delays = list(check.delays)
+            delays[vary] = d
+            if not sampled_margin(laws, topology, check, tuple(delays), cache).stable:
+                break
+            best = d
+        found.append(best)
+    return found[0], found[1]
+
+
+@dataclass
+class CheckReport:
+    """The conditions and the sampled loop of a run, with what is outside the theorems' models."""
+
+    conditions: list[Condition]
+    margin: SampledMargin | None
+    outside: list[str]
+    reference_failure: str | None = None
+    reference_steps: int = 0
+    extra: list[str] = field(default_factory=list)
+    # Realtime: the largest stable neighbour-data and command delays (steps), for the run-time watch.
+    delay_limits: tuple[int | None, int | None] | None = None
+
+    def violations(self) -> list[str]:
+        found = [c.describe() for c in self.conditions if not c.holds]
+        if self.margin is not None and not self.margin.stable:
+            found.append(self.margin.describe())
+        if self.reference_failure:
+            found.append(f"in-process run: {self.reference_failure}")
+        return found
+
+    @property
+    def proven(self) -> bool:
+        return not self.violations()
+
+    def lines(self) -> list[str]:
+        out = ["conditions:"] + [f"  {c.describe()}" for c in self.conditions] + (
+            ["  (this law declares none)"] if not self.conditions else [])
+        if self.margin is not None:
+            out.append(self.margin.describe())
+        if self.reference_failure:
+            out.append(f"in-process run: {self.reference_failure}")
+        elif self.reference_steps:
+            out.append(f"in-process run: {self.reference_steps} steps with the run-time watch on, nothing found")
+        out += self.extra
+        if self.outside:
+            out.append("outside the theorems' plant models (not checked; the run-time watch reports their effects):")
+            out += [f"  {o}" for o in self.outside]
+        verdict = self.violations()
+        out.append("verdict: inside its guarantees" if not verdict else
+                   f"verdict: OUTSIDE its guarantees ({len(verdict)} violation(s))")
+        return out
+
+
+@dataclass
+class ConditionContext:
+    """What a law's conditions are evaluated with: every agent's law, the topology, the check data."""
+
+    laws: list[SynchronizationLaw]
+    topology: Topology
+    check: CheckSpec
+
+
+def check_run(laws: list[SynchronizationLaw], topology: Topology, check: CheckSpec,
+              with_margin: bool = True, cache: dict | None = None) -> CheckReport:
+    """Every condition of the ring's law and (with_margin) the sampled loop at the run's delays."""
+    context = ConditionContext(laws, topology, check)
+    conditions = type(laws[0]).conditions(context)
+    covered = laws[0].model_covers()
+    outside = [f"agent {i}: {text}" for i, b in enumerate(check.bounds, start=1)
+               for kind, text in b.outside.items() if kind not in covered]
+    margin = sampled_margin(laws, topology, check, cache=cache) if with_margin and check.points else None
+    return CheckReport(conditions, margin, outside, check.reference_failure, check.reference_steps)
+
+
+class RingCheck:
+    """The checks of a running ring, for live gain changes: every agent's law (rebuilt from its spec
+    and its accepted gains), the run's CheckSpec and a Jacobian cache."""
+
+    def __init__(self, agents: tuple[AgentSpec, ...], check: CheckSpec, topology: Topology):
+        self.agents, self.check, self.topology = agents, check, topology
+        self.gains = [thaw(a.gains) for a in agents]
+        self.laws = [self._law(i, self.gains[i - 1]) for i in range(1, len(agents) + 1)]
+        self.cache: dict = {}
+        self._current: CheckReport | None = None
+
+    def _law(self, index: int, gains: dict) -> SynchronizationLaw:
+        return build_stepper(dataclasses.replace(self.agents[index - 1], gains=gains)).law
+
+    def report(self, laws: list[SynchronizationLaw] | None = None) -> CheckReport:
+        """The check with `laws`, or with the ring's current laws (kept until a change is accepted)."""
+        if laws is not None:
+            return check_run(laws, self.topology, self.check, cache=self.cache)
+        if self._current is None:
+            self._current = check_run(self.laws, self.topology, self.check, cache=self.cache)
+        return self._current
+
+    def candidate(self, index: int, changes: dict) -> list[SynchronizationLaw]:
+        """Every agent's law with agent `index`'s gains changed (ValueError if a value is refused)."""
+        laws = list(self.laws)
+        laws[index - 1] = self._law(index, {**self.gains[index - 1], **changes})
+        return laws
+
+    def accept(self, index: int, changes: dict) -> None:
+        """Agent `index` now runs with `changes` applied."""
+        self.gains[index - 1] = {**self.gains[index - 1], **changes}
+        self.laws[index - 1] = self._law(index, self.gains[index - 1])
+        self._current = None
+
+    def refusal(self, index: int, changes: dict) -> str | None:
+        """Why a live change of agent `index`'s gains must be refused: the violations it would add
+        (a condition that held breaks, or the sampled loop becomes unstable) that the scenario's
+        allow_unproven does not let stand, conditions only a ring-wide change can meet aside; None
+        if none."""
+        before = self.report()
+        after = self.report(self.candidate(index, changes))
+        broken = {c.key for c in before.conditions if not c.holds}
+        new = [c.describe() for c in after.conditions if not c.holds and not c.uniform and c.key not in broken]
+        if after.margin is not None and not after.margin.stable and (before.margin is None or before.margin.stable):
+            new.append(after.margin.describe())
+        return "; ".join(v for v in new if not self.check.allowed(v)) or None

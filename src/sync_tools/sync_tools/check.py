@@ -1,0 +1,302 @@
+"""The start check of a run (`launch.sh --check`, and before every launch): conditions, sampled loop.
+
+`prepare` collects what the checks need (`guarantees.CheckSpec`): it walks the plan over the check
+horizon for operating points at evenly spaced steps, the plant bounds along it (the inertia's
+diagonal and viscous range from the plant models, the task-space term of Theorems 4.1/5.1 from
+c') and c, c'; and it runs the scenario in-process over the same horizon with every agent's
+run-time watch on. Lockstep graph runs equal the in-process run bit for bit, so a divergence the
+watch names in it is the graph's own, predicted.
+
+An operating point is the loop's equilibrium on its plan at that step: every agent on its
+desired motion (e = 0; inverse kinematics for a Cartesian task, `nominal_state`), the law at rest
+there (`equilibrium_state`: integrals zero, an adaptive estimate equal to the plant's own theta,
+fitted from the plant model), the commands the laws give there, and the plants' exact
+one-period Jacobians about it. That is what the sampled loop's stability means for a tracking
+loop; Jacobians about a transient (e != 0, or estimates that drifted) can have eigenvalues
+outside the unit circle while the errors converge, and inside while the run diverges (a push
+that drives an adaptive estimate to unphysical values), so large-deviation effects are left to
+the in-process run and its watch. `evaluate` checks it with the agents' laws; `margins` (for
+--check) finds the largest stable coupling gain, gain scale and period.
+
+The horizon: the plan's (until x^d rests for good, or one period of a repeated plan) x 1.25 +
+0.1 s, and past the last disturbance, at least 200 steps, at most the run; `check.horizon` sets it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sync_control.core.guarantees import (AgentPoint, CheckReport, CheckSpec, OperatingPoint, PlantBounds,
+                                          check_run, sampled_margin, stable_delays)
+from sync_control.core.laws import LAWS
+from sync_control.core.monitor import LoopMonitor
+from sync_control.core.plan import build_plan
+from sync_control.core.signals import AgentState
+from sync_control.core.specs import build_stepper, thaw
+from sync_sim.plants import PlantSet
+
+from .reference import Diverged, run_reference
+from .scenario import RunSpec
+
+BOUND_SAMPLES = 200
+
+
+class _Stop(Exception):
+    """The run-time watch found the in-process run diverged (the reason is the message)."""
+
+
+@dataclass
+class Snapshot:
+    """An operating point as plain lists: every agent on its plan at step k (q, v), the laws' states
+    at rest there, the desired motion and the laws' commands; enough to linearize it again (at
+    another period too)."""
+
+    k: int
+    t: float
+    q: list
+    v: list
+    law_states: list
+    desired: list
+    efforts: list
+
+
+@dataclass
+class Prepared:
+    """What `prepare` found: the CheckSpec and the snapshots of its points (for `margins`)."""
+
+    check: CheckSpec
+    snapshots: list[Snapshot] = field(default_factory=list)
+
+
+def horizon_steps(spec: RunSpec) -> int:
+    """Steps of the in-process check run (module docstring)."""
+    settings = spec.check_settings
+    if settings.horizon is not None:
+        seconds = settings.horizon
+    else:
+        plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+        ends = [1.25 * plan.horizon + 0.1] + [d["end_s"] + 0.1 for d in spec.sim.disturbances]
+        seconds = max(ends)
+    steps = round(seconds / spec.dt) if math.isfinite(seconds) else spec.steps
+    return min(spec.steps, max(steps, 200))
+
+
+def _point_steps(spec: RunSpec, steps: int) -> set[int]:
+    return {int(k) for k in np.linspace(0, steps - 1, spec.check_settings.points).round()}
+
+
+def _desired_values(d) -> list:
+    return [d.x.tolist(), d.x_dot.tolist(), d.x_ddot.tolist(), d.c.tolist(), d.c_dot.tolist(), d.c_ddot.tolist()]
+
+
+def _points(spec: RunSpec, snapshots: list[Snapshot], dt_ns: int | None = None) -> tuple[OperatingPoint, ...]:
+    """Operating points of the snapshots, the plants linearized over a period of dt_ns (default the run's)."""
+    plants = PlantSet.from_spec(spec.sim)
+    dt = (spec.dt_ns if dt_ns is None else dt_ns) * 1e-9
+    points = []
+    for snap in snapshots:
+        plants.q, plants.v = [np.array(q) for q in snap.q], [np.array(v) for v in snap.v]
+        with np.errstate(all="ignore"):
+            # Disturbances are inputs to the loop, not part of it (a push's J(q)^T f has a geometric
+            # stiffness of its own); what they do is the in-process run's to show.
+            jac = plants.linearize(snap.t, dt, snap.efforts, disturbed=False)
+        points.append(OperatingPoint(snap.k, tuple(
+            AgentPoint(q=snap.q[i], v=snap.v[i], law_state=snap.law_states[i], desired=snap.desired[i],
+                       phi=phi, gamma=gamma) for i, (phi, gamma) in enumerate(jac))))
+    return tuple(points)
+
+
+def _nominal_efforts(laws, states, nominal, desired, topology) -> list:
+    """The commands of the laws with every agent on its desired motion."""
+    signals = [law.signal(s, x, d) for law, s, x, d in zip(laws, states, nominal, desired)]
+    out = []
+    for i, (law, s, x, d) in enumerate(zip(laws, states, nominal, desired), start=1):
+        p, n = topology.predecessor(i), topology.successor(i)
+        out.append(law.effort(s, x, d, signals[i - 1], None if p is None else signals[p - 1],
+                              None if n is None else signals[n - 1]).tau)
+    return out
+
+
+def _along_plan(spec: RunSpec, steps: int):
+    """Snapshots at the point steps, and the nominal paths, c, c' and the coupling-rate term of
+    Theorems 4.1/5.1 at sampled steps: the plan walked step by step, every agent on its desired
+    motion (inverse kinematics seeded at the previous sample, from the initial state)."""
+    plants = PlantSet.from_spec(spec.sim).plants
+    laws = laws_of(spec)
+    plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+    equilibrium = [law.equilibrium_state(p.model.true_parameters(law.regressor) if law.regressor else None)
+                   for law, p in zip(laws, plants)]
+    chosen = _point_steps(spec, steps)
+    stride = max(1, steps // BOUND_SAMPLES)
+    near = [AgentState(q=p.q0, v=p.v0) for p in plants]
+    snapshots, paths, coupling, rate, inertia_rate = [], [[] for _ in plants], [], [], [0.0] * spec.n
+    for k in sorted(chosen | set(range(0, steps, stride))):
+        t = k * spec.dt_ns * 1e-9
+        desired = [plan.desired(i, t) for i in range(1, spec.n + 1)]
+        near = [law.nominal_state(d, x) for law, d, x in zip(laws, desired, near)]
+        if k in chosen:
+            efforts = _nominal_efforts(laws, equilibrium, near, desired, spec.topology)
+            snapshots.append(Snapshot(k, t, [x.q.tolist() for x in near], [x.v.tolist() for x in near],
+                                      [s.vector().tolist() for s in equilibrium], [_desired_values(d) for d in desired],
+                                      efforts))
+        if k % stride == 0:
+            coupling.append([d.c.tolist() for d in desired])
+            rate.append([d.c_dot.tolist() for d in desired])
+            for i, (plant, law, d, x) in enumerate(zip(plants, laws, desired, near)):
+                paths[i].append(x.q)
+                if np.any(d.c_dot):
+                    inertia_rate[i] = max(inertia_rate[i], _task_inertia_rate(plant.model, law, x, d))
+    bounds = tuple(PlantBounds(task_inertia_rate=rate_i, **plant.model.bounds(np.array(path)))
+                   for plant, path, rate_i in zip(plants, paths, inertia_rate))
+    return snapshots, bounds, coupling, rate
+
+
+def _watched_run(spec: RunSpec, steps: int) -> str | None:
+    """The in-process run of `steps` steps with every agent's run-time watch on: why it failed, or None."""
+    monitors = [LoopMonitor(a.monitor) for a in spec.agents]
+    last = [0]
+
+    def on_step(k, t, plants, steppers, desired, results):
+        last[0] = k
+        for i, (monitor, result) in enumerate(zip(monitors, results), start=1):
+            reason = monitor.observe(k, result.tau, result.e)  # as the agent node does
+            if reason:
+                raise _Stop(f"agent {i} {reason}")
+    try:
+        with np.errstate(all="ignore"):
+            run_reference(spec, on_step=on_step, steps=steps)
+    except (_Stop, Diverged) as stop:
+        return str(stop)
+    except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
+        return f"fails at step {last[0] + 1}: {err}"
+    return None
+
+
+def prepare(spec: RunSpec) -> Prepared:
+    """The CheckSpec of a run (module docstring): the plan walked for the operating points and
+    bounds, and the in-process run with the watch on."""
+    steps = horizon_steps(spec)
+    snapshots, bounds, coupling, rate = _along_plan(spec, steps)
+    failure = _watched_run(spec, steps)
+    settings = spec.check_settings
+    check = CheckSpec(points=_points(spec, snapshots), bounds=bounds, coupling=coupling, coupling_rate=rate,
+                      neighbour_delay_steps=settings.neighbour_delay_steps,
+                      command_delay_steps=settings.command_delay_steps, max_delay_steps=settings.max_delay_steps,
+                      reference_failure=failure, reference_steps=steps, allow_unproven=spec.allow_unproven)
+    return Prepared(check, snapshots)
+
+
+def _task_inertia_rate(plant_model, law, state: AgentState, desired) -> float:
+    """lambda_max(sym(H_s diag(-c'/c))) with H_s the inertia in the space of c^-1 r (Theorems 4.1, 5.1)."""
+    m = law.task_inertia(plant_model.inertia(state.q), state) @ np.diag(-desired.c_dot / desired.c)
+    return float(np.linalg.eigvalsh(0.5 * (m + m.T)).max())
+
+
+def laws_of(spec: RunSpec, gains: dict | None = None, dt_ns: int | None = None) -> list:
+    """Every agent's law from the spec, with gains overridden per agent ({index: {name: value}})."""
+    out = []
+    for a in spec.agents:
+        changes = (gains or {}).get(a.index, {})
+        a = dataclasses.replace(a, gains={**thaw(a.gains), **changes}, dt_ns=dt_ns or a.dt_ns)
+        out.append(build_stepper(a).law)
+    return out
+
+
+def evaluate(spec: RunSpec, check: CheckSpec, gains: dict | None = None) -> CheckReport:
+    """The conditions and the sampled loop of the run with its (or the given) gains."""
+    laws, cache = laws_of(spec, gains), {}
+    report = check_run(laws, spec.topology, check, cache=cache)
+    if spec.mode == "realtime":
+        neighbour, command = stable_delays(laws, spec.topology, check, cache)
+        dn, dc = check.delays
+
+        def most(d):
+            return "none" if d is None else f"{d} step(s)"
+        report.extra.append(f"realtime: stable with neighbour data up to {most(neighbour)} old (commands {dc} late) "
+                            f"and commands up to {most(command)} late (neighbour data {dn} old); "
+                            f"scanned to {check.max_delay_steps}")
+        report.delay_limits = (neighbour, command)
+    return report
+
+
+def attach(spec: RunSpec, check: CheckSpec, report: CheckReport) -> RunSpec:
+    """The run spec the nodes start from: the check data for their live checks, the violations the
+    planner reports (an unproven run), and the delay limits of the run-time watch."""
+    neighbour, command = report.delay_limits or (None, None)
+    agents = tuple(dataclasses.replace(a, monitor=dataclasses.replace(a.monitor, delay_limit=neighbour))
+                   for a in spec.agents)
+    return dataclasses.replace(spec, check=check, agents=agents,
+                               planner=dataclasses.replace(spec.planner, unproven=tuple(report.violations())),
+                               sim=dataclasses.replace(spec.sim, command_delay_limit=command))
+
+
+def _largest(stable, start: float, low: float, high: float, iterations: int = 12) -> float | None:
+    """The largest x in [low, high] with stable(x), searching out from `start` and bisecting."""
+    if stable(start):
+        lo, hi = start, None
+        x = start
+        while hi is None:
+            x = min(high, 2.0 * x if x > 0 else 1e-3 * high)
+            if not stable(x):
+                hi = x
+            elif x >= high:
+                return high
+            else:
+                lo = x
+    else:
+        lo, hi = low, start
+        if not stable(lo):
+            return None
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
+    """Largest stable coupling gain (same on every agent), scale of every gain, and period (s)."""
+    check, top = prepared.check, spec.topology
+    if not check.points:
+        return []
+    law_class = LAWS[spec.agents[0].law]
+    out = []
+    name = law_class.coupling_gain
+    if name:
+        spec_range = next(p for p in law_class.parameters if p.name == name)
+        now = {a.index: np.atleast_1d(np.asarray(a.gains[name], dtype=float)) for a in spec.agents}
+        current = float(max(v.max() for v in now.values()))
+
+        def coupling(x):
+            # Every agent's value scaled together (so a normalized alpha_i = alpha / c_i stays so);
+            # from zero, one value on every agent.
+            return {i: {name: (v * (x / current) if current > 0 else np.full_like(v, x)).tolist()}
+                    for i, v in now.items()}
+        found = _largest(lambda x: _stable_gains(spec, check, coupling(x)), current, 0.0, spec_range.high)
+        together = "; the agents' values scaled together" if current > 0 and len({tuple(v) for v in now.values()}) > 1 else ""
+        out.append(f"largest stable {name} (every agent): " + ("none" if found is None else f"{found:.4g}")
+                   + f" (now {current:g}{together})")
+
+    def scaled(s):
+        return {a.index: {g: (np.asarray(v, dtype=float) * s).tolist() for g, v in thaw(a.gains).items()
+                          if g != "robust_width"} for a in spec.agents}
+    found = _largest(lambda s: _stable_gains(spec, check, scaled(s)), 1.0, 0.0, 1e3)
+    out.append("largest stable scale of every gain: " + ("none" if found is None else f"{found:.4g} x"))
+
+    def stable_dt(dt):
+        dt_ns = max(1, round(dt * 1e9))
+        points = _points(spec, prepared.snapshots, dt_ns)
+        return sampled_margin(laws_of(spec, dt_ns=dt_ns), top, dataclasses.replace(check, points=points)).stable
+    found = _largest(stable_dt, spec.dt, 0.0, 100 * spec.dt, iterations=10)
+    out.append("largest stable control period (same gains): " + ("none" if found is None else f"{found * 1e3:.4g} ms")
+               + f" (now {spec.dt * 1e3:g} ms)")
+    return out
+
+
+def _stable_gains(spec, check, gains) -> bool:
+    try:
+        return sampled_margin(laws_of(spec, gains), spec.topology, check).stable
+    except ValueError:  # a scaled gain beyond its range: not a setting the user could make
+        return False
