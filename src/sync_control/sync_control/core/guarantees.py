@@ -7,8 +7,9 @@ Two checks, both from the same law code the agents run:
    path (`PlantBounds`) and the coupling c, c' along the plan (`CheckSpec.coupling`).
 2. **The sampled loop.** The theorems are continuous-time; the graph is a sampled loop with a
    one-step exchange and, in realtime, delays. `closed_loop` linearizes plants + laws + ring exchange
-   (+ steps of delay on neighbour data and on commands) about operating points along the run:
-   the plants' exact one-period Jacobians (`CheckSpec.points`, from `PlantSet.linearize`) and the
+   (+ steps of delay on neighbour data and on commands) about the loop's equilibrium at points along
+   the plan (`sync_tools.check` builds them): the plants' exact one-period Jacobians
+   (`CheckSpec.points`, from `PlantSet.linearize`) and the
    laws' Jacobians by central differences of `signal`/`effort`/`update` (exact to round-off for
    the linear Ch.3 laws). A point is stable when no eigenvalue leaves the unit circle by more than
    `NEUTRAL`; eigenvalues within NEUTRAL of it are neutral modes the theorems allow (the ring's
@@ -72,7 +73,7 @@ class AgentPoint:
 
 @dataclass(frozen=True)
 class OperatingPoint:
-    """All agents at step k of the in-process run."""
+    """All agents at step k of the plan, at the loop's equilibrium there."""
 
     k: int
     agents: tuple[AgentPoint, ...]
