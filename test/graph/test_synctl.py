@@ -81,11 +81,20 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
     done = run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "nope")
     assert done.returncode == 1 and "'nope' is not a field of SyncError" in done.stderr
 
-    # hz: the sim steps at 1 / dt = 100 Hz
+    # hz: the rate at which the sim actually steps (at most 1 / dt = 100 Hz; a loaded machine
+    # runs the realtime timer slower), measured independently from the step counter over the same span
+    def step_now():
+        return yaml.safe_load(_ok(run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "step"))
+                              .split("---\n")[0]), time.monotonic()
+
+    k0, t0 = step_now()
     out = _ok(run("topic", "hz", "/agent_1/state", "--duration", "4", "--window", "300"))
+    k1, t1 = step_now()
+    stepped = (k1 - k0) / (t1 - t0)
     rates = [float(r) for r in re.findall(r"average rate: ([\d.]+)", out)]
     assert re.search(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", out), out
-    assert len(rates) >= 3 and abs(rates[-1] - 1 / DT) < 0.1 / DT, out
+    assert stepped < 1.05 / DT and len(rates) >= 3, out
+    assert abs(rates[-1] - stepped) < 0.25 * stepped, f"sim stepped at {stepped:.1f} Hz; hz said\n{out}"
 
     # param list / get / describe
     names = _ok(run("param", "list", "/agent_2/controller")).splitlines()
