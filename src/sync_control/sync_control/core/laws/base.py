@@ -79,6 +79,23 @@ class SynchronizationLaw(ABC):
         self.n_dof = n_dof
         self.gains = Gains(self.parameters, n_dof, gains)
 
+    @classmethod
+    def resolve_model(cls, config: dict, plant, robot, q0: np.ndarray, x_d0: np.ndarray) -> dict:
+        """The agent's `law.model` mapping with every default explicit (laws with `uses_model`);
+        `plant` is the agent's plant model (its inertia, config), `robot` its Pinocchio model or None,
+        q0 its start and x_d0 the plan's first point. ValueError names the bad field."""
+        raise ValueError(f"law.model: law {cls.name} takes no model")
+
+    @classmethod
+    def build_model(cls, config: dict, robot, n_dof: int):
+        """The model object of a resolved `law.model` mapping (what `__init__` takes as model)."""
+        raise ValueError(f"law.model: law {cls.name} takes no model")
+
+    @classmethod
+    def task_unit(cls, config: dict | None, robot, n_dof: int) -> str | None:
+        """The unit of the law's task coordinates when they are not the plant's state (None: they are)."""
+        return None
+
     def initial_state(self) -> LawState:
         """The state at step 0."""
         return Stateless()

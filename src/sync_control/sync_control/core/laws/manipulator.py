@@ -1,13 +1,7 @@
 """Model-based and adaptive cross-coupled synchronization of manipulators (book Ch.4-5).
 
-Agent i, with w_i = c_i e_i published by every agent (c diagonal, one value per task DOF):
-
-    eps_i = w_i - w_{i+1},  eps_{i-1} = w_{i-1} - w_i                          (4.7/5.7)
-    E_i = c_i e_i + beta Int_0^t (eps_i - eps_{i-1})                          (4.8/5.8)
-    E_i' = c_i' e_i + c_i e_i' + beta (eps_i - eps_{i-1})                     (4.9)
-    u_i = c_i x_id' + c_i' e_i + beta (eps_i - eps_{i-1}) + Lambda E_i        (4.10/5.10)
-    r_i = u_i - c_i x_i' = E_i' + Lambda E_i                                  (4.11/5.11)
-    u_i' = c_i' x_id' + c_i x_id'' + c_i'' e_i + c_i' e_i' + beta (eps_i' - eps_{i-1}') + Lambda E_i'
+Agent i, with w_i = c_i e_i published by every agent (c diagonal, one value per task DOF), forms
+eps_i, E_i, u_i, r_i = u_i - c_i x_i' and u_i' of (4.7)-(4.11) (`sliding.coupled_reference`).
 
 The task-space reference is x'_r = c^-1 u, x''_r = c^-1 (u' - c' x') and c^-1 r = x'_r - x'.
 Model-based cross-coupling (4.12) and adaptive synchronization (4.28-4.31, 5.13-5.16):
@@ -54,8 +48,8 @@ from ..params import ParameterSpec
 from ..regressors import REGRESSORS, Regressor, true_theta
 from ..signals import AgentState, Desired, SyncSignal, weighted_errors
 from ..tasks import TASKS, TaskPoint
-from ..topology import Topology
 from .base import Effort, LawState, SynchronizationLaw, register_law
+from .sliding import coupled_reference
 
 # The book's gains of the 4-arm simulation (Sec 5.5) as defaults.
 BETA = ParameterSpec("beta", 100.0, 0.0, 1e4, "1/s",
@@ -248,6 +242,20 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         # signal() and effort() of a step see the same AgentState; the task map is evaluated once.
         self._seen: tuple[AgentState, TaskPoint] | None = None
 
+    @classmethod
+    def resolve_model(cls, config, plant, robot, q0, x_d0):
+        if not config:
+            raise ValueError(f"law.model: law {cls.name} needs a model (regressor, task, theta)")
+        return resolve_model(config, robot, plant.n_dof, q0, x_d0)
+
+    @classmethod
+    def build_model(cls, config, robot, n_dof):
+        return build_model(config, robot, n_dof)
+
+    @classmethod
+    def task_unit(cls, config, robot, n_dof):
+        return task_map(config, robot, n_dof).unit if config else None
+
     def initial_state(self) -> SynchronizationState:
         return SynchronizationState(integral=np.zeros(self.n_dof), theta=self.model.theta.copy())
 
@@ -268,24 +276,14 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         c, c_dot = desired.c, desired.c_dot
         point = self.task_point(own)
         x_dot = point.x_dot
-        e, w, w_dot = own_signal.e, own_signal.w, own_signal.w_dot
-        e_dot = desired.x_dot - x_dot
-        eps = Topology.eps(w, successor.w if successor is not None else None)
-        d_eps = Topology.laplacian(predecessor.w if predecessor is not None else None, w,
-                                   successor.w if successor is not None else None)
-        d_eps_dot = Topology.laplacian(predecessor.w_dot if predecessor is not None else None, w_dot,
-                                       successor.w_dot if successor is not None else None)
-        big_e = w + g.beta * state.integral
-        big_e_dot = w_dot + g.beta * d_eps
-        u = c * desired.x_dot + c_dot * e + g.beta * d_eps + g.lam * big_e
-        u_dot = (c_dot * desired.x_dot + c * desired.x_ddot + desired.c_ddot * e + c_dot * e_dot
-                 + g.beta * d_eps_dot + g.lam * big_e_dot)
-        x_r_dot = u / c
-        q_r_dot, q_r_ddot = point.joint_reference(x_r_dot, (u_dot - c_dot * x_dot) / c)
+        ref = coupled_reference(g.beta, g.lam, desired, own_signal.e, desired.x_dot - x_dot, own_signal,
+                                state.integral, predecessor, successor)
+        x_r_dot = ref.u / c
+        q_r_dot, q_r_ddot = point.joint_reference(x_r_dot, (ref.u_dot - c_dot * x_dot) / c)
         y = self.model.regressor(own.q, own.v, q_r_dot, q_r_ddot)
         s = x_r_dot - x_dot
-        tau = y @ state.theta + point.to_joint(g.k_r * s + c * g.k_eps * d_eps)
-        return Effort(tau, SynchronizationTerms(y=y, s_joint=q_r_dot - own.v, s=s, eps=eps, d_eps=d_eps))
+        tau = y @ state.theta + point.to_joint(g.k_r * s + c * g.k_eps * ref.d_eps)
+        return Effort(tau, SynchronizationTerms(y=y, s_joint=q_r_dot - own.v, s=s, eps=ref.eps, d_eps=ref.d_eps))
 
     def update(self, state: SynchronizationState, effort: Effort) -> SynchronizationState:
         """Int += dt (eps_i - eps_{i-1}); theta by `adapt` (unchanged in the model-based law)."""
