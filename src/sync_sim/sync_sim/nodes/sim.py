@@ -6,6 +6,9 @@ command for step k is in, integrate to k+1, repeat; a missing command fails the 
 timer integrates one period at a time with the newest command of each agent (held otherwise).
 The sim is the time source, so it does not itself use sim time. Each arm's URDF is latched once on
 /agent_<i>/robot_description (std_msgs/String), so robot_state_publisher and RViz can show it.
+A mobile robot's state also goes out as nav_msgs/Odometry on /agent_<i>/odom. An agent the
+planner abandoned (/ring, from its step on) gets no effort and is not waited for, so the run goes
+on without it (its drives are off: the robot coasts).
 A plant state that stops being finite fails the run ("diverged at step k: ..."); in realtime, the
 age of the commands it integrates is watched against the largest command delay the start check
 found stable (DEGRADED while too many are older).
@@ -16,13 +19,14 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from sync_msgs.msg import NodeStatus
+from nav_msgs.msg import Odometry
+from sync_msgs.msg import NodeStatus, RingStatus
 
 from sync_control.core.specs import from_data
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
-from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, command_topic, controller_node, robot_description_topic,
-                                    state_topic, status_topic)
+from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
+                                    robot_description_topic, state_topic, status_topic)
 from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
@@ -54,6 +58,10 @@ class SimNode(GraphNode):
                 self.description_pubs.append(pub)
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, DATA)
         self.state_pubs = [self.create_publisher(JointState, state_topic(i), DATA) for i in range(1, self.n + 1)]
+        self.odom_pubs = {i: self.create_publisher(Odometry, odom_topic(i), DATA)
+                          for i, plant in enumerate(self.plants.plants, start=1) if plant.spec.kind == "mobile"}
+        self.abandoned_from: dict[int, int] = {}
+        self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
         self.command_subs = [self.create_subscription(JointState, command_topic(i),
                                                       lambda msg, i=i: self.on_command(i, msg), DATA)
                              for i in range(1, self.n + 1)]
@@ -61,7 +69,7 @@ class SimNode(GraphNode):
         self.waiting_for = {controller_node(i) for i in range(1, self.n + 1)} | {PLANNER_NODE}
         for name in self.waiting_for:
             self.create_subscription(NodeStatus, status_topic(name), self.on_status, LATCHED)
-        self.commands = [np.zeros(p.n_dof) for p in self.plants.plants]
+        self.commands = [np.zeros(p.model.n_effort) for p in self.plants.plants]
         self.command_steps = [0] * self.n
         self.delay_limit, self.delay_fraction = spec.command_delay_limit, spec.delay_fraction
         self.late = np.zeros(spec.delay_window_steps, dtype=bool)
@@ -98,7 +106,7 @@ class SimNode(GraphNode):
                 missing = sorted(self.waiting_for - self.ready_nodes)
                 self.finish(1, NodeStatus.FAILED, f"not ready after {STARTUP_TIMEOUT_S:.0f} s: {', '.join(missing) or 'links'}")
         elif self.lockstep and (now - self.last_progress).nanoseconds * 1e-9 > self.timeout_s:
-            missing = [f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok]
+            missing = [f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok and not self.is_abandoned(i)]
             self.finish(1, NodeStatus.FAILED,
                         f"no command for step {self.k} within {self.timeout_s} s from {', '.join(missing)}")
 
@@ -108,10 +116,22 @@ class SimNode(GraphNode):
         for i, pub in enumerate(self.state_pubs):
             pub.publish(convert.state_to_msg(t_ns, self.names[i], self.plants.q[i], self.plants.v[i],
                                              self.plants.applied[i]))
+        for i, pub in self.odom_pubs.items():
+            pub.publish(convert.odom_to_msg(t_ns, convert.FORMATION_FRAME, f"agent_{i}/base_link",
+                                            self.plants.q[i - 1], self.plants.v[i - 1]))
+
+    def on_ring(self, msg: RingStatus) -> None:
+        self.abandoned_from = dict(zip(msg.abandoned, msg.abandoned_from_step))
+        if self.lockstep and self.state == NodeStatus.RUNNING:
+            self.try_advance()
+
+    def is_abandoned(self, i: int) -> bool:
+        """Agent i (1-based) is abandoned as of the current step."""
+        return self.abandoned_from.get(i, self.steps + 1) <= self.k
 
     def on_command(self, i: int, msg: JointState) -> None:
         try:
-            effort = convert.effort_from_msg(msg, self.plants.plants[i - 1].n_dof)
+            effort = convert.effort_from_msg(msg, self.plants.plants[i - 1].model.n_effort)
         except ValueError as err:
             self.get_logger().warning(f"dropped command of agent {i}: {err}", throttle_duration_sec=1.0)
             return
@@ -120,13 +140,26 @@ class SimNode(GraphNode):
         self.commands[i - 1] = effort
         self.command_steps[i - 1] = convert.stamp_ns(msg.header.stamp) // self.dt_ns
         self.answered[i - 1] = True
-        if self.lockstep and all(self.answered):
+        if self.lockstep:
+            self.try_advance()
+
+    def try_advance(self) -> None:
+        """Lockstep: step once every agent not abandoned has answered (abandoned ones get no effort)."""
+        for i in range(1, self.n + 1):
+            if self.is_abandoned(i):
+                self.commands[i - 1][:] = 0.0
+                self.answered[i - 1] = True
+        if all(self.answered):
             self.answered = [False] * self.n
             self.advance()
 
     def advance(self) -> None:
         if self.delay_limit is not None and not self.lockstep:
             self.watch_delay()
+        if not self.lockstep:
+            for i in self.abandoned_from:
+                if self.is_abandoned(i):
+                    self.commands[i - 1][:] = 0.0
         self.plants.step(step_time(self.k, self.dt_ns), self.dt, self.commands)
         reason = self.plants.diverged(self.k)
         if reason:

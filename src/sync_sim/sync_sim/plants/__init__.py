@@ -1,13 +1,15 @@
 """Plant models and their integration (numpy and Pinocchio only; no ROS).
 
 A scenario's agent entry is resolved into a `PlantSpec` by its kind (`PLANT_KINDS`: `axis` in
-axis.py, `arm` in arm.py; a new kind is a new module registering itself, imported below);
+axis.py, `arm` in arm.py, `mobile` in mobile.py; a new kind is a new module registering itself,
+imported below);
 `SimSpec` holds every plant of a run with the disturbances and the integrator, and `PlantSet`
 integrates all of them over one control period. The sim node and the in-process reference both
 step through `PlantSet.step`, so they compute identical numbers.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
@@ -15,68 +17,103 @@ import numpy as np
 
 from sync_control.core.specs import freeze
 
-from . import arm, axis  # noqa: F401  (plant kind registration)
+from . import arm, axis, mobile  # noqa: F401  (plant kind registration)
 from .arm import Manipulator, Payload, planar_arm_urdf, read_urdf
 from .axis import AXIS_PRESETS, AxisParameters, MotionAxis, ch3_pcb_drill_axes, ch4_cnc_table_axes
 from .base import PLANT_KINDS, Plant, PlantSpec, build_plant, resolve_plant
-from .disturbances import EffortPulse, ForcePulse, disturbance_at
+from .disturbances import ActuatorFault, EffortPulse, ForcePulse, disturbance_at, efficiency_at
 from .integrators import step_rk4, step_rk4_tangent, step_semi_implicit_euler, step_semi_implicit_euler_tangent
+from .mobile import MOBILE_PRESETS, DiffDriveRobot, MobileRobot, PointMassRobot, point_mass_config
 
 INTEGRATORS = {"rk4": step_rk4, "semi_implicit_euler": step_semi_implicit_euler}
 TANGENTS = {"rk4": step_rk4_tangent, "semi_implicit_euler": step_semi_implicit_euler_tangent}
 
-__all__ = ["AXIS_PRESETS", "AxisParameters", "EffortPulse", "ForcePulse", "INTEGRATORS", "Manipulator", "MotionAxis",
-           "PLANT_KINDS", "Payload", "Plant", "PlantSet", "PlantSpec", "SimSpec", "TANGENTS", "build_disturbances", "build_plant", "ch3_pcb_drill_axes",
-           "ch4_cnc_table_axes", "planar_arm_urdf", "read_urdf", "resolve_disturbances", "resolve_plant"]
+__all__ = ["AXIS_PRESETS", "ActuatorFault", "AxisParameters", "DiffDriveRobot", "EffortPulse", "ForcePulse",
+           "INTEGRATORS", "MOBILE_PRESETS", "Manipulator", "MobileRobot", "MotionAxis", "PLANT_KINDS", "Payload",
+           "Plant", "PlantSet", "PlantSpec", "PointMassRobot", "SimSpec", "TANGENTS", "build_disturbances",
+           "build_plant", "ch3_pcb_drill_axes", "ch4_cnc_table_axes", "planar_arm_urdf", "point_mass_config",
+           "read_urdf", "resolve_disturbances", "resolve_plant"]
+
+Disturbance = EffortPulse | ForcePulse | ActuatorFault
+_DISTURBANCE_CLASSES = {"effort": EffortPulse, "force": ForcePulse, "fault": ActuatorFault}
+_DISTURBANCE_KINDS = {cls: kind for kind, cls in _DISTURBANCE_CLASSES.items()}
+_NEED = ("need agent, start, end and either amplitude (effort) or force (arm), "
+         "or agent, start, efficiency and optional end (actuator fault)")
 
 
 def resolve_disturbances(raw: list, plants: list[Plant]) -> tuple[dict, ...]:
-    """The scenario's `disturbances` list, checked against the agents' plants, as pulse fields.
+    """The scenario's `disturbances` list, checked against the agents' plants, as their fields.
 
     Each entry is an effort pulse {agent (1..n), start, end (s), amplitude (effort units, one value
-    or one per DOF)} or, on an arm, a force pulse {agent, start, end, force: [fx, fy, fz] (N,
-    world-aligned), frame (default: the arm's ee_frame)}.
+    or one per actuator)}, on an arm a force pulse {agent, start, end, force: [fx, fy, fz] (N,
+    world-aligned), frame (default: the arm's ee_frame)}, or on any plant an actuator fault {agent,
+    start, efficiency in [0, 1], end (s, default inf)}.
     """
     if not isinstance(raw, list):
-        raise ValueError("disturbances: expected a list of {agent, start, end, amplitude or force}")
+        raise ValueError("disturbances: expected a list of {agent, start, end, amplitude or force} "
+                         "or {agent, start, efficiency}")
     n = len(plants)
-    pulses = []
+    out = []
     for j, d in enumerate(raw):
         where = f"disturbances.{j}"
-        if not isinstance(d, dict) or ("amplitude" in d) == ("force" in d):
-            raise ValueError(f"{where}: need agent, start, end and either amplitude (effort) or force (arm)")
-        try:
-            if "force" in d:
-                pulse = ForcePulse(agent=d["agent"], start_s=d["start"], end_s=d["end"], force=d["force"],
-                                   frame=d.get("frame"))
-            else:
-                pulse = EffortPulse(agent=d["agent"], start_s=d["start"], end_s=d["end"], amplitude=d["amplitude"])
-        except KeyError as err:
-            raise ValueError(f"{where}: missing {err}; need agent, start, end, amplitude or force") from None
-        except ValueError as err:
-            raise ValueError(f"{where}: {err}") from None
-        if pulse.agent > n:
-            raise ValueError(f"{where}.agent: {pulse.agent} outside 1..{n}")
-        model = plants[pulse.agent - 1].model
-        if isinstance(pulse, ForcePulse):
+        kinds = [k for k in ("amplitude", "force", "efficiency") if isinstance(d, dict) and k in d]
+        if len(kinds) != 1:
+            raise ValueError(f"{where}: {_NEED}")
+        if kinds == ["efficiency"]:
+            disturbance = _fault(d, where)
+        else:
+            try:
+                if "force" in d:
+                    disturbance = ForcePulse(agent=d["agent"], start_s=d["start"], end_s=d["end"], force=d["force"],
+                                             frame=d.get("frame"))
+                else:
+                    disturbance = EffortPulse(agent=d["agent"], start_s=d["start"], end_s=d["end"],
+                                              amplitude=d["amplitude"])
+            except KeyError as err:
+                raise ValueError(f"{where}: missing {err}; need agent, start, end, amplitude or force") from None
+            except ValueError as err:
+                raise ValueError(f"{where}: {err}") from None
+        if disturbance.agent > n:
+            raise ValueError(f"{where}.agent: {disturbance.agent} outside 1..{n}")
+        model = plants[disturbance.agent - 1].model
+        if isinstance(disturbance, ForcePulse):
             if not isinstance(model, Manipulator):
-                raise ValueError(f"{where}.force: agent {pulse.agent} is not an arm; force pulses act on arms")
-            if pulse.frame is not None:
-                model.frame_id(pulse.frame, f"{where}.frame")
-        elif isinstance(pulse.amplitude, tuple) and len(pulse.amplitude) != model.n_dof:
-            raise ValueError(f"{where}.amplitude: {len(pulse.amplitude)} values for agent {pulse.agent}'s "
-                             f"{model.n_dof} DOF (give one value or {model.n_dof})")
-        pulses.append({"kind": "force" if isinstance(pulse, ForcePulse) else "effort", **asdict(pulse)})
-    return tuple(pulses)
+                raise ValueError(f"{where}.force: agent {disturbance.agent} is not an arm; force pulses act on arms")
+            if disturbance.frame is not None:
+                model.frame_id(disturbance.frame, f"{where}.frame")
+        elif isinstance(disturbance, EffortPulse) and isinstance(disturbance.amplitude, tuple):
+            m = model.n_effort
+            if len(disturbance.amplitude) != m:
+                what = "DOF" if m == model.n_dof else "actuators"
+                raise ValueError(f"{where}.amplitude: {len(disturbance.amplitude)} values for agent "
+                                 f"{disturbance.agent}'s {m} {what} (give one value or {m})")
+        out.append({"kind": _DISTURBANCE_KINDS[type(disturbance)], **asdict(disturbance)})
+    return tuple(out)
 
 
-def build_disturbances(resolved) -> list[EffortPulse | ForcePulse]:
-    """The pulses of `resolve_disturbances`'s fields."""
-    pulses = []
+def _fault(entry: dict, where: str) -> ActuatorFault:
+    """The actuator fault of a scenario entry; ValueError naming where.<field>."""
+    allowed = ("agent", "start", "end", "efficiency")
+    unknown = sorted(set(entry) - set(allowed))
+    if unknown:
+        raise ValueError(f"{where}.{unknown[0]}: unknown field for an actuator fault; allowed: {', '.join(allowed)}")
+    for field in ("agent", "start"):
+        if field not in entry:
+            raise ValueError(f"{where}.{field}: missing; an actuator fault needs agent, start, efficiency")
+    try:
+        return ActuatorFault(agent=entry["agent"], start_s=entry["start"], efficiency=entry["efficiency"],
+                             end_s=entry.get("end", math.inf))
+    except ValueError as err:
+        raise ValueError(f"{where}.{err}") from None
+
+
+def build_disturbances(resolved) -> list[Disturbance]:
+    """The disturbances of `resolve_disturbances`'s fields."""
+    out = []
     for fields in resolved:
         fields = dict(fields)
-        pulses.append((ForcePulse if fields.pop("kind") == "force" else EffortPulse)(**fields))
-    return pulses
+        out.append(_DISTURBANCE_CLASSES[fields.pop("kind")](**fields))
+    return out
 
 
 @dataclass(frozen=True)
@@ -109,10 +146,11 @@ class SimSpec:
 class PlantSet:
     """All agents' plants, their states, and one control period of integration."""
 
-    def __init__(self, plants: list[Plant], pulses: list[EffortPulse | ForcePulse], integrator: str = "rk4",
+    def __init__(self, plants: list[Plant], pulses: list[Disturbance], integrator: str = "rk4",
                  substeps: int = 4):
         self.plants = plants
         self.pulses = [p for p in pulses if isinstance(p, EffortPulse)]
+        self.faults = [p for p in pulses if isinstance(p, ActuatorFault)]
         # Per agent: its force pulses with the frame resolved to Pinocchio's index once.
         self.forces = [[(p, plant.model.frame_id(p.frame or plant.model.ee_frame)) for p in pulses
                         if isinstance(p, ForcePulse) and p.agent == i]
@@ -122,8 +160,8 @@ class PlantSet:
         self.substeps = substeps
         self.q = [p.q0.copy() for p in plants]
         self.v = [p.v0.copy() for p in plants]
-        # The effort the drive delivered over the last period (sat(tau + d) at its start).
-        self.applied = [np.zeros(p.n_dof) for p in plants]
+        # The effort the drives delivered over the last period (sat(eta tau + d) at its start).
+        self.applied = [np.zeros(p.n_effort) for p in plants]
 
     @classmethod
     def from_spec(cls, spec: SimSpec) -> "PlantSet":
@@ -131,20 +169,23 @@ class PlantSet:
                    spec.integrator, spec.substeps)
 
     def _inputs(self, i: int, t: float):
-        """Agent i's (0-based) disturbance and active end-effector forces at t."""
+        """Agent i's (0-based) actuator efficiency, disturbance and active end-effector forces at t."""
         model = self.plants[i].model
-        d = disturbance_at(self.pulses, i + 1, t, model.n_dof) if self.pulses else 0.0
-        return d, [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
+        eta = efficiency_at(self.faults, i + 1, t) if self.faults else 1.0
+        d = disturbance_at(self.pulses, i + 1, t, model.n_effort) if self.pulses else 0.0
+        return eta, d, [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
 
     def step(self, t: float, dt: float, efforts: list[np.ndarray]) -> None:
         """Advance every plant from t to t + dt with its effort held (disturbances at t).
 
-        An end-effector force is held over the period too; its joint torque J_v(q)^T f follows q
-        at every integrator stage.
+        A faulty agent's drives get eta tau (then + d, then saturated). An end-effector force is
+        held over the period too; its joint torque J_v(q)^T f follows q at every integrator stage.
         """
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
             model = plant.model
-            d, forces = self._inputs(i, t)
+            eta, d, forces = self._inputs(i, t)
+            if eta != 1.0:
+                tau = eta * np.asarray(tau, dtype=float)
             self.applied[i] = np.array(model.applied_effort(tau, d), dtype=float, ndmin=1)
             if forces:
                 accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d, forces)
@@ -162,16 +203,25 @@ class PlantSet:
     def linearize(self, t: float, dt: float, efforts: list[np.ndarray],
                   disturbed: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
         """Per agent, (Phi, Gamma) of the period from t at the current states with `efforts` held:
-        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau), exactly as `step` integrates (the drive
-        unsaturated; without the disturbances unless `disturbed`); the states are not changed."""
+        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau) (Gamma: 2 n_dof x n_effort), exactly as
+        `step` integrates (the drive unsaturated; without the disturbances and faults unless
+        `disturbed`); the states are not changed."""
         out = []
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
-            model, (d, forces) = plant.model, self._inputs(i, t) if disturbed else (0.0, [])
+            model, (eta, d, forces) = plant.model, self._inputs(i, t) if disturbed else (1.0, 0.0, [])
             extra = (forces,) if forces else ()
+            # The drives get eta tau; eta = 1 leaves every number as it was (1.0 x == x exactly).
+            delivered = eta * np.asarray(tau, dtype=float)
             q, v = np.atleast_1d(self.q[i]).astype(float), np.atleast_1d(self.v[i]).astype(float)
             _, _, phi, gamma = self.tangent(
-                lambda tk, qk, vk: np.atleast_1d(model.acceleration(tk, qk, vk, tau, d, *extra)),
-                lambda tk, qk, vk: model.acceleration_jacobian(tk, qk, vk, tau, d, *extra),
-                t, q, v, dt, self.substeps, model.n_dof)
+                lambda tk, qk, vk: np.atleast_1d(model.acceleration(tk, qk, vk, delivered, d, *extra)),
+                lambda tk, qk, vk: _input_scaled(model.acceleration_jacobian(tk, qk, vk, delivered, d, *extra), eta),
+                t, q, v, dt, self.substeps, model.n_effort)
             out.append((phi, gamma))
         return out
+
+
+def _input_scaled(jacobians, eta: float):
+    """(d acc/dq, d acc/dv, d acc/d(eta tau) eta): the input column per commanded effort."""
+    a_q, a_v, a_u = jacobians
+    return a_q, a_v, eta * a_u

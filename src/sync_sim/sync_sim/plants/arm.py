@@ -231,6 +231,7 @@ class Manipulator:
         self.robot_description = urdf_xml
         self.model = model
         self.n_dof = model.nv
+        self.n_effort = model.nv  # one drive per joint
         self.joints = tuple(model.names[1:])
         self.unit = "rad"
         if gravity is True:
@@ -281,6 +282,8 @@ class Manipulator:
     def joint_names(self, index: int) -> list[str]:
         """The URDF's joints (the same for every agent index)."""
         return list(self.joints)
+
+    effort_names = joint_names  # one drive per joint
 
     def frame_id(self, name: str, field: str = "frame") -> int:
         """Pinocchio's index of a frame (link or joint name); ValueError naming `field` if absent."""

@@ -128,6 +128,7 @@ class MotionAxis:
     """One axis of (3.17) as a 1-DOF plant: state q = [x] (motor rad), v = [x'] (rad/s)."""
 
     n_dof = 1
+    n_effort = 1
     robot_description = None
 
     def __init__(self, params: AxisParameters):
@@ -149,6 +150,8 @@ class MotionAxis:
     @staticmethod
     def joint_names(index: int) -> list[str]:
         return [f"agent_{index}_joint_1"]
+
+    effort_names = joint_names  # one drive per joint
 
     def applied_effort(self, tau, disturbance=0.0) -> float:
         """sat(tau + d) in A: the current the drive actually delivers."""

@@ -7,9 +7,13 @@ registers it with `register_plant_kind`. A kind has
 - `build(config)`: the model from the canonical config that `model.config()` gives back, which
   is what travels in the spec (presets expanded, URDFs inlined, defaults explicit).
 
-Every model offers `n_dof`, `unit` (of q), `robot_description` (URDF XML or None), `effort_limit`
-(per DOF), `config()`, `joint_names(index)`, `applied_effort(tau, d)` and
-`acceleration(t, q, v, tau, d[, forces])`.
+Every model offers `n_dof`, `unit` (of q), `robot_description` (URDF XML or None), `n_effort`
+(its actuators: the length of tau and of d; n_dof for axes and arms, 2 wheels for a
+differential-drive robot), `effort_limit` (per actuator), `config()`, `joint_names(index)` (one
+per DOF), `effort_names(index)` (one per actuator), `applied_effort(tau, d)` and
+`acceleration(t, q, v, tau, d[, forces])`. A model whose states are constrained may offer
+`check_initial(q0, v0, path)`, raising ValueError naming `path` + the field when the start breaks
+the constraint (a wheeled robot's initial velocity must not slide sideways).
 """
 from __future__ import annotations
 
@@ -56,6 +60,10 @@ class Plant:
         return self.model.n_dof
 
     @property
+    def n_effort(self) -> int:
+        return self.model.n_effort
+
+    @property
     def q0(self) -> np.ndarray:
         return np.array(self.spec.q0)
 
@@ -70,6 +78,10 @@ class Plant:
     def joint_names(self, index: int) -> list[str]:
         """JointState names of agent `index` (1-based): the URDF's joints, or agent_<i>_joint_<j>."""
         return list(self.model.joint_names(index))
+
+    def effort_names(self, index: int) -> list[str]:
+        """Names of agent `index`'s actuators (1-based), in the order of its effort vector."""
+        return list(self.model.effort_names(index))
 
 
 def _vector(raw: dict, key: str, n_dof: int, path: str) -> tuple[float, ...]:
@@ -97,6 +109,9 @@ def resolve_plant(raw: dict, path: str = "") -> Plant:
         raise ValueError(f"{path}initial: expected a mapping {{q: ..., v: ...}}")
     q0 = _vector(initial, "q", model.n_dof, f"{path}initial.")
     v0 = _vector(initial, "v", model.n_dof, f"{path}initial.")
+    check_initial = getattr(model, "check_initial", None)
+    if check_initial is not None:
+        check_initial(q0, v0, f"{path}initial.")
     return Plant(PlantSpec(kind.name, model.config(), q0, v0), model)
 
 

@@ -1,4 +1,4 @@
-"""Injected disturbances: effort pulses d_i(t) and end-effector force pulses f_i(t).
+"""Injected disturbances: effort pulses d_i(t), end-effector force pulses f_i(t), actuator faults.
 
 An effort pulse is added to an agent's command before the drive saturates. The book's Fig
 3.11/3.12 experiment adds +1 A to the current command of axis 3 from 90 to 130 ms:
@@ -7,6 +7,12 @@ An effort pulse is added to an agent's command before the drive saturates. The b
 A force pulse pushes on a frame of an arm (the book's Ch.5 Figs 5.14-5.17 push robot 1 during
 0.5 <= t < 0.75 s; magnitude and direction are not given): the plant maps it to joint torque
 J_v(q)^T f, outside the drive's saturation since it is not the drive's doing.
+
+An actuator fault scales what an agent's drives deliver: from `start_s` on, sat(eta tau + d)
+instead of sat(tau + d), eta in [0, 1] (a weakened motor, a worn gear, a drive in current
+foldback). It is one physical reading of the book's failure run (Fig 8.7: robot 18 "lags soon
+after the start", mechanism unspecified; seeds/book-ch6-8.md §3) [ext]:
+``ActuatorFault(agent=18, start_s=0.1, efficiency=0.2)``.
 """
 from __future__ import annotations
 
@@ -73,6 +79,48 @@ class ForcePulse:
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
         return self.start_s <= t < self.end_s
+
+
+@dataclass(frozen=True)
+class ActuatorFault:
+    """From start_s on, until end_s (inf: for the rest of the run), agent's drives deliver
+    efficiency times the commanded effort, on every actuator.
+
+    agent is the 1-based ring index. Its ValueErrors name the scenario's fields (agent, start,
+    end, efficiency), so the scenario reader only prefixes the entry's path.
+    """
+
+    agent: int
+    start_s: float
+    efficiency: float
+    end_s: float = math.inf
+
+    def __post_init__(self) -> None:
+        if isinstance(self.agent, bool) or not isinstance(self.agent, int) or self.agent < 1:
+            raise ValueError(f"agent: {self.agent!r} must be a ring index >= 1")
+        if not _finite(self.start_s):
+            raise ValueError(f"start: {self.start_s!r} must be a finite time in s")
+        end_ok = not isinstance(self.end_s, bool) and isinstance(self.end_s, (int, float))
+        if not (end_ok and self.end_s > self.start_s):
+            raise ValueError(f"end: {self.end_s!r} must be a time in s > start = {self.start_s!r}, or inf")
+        eta = self.efficiency
+        if not (_finite(eta) and 0.0 <= eta <= 1.0):
+            raise ValueError(f"efficiency: {eta!r} must be in [0, 1] (share of the commanded effort delivered)")
+        for field in ("start_s", "efficiency", "end_s"):
+            object.__setattr__(self, field, float(getattr(self, field)))
+
+    def active(self, t: float) -> bool:
+        """Whether t lies in the window [start_s, end_s)."""
+        return self.start_s <= t < self.end_s
+
+
+def efficiency_at(faults: Iterable[ActuatorFault], agent: int, t: float) -> float:
+    """eta_agent(t): the product of the agent's faults active at t (independent losses), else 1."""
+    eta = 1.0
+    for f in faults:
+        if f.agent == agent and f.active(t):
+            eta *= f.efficiency
+    return eta
 
 
 def _check_window(pulse) -> None:

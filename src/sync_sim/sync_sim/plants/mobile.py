@@ -1,0 +1,294 @@
+"""Wheeled mobile robots in the plane: the book's Ch.8 plant (8.1) and its wheels (Appendix).
+
+State q = [x, y, theta] (m, m, rad; theta counter-clockwise from the x axis), v = [x', y', theta'].
+Two models share mass M and yaw inertia I about the centre of mass, which the book puts at the
+geometric centre (on the wheel axle), so there are no Coriolis terms:
+
+- `point_mass` (8.1): M [x'', y''] = tau_q, I theta'' = tau_theta, effort [tau_x, tau_y, tau_theta]
+  (N, N, N m). The model Theorem 8.1 is proved for.
+- `diff_drive` (Appendix (8.44)-(8.48)): two wheels of radius r, R apart from the centre (half the
+  wheel separation), effort the wheel torques [tau_l, tau_r] (N m). They give a force
+  F = (tau_l + tau_r) / r along the heading and a yaw torque tau_theta = R (tau_r - tau_l) / r. The
+  wheels do not slip sideways, so the lateral velocity -x' sin theta + y' cos theta stays 0 and
+  only the component of a planar force along the heading is realized (8.44).
+
+Sign: the book's printed (8.44) B = (1/r) [cos, cos; sin, sin; R, -R] gives tau_theta =
+R (tau_l - tau_r) / r, clockwise positive (seeds/book-ch6-8.md §3 [?]); here yaw is
+counter-clockwise positive like theta, so a faster right wheel turns the robot left.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from numbers import Real
+from types import MappingProxyType
+
+import numpy as np
+
+from .base import register_plant_kind
+
+MASS_LIMIT_KG = 1e4  # a sanity bound against unit slips (grams for kilograms), not a physical one
+LATERAL_TOLERANCE_M_S = 1e-9
+
+_UNITS = {"mass_kg": "kg", "yaw_inertia_kgm2": "kg m^2", "wheel_radius_m": "m", "half_track_m": "m"}
+
+
+def _positive(config, field: str, upper: float = math.inf) -> float:
+    """config[field] as a float in (0, upper]; ValueError naming the field and its unit."""
+    unit = _UNITS[field]
+    if field not in config:
+        raise ValueError(f"{field}: missing (a number > 0, {unit})")
+    value = config[field]
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ValueError(f"{field}: {value!r} must be a finite number > 0 ({unit})")
+    if value <= 0:
+        raise ValueError(f"{field}: {value!r} must be > 0 ({unit})")
+    if value > upper:
+        raise ValueError(f"{field}: {value!r} must be <= {upper:g} ({unit})")
+    return float(value)
+
+
+def _effort_limit(value, n: int, units: str) -> np.ndarray:
+    """One limit for every actuator or one per actuator, each in (0, inf]."""
+    scalar = isinstance(value, Real) and not isinstance(value, bool)
+    try:
+        a = np.full(n, float(value)) if scalar else np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        a = np.array([np.nan])
+    if isinstance(value, (bool, str)) or a.shape != (n,) or np.any(np.isnan(a)) or np.any(a <= 0):
+        raise ValueError(f"effort_limit: {value!r} must be one number or {n} numbers in (0, inf] ({units})")
+    return a
+
+
+class MobileRobot:
+    """What both models share: the state, M and I, the drive limit, the checks' view of the plant."""
+
+    n_dof = 3
+    unit = "m"
+    robot_description = None
+    MODEL = ""  # the scenario's `model` value
+    FIELDS = ("model", "mass_kg", "yaw_inertia_kgm2", "effort_limit")
+    EFFORT_UNITS = ""
+
+    def __init__(self, config):
+        self.mass_kg = _positive(config, "mass_kg", MASS_LIMIT_KG)
+        self.yaw_inertia_kgm2 = _positive(config, "yaw_inertia_kgm2")
+        self.limit = _effort_limit(config.get("effort_limit", math.inf), self.n_effort, self.EFFORT_UNITS)
+        self.effort_limit = tuple(self.limit.tolist())
+        # Hot-path constants: the saturation costs nothing when there is none.
+        self._limited = bool(np.any(np.isfinite(self.limit)))
+        self._neg_limit = -self.limit
+
+    def config(self) -> dict:
+        """The canonical plant fields (every default explicit): what `MobileKind.build` takes back."""
+        return {"model": self.MODEL, "mass_kg": self.mass_kg, "yaw_inertia_kgm2": self.yaw_inertia_kgm2,
+                "effort_limit": list(self.effort_limit)}
+
+    @staticmethod
+    def joint_names(index: int) -> list[str]:
+        return [f"agent_{index}_x", f"agent_{index}_y", f"agent_{index}_theta"]
+
+    def applied_effort(self, tau, disturbance=0.0) -> np.ndarray:
+        """sat(tau + d) per actuator: the effort the drives deliver (a new array of n_effort)."""
+        u = np.add(tau, disturbance, dtype=float)
+        if self._limited:
+            np.minimum(u, self.limit, out=u)
+            np.maximum(u, self._neg_limit, out=u)
+        return u
+
+    def inertia(self, q) -> np.ndarray:
+        """diag(M, M, I) of (8.1), whatever the pose."""
+        return np.diag([self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2])
+
+    def bounds(self, q_path) -> dict:
+        """What the theorems' conditions need over the path: constant M, M, I, no viscous term;
+        `outside` names what (8.1) M q'' = tau_q, I theta'' = tau_theta leaves out."""
+        inertia = (self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2)
+        outside = self._outside()
+        if self._limited:
+            outside["limit"] = f"effort limit {list(self.effort_limit)} ({self.EFFORT_UNITS})"
+        return {"inertia_min": inertia, "inertia_max": inertia, "viscous_min": (0.0,) * 3,
+                "viscous_max": (0.0,) * 3, "outside": outside}
+
+    def _outside(self) -> dict:
+        return {}
+
+    def true_parameters(self, regressor) -> np.ndarray:
+        raise ValueError(f"a mobile robot has no parameters in the {regressor.name} regressor "
+                         f"(no regressor models mobile robots yet)")
+
+
+class PointMassRobot(MobileRobot):
+    """(8.1) as it stands: a planar force and a yaw torque act directly on the body."""
+
+    MODEL = "point_mass"
+    n_effort = 3
+    EFFORT_UNITS = "N, N, N m"
+
+    def __init__(self, config):
+        super().__init__(config)
+        self._inv_inertia = 1.0 / np.array([self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2])
+
+    @staticmethod
+    def effort_names(index: int) -> list[str]:
+        return [f"agent_{index}_force_x", f"agent_{index}_force_y", f"agent_{index}_torque_theta"]
+
+    def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
+        """[x'', y'', theta''] = sat(tau + d) / [M, M, I] (a new array; t, q, v unused: (8.1) is
+        time-invariant and has no velocity terms, but they are part of the plant interface)."""
+        u = self.applied_effort(tau, disturbance)
+        u *= self._inv_inertia
+        return u
+
+    def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
+        """(d acc/dq, d acc/dv, d acc/dtau): zeros, zeros, diag(1/M, 1/M, 1/I) (drive unsaturated)."""
+        return np.zeros((3, 3)), np.zeros((3, 3)), np.diag(self._inv_inertia)
+
+
+class DiffDriveRobot(MobileRobot):
+    """The Appendix's two-wheel robot: wheel torques, no lateral slip (module docstring for signs)."""
+
+    MODEL = "diff_drive"
+    n_effort = 2
+    FIELDS = MobileRobot.FIELDS + ("wheel_radius_m", "half_track_m")
+    EFFORT_UNITS = "N m per wheel"
+
+    def __init__(self, config):
+        super().__init__(config)
+        self.wheel_radius_m = _positive(config, "wheel_radius_m")
+        self.half_track_m = _positive(config, "half_track_m")
+        r, big_r = self.wheel_radius_m, self.half_track_m
+        # s' = (tau_l + tau_r) / (r M), theta'' = R (tau_r - tau_l) / (r I)
+        self._force_gain = 1.0 / (r * self.mass_kg)
+        self._yaw_gain = big_r / (r * self.yaw_inertia_kgm2)
+
+    def config(self) -> dict:
+        return {**super().config(), "wheel_radius_m": self.wheel_radius_m, "half_track_m": self.half_track_m}
+
+    @staticmethod
+    def effort_names(index: int) -> list[str]:
+        return [f"agent_{index}_wheel_left", f"agent_{index}_wheel_right"]
+
+    def _outside(self) -> dict:
+        return {"nonholonomic": "only the force along the heading is realized (8.44)"}
+
+    def check_initial(self, q0, v0, path: str) -> None:
+        """Refuse a start velocity that slides sideways: the wheels' constraint holds from t = 0."""
+        lateral = -v0[0] * math.sin(q0[2]) + v0[1] * math.cos(q0[2])
+        if abs(lateral) > LATERAL_TOLERANCE_M_S:
+            raise ValueError(f"{path}v: lateral velocity -x' sin(theta) + y' cos(theta) = {lateral:.6g} m/s; "
+                             f"a diff_drive robot cannot slide sideways (|.| must be <= {LATERAL_TOLERANCE_M_S:g})")
+
+    def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
+        """[x'', y'', theta''] of the rolling robot (a new array; t unused but part of the interface).
+
+        With forward speed s = x' cos theta + y' sin theta: s' = F / M, x'' = s' cos theta -
+        s theta' sin theta, y'' = s' sin theta + s theta' cos theta, theta'' = tau_theta / I. This
+        keeps d/dt(-x' sin theta + y' cos theta) = 0 exactly, so the lateral velocity stays what it
+        started as (0; the integrator's error only)."""
+        left, right = self.applied_effort(tau, disturbance).tolist()
+        theta = float(q[2])
+        cos, sin = math.cos(theta), math.sin(theta)
+        vx, vy, omega = float(v[0]), float(v[1]), float(v[2])
+        speed = vx * cos + vy * sin
+        speed_dot = (left + right) * self._force_gain
+        turn = speed * omega  # centripetal acceleration, normal to the heading
+        out = np.empty(3)
+        out[0] = speed_dot * cos - turn * sin
+        out[1] = speed_dot * sin + turn * cos
+        out[2] = (right - left) * self._yaw_gain
+        return out
+
+    def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
+        """(d acc/dq 3x3, d acc/dv 3x3, d acc/dtau 3x2) at (q, v), the drive unsaturated.
+
+        With c, s_ = cos theta, sin theta, s the forward and l = -x' s_ + y' c the lateral speed
+        (ds/dtheta = l): only theta enters through q, and the velocity enters through s omega."""
+        u = np.add(tau, disturbance, dtype=float)
+        theta = float(q[2])
+        c, s_ = math.cos(theta), math.sin(theta)
+        vx, vy, omega = float(v[0]), float(v[1]), float(v[2])
+        speed, lateral = vx * c + vy * s_, -vx * s_ + vy * c
+        speed_dot = float(u[0] + u[1]) * self._force_gain
+        a_q = np.zeros((3, 3))
+        a_q[0, 2] = -speed_dot * s_ - (lateral * s_ + speed * c) * omega
+        a_q[1, 2] = speed_dot * c + (lateral * c - speed * s_) * omega
+        a_v = np.array([[-c * s_ * omega, -s_ * s_ * omega, -speed * s_],
+                        [c * c * omega, s_ * c * omega, speed * c],
+                        [0.0, 0.0, 0.0]])
+        g = self._force_gain
+        a_u = np.array([[c * g, c * g], [s_ * g, s_ * g], [-self._yaw_gain, self._yaw_gain]])
+        return a_q, a_v, a_u
+
+
+MOBILE_MODELS = {cls.MODEL: cls for cls in (PointMassRobot, DiffDriveRobot)}
+
+
+def build_mobile(config: Mapping) -> PointMassRobot | DiffDriveRobot:
+    """The model of a plant mapping (the scenario's fields); ValueError names the bad field."""
+    cls = MOBILE_MODELS.get(config.get("model"))
+    if cls is None:
+        raise ValueError(f"model: {config.get('model')!r} is not one of {', '.join(map(repr, MOBILE_MODELS))}")
+    unknown = sorted(set(config) - set(cls.FIELDS))
+    if unknown:
+        raise ValueError(f"{unknown[0]}: unknown field for model {cls.MODEL}; allowed: {', '.join(cls.FIELDS)}")
+    return cls(config)
+
+
+def box_yaw_inertia_kgm2(mass_kg: float, length_m: float, width_m: float) -> float:
+    """I = m (l^2 + w^2) / 12: a uniform box (or plate) about its vertical axis through the centre."""
+    return mass_kg * (length_m ** 2 + width_m ** 2) / 12.0
+
+
+def point_mass_config(mass_kg: float, side_m: float = 0.5) -> dict:
+    """A `point_mass` plant mapping for a robot of that mass, I from a uniform square of that side.
+
+    For the book's §8.4 simulation, M_i = 0.5 + 0.075 i kg (i = 1..20) and I_i is not given: a
+    0.5 m square robot of uniform density has I = M (0.5^2 + 0.5^2) / 12 = M / 24 (0.024 kg m^2
+    for M_1 = 0.575 kg) [ext]; a real robot is heavier at the rim (motors, battery), which a
+    scenario can state with its own yaw_inertia_kgm2.
+    """
+    return {"model": "point_mass", "mass_kg": float(mass_kg),
+            "yaw_inertia_kgm2": box_yaw_inertia_kgm2(mass_kg, side_m, side_m)}
+
+
+# Pioneer P3-DX-like values [ext, unverified; the book gives no geometry or mass, seeds/book-ch6-8.md
+# §3]: about 9 kg body; 195 mm diameter wheels, so r = 0.0975 m; about 0.33 m wheel separation, so
+# R = 0.165 m; yaw inertia of a uniform box of the body's 0.455 m x 0.381 m footprint,
+# I = m (l^2 + w^2) / 12 = 9 (0.455^2 + 0.381^2) / 12 = 0.264 kg m^2.
+# The drive limit is left at inf, as the book gives none; a scenario can set effort_limit.
+_P3DX_MASS_KG = 9.0
+_P3DX_YAW_INERTIA_KGM2 = box_yaw_inertia_kgm2(_P3DX_MASS_KG, 0.455, 0.381)
+
+MOBILE_PRESETS = MappingProxyType({
+    "pioneer_p3dx": MappingProxyType({"model": "diff_drive", "mass_kg": _P3DX_MASS_KG,
+                                      "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2, "wheel_radius_m": 0.0975,
+                                      "half_track_m": 0.165}),
+    "pioneer_point_mass": MappingProxyType({"model": "point_mass", "mass_kg": _P3DX_MASS_KG,
+                                            "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2}),
+})
+
+
+@register_plant_kind
+class MobileKind:
+    """`kind: mobile`: `plant` is a preset name (MOBILE_PRESETS) or a mapping of `build_mobile` fields."""
+
+    name = "mobile"
+
+    @staticmethod
+    def resolve(plant, path: str) -> PointMassRobot | DiffDriveRobot:
+        if isinstance(plant, str):
+            if plant not in MOBILE_PRESETS:
+                raise ValueError(f"{path}plant: unknown preset {plant!r}; presets: {', '.join(MOBILE_PRESETS)}")
+            return build_mobile(MOBILE_PRESETS[plant])
+        if not isinstance(plant, dict):
+            raise ValueError(f"{path}plant: a preset name ({', '.join(MOBILE_PRESETS)}) or a mapping with model "
+                             f"({', '.join(MOBILE_MODELS)}), mass_kg, yaw_inertia_kgm2 and the model's fields")
+        try:
+            return build_mobile(plant)
+        except ValueError as err:
+            raise ValueError(f"{path}plant.{err}") from None
+
+    @staticmethod
+    def build(config: dict) -> PointMassRobot | DiffDriveRobot:
+        return build_mobile(config)
