@@ -11,6 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .coupling import line_coupling
+from .formation import FormationPlan
 from .registry import registrar
 from .signals import Desired
 from .trajectories import CubicMove, ExponentialApproach, RestToRest, Setpoint, TrapezoidalMove, Waypoints
@@ -20,6 +21,7 @@ PLANS: dict[str, type] = {}
 
 # Class decorator: make a plan buildable by its `kind` (scenario `plan.kind`).
 register_plan = registrar(PLANS, "kind")
+register_plan(FormationPlan)
 
 
 def build_plan(config: dict, start: Sequence[float]):
