@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/NodeStatus.msg"
   "msg/RingStatus.msg"
   "msg/SyncError.msg"
+  "srv/Abandon.srv"
   DEPENDENCIES std_msgs
 )
 

@@ -25,7 +25,7 @@ def test_a_ch3_scenario_resolves_into_node_specs():
     assert set(agent.gains) == {"k_p", "k_d", "alpha", "k_e", "k_h", "k_c", "delta_h", "delta_c", "robust_width"}
     assert agent.gains["k_p"] == 1000.0 and spec.agents[0].gains["k_p"] == 2069.0
     assert isinstance(agent.gains["k_p"], float)
-    assert agent.joint_names == ("agent_2_joint_1",) and agent.robot_description is None and agent.model is None
+    assert agent.effort_names == ("agent_2_joint_1",) and agent.robot_description is None and agent.model is None
     # Presets are expanded into their physical data.
     assert dict(spec.sim.plants[1].config) == dataclasses.asdict(AXIS_PRESETS["pcb_drill_y"])
     assert spec.planner.start == (0.0, 0.0, 0.0) and spec.planner.ring_uniform == ({}, {}, {})

@@ -24,10 +24,10 @@ def signal(w):
     return SyncSignal(e=np.array([w]), w=np.array([w]), w_dot=ZERO, z=ZERO)
 
 
-def offer_own(s, k, q=0.0):
-    """Agent 1 at q with x^d = 1: e_1 = w_1 = 1 - q."""
+def offer_own(s, k, q=0.0, abandoned=frozenset()):
+    """Agent 1 at q with x^d = 1: e_1 = w_1 = 1 - q; `abandoned` as of step k."""
     s.offer_state(k, AgentState(q=np.array([q]), v=ZERO))
-    s.offer_desired(k, Desired(x=ONE, x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO))
+    s.offer_desired(k, Desired(x=ONE, x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO), abandoned)
 
 
 def test_lockstep_waits_for_both_neighbours_of_the_same_step():
@@ -61,15 +61,13 @@ def test_signals_from_non_neighbours_are_ignored():
 
 def test_an_abandoned_neighbour_is_virtual_and_not_waited_for():
     s = stepper()
-    s.abandon({2})
-    offer_own(s, 0)
+    offer_own(s, 0, abandoned={2})
     s.publish()
     s.offer_signal(2, 0, signal(0.5))  # what an abandoned agent still sends is not used
     s.offer_signal(3, 0, signal(0.0))
     result = s.complete()
     assert result.tau.tolist() == [1.0 + (1.0 - 0.0)] and result.stale == ()
-    s.abandon(set())  # back on the ring: waited for again
-    offer_own(s, 1)
+    offer_own(s, 1)  # a step whose set does not hold it: waited for again
     s.publish()
     s.offer_signal(3, 1, signal(0.0))
     assert s.complete() is None
@@ -81,8 +79,19 @@ def test_a_virtual_member_of_the_topology_stands_in_from_the_start():
     s.publish()
     s.offer_signal(3, 0, signal(0.0))
     assert s.complete().tau.tolist() == [2.0]
-    s.abandon(set())  # the supervisor cannot bring a virtual member back
+    offer_own(s, 1)  # the supervisor cannot bring a virtual member back
+    s.publish()
     assert 2 in s.abandoned
+
+
+def test_an_abandoned_agent_commands_no_effort_and_still_publishes():
+    s = stepper()
+    offer_own(s, 0, abandoned={1})
+    assert s.publish().w.tolist() == [1.0]
+    s.offer_signal(2, 0, signal(0.5))
+    s.offer_signal(3, 0, signal(0.0))
+    result = s.complete()
+    assert result.tau.tolist() == [0.0] and result.e.tolist() == [1.0] and 1 in s.abandoned
 
 
 @pytest.mark.parametrize("virtual", [False, True])

@@ -13,3 +13,7 @@ float64[] x_ddot
 float64[] c
 float64[] c_dot
 float64[] c_ddot
+# Agents abandoned by the planner as of this step (1-based; Ch.8 Remark 8.3): neighbours use
+# w = w' = 0 for them, and an abandoned agent commands no effort. It travels with the step so that
+# every agent applies an abandonment from the same step.
+uint32[] abandoned

@@ -1,13 +1,18 @@
-# A formation shape for mobile agents (book Ch.8), latched. Agent i's desired position relative to
-# the formation's reference point is (offset_x[i-1], offset_y[i-1]) in the formation frame, scaled
-# by scale; the reference point's own path comes from the planner's DesiredState stream.
+# The formation shape of mobile robots (book Ch.8) at one instant, latched on /formation whenever
+# the shape changes (the planner publishes it at least every `shape_period` of sim time while it
+# morphs). Robot i's desired position is on the curve, at angle angles[i-1] of the shape's own
+# parametrization (book (8.2), (8.33)).
 
-# stamp = sim time the shape takes effect; frame_id = the formation frame (e.g. "map").
+# stamp = sim time of the sample; frame_id = the formation frame (e.g. "map").
 std_msgs/Header header
-# Offsets of agents 1..n in the formation frame (m).
-float64[] offset_x
-float64[] offset_y
-# Uniform scale factor of the shape (dimensionless, > 0).
-float64 scale
-# Rotation of the shape about the reference point (rad, counter-clockwise).
-float64 heading
+# Shape kind of the planner's registry: superellipse, circumcircle, ellipse_arcs.
+string kind
+# The shape's parameters at this instant, by name (e.g. a, b, m for a superellipse; R for a
+# circumcircle), lengths in m.
+string[] parameter_names
+float64[] parameter_values
+# Centre of the shape in the formation frame (m).
+float64 center_x
+float64 center_y
+# Per robot 1..n: its angle phi_i on the shape (rad).
+float64[] angles

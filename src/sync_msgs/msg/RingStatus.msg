@@ -1,4 +1,4 @@
-# The ring as the planner supervises it (latched: transient-local durability).
+# The ring as the planner supervises it (latched: transient-local durability), published on every change.
 
 # stamp = sim time of the last change.
 std_msgs/Header header
@@ -6,5 +6,9 @@ std_msgs/Header header
 uint32 n
 # true: closed ring (eps_n = c_n e_n - c_1 e_1); false: open chain (eps_n := 0, book Fig 2.9).
 bool closed
-# Agents the planner abandoned (1-based); their neighbours use w = 0 for them (Ch.8 Remark 8.3).
+# Agents the planner abandoned (1-based; Ch.8 Remark 8.3): from step abandoned_from_step[j] on,
+# their neighbours use w = w' = 0 for them (virtual robots, e = 0) and their drives get no effort.
 uint32[] abandoned
+uint64[] abandoned_from_step
+# Why each was abandoned (the policy that fired, or the reason given to /planner/abandon).
+string[] reasons

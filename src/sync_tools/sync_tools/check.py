@@ -272,8 +272,10 @@ def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
         def coupling(x):
             # Every agent's value scaled together (so a normalized alpha_i = alpha / c_i stays so);
             # from zero, one value on every agent.
-            return {i: {name: (v * (x / current) if current > 0 else np.full_like(v, x)).tolist()}
-                    for i, v in now.items()}
+            def value(v):
+                v = v * (x / current) if current > 0 else np.full_like(v, x)
+                return v.tolist() if spec_range.per_dof else float(v[0])
+            return {i: {name: value(v)} for i, v in now.items()}
         found = _largest(lambda x: _stable_gains(spec, check, coupling(x)), current, 0.0, spec_range.high)
         together = "; the agents' values scaled together" if current > 0 and len({tuple(v) for v in now.values()}) > 1 else ""
         out.append(f"largest stable {name} (every agent): " + ("none" if found is None else f"{found:.4g}")

@@ -28,12 +28,12 @@ from pathlib import Path
 import yaml
 
 from sync_control.core.specs import thaw
-from sync_control.ros.names import (CLOCK_TOPIC, RING_TOPIC, SIM_NODE, PLANNER_NODE, command_topic, controller_node,
-                                    desired_topic, robot_description_topic, state_topic, status_topic,
-                                    sync_error_topic)
+from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, PLANNER_NODE, RING_TOPIC,
+                                    SIM_NODE, command_topic, controller_node, desired_topic, odom_topic,
+                                    robot_description_topic, state_topic, status_topic, sync_error_topic)
 
 from . import check
-from .rundir import CHECK_FILE, RUN_SPEC_FILE, STATUS_DIR, final_statuses, recorded_run_dir
+from .rundir import ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, STATUS_DIR, abandoned, final_statuses, recorded_run_dir
 from .scenario import RunSpec, ScenarioError, load
 
 STOP_GRACE_S = 5.0
@@ -53,6 +53,11 @@ def graph_topics(s: RunSpec) -> list[dict]:
                    {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"}]
     topics += [{"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
                for i, agent in enumerate(s.agents, start=1) if agent.robot_description is not None]
+    topics += [{"name": odom_topic(i), "type": "nav_msgs/msg/Odometry"}
+               for i, plant in enumerate(s.sim.plants, start=1) if plant.kind == "mobile"]
+    if s.planner.plan.get("kind") == "formation":
+        topics += [{"name": FORMATION_TOPIC, "type": "sync_msgs/msg/FormationShape"},
+                   {"name": FORMATION_MARKERS_TOPIC, "type": "visualization_msgs/msg/MarkerArray"}]
     return topics
 
 
@@ -71,7 +76,8 @@ def node_parameters(s: RunSpec, spec_file: Path, recording: bool) -> dict:
     """The ROS 2 parameter file content: one section per node, keyed by its full name. Each node
     finds its part of the run in `spec_file`; agents also get their ring index."""
     common = {"expect_recorder": recording, "spec_file": str(spec_file)}
-    params = {SIM_NODE: common, PLANNER_NODE: {**common, "use_sim_time": True}}
+    params = {SIM_NODE: common,
+              PLANNER_NODE: {**common, "use_sim_time": True, "abandoned_file": str(spec_file.parent / ABANDONED_FILE)}}
     for i in range(1, s.n + 1):
         params[controller_node(i)] = {**common, "use_sim_time": True, "index": i}
     status = spec_file.parent / STATUS_DIR
@@ -105,6 +111,7 @@ class Launch:
         self.bag_dir = bag_dir
         self.record_topics = graph_topics(spec) if record_topics is None else record_topics
         self.procs: dict[str, subprocess.Popen] = {}
+        self.abandoned_codes: dict[str, int] = {}
         self.interrupted = False
 
     def prepare(self) -> Path:
@@ -145,13 +152,22 @@ class Launch:
         self.procs[SIM_NODE] = subprocess.Popen(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
 
     def wait(self) -> dict[str, int]:
-        """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE."""
+        """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE.
+        An agent that exits early ends the run, unless the planner had abandoned it (Ch.8): its
+        code is then in `self.abandoned_codes`, and the run goes on without it."""
         nodes = {k: p for k, p in self.procs.items() if k != "recorder"}
         codes: dict[str, int] = {}
         while len(codes) < len(nodes) and not self.interrupted:
             for name, proc in nodes.items():
                 if name not in codes and proc.poll() is not None:
                     codes[name] = proc.returncode
+            left = {name for name, code in codes.items() if code}
+            gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
+            for name in gone:
+                self.abandoned_codes[name] = codes.pop(name)
+                nodes.pop(name)
+                print(f"launch: {name} exited {self.abandoned_codes[name]} after the planner abandoned it; "
+                      "the run goes on without it", file=sys.stderr)
             if SIM_NODE in codes or any(codes.values()):
                 break
             time.sleep(0.05)
@@ -253,7 +269,9 @@ def main(argv: list[str] | None = None) -> int:
         print("launch: failed: " + ", ".join(f"{n} exited {c}" for n, c in sorted(failed.items()))
               + (f"; {causes[0]}" if causes else ""), file=sys.stderr)
         return 1
+    gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(run_dir)]
     print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else "")
+          + (f"; abandoned: {'; '.join(gone)}" if gone else "")
           + (" (unproven: outside its guarantees, see check.txt)" if violations else ""))
     return 0
 

@@ -5,8 +5,9 @@ motion of step k, publish, hand each signal to the agent's neighbours, complete)
 `PlantSet.step`, so a lockstep graph run must reproduce its numbers to round-off. Because the
 stepper owns the neighbour rule, the reference also runs what the graph does when data go
 missing: `Delivery` says which signals reach the neighbours when (a realtime delay, an agent
-that goes silent, an agent the supervisor abandons at a step). It is also the fast way to study a
-law.
+that goes silent, an agent abandoned from a step) and runs the planner's supervision
+(`core.supervision`) on the same steps as the graph's planner, so a lockstep run in which the
+policy abandons an agent is reproduced bit for bit. It is also the fast way to study a law.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import numpy as np
 from sync_control.core.plan import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import build_stepper, thaw
+from sync_control.core.supervision import Supervisor
 from sync_control.core.timebase import step_time
 from sync_sim.plants import PlantSet
 
@@ -32,7 +34,8 @@ class Delivery:
     delay_steps: a signal of step k reaches the neighbours before step k + d (realtime only; 0 is
     the graph's ideal: each step sees its neighbours' newest, the one of k itself).
     silent: agent -> (first, last + 1) steps whose signals never arrive.
-    abandoned: agent -> the step from which the supervisor abandons it (/ring).
+    abandoned: agent -> the step from which it is abandoned (as a request to /planner/abandon would),
+    besides what the run's supervision policy decides.
     """
 
     delay_steps: int = 0
@@ -64,18 +67,22 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
     n, dt_ns = spec.n, spec.dt_ns
     steps = spec.steps if steps is None else steps
     shape = (steps, n, plants.plants[0].n_dof)
-    rec = {name: np.zeros(shape) for name in ("q", "x_d", "e", "w", "w_dot", "z", "tau")}
+    rec = {name: np.zeros(shape) for name in ("q", "x_d", "e", "w", "w_dot", "z")}
+    rec["tau"] = np.full((steps, n, max(p.model.n_effort for p in plants.plants)), np.nan)
+    supervision = spec.planner.supervision
+    supervisor = Supervisor(supervision, n, spec.dt)
+    for j, first in delivery.abandoned.items():
+        supervisor.abandon(j, first, "requested")
     sent: dict[int, list] = {}  # step -> [(agent, signal)] not yet delivered
     for k in range(steps):
         t = step_time(k, dt_ns)
-        abandoned = {j for j, first in delivery.abandoned.items() if k >= first}
+        abandoned = supervisor.abandoned_at(k)
         signals, desired_k = [], []
         for i, stepper in enumerate(steppers, start=1):
             desired = plan.desired(i, t)
             desired_k.append(desired)
-            stepper.abandon(abandoned)
             stepper.offer_state(k, AgentState(q=plants.q[i - 1].copy(), v=plants.v[i - 1].copy()))
-            stepper.offer_desired(k, desired)
+            stepper.offer_desired(k, desired, abandoned)
             signal = stepper.publish()
             signals.append(signal)
             rec["x_d"][k, i - 1] = desired.x
@@ -92,19 +99,23 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
                                 "(a lockstep graph would time out)")
             results.append(result)
         efforts = [r.tau for r in results]
+        # What the planner judges at step k takes effect at the first step it has not published.
+        supervisor.judge(k, {i: signals[i - 1].e[:supervision.error_dof] for i in supervisor.live()},
+                         k + spec.planner.lookahead_steps)
         for i, signal in enumerate(signals):
             rec["q"][k, i] = plants.q[i]
             rec["e"][k, i] = signal.e
             rec["w"][k, i] = signal.w
             rec["w_dot"][k, i] = signal.w_dot
             rec["z"][k, i] = signal.z if signal.z.size else 0.0
-            rec["tau"][k, i] = efforts[i]
+            rec["tau"][k, i, :efforts[i].size] = efforts[i]
         if on_step is not None:
             on_step(k, t, plants, steppers, desired_k, results)
         plants.step(t, step_time(1, dt_ns), efforts)
         reason = plants.diverged(k)
         if reason:
             raise Diverged(reason)
-    squeeze = shape[2] == 1
-    return Run(t=np.arange(steps) * dt_ns * 1e-9,
+    squeeze = shape[2] == 1 and rec["tau"].shape[2] == 1
+    abandoned = {a.agent: a.from_step for a in supervisor.abandoned.values()}
+    return Run(t=np.arange(steps) * dt_ns * 1e-9, abandoned=abandoned,
                **{k: (v[:, :, 0] if squeeze else v) for k, v in rec.items()})

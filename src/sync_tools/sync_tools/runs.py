@@ -55,6 +55,8 @@ class Run:
     w_dot: np.ndarray
     z: np.ndarray
     tau: np.ndarray
+    # agent -> the step from which the planner abandoned it (Ch.8 Remark 8.3)
+    abandoned: dict[int, int] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -85,6 +87,7 @@ class BagRun:
     warnings: list[str] = field(default_factory=list)
     statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
     degraded: list[tuple[str, str]] = field(default_factory=list)
+    abandon_reasons: dict[int, str] = field(default_factory=dict)  # agent -> why the planner abandoned it
 
     @property
     def failure(self) -> str | None:
@@ -199,6 +202,11 @@ def load_bag(bag: str | Path) -> BagRun:
         raise ValueError("fewer than two control steps recorded; nothing to report")
     dt_ns = stamp_ns(sample.header.stamp) // sample.step
     run = _run_from_messages(by_topic, n, steps, dt_ns)
+    if ring is not None:
+        run.abandoned = dict(zip(ring.abandoned, ring.abandoned_from_step))
+        reasons = dict(zip(ring.abandoned, ring.reasons))
+    else:
+        reasons = {}
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
     scenario = yaml.safe_load(scenario_file.read_text()) if scenario_file.is_file() else None
     closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
@@ -213,7 +221,7 @@ def load_bag(bag: str | Path) -> BagRun:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:
         warnings.append(f"no scenario at {scenario_file}; units unknown")
-    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded)
+    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded, reasons)
     if result.failure:
         warnings.append(f"the run FAILED: {result.failure}")
     if result.unproven:

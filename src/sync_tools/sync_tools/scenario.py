@@ -23,11 +23,11 @@ import yaml
 
 from sync_control.core.laws import LAWS, build_law
 from sync_control.core.guarantees import CheckSpec
-from sync_control.core.laws.manipulator import build_model, resolve_model, task_map
 from sync_control.core.monitor import MonitorSpec
 from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plan import build_plan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
+from sync_control.core.supervision import SupervisionSpec
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_plant
@@ -36,10 +36,12 @@ MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
 INTEGRATORS = ("rk4", "semi_implicit_euler")
 TOP_LEVEL = {"name", "description", "mode", "dt", "duration", "topology", "agents", "law", "plan",
-             "disturbances", "sim", "faults", "lockstep_timeout", "allow_unproven", "check", "monitor"}
+             "disturbances", "sim", "faults", "lockstep_timeout", "allow_unproven", "check", "monitor",
+             "supervision"}
 LAW_FIELDS = {"name", "gains", "model", "normalize_alpha"}
 CHECK_FIELDS = {"points", "horizon", "neighbour_delay_steps", "command_delay_steps", "max_delay_steps"}
 MONITOR_FIELDS = {"window_steps", "max_limit_reversals", "error_bound", "delay_fraction"}
+SUPERVISION_FIELDS = {"error_bound", "error_time_s", "silence_s", "lookahead_steps", "min_live"}
 UNKNOWN_UNIT = "state units"
 
 
@@ -192,13 +194,9 @@ def _agent_model(raw: dict, i: int) -> dict:
     return config
 
 
-def _unit(plant: Plant, model_config: dict | None, robot) -> str:
-    """The agent's task unit: the task map's (Cartesian: m) or else the plant's state unit."""
-    if model_config:
-        unit = task_map(model_config, robot, plant.n_dof).unit
-        if unit:
-            return unit
-    return plant.model.unit
+def _unit(law, plant: Plant, model_config: dict | None, robot) -> str:
+    """The agent's task unit: the law's task coordinates' (Cartesian: m) or else the plant's state unit."""
+    return law.task_unit(model_config, robot, plant.n_dof) or plant.model.unit
 
 
 def _section(raw: dict, key: str, fields: set) -> dict:
@@ -252,6 +250,26 @@ def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
                        effort_limit=plant.model.effort_limit)
 
 
+def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
+    """The `supervision` section (core.supervision): the policy, the planner's lookahead (steps) and
+    whether a policy is given. The error rule measures a mobile robot's x and y only."""
+    if "supervision" not in raw:
+        return SupervisionSpec(), 50, False
+    section = _section(raw, "supervision", SUPERVISION_FIELDS)
+    if not section:
+        raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
+    bound = _number(section, "error_bound", 1e-12, 1e6, path="supervision.") if "error_bound" in section else None
+    silence = _number(section, "silence_s", 0.01, 600.0, path="supervision.") if "silence_s" in section else None
+    if bound is None and silence is None:
+        raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
+    mobile = all(p.spec.kind == "mobile" for p in plants)
+    spec = SupervisionSpec(error_bound=bound, error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1,
+                                                                   "supervision."),
+                           silence_s=silence, min_live=int(_number(section, "min_live", 1, n, min(2, n), "supervision.")),
+                           error_dof=2 if mobile else None)
+    return spec, int(_number(section, "lookahead_steps", 1, 1000, 4, "supervision.")), True
+
+
 def validate(raw: dict) -> RunSpec:
     """Check every field and resolve; returns the RunSpec or raises ScenarioError naming the first bad field."""
     if not isinstance(raw, dict):
@@ -263,7 +281,7 @@ def validate(raw: dict) -> RunSpec:
     if not isinstance(name, str) or not name:
         raise ScenarioError("name: missing (a non-empty string)")
     mode = _choice(raw, "mode", MODES, "lockstep")
-    dt = _number(raw, "dt", 1e-5, 0.1)
+    dt = _number(raw, "dt", 1e-5, 1.0)
     duration = _number(raw, "duration", dt, 3600.0)
     dt_ns, steps = round(dt * 1e9), round(duration / dt)
     topology_raw = _mapping(raw, "topology")
@@ -306,19 +324,20 @@ def validate(raw: dict) -> RunSpec:
             if config is not None and not law.uses_model:
                 raise ValueError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
             model = None
-            if config is not None:
-                config = resolve_model(config, robot, plant.n_dof, plant.q0, plan.desired(i, 0.0).x)
-                model = build_model(config, robot, plant.n_dof)
+            if law.uses_model:
+                config = law.resolve_model(config or {}, plant.model, robot, plant.q0, plan.desired(i, 0.0).x)
+                model = law.build_model(config, robot, plant.n_dof)
             built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
             complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
             uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
             agent_specs.append(AgentSpec(
                 index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
-                gains=complete, model=config, n_dof=plant.n_dof, joint_names=plant.joint_names(i),
-                robot_description=plant.robot_description, unit=_unit(plant, config, robot), dt_ns=dt_ns,
+                gains=complete, model=config, n_dof=plant.n_dof, effort_names=plant.effort_names(i),
+                robot_description=plant.robot_description, unit=_unit(law, plant, config, robot), dt_ns=dt_ns,
                 mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout,
                 monitor=_monitor(raw, plant)))
         disturbances = resolve_disturbances(raw.get("disturbances") or [], plants)
+        supervision, lookahead, supervised = _supervision(raw, topology.n, plants)
     except ValueError as err:
         raise ScenarioError(str(err)) from None
     _check_ring_uniform(law, uniform)
@@ -329,7 +348,8 @@ def validate(raw: dict) -> RunSpec:
                     substeps=substeps, dt_ns=dt_ns, steps=steps, mode=mode, lockstep_timeout=timeout),
         planner=PlannerSpec(n=topology.n, topology=topology.kind, virtual=topology.virtual, dt_ns=dt_ns, steps=steps,
                             plan=raw["plan"], start=start, law=law.name,
-                            ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs)),
+                            ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs),
+                            lookahead_steps=lookahead, supervision=supervision, supervised=supervised),
         agents=tuple(agent_specs), scenario=raw, allow_unproven=allow_unproven, check_settings=check_settings)
 
 

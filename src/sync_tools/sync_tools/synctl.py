@@ -480,7 +480,8 @@ def cmd_ring(g: Graph, args) -> int:
     ring = g.ring
     header = f"ring: {len(agents)} agents" + (f", {'closed ring' if ring.closed else 'open chain'} (/ring)" if ring else "")
     if ring and ring.abandoned:
-        header += f", abandoned: {', '.join(map(str, ring.abandoned))}"
+        header += ", abandoned: " + "; ".join(f"{a} from step {k} ({why})" for a, k, why in
+                                             zip(ring.abandoned, ring.abandoned_from_step, ring.reasons))
     print(header + (f"; /clock {clock_ns * 1e-9:.3f} s" if clock_ns is not None else "; no /clock"))
     print(f"{'agent':<6} {'node':<22} {'sync_error from':<16} {'state':<9} newest sync_error")
     for i, name in zip(agents, names):

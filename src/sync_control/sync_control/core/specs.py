@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .laws import build_law
-from .laws.manipulator import build_model
+from .laws import LAWS, build_law
 from .monitor import MonitorSpec
 from .stepper import AgentStepper, NeighbourPolicy
+from .supervision import SupervisionSpec
 from .topology import Topology
 from .urdf import robot_model
 
@@ -111,7 +111,7 @@ class AgentSpec:
     gains: Mapping  # every parameter of the law: a number, or one per DOF
     model: Mapping | None  # the resolved law.model of a manipulator law, else None
     n_dof: int
-    joint_names: tuple[str, ...]
+    effort_names: tuple[str, ...]  # of its commands (joints, or a mobile robot's forces or wheels)
     robot_description: str | None
     unit: str  # of the task coordinates x^d, e (and eps for c = 1)
     dt_ns: int
@@ -122,7 +122,7 @@ class AgentSpec:
     monitor: MonitorSpec = MonitorSpec()
 
     def __post_init__(self) -> None:
-        for name in ("gains", "model", "joint_names", "virtual"):
+        for name in ("gains", "model", "effort_names", "virtual"):
             object.__setattr__(self, name, freeze(getattr(self, name)) if name != "virtual"
                                else frozenset(getattr(self, name)))
 
@@ -137,7 +137,7 @@ class AgentSpec:
 def build_stepper(spec: AgentSpec) -> AgentStepper:
     """The agent's law (with its model, from the URDF parsed once) inside its stepper."""
     robot = robot_model(spec.robot_description) if spec.robot_description else None
-    model = None if spec.model is None else build_model(thaw(spec.model), robot, spec.n_dof)
+    model = None if spec.model is None else LAWS[spec.law].build_model(thaw(spec.model), robot, spec.n_dof)
     law = build_law(spec.law, spec.index, spec.ring(), spec.n_dof, thaw(spec.gains), dt=spec.dt_ns * 1e-9,
                     model=model)
     return AgentStepper(law, spec.ring(), spec.policy())
@@ -158,6 +158,9 @@ class PlannerSpec:
     ring_uniform: tuple[Mapping, ...]  # per agent 1..n: {gain: value} of the ring-uniform gains
     lookahead_steps: int = 50
     unproven: tuple[str, ...] = ()  # what the start check found outside the guarantees (allow_unproven)
+    # The abandonment policy (Ch.8); the default has no rule, only requests to /planner/abandon.
+    supervision: SupervisionSpec = SupervisionSpec()
+    supervised: bool = False  # the scenario has a policy: lockstep publishes only steps it judged
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "plan", freeze(self.plan))

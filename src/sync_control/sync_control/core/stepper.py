@@ -11,9 +11,13 @@ The neighbour rule:
 - realtime: its newest signal, whatever its step; older than `stale_after_steps` (or none yet)
   it is stale: the last one is held, or (policy virtual) w = 0 is used, and the step is degraded.
 
+The abandoned set travels with each step's desired motion (the planner decides it at a step), so
+every agent applies an abandonment from the same step. An abandoned agent still publishes its
+signal (marked abandoned, which its neighbours ignore) and commands no effort: its drives are off.
+
 `AgentStepper` is transport-free: the caller offers what arrives (`offer_state`,
-`offer_desired`, `offer_signal`, `abandon`) and asks for the two phases (`publish`,
-`complete`), each of which does its work only once its inputs are there.
+`offer_desired`, `offer_signal`) and asks for the two phases (`publish`, `complete`), each of
+which does its work only once its inputs are there.
 """
 from __future__ import annotations
 
@@ -72,6 +76,7 @@ class AgentStepper:
         self.degraded = False
         self._states: dict[int, AgentState] = {}
         self._desired: dict[int, Desired] = {}
+        self._abandoned_at: dict[int, frozenset[int]] = {}
         self._signals: dict[tuple[int, int], SyncSignal] = {}  # lockstep: (agent, step)
         self._newest: dict[int, tuple[int, SyncSignal]] = {}  # realtime: agent -> (step, signal)
         self._own: SyncSignal | None = None
@@ -85,12 +90,15 @@ class AgentStepper:
         elif k >= self.k:
             self._states = {k: state}
             self._desired = {s: d for s, d in self._desired.items() if s >= k}
+            self._abandoned_at = {s: a for s, a in self._abandoned_at.items() if s >= k}
             self.k = k
             self._own = None
 
-    def offer_desired(self, k: int, desired: Desired) -> None:
+    def offer_desired(self, k: int, desired: Desired, abandoned: frozenset[int] = frozenset()) -> None:
+        """The desired motion of step k and the agents abandoned as of k."""
         if k >= self.k:
             self._desired[k] = desired
+            self._abandoned_at[k] = frozenset(abandoned)
 
     def offer_signal(self, j: int, step: int, signal: SyncSignal) -> None:
         """Neighbour j's signal of `step`; ignored from agents that are not neighbours or abandoned."""
@@ -102,10 +110,6 @@ class AgentStepper:
         elif step >= self.k:
             self._signals[(j, step)] = signal
 
-    def abandon(self, agents) -> None:
-        """The supervisor's set of abandoned agents (RingStatus.abandoned), replacing the last."""
-        self.abandoned = frozenset(agents) | self.topology.virtual
-
     def publish(self) -> SyncSignal | None:
         """Phase 1 of step k: this agent's signal, once its state and desired motion of k are in."""
         if self._own is not None:
@@ -113,6 +117,7 @@ class AgentStepper:
         state, desired = self._states.get(self.k), self._desired.get(self.k)
         if state is None or desired is None:
             return None
+        self.abandoned = self._abandoned_at[self.k] | self.topology.virtual
         self._own = self.law.signal(self.state, state, desired)
         return self._own
 
@@ -145,13 +150,14 @@ class AgentStepper:
         k, own = self.k, self._own
         effort = self.law.effort(self.state, self._states[k], self._desired[k], own, pred, succ)
         self.state = self.law.update(self.state, effort)
+        tau = np.zeros_like(effort.tau) if self.index in self.abandoned else effort.tau
         self.eps = Topology.eps(own.w, succ.w if succ is not None else None)
         stale = tuple(j for j, s in ((self.predecessor, stale_p), (self.successor, stale_s)) if s)
         self.degraded = bool(stale)
         ages = tuple((j, a) for j, a in ((self.predecessor, age_p), (self.successor, age_s)) if j is not None)
-        del self._states[k], self._desired[k]
+        del self._states[k], self._desired[k], self._abandoned_at[k]
         for j in self.neighbours:
             self._signals.pop((j, k), None)
         self._own = None
         self.k = k + 1
-        return StepResult(k, effort.tau, own.e, self.eps, stale, ages)
+        return StepResult(k, tau, own.e, self.eps, stale, ages)

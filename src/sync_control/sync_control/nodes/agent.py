@@ -1,9 +1,9 @@
 """The agent node `/agent_<i>/controller`: one decentralized synchronization law on the ring.
 
-A thin adapter around `core.stepper.AgentStepper`: it offers what arrives (its own state and
-desired motion, its neighbours' SyncErrors from /agent_<i-1>/sync_error and /agent_<i+1>/sync_error,
-the abandoned set from /ring), publishes its SyncError when the stepper's phase 1 is done and its
-command when phase 2 is. Everything it runs with comes from its resolved spec (`spec_file`); its
+A thin adapter around `core.stepper.AgentStepper`: it offers what arrives (its own state, its
+desired motion with the agents abandoned as of that step, its neighbours' SyncErrors from
+/agent_<i-1>/sync_error and /agent_<i+1>/sync_error), publishes its SyncError when the stepper's
+phase 1 is done and its command when phase 2 is. Everything it runs with comes from its resolved spec (`spec_file`); its
 gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
 (`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
 watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
@@ -12,16 +12,16 @@ ones make the agent DEGRADED.
 from __future__ import annotations
 
 from sensor_msgs.msg import JointState
-from sync_msgs.msg import DesiredState, NodeStatus, RingStatus, SyncError
+from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.ros import convert
 from sync_control.ros.guard import follow_ring_gains, ring_check
-from sync_control.ros.names import (RING_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
+from sync_control.ros.names import (SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
 from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
-from sync_control.ros.qos import DATA, LATCHED
+from sync_control.ros.qos import DATA
 from sync_control.ros.runtime import GraphNode, run
 
 
@@ -59,7 +59,6 @@ class ControllerNode(GraphNode):
         self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(index)))
         self.subs += [self.create_subscription(SyncError, sync_error_topic(j), self.on_neighbour, DATA)
                       for j in topology.neighbours(index)]
-        self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
         self.follow_sim()
 
         self.dropped = 0
@@ -94,7 +93,7 @@ class ControllerNode(GraphNode):
             desired = convert.desired_from_msg(msg, self.spec.n_dof)
         except ValueError as err:
             return self.drop("desired", err)
-        self.stepper.offer_desired(convert.stamp_ns(msg.header.stamp) // self.dt_ns, desired)
+        self.stepper.offer_desired(convert.stamp_ns(msg.header.stamp) // self.dt_ns, desired, frozenset(msg.abandoned))
         self.advance()
 
     def on_neighbour(self, msg: SyncError) -> None:
@@ -103,10 +102,6 @@ class ControllerNode(GraphNode):
         except ValueError as err:
             return self.drop(f"sync_error of agent {msg.agent}", err)
         self.stepper.offer_signal(msg.agent, msg.step, signal)
-        self.advance()
-
-    def on_ring(self, msg: RingStatus) -> None:
-        self.stepper.abandon(msg.abandoned)
         self.advance()
 
     def advance(self) -> None:
@@ -129,7 +124,7 @@ class ControllerNode(GraphNode):
             reason = self.monitor.observe(k, result.tau, result.e, max((a for _, a in result.ages), default=0))
             if reason:
                 return self.finish(1, NodeStatus.FAILED, reason)
-            self.command_pub.publish(convert.effort_to_msg(k * self.dt_ns, self.spec.joint_names, result.tau))
+            self.command_pub.publish(convert.effort_to_msg(k * self.dt_ns, self.spec.effort_names, result.tau))
             if result.stale:
                 self.set_status(NodeStatus.DEGRADED, f"neighbour(s) {', '.join(map(str, result.stale))} stale")
             elif self.monitor.late_detail:

@@ -1,29 +1,48 @@
 """The planner node `/planner`: desired motion and coupling for every agent, and the ring.
 
 It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
-DesiredState (x^d, x^d', x^d'', c, c', c'') on /agent_<i>/desired, staying `lookahead_steps`
-ahead of the sim's /clock so agents never wait for it. It latches /ring. It supervises the ring:
-DEGRADED while ring-uniform gains differ or when the run was started outside its guarantees,
-and the service `/planner/check` (std_srvs/Trigger) reports the conditions and the sampled loop
-with the gains the agents run with now.
+DesiredState (x^d, x^d', x^d'', c, c', c'' and the agents abandoned as of k) on
+/agent_<i>/desired, staying `lookahead_steps` ahead of the sim's /clock so agents never wait for
+it. A formation plan's shape goes on /formation (sync_msgs/FormationShape) and
+/formation/markers (visualization_msgs/MarkerArray, for RViz and Foxglove), latched.
+
+It is level 1 of the book's Fig 8.2 and supervises the ring (`core.supervision`): with a policy
+(scenario `supervision`) it watches every agent's sync_error and abandons an agent by it (in
+lockstep it then publishes step k + lookahead only once it has judged step k, so an abandonment
+takes effect at the same step as in the in-process reference); the service `/planner/abandon`
+(sync_msgs/srv/Abandon) abandons on request. Abandonments go on the latched /ring (RingStatus) and
+into the file the parameter `abandoned_file` names, which the launcher reads before it ends a run for
+an agent that exited. DEGRADED while ring-uniform gains differ or when the run was started
+outside its guarantees, and the service `/planner/check` (std_srvs/Trigger) reports the
+conditions and the sampled loop with the gains the agents run with now.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import yaml
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
-from sync_msgs.msg import DesiredState, NodeStatus, RingStatus
+from sync_msgs.msg import DesiredState, FormationShape, NodeStatus, RingStatus, SyncError
+from sync_msgs.srv import Abandon
+from visualization_msgs.msg import MarkerArray
 
 from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plan import build_plan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
+from sync_control.core.supervision import Supervisor
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.guard import follow_ring_gains, ring_check
-from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, controller_node, desired_topic
+from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, RING_TOPIC,
+                                    controller_node, desired_topic, sync_error_topic)
 from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
+
+
+SHAPE_PERIOD_S = 0.1  # a morphing shape is republished every 0.1 s of sim time
 
 
 class PlannerNode(GraphNode):
@@ -38,13 +57,92 @@ class PlannerNode(GraphNode):
         self.n, self.dt_ns, self.steps, self.lookahead = spec.n, spec.dt_ns, spec.steps, spec.lookahead_steps
         self.plan = build_plan(thaw(spec.plan), list(spec.start))
         self.pubs = [self.create_publisher(DesiredState, desired_topic(i), DATA) for i in range(1, self.n + 1)]
-        ring = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
-        ring.publish(RingStatus(n=self.n, closed=spec.ring().closed))
+        self.ring_pub = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
+        self.ring_pub.publish(RingStatus(n=self.n, closed=spec.ring().closed))
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
-        self.watch_gains()
-        self.follow_sim()
         self.published = 0
+        self.shape_pubs = None
+        if hasattr(self.plan, "shape"):
+            self.shape_pubs = (self.create_publisher(FormationShape, FORMATION_TOPIC, LATCHED),
+                               self.create_publisher(MarkerArray, FORMATION_MARKERS_TOPIC, LATCHED))
+            self.shape_every = max(1, round(SHAPE_PERIOD_S * 1e9 / self.dt_ns))
+        self.watch_gains()
+        self.supervise()
+        self.follow_sim()
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
+
+    def supervise(self) -> None:
+        """The abandonment policy: the agents' errors, their silence, requests (module docstring)."""
+        spec = self.spec
+        self.supervisor = Supervisor(spec.supervision, self.n, step_time(1, self.dt_ns))
+        self.gated = spec.supervised and self.run_spec["mode"] == "lockstep"
+        self.judged = -1
+        self.errors: dict[int, dict[int, np.ndarray]] = {}
+        self.last_seen: dict[int, object] = {}
+        record = str(self.declare_parameter("abandoned_file", "").value)
+        self.record = Path(record) if record else None
+        self.create_service(Abandon, "~/abandon", self.on_abandon)
+        if spec.supervised:
+            for i in range(1, self.n + 1):
+                self.create_subscription(SyncError, sync_error_topic(i), self.on_error, DATA)
+            if spec.supervision.silence_s is not None and not self.gated:
+                self.steady_timer(0.02, self.watch_silence)
+
+    def on_error(self, msg: SyncError) -> None:
+        agent = msg.agent
+        if agent in self.supervisor.abandoned or not 1 <= agent <= self.n:
+            return
+        self.last_seen[agent] = self.steady.now()
+        if not self.gated or msg.step <= self.judged:
+            return
+        self.errors.setdefault(msg.step, {})[agent] = np.array(msg.e[:self.spec.supervision.error_dof])
+        while True:
+            k, live = self.judged + 1, self.supervisor.live()
+            errors = self.errors.get(k, {})
+            if not all(i in errors for i in live):
+                return
+            del self.errors[k]
+            self.announce(self.supervisor.judge(k, {i: errors[i] for i in live}, self.published))
+            self.judged = k
+            self.publish_until(k + 1 + self.lookahead)
+
+    def watch_silence(self) -> None:
+        if self.state in (NodeStatus.STARTING, None) or not self.last_seen:
+            return
+        now = self.steady.now()
+        since = {i: (now - self.last_seen[i]).nanoseconds * 1e-9 if i in self.last_seen else 0.0
+                 for i in self.supervisor.live()}
+        self.announce(self.supervisor.silent(since, self.published))
+
+    def on_abandon(self, request, response):
+        """`/planner/abandon`: abandon an agent from the first step not yet published."""
+        refusal = self.supervisor.refusal(request.agent)
+        if refusal:
+            response.accepted, response.message = False, refusal
+            self.get_logger().warning(f"abandon request refused: {refusal}")
+            return response
+        found = self.supervisor.abandon(request.agent, self.published, f"requested: {request.reason or 'no reason given'}")
+        self.announce([found])
+        response.accepted, response.from_step = True, found.from_step
+        response.message = f"agent {found.agent} abandoned from step {found.from_step}"
+        return response
+
+    def announce(self, abandonments) -> None:
+        """Log, latch on /ring and record new abandonments."""
+        if not abandonments:
+            return
+        every = sorted(self.supervisor.abandoned.values(), key=lambda a: a.agent)
+        for a in abandonments:
+            self.get_logger().warning(f"abandoned agent {a.agent} from step {a.from_step} "
+                                      f"(t = {step_time(a.from_step, self.dt_ns):.3f} s): {a.reason}")
+        msg = RingStatus(n=self.n, closed=self.spec.ring().closed, abandoned=[a.agent for a in every],
+                         abandoned_from_step=[a.from_step for a in every], reasons=[a.reason for a in every])
+        msg.header.stamp = convert.time_msg(every[-1].from_step * self.dt_ns)
+        self.ring_pub.publish(msg)
+        if self.record is not None:
+            self.record.write_text(yaml.safe_dump([{"agent": a.agent, "from_step": a.from_step, "reason": a.reason}
+                                                   for a in every]))
+        self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a.agent}" for a in every))
 
     def watch_gains(self) -> None:
         """Follow every agent's accepted gains (/parameter_events) for the check service and for the
@@ -109,11 +207,18 @@ class PlannerNode(GraphNode):
             self.set_status(NodeStatus.READY, note)
 
     def publish_until(self, k_end: int) -> None:
-        """Publish every agent's desired state for steps published..k_end-1."""
+        """Publish every agent's desired state for steps published..k_end-1 (and the shape)."""
         for k in range(self.published, min(k_end, self.steps)):
             t = step_time(k, self.dt_ns)
+            abandoned = self.supervisor.abandoned_at(k)
             for i, pub in enumerate(self.pubs, start=1):
-                pub.publish(convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t)))
+                pub.publish(convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t), abandoned))
+            if self.shape_pubs is not None and k % self.shape_every == 0:
+                sample = self.plan.shape(t)
+                self.shape_pubs[0].publish(convert.shape_to_msg(k * self.dt_ns, sample))
+                self.shape_pubs[1].publish(convert.shape_markers(k * self.dt_ns, self.plan.outline(t),
+                                                                 [self.plan.desired(i, t).x for i in range(1, self.n + 1)],
+                                                                 abandoned))
             self.published = k + 1
 
     def check_ready(self) -> None:
@@ -123,7 +228,7 @@ class PlannerNode(GraphNode):
             self.settle_status()
 
     def on_clock(self, msg: Clock) -> None:
-        if self.state != NodeStatus.STARTING:
+        if self.state != NodeStatus.STARTING and not self.gated:
             self.publish_until(convert.stamp_ns(msg.clock) // self.dt_ns + self.lookahead)
 
 

@@ -6,12 +6,20 @@ a reason (the caller drops and counts it), never used.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from sync_msgs.msg import DesiredState, SyncError
+from std_msgs.msg import ColorRGBA
+from sync_msgs.msg import DesiredState, FormationShape, SyncError
+from visualization_msgs.msg import Marker, MarkerArray
 
 from sync_control.core.signals import AgentState, Desired, SyncSignal
+
+FORMATION_FRAME = "odom"  # the robots' odometry frame: shape, paths and poses share it
 
 
 def time_msg(t_ns: int) -> Time:
@@ -41,9 +49,10 @@ def desired_from_msg(msg: DesiredState, n_dof: int) -> Desired:
                    c_dot=_array(msg.c_dot, n_dof, "c_dot"), c_ddot=_array(msg.c_ddot, n_dof, "c_ddot"))
 
 
-def desired_to_msg(agent: int, t_ns: int, d: Desired) -> DesiredState:
+def desired_to_msg(agent: int, t_ns: int, d: Desired, abandoned=()) -> DesiredState:
     msg = DesiredState(agent=agent, x=d.x.tolist(), x_dot=d.x_dot.tolist(), x_ddot=d.x_ddot.tolist(),
-                       c=d.c.tolist(), c_dot=d.c_dot.tolist(), c_ddot=d.c_ddot.tolist())
+                       c=d.c.tolist(), c_dot=d.c_dot.tolist(), c_ddot=d.c_ddot.tolist(),
+                       abandoned=sorted(abandoned))
     msg.header.stamp = time_msg(t_ns)
     return msg
 
@@ -76,3 +85,49 @@ def effort_to_msg(t_ns: int, names: list[str], tau: np.ndarray) -> JointState:
 
 def effort_from_msg(msg: JointState, n_dof: int) -> np.ndarray:
     return _array(msg.effort, n_dof, "effort")
+
+
+def odom_to_msg(t_ns: int, frame_id: str, child_frame_id: str, q, v) -> Odometry:
+    """A mobile robot's q = [x, y, theta], v = [x', y', theta'] as nav_msgs/Odometry: pose in
+    `frame_id`, twist in the robot's own frame (forward, lateral, yaw rate), as REP 105 has it."""
+    msg = Odometry()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id, msg.child_frame_id = frame_id, child_frame_id
+    x, y, theta = (float(a) for a in q[:3])
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(0.5 * theta), math.cos(0.5 * theta)
+    c, s = math.cos(theta), math.sin(theta)
+    msg.twist.twist.linear.x = float(v[0]) * c + float(v[1]) * s
+    msg.twist.twist.linear.y = -float(v[0]) * s + float(v[1]) * c
+    msg.twist.twist.angular.z = float(v[2])
+    return msg
+
+
+def shape_to_msg(t_ns: int, sample) -> FormationShape:
+    """A formation plan's `ShapeSample` at t as sync_msgs/FormationShape."""
+    msg = FormationShape(kind=sample.kind, parameter_names=list(sample.parameters),
+                         parameter_values=[float(v) for v in sample.parameters.values()],
+                         center_x=float(sample.center[0]), center_y=float(sample.center[1]),
+                         angles=[float(a) for a in sample.angles_rad])
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = FORMATION_FRAME
+    return msg
+
+
+def shape_markers(t_ns: int, outline: np.ndarray, targets, abandoned) -> MarkerArray:
+    """The shape's outline (a line strip) and every robot's desired position on it (spheres; an
+    abandoned robot's grey) as visualization_msgs/MarkerArray, for RViz and Foxglove."""
+    line = Marker(ns="formation", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
+    line.scale.x = 0.02 * max(1.0, float(np.ptp(outline[:, 0])) / 10.0)
+    line.color = ColorRGBA(r=0.2, g=0.4, b=1.0, a=1.0)
+    line.points = [Point(x=float(x), y=float(y)) for x, y in outline]
+    dots = Marker(ns="formation", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD)
+    dots.scale.x = dots.scale.y = dots.scale.z = 4.0 * line.scale.x
+    dots.pose.orientation.w = line.pose.orientation.w = 1.0
+    dots.points = [Point(x=float(x[0]), y=float(x[1])) for x in targets]
+    dots.colors = [ColorRGBA(r=0.5, g=0.5, b=0.5, a=1.0) if i in abandoned else ColorRGBA(r=1.0, g=0.3, b=0.1, a=1.0)
+                   for i in range(1, len(targets) + 1)]
+    for m in (line, dots):
+        m.header.stamp = time_msg(t_ns)
+        m.header.frame_id = FORMATION_FRAME
+    return MarkerArray(markers=[line, dots])

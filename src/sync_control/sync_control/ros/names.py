@@ -25,6 +25,11 @@ def sync_error_topic(i: int) -> str:
     return f"{agent_namespace(i)}/sync_error"
 
 
+def odom_topic(i: int) -> str:
+    """A mobile robot's pose and twist (nav_msgs/Odometry), published by the sim."""
+    return f"{agent_namespace(i)}/odom"
+
+
 def robot_description_topic(i: int) -> str:
     """An arm agent's URDF (std_msgs/String, latched), published by the sim."""
     return f"{agent_namespace(i)}/robot_description"
@@ -39,4 +44,8 @@ SIM_NODE = "/sim"
 PLANNER_NODE = "/planner"
 RECORDER_NODE = "/recorder"
 RING_TOPIC = "/ring"
+FORMATION_TOPIC = "/formation"  # sync_msgs/FormationShape, latched
+FORMATION_MARKERS_TOPIC = "/formation/markers"  # visualization_msgs/MarkerArray of the shape
+ABANDON_SERVICE = "/planner/abandon"  # sync_msgs/srv/Abandon
+
 CLOCK_TOPIC = "/clock"
