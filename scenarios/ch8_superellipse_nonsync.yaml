@@ -1,0 +1,245 @@
+name: ch8_superellipse_nonsync
+description: 'Book §8.4 baseline: the same law with beta = K_eps = 0 (no coupling), scored with the same c_i.'
+mode: lockstep
+dt: 0.005
+duration: 3.0
+agents:
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.575
+    yaw_inertia_kgm2: 0.023958
+  initial:
+    q:
+    - 49.38441703
+    - 14.079101854
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.65
+    yaw_inertia_kgm2: 0.027083
+  initial:
+    q:
+    - 44.550326209
+    - 40.859144977
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.725
+    yaw_inertia_kgm2: 0.030208
+  initial:
+    q:
+    - 35.355339059
+    - 63.639610307
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.8
+    yaw_inertia_kgm2: 0.033333
+  initial:
+    q:
+    - 22.699524987
+    - 80.190587177
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.875
+    yaw_inertia_kgm2: 0.036458
+  initial:
+    q:
+    - 7.821723252
+    - 88.891950654
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 0.95
+    yaw_inertia_kgm2: 0.039583
+  initial:
+    q:
+    - -7.821723252
+    - 88.891950654
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.025
+    yaw_inertia_kgm2: 0.042708
+  initial:
+    q:
+    - -22.699524987
+    - 80.190587177
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.1
+    yaw_inertia_kgm2: 0.045833
+  initial:
+    q:
+    - -35.355339059
+    - 63.639610307
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.1749999999999998
+    yaw_inertia_kgm2: 0.048958
+  initial:
+    q:
+    - -44.550326209
+    - 40.859144977
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.25
+    yaw_inertia_kgm2: 0.052083
+  initial:
+    q:
+    - -49.38441703
+    - 14.079101854
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.325
+    yaw_inertia_kgm2: 0.055208
+  initial:
+    q:
+    - -49.38441703
+    - -14.079101854
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.4
+    yaw_inertia_kgm2: 0.058333
+  initial:
+    q:
+    - -44.550326209
+    - -40.859144977
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.475
+    yaw_inertia_kgm2: 0.061458
+  initial:
+    q:
+    - -35.355339059
+    - -63.639610307
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.55
+    yaw_inertia_kgm2: 0.064583
+  initial:
+    q:
+    - -22.699524987
+    - -80.190587177
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.625
+    yaw_inertia_kgm2: 0.067708
+  initial:
+    q:
+    - -7.821723252
+    - -88.891950654
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.7
+    yaw_inertia_kgm2: 0.070833
+  initial:
+    q:
+    - 7.821723252
+    - -88.891950654
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.775
+    yaw_inertia_kgm2: 0.073958
+  initial:
+    q:
+    - 22.699524987
+    - -80.190587177
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.8499999999999999
+    yaw_inertia_kgm2: 0.077083
+  initial:
+    q:
+    - 35.355339059
+    - -63.639610307
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 1.925
+    yaw_inertia_kgm2: 0.080208
+  initial:
+    q:
+    - 44.550326209
+    - -40.859144977
+    - 0.0
+- kind: mobile
+  plant:
+    model: point_mass
+    mass_kg: 2.0
+    yaw_inertia_kgm2: 0.083333
+  initial:
+    q:
+    - 49.38441703
+    - -14.079101854
+    - 0.0
+plan:
+  kind: formation
+  shape: superellipse
+  a: 50.0
+  b: 90.0
+  m0: 1.0
+  mf: 0.125
+  tau_m: 1.0
+  phi_deg:
+  - 9.0
+  - 27.0
+  - 45.0
+  - 63.0
+  - 81.0
+  - 99.0
+  - 117.0
+  - 135.0
+  - 153.0
+  - 171.0
+  - 189.0
+  - 207.0
+  - 225.0
+  - 243.0
+  - 261.0
+  - 279.0
+  - 297.0
+  - 315.0
+  - 333.0
+  - 351.0
+  guard: none
+law:
+  name: formation_synchronization
+  gains:
+    beta: 0.0
+    lam: 35.0
+    k_eps: 0.0
+    k_r: 120.0
+    k_p: 10.0
+    k_v: 10.0
