@@ -54,3 +54,18 @@ def record_runs(base: Path, runs: dict) -> dict:
         assert done.returncode == 0, done.stderr[-2000:]
         bags[name] = bag
     return bags
+
+
+def child_pid(parent: int, namespace: str) -> int:
+    """The PID of the agent process the launcher `parent` started in `namespace`."""
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            ppid = int((proc / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == parent and f"__ns:={namespace}".encode() in cmdline:
+            return int(proc.name)
+    raise AssertionError(f"no child of {parent} in {namespace}")

@@ -115,7 +115,10 @@ def test_report_reproduces_the_readme_ch3_table():
     got = {}
     for entry in doc["bags"]:
         s = entry["all"]
-        assert entry["unit"] == "rad" and entry["warnings"] == []
+        # the only warning: the book's Delta_C against our axes' viscous C (Theorem 3.2), allowed by name
+        assert entry["unit"] == "rad" and all(
+            w.startswith("the run was started outside its guarantees (allow_unproven): Theorem 3.2")
+            for w in entry["warnings"]), entry["warnings"]
         got[entry["label"]] = tuple(format(1e3 * s[k], f) for k, f in README_FORMATS.items())
     assert got == README_CH3
 

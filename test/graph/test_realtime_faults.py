@@ -14,11 +14,10 @@ other tests.
 import os
 import signal
 import time
-from pathlib import Path
 
 import numpy as np
 
-from support import SCENARIOS, start_launch, synctl
+from support import SCENARIOS, child_pid, start_launch, synctl
 from sync_control.core.signals import SyncSignal
 from sync_control.core.specs import build_stepper
 from sync_control.ros import convert
@@ -27,21 +26,6 @@ from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import stop_process
 from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.scenario import RunSpec
-
-
-def child_pid(parent: int, namespace: str) -> int:
-    """The PID of the agent process the launcher `parent` started in `namespace`."""
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            ppid = int((proc / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid == parent and f"__ns:={namespace}".encode() in cmdline:
-            return int(proc.name)
-    raise AssertionError(f"no child of {parent} in {namespace}")
 
 
 def field(topic: str, name: str, domain: int) -> int | None:

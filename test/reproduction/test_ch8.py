@@ -71,3 +71,24 @@ def test_a_gain_below_theorem_8_1_is_outside_the_guarantees():
     prepared = check.prepare(spec)
     violations = check.evaluate(spec, prepared.check).violations()
     assert any(v.startswith("Theorem 8.1") and "lambda_min(K_r)" in v for v in violations), violations
+
+
+@pytest.mark.parametrize("name", ["ch8_triangle_sync", "ch8_ellipse_adaptive_sync"])
+def test_the_books_200_ms_experiments_are_outside_the_guarantees_for_a_9_kg_robot(name):
+    """§8.5's gains with a Pioneer-like 9 kg robot at 200 ms: the start check finds the sampled loop
+    unstable (the largest stable period is far below 200 ms), which is why the scenarios run
+    unproven; Theorem 8.1 fails too where the schedule turns the robots fast near an axis."""
+    spec = load(SCENARIOS / f"{name}.yaml")
+    report = check.evaluate(spec, check.prepare(spec).check)
+    assert not report.margin.stable and any(v.startswith("sampled loop") for v in report.violations())
+    assert any(v.startswith("Theorem 8.1") for v in report.violations())
+
+
+def test_adaptive_mass_from_zero_converges_on_ellipse_arcs():
+    """§8.5 case 2: from M_hat(0) = 0 the errors converge (book: "despite M_hat(0) = 0"); at the
+    book's 200 ms within 30 s (ours: 0.12 m at 10 s, 0.03 m at 30 s). Synchronous control lowers
+    the formation error only at shorter periods: at 10 ms eps is 0.82x (x) and 0.76x (y) of the
+    uncoupled one; at 200 ms eps_y is 1.65x larger (README "Ch. 8")."""
+    assert peaks("ch8_ellipse_adaptive_sync", "duration=30")["final_e"] < 0.05
+    sync, non = peaks("ch8_ellipse_adaptive_sync", "dt=0.01"), peaks("ch8_ellipse_adaptive_nonsync", "dt=0.01")
+    assert sync["eps_x"] < 0.9 * non["eps_x"] and sync["eps_y"] < 0.85 * non["eps_y"], (sync, non)

@@ -5,6 +5,8 @@ description: 'Book Ch.3 Fig 3.11: Exp.2 under the synchronous tracking controlle
   = pi/4, beta = atan(1/sqrt 2): c_1 = c_2 = c_3 = 1).
 
   '
+allow_unproven:
+- Theorem 3.2
 dt: 0.00025
 duration: 0.4
 agents:

@@ -6,6 +6,8 @@ description: 'Ablation of Exp.2: the synchronous tracking controller (3.26) with
   c_1 = c_2 = c_3 = 1).
 
   '
+allow_unproven:
+- Theorem 3.2
 dt: 0.00025
 duration: 0.4
 agents:

@@ -6,6 +6,8 @@ description: 'Book Ch.3 Exp.2 (Figs 3.6-3.7; alpha = 0.1 and 1 with --set law.ga
   (3.26), alpha = 0.5.
 
   '
+allow_unproven:
+- Theorem 3.2
 dt: 0.00025
 duration: 0.4
 agents:

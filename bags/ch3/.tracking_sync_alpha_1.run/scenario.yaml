@@ -6,6 +6,7 @@ description: 'Book Ch.3 Exp.2 (Figs 3.6-3.7; alpha = 0.1 and 1 with --set law.ga
   (3.26), alpha = 0.5.
 
   '
+allow_unproven: true
 dt: 0.00025
 duration: 0.4
 agents:
@@ -38,3 +39,5 @@ plan:
     v_max: 120.14
     a_max: 1201.4
     j_max: 12014.0
+monitor:
+  max_limit_reversals: 200

@@ -2,33 +2,11 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 7026235523
+    nanoseconds: 24351453008
   starting_time:
-    nanoseconds_since_epoch: 1797135749202326125
-  message_count: 9617
+    nanoseconds_since_epoch: 1797526449166676908
+  message_count: 9618
   topics_with_message_count:
-  - topic_metadata:
-      name: /agent_3/controller/status
-      type: sync_msgs/msg/NodeStatus
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 4
   - topic_metadata:
       name: /agent_1/controller/status
       type: sync_msgs/msg/NodeStatus
@@ -50,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 3
+    message_count: 4
   - topic_metadata:
       name: /agent_2/controller/status
       type: sync_msgs/msg/NodeStatus
@@ -72,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 3
+    message_count: 4
   - topic_metadata:
       name: /ring
       type: sync_msgs/msg/RingStatus
@@ -93,7 +71,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4ed188e07635b7fdfdef09539b9855c5fc4afd300055281a00576eeb5c37ff72
+      type_description_hash: RIHS01_d5981f73bd803f8b213501c196a5af609c1d8fcc858d4606713e2ee80e5aa4a2
     message_count: 1
   - topic_metadata:
       name: /sim/status
@@ -140,6 +118,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
     message_count: 3
   - topic_metadata:
+      name: /agent_3/controller/status
+      type: sync_msgs/msg/NodeStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
+    message_count: 3
+  - topic_metadata:
       name: /agent_1/desired
       type: sync_msgs/msg/DesiredState
       serialization_format: cdr
@@ -159,7 +159,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 1600
   - topic_metadata:
       name: /agent_2/desired
@@ -181,7 +181,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 1600
   - topic_metadata:
       name: /agent_3/desired
@@ -203,7 +203,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 1600
   - topic_metadata:
       name: /agent_1/sync_error
@@ -278,9 +278,9 @@ rosbag2_bagfile_information:
   files:
   - path: disturbed_pd_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797135749202326125
+      nanoseconds_since_epoch: 1797526449166676908
     duration:
-      nanoseconds: 7026235523
-    message_count: 9617
+      nanoseconds: 24351453008
+    message_count: 9618
   custom_data: null
   ros_distro: jazzy

@@ -2,14 +2,14 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 12899902874
+    nanoseconds: 9226311185
   starting_time:
-    nanoseconds_since_epoch: 1797135556550150149
-  message_count: 14415
+    nanoseconds_since_epoch: 1797526334142567077
+  message_count: 14417
   topics_with_message_count:
   - topic_metadata:
-      name: /agent_3/controller/status
-      type: sync_msgs/msg/NodeStatus
+      name: /ring
+      type: sync_msgs/msg/RingStatus
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -27,10 +27,10 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 4
+      type_description_hash: RIHS01_d5981f73bd803f8b213501c196a5af609c1d8fcc858d4606713e2ee80e5aa4a2
+    message_count: 1
   - topic_metadata:
-      name: /agent_2/controller/status
+      name: /planner/status
       type: sync_msgs/msg/NodeStatus
       serialization_format: cdr
       offered_qos_profiles:
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 4
+    message_count: 3
   - topic_metadata:
       name: /agent_1/desired
       type: sync_msgs/msg/DesiredState
@@ -71,7 +71,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 2400
   - topic_metadata:
       name: /agent_2/desired
@@ -93,7 +93,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 2400
   - topic_metadata:
       name: /agent_3/desired
@@ -115,8 +115,30 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4c96878ae4e35f5934c22cc0b8224d46e1e354c0a919ff3f5a2dc64114fc0c5a
+      type_description_hash: RIHS01_a212716cee60093431317596b9a1d70be3210cbd1102548c58cc90ab8c9c320d
     message_count: 2400
+  - topic_metadata:
+      name: /sim/status
+      type: sync_msgs/msg/NodeStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
+    message_count: 3
   - topic_metadata:
       name: /agent_1/controller/status
       type: sync_msgs/msg/NodeStatus
@@ -140,7 +162,7 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
     message_count: 3
   - topic_metadata:
-      name: /planner/status
+      name: /agent_2/controller/status
       type: sync_msgs/msg/NodeStatus
       serialization_format: cdr
       offered_qos_profiles:
@@ -160,9 +182,9 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 2
+    message_count: 3
   - topic_metadata:
-      name: /sim/status
+      name: /agent_3/controller/status
       type: sync_msgs/msg/NodeStatus
       serialization_format: cdr
       offered_qos_profiles:
@@ -182,9 +204,9 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_619bafde47892488ce7e9f4e38e609f3db9b959e668aa04d295bb6362ed8b1e0
-    message_count: 2
+    message_count: 4
   - topic_metadata:
-      name: /agent_3/sync_error
+      name: /agent_1/sync_error
       type: sync_msgs/msg/SyncError
       serialization_format: cdr
       offered_qos_profiles:
@@ -206,7 +228,7 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_e8d403e4d81a8a443a41ce49c015ab3dde5e2a3b551a96dcc67e5a0ceb484b1a
     message_count: 2400
   - topic_metadata:
-      name: /agent_1/sync_error
+      name: /agent_3/sync_error
       type: sync_msgs/msg/SyncError
       serialization_format: cdr
       offered_qos_profiles:
@@ -256,9 +278,9 @@ rosbag2_bagfile_information:
   files:
   - path: setpoint_pd_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797135556550150149
+      nanoseconds_since_epoch: 1797526334142567077
     duration:
-      nanoseconds: 12899902874
-    message_count: 14415
+      nanoseconds: 9226311185
+    message_count: 14417
   custom_data: null
   ros_distro: jazzy

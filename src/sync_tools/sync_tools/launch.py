@@ -103,6 +103,9 @@ def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
     return proc.wait()
 
 
+ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
+
+
 class Launch:
     def __init__(self, spec: RunSpec, run_dir: Path, bag_dir: Path | None,
                  record_topics: list[dict] | None = None):
@@ -156,11 +159,18 @@ class Launch:
         An agent that exits early ends the run, unless the planner had abandoned it (Ch.8): its
         code is then in `self.abandoned_codes`, and the run goes on without it."""
         nodes = {k: p for k, p in self.procs.items() if k != "recorder"}
+        agents = {controller_node(i) for i in range(1, self.spec.n + 1)}
+        # A realtime planner abandons a silent agent after silence_s: so long, an agent's exit may wait.
+        silence = self.spec.planner.supervision.silence_s if self.spec.planner.supervised else None
+        grace = None if silence is None else silence + ABANDON_GRACE_S
         codes: dict[str, int] = {}
+        exited: dict[str, float] = {}
         while len(codes) < len(nodes) and not self.interrupted:
+            now = time.monotonic()
             for name, proc in nodes.items():
                 if name not in codes and proc.poll() is not None:
                     codes[name] = proc.returncode
+                    exited[name] = now
             left = {name for name, code in codes.items() if code}
             gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
             for name in gone:
@@ -168,7 +178,9 @@ class Launch:
                 nodes.pop(name)
                 print(f"launch: {name} exited {self.abandoned_codes[name]} after the planner abandoned it; "
                       "the run goes on without it", file=sys.stderr)
-            if SIM_NODE in codes or any(codes.values()):
+            pending = {name for name in left - gone if name in agents and grace is not None
+                       and now - exited[name] < grace}
+            if SIM_NODE in codes or any(code for name, code in codes.items() if name not in pending):
                 break
             time.sleep(0.05)
         deadline = time.monotonic() + STOP_GRACE_S

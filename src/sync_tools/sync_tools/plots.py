@@ -12,14 +12,19 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from sync_control.core.plan import build_plan
+from sync_control.core.specs import thaw
 
 from .runs import BagRun, display_unit
 
 FigureFunction = Callable[[BagRun], "Figure | None"]
 FIGURES: dict[str, FigureFunction] = {}
 WIDTH_IN, HEIGHT_IN, DPI = 7.0, 4.0, 150
+HUES = colormaps["hsv"]
 
 
 def figure(kind: str) -> Callable[[FigureFunction], FigureFunction]:
@@ -80,7 +85,7 @@ def _actual_label(i: int, measured: bool) -> str:
 def tracking(bag: BagRun) -> Figure | None:
     """Desired x_d and actual position per agent, one panel each (actual = x_d - e if no state)."""
     run = bag.run
-    if np.isnan(run.x_d).all():
+    if np.isnan(run.x_d).all() or bag.coupled_dof is not None:
         return None
     measured = not np.isnan(run.q).all() and run.q.shape == run.x_d.shape
     actual = run.q if measured else run.x_d - run.e
@@ -100,8 +105,10 @@ def tracking(bag: BagRun) -> Figure | None:
 
 
 @figure("errors")
-def errors(bag: BagRun) -> Figure:
-    """Tracking errors e_i of every agent."""
+def errors(bag: BagRun) -> Figure | None:
+    """Tracking errors e_i of every agent (formations: `formation_errors`)."""
+    if bag.coupled_dof is not None:
+        return None
     factor, shown = display_unit(bag.unit, np.nanmax(np.abs(bag.run.e)))
     fig, (ax,) = _new(bag, "tracking errors $e_i = x_{d,i} - x_i$")
     _shade_disturbances(bag, ax)
@@ -112,8 +119,11 @@ def errors(bag: BagRun) -> Figure:
 
 
 @figure("sync_errors")
-def sync_errors(bag: BagRun) -> Figure:
-    """Synchronization errors eps_i = w_i - w_{i+1} (2.9) from the recorded w of both neighbours."""
+def sync_errors(bag: BagRun) -> Figure | None:
+    """Synchronization errors eps_i = w_i - w_{i+1} (2.9) from the recorded w of both neighbours
+    (formations: `formation_errors`)."""
+    if bag.coupled_dof is not None:
+        return None
     eps = bag.run.eps(bag.closed)
     factor, shown = display_unit(bag.unit, np.nanmax(np.abs(eps)))
     ring = "closed ring" if bag.closed else "open chain, $\\varepsilon_n := 0$"
@@ -123,6 +133,137 @@ def sync_errors(bag: BagRun) -> Figure:
     ax.set_ylabel(f"$\\varepsilon_i$ ({shown})")
     ax.legend(fontsize=8)
     return fig
+
+
+def _formation_plan(bag: BagRun):
+    """The formation plan of a run of mobile robots (book Ch.8), None for other runs."""
+    spec = bag.spec
+    if spec is None or bag.coupled_dof is None or spec.planner.plan.get("kind") != "formation":
+        return None
+    return build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+
+
+def _positions(bag: BagRun) -> np.ndarray:
+    """Every robot's x, y per step (steps, n, 2): measured, or x_d - e without recorded states."""
+    run = bag.run
+    q = run.q if not np.isnan(run.q).all() else run.x_d - run.e
+    return q[:, :, :2]
+
+
+def _robot_color(i: int):
+    """Robot i's (0-based) colour: 20 distinct hues, none grey (grey marks an abandoned robot)."""
+    return HUES((i % 20) / 21)
+
+
+SNAPSHOTS = 4  # instants at which the formation figure draws the shape and the robots on it
+
+
+def _draw_formation(ax, bag: BagRun, plan, k: int, trail_from: int = 0) -> None:
+    """Paths up to step k, the shape at t_k with the robots' targets on it, the robots at t_k;
+    an abandoned robot grey with a cross from its step on."""
+    run, xy = bag.run, _positions(bag)
+    t = run.t[k]
+    outline = plan.outline(t)
+    ax.plot(outline[:, 0], outline[:, 1], color="0.6", lw=0.8, ls="--")
+    for i in range(run.n):
+        gone = run.abandoned.get(i + 1)
+        color = "0.5" if gone is not None and gone <= k else _robot_color(i)
+        ax.plot(xy[trail_from:k + 1, i, 0], xy[trail_from:k + 1, i, 1], color=color, lw=0.8)
+        target = plan.desired(i + 1, t).x
+        ax.plot(*target[:2], marker="o", ms=3, mfc="none", color="k")
+        ax.plot(*xy[k, i], marker="x" if color == "0.5" else ".", ms=6, color=color)
+
+
+@figure("formation")
+def formation(bag: BagRun) -> Figure | None:
+    """XY paths of every robot, the shape (dashed) at several instants with the targets on it
+    (circles) and the robots (dots); an abandoned robot is grey with a cross."""
+    plan = _formation_plan(bag)
+    if plan is None:
+        return None
+    fig = Figure(figsize=(WIDTH_IN, WIDTH_IN), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    steps = bag.run.t.size
+    instants = np.linspace(0, steps - 1, SNAPSHOTS).round().astype(int)
+    for k in instants:
+        _draw_formation(ax, bag, plan, int(k))
+    gone = ", ".join(f"robot {a} abandoned at {bag.run.t[min(k, steps - 1)]:.3f} s" for a, k in bag.run.abandoned.items())
+    fig.suptitle(_title(bag, "formation: XY paths, shape at t = " + ", ".join(f"{bag.run.t[k]:.2f}" for k in instants)
+                        + " s" + (f"; {gone}" if gone else "")), fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+@figure("formation_errors")
+def formation_errors(bag: BagRun) -> Figure | None:
+    """e and eps of every robot, for x and y (two scalar rings), as the ring had them: an abandoned
+    robot's e up to its abandonment (marked), its w = 0 in its neighbours' eps after."""
+    if bag.coupled_dof is None:
+        return None
+    run = bag.run
+    e, eps = run.e_on_ring(), run.eps(bag.closed)
+    fig, axes = _new(bag, "formation errors: $e$ and $\\varepsilon = w_i - w_{i+1}$ for x and y", rows=4)
+    for ax, (name, x, j) in zip(axes, (("e_x", e, 0), ("e_y", e, 1), ("\\varepsilon_x", eps, 0),
+                                        ("\\varepsilon_y", eps, 1))):
+        for i in range(run.n):
+            ax.plot(run.t, x[:, i, j], color=_robot_color(i), lw=0.8, label=f"robot {i + 1}")
+        for a, k in run.abandoned.items():
+            ax.axvline(run.t[min(k, run.t.size - 1)], color="k", ls=":", lw=1.0, label=f"robot {a} abandoned")
+        ax.set_ylabel(f"${name}$ (m)")
+    axes[0].legend(fontsize=6, ncol=7, loc="upper right")
+    return fig
+
+
+@figure("wheel_torques")
+def wheel_torques(bag: BagRun) -> Figure | None:
+    """The wheel torques tau_l, tau_r of every differential-drive robot (Appendix (8.47)-(8.48))."""
+    spec = bag.spec
+    if spec is None or not any(p.kind == "mobile" and p.config.get("model") == "diff_drive" for p in spec.sim.plants):
+        return None
+    run = bag.run
+    fig, axes = _new(bag, "wheel torques (N m)", rows=2)
+    for i, plant in enumerate(spec.sim.plants):
+        if plant.config.get("model") == "diff_drive":
+            for ax, j in zip(axes, (0, 1)):
+                ax.plot(run.t, run.tau[:, i, j], color=_robot_color(i), lw=0.8, label=f"robot {i + 1}")
+    axes[0].set_ylabel("$\\tau_l$ (N m)")
+    axes[1].set_ylabel("$\\tau_r$ (N m)")
+    axes[0].legend(fontsize=7, ncol=5)
+    return fig
+
+
+def animate_formation(bag: BagRun, path: Path, frame_s: float = 0.05, trail_s: float = 1.0) -> Path:
+    """A GIF of the formation (`formation`'s drawing, one frame per frame_s of sim time, trails of
+    trail_s); ValueError if the run is not a formation of mobile robots."""
+    from PIL import Image  # Pillow comes with matplotlib; only the animation needs it
+
+    plan = _formation_plan(bag)
+    if plan is None:
+        raise ValueError("not a formation run of mobile robots (plan kind formation); nothing to animate")
+    run, xy = bag.run, _positions(bag)
+    dt = float(run.t[1] - run.t[0])
+    every, trail = max(1, round(frame_s / dt)), max(1, round(trail_s / dt))
+    lo, hi = np.nanmin(xy, axis=(0, 1)), np.nanmax(xy, axis=(0, 1))
+    pad = 0.05 * float(np.max(hi - lo)) + 1e-3
+    frames = []
+    for k in range(0, run.t.size, every):
+        fig = Figure(figsize=(5.0, 5.0), dpi=80, layout="constrained")
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.subplots()
+        _draw_formation(ax, bag, plan, k, max(0, k - trail))
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal")
+        ax.set_title(f"{bag.name}  t = {run.t[k]:.2f} s", fontsize=9)
+        canvas.draw()
+        frames.append(Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).convert("P"))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=round(1000 * frame_s), loop=0)
+    return path
 
 
 def write_plots(bag: BagRun, directory: Path, kinds: list[str] | None = None) -> dict[str, Path]:

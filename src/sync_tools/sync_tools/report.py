@@ -51,9 +51,9 @@ class Metrics:
 
     def summary(self) -> dict[str, float]:
         """The ring as one row: peak and final = max over agents, RMS = mean, settling = max (NaN if
-        any is)."""
+        any is); a final e of an abandoned agent (NaN) is left out."""
         return {"peak_e": float(np.max(self.peak_e)), "rms_e": float(np.mean(self.rms_e)),
-                "final_e": float(np.max(self.final_e)),
+                "final_e": float(np.nanmax(self.final_e)),
                 "peak_eps": float(np.max(self.peak_eps)), "rms_eps": float(np.mean(self.rms_eps)),
                 "final_eps": float(np.max(self.final_eps)),
                 "settle_e": float(np.max(self.settle_e)), "settle_eps": float(np.max(self.settle_eps))}
@@ -89,17 +89,20 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
 
 
 def metrics(run: Run, closed: bool = True, band_percent: float = DEFAULT_BAND_PERCENT,
-            band: float | None = None) -> Metrics:
-    """The metrics of a run. Settling bands (around the final value): `band` (state units) if
-    given, else `band_percent` of each agent's own peak |e_i| (for t_s(e)) and peak |eps_i|."""
-    eps = run.eps(closed)
-    e_mag, eps_mag = magnitude(run.e), magnitude(eps)
+            band: float | None = None, dof: int | None = None) -> Metrics:
+    """The metrics of a run over its first `dof` DOF (the coupled ones; None: all). Settling bands
+    (around the final value): `band` (state units) if given, else `band_percent` of each agent's
+    own peak |e_i| (for t_s(e)) and peak |eps_i|. An abandoned agent's e counts until its abandonment."""
+    e, eps = run.e_on_ring(), run.eps(closed)
+    if dof is not None:
+        e, eps = e[:, :, :dof], eps[:, :, :dof]
+    e_mag, eps_mag = magnitude(e), magnitude(eps)
     peak_e, peak_eps = np.nanmax(e_mag, axis=0), np.nanmax(eps_mag, axis=0)
     band_e = peak_e * band_percent / 100.0 if band is None else np.full(run.n, band)
     band_eps = peak_eps * band_percent / 100.0 if band is None else np.full(run.n, band)
-    return Metrics(peak_e=peak_e, rms_e=rms(run.e), peak_eps=peak_eps, rms_eps=rms(eps),
+    return Metrics(peak_e=peak_e, rms_e=rms(e), peak_eps=peak_eps, rms_eps=rms(eps),
                    final_e=e_mag[-1], final_eps=eps_mag[-1],
-                   settle_e=settling_time(run.t, run.e, band_e),
+                   settle_e=settling_time(run.t, e, band_e),
                    settle_eps=settling_time(run.t, eps, band_eps))
 
 
@@ -250,12 +253,14 @@ def main(argv: list[str] | None = None) -> int:
     bands.add_argument("--band", type=_in_range(*BAND_RANGE), metavar="B",
                        help=f"absolute settling band in state units (range {BAND_RANGE[0]:g}..{BAND_RANGE[1]:g})")
     parser.add_argument("--no-plots", action="store_true", help="do not write <bag>/plots/*.png")
+    parser.add_argument("--animate", action="store_true",
+                        help="also write <bag>/plots/formation.gif, an animation of a formation run (Ch.8)")
     args = parser.parse_args(argv)
     reports = []
     for label, path in zip(labels(args.bags), args.bags):
         try:
             bag = load_bag(path)
-            m = metrics(bag.run, bag.closed, args.band_percent, args.band)
+            m = metrics(bag.run, bag.closed, args.band_percent, args.band, bag.coupled_dof)
         except (OSError, ValueError, RuntimeError) as err:
             print(f"report: error: {path}: {err}", file=sys.stderr)
             return 1
@@ -266,6 +271,14 @@ def main(argv: list[str] | None = None) -> int:
         from .plots import write_plots  # matplotlib is imported only when plots are wanted
         for r in reports:
             r.plots = write_plots(r.bag, r.bag.path / "plots")
+    if args.animate:
+        from .plots import animate_formation
+        for r in reports:
+            try:
+                r.plots["animation"] = animate_formation(r.bag, r.bag.path / "plots" / "formation.gif")
+            except ValueError as err:
+                print(f"report: error: --animate: {r.bag.path}: {err}", file=sys.stderr)
+                return 1
     if args.json:
         json.dump(document(reports, args.band_percent, args.band), sys.stdout, indent=2, ensure_ascii=False)
         print()

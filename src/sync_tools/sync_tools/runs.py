@@ -63,8 +63,23 @@ class Run:
         return self.e.shape[1]
 
     def eps(self, closed: bool = True) -> np.ndarray:
-        """eps_i = w_i - w_{i+1} (2.9) from every agent's published w; eps_n := 0 on an open chain."""
-        return Topology.ring(self.n, closed).eps_all(self.w)
+        """eps_i = w_i - w_{i+1} (2.9) from every agent's published w, as the ring computed it: an
+        abandoned agent's w is 0 from its step on (a virtual robot); eps_n := 0 on an open chain."""
+        w = self.w
+        if self.abandoned:
+            w = w.copy()
+            for agent, k in self.abandoned.items():
+                w[k:, agent - 1] = 0.0
+        return Topology.ring(self.n, closed).eps_all(w)
+
+    def e_on_ring(self) -> np.ndarray:
+        """e of every agent while it is on the ring: NaN from the step it was abandoned on."""
+        if not self.abandoned:
+            return self.e
+        e = self.e.copy()
+        for agent, k in self.abandoned.items():
+            e[k:, agent - 1] = np.nan
+        return e
 
 
 @dataclass
@@ -110,16 +125,27 @@ class BagRun:
         return self.scenario["name"] if self.scenario and self.scenario.get("name") else self.path.name
 
     @cached_property
-    def unit(self) -> str:
-        """The agents' task unit (RunSpec.unit) from the run spec beside the bag, or from its scenario
-        (bags recorded before run specs); UNKNOWN_UNIT if neither. Cached: plots ask once per agent."""
+    def spec(self) -> RunSpec | None:
+        """The run spec beside the bag, or the one its scenario resolves into (bags recorded before
+        run specs); None if neither. Cached: plots ask once per agent."""
         spec_file = recorded_run_dir(self.path.resolve()) / RUN_SPEC_FILE
         try:
             if spec_file.is_file():
-                return RunSpec.read(spec_file).unit
-            return validate(self.scenario).unit if self.scenario else UNKNOWN_UNIT
+                return RunSpec.read(spec_file)
+            return validate(self.scenario) if self.scenario else None
         except (ScenarioError, ValueError):
-            return UNKNOWN_UNIT
+            return None
+
+    @property
+    def unit(self) -> str:
+        """The agents' task unit (RunSpec.unit); UNKNOWN_UNIT without a spec."""
+        return self.spec.unit if self.spec is not None else UNKNOWN_UNIT
+
+    @property
+    def coupled_dof(self) -> int | None:
+        """How many leading DOF of e and w the ring couples: 2 (x, y) for mobile robots, whose third
+        is the heading; None (all) otherwise."""
+        return self.spec.coupled_dof if self.spec is not None else None
 
 
 def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> Run:
@@ -195,8 +221,10 @@ def load_bag(bag: str | Path) -> BagRun:
         raise ValueError(f"no /agent_1..n/sync_error topics (agent topics found: {found}); "
                          "record a graph run with launch.sh --record")
     errors = [by_topic[f"/agent_{i}/sync_error"] for i in range(1, n + 1)]
-    # Steps 0..steps-1 that every agent has (a killed recorder leaves the last ones ragged).
-    steps = min(1 + max(m.step for m in msgs) for msgs in errors)
+    # Steps 0..steps-1 that every agent still on the ring has (a killed recorder leaves the last
+    # ones ragged; an abandoned agent whose process ended has none after it, NaN in the arrays).
+    gone = set(ring.abandoned) if ring is not None else set()
+    steps = min(1 + max(m.step for m in msgs) for i, msgs in enumerate(errors, start=1) if i not in gone)
     sample = next((m for m in errors[0] if m.step > 0), None)
     if sample is None:
         raise ValueError("fewer than two control steps recorded; nothing to report")
@@ -216,7 +244,7 @@ def load_bag(bag: str | Path) -> BagRun:
     if not info["complete"]:
         warnings.append(f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
                         f"({messages} of agents) up to its last complete chunk, {steps} steps")
-    missing = int(np.isnan(run.e).any(axis=tuple(range(1, run.e.ndim))).sum())
+    missing = int(np.isnan(run.e_on_ring()).any(axis=tuple(range(1, run.e.ndim))).sum())
     if missing:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:

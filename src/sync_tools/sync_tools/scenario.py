@@ -160,6 +160,12 @@ class RunSpec:
         return self.planner.ring()
 
     @property
+    def coupled_dof(self) -> int | None:
+        """How many leading DOF of e and w the ring couples: 2 (x, y) when every agent is a mobile
+        robot (the third is its heading, which no law couples); None (all) otherwise."""
+        return 2 if all(p.kind == "mobile" for p in self.sim.plants) else None
+
+    @property
     def unit(self) -> str:
         """The agents' task unit ("rad" or "m"; UNKNOWN_UNIT if the agents differ)."""
         units = {a.unit for a in self.agents}
@@ -262,7 +268,7 @@ def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpe
     silence = _number(section, "silence_s", 0.01, 600.0, path="supervision.") if "silence_s" in section else None
     if bound is None and silence is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
-    mobile = all(p.spec.kind == "mobile" for p in plants)
+    mobile = all(p.spec.kind == "mobile" for p in plants)  # RunSpec.coupled_dof
     spec = SupervisionSpec(error_bound=bound, error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1,
                                                                    "supervision."),
                            silence_s=silence, min_live=int(_number(section, "min_live", 1, n, min(2, n), "supervision.")),

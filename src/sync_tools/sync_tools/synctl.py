@@ -46,6 +46,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 from sync_msgs.msg import NodeStatus, RingStatus, SyncError
+from sync_msgs.srv import Abandon
 
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
@@ -467,6 +468,24 @@ def cmd_check(g: Graph, args) -> int:
     return 0 if response.success else 1
 
 
+def _agent_index(text: str) -> int:
+    if not text.isdigit() or not 1 <= int(text) <= 100000:
+        raise argparse.ArgumentTypeError(f"expected a ring index 1..n, got {text!r}")
+    return int(text)
+
+
+def cmd_abandon(g: Graph, args) -> int:
+    """Ask the planner to abandon an agent (`/planner/abandon`, book Ch.8 Remark 8.3); exit 1 if it
+    refuses (unknown agent, already abandoned, one of the last live agents)."""
+    response = g.call(g.require_node(PLANNER_NODE), Abandon, "abandon", Abandon.Request(agent=args.agent,
+                                                                                      reason=args.reason))
+    if not response.accepted:
+        print(f"abandon refused: {response.message}", file=sys.stderr)
+        return 1
+    print(response.message)
+    return 0
+
+
 def cmd_ring(g: Graph, args) -> int:
     names = g.agents()
     agents = [int(AGENT_NODE.match(n)[1]) for n in names]
@@ -577,6 +596,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = groups.add_parser("check", parents=[common], help="the running ring's conditions and sampled-loop margin")
     p.set_defaults(run=cmd_check)
+    p = groups.add_parser("abandon", parents=[common], help="AGENT [--reason TEXT]: the planner abandons an agent")
+    p.add_argument("agent", type=_agent_index, help="ring index 1..n")
+    p.add_argument("--reason", default="", help="why (logged and recorded in /ring)")
+    p.set_defaults(run=cmd_abandon)
     p = groups.add_parser("ring", parents=[common], help="per agent: neighbour subscriptions, state, newest error")
     p.set_defaults(run=cmd_ring)
     p = groups.add_parser("watch", parents=[common], help="per-agent peak |eps| once per period")

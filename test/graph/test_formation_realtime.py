@@ -1,0 +1,60 @@
+"""A 20-robot realtime formation (ch8_realtime_formation, 20 Hz) whose robot 7 controller is killed
+(SIGKILL): the planner's silence rule abandons it within 0.5 s of its last message, the other 19
+keep the shape, the run ends normally and the bag is intact. Also the abandon service's refusals.
+"""
+import os
+import signal
+import time
+
+import numpy as np
+
+from support import SCENARIOS, child_pid, start_launch, synctl
+from sync_tools.bag.reader import decode, read_messages
+from sync_tools.launch import stop_process
+from sync_tools.runs import load_bag
+
+N, KILLED = 20, 7
+SILENCE_S = 0.3  # the scenario's supervision.silence_s
+
+
+def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_the_shape(domain_id, tmp_path):
+    bag_dir, log = tmp_path / "realtime", tmp_path / "launch.log"
+    proc = start_launch(SCENARIOS / "ch8_realtime_formation.yaml", "--record", bag_dir, domain=domain_id, log=log,
+                        udp_only=True)
+    try:
+        deadline = time.monotonic() + 180.0
+        while True:
+            ring = synctl("--timeout", "5", "ring", domain=domain_id, udp_only=True).stdout
+            if ring.count("RUNNING") + ring.count("DEGRADED") >= N:
+                break
+            assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[-3000:]
+        # the service refuses an agent that is not on the ring, with its reason
+        refused = synctl("--timeout", "30", "abandon", "21", "--reason", "test", domain=domain_id, udp_only=True)
+        assert refused.returncode == 1 and "agent 21 is not on the ring (1..20)" in refused.stderr
+        os.kill(child_pid(proc.pid, f"/agent_{KILLED}"), signal.SIGKILL)
+        code = proc.wait(timeout=180.0)
+    finally:
+        if proc.poll() is None:
+            stop_process(proc)
+    text = log.read_text()
+    assert code == 0, text[-3000:]
+    assert f"/agent_{KILLED}/controller exited -9 after the planner abandoned it" in text
+
+    last_message, abandoned_at, ring = None, None, None
+    for topic, type_name, t_ns, raw in read_messages(bag_dir):
+        if topic == f"/agent_{KILLED}/sync_error":
+            last_message = t_ns
+        elif topic == "/ring":
+            ring, abandoned_at = decode(type_name, raw), t_ns
+    assert list(ring.abandoned) == [KILLED] and "silence rule" in ring.reasons[0]
+    delay = (abandoned_at - last_message) * 1e-9
+    assert SILENCE_S < delay < 0.5, delay
+
+    bag = load_bag(bag_dir)
+    assert bag.complete and bag.statuses["/sim"][0] == "DONE"
+    k = bag.run.abandoned[KILLED]
+    e = np.linalg.norm(bag.run.e_on_ring()[:, :, :2], axis=2)
+    others = np.delete(e, KILLED - 1, axis=1)
+    # bounded while the ring re-forms around the virtual robot, and converging at the end
+    assert np.nanmax(others[k:]) < 1.0, np.nanmax(others[k:])
+    assert np.nanmax(others[-20:]) < 0.2, np.nanmax(others[-20:])
