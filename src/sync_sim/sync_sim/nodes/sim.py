@@ -95,6 +95,8 @@ class SimNode(GraphNode):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)
             self.last_progress = self.run_started = self.steady.now()
+            self.get_logger().info(f"running: {self.n} agents and the planner ready "
+                                   f"{(self.run_started - self.started).nanoseconds * 1e-9:.2f} s after the sim started")
             self.publish_step()
             if not self.lockstep:
                 self.steady_timer(self.dt, self.realtime_tick)
