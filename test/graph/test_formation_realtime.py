@@ -1,6 +1,7 @@
 """A 20-robot realtime formation (ch8_realtime_formation, 20 Hz) whose robot 7 controller is killed
 (SIGKILL): the planner's silence rule abandons it within 0.5 s of its last message, the other 19
-keep the shape, the run ends normally and the bag is intact. Also the abandon service's refusals.
+keep the shape, the run ends normally and the bag is intact. And `/planner/abandon` on a running
+realtime triangle: refusals with their reasons, an accepted request on /ring.
 """
 import os
 import signal
@@ -28,9 +29,6 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
             if ring.count("RUNNING") + ring.count("DEGRADED") >= N:
                 break
             assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[-3000:]
-        # the service refuses an agent that is not on the ring, with its reason
-        refused = synctl("--timeout", "30", "abandon", "21", "--reason", "test", domain=domain_id, udp_only=True)
-        assert refused.returncode == 1 and "agent 21 is not on the ring (1..20)" in refused.stderr
         os.kill(child_pid(proc.pid, f"/agent_{KILLED}"), signal.SIGKILL)
         code = proc.wait(timeout=180.0)
     finally:
@@ -60,3 +58,34 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
     before = np.nanmax(others[:k])
     assert np.nanmax(others[k:]) < 1.1 * before, (np.nanmax(others[k:]), before)
     assert np.nanmax(others[-20:]) < 0.25 * before, (np.nanmax(others[-20:]), before)
+
+
+def test_the_abandon_service_refuses_with_a_reason_and_records_what_it_accepts(domain_id, tmp_path):
+    """Three robots in realtime (the §8.5 triangles at 5 Hz, long enough to talk to): an unknown
+    agent and one of the last min_live = 2 are refused; an accepted request is latched on /ring."""
+    log = tmp_path / "launch.log"
+    proc = start_launch(SCENARIOS / "ch8_triangle_sync.yaml", "--mode", "realtime", "--set", "duration=120",
+                        "--set", "check.points=4", domain=domain_id, log=log)
+    try:
+        deadline = time.monotonic() + 120.0
+        while True:
+            ring = synctl("--timeout", "5", "ring", domain=domain_id).stdout
+            if ring.count("RUNNING") + ring.count("DEGRADED") >= 3:
+                break
+            assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[-3000:]
+
+        def abandon(agent):
+            return synctl("--timeout", "20", "abandon", agent, "--reason", "test request", domain=domain_id)
+        unknown = abandon(4)
+        assert unknown.returncode == 1 and "abandon refused: agent 4 is not on the ring (1..3)" in unknown.stderr
+        accepted = abandon(2)
+        assert accepted.returncode == 0 and accepted.stdout.startswith("agent 2 abandoned from step "), accepted
+        last_ones = abandon(1)
+        assert last_ones.returncode == 1 and "one of the last 2 live agents" in last_ones.stderr
+        again = abandon(2)
+        assert again.returncode == 1 and "agent 2 is already abandoned" in again.stderr
+        ring = synctl("--timeout", "5", "ring", domain=domain_id).stdout.splitlines()[0]
+        assert ", abandoned: 2 from step " in ring and "(requested: test request)" in ring, ring
+    finally:
+        code = stop_process(proc)
+    assert code == 130, log.read_text()[-3000:]

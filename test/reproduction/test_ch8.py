@@ -73,15 +73,19 @@ def test_a_gain_below_theorem_8_1_is_outside_the_guarantees():
     assert any(v.startswith("Theorem 8.1") and "lambda_min(K_r)" in v for v in violations), violations
 
 
-@pytest.mark.parametrize("name", ["ch8_triangle_sync", "ch8_ellipse_adaptive_sync"])
-def test_the_books_200_ms_experiments_are_outside_the_guarantees_for_a_9_kg_robot(name):
-    """§8.5's gains with a Pioneer-like 9 kg robot at 200 ms: the start check finds the sampled loop
-    unstable (the largest stable period is far below 200 ms), which is why the scenarios run
-    unproven; Theorem 8.1 fails too where the schedule turns the robots fast near an axis."""
-    spec = load(SCENARIOS / f"{name}.yaml")
-    report = check.evaluate(spec, check.prepare(spec).check)
-    assert not report.margin.stable and any(v.startswith("sampled loop") for v in report.violations())
-    assert any(v.startswith("Theorem 8.1") for v in report.violations())
+def test_the_books_200_ms_experiments_are_outside_the_guarantees_for_a_9_kg_robot():
+    """§8.5's gains with a Pioneer-like 9 kg robot at 200 ms. Case 1 (triangles): the sampled loop is
+    unstable at some operating points and Theorem 8.1 fails near the axes, which is why the
+    scenarios run unproven. Case 2 (ellipse arcs, linearized with M_hat at the plant's M): the
+    sampled loop is stable, at the edge (spectral radius within 1e-5 of 1), and Theorem 8.1 fails
+    for robots 1 and 3 only."""
+    def verdict(name):
+        spec = load(SCENARIOS / f"{name}.yaml")
+        return check.evaluate(spec, check.prepare(spec).check)
+    triangle, ellipse = verdict("ch8_triangle_sync"), verdict("ch8_ellipse_adaptive_sync")
+    assert not triangle.margin.stable and any(v.startswith("Theorem 8.1") for v in triangle.violations())
+    assert ellipse.margin.stable and ellipse.margin.rho > 1 - 1e-5
+    assert sorted(v.split(",")[1].split(":")[0].strip() for v in ellipse.violations()) == ["agent 1", "agent 3"]
 
 
 def test_adaptive_mass_from_zero_converges_on_ellipse_arcs():
@@ -92,3 +96,15 @@ def test_adaptive_mass_from_zero_converges_on_ellipse_arcs():
     assert peaks("ch8_ellipse_adaptive_sync", "duration=30")["final_e"] < 0.05
     sync, non = peaks("ch8_ellipse_adaptive_sync", "dt=0.01"), peaks("ch8_ellipse_adaptive_nonsync", "dt=0.01")
     assert sync["eps_x"] < 0.9 * non["eps_x"] and sync["eps_y"] < 0.85 * non["eps_y"], (sync, non)
+
+
+def test_on_wheels_the_point_mass_law_holds_the_shape_much_worse():
+    """The triangles with differential drives (wheel torques by (8.47)-(8.48), only the force along
+    the heading exists; outside Theorem 8.1): at 50 ms the errors are meters, several times the point
+    mass's; the plant term is named by the start check."""
+    wheels = peaks("ch8_triangle_diff_drive")
+    point = peaks("ch8_triangle_sync", "dt=0.05")
+    assert wheels["e_y"] > 3.0 * point["e_y"] and wheels["eps_y"] > 5.0 * point["eps_y"], (wheels, point)
+    spec = load(SCENARIOS / "ch8_triangle_diff_drive.yaml")
+    lines = check.evaluate(spec, check.prepare(spec).check).lines()
+    assert any("only the force along the heading is realized (8.44)" in line for line in lines)

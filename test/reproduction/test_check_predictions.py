@@ -22,8 +22,9 @@ from sync_tools.scenario import load, validate
 SHIPPED = sorted(Path(p).name for p in glob.glob(str(SCENARIOS / "*.yaml")))
 # ch3_unequal_sync: shipped to show the run-time watch failing it; the Ch.8 experiments at 200 ms:
 # the book's gains for a 9 kg robot, outside Theorem 8.1 and the sampled loop (test_ch8.py).
+# ch8_triangle_diff_drive: the point-mass law on wheels, outside Theorem 8.1 by its plant.
 KNOWN_OUTSIDE = {"ch3_unequal_sync.yaml", "ch8_triangle_sync.yaml", "ch8_triangle_nonsync.yaml",
-                 "ch8_ellipse_adaptive_sync.yaml", "ch8_ellipse_adaptive_nonsync.yaml"}
+                 "ch8_ellipse_adaptive_sync.yaml", "ch8_ellipse_adaptive_nonsync.yaml", "ch8_triangle_diff_drive.yaml"}
 
 
 def verdict(name, overrides=()):

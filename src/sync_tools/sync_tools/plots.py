@@ -16,9 +16,6 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from sync_control.core.plan import build_plan
-from sync_control.core.specs import thaw
-
 from .runs import BagRun, display_unit
 
 FigureFunction = Callable[[BagRun], "Figure | None"]
@@ -140,7 +137,7 @@ def _formation_plan(bag: BagRun):
     spec = bag.spec
     if spec is None or bag.coupled_dof is None or spec.planner.plan.get("kind") != "formation":
         return None
-    return build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+    return bag.plan
 
 
 def _positions(bag: BagRun) -> np.ndarray:
@@ -150,9 +147,10 @@ def _positions(bag: BagRun) -> np.ndarray:
     return q[:, :, :2]
 
 
-def _robot_color(i: int):
-    """Robot i's (0-based) colour: 20 distinct hues, none grey (grey marks an abandoned robot)."""
-    return HUES((i % 20) / 21)
+def _robot_color(i: int, n: int):
+    """Robot i's (0-based) colour of n: distinct hues (up to 20, then repeating), none grey (grey
+    marks an abandoned robot)."""
+    return HUES((i % 20) / (min(n, 20) + 1))
 
 
 SNAPSHOTS = 4  # instants at which the formation figure draws the shape and the robots on it
@@ -167,7 +165,7 @@ def _draw_formation(ax, bag: BagRun, plan, k: int, trail_from: int = 0) -> None:
     ax.plot(outline[:, 0], outline[:, 1], color="0.6", lw=0.8, ls="--")
     for i in range(run.n):
         gone = run.abandoned.get(i + 1)
-        color = "0.5" if gone is not None and gone <= k else _robot_color(i)
+        color = "0.5" if gone is not None and gone <= k else _robot_color(i, run.n)
         ax.plot(xy[trail_from:k + 1, i, 0], xy[trail_from:k + 1, i, 1], color=color, lw=0.8)
         target = plan.desired(i + 1, t).x
         ax.plot(*target[:2], marker="o", ms=3, mfc="none", color="k")
@@ -210,7 +208,7 @@ def formation_errors(bag: BagRun) -> Figure | None:
     for ax, (name, x, j) in zip(axes, (("e_x", e, 0), ("e_y", e, 1), ("\\varepsilon_x", eps, 0),
                                         ("\\varepsilon_y", eps, 1))):
         for i in range(run.n):
-            ax.plot(run.t, x[:, i, j], color=_robot_color(i), lw=0.8, label=f"robot {i + 1}")
+            ax.plot(run.t, x[:, i, j], color=_robot_color(i, run.n), lw=0.8, label=f"robot {i + 1}")
         for a, k in run.abandoned.items():
             ax.axvline(run.t[min(k, run.t.size - 1)], color="k", ls=":", lw=1.0, label=f"robot {a} abandoned")
         ax.set_ylabel(f"${name}$ (m)")
@@ -229,7 +227,7 @@ def wheel_torques(bag: BagRun) -> Figure | None:
     for i, plant in enumerate(spec.sim.plants):
         if plant.config.get("model") == "diff_drive":
             for ax, j in zip(axes, (0, 1)):
-                ax.plot(run.t, run.tau[:, i, j], color=_robot_color(i), lw=0.8, label=f"robot {i + 1}")
+                ax.plot(run.t, run.tau[:, i, j], color=_robot_color(i, run.n), lw=0.8, label=f"robot {i + 1}")
     axes[0].set_ylabel("$\\tau_l$ (N m)")
     axes[1].set_ylabel("$\\tau_r$ (N m)")
     axes[0].legend(fontsize=7, ncol=5)

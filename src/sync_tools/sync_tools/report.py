@@ -223,6 +223,16 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
     return out
 
 
+def guard_text(bag) -> str:
+    """A formation's c_i guard: on how many of the steps it clamped which robot's c (book Ch.8)."""
+    activity = bag.guard_activity()
+    if activity is None:
+        return ""
+    used = [f"robot {i}: x {100 * x:.1f} %, y {100 * y:.1f} %" for i, (x, y) in enumerate(activity, start=1) if x or y]
+    return (f"\n  c_i guard (p_min {bag.plan.p_min:g}) clamped c on this share of the steps: "
+            + ("; ".join(used) if used else "never"))
+
+
 def labels(paths: list[Path]) -> list[str]:
     """Bag directory names, or the paths as given where two names collide."""
     names = [p.name for p in paths]
@@ -283,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
         json.dump(document(reports, args.band_percent, args.band), sys.stdout, indent=2, ensure_ascii=False)
         print()
         return 0
-    print("\n\n".join(table(r, args.band_percent, args.band) for r in reports))
+    print("\n\n".join(table(r, args.band_percent, args.band) + guard_text(r.bag) for r in reports))
     if len(reports) > 1:
         print("\n" + ratio_table(reports))
     for r in reports:

@@ -13,6 +13,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from sync_control.core.formation import FormationPlan
+from sync_control.core.plan import build_plan
+from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.runtime import STATE_NAMES
@@ -135,6 +138,21 @@ class BagRun:
             return validate(self.scenario) if self.scenario else None
         except (ScenarioError, ValueError):
             return None
+
+    @cached_property
+    def plan(self):
+        """The run's plan (`core.plan`), rebuilt from its spec; None without a spec."""
+        spec = self.spec
+        return None if spec is None else build_plan(thaw(spec.planner.plan), list(spec.planner.start))
+
+    def guard_activity(self) -> np.ndarray | None:
+        """A formation's c_i guard: the fraction of the run's steps on which it clamped each robot's
+        x and y coefficient, shape (n, 2); None for a plan without a guard."""
+        plan = self.plan
+        if not isinstance(plan, FormationPlan) or plan.p_min is None:
+            return None
+        active = np.array([[plan.guard_active(i, t) for i in range(1, self.run.n + 1)] for t in self.run.t])
+        return active.mean(axis=0)
 
     @property
     def unit(self) -> str:

@@ -160,7 +160,11 @@ class _Agent:
         self.template = law.initial_state()
         self.desired = _desired(point.desired)
         self.x0 = np.concatenate((point.q, point.v, point.law_state))
-        self.nz = self.signal(self.x0).z.size
+        own = self.signal(self.x0)
+        self.nz = own.z.size
+        # tau's size: the plant's actuators (a differential drive's two wheels for three DOF)
+        self.ne = self.law.effort(self.template.from_vector(np.asarray(point.law_state, dtype=float)),
+                                  self.split(self.x0)[0], self.desired, own, own, own).tau.size
 
     def split(self, x: np.ndarray):
         m = self.m
@@ -234,7 +238,7 @@ def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: Opera
     x_at = np.concatenate(([0], np.cumsum(x_size)))
     s_size = [_signal_vector(a.signal(a.x0)).size for a in agents]
     s_at = np.concatenate(([0], np.cumsum(s_size)))
-    m_at = np.concatenate(([0], np.cumsum([a.m for a in agents])))
+    m_at = np.concatenate(([0], np.cumsum([a.ne for a in agents])))
     nx, ns, nt = x_at[-1], s_at[-1], m_at[-1]
     S = np.zeros((ns, nx))       # sigma = S x
     Tx = np.zeros((nt, nx))      # tau = Tx x + Tn sigma_used
@@ -244,7 +248,7 @@ def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: Opera
     plant = np.zeros((nx, nx))   # next [q; v] (in x's layout) = plant x + Gamma tau_applied
     gamma = np.zeros((nx, nt))
     for i, a in enumerate(agents):
-        xi, m = slice(x_at[i], x_at[i + 1]), a.m
+        xi, m, ne = slice(x_at[i], x_at[i + 1]), a.m, a.ne
         key = (id(point), i, prints[i], tuple(prints[j - 1] for j in topology.neighbours(i + 1)))
         blocks = cache.get(key) if cache is not None else None
         if blocks is None:
@@ -254,11 +258,11 @@ def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: Opera
         s_jac, x_jac, neighbour_jac = blocks
         S[s_at[i]:s_at[i + 1], xi] = s_jac
         law_rows = slice(x_at[i] + 2 * m, x_at[i + 1])
-        Tx[m_at[i]:m_at[i + 1], xi] = x_jac[:m]
-        Ux[law_rows, xi] = x_jac[m:]
+        Tx[m_at[i]:m_at[i + 1], xi] = x_jac[:ne]
+        Ux[law_rows, xi] = x_jac[ne:]
         for j, jac in neighbour_jac.items():
-            Tn[m_at[i]:m_at[i + 1], s_at[j - 1]:s_at[j]] += jac[:m]
-            Un[law_rows, s_at[j - 1]:s_at[j]] += jac[m:]
+            Tn[m_at[i]:m_at[i + 1], s_at[j - 1]:s_at[j]] += jac[:ne]
+            Un[law_rows, s_at[j - 1]:s_at[j]] += jac[ne:]
         phi, g = np.array(point.agents[i].phi), np.array(point.agents[i].gamma)
         plant_rows = slice(x_at[i], x_at[i] + 2 * m)
         plant[plant_rows, x_at[i]:x_at[i] + 2 * m] = phi

@@ -59,6 +59,18 @@ def _no_friction_columns(friction: bool) -> None:
 REGRESSORS: dict[str, type[Regressor]] = {}
 
 
+class TranslationMassRegressor(Regressor):
+    """A mobile robot's translation (8.1): Y = [a_r,x, a_r,y, 0]^T, theta = [M], so Y theta = M q''_r
+    on x and y (the heading has its own loop). The formation laws' model; not a `law.model` choice."""
+
+    name = "translation_mass"
+    n_dof = 3
+    names = ("M",)
+
+    def __call__(self, q, v, v_r, a_r):
+        return np.array([[a_r[0]], [a_r[1]], [0.0]])
+
+
 # Class decorator: make a regressor buildable by its `name` (scenario `law.model.regressor`).
 register_regressor = registrar(REGRESSORS)
 

@@ -114,8 +114,10 @@ class MobileRobot:
         return {}
 
     def true_parameters(self, regressor) -> np.ndarray:
-        raise ValueError(f"a mobile robot has no parameters in the {regressor.name} regressor "
-                         f"(no regressor models mobile robots yet)")
+        """[M] in the formation laws' translation_mass regressor (8.1)."""
+        if regressor.name != "translation_mass":
+            raise ValueError(f"a mobile robot has no parameters in the {regressor.name} regressor")
+        return np.array([self.mass_kg])
 
 
 class PointMassRobot(MobileRobot):

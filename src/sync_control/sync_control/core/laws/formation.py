@@ -40,6 +40,7 @@ import numpy as np
 
 from ..conditions import Condition
 from ..params import ParameterSpec
+from ..regressors import TranslationMassRegressor
 from ..signals import AgentState, Desired, SyncSignal
 from .base import Effort, LawState, SynchronizationLaw, register_law
 from .sliding import coupled_reference
@@ -241,6 +242,11 @@ class FormationSynchronizationLaw(SynchronizationLaw):
         """The x and y rings' integrals sum to zero at every step."""
         return [np.eye(6)[0], np.eye(6)[1]]
 
+    @property
+    def regressor(self) -> TranslationMassRegressor:
+        """M q''_r of (8.12): the plant's own M is its theta (what an adaptive M_hat settles to)."""
+        return TranslationMassRegressor()
+
 
 @register_law
 class AdaptiveFormationSynchronizationLaw(FormationSynchronizationLaw):
@@ -257,3 +263,10 @@ class AdaptiveFormationSynchronizationLaw(FormationSynchronizationLaw):
         return super().conditions(context) + [
             Condition("(8.29)", "Gamma > 0", i, float(law.gains.gamma[0]), 0.0, strict=True)
             for i, law in enumerate(context.laws, start=1)]
+
+    def equilibrium_state(self, plant_theta=None):
+        """As the model-based law's, with M_hat = the plant's M: only there is e = 0 a rest point."""
+        state = super().equilibrium_state()
+        if plant_theta is None:
+            return state
+        return FormationState(integral=state.integral, bearing=state.bearing, mass=np.full(2, float(plant_theta[0])))
