@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from sync_msgs.msg import DesiredState, FormationShape, NodeStatus, RingStatus, SyncError
@@ -29,6 +30,7 @@ from sync_msgs.srv import Abandon
 from visualization_msgs.msg import MarkerArray
 
 from sync_control.core.params import ring_uniform_mismatch
+from sync_control.core.formation import FormationPlan
 from sync_control.core.plan import build_plan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.supervision import Supervisor
@@ -62,7 +64,7 @@ class PlannerNode(GraphNode):
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
         self.published = 0
         self.shape_pubs = None
-        if hasattr(self.plan, "shape"):
+        if isinstance(self.plan, FormationPlan):
             self.shape_pubs = (self.create_publisher(FormationShape, FORMATION_TOPIC, LATCHED),
                                self.create_publisher(MarkerArray, FORMATION_MARKERS_TOPIC, LATCHED))
             self.shape_every = max(1, round(SHAPE_PERIOD_S * 1e9 / self.dt_ns))
@@ -78,7 +80,7 @@ class PlannerNode(GraphNode):
         self.gated = spec.supervised and self.run_spec["mode"] == "lockstep"
         self.judged = -1
         self.errors: dict[int, dict[int, np.ndarray]] = {}
-        self.last_seen: dict[int, object] = {}
+        self.last_seen: dict[int, Time] = {}  # agent -> steady time of its newest sync_error
         record = str(self.declare_parameter("abandoned_file", "").value)
         self.record = Path(record) if record else None
         self.create_service(Abandon, "~/abandon", self.on_abandon)
