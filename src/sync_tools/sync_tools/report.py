@@ -201,6 +201,7 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
     bags = []
     for r in reports:
         b = r.bag
+        guard = b.guard_activity()
         bags.append({
             "label": r.label, "path": str(b.path), "scenario": b.name, "unit": b.unit, "n": b.run.n,
             "steps": int(b.run.t.size), "dt_s": float(b.run.t[1] - b.run.t[0]),
@@ -208,6 +209,10 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
             "failure": b.failure, "unproven": b.unproven,
             "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],
             "all": clean(r.metrics.summary()),
+            "abandoned": [{"agent": a, "from_step": k, "reason": b.abandon_reasons.get(a, "")}
+                          for a, k in sorted(b.run.abandoned.items())],
+            "guard_activity": None if guard is None else [{"agent": i + 1, "x": float(x), "y": float(y)}
+                                                          for i, (x, y) in enumerate(guard)],
             "plots": {kind: str(path) for kind, path in r.plots.items()}})
     out = {"reference": reports[0].label,
            "settling": {"band_percent": None if band is not None else band_percent, "band": band,
