@@ -210,3 +210,26 @@ def test_writes_thousands_of_messages_per_second(tmp_path):
             bag.write("/x", data, i, i)
     rate = count / (time.perf_counter() - start)
     assert rate > 5_000, f"{rate:.0f} messages/s"
+
+
+def test_a_bag_recorded_with_an_older_message_definition_is_decoded_by_its_stored_one(tmp_path):
+    """A RingStatus of a release before abandonment (no abandoned_from_step, no reasons): the current
+    class cannot deserialize it, so read_decoded uses the definition the bag stores."""
+    from mcap_ros2.writer import Writer
+
+    from sync_tools.bag.reader import read_decoded
+
+    path = tmp_path / "old.mcap"
+    with open(path, "wb") as stream:
+        writer = Writer(stream)
+        old = writer.register_msgdef("sync_msgs/msg/RingStatus", "std_msgs/Header header\nuint32 n\nbool closed\n"
+                                     "uint32[] abandoned\n" + "=" * 80 + "\nMSG: std_msgs/Header\n"
+                                     "builtin_interfaces/Time stamp\nstring frame_id\n" + "=" * 80 +
+                                     "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n")
+        writer.write_message("/ring", old, {"header": {"stamp": {"sec": 1, "nanosec": 2}, "frame_id": ""},
+                                            "n": 3, "closed": True, "abandoned": [2]}, log_time=5)
+        writer.finish()
+    (topic, type_name, log_time, msg), = read_decoded(path)
+    assert (topic, type_name, log_time) == ("/ring", "sync_msgs/msg/RingStatus", 5)
+    assert (msg.n, msg.closed, list(msg.abandoned), msg.header.stamp.nanosec) == (3, True, [2], 2)
+    assert not hasattr(msg, "reasons")

@@ -21,7 +21,7 @@ from sync_control.ros.convert import stamp_ns
 from sync_control.ros.runtime import STATE_NAMES
 from sync_msgs.msg import NodeStatus
 
-from .bag.reader import bag_info, decode, mcap_files, read_messages
+from .bag.reader import bag_info, mcap_files, read_decoded
 from .rundir import RUN_SPEC_FILE, recorded_run_dir
 from .scenario import UNKNOWN_UNIT, RunSpec, ScenarioError, validate
 
@@ -223,16 +223,19 @@ def load_bag(bag: str | Path) -> BagRun:
     ring = None
     statuses: dict[str, tuple[str, str]] = {}
     degraded: list[tuple[str, str]] = []
-    for topic, type_name, _t, raw in read_messages(bag):
+    def wanted(topic: str) -> bool:
+        return (topic == "/ring" or topic.endswith("/status")
+                or topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"))
+    for topic, type_name, _t, msg in read_decoded(bag, wanted):
         if topic == "/ring":
-            ring = decode(type_name, raw)
-        elif topic.endswith("/status") and type_name == "sync_msgs/msg/NodeStatus":
-            msg = decode(type_name, raw)
-            statuses[msg.node] = (STATE_NAMES.get(msg.state, str(msg.state)), msg.detail)
-            if msg.state == NodeStatus.DEGRADED and (msg.node, msg.detail) not in degraded:
-                degraded.append((msg.node, msg.detail))
-        elif topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"):
-            by_topic.setdefault(topic, []).append(decode(type_name, raw))
+            ring = msg
+        elif topic.endswith("/status"):
+            if type_name == "sync_msgs/msg/NodeStatus":
+                statuses[msg.node] = (STATE_NAMES.get(msg.state, str(msg.state)), msg.detail)
+                if msg.state == NodeStatus.DEGRADED and (msg.node, msg.detail) not in degraded:
+                    degraded.append((msg.node, msg.detail))
+        else:
+            by_topic.setdefault(topic, []).append(msg)
     n = sum(1 for t in by_topic if t.endswith("/sync_error"))
     if n == 0 or any(f"/agent_{i}/sync_error" not in by_topic for i in range(1, n + 1)):
         found = ", ".join(sorted(by_topic)) or "none"
@@ -241,18 +244,17 @@ def load_bag(bag: str | Path) -> BagRun:
     errors = [by_topic[f"/agent_{i}/sync_error"] for i in range(1, n + 1)]
     # Steps 0..steps-1 that every agent still on the ring has (a killed recorder leaves the last
     # ones ragged; an abandoned agent whose process ended has none after it, NaN in the arrays).
-    gone = set(ring.abandoned) if ring is not None else set()
+    # a RingStatus recorded before abandonment existed (an older bag) has no abandoned fields
+    abandoned = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "abandoned_from_step", ())))
+    gone = set(abandoned)
     steps = min(1 + max(m.step for m in msgs) for i, msgs in enumerate(errors, start=1) if i not in gone)
     sample = next((m for m in errors[0] if m.step > 0), None)
     if sample is None:
         raise ValueError("fewer than two control steps recorded; nothing to report")
     dt_ns = stamp_ns(sample.header.stamp) // sample.step
     run = _run_from_messages(by_topic, n, steps, dt_ns)
-    if ring is not None:
-        run.abandoned = dict(zip(ring.abandoned, ring.abandoned_from_step))
-        reasons = dict(zip(ring.abandoned, ring.reasons))
-    else:
-        reasons = {}
+    run.abandoned = abandoned
+    reasons = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "reasons", ())))
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
     scenario = yaml.safe_load(scenario_file.read_text()) if scenario_file.is_file() else None
     closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))

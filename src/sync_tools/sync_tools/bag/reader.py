@@ -14,12 +14,14 @@ import io
 import struct
 from operator import itemgetter
 from pathlib import Path
-from typing import Dict, Iterable, Iterator, List, Optional, Tuple, Union
+from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple, Union
 
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy._rclpy_pybind11 import RMWError
 from rclpy.serialization import deserialize_message
 from zstandard import ZstdError
 
@@ -89,27 +91,33 @@ def _complete_records(stream) -> Iterator:
         return
 
 
-def _file_messages(path: Path, topics: Optional[set]) -> Iterator[MessageRecord]:
+def _file_records(path: Path, topics: Optional[set]) -> Iterator[Tuple[str, Optional[Schema], int, bytes]]:
+    """(topic, schema, log_time_ns, raw CDR bytes) of one .mcap, in log-time order."""
     with open(path, "rb") as stream:
         reader = _summary(stream)
         if reader is not None:
             for schema, channel, message in reader.iter_messages(topics=topics):
-                yield channel.topic, schema.name if schema else "", message.log_time, message.data
+                yield channel.topic, schema, message.log_time, message.data
             return
-        type_names: Dict[int, str] = {}
-        channels: Dict[int, Tuple[str, str]] = {}
-        messages: List[MessageRecord] = []
+        schemas: Dict[int, Schema] = {}
+        channels: Dict[int, Tuple[str, Optional[Schema]]] = {}
+        messages = []
         for record in _complete_records(stream):
             if isinstance(record, Schema):
-                type_names[record.id] = record.name
+                schemas[record.id] = record
             elif isinstance(record, Channel):
-                channels[record.id] = (record.topic, type_names.get(record.schema_id, ""))
+                channels[record.id] = (record.topic, schemas.get(record.schema_id))
             elif isinstance(record, Message):
-                topic, type_name = channels[record.channel_id]
+                topic, schema = channels[record.channel_id]
                 if topics is None or topic in topics:
-                    messages.append((topic, type_name, record.log_time, record.data))
+                    messages.append((topic, schema, record.log_time, record.data))
     messages.sort(key=itemgetter(2))
     yield from messages
+
+
+def _file_messages(path: Path, topics: Optional[set]) -> Iterator[MessageRecord]:
+    for topic, schema, log_time, data in _file_records(path, topics):
+        yield topic, schema.name if schema else "", log_time, data
 
 
 def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
@@ -140,6 +148,30 @@ def message_class(type_name: str):
 def decode(type_name: str, raw: bytes):
     """Deserialize a raw CDR message of the given type into its rclpy message object."""
     return deserialize_message(raw, message_class(type_name))
+
+
+def read_decoded(bag: Union[str, Path], keep: Callable[[str], bool] = lambda topic: True
+                 ) -> Iterator[Tuple[str, str, int, object]]:
+    """(topic, type_name, log_time_ns, message) of the topics `keep` accepts, in log-time order, each
+    message decoded with its type's current definition, or, in a bag recorded with another
+    definition of the type (an older release's), with the definition the bag stores: that message
+    is then a plain namespace of the stored fields (a field added since is absent)."""
+    files = [_file_records(path, None) for path in mcap_files(bag)]
+    records = files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
+    stored: Dict[bytes, object] = {}
+    for topic, schema, log_time, raw in records:
+        if not keep(topic):
+            continue
+        name = schema.name if schema else ""
+        try:
+            message = decode(name, raw)
+        except RMWError:
+            if schema is None:
+                raise
+            if schema.data not in stored:
+                stored[schema.data] = DecoderFactory().decoder_for("cdr", schema)
+            message = stored[schema.data](raw)
+        yield topic, name, log_time, message
 
 
 def _topic_stats(channel: Channel, type_name: str) -> TopicStats:
