@@ -37,6 +37,7 @@ from .rundir import ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, STATUS_DIR, aband
 from .scenario import RunSpec, ScenarioError, load
 
 STOP_GRACE_S = 5.0
+EXIT_GRACE_PER_AGENT_S = 1.0  # each process's teardown takes about 0.5-1 s of CPU; 2 cores share them
 
 
 def graph_topics(s: RunSpec) -> list[dict]:
@@ -183,7 +184,8 @@ class Launch:
             if SIM_NODE in codes or any(code for name, code in codes.items() if name not in pending):
                 break
             time.sleep(0.05)
-        deadline = time.monotonic() + STOP_GRACE_S
+        # 23 processes leaving together on 2 cores (and a recorder closing its bag) take their time
+        deadline = time.monotonic() + STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
         for name, proc in nodes.items():
             if name not in codes:
                 try:

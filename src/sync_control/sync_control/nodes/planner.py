@@ -224,7 +224,10 @@ class PlannerNode(GraphNode):
             self.published = k + 1
 
     def check_ready(self) -> None:
-        if self.matched([(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)], []):
+        pubs = [(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)]
+        # the shape's history is recorded from its first sample (a latched topic keeps only the last)
+        pubs += [(p, self.readers()) for p in self.shape_pubs or ()]
+        if self.matched(pubs, []):
             self.ready_timer.cancel()
             self.publish_until(self.lookahead)
             self.settle_status()

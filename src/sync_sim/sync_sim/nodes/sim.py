@@ -91,6 +91,7 @@ class SimNode(GraphNode):
         agents = [controller_node(i) for i in range(1, self.n + 1)]
         pubs = [(p, self.readers(agent)) for p, agent in zip(self.state_pubs, agents)]
         pubs.append((self.clock_pub, self.readers(PLANNER_NODE, *agents)))
+        pubs += [(p, self.readers()) for p in self.odom_pubs.values()]
         if self.waiting_for <= self.ready_nodes and self.matched(pubs, self.command_subs):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)
