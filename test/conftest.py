@@ -1,9 +1,14 @@
-"""Shared test setup: the ROS environment and one ROS_DOMAIN_ID per graph test.
+"""Shared test setup: the ROS environment, one ROS_DOMAIN_ID per graph test, and the machine's share.
 
 Graph tests run in parallel (pytest-xdist); each takes a domain no other test uses at the same
 time: 20 + 40 * worker + a per-worker counter (Fast DDS accepts domains up to 232). Module-scoped
 graph runs use fixed domains from 200 up.
+
+A module marked `exclusive` (the 20-robot graphs: 23 processes on 2 cores) runs while no other
+module of the session does; the others share the machine. Run beside another worker's graphs it
+would starve them of CPU (their nodes then miss their exit grace or their realtime deadlines).
 """
+import fcntl
 import itertools
 import os
 import sys
@@ -22,3 +27,22 @@ def domain_id() -> int:
     domain = next(_domains)
     assert domain < 20 + 40 * (_worker + 1), "this worker ran out of ROS domains"
     return domain
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "exclusive: the module runs with no other test module of the session at once")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def machine_share(request, tmp_path_factory):
+    """An exclusive lock for the module's span if it is marked `exclusive`, else a shared one; the
+    lock file is in the session's temporary directory, which every worker shares (and pytest prunes)."""
+    base = tmp_path_factory.getbasetemp()
+    session = base.parent if "PYTEST_XDIST_WORKER" in os.environ else base
+    exclusive = request.node.get_closest_marker("exclusive") is not None
+    with open(session / "machine.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)

@@ -18,6 +18,7 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
+pytestmark = pytest.mark.exclusive  # 23 processes: alone on the machine (conftest)
 N = 20
 FAILED = 18
 DOMAIN = 214

@@ -8,12 +8,14 @@ import signal
 import time
 
 import numpy as np
+import pytest
 
 from support import SCENARIOS, child_pid, start_launch, synctl
 from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import stop_process
 from sync_tools.runs import load_bag
 
+pytestmark = pytest.mark.exclusive  # 23 processes: alone on the machine (conftest)
 N, KILLED = 20, 7
 SILENCE_S = 0.3  # the scenario's supervision.silence_s
 

@@ -1,6 +1,6 @@
-# The formation shape of mobile robots (book Ch.8) at one instant, latched on /formation whenever
-# the shape changes (the planner publishes it at least every `shape_period` of sim time while it
-# morphs). Robot i's desired position is on the curve, at angle angles[i-1] of the shape's own
+# The formation shape of mobile robots (book Ch.8) at one instant, latched on /formation: the
+# planner publishes it every 0.1 s of sim time as /clock passes, from t = 0, so a morph is
+# followed. Robot i's desired position is on the curve, at angle angles[i-1] of the shape's own
 # parametrization (book (8.2), (8.33)).
 
 # stamp = sim time of the sample; frame_id = the formation frame (e.g. "map").

@@ -93,15 +93,25 @@ def _node_command(module: str, namespace: str, name: str, params_file: Path) -> 
 
 def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
     """End a child by its PID: `first`, then SIGTERM, then SIGKILL, each with a grace period."""
+    return stop_processes([proc], first)[0]
+
+
+def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[int]:
+    """End children by their PIDs, all at once: `first` to every one still running, then SIGTERM,
+    then SIGKILL to those left, each round with one grace period; their exit codes."""
     for sig in (first, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
+        alive = [p for p in procs if p.poll() is None]
+        if not alive:
             break
-        proc.send_signal(sig)
-        try:
-            proc.wait(timeout=STOP_GRACE_S)
-        except subprocess.TimeoutExpired:
-            continue
-    return proc.wait()
+        for p in alive:
+            p.send_signal(sig)
+        deadline = time.monotonic() + STOP_GRACE_S
+        for p in alive:
+            try:
+                p.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                continue
+    return [p.wait() for p in procs]
 
 
 ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
@@ -184,20 +194,22 @@ class Launch:
             if SIM_NODE in codes or any(code for name, code in codes.items() if name not in pending):
                 break
             time.sleep(0.05)
-        # 23 processes leaving together on 2 cores (and a recorder closing its bag) take their time
-        deadline = time.monotonic() + STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
+        # After the run every node exits on its own: 23 processes leaving together on 2 cores take their
+        # time. Interrupted, the nodes are stopped at once.
+        grace = 0.0 if self.interrupted else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
+        deadline = time.monotonic() + grace
+        left = []
         for name, proc in nodes.items():
             if name not in codes:
                 try:
                     codes[name] = proc.wait(timeout=max(0.0, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
-                    codes[name] = stop_process(proc)
+                    left.append(name)
+        codes.update(zip(left, stop_processes([nodes[name] for name in left])))
         return codes
 
     def stop_all(self) -> None:
-        for name, proc in self.procs.items():
-            if name != "recorder":
-                stop_process(proc)
+        stop_processes([proc for name, proc in self.procs.items() if name != "recorder"])
         if "recorder" in self.procs:
             stop_process(self.procs["recorder"])
 

@@ -44,7 +44,7 @@ from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 
 
-SHAPE_PERIOD_S = 0.1  # a morphing shape is republished every 0.1 s of sim time
+SHAPE_PERIOD_S = 0.1  # a morphing shape is republished every 0.1 s of sim time, as /clock passes it
 
 
 class PlannerNode(GraphNode):
@@ -209,19 +209,23 @@ class PlannerNode(GraphNode):
             self.set_status(NodeStatus.READY, note)
 
     def publish_until(self, k_end: int) -> None:
-        """Publish every agent's desired state for steps published..k_end-1 (and the shape)."""
+        """Publish every agent's desired state for steps published..k_end-1."""
         for k in range(self.published, min(k_end, self.steps)):
             t = step_time(k, self.dt_ns)
             abandoned = self.supervisor.abandoned_at(k)
             for i, pub in enumerate(self.pubs, start=1):
                 pub.publish(convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t), abandoned))
-            if self.shape_pubs is not None and k % self.shape_every == 0:
-                sample = self.plan.shape(t)
-                self.shape_pubs[0].publish(convert.shape_to_msg(k * self.dt_ns, sample))
-                self.shape_pubs[1].publish(convert.shape_markers(k * self.dt_ns, self.plan.outline(t),
-                                                                 [self.plan.desired(i, t).x for i in range(1, self.n + 1)],
-                                                                 abandoned))
             self.published = k + 1
+
+    def publish_shape(self, k: int) -> None:
+        """The formation's shape at step k's sim time (and its markers), every SHAPE_PERIOD_S."""
+        if self.shape_pubs is None or k % self.shape_every:
+            return
+        t, t_ns = step_time(k, self.dt_ns), k * self.dt_ns
+        targets = [self.plan.desired(i, t).x for i in range(1, self.n + 1)]
+        self.shape_pubs[0].publish(convert.shape_to_msg(t_ns, self.plan.shape(t)))
+        self.shape_pubs[1].publish(convert.shape_markers(t_ns, self.plan.outline(t), targets,
+                                                         self.supervisor.abandoned_at(k)))
 
     def check_ready(self) -> None:
         pubs = [(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)]
@@ -233,8 +237,12 @@ class PlannerNode(GraphNode):
             self.settle_status()
 
     def on_clock(self, msg: Clock) -> None:
-        if self.state != NodeStatus.STARTING and not self.gated:
-            self.publish_until(convert.stamp_ns(msg.clock) // self.dt_ns + self.lookahead)
+        if self.state == NodeStatus.STARTING:
+            return
+        k = convert.stamp_ns(msg.clock) // self.dt_ns
+        self.publish_shape(k)
+        if not self.gated:
+            self.publish_until(k + self.lookahead)
 
 
 def main(argv=None) -> int:
