@@ -17,6 +17,7 @@ stopped last with SIGINT so the bag is closed. Exit code 0 only if every node ex
 from __future__ import annotations
 
 import argparse
+import ctypes
 import fnmatch
 import os
 import signal
@@ -91,6 +92,19 @@ def _node_command(module: str, namespace: str, name: str, params_file: Path) -> 
             "--params-file", str(params_file)]
 
 
+_PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when its parent dies
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM when the launcher dies, even by SIGKILL, so no node or
+    recorder outlives it (SIGTERM closes a bag and ends a node cleanly)."""
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _child(command: list[str]) -> subprocess.Popen:
+    return subprocess.Popen(command, preexec_fn=_die_with_parent)
+
+
 def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
     """End a child by its PID: `first`, then SIGTERM, then SIGKILL, each with a grace period."""
     return stop_processes([proc], first)[0]
@@ -147,7 +161,7 @@ class Launch:
         unselected = [t["name"] for t in every if t not in self.record_topics]
         ready = self.run_dir / "recorder.ready"
         ready.unlink(missing_ok=True)
-        self.procs["recorder"] = subprocess.Popen(
+        self.procs["recorder"] = _child(
             [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
              "--topics-file", str(topics_file), "--ready-file", str(ready)]
             + (["--match-only", *unselected] if unselected else []))
@@ -160,10 +174,10 @@ class Launch:
     def start_nodes(self, params_file: Path) -> None:
         s = self.spec
         for i in range(1, s.n + 1):
-            self.procs[controller_node(i)] = subprocess.Popen(
+            self.procs[controller_node(i)] = _child(
                 _node_command("sync_control.nodes.agent", f"/agent_{i}", "controller", params_file))
-        self.procs[PLANNER_NODE] = subprocess.Popen(_node_command("sync_control.nodes.planner", "/", "planner", params_file))
-        self.procs[SIM_NODE] = subprocess.Popen(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
+        self.procs[PLANNER_NODE] = _child(_node_command("sync_control.nodes.planner", "/", "planner", params_file))
+        self.procs[SIM_NODE] = _child(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
 
     def wait(self) -> dict[str, int]:
         """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE.
