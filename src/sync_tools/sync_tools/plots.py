@@ -16,6 +16,8 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from sync_control.core.formation import FormationPlan
+
 from .runs import BagRun, display_unit
 
 FigureFunction = Callable[[BagRun], "Figure | None"]
@@ -132,12 +134,9 @@ def sync_errors(bag: BagRun) -> Figure | None:
     return fig
 
 
-def _formation_plan(bag: BagRun):
+def _formation_plan(bag: BagRun) -> FormationPlan | None:
     """The formation plan of a run of mobile robots (book Ch.8), None for other runs."""
-    spec = bag.spec
-    if spec is None or bag.coupled_dof is None or spec.planner.plan.get("kind") != "formation":
-        return None
-    return bag.plan
+    return bag.plan if isinstance(bag.plan, FormationPlan) else None
 
 
 def _positions(bag: BagRun) -> np.ndarray:

@@ -161,9 +161,8 @@ class RunSpec:
 
     @property
     def coupled_dof(self) -> int | None:
-        """How many leading DOF of e and w the ring couples: 2 (x, y) when every agent is a mobile
-        robot (the third is its heading, which no law couples); None (all) otherwise."""
-        return 2 if all(p.kind == "mobile" for p in self.sim.plants) else None
+        """How many leading DOF of e and w the ring couples (`coupled_dof`)."""
+        return coupled_dof(p.kind for p in self.sim.plants)
 
     @property
     def unit(self) -> str:
@@ -256,6 +255,12 @@ def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
                        effort_limit=plant.model.effort_limit)
 
 
+def coupled_dof(plant_kinds) -> int | None:
+    """How many leading DOF of e and w the ring couples, from the agents' plant kinds: 2 (x, y) when
+    every agent is a mobile robot (the third is its heading, which no law couples); None (all)."""
+    return 2 if all(kind == "mobile" for kind in plant_kinds) else None
+
+
 def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
     """The `supervision` section (core.supervision): the policy, the planner's lookahead (steps) and
     whether a policy is given. The error rule measures a mobile robot's x and y only."""
@@ -268,11 +273,10 @@ def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpe
     silence = _number(section, "silence_s", 0.01, 600.0, path="supervision.") if "silence_s" in section else None
     if bound is None and silence is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
-    mobile = all(p.spec.kind == "mobile" for p in plants)  # RunSpec.coupled_dof
     spec = SupervisionSpec(error_bound=bound, error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1,
                                                                    "supervision."),
                            silence_s=silence, min_live=int(_number(section, "min_live", 1, n, min(2, n), "supervision.")),
-                           error_dof=2 if mobile else None)
+                           error_dof=coupled_dof(p.spec.kind for p in plants))
     return spec, int(_number(section, "lookahead_steps", 1, 1000, 4, "supervision.")), True
 
 

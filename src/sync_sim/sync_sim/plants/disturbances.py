@@ -11,8 +11,8 @@ J_v(q)^T f, outside the drive's saturation since it is not the drive's doing.
 An actuator fault scales what an agent's drives deliver: from `start_s` on, sat(eta tau + d)
 instead of sat(tau + d), eta in [0, 1] (a weakened motor, a worn gear, a drive in current
 foldback). It is one physical reading of the book's failure run (Fig 8.7: robot 18 "lags soon
-after the start", mechanism unspecified; seeds/book-ch6-8.md §3) [ext]:
-``ActuatorFault(agent=18, start_s=0.1, efficiency=0.2)``.
+after the start", mechanism unspecified; seeds/book-ch6-8.md §3) [ext]; scenarios/ch8_failure.yaml
+has its drives fail: ``ActuatorFault(agent=18, start_s=0.1, efficiency=0.0)``.
 """
 from __future__ import annotations
 

@@ -115,9 +115,10 @@ def _file_records(path: Path, topics: Optional[set]) -> Iterator[Tuple[str, Opti
     yield from messages
 
 
-def _file_messages(path: Path, topics: Optional[set]) -> Iterator[MessageRecord]:
-    for topic, schema, log_time, data in _file_records(path, topics):
-        yield topic, schema.name if schema else "", log_time, data
+def _records(bag: Union[str, Path], topics: Optional[set]) -> Iterator[Tuple[str, Optional[Schema], int, bytes]]:
+    """`_file_records` of every file of a bag, merged in log-time order."""
+    files = [_file_records(path, topics) for path in mcap_files(bag)]
+    return files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
 
 
 def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
@@ -130,8 +131,8 @@ def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
     if isinstance(topics, str):
         topics = [topics]
     wanted = None if topics is None else set(topics)
-    files = [_file_messages(path, wanted) for path in mcap_files(bag)]
-    return files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
+    return ((topic, schema.name if schema else "", log_time, data)
+            for topic, schema, log_time, data in _records(bag, wanted))
 
 
 @functools.lru_cache(maxsize=None)
@@ -156,10 +157,8 @@ def read_decoded(bag: Union[str, Path], keep: Callable[[str], bool] = lambda top
     message decoded with its type's current definition, or, in a bag recorded with another
     definition of the type (an older release's), with the definition the bag stores: that message
     is then a plain namespace of the stored fields (a field added since is absent)."""
-    files = [_file_records(path, None) for path in mcap_files(bag)]
-    records = files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
     stored: Dict[bytes, object] = {}
-    for topic, schema, log_time, raw in records:
+    for topic, schema, log_time, raw in _records(bag, None):
         if not keep(topic):
             continue
         name = schema.name if schema else ""
