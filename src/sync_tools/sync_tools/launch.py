@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import fnmatch
+import json
 import os
 import signal
 import subprocess
@@ -29,23 +30,34 @@ from pathlib import Path
 import yaml
 
 from sync_control.core.specs import thaw
+from sync_control.ros.identity import new_run_id, write_secret
 from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, PLANNER_NODE, RING_TOPIC,
-                                    SIM_NODE, command_topic, controller_node, desired_topic, odom_topic,
+                                    SCENARIO_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic, odom_topic,
                                     robot_description_topic, state_topic, status_topic, sync_error_topic)
 
 from . import check
-from .rundir import ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, STATUS_DIR, abandoned, final_statuses, recorded_run_dir
+from .bag.metadata import METADATA_FILE, RECORDING_KEY, update_custom_data
+from .bag.reader import reindex
+from .domain import DISCOVERY_RANGES, DomainError, claim, discovery_env, parse_domain
+from .rundir import (ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, SECRET_FILE, STATUS_DIR, abandoned, final_statuses,
+                     recorded_run_dir, write_outcome)
 from .scenario import RunSpec, ScenarioError, load
 
 STOP_GRACE_S = 5.0
 EXIT_GRACE_PER_AGENT_S = 1.0  # each process's teardown takes about 0.5-1 s of CPU; 2 cores share them
 
 
+IDENTITY_TYPES = {"sensor_msgs/msg/JointState", "sync_msgs/msg/SyncError", "sync_msgs/msg/DesiredState",
+                  "sync_msgs/msg/NodeStatus", "sync_msgs/msg/RingStatus"}  # header.frame_id = run id
+
+
 def graph_topics(s: RunSpec) -> list[dict]:
-    """Every topic of the scenario's graph with its type (what --record records)."""
+    """Every topic of the scenario's graph with its type (what --record records); `identity`
+    marks those whose messages carry the run's identity (`sync_control.ros.identity`)."""
     n = s.n
     topics = [{"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
-              {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"}]
+              {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"},
+              {"name": SCENARIO_TOPIC, "type": "std_msgs/msg/String"}]
     for node in [SIM_NODE, PLANNER_NODE] + [controller_node(i) for i in range(1, n + 1)]:
         topics.append({"name": status_topic(node), "type": "sync_msgs/msg/NodeStatus"})
     for i in range(1, n + 1):
@@ -60,7 +72,7 @@ def graph_topics(s: RunSpec) -> list[dict]:
     if s.planner.plan.get("kind") == "formation":
         topics += [{"name": FORMATION_TOPIC, "type": "sync_msgs/msg/FormationShape"},
                    {"name": FORMATION_MARKERS_TOPIC, "type": "visualization_msgs/msg/MarkerArray"}]
-    return topics
+    return [{**t, "identity": t["type"] in IDENTITY_TYPES} for t in topics]
 
 
 def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
@@ -74,15 +86,17 @@ def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
     return [t for t in topics if any(fnmatch.fnmatchcase(t["name"], p) for p in patterns)]
 
 
-def node_parameters(s: RunSpec, spec_file: Path, recording: bool) -> dict:
+def node_parameters(s: RunSpec, run_dir: Path, run_id: str, recording: bool) -> dict:
     """The ROS 2 parameter file content: one section per node, keyed by its full name. Each node
-    finds its part of the run in `spec_file`; agents also get their ring index."""
-    common = {"expect_recorder": recording, "spec_file": str(spec_file)}
-    params = {SIM_NODE: common,
-              PLANNER_NODE: {**common, "use_sim_time": True, "abandoned_file": str(spec_file.parent / ABANDONED_FILE)}}
+    finds its part of the run in the run spec; agents also get their ring index; the sim and the
+    agents the run's command key."""
+    common = {"expect_recorder": recording, "spec_file": str(run_dir / RUN_SPEC_FILE), "run_id": run_id}
+    keyed = {**common, "secret_file": str(run_dir / SECRET_FILE)}
+    params = {SIM_NODE: keyed,
+              PLANNER_NODE: {**common, "use_sim_time": True, "abandoned_file": str(run_dir / ABANDONED_FILE)}}
     for i in range(1, s.n + 1):
-        params[controller_node(i)] = {**common, "use_sim_time": True, "index": i}
-    status = spec_file.parent / STATUS_DIR
+        params[controller_node(i)] = {**keyed, "use_sim_time": True, "index": i}
+    status = run_dir / STATUS_DIR
     return {name: {"ros__parameters": {**p, "status_file": str(status / f"{name.strip('/').replace('/', '.')}.yaml")}}
             for name, p in params.items()}
 
@@ -119,6 +133,7 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
             break
         for p in alive:
             p.send_signal(sig)
+            p.send_signal(signal.SIGCONT)  # a frozen (SIGSTOPped) child takes its signal at once
         deadline = time.monotonic() + STOP_GRACE_S
         for p in alive:
             try:
@@ -129,27 +144,62 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
 
 
 ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
+SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
+# One process per node: each takes about 60 MB and 0.3-1 s of CPU to start and discover the others,
+# and a lockstep step wakes every process three times. Measured on 2 cores: 20 agents (23 processes)
+# run, 100 never reach their first step.
+MAX_AGENTS_PER_CORE = 12
+
+
+def check_machine(s: RunSpec) -> None:
+    """Refuse a graph this machine cannot run with one process per node."""
+    cores = os.cpu_count() or 1
+    limit = MAX_AGENTS_PER_CORE * cores
+    if s.n > limit:
+        raise ScenarioError(f"agents: {s.n} agents need {s.n + 2} processes (one per node); this machine "
+                            f"({cores} cores) runs at most {limit} agents that way ({MAX_AGENTS_PER_CORE} per core)")
+
+
+def describe_exit(code: int) -> str:
+    """'exited 1', or 'was killed by SIGKILL' for a negative return code."""
+    if code < 0:
+        try:
+            return f"was killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"was killed by signal {-code}"
+    return f"exited {code}"
 
 
 class Launch:
+    """One run: its run directory, its processes (one per node, and the recorder), how it ended.
+
+    `exits` records, in the order the launcher saw them, every process that ended on its own
+    before the launcher stopped the rest: the first one that failed is the run's cause."""
+
     def __init__(self, spec: RunSpec, run_dir: Path, bag_dir: Path | None,
                  record_topics: list[dict] | None = None):
         self.spec = spec
         self.run_dir = run_dir
         self.bag_dir = bag_dir
+        self.run_id = new_run_id()
         self.record_topics = graph_topics(spec) if record_topics is None else record_topics
         self.procs: dict[str, subprocess.Popen] = {}
         self.abandoned_codes: dict[str, int] = {}
+        self.exits: list[tuple[str, int, float]] = []  # (process, code, seconds since the start)
+        self.started = time.monotonic()
         self.interrupted = False
+        self.recorder_lost: int | None = None
 
     def prepare(self) -> Path:
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / STATUS_DIR).mkdir(exist_ok=True)
         (self.run_dir / "scenario.yaml").write_text(yaml.safe_dump(thaw(self.spec.scenario), sort_keys=False))
-        spec_file = self.run_dir / RUN_SPEC_FILE
-        self.spec.write(spec_file)
+        self.spec.write(self.run_dir / RUN_SPEC_FILE)
+        (self.run_dir / SECRET_FILE).unlink(missing_ok=True)
+        write_secret(self.run_dir / SECRET_FILE)
         params_file = self.run_dir / "params.yaml"
-        params_file.write_text(yaml.safe_dump(node_parameters(self.spec, spec_file, self.bag_dir is not None)))
+        params_file.write_text(yaml.safe_dump(node_parameters(self.spec, self.run_dir, self.run_id,
+                                                              self.bag_dir is not None)))
         return params_file
 
     def start_recorder(self) -> None:
@@ -163,7 +213,7 @@ class Launch:
         ready.unlink(missing_ok=True)
         self.procs["recorder"] = _child(
             [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
-             "--topics-file", str(topics_file), "--ready-file", str(ready)]
+             "--topics-file", str(topics_file), "--ready-file", str(ready), "--run-id", self.run_id]
             + (["--match-only", *unselected] if unselected else []))
         deadline = time.monotonic() + 30.0
         while not ready.exists():
@@ -179,11 +229,16 @@ class Launch:
         self.procs[PLANNER_NODE] = _child(_node_command("sync_control.nodes.planner", "/", "planner", params_file))
         self.procs[SIM_NODE] = _child(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
 
+    def _exited(self, name: str, code: int) -> None:
+        self.exits.append((name, code, time.monotonic() - self.started))
+
     def wait(self) -> dict[str, int]:
         """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE.
         An agent that exits early ends the run, unless the planner had abandoned it (Ch.8): its
-        code is then in `self.abandoned_codes`, and the run goes on without it."""
+        code is then in `self.abandoned_codes`, and the run goes on without it. The recorder is
+        a node the run needs: if it ends, the run fails at once (its bag would be cut short)."""
         nodes = {k: p for k, p in self.procs.items() if k != "recorder"}
+        recorder = self.procs.get("recorder")
         agents = {controller_node(i) for i in range(1, self.spec.n + 1)}
         # A realtime planner abandons a silent agent after silence_s: so long, an agent's exit may wait.
         silence = self.spec.planner.supervision.silence_s if self.spec.planner.supervised else None
@@ -196,6 +251,11 @@ class Launch:
                 if name not in codes and proc.poll() is not None:
                     codes[name] = proc.returncode
                     exited[name] = now
+                    self._exited(name, proc.returncode)
+            if recorder is not None and recorder.poll() is not None:
+                self.recorder_lost = recorder.returncode
+                self._exited("recorder", recorder.returncode)
+                break
             left = {name for name, code in codes.items() if code}
             gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
             for name in gone:
@@ -209,14 +269,16 @@ class Launch:
                 break
             time.sleep(0.05)
         # After the run every node exits on its own: 23 processes leaving together on 2 cores take their
-        # time. Interrupted, the nodes are stopped at once.
-        grace = 0.0 if self.interrupted else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
+        # time. Interrupted, or with the recorder gone, the nodes are stopped at once.
+        at_once = self.interrupted or self.recorder_lost is not None
+        grace = 0.0 if at_once else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
         deadline = time.monotonic() + grace
         left = []
         for name, proc in nodes.items():
             if name not in codes:
                 try:
                     codes[name] = proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+                    self._exited(name, codes[name])
                 except subprocess.TimeoutExpired:
                     left.append(name)
         codes.update(zip(left, stop_processes([nodes[name] for name in left])))
@@ -226,11 +288,65 @@ class Launch:
         stop_processes([proc for name, proc in self.procs.items() if name != "recorder"])
         if "recorder" in self.procs:
             stop_process(self.procs["recorder"])
+        (self.run_dir / SECRET_FILE).unlink(missing_ok=True)
+
+    def failure(self, codes: dict[str, int]) -> str | None:
+        """Why the run failed, naming first the process that failed first; None if none did."""
+        statuses = {s["node"]: s for s in final_statuses(self.run_dir)}
+        if self.recorder_lost is not None:
+            return (f"the recorder {describe_exit(self.recorder_lost)} "
+                    f"{self.exits[-1][2]:.1f} s after the start: the bag {self.bag_dir} is cut short there")
+        first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
+        if first is None:
+            failed = sorted(name for name, code in codes.items() if code)
+            if not failed:
+                return None
+            first = (failed[0], codes[failed[0]])
+        name, code = first
+        status = statuses.get(name)
+        cause = (f": {status['detail']}" if status and status.get("detail") else
+                 "" if code < 0 else " with no final status (it crashed: its log is above)")
+        on_their_own = {n for n, _c, _t in self.exits}
+        others = sorted(n for n, c in codes.items() if c and n != name and n in on_their_own)
+        return f"{name} {describe_exit(code)} first{cause}" + (f"; then {', '.join(others)} exited" if others else "")
+
+    def outcome(self, codes: dict[str, int], domain: int) -> dict:
+        """How the run ended, for outcome.yaml and the bag's metadata."""
+        reason = self.failure(codes)
+        state = "interrupted" if self.interrupted else "failed" if reason else "done"
+        statuses = {s["node"]: s for s in final_statuses(self.run_dir)}
+        nodes = {}
+        for name in sorted(codes | self.abandoned_codes):
+            code = codes.get(name, self.abandoned_codes.get(name))
+            status = statuses.get(name, {})
+            nodes[name] = {"exit_code": code, "state": status.get("state", "none"), "detail": status.get("detail", ""),
+                           "dropped": status.get("dropped", {})}
+        recording = ("none" if self.bag_dir is None else "complete" if self.recorder_lost is None and state == "done"
+                     else f"cut short: the run {state}" + (f" ({reason})" if reason else ""))
+        return {"outcome": state, "reason": reason or "", "run_id": self.run_id, "domain": domain,
+                "recording": recording, "nodes": nodes}
+
+
+def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
+    """Write how the run ended to the run directory and, for a recorded run, into the bag's metadata
+    (a bag whose recorder was killed is reindexed first, so it has one)."""
+    outcome = launch.outcome(codes, domain)
+    write_outcome(launch.run_dir, outcome)
+    bag = launch.bag_dir
+    if bag is not None and bag.is_dir() and any(bag.glob("*.mcap")):
+        if launch.recorder_lost is not None or not (bag / METADATA_FILE).is_file():
+            reindex(bag)
+        update_custom_data(bag, {RECORDING_KEY: outcome["recording"], "sync_control.outcome": outcome["outcome"],
+                                 "sync_control.reason": outcome["reason"], "sync_control.run_id": launch.run_id,
+                                 "sync_control.nodes": json.dumps(outcome["nodes"], sort_keys=True)})
+    return outcome
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="launch.sh", description="Run a scenario as a ROS 2 node graph.")
-    parser.add_argument("scenario", help="scenario YAML file")
+    parser.add_argument("scenario", nargs="?", help="scenario YAML file")
+    parser.add_argument("--list", action="store_true", help="list the shipped scenarios with their descriptions")
+    parser.add_argument("--format", action="store_true", help="print the scenario format (every section and field)")
     parser.add_argument("--check", action="store_true",
                         help="print the theorem conditions, the sampled-loop margins and the in-process run's "
                              "verdict, without running (exit 0 inside the guarantees, 1 outside)")
@@ -241,11 +357,30 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mode", choices=("lockstep", "realtime"), help="override the scenario's mode")
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                         help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)")
+    parser.add_argument("--domain", metavar="ID|auto",
+                        help="the ROS domain to run on (default: ROS_DOMAIN_ID, else 0); auto takes a free one")
+    parser.add_argument("--discovery", choices=DISCOVERY_RANGES,
+                        help="DDS discovery range of the nodes: localhost (the default, this host only) or subnet "
+                             "(a multi-host run; or give the peers in ROS_STATIC_PEERS)")
     args = parser.parse_args(argv)
+    if args.list:
+        from .catalog import scenario_lines
+        print("\n".join(scenario_lines(SCENARIOS_DIR)))
+        return 0
+    if args.format:
+        from .schema import describe
+        print(describe())
+        return 0
+    if args.scenario is None:
+        parser.error("the scenario file is required (launch.sh --list shows the shipped ones)")
     overrides = list(args.overrides) + ([f"mode={args.mode}"] if args.mode else [])
     try:
+        requested = args.domain if args.domain is not None else os.environ.get("ROS_DOMAIN_ID", "0")
+        if requested != "auto":
+            parse_domain(requested, "--domain" if args.domain is not None else "ROS_DOMAIN_ID")
         scenario = load(args.scenario, overrides)
-    except ScenarioError as err:
+        check_machine(scenario)
+    except (ScenarioError, DomainError) as err:
         print(f"launch: error: {err}", file=sys.stderr)
         return 2
     prepared = check.prepare(scenario)
@@ -278,6 +413,15 @@ def main(argv: list[str] | None = None) -> int:
     if bag_dir is not None and bag_dir.exists() and any(bag_dir.iterdir()):
         print(f"launch: error: --record {bag_dir}: directory exists and is not empty", file=sys.stderr)
         return 2
+    try:
+        lock = claim(requested, f"launch.sh {scenario.name}")
+    except DomainError as err:
+        print(f"launch: error: {err}", file=sys.stderr)
+        return 2
+    os.environ["ROS_DOMAIN_ID"] = str(lock.domain)
+    os.environ.update(discovery_env(os.environ, args.discovery))
+    if requested == "auto":
+        print(f"launch: --domain auto: running on ROS_DOMAIN_ID={lock.domain}", file=sys.stderr)
     if bag_dir is not None:
         run_dir = recorded_run_dir(bag_dir)
     else:
@@ -288,6 +432,7 @@ def main(argv: list[str] | None = None) -> int:
         launch.interrupted = True
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    codes: dict[str, int] = {}
     try:
         params_file = launch.prepare()
         (run_dir / CHECK_FILE).write_text("\n".join(report.lines()) + "\n")
@@ -300,15 +445,19 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     finally:
         launch.stop_all()
-    failed = {name: code for name, code in codes.items() if code != 0}
+        outcome = _record_outcome(launch, codes, lock.domain)
+        lock.release()
     if launch.interrupted:
         print("launch: interrupted; every node stopped", file=sys.stderr)
         return 130
-    if failed:
-        causes = [f"{s['node']}: {s['detail']}" for s in final_statuses(run_dir) if s["state"] == "FAILED"]
-        print("launch: failed: " + ", ".join(f"{n} exited {c}" for n, c in sorted(failed.items()))
-              + (f"; {causes[0]}" if causes else ""), file=sys.stderr)
+    if outcome["reason"]:
+        print(f"launch: failed: {outcome['reason']}", file=sys.stderr)
         return 1
+    dropped = {kind: sum(node["dropped"].get(kind, 0) for node in outcome["nodes"].values())
+               for kind in ("foreign", "malformed", "unsigned")}
+    if any(dropped.values()):
+        print("launch: warning: messages dropped by the nodes: "
+              + ", ".join(f"{count} {kind}" for kind, count in dropped.items() if count), file=sys.stderr)
     gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(run_dir)]
     print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else "")
           + (f"; abandoned: {'; '.join(gone)}" if gone else "")

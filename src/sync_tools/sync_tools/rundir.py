@@ -4,8 +4,10 @@
     run_spec.json    the resolved spec every node reads its part of (with the start check's data)
     params.yaml      the ROS 2 parameter file of the nodes
     check.txt        the start check's report (conditions, sampled loop, in-process run)
-    status/<node>.yaml  each node's final status (state, detail, exit code)
+    status/<node>.yaml  each node's final status (state, detail, exit code, messages dropped)
     abandoned.yaml   the agents the planner abandoned (agent, from_step, reason), if any
+    outcome.yaml     how the run ended (`write_outcome`): also in a recorded bag's metadata.yaml
+    secret           the run's command key (0600; deleted when the run ends)
 """
 from __future__ import annotations
 
@@ -17,6 +19,8 @@ RUN_SPEC_FILE = "run_spec.json"
 CHECK_FILE = "check.txt"
 STATUS_DIR = "status"
 ABANDONED_FILE = "abandoned.yaml"
+OUTCOME_FILE = "outcome.yaml"
+SECRET_FILE = "secret"
 
 
 def recorded_run_dir(bag_dir: Path) -> Path:
@@ -38,3 +42,16 @@ def abandoned(run_dir: Path) -> list[dict]:
         return yaml.safe_load(path.read_text()) or []
     except (OSError, yaml.YAMLError):
         return []
+
+
+def write_outcome(run_dir: Path, outcome: dict) -> None:
+    """How the run ended: {outcome: done|failed|interrupted, reason, run_id, domain, recording:
+    complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}."""
+    (Path(run_dir) / OUTCOME_FILE).write_text(yaml.safe_dump(outcome, sort_keys=False))
+
+
+def read_outcome(run_dir: Path) -> dict | None:
+    try:
+        return yaml.safe_load((Path(run_dir) / OUTCOME_FILE).read_text())
+    except (OSError, yaml.YAMLError):
+        return None

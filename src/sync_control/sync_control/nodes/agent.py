@@ -7,7 +7,8 @@ phase 1 is done and its command when phase 2 is. Everything it runs with comes f
 gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
 (`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
 watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
-ones make the agent DEGRADED.
+ones make the agent DEGRADED. It takes only messages of its own run and signs each command with
+the run's key (`ros.identity`, parameter `secret_file`), so the sim can tell it from anyone else's.
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.ros import convert
+from sync_control.ros.identity import command_frame, read_secret
 from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
@@ -42,6 +44,7 @@ class ControllerNode(GraphNode):
         declare_spec(self, "robot_description", spec.robot_description or "",
                      "URDF XML of this agent's arm (empty for an axis)")
         self.index, self.dt_ns, self.lockstep = index, spec.dt_ns, spec.mode == "lockstep"
+        self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.stepper = build_stepper(spec)
         self.monitor = LoopMonitor(spec.monitor)
         self.check = ring_check(self)
@@ -57,11 +60,11 @@ class ControllerNode(GraphNode):
         self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, DATA),
                      self.create_subscription(DesiredState, desired_topic(index), self.on_desired, DATA)]
         self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(index)))
-        self.subs += [self.create_subscription(SyncError, sync_error_topic(j), self.on_neighbour, DATA)
+        self.subs += [self.create_subscription(SyncError, sync_error_topic(j),
+                                               lambda msg, j=j: self.on_neighbour(j, msg), DATA)
                       for j in topology.neighbours(index)]
         self.follow_sim()
 
-        self.dropped = 0
         self.last_progress = self.steady.now()
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
         self.steady_timer(0.5, self.watchdog)
@@ -76,32 +79,37 @@ class ControllerNode(GraphNode):
         if self.state == NodeStatus.RUNNING and idle > 2 * self.spec.lockstep_timeout:
             self.finish(1, NodeStatus.FAILED, f"no progress for {idle:.1f} s at step {self.stepper.k}")
 
-    def drop(self, what: str, err: ValueError) -> None:
-        self.dropped += 1
-        self.get_logger().warning(f"dropped {what} ({self.dropped} so far): {err}", throttle_duration_sec=1.0)
-
     def on_state(self, msg: JointState) -> None:
+        if not self.ours(msg, "state"):
+            return
         try:
             state = convert.state_from_msg(msg, self.spec.n_dof)
         except ValueError as err:
-            return self.drop("state", err)
+            return self.drop("malformed", f"state: {err}")
         self.stepper.offer_state(convert.stamp_ns(msg.header.stamp) // self.dt_ns, state)
         self.advance()
 
     def on_desired(self, msg: DesiredState) -> None:
+        if not self.ours(msg, "desired"):
+            return
         try:
             desired = convert.desired_from_msg(msg, self.spec.n_dof)
         except ValueError as err:
-            return self.drop("desired", err)
+            return self.drop("malformed", f"desired: {err}")
         self.stepper.offer_desired(convert.stamp_ns(msg.header.stamp) // self.dt_ns, desired, frozenset(msg.abandoned))
         self.advance()
 
-    def on_neighbour(self, msg: SyncError) -> None:
+    def on_neighbour(self, j: int, msg: SyncError) -> None:
+        """Agent j's signal, from its own topic (a message naming another agent is malformed)."""
+        if not self.ours(msg, sync_error_topic(j)):
+            return
         try:
+            if msg.agent != j:
+                raise ValueError(f"names agent {msg.agent}")
             signal = convert.signal_from_msg(msg, self.spec.n_dof)
         except ValueError as err:
-            return self.drop(f"sync_error of agent {msg.agent}", err)
-        self.stepper.offer_signal(msg.agent, msg.step, signal)
+            return self.drop("malformed", f"sync_error of agent {j}: {err}")
+        self.stepper.offer_signal(j, msg.step, signal)
         self.advance()
 
     def advance(self) -> None:
@@ -112,8 +120,9 @@ class ControllerNode(GraphNode):
             try:
                 signal = stepper.publish()
                 if signal is not None:
-                    self.sync_pub.publish(convert.signal_to_msg(self.index, k, k * self.dt_ns, signal, stepper.eps,
-                                                                self.status_code()))
+                    msg = convert.signal_to_msg(self.index, k, k * self.dt_ns, signal, stepper.eps, self.status_code())
+                    msg.header.frame_id = self.run_id
+                    self.sync_pub.publish(msg)
                     if self.state == NodeStatus.READY:
                         self.set_status(NodeStatus.RUNNING)
                 result = stepper.complete()
@@ -124,13 +133,15 @@ class ControllerNode(GraphNode):
             reason = self.monitor.observe(k, result.tau, result.e, max((a for _, a in result.ages), default=0))
             if reason:
                 return self.finish(1, NodeStatus.FAILED, reason)
-            self.command_pub.publish(convert.effort_to_msg(k * self.dt_ns, self.spec.effort_names, result.tau))
+            command = convert.effort_to_msg(k * self.dt_ns, self.spec.effort_names, result.tau)
+            command.header.frame_id = command_frame(self.run_id, self.key, self.index, k * self.dt_ns, result.tau)
+            self.command_pub.publish(command)
             if result.stale:
-                self.set_status(NodeStatus.DEGRADED, f"neighbour(s) {', '.join(map(str, result.stale))} stale")
+                self.report_status(NodeStatus.DEGRADED, f"neighbour(s) {', '.join(map(str, result.stale))} stale")
             elif self.monitor.late_detail:
-                self.set_status(NodeStatus.DEGRADED, self.monitor.late_detail)
+                self.report_status(NodeStatus.DEGRADED, self.monitor.late_detail)
             else:
-                self.set_status(NodeStatus.RUNNING)
+                self.report_status(NodeStatus.RUNNING)
             self.last_progress = self.steady.now()
             if not self.lockstep:
                 return

@@ -1,6 +1,7 @@
 """The planner node `/planner`: desired motion and coupling for every agent, and the ring.
 
-It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
+It latches the scenario as run (YAML) on /scenario, so a bag, and a bag recorded from its replay,
+knows its units and settings. It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
 DesiredState (x^d, x^d', x^d'', c, c', c'' and the agents abandoned as of k) on
 /agent_<i>/desired, staying `lookahead_steps` ahead of the sim's /clock so agents never wait for
 it. A formation plan's shape goes on /formation (sync_msgs/FormationShape) and
@@ -24,6 +25,7 @@ import numpy as np
 import yaml
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from sync_msgs.msg import DesiredState, FormationShape, NodeStatus, RingStatus, SyncError
 from sync_msgs.srv import Abandon
@@ -38,7 +40,7 @@ from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, RING_TOPIC,
-                                    controller_node, desired_topic, sync_error_topic)
+                                    SCENARIO_TOPIC, controller_node, desired_topic, sync_error_topic)
 from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
@@ -60,7 +62,11 @@ class PlannerNode(GraphNode):
         self.plan = build_plan(thaw(spec.plan), list(spec.start))
         self.pubs = [self.create_publisher(DesiredState, desired_topic(i), DATA) for i in range(1, self.n + 1)]
         self.ring_pub = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
-        self.ring_pub.publish(RingStatus(n=self.n, closed=spec.ring().closed))
+        ring = RingStatus(n=self.n, closed=spec.ring().closed)
+        ring.header.frame_id = self.run_id
+        self.ring_pub.publish(ring)
+        self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED)
+        self.scenario_pub.publish(String(data=yaml.safe_dump(self.run_spec["scenario"], sort_keys=False)))
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA)
         self.published = 0
         self.shape_pubs = None
@@ -86,13 +92,16 @@ class PlannerNode(GraphNode):
         self.create_service(Abandon, "~/abandon", self.on_abandon)
         if spec.supervised:
             for i in range(1, self.n + 1):
-                self.create_subscription(SyncError, sync_error_topic(i), self.on_error, DATA)
+                self.create_subscription(SyncError, sync_error_topic(i), lambda msg, i=i: self.on_error(i, msg), DATA)
             if spec.supervision.silence_s is not None and not self.gated:
                 self.steady_timer(0.02, self.watch_silence)
 
-    def on_error(self, msg: SyncError) -> None:
-        agent = msg.agent
-        if agent in self.supervisor.abandoned or not 1 <= agent <= self.n:
+    def on_error(self, agent: int, msg: SyncError) -> None:
+        if not self.ours(msg, sync_error_topic(agent)):
+            return
+        if msg.agent != agent:
+            return self.drop("malformed", f"{sync_error_topic(agent)}: names agent {msg.agent}")
+        if agent in self.supervisor.abandoned:
             return
         self.last_seen[agent] = self.steady.now()
         if not self.gated or msg.step <= self.judged:
@@ -140,6 +149,7 @@ class PlannerNode(GraphNode):
         msg = RingStatus(n=self.n, closed=self.spec.ring().closed, abandoned=[a.agent for a in every],
                          abandoned_from_step=[a.from_step for a in every], reasons=[a.reason for a in every])
         msg.header.stamp = convert.time_msg(every[-1].from_step * self.dt_ns)
+        msg.header.frame_id = self.run_id
         self.ring_pub.publish(msg)
         if self.record is not None:
             self.record.write_text(yaml.safe_dump([{"agent": a.agent, "from_step": a.from_step, "reason": a.reason}
@@ -214,7 +224,9 @@ class PlannerNode(GraphNode):
             t = step_time(k, self.dt_ns)
             abandoned = self.supervisor.abandoned_at(k)
             for i, pub in enumerate(self.pubs, start=1):
-                pub.publish(convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t), abandoned))
+                msg = convert.desired_to_msg(i, k * self.dt_ns, self.plan.desired(i, t), abandoned)
+                msg.header.frame_id = self.run_id
+                pub.publish(msg)
             self.published = k + 1
 
     def publish_shape(self, k: int) -> None:

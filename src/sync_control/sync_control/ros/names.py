@@ -44,6 +44,7 @@ SIM_NODE = "/sim"
 PLANNER_NODE = "/planner"
 RECORDER_NODE = "/recorder"
 RING_TOPIC = "/ring"
+SCENARIO_TOPIC = "/scenario"  # std_msgs/String, latched: the scenario as run (YAML), so a bag carries it
 FORMATION_TOPIC = "/formation"  # sync_msgs/FormationShape, latched
 FORMATION_MARKERS_TOPIC = "/formation/markers"  # visualization_msgs/MarkerArray of the shape
 ABANDON_SERVICE = "/planner/abandon"  # sync_msgs/srv/Abandon

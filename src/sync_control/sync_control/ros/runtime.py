@@ -1,11 +1,15 @@
 """Life cycle shared by the graph's nodes: status, readiness, steady timers, the spin loop.
 
-Every node publishes a latched sync_msgs/NodeStatus on `<node>/status`. It reports READY once its
-publishers have matched every subscriber the run needs (reliable volatile writers deliver only to
-readers they have matched, so this is what makes the first lockstep step safe), and it exits when
-the sim reports DONE or FAILED. Its final status also goes to the file named by the parameter
-`status_file` (the launcher's, to name the cause of a failed run). Timers run on the steady
-clock: with use_sim_time a ROS timer would not fire before the first /clock.
+Every node publishes a latched sync_msgs/NodeStatus on `<node>/status`, stamped with the sim time
+of the change. It reports READY once its publishers have matched every subscriber the run needs
+(reliable volatile writers deliver only to readers they have matched, so this is what makes the
+first lockstep step safe), and it exits when the sim reports DONE or FAILED. RUNNING and DEGRADED
+go through `core.hysteresis` (no flapping). Its final status, with what it dropped, also goes to
+the file named by the parameter `status_file` (the launcher's, to name the cause of a failed run).
+Timers run on the steady clock: with use_sim_time a ROS timer would not fire before the first /clock.
+
+Every message it takes in is checked for the run's identity (`ros.identity`, parameter `run_id`)
+before anything else; another graph's or a stray publisher's is dropped and counted.
 """
 from __future__ import annotations
 
@@ -25,6 +29,8 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from sync_msgs.msg import NodeStatus
 
+from sync_control.core.hysteresis import StatusHysteresis
+
 from .convert import time_msg
 from .names import RECORDER_NODE, SIM_NODE, status_topic
 from .qos import LATCHED
@@ -35,50 +41,91 @@ STATE_NAMES = {getattr(NodeStatus, n): n for n in ("STARTING", "READY", "RUNNING
 
 
 class GraphNode(Node):
-    """A node of the synchronization graph with a status topic and an exit code."""
+    """A node of the synchronization graph with a status topic, the run's identity and an exit code."""
 
     def __init__(self, name: str, **kwargs):
         super().__init__(name, **kwargs)
         self.declare_parameter("expect_recorder", False)
         self.expect_recorder = bool(self.get_parameter("expect_recorder").value)
         self.status_file = str(self.declare_parameter("status_file", "").value)
+        self.run_id = str(self.declare_parameter("run_id", "").value)
+        if not self.run_id:
+            raise ValueError("parameter run_id: not set (start the graph with launch.sh)")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.exit_code: int | None = None
         self.state, self.detail = None, ""
+        self.dropped: dict[str, int] = {}
+        self._hysteresis = StatusHysteresis(NodeStatus.RUNNING, NodeStatus.DEGRADED)
         self._status_pub = self.create_publisher(NodeStatus, status_topic(self.get_fully_qualified_name()), LATCHED)
         self.set_status(NodeStatus.STARTING)
 
-    def set_status(self, state: int, detail: str = "", t_ns: int = 0) -> None:
-        """Publish the node's status when it changes (state or detail)."""
-        if state == self.state and detail == self.detail:
+    def now_ns(self) -> int:
+        """The sim time of the node's present (its ROS clock: sim time for use_sim_time nodes)."""
+        return self.get_clock().now().nanoseconds
+
+    def set_status(self, state: int, detail: str = "") -> None:
+        """Publish the node's status now if it changed (state or detail): for events."""
+        if (state, detail) == (self.state, self.detail):
             return
-        self.state, self.detail = state, detail
+        self._hysteresis.shown = None
+        self.report_status(state, detail)
+
+    def report_status(self, state: int, detail: str = "") -> None:
+        """The status as a step finds it, published through the hysteresis: for what is judged
+        every step (a stale neighbour, late commands), which must not flap."""
+        if state == NodeStatus.DEGRADED and not detail:
+            raise ValueError("a DEGRADED status needs its reason")
+        shown = self._hysteresis.offer(state, detail, self.steady.now().nanoseconds * 1e-9)
+        if shown is None:
+            return
+        self.state, self.detail = shown
         msg = NodeStatus(node=self.get_fully_qualified_name(), state=state, detail=detail)
-        msg.header.stamp = time_msg(t_ns)
+        msg.header.stamp = time_msg(self.now_ns())
+        msg.header.frame_id = self.run_id
         self._status_pub.publish(msg)
+
+    def ours(self, msg, topic: str) -> bool:
+        """True for a message of this run; another's is dropped, counted and logged once a second."""
+        if msg.header.frame_id == self.run_id:
+            return True
+        self.drop("foreign", f"{topic}: a message of another graph or publisher "
+                             f"(frame_id {msg.header.frame_id[:40]!r}, this run is {self.run_id!r})")
+        return False
+
+    def drop(self, kind: str, what: str) -> None:
+        """Count a message not used (kind: foreign, malformed, unsigned, ...) and log it once a second."""
+        count = self.dropped[kind] = self.dropped.get(kind, 0) + 1
+        self.get_logger().warning(f"dropped {what} ({count} {kind} so far)", throttle_duration_sec=1.0)
 
     def steady_timer(self, period_s: float, callback: Callable[[], None]):
         return self.create_timer(period_s, callback, clock=self.steady)
 
-    def finish(self, code: int, state: int, detail: str = "") -> None:
-        """End the node's run: publish the final status; the spin loop then exits with `code`."""
+    def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:
+        """End the node's run: publish the final status; the spin loop then exits with `code`.
+
+        Only a node that fails for its own reason logs an error; one that ends because another
+        failed, or that a signal stopped, says so at a lower level, so the log names the first."""
         if self.exit_code is None:
             if detail:
-                (self.get_logger().error if code else self.get_logger().info)(detail)
+                log = self.get_logger()
+                (log.info if not code or detail.startswith("stopped by") else
+                 log.warning if caused_by_other else log.error)(detail)
             self.set_status(state, detail)
             self.exit_code = code
             if self.status_file:
                 Path(self.status_file).write_text(yaml.safe_dump(
                     {"node": self.get_fully_qualified_name(), "state": STATE_NAMES.get(state, str(state)),
-                     "detail": detail, "exit_code": code}))
+                     "detail": detail, "exit_code": code, "dropped": dict(self.dropped)}))
 
     def follow_sim(self) -> None:
         """Exit when the sim reports DONE (code 0) or FAILED (code 1)."""
         def on_status(msg: NodeStatus) -> None:
+            if not self.ours(msg, status_topic(SIM_NODE)):
+                return
             if msg.state == NodeStatus.DONE:
                 self.finish(0, NodeStatus.DONE)
             elif msg.state == NodeStatus.FAILED:
-                self.finish(1, NodeStatus.FAILED, f"sim failed: {msg.detail}")
+                self.finish(1, NodeStatus.FAILED, f"sim failed: {msg.detail}", caused_by_other=True)
         self.create_subscription(NodeStatus, status_topic(SIM_NODE), on_status, LATCHED)
 
     def readers(self, *nodes: str) -> set[str]:
@@ -116,7 +163,8 @@ def run(make_node: Callable[[], GraphNode], argv: list[str] | None = None) -> in
             print(f"error: {err}", file=sys.stderr)
             return 2
         for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, lambda s, _f: node.finish(128 + s, NodeStatus.FAILED, f"stopped by signal {s}"))
+            signal.signal(signum, lambda s, _f: node.finish(128 + s, NodeStatus.FAILED,
+                                                            f"stopped by {signal.Signals(s).name}"))
         executor = EventsExecutor()
         executor.add_node(node)
         # The EventsExecutor's timeout-less spin hangs in this wheel: spin in slices.

@@ -12,6 +12,11 @@ on without it (its drives are off: the robot coasts).
 A plant state that stops being finite fails the run ("diverged at step k: ..."); in realtime, the
 age of the commands it integrates is watched against the largest command delay the start check
 found stable (DEGRADED while too many are older).
+
+It applies only commands its agents signed with the run's key (`ros.identity`, parameter
+`secret_file`): any other is rejected, counted, logged once a second and reported (DEGRADED while
+they come, and in its final status). A second publisher of /clock means another graph (or a
+replay) is live on the domain: the run fails at once rather than mix with it.
 """
 from __future__ import annotations
 
@@ -25,17 +30,22 @@ from sync_msgs.msg import NodeStatus, RingStatus
 from sync_control.core.specs import from_data
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
+from sync_control.ros.identity import command_is_authentic, read_secret
 from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
                                     robot_description_topic, state_topic, status_topic)
-from sync_control.ros.params import declare_spec, read_spec, section
+from sync_control.ros.params import declare_config, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
 from sync_control.ros.runtime import GraphNode, run
 from sync_sim.plants import PlantSet, SimSpec
 
 STARTUP_TIMEOUT_S = 60.0
+UNSIGNED_HOLD_NS = 1_000_000_000  # DEGRADED for a second after each rejected command
+PROGRESS_PERIOD_S = 10.0
 
 
 class SimNode(GraphNode):
+    k, dt_ns = 0, 0  # the step being integrated, the period (set from the spec; 0 while starting)
+
     def __init__(self):
         super().__init__("sim")
         self.run_spec = read_spec(self)
@@ -45,6 +55,7 @@ class SimNode(GraphNode):
         declare_spec(self, "mode", spec.mode, "lockstep or realtime")
         declare_spec(self, "lockstep_timeout", spec.lockstep_timeout, "seconds to wait for a step's commands")
         self.dt_ns, self.steps, self.timeout_s = spec.dt_ns, spec.steps, spec.lockstep_timeout
+        self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.lockstep = spec.mode == "lockstep"
         self.plants = PlantSet.from_spec(spec)
         self.n = len(self.plants.plants)
@@ -74,15 +85,21 @@ class SimNode(GraphNode):
         self.delay_limit, self.delay_fraction = spec.command_delay_limit, spec.delay_fraction
         self.late = np.zeros(spec.delay_window_steps, dtype=bool)
         self.answered = [False] * self.n
-        self.k = 0
+        self.last_unsigned = None
         self.started = self.steady.now()
         self.last_progress = self.started
         self.start_timer = self.steady_timer(0.02, self.try_start)
         self.steady_timer(0.25, self.watchdog)
 
+    def now_ns(self) -> int:
+        return self.k * self.dt_ns
+
     def on_status(self, msg: NodeStatus) -> None:
+        if not self.ours(msg, status_topic(msg.node)):
+            return
         if msg.state == NodeStatus.FAILED and self.exit_code is None:
-            self.finish(1, NodeStatus.FAILED, f"{msg.node} failed: {msg.detail}")
+            self.finish(1, NodeStatus.FAILED, f"{msg.node} failed: {msg.detail}",
+                        caused_by_other=msg.detail.startswith("stopped by"))
         elif msg.state != NodeStatus.STARTING:
             self.ready_nodes.add(msg.node)
 
@@ -95,7 +112,7 @@ class SimNode(GraphNode):
         if self.waiting_for <= self.ready_nodes and self.matched(pubs, self.command_subs):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)
-            self.last_progress = self.run_started = self.steady.now()
+            self.last_progress = self.run_started = self.progress_logged = self.steady.now()
             self.get_logger().info(f"running: {self.n} agents and the planner ready "
                                    f"{(self.run_started - self.started).nanoseconds * 1e-9:.2f} s after the sim started")
             self.publish_step()
@@ -103,7 +120,14 @@ class SimNode(GraphNode):
                 self.steady_timer(self.dt, self.realtime_tick)
 
     def watchdog(self) -> None:
+        if self.exit_code is not None:
+            return
         now = self.steady.now()
+        clocks = self.get_publishers_info_by_topic(CLOCK_TOPIC)
+        if len(clocks) > 1:
+            others = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in clocks})
+            return self.finish(1, NodeStatus.FAILED, f"another publisher of {CLOCK_TOPIC} on this ROS domain "
+                                                     f"({', '.join(others)}): another graph or a replay is live here")
         if self.state == NodeStatus.STARTING:
             if (now - self.started).nanoseconds * 1e-9 > STARTUP_TIMEOUT_S:
                 missing = sorted(self.waiting_for - self.ready_nodes)
@@ -112,18 +136,27 @@ class SimNode(GraphNode):
             missing = [f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok and not self.is_abandoned(i)]
             self.finish(1, NodeStatus.FAILED,
                         f"no command for step {self.k} within {self.timeout_s} s from {', '.join(missing)}")
+        elif (now - self.progress_logged).nanoseconds * 1e-9 >= PROGRESS_PERIOD_S:
+            self.progress_logged = now
+            seconds = (now - self.run_started).nanoseconds * 1e-9
+            rate = self.k / seconds
+            self.get_logger().info(f"step {self.k}/{self.steps} ({self.k / self.steps:.0%}), {rate:.0f} steps/s, "
+                                   f"about {(self.steps - self.k) / max(rate, 1e-9):.0f} s to go")
 
     def publish_step(self) -> None:
         t_ns = self.k * self.dt_ns
         self.clock_pub.publish(Clock(clock=convert.time_msg(t_ns)))
         for i, pub in enumerate(self.state_pubs):
-            pub.publish(convert.state_to_msg(t_ns, self.names[i], self.plants.q[i], self.plants.v[i],
-                                             self.plants.applied[i]))
+            msg = convert.state_to_msg(t_ns, self.names[i], self.plants.q[i], self.plants.v[i], self.plants.applied[i])
+            msg.header.frame_id = self.run_id
+            pub.publish(msg)
         for i, pub in self.odom_pubs.items():
             pub.publish(convert.odom_to_msg(t_ns, convert.FORMATION_FRAME, f"agent_{i}/base_link",
                                             self.plants.q[i - 1], self.plants.v[i - 1]))
 
     def on_ring(self, msg: RingStatus) -> None:
+        if not self.ours(msg, RING_TOPIC):
+            return
         self.abandoned_from = dict(zip(msg.abandoned, msg.abandoned_from_step))
         if self.lockstep and self.state == NodeStatus.RUNNING:
             self.try_advance()
@@ -136,12 +169,17 @@ class SimNode(GraphNode):
         try:
             effort = convert.effort_from_msg(msg, self.plants.plants[i - 1].model.n_effort)
         except ValueError as err:
-            self.get_logger().warning(f"dropped command of agent {i}: {err}", throttle_duration_sec=1.0)
-            return
-        if self.lockstep and convert.stamp_ns(msg.header.stamp) != self.k * self.dt_ns:
+            return self.drop("malformed", f"command of agent {i}: {err}")
+        stamp = convert.stamp_ns(msg.header.stamp)
+        if not command_is_authentic(msg.header.frame_id, self.run_id, self.key, i, stamp, effort):
+            self.last_unsigned = (self.steady.now(), command_topic(i))
+            return self.drop("unsigned", f"a command on {command_topic(i)} that its controller did not sign "
+                                         "(an outside publisher on this ROS domain?)")
+        step = stamp // self.dt_ns
+        if self.lockstep and step != self.k or not self.lockstep and step < self.command_steps[i - 1]:
             return
         self.commands[i - 1] = effort
-        self.command_steps[i - 1] = convert.stamp_ns(msg.header.stamp) // self.dt_ns
+        self.command_steps[i - 1] = step
         self.answered[i - 1] = True
         if self.lockstep:
             self.try_advance()
@@ -157,8 +195,6 @@ class SimNode(GraphNode):
             self.advance()
 
     def advance(self) -> None:
-        if self.delay_limit is not None and not self.lockstep:
-            self.watch_delay()
         if not self.lockstep:
             for i in self.abandoned_from:
                 if self.is_abandoned(i):
@@ -169,6 +205,7 @@ class SimNode(GraphNode):
             return self.finish(1, NodeStatus.FAILED, reason)
         self.k += 1
         self.last_progress = self.steady.now()
+        self.report_status(*self.health())
         if self.k >= self.steps:
             seconds = (self.steady.now() - self.run_started).nanoseconds * 1e-9
             self.finish(0, NodeStatus.DONE, f"done: {self.steps} steps in {seconds:.2f} s "
@@ -176,17 +213,20 @@ class SimNode(GraphNode):
         else:
             self.publish_step()
 
-    def watch_delay(self) -> None:
-        """Realtime: how old the commands integrated now are, against the checked limit."""
-        age = self.k - min(self.command_steps)
-        self.late[self.k % self.late.size] = age > self.delay_limit
-        fraction = float(self.late[:min(self.k + 1, self.late.size)].mean())
-        if fraction > self.delay_fraction:
-            self.set_status(NodeStatus.DEGRADED, f"commands older than the {self.delay_limit} step(s) the loop is "
-                                                 f"checked stable for, on more than {self.delay_fraction:.0%} of the "
-                                                 f"last {self.late.size} steps (outside its guarantees)")
-        elif self.state == NodeStatus.DEGRADED:
-            self.set_status(NodeStatus.RUNNING)
+    def health(self) -> tuple[int, str]:
+        """RUNNING, or DEGRADED with every reason that holds now: commands older than the checked
+        delay (realtime), unsigned commands within the last second."""
+        reasons = []
+        if self.delay_limit is not None and not self.lockstep:
+            age = self.k - 1 - min(self.command_steps)
+            self.late[self.k % self.late.size] = age > self.delay_limit
+            if float(self.late[:min(self.k, self.late.size)].mean()) > self.delay_fraction:
+                reasons.append(f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, "
+                               f"on more than {self.delay_fraction:.0%} of the last {self.late.size} steps "
+                               "(outside its guarantees)")
+        if self.last_unsigned is not None and (self.last_progress - self.last_unsigned[0]).nanoseconds < UNSIGNED_HOLD_NS:
+            reasons.append(f"rejecting unsigned commands on {self.last_unsigned[1]} ({self.dropped['unsigned']} so far)")
+        return (NodeStatus.DEGRADED, "; ".join(reasons)) if reasons else (NodeStatus.RUNNING, "")
 
     def realtime_tick(self) -> None:
         if self.exit_code is None:

@@ -7,11 +7,15 @@ from the .mcap files of a bag whose recorder was killed. The layout follows Jazz
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, List
+from typing import Iterable, List, Optional
 
 import yaml
 
 METADATA_FILE = "metadata.yaml"
+# custom_data entries a recording tool writes: "complete", or why the recording was cut short
+# (the recorder killed mid-run), and how many messages of other publishers it left out.
+RECORDING_KEY = "sync_control.recording"
+FOREIGN_KEY = "sync_control.foreign_messages"
 VERSION = 9
 ROS_DISTRO = "jazzy"
 
@@ -138,3 +142,28 @@ def read_metadata_file(directory: Path) -> dict:
     """The `rosbag2_bagfile_information` mapping of a bag directory's metadata.yaml."""
     text = (Path(directory) / METADATA_FILE).read_text()
     return yaml.safe_load(text)["rosbag2_bagfile_information"]
+
+
+def update_custom_data(directory: Path, data: dict) -> None:
+    """Merge string entries into the bag's `custom_data` (rosbag2's free map of strings), which
+    `reindex` keeps: how a recording ended stays with the bag."""
+    metadata = read_metadata_file(directory)
+    custom = dict(metadata.get("custom_data") or {})
+    custom.update({str(k): str(v) for k, v in data.items()})
+    metadata["custom_data"] = custom
+    write_metadata_file(directory, metadata)
+
+
+def read_custom_data(directory: Path) -> dict:
+    """The bag's `custom_data`, empty if it has none or no readable metadata.yaml."""
+    try:
+        return dict(read_metadata_file(directory).get("custom_data") or {})
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return {}
+
+
+def cut_short(custom: dict) -> Optional[str]:
+    """Why the recording was cut short, from the bag's custom_data; None if it was not (or no
+    tool said)."""
+    value = custom.get(RECORDING_KEY, "complete")
+    return None if value == "complete" else value

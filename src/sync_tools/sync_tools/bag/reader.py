@@ -25,8 +25,8 @@ from rclpy._rclpy_pybind11 import RMWError
 from rclpy.serialization import deserialize_message
 from zstandard import ZstdError
 
-from .metadata import (METADATA_FILE, FileStats, TopicStats, bag_metadata, parse_qos_yaml,
-                       read_metadata_file, write_metadata_file)
+from .metadata import (METADATA_FILE, FileStats, TopicStats, bag_metadata, cut_short, parse_qos_yaml,
+                       read_custom_data, read_metadata_file, write_metadata_file)
 from .writer import McapFile
 
 MessageRecord = Tuple[str, str, int, bytes]
@@ -242,7 +242,9 @@ def bag_info(bag_dir: Union[str, Path]) -> dict:
     """What `ros2 bag info` shows, as a dict, read from the .mcap files themselves.
 
     Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete (every
-    file has its summary, i.e. was closed cleanly) and topics ({name: {type, message_count}}).
+    file has its summary, i.e. was closed cleanly, and the launcher did not record the recording as
+    cut short: `cut_short`), cut_short (its reason, or None), custom_data, and topics
+    ({name: {type, message_count}}).
     `scan_metadata` gives the full metadata.yaml mapping (QoS, type hashes) instead.
     """
     bag_dir = Path(bag_dir)
@@ -250,6 +252,8 @@ def bag_info(bag_dir: Union[str, Path]) -> dict:
     metadata, intact = _scan_bag(paths)
     start = metadata["starting_time"]["nanoseconds_since_epoch"]
     duration = metadata["duration"]["nanoseconds"]
+    custom = read_custom_data(bag_dir) if bag_dir.is_dir() else {}
+    cut = cut_short(custom)
     return {
         "path": str(bag_dir),
         "files": metadata["relative_file_paths"],
@@ -258,7 +262,9 @@ def bag_info(bag_dir: Union[str, Path]) -> dict:
         "end_ns": start + duration,
         "duration_ns": duration,
         "message_count": metadata["message_count"],
-        "complete": all(intact),
+        "complete": all(intact) and cut is None,
+        "cut_short": cut,
+        "custom_data": custom,
         "topics": {
             entry["topic_metadata"]["name"]: {"type": entry["topic_metadata"]["type"],
                                               "message_count": entry["message_count"]}
@@ -304,4 +310,5 @@ def reindex(bag_dir: Union[str, Path]) -> Path:
     for path, complete in zip(paths, intact):
         if not complete:
             _finish_file(path, metadata)
+    metadata["custom_data"] = read_custom_data(bag_dir) or None
     return write_metadata_file(bag_dir, metadata)

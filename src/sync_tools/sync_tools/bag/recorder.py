@@ -1,6 +1,6 @@
 """The `/recorder` node: records ROS 2 topics into a rosbag2 MCAP bag (there is no `ros2 bag`).
 
-    recorder -o DIR [TOPIC ...] [--topics-file FILE] [--ready-file PATH]
+    recorder -o DIR [TOPIC ...] [--topics-file FILE] [--ready-file PATH] [--run-id ID]
              [--compression zstd|lz4|none] [--max-bag-size BYTES] [--max-bag-duration S]
 
 With no topics it records every topic of the ROS domain: it polls the graph and subscribes to each
@@ -8,6 +8,11 @@ new (non-hidden) topic as it appears, with a QoS that matches all its publishers
 their offered QoS with the topic. Messages are taken raw (CDR bytes straight into the bag, no
 deserialization), stamped with the wall-clock time of receipt. SIGINT or SIGTERM closes the bag
 cleanly and exits 0; after a SIGKILL every completed chunk stays readable (`bag.sh reindex`).
+
+With --run-id, the topics the topics file marks `identity: true` (messages whose header frame_id
+carries the run's identity) are recorded only from that run: a message whose frame_id is neither
+ID nor "ID:..." (another graph's on the same domain, a stray publisher's) is left out, counted,
+and the count stored in the bag's custom_data (sync_control.foreign_messages).
 """
 
 import argparse
@@ -27,6 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.utilities import remove_ros_args
 
+from .metadata import FOREIGN_KEY, update_custom_data
 from .qos import discovered, weakest_qos
 from .reader import message_class
 from .writer import COMPRESSIONS, BagWriter, message_definition, type_hash
@@ -49,6 +55,17 @@ MIN_SPLIT_S, MAX_SPLIT_S = 0.1, 86400.0
 _UNKNOWN_TYPE = (ImportError, AttributeError, KeyError, ValueError, OSError)
 
 
+# CDR of a message that starts with std_msgs/Header: 4 bytes of encapsulation, the stamp (8), then
+# frame_id as a uint32 length (with its NUL) and its bytes.
+_FRAME_ID_AT = 12
+
+
+def frame_id_is(data: bytes, run_id: bytes) -> bool:
+    """True when a header-first message's raw frame_id is `run_id` or starts with `run_id:`."""
+    end = _FRAME_ID_AT + 4 + len(run_id)
+    return data[_FRAME_ID_AT + 4:end] == run_id and data[end:end + 1] in (b"\0", b":")
+
+
 def subscription_qos(publishers) -> QoSProfile:
     """A QoS that matches every publisher of a topic (from `get_publishers_info_by_topic`)."""
     return weakest_qos(discovered(publishers), DEPTH)
@@ -68,10 +85,14 @@ class Recorder(Node):
     """
 
     def __init__(self, bag: BagWriter, topics: Optional[Set[str]], preset: Dict[str, str],
-                 match_only: Set[str] = frozenset()):
+                 match_only: Set[str] = frozenset(), run_id: Optional[str] = None,
+                 identity: Set[str] = frozenset()):
         super().__init__("recorder", enable_rosout=False, start_parameter_services=False)
         self.bag = bag
         self._match_only = set(match_only)
+        self._run_id = None if run_id is None else run_id.encode()
+        self._identity = set(identity)
+        self.foreign = 0
         self._wanted = None if topics is None else set(topics) | set(preset)
         self._recorded: Dict[str, object] = {}
         self._unrecordable: Set[str] = set()
@@ -137,10 +158,16 @@ class Recorder(Node):
             return lambda data: None
         bag = self.bag
         write = bag.write
+        run_id = self._run_id if topic in self._identity else None
 
         # EventsExecutor cannot deliver message info (its two-argument callbacks fail with
         # "SystemError: null argument"), so publish time is the receipt time as well.
         def on_message(data: bytes) -> None:
+            if run_id is not None and not frame_id_is(data, run_id):
+                self.foreign += 1
+                self.get_logger().warning(f"left out {self.foreign} message(s) of another run or publisher "
+                                          f"(last on {topic})", throttle_duration_sec=1.0)
+                return
             now = time.time_ns()
             if not bag.has_topic(topic):
                 bag.add_topic(topic, type_name,
@@ -150,9 +177,8 @@ class Recorder(Node):
         return on_message
 
 
-def _read_topics_file(path: Path) -> Dict[str, str]:
-    entries = yaml.safe_load(Path(path).read_text()) or []
-    return {entry["name"]: entry["type"] for entry in entries}
+def _read_topics_file(path: Path) -> List[dict]:
+    return yaml.safe_load(Path(path).read_text()) or []
 
 
 def _write_ready_file(path: Path, topics: List[str]) -> None:
@@ -174,6 +200,9 @@ def _parse_args(argv: List[str]) -> argparse.Namespace:
                         help="file to write once the --topics-file subscriptions exist")
     parser.add_argument("--match-only", nargs="+", default=[], metavar="TOPIC",
                         help="subscribe to these topics but write none of their messages")
+    parser.add_argument("--run-id", metavar="ID",
+                        help="record the topics-file topics marked identity: true only from the run ID "
+                             "(header frame_id ID or ID:...)")
     parser.add_argument("--compression", choices=sorted(COMPRESSIONS), default="zstd",
                         help="MCAP chunk compression (default zstd, as rosbag2_storage_mcap)")
     parser.add_argument("--max-bag-size", type=_split_size, default=0, metavar="BYTES",
@@ -202,7 +231,9 @@ _split_duration = _split_limit(float, MIN_SPLIT_S, MAX_SPLIT_S, "s")
 def main(argv: Optional[List[str]] = None) -> int:
     argv = sys.argv if argv is None else argv
     args = _parse_args(remove_ros_args(argv)[1:])
-    preset = _read_topics_file(args.topics_file) if args.topics_file else {}
+    entries = _read_topics_file(args.topics_file) if args.topics_file else []
+    preset = {entry["name"]: entry["type"] for entry in entries}
+    identity = {entry["name"] for entry in entries if entry.get("identity")}
     wanted = set(args.topics) if args.topics or preset else None
 
     try:
@@ -216,7 +247,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = Recorder(bag, wanted, preset, set(args.match_only))
+    node = Recorder(bag, wanted, preset, set(args.match_only), args.run_id, identity)
     executor = EventsExecutor()
     executor.add_node(node)
     try:
@@ -232,6 +263,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     finally:
         # The bag first: the node teardown below can hang, and the data must not depend on it.
         bag.close()
+        if args.run_id is not None:
+            update_custom_data(args.output, {FOREIGN_KEY: node.foreign})
         node.get_logger().info(
             f"recorder: {bag.message_count} messages on {bag.topic_count} topics -> {args.output}")
         executor.shutdown()

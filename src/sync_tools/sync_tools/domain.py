@@ -1,0 +1,161 @@
+"""The ROS domain a run takes: checked before anything starts, never shared with another graph.
+
+Fast DDS (RTPS) gives every participant of domain d UDP ports in [7400 + 250 d, 7400 + 250 d + 249]
+(port base 7400, domain gain 250; the multicast discovery port 7400 + 250 d is bound by all of
+them), so d must be in 0..232 and the participants of this host (this network namespace) are in
+/proc/net/udp{,6}. A domain is refused when a graph is live on it: a process of another launch
+(the lock every launcher holds on its domain for the run), or any process running one of the
+graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST on with no
+participant at all.
+
+Discovery is this host only by default (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); a multi-host
+run says so (`--discovery subnet`, or explicit peers in ROS_STATIC_PEERS), and the environment's
+own setting is kept when it has one.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+MAX_DOMAIN = 232
+PORT_BASE, DOMAIN_GAIN = 7400, 250
+AUTO_FIRST = 1
+DISCOVERY_RANGES = ("localhost", "subnet")
+GRAPH_MODULES = (b"sync_sim.nodes.sim", b"sync_control.nodes.agent", b"sync_control.nodes.planner",
+                 b"sync_tools.bag.replay")
+
+
+class DomainError(ValueError):
+    """A domain that cannot be used; the message says why and what to do."""
+
+
+def parse_domain(text: str, source: str) -> int:
+    """A domain id from `text` (ROS_DOMAIN_ID or --domain); DomainError if not an integer in 0..232."""
+    try:
+        domain = int(text)
+    except ValueError:
+        domain = -1
+    if not 0 <= domain <= MAX_DOMAIN or str(domain) != text.strip():
+        raise DomainError(f"{source}={text!r}: a ROS domain is an integer in 0..{MAX_DOMAIN} (Fast DDS's port "
+                          "range); choose one, or --domain auto for a free one")
+    return domain
+
+
+def _ports(domain: int) -> range:
+    start = PORT_BASE + DOMAIN_GAIN * domain
+    return range(start, start + DOMAIN_GAIN)
+
+
+def _udp_inodes(ports: range) -> set[int]:
+    """Socket inodes bound to a port in `ports` on this host (network namespace)."""
+    inodes = set()
+    for table in ("/proc/net/udp", "/proc/net/udp6"):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            if int(fields[1].rsplit(":", 1)[1], 16) in ports:
+                inodes.add(int(fields[9]))
+    return inodes
+
+
+def participants(domain: int) -> dict[int, bytes]:
+    """The processes with a socket in the domain's port range: {pid: command line (NUL-separated)}."""
+    inodes = _udp_inodes(_ports(domain))
+    found = {}
+    if not inodes:
+        return found
+    wanted = {f"socket:[{i}]" for i in inodes}
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            if any(os.readlink(fd) in wanted for fd in (proc / "fd").iterdir()):
+                found[int(proc.name)] = (proc / "cmdline").read_bytes()
+        except OSError:
+            continue
+    return found
+
+
+def live_graph(domain: int) -> list[str]:
+    """The graph processes live on `domain` (one line each: pid and what it runs), empty if none."""
+    lines = []
+    for pid, cmdline in sorted(participants(domain).items()):
+        module = next((m for m in GRAPH_MODULES if m in cmdline), None)
+        if module is not None:
+            params = next((a for a in cmdline.split(b"\0") if a.endswith(b"params.yaml")), b"")
+            run = f" of {Path(params.decode()).parent}" if params else ""
+            lines.append(f"pid {pid} {module.decode()}{run}")
+    return lines
+
+
+@dataclass
+class DomainLock:
+    """The launcher's hold on its domain for the run (a host-wide lock file, released on exit)."""
+
+    domain: int
+    path: Path
+    fd: int
+
+    def release(self) -> None:
+        os.close(self.fd)
+
+
+def _lock_dir() -> Path:
+    path = Path(os.environ.get("XDG_RUNTIME_DIR") or tempfile.gettempdir()) / "sync_control-domains"
+    path.mkdir(mode=0o755, exist_ok=True)
+    return path
+
+
+def _try_lock(domain: int, label: str) -> DomainLock | None:
+    path = _lock_dir() / f"{domain}.lock"
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    os.ftruncate(fd, 0)
+    os.write(fd, f"pid {os.getpid()} {label}\n".encode())
+    return DomainLock(domain, path, fd)
+
+
+def claim(requested: str, label: str) -> DomainLock:
+    """Take the domain `requested` ("auto" or an id) for a run described by `label`; DomainError
+    (what is live there and how to choose another) if a graph is live on it."""
+    if requested == "auto":
+        for domain in range(AUTO_FIRST, MAX_DOMAIN + 1):
+            if participants(domain):
+                continue
+            lock = _try_lock(domain, label)
+            if lock is not None:
+                return lock
+        raise DomainError(f"--domain auto: every domain {AUTO_FIRST}..{MAX_DOMAIN} has participants on this host")
+    domain = parse_domain(requested, "ROS_DOMAIN_ID")
+    lock = _try_lock(domain, label)
+    if lock is None:
+        holder = (_lock_dir() / f"{domain}.lock").read_text().strip()
+        raise DomainError(f"ROS_DOMAIN_ID={domain}: another launch runs on it ({holder}); choose another "
+                          "ROS_DOMAIN_ID, or --domain auto for a free one")
+    live = live_graph(domain)
+    if live:
+        lock.release()
+        raise DomainError(f"ROS_DOMAIN_ID={domain}: a graph is live on it ({'; '.join(live)}); its messages would "
+                          "mix with this run's: choose another ROS_DOMAIN_ID, or --domain auto for a free one")
+    return lock
+
+
+def discovery_env(environ: dict, discovery: str | None) -> dict:
+    """The discovery settings of the run's nodes: `discovery` if given, else the environment's
+    own (ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_STATIC_PEERS), else this host only."""
+    env = {}
+    if discovery is not None:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery.upper()
+    elif "ROS_AUTOMATIC_DISCOVERY_RANGE" not in environ and "ROS_STATIC_PEERS" not in environ:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    return env
