@@ -31,7 +31,7 @@ import yaml
 
 from sync_control.core.specs import thaw
 from sync_control.ros.identity import new_run_id, write_secret
-from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, PLANNER_NODE, RING_TOPIC,
+from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, PLANNER_NODE, RING_TOPIC,
                                     SCENARIO_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic, odom_topic,
                                     robot_description_topic, state_topic, status_topic, sync_error_topic)
 
@@ -48,7 +48,8 @@ EXIT_GRACE_PER_AGENT_S = 1.0  # each process's teardown takes about 0.5-1 s of C
 
 
 IDENTITY_TYPES = {"sensor_msgs/msg/JointState", "sync_msgs/msg/SyncError", "sync_msgs/msg/DesiredState",
-                  "sync_msgs/msg/NodeStatus", "sync_msgs/msg/RingStatus"}  # header.frame_id = run id
+                  "sync_msgs/msg/NodeStatus", "sync_msgs/msg/RingStatus",
+                  "diagnostic_msgs/msg/DiagnosticArray"}  # header.frame_id = run id
 
 
 def graph_topics(s: RunSpec) -> list[dict]:
@@ -69,6 +70,8 @@ def graph_topics(s: RunSpec) -> list[dict]:
                for i, agent in enumerate(s.agents, start=1) if agent.robot_description is not None]
     topics += [{"name": odom_topic(i), "type": "nav_msgs/msg/Odometry"}
                for i, plant in enumerate(s.sim.plants, start=1) if plant.kind == "mobile"]
+    if s.mode == "realtime":
+        topics.append({"name": DIAGNOSTICS_TOPIC, "type": "diagnostic_msgs/msg/DiagnosticArray"})
     if s.planner.plan.get("kind") == "formation":
         topics += [{"name": FORMATION_TOPIC, "type": "sync_msgs/msg/FormationShape"},
                    {"name": FORMATION_MARKERS_TOPIC, "type": "visualization_msgs/msg/MarkerArray"}]
@@ -160,6 +163,18 @@ def check_machine(s: RunSpec) -> None:
                             f"({cores} cores) runs at most {limit} agents that way ({MAX_AGENTS_PER_CORE} per core)")
 
 
+FROZEN_S = 1.0  # a child stopped (SIGSTOP) this long is frozen: the recorder then fails the run
+FAILED_GRACE_S = 2.0  # after a failure, the others' time to exit on the sim's FAILED before they are stopped
+
+
+def is_stopped(pid: int) -> bool:
+    """True when the process is stopped (state T: SIGSTOP, or t: traced), from /proc/<pid>/stat."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] in ("T", "t")
+    except (OSError, IndexError):
+        return False
+
+
 def describe_exit(code: int) -> str:
     """'exited 1', or 'was killed by SIGKILL' for a negative return code."""
     if code < 0:
@@ -189,6 +204,8 @@ class Launch:
         self.started = time.monotonic()
         self.interrupted = False
         self.recorder_lost: int | None = None
+        self.frozen: dict[str, float] = {}  # process -> seconds since the start when it was found stopped
+        self._stopped_since: dict[str, float] = {}
 
     def prepare(self) -> Path:
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -232,6 +249,18 @@ class Launch:
     def _exited(self, name: str, code: int) -> None:
         self.exits.append((name, code, time.monotonic() - self.started))
 
+    def _watch_frozen(self, now: float) -> None:
+        """Note every child stopped for FROZEN_S (a frozen node starves the ones waiting on it)."""
+        for name, proc in self.procs.items():
+            if proc.poll() is None and is_stopped(proc.pid):
+                since = self._stopped_since.setdefault(name, now)
+                if now - since >= FROZEN_S and name not in self.frozen:
+                    self.frozen[name] = since - self.started
+                    print(f"launch: {name} is frozen (stopped, e.g. by SIGSTOP) since "
+                          f"{since - self.started:.1f} s", file=sys.stderr)
+            else:
+                self._stopped_since.pop(name, None)
+
     def wait(self) -> dict[str, int]:
         """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE.
         An agent that exits early ends the run, unless the planner had abandoned it (Ch.8): its
@@ -252,9 +281,12 @@ class Launch:
                     codes[name] = proc.returncode
                     exited[name] = now
                     self._exited(name, proc.returncode)
+            self._watch_frozen(now)
             if recorder is not None and recorder.poll() is not None:
                 self.recorder_lost = recorder.returncode
                 self._exited("recorder", recorder.returncode)
+                break
+            if "recorder" in self.frozen:
                 break
             left = {name for name, code in codes.items() if code}
             gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
@@ -270,8 +302,9 @@ class Launch:
             time.sleep(0.05)
         # After the run every node exits on its own: 23 processes leaving together on 2 cores take their
         # time. Interrupted, or with the recorder gone, the nodes are stopped at once.
-        at_once = self.interrupted or self.recorder_lost is not None
-        grace = 0.0 if at_once else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
+        at_once = self.interrupted or self.recorder_lost is not None or "recorder" in self.frozen
+        failed = any(codes.values())
+        grace = 0.0 if at_once else FAILED_GRACE_S if failed else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
         deadline = time.monotonic() + grace
         left = []
         for name, proc in nodes.items():
@@ -296,6 +329,13 @@ class Launch:
         if self.recorder_lost is not None:
             return (f"the recorder {describe_exit(self.recorder_lost)} "
                     f"{self.exits[-1][2]:.1f} s after the start: the bag {self.bag_dir} is cut short there")
+        if "recorder" in self.frozen:
+            return (f"the recorder was frozen (stopped) from {self.frozen['recorder']:.1f} s: the bag {self.bag_dir} "
+                    "misses what it did not take in")
+        if any(codes.values()) and self.frozen:
+            name, since = min(self.frozen.items(), key=lambda f: f[1])
+            return (f"{name} was frozen (stopped, e.g. by SIGSTOP) from {since:.1f} s, first; the nodes waiting on "
+                    f"it then failed ({self.failure_after_frozen(codes, statuses)})")
         first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
         if first is None:
             failed = sorted(name for name, code in codes.items() if code)
@@ -309,6 +349,13 @@ class Launch:
         on_their_own = {n for n, _c, _t in self.exits}
         others = sorted(n for n, c in codes.items() if c and n != name and n in on_their_own)
         return f"{name} {describe_exit(code)} first{cause}" + (f"; then {', '.join(others)} exited" if others else "")
+
+    def failure_after_frozen(self, codes: dict[str, int], statuses: dict) -> str:
+        first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
+        if first is None:
+            return "stopped by the launcher"
+        detail = statuses.get(first[0], {}).get("detail")
+        return f"{first[0]} {describe_exit(first[1])}" + (f": {detail}" if detail else "")
 
     def outcome(self, codes: dict[str, int], domain: int) -> dict:
         """How the run ended, for outcome.yaml and the bag's metadata."""

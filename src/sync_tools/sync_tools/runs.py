@@ -18,6 +18,7 @@ from sync_control.core.plan import build_plan
 from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
+from sync_control.ros.names import SCENARIO_TOPIC
 from sync_control.ros.runtime import STATE_NAMES
 from sync_msgs.msg import NodeStatus
 
@@ -93,7 +94,8 @@ class BagRun:
     closed: ring topology (from /ring, else the scenario, else closed). complete: the recorder closed
     the bag (every .mcap has its summary). messages: agent messages read. warnings: for the reader.
     statuses: each node's last recorded NodeStatus, {node: (state name, detail)}. degraded: every
-    distinct (node, detail) a node reported DEGRADED with during the run.
+    distinct (node, detail) a node reported DEGRADED with during the run. outcome, outcome_reason:
+    how the launcher found the run ended (the bag's custom_data; None for a bag it did not record).
     """
 
     path: Path
@@ -106,6 +108,8 @@ class BagRun:
     statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
     degraded: list[tuple[str, str]] = field(default_factory=list)
     abandon_reasons: dict[int, str] = field(default_factory=dict)  # agent -> why the planner abandoned it
+    outcome: str | None = None  # how the run ended, as the launcher recorded it: done, failed, interrupted
+    outcome_reason: str = ""
 
     @property
     def failure(self) -> str | None:
@@ -223,12 +227,15 @@ def load_bag(bag: str | Path) -> BagRun:
     ring = None
     statuses: dict[str, tuple[str, str]] = {}
     degraded: list[tuple[str, str]] = []
+    scenario_text = None
     def wanted(topic: str) -> bool:
-        return (topic == "/ring" or topic.endswith("/status")
+        return (topic in ("/ring", SCENARIO_TOPIC) or topic.endswith("/status")
                 or topic.startswith("/agent_") and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "desired"))
     for topic, type_name, _t, msg in read_decoded(bag, wanted):
         if topic == "/ring":
             ring = msg
+        elif topic == SCENARIO_TOPIC:
+            scenario_text = msg.data
         elif topic.endswith("/status"):
             if type_name == "sync_msgs/msg/NodeStatus":
                 statuses[msg.node] = (STATE_NAMES.get(msg.state, str(msg.state)), msg.detail)
@@ -255,23 +262,32 @@ def load_bag(bag: str | Path) -> BagRun:
     run = _run_from_messages(by_topic, n, steps, dt_ns)
     run.abandoned = abandoned
     reasons = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "reasons", ())))
+    # The run directory beside the bag, else the scenario the planner latched into it (a bag
+    # recorded from a replay has no run directory of its own).
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
-    scenario = yaml.safe_load(scenario_file.read_text()) if scenario_file.is_file() else None
+    scenario = yaml.safe_load(scenario_file.read_text() if scenario_file.is_file() else scenario_text or "null")
     closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
     info = bag_info(bag)
     messages = sum(len(v) for v in by_topic.values())
     warnings = []
-    if not info["complete"]:
+    if info["cut_short"]:
+        warnings.append(f"the recording is incomplete, {info['cut_short']}: {steps} steps recorded")
+    elif not info["complete"]:
         warnings.append(f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
                         f"({messages} of agents) up to its last complete chunk, {steps} steps")
     missing = int(np.isnan(run.e_on_ring()).any(axis=tuple(range(1, run.e.ndim))).sum())
     if missing:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:
-        warnings.append(f"no scenario at {scenario_file}; units unknown")
-    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded, reasons)
+        warnings.append(f"no scenario at {scenario_file} nor on {SCENARIO_TOPIC} in the bag; units unknown")
+    custom = info["custom_data"]
+    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded, reasons,
+                    outcome=custom.get("sync_control.outcome"), outcome_reason=custom.get("sync_control.reason", ""))
     if result.failure:
         warnings.append(f"the run FAILED: {result.failure}")
+    elif result.outcome not in (None, "done"):
+        warnings.append(f"the run {result.outcome.upper()}" + (f": {result.outcome_reason}" if result.outcome_reason
+                                                               else ""))
     if result.unproven:
         warnings.append(f"the run was started outside its guarantees (allow_unproven): {result.unproven}")
     return result

@@ -50,3 +50,4 @@ FORMATION_MARKERS_TOPIC = "/formation/markers"  # visualization_msgs/MarkerArray
 ABANDON_SERVICE = "/planner/abandon"  # sync_msgs/srv/Abandon
 
 CLOCK_TOPIC = "/clock"
+DIAGNOSTICS_TOPIC = "/diagnostics"  # diagnostic_msgs/DiagnosticArray: the sim's realtime deadline accounting

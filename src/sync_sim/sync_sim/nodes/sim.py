@@ -13,6 +13,14 @@ A plant state that stops being finite fails the run ("diverged at step k: ...");
 age of the commands it integrates is watched against the largest command delay the start check
 found stable (DEGRADED while too many are older).
 
+Realtime deadlines: at every tick it accounts each agent's command age (`core.deadlines`: late =
+the step ran on an older command, missed = older than the delay the start check found stable),
+the tick jitter, and publishes them once a second (and at the end) as diagnostic_msgs/DiagnosticArray
+on /diagnostics, where `synctl ring` and the bag find them. Its safe reaction: when an agent's
+newest command is older than `faults.hold_after_s`, or too many commands have been older than the
+checked delay for that long, it holds every plant where it is (integrates no further) and fails
+the run with the reason, instead of integrating a stale loop to divergence.
+
 It applies only commands its agents signed with the run's key (`ros.identity`, parameter
 `secret_file`): any other is rejected, counted, logged once a second and reported (DEGRADED while
 they come, and in its final status). A second publisher of /clock means another graph (or a
@@ -24,14 +32,16 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from sync_msgs.msg import NodeStatus, RingStatus
 
+from sync_control.core.deadlines import AgeStats, Jitter
 from sync_control.core.specs import from_data
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
 from sync_control.ros.identity import command_is_authentic, read_secret
-from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
+from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
                                     robot_description_topic, state_topic, status_topic)
 from sync_control.ros.params import declare_config, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
@@ -84,6 +94,12 @@ class SimNode(GraphNode):
         self.command_steps = [0] * self.n
         self.delay_limit, self.delay_fraction = spec.command_delay_limit, spec.delay_fraction
         self.late = np.zeros(spec.delay_window_steps, dtype=bool)
+        self.late_since = None  # steady time since when the delay watch has found too many late
+        self.hold_after_s = spec.hold_after_s
+        window = max(10, round(1.0 / self.dt))
+        self.deadlines = AgeStats([controller_node(i) for i in range(1, self.n + 1)], window, self.delay_limit)
+        self.jitter = Jitter(self.dt, window)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DATA)
         self.answered = [False] * self.n
         self.last_unsigned = None
         self.started = self.steady.now()
@@ -118,6 +134,7 @@ class SimNode(GraphNode):
             self.publish_step()
             if not self.lockstep:
                 self.steady_timer(self.dt, self.realtime_tick)
+                self.steady_timer(1.0, self.publish_deadlines)
 
     def watchdog(self) -> None:
         if self.exit_code is not None:
@@ -199,6 +216,9 @@ class SimNode(GraphNode):
             for i in self.abandoned_from:
                 if self.is_abandoned(i):
                     self.commands[i - 1][:] = 0.0
+            reason = self.watch_deadlines()
+            if reason:
+                return self.finish(1, NodeStatus.FAILED, reason)
         self.plants.step(step_time(self.k, self.dt_ns), self.dt, self.commands)
         reason = self.plants.diverged(self.k)
         if reason:
@@ -224,12 +244,55 @@ class SimNode(GraphNode):
                 reasons.append(f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, "
                                f"on more than {self.delay_fraction:.0%} of the last {self.late.size} steps "
                                "(outside its guarantees)")
+                self.late_since = self.late_since or self.last_progress
+            else:
+                self.late_since = None
         if self.last_unsigned is not None and (self.last_progress - self.last_unsigned[0]).nanoseconds < UNSIGNED_HOLD_NS:
             reasons.append(f"rejecting unsigned commands on {self.last_unsigned[1]} ({self.dropped['unsigned']} so far)")
         return (NodeStatus.DEGRADED, "; ".join(reasons)) if reasons else (NodeStatus.RUNNING, "")
 
+    def watch_deadlines(self) -> str:
+        """Realtime, before integrating step k: account the command ages; the reason to hold the
+        plants and fail (module docstring), or ""."""
+        ages = [0 if self.is_abandoned(i) else self.k - self.command_steps[i - 1] for i in range(1, self.n + 1)]
+        self.deadlines.observe(ages)
+        held = f"plants held at step {self.k} (t = {self.k * self.dt:.3f} s; faults.hold_after_s = {self.hold_after_s:g})"
+        oldest = max(range(self.n), key=lambda j: ages[j])
+        if ages[oldest] * self.dt > self.hold_after_s:
+            return (f"no new command from {controller_node(oldest + 1)} for {ages[oldest] * self.dt:.2f} s "
+                    f"({ages[oldest]} steps): {held}")
+        if self.late_since is not None and (self.steady.now() - self.late_since).nanoseconds * 1e-9 > self.hold_after_s:
+            return (f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, on more "
+                    f"than {self.delay_fraction:.0%} of the steps for {self.hold_after_s:g} s: {held}")
+        return ""
+
+    def publish_deadlines(self) -> None:
+        """The deadline accounting as diagnostic_msgs on /diagnostics (one status per agent)."""
+        msg = DiagnosticArray()
+        msg.header.stamp = convert.time_msg(self.now_ns())
+        msg.header.frame_id = self.run_id
+        p50, p99 = self.jitter.percentiles()
+        for entry in self.deadlines.summary(self.dt):
+            level = (DiagnosticStatus.ERROR if entry["missed"] else DiagnosticStatus.WARN if entry["late"]
+                     else DiagnosticStatus.OK)
+            values = {k: v for k, v in entry.items() if k != "source"}
+            values.update(tick_jitter_p50_ms=p50 * 1e3, tick_jitter_p99_ms=p99 * 1e3,
+                          tick_jitter_worst_ms=self.jitter.worst * 1e3)
+            msg.status.append(DiagnosticStatus(
+                level=level, name=f"sim: commands of {entry['source']}", hardware_id=entry["source"],
+                message=f"{entry['late']} late, {entry['missed']} missed of {entry['steps']} steps; "
+                        f"age p50 {entry['age_p50_ms']:.1f} ms, p99 {entry['age_p99_ms']:.1f} ms",
+                values=[KeyValue(key=k, value=f"{v:g}" if isinstance(v, float) else str(v)) for k, v in values.items()]))
+        self.diagnostics_pub.publish(msg)
+
+    def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:
+        if self.exit_code is None and not self.lockstep and self.deadlines.steps:
+            self.publish_deadlines()
+        super().finish(code, state, detail, caused_by_other)
+
     def realtime_tick(self) -> None:
         if self.exit_code is None:
+            self.jitter.tick(self.steady.now().nanoseconds * 1e-9)
             self.advance()
 
 

@@ -133,6 +133,10 @@ class SimSpec:
     command_delay_limit: int | None = None
     delay_window_steps: int = 200
     delay_fraction: float = 0.05
+    # Realtime safe reaction (scenario faults.hold_after_s): the sim holds every plant where it is
+    # and fails the run once an agent's newest command is this old, or the watch above has found
+    # too many commands too old for this long, rather than integrate a stale loop on.
+    hold_after_s: float = 1.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "plants", tuple(self.plants))

@@ -4,7 +4,9 @@
     bag reindex DIR    finish .mcap files a killed recorder left open and rewrite metadata.yaml
 
 `info` reads the .mcap files themselves (their summaries, or record by record up to the last
-complete one), so it also describes a bag whose recorder was killed, and says so on stderr.
+complete one), so it also describes a bag whose recorder was killed, and says so on stderr; it
+also says when the tool that recorded the bag found the recording cut short (custom_data
+sync_control.recording: the recorder killed, the run failed), which a reindex keeps.
 """
 
 import argparse
@@ -13,6 +15,7 @@ import time
 from pathlib import Path
 from typing import List, Optional
 
+from .metadata import cut_short, read_custom_data
 from .reader import reindex, scan_metadata
 
 INDENT = " " * 19
@@ -90,6 +93,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             if not complete:
                 print(f"bag.sh: {args.bag} was not closed cleanly (read up to its last complete "
                       f"chunk); `bag.sh reindex {args.bag}` repairs it", file=sys.stderr)
+            cut = cut_short(read_custom_data(args.bag)) if args.bag.is_dir() else None
+            if cut:
+                print(f"bag.sh: {args.bag} is incomplete: {cut}", file=sys.stderr)
             return 0
         if not args.bag.is_dir():
             raise FileNotFoundError(f"{args.bag}: no such bag directory")

@@ -1,0 +1,74 @@
+"""Deadline accounting of a realtime loop: how old the data is that each step uses.
+
+At every step the user (the sim for the agents' commands, an agent for its neighbours' signals)
+says how many steps old each source's newest data is. Age 0 is on time; age >= 1 is late (the
+step ran on older data); beyond `limit` (the largest delay the start check found the loop stable
+for) it is missed. The counts are kept for the whole run, the percentiles over the last `window`
+steps, so a report says how the loop is doing now.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class AgeStats:
+    """Ages (steps) of n sources' data over a run: late and missed counts, p50/p99 over a window."""
+
+    def __init__(self, sources: list[str], window: int, limit: int | None):
+        self.sources = list(sources)
+        self.limit = 1 if limit is None else max(1, limit)
+        self._ages = np.zeros((window, len(sources)), dtype=np.int64)
+        self.steps = 0
+        self.late = np.zeros(len(sources), dtype=np.int64)
+        self.missed = np.zeros(len(sources), dtype=np.int64)
+        self.worst = np.zeros(len(sources), dtype=np.int64)
+
+    def observe(self, ages) -> None:
+        """One step: each source's data age in steps (sources not to be judged: pass 0)."""
+        row = self._ages[self.steps % self._ages.shape[0]]
+        row[:] = ages
+        self.late += row >= 1
+        self.missed += row > self.limit
+        np.maximum(self.worst, row, out=self.worst)
+        self.steps += 1
+
+    def percentiles(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each source's p50 and p99 age (steps) over the window."""
+        seen = self._ages[:min(self.steps, self._ages.shape[0])]
+        if seen.size == 0:
+            zero = np.zeros(len(self.sources))
+            return zero, zero
+        return np.percentile(seen, 50, axis=0), np.percentile(seen, 99, axis=0)
+
+    def summary(self, dt_s: float) -> list[dict]:
+        """One entry per source: steps, late, missed, worst age, p50/p99 age (ms)."""
+        p50, p99 = self.percentiles()
+        return [{"source": name, "steps": self.steps, "late": int(self.late[j]), "missed": int(self.missed[j]),
+                 "worst_steps": int(self.worst[j]), "age_p50_ms": float(p50[j]) * dt_s * 1e3,
+                 "age_p99_ms": float(p99[j]) * dt_s * 1e3}
+                for j, name in enumerate(self.sources)]
+
+
+class Jitter:
+    """How far a periodic loop's periods are from the nominal one (s): p50, p99, worst."""
+
+    def __init__(self, period_s: float, window: int):
+        self.period_s = period_s
+        self._dev = np.zeros(window)
+        self.count = 0
+        self.worst = 0.0
+        self._last: float | None = None
+
+    def tick(self, now_s: float) -> None:
+        if self._last is not None:
+            dev = abs(now_s - self._last - self.period_s)
+            self._dev[self.count % self._dev.size] = dev
+            self.worst = max(self.worst, dev)
+            self.count += 1
+        self._last = now_s
+
+    def percentiles(self) -> tuple[float, float]:
+        seen = self._dev[:min(self.count, self._dev.size)]
+        if seen.size == 0:
+            return 0.0, 0.0
+        return float(np.percentile(seen, 50)), float(np.percentile(seen, 99))

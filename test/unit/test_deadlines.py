@@ -1,0 +1,26 @@
+"""Deadline accounting (`core.deadlines`): late and missed counts, age percentiles, tick jitter."""
+import numpy as np
+
+from sync_control.core.deadlines import AgeStats, Jitter
+
+
+def test_ages_count_late_and_missed_against_the_checked_limit():
+    stats = AgeStats(["/a", "/b"], window=100, limit=2)
+    for k in range(200):
+        stats.observe([0, 3 if k % 10 == 0 else (1 if k % 2 else 0)])
+    a, b = stats.summary(0.005)
+    assert (a["late"], a["missed"], a["worst_steps"]) == (0, 0, 0)
+    assert b["missed"] == 20 and b["late"] == 20 + 100 and b["worst_steps"] == 3
+    assert b["steps"] == 200
+    # the last 100 steps: 50 of age 1, 10 of age 3, 40 on time; 1 step = 5 ms
+    assert b["age_p50_ms"] == 5.0 and b["age_p99_ms"] == 15.0
+
+
+def test_jitter_measures_period_deviation():
+    j = Jitter(0.005, window=100)
+    t = 0.0
+    for k in range(101):
+        t += 0.005 + (0.002 if k == 50 else 0.0)
+        j.tick(t)
+    p50, p99 = j.percentiles()
+    assert p50 < 1e-12 and np.isclose(j.worst, 0.002)
