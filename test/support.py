@@ -2,6 +2,7 @@
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,6 +59,12 @@ def record_runs(base: Path, runs: dict) -> dict:
 
 def child_pid(parent: int, namespace: str) -> int:
     """The PID of the agent process the launcher `parent` started in `namespace`."""
+    return child_with(parent, f"__ns:={namespace}")
+
+
+def child_with(parent: int, argument: str) -> int:
+    """The PID of the child of `parent` with `argument` on its command line (e.g. "__node:=sim",
+    "sync_tools.bag.recorder")."""
     for proc in Path("/proc").iterdir():
         if not proc.name.isdigit():
             continue
@@ -66,6 +73,17 @@ def child_pid(parent: int, namespace: str) -> int:
             cmdline = (proc / "cmdline").read_bytes().split(b"\0")
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == parent and f"__ns:={namespace}".encode() in cmdline:
+        if ppid == parent and argument.encode() in cmdline:
             return int(proc.name)
-    raise AssertionError(f"no child of {parent} in {namespace}")
+    raise AssertionError(f"no child of {parent} with {argument}")
+
+
+def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float = 120.0) -> None:
+    """Poll the file `log` until a line holds `text`; fail if `proc` ends first or on timeout."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if text in log.read_text():
+            return
+        assert proc.poll() is None, f"ended with {proc.returncode} before {text!r}: {log.read_text()[-2000:]}"
+        time.sleep(0.05)
+    raise AssertionError(f"no {text!r} within {timeout} s: {log.read_text()[-2000:]}")

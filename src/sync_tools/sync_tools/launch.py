@@ -249,12 +249,12 @@ class Launch:
     def _exited(self, name: str, code: int) -> None:
         self.exits.append((name, code, time.monotonic() - self.started))
 
-    def _watch_frozen(self, now: float) -> None:
-        """Note every child stopped for FROZEN_S (a frozen node starves the ones waiting on it)."""
+    def _watch_frozen(self, now: float, at_least: float = FROZEN_S) -> None:
+        """Note every child stopped for `at_least` s (a frozen node starves the ones waiting on it)."""
         for name, proc in self.procs.items():
             if proc.poll() is None and is_stopped(proc.pid):
                 since = self._stopped_since.setdefault(name, now)
-                if now - since >= FROZEN_S and name not in self.frozen:
+                if now - since >= at_least and name not in self.frozen:
                     self.frozen[name] = since - self.started
                     print(f"launch: {name} is frozen (stopped, e.g. by SIGSTOP) since "
                           f"{since - self.started:.1f} s", file=sys.stderr)
@@ -300,6 +300,7 @@ class Launch:
             if SIM_NODE in codes or any(code for name, code in codes.items() if name not in pending):
                 break
             time.sleep(0.05)
+        self._watch_frozen(time.monotonic(), at_least=0.0)  # a node found stopped now is the likely cause
         # After the run every node exits on its own: 23 processes leaving together on 2 cores take their
         # time. Interrupted, or with the recorder gone, the nodes are stopped at once.
         at_once = self.interrupted or self.recorder_lost is not None or "recorder" in self.frozen

@@ -17,8 +17,8 @@ Realtime deadlines: at every tick it accounts each agent's command age (`core.de
 the step ran on an older command, missed = older than the delay the start check found stable),
 the tick jitter, and publishes them once a second (and at the end) as diagnostic_msgs/DiagnosticArray
 on /diagnostics, where `synctl ring` and the bag find them. Its safe reaction: when an agent's
-newest command is older than `faults.hold_after_s`, or too many commands have been older than the
-checked delay for that long, it holds every plant where it is (integrates no further) and fails
+newest command is older than `faults.hold_after_s`, or more than half of the commands have been
+older than the checked delay for that long, it holds every plant where it is (integrates no further) and fails
 the run with the reason, instead of integrating a stale loop to divergence.
 
 It applies only commands its agents signed with the run's key (`ros.identity`, parameter
@@ -51,6 +51,9 @@ from sync_sim.plants import PlantSet, SimSpec
 STARTUP_TIMEOUT_S = 60.0
 UNSIGNED_HOLD_NS = 1_000_000_000  # DEGRADED for a second after each rejected command
 PROGRESS_PERIOD_S = 10.0
+# The loop runs mostly outside its checked delay (the safe reaction's second rule): more than this
+# share of the steps of the delay window, for faults.hold_after_s on end.
+HOLD_FRACTION = 0.5
 
 
 class SimNode(GraphNode):
@@ -240,10 +243,12 @@ class SimNode(GraphNode):
         if self.delay_limit is not None and not self.lockstep:
             age = self.k - 1 - min(self.command_steps)
             self.late[self.k % self.late.size] = age > self.delay_limit
-            if float(self.late[:min(self.k, self.late.size)].mean()) > self.delay_fraction:
+            fraction = float(self.late[:min(self.k, self.late.size)].mean())
+            if fraction > self.delay_fraction:
                 reasons.append(f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, "
                                f"on more than {self.delay_fraction:.0%} of the last {self.late.size} steps "
                                "(outside its guarantees)")
+            if fraction > HOLD_FRACTION:
                 self.late_since = self.late_since or self.last_progress
             else:
                 self.late_since = None
@@ -263,7 +268,7 @@ class SimNode(GraphNode):
                     f"({ages[oldest]} steps): {held}")
         if self.late_since is not None and (self.steady.now() - self.late_since).nanoseconds * 1e-9 > self.hold_after_s:
             return (f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, on more "
-                    f"than {self.delay_fraction:.0%} of the steps for {self.hold_after_s:g} s: {held}")
+                    f"than {HOLD_FRACTION:.0%} of the steps for {self.hold_after_s:g} s: {held}")
         return ""
 
     def publish_deadlines(self) -> None:

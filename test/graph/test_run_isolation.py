@@ -1,0 +1,114 @@
+"""A run is its own: it takes no other graph's messages, its sim obeys only its own controllers, and
+no second graph starts on its domain.
+
+While a lockstep graph runs, an intruder on the same ROS domain publishes what another graph or a
+hostile user would: SyncErrors of agent 2 and states of agent 1 stamped with another run's
+identity, a latched /sim/status DONE of another run, and forged commands on /agent_1/command for
+the very step the sim is at (one with this run's public identity but a made-up tag, one with no
+frame, as `ros2 topic pub` sends it), with the effort 12.345 N m that sent an axis to 17,000 rad.
+The run must equal the in-process reference bit for bit, the nodes must have counted what they
+dropped, and the recorder must have left the foreign messages out. A second launch on the same
+domain is refused naming the live one; `--domain auto` runs it on a free one.
+"""
+import time
+
+import numpy as np
+import rclpy
+import yaml
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from sync_msgs.msg import NodeStatus, SyncError
+
+from support import SCENARIOS, launch, start_launch
+from sync_control.ros.convert import stamp_ns, time_msg
+from sync_control.ros.qos import DATA, LATCHED
+from sync_tools.bag.metadata import FOREIGN_KEY, read_custom_data
+from sync_tools.launch import stop_process
+from sync_tools.reference import run_reference
+from sync_tools.rundir import read_outcome, recorded_run_dir
+from sync_tools.runs import load_bag
+from sync_tools.scenario import load
+
+SCENARIO = SCENARIOS / "ch3_disturbed_sync.yaml"
+DURATION = ["--set", "duration=0.5"]
+
+
+def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_path, domain_id):
+    bag = tmp_path / "bag"
+    log = tmp_path / "launch.log"
+    graph = start_launch(SCENARIO, "--record", bag, *DURATION, domain=domain_id, log=log)
+    params = recorded_run_dir(bag) / "params.yaml"
+    context = rclpy.Context()
+    try:
+        deadline = time.monotonic() + 120.0
+        while not params.is_file():
+            assert graph.poll() is None and time.monotonic() < deadline, log.read_text()[-2000:]
+            time.sleep(0.05)
+        run_id = yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
+
+        # the domain is taken: a second launch is refused at once, --domain auto takes another
+        second = launch(SCENARIO, "--set", "duration=0.05", domain=domain_id)
+        assert second.returncode == 2 and f"ROS_DOMAIN_ID={domain_id}" in second.stderr, second.stderr
+        assert "another launch runs on it" in second.stderr and "--domain auto" in second.stderr
+        elsewhere = launch(SCENARIO, "--set", "duration=0.05", "--domain", "auto", domain=domain_id)
+        assert elsewhere.returncode == 0, elsewhere.stderr[-2000:]
+        assert "--domain auto: running on ROS_DOMAIN_ID=" in elsewhere.stderr
+        assert f"ROS_DOMAIN_ID={domain_id}\n" not in elsewhere.stderr
+
+        rclpy.init(context=context, domain_id=domain_id)
+        node = rclpy.create_node("intruder", context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        step = {"k": 0, "dt_ns": 250_000}
+        node.create_subscription(JointState, "/agent_1/state",
+                                 lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // step["dt_ns"]), DATA)
+        commands = node.create_publisher(JointState, "/agent_1/command", DATA)
+        errors = node.create_publisher(SyncError, "/agent_2/sync_error", DATA)
+        states = node.create_publisher(JointState, "/agent_1/state", DATA)
+        done = NodeStatus(node="/sim", state=NodeStatus.DONE, detail="another graph's end")
+        done.header.frame_id = "f00dfeedbeef"
+        node.create_publisher(NodeStatus, "/sim/status", LATCHED).publish(done)
+        # 1000 forged commands a second, as the `ros2 topic pub -r 1000` that drove an axis away, and
+        # 200 foreign SyncErrors and states a second; a flood far beyond that overruns any DDS reader's
+        # history (a denial of service no participant without DDS security can prevent).
+        sent, period = 0, 0.002
+        next_round = time.monotonic()
+        while graph.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=max(0.0, next_round - time.monotonic()))
+            if time.monotonic() < next_round:
+                continue
+            next_round += period
+            k = step["k"]
+            for frame in (f"{run_id}:{'ab' * 16}", ""):
+                forged = JointState(effort=[12.345])
+                forged.header.stamp, forged.header.frame_id = time_msg(k * step["dt_ns"]), frame
+                commands.publish(forged)
+            sent += 1
+            if sent % 5:
+                continue
+            foreign = SyncError(agent=2, step=k, e=[1e3], w=[1e3], w_dot=[0.0], eps=[0.0], z=[0.0])
+            foreign.header.stamp, foreign.header.frame_id = time_msg(k * step["dt_ns"]), "f00dfeedbeef"
+            errors.publish(foreign)
+            state = JointState(position=[1e3], velocity=[0.0], effort=[0.0])
+            state.header.stamp, state.header.frame_id = foreign.header.stamp, "f00dfeedbeef"
+            states.publish(state)
+        assert graph.wait(timeout=60) == 0, log.read_text()[-3000:]
+    finally:
+        if context.ok():
+            rclpy.shutdown(context=context)
+        stop_process(graph)
+    assert sent > 1000, f"the intruder sent only {sent} rounds while the graph ran"
+
+    run = load_bag(bag).run
+    reference = run_reference(load(SCENARIO, ["duration=0.5"]))
+    for field in ("e", "w", "w_dot", "z", "q", "x_d"):
+        assert np.array_equal(getattr(run, field), getattr(reference, field)), field
+
+    outcome = read_outcome(recorded_run_dir(bag))
+    assert outcome["outcome"] == "done" and outcome["recording"] == "complete"
+    dropped = {name: node["dropped"] for name, node in outcome["nodes"].items()}
+    assert dropped["/sim"].get("unsigned", 0) > 1000, dropped
+    assert dropped["/agent_1/controller"].get("foreign", 0) > 200, dropped  # agent 2's and its own state
+    assert dropped["/agent_3/controller"].get("foreign", 0) > 100, dropped  # agent 3's predecessor is 2
+    assert int(read_custom_data(bag)[FOREIGN_KEY]) > 1000
+    assert "messages dropped by the nodes" in log.read_text()
