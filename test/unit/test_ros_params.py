@@ -102,3 +102,53 @@ def test_a_gain_change_the_ring_check_refuses_changes_nothing(make_node):
     assert law.gains.k_d.tolist() == [1.114] and seen == []
     assert node.set_parameters([Parameter("k_d", value=1.5)])[0].successful
     assert law.gains.k_d.tolist() == [1.5] and seen == [{"k_d": [1.5]}]
+
+
+def test_integers_for_double_gains_are_taken_as_doubles(make_node):
+    # What `ros2 param set /agent_1/controller alpha 1` sends: an INTEGER; rclpy alone would refuse it.
+    node = make_node()
+    law = build_law("synchronous_tracking", 1, Topology.ring(3), 1, {"alpha": 0.5})
+    seen = []
+    declare_gains(node, law.gains, accepted=seen.append)
+    node.declare_parameter("other", 3)  # not a gain: passed on untouched
+    assert node.set_parameters([Parameter("alpha", Parameter.Type.INTEGER, 1)])[0].successful
+    got = node.get_parameter("alpha")
+    assert got.type_ == Parameter.Type.DOUBLE and got.value == 1.0 and isinstance(got.value, float)
+    assert law.gains.alpha.tolist() == [1.0] and seen == [{"alpha": [1.0]}]
+    assert node.set_parameters_atomically([Parameter("k_p", Parameter.Type.INTEGER, 2000),
+                                           Parameter("other", Parameter.Type.INTEGER, 4)]).successful
+    assert node.get_parameter("k_p").type_ == Parameter.Type.DOUBLE and law.gains.k_p.tolist() == [2000.0]
+    assert node.get_parameter("other").type_ == Parameter.Type.INTEGER and node.get_parameter("other").value == 4
+    # Out of range as an integer: the descriptor's range refuses the converted value.
+    refused = node.set_parameters([Parameter("alpha", Parameter.Type.INTEGER, 11)])[0]
+    assert not refused.successful and "out of range" in refused.reason
+    # Not numbers: refused by rclpy's type check, as before.
+    for wrong in (Parameter("alpha", Parameter.Type.STRING, "1"), Parameter("alpha", Parameter.Type.BOOL, True),
+                  Parameter("alpha", Parameter.Type.INTEGER_ARRAY, [1])):
+        refused = node.set_parameters([wrong])[0]
+        assert not refused.successful and "Wrong parameter type, expected 'Type.DOUBLE'" in refused.reason, wrong.type_
+    assert law.gains.alpha.tolist() == [1.0] and node.get_parameter("alpha").value == 1.0
+
+
+def test_integers_for_per_dof_gains_are_taken_as_doubles(make_node):
+    node = make_node()
+    law = build_law("model_based_synchronization", 1, Topology.ring(2), 3, {}, dt=1e-3, model=_axis_model(3))
+    declare_gains(node, law.gains)
+    assert node.set_parameters([Parameter("k_r", Parameter.Type.INTEGER_ARRAY, [80, 80, 100])])[0].successful
+    got = node.get_parameter("k_r")
+    assert got.type_ == Parameter.Type.DOUBLE_ARRAY and list(got.value) == [80.0, 80.0, 100.0]
+    assert law.gains.k_r.tolist() == [80.0, 80.0, 100.0]
+    assert node.set_parameters([Parameter("k_r", Parameter.Type.INTEGER, 50)])[0].successful  # one for all DOFs
+    got = node.get_parameter("k_r")
+    assert got.type_ == Parameter.Type.DOUBLE and got.value == 50.0 and law.gains.k_r.tolist() == [50.0] * 3
+    refused = node.set_parameters([Parameter("k_r", Parameter.Type.INTEGER_ARRAY, [1, 2])])[0]
+    assert not refused.successful and "3 values (one per DOF) or one" in refused.reason
+    high = law.gains.specs["k_r"].high
+    refused = node.set_parameters([Parameter("k_r", Parameter.Type.INTEGER_ARRAY, [1, int(high) + 1, 2])])[0]
+    assert not refused.successful and "outside the allowed range" in refused.reason
+    # A string passes rclpy (dynamic typing) and is refused by the gain's own check.
+    refused = node.set_parameters([Parameter("k_r", Parameter.Type.STRING, "50")])[0]
+    assert not refused.successful and refused.reason.startswith("k_r: expected ")
+    refused = node.set_parameters([Parameter("k_r", Parameter.Type.BOOL_ARRAY, [True, False, True])])[0]
+    assert not refused.successful and "expected numbers" in refused.reason
+    assert law.gains.k_r.tolist() == [50.0] * 3 and node.get_parameter("k_r").value == 50.0

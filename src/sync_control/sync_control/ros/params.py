@@ -5,7 +5,10 @@ A node reads its part of the run spec (`spec_section`) from the resolved JSON th
 spec's values so that `ros2 param get` shows what the node runs with (`declare_spec`).
 
 A law's gains are live parameters: scalar gains of a one-DOF agent are DOUBLE parameters, per-DOF
-gains of a multi-DOF agent DOUBLE_ARRAY. A change is checked by the law's own `ParameterSpec`
+gains of a multi-DOF agent DOUBLE_ARRAY. Integers are taken for them: `ros2 param set ... k_p 2000`
+sends an INTEGER (and `k_r "[80, 80, 100]"` an INTEGER_ARRAY), which rclpy's type check would refuse,
+so a pre-set callback turns them into the DOUBLE (DOUBLE_ARRAY) first (`_as_doubles`); any other
+type is left as sent and refused as before. A change is checked by the law's own `ParameterSpec`
 (type, length, finite, range); a refused change returns the reason through the standard
 parameter service and leaves the law as it was; an accepted one is applied at once, so it is used
 from the next control step on.
@@ -25,13 +28,18 @@ from sync_control.core.specs import read_json
 def declare_gains(node: Node, gains: Gains, validate=None, accepted=None) -> None:
     """Declare every gain with its descriptor and the law's value (a `--ros-args -p` override wins).
 
-    A change must pass the gains' own checks and then `validate({name: value})`, which returns the
-    reason to refuse it or None (the ring's guarantees); `accepted(changes)` learns what was applied.
+    An INTEGER (a per-DOF gain's INTEGER_ARRAY) is taken as the DOUBLE (DOUBLE_ARRAY) it names, as
+    the ros2 CLI sends `k_p 2000`. A change must pass the gains' own checks and then
+    `validate({name: value})`, which returns the reason to refuse it or None (the ring's
+    guarantees); `accepted(changes)` learns what was applied.
     Raises ValueError naming the gain if an override is refused.
     """
     n_dof = gains.n_dof
+    per_dof = set()
     for name, spec in gains.specs.items():
         scalar = n_dof == 1 or not spec.per_dof
+        if not scalar:
+            per_dof.add(name)
         uniform = " Must be equal on every agent (the stability proof needs it)." if spec.ring_uniform else ""
         descriptor = ParameterDescriptor(
             name=name,
@@ -44,7 +52,24 @@ def declare_gains(node: Node, gains: Gains, validate=None, accepted=None) -> Non
         value = getattr(gains, name)
         given = node.declare_parameter(name, float(value[0]) if scalar else value.tolist(), descriptor).value
         gains.set(name, given)
+    # Before rclpy's own type check (which knows only the declared DOUBLE), so that integers pass it.
+    node.add_pre_set_parameters_callback(lambda params: _as_doubles(gains, per_dof, params))
     node.add_on_set_parameters_callback(lambda params: _apply(node, gains, params, validate, accepted))
+
+
+def _as_doubles(gains: Gains, per_dof: set[str], params: list[Parameter]) -> list[Parameter]:
+    """The parameters to set, a gain's INTEGER as a DOUBLE and a per-DOF gain's INTEGER_ARRAY as a
+    DOUBLE_ARRAY (`ros2 param set` sends `alpha 1` as an integer); everything else as given, so
+    strings, booleans and a scalar gain's array are refused with the usual reason, and the range
+    checks see the converted value."""
+    converted = []
+    for p in params:
+        if p.name in gains.specs and p.type_ == Parameter.Type.INTEGER:
+            p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+        elif p.name in per_dof and p.type_ == Parameter.Type.INTEGER_ARRAY:
+            p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+        converted.append(p)
+    return converted
 
 
 def _apply(node: Node, gains: Gains, params: list[Parameter], validate, accepted) -> SetParametersResult:
