@@ -23,4 +23,6 @@ def test_jitter_measures_period_deviation():
         t += 0.005 + (0.002 if k == 50 else 0.0)
         j.tick(t)
     p50, p99 = j.percentiles()
-    assert p50 < 1e-12 and np.isclose(j.worst, 0.002)
+    assert p50 < 1e-12 and np.isclose(j.worst, 0.002) and j.overruns == 0
+    j.tick(t + 0.011)  # a tick more than 1.5 periods late: an overrun
+    assert j.overruns == 1 and j.count == 101

@@ -50,20 +50,25 @@ class AgeStats:
 
 
 class Jitter:
-    """How far a periodic loop's periods are from the nominal one (s): p50, p99, worst."""
+    """How far a periodic loop's periods are from the nominal one (s): p50, p99, worst, and the
+    overruns: periods longer than 1.5 nominal ones (a tick missed its deadline; the loop's time
+    then falls behind the wall clock)."""
 
     def __init__(self, period_s: float, window: int):
         self.period_s = period_s
         self._dev = np.zeros(window)
         self.count = 0
+        self.overruns = 0
         self.worst = 0.0
         self._last: float | None = None
 
     def tick(self, now_s: float) -> None:
         if self._last is not None:
-            dev = abs(now_s - self._last - self.period_s)
+            interval = now_s - self._last
+            dev = abs(interval - self.period_s)
             self._dev[self.count % self._dev.size] = dev
             self.worst = max(self.worst, dev)
+            self.overruns += interval > 1.5 * self.period_s
             self.count += 1
         self._last = now_s
 

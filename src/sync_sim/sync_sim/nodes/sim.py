@@ -281,8 +281,10 @@ class SimNode(GraphNode):
             level = (DiagnosticStatus.ERROR if entry["missed"] else DiagnosticStatus.WARN if entry["late"]
                      else DiagnosticStatus.OK)
             values = {k: v for k, v in entry.items() if k != "source"}
+            behind = (self.steady.now() - self.run_started).nanoseconds * 1e-9 - self.k * self.dt
             values.update(tick_jitter_p50_ms=p50 * 1e3, tick_jitter_p99_ms=p99 * 1e3,
-                          tick_jitter_worst_ms=self.jitter.worst * 1e3)
+                          tick_jitter_worst_ms=self.jitter.worst * 1e3, tick_overruns=self.jitter.overruns,
+                          ticks=self.jitter.count, behind_wall_clock_s=behind)
             msg.status.append(DiagnosticStatus(
                 level=level, name=f"sim: commands of {entry['source']}", hardware_id=entry["source"],
                 message=f"{entry['late']} late, {entry['missed']} missed of {entry['steps']} steps; "
