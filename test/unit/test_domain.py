@@ -53,5 +53,5 @@ def test_a_process_of_a_graph_on_the_domain_is_found_by_its_port():
 def test_discovery_is_this_host_unless_told():
     assert discovery_env({}, None) == {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     assert discovery_env({}, "subnet") == {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}
-    assert discovery_env({"ROS_STATIC_PEERS": "10.0.0.2"}, None) == {}
+    assert discovery_env({"ROS_STATIC_PEERS": "10.0.0.2"}, None) == {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     assert discovery_env({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}, None) == {}

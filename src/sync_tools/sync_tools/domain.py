@@ -9,8 +9,8 @@ graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST o
 participant at all.
 
 Discovery is this host only by default (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); a multi-host
-run says so (`--discovery subnet`, or explicit peers in ROS_STATIC_PEERS), and the environment's
-own setting is kept when it has one.
+run says so: explicit peers in ROS_STATIC_PEERS (unicast, no multicast), or `--discovery subnet`;
+the environment's own range is kept when it has one.
 """
 from __future__ import annotations
 
@@ -151,11 +151,11 @@ def claim(requested: str, label: str) -> DomainLock:
 
 
 def discovery_env(environ: dict, discovery: str | None) -> dict:
-    """The discovery settings of the run's nodes: `discovery` if given, else the environment's
-    own (ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_STATIC_PEERS), else this host only."""
-    env = {}
+    """The discovery range of the run's nodes: `discovery` if given, else the environment's own
+    ROS_AUTOMATIC_DISCOVERY_RANGE, else this host only. Peers in ROS_STATIC_PEERS are reached by
+    unicast in any range, so a multi-host run with explicit peers needs no multicast."""
     if discovery is not None:
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery.upper()
-    elif "ROS_AUTOMATIC_DISCOVERY_RANGE" not in environ and "ROS_STATIC_PEERS" not in environ:
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    return env
+        return {"ROS_AUTOMATIC_DISCOVERY_RANGE": discovery.upper()}
+    if "ROS_AUTOMATIC_DISCOVERY_RANGE" in environ:
+        return {}
+    return {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}

@@ -21,6 +21,7 @@ import ctypes
 import fnmatch
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -192,8 +193,9 @@ class Launch:
     before the launcher stopped the rest: the first one that failed is the run's cause."""
 
     def __init__(self, spec: RunSpec, run_dir: Path, bag_dir: Path | None,
-                 record_topics: list[dict] | None = None):
+                 record_topics: list[dict] | None = None, prefixes: list[tuple[str, list[str]]] = ()):
         self.spec = spec
+        self.prefixes = list(prefixes)
         self.run_dir = run_dir
         self.bag_dir = bag_dir
         self.run_id = new_run_id()
@@ -228,7 +230,7 @@ class Launch:
         unselected = [t["name"] for t in every if t not in self.record_topics]
         ready = self.run_dir / "recorder.ready"
         ready.unlink(missing_ok=True)
-        self.procs["recorder"] = _child(
+        self.procs["recorder"] = self._start("recorder",
             [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
              "--topics-file", str(topics_file), "--ready-file", str(ready), "--run-id", self.run_id]
             + (["--match-only", *unselected] if unselected else []))
@@ -238,13 +240,20 @@ class Launch:
                 raise RuntimeError("the recorder did not start")
             time.sleep(0.02)
 
+    def _start(self, name: str, command: list[str]) -> subprocess.Popen:
+        """Start process `name` (a node's full name, or "recorder"), behind the first --exec-prefix
+        whose pattern matches it."""
+        prefix = next((words for pattern, words in self.prefixes if fnmatch.fnmatchcase(name, pattern)), [])
+        return _child(prefix + command)
+
     def start_nodes(self, params_file: Path) -> None:
         s = self.spec
         for i in range(1, s.n + 1):
-            self.procs[controller_node(i)] = _child(
-                _node_command("sync_control.nodes.agent", f"/agent_{i}", "controller", params_file))
-        self.procs[PLANNER_NODE] = _child(_node_command("sync_control.nodes.planner", "/", "planner", params_file))
-        self.procs[SIM_NODE] = _child(_node_command("sync_sim.nodes.sim", "/", "sim", params_file))
+            self.procs[controller_node(i)] = self._start(controller_node(i), _node_command(
+                "sync_control.nodes.agent", f"/agent_{i}", "controller", params_file))
+        self.procs[PLANNER_NODE] = self._start(PLANNER_NODE, _node_command(
+            "sync_control.nodes.planner", "/", "planner", params_file))
+        self.procs[SIM_NODE] = self._start(SIM_NODE, _node_command("sync_sim.nodes.sim", "/", "sim", params_file))
 
     def _exited(self, name: str, code: int) -> None:
         self.exits.append((name, code, time.monotonic() - self.started))
@@ -407,6 +416,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)")
     parser.add_argument("--domain", metavar="ID|auto",
                         help="the ROS domain to run on (default: ROS_DOMAIN_ID, else 0); auto takes a free one")
+    parser.add_argument("--exec-prefix", metavar="NODE=COMMAND", action="append", default=[], dest="prefixes",
+                        help="start the processes matching the fnmatch pattern NODE (a node's full name, e.g. "
+                             "'/agent_2/*', or recorder) behind COMMAND, e.g. 'ip netns exec host2' (test hosts in "
+                             "network namespaces); the first matching pattern wins (repeatable)")
     parser.add_argument("--discovery", choices=DISCOVERY_RANGES,
                         help="DDS discovery range of the nodes: localhost (the default, this host only) or subnet "
                              "(a multi-host run; or give the peers in ROS_STATIC_PEERS)")
@@ -421,6 +434,12 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.scenario is None:
         parser.error("the scenario file is required (launch.sh --list shows the shipped ones)")
+    prefixes = []
+    for given in args.prefixes:
+        pattern, sep, command = given.partition("=")
+        if not sep or not pattern or not shlex.split(command):
+            parser.error(f"--exec-prefix {given!r}: expected NODE=COMMAND, e.g. '/agent_2/*=ip netns exec host2'")
+        prefixes.append((pattern, shlex.split(command)))
     overrides = list(args.overrides) + ([f"mode={args.mode}"] if args.mode else [])
     try:
         requested = args.domain if args.domain is not None else os.environ.get("ROS_DOMAIN_ID", "0")
@@ -474,7 +493,7 @@ def main(argv: list[str] | None = None) -> int:
         run_dir = recorded_run_dir(bag_dir)
     else:
         run_dir = Path(os.environ.get("SYNC_ROOT", ".")) / "runs" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    launch = Launch(scenario, run_dir, bag_dir, record_topics)
+    launch = Launch(scenario, run_dir, bag_dir, record_topics, prefixes)
 
     def on_signal(signum, _frame):
         launch.interrupted = True
