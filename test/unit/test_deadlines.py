@@ -26,3 +26,11 @@ def test_jitter_measures_period_deviation():
     assert p50 < 1e-12 and np.isclose(j.worst, 0.002) and j.overruns == 0
     j.tick(t + 0.011)  # a tick more than 1.5 periods late: an overrun
     assert j.overruns == 1 and j.count == 101
+
+
+def test_a_neighbours_signal_of_the_previous_step_is_on_time():
+    stats = AgeStats(["/n"], window=10, limit=3, nominal=1)
+    for age in (1, 1, 2, 4):
+        stats.observe([age])
+    (n,) = stats.summary(0.01)
+    assert (n["late"], n["missed"]) == (2, 1)

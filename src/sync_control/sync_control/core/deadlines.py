@@ -1,9 +1,10 @@
 """Deadline accounting of a realtime loop: how old the data is that each step uses.
 
 At every step the user (the sim for the agents' commands, an agent for its neighbours' signals)
-says how many steps old each source's newest data is. Age 0 is on time; age >= 1 is late (the
-step ran on older data); beyond `limit` (the largest delay the start check found the loop stable
-for) it is missed. The counts are kept for the whole run, the percentiles over the last `window`
+says how many steps old each source's newest data is. Up to `nominal` it is on time (0 for the
+sim's commands; 1 for a neighbour's signal, which is computed in the same period as the agent's
+own); beyond it late; beyond `limit` (the largest delay the start check found the loop stable
+for) missed. The counts are kept for the whole run, the percentiles over the last `window`
 steps, so a report says how the loop is doing now.
 """
 from __future__ import annotations
@@ -14,9 +15,10 @@ import numpy as np
 class AgeStats:
     """Ages (steps) of n sources' data over a run: late and missed counts, p50/p99 over a window."""
 
-    def __init__(self, sources: list[str], window: int, limit: int | None):
+    def __init__(self, sources: list[str], window: int, limit: int | None, nominal: int = 0):
         self.sources = list(sources)
-        self.limit = 1 if limit is None else max(1, limit)
+        self.nominal = nominal
+        self.limit = nominal + 1 if limit is None else max(nominal + 1, limit)
         self._ages = np.zeros((window, len(sources)), dtype=np.int64)
         self.steps = 0
         self.late = np.zeros(len(sources), dtype=np.int64)
@@ -27,7 +29,7 @@ class AgeStats:
         """One step: each source's data age in steps (sources not to be judged: pass 0)."""
         row = self._ages[self.steps % self._ages.shape[0]]
         row[:] = ages
-        self.late += row >= 1
+        self.late += row > self.nominal
         self.missed += row > self.limit
         np.maximum(self.worst, row, out=self.worst)
         self.steps += 1

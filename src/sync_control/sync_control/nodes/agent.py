@@ -7,20 +7,24 @@ phase 1 is done and its command when phase 2 is. Everything it runs with comes f
 gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
 (`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
 watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
-ones make the agent DEGRADED. It takes only messages of its own run and signs each command with
+ones make the agent DEGRADED; in realtime it accounts how old its neighbours' data was at each
+step (`core.deadlines`, on /diagnostics once a second). It takes only messages of its own run and signs each command with
 the run's key (`ros.identity`, parameter `secret_file`), so the sim can tell it from anyone else's.
 """
 from __future__ import annotations
 
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 
+from sync_control.core.deadlines import AgeStats
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.ros import convert
+from sync_control.ros.diagnostics import deadline_array
 from sync_control.ros.identity import command_frame, read_secret
 from sync_control.ros.guard import follow_ring_gains, ring_check
-from sync_control.ros.names import (SIM_NODE, command_topic, controller_node, desired_topic,
+from sync_control.ros.names import (DIAGNOSTICS_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
 from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA
@@ -68,6 +72,12 @@ class ControllerNode(GraphNode):
         self.last_progress = self.steady.now()
         self.ready_timer = self.steady_timer(0.02, self.check_ready)
         self.steady_timer(0.5, self.watchdog)
+        if not self.lockstep:
+            # realtime: how old the neighbours' data was at each step, on /diagnostics once a second
+            sources = [controller_node(j) for j in (self.stepper.predecessor, self.stepper.successor) if j is not None]
+            self.deadlines = AgeStats(sources, max(10, round(1e9 / self.dt_ns)), spec.monitor.delay_limit, nominal=1)
+            self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DATA)
+            self.steady_timer(1.0, self.publish_deadlines)
 
     def check_ready(self) -> None:
         if self.matched([(self.sync_pub, self.sync_readers), (self.command_pub, self.readers(SIM_NODE))], self.subs):
@@ -130,6 +140,8 @@ class ControllerNode(GraphNode):
                 return self.finish(1, NodeStatus.FAILED, f"diverged at step {k}: {err}")
             if result is None:
                 return
+            if not self.lockstep:
+                self.deadlines.observe([a for _, a in result.ages])
             reason = self.monitor.observe(k, result.tau, result.e, max((a for _, a in result.ages), default=0))
             if reason:
                 return self.finish(1, NodeStatus.FAILED, reason)
@@ -145,6 +157,11 @@ class ControllerNode(GraphNode):
             self.last_progress = self.steady.now()
             if not self.lockstep:
                 return
+
+    def publish_deadlines(self) -> None:
+        if self.deadlines.steps:
+            self.diagnostics_pub.publish(deadline_array(self.get_fully_qualified_name(), "signals", self.deadlines,
+                                                        self.dt_ns * 1e-9, self.stepper.k * self.dt_ns, self.run_id))
 
     def status_code(self) -> int:
         """ABANDONED, or NEIGHBOUR_STALE if the last step used a stale neighbour's data, else OK."""

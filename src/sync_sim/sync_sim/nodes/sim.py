@@ -32,7 +32,7 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sync_msgs.msg import NodeStatus, RingStatus
 
@@ -40,8 +40,9 @@ from sync_control.core.deadlines import AgeStats, Jitter
 from sync_control.core.specs import from_data
 from sync_control.core.timebase import step_time
 from sync_control.ros import convert
+from sync_control.ros.diagnostics import deadline_array
 from sync_control.ros.identity import command_is_authentic, read_secret
-from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
+from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, SIM_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
                                     robot_description_topic, state_topic, status_topic)
 from sync_control.ros.params import declare_config, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED
@@ -272,25 +273,14 @@ class SimNode(GraphNode):
         return ""
 
     def publish_deadlines(self) -> None:
-        """The deadline accounting as diagnostic_msgs on /diagnostics (one status per agent)."""
-        msg = DiagnosticArray()
-        msg.header.stamp = convert.time_msg(self.now_ns())
-        msg.header.frame_id = self.run_id
+        """The deadline accounting on /diagnostics (`ros.diagnostics`), with the tick jitter."""
         p50, p99 = self.jitter.percentiles()
-        for entry in self.deadlines.summary(self.dt):
-            level = (DiagnosticStatus.ERROR if entry["missed"] else DiagnosticStatus.WARN if entry["late"]
-                     else DiagnosticStatus.OK)
-            values = {k: v for k, v in entry.items() if k != "source"}
-            behind = (self.steady.now() - self.run_started).nanoseconds * 1e-9 - self.k * self.dt
-            values.update(tick_jitter_p50_ms=p50 * 1e3, tick_jitter_p99_ms=p99 * 1e3,
-                          tick_jitter_worst_ms=self.jitter.worst * 1e3, tick_overruns=self.jitter.overruns,
-                          ticks=self.jitter.count, behind_wall_clock_s=behind)
-            msg.status.append(DiagnosticStatus(
-                level=level, name=f"sim: commands of {entry['source']}", hardware_id=entry["source"],
-                message=f"{entry['late']} late, {entry['missed']} missed of {entry['steps']} steps; "
-                        f"age p50 {entry['age_p50_ms']:.1f} ms, p99 {entry['age_p99_ms']:.1f} ms",
-                values=[KeyValue(key=k, value=f"{v:g}" if isinstance(v, float) else str(v)) for k, v in values.items()]))
-        self.diagnostics_pub.publish(msg)
+        behind = (self.steady.now() - self.run_started).nanoseconds * 1e-9 - self.k * self.dt
+        self.diagnostics_pub.publish(deadline_array(
+            SIM_NODE, "commands", self.deadlines, self.dt, self.now_ns(), self.run_id,
+            {"tick_jitter_p50_ms": p50 * 1e3, "tick_jitter_p99_ms": p99 * 1e3,
+             "tick_jitter_worst_ms": self.jitter.worst * 1e3, "tick_overruns": self.jitter.overruns,
+             "ticks": self.jitter.count, "behind_wall_clock_s": behind}))
 
     def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:
         if self.exit_code is None and not self.lockstep and self.deadlines.steps:
