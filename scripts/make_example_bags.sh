@@ -6,6 +6,23 @@
 # (except for wall-clock log times). Uses the current ROS_DOMAIN_ID.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# Arguments are checked before the bootstrap, so --help and mistakes cost nothing.
+if [ $# -gt 0 ]; then
+  case $1 in
+    -h|--help)
+      cat <<USAGE
+usage: make_example_bags.sh [-h]
+
+Re-records the example bags of $root/bags/ch3 (bags/README.md; existing ones are replaced):
+each Ch.3 run of the README table as a lockstep graph run, then the report over all of them.
+Takes no arguments; uses the current ROS_DOMAIN_ID.
+
+  -h, --help  show this help and exit
+USAGE
+      exit 0 ;;
+    *) echo "make_example_bags.sh: error: takes no arguments, got $* (see make_example_bags.sh --help)" >&2; exit 2 ;;
+  esac
+fi
 BOOTSTRAP_QUIET=1 "$root/scripts/bootstrap.sh"
 source "$root/scripts/env.sh"
 out=$root/bags/ch3

@@ -3,6 +3,23 @@
 # Extra arguments go to pytest (e.g. ./scripts/test.sh -k ring).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# Help before the bootstrap, so it costs nothing; every other argument is pytest's to judge.
+for arg in "$@"; do
+  case $arg in
+    -h|--help)
+      cat <<USAGE
+usage: test.sh [-h] [PYTEST_ARG ...]
+
+The whole test suite (test/: unit, node graph, reproduction of the book's results), run by
+pytest on 2 workers after the bootstrap (venv, wheels, rosidl build on first use).
+PYTEST_ARGs go to pytest as they are, e.g. test.sh -k ring, test.sh -x -q; pytest's own options:
+source scripts/env.sh && python -m pytest --help.
+
+  -h, --help  show this help and exit
+USAGE
+      exit 0 ;;
+  esac
+done
 "$root/scripts/bootstrap.sh"
 source "$root/scripts/env.sh"
 cd "$root"

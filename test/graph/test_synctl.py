@@ -1,16 +1,19 @@
 """synctl against a real graph: four agents in realtime mode at 100 Hz, started by the launcher.
 
 Four agents, so that a ring neighbour (i +- 1) and a non-neighbour (i + 2) differ. Every check
-runs synctl as its own process, as a user would, on the test's ROS domain.
+runs synctl as its own process, as a user would, on the test's ROS domain. A second, lockstep
+graph has an agent frozen (SIGSTOP) to see --timeout honoured against a node that never answers.
 """
 import math
+import os
 import re
+import signal
 import time
 
 import pytest
 import yaml
 
-from support import SCENARIOS, start_launch, synctl
+from support import SCENARIOS, child_pid, start_launch, synctl
 from sync_tools.launch import stop_process
 
 N = 4
@@ -157,3 +160,55 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
         assert int(re.search(r"steps\s+(\d+)", line)[1]) > 0, line
         times.append(float(re.match(r"t\s+([\d.]+) s", line)[1]))
     assert times[1] > times[0]
+
+
+FROZEN_TIMEOUT_S = 2.0
+# A listing names the frozen agent only once /ring (which announces it) has arrived: a new
+# participant on a loaded machine may need more than 2 s to discover the planner.
+LISTING_TIMEOUT_S = 8.0
+# synctl's own start (Python, rclpy, a DDS participant) on a machine shared with parallel tests;
+# a wait without bound would run into synctl()'s 120 s instead.
+START_OVERHEAD_S = 15.0
+
+
+def _until_running(domain: int, proc, log, n: int) -> None:
+    """Wait until `synctl ring` sees every agent running (so /ring, which names them, is known)."""
+    deadline = time.monotonic() + 90.0
+    while True:
+        ring = synctl("ring", domain=domain, udp_only=True)
+        if ring.returncode == 0 and ring.stdout.count("RUNNING") == n:
+            return
+        assert proc.poll() is None, log.read_text()[-3000:]
+        assert time.monotonic() < deadline, f"graph not running after 90 s:\n{ring.stdout}{ring.stderr}"
+
+
+def test_timeout_is_honoured_against_a_frozen_node(tmp_path, domain_id):
+    # Lockstep, so the graph waits for the frozen agent instead of failing the run (realtime holds
+    # the plants and fails after faults.hold_after_s); UDP only, as the frozen process would hold
+    # shared-memory ports (support.child_env).
+    log = tmp_path / "launch.log"
+    proc = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--mode", "lockstep", "--set", "lockstep_timeout=300.0",
+                        domain=domain_id, log=log, udp_only=True)
+    try:
+        _until_running(domain_id, proc, log, 3)
+        frozen = child_pid(proc.pid, "/agent_1")
+        os.kill(frozen, signal.SIGSTOP)
+        try:
+            for timeout, args in ((FROZEN_TIMEOUT_S, ("param", "get", "/agent_1/controller", "alpha")),
+                                  (LISTING_TIMEOUT_S, ("node", "list")), (LISTING_TIMEOUT_S, ("ring",))):
+                t0 = time.monotonic()
+                done = synctl("--timeout", timeout, *args, domain=domain_id, udp_only=True)
+                took = time.monotonic() - t0
+                print(f"synctl --timeout {timeout:g} {' '.join(args)}, /agent_1 frozen: "
+                      f"exit {done.returncode} after {took:.2f} s: {done.stderr.strip()}")
+                errors = done.stderr.strip().splitlines()
+                assert done.returncode == 1 and len(errors) == 1, done.stderr
+                assert errors[0].startswith("synctl: error: ") and "/agent_1/controller" in errors[0], done.stderr
+                assert took < timeout + START_OVERHEAD_S, f"{' '.join(args)} took {took:.1f} s"
+                if args == ("node", "list"):  # what was found is still listed
+                    assert set(done.stdout.split()) == {"/agent_2/controller", "/agent_3/controller", "/sim",
+                                                        "/planner"}, done.stdout
+        finally:
+            os.kill(frozen, signal.SIGCONT)
+    finally:
+        stop_process(proc)

@@ -10,7 +10,7 @@ from rclpy.serialization import serialize_message
 from sync_msgs.msg import SyncError
 
 from sync_tools.bag.writer import BagWriter
-from sync_tools.report import main, metrics, ratios, settling_time
+from sync_tools.report import ROUNDOFF_REL, Report, main, metrics, ratio_table, ratios, settling_time
 from sync_tools.runs import Run, load_bag
 
 STEPS, DT = 100, 0.01
@@ -98,20 +98,60 @@ def test_ratios_to_the_reference(run):
     assert math.isnan(r["agents"][0]["final_e"]) and math.isnan(r["agents"][1]["settle_e"])
 
 
+def _converging(final, peak=0.1):
+    """Three agents whose e and w = e jump to `peak` at step 0 and end at `final` from step 50 on;
+    so |e(T)| = final for every agent and |eps(T)| = 0 on the ring."""
+    e = np.full((STEPS, 3), float(final))
+    e[:50] = peak
+    e[0] = [peak, 2 * peak, 3 * peak]
+    return _run(e)
+
+
+def test_ratios_of_round_off_values_are_undefined():
+    # Both runs converge to rounding: |e(T)| of 1e-12 against 1e-21 is no 1e9-fold difference.
+    reference, other = metrics(_converging(1e-21)), metrics(_converging(1e-12))
+    r = ratios(other, reference)
+    assert math.isnan(r["all"]["final_e"]) and all(math.isnan(a["final_e"]) for a in r["agents"])
+    # Values well above the floor (peaks, RMS) keep their ratios.
+    assert r["all"]["peak_e"] == pytest.approx(1.0) and r["all"]["rms_e"] == pytest.approx(1.0)
+    # One value at round-off is enough: 1e-3 against 1e-21 is not a ratio of errors either.
+    assert math.isnan(ratios(metrics(_converging(1e-3)), reference)["all"]["final_e"])
+    # The floor is relative to the largest peak of e (0.3 here) over both runs: just above it counts.
+    floor = ROUNDOFF_REL * 0.3
+    r = ratios(metrics(_converging(4 * floor)), metrics(_converging(2 * floor)))
+    assert r["all"]["final_e"] == pytest.approx(2.0)
+    assert math.isnan(ratios(metrics(_converging(4 * floor)), metrics(_converging(0.5 * floor)))["all"]["final_e"])
+
+
+def test_round_off_ratios_show_a_dash_in_the_table_and_null_in_json(tmp_path, capsys):
+    reference, other = metrics(_converging(1e-21)), metrics(_converging(1e-12))
+    text = ratio_table([Report("ref", None, reference, {}), Report("other", None, other, {})])
+    rows = [line.split() for line in text.splitlines() if line.startswith("other ")]
+    assert len(rows) == 4 and all(row[4] == "—" and row[2] == "1.00×" for row in rows), text
+    a = _write_bag(tmp_path / "a", e_of=lambda i, k: 0.1 * i if k < 20 else 1e-21)
+    b = _write_bag(tmp_path / "b", e_of=lambda i, k: 0.1 * i if k < 20 else 1e-12)
+    assert main([str(a), str(b), "--json", "--no-plots"]) == 0
+    (entry,) = json.loads(capsys.readouterr().out)["ratios"]
+    assert entry["all"]["final_e"] is None and all(agent["final_e"] is None for agent in entry["agents"])
+    assert entry["all"]["peak_e"] == pytest.approx(1.0)
+
+
 def _sync_error(agent, step, e, w, eps=0.0):
     msg = SyncError(agent=agent, step=step, e=[e], w=[w], w_dot=[0.0], eps=[eps], z=[0.0])
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(step * 10_000_000, 1_000_000_000)
     return msg
 
 
-def _write_bag(directory, steps=40, flush_every=None, close=True):
-    """Three agents; agent i has e = 0.001 i and w = 0.002 i every step, eps field garbage (9.0)."""
+def _write_bag(directory, steps=40, flush_every=None, close=True, e_of=lambda i, k: 0.001 * i):
+    """Three agents; agent i has e = e_of(i, k) (default 0.001 i) and w = 2 e at step k, eps field
+    garbage (9.0)."""
     bag = BagWriter(directory)
     for i in (1, 2, 3):
         bag.add_topic(f"/agent_{i}/sync_error", "sync_msgs/msg/SyncError")
     for k in range(steps):
         for i in (1, 2, 3):
-            data = serialize_message(_sync_error(i, k, 0.001 * i, 0.002 * i, eps=9.0))
+            e = e_of(i, k)
+            data = serialize_message(_sync_error(i, k, e, 2 * e, eps=9.0))
             bag.write(f"/agent_{i}/sync_error", data, 1000 + 3 * k + i, 1000 + 3 * k + i)
         if flush_every and (k + 1) % flush_every == 0:
             bag.flush()

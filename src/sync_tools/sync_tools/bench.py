@@ -6,6 +6,7 @@ Ratios measured in one run on one machine are what to compare; absolute numbers 
 """
 from __future__ import annotations
 
+import argparse
 import re
 import subprocess
 import sys
@@ -97,7 +98,15 @@ def check_seconds(name: str) -> tuple[float, float]:
     return start, time.perf_counter() - t0
 
 
-def main() -> int:
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """No options: the parser gives --help and refuses anything else before any run starts."""
+    parser = argparse.ArgumentParser(prog="bench.sh", description=__doc__.split("\n\n")[0],
+                                     epilog="Uses ROS_DOMAIN_ID (bench.sh: 77 unless set); about a minute and a half.")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parse_args(argv)
     steps = 3000
     rows = []
     for n in (3, 6):

@@ -7,7 +7,8 @@ w_i - w_{i+1} (2.9), recomputed from the recorded w of both neighbours as an obs
 agents' own `SyncError.eps` lags one step), and the settling times of both (`settling_time`). A
 row `all` sums up the ring as the README's tables do: peak = max over agents, RMS = mean of the
 agents' RMS, settling = the last agent's. With several bags, each bag's metrics are also shown as
-ratios to the first bag's (the reference). Plots go to <bag>/plots/ (sync_tools.plots).
+ratios to the first bag's (the reference); a ratio of values at round-off is undefined (`ratios`).
+Plots go to <bag>/plots/ (sync_tools.plots).
 Errors are shown in thousandths of the scenario's state unit (mrad for rad); JSON has them in
 state units. Bad input: one error line naming the bag, exit 1.
 """
@@ -33,6 +34,13 @@ SETTLE_HOLD_FRACTION = 0.05
 COLUMNS = {"peak_e": ("peak|e|", "error"), "rms_e": ("rms e", "error"), "final_e": ("|e(T)|", "error"),
            "peak_eps": ("peak|ε|", "error"), "rms_eps": ("rms ε", "error"), "final_eps": ("|ε(T)|", "error"),
            "settle_e": ("t_s(e) s", "time"), "settle_eps": ("t_s(ε) s", "time")}
+# An error metric below this share of its signal's largest peak (over both runs and every agent)
+# is round-off, not a measurement: far below any error a run resolves (sensors, drive limits),
+# far above the 1e-16 relative rounding of doubles that a converged |e(T)| ends up at.
+ROUNDOFF_REL = 1e-9
+# Each error metric and the peak whose scale decides whether it is round-off.
+SCALE_OF = {"peak_e": "peak_e", "rms_e": "peak_e", "final_e": "peak_e",
+            "peak_eps": "peak_eps", "rms_eps": "peak_eps", "final_eps": "peak_eps"}
 
 
 @dataclass
@@ -106,20 +114,41 @@ def metrics(run: Run, closed: bool = True, band_percent: float = DEFAULT_BAND_PE
                    settle_eps=settling_time(run.t, eps, band_eps))
 
 
-def ratio(value: float, reference: float) -> float:
-    """value / reference; NaN where it has no meaning (a zero or unsettled reference)."""
+def ratio(value: float, reference: float, floor: float = 0.0) -> float:
+    """value / reference; NaN where it has no meaning: a zero or unsettled reference, or either
+    value below `floor` (round-off, whose ratio is noise: 1e-12 over 1e-21 is not 1e9 times worse)."""
     if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0.0:
+        return math.nan
+    if abs(value) < floor or abs(reference) < floor:
         return math.nan
     return value / reference
 
 
+def roundoff_floors(m: Metrics, reference: Metrics) -> dict[str, float]:
+    """Per error metric: ROUNDOFF_REL x the largest peak of its signal (e or eps) over every agent of
+    both runs, the table's scale; values below it are round-off. Time metrics have no floor."""
+    def largest(name: str) -> float:
+        peaks = np.concatenate([getattr(m, name), getattr(reference, name)])
+        return float(np.max(peaks[np.isfinite(peaks)], initial=0.0))
+    return {metric: ROUNDOFF_REL * largest(peak) for metric, peak in SCALE_OF.items()}
+
+
 def ratios(m: Metrics, reference: Metrics) -> dict:
-    """Every metric of `m` over the reference's, per agent (agents beyond the reference's: NaN)."""
+    """Every metric of `m` over the reference's, per agent (agents beyond the reference's: NaN).
+
+    A ratio is NaN (shown "—", null in JSON) where either value of an error metric is below
+    ROUNDOFF_REL times the largest peak of that signal (e for peak|e|, rms e, |e(T)|; eps for the
+    eps columns) over every agent of both runs (`roundoff_floors`): a run that converged down to
+    rounding has no error left to compare, and a ratio with that value in it is noise.
+    """
+    floors = roundoff_floors(m, reference)
     n_ref = reference.peak_e.size
-    agents = [{name: (ratio(v, reference.agent(i)[name]) if i < n_ref else math.nan)
-               for name, v in m.agent(i).items()} for i in range(m.peak_e.size)]
-    ref_all = reference.summary()
-    return {"agents": agents, "all": {name: ratio(v, ref_all[name]) for name, v in m.summary().items()}}
+
+    def over(values: dict, ref: dict) -> dict:
+        return {name: ratio(v, ref[name], floors.get(name, 0.0)) for name, v in values.items()}
+    agents = [over(m.agent(i), reference.agent(i)) if i < n_ref else dict.fromkeys(COLUMNS, math.nan)
+              for i in range(m.peak_e.size)]
+    return {"agents": agents, "all": over(m.summary(), reference.summary())}
 
 
 @dataclass
@@ -178,6 +207,8 @@ def ratio_table(reports: list[Report]) -> str:
     reference = reports[0]
     width = max(len(r.label) for r in reports)
     lines = [f"Ratios to the reference (the first bag) {reference.label}: each bag's metric / the reference's",
+             f"(—: undefined: a zero or unsettled reference, or an error below {ROUNDOFF_REL:g} of the largest peak "
+             "of its signal, round-off)",
              f"{'bag':{width}s} {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())]
     lines.append("-" * len(lines[-1]))
     for r in reports[1:]:

@@ -17,7 +17,12 @@ List/Get/Set/DescribeParameters; `check` calls the planner's std_srvs/Trigger `/
 prints what ros2cli prints, so `ros2 node/topic/param`
 behave the same against the graph where ROS is installed. Discovery is polled until the graph is
 complete (the agents /ring announces, /sim and /planner, and nothing new for SETTLE_S) or
-`--timeout` passes.
+`--timeout` passes. Every wait (discovery, a service becoming available, its answer) gives up
+after `--timeout` with one error line naming the node: a stopped (SIGSTOP), exited or unreachable
+node is never discovered by a new participant, and one discovered before it stopped never answers.
+A listing (node, topic, param list) prints what it found, then names the nodes /ring announces
+that did not appear (or /ring itself), and exits 1; a command on every agent (ring, watch,
+param set --all-agents) refuses to act on some of them only.
 Values parse as YAML like `ros2 param set` does (0.5 double, [1.0, 2.0] double array, true
 bool); an integer given for a double parameter is sent as a double, so `k_p 2000` works. Bad
 input prints one error line and exits 1 (usage errors exit 2). synctl's own node is hidden
@@ -209,11 +214,17 @@ class Graph:
             self.ring = msg
         self.node.create_subscription(RingStatus, RING_TOPIC, on_ring, LATCHED)
 
-    def expected_agents(self) -> set[str]:
-        return {controller_node(i) for i in range(1, self.ring.n + 1)} if self.ring else set()
+    def expected_nodes(self) -> set[str]:
+        """The nodes /ring implies (none while it is unknown): /sim, /planner and every agent it has
+        not abandoned (an abandoned agent's process may have exited)."""
+        if self.ring is None:
+            return set()
+        abandoned = set(self.ring.abandoned)
+        return {controller_node(i) for i in range(1, self.ring.n + 1) if i not in abandoned} | {SIM_NODE, PLANNER_NODE}
 
-    def discover(self) -> None:
-        """Poll until the nodes /ring implies (its agents, /sim, /planner) are visible and nothing changed for SETTLE_S."""
+    def discover(self) -> str:
+        """Poll until the nodes /ring implies are visible and nothing changed for SETTLE_S, or until
+        --timeout; returns why the graph is still incomplete then (`incomplete`), "" if it is not."""
         self.watch_ring()
         state = {"snapshot": None, "since": time.monotonic()}
 
@@ -224,10 +235,22 @@ class Graph:
                 state["snapshot"], state["since"] = snapshot, now
                 return False
             ring_known = RING_TOPIC not in snapshot[1] or self.ring is not None
-            expected = self.expected_agents() | ({SIM_NODE, PLANNER_NODE} if self.ring else set())
-            return (bool(snapshot[0]) and ring_known and expected <= set(snapshot[0])
+            return (bool(snapshot[0]) and ring_known and self.expected_nodes() <= set(snapshot[0])
                     and now - state["since"] >= SETTLE_S)
         self.poll(settled)
+        return self.incomplete()
+
+    def incomplete(self) -> str:
+        """What discovery lacks: /ring, which names the ring's nodes, or nodes it names that are not
+        on the graph (a stopped, exited or unreachable process never appears to a new participant);
+        "" when neither."""
+        if RING_TOPIC in self.topics() and self.ring is None:
+            return f"{RING_TOPIC} (from {PLANNER_NODE}, naming the ring's nodes) not received within {self.timeout:g} s"
+        missing = sorted(self.expected_nodes() - set(self.nodes()))
+        if missing:
+            return (f"{', '.join(missing)} not on the graph within {self.timeout:g} s, though {RING_TOPIC} announces "
+                    f"{'them' if len(missing) > 1 else 'it'} (a stopped, exited or unreachable process)")
+        return ""
 
     def require_node(self, name: str) -> str:
         name = name if name.startswith("/") else f"/{name}"
@@ -249,14 +272,14 @@ class Graph:
 
     def agents(self) -> list[str]:
         """Every /agent_<i>/controller on the graph, by i; all that /ring announces when it is published."""
-        self.discover()
+        incomplete = self.discover()
         found = sorted((n for n in self.nodes() if AGENT_NODE.match(n)), key=lambda n: int(AGENT_NODE.match(n)[1]))
         if not found:
             raise SynctlError(f"no /agent_<i>/controller node on the graph within {self.timeout:g} s "
                               f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')})")
-        missing = sorted(self.expected_agents() - set(found))
-        if missing:
-            raise SynctlError(f"/ring announces {self.ring.n} agents but {', '.join(missing)} not found on the graph")
+        # A command on every agent must not silently act on some of them.
+        if incomplete:
+            raise SynctlError(incomplete)
         return found
 
     def qos_for(self, topic: str, depth: int) -> QoSProfile:
@@ -268,12 +291,12 @@ class Graph:
         clients = [(node, suffix, self.node.create_client(srv, f"{node}/{suffix}"), req)
                    for node, srv, suffix, req in calls]
         if not self.poll(lambda: all(c.service_is_ready() for _, _, c, _ in clients)):
-            silent = [f"{node}/{suffix}" for node, suffix, c, _ in clients if not c.service_is_ready()]
-            raise SynctlError(f"service {', '.join(silent)} not available within {self.timeout:g} s")
+            silent = [f"{node} ({suffix})" for node, suffix, c, _ in clients if not c.service_is_ready()]
+            raise SynctlError(f"service not available within {self.timeout:g} s: {', '.join(silent)}")
         futures = [c.call_async(req) for _, _, c, req in clients]
         if not self.poll(lambda: all(f.done() for f in futures)):
-            silent = [f"{node}/{suffix}" for (node, suffix, _, _), f in zip(clients, futures) if not f.done()]
-            raise SynctlError(f"service {', '.join(silent)} did not answer within {self.timeout:g} s")
+            silent = [f"{node} ({suffix})" for (node, suffix, _, _), f in zip(clients, futures) if not f.done()]
+            raise SynctlError(f"no answer within {self.timeout:g} s from {', '.join(silent)}: stopped or busy")
         for _, _, c, _ in clients:
             self.node.destroy_client(c)
         return [f.result() for f in futures]
@@ -298,16 +321,20 @@ class Graph:
 # --- commands ---------------------------------------------------------------------------------
 
 def cmd_node_list(g: Graph, args) -> int:
-    g.discover()
+    incomplete = g.discover()
     for name in g.nodes():
         print(name)
+    if incomplete:
+        raise SynctlError(incomplete)
     return 0
 
 
 def cmd_topic_list(g: Graph, args) -> int:
-    g.discover()
+    incomplete = g.discover()
     for name, types in sorted(g.topics().items()):
         print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+    if incomplete:
+        raise SynctlError(incomplete)
     return 0
 
 
@@ -365,10 +392,11 @@ def cmd_topic_hz(g: Graph, args) -> int:
 
 
 def cmd_param_list(g: Graph, args) -> int:
+    incomplete = ""
     if args.node:
         nodes = [g.require_node(args.node)]
     else:
-        g.discover()
+        incomplete = g.discover()
         services = {name for name, _ in g.node.get_service_names_and_types()}
         nodes = [n for n in g.nodes() if f"{n}/list_parameters" in services]
     responses = g.call_all([(n, ListParameters, "list_parameters", ListParameters.Request()) for n in nodes])
@@ -377,6 +405,8 @@ def cmd_param_list(g: Graph, args) -> int:
             print(f"{node}:")
         for name in sorted(response.result.names):
             print(f"  {name}")
+    if incomplete:
+        raise SynctlError(incomplete)
     return 0
 
 
