@@ -74,6 +74,7 @@ def test_a_fault_ends_the_run_naming_the_node_that_failed_first(tmp_path, domain
     assert failure[0].startswith(f"launch: failed: {name} ") or failure[0].startswith(f"launch: failed: the {name} "), \
         failure[0]
     assert took < EXIT_WITHIN_S, f"{took:.1f} s to end the run"
+    print(f"fault {sig} {target} {mode}: exit {code} {took:.1f} s after the signal; {failure[0]}")
     assert not [pid for pid in children if alive(pid)], "a child outlived the launcher"
 
     outcome = read_outcome(recorded_run_dir(bag))

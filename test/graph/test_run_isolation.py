@@ -112,3 +112,4 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
     assert dropped["/agent_3/controller"].get("foreign", 0) > 100, dropped  # agent 3's predecessor is 2
     assert int(read_custom_data(bag)[FOREIGN_KEY]) > 1000
     assert "messages dropped by the nodes" in log.read_text()
+    print(f"isolation: {sent} intruder rounds; dropped {dropped}; the recorder left out {read_custom_data(bag)[FOREIGN_KEY]}")

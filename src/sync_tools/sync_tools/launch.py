@@ -150,8 +150,8 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
 ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
 SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
 # One process per node: each takes about 60 MB and 0.3-1 s of CPU to start and discover the others,
-# and a lockstep step wakes every process three times. Measured on 2 cores: 20 agents (23 processes)
-# run, 100 never reach their first step.
+# and a lockstep step wakes every process three times. Measured on 2 cores: 24 agents (26 processes)
+# ran at 23 lockstep steps/s; 100 never reached their first step.
 MAX_AGENTS_PER_CORE = 12
 
 
@@ -313,6 +313,10 @@ class Launch:
         # After the run every node exits on its own: 23 processes leaving together on 2 cores take their
         # time. Interrupted, or with the recorder gone, the nodes are stopped at once.
         at_once = self.interrupted or self.recorder_lost is not None or "recorder" in self.frozen
+        # A node that failed by itself (exit 1) published FAILED, which the others follow; one that was
+        # killed published nothing, so nobody would end on their own.
+        if any(code < 0 for code in codes.values()):
+            at_once = True
         failed = any(codes.values())
         grace = 0.0 if at_once else FAILED_GRACE_S if failed else STOP_GRACE_S + EXIT_GRACE_PER_AGENT_S * self.spec.n
         deadline = time.monotonic() + grace
