@@ -1,9 +1,8 @@
 """The ROS domain a run takes: checked before anything starts, never shared with another graph.
 
 Fast DDS (RTPS) gives every participant of domain d UDP ports in [7400 + 250 d, 7400 + 250 d + 249]
-(port base 7400, domain gain 250; the multicast discovery port 7400 + 250 d is bound by all of
-them), so d must be in 0..232 and the participants of this host (this network namespace) are in
-/proc/net/udp{,6}. A domain is refused when a graph is live on it: a process of another launch
+(port base 7400, domain gain 250), so d must be in 0..232 and the participants of this host (this
+network namespace) are found by their well-known ports in /proc/net/udp{,6} (`_is_participant`). A domain is refused when a graph is live on it: a process of another launch
 (the lock every launcher holds on its domain for the run), or any process running one of the
 graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST on with no
 participant at all.
@@ -49,9 +48,9 @@ def _ports(domain: int) -> range:
     return range(start, start + DOMAIN_GAIN)
 
 
-def _udp_inodes(ports: range) -> set[int]:
-    """Socket inodes bound to a port in `ports` on this host (network namespace)."""
-    inodes = set()
+def _udp_ports(ports: range) -> dict[int, int]:
+    """Socket inode -> port, for the UDP sockets of this host (network namespace) bound in `ports`."""
+    found = {}
     for table in ("/proc/net/udp", "/proc/net/udp6"):
         try:
             lines = Path(table).read_text().splitlines()[1:]
@@ -59,23 +58,39 @@ def _udp_inodes(ports: range) -> set[int]:
             continue
         for line in lines:
             fields = line.split()
-            if int(fields[1].rsplit(":", 1)[1], 16) in ports:
-                inodes.add(int(fields[9]))
-    return inodes
+            port = int(fields[1].rsplit(":", 1)[1], 16)
+            if port in ports:
+                found[int(fields[9])] = port
+    return found
+
+
+def _is_participant(ports: set[int], domain: int) -> bool:
+    """RTPS's well-known ports of a participant of `domain`: the multicast discovery port (7400 + 250 d,
+    bound where multicast is on), or a participant id p's unicast pair 7410 + 250 d + 2p and
+    7411 + 250 d + 2p. A pair, not one port, so that a random (ephemeral) sending socket that happens to
+    fall in the range is not taken for one."""
+    base = PORT_BASE + DOMAIN_GAIN * domain
+    return base in ports or any(port + 1 in ports for port in ports if port >= base + 10 and (port - base) % 2 == 0)
 
 
 def participants(domain: int) -> dict[int, bytes]:
-    """The processes with a socket in the domain's port range: {pid: command line (NUL-separated)}."""
-    inodes = _udp_inodes(_ports(domain))
+    """The processes that are DDS participants of `domain` on this host: {pid: command line (NUL-separated)}."""
+    sockets = _udp_ports(_ports(domain))
     found = {}
-    if not inodes:
+    if not sockets:
         return found
-    wanted = {f"socket:[{i}]" for i in inodes}
     for proc in Path("/proc").iterdir():
         if not proc.name.isdigit() or int(proc.name) == os.getpid():
             continue
         try:
-            if any(os.readlink(fd) in wanted for fd in (proc / "fd").iterdir()):
+            ports = set()
+            for fd in (proc / "fd").iterdir():
+                link = os.readlink(fd)
+                if link.startswith("socket:["):
+                    port = sockets.get(int(link[8:-1]))
+                    if port is not None:
+                        ports.add(port)
+            if ports and _is_participant(ports, domain):
                 found[int(proc.name)] = (proc / "cmdline").read_bytes()
         except OSError:
             continue
