@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 import yaml
 
-from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC
+from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, SCENARIO_TOPIC
 from sync_msgs.msg import NodeStatus
 from sync_tools.bag.reader import bag_info, decode, read_messages, scan_metadata
 from sync_tools.bench import ring_scenario
+from sync_tools.rundir import recorded_run_dir
+from sync_tools.runs import load_bag
 
 N = 6
 STEPS = 800
@@ -49,15 +51,15 @@ def test_six_agent_lockstep_run_records_every_published_message(ring6):
         steps = [decode(type_name, raw).step for _, type_name, _, raw
                  in read_messages(ring6, [f"/agent_{i}/sync_error"])]
         assert steps == list(range(STEPS))
-    # Latched, published once: the ring, whose only sample predates the recorder's match.
-    assert counts[RING_TOPIC] == 1
+    # Latched, published once: the ring and the scenario, whose only samples predate the recorder's match.
+    assert counts[RING_TOPIC] == 1 and counts[SCENARIO_TOPIC] == 1
     # Latched node statuses: DDS keeps only the newest for a late reader, so a STARTING sent
     # before the recorder matched may be missing; every node's final DONE is there.
     assert sorted(t for t in counts if t.endswith("/status")) == sorted(STATUS_TOPICS)
     for topic in STATUS_TOPICS:
         states = [decode(type_name, raw).state for _, type_name, _, raw in read_messages(ring6, [topic])]
         assert 1 <= len(states) <= 5 and states[-1] == NodeStatus.DONE, (topic, states)
-    assert sum(counts.values()) == (4 * N + 1) * STEPS + 1 + sum(counts[t] for t in STATUS_TOPICS)
+    assert sum(counts.values()) == (4 * N + 1) * STEPS + 2 + sum(counts[t] for t in STATUS_TOPICS)
 
 
 def _cross_topic_lateness(original, copy) -> np.ndarray:
@@ -134,3 +136,11 @@ def test_replay_re_recorded_gives_the_same_messages_in_the_same_order_with_the_s
     replayed = (copy[-1][2] - copy[0][2]) * 1e-9
     assert 0.9 * span < replayed < 1.5 * span + 0.5, (span, replayed)
     assert f"replay: {len(original)} messages on {len(topics)} topics" in out
+
+    # The re-recorded bag has no run directory beside it: it knows its scenario, and so its units,
+    # from the /scenario the planner latched into the first bag.
+    first_run, copy_run = load_bag(ring6), load_bag(again)
+    assert not recorded_run_dir(again).exists()
+    assert copy_run.scenario == first_run.scenario and copy_run.scenario["name"] == "ch3_tracking_sync"
+    assert copy_run.unit == first_run.unit == "rad"
+    assert np.array_equal(copy_run.run.e, first_run.run.e)

@@ -149,6 +149,9 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
         assert fields[2] == f"/agent_{i}/controller"
         assert [int(j) for j in fields[3].split(",")] == neighbours, line
         assert 0.0 <= float(fields[6]) < 1.0, line
+        # realtime: the sim's deadline accounting of the agent's commands
+        deadline = re.search(r"s\s+(\d+), (\d+) of (\d+); ([\d.]+)/([\d.]+)$", line)
+        assert deadline and int(deadline[3]) > 0 and int(deadline[2]) <= int(deadline[1]) <= int(deadline[3]), line
 
     # watch: one line per second with every agent's peak |eps|
     out = _ok(run("watch", "-n", "2")).splitlines()

@@ -41,6 +41,7 @@ from collections import OrderedDict
 import numpy as np
 import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 from rclpy.clock import Clock, ClockType
@@ -55,7 +56,7 @@ from sync_msgs.srv import Abandon
 
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
-from sync_control.ros.names import (CLOCK_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
+from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
                                     sync_error_topic)
 from sync_control.ros.qos import DATA, LATCHED
 
@@ -516,13 +517,28 @@ def cmd_abandon(g: Graph, args) -> int:
     return 0
 
 
+def _sim_deadlines(g: Graph) -> dict:
+    """The newest deadline accounting of the sim (realtime; on /diagnostics once a second), by
+    agent node name: {node: {key: value}}; filled as it arrives."""
+    found: dict[str, dict[str, str]] = {}
+
+    def on_diagnostics(msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name.startswith(f"{SIM_NODE}: commands of "):
+                found[status.hardware_id] = {kv.key: kv.value for kv in status.values}
+    g.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, on_diagnostics, DATA)
+    return found
+
+
 def cmd_ring(g: Graph, args) -> int:
     names = g.agents()
     agents = [int(AGENT_NODE.match(n)[1]) for n in names]
     seen = _follow_agents(g, agents)
+    realtime = any(i.node_name == "sim" for i in g.node.get_publishers_info_by_topic(DIAGNOSTICS_TOPIC))
+    deadlines = _sim_deadlines(g) if realtime else {}
     clocked = bool(g.node.get_publishers_info_by_topic(CLOCK_TOPIC))
     g.poll(lambda: len(seen["status"]) == len(agents) and len(seen["newest"]) == len(agents)
-           and (seen["clock_ns"] is not None or not clocked))
+           and (seen["clock_ns"] is not None or not clocked) and (not realtime or set(names) <= set(deadlines)))
     # The graph's time is at least the newest stamp any agent published: /clock may reach us later.
     stamps = [stamp_ns(m.header.stamp) for m in seen["newest"].values()]
     clock_ns = max([seen["clock_ns"], *stamps]) if seen["clock_ns"] is not None else None
@@ -532,7 +548,8 @@ def cmd_ring(g: Graph, args) -> int:
         header += ", abandoned: " + "; ".join(f"{a} from step {k} ({why})" for a, k, why in
                                              zip(ring.abandoned, ring.abandoned_from_step, ring.reasons))
     print(header + (f"; /clock {clock_ns * 1e-9:.3f} s" if clock_ns is not None else "; no /clock"))
-    print(f"{'agent':<6} {'node':<22} {'sync_error from':<16} {'state':<9} newest sync_error")
+    print(f"{'agent':<6} {'node':<22} {'sync_error from':<16} {'state':<9} {'newest sync_error':<26}"
+          + (" commands (sim): late, missed of steps; age p50/p99 ms" if realtime else ""))
     for i, name in zip(agents, names):
         subs = [t for t, _ in g.node.get_subscriber_names_and_types_by_node("controller", f"/agent_{i}")]
         sources = sorted(int(m[1]) for m in (re.match(r"^/agent_(\d+)/sync_error$", t) for t in subs) if m)
@@ -544,7 +561,12 @@ def cmd_ring(g: Graph, args) -> int:
         else:
             age = f", age {(clock_ns - stamp_ns(msg.header.stamp)) * 1e-9:.3f} s" if clock_ns is not None else ""
             newest = f"step {msg.step}{age}"
-        print(f"{i:<6} {name:<22} {', '.join(map(str, sources)) or '-':<16} {state:<9} {newest}")
+        line = f"{i:<6} {name:<22} {', '.join(map(str, sources)) or '-':<16} {state:<9} {newest:<26}"
+        if realtime:
+            d = deadlines.get(name)
+            line += (f" {d['late']}, {d['missed']} of {d['steps']}; {float(d['age_p50_ms']):.1f}/"
+                     f"{float(d['age_p99_ms']):.1f}" if d else f" none within {g.timeout:g} s")
+        print(line.rstrip())
     return 0
 
 
