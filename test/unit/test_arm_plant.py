@@ -271,9 +271,9 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
      r"agents\.0\.plant\.lengths: need one or more finite number\(s\) > 0"),
     ({"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.3], "masses": [1]}},
      r"agents\.0\.plant\.masses: need 2 finite number\(s\) > 0"),
-    (_arm_entry(speed=1), r"agents\.0\.plant\.speed: unknown field; allowed: urdf, model"),
+    (_arm_entry(speed=1), r"agents\.0\.plant\.speed: unknown field for kind arm; allowed: urdf, model"),
     (_arm_entry(gravity=[0, 9.8]), r"agents\.0\.plant\.gravity: need 3 finite numbers"),
-    (_arm_entry(gravity="on"), r"agents\.0\.plant\.gravity: need 3 finite numbers"),
+    (_arm_entry(gravity="on"), r"agents\.0\.plant\.gravity: expected finite numbers, got 'on'"),
     (_arm_entry(viscous=[0.1, -0.1]), r"agents\.0\.plant\.viscous: need one number or 2 numbers in \[0, inf\)"),
     (_arm_entry(coulomb=[0.1, 0.1, 0.1]), r"agents\.0\.plant\.coulomb: need one number or 2 numbers"),
     (_arm_entry(coulomb_velocity=0.0), r"agents\.0\.plant\.coulomb_velocity: need a finite number in \(0, inf\)"),
@@ -281,7 +281,7 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
     (_arm_entry(ee_frame="hand"), r"agents\.0\.plant\.ee_frame: 'hand' is not a frame of 'planar_2link'; frames: .*tool"),
     (_arm_entry(payload={"mass": -1}), r"agents\.0\.plant\.payload\.mass: need a finite number in \(0, inf\)"),
     (_arm_entry(payload={"frame": "tool"}), r"agents\.0\.plant\.payload\.mass: missing"),
-    (_arm_entry(payload={"mass": 1, "colour": "red"}), r"agents\.0\.plant\.payload: need a mapping with mass"),
+    (_arm_entry(payload={"mass": 1, "colour": "red"}), r"agents\.0\.plant\.payload\.colour: unknown field; allowed: mass, frame, offset, inertia"),
     (_arm_entry(payload={"mass": 1, "frame": "base_link"}), r"agents\.0\.plant\.payload\.frame: 'base_link' is fixed"),
     (_arm_entry(payload={"mass": 1, "offset": [0, 0]}), r"agents\.0\.plant\.payload\.offset: need 3 finite"),
     (_arm_entry(payload={"mass": 1, "inertia": [1, 1, 5, 0, 0, 0]}), r"agents\.0\.plant\.payload\.inertia: .* not the inertia of a real body"),
@@ -309,7 +309,10 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
     ({"agent": 2, "start": 0, "end": 1, "amplitude": [1, 2, 3]}, r"disturbances\.0\.amplitude: 3 values for agent 2's 2 DOF"),
     ({"agent": 2, "start": 0, "end": 1, "amplitude": 1, "force": [1, 0, 0]}, r"disturbances\.0: need agent, start, end and either"),
     ({"agent": 3, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: 3 outside 1\.\.2"),
-    ({"start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0: missing 'agent'"),
+    ({"start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: missing; a force pulse needs agent, start"),
+    ({"agent": 2, "start": 0, "end": 1, "amplitud": 1}, r"disturbances\.0\.amplitud: unknown field; allowed: agent"),
+    ({"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "efficency": 1},
+     r"disturbances\.0\.efficency: unknown field for a force pulse; allowed: agent, start, end, force, frame$"),
 ])
 def test_disturbance_builder_checks_pulses_against_the_plants(entry, message):
     plants = [resolve_plant({"kind": "axis", "plant": "pcb_drill_x"}), resolve_plant(_arm_entry())]

@@ -217,11 +217,11 @@ def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
     ({"mf": 11}, r"plan\.mf: 11 is not an exponent"),
     ({"tau_m": 0.0}, r"plan\.tau_m: 0\.0 is not a time constant in \(0, 1e3\] s"),
     ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 is not a number in \(0, 0\.5\]"),
-    ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard: need none or \{p_min"),
+    ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard\.x: unknown field; allowed: p_min"),
     ({"guard": "yes"}, r"plan\.guard: need none or"),
     ({"center": [0.0]}, r"plan\.center: need \[x, y\]"),
-    ({"tau": 1.0}, r"plan\.tau: not a field of a superellipse formation"),
-    ({"R0": 1.0}, r"plan\.R0: not a field of a superellipse formation"),
+    ({"tau": 1.0}, r"plan\.tau: unknown field for shape superellipse; allowed: kind, repeat, shape, center, guard, a, b"),
+    ({"R0": 1.0}, r"plan\.R0: unknown field for shape superellipse"),
 ])
 def test_bad_fields_are_refused_naming_the_field(change, message):
     with pytest.raises(ValueError, match=message):

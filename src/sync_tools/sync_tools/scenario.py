@@ -13,7 +13,8 @@ resolved into the `RunSpec`: the sim's `SimSpec`, the planner's `PlannerSpec` an
 from __future__ import annotations
 
 import copy
-import math
+import re
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,29 +25,148 @@ import yaml
 from sync_control.core.laws import LAWS, build_law
 from sync_control.core.guarantees import CheckSpec
 from sync_control.core.monitor import MonitorSpec
-from sync_control.core.params import ring_uniform_mismatch
+from sync_control.core.params import Fields, check_fields, field_path, is_number, one_of, ring_uniform_mismatch
 from sync_control.core.plan import build_plan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
 from sync_control.core.supervision import SupervisionSpec
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_plant
+from sync_sim.plants.base import ENTRY_FIELDS
 
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
 INTEGRATORS = ("rk4", "semi_implicit_euler")
-TOP_LEVEL = {"name", "description", "mode", "dt", "duration", "topology", "agents", "law", "plan",
-             "disturbances", "sim", "faults", "lockstep_timeout", "allow_unproven", "check", "monitor",
-             "supervision"}
-LAW_FIELDS = {"name", "gains", "model", "normalize_alpha"}
-CHECK_FIELDS = {"points", "horizon", "neighbour_delay_steps", "command_delay_steps", "max_delay_steps"}
-MONITOR_FIELDS = {"window_steps", "max_limit_reversals", "error_bound", "delay_fraction"}
-SUPERVISION_FIELDS = {"error_bound", "error_time_s", "silence_s", "lookahead_steps", "min_live"}
 UNKNOWN_UNIT = "state units"
+
+# The fields of each section read here; the other sections' are declared by the code that reads
+# them (plans, plants, laws, disturbances). `sync_tools.schema.describe` prints them all.
+TOP_LEVEL: Fields = {
+    "name": "the run's name (a non-empty string; it names the run directory)",
+    "description": "what the run shows (text)",
+    "mode": "lockstep (default: every step waits for every agent's data) or realtime (wall-clock steps)",
+    "dt": "the control period (s, [1e-5, 1])",
+    "duration": "the run's length (s, [dt, 3600])",
+    "topology": "the ring of agents (a mapping, below)",
+    "agents": "one entry per agent (>= 2), in ring order (a mapping each, below)",
+    "law": "the synchronization law every agent runs (a mapping, below)",
+    "plan": "the desired motion (a mapping, per kind below)",
+    "disturbances": "a list of effort pulses, force pulses and actuator faults (below)",
+    "sim": "how the plants are integrated (a mapping, below)",
+    "faults": "how an agent treats a late neighbour, and when the sim holds the plants (a mapping, below)",
+    "lockstep_timeout": "how long a lockstep node waits for a step's data before it fails (s, [0.1, 600]), default 10",
+    "allow_unproven": "false (default), true, or a list of what may stand unproven: theorem names "
+                      "('Theorem 3.2'), 'sampled loop', 'in-process run'",
+    "check": "the start check's settings (a mapping, below)",
+    "monitor": "the run-time watch's thresholds (a mapping, below)",
+    "supervision": "the planner's abandonment policy (a mapping, below; none by default)",
+}
+TOPOLOGY_FIELDS: Fields = {"closed": "true (default): a closed ring; false: an open chain"}
+AGENT_FIELDS: Fields = {
+    **ENTRY_FIELDS,
+    "gains": "this agent's gains, over law.gains (the law's gains, below)",
+    "model": "this agent's law.model fields, over law.model",
+}
+LAW_FIELDS: Fields = {
+    "name": "the law (a registered law, below)",
+    "gains": "the law's gains for every agent (per law, below); unset ones take their default",
+    "model": "the plant model of a law that has one (per law, below)",
+    "normalize_alpha": "true: alpha_i = alpha / c_i, each agent's own error gain 1 + alpha (laws with alpha, "
+                       "constant c); default false",
+}
+SIM_FIELDS: Fields = {
+    "integrator": "rk4 (default) or semi_implicit_euler",
+    "substeps": "integrator steps per control period (an integer in [1, 100]), default 4",
+}
+FAULTS_FIELDS: Fields = {
+    "stale_after_steps": "realtime: a neighbour's signal older than this is stale (steps, an integer in [1, 1e6]), "
+                         "default 10",
+    "policy": "a stale neighbour is held (hold, default) or taken as virtual, w = 0 (virtual)",
+    "hold_after_s": "realtime: the sim holds the plants and fails the run when an agent's newest command is this "
+                    "old, or more than half the steps ran beyond the checked delay this long (s, [0.05, 3600]), "
+                    "default 2",
+}
+CHECK_FIELDS: Fields = {
+    "points": "operating points of the sampled-loop check (an integer in [1, 500]), default 24",
+    "horizon": "the in-process run's length (s, [10 dt, 3600]), default the plan's",
+    "neighbour_delay_steps": "delay of neighbour data the run must tolerate (steps, [0, 50]; realtime only), "
+                             "default 1 in realtime",
+    "command_delay_steps": "delay of commands the run must tolerate (steps, [0, 50]; realtime only), default 0",
+    "max_delay_steps": "how far the delay scans go (steps, [the delays, 50]), default 4",
+}
+MONITOR_FIELDS: Fields = {
+    "window_steps": "the watch's window (steps, an integer in [10, 1e6]), default 200",
+    "max_limit_reversals": "reversals between the drive limits within a window that mean divergence "
+                           "([0, window_steps]), default 20",
+    "error_bound": "an error beyond this means divergence (task units, [0, 1e12]), default 1e12",
+    "delay_fraction": "realtime: the share of a window's steps with neighbour data older than the checked "
+                      "delay that makes the run DEGRADED ([0, 1]), default 0.05",
+}
+SUPERVISION_FIELDS: Fields = {
+    "error_bound": "abandon an agent whose |e| stays above this (task units, [1e-12, 1e6])",
+    "error_time_s": "how long |e| must stay above error_bound (s, [0, 600]), default 0.1",
+    "silence_s": "realtime: abandon an agent silent for longer than this (s, [0.01, 600])",
+    "lookahead_steps": "how many steps ahead the planner publishes the desired motion ([1, 1000]), default 4",
+    "min_live": "the last agents never abandoned ([1, n]), default 2",
+}
+MAX_VALUES = 100_000
+"""More values than any scenario has (a few thousand): YAML aliases can repeat a list endlessly."""
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot run; the message names the file and the field."""
+
+
+class ScenarioLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2's floats: YAML 1.1 reads an exponent without a dot or
+    without a sign (1e9, 1E-3, -2e5, 1.5e3) as a string, which no number field takes."""
+
+
+ScenarioLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"))
+
+
+def parse_yaml(text: str, where: str):
+    """The value of YAML `text` (ScenarioLoader), or a one-line ScenarioError: `where`, then the line
+    and column of the problem, then what PyYAML found."""
+    try:
+        return yaml.load(text, Loader=ScenarioLoader)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        what = ": ".join(x for x in (err.context, err.problem) if x)
+        raise ScenarioError(f"{where}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {' '.join(what.split())}") \
+            from None
+    except yaml.reader.ReaderError as err:  # a character YAML does not allow; it has a position, no mark
+        line = text.count("\n", 0, err.position) + 1
+        column = err.position - text.rfind("\n", 0, err.position)
+        raise ScenarioError(f"{where}:{line}:{column}: not valid YAML: {err.reason} (#x{err.character:04x})") from None
+    # ValueError: PyYAML's constructors (an integer of > 4300 digits, a date like 2024-13-01);
+    # RecursionError: nesting deeper than its recursive parser goes.
+    except (yaml.YAMLError, ValueError, RecursionError) as err:
+        raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(err).split()) or type(err).__name__}") from None
+
+
+def _check_values(raw) -> None:
+    """Refuse what no field takes before any field is read: integers beyond a double (every number
+    is read as one), a YAML alias inside itself, and more than MAX_VALUES values."""
+    count = 0
+
+    def walk(value, path: str, inside: frozenset) -> None:
+        nonlocal count
+        count += 1
+        if count > MAX_VALUES:
+            raise ScenarioError(f"{path or 'the scenario'}: more than {MAX_VALUES} values (a YAML alias repeated?)")
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > sys.float_info.max:
+            raise ScenarioError(f"{path}: an integer beyond the range of a double")
+        if isinstance(value, (dict, list, tuple)):  # tuples: YAML's !!pairs
+            if id(value) in inside:
+                raise ScenarioError(f"{path}: a YAML alias that contains itself")
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            for key, item in items:
+                walk(item, field_path(path, key), inside | {id(value)})
+
+    walk(raw, "", frozenset())
 
 
 def _number(raw: dict, key: str, low: float, high: float, default=None, path: str = "") -> float:
@@ -54,11 +174,18 @@ def _number(raw: dict, key: str, low: float, high: float, default=None, path: st
     where = f"{path}{key}"
     if value is None:
         raise ScenarioError(f"{where}: missing (a number in [{low}, {high}])")
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if not is_number(value):
         raise ScenarioError(f"{where}: expected a finite number, got {value!r}")
     if not low <= value <= high:
         raise ScenarioError(f"{where}: {value} outside the allowed range [{low}, {high}]")
     return float(value)
+
+
+def _integer(raw: dict, key: str, low: float, high: float, default=None, path: str = "") -> int:
+    value = _number(raw, key, low, high, default, path)
+    if not value.is_integer():
+        raise ScenarioError(f"{path}{key}: {raw[key]!r} is not an integer")
+    return int(value)
 
 
 def _choice(raw: dict, key: str, choices, default, path: str = "") -> str:
@@ -69,10 +196,19 @@ def _choice(raw: dict, key: str, choices, default, path: str = "") -> str:
 
 
 def _mapping(raw: dict, key: str, path: str = "") -> dict:
-    value = raw.get(key) or {}
+    """raw[key], a mapping whose fields its reader checks ({} when absent or empty)."""
+    value = raw.get(key)
+    if value is None:
+        return {}
     if not isinstance(value, dict):
         raise ScenarioError(f"{path}{key}: expected a mapping, got {value!r}")
     return value
+
+
+def _section(raw: dict, key: str, fields: Fields, path: str = "", owner: str = "") -> dict:
+    """raw[key], a mapping of `fields` only ({} when absent or empty)."""
+    value = raw.get(key)
+    return {} if value is None else check_fields(value, fields, f"{path}{key}", owner)
 
 
 def apply_override(raw: dict, assignment: str) -> None:
@@ -80,31 +216,30 @@ def apply_override(raw: dict, assignment: str) -> None:
     key, sep, text = assignment.partition("=")
     if not sep or not key:
         raise ScenarioError(f"--set {assignment!r}: expected dotted.key=value")
-    try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise ScenarioError(f"--set {assignment!r}: value is not valid YAML ({err})") from None
+    if not key.isprintable():  # a newline would break the one-line messages that quote the key
+        raise ScenarioError(f"--set {key!r}: the key has a character that is not printable")
     parts = key.split(".")
+    if not all(parts):
+        raise ScenarioError(f"--set {key}: an empty name between dots")
+    value = parse_yaml(text, f"--set {key} value {text!r}")
     node = raw
-    for depth, part in enumerate(parts[:-1]):
+    for depth, part in enumerate(parts):
         where = ".".join(parts[:depth + 1])
+        last = depth == len(parts) - 1
         if isinstance(node, list):
-            if not part.isdigit() or int(part) >= len(node):
+            # ASCII digits only: "²".isdigit() is true, but it is no index.
+            if not (part.isascii() and part.isdigit()) or int(part) >= len(node):
                 raise ScenarioError(f"--set {key}: {where} is not an index of a list of {len(node)}")
-            node = node[int(part)]
+            part = int(part)
         elif isinstance(node, dict):
-            node = node.setdefault(part, {})
+            if not last:
+                node.setdefault(part, {})
         else:
-            raise ScenarioError(f"--set {key}: {where} is not a mapping or list")
-    last = parts[-1]
-    if isinstance(node, list):
-        if not last.isdigit() or int(last) >= len(node):
-            raise ScenarioError(f"--set {key}: {last} is not an index of a list of {len(node)}")
-        node[int(last)] = value
-    elif isinstance(node, dict):
-        node[last] = value
-    else:
-        raise ScenarioError(f"--set {key}: parent is not a mapping or list")
+            raise ScenarioError(f"--set {key}: {'.'.join(parts[:depth]) or 'the scenario'} is not a mapping or list")
+        if last:
+            node[part] = value
+        else:
+            node = node[part]
 
 
 @dataclass(frozen=True)
@@ -185,10 +320,20 @@ def _float_gains(gains: dict) -> dict:
             for k, v in gains.items()}
 
 
-def _agent_gains(raw: dict, i: int) -> dict:
-    """law.gains, overridden by agents[i].gains (0-based i)."""
-    gains = dict(_mapping(raw["law"], "gains", "law."))
-    gains.update(_mapping(raw["agents"][i], "gains", f"agents.{i}."))
+def _agent_gains(raw: dict, law, i: int, n_dof: int) -> dict:
+    """law.gains, overridden by agents[i].gains (0-based i), each checked against the law's gain
+    (`ParameterSpec.check`, for agent i's n_dof) where it is given."""
+    specs = {spec.name: spec for spec in law.parameters}
+    fields = {spec.name: spec.doc() for spec in law.parameters}
+    gains = {}
+    for path, section in (("law.", raw["law"]), (f"agents.{i}.", raw["agents"][i])):
+        given = _section(section, "gains", fields, path, f"law {law.name}")
+        for name, value in given.items():
+            try:
+                specs[name].check(value, n_dof)
+            except ValueError as err:  # its message starts with the gain's name
+                raise ScenarioError(f"{path}gains.{err}") from None
+        gains.update(given)
     return gains
 
 
@@ -202,14 +347,6 @@ def _agent_model(raw: dict, i: int) -> dict:
 def _unit(law, plant: Plant, model_config: dict | None, robot) -> str:
     """The agent's task unit: the law's task coordinates' (Cartesian: m) or else the plant's state unit."""
     return law.task_unit(model_config, robot, plant.n_dof) or plant.model.unit
-
-
-def _section(raw: dict, key: str, fields: set) -> dict:
-    section = _mapping(raw, key)
-    unknown = sorted(set(section) - fields)
-    if unknown:
-        raise ScenarioError(f"{key}.{unknown[0]}: unknown field; allowed: {', '.join(sorted(fields))}")
-    return section
 
 
 ALLOWABLE = ("Theorem", "sampled loop", "in-process run")
@@ -234,22 +371,21 @@ def _check_settings(raw: dict, mode: str, dt: float) -> CheckSettings:
     if horizon is not None:
         horizon = _number(check, "horizon", 10 * dt, 3600.0, path="check.")
     realtime = mode == "realtime"
-    delays = [int(_number(check, key, 0, 50, default if realtime else 0, "check."))
+    delays = [_integer(check, key, 0, 50, default if realtime else 0, "check.")
               for key, default in (("neighbour_delay_steps", 1), ("command_delay_steps", 0))]
     for key, d in zip(("neighbour_delay_steps", "command_delay_steps"), delays):
         if d and not realtime:
             raise ScenarioError(f"check.{key}: lockstep runs have no delay; only mode realtime takes one")
-    return CheckSettings(points=int(_number(check, "points", 1, 500, 24, "check.")), horizon=horizon,
+    return CheckSettings(points=_integer(check, "points", 1, 500, 24, "check."), horizon=horizon,
                          neighbour_delay_steps=delays[0], command_delay_steps=delays[1],
-                         max_delay_steps=int(_number(check, "max_delay_steps", max(delays), 50, max(4, *delays),
-                                                     "check.")))
+                         max_delay_steps=_integer(check, "max_delay_steps", max(delays), 50, max(4, *delays), "check."))
 
 
 def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
     monitor = _section(raw, "monitor", MONITOR_FIELDS)
-    window = int(_number(monitor, "window_steps", 10, 1e6, 200, "monitor."))
+    window = _integer(monitor, "window_steps", 10, 1e6, 200, "monitor.")
     return MonitorSpec(window_steps=window,
-                       max_limit_reversals=int(_number(monitor, "max_limit_reversals", 0, window, 20, "monitor.")),
+                       max_limit_reversals=_integer(monitor, "max_limit_reversals", 0, window, 20, "monitor."),
                        error_bound=_number(monitor, "error_bound", 0.0, 1e12, 1e12, "monitor."),
                        delay_fraction=_number(monitor, "delay_fraction", 0.0, 1.0, 0.05, "monitor."),
                        effort_limit=plant.model.effort_limit)
@@ -275,92 +411,110 @@ def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpe
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
     spec = SupervisionSpec(error_bound=bound, error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1,
                                                                    "supervision."),
-                           silence_s=silence, min_live=int(_number(section, "min_live", 1, n, min(2, n), "supervision.")),
+                           silence_s=silence, min_live=_integer(section, "min_live", 1, n, min(2, n), "supervision."),
                            error_dof=coupled_dof(p.spec.kind for p in plants))
-    return spec, int(_number(section, "lookahead_steps", 1, 1000, 4, "supervision.")), True
+    return spec, _integer(section, "lookahead_steps", 1, 1000, 4, "supervision."), True
 
 
 def validate(raw: dict) -> RunSpec:
     """Check every field and resolve; returns the RunSpec or raises ScenarioError naming the first bad field."""
+    try:
+        return _resolve(raw)
+    except ValueError as err:  # the readers' (plans, plants, laws), whose messages name the field
+        raise ScenarioError(str(err)) from None
+
+
+def _resolve(raw: dict) -> RunSpec:
     if not isinstance(raw, dict):
         raise ScenarioError("the scenario must be a YAML mapping")
-    unknown = sorted(set(raw) - TOP_LEVEL)
-    if unknown:
-        raise ScenarioError(f"{unknown[0]}: unknown field; allowed: {', '.join(sorted(TOP_LEVEL))}")
+    _check_values(raw)
+    check_fields(raw, TOP_LEVEL, "")
     name = raw.get("name")
     if not isinstance(name, str) or not name:
         raise ScenarioError("name: missing (a non-empty string)")
+    description = raw.get("description", "")
+    if not isinstance(description, str):
+        raise ScenarioError(f"description: expected text, got {description!r}")
     mode = _choice(raw, "mode", MODES, "lockstep")
     dt = _number(raw, "dt", 1e-5, 1.0)
     duration = _number(raw, "duration", dt, 3600.0)
     dt_ns, steps = round(dt * 1e9), round(duration / dt)
-    topology_raw = _mapping(raw, "topology")
-    if not isinstance(topology_raw.get("closed", True), bool):
+    closed = _section(raw, "topology", TOPOLOGY_FIELDS).get("closed", True)
+    if not isinstance(closed, bool):
         raise ScenarioError("topology.closed: expected true (closed ring) or false (open chain)")
     agents = raw.get("agents")
     if not isinstance(agents, list) or len(agents) < 2:
         raise ScenarioError("agents: need a list of at least 2 agents")
-    topology = Topology.ring(len(agents), topology_raw.get("closed", True))
-    law_raw = raw.get("law")
-    if not isinstance(law_raw, dict) or not isinstance(law_raw.get("gains", {}), dict):
-        raise ScenarioError("law: need a mapping with name and gains")
-    _section(raw, "law", LAW_FIELDS)
+    for i, agent in enumerate(agents):
+        check_fields(agent, AGENT_FIELDS, f"agents.{i}")
+    topology = Topology.ring(len(agents), closed)
+    law_raw = _section(raw, "law", LAW_FIELDS)
+    law = one_of(LAWS, law_raw.get("name"), "law.name")
     normalize = law_raw.get("normalize_alpha", False)
     if not isinstance(normalize, bool):
         raise ScenarioError(f"law.normalize_alpha: expected true or false, got {normalize!r}")
-    faults = _mapping(raw, "faults")
-    stale = int(_number(faults, "stale_after_steps", 1, 1e6, 10, "faults."))
+    faults = _section(raw, "faults", FAULTS_FIELDS)
+    stale = _integer(faults, "stale_after_steps", 1, 1e6, 10, "faults.")
     policy = _choice(faults, "policy", FAULT_POLICIES, "hold", "faults.")
+    hold_after = _number(faults, "hold_after_s", 0.05, 3600.0, 2.0, "faults.")
     timeout = _number(raw, "lockstep_timeout", 0.1, 600.0, 10.0)
-    sim = _mapping(raw, "sim")
+    sim = _section(raw, "sim", SIM_FIELDS)
     integrator = _choice(sim, "integrator", INTEGRATORS, "rk4", "sim.")
-    substeps = int(_number(sim, "substeps", 1, 100, 4, "sim."))
+    substeps = _integer(sim, "substeps", 1, 100, 4, "sim.")
     allow_unproven = _allow_unproven(raw.get("allow_unproven", False))
     check_settings = _check_settings(raw, mode, dt)
-    try:
-        plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
-        start = [q for p in plants for q in p.spec.q0]
-        plan = build_plan(raw.get("plan"), start)
-        law = LAWS.get(law_raw.get("name"))
-        if law is None:
-            raise ValueError(f"law.name: {law_raw.get('name')!r} is not one of {', '.join(sorted(LAWS))}")
-        agent_specs, uniform = [], {}
-        for i, plant in enumerate(plants, start=1):
-            robot = robot_model(plant.robot_description) if plant.robot_description else None
-            gains = _float_gains(_agent_gains(raw, i - 1))
-            if normalize:
-                gains["alpha"] = _normalized_alpha(raw, law, gains, plan, i, steps, dt)
-            config = _agent_model(raw, i - 1) or None
-            if config is not None and not law.uses_model:
-                raise ValueError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
-            model = None
-            if law.uses_model:
-                config = law.resolve_model(config or {}, plant.model, robot, plant.q0, plan.desired(i, 0.0).x)
-                model = law.build_model(config, robot, plant.n_dof)
-            built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
-            complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
-            uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
-            agent_specs.append(AgentSpec(
-                index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
-                gains=complete, model=config, n_dof=plant.n_dof, effort_names=plant.effort_names(i),
-                robot_description=plant.robot_description, unit=_unit(law, plant, config, robot), dt_ns=dt_ns,
-                mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout,
-                monitor=_monitor(raw, plant)))
-        disturbances = resolve_disturbances(raw.get("disturbances") or [], plants)
-        supervision, lookahead, supervised = _supervision(raw, topology.n, plants)
-    except ValueError as err:
-        raise ScenarioError(str(err)) from None
+    plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
+    start = [q for p in plants for q in p.spec.q0]
+    plan = build_plan(raw.get("plan"), start)
+    _check_plan_size(plan, plants)
+    agent_specs, uniform = [], {}
+    for i, plant in enumerate(plants, start=1):
+        robot = robot_model(plant.robot_description) if plant.robot_description else None
+        gains = _float_gains(_agent_gains(raw, law, i - 1, plant.n_dof))
+        if normalize:
+            gains["alpha"] = _normalized_alpha(raw, law, gains, plan, i, steps, dt)
+        config = _agent_model(raw, i - 1) or None
+        if config is not None and not law.uses_model:
+            raise ScenarioError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
+        model = None
+        if law.uses_model:
+            config = law.resolve_model(config or {}, plant.model, robot, plant.q0, plan.desired(i, 0.0).x)
+            model = law.build_model(config, robot, plant.n_dof)
+        built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
+        complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
+        uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
+        agent_specs.append(AgentSpec(
+            index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
+            gains=complete, model=config, n_dof=plant.n_dof, effort_names=plant.effort_names(i),
+            robot_description=plant.robot_description, unit=_unit(law, plant, config, robot), dt_ns=dt_ns,
+            mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout,
+            monitor=_monitor(raw, plant)))
+    disturbances = raw.get("disturbances")
+    disturbances = resolve_disturbances([] if disturbances is None else disturbances, plants)
+    supervision, lookahead, supervised = _supervision(raw, topology.n, plants)
     _check_ring_uniform(law, uniform)
     return RunSpec(
-        name=name, description=str(raw.get("description") or ""), mode=mode, dt_ns=dt_ns, steps=steps,
+        name=name, description=description, mode=mode, dt_ns=dt_ns, steps=steps,
         lockstep_timeout=timeout,
         sim=SimSpec(plants=tuple(p.spec for p in plants), disturbances=disturbances, integrator=integrator,
-                    substeps=substeps, dt_ns=dt_ns, steps=steps, mode=mode, lockstep_timeout=timeout),
+                    substeps=substeps, dt_ns=dt_ns, steps=steps, mode=mode, lockstep_timeout=timeout,
+                    hold_after_s=hold_after),
         planner=PlannerSpec(n=topology.n, topology=topology.kind, virtual=topology.virtual, dt_ns=dt_ns, steps=steps,
                             plan=raw["plan"], start=start, law=law.name,
                             ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs),
                             lookahead_steps=lookahead, supervision=supervision, supervised=supervised),
         agents=tuple(agent_specs), scenario=raw, allow_unproven=allow_unproven, check_settings=check_settings)
+
+
+def _check_plan_size(plan, plants: list[Plant]) -> None:
+    """Refuse a plan for another number of agents, or with task coordinates an agent does not have
+    (every law's task has one coordinate per DOF)."""
+    if plan.n != len(plants):
+        raise ScenarioError(f"plan: describes {plan.n} agents; the scenario has {len(plants)}")
+    for i, plant in enumerate(plants, start=1):
+        size = plan.desired(i, 0.0).x.size
+        if size != plant.n_dof:
+            raise ScenarioError(f"plan: gives agent {i} {size} task coordinates; its plant has {plant.n_dof} DOF")
 
 
 def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt: float) -> list[float]:
@@ -396,11 +550,14 @@ def load(path: str | Path, overrides: list[str] = ()) -> RunSpec:
     """Read, override and resolve a scenario file; errors are prefixed with the file name."""
     path = Path(path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such scenario file") from None
-    except yaml.YAMLError as err:
-        raise ScenarioError(f"{path}: not valid YAML ({err})") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{path}: cannot read it as UTF-8 text ({err})") from None
+    raw = parse_yaml(text, str(path))
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{path}: the scenario must be a YAML mapping")
     raw = copy.deepcopy(raw)
     try:
         for assignment in overrides:

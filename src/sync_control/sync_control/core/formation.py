@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .params import Fields, check_fields, one_of
 from .registry import registrar
 from .signals import Desired
 
@@ -178,7 +179,14 @@ class Superellipse:
     """
 
     kind = "superellipse"
-    fields = ("a", "b", "m0", "mf", "tau_m", "phi_deg")
+    fields: Fields = {
+        "a": "half-axis along x (m, (0, 1e4])",
+        "b": "half-axis along y (m, (0, 1e4])",
+        "m0": "exponent m at t = 0 ([0.01, 10]; 1: the ellipse)",
+        "mf": "final exponent ([0.01, 10]; < 1: towards a rectangle, 1/8 in the book)",
+        "tau_m": "time constant of m(t) (s, (0, 1e3])",
+        "phi_deg": "each robot's fixed angle phi_i (deg, one per robot)",
+    }
     start_angles = final_angles = "phi_deg"
     entry_names = ("sgnpow(cos phi, m)", "sgnpow(sin phi, m)")
 
@@ -242,7 +250,12 @@ class Circumcircle:
     """
 
     kind = "circumcircle"
-    fields = ("R0", "Rf", "phi0_deg", "phif_deg")
+    fields: Fields = {
+        "R0": "radius at t = 0 (m, (0, 1e4])",
+        "Rf": "final radius (m, (0, 1e4])",
+        "phi0_deg": "each robot's angle at t = 0 (deg, one per robot)",
+        "phif_deg": "each robot's final angle (deg, one per robot)",
+    }
     start_angles, final_angles = "phi0_deg", "phif_deg"
     entry_names = ("cos phi", "sin phi")
 
@@ -295,7 +308,14 @@ class EllipseArcs:
     """
 
     kind = "ellipse_arcs"
-    fields = ("a0", "af", "b0", "bf", "alpha0_deg", "alphaf_deg")
+    fields: Fields = {
+        "a0": "half-axis along x at t = 0 (m, (0, 1e4])",
+        "af": "final half-axis along x (m, (0, 1e4])",
+        "b0": "half-axis along y at t = 0 (m, (0, 1e4])",
+        "bf": "final half-axis along y (m, (0, 1e4])",
+        "alpha0_deg": "each robot's polar angle at t = 0 (deg, one per robot)",
+        "alphaf_deg": "each robot's final polar angle (deg, one per robot)",
+    }
     start_angles, final_angles = "alpha0_deg", "alphaf_deg"
     entry_names = ("cos phi", "sin phi")
 
@@ -366,21 +386,30 @@ class FormationPlan:
     """
 
     kind = "formation"
+    fields: Fields = {
+        "shape": "the shape schedule (a registered shape, below; each adds its own fields)",
+        "center": "[x, y] added to every robot's target (m), default [0, 0]",
+        "guard": "none (default: a robot within 1e-3 of a shape axis is refused) or a mapping {p_min}",
+    }
+    guard_fields: Fields = {
+        "p_min": "c inverts sign(u) max(|u|, p_min) for each entry u of A_i ((0, 0.5])",
+    }
+
+    @classmethod
+    def parts(cls) -> dict[str, Fields]:
+        """The format's sections of the guard mapping and of the fields each shape adds."""
+        return {"guard": cls.guard_fields, **{f"with shape {kind}": shape.fields for kind, shape in SHAPES.items()}}
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> "FormationPlan":
+        from .plan import PLAN_FIELDS  # plan.py registers this class, so imports this module first
+
         if len(start) == 0 or len(start) % 3:
             raise ValueError(f"plan: a formation needs robots with 3 state DOF [x, y, theta] each, "
                              f"got {len(start)} start values")
         n = len(start) // 3
-        shape = SHAPES.get(config.get("shape"))
-        if shape is None:
-            raise ValueError(f"plan.shape: {config.get('shape')!r} is not one of {', '.join(map(repr, SHAPES))}")
-        known = {"kind", "shape", "center", "guard", "repeat", *shape.fields}
-        unknown = sorted(str(k) for k in config if k not in known)
-        if unknown:
-            raise ValueError(f"plan.{unknown[0]}: not a field of a {shape.kind} formation "
-                             f"(fields: {', '.join(shape.fields)}, center, guard)")
+        shape = one_of(SHAPES, config.get("shape"), "plan.shape")
+        check_fields(config, {**PLAN_FIELDS, **cls.fields, **shape.fields}, "plan", f"shape {shape.kind}")
         center = config.get("center", [0.0, 0.0])
         if not isinstance(center, list) or len(center) != 2 or any(
                 isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) for v in center):
@@ -388,8 +417,8 @@ class FormationPlan:
         guard = config.get("guard", "none")
         if guard is None or guard == "none":
             p_min = None
-        elif isinstance(guard, dict) and set(guard) == {"p_min"}:
-            p_min = _number(guard, "p_min", *_P_MIN, path="plan.guard")
+        elif isinstance(guard, dict):
+            p_min = _number(check_fields(guard, cls.guard_fields, "plan.guard"), "p_min", *_P_MIN, path="plan.guard")
         else:
             raise ValueError(f"plan.guard: need none or {{p_min: <number in (0, 0.5]>}}, got {guard!r}")
         return cls(shape.from_config(config, n), p_min, (float(center[0]), float(center[1])))

@@ -2,21 +2,35 @@
 
 The planner node owns the task geometry and publishes one `Desired` per agent per step; agents stay
 generic. A plan maps (agent index, t) to a `Desired`. `PLANS` maps a scenario's `plan.kind` to its
-class, each built from the plan section and the agents' start positions.
+class, each built from the plan section and the agents' start positions; each declares the fields
+it reads (`fields`, added to `PLAN_FIELDS`) and any nested mapping's (`parts`).
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from .coupling import line_coupling
 from .formation import FormationPlan
+from .params import Fields, check_fields, is_number, number_array, one_of
 from .registry import registrar
 from .signals import Desired
 from .trajectories import CubicMove, ExponentialApproach, RestToRest, Setpoint, TrapezoidalMove, Waypoints
 
 PLANS: dict[str, type] = {}
+
+LIMIT = 1e9
+"""The largest magnitude of a plan's numbers, and 1 / LIMIT the smallest of those that may not be 0:
+beyond, the trajectories' squares and inverses overflow a double."""
+MIN_SEGMENT_S = 1e-6
+MAX_TIME_S = 1e6
+
+PLAN_FIELDS: Fields = {
+    "kind": "which plan (a registered kind, below; each adds its own fields)",
+    "repeat": "false (default), or a period P (s, (0, 3600]): the motion forward over P/2, then backwards",
+}
+"""The fields every plan has; `build_plan` reads them."""
 
 
 # Class decorator: make a plan buildable by its `kind` (scenario `plan.kind`).
@@ -27,12 +41,41 @@ register_plan(FormationPlan)
 def build_plan(config: dict, start: Sequence[float]):
     """The plan of a scenario's `plan` section (with its `repeat`); `start` are the agents' initial
     positions. Raises ValueError naming the offending field."""
-    if not isinstance(config, dict):
-        raise ValueError("plan: need a mapping with kind")
-    plan = PLANS.get(config.get("kind"))
-    if plan is None:
-        raise ValueError(f"plan.kind: {config.get('kind')!r} is not one of {', '.join(map(repr, PLANS))}")
+    if not isinstance(config, Mapping):
+        raise ValueError(f"plan: need a mapping with kind ({', '.join(PLANS)}), got {config!r}")
+    plan = one_of(PLANS, config.get("kind"), "plan.kind")
     return repeat_plan(plan.from_config(config, start), config)
+
+
+def plan_fields(plan) -> Fields:
+    """Every field of a plan of class `plan`: the common ones and its own."""
+    return {**PLAN_FIELDS, **plan.fields}
+
+
+def _profile_parts(profiles: dict[str, Fields]) -> dict[str, Fields]:
+    """A plan's `parts` (the format's sections of its nested mappings): each profile kind's fields."""
+    return {f"profile with kind {kind}": fields for kind, fields in profiles.items()}
+
+
+def _profile(config: Mapping, profiles: dict[str, Fields]) -> tuple[str, dict[str, float]]:
+    """The kind of `plan.profile` and its other fields, each a number in [1 / LIMIT, LIMIT]."""
+    profile = config.get("profile")
+    if not isinstance(profile, Mapping):
+        raise ValueError(f"plan.profile: need a mapping with kind ({', '.join(profiles)}) and its fields, "
+                         f"got {profile!r}")
+    kind = profile.get("kind")
+    fields = one_of(profiles, kind, "plan.profile.kind")
+    check_fields(profile, fields, "plan.profile", f"profile {kind}")
+    values = {}
+    for name in fields:
+        if name == "kind":
+            continue
+        value = profile.get(name)
+        if not is_number(value) or not 1 / LIMIT <= value <= LIMIT:
+            raise ValueError(f"plan.profile.{name}: {'missing' if value is None else repr(value)}; "
+                             f"profile {kind} needs a number in [{1 / LIMIT:g}, {LIMIT:g}]")
+        values[name] = float(value)
+    return kind, values
 
 
 @register_plan
@@ -45,26 +88,43 @@ class LinePlan:
     """
 
     kind = "line"
+    fields: Fields = {
+        "displacement": f"one displacement D_i per agent (state units, |D_i| in [{1 / LIMIT:g}, {LIMIT:g}]; "
+                        "c_i = max|D| / D_i)",
+        "profile": "the path profile s(t) from 0 to max|D|: a mapping with kind setpoint or rest_to_rest",
+    }
+    profiles: dict[str, Fields] = {
+        "setpoint": {"kind": "setpoint: x^d steps to the target at t = 0 (the book's Exp 1)"},
+        "rest_to_rest": {"kind": "rest_to_rest: the jerk-limited S-curve (the book's Exp 2)",
+                         "v_max": f"velocity limit (state units/s, [{1 / LIMIT:g}, {LIMIT:g}])",
+                         "a_max": f"acceleration limit (state units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
+                         "j_max": f"jerk limit (state units/s^3, [{1 / LIMIT:g}, {LIMIT:g}])"},
+    }
+
+    parts = classmethod(lambda cls: _profile_parts(cls.profiles))
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> "LinePlan":
+        check_fields(config, plan_fields(cls), "plan", "kind line")
         if "displacement" not in config:
             raise ValueError("plan.displacement: missing (one displacement per agent, state units)")
-        displacement = config["displacement"]
-        if not isinstance(displacement, list) or len(displacement) != len(start):
+        displacement = number_array(config["displacement"], "plan.displacement")
+        if displacement.shape != (len(start),):
             raise ValueError(f"plan.displacement: need a list of {len(start)} numbers (one per agent), "
-                             f"got {displacement!r}")
-        profile = config.get("profile")
-        if not isinstance(profile, dict):
-            raise ValueError("plan.profile: missing; e.g. {kind: setpoint} or {kind: rest_to_rest, v_max, a_max, j_max}")
+                             f"got {config['displacement']!r}")
+        if not np.all((1 / LIMIT <= np.abs(displacement)) & (np.abs(displacement) <= LIMIT)):
+            raise ValueError(f"plan.displacement: {displacement.tolist()}: each |D_i| must be in "
+                             f"[{1 / LIMIT:g}, {LIMIT:g}]; an axis that does not move has no c_i "
+                             "(the line must not be perpendicular to an axis)")
+        kind, limits = _profile(config, cls.profiles)
         try:
-            return cls(start, displacement, profile)
-        except (KeyError, TypeError) as err:
-            raise ValueError(f"plan.profile: {err} (rest_to_rest needs v_max, a_max, j_max)") from None
+            return cls(start, displacement, kind, limits)
         except ValueError as err:
             raise ValueError(f"plan: {err}") from None
 
-    def __init__(self, start: Sequence[float], displacement: Sequence[float], profile: dict):
+    def __init__(self, start: Sequence[float], displacement: Sequence[float], profile: str,
+                 limits: Mapping[str, float]):
+        """`profile` is a key of `profiles`, `limits` its numbers (v_max, a_max, j_max)."""
         self.start = np.asarray(start, dtype=float)
         self.displacement = np.asarray(displacement, dtype=float)
         if self.start.shape != self.displacement.shape:
@@ -72,14 +132,10 @@ class LinePlan:
         self.coupling = line_coupling(self.displacement)
         reference = float(np.max(np.abs(self.displacement)))
         self.scale = self.displacement / reference
-        kind = profile.get("kind")
-        if kind == "setpoint":
+        if profile == "setpoint":
             self.profile = Setpoint(0.0, reference)
-        elif kind == "rest_to_rest":
-            self.profile = RestToRest(0.0, reference, float(profile["v_max"]), float(profile["a_max"]),
-                                      float(profile["j_max"]))
         else:
-            raise ValueError(f"plan.profile.kind: {kind!r} is not one of 'setpoint', 'rest_to_rest'")
+            self.profile = RestToRest(0.0, reference, limits["v_max"], limits["a_max"], limits["j_max"])
         self._zero = np.zeros(1)
 
     @property
@@ -100,21 +156,31 @@ class LinePlan:
                        c_dot=self._zero, c_ddot=self._zero)
 
 
-_PROFILES = {
-    "trapezoidal": ("accel",),
-    "cubic": (),
-    "exponential": ("time_constant",),
-}
-
-
 def _agent_points(raw, path: str) -> list[np.ndarray]:
     """One agent's knots: each a number (1 DOF) or a list of numbers (one per DOF)."""
     if not isinstance(raw, list) or len(raw) < 2:
         raise ValueError(f"{path}: need a list of >= 2 knots, got {raw!r}")
-    points = [np.atleast_1d(np.asarray(p, dtype=float)) for p in raw]
-    if any(p.ndim != 1 or p.shape != points[0].shape or not np.all(np.isfinite(p)) for p in points):
+    points = [np.atleast_1d(number_array(p, f"{path}.{k}")) for k, p in enumerate(raw)]
+    if any(p.ndim != 1 or p.shape != points[0].shape for p in points):
         raise ValueError(f"{path}: every knot needs the same number of finite values, got {raw!r}")
+    if any(np.any(np.abs(p) > LIMIT) for p in points):
+        raise ValueError(f"{path}: a knot beyond +-{LIMIT:g}, got {raw!r}")
     return points
+
+
+def _knot_times(times, points: list) -> list:
+    """plan.times: one list of knot times (s) shared by every agent, or one list per agent."""
+    per_agent = times if isinstance(times, list) and times and all(isinstance(t, list) for t in times) \
+        else [times] * len(points)
+    if len(per_agent) != len(points) or any(not isinstance(t, list) or len(p) != len(t)
+                                            for p, t in zip(points, per_agent)):
+        raise ValueError(f"plan.times: need one time (s) per knot, shared or one list per agent, got {times!r}")
+    out = [number_array(t, "plan.times").tolist() for t in per_agent]
+    for t in out:
+        if t[0] != 0.0 or t[-1] > MAX_TIME_S or any(b - a < MIN_SEGMENT_S for a, b in zip(t, t[1:])):
+            raise ValueError(f"plan.times: {t} must start at 0 and increase by at least {MIN_SEGMENT_S:g} s "
+                             f"up to at most {MAX_TIME_S:g} s")
+    return out
 
 
 @register_plan
@@ -128,9 +194,25 @@ class WaypointPlan:
     """
 
     kind = "waypoints"
+    fields: Fields = {
+        "points": f"per agent, its knots (>= 2; each a number or one per task DOF, task units, |x| <= {LIMIT:g})",
+        "times": f"knot times (s, from 0, increasing by >= {MIN_SEGMENT_S:g}, up to {MAX_TIME_S:g}): one list "
+                 "shared by all agents or one per agent (not for profile exponential)",
+        "profile": "the motion between knots: a mapping with kind trapezoidal, cubic or exponential",
+        "coupling": f"c_i per agent (a number or one per DOF, |c| in [{1 / LIMIT:g}, {LIMIT:g}]), default 1",
+    }
+    profiles: dict[str, Fields] = {
+        "trapezoidal": {"kind": "trapezoidal: constant acceleration, cruise, deceleration per segment",
+                        "accel": f"the acceleration of every segment (task units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])"},
+        "cubic": {"kind": "cubic: a cubic polynomial per segment, at rest at every knot"},
+        "exponential": {"kind": "exponential: x^d approaches the second knot with time constant tau; no times",
+                        "time_constant": f"tau (s, [{1 / LIMIT:g}, {LIMIT:g}])"},
+    }
+    parts = classmethod(lambda cls: _profile_parts(cls.profiles))
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> "WaypointPlan":
+        check_fields(config, plan_fields(cls), "plan", "kind waypoints")
         try:
             return cls(config)
         except (TypeError, ValueError) as err:
@@ -138,13 +220,7 @@ class WaypointPlan:
             raise ValueError(message if message.startswith("plan.") else f"plan: {message}") from None
 
     def __init__(self, config: dict):
-        profile = config.get("profile")
-        kind = profile.get("kind") if isinstance(profile, dict) else None
-        if kind not in _PROFILES:
-            raise ValueError(f"plan.profile.kind: {kind!r} is not one of {', '.join(_PROFILES)}")
-        missing = [k for k in _PROFILES[kind] if k not in profile]
-        if missing:
-            raise ValueError(f"plan.profile.{missing[0]}: missing (a number > 0)")
+        kind, numbers = _profile(config, self.profiles)
         raw_points = config.get("points")
         if not isinstance(raw_points, list) or len(raw_points) < 2:
             raise ValueError("plan.points: need one list of knots per agent (>= 2 agents)")
@@ -152,17 +228,13 @@ class WaypointPlan:
         if kind == "exponential":
             if any(len(p) != 2 for p in points):
                 raise ValueError("plan.points: the exponential profile takes exactly 2 knots (start, goal) per agent")
-            tau = profile["time_constant"]
-            self.trajectories = [ExponentialApproach(p[0], p[1], tau) for p in points]
+            if "times" in config:
+                raise ValueError("plan.times: the exponential profile has none (it never arrives)")
+            self.trajectories = [ExponentialApproach(p[0], p[1], numbers["time_constant"]) for p in points]
         else:
-            times = config.get("times")
-            per_agent = times if isinstance(times, list) and times and all(isinstance(t, list) for t in times) \
-                else [times] * len(points)
-            if len(per_agent) != len(points) or any(not isinstance(t, list) or len(p) != len(t)
-                                                    for p, t in zip(points, per_agent)):
-                raise ValueError(f"plan.times: need one time (s) per knot, shared or one list per agent, got {times!r}")
+            per_agent = _knot_times(config.get("times"), points)
             if kind == "trapezoidal":
-                def move(a, b, duration, accel=profile["accel"]):
+                def move(a, b, duration, accel=numbers["accel"]):
                     return TrapezoidalMove(a, b, duration, accel)
             else:
                 move = CubicMove
@@ -172,10 +244,11 @@ class WaypointPlan:
             raise ValueError(f"plan.coupling: need one c_i per agent ({len(points)}), got {coupling!r}")
         self.coupling = []
         for i, (c, p) in enumerate(zip(coupling, points)):
-            c = np.broadcast_to(np.asarray(c, dtype=float), p[0].shape).copy()
-            if not np.all(np.isfinite(c)) or np.any(c == 0.0):
-                raise ValueError(f"plan.coupling.{i}: c_i must be finite and non-zero (it is inverted), got {coupling[i]!r}")
-            self.coupling.append(c)
+            c = number_array(c, f"plan.coupling.{i}")
+            if c.shape not in ((), p[0].shape) or not np.all((1 / LIMIT <= np.abs(c)) & (np.abs(c) <= LIMIT)):
+                raise ValueError(f"plan.coupling.{i}: c_i must be one or {p[0].size} numbers with |c| in "
+                                 f"[{1 / LIMIT:g}, {LIMIT:g}] (it is inverted), got {coupling[i]!r}")
+            self.coupling.append(np.broadcast_to(c, p[0].shape).copy())
         self._zeros = [np.zeros_like(p[0]) for p in points]
 
     @property

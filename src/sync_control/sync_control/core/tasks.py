@@ -12,7 +12,7 @@ into joint torques J^T f. The Jacobian is square: the task has as many component
 has joints, as the book's J^-1 assumes.
 
 `TASKS` maps a scenario's `law.model.task` to its map; each map builds itself from the model
-config (`from_config`) and names the fields it takes and the unit of x.
+config (`from_config`) and declares the fields it adds to `law.model` (`fields`) and the unit of x.
 """
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ from typing import ClassVar
 import numpy as np
 import pinocchio as pin
 
+from .params import Fields
 from .registry import registrar
 
 
@@ -64,7 +65,7 @@ class JointSpace:
     """x = q: the task is the joint vector (the two-arm CRS A460 experiment, Sec 5.4)."""
 
     name: ClassVar[str] = "joint"
-    fields: ClassVar[tuple[str, ...]] = ()
+    fields: ClassVar[Fields] = {}
     unit: ClassVar[str | None] = None  # the plant's own state unit
 
     def __init__(self, n_dof: int):
@@ -95,7 +96,12 @@ class CartesianSpace:
     """
 
     name: ClassVar[str] = "cartesian"
-    fields: ClassVar[tuple[str, ...]] = ("frame", "axes", "base", "singular_tolerance")
+    fields: ClassVar[Fields] = {
+        "frame": "the URDF frame whose position is the task (required)",
+        "axes": "which world components (0, 1, 2 = x, y, z) are the task, one per joint; default 0..n-1",
+        "base": "[x, y, z] of the robot's base in the world (m), or auto: the frame starts on the plan; default 0",
+        "singular_tolerance": "refuse J with |det J| / prod |columns| below this ([0, 1), default 1e-3)",
+    }
     unit: ClassVar[str | None] = "m"
 
     def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0),

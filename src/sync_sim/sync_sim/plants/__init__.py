@@ -9,12 +9,12 @@ step through `PlantSet.step`, so they compute identical numbers.
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from sync_control.core.params import Fields, check_fields
 from sync_control.core.specs import freeze
 
 from . import arm, axis, mobile  # noqa: F401  (plant kind registration)
@@ -28,7 +28,8 @@ from .mobile import MOBILE_PRESETS, DiffDriveRobot, MobileRobot, PointMassRobot,
 INTEGRATORS = {"rk4": step_rk4, "semi_implicit_euler": step_semi_implicit_euler}
 TANGENTS = {"rk4": step_rk4_tangent, "semi_implicit_euler": step_semi_implicit_euler_tangent}
 
-__all__ = ["AXIS_PRESETS", "ActuatorFault", "AxisParameters", "DiffDriveRobot", "EffortPulse", "ForcePulse",
+__all__ = ["AXIS_PRESETS", "ActuatorFault", "AxisParameters", "DISTURBANCE_FIELDS", "DISTURBANCE_NAMES",
+           "DiffDriveRobot", "EffortPulse", "ForcePulse",
            "INTEGRATORS", "MOBILE_PRESETS", "Manipulator", "MobileRobot", "MotionAxis", "PLANT_KINDS", "Payload",
            "Plant", "PlantSet", "PlantSpec", "PointMassRobot", "SimSpec", "TANGENTS", "build_disturbances",
            "build_plant", "ch3_pcb_drill_axes", "ch4_cnc_table_axes", "planar_arm_urdf", "point_mass_config",
@@ -37,6 +38,24 @@ __all__ = ["AXIS_PRESETS", "ActuatorFault", "AxisParameters", "DiffDriveRobot", 
 Disturbance = EffortPulse | ForcePulse | ActuatorFault
 _DISTURBANCE_CLASSES = {"effort": EffortPulse, "force": ForcePulse, "fault": ActuatorFault}
 _DISTURBANCE_KINDS = {cls: kind for kind, cls in _DISTURBANCE_CLASSES.items()}
+_WINDOW: Fields = {
+    "agent": "the agent it acts on (1..n, ring order)",
+    "start": "when it starts (s)",
+    "end": "when it ends (s, > start)",
+}
+DISTURBANCE_FIELDS: dict[str, Fields] = {
+    "effort": {**_WINDOW, "amplitude": "effort added to the command before the drive's limit (the agent's "
+                                       "effort units; one value or one per actuator)"},
+    "force": {**_WINDOW, "force": "[fx, fy, fz] on the frame's origin (N, world axes; arms only)",
+              "frame": "the frame pushed, default the arm's ee_frame"},
+    "fault": {"agent": _WINDOW["agent"], "start": _WINDOW["start"],
+              "efficiency": "the share of the commanded effort the drives deliver ([0, 1])",
+              "end": "when it ends (s, > start), default inf (never)"},
+}
+"""A disturbance's fields, per kind; an entry is of the kind whose last required field it has."""
+_REQUIRED = {"effort": ("agent", "start", "end", "amplitude"), "force": ("agent", "start", "end", "force"),
+             "fault": ("agent", "start", "efficiency")}
+DISTURBANCE_NAMES = {"effort": "an effort pulse", "force": "a force pulse", "fault": "an actuator fault"}
 _NEED = ("need agent, start, end and either amplitude (effort) or force (arm), "
          "or agent, start, efficiency and optional end (actuator fault)")
 
@@ -47,7 +66,7 @@ def resolve_disturbances(raw: list, plants: list[Plant]) -> tuple[dict, ...]:
     Each entry is an effort pulse {agent (1..n), start, end (s), amplitude (effort units, one value
     or one per actuator)}, on an arm a force pulse {agent, start, end, force: [fx, fy, fz] (N,
     world-aligned), frame (default: the arm's ee_frame)}, or on any plant an actuator fault {agent,
-    start, efficiency in [0, 1], end (s, default inf)}.
+    start, efficiency in [0, 1], end (s, default inf)} (`DISTURBANCE_FIELDS`).
     """
     if not isinstance(raw, list):
         raise ValueError("disturbances: expected a list of {agent, start, end, amplitude or force} "
@@ -56,23 +75,7 @@ def resolve_disturbances(raw: list, plants: list[Plant]) -> tuple[dict, ...]:
     out = []
     for j, d in enumerate(raw):
         where = f"disturbances.{j}"
-        kinds = [k for k in ("amplitude", "force", "efficiency") if isinstance(d, dict) and k in d]
-        if len(kinds) != 1:
-            raise ValueError(f"{where}: {_NEED}")
-        if kinds == ["efficiency"]:
-            disturbance = _fault(d, where)
-        else:
-            try:
-                if "force" in d:
-                    disturbance = ForcePulse(agent=d["agent"], start_s=d["start"], end_s=d["end"], force=d["force"],
-                                             frame=d.get("frame"))
-                else:
-                    disturbance = EffortPulse(agent=d["agent"], start_s=d["start"], end_s=d["end"],
-                                              amplitude=d["amplitude"])
-            except KeyError as err:
-                raise ValueError(f"{where}: missing {err}; need agent, start, end, amplitude or force") from None
-            except ValueError as err:
-                raise ValueError(f"{where}: {err}") from None
+        disturbance = _disturbance(d, where)
         if disturbance.agent > n:
             raise ValueError(f"{where}.agent: {disturbance.agent} outside 1..{n}")
         model = plants[disturbance.agent - 1].model
@@ -91,20 +94,26 @@ def resolve_disturbances(raw: list, plants: list[Plant]) -> tuple[dict, ...]:
     return tuple(out)
 
 
-def _fault(entry: dict, where: str) -> ActuatorFault:
-    """The actuator fault of a scenario entry; ValueError naming where.<field>."""
-    allowed = ("agent", "start", "end", "efficiency")
-    unknown = sorted(set(entry) - set(allowed))
-    if unknown:
-        raise ValueError(f"{where}.{unknown[0]}: unknown field for an actuator fault; allowed: {', '.join(allowed)}")
-    for field in ("agent", "start"):
-        if field not in entry:
-            raise ValueError(f"{where}.{field}: missing; an actuator fault needs agent, start, efficiency")
+def _disturbance(entry, where: str) -> Disturbance:
+    """The disturbance of one scenario entry; ValueError naming where.<field>."""
+    kinds = [kind for kind, need in _REQUIRED.items() if isinstance(entry, dict) and need[-1] in entry]
+    if len(kinds) != 1:
+        if isinstance(entry, dict) and not kinds:
+            # A misspelt amplitude makes no kind: name it rather than what is missing.
+            check_fields(entry, {k: doc for fields in DISTURBANCE_FIELDS.values() for k, doc in fields.items()}, where)
+        raise ValueError(f"{where}: {_NEED}")
+    kind = kinds[0]
+    check_fields(entry, DISTURBANCE_FIELDS[kind], where, DISTURBANCE_NAMES[kind])
+    missing = [name for name in _REQUIRED[kind] if name not in entry]
+    if missing:
+        raise ValueError(f"{where}.{missing[0]}: missing; {DISTURBANCE_NAMES[kind]} needs {', '.join(_REQUIRED[kind])}")
+    # The classes' fields are the scenario's, with the times' unit in their names.
+    args = {{"start": "start_s", "end": "end_s"}.get(name, name): value for name, value in entry.items()}
     try:
-        return ActuatorFault(agent=entry["agent"], start_s=entry["start"], efficiency=entry["efficiency"],
-                             end_s=entry.get("end", math.inf))
+        return _DISTURBANCE_CLASSES[kind](**args)
     except ValueError as err:
-        raise ValueError(f"{where}.{err}") from None
+        # ActuatorFault names the scenario's fields itself; the pulses name theirs by class.
+        raise ValueError(f"{where}.{err}" if kind == "fault" else f"{where}: {err}") from None
 
 
 def build_disturbances(resolved) -> list[Disturbance]:
@@ -136,7 +145,7 @@ class SimSpec:
     # Realtime safe reaction (scenario faults.hold_after_s): the sim holds every plant where it is
     # and fails the run once an agent's newest command is this old, or the watch above has found
     # too many commands too old for this long, rather than integrate a stale loop on.
-    hold_after_s: float = 1.0
+    hold_after_s: float = 2.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "plants", tuple(self.plants))

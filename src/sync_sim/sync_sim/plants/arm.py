@@ -25,14 +25,20 @@ learn.
 from __future__ import annotations
 
 import math
+import os
+import sys
+import tempfile
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 
+from sync_control.core.params import Fields, check_fields, number_array
 from sync_control.core.regressors import fit_theta
 from sync_control.core.urdf import robot_model
 
@@ -62,11 +68,55 @@ def read_urdf(name_or_path: str) -> str:
     if shipped.is_file():
         return shipped.read_text()
     path = Path(name_or_path)
+    # A regular file only: reading a device or a pipe (/dev/zero, /dev/stdin) might never end.
+    problem = "no such regular file"
+    if path.is_file():
+        try:
+            return path.read_text()
+        except (OSError, UnicodeDecodeError) as err:
+            problem = err.__class__.__name__
+    raise ValueError(f"urdf: {name_or_path!r} is neither a shipped URDF ({', '.join(shipped_urdfs())}) "
+                     f"nor a readable file ({problem})")
+
+
+@contextmanager
+def _stderr_to(file):
+    """The process's fd 2, where C++ libraries write, redirected to `file` inside the block."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    os.dup2(file.fileno(), 2)
     try:
-        return path.read_text()
-    except (OSError, UnicodeDecodeError) as err:
-        raise ValueError(f"urdf: {name_or_path!r} is neither a shipped URDF ({', '.join(shipped_urdfs())}) "
-                         f"nor a readable file ({err.__class__.__name__})") from None
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def check_urdf(xml: str) -> None:
+    """ValueError with the reason on one line unless Pinocchio builds a model of the URDF `xml`.
+
+    urdfdom prints why it refuses a URDF on the C-level stderr, which would break a one-line
+    error: the XML is checked first (well-formed, a <robot> root), then parsed with fd 2 captured,
+    the parser's first message becoming the reason. Only for reading a scenario (one thread): a
+    node's other threads could write to fd 2 meanwhile. The model parsed here is cached for the
+    plant (`robot_model`).
+    """
+    try:
+        root = ElementTree.fromstring(xml)
+    except ElementTree.ParseError as err:
+        raise ValueError(f"not well-formed XML ({err})") from None
+    if root.tag != "robot":
+        raise ValueError(f"the root element is <{root.tag}>; a URDF's is <robot>")
+    with tempfile.TemporaryFile() as captured:
+        try:
+            with _stderr_to(captured):
+                robot_model(xml)
+        except ValueError:
+            captured.seek(0)
+            printed = captured.read().decode(errors="replace").splitlines()
+            reasons = [line.split("Error:", 1)[1].strip() for line in printed if "Error:" in line]
+            raise ValueError(f"not a valid URDF ({reasons[0] if reasons else 'Pinocchio builds no model of it'})") \
+                from None
 
 
 def _positive_list(values, name: str, n: int | None = None) -> list[float]:
@@ -141,11 +191,8 @@ def planar_arm_urdf(lengths: Sequence[float], masses: Sequence[float], name: str
 
 
 def _finite_vector(value, name: str, n: int) -> np.ndarray:
-    try:
-        a = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([np.nan])
-    if isinstance(value, (bool, str)) or a.shape != (n,) or not np.all(np.isfinite(a)):
+    a = number_array(value, name)
+    if a.shape != (n,):
         raise ValueError(f"{name}: need {n} finite numbers, got {value!r}")
     return a
 
@@ -155,14 +202,9 @@ def _per_joint(value, name: str, n: int, default: float, positive: bool, inf_ok:
     allowed = f"{'(' if positive else '['}0, inf{']' if inf_ok else ')'}"
     if value is None:
         return np.full(n, default)
-    scalar = isinstance(value, (int, float)) and not isinstance(value, bool)
-    try:
-        a = np.full(n, float(value)) if scalar else np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([np.nan])
-    bad = (isinstance(value, (bool, str)) or a.shape != (n,) or np.any(np.isnan(a))
-           or (not inf_ok and not np.all(np.isfinite(a))) or np.any(a < 0) or (positive and np.any(a == 0)))
-    if bad:
+    a = number_array(value, name, inf_ok)
+    a = np.full(n, float(a)) if a.ndim == 0 else a
+    if a.shape != (n,) or np.any(a < 0) or (positive and np.any(a == 0)):
         raise ValueError(f"{name}: need one number or {n} numbers in {allowed}, got {value!r}")
     return a
 
@@ -375,8 +417,27 @@ class Manipulator:
                 + pin.computePotentialEnergy(self.model, self.data, q))
 
 
-ARM_OPTIONS = ("gravity", "viscous", "coulomb", "coulomb_velocity", "torque_limit", "payload", "ee_frame")
-ARM_FIELDS = ("urdf", "model", "lengths", "masses") + ARM_OPTIONS
+ARM_SOURCE: Fields = {
+    "urdf": "a shipped URDF's name (planar_2link, crs_a460_3dof) or a .urdf file's path; or model",
+    "model": "planar_arm: an arm of uniform rods in the x-y plane, from lengths and masses; or urdf",
+    "lengths": "with model planar_arm: each link's length (m, > 0)",
+    "masses": "with model planar_arm: each link's mass (kg, > 0)",
+}
+ARM_OPTIONS: Fields = {
+    "gravity": "true (default: 9.80665 m/s^2 along -z), false, or [gx, gy, gz] (m/s^2)",
+    "viscous": "viscous friction F_v (N m s/rad, >= 0; one value or one per joint), default 0",
+    "coulomb": "Coulomb friction F_c (N m, >= 0; one value or one per joint), default 0",
+    "coulomb_velocity": "smoothing width v_s of tanh(q'/v_s) (rad/s, > 0), default 0.05",
+    "torque_limit": "drive torque limit (N m, (0, inf]; one value or one per joint), default inf",
+    "payload": "a rigid body the arm carries (not in the URDF the controller gets): a mapping {mass, ...}",
+    "ee_frame": "the frame force disturbances push by default (default tool)",
+}
+PAYLOAD_FIELDS: Fields = {
+    "mass": "mass (kg, > 0; required)",
+    "frame": "the frame it is fixed to (on a moving link), default tool",
+    "offset": "its centre of mass in that frame, [x, y, z] (m), default 0",
+    "inertia": "(ixx, iyy, izz, ixy, ixz, iyz) about its centre, in the frame's axes (kg m^2), default 0",
+}
 
 
 def _arm_urdf(plant: dict, path: str) -> str:
@@ -402,22 +463,27 @@ class ArmKind:
     """`kind: arm`: `plant` is {urdf: NAME or PATH} or {model: planar_arm, lengths, masses}, + ARM_OPTIONS."""
 
     name = "arm"
+    fields: Fields = {**ARM_SOURCE, **ARM_OPTIONS}
+
+    @staticmethod
+    def parts() -> dict[str, Fields]:
+        """The format's section of the payload mapping."""
+        return {"payload": PAYLOAD_FIELDS}
 
     @staticmethod
     def resolve(plant, path: str) -> Manipulator:
         if not isinstance(plant, dict):
             raise ValueError(f"{path}plant: an arm needs a mapping with urdf (or model: planar_arm) and options")
-        unknown = sorted(set(plant) - set(ARM_FIELDS))
-        if unknown:
-            raise ValueError(f"{path}plant.{unknown[0]}: unknown field; allowed: {', '.join(ARM_FIELDS)}")
+        check_fields(plant, ArmKind.fields, f"{path}plant", "kind arm")
         xml = _arm_urdf(plant, path)
+        try:
+            check_urdf(xml)
+        except ValueError as err:
+            raise ValueError(f"{path}plant.{'urdf' if 'urdf' in plant else 'model'}: {err}") from None
         options = {k: plant[k] for k in ARM_OPTIONS if k in plant}
         if "payload" in options:
-            payload = options["payload"]
-            if not isinstance(payload, dict) or not set(payload) <= {"mass", "frame", "offset", "inertia"}:
-                raise ValueError(f"{path}plant.payload: need a mapping with mass and optional frame, offset, "
-                                 f"inertia, got {payload!r}")
-            if "mass" not in payload:
+            check_fields(options["payload"], PAYLOAD_FIELDS, f"{path}plant.payload")
+            if "mass" not in options["payload"]:
                 raise ValueError(f"{path}plant.payload.mass: missing (kg, > 0)")
         try:
             return ArmKind.build({**options, "urdf": xml})

@@ -16,11 +16,13 @@ from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import MISSING, asdict, dataclass, fields
 from numbers import Real
 from typing import ClassVar
 
 import numpy as np
+
+from sync_control.core.params import Fields, check_fields
 
 from .base import register_plant_kind
 
@@ -350,6 +352,21 @@ class AxisKind:
     """`kind: axis`: `plant` is a preset name (AXIS_PRESETS) or a mapping of AxisParameters fields."""
 
     name = "axis"
+    presets = AXIS_PRESETS
+    # AxisParameters' fields (a test holds them equal); those without a default are required.
+    fields: Fields = {
+        "rotor_inertia_kgm2": "motor rotor inertia (kg m^2, > 0)",
+        "load_mass_kg": "carriage and everything it carries, moved by the screw (kg, >= 0)",
+        "screw_lead_m": "carriage travel per motor revolution (m, > 0)",
+        "screw_inertia_kgm2": "ball-screw inertia (kg m^2, >= 0)",
+        "torque_constant_Nm_per_A": "motor torque constant K_t (N m/A, > 0; 1 makes the effort a torque)",
+        "viscous_Nms_per_rad": "viscous friction at the motor shaft (N m s/rad, >= 0)",
+        "coulomb_Nm": "Coulomb friction at the motor shaft (N m, >= 0)",
+        "coulomb_velocity_rad_s": "smoothing width v_s of tanh(x'/v_s) (rad/s, > 0)",
+        "gravity_load_kg": "mass lifted by a vertical axis (kg, [0, load_mass_kg]), default 0",
+        "current_limit_A": "drive peak current (A, (0, inf]), default inf",
+        "position_unit": "the state: motor_rad (default, motor angle) or carriage_m (carriage position)",
+    }
 
     @staticmethod
     def resolve(plant, path: str) -> MotionAxis:
@@ -359,6 +376,10 @@ class AxisKind:
             return MotionAxis(AXIS_PRESETS[plant])
         if not isinstance(plant, dict):
             raise ValueError(f"{path}plant: a preset name ({', '.join(AXIS_PRESETS)}) or a mapping of AxisParameters")
+        check_fields(plant, AxisKind.fields, f"{path}plant", "kind axis")
+        missing = [f.name for f in fields(AxisParameters) if f.default is MISSING and f.name not in plant]
+        if missing:
+            raise ValueError(f"{path}plant.{missing[0]}: missing ({AxisKind.fields[missing[0]]})")
         try:
             return AxisKind.build(plant)
         except (TypeError, ValueError) as err:

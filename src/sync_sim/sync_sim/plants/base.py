@@ -2,6 +2,9 @@
 
 `PLANT_KINDS` maps a scenario's `agents[].kind` to its kind; a module that defines a kind
 registers it with `register_plant_kind`. A kind has
+- `fields`: the fields of its `plant` mapping (`sync_control.core.params.Fields`), optionally
+  `presets` (names `plant` may be instead) and `parts()` (the fields of nested or model-dependent
+  mappings, for the format),
 - `resolve(plant, path)`: the model of the entry's `plant` field, validated (ValueError naming
   the field by `path`), and
 - `build(config)`: the model from the canonical config that `model.config()` gives back, which
@@ -22,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sync_control.core.params import Fields, check_fields, number_array, one_of
 from sync_control.core.registry import registrar
 from sync_control.core.specs import freeze, thaw
 
@@ -46,6 +50,18 @@ PLANT_KINDS: dict[str, type] = {}
 
 # Class decorator: make a plant kind resolvable by its `name` (scenario `agents[].kind`).
 register_plant_kind = registrar(PLANT_KINDS)
+
+ENTRY_FIELDS: Fields = {
+    "kind": "the plant kind (a registered kind, below)",
+    "plant": "the plant: a preset name or a mapping of the kind's fields",
+    "initial": "the initial state, a mapping {q, v}",
+}
+"""The fields of a scenario's agent entry that `resolve_plant` reads."""
+
+INITIAL_FIELDS: Fields = {
+    "q": "initial position, one number per DOF (state units), default 0",
+    "v": "initial velocity, one number per DOF (state units/s), default 0",
+}
 
 
 @dataclass
@@ -86,27 +102,21 @@ class Plant:
 
 def _vector(raw: dict, key: str, n_dof: int, path: str) -> tuple[float, ...]:
     value = raw.get(key, [0.0] * n_dof)
-    value = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
-    try:
-        a = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([np.nan])
-    if a.shape != (n_dof,) or not np.all(np.isfinite(a)):
+    a = np.atleast_1d(number_array(value, f"{path}{key}"))
+    if a.shape != (n_dof,):
         raise ValueError(f"{path}{key}: need {n_dof} finite number(s), got {value!r}")
     return tuple(a.tolist())
 
 
 def resolve_plant(raw: dict, path: str = "") -> Plant:
-    """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`."""
+    """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`.
+    The entry's other fields (`ENTRY_FIELDS` are this one's) are the caller's to check."""
     if not isinstance(raw, dict):
         raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
-    kind = PLANT_KINDS.get(raw.get("kind"))
-    if kind is None:
-        raise ValueError(f"{path}kind: {raw.get('kind')!r} is not one of {', '.join(map(repr, PLANT_KINDS))}")
+    kind = one_of(PLANT_KINDS, raw.get("kind"), f"{path}kind")
     model = kind.resolve(raw.get("plant"), path)
-    initial = raw.get("initial") or {}
-    if not isinstance(initial, dict):
-        raise ValueError(f"{path}initial: expected a mapping {{q: ..., v: ...}}")
+    initial = raw.get("initial")
+    initial = {} if initial is None else check_fields(initial, INITIAL_FIELDS, f"{path}initial")
     q0 = _vector(initial, "q", model.n_dof, f"{path}initial.")
     v0 = _vector(initial, "v", model.n_dof, f"{path}initial.")
     check_initial = getattr(model, "check_initial", None)

@@ -25,16 +25,19 @@ from types import MappingProxyType
 
 import numpy as np
 
+from sync_control.core.params import Fields, check_fields, number_array, one_of
+
 from .base import register_plant_kind
 
 MASS_LIMIT_KG = 1e4  # a sanity bound against unit slips (grams for kilograms), not a physical one
+SMALLEST = 1e-9  # of a mass, inertia or length: so that its inverse (diag(1/M, 1/M, 1/I)) is finite
 LATERAL_TOLERANCE_M_S = 1e-9
 
 _UNITS = {"mass_kg": "kg", "yaw_inertia_kgm2": "kg m^2", "wheel_radius_m": "m", "half_track_m": "m"}
 
 
 def _positive(config, field: str, upper: float = math.inf) -> float:
-    """config[field] as a float in (0, upper]; ValueError naming the field and its unit."""
+    """config[field] as a float in [SMALLEST, upper]; ValueError naming the field and its unit."""
     unit = _UNITS[field]
     if field not in config:
         raise ValueError(f"{field}: missing (a number > 0, {unit})")
@@ -43,6 +46,8 @@ def _positive(config, field: str, upper: float = math.inf) -> float:
         raise ValueError(f"{field}: {value!r} must be a finite number > 0 ({unit})")
     if value <= 0:
         raise ValueError(f"{field}: {value!r} must be > 0 ({unit})")
+    if value < SMALLEST:
+        raise ValueError(f"{field}: {value!r} must be >= {SMALLEST:g} ({unit})")
     if value > upper:
         raise ValueError(f"{field}: {value!r} must be <= {upper:g} ({unit})")
     return float(value)
@@ -50,12 +55,9 @@ def _positive(config, field: str, upper: float = math.inf) -> float:
 
 def _effort_limit(value, n: int, units: str) -> np.ndarray:
     """One limit for every actuator or one per actuator, each in (0, inf]."""
-    scalar = isinstance(value, Real) and not isinstance(value, bool)
-    try:
-        a = np.full(n, float(value)) if scalar else np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([np.nan])
-    if isinstance(value, (bool, str)) or a.shape != (n,) or np.any(np.isnan(a)) or np.any(a <= 0):
+    a = number_array(value, "effort_limit", inf_ok=True)
+    a = np.full(n, float(a)) if a.ndim == 0 else a
+    if a.shape != (n,) or np.any(a <= 0):
         raise ValueError(f"effort_limit: {value!r} must be one number or {n} numbers in (0, inf] ({units})")
     return a
 
@@ -67,7 +69,12 @@ class MobileRobot:
     unit = "m"
     robot_description = None
     MODEL = ""  # the scenario's `model` value
-    FIELDS = ("model", "mass_kg", "yaw_inertia_kgm2", "effort_limit")
+    FIELDS: Fields = {
+        "model": "point_mass (the book's (8.1)) or diff_drive (two wheels, no sideways slip)",
+        "mass_kg": f"mass M (kg, [{SMALLEST:g}, {MASS_LIMIT_KG:g}])",
+        "yaw_inertia_kgm2": f"yaw inertia I about the centre (kg m^2, >= {SMALLEST:g})",
+        "effort_limit": "drive limit per actuator (its effort units, (0, inf]; one value or one each), default inf",
+    }
     EFFORT_UNITS = ""
 
     def __init__(self, config):
@@ -152,7 +159,9 @@ class DiffDriveRobot(MobileRobot):
 
     MODEL = "diff_drive"
     n_effort = 2
-    FIELDS = MobileRobot.FIELDS + ("wheel_radius_m", "half_track_m")
+    FIELDS: Fields = {**MobileRobot.FIELDS,
+                      "wheel_radius_m": f"wheel radius r (m, >= {SMALLEST:g})",
+                      "half_track_m": f"half the wheel separation R (m, >= {SMALLEST:g})"}
     EFFORT_UNITS = "N m per wheel"
 
     def __init__(self, config):
@@ -228,12 +237,9 @@ MOBILE_MODELS = {cls.MODEL: cls for cls in (PointMassRobot, DiffDriveRobot)}
 
 def build_mobile(config: Mapping) -> PointMassRobot | DiffDriveRobot:
     """The model of a plant mapping (the scenario's fields); ValueError names the bad field."""
-    cls = MOBILE_MODELS.get(config.get("model"))
-    if cls is None:
-        raise ValueError(f"model: {config.get('model')!r} is not one of {', '.join(map(repr, MOBILE_MODELS))}")
-    unknown = sorted(set(config) - set(cls.FIELDS))
-    if unknown:
-        raise ValueError(f"{unknown[0]}: unknown field for model {cls.MODEL}; allowed: {', '.join(cls.FIELDS)}")
+    cls = one_of(MOBILE_MODELS, config.get("model"), "model")
+    # Path "": the kind prefixes its own (agents.<i>.plant.).
+    check_fields(config, cls.FIELDS, "", f"model {cls.MODEL}")
     return cls(config)
 
 
@@ -276,6 +282,14 @@ class MobileKind:
     """`kind: mobile`: `plant` is a preset name (MOBILE_PRESETS) or a mapping of `build_mobile` fields."""
 
     name = "mobile"
+    presets = MOBILE_PRESETS
+    fields = MobileRobot.FIELDS
+
+    @staticmethod
+    def parts() -> dict[str, Fields]:
+        """The format's sections of the fields a model adds to the common ones."""
+        return {f"with model {name}": {k: doc for k, doc in cls.FIELDS.items() if k not in MobileRobot.FIELDS}
+                for name, cls in MOBILE_MODELS.items() if set(cls.FIELDS) - set(MobileRobot.FIELDS)}
 
     @staticmethod
     def resolve(plant, path: str) -> PointMassRobot | DiffDriveRobot:

@@ -23,7 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..params import Gains, ParameterSpec
+from ..params import Fields, Gains, ParameterSpec
 from ..registry import registrar
 from ..signals import AgentState, Desired, SyncSignal
 from ..topology import Topology
@@ -69,6 +69,8 @@ class SynchronizationLaw(ABC):
     parameters: ClassVar[tuple[ParameterSpec, ...]]
     # Laws that need the plant model and the control period take keyword arguments dt and model.
     uses_model: ClassVar[bool] = False
+    # The fields of its `law.model` mapping (laws with `uses_model`), which `resolve_model` checks.
+    model_fields: ClassVar[Fields] = {}
     # The gain that weighs the coupling (alpha in Ch.3, beta in Ch.4-5), whose largest stable value
     # the sampled-loop check reports.
     coupling_gain: ClassVar[str | None] = None

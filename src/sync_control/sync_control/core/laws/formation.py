@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conditions import Condition
-from ..params import ParameterSpec
+from ..params import Fields, ParameterSpec, check_fields
 from ..regressors import TranslationMassRegressor
 from ..signals import AgentState, Desired, SyncSignal
 from .base import Effort, LawState, SynchronizationLaw, register_law
@@ -63,7 +63,12 @@ BEARING_MIN = ParameterSpec("bearing_min", 0.01, 1e-6, 10.0, "m",
 GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "kg^2/(N*s)",
                       "adaptation gain Gamma of M_hat' = Gamma c^-1 (u' - c' q') . c^-1 r (8.29)", per_dof=False)
 
-_FIELDS = ("mass", "yaw_inertia", "wheel_radius", "half_track")
+MODEL_FIELDS: Fields = {
+    "mass": "M (kg, >= 0; the adaptive law's M_hat(0)), default the plant's",
+    "yaw_inertia": "I (kg m^2, > 0), default the plant's",
+    "wheel_radius": "a differential drive's wheel radius r (m), default the plant's",
+    "half_track": "a differential drive's half wheel separation R (m), default the plant's",
+}
 
 
 @dataclass(frozen=True)
@@ -122,6 +127,7 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     name = "formation_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R, K_P, K_V, BEARING_MIN)
     uses_model = True
+    model_fields = MODEL_FIELDS
     theorem = "Theorem 8.1"
     coupling_gain = "beta"
 
@@ -136,9 +142,7 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     def resolve_model(cls, config, plant, robot, q0, x_d0):
         """mass and yaw_inertia default to the plant's own (its inertia diag(M, M, I) at q0), the
         wheels to the plant's (a differential drive's radius and half track)."""
-        unknown = sorted(set(config) - set(_FIELDS))
-        if unknown:
-            raise ValueError(f"law.model.{unknown[0]}: unknown field; allowed: {', '.join(_FIELDS)}")
+        check_fields(config, MODEL_FIELDS, "law.model")
         if not hasattr(plant, "inertia") or getattr(plant, "n_dof", 0) != 3:
             raise ValueError(f"law.model: law {cls.name} runs mobile robots (kind: mobile)")
         inertia = np.diag(plant.inertia(q0))

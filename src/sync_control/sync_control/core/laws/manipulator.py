@@ -44,10 +44,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..conditions import Condition
-from ..params import ParameterSpec
+from ..params import Fields, ParameterSpec, check_fields, number_array, one_of
 from ..regressors import REGRESSORS, Regressor, true_theta
 from ..signals import AgentState, Desired, SyncSignal, weighted_errors
-from ..tasks import TASKS, TaskPoint
+from ..tasks import TASKS, SingularConfiguration, TaskPoint
 from .base import Effort, LawState, SynchronizationLaw, register_law
 from .sliding import coupled_reference
 
@@ -67,7 +67,14 @@ GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "(theta unit)^2/(effort*joint unit
                       "adaptation gain, Gamma = gamma I in theta_hat' = Gamma Y^T c^-1 r (5.16)", per_dof=False)
 
 # law.model fields: these, plus each task map's own (tasks.TASKS[...].fields).
-_FIELDS = ("regressor", "task", "theta", "theta_min", "theta_max", "friction")
+MODEL_FIELDS: Fields = {
+    "regressor": "the model's regressor Y (a registered regressor, below)",
+    "task": "the task coordinates x (a registered task map, below; default joint; each adds its own fields)",
+    "theta": "the model's parameters (the adaptive law's theta_hat(0)); default: fitted to the arm's URDF",
+    "theta_min": "lower bounds that clip theta_hat (one per parameter; default none)",
+    "theta_max": "upper bounds that clip theta_hat (one per parameter; default none)",
+    "friction": "true: the pinocchio regressor adds viscous friction columns (default false)",
+}
 
 
 @dataclass
@@ -92,32 +99,21 @@ class ManipulatorModel:
 def _numbers(config: Mapping, key: str, length: int) -> np.ndarray | None:
     if key not in config:
         return None
-    value = config[key]
-    if (not isinstance(value, (list, tuple)) or len(value) != length
-            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
-            or not all(np.isfinite(value))):
-        raise ValueError(f"law.model.{key}: expected {length} finite numbers, got {value!r}")
-    return np.array(value, dtype=float)
+    value = number_array(config[key], f"law.model.{key}")
+    if value.shape != (length,):
+        raise ValueError(f"law.model.{key}: expected {length} finite numbers, got {config[key]!r}")
+    return value
 
 
 def _choice(config: Mapping, key: str, registry: dict, default=None):
-    kind = config.get(key, default)
-    if kind not in registry:
-        raise ValueError(f"law.model.{key}: {kind!r} is not one of {', '.join(registry)}")
-    return registry[kind]
+    return one_of(registry, config.get(key, default), f"law.model.{key}")
 
 
 def _check_fields(config) -> None:
     if not isinstance(config, Mapping):
         raise ValueError(f"law.model: expected a mapping, got {type(config).__name__}")
     task = _choice(config, "task", TASKS, "joint")
-    allowed = _FIELDS + task.fields
-    unknown = sorted(set(config) - set(allowed))
-    if unknown:
-        owners = [t.name for t in TASKS.values() if unknown[0] in t.fields]
-        if owners:
-            raise ValueError(f"law.model.{unknown[0]}: only for task {' or '.join(owners)}")
-        raise ValueError(f"law.model: unknown field(s) {', '.join(unknown)}; allowed: {', '.join(allowed)}")
+    check_fields(config, {**MODEL_FIELDS, **task.fields}, "law.model", f"task {task.name}")
 
 
 def task_map(config: Mapping, robot: pin.Model | None, n_dof: int):
@@ -170,7 +166,11 @@ def resolve_model(config: Mapping, robot: pin.Model | None, n_dof: int, q0: np.n
             raise ValueError("law.model.base: auto needs task cartesian on an arm (and its start)")
         task = task_map({**config, "base": [0.0, 0.0, 0.0]}, _check_robot(robot, n_dof, "base auto"), n_dof)
         base = np.zeros(3)
-        base[task.axes] = x_d0 - task.update(q0, np.zeros(n_dof)).x
+        try:
+            base[task.axes] = x_d0 - task.update(q0, np.zeros(n_dof)).x
+        except SingularConfiguration as err:
+            raise ValueError(f"law.model.base: auto places the base by the arm's initial q, which is singular "
+                             f"({err})") from None
         resolved["base"] = base.tolist()
     else:
         task_map(config, robot, n_dof)
@@ -232,6 +232,7 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
     name = "model_based_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R)
     uses_model = True
+    model_fields = MODEL_FIELDS
 
     def __init__(self, index, topology, n_dof=1, gains=None, *, dt: float, model: ManipulatorModel):
         if model.n_dof != n_dof:
