@@ -97,7 +97,9 @@ def running_graph(scenario, *args, tmp_path, domain: int):
 
 def test_integers_for_a_scalar_double_gain(tmp_path, domain_id):
     # The live-tuning ring (realtime, until stopped) with its guard: k_p = 2 is inside its guarantees.
-    with running_graph(SCENARIOS / "ch3_live_tuning.yaml", tmp_path=tmp_path, domain=domain_id) as client:
+    # a realtime graph the test talks to for a while: not held by the sim when the loaded machine runs it late
+    with running_graph(SCENARIOS / "ch3_live_tuning.yaml", "--set", "faults.hold_after_s=600", tmp_path=tmp_path,
+                       domain=domain_id) as client:
         done = client.set("k_p", integer(2))
         assert done.successful, done.reason
         got = client.get("k_p")

@@ -52,11 +52,14 @@ def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60
 
 def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     # lockstep_timeout also bounds an agent's own time without progress: the frozen agent 2 would
-    # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take.
+    # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take;
+    # and the sim would hold the plants after faults.hold_after_s without agent 2's commands (the
+    # fault matrix tests that reaction): here the recovery is under test.
     bag = tmp_path / "bag"
     graph = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--set", "duration=120.0",
                          "--set", "faults.policy=virtual", "--set", "faults.stale_after_steps=25",
-                         "--set", "lockstep_timeout=300.0", "--record", bag, "--topics", "/agent_1/*",
+                         "--set", "lockstep_timeout=300.0", "--set", "faults.hold_after_s=600",
+                         "--record", bag, "--topics", "/agent_1/*",
                          domain=domain_id, log=tmp_path / "launch.log", udp_only=True)
     try:
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)

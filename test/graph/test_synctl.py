@@ -30,6 +30,8 @@ def _scenario(tmp_path) -> str:
     # (alpha up to 1); the scenario's own are for three
     raw["law"]["gains"].update(k_p=0.1, k_d=0.005, k_e=0.001, robust_width=20.0)
     raw["check"] = {"command_delay_steps": 1}
+    # synctl is under test, not the sim's hold: the loaded machine may run the loop late for a while
+    raw["faults"] = {"hold_after_s": 600.0}
     path = tmp_path / "ring4_realtime.yaml"
     path.write_text(yaml.safe_dump(raw))
     return str(path)
