@@ -21,6 +21,16 @@ USAGE
   esac
 done
 "$root/scripts/bootstrap.sh"
+# The multi-host test makes test hosts as network namespaces and drops packets with nft: as root,
+# Debian's iproute2 and nftables are installed here when missing.
+if ! command -v nft >/dev/null || ! command -v ip >/dev/null; then
+  if [ "$(id -u)" = 0 ]; then
+    echo "test.sh: installing nftables and iproute2 (apt-get) for the multi-host test" >&2
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nftables iproute2; } >/dev/null
+  else
+    echo "test.sh: warning: nft or ip missing and not root: test/graph/test_multi_host.py will fail" >&2
+  fi
+fi
 source "$root/scripts/env.sh"
 cd "$root"
 # loadfile keeps a module's shared graph runs on one worker.

@@ -39,10 +39,12 @@ from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, FORMATION_MA
 from . import check
 from .bag.metadata import METADATA_FILE, RECORDING_KEY, update_custom_data
 from .bag.reader import reindex
+from .catalog import scenario_lines
 from .domain import DISCOVERY_RANGES, DomainError, claim, discovery_env, parse_domain
 from .rundir import (ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, SECRET_FILE, STATUS_DIR, abandoned, final_statuses,
                      recorded_run_dir, write_outcome)
 from .scenario import RunSpec, ScenarioError, load
+from .schema import describe
 
 STOP_GRACE_S = 5.0
 EXIT_GRACE_PER_AGENT_S = 1.0  # each process's teardown takes about 0.5-1 s of CPU; 2 cores share them
@@ -429,11 +431,9 @@ def main(argv: list[str] | None = None) -> int:
                              "(a multi-host run; or give the peers in ROS_STATIC_PEERS)")
     args = parser.parse_args(argv)
     if args.list:
-        from .catalog import scenario_lines
         print("\n".join(scenario_lines(SCENARIOS_DIR)))
         return 0
     if args.format:
-        from .schema import describe
         print(describe())
         return 0
     if args.scenario is None:

@@ -61,6 +61,7 @@ from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE
 from sync_control.ros.qos import DATA, LATCHED
 
 from .bag.qos import discovered, weakest_qos
+from .scenario import ScenarioLoader
 from .bag.reader import message_class as bag_message_class
 
 DEFAULT_TIMEOUT_S = 5.0
@@ -101,15 +102,17 @@ class SynctlError(Exception):
 def parse_value(text: str, declared_type: int) -> ParameterValue:
     """A command-line value as ros2 param set reads it (YAML), fitted to the declared type.
 
-    Integers (and lists of numbers) given for a double (array) parameter become doubles; any other
-    mismatch is sent as typed, and the node refuses it with its reason.
+    Integers and YAML 1.2 floats (1e-3, which ros2's YAML 1.1 reads as a string), and lists of
+    them, given for a double (array) parameter become doubles; any other mismatch is sent as typed,
+    and the node refuses it with its reason.
     """
     try:
-        raw = yaml.safe_load(text)
+        raw = yaml.load(text, Loader=ScenarioLoader)
     except yaml.YAMLError:
         return ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=text)
     value = get_parameter_value(string_value=text)
-    if declared_type == ParameterType.PARAMETER_DOUBLE and value.type == ParameterType.PARAMETER_INTEGER:
+    if (declared_type == ParameterType.PARAMETER_DOUBLE and isinstance(raw, (int, float))
+            and not isinstance(raw, bool)):
         return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(raw))
     if (declared_type == ParameterType.PARAMETER_DOUBLE_ARRAY and isinstance(raw, list) and raw
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in raw)):
