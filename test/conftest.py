@@ -1,8 +1,8 @@
 """Shared test setup: the ROS environment, one ROS_DOMAIN_ID per graph test, and the machine's share.
 
 Graph tests run in parallel (pytest-xdist); each takes a domain no other test uses at the same
-time: 20 + 40 * worker + a per-worker counter (Fast DDS accepts domains up to 232). Module-scoped
-graph runs use fixed domains from 200 up.
+time: 20 + 40 * worker + a per-worker counter modulo 40 (Fast DDS accepts domains up to 232).
+Module-scoped graph runs use fixed domains from 200 up.
 
 A module marked `exclusive` (the 20-robot graphs: 23 processes on 2 cores) runs while no other
 module of the session does; the others share the machine. Run beside another worker's graphs it
@@ -19,14 +19,14 @@ import pytest
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
 _worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw") or 0)
-_domains = itertools.count(20 + 40 * _worker)
+_domains = itertools.count()
 
 
 @pytest.fixture
 def domain_id() -> int:
-    domain = next(_domains)
-    assert domain < 20 + 40 * (_worker + 1), "this worker ran out of ROS domains"
-    return domain
+    # A worker runs its tests one after another and each test's processes are gone when it ends,
+    # so the worker's 40 domains are taken in turn, round and round.
+    return 20 + 40 * _worker + next(_domains) % 40
 
 
 def pytest_configure(config):

@@ -36,7 +36,7 @@ def test_a_run_that_diverges_is_named_by_the_launcher_and_the_report(domain_id, 
     done = launch(UNEQUAL, "--record", bag, domain=domain_id)
     assert done.returncode == 1
     last = done.stderr.strip().splitlines()[-1]
-    assert last.startswith("launch: failed:") and "/agent_2/controller: diverged at step 300" in last
+    assert last.startswith("launch: failed: /agent_2/controller exited 1 first: diverged at step 300"), last
     assert "limit cycle" in last
     report = subprocess.run([sys.executable, "-m", "sync_tools.report", "--no-plots", str(bag)],
                             capture_output=True, text=True, env=child_env(domain_id), timeout=120)

@@ -17,7 +17,7 @@ import rclpy
 import yaml
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
-from sync_msgs.msg import NodeStatus, SyncError
+from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 
 from support import SCENARIOS, launch, start_launch
 from sync_control.ros.convert import stamp_ns, time_msg
@@ -113,3 +113,77 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
     assert int(read_custom_data(bag)[FOREIGN_KEY]) > 1000
     assert "messages dropped by the nodes" in log.read_text()
     print(f"isolation: {sent} intruder rounds; dropped {dropped}; the recorder left out {read_custom_data(bag)[FOREIGN_KEY]}")
+
+
+def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wrong_run(tmp_path, domain_id):
+    """With the run's own identity (which is public), an intruder sends what a broken publisher
+    would: wrong lengths, NaN and inf, a SyncError on agent 2's topic naming agent 5, states stamped
+    50 steps in the past. Each is dropped and counted (or, the old states, ignored by step); the
+    run equals the reference bit for bit, and so does the report's reading of the bag, which
+    skips them too. (Identity is not authenticity: a well-formed state for a step still to come,
+    with the run's identity, would be taken; only commands are signed, README "Faults and limits".)"""
+    bag = tmp_path / "bag"
+    log = tmp_path / "launch.log"
+    graph = start_launch(SCENARIO, "--record", bag, *DURATION, domain=domain_id, log=log)
+    params = recorded_run_dir(bag) / "params.yaml"
+    context = rclpy.Context()
+    sent = 0
+    try:
+        deadline = time.monotonic() + 120.0
+        while not params.is_file():
+            assert graph.poll() is None and time.monotonic() < deadline, log.read_text()[-2000:]
+            time.sleep(0.05)
+        run_id = yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
+        rclpy.init(context=context, domain_id=domain_id)
+        node = rclpy.create_node("broken_publisher", context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        step = {"k": None}
+        node.create_subscription(JointState, "/agent_1/state",
+                                 lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // 250_000), DATA)
+        errors = node.create_publisher(SyncError, "/agent_2/sync_error", DATA)
+        states = node.create_publisher(JointState, "/agent_1/state", DATA)
+        desired = node.create_publisher(DesiredState, "/agent_1/desired", DATA)
+        commands = node.create_publisher(JointState, "/agent_1/command", DATA)
+        next_round = time.monotonic()
+        while graph.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=max(0.0, next_round - time.monotonic()))
+            if time.monotonic() < next_round:
+                continue
+            next_round += 0.01
+            k = step["k"]
+            if k is None or k < 50:  # stamps in the past need a past
+                continue
+            bad = [SyncError(agent=2, step=k, e=[], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
+                   SyncError(agent=2, step=k, e=[float("nan")], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
+                   SyncError(agent=5, step=k, e=[0.0], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0])]
+            for msg in bad:
+                msg.header.stamp, msg.header.frame_id = time_msg(k * 250_000), run_id
+                errors.publish(msg)
+            for position, k_state in (([float("nan")], k), ([1.0, 2.0], k), ([0.5], k - 50)):
+                msg = JointState(position=position, velocity=[0.0] * len(position), effort=[0.0] * len(position))
+                msg.header.stamp, msg.header.frame_id = time_msg(k_state * 250_000), run_id
+                states.publish(msg)
+            wish = DesiredState(agent=1, x=[float("inf")], x_dot=[0.0], x_ddot=[0.0], c=[1.0], c_dot=[0.0], c_ddot=[0.0])
+            wish.header.stamp, wish.header.frame_id = time_msg((k + 1) * 250_000), run_id
+            desired.publish(wish)
+            command = JointState(effort=[1.0, 2.0])
+            command.header.stamp, command.header.frame_id = time_msg(k * 250_000), f"{run_id}:{'00' * 16}"
+            commands.publish(command)
+            sent += 1
+        assert graph.wait(timeout=60) == 0, log.read_text()[-3000:]
+    finally:
+        if context.ok():
+            rclpy.shutdown(context=context)
+        stop_process(graph)
+    assert sent > 50, sent
+    assert any("recorded agent messages skipped" in w for w in load_bag(bag).warnings)
+    run = load_bag(bag).run
+    reference = run_reference(load(SCENARIO, ["duration=0.5"]))
+    for field in ("e", "w", "w_dot", "z", "q", "x_d"):
+        assert np.array_equal(getattr(run, field), getattr(reference, field)), field
+    dropped = {name: node["dropped"] for name, node in read_outcome(recorded_run_dir(bag))["nodes"].items()}
+    assert dropped["/agent_1/controller"].get("malformed", 0) > 3 * 50, dropped  # states, desired, sync_error
+    assert dropped["/agent_3/controller"].get("malformed", 0) > 3 * 50, dropped  # agent 2's three kinds
+    assert dropped["/sim"].get("malformed", 0) > 50, dropped                     # wrong-length commands
+    print(f"malformed: {sent} rounds; dropped {dropped}")

@@ -1,18 +1,25 @@
 """The launcher: validate a scenario, start every node as its own process, wait, stop cleanly.
 
     python -m sync_tools.launch SCENARIO [--check] [--record DIR] [--mode lockstep|realtime] [--set key=value]...
+                                [--domain ID|auto] [--discovery localhost|subnet] [--exec-prefix NODE=COMMAND]...
+    python -m sync_tools.launch --list | --format
 
 The scenario is validated before any process starts (one error line naming the bad field, exit
 2), then checked (`check`): the conditions of the law's theorem, the sampled loop's stability and
 the in-process run with the run-time watch. A scenario outside its guarantees is refused (exit 2,
 the violations named) unless its `allow_unproven` lets them stand (true, or a list such as
-[Theorem 3.2]); then it runs and the planner reports DEGRADED. `--check` prints the whole check with the margins and exits (0 inside the
-guarantees, 1 outside) without starting anything. The scenario as given (with --set applied), the run spec resolved from it (RUN_SPEC_FILE,
-which every node reads its part of) and the ROS 2 parameter file are written to the run
-directory (`.<bag>.run/` beside the bag with --record, else runs/<name>-<time>/). With --record the recorder
-starts first and subscribes to every topic of the graph up front, so nothing is missed. The run
-ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node, and the recorder is
-stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0.
+[Theorem 3.2]); then it runs and the planner reports DEGRADED. `--check` prints the whole check
+with the margins and exits (0 inside the guarantees, 1 outside) without starting anything.
+
+The run takes its ROS domain (`domain`: checked, locked, refused where a graph is live) and gives
+itself an identity and a command key (`sync_control.ros.identity`). The scenario as given, the run
+spec resolved from it (RUN_SPEC_FILE, which every node reads its part of), the ROS 2 parameter file
+and the key go to the run directory (`.<bag>.run/` beside the bag with --record, else
+runs/<name>-<time>/). With --record the recorder starts first and subscribes to every topic of the
+graph up front, so nothing is missed; it is a node the run needs (dead or frozen, the run fails).
+The run ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node, and the recorder
+is stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0; a failed
+run names the process that failed first. How the run ended goes to outcome.yaml and into the bag.
 """
 from __future__ import annotations
 
@@ -352,12 +359,9 @@ class Launch:
             name, since = min(self.frozen.items(), key=lambda f: f[1])
             return (f"{name} was frozen (stopped, e.g. by SIGSTOP) from {since:.1f} s, first; the nodes waiting on "
                     f"it then failed ({self.failure_after_frozen(codes, statuses)})")
-        first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
+        first = self.first_failure(codes, statuses)
         if first is None:
-            failed = sorted(name for name, code in codes.items() if code)
-            if not failed:
-                return None
-            first = (failed[0], codes[failed[0]])
+            return None
         name, code = first
         status = statuses.get(name)
         cause = (f": {status['detail']}" if status and status.get("detail") else
@@ -366,8 +370,26 @@ class Launch:
         others = sorted(n for n, c in codes.items() if c and n != name and n in on_their_own)
         return f"{name} {describe_exit(code)} first{cause}" + (f"; then {', '.join(others)} exited" if others else "")
 
-    def failure_after_frozen(self, codes: dict[str, int], statuses: dict) -> str:
+    def first_failure(self, codes: dict[str, int], statuses: dict) -> tuple[str, int] | None:
+        """The process that failed first: one killed (it could not say why: the first seen), else
+        one that failed for its own reason (its final status does not pass on another's failure
+        or a signal), else the first to exit non-zero; None if every code is 0."""
+        killed = next(((name, code) for name, code, _t in self.exits if code < 0 and name in codes), None)
+        if killed is not None:
+            return killed
+        own = sorted((name for name, s in statuses.items() if s["state"] == "FAILED" and name in codes
+                      and " failed: " not in s["detail"] and not s["detail"].startswith("stopped by")),
+                     key=lambda name: next((t for n, _c, t in self.exits if n == name), float("inf")))
+        if own:
+            return own[0], codes[own[0]]
         first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
+        if first is not None:
+            return first
+        failed = sorted(name for name, code in codes.items() if code)
+        return (failed[0], codes[failed[0]]) if failed else None
+
+    def failure_after_frozen(self, codes: dict[str, int], statuses: dict) -> str:
+        first = self.first_failure(codes, statuses)
         if first is None:
             return "stopped by the launcher"
         detail = statuses.get(first[0], {}).get("detail")

@@ -6,6 +6,7 @@ wrote beside the bag, the ring topology, and whether the recorder closed the bag
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -170,28 +171,59 @@ class BagRun:
         return self.spec.coupled_dof if self.spec is not None else None
 
 
-def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> Run:
-    """Stack the messages into (steps, n[, m]) arrays; m is taken from each field's first message."""
-    fields = {}
-    for name, (suffix, attr, index) in _FIELDS.items():
+def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> tuple[dict, int]:
+    """The message of each step 0..steps-1 the nodes would have used: the first one that is whole
+    (every float array finite, and as long as most of the topic's messages have it) and, a
+    SyncError, names the topic's agent; and how many others there were."""
+    if not messages:
+        return {}, 0
+    names = [name for name, kind in type(messages[0]).get_fields_and_field_types().items()
+             if kind == "sequence<double>"]
+    lengths = [tuple(len(getattr(msg, name)) for name in names) for msg in messages]
+    shape = Counter(lengths).most_common(1)[0][0]
+    chosen, skipped = {}, 0
+    for msg, length in zip(messages, lengths):
+        k = msg.step if index == "step" else stamp_ns(msg.header.stamp) // dt_ns
+        if not 0 <= k < steps:
+            continue
+        if (k in chosen or length != shape or getattr(msg, "agent", agent) != agent
+                or not all(np.all(np.isfinite(getattr(msg, name))) for name in names)):
+            skipped += 1
+            continue
+        chosen[k] = msg
+    return chosen, skipped
+
+
+def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> tuple[Run, int]:
+    """Stack the messages into (steps, n[, m]) arrays; m is taken from each field's first message.
+
+    Per topic and step only the message the nodes would have used counts (`_usable`; they drop
+    the others); how many others there were is returned with the run."""
+    fields, skipped = {}, 0
+    usable = {}
+    for topic, messages in by_topic.items():
+        agent = int(topic.split("/")[1][len("agent_"):]) if topic.startswith("/agent_") else 0
+        index = "step" if topic.endswith("/sync_error") else "stamp"
+        usable[topic], count = _usable(messages, agent, index, steps, dt_ns)
+        skipped += count
+    for name, (suffix, attr, _index) in _FIELDS.items():
         per_agent = []
         for i in range(1, n + 1):
-            messages = by_topic.get(f"/agent_{i}/{suffix}", [])
-            m = max(1, len(getattr(messages[0], attr))) if messages else 1
+            messages = usable.get(f"/agent_{i}/{suffix}", {})
+            first = next(iter(messages.values()), None)
+            m = max(1, len(getattr(first, attr))) if first is not None else 1
             out = np.full((steps, m), np.nan)
-            for msg in messages:
-                k = msg.step if index == "step" else stamp_ns(msg.header.stamp) // dt_ns
+            for k, msg in messages.items():
                 values = getattr(msg, attr)
-                if k < steps:
-                    # A law without z publishes it empty: zero, as in the reference.
-                    out[k] = values if len(values) else 0.0
+                # A law without z publishes it empty: zero, as in the reference.
+                out[k] = values if len(values) else 0.0
             per_agent.append(out)
         width = max(a.shape[1] for a in per_agent)
         stacked = np.full((steps, n, width), np.nan)
         for i, a in enumerate(per_agent):
             stacked[:, i, :a.shape[1]] = a
         fields[name] = stacked[:, :, 0] if width == 1 else stacked
-    return Run(t=np.arange(steps) * dt_ns * 1e-9, **fields)
+    return Run(t=np.arange(steps) * dt_ns * 1e-9, **fields), skipped
 
 
 def _check_readable(bag: Path) -> list[Path]:
@@ -259,7 +291,7 @@ def load_bag(bag: str | Path) -> BagRun:
     if sample is None:
         raise ValueError("fewer than two control steps recorded; nothing to report")
     dt_ns = stamp_ns(sample.header.stamp) // sample.step
-    run = _run_from_messages(by_topic, n, steps, dt_ns)
+    run, skipped = _run_from_messages(by_topic, n, steps, dt_ns)
     run.abandoned = abandoned
     reasons = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "reasons", ())))
     # The run directory beside the bag, else the scenario the planner latched into it (a bag
@@ -275,6 +307,9 @@ def load_bag(bag: str | Path) -> BagRun:
     elif not info["complete"]:
         warnings.append(f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
                         f"({messages} of agents) up to its last complete chunk, {steps} steps")
+    if skipped:
+        warnings.append(f"{skipped} recorded agent messages skipped: a wrong length, values not finite, or a "
+                        "second message for a step (the nodes drop such messages too)")
     missing = int(np.isnan(run.e_on_ring()).any(axis=tuple(range(1, run.e.ndim))).sum())
     if missing:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")

@@ -27,7 +27,7 @@ from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (DIAGNOSTICS_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
 from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
-from sync_control.ros.qos import DATA
+from sync_control.ros.qos import DATA, DATA_IN
 from sync_control.ros.runtime import GraphNode, run
 
 
@@ -61,11 +61,11 @@ class ControllerNode(GraphNode):
 
         self.sync_pub = self.create_publisher(SyncError, sync_error_topic(index), DATA)
         self.command_pub = self.create_publisher(JointState, command_topic(index), DATA)
-        self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, DATA),
-                     self.create_subscription(DesiredState, desired_topic(index), self.on_desired, DATA)]
+        self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, DATA_IN),
+                     self.create_subscription(DesiredState, desired_topic(index), self.on_desired, DATA_IN)]
         self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(index)))
         self.subs += [self.create_subscription(SyncError, sync_error_topic(j),
-                                               lambda msg, j=j: self.on_neighbour(j, msg), DATA)
+                                               lambda msg, j=j: self.on_neighbour(j, msg), DATA_IN)
                       for j in topology.neighbours(index)]
         self.follow_sim()
 

@@ -7,6 +7,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 DATA = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                   durability=DurabilityPolicy.VOLATILE)
+# What the graph's nodes subscribe data with: keep all. A reader's history is shared by every writer
+# of the topic, so with KEEP_LAST an outside publisher's flood (1,000 forged commands a second)
+# evicted a genuine sample whenever the node fell a second behind, and the lockstep run stalled;
+# with KEEP_ALL a flood can only delay it (the reliable protocol resends what did not fit).
+DATA_IN = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
 # Latched: a late subscriber still receives the newest sample (status, /ring, robot descriptions).
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
