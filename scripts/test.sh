@@ -34,4 +34,4 @@ fi
 source "$root/scripts/env.sh"
 cd "$root"
 # loadfile keeps a module's shared graph runs on one worker.
-exec python -m pytest -n 2 --dist loadfile -p no:cacheprovider -W ignore::DeprecationWarning "$@" test
+exec python -m pytest -n 2 --dist loadfile -p no:cacheprovider -W ignore::DeprecationWarning --durations=12 "$@" test

@@ -22,8 +22,10 @@ from sync_tools.rundir import read_outcome, recorded_run_dir
 from sync_tools.runs import load_bag
 
 MODES = {
-    "lockstep": (SCENARIOS / "ch3_tracking_sync.yaml", ["--set", "duration=30.0", "--set", "lockstep_timeout=2.0"]),
-    "realtime": (SCENARIOS / "ch3_live_tuning.yaml", ["--set", "duration=60.0", "--set", "lockstep_timeout=2.0"]),
+    "lockstep": (SCENARIOS / "ch3_tracking_sync.yaml", ["--set", "duration=30.0", "--set", "lockstep_timeout=2.0",
+                                                        "--set", "check.points=4"]),
+    "realtime": (SCENARIOS / "ch3_live_tuning.yaml", ["--set", "duration=60.0", "--set", "lockstep_timeout=2.0",
+                                                      "--set", "faults.hold_after_s=1.0", "--set", "check.points=4"]),
 }
 TARGETS = {"agent": ("__ns:=/agent_2", "/agent_2/controller"), "sim": ("__node:=sim", "/sim"),
            "planner": ("__node:=planner", "/planner"), "recorder": ("sync_tools.bag.recorder", "recorder")}
@@ -61,7 +63,7 @@ def test_a_fault_ends_the_run_naming_the_node_that_failed_first(tmp_path, domain
         wait_for_line(log, "running:", graph)
         children = descendants(graph.pid)
         victim = child_with(graph.pid, marker)
-        time.sleep(1.5)  # past the recorder's first flush (1 s): the bag has data to keep
+        time.sleep(1.2 if target == "recorder" else 0.3)  # the recorder's first flush (1 s): data to keep
         t0 = time.monotonic()
         os.kill(victim, getattr(signal, sig))
         code = graph.wait(timeout=EXIT_WITHIN_S + 30)

@@ -22,8 +22,9 @@ SILENCE_S = 0.3  # the scenario's supervision.silence_s
 
 def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_the_shape(domain_id, tmp_path):
     bag_dir, log = tmp_path / "realtime", tmp_path / "launch.log"
-    proc = start_launch(SCENARIOS / "ch8_realtime_formation.yaml", "--record", bag_dir, domain=domain_id, log=log,
-                        udp_only=True)
+    proc = start_launch(SCENARIOS / "ch8_realtime_formation.yaml", "--record", bag_dir,
+                        # the abandonment is under test, not the sim's hold: 23 processes on 2 cores run late
+                        "--set", "faults.hold_after_s=600", domain=domain_id, log=log, udp_only=True)
     try:
         deadline = time.monotonic() + 180.0
         while True:
@@ -67,7 +68,7 @@ def test_the_abandon_service_refuses_with_a_reason_and_records_what_it_accepts(d
     agent and one of the last min_live = 2 are refused; an accepted request is latched on /ring."""
     log = tmp_path / "launch.log"
     proc = start_launch(SCENARIOS / "ch8_triangle_sync.yaml", "--mode", "realtime", "--set", "duration=120",
-                        "--set", "check.points=4", domain=domain_id, log=log)
+                        "--set", "check.points=4", "--set", "faults.hold_after_s=600", domain=domain_id, log=log)
     try:
         deadline = time.monotonic() + 120.0
         while True:

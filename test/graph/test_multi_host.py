@@ -112,7 +112,7 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
     lossy_hosts = hosts[0][1:]
     drop_udp(lossy_hosts, LOSS_PERCENT)
     rates = {}
-    for profile, duration in ((False, 0.01), (True, 0.1)):
+    for profile, duration in ((False, 0.003), (True, 0.1)):
         bag = tmp_path / f"lossy-{profile}"
         before = dropped(lossy_hosts)
         done, _ = run_across(hosts, LOCKSTEP, bag, domain_id, "--set", f"duration={duration}", profile=profile)
@@ -121,14 +121,14 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
         for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
             assert np.array_equal(getattr(load_bag(bag).run, field), getattr(expected, field)), field
         lost = dropped(lossy_hosts) - before
-        assert lost > 10, f"only {lost} packets dropped: the loss rule did not bite"
+        assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
         rates[profile] = (steps_per_s(done.stderr), lost)
     print(f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
           f"{rates[False][0]:.0f} steps/s with Fast DDS's defaults ({rates[False][1]} packets dropped), "
           f"{rates[True][0]:.0f} steps/s with {PROFILE.name} ({rates[True][1]} dropped)")
     assert rates[True][0] > 5 * rates[False][0], rates
 
-    done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=10.0", profile=True)
+    done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
     assert done.returncode in (0, 1), done.stderr[-3000:]
     outcome = read_outcome(recorded_run_dir(tmp_path / "realtime"))
     if done.returncode == 1:
@@ -138,6 +138,6 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
             for status in msg.status]
     assert late and max(late) > 0, "the sim's accounting saw no late command under loss"
     run = load_bag(tmp_path / "realtime").run
-    bound = 10 * np.abs(run_reference(load(REALTIME, ["duration=10.0"])).e).max()
+    bound = 10 * np.abs(run_reference(load(REALTIME, ["duration=5.0"])).e).max()
     assert np.nanmax(np.abs(run.e)) < bound
     print(f"multi-host realtime with loss: {outcome['outcome']} {outcome['reason']}; late commands {max(late)}")

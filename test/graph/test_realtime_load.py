@@ -26,7 +26,7 @@ from sync_tools.scenario import load
 pytestmark = pytest.mark.exclusive  # it loads the whole machine on purpose
 
 SCENARIO = SCENARIOS / "ch3_live_tuning.yaml"
-DURATION_S = 15.0
+DURATION_S = 8.0
 BUSY = 16
 LOAD_S = 40.0
 

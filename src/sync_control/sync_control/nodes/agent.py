@@ -27,7 +27,7 @@ from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (DIAGNOSTICS_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
                                     state_topic, sync_error_topic)
 from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
-from sync_control.ros.qos import DATA, DATA_IN
+from sync_control.ros.qos import DATA, inbound
 from sync_control.ros.runtime import GraphNode, run
 
 
@@ -48,6 +48,7 @@ class ControllerNode(GraphNode):
         declare_spec(self, "robot_description", spec.robot_description or "",
                      "URDF XML of this agent's arm (empty for an axis)")
         self.index, self.dt_ns, self.lockstep = index, spec.dt_ns, spec.mode == "lockstep"
+        self.data_in = inbound(self.lockstep)
         self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.stepper = build_stepper(spec)
         self.monitor = LoopMonitor(spec.monitor)
@@ -61,11 +62,11 @@ class ControllerNode(GraphNode):
 
         self.sync_pub = self.create_publisher(SyncError, sync_error_topic(index), DATA)
         self.command_pub = self.create_publisher(JointState, command_topic(index), DATA)
-        self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, DATA_IN),
-                     self.create_subscription(DesiredState, desired_topic(index), self.on_desired, DATA_IN)]
+        self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, self.data_in),
+                     self.create_subscription(DesiredState, desired_topic(index), self.on_desired, self.data_in)]
         self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(index)))
         self.subs += [self.create_subscription(SyncError, sync_error_topic(j),
-                                               lambda msg, j=j: self.on_neighbour(j, msg), DATA_IN)
+                                               lambda msg, j=j: self.on_neighbour(j, msg), self.data_in)
                       for j in topology.neighbours(index)]
         self.follow_sim()
 
@@ -86,7 +87,7 @@ class ControllerNode(GraphNode):
 
     def watchdog(self) -> None:
         idle = (self.steady.now() - self.last_progress).nanoseconds * 1e-9
-        if self.state == NodeStatus.RUNNING and idle > 2 * self.spec.lockstep_timeout:
+        if self.state in (NodeStatus.RUNNING, NodeStatus.DEGRADED) and idle > 2 * self.spec.lockstep_timeout:
             self.finish(1, NodeStatus.FAILED, f"no progress for {idle:.1f} s at step {self.stepper.k}")
 
     def on_state(self, msg: JointState) -> None:

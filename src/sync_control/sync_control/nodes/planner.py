@@ -42,7 +42,7 @@ from sync_control.ros.guard import follow_ring_gains, ring_check
 from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, RING_TOPIC,
                                     SCENARIO_TOPIC, controller_node, desired_topic, sync_error_topic)
 from sync_control.ros.params import declare_spec, read_spec, section
-from sync_control.ros.qos import DATA, DATA_IN, LATCHED
+from sync_control.ros.qos import DATA, LATCHED, inbound
 from sync_control.ros.runtime import GraphNode, run
 
 
@@ -67,7 +67,8 @@ class PlannerNode(GraphNode):
         self.ring_pub.publish(ring)
         self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED)
         self.scenario_pub.publish(String(data=yaml.safe_dump(self.run_spec["scenario"], sort_keys=False)))
-        self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, DATA_IN)
+        self.data_in = inbound(self.run_spec["mode"] == "lockstep")
+        self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, self.data_in)
         self.published = 0
         self.shape_pubs = None
         if isinstance(self.plan, FormationPlan):
@@ -93,7 +94,7 @@ class PlannerNode(GraphNode):
         if spec.supervised:
             for i in range(1, self.n + 1):
                 self.create_subscription(SyncError, sync_error_topic(i), lambda msg, i=i: self.on_error(i, msg),
-                                         DATA_IN)
+                                         self.data_in)
             if spec.supervision.silence_s is not None and not self.gated:
                 self.steady_timer(0.02, self.watch_silence)
 

@@ -45,7 +45,7 @@ from sync_control.ros.identity import command_is_authentic, read_secret
 from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, SIM_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
                                     robot_description_topic, state_topic, status_topic)
 from sync_control.ros.params import declare_config, declare_spec, read_spec, section
-from sync_control.ros.qos import DATA, DATA_IN, LATCHED
+from sync_control.ros.qos import DATA, LATCHED, inbound
 from sync_control.ros.runtime import GraphNode, run
 from sync_sim.plants import PlantSet, SimSpec
 
@@ -71,6 +71,7 @@ class SimNode(GraphNode):
         self.dt_ns, self.steps, self.timeout_s = spec.dt_ns, spec.steps, spec.lockstep_timeout
         self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.lockstep = spec.mode == "lockstep"
+        self.data_in = inbound(self.lockstep)
         self.plants = PlantSet.from_spec(spec)
         self.n = len(self.plants.plants)
         self.dt = step_time(1, self.dt_ns)
@@ -88,7 +89,7 @@ class SimNode(GraphNode):
         self.abandoned_from: dict[int, int] = {}
         self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
         self.command_subs = [self.create_subscription(JointState, command_topic(i),
-                                                      lambda msg, i=i: self.on_command(i, msg), DATA_IN)
+                                                      lambda msg, i=i: self.on_command(i, msg), self.data_in)
                              for i in range(1, self.n + 1)]
         self.ready_nodes: set[str] = set()
         self.waiting_for = {controller_node(i) for i in range(1, self.n + 1)} | {PLANNER_NODE}
