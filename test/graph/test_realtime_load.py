@@ -66,7 +66,9 @@ def test_a_realtime_run_under_load_ends_done_or_held_never_diverged(tmp_path, do
     seconds = run.run.t[-1] + 1.0
     assert max(changes.values()) <= 4 + 2 * seconds / 0.5, changes  # at most one DEGRADED/RUNNING pair per hold
     assert diagnostics, "no deadline accounting in the bag"
-    last = {kv.key: kv.value for kv in diagnostics[-1].status[0].values}
+    sim = [msg for msg in diagnostics if msg.status and msg.status[0].name.startswith("/sim: ")]
+    assert sim, "no accounting of the sim in the bag"
+    last = {kv.key: kv.value for kv in sim[-1].status[0].values}
     assert {"late", "missed", "age_p50_ms", "age_p99_ms", "tick_jitter_p99_ms", "tick_overruns",
             "behind_wall_clock_s"} <= set(last)
     print(f"load test: exit {code}, {outcome['reason'] or 'done'}; |e| max {e.max():.3g} rad (bound {bound:.3g}); "

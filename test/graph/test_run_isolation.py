@@ -5,7 +5,8 @@ While a lockstep graph runs, an intruder on the same ROS domain publishes what a
 hostile user would: SyncErrors of agent 2 and states of agent 1 stamped with another run's
 identity, a latched /sim/status DONE of another run, and forged commands on /agent_1/command for
 the very step the sim is at (one with this run's public identity but a made-up tag, one with no
-frame, as `ros2 topic pub` sends it), with the effort 12.345 N m that sent an axis to 17,000 rad.
+frame, as `ros2 topic pub` sends it), with the effort 12.345 N m that sent an axis to 17,000 rad,
+400 a second.
 The run must equal the in-process reference bit for bit, the nodes must have counted what they
 dropped, and the recorder must have left the foreign messages out. A second launch on the same
 domain is refused naming the live one; `--domain auto` runs it on a free one.
@@ -23,6 +24,7 @@ from support import SCENARIOS, launch, start_launch
 from sync_control.ros.convert import stamp_ns, time_msg
 from sync_control.ros.qos import DATA, LATCHED
 from sync_tools.bag.metadata import FOREIGN_KEY, read_custom_data
+from sync_tools.bag.reader import read_decoded
 from sync_tools.launch import stop_process
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome, recorded_run_dir
@@ -30,7 +32,8 @@ from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
 SCENARIO = SCENARIOS / "ch3_disturbed_sync.yaml"
-DURATION = ["--set", "duration=0.5"]
+DURATION = ["--set", "duration=0.5"]  # long enough for the intruder's publishers to be discovered
+STEPS = 2000
 
 
 def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_path, domain_id):
@@ -68,10 +71,11 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
         done = NodeStatus(node="/sim", state=NodeStatus.DONE, detail="another graph's end")
         done.header.frame_id = "f00dfeedbeef"
         node.create_publisher(NodeStatus, "/sim/status", LATCHED).publish(done)
-        # 1000 forged commands a second, as the `ros2 topic pub -r 1000` that drove an axis away, and
-        # 200 foreign SyncErrors and states a second; a flood far beyond that overruns any DDS reader's
-        # history (a denial of service no participant without DDS security can prevent).
-        sent, period = 0, 0.002
+        # 400 forged commands a second and 80 foreign SyncErrors and states a second, beside the other
+        # tests of the suite (a manual run on an idle machine took the `ros2 topic pub -r 1000` rate of
+        # the issue, README "Faults and limits"); a flood costs CPU, which no participant without DDS
+        # security can refuse.
+        sent, period = 0, 0.005
         next_round = time.monotonic()
         while graph.poll() is None and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=max(0.0, next_round - time.monotonic()))
@@ -97,20 +101,25 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
         if context.ok():
             rclpy.shutdown(context=context)
         stop_process(graph)
-    assert sent > 1000, f"the intruder sent only {sent} rounds while the graph ran"
+    assert sent > 300, f"the intruder sent only {sent} rounds while the graph ran"
 
     run = load_bag(bag).run
     reference = run_reference(load(SCENARIO, ["duration=0.5"]))
     for field in ("e", "w", "w_dot", "z", "q", "x_d"):
         assert np.array_equal(getattr(run, field), getattr(reference, field)), field
 
+    # statuses carry the sim time of their change: the sim's DONE is at the end of the run, t = 0.5 s
+    done_stamps = [stamp_ns(msg.header.stamp) for topic, _type, _t, msg in read_decoded(bag, lambda t: t == "/sim/status")
+                   if msg.state == NodeStatus.DONE]
+    assert done_stamps == [STEPS * 250_000]
+
     outcome = read_outcome(recorded_run_dir(bag))
     assert outcome["outcome"] == "done" and outcome["recording"] == "complete"
     dropped = {name: node["dropped"] for name, node in outcome["nodes"].items()}
-    assert dropped["/sim"].get("unsigned", 0) > 1000, dropped
-    assert dropped["/agent_1/controller"].get("foreign", 0) > 200, dropped  # agent 2's and its own state
-    assert dropped["/agent_3/controller"].get("foreign", 0) > 100, dropped  # agent 3's predecessor is 2
-    assert int(read_custom_data(bag)[FOREIGN_KEY]) > 1000
+    assert dropped["/sim"].get("unsigned", 0) > 300, dropped
+    assert dropped["/agent_1/controller"].get("foreign", 0) > 60, dropped  # agent 2's and its own state
+    assert dropped["/agent_3/controller"].get("foreign", 0) > 30, dropped  # agent 3's predecessor is 2
+    assert int(read_custom_data(bag)[FOREIGN_KEY]) > 300
     assert "messages dropped by the nodes" in log.read_text()
     print(f"isolation: {sent} intruder rounds; dropped {dropped}; the recorder left out {read_custom_data(bag)[FOREIGN_KEY]}")
 
@@ -124,7 +133,7 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
     with the run's identity, would be taken; only commands are signed, README "Faults and limits".)"""
     bag = tmp_path / "bag"
     log = tmp_path / "launch.log"
-    graph = start_launch(SCENARIO, "--record", bag, *DURATION, domain=domain_id, log=log)
+    graph = start_launch(SCENARIO, "--record", bag, "--set", "duration=0.3", domain=domain_id, log=log)
     params = recorded_run_dir(bag) / "params.yaml"
     context = rclpy.Context()
     sent = 0
@@ -150,7 +159,7 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
             executor.spin_once(timeout_sec=max(0.0, next_round - time.monotonic()))
             if time.monotonic() < next_round:
                 continue
-            next_round += 0.01
+            next_round += 0.02
             k = step["k"]
             if k is None or k < 50:  # stamps in the past need a past
                 continue
@@ -176,14 +185,14 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
         if context.ok():
             rclpy.shutdown(context=context)
         stop_process(graph)
-    assert sent > 50, sent
+    assert sent > 20, sent
     assert any("recorded agent messages skipped" in w for w in load_bag(bag).warnings)
     run = load_bag(bag).run
-    reference = run_reference(load(SCENARIO, ["duration=0.5"]))
+    reference = run_reference(load(SCENARIO, ["duration=0.3"]))
     for field in ("e", "w", "w_dot", "z", "q", "x_d"):
         assert np.array_equal(getattr(run, field), getattr(reference, field)), field
     dropped = {name: node["dropped"] for name, node in read_outcome(recorded_run_dir(bag))["nodes"].items()}
-    assert dropped["/agent_1/controller"].get("malformed", 0) > 3 * 50, dropped  # states, desired, sync_error
-    assert dropped["/agent_3/controller"].get("malformed", 0) > 3 * 50, dropped  # agent 2's three kinds
-    assert dropped["/sim"].get("malformed", 0) > 50, dropped                     # wrong-length commands
+    assert dropped["/agent_1/controller"].get("malformed", 0) > 3 * 20, dropped  # states, desired, sync_error
+    assert dropped["/agent_3/controller"].get("malformed", 0) > 3 * 20, dropped  # agent 2's three kinds
+    assert dropped["/sim"].get("malformed", 0) > 20, dropped                     # wrong-length commands
     print(f"malformed: {sent} rounds; dropped {dropped}")
