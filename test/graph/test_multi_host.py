@@ -5,9 +5,9 @@ nodes spread over them (`launch.sh --exec-prefix`), DDS discovery by explicit un
 - A lockstep run across the three hosts equals the in-process reference bit for bit.
 - With 5 % of the UDP packets dropped at two hosts' inputs (`nft` numgen rules; this kernel has no
   netem), the lockstep run still equals it (reliable QoS retransmits) and its cost is measured:
-  the steps per second against the lossless run and the packets dropped, with Fast DDS's default
-  reliability (a heartbeat every 3 s: a lost sample waits for it) and with the shipped profile
-  scripts/fastdds/lossy_links.xml (every 5 ms).
+  the steps per second against the lossless run and the packets dropped, with the shipped profile
+  scripts/fastdds/lossy_links.xml (a heartbeat every 5 ms; Fast DDS's default of 3 s made a manual
+  run 100 times slower).
 - A realtime run with the same loss degrades as the README documents: late commands in the sim's
   accounting, and it ends done or held by the safe reaction, never diverged.
 Needs root (namespaces, nft), as CI here has.
@@ -111,22 +111,20 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
 
     lossy_hosts = hosts[0][1:]
     drop_udp(lossy_hosts, LOSS_PERCENT)
-    rates = {}
-    for profile, duration in ((False, 0.003), (True, 0.1)):
-        bag = tmp_path / f"lossy-{profile}"
-        before = dropped(lossy_hosts)
-        done, _ = run_across(hosts, LOCKSTEP, bag, domain_id, "--set", f"duration={duration}", profile=profile)
-        assert done.returncode == 0, done.stderr[-3000:]
-        expected = run_reference(load(LOCKSTEP, [f"duration={duration}"]))
-        for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
-            assert np.array_equal(getattr(load_bag(bag).run, field), getattr(expected, field)), field
-        lost = dropped(lossy_hosts) - before
-        assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
-        rates[profile] = (steps_per_s(done.stderr), lost)
+    # With Fast DDS's default reliability a lost sample waits for the next heartbeat (every 3 s): a
+    # manual run made 1 step/s (README "Faults and limits"), too slow and too uneven for the suite.
+    bag = tmp_path / "lossy"
+    done, _ = run_across(hosts, LOCKSTEP, bag, domain_id, "--set", "duration=0.1", "--set", "lockstep_timeout=60",
+                         profile=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
+        assert np.array_equal(getattr(load_bag(bag).run, field), getattr(reference, field)), field
+    lost = dropped(lossy_hosts)
+    assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
+    lossy_rate = steps_per_s(done.stderr)
     print(f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
-          f"{rates[False][0]:.0f} steps/s with Fast DDS's defaults ({rates[False][1]} packets dropped), "
-          f"{rates[True][0]:.0f} steps/s with {PROFILE.name} ({rates[True][1]} dropped)")
-    assert rates[True][0] > 5 * rates[False][0], rates
+          f"{lossy_rate:.0f} steps/s with {PROFILE.name} ({lost} packets dropped)")
+    assert lossy_rate > 0.2 * clean_rate, (clean_rate, lossy_rate)
 
     done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
     assert done.returncode in (0, 1), done.stderr[-3000:]
