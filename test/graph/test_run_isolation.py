@@ -36,18 +36,23 @@ DURATION = ["--set", "duration=0.5"]  # long enough for the intruder's publisher
 STEPS = 2000
 
 
+def run_id_of(graph, bag, log, deadline: float) -> str:
+    """The identity of the run the launcher `graph` is starting (from its parameter file), once written."""
+    params = recorded_run_dir(bag) / "params.yaml"
+    while not params.is_file():
+        assert graph.poll() is None and time.monotonic() < deadline, log.read_text()[-2000:]
+        time.sleep(0.05)
+    return yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
+
+
 def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_path, domain_id):
     bag = tmp_path / "bag"
     log = tmp_path / "launch.log"
     graph = start_launch(SCENARIO, "--record", bag, *DURATION, domain=domain_id, log=log)
-    params = recorded_run_dir(bag) / "params.yaml"
     context = rclpy.Context()
     try:
         deadline = time.monotonic() + 120.0
-        while not params.is_file():
-            assert graph.poll() is None and time.monotonic() < deadline, log.read_text()[-2000:]
-            time.sleep(0.05)
-        run_id = yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
+        run_id = run_id_of(graph, bag, log, deadline)
 
         # the domain is taken: a second launch is refused at once, --domain auto takes another
         second = launch(SCENARIO, "--set", "duration=0.05", domain=domain_id)
@@ -134,15 +139,11 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
     bag = tmp_path / "bag"
     log = tmp_path / "launch.log"
     graph = start_launch(SCENARIO, "--record", bag, "--set", "duration=0.3", domain=domain_id, log=log)
-    params = recorded_run_dir(bag) / "params.yaml"
     context = rclpy.Context()
     sent = 0
     try:
         deadline = time.monotonic() + 120.0
-        while not params.is_file():
-            assert graph.poll() is None and time.monotonic() < deadline, log.read_text()[-2000:]
-            time.sleep(0.05)
-        run_id = yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
+        run_id = run_id_of(graph, bag, log, deadline)
         rclpy.init(context=context, domain_id=domain_id)
         node = rclpy.create_node("broken_publisher", context=context)
         executor = SingleThreadedExecutor(context=context)
