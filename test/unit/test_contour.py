@@ -6,7 +6,8 @@ import re
 import numpy as np
 import pytest
 
-from sync_control.core.contour import C_FLOOR, FiveAxisKinematics, Jet, coupling_of, estimated_contour_error
+from sync_control.core.contour import C_FLOOR, FiveAxisKinematics, coupling_of, estimated_contour_error
+from sync_control.core.jet import Jet
 from sync_control.core.plan import build_plan
 
 WAVE = {"kind": "contour",
