@@ -15,6 +15,7 @@ from .contour import ContourPlan
 from .coupling import line_coupling
 from .formation import FormationPlan
 from .params import Fields, check_fields, is_number, number_array, one_of
+from .platform import PlatformPlan
 from .registry import registrar
 from .signals import Desired
 from .trajectories import CubicMove, ExponentialApproach, RestToRest, Setpoint, TrapezoidalMove, Waypoints
@@ -38,6 +39,7 @@ PLAN_FIELDS: Fields = {
 register_plan = registrar(PLANS, "kind")
 register_plan(FormationPlan)
 register_plan(ContourPlan)
+register_plan(PlatformPlan)
 
 
 def build_plan(config: dict, start: Sequence[float]):

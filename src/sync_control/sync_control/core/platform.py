@@ -1,0 +1,182 @@
+"""The platform plan of the book's Ch.7: a P-R-R manipulator's sliders along a path of platform poses.
+
+The platform moves through the plan's poses X_p = (x, y, phi) in straight segments, each from rest
+to rest with a trapezoidal speed along it (the book's task: a triangle at v_max = 0.3 m/s in about
+0.9 s); phi turns in proportion to the distance covered. The sliders' desired motion is the
+inverse kinematics of the pose (`parallel.PRRGeometry.inverse_jets`, derivatives exact), and the
+coupling is the book's choice (7.3)-(7.9) with A_i = q_i^d, B_i = 0:
+
+    c_i = 1 / q_i^d,   c_i' = -q_i^d' / q_i^d^2,   c_i'' = (2 q_i^d'^2 - q_i^d q_i^d'') / q_i^d^3,
+
+so the synchronization goal is q_1 / q_1^d = q_2 / q_2^d = q_3 / q_3^d. It needs q_i^d away from 0
+along the whole path (the book splits the workspace into six fan-shaped regions for it): a path
+whose |q_i^d| falls below Q_FLOOR is refused unless the plan sets `guard.q_min`, which holds
+|q_i^d| >= q_min inside c_i (c_i' = c_i'' = 0 where it holds). A pose out of reach, or a path
+that comes within SINGULAR_FLOOR of a serial or parallel singularity, is refused.
+"""
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .jet import Jet
+from .parallel import PRRGeometry, resolve_geometry
+from .params import Fields, check_fields, is_number, number_array
+from .signals import Desired
+from .trajectories import TrapezoidalMove
+
+Q_FLOOR = 0.01
+"""Without a guard, the smallest |q_i^d| (m) a path may reach: below it c_i = 1/q_i^d exceeds 100 /m."""
+
+SINGULAR_FLOOR = 0.05
+"""The smallest singularity distance (`PRRGeometry.singularity_distance`, serial and parallel) a
+path may reach: at 0.05 a link is within 3 deg of square to its guide, or the platform's stiffness
+against its weakest motion is 5 % of its best."""
+
+PROFILE_FIELDS: Fields = {"speed": "the platform's cruise speed along a segment (m/s, (0, 5])",
+                          "accel": "its acceleration and deceleration (m/s^2, (0, 1000])"}
+GUARD_FIELDS: Fields = {"q_min": f"hold |q_i^d| >= q_min inside c_i = 1/q_i^d (m, (0, {Q_FLOOR:g}])"}
+
+
+class PlatformPlan:
+    """The sliders of a P-R-R manipulator along a path of platform poses (module docstring)."""
+
+    kind = "platform"
+    fields: Fields = {
+        "mechanism": "the manipulator's geometry: a preset name (ch7_prr) or a mapping {chains}",
+        "poses": "the platform's poses [x (m), y (m), phi (deg)], at least two, visited in order",
+        "profile": "each segment's speed profile: a mapping {speed, accel}",
+        "guard": "optional {q_min}: where |q_i^d| would fall below it",
+    }
+    SAMPLES = 400  # per segment, for the path's validation
+
+    @classmethod
+    def parts(cls) -> dict[str, Fields]:
+        from .parallel import CHAIN_FIELDS, MECHANISM_FIELDS
+        return {"mechanism": MECHANISM_FIELDS, "mechanism.chains[]": CHAIN_FIELDS, "profile": PROFILE_FIELDS,
+                "guard": GUARD_FIELDS}
+
+    @classmethod
+    def from_config(cls, config: Mapping, start: Sequence[float]) -> "PlatformPlan":
+        from .plan import PLAN_FIELDS  # plan.py registers this class, so imports this module first
+        check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind platform")
+        if "mechanism" not in config:
+            raise ValueError("plan.mechanism: missing; a preset name (ch7_prr) or a mapping {chains}")
+        geometry = resolve_geometry(config["mechanism"], "plan.mechanism")
+        raw = config.get("poses")
+        poses = number_array(raw if raw is not None else [], "plan.poses")
+        if poses.ndim != 2 or poses.shape[1] != 3 or poses.shape[0] < 2:
+            raise ValueError(f"plan.poses: need at least two poses [x (m), y (m), phi (deg)], got {raw!r}")
+        if np.max(np.abs(poses[:, :2])) > 10.0 or np.max(np.abs(poses[:, 2])) > 360.0:
+            raise ValueError("plan.poses: x, y must lie within +-10 m and phi within +-360 deg")
+        poses = np.column_stack([poses[:, :2], np.radians(poses[:, 2])])
+        if "profile" not in config:
+            raise ValueError("plan.profile: missing; need {speed (m/s), accel (m/s^2)}")
+        profile = check_fields(config["profile"], PROFILE_FIELDS, "plan.profile")
+        speed, accel = profile.get("speed"), profile.get("accel")
+        if not is_number(speed) or not 0.0 < speed <= 5.0:
+            raise ValueError(f"plan.profile.speed: {speed!r}; need a number in (0, 5] (m/s)")
+        if not is_number(accel) or not 0.0 < accel <= 1000.0:
+            raise ValueError(f"plan.profile.accel: {accel!r}; need a number in (0, 1000] (m/s^2)")
+        guard = check_fields(config.get("guard", {}), GUARD_FIELDS, "plan.guard")
+        q_min = guard.get("q_min")
+        if q_min is not None and (not is_number(q_min) or not 0.0 < q_min <= Q_FLOOR):
+            raise ValueError(f"plan.guard.q_min: {q_min!r}; need a number in (0, {Q_FLOOR:g}] (m)")
+        return cls(geometry, poses, float(speed), float(accel), None if q_min is None else float(q_min), start)
+
+    def __init__(self, geometry: PRRGeometry, poses: np.ndarray, speed: float, accel: float,
+                 q_min: float | None = None, start=None):
+        self.geometry, self.poses, self.q_min = geometry, np.asarray(poses, dtype=float), q_min
+        size = max(math.hypot(*c.attach) for c in geometry.chains)
+        self.moves, self.starts = [], [0.0]
+        for k, (a, b) in enumerate(zip(self.poses[:-1], self.poses[1:])):
+            # The distance of a segment: its translation, or for a turn in place the arc of the platform's joints.
+            length = math.hypot(*(b[:2] - a[:2])) or size * abs(b[2] - a[2])
+            if length == 0.0:
+                raise ValueError(f"plan.poses.{k + 1}: the same pose as plan.poses.{k}; a segment must move")
+            cruise = min(speed, math.sqrt(length * accel))
+            duration = (length / cruise + cruise / accel) * (1.0 + 1e-12)
+            self.moves.append(TrapezoidalMove(0.0, 1.0, duration, accel / length))
+            self.starts.append(self.starts[-1] + duration)
+        self._check(start)
+        self._sample = (None, None)  # (t, the sliders' q, q', q'' there): every agent asks at t
+
+    def pose(self, t):
+        """X_p, X_p', X_p'' (each (3,): m, m, rad and their rates) at t (s)."""
+        k, s, s1, s2 = self._segment(t)
+        delta = self.poses[k + 1] - self.poses[k]
+        return self.poses[k] + s * delta, s1 * delta, s2 * delta
+
+    def _segment(self, t: float):
+        k = min(max(bisect_right(self.starts, t) - 1, 0), len(self.moves) - 1)
+        s, s1, s2 = self.moves[k].sample(t - self.starts[k])
+        return k, s, s1, s2
+
+    def joints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q^d, q^d', q^d'' of the three sliders (m, m/s, m/s^2) at t."""
+        k, s, s1, s2 = self._segment(t)
+        a, delta = self.poses[k], self.poses[k + 1] - self.poses[k]
+        rho = self.geometry.inverse_jets([Jet([a[j] + s * delta[j], delta[j], 0.0]) for j in range(3)])
+        q = np.array([r.a[0] for r in rho])
+        q_s = np.array([r.a[1] for r in rho])
+        q_ss = np.array([2.0 * r.a[2] for r in rho])
+        return q, q_s * s1, q_ss * s1 * s1 + q_s * s2
+
+    def _check(self, start) -> None:
+        """Every pose in reach, no singularity or q_i^d near 0 along the path (or guarded), the
+        sliders starting on it."""
+        for k, pose in enumerate(self.poses):
+            try:
+                self.geometry.inverse(pose)
+            except ValueError as err:
+                raise ValueError(f"plan.poses.{k}: {err}") from None
+        for k, (a, b) in enumerate(zip(self.poses[:-1], self.poses[1:])):
+            for s in np.linspace(0.0, 1.0, self.SAMPLES):
+                pose = a + s * (b - a)
+                where = f"plan.poses: the segment from pose {k} to pose {k + 1}, at {s:.0%} of it"
+                try:
+                    rho = self.geometry.inverse(pose)
+                except ValueError as err:
+                    raise ValueError(f"{where}: {err}") from None
+                serial, parallel = self.geometry.singularity_distance(pose, rho)
+                if min(serial, parallel) < SINGULAR_FLOOR:
+                    kind = "serial (a link square to its guide)" if serial < parallel else "parallel (the links' lines meet)"
+                    raise ValueError(f"{where}: passes within {min(serial, parallel):.3f} of a {kind} singularity; "
+                                     f"the path must keep a distance of at least {SINGULAR_FLOOR:g}")
+                low = np.abs(rho)
+                if self.q_min is None and low.min() < Q_FLOOR:
+                    i = int(np.argmin(low))
+                    raise ValueError(f"{where}: q_{i + 1}^d = {rho[i] * 1e3:.2f} mm makes c_{i + 1} = 1/q_{i + 1}^d "
+                                     f"exceed {1 / Q_FLOOR:g} /m; keep |q_i^d| >= {Q_FLOOR * 1e3:g} mm (move the path "
+                                     f"or the guides' homes), or set plan.guard.q_min to hold it")
+        if start is not None:
+            start = np.asarray(start, dtype=float)
+            if start.shape != (3,):
+                raise ValueError(f"plan: a P-R-R manipulator has three sliders, the scenario has {start.size} agents")
+            q0 = self.geometry.inverse(self.poses[0])
+            if np.max(np.abs(start - q0)) > 1e-9:
+                raise ValueError(f"agents.initial: the sliders start at {np.round(start, 9).tolist()} m but the first "
+                                 f"pose needs {np.round(q0, 9).tolist()} m; set each slider's initial q to it")
+
+    @property
+    def n(self) -> int:
+        return 3
+
+    @property
+    def horizon(self) -> float:
+        return self.starts[-1]
+
+    def desired(self, index: int, t: float) -> Desired:
+        """q_i^d, its rates and c_i = 1/q_i^d, c_i', c_i'' of slider `index` (1..3) at t."""
+        if self._sample[0] != t:
+            self._sample = (t, self.joints(t))
+        q, q1, q2 = (x[index - 1] for x in self._sample[1])
+        if self.q_min is not None and abs(q) < self.q_min:
+            c, c1, c2 = math.copysign(1.0 / self.q_min, q), 0.0, 0.0
+        else:
+            c, c1, c2 = 1.0 / q, -q1 / (q * q), (2.0 * q1 * q1 - q * q2) / (q * q * q)
+        return Desired(x=np.array([q]), x_dot=np.array([q1]), x_ddot=np.array([q2]), c=np.array([c]),
+                       c_dot=np.array([c1]), c_ddot=np.array([c2]))
