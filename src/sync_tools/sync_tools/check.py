@@ -134,11 +134,12 @@ def _along_plan(spec: RunSpec, steps: int):
     Theorems 4.1/5.1 and each agent's largest |x^d'|, |x^d''| at sampled steps: the plan walked
     step by step, every agent on its desired motion (inverse kinematics seeded at the previous
     sample, from the initial state)."""
-    plants = PlantSet.from_spec(spec.sim).plants
+    plant_set = PlantSet.from_spec(spec.sim)
+    plants = plant_set.plants
     laws = laws_of(spec)
     plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
-    equilibrium = [law.equilibrium_state(p.model.true_parameters(law.regressor) if law.regressor else None)
-                   for law, p in zip(laws, plants)]
+    equilibrium = [law.equilibrium_state(plant_set.true_parameters(i, law.regressor) if law.regressor else None)
+                   for i, law in enumerate(laws)]
     chosen = _point_steps(spec, steps)
     stride = max(1, steps // BOUND_SAMPLES)
     near = [AgentState(q=p.q0, v=p.v0) for p in plants]
@@ -156,15 +157,16 @@ def _along_plan(spec: RunSpec, steps: int):
         if k % stride == 0:
             coupling.append([d.c.tolist() for d in desired])
             rate.append([d.c_dot.tolist() for d in desired])
-            for i, (plant, law, d, x) in enumerate(zip(plants, laws, desired, near)):
+            for i, (law, d, x) in enumerate(zip(laws, desired, near)):
                 paths[i].append(x.q)
                 motion[i] = [np.maximum(motion[i][0], np.abs(d.x_dot)), np.maximum(motion[i][1], np.abs(d.x_ddot))]
                 if np.any(d.c_dot):
-                    inertia_rate[i] = max(inertia_rate[i], _task_inertia_rate(plant.model, law, x, d))
+                    inertia = plant_set.inertia(i, [y.q for y in near])
+                    inertia_rate[i] = max(inertia_rate[i], _task_inertia_rate(inertia, law, x, d))
     sensors = spec.sim.sensors or (None,) * spec.n
-    bounds = tuple(PlantBounds(task_inertia_rate=rate_i, **_with_sensor(plant.model.bounds(np.array(path)), sensor,
-                                                                        plant.model.unit))
-                   for plant, path, rate_i, sensor in zip(plants, paths, inertia_rate, sensors))
+    plant_bounds = plant_set.bounds([np.array(path) for path in paths])
+    bounds = tuple(PlantBounds(task_inertia_rate=rate_i, **_with_sensor(b, sensor, plant.model.unit))
+                   for plant, b, rate_i, sensor in zip(plants, plant_bounds, inertia_rate, sensors))
     return snapshots, bounds, coupling, rate, [[m.tolist() for m in pair] for pair in motion]
 
 
@@ -212,9 +214,10 @@ def prepare(spec: RunSpec) -> Prepared:
     return Prepared(check, snapshots)
 
 
-def _task_inertia_rate(plant_model, law, state: AgentState, desired) -> float:
-    """lambda_max(sym(H_s diag(-c'/c))) with H_s the inertia in the space of c^-1 r (Theorems 4.1, 5.1)."""
-    m = law.task_inertia(plant_model.inertia(state.q), state) @ np.diag(-desired.c_dot / desired.c)
+def _task_inertia_rate(inertia: np.ndarray, law, state: AgentState, desired) -> float:
+    """lambda_max(sym(H_s diag(-c'/c))) with H_s the plant's joint inertia `inertia` in the space of
+    c^-1 r (Theorems 4.1, 5.1, 6.1, 7.1)."""
+    m = law.task_inertia(inertia, state) @ np.diag(-desired.c_dot / desired.c)
     return float(np.linalg.eigvalsh(0.5 * (m + m.T)).max())
 
 

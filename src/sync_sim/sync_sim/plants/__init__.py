@@ -1,8 +1,8 @@
 """Plant models and their integration (numpy and Pinocchio only; no ROS).
 
 A scenario's agent entry is resolved into a `PlantSpec` by its kind (`PLANT_KINDS`: `axis` in
-axis.py, `arm` in arm.py, `mobile` in mobile.py; a new kind is a new module registering itself,
-imported below);
+axis.py, `arm` in arm.py, `mobile` in mobile.py, `prr` in parallel.py; a new kind is a new module
+registering itself, imported below);
 `SimSpec` holds every plant of a run with the disturbances, the integrator and the agents'
 sensors (`sensors.py`: encoders), and `PlantSet` integrates all of them over one control period,
 the plants of one batchable model class in one call, and reads the sensors. The sim node and the
@@ -19,7 +19,7 @@ import numpy as np
 from sync_control.core.params import Fields, check_fields
 from sync_control.core.specs import freeze
 
-from . import arm, axis, mobile  # noqa: F401  (plant kind registration)
+from . import arm, axis, mobile, parallel  # noqa: F401  (plant kind registration)
 from .arm import Manipulator, Payload, planar_arm_urdf, read_urdf
 from .axis import AXIS_PRESETS, AxisParameters, MotionAxis, ch3_pcb_drill_axes, ch4_cnc_table_axes, ch6_five_axis_axes
 from .base import PLANT_KINDS, Plant, PlantSpec, build_plant, resolve_plant
@@ -173,6 +173,12 @@ class PlantSet:
     agent, which callers read and may rebind; a stacked agent's entries are rows of that step's new
     arrays, so a state kept from an earlier step is never overwritten.
 
+    A batch that is `coupled` (the P-R-R manipulator: several agents' sliders are one mechanism)
+    has rows that act on one another. What the per-agent questions of the start check need of a
+    plant there, its inertia at a state, its bounds along a path, its parameters and its one-period
+    Jacobians, depend on the other rows' states: `inertia`, `bounds`, `true_parameters` and
+    `linearize` answer them for every agent, from the mechanism for a coupled one.
+
     `q`, `v` are the plants' true states. What the controllers see is `measured(i)`: the true
     state for an agent without a sensor, else what its `Encoder` read at the end of the last step
     (and the exact initial state at step 0).
@@ -209,6 +215,9 @@ class PlantSet:
                          [(j, i) for j, i in enumerate(rows) if any(f.agent == i + 1 for f in self.faults)],
                          [(j, i) for j, i in enumerate(rows) if any(p.agent == i + 1 for p in self.pulses)])
                         for rows in stacks.values()]
+        # Per agent of a coupled batch: (its stack's agents, its row there, the batch).
+        self._coupled = {i: (rows, j, batch) for rows, batch, _, _ in self._stacks if getattr(batch, "coupled", False)
+                         for j, i in enumerate(rows)}
 
     @classmethod
     def from_spec(cls, spec: SimSpec) -> "PlantSet":
@@ -276,6 +285,9 @@ class PlantSet:
         """Why the plants' states after step k cannot go on (one is not finite), or None."""
         if np.isfinite(np.concatenate(self.q + self.v)).all():  # one check of every state, each step
             return None
+        for _, batch, _, _ in self._stacks:
+            if getattr(batch, "failure", None):
+                return f"diverged at step {k}: {batch.failure}"
         for i, (q, v) in enumerate(zip(self.q, self.v), start=1):
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
                 return f"diverged at step {k}: the state of agent {i} is not finite (its plant blew up)"
@@ -287,8 +299,16 @@ class PlantSet:
         d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau) (Gamma: 2 n_dof x n_effort), exactly as
         `step` integrates (the drive unsaturated; without the disturbances and faults unless
         `disturbed`); the states are not changed."""
-        out = []
+        out, coupled = [], {}
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
+            if i in self._coupled:
+                rows, j, batch = self._coupled[i]
+                if id(batch) not in coupled:
+                    coupled[id(batch)] = self._linearize_coupled(rows, batch, t, dt, efforts, disturbed)
+                phi, gamma = coupled[id(batch)]
+                m = len(rows)
+                out.append((phi[np.ix_([j, m + j], [j, m + j])], gamma[np.ix_([j, m + j], [j])]))
+                continue
             model, (eta, d, forces) = plant.model, self._inputs(i, t) if disturbed else (1.0, 0.0, [])
             extra = (forces,) if forces else ()
             # The drives get eta tau; eta = 1 leaves every number as it was (1.0 x == x exactly).
@@ -300,6 +320,55 @@ class PlantSet:
                 t, q, v, dt, self.substeps, model.n_effort)
             out.append((phi, gamma))
         return out
+
+
+    def _linearize_coupled(self, rows: list[int], batch, t: float, dt: float, efforts, disturbed: bool):
+        """(Phi, Gamma) of a coupled batch's whole period (2m x 2m, 2m x m: [q rows; v rows])."""
+        eta = np.array([efficiency_at(self.faults, i + 1, t) if disturbed and self.faults else 1.0 for i in rows])
+        d = np.array([np.asarray(disturbance_at(self.pulses, i + 1, t, 1)).reshape(-1)[0] if disturbed and self.pulses else 0.0
+                      for i in rows])
+        u = eta * np.array([np.asarray(efforts[i], dtype=float).reshape(-1)[0] for i in rows]) + d
+        q = np.array([self.q[i] for i in rows], dtype=float).reshape(-1)
+        v = np.array([self.v[i] for i in rows], dtype=float).reshape(-1)
+        accel = batch.acceleration(u.reshape(-1, 1))
+
+        def jacobian(tk, qk, vk):
+            a_q, a_v, a_u = batch.jacobian(qk, vk, u)
+            return a_q, a_v, a_u * eta
+
+        _, _, phi, gamma = self.tangent(lambda tk, qk, vk: accel(tk, qk, vk).reshape(-1), jacobian,
+                                        t, q, v, dt, self.substeps, len(rows))
+        return phi, gamma
+
+    def inertia(self, i: int, q: list) -> np.ndarray:
+        """Agent i's (0-based) inertia matrix with the agents at q (one array per agent)."""
+        if i in self._coupled:
+            rows, j, batch = self._coupled[i]
+            return batch.inertia(np.array([q[k] for k in rows], dtype=float).reshape(-1))[j:j + 1, j:j + 1]
+        return self.plants[i].model.inertia(q[i])
+
+    def bounds(self, paths: list[np.ndarray]) -> list[dict]:
+        """Per agent, its plant's bounds (`axis.MotionAxis.bounds`) along the agents' paths."""
+        out, done = [None] * len(self.plants), {}
+        for i, plant in enumerate(self.plants):
+            if i in self._coupled:
+                rows, j, batch = self._coupled[i]
+                if id(batch) not in done:
+                    done[id(batch)] = batch.bounds([paths[k] for k in rows])
+                out[i] = done[id(batch)][j]
+            else:
+                out[i] = plant.model.bounds(paths[i])
+        return out
+
+    def true_parameters(self, i: int, regressor) -> np.ndarray:
+        """Agent i's (0-based) own theta in `regressor`'s parameters, at the current states: for a
+        coupled slider [H_ii, C] of the axis regressor (its diagonal inertia there)."""
+        if i not in self._coupled:
+            return self.plants[i].model.true_parameters(regressor)
+        if regressor.name != "axis":
+            raise ValueError(f"a slider of a coupled mechanism has no parameters in the {regressor.name} regressor")
+        h = self.inertia(i, self.q)
+        return np.array([float(h[0, 0]), self._coupled[i][2].mechanism.drive.C])
 
 
 def _input_scaled(jacobians, eta: float):
