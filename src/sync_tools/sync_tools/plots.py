@@ -225,6 +225,55 @@ def contour_errors(bag: BagRun) -> Figure | None:
     return fig
 
 
+# The platform figure magnifies the pose error until its peak is this share of the path's extent.
+PLATFORM_ERROR_SHARE = 0.08
+
+
+@figure("platform")
+def platform(bag: BagRun) -> Figure | None:
+    """Ch.7: the platform's desired path in the plane (dashed) with its poses' vertices, and the
+    path of the true sliders' pose (forward kinematics) with its error magnified (M in the legend)."""
+    errors = bag.platform_errors
+    if errors is None:
+        return None
+    desired, error = errors.desired[:, :2] * 1e3, errors.error[:, :2] * 1e3
+    peak = float(np.max(np.linalg.norm(error, axis=1)))
+    gain = PLATFORM_ERROR_SHARE * float(np.max(np.ptp(desired, axis=0))) / peak if peak > 0 else 1.0
+    fig = Figure(figsize=(WIDTH_IN, WIDTH_IN * 0.8), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    ax.plot(*desired.T, color="k", ls="--", lw=1.0, label="desired platform path $X_p^d$")
+    ax.plot(*(desired - gain * error).T, color="C3", lw=1.2, label=f"platform path, error x {gain:.3g}")
+    vertices = bag.plan.poses[:, :2] * 1e3
+    ax.plot(*vertices.T, ls="none", marker="o", mfc="none", color="k", ms=5, label="poses of the plan")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle(_title(bag, f"platform path, peak |X_p^d - X_p| {peak * 1e3:.3g} µm"), fontsize=9)
+    return fig
+
+
+@figure("platform_errors")
+def platform_errors(bag: BagRun) -> Figure | None:
+    """Ch.7: the platform's pose error X_p^d - X_p along the run (x, y in the run's length unit,
+    phi in deg), as Table 7.2's platform rows."""
+    errors = bag.platform_errors
+    if errors is None:
+        return None
+    fig, (top, bottom) = _new(bag, "platform pose error $X_p^d - X_p$ (forward kinematics of the true sliders)", rows=2)
+    factor, shown = display_unit("m", float(np.max(np.abs(errors.error[:, :2]))))
+    for j, name in enumerate("xy"):
+        top.plot(bag.run.t, errors.error[:, j] * factor, color=f"C{j}", lw=1.2, label=f"${name}_p$")
+    top.set_ylabel(f"position ({shown})")
+    top.legend(fontsize=8)
+    bottom.plot(bag.run.t, np.degrees(errors.error[:, 2]), color="C2", lw=1.2, label="$\\phi$")
+    bottom.set_ylabel("orientation (deg)")
+    bottom.legend(fontsize=8)
+    return fig
+
+
 @figure("formation")
 def formation(bag: BagRun) -> Figure | None:
     """XY paths of every robot, the shape (dashed) at several instants with the targets on it

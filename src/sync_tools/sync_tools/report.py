@@ -265,6 +265,7 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
             "guard_activity": None if guard is None else [{"agent": i + 1, "x": float(x), "y": float(y)}
                                                           for i, (x, y) in enumerate(guard)],
             "contour": contour_peaks(b),
+            "platform": platform_peaks(b),
             "plots": {kind: str(path) for kind, path in r.plots.items()}})
     out = {"reference": reports[0].label,
            "settling": {"band_percent": None if band is not None else band_percent, "band": band,
@@ -310,6 +311,28 @@ def contour_text(bag) -> str:
     return (f"\n  contour error δ = c - x (c the nearest contour point; true state), {shown}: peak |δ| "
             f"X / Y / Z {per_axis}, peak ‖δ‖ {peaks['peak_delta_norm'] * factor:.4g}; the book's T e (6.4) "
             f"within {peaks['estimate_gap'] * factor:.3g} of it")
+
+
+def platform_peaks(bag) -> dict | None:
+    """A platform run's (Ch.7) Table 7.2 platform rows from the true state: peak |x_p^d - x_p|,
+    |y_p^d - y_p| (m) and |phi^d - phi| (deg), and the smallest singularity distances passed
+    (serial, parallel); None for other plans."""
+    errors = bag.platform_errors
+    if errors is None:
+        return None
+    peak = np.max(np.abs(errors.error), axis=0)
+    return {"peak_x": float(peak[0]), "peak_y": float(peak[1]), "peak_phi_deg": float(np.degrees(peak[2])),
+            "min_singularity": np.min(errors.singularity, axis=0).tolist()}
+
+
+def platform_text(bag) -> str:
+    peaks = platform_peaks(bag)
+    if peaks is None:
+        return ""
+    serial, parallel = peaks["min_singularity"]
+    return (f"\n  platform pose error X_p^d - X_p (forward kinematics of the true sliders): peak |x| "
+            f"{peaks['peak_x'] * 1e3:.4g} mm, |y| {peaks['peak_y'] * 1e3:.4g} mm, |phi| {peaks['peak_phi_deg']:.4g} deg; "
+            f"singularity distance at least {serial:.3f} (serial), {parallel:.3f} (parallel)")
 
 
 def labels(paths: list[Path]) -> list[str]:
@@ -374,7 +397,8 @@ def main(argv: list[str] | None = None) -> int:
         json.dump(document(reports, args.band_percent, args.band), sys.stdout, indent=2, ensure_ascii=False)
         print()
         return 0
-    print("\n\n".join(table(r, args.band_percent, args.band) + guard_text(r.bag) + contour_text(r.bag) for r in reports))
+    print("\n\n".join(table(r, args.band_percent, args.band) + guard_text(r.bag) + contour_text(r.bag)
+                      + platform_text(r.bag) for r in reports))
     if len(reports) > 1:
         print("\n" + ratio_table(reports))
     for r in reports:

@@ -32,6 +32,7 @@ from sync_msgs.msg import DesiredState, NodeStatus
 
 from .bag.reader import bag_info, mcap_files, read_decoded
 from .contouring import ContourErrors, contour_errors
+from .platform_pose import PlatformErrors, platform_errors
 from .rundir import RUN_SPEC_FILE, recorded_run_dir
 from .scenario import UNKNOWN_UNIT, RunSpec, ScenarioError, validate
 
@@ -178,6 +179,12 @@ class BagRun:
         """A contour run's (Ch.6) contour errors (`contouring.contour_errors`), None for other plans.
         Cached: the report and two figures read them."""
         return contour_errors(self.plan, self.run)
+
+    @cached_property
+    def platform_errors(self) -> PlatformErrors | None:
+        """A platform run's (Ch.7) pose and pose error (`platform_pose.platform_errors`), None for other
+        plans. Cached: the report and two figures read them."""
+        return platform_errors(self.plan, self.run)
 
     def guard_activity(self) -> np.ndarray | None:
         """A formation's c_i guard: the fraction of the run's steps on which it clamped each robot's

@@ -27,11 +27,14 @@ from sync_control.core.guarantees import CheckSpec
 from sync_control.core.monitor import MonitorSpec
 from sync_control.core.params import Fields, check_fields, field_path, is_number, one_of, ring_uniform_mismatch
 from sync_control.core.plan import build_plan
+from sync_control.core.parallel import resolve_geometry
+from sync_control.core.platform import PlatformPlan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
 from sync_control.core.supervision import SupervisionSpec
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_encoder, resolve_plant
+from sync_sim.plants.parallel import PRRChain
 from sync_sim.plants.base import ENTRY_FIELDS
 
 MODES = ("lockstep", "realtime")
@@ -486,6 +489,7 @@ def _resolve(raw: dict) -> RunSpec:
     sensors = tuple(resolve_encoder(a.get("sensor"), p.model, dt_ns * 1e-9, f"agents.{i}.sensor")
                     for i, (a, p) in enumerate(zip(agents, plants)))
     start = [q for p in plants for q in p.spec.q0]
+    _check_mechanism(raw.get("plan"), plants)
     plan = build_plan(raw.get("plan"), start)
     _check_plan_size(plan, plants)
     agent_specs, uniform = [], {}
@@ -541,6 +545,39 @@ def _check_plan_size(plan, plants: list[Plant]) -> None:
         size = plan.desired(i, 0.0).x.size
         if size != plant.n_dof:
             raise ScenarioError(f"plan: gives agent {i} {size} task coordinates; its plant has {plant.n_dof} DOF")
+
+
+def _check_mechanism(plan: dict | None, plants: list[Plant]) -> None:
+    """A P-R-R manipulator is three agents of kind prr, its chains 1-3, under a platform plan of
+    the same geometry (the planner's inverse kinematics must be the plant's); checked before the
+    plan, whose start check would otherwise report the other geometry's start."""
+    chains = [(i, p) for i, p in enumerate(plants) if isinstance(p.model, PRRChain)]
+    platform = isinstance(plan, Mapping) and plan.get("kind") == PlatformPlan.kind
+    if not chains and not platform:
+        return
+    if len(chains) != len(plants) or not platform:
+        raise ScenarioError("plan: kind platform drives the three sliders of a P-R-R manipulator, agents of kind prr, "
+                            "and agents of kind prr need a platform plan")
+    first = chains[0][1].model
+    for i, p in chains:
+        if p.model.mechanism_config != first.mechanism_config:
+            raise ScenarioError(f"agents.{i}.plant.mechanism: not the mechanism of agents.0; the three sliders are one machine")
+    seen = set()
+    for i, p in chains:
+        if p.model.chain in seen:
+            raise ScenarioError(f"agents.{i}.plant.chain: chain {p.model.chain} is driven by an earlier agent too; "
+                                "each of chains 1, 2, 3 needs one")
+        seen.add(p.model.chain)
+    if "mechanism" in plan and not _same_geometry(resolve_geometry(plan["mechanism"], "plan.mechanism"), first.geometry):
+        raise ScenarioError("plan.mechanism: not the agents' geometry (agents.0.plant.mechanism.geometry); the planner's "
+                            "inverse kinematics must be the plant's")
+
+
+def _same_geometry(a, b) -> bool:
+    """Equal to rounding: a preset and its written-out mapping differ by the degrees' conversion."""
+    numbers = [[float(x) for c in g.config()["chains"] for x in (*c["home"], c["angle_deg"], c["link"], *c["attach"],
+                                                             c["branch"])] for g in (a, b)]
+    return bool(np.allclose(numbers[0], numbers[1], rtol=0.0, atol=1e-12))
 
 
 def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt: float) -> list[float]:
