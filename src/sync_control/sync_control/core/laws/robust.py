@@ -86,7 +86,7 @@ class RobustSynchronizationLaw(SynchronizationLaw):
 
     name = "robust_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R, K_H, K_C, DELTA_H, DELTA_C, K_S, GRAVITY, ROBUST_WIDTH)
-    theorem = "Theorem 6.1"
+    theorem = "Theorems 6.1, 7.1"
     coupling_gain = "beta"
 
     needs_dt = True
