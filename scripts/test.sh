@@ -33,5 +33,5 @@ if ! command -v nft >/dev/null || ! command -v ip >/dev/null; then
 fi
 source "$root/scripts/env.sh"
 cd "$root"
-# loadfile keeps a module's shared graph runs on one worker.
-exec python -m pytest -n 2 --dist loadfile -p no:cacheprovider -W ignore::DeprecationWarning --durations=12 "$@" test
+# loadfile keeps a module's shared graph runs on one worker; the modules go in conftest.py's order.
+exec python -m pytest -n 2 --dist loadfile --no-loadscope-reorder -p no:cacheprovider -W ignore::DeprecationWarning --durations=12 "$@" test

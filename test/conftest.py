@@ -7,6 +7,11 @@ Module-scoped graph runs use fixed domains from 200 up.
 A module marked `exclusive` (the 20-robot graphs: 23 processes on 2 cores) runs while no other
 module of the session does; the others share the machine. Run beside another worker's graphs it
 would starve them of CPU (their nodes then miss their exit grace or their realtime deadlines).
+
+The order the workers take modules in (test.sh: --dist loadfile --no-loadscope-reorder): the
+exclusive modules first, so none waits for a long module to end while the other worker idles; then
+the graph, bag and reproduction modules (long, few tests); the unit modules last, short ones that
+even out the two workers' ends.
 """
 import fcntl
 import itertools
@@ -27,6 +32,14 @@ def domain_id() -> int:
     # A worker runs its tests one after another and each test's processes are gone when it ends,
     # so the worker's 40 domains are taken in turn, round and round.
     return 20 + 40 * _worker + next(_domains) % 40
+
+
+def pytest_collection_modifyitems(items):
+    def rank(item) -> int:
+        if item.get_closest_marker("exclusive") is not None:
+            return 0
+        return 2 if "unit" in item.path.parts else 1
+    items.sort(key=rank)  # stable: the collection's order within a rank
 
 
 def pytest_configure(config):

@@ -10,7 +10,6 @@ every step; and the bag must hold the sim's deadline accounting (late, missed, c
 """
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest

@@ -1,5 +1,4 @@
 """The run's ROS domain (`sync_tools.domain`): checked, locked, a live graph found by its ports."""
-import socket
 import subprocess
 import sys
 import time
