@@ -1,4 +1,5 @@
-"""Book Ch.3 Exp.1 (Figs 3.3-3.5), the 6.28 rad setpoint step, through the graph in lockstep.
+"""Book Ch.3 Exp.1 (Figs 3.3-3.5), the 6.28 rad setpoint step: the synchronous run through the graph
+in lockstep, the PD run in process (the graph equals the reference bit for bit, test_graph.py).
 
 A 6.28 rad step times K_P = 2069 A/rad asks for 13 kA: every axis sits at its drive's 15 A limit
 for most of the move, and while all are saturated the coupling has no authority. So the graph
@@ -20,10 +21,8 @@ from sync_tools.scenario import load, validate
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    bags = record_runs(tmp_path_factory.mktemp("ch3_setpoint"),
-                       {name: (SCENARIOS / f"ch3_setpoint_{name}.yaml", [], 210 + offset)
-                        for offset, name in enumerate(("sync", "pd"))})
-    return {name: run_from_bag(bag) for name, bag in bags.items()}
+    bags = record_runs(tmp_path_factory.mktemp("ch3_setpoint"), {"sync": (SCENARIOS / "ch3_setpoint_sync.yaml", [], 210)})
+    return {"sync": run_from_bag(bags["sync"]), "pd": run_reference(load(SCENARIOS / "ch3_setpoint_pd.yaml"))}
 
 
 def test_setpoint_errors_vanish(runs):

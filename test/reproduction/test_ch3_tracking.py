@@ -1,4 +1,6 @@
-"""Book Ch.3 Exp.2 (Figs 3.6-3.12) through the real graph in lockstep, asserted from the bags.
+"""Book Ch.3 Exp.2 (Figs 3.6-3.12): the shipped synchronous, PD and disturbed synchronous runs
+through the real graph in lockstep, asserted from their bags; the alpha sweep, the ablation and the
+disturbed PD run in process (the lockstep graph equals the reference bit for bit, test_graph.py).
 
 The book's hardware shows ~5x smaller peak eps under synchronization. For three axes with equal
 c the coupling alone scales the synchronization dynamics by |1 + alpha lambda|, lambda = 1.5 +/-
@@ -20,16 +22,13 @@ from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import load
 
-RUNS = {
-    "sync": ("ch3_tracking_sync.yaml", []),
-    "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=0.1"]),
-    # Outside the sampled loop's stability (the start check refuses it; README): it runs allowed, its
-    # limit cycle bounded by the drive limit, the run-time watch's limit-cycle test off.
-    "sync_alpha_1": ("ch3_tracking_sync.yaml", ["--set", "law.gains.alpha=1.0", "--set", "allow_unproven=true",
-                                                "--set", "monitor.max_limit_reversals=200"]),
-    "pd": ("ch3_tracking_pd.yaml", []),
+GRAPH_RUNS = {"sync": "ch3_tracking_sync.yaml", "pd": "ch3_tracking_pd.yaml", "disturbed_sync": "ch3_disturbed_sync.yaml"}
+IN_PROCESS = {
+    "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["law.gains.alpha=0.1"]),
+    # Outside the sampled loop's stability (the start check refuses it; README): a limit cycle bounded
+    # by the drive limit.
+    "sync_alpha_1": ("ch3_tracking_sync.yaml", ["law.gains.alpha=1.0"]),
     "ablation": ("ch3_tracking_ablation.yaml", []),
-    "disturbed_sync": ("ch3_disturbed_sync.yaml", []),
     "disturbed_pd": ("ch3_disturbed_pd.yaml", []),
 }
 
@@ -37,9 +36,10 @@ RUNS = {
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     bags = record_runs(tmp_path_factory.mktemp("ch3_tracking"),
-                       {name: (SCENARIOS / scenario, extra, 200 + offset)
-                        for offset, (name, (scenario, extra)) in enumerate(RUNS.items())})
-    return {name: run_from_bag(bag) for name, bag in bags.items()}
+                       {name: (SCENARIOS / scenario, [], 200 + offset)
+                        for offset, (name, scenario) in enumerate(GRAPH_RUNS.items())})
+    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
+            **{name: run_reference(load(SCENARIOS / scenario, sets)) for name, (scenario, sets) in IN_PROCESS.items()}}
 
 
 def peak_eps(run):

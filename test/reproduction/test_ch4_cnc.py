@@ -1,4 +1,5 @@
-"""Book Ch.4 case study (Sec 4.4, Figs 4.4-4.5) through the real graph in lockstep, from the bags.
+"""Book Ch.4 case study (Sec 4.4, Figs 4.4-4.5) through the real graph in lockstep, from the bags;
+the ablation in process (the lockstep graph equals the reference bit for bit, test_graph.py).
 
 Two axes of a CNC table under the adaptive law (4.28-4.31) with the book's gains: independent
 (beta = K_eps = 0, Fig 4.4) against synchronized (Fig 4.5). The book reports position errors
@@ -21,15 +22,15 @@ from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import load
 
-RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml",
-        "ablation": "ch4_cnc_ablation.yaml"}
+RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml"}
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     bags = record_runs(tmp_path_factory.mktemp("ch4_cnc"),
                        {name: (SCENARIOS / scenario, [], 212 + offset) for offset, (name, scenario) in enumerate(RUNS.items())})
-    return {name: run_from_bag(bag) for name, bag in bags.items()}
+    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
+            "ablation": run_reference(load(SCENARIOS / "ch4_cnc_ablation.yaml"))}
 
 
 def peak_eps_mm(run):

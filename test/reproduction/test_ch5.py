@@ -1,9 +1,11 @@
-"""Book Ch.5 through the real graph in lockstep, asserted from the bags (seeds/book-ch4-5.md §4).
+"""Book Ch.5 (seeds/book-ch4-5.md §4): the CRS arms' synchronized run, the four arms' pushed one and
+the model-based one through the real graph in lockstep, asserted from their bags; the undisturbed
+four-arm synchronized run and the independent baselines in process.
 
 Experiment (Sec 5.4, Figs 5.5-5.8): two CRS A460 arms in joint space, adaptive synchronization
 against independent adaptive control. Simulation (Sec 5.5, Figs 5.10-5.17, claims C7-C10): four
 planar 2-link arms in Cartesian space, with and without a push on arm 1 from 0.5 to 0.75 s. The
-ablations (beta = 0 with K_eps kept) run in-process: the graph equals the reference bit for bit
+ablations (beta = 0 with K_eps kept) run in-process too: the graph equals the reference bit for bit
 (test_the_graph_equals_the_reference). Last, the proof's Lyapunov function (4.14) along a graph run
 of the model-based law (4.12).
 """
@@ -22,8 +24,8 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import RunSpec, load
 
-GRAPH_RUNS = {"crs_sync": 215, "crs_independent": 216, "four_arms_sync": 217, "four_arms_independent": 218,
-              "four_arms_disturbed_sync": 219, "four_arms_disturbed_independent": 220, "four_arms_model_based": 221}
+GRAPH_RUNS = {"crs_sync": 215, "four_arms_disturbed_sync": 219, "four_arms_model_based": 221}
+IN_PROCESS = ("crs_independent", "four_arms_sync", "four_arms_independent", "four_arms_disturbed_independent")
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +36,8 @@ def bags(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def runs(bags):
-    return {name: run_from_bag(bag) for name, bag in bags.items()}
+    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
+            **{name: run_reference(load(SCENARIOS / f"ch5_{name}.yaml")) for name in IN_PROCESS}}
 
 
 def peak_eps(run):
@@ -94,12 +97,11 @@ def test_four_arm_synchronization_errors_are_about_four_times_smaller(runs):
     assert independent.max() / sync.max() >= 4.0, (sync, independent)
 
 
-def test_four_arm_ablation_shows_most_of_the_gain_is_beta():
+def test_four_arm_ablation_shows_most_of_the_gain_is_beta(runs):
     """beta = 0 with K_eps kept: better than independent, but the beta coupling gives the rest."""
-    peaks = {n: peak_eps(run_reference(load(SCENARIOS / f"ch5_four_arms_{n}.yaml"))).max()
-             for n in ("ablation", "sync")}
-    independent = peak_eps(run_reference(load(SCENARIOS / "ch5_four_arms_independent.yaml"))).max()
-    assert peaks["sync"] < 0.5 * peaks["ablation"] and peaks["ablation"] < independent
+    ablation = peak_eps(run_reference(load(SCENARIOS / "ch5_four_arms_ablation.yaml"))).max()
+    sync, independent = peak_eps(runs["four_arms_sync"]).max(), peak_eps(runs["four_arms_independent"]).max()
+    assert sync < 0.5 * ablation and ablation < independent
 
 
 def test_a_push_on_arm_1_moves_every_arm_only_under_synchronization(runs):
