@@ -1,7 +1,6 @@
 """Book Ch.6 (Sec 6.4, Table 6.3): contouring of a five-axis CNC machine through synchronization,
-the synchronous runs through the real graph in lockstep, asserted from the bags; the PID runs, the
-ablation and the neighbourhood in process (the in-process reference equals a lockstep graph run bit
-for bit, asserted here once).
+through the real graph in lockstep, asserted from the bags; the ablation and the neighbourhood in
+process (the in-process reference equals a lockstep graph run bit for bit, asserted here once).
 
 Table 6.3 (max |e|, |eps|, |delta| in mm, PID -> synchronous): every row 6-20x smaller on both
 contours. Our plant (sync_sim.plants.axis.ch6_five_axis_axes) and gains (README "Chapter 6") give
@@ -24,7 +23,7 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
-GRAPH_RUNS = {"linear_sync": 225, "nonlinear_sync": 227}
+GRAPH_RUNS = {"linear_sync": 225, "linear_pid": 226, "nonlinear_sync": 227, "nonlinear_pid": 228}
 CONTOURS = ("linear", "nonlinear")
 
 
@@ -48,15 +47,8 @@ def reference(name: str, sets=()):
 
 
 @pytest.fixture(scope="module")
-def baselines():
-    """The PID runs in process: (plan, run) per contour."""
-    return {f"{contour}_pid": reference(f"{contour}_pid") for contour in CONTOURS}
-
-
-@pytest.fixture(scope="module")
-def table(bags, baselines):
-    return {**{name: peaks(bag.plan, bag.run) for name, bag in bags.items()},
-            **{name: peaks(*run) for name, run in baselines.items()}}
+def table(bags):
+    return {name: peaks(bag.plan, bag.run) for name, bag in bags.items()}
 
 
 @pytest.mark.parametrize("contour", CONTOURS)
@@ -87,20 +79,20 @@ def test_the_graph_run_is_the_in_process_reference_bit_for_bit(bags):
     assert np.array_equal(bags["nonlinear_sync"].run.tau, run.tau)
 
 
-def test_the_books_estimate_tracks_the_exact_contour_error_along_a_run(bags, baselines):
+def test_the_books_estimate_tracks_the_exact_contour_error_along_a_run(bags):
     """(6.4)-(6.6): delta ~ T e to first order in e_t / rho inside the contour (near its ends the
     nearest point can be an end point, which no tangent estimate knows):
     along the nonlinear runs the difference stays below 1 % of the peak contour error, and T's
     e_t term matters: without it (T_v = t) the PID run's estimate is 3 times further off (5 measured)."""
-    for name, (plan, run) in (("nonlinear_sync", (bags["nonlinear_sync"].plan, bags["nonlinear_sync"].run)),
-                              ("nonlinear_pid", baselines["nonlinear_pid"])):
-        sigma = np.array([plan.sigma(float(t))[0] for t in run.t])
+    for name in ("nonlinear_sync", "nonlinear_pid"):
+        bag = bags[name]
+        sigma = np.array([bag.plan.sigma(float(t))[0] for t in bag.run.t])
         inside = (0.02 < sigma) & (sigma < 0.98)
-        errors = contour_errors(plan, run)
+        errors = contour_errors(bag.plan, bag.run)
         exact, estimate = errors.exact[inside], errors.estimate[inside]
         assert np.max(np.abs(exact - estimate)) < 0.01 * np.max(np.abs(exact)), name
-    t = plan.contour.at(sigma[inside]).t
-    e = run.e_true[inside]
+    t = bag.plan.contour.at(sigma[inside]).t
+    e = bag.run.e_true[inside]
     tangent_only = e - t * np.sum(t * e, axis=1, keepdims=True)
     assert np.max(np.abs(exact - tangent_only)) > 3 * np.max(np.abs(exact - estimate))
 
@@ -145,7 +137,7 @@ def test_the_ordering_holds_next_to_the_shipped_runs(case):
     assert np.min(pid["delta"] / sync["delta"]) >= 10.0, pid["delta"] / sync["delta"]
 
 
-def test_where_it_stops_a_control_period_beyond_the_loop_and_the_books_own_gains(table):
+def test_where_it_stops_a_control_period_beyond_the_loop_and_the_books_own_gains():
     """At 4 ms the sampled loop is unstable (the errors grow to metres in 1.8 s); Table 6.1's gains
     as printed, read in A, m, s (the reading in which K^H is of the order of the axes' inertias), leave the
     axes hundreds of um behind: worse than our PID (README)."""
@@ -155,7 +147,7 @@ def test_where_it_stops_a_control_period_beyond_the_loop_and_the_books_own_gains
             "robust_width: 0.002}", "agents.0.gains={k_h: 1.4}", "agents.1.gains={k_h: 3.8}",
             "agents.2.gains={k_h: 1.1, g: 0.39}", "allow_unproven=true"]
     as_printed = peaks(*reference("linear_sync", book))
-    pid = table["linear_pid"]
+    pid = peaks(*reference("linear_pid"))
     assert np.all(as_printed["e"] > pid["e"]) and np.all(as_printed["delta"] > pid["delta"])
 
 

@@ -1,7 +1,7 @@
-"""Book Ch.7 (Sec 7.4, Table 7.2): the P-R-R planar parallel manipulator's triangle task, the
-synchronous law through the real graph in lockstep, asserted from its bag, and the adaptive and PID
-baselines in process (the in-process reference equals a lockstep graph run bit for bit, asserted
-here); the ablation, the neighbourhood and where the claim stops are in test_ch7_neighbourhood.py.
+"""Book Ch.7 (Sec 7.4, Table 7.2): the P-R-R planar parallel manipulator's triangle task, through
+the real graph in lockstep, asserted from the bags (the in-process reference equals a lockstep
+graph run bit for bit, asserted here once); the ablation, the neighbourhood and where the claim
+stops are in test_ch7_neighbourhood.py, in process.
 
 Table 7.2 (max |error| per row, PID / Slotine-Li adaptive / synchronous): platform X 0.679 / 0.672 /
 0.412 mm, Y 0.818 / 0.810 / 0.376 mm, orientation 0.393 / 0.070 / 0.058 deg, joints 0.50-0.76 /
@@ -24,8 +24,7 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
-GRAPH_DOMAIN = 229
-BASELINES = ("adaptive", "pid")
+GRAPH_RUNS = {"sync": 229, "adaptive": 230, "pid": 231}
 ROWS = ("x", "y", "phi", "q", "eps")
 
 
@@ -45,14 +44,15 @@ def rows(name: str, sets=()) -> dict:
 
 
 @pytest.fixture(scope="module")
-def bag(tmp_path_factory):
-    path = record_runs(tmp_path_factory.mktemp("ch7"), {"sync": (SCENARIOS / "ch7_prr_sync.yaml", [], GRAPH_DOMAIN)})
-    return load_bag(path["sync"])
+def bags(tmp_path_factory):
+    paths = record_runs(tmp_path_factory.mktemp("ch7"),
+                        {name: (SCENARIOS / f"ch7_prr_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()})
+    return {name: load_bag(path) for name, path in paths.items()}
 
 
 @pytest.fixture(scope="module")
-def table(bag):
-    return {"sync": table_7_2(bag.run, bag.platform_errors), **{name: rows(name) for name in BASELINES}}
+def table(bags):
+    return {name: table_7_2(bag.run, bag.platform_errors) for name, bag in bags.items()}
 
 
 def test_synchronous_beats_adaptive_beats_pid_on_every_row_of_table_7_2(table):
@@ -77,15 +77,16 @@ def test_magnitudes_next_to_table_7_2(table):
     assert max(sync["x"], sync["y"]) < 5e-5 and sync["phi"] < 0.05, (sync["x"], sync["y"], sync["phi"])
 
 
-def test_the_graph_run_is_the_in_process_reference_bit_for_bit(bag):
+def test_the_graph_run_is_the_in_process_reference_bit_for_bit(bags):
     run = run_reference(load(SCENARIOS / "ch7_prr_sync.yaml"))
-    assert np.array_equal(bag.run.e, run.e)
-    assert np.array_equal(bag.run.tau, run.tau)
+    assert np.array_equal(bags["sync"].run.e, run.e)
+    assert np.array_equal(bags["sync"].run.tau, run.tau)
 
 
-def test_the_report_gives_the_platform_rows_and_draws_the_platform(bag, table, capsys, tmp_path):
+def test_the_report_gives_the_platform_rows_and_draws_the_platform(bags, table, capsys, tmp_path):
     """report.sh --json: the platform section holds Table 7.2's platform rows and the singularity
     distances passed; the plots include the platform path and its pose error."""
+    bag = bags["sync"]
     assert report.main([str(bag.path), "--json", "--no-plots"]) == 0
     platform = json.loads(capsys.readouterr().out)["bags"][0]["platform"]
     assert [platform["peak_x"], platform["peak_y"], platform["peak_phi_deg"]] == pytest.approx(
