@@ -38,8 +38,10 @@ def start_launch(scenario, *args, domain: int, log: Path, udp_only: bool = False
                                 env=env, stdout=out, stderr=subprocess.STDOUT, text=True)
 
 
-def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = False) -> subprocess.CompletedProcess:
-    """Run `synctl ARGS` on a ROS domain; returns the finished process (stdout, stderr, returncode)."""
+def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = True) -> subprocess.CompletedProcess:
+    """Run `synctl ARGS` on a ROS domain; returns the finished process (stdout, stderr, returncode).
+    UDP only by default: a short-lived CLI needs no shared memory, and Fast DDS prints a failed
+    shared-memory port (another process of the session holding it) on stdout, which tests compare."""
     env = child_env(domain, udp_only)
     return subprocess.run([sys.executable, "-m", "sync_tools.synctl", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=timeout)

@@ -28,7 +28,7 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
     try:
         deadline = time.monotonic() + 180.0
         while True:
-            ring = synctl("--timeout", "5", "ring", domain=domain_id, udp_only=True).stdout
+            ring = synctl("--timeout", "5", "ring", domain=domain_id).stdout
             if ring.count("RUNNING") + ring.count("DEGRADED") >= N:
                 break
             assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[-3000:]

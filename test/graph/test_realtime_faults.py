@@ -34,8 +34,7 @@ def field(topic: str, name: str, domain: int) -> int | None:
     Fast DDS prints its own log lines to stdout (shared-memory warnings while agent 2 is frozen),
     so the value is the first line that is an integer, not simply the first line.
     """
-    done = synctl("--timeout", "10", "topic", "echo", topic, "--once", "--field", name, domain=domain,
-                  udp_only=True)
+    done = synctl("--timeout", "10", "topic", "echo", topic, "--once", "--field", name, domain=domain)
     values = [line.strip() for line in done.stdout.splitlines() if line.strip().isdigit()]
     return int(values[0]) if done.returncode == 0 and values else None
 

@@ -180,7 +180,7 @@ def _until_running(domain: int, proc, log, n: int) -> None:
     """Wait until `synctl ring` sees every agent running (so /ring, which names them, is known)."""
     deadline = time.monotonic() + 90.0
     while True:
-        ring = synctl("ring", domain=domain, udp_only=True)
+        ring = synctl("ring", domain=domain)
         if ring.returncode == 0 and ring.stdout.count("RUNNING") == n:
             return
         assert proc.poll() is None, log.read_text()[-3000:]
@@ -202,7 +202,7 @@ def test_timeout_is_honoured_against_a_frozen_node(tmp_path, domain_id):
             for timeout, args in ((FROZEN_TIMEOUT_S, ("param", "get", "/agent_1/controller", "alpha")),
                                   (LISTING_TIMEOUT_S, ("node", "list")), (LISTING_TIMEOUT_S, ("ring",))):
                 t0 = time.monotonic()
-                done = synctl("--timeout", timeout, *args, domain=domain_id, udp_only=True)
+                done = synctl("--timeout", timeout, *args, domain=domain_id)
                 took = time.monotonic() - t0
                 print(f"synctl --timeout {timeout:g} {' '.join(args)}, /agent_1 frozen: "
                       f"exit {done.returncode} after {took:.2f} s: {done.stderr.strip()}")
