@@ -23,7 +23,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .jet import Jet
-from .parallel import PRRGeometry, resolve_geometry
+from .parallel import CHAIN_FIELDS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
 from .params import Fields, check_fields, is_number, number_array
 from .signals import Desired
 from .trajectories import TrapezoidalMove
@@ -55,7 +55,6 @@ class PlatformPlan:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
-        from .parallel import CHAIN_FIELDS, MECHANISM_FIELDS
         return {"mechanism": MECHANISM_FIELDS, "mechanism.chains[]": CHAIN_FIELDS, "profile": PROFILE_FIELDS,
                 "guard": GUARD_FIELDS}
 

@@ -324,9 +324,9 @@ class PlantSet:
 
     def _linearize_coupled(self, rows: list[int], batch, t: float, dt: float, efforts, disturbed: bool):
         """(Phi, Gamma) of a coupled batch's whole period (2m x 2m, 2m x m: [q rows; v rows])."""
-        eta = np.array([efficiency_at(self.faults, i + 1, t) if disturbed and self.faults else 1.0 for i in rows])
-        d = np.array([np.asarray(disturbance_at(self.pulses, i + 1, t, 1)).reshape(-1)[0] if disturbed and self.pulses else 0.0
-                      for i in rows])
+        inputs = [self._inputs(i, t) if disturbed else (1.0, 0.0, []) for i in rows]
+        eta = np.array([e for e, _, _ in inputs])
+        d = np.array([float(np.asarray(x).reshape(-1)[0]) for _, x, _ in inputs])
         u = eta * np.array([np.asarray(efforts[i], dtype=float).reshape(-1)[0] for i in rows]) + d
         q = np.array([self.q[i] for i in rows], dtype=float).reshape(-1)
         v = np.array([self.v[i] for i in rows], dtype=float).reshape(-1)

@@ -194,10 +194,14 @@ class PRRMechanism:
         bias = pin.nonLinearEffects(self.model, self.data, q_t, v_t)
         return q_t, v_t, s, s0, mass, bias
 
-    def inertia(self, rho) -> np.ndarray:
+    def _slider_inertia(self, s, mass) -> np.ndarray:
         """H_d I + S^T M S / f (3 x 3, A s^2/m): the sliders' inertia in effort units."""
-        _, _, s, _, mass, _ = self._terms(np.asarray(rho, dtype=float), np.zeros(3))
         return self.h_drive * np.eye(3) + s.T @ mass @ s / self.force_per_effort
+
+    def inertia(self, rho) -> np.ndarray:
+        """The sliders' inertia at rho (`_slider_inertia`)."""
+        _, _, s, _, mass, _ = self._terms(np.asarray(rho, dtype=float), np.zeros(3))
+        return self._slider_inertia(s, mass)
 
     def kinetic_energy(self, rho, rho_dot) -> float:
         """The mechanism's and the drives' kinetic energy (J)."""
@@ -208,7 +212,7 @@ class PRRMechanism:
     def acceleration(self, rho, rho_dot, u) -> np.ndarray:
         """rho'' (3,) with the applied effort u (A, (3,), after the drives' limit) (module docstring)."""
         _, _, s, s0, mass, bias = self._terms(rho, rho_dot)
-        h = self.h_drive * np.eye(3) + s.T @ mass @ s / self.force_per_effort
+        h = self._slider_inertia(s, mass)
         friction = self.c_drive * rho_dot + self.f_c * np.tanh(rho_dot * self.inv_v_s)
         return np.array(solve3(h.tolist(), (u - friction - s.T @ (mass @ s0 + bias) / self.force_per_effort).tolist()))
 
@@ -295,7 +299,7 @@ class PRRChain:
 
 class PRRBatch:
     """The three chains of one mechanism integrated together: rows are agents, coupled through the
-    platform (`PlantSet` linearizes it whole and keeps each agent's block, `plant_rows`)."""
+    platform (`PlantSet.linearize` linearizes it whole and keeps each agent's block)."""
 
     n_dof = 1
     n_effort = 1
