@@ -46,7 +46,7 @@ def test_peak_rms_and_final_values(run):
 
 
 def test_eps_is_recomputed_from_the_neighbours_w(run):
-    closed, chain = metrics(run, closed=True), metrics(run, closed=False)
+    closed, chain = metrics(run, topology=True), metrics(run, topology=False)
     np.testing.assert_allclose(closed.peak_eps, [2.0, 3.0, 1.0])
     np.testing.assert_allclose(closed.rms_eps, [2.0, 3.0, 1.0])
     # Open chain (book Fig 2.9): eps_n := 0.

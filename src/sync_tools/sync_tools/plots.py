@@ -128,7 +128,7 @@ def sync_errors(bag: BagRun) -> Figure | None:
     of the true state (formations: `formation_errors`)."""
     if bag.coupled_dof is not None:
         return None
-    eps = bag.run.eps(bag.closed, true_state=True)
+    eps = bag.run.eps(bag.topology, true_state=True)
     factor, shown = display_unit(bag.unit, np.nanmax(np.abs(eps)))
     ring = "closed ring" if bag.closed else "open chain, $\\varepsilon_n := 0$"
     fig, (ax,) = _new(bag, f"synchronization errors $\\varepsilon_i = w_i - w_{{i+1}}$ ({ring})" + _true_state_note(bag))
@@ -305,7 +305,7 @@ def formation_errors(bag: BagRun) -> Figure | None:
     if bag.coupled_dof is None:
         return None
     run = bag.run
-    e, eps = run.e_on_ring(), run.eps(bag.closed)
+    e, eps = run.e_on_ring(), run.eps(bag.topology)
     fig, axes = _new(bag, "formation errors: $e$ and $\\varepsilon = w_i - w_{i+1}$ for x and y", rows=4)
     for ax, (name, x, j) in zip(axes, (("e_x", e, 0), ("e_y", e, 1), ("\\varepsilon_x", eps, 0),
                                         ("\\varepsilon_y", eps, 1))):

@@ -105,13 +105,16 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
         # What the planner judges at step k takes effect at the first step it has not published.
         supervisor.judge(k, {i: signals[i - 1].e[:supervision.error_dof] for i in supervisor.live()},
                          k + spec.planner.lookahead_steps)
+        if k == 0 and max(s.z.size for s in signals) > shape[2]:
+            # a law whose signal z is wider than the state (the master-slave law's q, q', a_r)
+            rec["z"] = np.zeros((steps, n, max(s.z.size for s in signals)))
         for i, signal in enumerate(signals):
             rec["q"][k, i] = plants.measured(i)[0]
             rec["q_true"][k, i] = plants.q[i]
             rec["e"][k, i] = signal.e
             rec["w"][k, i] = signal.w
             rec["w_dot"][k, i] = signal.w_dot
-            rec["z"][k, i] = signal.z if signal.z.size else 0.0
+            rec["z"][k, i, :signal.z.size] = signal.z
             rec["tau"][k, i, :efforts[i].size] = efforts[i]
         if on_step is not None:
             on_step(k, t, plants, steppers, desired_k, results)
@@ -122,5 +125,5 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
     squeeze = shape[2] == 1 and rec["tau"].shape[2] == 1
     abandoned = {a.agent: a.from_step for a in supervisor.abandoned.values()}
     run = Run(t=np.arange(steps) * dt_ns * 1e-9, abandoned=abandoned,
-              **{k: (v[:, :, 0] if squeeze else v) for k, v in rec.items()})
+              **{k: (v[:, :, 0] if squeeze and v.shape[2] == 1 else v) for k, v in rec.items()})
     return score_true_state(run, spec)

@@ -99,14 +99,14 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
     return np.where(outside.any(axis=0), settle, t[0])
 
 
-def metrics(run: Run, closed: bool = True, band_percent: float = DEFAULT_BAND_PERCENT,
+def metrics(run: Run, topology: bool | str = True, band_percent: float = DEFAULT_BAND_PERCENT,
             band: float | None = None, dof: int | None = None, measured: bool = False) -> Metrics:
     """The metrics of a run over its first `dof` DOF (the coupled ones; None: all), of the plants'
     true state (or, `measured`, of the state the controllers saw: differs only with sensors).
     Settling bands (around the final value): `band` (state units) if given, else `band_percent` of
     each agent's own peak |e_i| (for t_s(e)) and peak |eps_i|. An abandoned agent's e counts until
-    its abandonment."""
-    e, eps = run.e_on_ring(true_state=not measured), run.eps(closed, true_state=not measured)
+    its abandonment. `topology` as `Run.eps` takes it."""
+    e, eps = run.e_on_ring(true_state=not measured), run.eps(topology, true_state=not measured)
     if dof is not None:
         e, eps = e[:, :, :dof], eps[:, :, :dof]
     e_mag, eps_mag = magnitude(e), magnitude(eps)
@@ -374,7 +374,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, path in zip(labels(args.bags), args.bags):
         try:
             bag = load_bag(path)
-            m = metrics(bag.run, bag.closed, args.band_percent, args.band, bag.coupled_dof, args.measured)
+            m = metrics(bag.run, bag.topology, args.band_percent, args.band, bag.coupled_dof, args.measured)
         except (OSError, ValueError, RuntimeError) as err:
             print(f"report: error: {path}: {err}", file=sys.stderr)
             return 1

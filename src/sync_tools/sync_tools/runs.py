@@ -88,16 +88,18 @@ class Run:
     def n(self) -> int:
         return self.e.shape[1]
 
-    def eps(self, closed: bool = True, true_state: bool = False) -> np.ndarray:
+    def eps(self, topology: bool | str = True, true_state: bool = False) -> np.ndarray:
         """eps_i = w_i - w_{i+1} (2.9) from every agent's published w (or, true_state, from the w of
         the plants' true state), as the ring computed it: an abandoned agent's w is 0 from its step
-        on (a virtual robot); eps_n := 0 on an open chain."""
+        on (a virtual robot); eps_n := 0 on an open chain; eps_i = w_i - w_1 for a follower.
+        `topology`: a `Topology` kind, or True (closed ring) / False (open chain)."""
         w = self.w_true if true_state else self.w
         if self.abandoned:
             w = w.copy()
             for agent, k in self.abandoned.items():
                 w[k:, agent - 1] = 0.0
-        return Topology.ring(self.n, closed).eps_all(w)
+        kind = topology if isinstance(topology, str) else ("ring" if topology else "chain")
+        return Topology(self.n, kind).eps_all(w)
 
     def e_on_ring(self, true_state: bool = False) -> np.ndarray:
         """e (or, true_state, e of the true state) of every agent while it is on the ring: NaN from
@@ -133,6 +135,7 @@ class BagRun:
     statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
     degraded: list[tuple[str, str]] = field(default_factory=list)
     abandon_reasons: dict[int, str] = field(default_factory=dict)  # agent -> why the planner abandoned it
+    topology: str = "ring"  # the Topology kind: ring, chain or leader_follower
     outcome: str | None = None  # how the run ended, as the launcher recorded it: done, failed, interrupted
     outcome_reason: str = ""
 
@@ -406,6 +409,7 @@ def load_bag(bag: str | Path) -> BagRun:
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
     scenario = yaml.safe_load(scenario_file.read_text() if scenario_file.is_file() else scenario_text or "null")
     closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
+    topology = ((scenario or {}).get("topology") or {}).get("kind") or ("ring" if closed else "chain")
     info = bag_info(bag)
     messages = sum(len(v) for v in by_topic.values())
     warnings = []
@@ -424,7 +428,8 @@ def load_bag(bag: str | Path) -> BagRun:
         warnings.append(f"no scenario at {scenario_file} nor on {SCENARIO_TOPIC} in the bag; units unknown")
     custom = info["custom_data"]
     result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded, reasons,
-                    outcome=custom.get("sync_control.outcome"), outcome_reason=custom.get("sync_control.reason", ""))
+                    outcome=custom.get("sync_control.outcome"), outcome_reason=custom.get("sync_control.reason", ""),
+                    topology=topology)
     score_true_state(run, result.spec)
     for i in result.sensed:
         if f"/agent_{i}/true_state" not in by_topic:

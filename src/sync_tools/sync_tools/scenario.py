@@ -31,7 +31,7 @@ from sync_control.core.parallel import resolve_geometry
 from sync_control.core.platform import PlatformPlan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
 from sync_control.core.supervision import SupervisionSpec
-from sync_control.core.topology import Topology
+from sync_control.core.topology import KINDS, Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_encoder, resolve_plant
 from sync_sim.plants.parallel import PRRChain
@@ -65,7 +65,11 @@ TOP_LEVEL: Fields = {
     "supervision": "the planner's abandonment policy (a mapping, below; none by default)",
     "layout": "how the nodes are hosted in processes (a mapping, below; launch.sh --layout overrides it)",
 }
-TOPOLOGY_FIELDS: Fields = {"closed": "true (default): a closed ring; false: an open chain"}
+TOPOLOGY_FIELDS: Fields = {
+    "closed": "true (default): a closed ring; false: an open chain",
+    "kind": "ring (default), chain (as closed: false) or leader_follower: agent 1 is the master and every "
+            "other agent reads only its signal (the master-slave paper)",
+}
 AGENT_FIELDS: Fields = {
     **ENTRY_FIELDS,
     "gains": "this agent's gains, over law.gains (the law's gains, below)",
@@ -461,15 +465,19 @@ def _resolve(raw: dict) -> RunSpec:
     dt = _number(raw, "dt", 1e-5, 1.0)
     duration = _number(raw, "duration", dt, 3600.0)
     dt_ns, steps = round(dt * 1e9), round(duration / dt)
-    closed = _section(raw, "topology", TOPOLOGY_FIELDS).get("closed", True)
+    topology_raw = _section(raw, "topology", TOPOLOGY_FIELDS)
+    closed = topology_raw.get("closed", True)
     if not isinstance(closed, bool):
         raise ScenarioError("topology.closed: expected true (closed ring) or false (open chain)")
+    kind = _choice(topology_raw, "kind", KINDS, "ring" if closed else "chain", "topology.")
+    if "closed" in topology_raw and kind != ("ring" if closed else "chain"):
+        raise ScenarioError(f"topology.closed: {closed} contradicts topology.kind {kind}; give one of them")
     agents = raw.get("agents")
     if not isinstance(agents, list) or len(agents) < 2:
         raise ScenarioError("agents: need a list of at least 2 agents")
     for i, agent in enumerate(agents):
         check_fields(agent, AGENT_FIELDS, f"agents.{i}")
-    topology = Topology.ring(len(agents), closed)
+    topology = Topology(len(agents), kind)
     law_raw = _section(raw, "law", LAW_FIELDS)
     law = one_of(LAWS, law_raw.get("name"), "law.name")
     normalize = law_raw.get("normalize_alpha", False)

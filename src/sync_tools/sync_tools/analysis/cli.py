@@ -1,0 +1,225 @@
+"""`scripts/analyze.sh`: the nonlinear-dynamics toolkit from the command line.
+
+    analyze.sh cases                       the cases of the assumed configuration
+    analyze.sh run CASE --out DIR          one case in full: regime, exponents, spectrum, figures
+    analyze.sh sweep CASE --param P --start A --stop B --step S --out DIR
+                                           a bifurcation sweep (local pool, or --scheduler ADDRESS)
+    analyze.sh plot DIR                    redraw a finished sweep's figures
+
+`--config FILE` reads another configuration (default scenarios/paper_assumed.yaml); `--set
+P=V` changes one number of the case first (P a sweepable parameter, checked against its range).
+Errors name the offending option or field and exit 2; Ctrl-C stops a sweep, keeps its finished
+chunks (a rerun of the same command resumes) and exits 130.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .config import as_plain, check_case, with_value
+from .lyapunov import Embedding
+from .point import analyze_point
+from .sweep import SweepPlan, merge, plan_for, run_sweep, versions
+
+DEFAULT_CONFIG = Path(__file__).resolve().parents[4] / "scenarios" / "paper_assumed.yaml"
+
+
+def load_cases(path: Path) -> dict:
+    """The `cases` mapping of a configuration file."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"--config: cannot read {path}: {err}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("cases"), dict) or not data["cases"]:
+        raise ValueError(f"--config: {path} has no `cases` mapping")
+    return data["cases"]
+
+
+def _case(args) -> dict:
+    cases = load_cases(args.config)
+    if args.case not in cases:
+        raise ValueError(f"CASE: {args.case!r} is not a case of {args.config}; one of {', '.join(cases)}")
+    case = check_case(cases[args.case], f"cases.{args.case}")
+    for item in args.set or []:
+        name, sep, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+        if not sep or number is None:
+            raise ValueError(f"--set: {item!r} is not PARAMETER=NUMBER")
+        case = with_value(case, name, number)
+    return case
+
+
+def _title(args) -> str:
+    return args.case + "".join(f" {s}" for s in args.set or [])
+
+
+def cmd_cases(args) -> int:
+    for name, case in load_cases(args.config).items():
+        print(f"{name:16s} {case.get('system', '?'):8s} {case.get('description', '')}")
+    return 0
+
+
+def cmd_run(args) -> int:
+    case = _case(args)
+    result = analyze_point(case, spectrum_periods=args.spectrum_periods, check_tolerance=args.check_tolerance,
+                           embedding=Embedding(args.embedding_dimension, args.embedding_lag))
+    summary = {"case": args.case, "set": args.set or [], "config": as_plain(case), "versions": versions(),
+               **result.summary()}
+    text = json.dumps(summary, indent=1, default=_finite)
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "result.json").write_text(text)
+        arrays = {"section": result.section, "series": result.series, "lyapunov_trace": result.lyapunov_trace}
+        if result.spectrum_trace is not None:
+            arrays["spectrum_trace"] = result.spectrum_trace
+        np.savez(args.out / "result.npz", **arrays)
+        if not args.no_plots:
+            from .plots import point_figures
+            point_figures(result, args.out / "plots", _title(args))
+    _print_point(result)
+    return 0
+
+
+def _finite(value):
+    return None if isinstance(value, float) and not np.isfinite(value) else str(value)
+
+
+def _print_point(result) -> None:
+    r = result.regime
+    print(f"regime: {r['regime']}" + (f" (period {r['period']})" if r["period"] else ""))
+    print(f"lambda_1 (complex-step tangent): {result.lyapunov_complex_step:+.4f} 1/s")
+    if result.spectrum is not None:
+        print("spectrum (Benettin/QR, Pinocchio derivatives): "
+              + ", ".join(f"{x:+.4f}" for x in result.spectrum) + " 1/s")
+    if result.per_joint is not None:
+        print("per-joint largest (Rosenstein, nolds): "
+              + ", ".join(f"q_{j + 1} {x:+.4f}" for j, x in enumerate(result.per_joint)) + " 1/s")
+    if result.check:
+        print(f"DOP853 check (rtol = atol = {result.check['rtol']:g}): section points differ from RK4 by "
+              f"{result.check['max_section_difference']:.3g} over {result.check['periods_compared']} periods")
+
+
+def cmd_sweep(args) -> int:
+    case = _case(args)
+    options = {"policy": args.policy, "tangent": not args.no_exponent}
+    if args.chunk:
+        options["chunk_size"] = args.chunk
+    plan = plan_for(as_plain(case), args.param, args.start, args.stop, args.step, **options)
+    if not args.chunk:
+        plan = SweepPlan(**{**plan.__dict__, "chunk_size": max(1, -(-len(plan.values) // (2 * args.workers)))})
+    merged = run_sweep(plan, args.out, workers=args.workers, scheduler=args.scheduler,
+                       connect_timeout_s=args.connect_timeout)
+    for run in merged["intervals"]:
+        print(f"{args.param} {run['from']:.4g}..{run['to']:.4g}: {run['regime']} ({run['points']} points)")
+    if not args.no_plots:
+        _sweep_plots(args.out, plan, merged)
+    return 0
+
+
+def _sweep_plots(out: Path, plan: SweepPlan, merged: dict) -> None:
+    from .plots import sweep_figures
+    n = len(check_case(plan.case)["initial"]["q"])
+    sweep_figures(merged, plan.parameter, n, out / "plots", f"sweep of {plan.parameter}")
+
+
+def cmd_plot(args) -> int:
+    manifest = args.dir / "manifest.json"
+    if not manifest.exists():
+        raise ValueError(f"DIR: {args.dir} holds no sweep (no manifest.json)")
+    plan = SweepPlan.from_json(json.dumps(json.loads(manifest.read_text())["plan"]))
+    from .sweep import _load_chunk
+    chunks = [_load_chunk(args.dir / "chunks", i) for i in range(len(plan.chunks))]
+    missing = [i for i, c in enumerate(chunks) if c is None]
+    if missing:
+        raise ValueError(f"DIR: chunks {missing} are not finished; rerun the sweep to resume it")
+    _sweep_plots(args.dir, plan, merge(plan, chunks))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="analyze.sh", description="Nonlinear dynamics of synchronized manipulators: "
+                                "Poincare sections, bifurcation sweeps, Lyapunov exponents.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def with_case(s):
+        s.add_argument("case", metavar="CASE", help="a case of the configuration (analyze.sh cases)")
+        s.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration file (default: %(default)s)")
+        s.add_argument("--set", action="append", metavar="P=V", help="set one parameter of the case first")
+        s.add_argument("--no-plots", action="store_true", help="write no PNG figures")
+
+    s = sub.add_parser("cases", help="list the cases")
+    s.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    s.set_defaults(run=cmd_cases)
+    s = sub.add_parser("run", help="one case in full")
+    with_case(s)
+    s.add_argument("--out", type=Path, help="write result.json, result.npz and plots/ here")
+    s.add_argument("--spectrum-periods", type=_count(0, 100000), default=100,
+                   help="periods of the Benettin/QR spectrum (0: none; default 100)")
+    s.add_argument("--check-tolerance", type=_tolerance, help="also integrate by DOP853 at this rtol = atol")
+    s.add_argument("--embedding-dimension", type=_count(2, 50), default=Embedding.dimension)
+    s.add_argument("--embedding-lag", type=_count(1, 1000), default=Embedding.lag)
+    s.set_defaults(run=cmd_run)
+    s = sub.add_parser("sweep", help="a bifurcation sweep of one parameter")
+    with_case(s)
+    s.add_argument("--param", required=True, help="the parameter (e.g. friction.viscous, controller.A.1)")
+    s.add_argument("--start", type=float, required=True)
+    s.add_argument("--stop", type=float, required=True)
+    s.add_argument("--step", type=float, required=True)
+    s.add_argument("--policy", default="fresh", help="initial conditions: fresh (default) or continuation")
+    s.add_argument("--chunk", type=_count(1, 100000), help="points per chunk (default: 2 chunks per worker)")
+    s.add_argument("--workers", type=_count(1, 256), default=2, help="local processes (default 2)")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)")
+    s.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler (default 10)")
+    s.add_argument("--no-exponent", action="store_true", help="no tangent (no lambda_1; about 1.4x faster)")
+    s.add_argument("--out", type=Path, required=True, help="result directory (a rerun resumes it)")
+    s.set_defaults(run=cmd_sweep)
+    s = sub.add_parser("plot", help="redraw a finished sweep's figures")
+    s.add_argument("dir", type=Path, metavar="DIR")
+    s.set_defaults(run=cmd_plot)
+    return p
+
+
+def _count(low: int, high: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"need an integer in [{low}, {high}], got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"need an integer in [{low}, {high}], got {value}")
+        return value
+    return parse
+
+
+def _tolerance(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"need a number in (0, 1e-3], got {text!r}") from None
+    if not 0 < value <= 1e-3:
+        raise argparse.ArgumentTypeError(f"need a number in (0, 1e-3], got {value}")
+    return value
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, ConnectionError) as err:
+        print(f"analyze: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\nanalyze: stopped; the finished chunks are kept, rerun the same command to resume", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Reading a Poincare section: period-n, quasi-periodic or chaotic, with the evidence kept.
+
+The rules, in order, for a forced system sampled once per goal period T:
+
+1. period-n: the smallest n <= MAX_PERIOD with |P_{k+n} - P_k| <= POINT_TOL for every sampled k
+   (angles compared modulo 2 pi, so a giant rotation's whole turns do not count);
+2. chaotic: the largest Lyapunov exponent lambda_1 T > EXPONENT_TOL (growth per period);
+3. quasi-periodic: |lambda_1 T| <= EXPONENT_TOL (a torus: neutral, no return);
+4. otherwise "unsettled": attracting (lambda_1 T < -EXPONENT_TOL) but not within POINT_TOL of a
+   period-n orbit after the transient (a longer period or a slow approach); the evidence says which.
+
+The evidence per point: the detected n, lambda_1 (1/s and per period), the section's spread per
+coordinate, and the amplitude spectrum of q_1 over the sampled window: its largest peaks (in
+multiples of the goal frequency omega) and the share of power at multiples of omega / n. A
+periodic motion puts all power on that comb, a quasi-periodic one adds incommensurate lines,
+a chaotic one spreads it (broadband).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+MAX_PERIOD = 16
+POINT_TOL = 1e-5
+"""rad and rad/s: far above the integrator's round-off on a period-1 orbit (about 1e-13) and
+below any distinct orbit points seen."""
+EXPONENT_TOL = 0.01
+"""|lambda_1| T below this is neutral: 1 % growth or decay per period."""
+REGIMES = ("period-1", "period-n", "quasi-periodic", "chaotic", "unsettled")
+
+
+def wrapped(points: np.ndarray, n_angles: int) -> np.ndarray:
+    """The section with the first `n_angles` coordinates wrapped to (-pi, pi]."""
+    out = np.array(points, dtype=float)
+    out[..., :n_angles] = np.pi - np.mod(np.pi - out[..., :n_angles], 2.0 * np.pi)
+    return out
+
+
+def _distance(a: np.ndarray, b: np.ndarray, n_angles: int) -> np.ndarray:
+    d = a - b
+    d[..., :n_angles] = np.pi - np.mod(np.pi - d[..., :n_angles], 2.0 * np.pi)
+    return np.max(np.abs(d), axis=-1)
+
+
+def period_of(points: np.ndarray, n_angles: int, tol: float = POINT_TOL, max_period: int = MAX_PERIOD) -> int | None:
+    """The smallest n with every P_{k+n} within tol of P_k, or None. `points` (P, n_state)."""
+    for n in range(1, min(max_period, len(points) - 1) + 1):
+        if np.all(_distance(points[n:], points[:-n], n_angles) <= tol):
+            return n
+    return None
+
+
+def spectrum_evidence(q1: np.ndarray, samples_per_period: int, period_n: int | None, peaks: int = 5) -> dict:
+    """The amplitude spectrum of one sampled coordinate: top peaks (frequency / omega, relative
+    amplitude) and the power share on the comb of multiples of omega / n (n = 1 if not periodic)."""
+    x = np.asarray(q1, dtype=float) - np.mean(q1)
+    periods = len(x) / samples_per_period
+    amplitude = np.abs(np.fft.rfft(x * np.hanning(len(x))))
+    frequency = np.arange(len(amplitude)) / periods          # in multiples of omega
+    power = amplitude ** 2
+    total = power[1:].sum()
+    top = np.argsort(-amplitude[1:])[:peaks] + 1
+    n = period_n or 1
+    comb = np.abs(frequency * n - np.round(frequency * n)) * periods / n <= 1.0   # within a bin of k omega / n
+    share = float(power[1:][comb[1:]].sum() / total) if total > 0 else 1.0
+    return {"peaks_over_omega": [round(float(frequency[k]), 4) for k in top],
+            "peak_amplitudes": [round(float(amplitude[k] / amplitude[top[0]]), 4) for k in top],
+            "comb_power_share": round(share, 4)}
+
+
+def classify(points: np.ndarray, lyapunov_per_s: float | None, period_s: float, n_angles: int,
+             q1_series: np.ndarray | None = None, samples_per_period: int = 0) -> dict:
+    """The regime of one sweep point and its evidence (a JSON-ready mapping)."""
+    n = period_of(points, n_angles)
+    lam_t = None if lyapunov_per_s is None else float(lyapunov_per_s) * period_s
+    if n == 1:
+        regime = "period-1"
+    elif n is not None:
+        regime = "period-n"
+    elif lam_t is None:
+        regime = "unsettled"
+    elif lam_t > EXPONENT_TOL:
+        regime = "chaotic"
+    elif abs(lam_t) <= EXPONENT_TOL:
+        regime = "quasi-periodic"
+    else:
+        regime = "unsettled"
+    spread = np.ptp(wrapped(points, n_angles), axis=0)
+    evidence = {"period": n, "lyapunov_per_s": None if lam_t is None else float(lyapunov_per_s),
+                "lyapunov_per_period": lam_t, "section_spread": [float(s) for s in spread]}
+    if q1_series is not None and samples_per_period:
+        evidence["spectrum"] = spectrum_evidence(q1_series, samples_per_period, n)
+    return {"regime": regime, **evidence}

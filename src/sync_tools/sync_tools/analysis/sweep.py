@@ -1,0 +1,355 @@
+"""Bifurcation sweeps: many points, batched, on a local process pool or a Dask cluster, resumable.
+
+A sweep varies one parameter of a case over start, start + step, ..., stop. Its points are cut into
+chunks of `chunk_size` consecutive values; a chunk is the unit of work and is integrated as one
+batch (`integrate.strobe`). Every chunk's result depends only on the plan and its index, so any
+executor (the local pool, a Dask cluster, a rerun) gives the same numbers bit for bit, and a
+finished chunk is a file (`chunks/NNNN.npz`, written atomically) that a rerun after Ctrl-C keeps.
+
+The initial-condition policy is recorded: `fresh` starts every point from the case's initial
+state (the points are independent, so they batch); `continuation` starts each point from the
+previous point's final state (a path-following diagram that can show hysteresis; inherently
+sequential, so the plan is one chunk and runs one point after another).
+
+Result directory (`rundir` of `analyze.sh sweep --out`):
+  manifest.json   the plan (case, parameter, values, policy, chunking, integration), versions, timing
+  chunks/NNNN.npz one chunk's arrays;  chunks/NNNN.json its regimes and evidence
+  sweep.npz       all points merged: values, section, lyapunov, lyapunov_trace, final
+  regimes.json    per value: regime and evidence; and the regime intervals along the parameter
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import platform
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from .config import as_plain, check_case, with_value
+from .integrate import strobe
+from .regimes import classify
+from .systems import build_system
+
+POLICIES = ("fresh", "continuation")
+MAX_POINTS = 100000
+
+
+def sweep_values(start, stop, step) -> np.ndarray:
+    """start, start + step, ..., stop; ValueError for an empty or inverted range or a bad step."""
+    for name, value in (("--start", start), ("--stop", stop), ("--step", step)):
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+            raise ValueError(f"{name}: need a finite number, got {value!r}")
+    if step <= 0:
+        raise ValueError(f"--step: need a step > 0, got {step!r}")
+    if stop <= start:
+        raise ValueError(f"--stop: the range [{start!r}, {stop!r}] is {'empty' if stop == start else 'inverted'}; "
+                         "need stop > start")
+    count = (stop - start) / step
+    whole = round(count)
+    if abs(count - whole) > 1e-9 * max(1.0, count):
+        raise ValueError(f"--step: {step!r} does not divide [{start!r}, {stop!r}] into whole steps ({count:.6g})")
+    if whole + 1 > MAX_POINTS:
+        raise ValueError(f"--step: {whole + 1} points, more than {MAX_POINTS}")
+    values = start + step * np.arange(whole + 1)
+    values[-1] = stop
+    return values
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """Everything a sweep's numbers depend on (its hash names the result)."""
+
+    case: dict
+    parameter: str
+    values: tuple[float, ...]
+    policy: str = "fresh"
+    chunk_size: int = 52
+    tangent: bool = True
+
+    def __post_init__(self):
+        if self.policy not in POLICIES:
+            raise ValueError(f"--policy: {self.policy!r} is not one of {', '.join(POLICIES)}")
+        if isinstance(self.chunk_size, bool) or not isinstance(self.chunk_size, int) or not 1 <= self.chunk_size <= MAX_POINTS:
+            raise ValueError(f"--chunk: need an integer in [1, {MAX_POINTS}], got {self.chunk_size!r}")
+        case = check_case(self.case)
+        with_value(case, self.parameter, self.values[0])    # the parameter exists and the ends are in range
+        with_value(case, self.parameter, self.values[-1])
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "SweepPlan":
+        raw = json.loads(text)
+        raw["values"] = tuple(raw["values"])
+        return cls(**raw)
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+
+    @property
+    def chunks(self) -> list[tuple[int, int]]:
+        """(first, end) value indices of each chunk; continuation is one chunk."""
+        n = len(self.values)
+        size = n if self.policy == "continuation" else self.chunk_size
+        return [(a, min(a + size, n)) for a in range(0, n, size)]
+
+
+def versions() -> dict:
+    """The versions a sweep's numbers depend on (recorded in the manifest and by each chunk)."""
+    import pinocchio
+    import scipy
+    root = Path(__file__).resolve().parents[4]
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                                timeout=10).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    return {"python": platform.python_version(), "numpy": np.__version__, "pinocchio": pinocchio.__version__,
+            "scipy": scipy.__version__, "machine": platform.machine(), "commit": commit}
+
+
+def run_chunk(plan_json: str, index: int) -> dict:
+    """Integrate chunk `index` of the plan: its section points, exponents, regimes (picklable)."""
+    plan = SweepPlan.from_json(plan_json)
+    case = check_case(plan.case)
+    first, end = plan.chunks[index]
+    cases = [with_value(case, plan.parameter, v) for v in plan.values[first:end]]
+    integration, section = case["integration"], case["section"]
+    event = None
+    if section["kind"] == "event":
+        event = (case["initial"]["q"].size + section["joint"] - 1, 1 if section["direction"] == "up" else -1)
+    samples = integration["samples_per_period"]
+    args = dict(tangent=plan.tangent, event=event, max_events=4 * integration["sampled_periods"] if event else 0,
+                samples=samples)
+    started = time.perf_counter()
+    if plan.policy == "fresh":
+        system = build_system(cases)
+        runs = [strobe(system, system.initial_state(), integration["steps_per_period"],
+                       integration["transient_periods"], integration["sampled_periods"], **args)]
+        period = system.period
+    else:
+        runs, x0, period = [], None, []
+        for one in cases:
+            system = build_system([one])
+            run = strobe(system, system.initial_state() if x0 is None else x0, integration["steps_per_period"],
+                         integration["transient_periods"], integration["sampled_periods"], **args)
+            x0 = run.points[:, -1]
+            runs.append(run)
+            period.append(system.period[0])
+        period = np.array(period)
+    seconds = time.perf_counter() - started
+    points = np.concatenate([r.points for r in runs])
+    lyapunov = np.concatenate([r.lyapunov for r in runs]) if plan.tangent else None
+    n_angles = case["initial"]["q"].size
+    regimes = []
+    for j in range(len(points)):
+        run = runs[0] if plan.policy == "fresh" else runs[j]
+        row = j if plan.policy == "fresh" else 0
+        section_points = points[j]
+        if event:
+            count = min(int(run.event_counts[row]), run.events.shape[1])
+            section_points = run.events[row, :count]
+            if count < 2:
+                regimes.append({"regime": "no-section", "period": None, "events": count,
+                                "lyapunov_per_s": None if lyapunov is None else float(lyapunov[j])})
+                continue
+        series = run.series[row, :, 0] if samples else None
+        regimes.append(classify(section_points, None if lyapunov is None else lyapunov[j], float(period[j]),
+                                n_angles, series, samples))
+    out = {"index": index, "points": points, "regimes": regimes, "seconds": seconds, "versions": versions(),
+           "final": points[:, -1]}
+    if plan.tangent:
+        out["lyapunov"] = lyapunov
+        out["lyapunov_trace"] = np.concatenate([r.lyapunov_trace for r in runs])
+    if event:
+        out["events"] = np.concatenate([r.events for r in runs])
+        out["event_counts"] = np.concatenate([r.event_counts for r in runs])
+    return out
+
+
+class Progress:
+    """A progress bar with an ETA on stderr (one line per update when stderr is not a terminal)."""
+
+    def __init__(self, total_points: int, done_points: int, stream=sys.stderr):
+        self.total, self.done, self.stream = total_points, done_points, stream
+        self.start, self.resumed = time.monotonic(), done_points
+        self.tty = stream.isatty()
+
+    def update(self, points: int) -> None:
+        self.done += points
+        elapsed = time.monotonic() - self.start
+        fresh = self.done - self.resumed
+        eta = elapsed / fresh * (self.total - self.done) if fresh else float("nan")
+        width = 30
+        filled = int(width * self.done / self.total)
+        line = (f"sweep [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} points, "
+                f"{elapsed:.0f} s, ETA {eta:.0f} s")
+        self.stream.write(("\r" + line) if self.tty else line + "\n")
+        if self.tty and self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _save_chunk(folder: Path, result: dict) -> None:
+    """Write one chunk's arrays and regimes atomically (a rename), so a stopped sweep keeps it whole."""
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = folder / f"{result['index']:04d}"
+    arrays = {k: v for k, v in result.items() if isinstance(v, np.ndarray)}
+    tmp = stem.with_suffix(".tmp.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, stem.with_suffix(".npz"))
+    meta = {"index": result["index"], "regimes": result["regimes"], "seconds": result["seconds"],
+            "versions": result["versions"]}
+    tmp = stem.with_suffix(".tmp.json")
+    tmp.write_text(json.dumps(meta, indent=1))
+    os.replace(tmp, stem.with_suffix(".json"))
+
+
+def _load_chunk(folder: Path, index: int) -> dict | None:
+    stem = folder / f"{index:04d}"
+    try:
+        meta = json.loads(stem.with_suffix(".json").read_text())
+        with np.load(stem.with_suffix(".npz")) as data:
+            meta.update({k: data[k] for k in data.files})
+        return meta
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def _connect(address: str, timeout_s: float):
+    """A Dask client of the scheduler at `address`; one clear error if it cannot be reached."""
+    from distributed import Client
+    try:
+        return Client(address, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError, ValueError) as err:
+        raise ConnectionError(f"--scheduler: no Dask scheduler answered at {address!r} within {timeout_s:g} s "
+                              f"({type(err).__name__}: {err}); start one with `dask scheduler` and workers with "
+                              f"`dask worker {address}`, or run without --scheduler for the local pool") from None
+
+
+def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | None = None,
+              connect_timeout_s: float = 10.0, progress: bool = True) -> dict:
+    """Run (or resume) a sweep into `out`; returns the merged result (see `merge`).
+
+    The finished chunks of an earlier run of the same plan are kept; a directory holding another
+    plan is refused. KeyboardInterrupt stops the workers and keeps what finished.
+    """
+    out = Path(out)
+    manifest_path = out / "manifest.json"
+    if manifest_path.exists():
+        old = json.loads(manifest_path.read_text())
+        if old.get("digest") != plan.digest:
+            raise ValueError(f"--out: {out} holds another sweep (plan {old.get('digest')}, this one {plan.digest}); "
+                             "choose another directory")
+    out.mkdir(parents=True, exist_ok=True)
+    chunk_dir = out / "chunks"
+    manifest = {"digest": plan.digest, "plan": json.loads(plan.to_json()), "points": len(plan.values),
+                "chunks": len(plan.chunks), "executor": scheduler or f"local process pool ({workers})",
+                "versions": versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    manifest_path.write_text(json.dumps(manifest, indent=1))
+    results = {i: r for i in range(len(plan.chunks)) if (r := _load_chunk(chunk_dir, i)) is not None}
+    todo = [i for i in range(len(plan.chunks)) if i not in results]
+    sizes = {i: plan.chunks[i][1] - plan.chunks[i][0] for i in range(len(plan.chunks))}
+    bar = Progress(len(plan.values), sum(sizes[i] for i in results)) if progress else None
+    started = time.monotonic()
+    if todo:
+        text = plan.to_json()
+        if scheduler:
+            _run_on_cluster(text, todo, scheduler, connect_timeout_s, chunk_dir, results, bar, sizes)
+        else:
+            _run_locally(text, todo, workers, chunk_dir, results, bar, sizes)
+    merged = merge(plan, [results[i] for i in range(len(plan.chunks))])
+    manifest.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "wall_s": time.monotonic() - started,
+                     "chunk_seconds": [results[i]["seconds"] for i in range(len(plan.chunks))],
+                     "worker_versions": sorted({json.dumps(results[i]["versions"], sort_keys=True)
+                                                for i in range(len(plan.chunks))})})
+    manifest_path.write_text(json.dumps(manifest, indent=1))
+    np.savez(out / "sweep.npz", **{k: v for k, v in merged.items() if isinstance(v, np.ndarray)})
+    (out / "regimes.json").write_text(json.dumps({"parameter": plan.parameter, "points": merged["regimes"],
+                                                  "intervals": merged["intervals"]}, indent=1))
+    return merged
+
+
+def _run_locally(text, todo, workers, chunk_dir, results, bar, sizes) -> None:
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
+        raise ValueError(f"--workers: need an integer in [1, 256], got {workers!r}")
+    # spawn, not fork: a forked child of a process with threads (Dask, rclpy) can hang. The workers
+    # ignore SIGINT (a terminal's Ctrl-C reaches the whole group): the parent stops them.
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=get_context("spawn"),
+                               initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
+    pending = {pool.submit(run_chunk, text, i) for i in todo}
+    try:
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                result = future.result()
+                _save_chunk(chunk_dir, result)
+                results[result["index"]] = result
+                if bar:
+                    bar.update(sizes[result["index"]])
+    except KeyboardInterrupt:
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        raise
+    pool.shutdown()
+
+
+def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar, sizes) -> None:
+    from distributed import as_completed
+    client = _connect(scheduler, timeout_s)
+    futures = client.map(run_chunk, [text] * len(todo), todo, pure=False)
+    try:
+        for future in as_completed(futures):
+            result = future.result()
+            _save_chunk(chunk_dir, result)
+            results[result["index"]] = result
+            if bar:
+                bar.update(sizes[result["index"]])
+    except KeyboardInterrupt:
+        client.cancel(futures)
+        raise
+    finally:
+        client.close()
+
+
+def merge(plan: SweepPlan, chunks: list[dict]) -> dict:
+    """The chunks' arrays concatenated in value order, the regimes and their intervals."""
+    out = {"values": np.array(plan.values)}
+    for key in ("points", "lyapunov", "lyapunov_trace", "final", "events", "event_counts"):
+        if key in chunks[0]:
+            out[key] = np.concatenate([c[key] for c in chunks])
+    out["regimes"] = [dict(r, value=float(v)) for v, r in zip(plan.values, (r for c in chunks for r in c["regimes"]))]
+    out["intervals"] = intervals(plan.values, [r["regime"] for r in out["regimes"]])
+    return out
+
+
+def intervals(values, regimes) -> list[dict]:
+    """Runs of equal regime along the parameter: [{regime, from, to, points}]."""
+    runs = []
+    for v, r in zip(values, regimes):
+        if runs and runs[-1]["regime"] == r:
+            runs[-1]["to"], runs[-1]["points"] = float(v), runs[-1]["points"] + 1
+        else:
+            runs.append({"regime": r, "from": float(v), "to": float(v), "points": 1})
+    return runs
+
+
+def plan_for(case: dict, parameter: str, start: float, stop: float, step: float, **options) -> SweepPlan:
+    """A plan from a case mapping (checked) and a range."""
+    values = sweep_values(start, stop, step)
+    return SweepPlan(case=as_plain(check_case(case)), parameter=parameter, values=tuple(float(v) for v in values),
+                     **options)

@@ -1,0 +1,215 @@
+"""The nonlinear-dynamics toolkit (sync_tools.analysis): sections, sweeps, exponents, bad input,
+resuming, and a real Dask cluster (a scheduler and two workers as processes) that must give the
+local pool's numbers bit for bit. Short integrations: these test the machinery; the paper's claims
+are in test/reproduction/test_paper.py."""
+import copy
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from support import ROOT, SCENARIOS
+from sync_tools.analysis import cli
+from sync_tools.analysis.config import check_case, with_value
+from sync_tools.analysis.integrate import strobe
+from sync_tools.analysis.lyapunov import spectrum
+from sync_tools.analysis.point import analyze_point
+from sync_tools.analysis.regimes import classify, period_of
+from sync_tools.analysis.sweep import SweepPlan, plan_for, run_sweep, sweep_values
+from sync_tools.analysis.systems import build_system
+
+CASES = yaml.safe_load((SCENARIOS / "paper_assumed.yaml").read_text())["cases"]
+
+
+def short(name="opcl_swing", transient=4, sampled=4, steps=64):
+    raw = copy.deepcopy(CASES[name])
+    raw["integration"].update(transient_periods=transient, sampled_periods=sampled, steps_per_period=steps)
+    return raw
+
+
+def test_bad_sweep_input_gets_one_clear_error():
+    for args, match in (((0.0, 0.0, 0.01), "empty"), ((1.0, 0.0, 0.01), "inverted"), ((0.0, 1.0, 0.0), "step > 0"),
+                        ((0.0, 1.0, 0.3), "whole steps")):
+        with pytest.raises(ValueError, match=match):
+            sweep_values(*args)
+    assert len(sweep_values(0.0, 4.15, 0.01)) == 416
+    case = check_case(short())
+    with pytest.raises(ValueError, match="not a parameter of this case; one of friction.viscous"):
+        with_value(case, "friction.viscosity", 1.0)
+    with pytest.raises(ValueError, match=r"outside \[0, 100\] N m s/rad"):
+        with_value(case, "friction.viscous", -1.0)
+    raw = short()
+    raw["friction"] = dict(raw["friction"], smoothing=0.0)
+    with pytest.raises(ValueError, match=r"smoothing: \[0.0, 0.0\] outside \(0, 10\]"):
+        check_case(raw)
+    with pytest.raises(ValueError, match="cases.x.system"):
+        check_case({**short(), "system": "pid"}, "cases.x")
+
+
+def test_cli_errors_exit_2_naming_the_option(capsys):
+    assert cli.main(["sweep", "opcl_swing", "--param", "friction.viscous", "--start", "1", "--stop", "1",
+                     "--step", "0.1", "--out", "/nonexistent/x"]) == 2
+    assert "--stop: the range [1.0, 1.0] is empty" in capsys.readouterr().err
+    assert cli.main(["run", "no_such_case"]) == 2
+    assert "CASE: 'no_such_case' is not a case" in capsys.readouterr().err
+    assert cli.main(["run", "opcl_swing", "--set", "friction.viscous=x"]) == 2
+    assert "--set: 'friction.viscous=x' is not PARAMETER=NUMBER" in capsys.readouterr().err
+
+
+def test_a_section_event_that_never_occurs_says_so():
+    """Joint 2 of the neuron arm never crosses q'_2 = 0 downwards if the oscillator is silent (no
+    tonic drive is allowed, so silence it by a huge inhibition of nothing: torque 0)."""
+    raw = short("neuron_swing", 2, 2, 32)
+    raw["controller"] = dict(raw["controller"], torque=0.0)
+    raw["initial"] = {"q": [0.0, 0.0], "v": [0.0, 0.0]}
+    with pytest.raises(ValueError, match="crossed 0 upwards 0 time"):
+        analyze_point(raw, spectrum_periods=0, joints_exponents=False)
+
+
+def test_an_unreachable_scheduler_is_one_clear_error_and_no_hang(tmp_path):
+    plan = plan_for(short(), "friction.viscous", 0.0, 0.1, 0.1)
+    started = time.monotonic()
+    with pytest.raises(ConnectionError, match="no Dask scheduler answered at 'tcp://127.0.0.1:9'"):
+        run_sweep(plan, tmp_path / "out", scheduler="tcp://127.0.0.1:9", connect_timeout_s=2.0, progress=False)
+    assert time.monotonic() - started < 30
+
+
+def test_a_point_does_not_depend_on_its_batch():
+    """Fresh points are independent: the same value integrated alone, in a batch of 2 and of 5 gives
+    the same bits (which is what makes any chunking, any executor, equal)."""
+    case = check_case(short(transient=3, sampled=3))
+    values = [0.0, 0.37, 1.0, 2.2, 4.15]
+    runs = {}
+    for batch in ([0.37], [0.0, 0.37], values):
+        system = build_system([with_value(case, "friction.viscous", v) for v in batch])
+        runs[len(batch)] = strobe(system, system.initial_state(), 64, 3, 3, tangent=True).points[batch.index(0.37)]
+    assert np.array_equal(runs[1], runs[2]) and np.array_equal(runs[1], runs[5])
+
+
+def test_a_stopped_sweep_resumes_and_another_plan_is_refused(tmp_path):
+    plan = plan_for(short(), "friction.viscous", 0.0, 0.4, 0.1, chunk_size=2)
+    first = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
+    (tmp_path / "s" / "chunks" / "0001.npz").unlink()        # as if stopped before chunk 1 finished
+    stamp = (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns
+    again = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
+    assert (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns == stamp   # kept, not redone
+    assert np.array_equal(first["points"], again["points"]) and np.array_equal(first["lyapunov"], again["lyapunov"])
+    manifest = json.loads((tmp_path / "s" / "manifest.json").read_text())
+    assert manifest["plan"]["policy"] == "fresh" and manifest["versions"]["numpy"] == np.__version__
+    other = plan_for(short(), "friction.viscous", 0.0, 0.4, 0.2)
+    with pytest.raises(ValueError, match="holds another sweep"):
+        run_sweep(other, tmp_path / "s", progress=False)
+
+
+def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
+    """SIGINT to analyze.sh sweep in the middle: exit 130, the finished chunks stay, a rerun
+    completes the sweep with the same numbers as an uninterrupted one."""
+    out = tmp_path / "s"
+    args = [sys.executable, "-m", "sync_tools.analysis.cli", "sweep", "opcl_swing", "--param", "friction.viscous",
+            "--start", "0", "--stop", "0.5", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
+            "--set", "friction.coulomb=0.5", "--out", str(out)]
+    config = tmp_path / "cases.yaml"
+    config.write_text(yaml.safe_dump({"cases": {"opcl_swing": short(transient=10, sampled=5, steps=64)}}))
+    args += ["--config", str(config)]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "chunks").glob("0000.npz")) if out.exists() else True:
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(60) == 130, proc.stderr.read()
+    kept = sorted(p.name for p in (out / "chunks").glob("*.npz"))
+    assert kept and len(kept) < 6, kept
+    assert subprocess.run(args, cwd=ROOT, capture_output=True).returncode == 0
+    whole = tmp_path / "whole"
+    assert subprocess.run(args[:-3] + [str(whole), "--config", str(config)], cwd=ROOT, capture_output=True).returncode == 0
+    a, b = np.load(out / "sweep.npz"), np.load(whole / "sweep.npz")
+    assert all(np.array_equal(a[k], b[k]) for k in a.files)
+
+
+def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangent():
+    """Benettin/QR on Pinocchio's derivatives: sum lambda_i = time average of tr J along the orbit
+    (Liouville; 1 % here over 30 periods, friction smoothed over 0.5 rad/s so that 128 samples a period
+    resolve tr J), and lambda_1 agrees in sign with the complex-step tangent."""
+    case = with_value(check_case(short(transient=0, sampled=1, steps=128)), "friction.viscous", 2.0)
+    case = with_value(case, "friction.smoothing", 0.5)
+    system = build_system([case])
+    x0 = system.initial_state()[0]
+    spec = spectrum(system, 0, x0, 128, 0, 30)
+    h = float(system.period[0]) / 128
+    x, traces = x0.copy(), []
+    run = strobe(system, system.initial_state(), 128, 0, 30, samples=128)
+    for k, state in enumerate(run.series[0]):
+        traces.append(np.trace(system.jacobian(0, k * h, state)))
+    assert spec.exponents.sum() == pytest.approx(np.mean(traces), rel=0.01)
+    tangent = strobe(system, system.initial_state(), 128, 0, 30, tangent=True).lyapunov[0]
+    assert spec.exponents[0] < 0 and tangent < 0
+
+
+def test_the_adaptive_integrator_agrees_with_rk4_on_a_periodic_orbit():
+    """DOP853 at rtol = atol = 1e-10 against RK4 at T/256 on a period-1 point (F_v = 2): section
+    points within 1e-5 after the transient (2.4e-6 measured: RK4's error at h = 7.8 ms)."""
+    raw = short(transient=40, sampled=4, steps=256)
+    raw["friction"] = dict(raw["friction"], viscous=2.0)
+    result = analyze_point(raw, spectrum_periods=0, joints_exponents=False, check_tolerance=1e-10)
+    assert result.regime["regime"] == "period-1"
+    assert result.check["max_section_difference"] < 1e-5, result.check
+
+
+def test_classification_rules():
+    rng = np.random.default_rng(0)
+    two = np.tile([[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8]], (20, 1))
+    assert period_of(two, 2) == 2 and classify(two, -0.2, 2.0, 2)["regime"] == "period-n"
+    turns = two + np.array([2 * np.pi, -4 * np.pi, 0, 0])  # whole turns of the angles do not count
+    assert period_of(np.vstack((two[:1], turns[1:2], two[2:])), 2) == 2
+    angle = 2 * np.pi * 0.6180339887 * np.arange(200)     # an irrational rotation: a closed curve
+    torus = np.stack((0.1 * np.cos(angle), 0.1 * np.sin(angle), np.cos(angle), np.sin(angle)), axis=1)
+    assert classify(torus, 0.001, 2.0, 2)["regime"] == "quasi-periodic"
+    assert classify(rng.uniform(-3, 3, (200, 4)), 0.5, 2.0, 2)["regime"] == "chaotic"
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """A Dask scheduler and two single-thread workers, each its own process on this machine."""
+    file = tmp_path / "scheduler.json"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                      "--scheduler-file", str(file)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not file.exists() or not file.read_text().strip():
+            assert time.monotonic() < deadline and procs[0].poll() is None, "the scheduler did not start"
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        for _ in range(2):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
+                                           "1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.DEVNULL))
+        from distributed import Client
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address
+    finally:
+        for proc in procs[::-1]:  # nothing of theirs outlives the test: their results are checked
+            proc.kill()
+            proc.wait(20)
+
+
+def test_the_cluster_gives_the_local_pools_numbers_bit_for_bit(cluster, tmp_path):
+    plan = plan_for(short(transient=3, sampled=4), "friction.viscous", 0.0, 0.5, 0.1, chunk_size=2)
+    local = run_sweep(plan, tmp_path / "local", workers=2, progress=False)
+    remote = run_sweep(plan, tmp_path / "remote", scheduler=cluster, progress=False)
+    for key in ("points", "lyapunov", "lyapunov_trace", "final"):
+        assert np.array_equal(local[key], remote[key]), key
+    assert [r["regime"] for r in local["regimes"]] == [r["regime"] for r in remote["regimes"]]
+    assert "tcp://127.0.0.1" in json.loads((tmp_path / "remote" / "manifest.json").read_text())["executor"]
+    assert isinstance(SweepPlan.from_json(plan.to_json()), SweepPlan) and Path(tmp_path / "remote" / "sweep.npz").exists()
