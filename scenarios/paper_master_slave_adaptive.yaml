@@ -1,7 +1,7 @@
 name: paper_master_slave_adaptive
 description: >
   The nonlinear-dynamics paper's claim C3 (Fig. 5) as a graph: two 3-DOF arms in the vertical plane
-  (paper_3link, the assumed arm of scenarios/paper_assumed.yaml), master and slave. The master tracks
+  (paper_3link, the assumed arm of scenarios/analysis/paper_assumed.yaml), master and slave. The master tracks
   harmonic joint goals with its known model; the slave carries a 1 kg payload it does not know
   (theta_hat(0) = the URDF's parameters) and follows the master by the adaptive synchronization law
   (22)-(24), reading only the master's published signal (topology leader_follower).

@@ -79,8 +79,25 @@ cases:
       beta: 2.5
       w: 2.0
       s: 1.0
-      feedback: 2.0              # 1/rad: joint 2's angle entrains the oscillator
-      torque: 8.0                # N m per unit of output
+      feedback: 0.0              # 1/rad: joint 2's angle into the neurons (0: the oscillator drives alone)
+      torque: 2.0                # N m per unit of output: the "well-tuned parameter" (4 N m no longer settles)
     initial: {q: [0.0, 0.0], v: [0.0, 0.0]}
-    integration: {steps_per_period: 128, transient_periods: 60, sampled_periods: 60, samples_per_period: 16}
+    integration: {steps_per_period: 128, transient_periods: 30, sampled_periods: 30, samples_per_period: 16}
     section: {kind: event, joint: 2, direction: up}
+
+  mrac_pd_swing:
+    description: 2-link arm as the slave of per-joint reference models under MRAC-PD (Fig. 4), small swing
+    system: mrac_pd
+    arm: *two_link
+    friction: *stribeck
+    controller:
+      omega: 3.141592653589793   # reference input r = A sin(omega t), period 2 s
+      A: [0.3, 0.4]
+      zeta: 0.9                  # reference model: well damped,
+      omega_n: 6.0               # and faster than r
+      rate_0: 200.0              # adaptation rates lambda_0..2 (the gains start at 0)
+      rate_1: 200.0
+      rate_2: 200.0
+    initial: {q: [0.0, 0.0], v: [0.0, 0.0]}
+    integration: {steps_per_period: 256, transient_periods: 60, sampled_periods: 20, samples_per_period: 16}
+    section: {kind: stroboscopic}

@@ -25,7 +25,7 @@ from sync_tools.analysis.regimes import classify, period_of
 from sync_tools.analysis.sweep import SweepPlan, plan_for, run_sweep, sweep_values
 from sync_tools.analysis.systems import build_system
 
-CASES = yaml.safe_load((SCENARIOS / "paper_assumed.yaml").read_text())["cases"]
+CASES = yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"]
 
 
 def short(name="opcl_swing", transient=4, sampled=4, steps=64):

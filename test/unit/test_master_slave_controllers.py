@@ -17,7 +17,7 @@ from sync_sim.plants.friction import StribeckFriction
 from sync_tools.analysis.config import check_case, with_value
 from sync_tools.analysis.systems import build_system
 
-CASES = yaml.safe_load((SCENARIOS / "paper_assumed.yaml").read_text())["cases"]
+CASES = yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"]
 
 
 def model_of(name: str) -> pin.Model:

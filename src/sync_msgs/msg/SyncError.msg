@@ -25,5 +25,6 @@ float64[] w_dot
 float64[] eps
 # Law-specific signal the predecessor's law reads (empty when the law needs none). For the Ch.3
 # laws: z_i, agent i's share of z = (I + alpha T)^-1 K_e e' solved around the ring (units of effort).
+# For the master-slave law (leader_follower): the master's q, q', a_r (3 m values) its slaves read.
 float64[] z
 uint8 status

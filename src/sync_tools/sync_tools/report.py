@@ -99,6 +99,9 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
     return np.where(outside.any(axis=0), settle, t[0])
 
 
+TOPOLOGY_NAMES = {"ring": "closed ring", "chain": "open chain", "leader_follower": "leader-follower (agent 1 the master)"}
+
+
 def metrics(run: Run, topology: bool | str = True, band_percent: float = DEFAULT_BAND_PERCENT,
             band: float | None = None, dof: int | None = None, measured: bool = False) -> Metrics:
     """The metrics of a run over its first `dof` DOF (the coupled ones; None: all), of the plants'
@@ -198,7 +201,7 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
     dt = b.run.t[1] - b.run.t[0]
     lines = [f"{report.label}  [{b.name}: {b.path}]",
              f"  {b.run.n} agents, {steps} steps over {steps * dt:.4g} s, "
-             f"{'closed ring' if b.closed else 'open chain'}; errors in {shown}; "
+             f"{TOPOLOGY_NAMES.get(b.topology, b.topology)}; errors in {shown}; "
              + band_text(band_percent, band, b.unit)]
     if scored_text(report):
         lines.append(f"  {scored_text(report)}")
@@ -255,7 +258,7 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
         bags.append({
             "label": r.label, "path": str(b.path), "scenario": b.name, "unit": b.unit, "n": b.run.n,
             "steps": int(b.run.t.size), "dt_s": float(b.run.t[1] - b.run.t[0]),
-            "closed": b.closed, "complete": b.complete, "agent_messages": b.messages, "warnings": b.warnings,
+            "closed": b.closed, "topology": b.topology, "complete": b.complete, "agent_messages": b.messages, "warnings": b.warnings,
             "failure": b.failure, "unproven": b.unproven, "sensed": b.sensed,
             "scored": "measured" if r.measured else "true",
             "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],

@@ -80,6 +80,12 @@ class Topology:
         """Distinct agents whose errors agent i reads (n = 2 on a ring: one, both sides)."""
         return tuple(dict.fromkeys(j for j in (self.predecessor(i), self.successor(i)) if j))
 
+    def readers(self, i: int) -> tuple[int, ...]:
+        """Agents that read agent i's errors: its neighbours on a ring or chain; every follower for
+        the leader and nobody for a follower."""
+        self._check(i)
+        return tuple(j for j in range(1, self.n + 1) if j != i and i in self.neighbours(j))
+
     @staticmethod
     def eps(w_own: np.ndarray, w_successor: np.ndarray | None) -> np.ndarray:
         """eps_i = w_i - w_{i+1}; 0 where there is no successor (eps_n := 0 on a chain)."""

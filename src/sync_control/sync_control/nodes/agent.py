@@ -71,7 +71,7 @@ class ControllerNode(GraphNode):
         self.signal_msg.header.frame_id = self.run_id
         self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, self.data_in),
                      self.create_subscription(DesiredState, desired_topic(index), self.on_desired, self.data_in)]
-        self.sync_readers = self.readers(*(controller_node(j) for j in topology.neighbours(index)))
+        self.sync_readers = self.readers(*(controller_node(j) for j in topology.readers(index)))
         self.subs += [self.create_subscription(SyncError, sync_error_topic(j),
                                                lambda msg, j=j: self.on_neighbour(j, msg), self.data_in)
                       for j in topology.neighbours(index)]

@@ -83,8 +83,10 @@ def desired_to_msg(agent: int, t_ns: int, samples: list[Desired], abandoned=(),
 
 
 def signal_from_msg(msg: SyncError, n_dof: int) -> SyncSignal:
-    # z is empty for laws that publish none (PD), else one value per DOF.
-    z = _array(msg.z, 0, "z") if len(msg.z) == 0 else _array(msg.z, n_dof, "z")
+    # z is empty for laws that publish none (PD), else one value per DOF, or per DOF and quantity
+    # (the master-slave law's q, q', a_r: 3 per DOF).
+    width = len(msg.z) if len(msg.z) in (n_dof, 2 * n_dof, 3 * n_dof) else n_dof
+    z = _array(msg.z, 0, "z") if len(msg.z) == 0 else _array(msg.z, width, "z")
     return SyncSignal(e=_array(msg.e, n_dof, "e"), w=_array(msg.w, n_dof, "w"),
                       w_dot=_array(msg.w_dot, n_dof, "w_dot"), z=z)
 

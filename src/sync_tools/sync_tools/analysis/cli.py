@@ -6,7 +6,7 @@
                                            a bifurcation sweep (local pool, or --scheduler ADDRESS)
     analyze.sh plot DIR                    redraw a finished sweep's figures
 
-`--config FILE` reads another configuration (default scenarios/paper_assumed.yaml); `--set
+`--config FILE` reads another configuration (default scenarios/analysis/paper_assumed.yaml); `--set
 P=V` changes one number of the case first (P a sweepable parameter, checked against its range).
 Errors name the offending option or field and exit 2; Ctrl-C stops a sweep, keeps its finished
 chunks (a rerun of the same command resumes) and exits 130.
@@ -26,7 +26,7 @@ from .lyapunov import Embedding
 from .point import analyze_point
 from .sweep import SweepPlan, merge, plan_for, run_sweep, versions
 
-DEFAULT_CONFIG = Path(__file__).resolve().parents[4] / "scenarios" / "paper_assumed.yaml"
+DEFAULT_CONFIG = Path(__file__).resolve().parents[4] / "scenarios" / "analysis" / "paper_assumed.yaml"
 
 
 def load_cases(path: Path) -> dict:

@@ -1,6 +1,6 @@
 """An analysis case: its fields, their ranges, and per-point values for a sweep.
 
-A case is a mapping (one entry of `cases` in `scenarios/paper_assumed.yaml`):
+A case is a mapping (one entry of `cases` in `scenarios/analysis/paper_assumed.yaml`):
 
     system: opcl | neuron | mrac_pd
     arm: {urdf, gravity}                               a planar arm (a shipped URDF's name or a path)
@@ -60,15 +60,25 @@ FIELDS: dict[str, dict[str, tuple]] = {
         "feedback": ((-1000.0, 1000.0), "1/rad", False, "sensory feedback gain of joint 2's angle"),
         "torque": ((0.0, 1e6), "N m", False, "output gain: tau_2 = torque (y_1 - y_2), [0, 1e6]"),
     },
+    "mrac_pd": {
+        "omega": ((0.0, 1000.0), "rad/s", False, "frequency of the reference input r = A sin(omega t), (0, 1000]"),
+        "A": ((-100.0, 100.0), "rad", True, "amplitude of r per joint"),
+        "zeta": ((0.0, 10.0), "1", False, "reference-model damping ratio, (0, 10]"),
+        "omega_n": ((0.0, 1000.0), "rad/s", False, "reference-model natural frequency, (0, 1000]"),
+        "rate_0": ((0.0, 1e6), "1", False, "lambda_0 of k_0' = lambda_0 e^ r, [0, 1e6]"),
+        "rate_1": ((0.0, 1e6), "1", False, "lambda_1 of k_1' = lambda_1 e^ q_s, [0, 1e6]"),
+        "rate_2": ((0.0, 1e6), "1", False, "lambda_2 of k_2' = lambda_2 e^ q_s', [0, 1e6]"),
+    },
     "initial": {
         "q": ((-100.0, 100.0), "rad", True, "initial joint angles"),
         "v": ((-1000.0, 1000.0), "rad/s", True, "initial joint rates"),
     },
 }
 POSITIVE = {"friction.stribeck_velocity", "friction.smoothing", "opcl.omega",
-            "opcl.gain", "opcl.limit", "neuron.tau_r", "neuron.tau_a", "neuron.s"}
+            "opcl.gain", "opcl.limit", "neuron.tau_r", "neuron.tau_a", "neuron.s", "mrac_pd.omega",
+            "mrac_pd.zeta", "mrac_pd.omega_n"}
 """Fields whose low end is excluded (the others include it)."""
-SYSTEMS = ("opcl", "neuron")
+SYSTEMS = ("opcl", "neuron", "mrac_pd")
 INTEGRATION = {"steps_per_period": (8, 100000), "transient_periods": (0, 100000),
                "sampled_periods": (1, 100000), "samples_per_period": (0, 100000)}
 SECTION_KINDS = ("stroboscopic", "event")

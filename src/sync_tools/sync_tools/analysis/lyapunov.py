@@ -77,10 +77,13 @@ class Embedding:
 
 
 def per_joint(series: np.ndarray, sample_s: float, embedding: Embedding = Embedding()) -> np.ndarray:
-    """The largest exponent (1/s) of each column of `series` (samples, joints) by Rosenstein's method."""
+    """The largest exponent (1/s) of each column of `series` (samples, joints) by Rosenstein's
+    method, each angle detrended first (a giant rotation's steady turning is not stationary)."""
     import nolds
     out = []
+    k = np.arange(len(series))
     for column in np.asarray(series, dtype=float).T:
+        column = column - np.polyval(np.polyfit(k, column, 1), k)
         lam = nolds.lyap_r(column, emb_dim=embedding.dimension, lag=embedding.lag,
                            min_tsep=embedding.min_separation, trajectory_len=embedding.trajectory_len, fit="poly")
         out.append(lam / sample_s)

@@ -75,7 +75,7 @@ def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedd
                              "no section to read (pick another joint or direction, or a stroboscopic section)")
         points = run.events[0, :count]
     series = run.series[0]
-    regime = classify(points, run.lyapunov[0], period, n, series[:, 0], samples)
+    regime = classify(points[:, :2 * n], run.lyapunov[0], period, n, series[:, 0], samples)
     result = PointResult(case=case, n_joints=n, regime=regime, section=points, series=series, sample_s=period / samples,
                          lyapunov_complex_step=float(run.lyapunov[0]), lyapunov_trace=run.lyapunov_trace[0])
     if hasattr(system, "jacobian") and spectrum_periods:

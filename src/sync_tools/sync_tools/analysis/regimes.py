@@ -1,6 +1,8 @@
 """Reading a Poincare section: period-n, quasi-periodic or chaotic, with the evidence kept.
 
-The rules, in order, for a forced system sampled once per goal period T:
+The rules, in order, for a forced system sampled once per goal period T, on the arm's own
+coordinates (q, q'; a controller's states, e.g. MRAC-PD's adaptive gains, are not part of the
+motion whose regime is read):
 
 1. period-n: the smallest n <= MAX_PERIOD with |P_{k+n} - P_k| <= POINT_TOL for every sampled k
    (angles compared modulo 2 pi, so a giant rotation's whole turns do not count);
@@ -50,9 +52,11 @@ def period_of(points: np.ndarray, n_angles: int, tol: float = POINT_TOL, max_per
 
 
 def spectrum_evidence(q1: np.ndarray, samples_per_period: int, period_n: int | None, peaks: int = 5) -> dict:
-    """The amplitude spectrum of one sampled coordinate: top peaks (frequency / omega, relative
+    """The amplitude spectrum of one sampled coordinate, detrended: top peaks (frequency / omega, relative
     amplitude) and the power share on the comb of multiples of omega / n (n = 1 if not periodic)."""
-    x = np.asarray(q1, dtype=float) - np.mean(q1)
+    x = np.asarray(q1, dtype=float)
+    k = np.arange(len(x))
+    x = x - np.polyval(np.polyfit(k, x, 1), k)    # a giant rotation's steady turning is no line
     periods = len(x) / samples_per_period
     amplitude = np.abs(np.fft.rfft(x * np.hanning(len(x))))
     frequency = np.arange(len(amplitude)) / periods          # in multiples of omega

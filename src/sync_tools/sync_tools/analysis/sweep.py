@@ -166,7 +166,7 @@ def run_chunk(plan_json: str, index: int) -> dict:
                                 "lyapunov_per_s": None if lyapunov is None else float(lyapunov[j])})
                 continue
         series = run.series[row, :, 0] if samples else None
-        regimes.append(classify(section_points, None if lyapunov is None else lyapunov[j], float(period[j]),
+        regimes.append(classify(section_points[:, :2 * n_angles], None if lyapunov is None else lyapunov[j], float(period[j]),
                                 n_angles, series, samples))
     out = {"index": index, "points": points, "regimes": regimes, "seconds": seconds, "versions": versions(),
            "final": points[:, -1]}

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from sync_control.core.master_slave.goals import HarmonicGoal
+from sync_control.core.master_slave.mrac_pd import MRACPD, lyapunov_p
 from sync_control.core.master_slave.neuron import MatsuokaOscillator, NeuronController
 from sync_control.core.master_slave.opcl import ImprovedOPCL
 from sync_control.core.planar import PlanarArmBatch
@@ -184,7 +185,41 @@ class NeuronSystem(ArmSystem):
         return np.concatenate((v, self._accelerate(q, v, tau), self.law.rate(q, xi)), axis=1)
 
 
-SYSTEM_CLASSES = {"opcl": OPCLSystem, "neuron": NeuronSystem}
+class MRACPDSystem(ArmSystem):
+    """The 2-link (any planar) arm as the slave of per-joint reference models under MRAC-PD (paper
+    (11)-(15)); r_j = A_j sin(omega t), the section stroboscopic at r's period. xi = (q_m, q_m',
+    k_0, k_1, k_2), all starting at 0."""
+
+    def __init__(self, cases: list[dict], dynamics: str = "batch"):
+        super().__init__(cases, dynamics)
+        self.controller_states = 5 * self.n
+        self.n_state = 2 * self.n + self.controller_states
+        c = {k: stack(cases, "controller", k) for k in cases[0]["controller"]}
+        p = np.array([lyapunov_p(z, w) for z, w in zip(c["zeta"][:, 0], c["omega_n"][:, 0])])
+        self.law = MRACPD(zeta=c["zeta"], omega_n=c["omega_n"],
+                          rates=np.stack((c["rate_0"], c["rate_1"], c["rate_2"])),
+                          p=np.stack((p[:, 0, 1], p[:, 1, 1]), axis=-1)[:, None, :])
+        self.omega, self.amplitude = c["omega"], c["A"]
+        self.period = 2.0 * np.pi / self.omega[:, 0]
+
+    def rhs(self, t, x, phase=None):
+        n = self.n
+        q, v, q_m, v_m = x[:, :n], x[:, n:2 * n], x[:, 2 * n:3 * n], x[:, 3 * n:4 * n]
+        k = x[:, 4 * n:].reshape(len(x), 3, n).transpose(1, 0, 2)
+        r = self.amplitude * np.sin(self.omega * t[:, None])
+        tau = self.law.torque(r, q, v, k)
+        rates = self.law.gain_rates(r, q_m, v_m, q, v).transpose(1, 0, 2).reshape(len(x), 3 * n)
+        return np.concatenate((v, self._accelerate(q, v, tau), v_m, self.law.model_acceleration(r, q_m, v_m), rates),
+                              axis=1)
+
+    def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
+        """The vector field of a one-point system (batch arithmetic; for DOP853)."""
+        if len(self.cases) != 1:
+            raise ValueError("rhs_point: the MRAC-PD system evaluates points one at a time only as a batch of one")
+        return self.rhs(np.array([t]), x[None, :])[0]
+
+
+SYSTEM_CLASSES = {"opcl": OPCLSystem, "neuron": NeuronSystem, "mrac_pd": MRACPDSystem}
 
 
 def build_system(cases: list[dict], dynamics: str = "batch"):
