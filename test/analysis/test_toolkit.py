@@ -144,7 +144,7 @@ def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangen
     x0 = system.initial_state()[0]
     spec = spectrum(system, 0, x0, 128, 0, 30)
     h = float(system.period[0]) / 128
-    x, traces = x0.copy(), []
+    traces = []
     run = strobe(system, system.initial_state(), 128, 0, 30, samples=128)
     for k, state in enumerate(run.series[0]):
         traces.append(np.trace(system.jacobian(0, k * h, state)))

@@ -12,7 +12,7 @@ from sync_control.core.master_slave.robust import RobustSynchronization
 from sync_control.core.planar import PlanarArmBatch
 from sync_control.core.regressors import PinocchioRegressor
 from sync_control.core.urdf import robot_model
-from sync_sim.plants.arm import read_urdf
+from sync_sim.plants.arm import Manipulator, read_urdf
 from sync_sim.plants.friction import StribeckFriction
 from sync_tools.analysis.config import check_case, with_value
 from sync_tools.analysis.systems import build_system
@@ -36,6 +36,23 @@ def test_stribeck_friction_and_its_slope():
     assert f.torque(0.03) > 0.75 and f.torque(1.0) == pytest.approx(0.3 + 0.5, abs=1e-3)
     with pytest.raises(ValueError, match="smoothing"):
         StribeckFriction.of(smoothing=0.0)
+
+
+def test_the_arm_plant_takes_stribeck_friction():
+    """kind arm with `static` (F_s != F_c): q'' is ABA of tau minus the Stribeck torque (smoothing =
+    coulomb_velocity), and its one-step Jacobian in q' matches central differences."""
+    arm = Manipulator(read_urdf("paper_2link"), viscous=0.3, coulomb=0.5, static=1.0, coulomb_velocity=0.05,
+                      stribeck_velocity=0.1)
+    friction = StribeckFriction.of(viscous=0.3, coulomb=0.5, static=1.0, stribeck_velocity=0.1, smoothing=0.05)
+    q, v, tau = np.array([0.3, -0.2]), np.array([0.05, -0.4]), np.array([1.0, 2.0])
+    data = arm.model.createData()
+    expected = pin.aba(arm.model, data, q, v, tau - friction.torque(v))
+    assert np.max(np.abs(arm.acceleration(0.0, q, v, tau) - expected)) < 1e-12
+    _, a_v, _ = arm.acceleration_jacobian(0.0, q, v, tau)
+    fd = np.array([(arm.acceleration(0.0, q, v + e, tau) - arm.acceleration(0.0, q, v - e, tau)) / 2e-7
+                   for e in np.eye(2) * 1e-7]).T
+    assert np.max(np.abs(a_v - fd)) < 1e-6
+    assert arm.config()["static"] == [1.0, 1.0] and arm.config()["stribeck_velocity"] == 0.1
 
 
 @pytest.mark.parametrize("name", ["paper_2link", "paper_3link"])

@@ -6,7 +6,9 @@ Each arm obeys, in joint coordinates q (rad for revolute joints, m for prismatic
 
 the book's (5.1) H(q) q'' + C(q, q') q' + F(q, q') = tau with F split into gravity g(q), viscous
 friction F_v = diag(viscous) and Coulomb friction F_c = diag(coulomb) smoothed over the velocity
-width v_s (tanh, so the right-hand side stays Lipschitz for the fixed-step integrators). tau is
+width v_s (tanh, so the right-hand side stays Lipschitz for the fixed-step integrators); with a
+`static` level F_s != F_c the Coulomb term becomes Stribeck's [F_c + (F_s - F_c) exp(-(q'/v_st)^2)]
+tanh(q'/v_s) (`friction.StribeckFriction`, the nonlinear-dynamics paper's joints). tau is
 the controller's joint torque, d an injected joint-torque offset (an `EffortPulse`), sat() the
 per-joint torque limit of the drives (unlimited by default) and f_ext a force on a frame of the
 arm, expressed in world-aligned axes, mapped to joint torque through the linear rows J_v of that
@@ -44,6 +46,7 @@ from sync_control.core.urdf import robot_model
 
 from .axis import STANDARD_GRAVITY_M_S2
 from .base import register_plant_kind
+from .friction import StribeckFriction
 
 URDF_PACKAGE = "sync_sim"
 URDF_DIR = "urdf"
@@ -261,7 +264,8 @@ class Manipulator:
     """
 
     def __init__(self, urdf_xml: str, *, gravity=True, viscous=None, coulomb=None, coulomb_velocity=0.05,
-                 torque_limit=None, payload: Payload | None = None, ee_frame: str = "tool"):
+                 torque_limit=None, payload: Payload | None = None, ee_frame: str = "tool", static=None,
+                 stribeck_velocity=0.1):
         try:
             # Its own copy: gravity and a payload change the model.
             model = pin.Model(robot_model(urdf_xml))
@@ -290,6 +294,17 @@ class Manipulator:
         if isinstance(vs, bool) or not isinstance(vs, (int, float)) or not math.isfinite(vs) or vs <= 0:
             raise ValueError(f"coulomb_velocity: need a finite number in (0, inf) rad/s, got {vs!r}")
         self.coulomb_velocity = float(vs)
+        # Stribeck's break-away peak (friction.StribeckFriction, smoothing = coulomb_velocity): only
+        # where a static level above or below Coulomb's is given, so Coulomb-only arms keep their numbers.
+        self.static = self.coulomb.copy() if static is None else _per_joint(static, "static", n, 0.0, positive=False,
+                                                                            inf_ok=False)
+        sv = stribeck_velocity
+        if isinstance(sv, bool) or not isinstance(sv, (int, float)) or not math.isfinite(sv) or sv <= 0:
+            raise ValueError(f"stribeck_velocity: need a finite number in (0, inf) rad/s, got {sv!r}")
+        self.stribeck_velocity = float(sv)
+        self._stribeck = None if np.array_equal(self.static, self.coulomb) else StribeckFriction.of(
+            viscous=0.0, coulomb=self.coulomb, static=self.static, stribeck_velocity=self.stribeck_velocity,
+            smoothing=self.coulomb_velocity)
         self.torque_limit = _per_joint(torque_limit, "torque_limit", n, math.inf, positive=True, inf_ok=True)
         self.effort_limit = tuple(self.torque_limit.tolist())
         self.ee_frame = ee_frame
@@ -315,7 +330,8 @@ class Manipulator:
         payload = self.payload
         return {"urdf": self.robot_description, "gravity": self.model.gravity.linear.tolist(),
                 "viscous": self.viscous.tolist(), "coulomb": self.coulomb.tolist(),
-                "coulomb_velocity": self.coulomb_velocity, "torque_limit": self.torque_limit.tolist(),
+                "coulomb_velocity": self.coulomb_velocity, "static": self.static.tolist(),
+                "stribeck_velocity": self.stribeck_velocity, "torque_limit": self.torque_limit.tolist(),
                 "payload": None if payload is None else {"mass": payload.mass, "frame": payload.frame,
                                                          "offset": list(payload.offset),
                                                          "inertia": list(payload.inertia)},
@@ -358,7 +374,9 @@ class Manipulator:
         u = self.applied_effort(tau, disturbance)
         if self._viscous_on:
             u -= self.viscous * v
-        if self._coulomb_on:
+        if self._stribeck is not None:
+            u -= self._stribeck.torque(v)
+        elif self._coulomb_on:
             u -= self.coulomb * np.tanh(v * self._inv_vs)
         for frame_id, force in forces:
             u += self.force_torque(q, frame_id, force)
@@ -373,7 +391,10 @@ class Manipulator:
         if self._viscous_on:
             u = u - self.viscous * v
             damping = damping + self.viscous
-        if self._coulomb_on:
+        if self._stribeck is not None:
+            u = u - self._stribeck.torque(v)
+            damping = damping + self._stribeck.slope(v)
+        elif self._coulomb_on:
             t_v = np.tanh(v * self._inv_vs)
             u = u - self.coulomb * t_v
             damping = damping + self.coulomb * self._inv_vs * (1.0 - t_v * t_v)
@@ -411,8 +432,9 @@ class Manipulator:
         URDF the controller gets does not describe (gravity is in it, so is not listed)."""
         diagonal = np.array([np.diag(self.inertia(q)) for q in q_path])
         outside = {}
-        if self._coulomb_on:
-            outside["coulomb"] = f"Coulomb friction F_c = {self.coulomb.tolist()} N m"
+        if self._coulomb_on or self._stribeck is not None:
+            outside["coulomb"] = f"Coulomb friction F_c = {self.coulomb.tolist()} N m" + (
+                "" if self._stribeck is None else f", static F_s = {self.static.tolist()} N m (Stribeck)")
         if self._limited:
             outside["limit"] = f"torque limit {self.torque_limit.tolist()} N m"
         if self.payload is not None:
@@ -436,7 +458,9 @@ ARM_OPTIONS: Fields = {
     "gravity": "true (default: 9.80665 m/s^2 along -z), false, or [gx, gy, gz] (m/s^2)",
     "viscous": "viscous friction F_v (N m s/rad, >= 0; one value or one per joint), default 0",
     "coulomb": "Coulomb friction F_c (N m, >= 0; one value or one per joint), default 0",
-    "coulomb_velocity": "smoothing width v_s of tanh(q'/v_s) (rad/s, > 0), default 0.05",
+    "coulomb_velocity": "smoothing width eps of sgn(q') ~ tanh(q'/eps) (rad/s, > 0), default 0.05",
+    "static": "Stribeck break-away friction F_s (N m, >= 0; one value or one per joint), default F_c (no peak)",
+    "stribeck_velocity": "Stribeck velocity v_s of exp(-(q'/v_s)^2) (rad/s, > 0), default 0.1",
     "torque_limit": "drive torque limit (N m, (0, inf]; one value or one per joint), default inf",
     "payload": "a rigid body the arm carries (not in the URDF the controller gets): a mapping {mass, ...}",
     "ee_frame": "the frame force disturbances push by default (default tool)",

@@ -5,6 +5,7 @@
     analyze.sh sweep CASE --param P --start A --stop B --step S --out DIR
                                            a bifurcation sweep (local pool, or --scheduler ADDRESS)
     analyze.sh plot DIR                    redraw a finished sweep's figures
+    analyze.sh bench CASE                  the sweep's speed: batched vs the plain Pinocchio loop
 
 `--config FILE` reads another configuration (default scenarios/analysis/paper_assumed.yaml); `--set
 P=V` changes one number of the case first (P a sweepable parameter, checked against its range).
@@ -69,7 +70,7 @@ def cmd_cases(args) -> int:
 
 def cmd_run(args) -> int:
     case = _case(args)
-    result = analyze_point(case, spectrum_periods=args.spectrum_periods, check_tolerance=args.check_tolerance,
+    result = analyze_point(as_plain(case), spectrum_periods=args.spectrum_periods, check_tolerance=args.check_tolerance,
                            embedding=Embedding(args.embedding_dimension, args.embedding_lag))
     summary = {"case": args.case, "set": args.set or [], "config": as_plain(case), "versions": versions(),
                **result.summary()}
@@ -144,6 +145,14 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    from .bench import bench, report
+    figures = bench(as_plain(_case(args)), points=args.points, plain_points=args.plain_points, periods=args.periods,
+                    workers=args.workers, scheduler=args.scheduler)
+    print(json.dumps(figures, indent=1) if args.json else report(figures))
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="analyze.sh", description="Nonlinear dynamics of synchronized manipulators: "
                                 "Poincare sections, bifurcation sweeps, Lyapunov exponents.")
@@ -181,6 +190,15 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--no-exponent", action="store_true", help="no tangent (no lambda_1; about 1.4x faster)")
     s.add_argument("--out", type=Path, required=True, help="result directory (a rerun resumes it)")
     s.set_defaults(run=cmd_sweep)
+    s = sub.add_parser("bench", help="the F_v sweep's speed: batched against the plain per-point Pinocchio loop")
+    with_case(s)
+    s.add_argument("--points", type=_count(2, 100000), default=416, help="batched points (default 416)")
+    s.add_argument("--plain-points", type=_count(1, 1000), default=4, help="points of the plain loop (default 4)")
+    s.add_argument("--periods", type=_count(1, 1000), default=4, help="periods per point (default 4)")
+    s.add_argument("--workers", type=_count(1, 256), default=2, help="local processes of the engine run (default 2)")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="also time the engine on this Dask scheduler")
+    s.add_argument("--json", action="store_true", help="print the figures as JSON")
+    s.set_defaults(run=cmd_bench)
     s = sub.add_parser("plot", help="redraw a finished sweep's figures")
     s.add_argument("dir", type=Path, metavar="DIR")
     s.set_defaults(run=cmd_plot)
