@@ -172,6 +172,11 @@ def test_classification_rules():
     angle = 2 * np.pi * 0.6180339887 * np.arange(200)     # an irrational rotation: a closed curve
     torus = np.stack((0.1 * np.cos(angle), 0.1 * np.sin(angle), np.cos(angle), np.sin(angle)), axis=1)
     assert classify(torus, 0.001, 2.0, 2)["regime"] == "quasi-periodic"
+    creeping = np.vstack([two[k % 2] + (0.01 * 0.98 ** k) * np.ones(4) for k in range(200)])  # a flip's slow approach
+    found = classify(creeping, 0.001, 2.0, 2)
+    assert (found["regime"], found["approaching"]) == ("unsettled", 2), found
+    clusters = np.vstack([two[k % 2] + 1e-4 * rng.standard_normal(4) for k in range(200)])  # 2 clusters, not a curve
+    assert classify(clusters, 0.001, 2.0, 2)["regime"] == "unsettled"
     assert classify(rng.uniform(-3, 3, (200, 4)), 0.5, 2.0, 2)["regime"] == "chaotic"
 
 

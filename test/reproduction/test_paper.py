@@ -46,7 +46,7 @@ def batch(name: str, points: list[dict], steps=128, transient=100, sampled=50, s
 
 
 ROTATION = [{"friction.viscous": 1.0},                                  # chaotic
-            {"friction.viscous": 2.51},                                 # quasi-periodic
+            {"friction.viscous": 2.51},                                 # lambda_1 ~ 0: the 2 -> 4 flip
             {"friction.viscous": 3.0},                                  # period-2
             {"friction.viscous": 3.0, "friction.static": 3.0},          # C7: chaotic
             {"friction.viscous": 3.5, "friction.coulomb": 0.25},        # C8: period-2
@@ -119,15 +119,18 @@ def test_c4_the_opcl_coefficients_move_the_motion_through_its_regimes(rotation):
 
 
 def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
-    """Fig. 7 along F_v: the rotation is chaotic at F_v = 1.0, quasi-periodic at 2.51 (lambda_1 T
-    within +-0.01) and period-2 at 3.0 N m s/rad; the small swing is period-1 (here at 2.0; along
-    the whole range in the README's sweep). C5: at the chaotic point the largest exponent is
+    """Fig. 7 along F_v: the rotation is chaotic at F_v = 1.0 and period-2 at 3.0 N m s/rad; the
+    small swing is period-1 (here at 2.0; along the whole range in the README's sweep). At 2.51,
+    where the period-2 orbit doubles, lambda_1 T is within +-0.01 like a torus's, but the section
+    creeps towards the period-2 points: unsettled, not quasi-periodic (the paper's quasi-periodic
+    regime does not appear in our configuration: README). C5: at the chaotic point the largest exponent is
     positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 50 %
     of each other: 100-period estimates on orbits that chaos separates; 0.14 and 0.18 1/s) and per joint by Rosenstein on each angle's series; the paper's 0.5496 and
     0.1431 are matched in sign and order of magnitude only (README)."""
     found, run, system = rotation
-    assert [r["regime"] for r in found[:3]] == ["chaotic", "quasi-periodic", "period-n"], found[:3]
+    assert [r["regime"] for r in found[:3]] == ["chaotic", "unsettled", "period-n"], found[:3]
     assert found[2]["period"] == 2
+    assert abs(found[1]["lyapunov_per_period"]) <= 0.01 and found[1]["approaching"] in (2, 4), found[1]
     swing, _, _ = batch("opcl_swing", [{"friction.viscous": 2.0}], transient=30, sampled=10)
     assert swing[0]["regime"] == "period-1", swing
     spec = spectrum(system, 0, run.points[0, 0], 128, 0, 99)   # the sampled window, as the tangent

@@ -14,7 +14,7 @@ import pytest
 from support import ROOT
 
 SCRIPTS = ["bag.sh", "bench.sh", "demo.sh", "launch.sh", "make_example_bags.sh", "record.sh", "replay.sh",
-           "report.sh", "test.sh", "synctl"]
+           "report.sh", "test.sh", "synctl", "analyze.sh"]
 # Generous: the bootstrap's warm check may wait for another bootstrap of this work tree (its lock).
 HELP_S = 60.0
 

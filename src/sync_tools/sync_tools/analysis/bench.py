@@ -61,7 +61,7 @@ def bench(case: dict, points: int = 416, plain_points: int = 4, periods: int = 4
     raw = as_plain(case)
     raw["integration"] = dict(raw["integration"], transient_periods=0, sampled_periods=periods)
     plan = SweepPlan(case=raw, parameter=parameter, values=tuple(float(v) for v in values),
-                     chunk_size=-(-points // (2 * workers)))
+                     chunk_size=-(-points // workers))
     with tempfile.TemporaryDirectory() as tmp:
         seconds = _timed(lambda: run_sweep(plan, Path(tmp) / "local", workers=workers, progress=False))
         out["engine_local_point_periods_per_s"] = points * periods / seconds

@@ -115,7 +115,8 @@ def cmd_sweep(args) -> int:
         options["chunk_size"] = args.chunk
     plan = plan_for(as_plain(case), args.param, args.start, args.stop, args.step, **options)
     if not args.chunk:
-        plan = SweepPlan(**{**plan.__dict__, "chunk_size": max(1, -(-len(plan.values) // (2 * args.workers)))})
+        # One chunk per worker: a batch's cost grows slower than its size (numpy's per-call overhead).
+        plan = SweepPlan(**{**plan.__dict__, "chunk_size": max(1, -(-len(plan.values) // args.workers))})
     merged = run_sweep(plan, args.out, workers=args.workers, scheduler=args.scheduler,
                        connect_timeout_s=args.connect_timeout)
     for run in merged["intervals"]:
@@ -183,7 +184,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--stop", type=float, required=True)
     s.add_argument("--step", type=float, required=True)
     s.add_argument("--policy", default="fresh", help="initial conditions: fresh (default) or continuation")
-    s.add_argument("--chunk", type=_count(1, 100000), help="points per chunk (default: 2 chunks per worker)")
+    s.add_argument("--chunk", type=_count(1, 100000), help="points per chunk (default: one chunk per worker)")
     s.add_argument("--workers", type=_count(1, 256), default=2, help="local processes (default 2)")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)")
     s.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler (default 10)")

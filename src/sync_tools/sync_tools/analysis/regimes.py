@@ -7,9 +7,15 @@ motion whose regime is read):
 1. period-n: the smallest n <= MAX_PERIOD with |P_{k+n} - P_k| <= POINT_TOL for every sampled k
    (angles compared modulo 2 pi, so a giant rotation's whole turns do not count);
 2. chaotic: the largest Lyapunov exponent lambda_1 T > EXPONENT_TOL (growth per period);
-3. quasi-periodic: |lambda_1 T| <= EXPONENT_TOL (a torus: neutral, no return);
-4. otherwise "unsettled": attracting (lambda_1 T < -EXPONENT_TOL) but not within POINT_TOL of a
-   period-n orbit after the transient (a longer period or a slow approach); the evidence says which.
+3. quasi-periodic: |lambda_1 T| <= EXPONENT_TOL (a torus: neutral), and the section is a curve,
+   not near a period-n orbit: for every n <= MAX_PERIOD the distances |P_{k+n} - P_k| of the
+   last quarter of the window are not below CONVERGING times those of the first quarter (at a
+   period-doubling point lambda_1 -> 0 as well, but the points creep towards the new orbit), and
+   the n subsequences P_{j::n} do not each stay within CLUSTER of the section's spread (n
+   clusters are a period-n orbit not yet reached, a torus's subsequences fill its curve).
+4. otherwise "unsettled": attracting (lambda_1 T < -EXPONENT_TOL), or neutral but closing in,
+   and not within POINT_TOL of a period-n orbit after the transient (a longer period or a slow
+   approach); the evidence says which n it approaches, if any.
 
 The evidence per point: the detected n, lambda_1 (1/s and per period), the section's spread per
 coordinate, and the amplitude spectrum of q_1 over the sampled window: its largest peaks (in
@@ -27,6 +33,10 @@ POINT_TOL = 1e-5
 below any distinct orbit points seen."""
 EXPONENT_TOL = 0.01
 """|lambda_1| T below this is neutral: 1 % growth or decay per period."""
+CLUSTER = 0.05
+"""A subsequence spread below this fraction of the section's: the points are n clusters."""
+CONVERGING = 0.8
+"""A quarter-window's median return distance below this fraction of the first quarter's: closing in."""
 REGIMES = ("period-1", "period-n", "quasi-periodic", "chaotic", "unsettled")
 
 
@@ -47,6 +57,28 @@ def period_of(points: np.ndarray, n_angles: int, tol: float = POINT_TOL, max_per
     """The smallest n with every P_{k+n} within tol of P_k, or None. `points` (P, n_state)."""
     for n in range(1, min(max_period, len(points) - 1) + 1):
         if np.all(_distance(points[n:], points[:-n], n_angles) <= tol):
+            return n
+    return None
+
+
+def approaching(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD) -> int | None:
+    """The smallest n whose return distances |P_{k+n} - P_k| shrink over the window (the last
+    quarter's median below CONVERGING times the first quarter's), or None."""
+    for n in range(1, min(max_period, len(points) // 4) + 1):
+        d = _distance(points[n:], points[:-n], n_angles)
+        quarter = max(1, len(d) // 4)
+        if np.median(d[-quarter:]) < CONVERGING * np.median(d[:quarter]):
+            return n
+    return None
+
+
+def clustered(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD) -> int | None:
+    """The smallest n whose subsequences P_{j::n} each stay within CLUSTER of the section's spread
+    (per coordinate, angles wrapped), or None."""
+    section = wrapped(points, n_angles)
+    whole = np.ptp(section, axis=0)
+    for n in range(1, min(max_period, len(points) // 2) + 1):
+        if all(np.all(np.ptp(section[j::n], axis=0) <= CLUSTER * whole) for j in range(n)):
             return n
     return None
 
@@ -84,12 +116,14 @@ def classify(points: np.ndarray, lyapunov_per_s: float | None, period_s: float, 
         regime = "unsettled"
     elif lam_t > EXPONENT_TOL:
         regime = "chaotic"
-    elif abs(lam_t) <= EXPONENT_TOL:
+    elif abs(lam_t) <= EXPONENT_TOL and approaching(points, n_angles) is None and clustered(points, n_angles) is None:
         regime = "quasi-periodic"
     else:
         regime = "unsettled"
     spread = np.ptp(wrapped(points, n_angles), axis=0)
-    evidence = {"period": n, "lyapunov_per_s": None if lam_t is None else float(lyapunov_per_s),
+    near = (approaching(points, n_angles) or clustered(points, n_angles)) if regime == "unsettled" else None
+    evidence = {"period": n, "approaching": near,
+                "lyapunov_per_s": None if lam_t is None else float(lyapunov_per_s),
                 "lyapunov_per_period": lam_t, "section_spread": [float(s) for s in spread]}
     if q1_series is not None and samples_per_period:
         evidence["spectrum"] = spectrum_evidence(q1_series, samples_per_period, n)

@@ -120,8 +120,9 @@ def versions() -> dict:
             "scipy": scipy.__version__, "machine": platform.machine(), "commit": commit}
 
 
-def run_chunk(plan_json: str, index: int) -> dict:
-    """Integrate chunk `index` of the plan: its section points, exponents, regimes (picklable)."""
+def run_chunk(plan_json: str, index: int, progress=None) -> dict:
+    """Integrate chunk `index` of the plan: its section points, exponents, regimes (picklable).
+    `progress` (a queue, local pool only) receives (index, fraction done) once per period."""
     plan = SweepPlan.from_json(plan_json)
     case = check_case(plan.case)
     first, end = plan.chunks[index]
@@ -131,8 +132,17 @@ def run_chunk(plan_json: str, index: int) -> dict:
     if section["kind"] == "event":
         event = (case["initial"]["q"].size + section["joint"] - 1, 1 if section["direction"] == "up" else -1)
     samples = integration["samples_per_period"]
+    total = integration["transient_periods"] + integration["sampled_periods"]
     args = dict(tangent=plan.tangent, event=event, max_events=4 * integration["sampled_periods"] if event else 0,
                 samples=samples)
+    if progress is not None:
+        steps = [0]
+        count = len(cases) if plan.policy == "continuation" else 1
+
+        def report(done: int) -> None:
+            steps[0] += 1
+            progress.put((index, steps[0] / (total * count)))
+        args["progress"] = report
     started = time.perf_counter()
     if plan.policy == "fresh":
         system = build_system(cases)
@@ -180,24 +190,37 @@ def run_chunk(plan_json: str, index: int) -> dict:
 
 
 class Progress:
-    """A progress bar with an ETA on stderr (one line per update when stderr is not a terminal)."""
+    """A progress bar with an ETA on stderr, from each chunk's fraction done (per period on the
+    local pool, per chunk on a cluster); a terminal gets one line redrawn, a log a line every 5 %."""
 
-    def __init__(self, total_points: int, done_points: int, stream=sys.stderr):
-        self.total, self.done, self.stream = total_points, done_points, stream
-        self.start, self.resumed = time.monotonic(), done_points
+    def __init__(self, sizes: dict[int, int], finished: set[int], stream=sys.stderr):
+        self.sizes, self.stream = sizes, stream
+        self.total = sum(sizes.values())
+        self.fraction = {i: (1.0 if i in finished else 0.0) for i in sizes}
+        self.resumed = self.done()
+        self.start = time.monotonic()
         self.tty = stream.isatty()
+        self.shown = -1
 
-    def update(self, points: int) -> None:
-        self.done += points
+    def done(self) -> float:
+        return sum(self.sizes[i] * f for i, f in self.fraction.items())
+
+    def update(self, index: int, fraction: float = 1.0) -> None:
+        self.fraction[index] = max(self.fraction[index], fraction)
+        done = self.done()
+        percent = int(100 * done / self.total)
+        if not self.tty and percent // 5 == self.shown // 5 and done < self.total:
+            return
+        self.shown = percent
         elapsed = time.monotonic() - self.start
-        fresh = self.done - self.resumed
-        eta = elapsed / fresh * (self.total - self.done) if fresh else float("nan")
+        fresh = done - self.resumed
+        eta = elapsed / fresh * (self.total - done) if fresh > 0 else float("nan")
         width = 30
-        filled = int(width * self.done / self.total)
-        line = (f"sweep [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} points, "
+        filled = int(width * done / self.total)
+        line = (f"sweep [{'#' * filled}{'.' * (width - filled)}] {done:.0f}/{self.total} points, "
                 f"{elapsed:.0f} s, ETA {eta:.0f} s")
         self.stream.write(("\r" + line) if self.tty else line + "\n")
-        if self.tty and self.done == self.total:
+        if self.tty and done >= self.total:
             self.stream.write("\n")
         self.stream.flush()
 
@@ -262,14 +285,14 @@ def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | Non
     results = {i: r for i in range(len(plan.chunks)) if (r := _load_chunk(chunk_dir, i)) is not None}
     todo = [i for i in range(len(plan.chunks)) if i not in results]
     sizes = {i: plan.chunks[i][1] - plan.chunks[i][0] for i in range(len(plan.chunks))}
-    bar = Progress(len(plan.values), sum(sizes[i] for i in results)) if progress else None
+    bar = Progress(sizes, set(results)) if progress else None
     started = time.monotonic()
     if todo:
         text = plan.to_json()
         if scheduler:
-            _run_on_cluster(text, todo, scheduler, connect_timeout_s, chunk_dir, results, bar, sizes)
+            _run_on_cluster(text, todo, scheduler, connect_timeout_s, chunk_dir, results, bar)
         else:
-            _run_locally(text, todo, workers, chunk_dir, results, bar, sizes)
+            _run_locally(text, todo, workers, chunk_dir, results, bar)
     merged = merge(plan, [results[i] for i in range(len(plan.chunks))])
     manifest.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "wall_s": time.monotonic() - started,
                      "chunk_seconds": [results[i]["seconds"] for i in range(len(plan.chunks))],
@@ -282,33 +305,41 @@ def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | Non
     return merged
 
 
-def _run_locally(text, todo, workers, chunk_dir, results, bar, sizes) -> None:
+def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
     if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
         raise ValueError(f"--workers: need an integer in [1, 256], got {workers!r}")
     # spawn, not fork: a forked child of a process with threads (Dask, rclpy) can hang. The workers
     # ignore SIGINT (a terminal's Ctrl-C reaches the whole group): the parent stops them.
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=get_context("spawn"),
+    context = get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context,
                                initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
-    pending = {pool.submit(run_chunk, text, i) for i in todo}
+    manager = context.Manager() if bar else None
+    queue = manager.Queue() if manager else None
+    pending = {pool.submit(run_chunk, text, i, queue) for i in todo}
     try:
         while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            while queue is not None and not queue.empty():
+                bar.update(*queue.get())
             for future in done:
                 result = future.result()
                 _save_chunk(chunk_dir, result)
                 results[result["index"]] = result
                 if bar:
-                    bar.update(sizes[result["index"]])
+                    bar.update(result["index"])
     except KeyboardInterrupt:
         processes = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
         raise
+    finally:
+        if manager:
+            manager.shutdown()
     pool.shutdown()
 
 
-def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar, sizes) -> None:
+def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar) -> None:
     from distributed import as_completed
     client = _connect(scheduler, timeout_s)
     futures = client.map(run_chunk, [text] * len(todo), todo, pure=False)
@@ -318,7 +349,7 @@ def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar, s
             _save_chunk(chunk_dir, result)
             results[result["index"]] = result
             if bar:
-                bar.update(sizes[result["index"]])
+                bar.update(result["index"])
     except KeyboardInterrupt:
         client.cancel(futures)
         raise
