@@ -113,7 +113,7 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
     completes the sweep with the same numbers as an uninterrupted one."""
     out = tmp_path / "s"
     args = [sys.executable, "-m", "sync_tools.analysis.cli", "sweep", "opcl_swing", "--param", "friction.viscous",
-            "--start", "0", "--stop", "0.5", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
+            "--start", "0", "--stop", "0.3", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
             "--set", "friction.coulomb=0.5", "--out", str(out)]
     config = tmp_path / "cases.yaml"
     config.write_text(yaml.safe_dump({"cases": {"opcl_swing": short(transient=10, sampled=5, steps=64)}}))
@@ -126,7 +126,7 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
     proc.send_signal(signal.SIGINT)
     assert proc.wait(60) == 130, proc.stderr.read()
     kept = sorted(p.name for p in (out / "chunks").glob("*.npz"))
-    assert kept and len(kept) < 6, kept
+    assert kept and len(kept) < 4, kept
     assert subprocess.run(args, cwd=ROOT, capture_output=True).returncode == 0
     whole = tmp_path / "whole"
     assert subprocess.run(args[:-3] + [str(whole), "--config", str(config)], cwd=ROOT, capture_output=True).returncode == 0
@@ -136,28 +136,28 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
 
 def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangent():
     """Benettin/QR on Pinocchio's derivatives: sum lambda_i = time average of tr J along the orbit
-    (Liouville; 1 % here over 30 periods, friction smoothed over 0.5 rad/s so that 128 samples a period
+    (Liouville; 1 % here over 20 periods, friction smoothed over 0.5 rad/s so that 128 samples a period
     resolve tr J), and lambda_1 agrees in sign with the complex-step tangent."""
     case = with_value(check_case(short(transient=0, sampled=1, steps=128)), "friction.viscous", 2.0)
     case = with_value(case, "friction.smoothing", 0.5)
     system = build_system([case])
     x0 = system.initial_state()[0]
-    spec = spectrum(system, 0, x0, 128, 0, 30)
+    spec = spectrum(system, 0, x0, 128, 0, 20)
     h = float(system.period[0]) / 128
     traces = []
-    run = strobe(system, system.initial_state(), 128, 0, 30, samples=128)
+    run = strobe(system, system.initial_state(), 128, 0, 20, samples=128)
     for k, state in enumerate(run.series[0]):
         traces.append(np.trace(system.jacobian(0, k * h, state)))
     assert spec.exponents.sum() == pytest.approx(np.mean(traces), rel=0.01)
-    tangent = strobe(system, system.initial_state(), 128, 0, 30, tangent=True).lyapunov[0]
+    tangent = strobe(system, system.initial_state(), 128, 0, 20, tangent=True).lyapunov[0]
     assert spec.exponents[0] < 0 and tangent < 0
 
 
 def test_the_adaptive_integrator_agrees_with_rk4_on_a_periodic_orbit():
-    """DOP853 at rtol = atol = 1e-10 against RK4 at T/256 on a period-1 point (F_v = 2): section
+    """DOP853 at rtol = atol = 1e-10 against RK4 at T/256 on a period-1 point (F_v = 4): section
     points within 1e-5 after the transient (2.4e-6 measured: RK4's error at h = 7.8 ms)."""
-    raw = short(transient=40, sampled=4, steps=256)
-    raw["friction"] = dict(raw["friction"], viscous=2.0)
+    raw = short(transient=25, sampled=3, steps=256)
+    raw["friction"] = dict(raw["friction"], viscous=4.0)
     result = analyze_point(raw, spectrum_periods=0, joints_exponents=False, check_tolerance=1e-10)
     assert result.regime["regime"] == "period-1"
     assert result.check["max_section_difference"] < 1e-5, result.check

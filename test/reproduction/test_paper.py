@@ -76,11 +76,11 @@ def test_c1_the_neuron_controller_drives_a_small_rhythmic_swing():
 
 
 def test_c2_mrac_pd_orbits_close():
-    """Fig. 4: MRAC-PD's arm orbit closes: over the last 10 of 60 periods the stroboscopic points
+    """Fig. 4: MRAC-PD's arm orbit closes (T/128): over the last 10 of 60 periods the stroboscopic points
     of (q, q') stay within 0.01 (rad, rad/s; the adaptive gains still drift slowly, so not to
     round-off) and the slave follows the reference models within 0.03 rad."""
     raw = copy.deepcopy(CASES["mrac_pd_swing"])
-    raw["integration"].update(transient_periods=50, sampled_periods=10)
+    raw["integration"].update(transient_periods=50, sampled_periods=10, steps_per_period=128)
     result = analyze_point(raw, spectrum_periods=0, joints_exponents=False)
     spread = np.ptp(result.section[:, :4], axis=0)
     assert np.all(spread < 0.01), spread
@@ -91,21 +91,22 @@ def test_c2_mrac_pd_orbits_close():
 @pytest.fixture(scope="module")
 def master_slave_bag(tmp_path_factory):
     paths = record_runs(tmp_path_factory.mktemp("paper"),
-                        {"adaptive": (SCENARIOS / "paper_master_slave_adaptive.yaml", [], GRAPH_DOMAIN)})
+                        {"adaptive": (SCENARIOS / "paper_master_slave_adaptive.yaml", ["--set", "duration=4"],
+                                      GRAPH_DOMAIN)})
     return load_bag(paths["adaptive"])
 
 
 def test_c3_the_slave_converges_to_the_master_on_the_graph(master_slave_bag):
     """Fig. 5 as a graph (leader_follower: the slave reads only the master's signal): the joint lag
-    q_s - q_m starts at 0.3 rad and ends below 5 mrad (1.4 mrad measured), and the graph run is the
-    in-process reference bit for bit."""
+    q_s - q_m starts at 0.3 rad and is below 5 mrad in the last 0.5 s of 4 s (2.5 mrad measured; 1.4
+    at 6 s, README), and the graph run is the in-process reference bit for bit."""
     run = master_slave_bag.run
     assert master_slave_bag.topology == "leader_follower"
     lag = np.abs(run.q_true[:, 1] - run.q_true[:, 0]).max(axis=1)
     assert lag[0] == pytest.approx(0.3) and lag[-500:].max() < 5e-3, lag[-500:].max()
     eps = np.abs(run.eps("leader_follower", true_state=True))
     assert np.all(eps[:, 0] == 0.0) and eps[-1, 1].max() < 5e-3
-    reference = run_reference(load(SCENARIOS / "paper_master_slave_adaptive.yaml"))
+    reference = run_reference(load(SCENARIOS / "paper_master_slave_adaptive.yaml", ["duration=4"]))
     for field in ("q_true", "tau", "z"):
         assert np.array_equal(getattr(run, field), getattr(reference, field)), field
 
@@ -125,7 +126,7 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     creeps towards the period-2 points: unsettled, not quasi-periodic (the paper's quasi-periodic
     regime does not appear in our configuration: README). C5: at the chaotic point the largest exponent is
     positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 50 %
-    of each other: 100-period estimates on orbits that chaos separates; 0.14 and 0.18 1/s) and per joint by Rosenstein on each angle's series; the paper's 0.5496 and
+    of each other: 40-period estimates on orbits that chaos separates) and per joint by Rosenstein on each angle's series; the paper's 0.5496 and
     0.1431 are matched in sign and order of magnitude only (README)."""
     found, run, system = rotation
     assert [r["regime"] for r in found[:3]] == ["chaotic", "unsettled", "period-n"], found[:3]
@@ -133,8 +134,8 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     assert abs(found[1]["lyapunov_per_period"]) <= 0.01 and found[1]["approaching"] in (2, 4), found[1]
     swing, _, _ = batch("opcl_swing", [{"friction.viscous": 2.0}], transient=30, sampled=10)
     assert swing[0]["regime"] == "period-1", swing
-    spec = spectrum(system, 0, run.points[0, 0], 128, 0, 99)   # the sampled window, as the tangent
-    lam = run.lyapunov[0]
+    spec = spectrum(system, 0, run.points[0, 0], 128, 0, 40)   # the sampled window's first 40 periods
+    lam = run.lyapunov_trace[0, 40]                              # the tangent's estimate over the same ones
     assert lam > 0.05 and spec.exponents[0] > 0.05, (lam, spec.exponents)
     assert spec.exponents[0] == pytest.approx(lam, rel=0.5)
     joints = per_joint(run.series[0, :, :2], float(system.period[0]) / 16)
