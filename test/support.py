@@ -1,4 +1,5 @@
 """Helpers for graph tests (imported by name; conftest.py holds the fixtures)."""
+import copy
 import os
 import signal
 import subprocess
@@ -136,3 +137,12 @@ def interrupt(proc: subprocess.Popen, timeout: float) -> int:
         return proc.wait(timeout=timeout)
     except subprocess.TimeoutExpired:
         return stop_process(proc)
+
+
+def analysis_case(name: str = "opcl_swing", transient: int = 4, sampled: int = 4, steps: int = 64) -> dict:
+    """A case of the assumed configuration (scenarios/analysis/paper_assumed.yaml) with short
+    integration settings, for the toolkit's machinery tests."""
+    import yaml
+    raw = copy.deepcopy(yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"][name])
+    raw["integration"].update(transient_periods=transient, sampled_periods=sampled, steps_per_period=steps)
+    return raw

@@ -1,37 +1,24 @@
-"""The nonlinear-dynamics toolkit (sync_tools.analysis): sections, sweeps, exponents, bad input,
-resuming, and a real Dask cluster (a scheduler and two workers as processes) that must give the
-local pool's numbers bit for bit. Short integrations: these test the machinery; the paper's claims
-are in test/reproduction/test_paper.py."""
-import copy
-import json
-import os
-import signal
-import subprocess
-import sys
+"""The nonlinear-dynamics toolkit (sync_tools.analysis) in this process: sections, exponents,
+classification, bad input. Short integrations: these test the machinery; the paper's claims are in
+test/reproduction/test_paper.py, the sweeps' processes (pool, Ctrl-C, cluster) in
+test_sweep_processes.py."""
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from support import ROOT, SCENARIOS
+from support import SCENARIOS, analysis_case as short
 from sync_tools.analysis import cli
 from sync_tools.analysis.config import check_case, with_value
 from sync_tools.analysis.integrate import strobe
 from sync_tools.analysis.lyapunov import spectrum
 from sync_tools.analysis.point import analyze_point
 from sync_tools.analysis.regimes import classify, period_of
-from sync_tools.analysis.sweep import SweepPlan, plan_for, run_sweep, sweep_values
+from sync_tools.analysis.sweep import plan_for, run_sweep, sweep_values
 from sync_tools.analysis.systems import build_system
 
 CASES = yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"]
-
-
-def short(name="opcl_swing", transient=4, sampled=4, steps=64):
-    raw = copy.deepcopy(CASES[name])
-    raw["integration"].update(transient_periods=transient, sampled_periods=sampled, steps_per_period=steps)
-    return raw
 
 
 def test_bad_sweep_input_gets_one_clear_error():
@@ -93,47 +80,6 @@ def test_a_point_does_not_depend_on_its_batch():
     assert np.array_equal(runs[1], runs[2]) and np.array_equal(runs[1], runs[5])
 
 
-def test_a_stopped_sweep_resumes_and_another_plan_is_refused(tmp_path):
-    plan = plan_for(short(), "friction.viscous", 0.0, 0.4, 0.1, chunk_size=2)
-    first = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
-    (tmp_path / "s" / "chunks" / "0001.npz").unlink()        # as if stopped before chunk 1 finished
-    stamp = (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns
-    again = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
-    assert (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns == stamp   # kept, not redone
-    assert np.array_equal(first["points"], again["points"]) and np.array_equal(first["lyapunov"], again["lyapunov"])
-    manifest = json.loads((tmp_path / "s" / "manifest.json").read_text())
-    assert manifest["plan"]["policy"] == "fresh" and manifest["versions"]["numpy"] == np.__version__
-    other = plan_for(short(), "friction.viscous", 0.0, 0.4, 0.2)
-    with pytest.raises(ValueError, match="holds another sweep"):
-        run_sweep(other, tmp_path / "s", progress=False)
-
-
-def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
-    """SIGINT to analyze.sh sweep in the middle: exit 130, the finished chunks stay, a rerun
-    completes the sweep with the same numbers as an uninterrupted one."""
-    out = tmp_path / "s"
-    args = [sys.executable, "-m", "sync_tools.analysis.cli", "sweep", "opcl_swing", "--param", "friction.viscous",
-            "--start", "0", "--stop", "0.3", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
-            "--set", "friction.coulomb=0.5", "--out", str(out)]
-    config = tmp_path / "cases.yaml"
-    config.write_text(yaml.safe_dump({"cases": {"opcl_swing": short(transient=10, sampled=5, steps=64)}}))
-    args += ["--config", str(config)]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not list((out / "chunks").glob("0000.npz")) if out.exists() else True:
-        assert time.monotonic() < deadline and proc.poll() is None
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    assert proc.wait(60) == 130, proc.stderr.read()
-    kept = sorted(p.name for p in (out / "chunks").glob("*.npz"))
-    assert kept and len(kept) < 4, kept
-    assert subprocess.run(args, cwd=ROOT, capture_output=True).returncode == 0
-    whole = tmp_path / "whole"
-    assert subprocess.run(args[:-3] + [str(whole), "--config", str(config)], cwd=ROOT, capture_output=True).returncode == 0
-    a, b = np.load(out / "sweep.npz"), np.load(whole / "sweep.npz")
-    assert all(np.array_equal(a[k], b[k]) for k in a.files)
-
-
 def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangent():
     """Benettin/QR on Pinocchio's derivatives: sum lambda_i = time average of tr J along the orbit
     (Liouville; 1 % here over 20 periods, friction smoothed over 0.5 rad/s so that 128 samples a period
@@ -178,43 +124,3 @@ def test_classification_rules():
     clusters = np.vstack([two[k % 2] + 1e-4 * rng.standard_normal(4) for k in range(200)])  # 2 clusters, not a curve
     assert classify(clusters, 0.001, 2.0, 2)["regime"] == "unsettled"
     assert classify(rng.uniform(-3, 3, (200, 4)), 0.5, 2.0, 2)["regime"] == "chaotic"
-
-
-@pytest.fixture
-def cluster(tmp_path):
-    """A Dask scheduler and two single-thread workers, each its own process on this machine."""
-    file = tmp_path / "scheduler.json"
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
-    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                      "--scheduler-file", str(file)], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)]
-    try:
-        deadline = time.monotonic() + 60
-        while not file.exists() or not file.read_text().strip():
-            assert time.monotonic() < deadline and procs[0].poll() is None, "the scheduler did not start"
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        for _ in range(2):
-            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
-                                           "1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
-                                          stderr=subprocess.DEVNULL))
-        from distributed import Client
-        with Client(address, timeout="30s") as client:
-            client.wait_for_workers(2, timeout=60)
-        yield address
-    finally:
-        for proc in procs[::-1]:  # nothing of theirs outlives the test: their results are checked
-            proc.kill()
-            proc.wait(20)
-
-
-def test_the_cluster_gives_the_local_pools_numbers_bit_for_bit(cluster, tmp_path):
-    plan = plan_for(short(transient=3, sampled=4), "friction.viscous", 0.0, 0.5, 0.1, chunk_size=2)
-    local = run_sweep(plan, tmp_path / "local", workers=2, progress=False)
-    remote = run_sweep(plan, tmp_path / "remote", scheduler=cluster, progress=False)
-    for key in ("points", "lyapunov", "lyapunov_trace", "final"):
-        assert np.array_equal(local[key], remote[key]), key
-    assert [r["regime"] for r in local["regimes"]] == [r["regime"] for r in remote["regimes"]]
-    assert "tcp://127.0.0.1" in json.loads((tmp_path / "remote" / "manifest.json").read_text())["executor"]
-    assert isinstance(SweepPlan.from_json(plan.to_json()), SweepPlan) and Path(tmp_path / "remote" / "sweep.npz").exists()

@@ -213,7 +213,9 @@ def test_signal_messages_are_valid_or_refused(case):
     n_dof, (e, w, w_dot, z) = case
     msg = SyncError(e=e, w=w, w_dot=w_dot, z=z)
     _valid_or_value_error(lambda: signal_from_msg(msg, n_dof),
-                          lambda s: [(s.e, n_dof), (s.w, n_dof), (s.w_dot, n_dof), (s.z, s.z.size and n_dof)])
+                          lambda s: [(s.e, n_dof), (s.w, n_dof), (s.w_dot, n_dof),
+                                     # z: empty, or one, two or three values per DOF (the master-slave q, q', a_r)
+                                     (s.z, s.z.size if s.z.size in (0, n_dof, 2 * n_dof, 3 * n_dof) else -1)])
 
 
 @MESSAGES
