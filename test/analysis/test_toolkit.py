@@ -11,6 +11,7 @@ import yaml
 from support import SCENARIOS, analysis_case as short
 from sync_tools.analysis import cli
 from sync_tools.analysis.config import check_case, with_value
+from sync_tools.analysis.floquet import monodromy, multipliers
 from sync_tools.analysis.integrate import strobe
 from sync_tools.analysis.lyapunov import spectrum
 from sync_tools.analysis.point import analyze_point
@@ -97,6 +98,27 @@ def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangen
     assert spec.exponents.sum() == pytest.approx(np.mean(traces), rel=0.01)
     tangent = strobe(system, system.initial_state(), 128, 0, 20, tangent=True).lyapunov[0]
     assert spec.exponents[0] < 0 and tangent < 0
+
+
+def test_the_monodromy_is_the_flows_derivative_and_its_largest_multiplier_gives_lambda_1():
+    """floquet: the complex-step monodromy over one period of the period-1 swing (F_v = 2) equals
+    central differences of the RK4 flow (to 1e-6), and ln |mu_1| / T equals the complex-step
+    lambda_1 of the same orbit (to 2 %): two routes to one number."""
+    case = with_value(check_case(short(transient=30, sampled=40, steps=128)), "friction.viscous", 2.0)
+    system = build_system([case])
+    run = strobe(system, system.initial_state(), 128, 30, 40, tangent=True)
+    period = float(system.period[0])
+    x = run.points[0, -1]
+    matrix = monodromy([case], x[None], np.array([70 * period]), 128, 1)[0]
+    step = 1e-6
+    m = len(x)
+    starts = np.concatenate((x + step * np.eye(m), x - step * np.eye(m)))
+    copies = build_system([case] * (2 * m))
+    ends = strobe(copies, starts, 128, 0, 1).points[:, 0]    # the swing's goal repeats: t = 0 is t = 70 T
+    differences = (ends[:m] - ends[m:]).T / (2 * step)
+    np.testing.assert_allclose(matrix, differences, atol=1e-6)
+    mu = multipliers([case], x[None], np.array([70 * period]), 128, [1])[0]
+    assert np.log(abs(mu[0])) / period == pytest.approx(run.lyapunov[0], rel=0.02)
 
 
 def test_the_adaptive_integrator_agrees_with_rk4_on_a_periodic_orbit():

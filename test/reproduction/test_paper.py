@@ -15,6 +15,7 @@ import yaml
 
 from support import SCENARIOS, record_runs
 from sync_tools.analysis.config import check_case, with_value
+from sync_tools.analysis.floquet import evidence, multipliers
 from sync_tools.analysis.integrate import strobe
 from sync_tools.analysis.lyapunov import per_joint, spectrum
 from sync_tools.analysis.point import analyze_point
@@ -52,7 +53,9 @@ ROTATION = [{"friction.viscous": 1.0},                                  # chaoti
             {"friction.viscous": 3.5, "friction.coulomb": 0.25},        # C8: period-2
             {"friction.viscous": 3.5, "friction.coulomb": 1.0},         # C8: chaotic
             {"friction.viscous": 2.5, "controller.B.1": 0.1},           # C4: period-4
-            {"friction.viscous": 2.5, "controller.B.1": 0.6}]           # C4: chaotic
+            {"friction.viscous": 2.5, "controller.B.1": 0.6},           # C4: chaotic
+            {"friction.viscous": 2.1},                                  # period-4, towards a flip
+            {"friction.viscous": 3.55}]                                 # period-2, towards a fold
 
 
 @pytest.fixture(scope="module")
@@ -140,6 +143,30 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     assert spec.exponents[0] == pytest.approx(lam, rel=0.5)
     joints = per_joint(run.series[0, :, :2], float(system.period[0]) / 16)
     assert np.all((0.01 < joints) & (joints < 10.0)), joints
+
+
+def test_c6_the_periodic_orbits_end_at_real_multipliers_and_no_torus_is_born(rotation):
+    """Why the paper's quasi-periodic regime is missing in ours (README): a torus is born from a
+    periodic orbit only where a complex pair of Floquet multipliers crosses the unit circle
+    (Neimark-Sacker). Along F_v the rotation's orbits end at real ones: the period-4 orbit's largest
+    is negative at F_v = 2.1 (towards the flip that continues the doubling cascade below 2.08), the
+    period-2 orbit's positive at 3.55 (towards the fold at 3.56 where chaos returns), and between
+    them its complex pair stays small (3.0). The swing's slow complex pair is largest at F_v = 0
+    and still well inside the circle there."""
+    def leading(found, run, system, transient, picks):
+        end = (transient + run.points.shape[1]) * system.period
+        mu = multipliers(system.cases, run.points[:, -1], end, 128, [r["period"] for r in found])
+        return [(found[i]["period"], evidence(mu[i])) for i in picks]
+
+    flip, pair, fold = leading(*rotation, 150, (8, 2, 9))
+    assert flip[0] == 4 and flip[1]["leading_type"] == "negative" and flip[1]["leading_modulus"] > 0.6, flip
+    assert pair[0] == 2 and pair[1]["leading_type"] == "complex" and pair[1]["leading_modulus"] < 0.4, pair
+    assert fold[0] == 2 and fold[1]["leading_type"] == "positive" and fold[1]["leading_modulus"] > 0.6, fold
+    swing = batch("opcl_swing", [{"friction.viscous": 0.0}, {"friction.viscous": 4.15}], transient=100, sampled=8)
+    still, damped = leading(*swing, 100, (0, 1))
+    assert still[0] == damped[0] == 1
+    assert still[1]["leading_type"] == damped[1]["leading_type"] == "complex"
+    assert damped[1]["leading_modulus"] < still[1]["leading_modulus"] < 0.9, (still, damped)
 
 
 def test_c7_c8_static_and_coulomb_friction_change_the_regime(rotation):

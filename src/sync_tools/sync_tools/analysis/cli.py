@@ -96,6 +96,9 @@ def _finite(value):
 def _print_point(result) -> None:
     r = result.regime
     print(f"regime: {r['regime']}" + (f" (period {r['period']})" if r["period"] else ""))
+    if "multipliers" in r:
+        print("Floquet multipliers |mu| (of the period-n orbit, largest first): "
+              + ", ".join(f"{abs(complex(*m)):.4f}" for m in r["multipliers"]) + f"; the largest {r['leading_type']}")
     print(f"lambda_1 (complex-step tangent): {result.lyapunov_complex_step:+.4f} 1/s")
     if result.spectrum is not None:
         print("spectrum (Benettin/QR, Pinocchio derivatives): "
@@ -120,7 +123,12 @@ def cmd_sweep(args) -> int:
     merged = run_sweep(plan, args.out, workers=args.workers, scheduler=args.scheduler,
                        connect_timeout_s=args.connect_timeout)
     for run in merged["intervals"]:
-        print(f"{args.param} {run['from']:.4g}..{run['to']:.4g}: {run['regime']} ({run['points']} points)")
+        ends = ""
+        if "leading_modulus" in run:
+            ends = "; leading multiplier " + ", ".join(
+                f"|mu| {m:.2f} {kind} at {v:.4g}" for m, kind, v in
+                zip(run["leading_modulus"], run["leading_type"], (run["from"], run["to"])))
+        print(f"{args.param} {run['from']:.4g}..{run['to']:.4g}: {run['regime']} ({run['points']} points{ends})")
     if not args.no_plots:
         _sweep_plots(args.out, plan, merged)
     return 0

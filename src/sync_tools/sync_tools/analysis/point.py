@@ -3,7 +3,8 @@
 `analyze_point(case)` integrates the case by RK4 (`integrate.strobe`, the sweeps' engine, one
 point) with the complex-step exponent and a sampled series; then
 
-- the regime (`regimes.classify`) from the section, lambda_1 and the FFT;
+- the regime (`regimes.classify`) from the section, lambda_1 and the FFT; a period-n orbit's
+  Floquet multipliers (`floquet`, stroboscopic sections);
 - the full spectrum by Benettin/QR on Pinocchio's derivatives (`lyapunov.spectrum`), started from
   the orbit after the transient, over `spectrum_periods` periods (systems with a goal period);
 - the per-joint largest exponents of the sampled angles by Rosenstein (`lyapunov.per_joint`);
@@ -18,6 +19,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .config import check_case
+from .floquet import evidence as floquet_evidence
+from .floquet import multipliers
 from .integrate import solve_adaptive, strobe
 from .lyapunov import Embedding, per_joint, spectrum
 from .regimes import classify
@@ -76,6 +79,11 @@ def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedd
         points = run.events[0, :count]
     series = run.series[0]
     regime = classify(points[:, :2 * n], run.lyapunov[0], period, n, series[:, 0], samples)
+    if not event and regime["period"]:
+        end = (integration["transient_periods"] + integration["sampled_periods"]) * period
+        mu = multipliers([case], run.points[:, -1], np.array([end]), integration["steps_per_period"],
+                         [regime["period"]])[0]
+        regime.update(floquet_evidence(mu))
     result = PointResult(case=case, n_joints=n, regime=regime, section=points, series=series, sample_s=period / samples,
                          lyapunov_complex_step=float(run.lyapunov[0]), lyapunov_trace=run.lyapunov_trace[0])
     if hasattr(system, "jacobian") and spectrum_periods:

@@ -15,7 +15,8 @@ Result directory (`rundir` of `analyze.sh sweep --out`):
   manifest.json   the plan (case, parameter, values, policy, chunking, integration), versions, timing
   chunks/NNNN.npz one chunk's arrays;  chunks/NNNN.json its regimes and evidence
   sweep.npz       all points merged: values, section, lyapunov, lyapunov_trace, final
-  regimes.json    per value: regime and evidence; and the regime intervals along the parameter
+  regimes.json    per value: regime and evidence (a period-n point's Floquet multipliers too); and
+                  the regime intervals along the parameter, a periodic one's leading multipliers at its ends
 """
 from __future__ import annotations
 
@@ -36,6 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from .config import as_plain, check_case, with_value
+from .floquet import evidence as floquet_evidence
+from .floquet import multipliers
 from .integrate import strobe
 from .regimes import classify
 from .systems import build_system
@@ -159,7 +162,6 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
             runs.append(run)
             period.append(system.period[0])
         period = np.array(period)
-    seconds = time.perf_counter() - started
     points = np.concatenate([r.points for r in runs])
     lyapunov = np.concatenate([r.lyapunov for r in runs]) if plan.tangent else None
     n_angles = case["initial"]["q"].size
@@ -178,6 +180,9 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         series = run.series[row, :, 0] if samples else None
         regimes.append(classify(section_points[:, :2 * n_angles], None if lyapunov is None else lyapunov[j], float(period[j]),
                                 n_angles, series, samples))
+    if not event:
+        _add_multipliers(cases, regimes, points[:, -1], total * period, integration["steps_per_period"])
+    seconds = time.perf_counter() - started
     out = {"index": index, "points": points, "regimes": regimes, "seconds": seconds, "versions": versions(),
            "final": points[:, -1]}
     if plan.tangent:
@@ -187,6 +192,14 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         out["events"] = np.concatenate([r.events for r in runs])
         out["event_counts"] = np.concatenate([r.event_counts for r in runs])
     return out
+
+
+def _add_multipliers(cases, regimes, x_end, t_end, steps_per_period) -> None:
+    """Each period-n point's Floquet multipliers into its evidence (stroboscopic sections only)."""
+    periods = [r["period"] for r in regimes]
+    for regime, mu in zip(regimes, multipliers(cases, x_end, t_end, steps_per_period, periods)):
+        if mu is not None:
+            regime.update(floquet_evidence(mu))
 
 
 class Progress:
@@ -365,6 +378,14 @@ def merge(plan: SweepPlan, chunks: list[dict]) -> dict:
             out[key] = np.concatenate([c[key] for c in chunks])
     out["regimes"] = [dict(r, value=float(v)) for v, r in zip(plan.values, (r for c in chunks for r in c["regimes"]))]
     out["intervals"] = intervals(plan.values, [r["regime"] for r in out["regimes"]])
+    by_value = {r["value"]: r for r in out["regimes"]}
+    for run in out["intervals"]:
+        ends = (by_value[run["from"]], by_value[run["to"]])
+        if all("leading_modulus" in end for end in ends):
+            # How the periodic orbit stands at both ends of its interval: a modulus near 1 names
+            # the bifurcation that ends it (floquet: negative a flip, positive a fold, complex a torus).
+            run["leading_modulus"] = [end["leading_modulus"] for end in ends]
+            run["leading_type"] = [end["leading_type"] for end in ends]
     return out
 
 
