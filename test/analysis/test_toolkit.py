@@ -49,6 +49,10 @@ def test_cli_errors_exit_2_naming_the_option(capsys):
     assert "CASE: 'no_such_case' is not a case" in capsys.readouterr().err
     assert cli.main(["run", "opcl_swing", "--set", "friction.viscous=x"]) == 2
     assert "--set: 'friction.viscous=x' is not PARAMETER=NUMBER" in capsys.readouterr().err
+    assert cli.main(["run", "opcl_swing", "--set", "integration.steps=3"]) == 2
+    assert "--set: 'integration.steps' is not a parameter of this case" in capsys.readouterr().err
+    assert cli.main(["run", "opcl_swing", "--set", "friction.viscous=-1"]) == 2
+    assert "--set friction.viscous: [-1.0, -1.0] outside [0, 100]" in capsys.readouterr().err
 
 
 def test_a_section_event_that_never_occurs_says_so():

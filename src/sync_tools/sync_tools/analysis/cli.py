@@ -54,7 +54,7 @@ def _case(args) -> dict:
             number = None
         if not sep or number is None:
             raise ValueError(f"--set: {item!r} is not PARAMETER=NUMBER")
-        case = with_value(case, name, number)
+        case = with_value(case, name, number, option="--set")
     return case
 
 

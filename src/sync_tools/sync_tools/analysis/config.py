@@ -202,11 +202,12 @@ def parameter_names(case: dict) -> list[str]:
     return names
 
 
-def with_value(case: dict, parameter: str, value: float) -> dict:
-    """A copy of the checked case with `parameter` set to `value` (checked against its range)."""
+def with_value(case: dict, parameter: str, value: float, option: str = "--param") -> dict:
+    """A copy of the checked case with `parameter` set to `value` (checked against its range);
+    an error names `option`, where the user gave the parameter."""
     names = parameter_names(case)
     if parameter not in names:
-        raise ValueError(f"--param: {parameter!r} is not a parameter of this case; one of {', '.join(names)}")
+        raise ValueError(f"{option}: {parameter!r} is not a parameter of this case; one of {', '.join(names)}")
     parts = parameter.split(".")
     section, key = parts[0], parts[1]
     table = case["system"] if section == "controller" else section
@@ -216,7 +217,7 @@ def with_value(case: dict, parameter: str, value: float) -> dict:
         current[int(parts[2]) - 1] = value
     else:
         current[:] = value
-    out[section][key] = _values(table, key, current.tolist(), len(current), f"--param {parameter}")
+    out[section][key] = _values(table, key, current.tolist(), len(current), f"{option} {parameter}")
     return out
 
 
