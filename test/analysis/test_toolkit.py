@@ -10,7 +10,7 @@ import yaml
 
 from support import SCENARIOS, analysis_case as short
 from sync_tools.analysis import cli
-from sync_tools.analysis.config import check_case, with_value
+from sync_tools.analysis.config import as_plain, check_case, with_value
 from sync_tools.analysis.floquet import monodromy, multipliers
 from sync_tools.analysis.integrate import strobe
 from sync_tools.analysis.lyapunov import spectrum
@@ -73,6 +73,31 @@ def test_an_unreachable_scheduler_is_one_clear_error_and_no_hang(tmp_path):
     assert time.monotonic() - started < 30
 
 
+def test_continuation_restarts_a_rotation_where_it_left_off(tmp_path):
+    """Continuation hands each point the previous point's final state. The rotation's angle has
+    turned with its goal by then, so the state is restarted less the goal's whole turns
+    (`restarted`): from it, one period at t = 0 reproduces one period at t = 12 T, and the
+    continued sweep's first point is the fresh one's, its second from the first's end."""
+    case = with_value(check_case(short("opcl_rotation", transient=8, sampled=4, steps=64)), "friction.viscous", 3.0)
+    system = build_system([case])
+    period = float(system.period[0])
+    end = strobe(system, system.initial_state(), 64, 8, 4).points[:, -1]
+    again = strobe(system, system.restarted(end, np.array([12 * period])), 64, 0, 1).points[:, 0]
+    again = system.restarted(again, np.array([period]))[0]
+    onward = strobe(system, end, 64, 0, 1, period=period)    # t from 0 again, with the turned angle: wrong
+    later = system.restarted(strobe(system, system.initial_state(), 64, 9, 4).points[:, -1], np.array([13 * period]))[0]
+    np.testing.assert_allclose(again, later, atol=1e-9)
+    assert np.max(np.abs(onward.points[0, 0] - later)) > 1.0    # the unrestarted state is far off
+    merged = {}
+    for policy in ("fresh", "continuation"):
+        plan = plan_for(as_plain(case), "friction.viscous", 3.0, 3.01, 0.01, policy=policy, tangent=False)
+        merged[policy] = run_sweep(plan, tmp_path / policy, progress=False)
+    np.testing.assert_array_equal(merged["continuation"]["points"][0], merged["fresh"]["points"][0])
+    first_end = system.restarted(merged["continuation"]["points"][0, -1:], np.array([12 * period]))
+    second = build_system([with_value(case, "friction.viscous", 3.01)])
+    np.testing.assert_array_equal(merged["continuation"]["points"][1], strobe(second, first_end, 64, 8, 4).points[0])
+
+
 def test_a_point_does_not_depend_on_its_batch():
     """Fresh points are independent: the same value integrated alone, in a batch of 2 and of 5 gives
     the same bits (which is what makes any chunking, any executor, equal)."""
@@ -102,6 +127,23 @@ def test_the_spectrum_sums_to_the_mean_divergence_and_its_top_matches_the_tangen
     assert spec.exponents.sum() == pytest.approx(np.mean(traces), rel=0.01)
     tangent = strobe(system, system.initial_state(), 128, 0, 20, tangent=True).lyapunov[0]
     assert spec.exponents[0] < 0 and tangent < 0
+
+
+def test_the_spectrum_of_the_chaotic_rotation_is_finite_and_sums_to_its_mean_divergence():
+    """The giant rotation (F_v = 1, chaotic) at the assumed smoothing 0.05: every exponent finite
+    (re-orthonormalized 16 times a period: once a period lost the damped directions to round-off),
+    and the sum within 2 % of the mean tr J over the same 9 periods. The window starts at 21 T
+    with its own time: the rotation's goal turns with t, so a state must not be restarted at t = 0."""
+    case = with_value(check_case(short("opcl_rotation", transient=20, sampled=10, steps=256)), "friction.viscous", 1.0)
+    system = build_system([case])
+    period = float(system.period[0])
+    run = strobe(system, system.initial_state(), 256, 20, 10, samples=256)
+    spec = spectrum(system, 0, run.points[0, 0], 256, 0, 9, t0=21 * period)
+    h = period / 256
+    traces = [np.trace(system.jacobian(0, (21 * 256 + k) * h, state)) for k, state in enumerate(run.series[0, 256:])]
+    assert np.all(np.isfinite(spec.exponents)), spec.exponents
+    assert spec.exponents[0] > 0
+    assert spec.exponents.sum() == pytest.approx(np.mean(traces), rel=0.02)
 
 
 def test_the_monodromy_is_the_flows_derivative_and_its_largest_multiplier_gives_lambda_1():

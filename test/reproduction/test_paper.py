@@ -128,7 +128,7 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     where the period-2 orbit doubles, lambda_1 T is within +-0.01 like a torus's, but the section
     creeps towards the period-2 points: unsettled, not quasi-periodic (the paper's quasi-periodic
     regime does not appear in our configuration: README). C5: at the chaotic point the largest exponent is
-    positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 50 %
+    positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 25 %
     of each other: 40-period estimates on orbits that chaos separates) and per joint by Rosenstein on each angle's series; the paper's 0.5496 and
     0.1431 are matched in sign and order of magnitude only (README)."""
     found, run, system = rotation
@@ -137,10 +137,10 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     assert abs(found[1]["lyapunov_per_period"]) <= 0.01 and found[1]["approaching"] in (2, 4), found[1]
     swing, _, _ = batch("opcl_swing", [{"friction.viscous": 2.0}], transient=30, sampled=10)
     assert swing[0]["regime"] == "period-1", swing
-    spec = spectrum(system, 0, run.points[0, 0], 128, 0, 40)   # the sampled window's first 40 periods
+    spec = spectrum(system, 0, run.points[0, 0], 128, 0, 40, t0=151 * float(system.period[0]))  # the window's first 40
     lam = run.lyapunov_trace[0, 40]                              # the tangent's estimate over the same ones
     assert lam > 0.05 and spec.exponents[0] > 0.05, (lam, spec.exponents)
-    assert spec.exponents[0] == pytest.approx(lam, rel=0.5)
+    assert spec.exponents[0] == pytest.approx(lam, rel=0.25)
     joints = per_joint(run.series[0, :, :2], float(system.period[0]) / 16)
     assert np.all((0.01 < joints) & (joints < 10.0)), joints
 

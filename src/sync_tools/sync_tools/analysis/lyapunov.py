@@ -2,8 +2,10 @@
 
 `spectrum`: the full spectrum of one point by Benettin's method (Benettin et al. 1980) on the
 variational equations Phi' = J(t, x) Phi, integrated with the orbit by the same RK4 stages, J from
-Pinocchio's analytic ABA derivatives (`systems.*.jacobian`), Phi re-orthonormalized by QR once per
-goal period; lambda_i = (1 / t) sum log |R_ii|. In 1/s. A forced system's exponents: chaos has
+Pinocchio's analytic ABA derivatives (`systems.*.jacobian`), Phi re-orthonormalized by QR
+QR_PER_PERIOD times per goal period; lambda_i = (1 / t) sum log |R_ii|. In 1/s. (Once per period is
+too rare: the friction-damped directions shrink by 1e-17 and more in a period of the rotation, below
+the round-off of the growing ones, and their exponents came out as log 0.) A forced system's exponents: chaos has
 lambda_1 > 0, a quasi-periodic torus lambda_1 = 0, a periodic orbit all < 0 (the phase
 direction of time is not a state here, so its zero exponent is not in the list).
 
@@ -19,6 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+QR_PER_PERIOD = 16
+"""Re-orthonormalizations per goal period: each keeps the fastest direction's shrinking (about
+-20 1/s over T / 16 = 0.125 s: a factor 0.08) far above round-off."""
+
 
 @dataclass
 class Spectrum:
@@ -28,8 +34,10 @@ class Spectrum:
     periods: int
 
 
-def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: int, periods: int) -> Spectrum:
-    """The Lyapunov spectrum of point i of `system` from x0, after `transient` periods."""
+def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: int, periods: int,
+             t0: float = 0.0) -> Spectrum:
+    """The Lyapunov spectrum of point i of `system` from x0 at time t0 (s; a giant rotation's goal
+    is not periodic in the angle, so x0 must be paired with its own time), after `transient` periods."""
     n = system.n_state
     period = float(system.period[i])
     h = period / steps_per_period
@@ -38,9 +46,10 @@ def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: i
     sums = np.zeros(n)
     trace = np.empty((periods, n))
     f, jac = system.rhs_point, system.jacobian
+    stride = max(1, steps_per_period // QR_PER_PERIOD)
     for p in range(transient + periods):
         for k in range(steps_per_period):
-            t = (p * steps_per_period + k) * h
+            t = t0 + (p * steps_per_period + k) * h
             k1 = f(i, t, x)
             j1 = jac(i, t, x)
             x2 = x + 0.5 * h * k1
@@ -55,11 +64,13 @@ def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: i
             p4 = jac(i, t + h, x4) @ (phi + h * p3)
             x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             phi = phi + (h / 6.0) * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
-        q, r = np.linalg.qr(phi)
-        signs = np.sign(np.diag(r))
-        phi = q * signs
+            if (k + 1) % stride == 0 or k == steps_per_period - 1:
+                q, r = np.linalg.qr(phi)
+                diagonal = np.diag(r)
+                phi = q * np.where(diagonal < 0.0, -1.0, 1.0)
+                if p >= transient:
+                    sums += np.log(np.abs(diagonal))
         if p >= transient:
-            sums += np.log(np.abs(np.diag(r)))
             trace[p - transient] = sums / ((p - transient + 1) * period)
     order = np.argsort(-trace[-1])
     return Spectrum(exponents=trace[-1][order], trace=trace[:, order], final_state=x, periods=periods)

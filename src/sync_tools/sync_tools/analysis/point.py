@@ -87,8 +87,10 @@ def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedd
     result = PointResult(case=case, n_joints=n, regime=regime, section=points, series=series, sample_s=period / samples,
                          lyapunov_complex_step=float(run.lyapunov[0]), lyapunov_trace=run.lyapunov_trace[0])
     if hasattr(system, "jacobian") and spectrum_periods:
-        x_start = run.points[0, 0] if integration["sampled_periods"] else system.initial_state()[0]
-        spec = spectrum(system, 0, x_start, integration["steps_per_period"], 0, spectrum_periods)
+        sampled = integration["sampled_periods"] > 0
+        x_start = run.points[0, 0] if sampled else system.initial_state()[0]
+        t_start = (integration["transient_periods"] + 1) * period if sampled else 0.0
+        spec = spectrum(system, 0, x_start, integration["steps_per_period"], 0, spectrum_periods, t0=t_start)
         result.spectrum, result.spectrum_trace = spec.exponents, spec.trace
     if joints_exponents:
         result.per_joint = per_joint(series[:, :n], result.sample_s, embedding)

@@ -158,7 +158,7 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
             system = build_system([one])
             run = strobe(system, system.initial_state() if x0 is None else x0, integration["steps_per_period"],
                          integration["transient_periods"], integration["sampled_periods"], **args)
-            x0 = run.points[:, -1]
+            x0 = system.restarted(run.points[:, -1], total * system.period)
             runs.append(run)
             period.append(system.period[0])
         period = np.array(period)

@@ -79,6 +79,11 @@ class ArmSystem:
     def controller_initial(self) -> np.ndarray:
         return np.zeros((len(self.cases), self.controller_states))
 
+    def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The states x (B, n_state) of time t (B,), whole goal periods, as states of t = 0 (the
+        goal repeats each period, so they are the same)."""
+        return np.array(x, dtype=float)
+
     def _accelerate(self, q, v, tau):
         net = tau - self.friction.torque(v)
         if self.dynamics == "batch":
@@ -112,6 +117,13 @@ class OPCLSystem(ArmSystem):
             phases = np.arange(2 * steps_per_period)[:, None] * (0.5 * self.period / steps_per_period)
             g, g_dot, tau = self.law.open_loop(phases[..., None])
             self._table = (g - self.goal.rate * phases[..., None], g_dot, tau)
+
+    def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """As `ArmSystem.restarted`, less the goal's turning rate t: a giant rotation's angle has
+        turned with its goal, and the arm is the same 2 pi on."""
+        out = np.array(x, dtype=float)
+        out[:, :self.n] -= self.goal.rate * np.asarray(t, dtype=float)[:, None]
+        return out
 
     def rhs(self, t, x, phase=None):
         if self.dynamics == "pinocchio":
