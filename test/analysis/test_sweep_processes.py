@@ -36,12 +36,15 @@ def test_a_stopped_sweep_resumes_and_another_plan_is_refused(tmp_path):
 
 
 def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
-    """SIGINT to analyze.sh sweep in the middle: exit 130, the finished chunks stay, a rerun
-    completes the sweep with the same numbers as an uninterrupted one."""
+    """SIGINT to analyze.sh sweep after its first chunk: exit 130, the finished chunks stay, and a
+    rerun computes only the rest (the kept files untouched). 17 chunks of about 0.3 s on one
+    worker, so the signal lands seconds before the end even on a loaded machine (with 4 the sweep
+    could finish first). That a resumed sweep's numbers are an uninterrupted one's:
+    test_a_stopped_sweep_resumes_and_another_plan_is_refused."""
     out = tmp_path / "s"
     args = [sys.executable, "-m", "sync_tools.analysis.cli", "sweep", "opcl_swing", "--param", "friction.viscous",
-            "--start", "0", "--stop", "0.3", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
-            "--set", "friction.coulomb=0.5", "--out", str(out)]
+            "--start", "0", "--stop", "1.6", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
+            "--no-exponent", "--set", "friction.coulomb=0.5", "--out", str(out)]
     config = tmp_path / "cases.yaml"
     config.write_text(yaml.safe_dump({"cases": {"opcl_swing": short(transient=10, sampled=5, steps=64)}}))
     args += ["--config", str(config)]
@@ -52,13 +55,12 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(60) == 130, proc.stderr.read()
-    kept = sorted(p.name for p in (out / "chunks").glob("*.npz"))
-    assert kept and len(kept) < 4, kept
+    kept = {p.name: p.read_bytes() for p in (out / "chunks").glob("*.npz")}
+    assert kept and len(kept) < 17, sorted(kept)
     assert subprocess.run(args, cwd=ROOT, capture_output=True).returncode == 0
-    whole = tmp_path / "whole"
-    assert subprocess.run(args[:-3] + [str(whole), "--config", str(config)], cwd=ROOT, capture_output=True).returncode == 0
-    a, b = np.load(out / "sweep.npz"), np.load(whole / "sweep.npz")
-    assert all(np.array_equal(a[k], b[k]) for k in a.files)
+    assert all((out / "chunks" / name).read_bytes() == data for name, data in kept.items())
+    assert len(list((out / "chunks").glob("*.npz"))) == 17
+    assert len(np.load(out / "sweep.npz")["values"]) == 17
 
 
 @pytest.fixture
