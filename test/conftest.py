@@ -7,12 +7,9 @@ Module-scoped graph runs use fixed domains from 200 up.
 A module marked `exclusive` (the 20-robot graphs: 23 processes on 2 cores) runs while no other
 module of the session does; the others share the machine. Run beside another worker's graphs it
 would starve them of CPU (their nodes then miss their exit grace or their realtime deadlines).
-A module marked `exclusive(then_shared=True)` needs the machine for its start only (a build): it
-calls `support.share_the_machine` when that part is done, and its tests share the machine.
 
 The order the workers take modules in (test.sh: --dist loadfile --no-loadscope-reorder): the
-exclusive modules first, so none waits for a long module to end while the other worker idles (the
-then-shared ones last of them, so the other worker goes on to shared modules beside them); then
+exclusive modules first, so none waits for a long module to end while the other worker idles; then
 the graph, bag and reproduction modules (long, few tests); the unit modules last, short ones that
 even out the two workers' ends.
 """
@@ -22,8 +19,6 @@ import os
 import sys
 
 import pytest
-
-from support import MACHINE_LOCK
 
 # ament_index_python needs it (message definitions for bags); the wheels' bootstrapper does not set it.
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
@@ -41,10 +36,9 @@ def domain_id() -> int:
 
 def pytest_collection_modifyitems(items):
     def rank(item) -> int:
-        mark = item.get_closest_marker("exclusive")
-        if mark is not None:
-            return 1 if mark.kwargs.get("then_shared") else 0
-        return 3 if "unit" in item.path.parts else 2
+        if item.get_closest_marker("exclusive") is not None:
+            return 0
+        return 2 if "unit" in item.path.parts else 1
     items.sort(key=rank)  # stable: the collection's order within a rank
 
 
@@ -61,7 +55,6 @@ def machine_share(request, tmp_path_factory):
     exclusive = request.node.get_closest_marker("exclusive") is not None
     with open(session / "machine.lock", "a") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
-        request.node.stash[MACHINE_LOCK] = lock
         try:
             yield
         finally:

@@ -1,6 +1,5 @@
 """Helpers for graph tests (imported by name; conftest.py holds the fixtures)."""
 import copy
-import fcntl
 import os
 import signal
 import subprocess
@@ -8,11 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
-MACHINE_LOCK = pytest.StashKey()
-"""The module's lock on the machine (conftest.machine_share), in the module node's stash."""
 SCENARIOS = ROOT / "scenarios"
 
 
@@ -151,9 +146,3 @@ def analysis_case(name: str = "opcl_swing", transient: int = 4, sampled: int = 4
     raw = copy.deepcopy(yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"][name])
     raw["integration"].update(transient_periods=transient, sampled_periods=sampled, steps_per_period=steps)
     return raw
-
-
-def share_the_machine(module) -> None:
-    """End an `exclusive(then_shared=True)` module's exclusive span: its heavy start is done, and
-    its tests may run beside other modules (flock turns the exclusive lock into a shared one)."""
-    fcntl.flock(module.stash[MACHINE_LOCK], fcntl.LOCK_SH)

@@ -3,8 +3,8 @@ that sources only that prefix's setup.bash runs the graph from the installed exe
 installed sync_msgs libraries in every process (not the venv's copy, whatever the hash seed), and
 records the same run as the source tree's `launch.sh`.
 
-Exclusive while it builds: the build keeps both cores busy for about 30 s, which would starve
-other modules' realtime graphs. Its graph runs then share the machine like any graph module's.
+Marked exclusive: the build keeps both cores busy for about 30 s, which would starve other
+modules' realtime graphs.
 """
 import json
 import os
@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from support import ROOT, SCENARIOS, share_the_machine
+from support import ROOT, SCENARIOS
 from sync_tools.runs import run_from_bag
 
-pytestmark = pytest.mark.exclusive(then_shared=True)
+pytestmark = pytest.mark.exclusive
 
 VENV = ROOT / ".venv"
 SCENARIO = SCENARIOS / "ch3_tracking_sync.yaml"
@@ -121,7 +121,7 @@ def sourced(script: Path, env: dict) -> dict:
 
 
 @pytest.fixture(scope="module")
-def install(tmp_path_factory, request):
+def install(tmp_path_factory):
     """A colcon build of a copy of src/ (so concurrent edits cannot reach it mid-build), from the repo
     root with colcon.meta, into a temporary build, install and log base; the install prefix."""
     base = tmp_path_factory.mktemp("colcon")
@@ -136,7 +136,6 @@ def install(tmp_path_factory, request):
     assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
     assert "4 packages finished" in done.stdout, done.stdout[-2000:]
     print(f"colcon build: {time.monotonic() - t0:.1f} s")
-    share_the_machine(request.node)
     return base / "install"
 
 
