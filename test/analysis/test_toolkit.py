@@ -100,7 +100,7 @@ def test_continuation_restarts_a_rotation_where_it_left_off(tmp_path):
 
 def test_a_point_does_not_depend_on_its_batch():
     """Fresh points are independent: the same value integrated alone, in a batch of 2 and of 5 gives
-    the same bits (which is what makes any chunking, any executor, equal)."""
+    the same bits (larger batches may differ at round-off: README "The same numbers everywhere")."""
     case = check_case(short(transient=3, sampled=3))
     values = [0.0, 0.37, 1.0, 2.2, 4.15]
     runs = {}

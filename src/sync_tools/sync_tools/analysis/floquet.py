@@ -63,3 +63,13 @@ def evidence(mu: np.ndarray) -> dict:
     kind = "complex" if abs(top.imag) > COMPLEX_TOL else ("negative" if top.real < 0 else "positive")
     return {"multipliers": [[float(m.real), float(m.imag)] for m in mu], "leading_modulus": float(abs(top)),
             "leading_type": kind}
+
+
+def add_to_evidence(cases: list[dict], regimes: list[dict], x_end: np.ndarray, t_end: np.ndarray,
+                    steps_per_period: int) -> None:
+    """Each period-n point's multipliers into its regime evidence (`regimes.classify`'s mappings),
+    from its final states x_end (B, n_state) at times t_end (B,)."""
+    found = multipliers(cases, x_end, t_end, steps_per_period, [r["period"] for r in regimes])
+    for regime, mu in zip(regimes, found):
+        if mu is not None:
+            regime.update(evidence(mu))

@@ -5,9 +5,9 @@ variational equations Phi' = J(t, x) Phi, integrated with the orbit by the same 
 Pinocchio's analytic ABA derivatives (`systems.*.jacobian`), Phi re-orthonormalized by QR
 QR_PER_PERIOD times per goal period; lambda_i = (1 / t) sum log |R_ii|. In 1/s. (Once per period is
 too rare: the friction-damped directions shrink by 1e-17 and more in a period of the rotation, below
-the round-off of the growing ones, and their exponents came out as log 0.) A forced system's exponents: chaos has
-lambda_1 > 0, a quasi-periodic torus lambda_1 = 0, a periodic orbit all < 0 (the phase
-direction of time is not a state here, so its zero exponent is not in the list).
+the round-off of the growing ones, and their exponents came out as log 0.) A forced system's
+exponents: chaos has lambda_1 > 0, a quasi-periodic torus lambda_1 = 0, a periodic orbit all < 0
+(the phase direction of time is not a state here, so its zero exponent is not in the list).
 
 `per_joint`: the largest exponent of each joint angle's time series by Rosenstein's method
 (Rosenstein, Collins and De Luca 1993) as `nolds.lyap_r` implements it, from the delay embedding

@@ -19,8 +19,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .config import check_case
-from .floquet import evidence as floquet_evidence
-from .floquet import multipliers
+from .floquet import add_to_evidence
 from .integrate import solve_adaptive, strobe
 from .lyapunov import Embedding, per_joint, spectrum
 from .regimes import classify
@@ -79,11 +78,9 @@ def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedd
         points = run.events[0, :count]
     series = run.series[0]
     regime = classify(points[:, :2 * n], run.lyapunov[0], period, n, series[:, 0], samples)
-    if not event and regime["period"]:
+    if not event:
         end = (integration["transient_periods"] + integration["sampled_periods"]) * period
-        mu = multipliers([case], run.points[:, -1], np.array([end]), integration["steps_per_period"],
-                         [regime["period"]])[0]
-        regime.update(floquet_evidence(mu))
+        add_to_evidence([case], [regime], run.points[:, -1], np.array([end]), integration["steps_per_period"])
     result = PointResult(case=case, n_joints=n, regime=regime, section=points, series=series, sample_s=period / samples,
                          lyapunov_complex_step=float(run.lyapunov[0]), lyapunov_trace=run.lyapunov_trace[0])
     if hasattr(system, "jacobian") and spectrum_periods:

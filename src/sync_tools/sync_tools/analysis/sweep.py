@@ -37,8 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import as_plain, check_case, with_value
-from .floquet import evidence as floquet_evidence
-from .floquet import multipliers
+from .floquet import add_to_evidence
 from .integrate import strobe
 from .regimes import classify
 from .systems import build_system
@@ -181,7 +180,7 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         regimes.append(classify(section_points[:, :2 * n_angles], None if lyapunov is None else lyapunov[j], float(period[j]),
                                 n_angles, series, samples))
     if not event:
-        _add_multipliers(cases, regimes, points[:, -1], total * period, integration["steps_per_period"])
+        add_to_evidence(cases, regimes, points[:, -1], total * period, integration["steps_per_period"])
     seconds = time.perf_counter() - started
     out = {"index": index, "points": points, "regimes": regimes, "seconds": seconds, "versions": versions(),
            "final": points[:, -1]}
@@ -192,14 +191,6 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         out["events"] = np.concatenate([r.events for r in runs])
         out["event_counts"] = np.concatenate([r.event_counts for r in runs])
     return out
-
-
-def _add_multipliers(cases, regimes, x_end, t_end, steps_per_period) -> None:
-    """Each period-n point's Floquet multipliers into its evidence (stroboscopic sections only)."""
-    periods = [r["period"] for r in regimes]
-    for regime, mu in zip(regimes, multipliers(cases, x_end, t_end, steps_per_period, periods)):
-        if mu is not None:
-            regime.update(floquet_evidence(mu))
 
 
 class Progress:
