@@ -15,7 +15,7 @@ import pytest
 
 from support import SCENARIOS, record_runs
 from sync_control.core.specs import thaw
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 from sync_tools import report
 from sync_tools.contouring import contour_errors
 from sync_tools.plots import write_plots

@@ -8,7 +8,7 @@ import pytest
 
 from sync_control.core.contour import C_FLOOR, FiveAxisKinematics, coupling_of, estimated_contour_error
 from sync_control.core.jet import Jet
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 
 WAVE = {"kind": "contour",
         "path": {"kind": "wave", "start": [0, 0, 0], "span": [0.03, 0.03, 0.014], "amplitude": [0, 0.006, -0.001],

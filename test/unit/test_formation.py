@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from sync_control.core.formation import SHAPES, FormationPlan, ShapeSample, schedule, sgnpow
+from sync_control.core.plans.formation import FormationPlan
+from sync_control.core.plans.shapes import SHAPES, ShapeSample, schedule, sgnpow
 
 # §8.4: 20 robots on a superellipse, angles off the axes (9 + 18 k deg).
 SUPERELLIPSE = {"kind": "formation", "shape": "superellipse", "a": 20, "b": 40, "m0": 1, "mf": 0.125,

@@ -8,8 +8,8 @@ import pytest
 
 from support import SCENARIOS
 from sync_control.core.parallel import ch7_geometry
-from sync_control.core.plan import build_plan
-from sync_control.core.platform import Q_FLOOR
+from sync_control.core.plans import build_plan
+from sync_control.core.plans.platform import Q_FLOOR
 from sync_sim.plants import PlantSet
 from sync_sim.plants.integrators import step_rk4
 from sync_sim.plants.parallel import PRRMechanism, ch7_drive, ch7_masses

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sync_control.core.plan import BackAndForth, build_plan, repeat_plan
+from sync_control.core.plans import BackAndForth, build_plan, repeat_plan
 
 MOVE = {"kind": "line", "displacement": [6.28, -3.14],
         "profile": {"kind": "rest_to_rest", "v_max": 30.0, "a_max": 300.0, "j_max": 3000.0}}

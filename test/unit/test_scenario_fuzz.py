@@ -24,10 +24,10 @@ from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, SyncError
 
 from support import SCENARIOS
-from sync_control.core.formation import SHAPES
+from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.laws import LAWS
 from sync_control.core.params import field_path
-from sync_control.core.plan import PLANS
+from sync_control.core.plans import PLANS
 from sync_control.core.regressors import REGRESSORS
 from sync_control.core.tasks import TASKS
 from sync_control.ros.convert import desired_from_msg, effort_from_msg, signal_from_msg, state_from_msg

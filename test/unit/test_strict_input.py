@@ -5,10 +5,10 @@ import dataclasses
 import pytest
 
 from support import SCENARIOS
-from sync_control.core.formation import SHAPES
+from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.laws import LAWS
 from sync_control.core.params import check_fields
-from sync_control.core.plan import PLANS
+from sync_control.core.plans import PLANS
 from sync_control.core.tasks import TASKS
 from sync_sim.plants import DISTURBANCE_FIELDS, PLANT_KINDS, AxisParameters
 from sync_sim.plants.axis import AxisKind

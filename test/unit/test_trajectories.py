@@ -234,7 +234,7 @@ def test_exponential_approach_is_book_5_33():
 
 
 def test_waypoint_plan_gives_each_agent_its_knots_and_coupling():
-    from sync_control.core.plan import build_plan
+    from sync_control.core.plans import build_plan
     plan = build_plan({"kind": "waypoints", "profile": {"kind": "trapezoidal", "accel": 0.5},
                        "times": [[0, 4], [0, 2, 4]], "points": [[0, 0.5], [0, 0.3, 0]], "coupling": [1, 2]},
                       [0.0, 0.0])
@@ -253,6 +253,6 @@ def test_waypoint_plan_gives_each_agent_its_knots_and_coupling():
     ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0, 1], "coupling": [1, 0]}, "plan.coupling.1"),
 ])
 def test_waypoint_plan_errors_name_the_field(config, message):
-    from sync_control.core.plan import build_plan
+    from sync_control.core.plans import build_plan
     with pytest.raises(ValueError, match=message):
         build_plan({"kind": "waypoints", **config}, [0.0, 0.0])

@@ -25,7 +25,7 @@ from sync_sim.bench_plants import ARM, us_per_step
 
 from sync_control.core.guarantees import RingCheck
 from sync_control.core.laws import LAWS
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import thaw
 

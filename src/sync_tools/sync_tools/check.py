@@ -40,7 +40,7 @@ from sync_control.core.guarantees import (AgentPoint, CheckReport, CheckSpec, Op
                                           check_run, sampled_margin, stable_delays)
 from sync_control.core.laws import LAWS
 from sync_control.core.monitor import LoopMonitor
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import build_stepper, thaw
 from sync_sim.plants import PlantSet

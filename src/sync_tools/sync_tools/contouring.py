@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.contour import ContourPlan, estimated_contour_error, state_dependence
+from sync_control.core.contour import estimated_contour_error, state_dependence
+from sync_control.core.plans.contour import ContourPlan
 
 
 

@@ -1,4 +1,4 @@
-"""The platform pose of a recorded Ch.7 run (`core.platform`): where the platform was, and its error.
+"""The platform pose of a recorded Ch.7 run (`core.plans.platform`): where the platform was, and its error.
 
 For a run whose plan is a `PlatformPlan`, the sliders' true positions q = q^d - e (with sensors the
 true state, `runs.score_true_state`) give the platform pose by forward kinematics (Newton from the
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.platform import PlatformPlan
+from sync_control.core.plans.platform import PlatformPlan
 
 
 @dataclass(frozen=True)

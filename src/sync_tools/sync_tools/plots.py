@@ -16,7 +16,7 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from sync_control.core.formation import FormationPlan
+from sync_control.core.plans.formation import FormationPlan
 
 from .runs import BagRun, display_unit
 

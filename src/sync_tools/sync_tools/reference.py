@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import build_stepper, thaw
 from sync_control.core.supervision import Supervisor

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_control.core.formation import FormationPlan
+from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.laws.manipulator import task_map
-from sync_control.core.plan import build_plan
+from sync_control.core.plans import build_plan
 from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
@@ -173,7 +173,7 @@ class BagRun:
 
     @cached_property
     def plan(self):
-        """The run's plan (`core.plan`), rebuilt from its spec; None without a spec."""
+        """The run's plan (`core.plans`), rebuilt from its spec; None without a spec."""
         spec = self.spec
         return None if spec is None else build_plan(thaw(spec.planner.plan), list(spec.planner.start))
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from sync_control.core.laws import LAWS
 from sync_control.core.params import Fields
-from sync_control.core.plan import PLANS, plan_fields
+from sync_control.core.plans import PLANS, plan_fields
 from sync_control.core.regressors import REGRESSORS
 from sync_control.core.tasks import TASKS
 from sync_sim.plants import DISTURBANCE_FIELDS, DISTURBANCE_NAMES, PLANT_KINDS, SENSOR_FIELDS

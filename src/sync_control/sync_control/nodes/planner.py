@@ -33,8 +33,8 @@ from sync_msgs.srv import Abandon
 from visualization_msgs.msg import MarkerArray
 
 from sync_control.core.params import ring_uniform_mismatch
-from sync_control.core.formation import FormationPlan
-from sync_control.core.plan import build_plan
+from sync_control.core.plans.formation import FormationPlan
+from sync_control.core.plans import build_plan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.supervision import Supervisor
 from sync_control.core.timebase import clock_stride, step_time

@@ -22,11 +22,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .jet import Jet
-from .parallel import CHAIN_FIELDS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
-from .params import Fields, check_fields, is_number, number_array
-from .signals import Desired
-from .trajectories import TrapezoidalMove
+from ..jet import Jet
+from ..parallel import CHAIN_FIELDS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
+from ..params import Fields, check_fields, is_number, number_array
+from ..signals import Desired
+from ..trajectories import TrapezoidalMove
+from .base import PLAN_FIELDS, register_plan
 
 Q_FLOOR = 0.01
 """Without a guard, the smallest |q_i^d| (m) a path may reach: below it c_i = 1/q_i^d exceeds 100 /m."""
@@ -41,6 +42,7 @@ PROFILE_FIELDS: Fields = {"speed": "the platform's cruise speed along a segment 
 GUARD_FIELDS: Fields = {"q_min": f"hold |q_i^d| >= q_min inside c_i = 1/q_i^d (m, (0, {Q_FLOOR:g}])"}
 
 
+@register_plan
 class PlatformPlan:
     """The sliders of a P-R-R manipulator along a path of platform poses (module docstring)."""
 
@@ -60,7 +62,6 @@ class PlatformPlan:
 
     @classmethod
     def from_config(cls, config: Mapping, start: Sequence[float]) -> "PlatformPlan":
-        from .plan import PLAN_FIELDS  # plan.py registers this class, so imports this module first
         check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind platform")
         if "mechanism" not in config:
             raise ValueError("plan.mechanism: missing; a preset name (ch7_prr) or a mapping {chains}")

@@ -1,0 +1,274 @@
+"""Declared fields: each field of a scenario mapping or CLI option says once what it is.
+
+A `Field` holds a field's meaning, type, unit, range and default. Its reader (`Field.read`)
+checks a value against it, and its `doc` is the line the format reference prints, so a range is
+written in one place only. `check_number` is the one number check of the stack: fields, gains
+(`core.params.ParameterSpec`) and command-line options (`Field.parse`) all go through it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from numbers import Real
+
+import numpy as np
+
+REQUIRED = "required"
+"""The default of a field that must be given."""
+
+KINDS = ("number", "integer", "flag", "text", "choice", "numbers", "mapping", "list", "any")
+
+
+def is_number(value) -> bool:
+    """Tell whether `value` is a finite real number (a boolean is not one: YAML's true is 1)."""
+    return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def format_bound(bound: float | str) -> str:
+    """A range bound as the messages and the format show it (1e-05, 3600, n)."""
+    return bound if isinstance(bound, str) else f"{bound:g}"
+
+
+def range_text(low, high, open_low: bool = False, open_high: bool = False) -> str:
+    """A range in interval notation: [1e-05, 1], (0, 3600], [0, inf)."""
+    low_text = "-inf" if low is None else format_bound(low)
+    high_text = "inf" if high is None else format_bound(high)
+    left = "(" if open_low or low is None else "["
+    right = ")" if open_high or high is None else "]"
+    return f"{left}{low_text}, {high_text}{right}"
+
+
+def check_number(value, where: str, low: float | None = None, high: float | None = None,
+                 open_low: bool = False, open_high: bool = False, integer: bool = False,
+                 unit: str = "", magnitude: bool = False) -> float:
+    """Check one number against its range.
+
+    Parameters
+    ----------
+    value : object
+        The value to check.
+    where : str
+        What the value is, for the message (a dotted path or an option).
+    low, high : float or None
+        The range's bounds; None for no bound.
+    open_low, open_high : bool
+        Whether a bound itself is outside the range.
+    integer : bool
+        Whether the value must be a whole number.
+    unit : str
+        The value's unit, for the message.
+    magnitude : bool
+        Whether the range bounds |value| instead of the value.
+
+    Returns
+    -------
+    float
+        The value as a float.
+
+    Raises
+    ------
+    ValueError
+        One line naming `where`, the value and the allowed range.
+    """
+    what = "an integer" if integer else "a finite number"
+    if not is_number(value):
+        raise ValueError(f"{where}: expected {what}, got {value!r}")
+    size = abs(value) if magnitude else value
+    below = low is not None and (size <= low if open_low else size < low)
+    above = high is not None and (size >= high if open_high else size > high)
+    if below or above:
+        shown = f"{value:g}" if isinstance(value, float) else str(value)
+        units = f" {unit}" if unit else ""
+        allowed = range_text(low, high, open_low, open_high)
+        raise ValueError(f"{where}: {shown} outside the allowed range {'|x| in ' if magnitude else ''}{allowed}{units}")
+    if integer and not float(value).is_integer():
+        raise ValueError(f"{where}: {value!r} is not an integer")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Field:
+    """One declared field: its meaning, type, unit, range and default.
+
+    A bound may be a number or the name of a value known only when the scenario is read (``"dt"``,
+    ``"n"``); the reader is then given it in `bounds`.
+    """
+
+    meaning: str
+    kind: str = "any"
+    unit: str = ""
+    low: float | str | None = None
+    high: float | str | None = None
+    open_low: bool = False
+    open_high: bool = False
+    default: object = None
+    choices: tuple = ()
+    magnitude: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"Field kind {self.kind!r}: not one of {', '.join(KINDS)}")
+        if self.kind == "choice" and not self.choices:
+            raise ValueError("a choice field needs its choices")
+
+    @property
+    def required(self) -> bool:
+        """Whether the field must be given."""
+        return self.default is REQUIRED
+
+    def range(self) -> str:
+        """The allowed range as text, or "" for a field without one."""
+        if self.low is None and self.high is None:
+            return ""
+        text = range_text(self.low, self.high, self.open_low, self.open_high)
+        return f"|x| in {text}" if self.magnitude else text
+
+    def doc(self) -> str:
+        """The field's line in the format reference: meaning (unit, range), default."""
+        details = [part for part in (self.unit, self.range()) if part]
+        if self.kind == "integer":
+            details.insert(0, "an integer")
+        if self.kind == "choice":
+            details.insert(0, " | ".join(map(str, self.choices)))
+        text = self.meaning + (f" ({', '.join(details)})" if details else "")
+        if self.required:
+            return f"{text}; required"
+        if self.default is not None:
+            return f"{text}, default {_shown(self.default)}"
+        return text
+
+    def bounds(self, given: Mapping[str, float] | None = None) -> tuple[float | None, float | None]:
+        """The numeric bounds, named ones taken from `given`."""
+        def resolve(bound):
+            if isinstance(bound, str):
+                if not given or bound not in given:
+                    raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
+                return float(given[bound])
+            return bound
+        return resolve(self.low), resolve(self.high)
+
+    def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
+        """Check a given value (not None) against the field.
+
+        Parameters
+        ----------
+        value : object
+            The value as read from YAML.
+        where : str
+            The field's dotted path, for the message.
+        bounds : mapping, optional
+            The values of named bounds (``{"dt": 0.001}``).
+
+        Returns
+        -------
+        object
+            The value: a float for a number, an int for an integer, a float array for numbers,
+            else as given.
+
+        Raises
+        ------
+        ValueError
+            One line naming `where` and what is allowed.
+        """
+        if self.kind in ("number", "integer"):
+            low, high = self.bounds(bounds)
+            number = check_number(value, where, low, high, self.open_low, self.open_high,
+                                  integer=self.kind == "integer", unit=self.unit, magnitude=self.magnitude)
+            return int(number) if self.kind == "integer" else number
+        if self.kind == "numbers":
+            return self.check_array(value, where, bounds)
+        if self.kind == "flag" and not isinstance(value, bool):
+            raise ValueError(f"{where}: expected true or false, got {value!r}")
+        if self.kind == "text" and not isinstance(value, str):
+            raise ValueError(f"{where}: expected text, got {value!r}")
+        if self.kind == "choice" and (not isinstance(value, str) or value not in self.choices):
+            raise ValueError(f"{where}: {value!r} is not one of {', '.join(map(str, self.choices))}")
+        if self.kind == "mapping" and not isinstance(value, Mapping):
+            raise ValueError(f"{where}: expected a mapping, got {value!r}")
+        if self.kind == "list" and not isinstance(value, list):
+            raise ValueError(f"{where}: expected a list, got {value!r}")
+        return value
+
+    def check_array(self, value, where: str, bounds: Mapping[str, float] | None = None) -> np.ndarray:
+        """A number or a list of numbers, each in the field's range, as a float array."""
+        array = number_array(value, where)
+        low, high = self.bounds(bounds)
+        for index, entry in np.ndenumerate(array):
+            path = where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}"
+            check_number(float(entry), path, low, high, self.open_low, self.open_high, unit=self.unit,
+                         magnitude=self.magnitude)
+        return array
+
+    def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
+        """Read field `name` of `section` (at dotted `path`), its default where it is absent.
+
+        Returns the checked value (see `check`), or the default, which is not checked.
+        Raises a ValueError naming the field when it is required and absent, or not allowed.
+        """
+        where = f"{path}.{name}" if path else name
+        value = section.get(name)
+        if value is None:
+            if self.required:
+                allowed = self.range() or self.kind
+                raise ValueError(f"{where}: missing ({self.meaning}{'; ' + allowed if allowed else ''})")
+            return self.default
+        return self.check(value, where, bounds)
+
+    def parse(self, option: str):
+        """An argparse `type` for a command-line option declared by this field.
+
+        The text is read as a number (for number and integer fields) and checked; a bad value is
+        one argparse error naming `option` and the range.
+        """
+        import argparse
+
+        def parse(text: str):
+            try:
+                value = float(text) if self.kind == "number" else int(text, 10)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.kind == 'integer' else 'a number'}") \
+                    from None
+            try:
+                return self.check(value, option)
+            except ValueError as err:
+                raise argparse.ArgumentTypeError(str(err).removeprefix(f"{option}: ")) from None
+        return parse
+
+
+Fields = Mapping[str, Field]
+"""A mapping's declared fields: name -> its `Field`."""
+
+
+def _shown(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
+    """A number or nested lists of numbers as a float array.
+
+    Every entry must be a finite number (or inf, if `inf_ok`) and the lists of equal length; a
+    string is not a list of characters and a boolean is not 1. Callers check the shape.
+    Raises a ValueError naming `path` otherwise.
+    """
+    def entries(v):
+        if isinstance(v, (list, tuple)):
+            for x in v:
+                yield from entries(x)
+        else:
+            yield v
+
+    def ok(x) -> bool:
+        return is_number(x) or (inf_ok and isinstance(x, Real) and not isinstance(x, bool) and math.isinf(x))
+
+    if not all(ok(x) for x in entries(value)):
+        raise ValueError(f"{path}: expected {'numbers' if inf_ok else 'finite numbers'}, got {value!r}")
+    try:
+        return np.array(value, dtype=float)
+    except ValueError:
+        raise ValueError(f"{path}: expected lists of equal length, got {value!r}") from None
