@@ -18,9 +18,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from sync_control.core.params import Fields, check_fields
 
 
 @dataclass(frozen=True)
@@ -155,3 +157,93 @@ def _finite(x) -> bool:
         return not isinstance(x, bool) and math.isfinite(x)
     except TypeError:
         return False
+
+
+Disturbance = EffortPulse | ForcePulse | ActuatorFault
+_DISTURBANCE_CLASSES = {"effort": EffortPulse, "force": ForcePulse, "fault": ActuatorFault}
+_DISTURBANCE_KINDS = {cls: kind for kind, cls in _DISTURBANCE_CLASSES.items()}
+_WINDOW: Fields = {
+    "agent": "the agent it acts on (1..n, ring order)",
+    "start": "when it starts (s)",
+    "end": "when it ends (s, > start)",
+}
+DISTURBANCE_FIELDS: dict[str, Fields] = {
+    "effort": {**_WINDOW, "amplitude": "effort added to the command before the drive's limit (the agent's "
+                                       "effort units; one value or one per actuator)"},
+    "force": {**_WINDOW, "force": "[fx, fy, fz] on the frame's origin (N, world axes; arms only)",
+              "frame": "the frame pushed, default the arm's ee_frame"},
+    "fault": {"agent": _WINDOW["agent"], "start": _WINDOW["start"],
+              "efficiency": "the share of the commanded effort the drives deliver ([0, 1])",
+              "end": "when it ends (s, > start), default inf (never)"},
+}
+"""A disturbance's fields, per kind; an entry is of the kind whose last required field it has."""
+_REQUIRED = {"effort": ("agent", "start", "end", "amplitude"), "force": ("agent", "start", "end", "force"),
+             "fault": ("agent", "start", "efficiency")}
+DISTURBANCE_NAMES = {"effort": "an effort pulse", "force": "a force pulse", "fault": "an actuator fault"}
+_NEED = ("need agent, start, end and either amplitude (effort) or force (arm), "
+         "or agent, start, efficiency and optional end (actuator fault)")
+
+
+def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
+    """The scenario's `disturbances` list, checked against the agents' plants, as their fields.
+
+    Each entry is an effort pulse {agent (1..n), start, end (s), amplitude (effort units, one value
+    or one per actuator)}, on an arm a force pulse {agent, start, end, force: [fx, fy, fz] (N,
+    world-aligned), frame (default: the arm's ee_frame)}, or on any plant an actuator fault {agent,
+    start, efficiency in [0, 1], end (s, default inf)} (`DISTURBANCE_FIELDS`).
+    """
+    if not isinstance(raw, list):
+        raise ValueError("disturbances: expected a list of {agent, start, end, amplitude or force} "
+                         "or {agent, start, efficiency}")
+    n = len(plants)
+    out = []
+    for j, d in enumerate(raw):
+        where = f"disturbances.{j}"
+        disturbance = _disturbance(d, where)
+        if disturbance.agent > n:
+            raise ValueError(f"{where}.agent: {disturbance.agent} outside 1..{n}")
+        model = plants[disturbance.agent - 1].model
+        if isinstance(disturbance, ForcePulse):
+            if not hasattr(model, "frame_id"):
+                raise ValueError(f"{where}.force: agent {disturbance.agent} is not an arm; force pulses act on arms")
+            if disturbance.frame is not None:
+                model.frame_id(disturbance.frame, f"{where}.frame")
+        elif isinstance(disturbance, EffortPulse) and isinstance(disturbance.amplitude, tuple):
+            m = model.n_effort
+            if len(disturbance.amplitude) != m:
+                what = "DOF" if m == model.n_dof else "actuators"
+                raise ValueError(f"{where}.amplitude: {len(disturbance.amplitude)} values for agent "
+                                 f"{disturbance.agent}'s {m} {what} (give one value or {m})")
+        out.append({"kind": _DISTURBANCE_KINDS[type(disturbance)], **asdict(disturbance)})
+    return tuple(out)
+
+
+def _disturbance(entry, where: str) -> Disturbance:
+    """The disturbance of one scenario entry; ValueError naming where.<field>."""
+    kinds = [kind for kind, need in _REQUIRED.items() if isinstance(entry, dict) and need[-1] in entry]
+    if len(kinds) != 1:
+        if isinstance(entry, dict) and not kinds:
+            # A misspelt amplitude makes no kind: name it rather than what is missing.
+            check_fields(entry, {k: doc for fields in DISTURBANCE_FIELDS.values() for k, doc in fields.items()}, where)
+        raise ValueError(f"{where}: {_NEED}")
+    kind = kinds[0]
+    check_fields(entry, DISTURBANCE_FIELDS[kind], where, DISTURBANCE_NAMES[kind])
+    missing = [name for name in _REQUIRED[kind] if name not in entry]
+    if missing:
+        raise ValueError(f"{where}.{missing[0]}: missing; {DISTURBANCE_NAMES[kind]} needs {', '.join(_REQUIRED[kind])}")
+    # The classes' fields are the scenario's, with the times' unit in their names.
+    args = {{"start": "start_s", "end": "end_s"}.get(name, name): value for name, value in entry.items()}
+    try:
+        return _DISTURBANCE_CLASSES[kind](**args)
+    except ValueError as err:
+        # ActuatorFault names the scenario's fields itself; the pulses name theirs by class.
+        raise ValueError(f"{where}.{err}" if kind == "fault" else f"{where}: {err}") from None
+
+
+def build_disturbances(resolved) -> list[Disturbance]:
+    """The disturbances of `resolve_disturbances`'s fields."""
+    out = []
+    for fields in resolved:
+        fields = dict(fields)
+        out.append(_DISTURBANCE_CLASSES[fields.pop("kind")](**fields))
+    return out

@@ -116,3 +116,7 @@ def step_semi_implicit_euler_tangent(accel_fn, jacobian_fn, t: float, q: np.ndar
         v, dv = v + h * a, dv + h * da
         q, dq = q + h * v, dq + h * dv
     return (q, v, *_split(dq, dv, q.size))
+
+
+INTEGRATORS = {"rk4": step_rk4, "semi_implicit_euler": step_semi_implicit_euler}
+TANGENTS = {"rk4": step_rk4_tangent, "semi_implicit_euler": step_semi_implicit_euler_tangent}

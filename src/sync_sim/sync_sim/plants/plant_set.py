@@ -1,0 +1,267 @@
+"""All agents' plants over one control period: `SimSpec` says what the sim integrates, `PlantSet` does it.
+
+The sim node and the in-process reference both step through `PlantSet.step` and read
+`PlantSet.measured`, so they compute identical numbers.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from sync_control.core.specs import freeze
+
+from .base import Plant, PlantSpec, build_plant
+from .disturbances import ActuatorFault, Disturbance, EffortPulse, ForcePulse, build_disturbances, disturbance_at, efficiency_at
+from .integrators import INTEGRATORS, TANGENTS
+from .sensors import Encoder, EncoderSpec
+
+
+@dataclass(frozen=True)
+class SimSpec:
+    """What the sim integrates: every agent's plant, the disturbances, the integrator, the clock,
+    and what it measures: `sensors`, per agent its encoders or None (the exact state); empty (a
+    spec from before sensors) means none on any agent."""
+
+    plants: tuple[PlantSpec, ...]
+    disturbances: tuple[Mapping, ...]
+    integrator: str
+    substeps: int
+    dt_ns: int
+    steps: int
+    mode: str
+    lockstep_timeout: float
+    # Realtime watch: the largest command delay (steps) the check found stable (None: unchecked),
+    # and the share of a window of steps beyond it that makes the run DEGRADED.
+    command_delay_limit: int | None = None
+    delay_window_steps: int = 200
+    delay_fraction: float = 0.05
+    # Realtime safe reaction (scenario faults.hold_after_s): the sim holds every plant where it is
+    # and fails the run once an agent's newest command is this old, or the watch above has found
+    # too many commands too old for this long, rather than integrate a stale loop on.
+    hold_after_s: float = 2.0
+    sensors: tuple[EncoderSpec | None, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "plants", tuple(self.plants))
+        object.__setattr__(self, "sensors", tuple(self.sensors))
+        object.__setattr__(self, "disturbances", freeze(self.disturbances))
+
+    @property
+    def dt(self) -> float:
+        return self.dt_ns * 1e-9
+
+
+class PlantSet:
+    """All agents' plants, their states, and one control period of integration.
+
+    A model class that offers `batch(models)` (axes, mobile robots) is integrated as one stack: its
+    plants' states are stacked row by row (agent order) and the integrator runs once on the stack,
+    with the batch's elementwise acceleration. The others (arms: Pinocchio's dynamics are one model
+    at a time) are integrated one by one. `q`, `v` and `applied` stay lists with one array per
+    agent, which callers read and may rebind; a stacked agent's entries are rows of that step's new
+    arrays, so a state kept from an earlier step is never overwritten.
+
+    A batch that is `coupled` (the P-R-R manipulator: several agents' sliders are one mechanism)
+    has rows that act on one another. What the per-agent questions of the start check need of a
+    plant there, its inertia at a state, its bounds along a path, its parameters and its one-period
+    Jacobians, depend on the other rows' states: `inertia`, `bounds`, `true_parameters` and
+    `linearize` answer them for every agent, from the mechanism for a coupled one.
+
+    `q`, `v` are the plants' true states. What the controllers see is `measured(i)`: the true
+    state for an agent without a sensor, else what its `Encoder` read at the end of the last step
+    (and the exact initial state at step 0).
+    """
+
+    def __init__(self, plants: list[Plant], pulses: list[Disturbance], integrator: str = "rk4",
+                 substeps: int = 4, encoders: list[Encoder | None] | None = None):
+        self.plants = plants
+        self.pulses = [p for p in pulses if isinstance(p, EffortPulse)]
+        self.faults = [p for p in pulses if isinstance(p, ActuatorFault)]
+        # Per agent: its force pulses with the frame resolved to Pinocchio's index once.
+        self.forces = [[(p, plant.model.frame_id(p.frame or plant.model.ee_frame)) for p in pulses
+                        if isinstance(p, ForcePulse) and p.agent == i]
+                       for i, plant in enumerate(plants, start=1)]
+        self.integrate = INTEGRATORS[integrator]
+        self.tangent = TANGENTS[integrator]
+        self.substeps = substeps
+        self.q = [p.q0.copy() for p in plants]
+        self.v = [p.v0.copy() for p in plants]
+        # The effort the drives delivered over the last period (sat(eta tau + d) at its start).
+        self.applied = [np.zeros(p.n_effort) for p in plants]
+        self.encoders = encoders or [None] * len(plants)
+        self._encoded = [(i, e) for i, e in enumerate(self.encoders) if e is not None]
+        stacks: dict[tuple[type, int], list[int]] = {}
+        self._alone = []
+        for i, plant in enumerate(plants):
+            if hasattr(plant.model, "batch"):
+                stacks.setdefault((type(plant.model), plant.n_dof), []).append(i)
+            else:
+                self._alone.append(i)
+        # Per stack: its agents (0-based), its batch, and the (row, agent) pairs that have a fault or
+        # an effort pulse at all, so that a step looks up eta and d only for those.
+        self._stacks = [(rows, plants[rows[0]].model.batch([plants[i].model for i in rows]),
+                         [(j, i) for j, i in enumerate(rows) if any(f.agent == i + 1 for f in self.faults)],
+                         [(j, i) for j, i in enumerate(rows) if any(p.agent == i + 1 for p in self.pulses)])
+                        for rows in stacks.values()]
+        # Per agent of a coupled batch: (its stack's agents, its row there, the batch).
+        self._coupled = {i: (rows, j, batch) for rows, batch, _, _ in self._stacks if getattr(batch, "coupled", False)
+                         for j, i in enumerate(rows)}
+
+    @classmethod
+    def from_spec(cls, spec: SimSpec) -> "PlantSet":
+        plants = [build_plant(p) for p in spec.plants]
+        encoders = [None if s is None else Encoder(s, p.q0, p.v0, spec.dt) for s, p in zip(spec.sensors, plants)]
+        return cls(plants, build_disturbances(spec.disturbances), spec.integrator, spec.substeps, encoders)
+
+    def measured(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Agent i's (0-based) state as its controller sees it: (q, v), its encoders' reading (arrays
+        they rewrite at the next step: copy to keep) or, without a sensor, the true state."""
+        encoder = self.encoders[i]
+        return (self.q[i], self.v[i]) if encoder is None else (encoder.q, encoder.v)
+
+    def _inputs(self, i: int, t: float):
+        """Agent i's (0-based) actuator efficiency, disturbance and active end-effector forces at t."""
+        model = self.plants[i].model
+        eta = efficiency_at(self.faults, i + 1, t) if self.faults else 1.0
+        d = disturbance_at(self.pulses, i + 1, t, model.n_effort) if self.pulses else 0.0
+        return eta, d, [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
+
+    def step(self, t: float, dt: float, efforts: list[np.ndarray]) -> None:
+        """Advance every plant from t to t + dt with its effort held (disturbances at t).
+
+        A faulty agent's drives get eta tau (then + d, then saturated). An end-effector force is
+        held over the period too; its joint torque J_v(q)^T f follows q at every integrator stage.
+        The encoders read the new true positions (over the spec's period: `from_spec`'s dt).
+        """
+        for stack in self._stacks:
+            self._step_stack(*stack, t, dt, efforts)
+        for i in self._alone:
+            model, tau = self.plants[i].model, efforts[i]
+            eta, d, forces = self._inputs(i, t)
+            if eta != 1.0:
+                tau = eta * np.asarray(tau, dtype=float)
+            self.applied[i] = np.array(model.applied_effort(tau, d), dtype=float, ndmin=1)
+            if forces:
+                accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d, forces)
+            else:
+                accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d)
+            self.q[i], self.v[i] = self.integrate(accel, t, self.q[i], self.v[i], dt, self.substeps)
+        for i, encoder in self._encoded:
+            encoder.read(self.q[i])
+
+    def _step_stack(self, rows: list[int], batch, faulted: list[tuple[int, int]], pulsed: list[tuple[int, int]],
+                    t: float, dt: float, efforts: list[np.ndarray]) -> None:
+        """`step` for the agents `rows` of one batch: (m, n_effort) efforts, (m, n_dof) states."""
+        m = len(rows)
+        tau = np.array([efforts[i] for i in rows], dtype=float).reshape(m, batch.n_effort)
+        for j, i in faulted:
+            # With no fault active eta = 1, and 1.0 x == x exactly: the row is left as it was.
+            tau[j] *= efficiency_at(self.faults, i + 1, t)
+        d = 0.0
+        if pulsed:
+            d = np.zeros_like(tau)
+            for j, i in pulsed:
+                d[j] = disturbance_at(self.pulses, i + 1, t, batch.n_effort)
+        u = batch.applied_effort(tau, d)
+        q = np.array([self.q[i] for i in rows], dtype=float).reshape(m, batch.n_dof)
+        v = np.array([self.v[i] for i in rows], dtype=float).reshape(m, batch.n_dof)
+        q, v = self.integrate(batch.acceleration(u), t, q, v, dt, self.substeps)
+        for i, u_i, q_i, v_i in zip(rows, u, q, v):
+            self.applied[i], self.q[i], self.v[i] = u_i, q_i, v_i
+
+    def diverged(self, k: int) -> str | None:
+        """Why the plants' states after step k cannot go on (one is not finite), or None."""
+        if np.isfinite(np.concatenate(self.q + self.v)).all():  # one check of every state, each step
+            return None
+        for _, batch, _, _ in self._stacks:
+            if getattr(batch, "failure", None):
+                return f"diverged at step {k}: {batch.failure}"
+        for i, (q, v) in enumerate(zip(self.q, self.v), start=1):
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+                return f"diverged at step {k}: the state of agent {i} is not finite (its plant blew up)"
+        return None
+
+    def linearize(self, t: float, dt: float, efforts: list[np.ndarray],
+                  disturbed: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per agent, (Phi, Gamma) of the period from t at the current states with `efforts` held:
+        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau) (Gamma: 2 n_dof x n_effort), exactly as
+        `step` integrates (the drive unsaturated; without the disturbances and faults unless
+        `disturbed`); the states are not changed."""
+        out, coupled = [], {}
+        for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
+            if i in self._coupled:
+                rows, j, batch = self._coupled[i]
+                if id(batch) not in coupled:
+                    coupled[id(batch)] = self._linearize_coupled(rows, batch, t, dt, efforts, disturbed)
+                phi, gamma = coupled[id(batch)]
+                m = len(rows)
+                out.append((phi[np.ix_([j, m + j], [j, m + j])], gamma[np.ix_([j, m + j], [j])]))
+                continue
+            model, (eta, d, forces) = plant.model, self._inputs(i, t) if disturbed else (1.0, 0.0, [])
+            extra = (forces,) if forces else ()
+            # The drives get eta tau; eta = 1 leaves every number as it was (1.0 x == x exactly).
+            delivered = eta * np.asarray(tau, dtype=float)
+            q, v = np.atleast_1d(self.q[i]).astype(float), np.atleast_1d(self.v[i]).astype(float)
+            _, _, phi, gamma = self.tangent(
+                lambda tk, qk, vk: np.atleast_1d(model.acceleration(tk, qk, vk, delivered, d, *extra)),
+                lambda tk, qk, vk: _input_scaled(model.acceleration_jacobian(tk, qk, vk, delivered, d, *extra), eta),
+                t, q, v, dt, self.substeps, model.n_effort)
+            out.append((phi, gamma))
+        return out
+
+
+    def _linearize_coupled(self, rows: list[int], batch, t: float, dt: float, efforts, disturbed: bool):
+        """(Phi, Gamma) of a coupled batch's whole period (2m x 2m, 2m x m: [q rows; v rows])."""
+        inputs = [self._inputs(i, t) if disturbed else (1.0, 0.0, []) for i in rows]
+        eta = np.array([e for e, _, _ in inputs])
+        d = np.array([float(np.asarray(x).reshape(-1)[0]) for _, x, _ in inputs])
+        u = eta * np.array([np.asarray(efforts[i], dtype=float).reshape(-1)[0] for i in rows]) + d
+        q = np.array([self.q[i] for i in rows], dtype=float).reshape(-1)
+        v = np.array([self.v[i] for i in rows], dtype=float).reshape(-1)
+        accel = batch.acceleration(u.reshape(-1, 1))
+
+        def jacobian(tk, qk, vk):
+            a_q, a_v, a_u = batch.jacobian(qk, vk, u)
+            return a_q, a_v, a_u * eta
+
+        _, _, phi, gamma = self.tangent(lambda tk, qk, vk: accel(tk, qk, vk).reshape(-1), jacobian,
+                                        t, q, v, dt, self.substeps, len(rows))
+        return phi, gamma
+
+    def inertia(self, i: int, q: list) -> np.ndarray:
+        """Agent i's (0-based) inertia matrix with the agents at q (one array per agent)."""
+        if i in self._coupled:
+            rows, j, batch = self._coupled[i]
+            return batch.inertia(np.array([q[k] for k in rows], dtype=float).reshape(-1))[j:j + 1, j:j + 1]
+        return self.plants[i].model.inertia(q[i])
+
+    def bounds(self, paths: list[np.ndarray]) -> list[dict]:
+        """Per agent, its plant's bounds (`axis.MotionAxis.bounds`) along the agents' paths."""
+        out, done = [None] * len(self.plants), {}
+        for i, plant in enumerate(self.plants):
+            if i in self._coupled:
+                rows, j, batch = self._coupled[i]
+                if id(batch) not in done:
+                    done[id(batch)] = batch.bounds([paths[k] for k in rows])
+                out[i] = done[id(batch)][j]
+            else:
+                out[i] = plant.model.bounds(paths[i])
+        return out
+
+    def true_parameters(self, i: int, regressor) -> np.ndarray:
+        """Agent i's (0-based) own theta in `regressor`'s parameters, at the current states: for a
+        coupled slider [H_ii, C] of the axis regressor (its diagonal inertia there)."""
+        if i not in self._coupled:
+            return self.plants[i].model.true_parameters(regressor)
+        if regressor.name != "axis":
+            raise ValueError(f"a slider of a coupled mechanism has no parameters in the {regressor.name} regressor")
+        h = self.inertia(i, self.q)
+        return np.array([float(h[0, 0]), self._coupled[i][2].mechanism.drive.C])
+
+
+def _input_scaled(jacobians, eta: float):
+    """(d acc/dq, d acc/dv, d acc/d(eta tau) eta): the input column per commanded effort."""
+    a_q, a_v, a_u = jacobians
+    return a_q, a_v, eta * a_u
