@@ -6,4 +6,4 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BOOTSTRAP_QUIET=1 "$root/scripts/bootstrap.sh"
 source "$root/scripts/env.sh"
-exec python -m sync_tools.bench "$@"
+exec python -m sync_bench.bench "$@"

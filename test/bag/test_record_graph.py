@@ -13,7 +13,7 @@ from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, SCENARIO_TOPIC
 from sync_msgs.msg import NodeStatus
 from sync_tools.bag.reader import bag_info, decode, read_messages, scan_metadata
-from sync_tools.bench import ring_scenario
+from sync_bench.bench import ring_scenario
 from sync_tools.rundir import recorded_run_dir
 from sync_tools.runs import load_bag
 

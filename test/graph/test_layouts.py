@@ -10,7 +10,7 @@ import yaml
 from rcl_interfaces.srv import GetParameters
 
 from support import SCENARIOS, call_service, interrupt, launch, neighbour_topics, ring_subscriptions, start_launch
-from sync_tools.bench import ring_scenario
+from sync_bench.bench import ring_scenario
 from sync_tools.launch import MAX_PROCESSES_PER_CORE
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from sync_tools import bench, floor
+from sync_bench import bench, floor
 
 OPTIONS = ("--n", "--layouts", "--steps-scale", "--json", "--no-realtime", "--no-micro", "--big-process")
 
@@ -24,7 +24,7 @@ def _refusal(parse, argv, capsys) -> str:
 
 
 def test_help_lists_every_option_and_exits_0(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "sync_tools.bench", "--help"], cwd=tmp_path, capture_output=True,
+    done = subprocess.run([sys.executable, "-m", "sync_bench.bench", "--help"], cwd=tmp_path, capture_output=True,
                           text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage: bench.sh")

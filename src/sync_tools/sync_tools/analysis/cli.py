@@ -5,7 +5,7 @@
     analyze.sh sweep CASE --param P --start A --stop B --step S --out DIR
                                            a bifurcation sweep (local pool, or --scheduler ADDRESS)
     analyze.sh plot DIR                    redraw a finished sweep's figures
-    analyze.sh bench CASE                  the sweep's speed: batched vs the plain Pinocchio loop
+    analyze.sh bench CASE                  the sweep's speed (the benchmark, `sync_bench.analysis`)
 
 `--config FILE` reads another configuration (default scenarios/analysis/paper_assumed.yaml); `--set
 P=V` changes one number of the case first (P a sweepable parameter, checked against its range).
@@ -41,7 +41,8 @@ def load_cases(path: Path) -> dict:
     return data["cases"]
 
 
-def _case(args) -> dict:
+def case_of(args) -> dict:
+    """The case named by the parsed arguments, with their --set applied."""
     cases = load_cases(args.config)
     if args.case not in cases:
         raise ValueError(f"CASE: {args.case!r} is not a case of {args.config}; one of {', '.join(cases)}")
@@ -69,7 +70,7 @@ def cmd_cases(args) -> int:
 
 
 def cmd_run(args) -> int:
-    case = _case(args)
+    case = case_of(args)
     result = analyze_point(as_plain(case), spectrum_periods=args.spectrum_periods, check_tolerance=args.check_tolerance,
                            embedding=Embedding(args.embedding_dimension, args.embedding_lag))
     summary = {"case": args.case, "set": args.set or [], "config": as_plain(case), "versions": versions(),
@@ -112,7 +113,7 @@ def _print_point(result) -> None:
 
 
 def cmd_sweep(args) -> int:
-    case = _case(args)
+    case = case_of(args)
     options = {"policy": args.policy, "tangent": not args.no_exponent}
     if args.chunk:
         options["chunk_size"] = args.chunk
@@ -154,12 +155,13 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def cmd_bench(args) -> int:
-    from .bench import bench, report
-    figures = bench(as_plain(_case(args)), points=args.points, plain_points=args.plain_points, periods=args.periods,
-                    workers=args.workers, scheduler=args.scheduler)
-    print(json.dumps(figures, indent=1) if args.json else report(figures))
-    return 0
+def add_case_arguments(s: argparse.ArgumentParser, plots: bool = True) -> None:
+    """The options that name a case: CASE, --config, --set, and --no-plots where figures are drawn."""
+    s.add_argument("case", metavar="CASE", help="a case of the configuration (analyze.sh cases)")
+    s.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration file (default: %(default)s)")
+    s.add_argument("--set", action="append", metavar="P=V", help="set one parameter of the case first")
+    if plots:
+        s.add_argument("--no-plots", action="store_true", help="write no PNG figures")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -167,54 +169,41 @@ def parser() -> argparse.ArgumentParser:
                                 "Poincare sections, bifurcation sweeps, Lyapunov exponents.")
     sub = p.add_subparsers(dest="command", required=True)
 
-    def with_case(s):
-        s.add_argument("case", metavar="CASE", help="a case of the configuration (analyze.sh cases)")
-        s.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration file (default: %(default)s)")
-        s.add_argument("--set", action="append", metavar="P=V", help="set one parameter of the case first")
-        s.add_argument("--no-plots", action="store_true", help="write no PNG figures")
 
     s = sub.add_parser("cases", help="list the cases")
     s.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
     s.set_defaults(run=cmd_cases)
     s = sub.add_parser("run", help="one case in full")
-    with_case(s)
+    add_case_arguments(s)
     s.add_argument("--out", type=Path, help="write result.json, result.npz and plots/ here")
-    s.add_argument("--spectrum-periods", type=_count(0, 100000), default=100,
+    s.add_argument("--spectrum-periods", type=count_type(0, 100000), default=100,
                    help="periods of the Benettin/QR spectrum (0: none; default 100)")
     s.add_argument("--check-tolerance", type=_tolerance, help="also integrate by DOP853 at this rtol = atol")
-    s.add_argument("--embedding-dimension", type=_count(2, 50), default=Embedding.dimension)
-    s.add_argument("--embedding-lag", type=_count(1, 1000), default=Embedding.lag)
+    s.add_argument("--embedding-dimension", type=count_type(2, 50), default=Embedding.dimension)
+    s.add_argument("--embedding-lag", type=count_type(1, 1000), default=Embedding.lag)
     s.set_defaults(run=cmd_run)
     s = sub.add_parser("sweep", help="a bifurcation sweep of one parameter")
-    with_case(s)
+    add_case_arguments(s)
     s.add_argument("--param", required=True, help="the parameter (e.g. friction.viscous, controller.A.1)")
     s.add_argument("--start", type=float, required=True)
     s.add_argument("--stop", type=float, required=True)
     s.add_argument("--step", type=float, required=True)
     s.add_argument("--policy", default="fresh", help="initial conditions: fresh (default) or continuation")
-    s.add_argument("--chunk", type=_count(1, 100000), help="points per chunk (default: one chunk per worker)")
-    s.add_argument("--workers", type=_count(1, 256), default=2, help="local processes (default 2)")
+    s.add_argument("--chunk", type=count_type(1, 100000), help="points per chunk (default: one chunk per worker)")
+    s.add_argument("--workers", type=count_type(1, 256), default=2, help="local processes (default 2)")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)")
     s.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler (default 10)")
     s.add_argument("--no-exponent", action="store_true", help="no tangent (no lambda_1; about 1.4x faster)")
     s.add_argument("--out", type=Path, required=True, help="result directory (a rerun resumes it)")
     s.set_defaults(run=cmd_sweep)
-    s = sub.add_parser("bench", help="the F_v sweep's speed: batched against the plain per-point Pinocchio loop")
-    with_case(s)
-    s.add_argument("--points", type=_count(2, 100000), default=416, help="batched points (default 416)")
-    s.add_argument("--plain-points", type=_count(1, 1000), default=4, help="points of the plain loop (default 4)")
-    s.add_argument("--periods", type=_count(1, 1000), default=4, help="periods per point (default 4)")
-    s.add_argument("--workers", type=_count(1, 256), default=2, help="local processes of the engine run (default 2)")
-    s.add_argument("--scheduler", metavar="ADDRESS", help="also time the engine on this Dask scheduler")
-    s.add_argument("--json", action="store_true", help="print the figures as JSON")
-    s.set_defaults(run=cmd_bench)
     s = sub.add_parser("plot", help="redraw a finished sweep's figures")
     s.add_argument("dir", type=Path, metavar="DIR")
     s.set_defaults(run=cmd_plot)
     return p
 
 
-def _count(low: int, high: int):
+def count_type(low: int, high: int):
+    """An argparse type: an integer in [low, high]."""
     def parse(text: str) -> int:
         try:
             value = int(text)

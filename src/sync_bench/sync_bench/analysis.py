@@ -1,4 +1,4 @@
-"""`analyze.sh bench`: how fast a sweep integrates, batched against the plain per-point loop.
+"""`analyze.sh bench` (python -m sync_bench.analysis): how fast a sweep integrates, batched against the plain per-point loop.
 
 In one run, on the same case and the same RK4 steps:
 
@@ -15,16 +15,20 @@ batched over plain, and the projections say what the 416-point, 400-period sweep
 """
 from __future__ import annotations
 
+import argparse
+import json
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .config import as_plain, check_case, with_value
-from .integrate import strobe
-from .sweep import SweepPlan, run_sweep
-from .systems import build_system
+from sync_tools.analysis.cli import add_case_arguments, case_of, count_type
+from sync_tools.analysis.config import as_plain, check_case, with_value
+from sync_tools.analysis.integrate import strobe
+from sync_tools.analysis.sweep import SweepPlan, run_sweep
+from sync_tools.analysis.systems import build_system
 
 FULL_POINTS, FULL_PERIODS = 416, 400
 
@@ -87,3 +91,33 @@ def report(figures: dict) -> str:
     lines.append(f"the {FULL_POINTS}-point, {FULL_PERIODS}-period sweep on one core: plain {p['plain_one_core'] / 3600:.1f} h, "
                  f"batched {p['batched_one_core'] / 60:.1f} min, with the exponent {p['batched_with_exponent_one_core'] / 60:.1f} min")
     return "\n".join(lines)
+
+
+def parser() -> argparse.ArgumentParser:
+    """The options of `analyze.sh bench`."""
+    p = argparse.ArgumentParser(prog="analyze.sh bench",
+                                description="The F_v sweep's speed: batched against the plain per-point Pinocchio loop.")
+    add_case_arguments(p, plots=False)
+    p.add_argument("--points", type=count_type(2, 100000), default=416, help="batched points (default 416)")
+    p.add_argument("--plain-points", type=count_type(1, 1000), default=4, help="points of the plain loop (default 4)")
+    p.add_argument("--periods", type=count_type(1, 1000), default=4, help="periods per point (default 4)")
+    p.add_argument("--workers", type=count_type(1, 256), default=2, help="local processes of the engine run (default 2)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="also time the engine on this Dask scheduler")
+    p.add_argument("--json", action="store_true", help="print the figures as JSON")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        figures = bench(as_plain(case_of(args)), points=args.points, plain_points=args.plain_points,
+                        periods=args.periods, workers=args.workers, scheduler=args.scheduler)
+    except (ValueError, ConnectionError) as err:
+        print(f"analyze: error: {err}", file=sys.stderr)
+        return 2
+    print(json.dumps(figures, indent=1) if args.json else report(figures))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,4 +1,4 @@
-"""Benchmark, one run: lockstep steps/s of the floor (`sync_tools.floor`, a minimal rclpy ring of the
+"""Benchmark, one run: lockstep steps/s of the floor (`sync_bench.floor`, a minimal rclpy ring of the
 graph's shape), of the graph in each layout and of the in-process reference for rings of n Ch.3
 axes; the deadlines of a realtime ring at 200 Hz; and micro numbers (the sim's plant cost, one
 agent's law step, the guarantees' start and live checks).
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_sim.bench_plants import ARM, us_per_step
+from .plants import ARM, us_per_step
 
 from sync_control.core.guarantees import RingCheck
 from sync_control.core.laws import LAWS
@@ -29,12 +29,12 @@ from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import thaw
 
-from . import check
-from .domain import DomainError, claim
+from sync_tools import check
+from sync_tools.domain import DomainError, claim
 from .floor import at_least, positive_float
-from .reference import run_reference
-from .rundir import read_outcome
-from .scenario import load, validate
+from sync_tools.reference import run_reference
+from sync_tools.rundir import read_outcome
+from sync_tools.scenario import load, validate
 
 ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_NS = (3, 6, 20, 50)
@@ -139,7 +139,7 @@ def run_floor(n: int, layout: str, steps: int) -> dict:
     except DomainError as err:
         raise RunFailed(f"failed: {err}") from None
     try:
-        done = run_child([sys.executable, "-m", "sync_tools.floor", "--n", str(n), "--steps", str(steps),
+        done = run_child([sys.executable, "-m", "sync_bench.floor", "--n", str(n), "--steps", str(steps),
                           "--layout", layout, "--json"], env={**os.environ, "ROS_DOMAIN_ID": str(lock.domain)})
     finally:
         lock.release()

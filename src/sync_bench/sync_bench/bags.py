@@ -1,6 +1,6 @@
 """Benchmark of the bag tools, one run: recorder throughput without loss, bag size, replay timing.
 
-    python -m sync_tools.bench_bags [--burst COUNT] [--steps STEPS]
+    python -m sync_bench.bags [--burst COUNT] [--steps STEPS]
 
 1. A burst of COUNT SyncErrors published as fast as one rclpy publisher can (reliable,
    keep-all) into the recorder: messages/s over the recorded span, and how many were lost.
@@ -26,9 +26,9 @@ import yaml
 from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .bag.reader import bag_info, read_messages
+from sync_tools.bag.reader import bag_info, read_messages
 from .bench import ring_scenario
-from .launch import stop_process
+from sync_tools.launch import stop_process
 
 MATCH_TIMEOUT_S = 30.0
 TOPIC = "/bench_burst"
@@ -41,7 +41,7 @@ def _start_recorder(bag: Path, ready: Path, *topics: str) -> subprocess.Popen:
     deadline = time.monotonic() + MATCH_TIMEOUT_S
     while not ready.exists():
         if recorder.poll() is not None or time.monotonic() > deadline:
-            raise SystemExit("bench_bags: the recorder did not start")
+            raise SystemExit("sync_bench.bags: the recorder did not start")
         time.sleep(0.02)
     return recorder
 
@@ -59,7 +59,7 @@ def burst(count: int, workdir: Path) -> dict:
         deadline = time.monotonic() + MATCH_TIMEOUT_S
         while publisher.get_subscription_count() == 0:
             if time.monotonic() > deadline:
-                raise SystemExit("bench_bags: the recorder never subscribed")
+                raise SystemExit("sync_bench.bags: the recorder never subscribed")
             time.sleep(0.01)
         msg = SyncError(agent=1, e=[0.0], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0])
         start = time.perf_counter()
@@ -91,7 +91,7 @@ def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
     wall = time.monotonic() - started
     found = re.search(r"\((\d+) steps/s\)", done.stderr + done.stdout)
     if done.returncode != 0 or not found:
-        raise SystemExit(f"bench_bags: graph run failed:\n{done.stderr[-2000:]}")
+        raise SystemExit(f"sync_bench.bags: graph run failed:\n{done.stderr[-2000:]}")
     info = bag_info(bag)
     rate = float(found.group(1))
     # Messages per step, as recorded: per agent its state, sync_error and command, its desired
@@ -112,14 +112,14 @@ def replay_timing(bag: Path, workdir: Path) -> dict:
         stop_process(recorder, signal.SIGINT)
     found = re.search(r"replay: (\d+) messages .* p50 (\d+) us, p99 (\d+) us, max (\d+) us", done.stdout)
     if done.returncode != 0 or not found:
-        raise SystemExit(f"bench_bags: replay failed:\n{done.stderr[-2000:]}")
+        raise SystemExit(f"sync_bench.bags: replay failed:\n{done.stderr[-2000:]}")
     count, p50, p99, worst = map(int, found.groups())
     return {"messages": count, "p50_us": p50, "p99_us": p99, "max_us": worst,
             "rerecorded": bag_info(workdir / "replayed")["message_count"]}
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="bench_bags", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m sync_bench.bags", description=__doc__.splitlines()[0])
     parser.add_argument("--burst", type=int, default=20000, help="messages in the burst (1000..1000000)")
     parser.add_argument("--steps", type=int, default=3000, help="steps of the 1 kHz run (100..600000)")
     args = parser.parse_args(argv)

@@ -1,6 +1,6 @@
 """Benchmark: microseconds of `PlantSet.step` per control period, for arms, axes and mobile robots.
 
-    python -m sync_sim.bench_plants [--steps N]
+    python -m sync_bench.plants [--steps N]
 
 One run on one machine; compare the rows with each other (absolute numbers depend on load). The
 arms are the book's Ch.5 simulation arms (planar_2link, 1 ms period); the axes the Ch.3 test bed
@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from .plants import PlantSet, resolve_plant
+from sync_sim.plants import PlantSet, resolve_plant
 
 ARM = {"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2.0944, -0.5236], "v": [0.5, -0.3]}}
 ARM_SETTINGS = (("rk4", 1), ("rk4", 2), ("rk4", 4), ("semi_implicit_euler", 4))

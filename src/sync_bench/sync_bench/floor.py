@@ -1,6 +1,6 @@
 """The floor: how fast a lockstep ring of our graph's shape can step on this machine at all.
 
-    python -m sync_tools.floor --n N --steps S --layout process|composed [--dt-ms 0.25] [--json]
+    python -m sync_bench.floor --n N --steps S --layout process|composed [--dt-ms 0.25] [--json]
 
 A minimal rclpy ring with exactly the graph's three hops per step and nothing else (no law, plant,
 planner, identity or status): the sim publishes every agent's JointState of step k on
@@ -45,7 +45,7 @@ from sync_msgs.msg import SyncError
 from sync_control.ros.names import command_topic, state_topic, sync_error_topic
 from sync_control.ros.qos import DATA, LATCHED, inbound
 
-from .domain import MAX_DOMAIN, discovery_env
+from sync_tools.domain import MAX_DOMAIN, discovery_env
 
 LAYOUTS = ("process", "composed")
 READY_TOPIC = "/floor/ready"
@@ -316,7 +316,7 @@ def _end_with_parent() -> None:
 
 
 def start_child(role: str, args: argparse.Namespace, result: Path) -> subprocess.Popen:
-    command = [sys.executable, "-m", "sync_tools.floor", "--n", str(args.n), "--steps", str(args.steps),
+    command = [sys.executable, "-m", "sync_bench.floor", "--n", str(args.n), "--steps", str(args.steps),
                "--layout", "process", "--dt-ms", repr(args.dt_ms), "--node", role, "--result", str(result)]
     return subprocess.Popen(command, preexec_fn=_end_with_parent)
 
@@ -435,7 +435,7 @@ def positive_float(text: str) -> float:
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The options, checked before anything starts (one error line, exit 2), ROS_DOMAIN_ID included."""
-    parser = argparse.ArgumentParser(prog="python -m sync_tools.floor", description=__doc__.split("\n\n")[0],
+    parser = argparse.ArgumentParser(prog="python -m sync_bench.floor", description=__doc__.split("\n\n")[0],
                                      epilog="Needs ROS_DOMAIN_ID (0..232) set to a domain no other graph uses.")
     parser.add_argument("--n", type=at_least(2), required=True, help="agents in the ring (>= 2)")
     parser.add_argument("--steps", type=at_least(1), required=True, help="lockstep steps to run (>= 1)")
