@@ -1,4 +1,5 @@
 """Helpers for graph tests (imported by name; conftest.py holds the fixtures)."""
+
 import copy
 import os
 import signal
@@ -26,8 +27,13 @@ def child_env(domain: int, udp_only: bool = False) -> dict:
 def launch(scenario, *args, domain: int, timeout: float = 300.0) -> subprocess.CompletedProcess:
     """Run the launcher on `scenario` on its own ROS domain; returns the finished process."""
     env = child_env(domain)
-    return subprocess.run([sys.executable, "-m", "sync_tools.launch", str(scenario), *map(str, args)],
-                          env=env, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "sync_tools.launch", str(scenario), *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def start_launch(scenario, *args, domain: int, log: Path, udp_only: bool = False) -> subprocess.Popen:
@@ -35,8 +41,13 @@ def start_launch(scenario, *args, domain: int, log: Path, udp_only: bool = False
     nodes') going to the file `log` so that no pipe fills up; stop it with launch.stop_process."""
     env = child_env(domain, udp_only)
     with open(log, "w") as out:
-        return subprocess.Popen([sys.executable, "-m", "sync_tools.launch", str(scenario), *map(str, args)],
-                                env=env, stdout=out, stderr=subprocess.STDOUT, text=True)
+        return subprocess.Popen(
+            [sys.executable, "-m", "sync_tools.launch", str(scenario), *map(str, args)],
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
 
 
 def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = True) -> subprocess.CompletedProcess:
@@ -44,8 +55,13 @@ def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = True) ->
     UDP only by default: a short-lived CLI needs no shared memory, and Fast DDS prints a failed
     shared-memory port (another process of the session holding it) on stdout, which tests compare."""
     env = child_env(domain, udp_only)
-    return subprocess.run([sys.executable, "-m", "sync_tools.synctl", *map(str, args)], env=env,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "sync_tools.synctl", *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def record_runs(base: Path, runs: dict) -> dict:
@@ -102,10 +118,14 @@ def ring_subscriptions(node, n: int, proc: subprocess.Popen, timeout: float = 60
     while time.monotonic() < deadline and proc.poll() is None:
         names = {ns for name, ns in node.get_node_names_and_namespaces() if name == "controller"}
         if names >= expected:
-            topics = {i: [t for t, _ in node.get_subscriber_names_and_types_by_node("controller", f"/agent_{i}")]
-                      for i in range(1, n + 1)}
-            if all(f"/agent_{i}/state" in topics[i] and sum(t.endswith("/sync_error") for t in topics[i]) == 2
-                   for i in topics):
+            topics = {
+                i: [t for t, _ in node.get_subscriber_names_and_types_by_node("controller", f"/agent_{i}")]
+                for i in range(1, n + 1)
+            }
+            if all(
+                f"/agent_{i}/state" in topics[i] and sum(t.endswith("/sync_error") for t in topics[i]) == 2
+                for i in topics
+            ):
                 return topics
         time.sleep(0.1)
     raise AssertionError(f"graph of {n} agents not discovered (launcher exit code {proc.poll()})")
@@ -119,6 +139,7 @@ def neighbour_topics(topics: dict[int, list[str]], i: int) -> set[str]:
 def call_service(node, client, request, timeout: float = 10.0):
     """The response of one service call from the rclpy `node` (asserted to come within `timeout`)."""
     from rclpy.executors import SingleThreadedExecutor
+
     assert client.wait_for_service(timeout_sec=timeout)
     future = client.call_async(request)
     executor = SingleThreadedExecutor(context=node.context)
@@ -132,6 +153,7 @@ def call_service(node, client, request, timeout: float = 10.0):
 def interrupt(proc: subprocess.Popen, timeout: float) -> int:
     """Ctrl-C a launcher (SIGINT) and its exit code; past `timeout` it is stopped by PID."""
     from sync_tools.launch import stop_process
+
     proc.send_signal(signal.SIGINT)
     try:
         return proc.wait(timeout=timeout)
@@ -143,6 +165,7 @@ def analysis_case(name: str = "opcl_swing", transient: int = 4, sampled: int = 4
     """A case of the assumed configuration (scenarios/analysis/paper_assumed.yaml) with short
     integration settings, for the toolkit's machinery tests."""
     import yaml
+
     raw = copy.deepcopy(yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"][name])
     raw["integration"].update(transient_periods=transient, sampled_periods=sampled, steps_per_period=steps)
     return raw

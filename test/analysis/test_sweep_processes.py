@@ -2,6 +2,7 @@
 Dask cluster (a scheduler and two workers, each its own process) that must give the local pool's
 numbers bit for bit. `exclusive`: these start up to five Python processes, which beside another
 worker's realtime graphs would starve them of CPU."""
+
 import json
 import os
 import signal
@@ -14,7 +15,8 @@ import numpy as np
 import pytest
 import yaml
 
-from support import ROOT, analysis_case as short
+from support import ROOT
+from support import analysis_case as short
 from sync_tools.analysis.sweep import SweepPlan, plan_for, run_sweep
 
 pytestmark = pytest.mark.exclusive
@@ -23,10 +25,10 @@ pytestmark = pytest.mark.exclusive
 def test_a_stopped_sweep_resumes_and_another_plan_is_refused(tmp_path):
     plan = plan_for(short(), "friction.viscous", 0.0, 0.4, 0.1, chunk_size=2)
     first = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
-    (tmp_path / "s" / "chunks" / "0001.npz").unlink()        # as if stopped before chunk 1 finished
+    (tmp_path / "s" / "chunks" / "0001.npz").unlink()  # as if stopped before chunk 1 finished
     stamp = (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns
     again = run_sweep(plan, tmp_path / "s", workers=2, progress=False)
-    assert (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns == stamp   # kept, not redone
+    assert (tmp_path / "s" / "chunks" / "0000.npz").stat().st_mtime_ns == stamp  # kept, not redone
     assert np.array_equal(first["points"], again["points"]) and np.array_equal(first["lyapunov"], again["lyapunov"])
     manifest = json.loads((tmp_path / "s" / "manifest.json").read_text())
     assert manifest["plan"]["policy"] == "fresh" and manifest["versions"]["numpy"] == np.__version__
@@ -42,9 +44,31 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
     could finish first). That a resumed sweep's numbers are an uninterrupted one's:
     test_a_stopped_sweep_resumes_and_another_plan_is_refused."""
     out = tmp_path / "s"
-    args = [sys.executable, "-m", "sync_tools.analysis.cli", "sweep", "opcl_swing", "--param", "friction.viscous",
-            "--start", "0", "--stop", "1.6", "--step", "0.1", "--chunk", "1", "--workers", "1", "--no-plots",
-            "--no-exponent", "--set", "friction.coulomb=0.5", "--out", str(out)]
+    args = [
+        sys.executable,
+        "-m",
+        "sync_tools.analysis.cli",
+        "sweep",
+        "opcl_swing",
+        "--param",
+        "friction.viscous",
+        "--start",
+        "0",
+        "--stop",
+        "1.6",
+        "--step",
+        "0.1",
+        "--chunk",
+        "1",
+        "--workers",
+        "1",
+        "--no-plots",
+        "--no-exponent",
+        "--set",
+        "friction.coulomb=0.5",
+        "--out",
+        str(out),
+    ]
     config = tmp_path / "cases.yaml"
     config.write_text(yaml.safe_dump({"cases": {"opcl_swing": short(transient=10, sampled=5, steps=64)}}))
     args += ["--config", str(config)]
@@ -69,9 +93,14 @@ def cluster(tmp_path):
     file = tmp_path / "scheduler.json"
     dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
     env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
-    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                      "--scheduler-file", str(file)], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)]
+    procs = [
+        subprocess.Popen(
+            dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         deadline = time.monotonic() + 60
         while not file.exists() or not file.read_text().strip():
@@ -79,10 +108,16 @@ def cluster(tmp_path):
             time.sleep(0.1)
         address = json.loads(file.read_text())["address"]
         for _ in range(2):
-            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
-                                           "1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
-                                          stderr=subprocess.DEVNULL))
+            procs.append(
+                subprocess.Popen(
+                    [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1", "--no-dashboard"],
+                    env=env,
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
         from distributed import Client
+
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=60)
         yield address
@@ -100,4 +135,6 @@ def test_the_cluster_gives_the_local_pools_numbers_bit_for_bit(cluster, tmp_path
         assert np.array_equal(local[key], remote[key]), key
     assert [r["regime"] for r in local["regimes"]] == [r["regime"] for r in remote["regimes"]]
     assert "tcp://127.0.0.1" in json.loads((tmp_path / "remote" / "manifest.json").read_text())["executor"]
-    assert isinstance(SweepPlan.from_json(plan.to_json()), SweepPlan) and Path(tmp_path / "remote" / "sweep.npz").exists()
+    assert (
+        isinstance(SweepPlan.from_json(plan.to_json()), SweepPlan) and Path(tmp_path / "remote" / "sweep.npz").exists()
+    )

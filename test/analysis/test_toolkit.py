@@ -2,13 +2,15 @@
 classification, bad input. Short integrations: these test the machinery; the paper's claims are in
 test/reproduction/test_paper.py, the sweeps' processes (pool, Ctrl-C, cluster) in
 test_sweep_processes.py."""
+
 import time
 
 import numpy as np
 import pytest
 import yaml
 
-from support import SCENARIOS, analysis_case as short
+from support import SCENARIOS
+from support import analysis_case as short
 from sync_tools.analysis import cli
 from sync_tools.analysis.config import as_plain, check_case, with_value
 from sync_tools.analysis.floquet import monodromy, multipliers
@@ -23,8 +25,12 @@ CASES = yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text
 
 
 def test_bad_sweep_input_gets_one_clear_error():
-    for args, match in (((0.0, 0.0, 0.01), "empty"), ((1.0, 0.0, 0.01), "inverted"), ((0.0, 1.0, 0.0), "step > 0"),
-                        ((0.0, 1.0, 0.3), "whole steps")):
+    for args, match in (
+        ((0.0, 0.0, 0.01), "empty"),
+        ((1.0, 0.0, 0.01), "inverted"),
+        ((0.0, 1.0, 0.0), "step > 0"),
+        ((0.0, 1.0, 0.3), "whole steps"),
+    ):
         with pytest.raises(ValueError, match=match):
             sweep_values(*args)
     assert len(sweep_values(0.0, 4.15, 0.01)) == 416
@@ -42,8 +48,25 @@ def test_bad_sweep_input_gets_one_clear_error():
 
 
 def test_cli_errors_exit_2_naming_the_option(capsys):
-    assert cli.main(["sweep", "opcl_swing", "--param", "friction.viscous", "--start", "1", "--stop", "1",
-                     "--step", "0.1", "--out", "/nonexistent/x"]) == 2
+    assert (
+        cli.main(
+            [
+                "sweep",
+                "opcl_swing",
+                "--param",
+                "friction.viscous",
+                "--start",
+                "1",
+                "--stop",
+                "1",
+                "--step",
+                "0.1",
+                "--out",
+                "/nonexistent/x",
+            ]
+        )
+        == 2
+    )
     assert "--stop: the range [1.0, 1.0] is empty" in capsys.readouterr().err
     assert cli.main(["run", "no_such_case"]) == 2
     assert "CASE: 'no_such_case' is not a case" in capsys.readouterr().err
@@ -84,10 +107,10 @@ def test_continuation_restarts_a_rotation_where_it_left_off(tmp_path):
     end = strobe(system, system.initial_state(), 64, 8, 4).points[:, -1]
     again = strobe(system, system.restarted(end, np.array([12 * period])), 64, 0, 1).points[:, 0]
     again = system.restarted(again, np.array([period]))[0]
-    onward = strobe(system, end, 64, 0, 1, period=period)    # t from 0 again, with the turned angle: wrong
+    onward = strobe(system, end, 64, 0, 1, period=period)  # t from 0 again, with the turned angle: wrong
     later = system.restarted(strobe(system, system.initial_state(), 64, 9, 4).points[:, -1], np.array([13 * period]))[0]
     np.testing.assert_allclose(again, later, atol=1e-9)
-    assert np.max(np.abs(onward.points[0, 0] - later)) > 1.0    # the unrestarted state is far off
+    assert np.max(np.abs(onward.points[0, 0] - later)) > 1.0  # the unrestarted state is far off
     merged = {}
     for policy in ("fresh", "continuation"):
         plan = plan_for(as_plain(case), "friction.viscous", 3.0, 3.01, 0.01, policy=policy, tangent=False)
@@ -160,7 +183,7 @@ def test_the_monodromy_is_the_flows_derivative_and_its_largest_multiplier_gives_
     m = len(x)
     starts = np.concatenate((x + step * np.eye(m), x - step * np.eye(m)))
     copies = build_system([case] * (2 * m))
-    ends = strobe(copies, starts, 128, 0, 1).points[:, 0]    # the swing's goal repeats: t = 0 is t = 70 T
+    ends = strobe(copies, starts, 128, 0, 1).points[:, 0]  # the swing's goal repeats: t = 0 is t = 70 T
     differences = (ends[:m] - ends[m:]).T / (2 * step)
     np.testing.assert_allclose(matrix, differences, atol=1e-6)
     mu = multipliers([case], x[None], np.array([70 * period]), 128, [1])[0]
@@ -183,10 +206,10 @@ def test_classification_rules():
     assert period_of(two, 2) == 2 and classify(two, -0.2, 2.0, 2)["regime"] == "period-n"
     turns = two + np.array([2 * np.pi, -4 * np.pi, 0, 0])  # whole turns of the angles do not count
     assert period_of(np.vstack((two[:1], turns[1:2], two[2:])), 2) == 2
-    angle = 2 * np.pi * 0.6180339887 * np.arange(200)     # an irrational rotation: a closed curve
+    angle = 2 * np.pi * 0.6180339887 * np.arange(200)  # an irrational rotation: a closed curve
     torus = np.stack((0.1 * np.cos(angle), 0.1 * np.sin(angle), np.cos(angle), np.sin(angle)), axis=1)
     assert classify(torus, 0.001, 2.0, 2)["regime"] == "quasi-periodic"
-    creeping = np.vstack([two[k % 2] + (0.01 * 0.98 ** k) * np.ones(4) for k in range(200)])  # a flip's slow approach
+    creeping = np.vstack([two[k % 2] + (0.01 * 0.98**k) * np.ones(4) for k in range(200)])  # a flip's slow approach
     found = classify(creeping, 0.001, 2.0, 2)
     assert (found["regime"], found["approaching"]) == ("unsettled", 2), found
     clusters = np.vstack([two[k % 2] + 1e-4 * rng.standard_normal(4) for k in range(200)])  # 2 clusters, not a curve

@@ -22,8 +22,7 @@ def main() -> None:
     step = 0
     while True:
         # All float64[] non-empty, so the payloads are exact CDR that rosbags accepts.
-        data = serialize_message(SyncError(agent=1, step=step, e=[0.25], w=[0.5], w_dot=[0.0],
-                                           eps=[0.0], z=[0.0]))
+        data = serialize_message(SyncError(agent=1, step=step, e=[0.25], w=[0.5], w_dot=[0.0], eps=[0.0], z=[0.0]))
         bag.write("/sync", data, step + 1, step + 1)
         step += 1
         if step == report_after:

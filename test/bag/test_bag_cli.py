@@ -38,8 +38,9 @@ def _write(directory, count, **options):
         bag.add_topic("/a", SYNC_TYPE)
         bag.add_topic("/b", SYNC_TYPE)
         for step in range(count):
-            data = serialize_message(SyncError(agent=1, step=step, e=[0.5 * step], w=[1.0],
-                                               w_dot=[0.0], eps=[0.0], z=[0.0]))
+            data = serialize_message(
+                SyncError(agent=1, step=step, e=[0.5 * step], w=[1.0], w_dot=[0.0], eps=[0.0], z=[0.0])
+            )
             t = T0 + step * PERIOD_NS
             bag.write("/a", data, t, t)
             if step % 3 == 0:
@@ -48,8 +49,9 @@ def _write(directory, count, **options):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "sync_tools.bag.cli", *map(str, args)],
-                          capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-m", "sync_tools.bag.cli", *map(str, args)], capture_output=True, text=True, timeout=60
+    )
 
 
 def _metadata(directory):
@@ -74,8 +76,7 @@ def test_split_by_size_gives_files_that_read_alone_and_together(tmp_path):
         assert reader.message_count == 4000
         steps = [decode(SYNC_TYPE, raw).step for c, _, raw in reader.messages() if c.topic == "/a"]
     assert steps == list(range(3000))
-    assert [decode(t, raw).step for _, t, _, raw in read_messages(directory, "/b")] == \
-        list(range(0, 3000, 3))
+    assert [decode(t, raw).step for _, t, _, raw in read_messages(directory, "/b")] == list(range(0, 3000, 3))
 
 
 def test_split_by_duration_starts_a_file_every_interval(tmp_path):
@@ -95,8 +96,7 @@ def test_chunk_compression_choice_is_written_and_read_back(tmp_path, compression
         chunks = make_reader(stream).get_summary().chunk_indexes
     assert chunks and {c.compression for c in chunks} == {"" if compression == "none" else "lz4"}
     with AnyReader([directory], default_typestore=get_typestore(Stores.EMPTY)) as reader:
-        steps = [reader.deserialize(raw, c.msgtype).step for c, _, raw in reader.messages()
-                 if c.topic == "/a"]
+        steps = [reader.deserialize(raw, c.msgtype).step for c, _, raw in reader.messages() if c.topic == "/a"]
     assert steps == list(range(500))
 
 
@@ -110,8 +110,8 @@ def test_info_prints_what_ros2_bag_info_prints(tmp_path):
     end = T0 + 1499 * PERIOD_NS + 1  # the last /b message is logged 1 ns after step 1499's /a
     assert lines[0] == ""
     assert lines[1] == f"Files:             {files[0]}"
-    assert lines[2:1 + len(files)] == [" " * 19 + f for f in files[1:]]
-    rest = lines[1 + len(files):]
+    assert lines[2 : 1 + len(files)] == [" " * 19 + f for f in files[1:]]
+    rest = lines[1 + len(files) :]
     assert rest[:9] == [
         f"Bag size:          {format_size(size)}",
         "Storage id:        mcap",
@@ -138,8 +138,9 @@ def test_time_and_size_formats_follow_rosbag2():
 
 def test_killed_bag_info_warns_and_reindex_rebuilds_the_metadata(tmp_path):
     directory = tmp_path / "killed"
-    writer = subprocess.Popen([sys.executable, str(KILLED_WRITER), str(directory), "4096", "3000"],
-                              stdout=subprocess.PIPE, text=True)
+    writer = subprocess.Popen(
+        [sys.executable, str(KILLED_WRITER), str(directory), "4096", "3000"], stdout=subprocess.PIPE, text=True
+    )
     try:
         assert writer.stdout.readline().startswith("wrote 3000")
     finally:

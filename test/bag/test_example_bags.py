@@ -4,6 +4,7 @@ Each bag must keep reading with three independent readers (rosbags, mcap_ros2, o
 metadata.yaml must describe its .mcap exactly, and the report on it must give the numbers the
 README's Ch.3 table prints (lockstep runs are bit-identical, so the digits are exact).
 """
+
 import collections
 import json
 import subprocess
@@ -42,8 +43,12 @@ MAX_BAG_BYTES = 700_000
 
 
 def report(*args) -> subprocess.CompletedProcess:
-    done = subprocess.run([sys.executable, "-m", "sync_tools.report", "--no-plots", *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_tools.report", "--no-plots", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     return done
 
@@ -52,17 +57,30 @@ def test_launcher_records_only_the_chosen_topics(tmp_path, domain_id):
     """How the examples were made (scripts/make_example_bags.sh), on a 40-step run: the nodes
     still find the recorder on every topic they wait for it on, but only the chosen ones are kept."""
     bag = tmp_path / "subset"
-    done = launch(SCENARIOS / "ch3_tracking_sync.yaml", "--record", bag, "--set", "duration=0.01",
-                  "--topics", "/agent_*/sync_error", "/ring", domain=domain_id, timeout=120)
+    done = launch(
+        SCENARIOS / "ch3_tracking_sync.yaml",
+        "--record",
+        bag,
+        "--set",
+        "duration=0.01",
+        "--topics",
+        "/agent_*/sync_error",
+        "/ring",
+        domain=domain_id,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     counted = collections.Counter(topic for topic, _, _, _ in read_messages(bag))
     assert dict(counted) == {"/ring": 1, **{f"/agent_{i}/sync_error": 40 for i in (1, 2, 3)}}
 
 
-@pytest.mark.parametrize("args, reason", [
-    (["--topics", "/ring"], "--topics: only allowed with --record DIR"),
-    (["--record", "BAG", "--topics", "/agent_*/nothing"], "matches no topic of this graph"),
-])
+@pytest.mark.parametrize(
+    "args, reason",
+    [
+        (["--topics", "/ring"], "--topics: only allowed with --record DIR"),
+        (["--record", "BAG", "--topics", "/agent_*/nothing"], "matches no topic of this graph"),
+    ],
+)
 def test_launcher_refuses_bad_topic_selections(tmp_path, domain_id, args, reason):
     args = [str(tmp_path / "bag") if a == "BAG" else a for a in args]
     done = launch(SCENARIOS / "ch3_tracking_sync.yaml", *args, domain=domain_id, timeout=60)
@@ -119,7 +137,8 @@ def test_report_reproduces_the_readme_ch3_table():
         # the only warning: the book's Delta_C against our axes' viscous C (Theorem 3.2), allowed by name
         assert entry["unit"] == "rad" and all(
             w.startswith("the run was started outside its guarantees (allow_unproven): Theorem 3.2")
-            for w in entry["warnings"]), entry["warnings"]
+            for w in entry["warnings"]
+        ), entry["warnings"]
         got[entry["label"]] = tuple(format(1e3 * s[k], f) for k, f in README_FORMATS.items())
     assert got == README_CH3
 

@@ -28,8 +28,11 @@ def _wait_for_line(process: subprocess.Popen, timeout: float) -> str:
 
 def test_killed_writer_keeps_completed_chunks_and_reindex_repairs_the_bag(tmp_path, children):
     directory = tmp_path / "killed"
-    writer = subprocess.Popen([sys.executable, str(CHILD), str(directory), str(CHUNK_SIZE),
-                               str(REPORT_AFTER)], stdout=subprocess.PIPE, text=True)
+    writer = subprocess.Popen(
+        [sys.executable, str(CHILD), str(directory), str(CHUNK_SIZE), str(REPORT_AFTER)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     children.append(writer)
     words = _wait_for_line(writer, timeout=20).split()
     assert words[:2] == ["wrote", str(REPORT_AFTER)]

@@ -8,12 +8,12 @@ import time
 import numpy as np
 import pytest
 import yaml
+from sync_msgs.msg import NodeStatus
 
+from sync_bench.bench import ring_scenario
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import CLOCK_TOPIC, RING_TOPIC, SCENARIO_TOPIC
-from sync_msgs.msg import NodeStatus
 from sync_tools.bag.reader import bag_info, decode, read_messages, scan_metadata
-from sync_bench.bench import ring_scenario
 from sync_tools.rundir import recorded_run_dir
 from sync_tools.runs import load_bag
 
@@ -26,8 +26,7 @@ REORDER_WINDOW_NS = 1_000_000
 # Replay at half speed: the recorder (one Python thread) must keep up for its receipt times to
 # keep the order across topics; behind, it takes each topic's backlog in turn.
 RATE = 0.5
-STATUS_TOPICS = ["/sim/status", "/planner/status"] + [f"/agent_{i}/controller/status"
-                                                      for i in range(1, N + 1)]
+STATUS_TOPICS = ["/sim/status", "/planner/status"] + [f"/agent_{i}/controller/status" for i in range(1, N + 1)]
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +36,13 @@ def ring6(tmp_path_factory, ros_env):
     scenario = root / "ring6.yaml"
     scenario.write_text(yaml.safe_dump(ring_scenario(N, STEPS)))
     bag = root / "run"
-    done = subprocess.run([sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag)],
-                          env=ros_env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag)],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     return bag
 
@@ -53,8 +57,9 @@ def test_six_agent_lockstep_run_records_every_published_message(ring6):
     clocks = [decode(type_name, raw).clock for _, type_name, _, raw in read_messages(ring6, [CLOCK_TOPIC])]
     assert [stamp_ns(c) // DT_NS for c in clocks] == list(range(0, STEPS, 4))
     for i in range(1, N + 1):
-        steps = [decode(type_name, raw).step for _, type_name, _, raw
-                 in read_messages(ring6, [f"/agent_{i}/sync_error"])]
+        steps = [
+            decode(type_name, raw).step for _, type_name, _, raw in read_messages(ring6, [f"/agent_{i}/sync_error"])
+        ]
         assert steps == list(range(STEPS))
         blocks = [decode(type_name, raw) for _, type_name, _, raw in read_messages(ring6, [f"/agent_{i}/desired"])]
         covered = [stamp_ns(b.header.stamp) // DT_NS + j for b in blocks for j in range(b.steps)]
@@ -93,26 +98,39 @@ def _cross_topic_lateness(original, copy) -> np.ndarray:
 
 def _qos(metadata):
     """Per topic, the (history, depth, reliability, durability) its publishers offered."""
-    return {entry["topic_metadata"]["name"]: [(p["history"], p["depth"], p["reliability"], p["durability"])
-                                              for p in entry["topic_metadata"]["offered_qos_profiles"]]
-            for entry in metadata["topics_with_message_count"]}
+    return {
+        entry["topic_metadata"]["name"]: [
+            (p["history"], p["depth"], p["reliability"], p["durability"])
+            for p in entry["topic_metadata"]["offered_qos_profiles"]
+        ]
+        for entry in metadata["topics_with_message_count"]
+    }
 
 
 def test_replay_re_recorded_gives_the_same_messages_in_the_same_order_with_the_same_bytes(
-        ring6, ros_env, children, tmp_path):
+    ring6, ros_env, children, tmp_path
+):
     again, ready = tmp_path / "again", tmp_path / "recorder.ready"
     # record.sh's recorder in its default mode: every topic it discovers, with the offered QoS.
-    recorder = subprocess.Popen([sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(again),
-                                 "--ready-file", str(ready)], env=ros_env,
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(again), "--ready-file", str(ready)],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     children.append(recorder)
     deadline = time.monotonic() + 30
     while not ready.exists():
         assert recorder.poll() is None and time.monotonic() < deadline, "the recorder did not start"
         time.sleep(0.02)
-    replay = subprocess.Popen([sys.executable, "-m", "sync_tools.bag.replay", str(ring6),
-                               "--rate", str(RATE), "--wait-for-subscribers", "1"], env=ros_env,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    replay = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.bag.replay", str(ring6), "--rate", str(RATE), "--wait-for-subscribers", "1"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     children.append(replay)
     out, err = replay.communicate(timeout=600)
     assert replay.returncode == 0, err
@@ -125,8 +143,7 @@ def test_replay_re_recorded_gives_the_same_messages_in_the_same_order_with_the_s
     copy = [m for m in read_messages(again) if m[0] in topics]
     assert len(copy) == len(original)
     for topic in sorted(topics):
-        assert [raw for t, _, _, raw in copy if t == topic] == \
-            [raw for t, _, _, raw in original if t == topic], topic
+        assert [raw for t, _, _, raw in copy if t == topic] == [raw for t, _, _, raw in original if t == topic], topic
     # Across topics: the replay publishes in the recorded order from one thread, but each topic
     # is its own DDS reader in the recorder, so two messages sent microseconds apart on different
     # topics may arrive swapped. Every message must come after all those recorded more than

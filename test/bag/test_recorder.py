@@ -20,17 +20,22 @@ SUFFIX = f"_{os.getpid()}"
 
 
 def _start_recorder(args, env, children):
-    recorder = subprocess.Popen([sys.executable, "-m", "sync_tools.bag.recorder", *map(str, args)],
-                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True)
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.bag.recorder", *map(str, args)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     children.append(recorder)
     return recorder
 
 
 def _publish(topic, count, env, children):
     """Run the publisher child to completion: it waits for the recorder's subscription itself."""
-    publisher = subprocess.Popen([sys.executable, str(PUBLISHER), topic, str(count)], env=env,
-                                 stdout=subprocess.PIPE, text=True)
+    publisher = subprocess.Popen(
+        [sys.executable, str(PUBLISHER), topic, str(count)], env=env, stdout=subprocess.PIPE, text=True
+    )
     children.append(publisher)
     out, _ = publisher.communicate(timeout=40)
     assert publisher.returncode == 0, f"publisher failed: {out}"
@@ -62,8 +67,7 @@ def test_records_every_discovered_topic_and_closes_on_sigint(tmp_path, ros_env, 
     assert info["complete"] is True
     assert info["topics"][topic] == {"type": SYNC_TYPE, "message_count": 2000}
     metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    topics = {t["topic_metadata"]["name"]: t["topic_metadata"]
-              for t in metadata["topics_with_message_count"]}
+    topics = {t["topic_metadata"]["name"]: t["topic_metadata"] for t in metadata["topics_with_message_count"]}
     assert topics[topic]["offered_qos_profiles"][0]["reliability"] == "reliable"
 
 
@@ -71,8 +75,7 @@ def test_topics_file_subscribes_up_front_and_closes_on_sigterm(tmp_path, ros_env
     bag, topics_file, ready = tmp_path / "preset", tmp_path / "topics.yaml", tmp_path / "ready"
     topic = "/sync_early" + SUFFIX
     topics_file.write_text(yaml.safe_dump([{"name": topic, "type": SYNC_TYPE}]))
-    recorder = _start_recorder(["-o", bag, "--topics-file", topics_file, "--ready-file", ready],
-                               ros_env, children)
+    recorder = _start_recorder(["-o", bag, "--topics-file", topics_file, "--ready-file", ready], ros_env, children)
     deadline = time.monotonic() + 10
     while not ready.exists():
         assert recorder.poll() is None, recorder.communicate()[0]

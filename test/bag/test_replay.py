@@ -18,8 +18,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sync_msgs.msg import SyncError
 
-from sync_tools.bag.replay import clock_source, due_ns, replay_qos, timing_summary
 from sync_tools.bag.reader import read_messages
+from sync_tools.bag.replay import clock_source, due_ns, replay_qos, timing_summary
 from sync_tools.bag.writer import BagWriter
 
 SUFFIX = f"_{os.getpid()}"
@@ -33,8 +33,7 @@ TIMEOUT_S = 60.0
 def _sync(step):
     """A serialized SyncError padded with zeros to a multiple of 4 bytes, as DDS carries it (a
     received payload always is; serialize_message's need not be)."""
-    raw = serialize_message(SyncError(agent=2, step=step, e=[float(step)], w=[1.0], w_dot=[0.0],
-                                      eps=[0.0], z=[0.0]))
+    raw = serialize_message(SyncError(agent=2, step=step, e=[float(step)], w=[1.0], w_dot=[0.0], eps=[0.0], z=[0.0]))
     return raw + bytes(-len(raw) % 4)
 
 
@@ -63,8 +62,9 @@ def clock_bag(tmp_path_factory):
     """A sim-time bag: /clock k * 10 ms (k = 0..49) logged 10 ms apart, and X at each tick."""
     directory = tmp_path_factory.mktemp("replay") / "simtime"
     with BagWriter(directory) as writer:
-        writer.add_topic("/clock", "rosgraph_msgs/msg/Clock",
-                         [QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)])
+        writer.add_topic(
+            "/clock", "rosgraph_msgs/msg/Clock", [QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)]
+        )
         writer.add_topic(X, SYNC_TYPE, [QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)])
         for k in range(50):
             t = T0 + k * 10_000_000
@@ -81,8 +81,11 @@ class Probe:
     def __init__(self, domain: int, topics, use_sim_time=False):
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("replay_probe" + SUFFIX, context=self.context,
-                                      parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
+        self.node = rclpy.create_node(
+            "replay_probe" + SUFFIX,
+            context=self.context,
+            parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)],
+        )
         self.received = []
         qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
         for topic, msg_type in topics.items():
@@ -121,15 +124,21 @@ def probe(ros_env):
     def make(topics, use_sim_time=False):
         probes.append(Probe(int(ros_env["ROS_DOMAIN_ID"]), topics, use_sim_time))
         return probes[-1]
+
     yield make
     for p in probes:
         p.close()
 
 
 def _replay(args, env, children, **popen):
-    process = subprocess.Popen([sys.executable, "-m", "sync_tools.bag.replay", *map(str, args)],
-                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               **popen)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.bag.replay", *map(str, args)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **popen,
+    )
     children.append(process)
     return process
 
@@ -141,6 +150,7 @@ def _finish(process):
 
 
 # --- the pure core ---------------------------------------------------------------------------
+
 
 def test_deadlines_come_from_the_recorded_time_so_they_never_drift():
     log = T0 + np.arange(0, 3_600_000_000_000, 1_000_003, dtype=np.int64)  # an hour, odd period
@@ -167,10 +177,16 @@ def test_replay_qos_keeps_only_what_every_recorded_publisher_offered():
     best_effort = {"history": "keep_last", "depth": 5, "reliability": "best_effort", "durability": "volatile"}
     qos = replay_qos([latched])
     assert (qos.reliability, qos.durability, qos.depth) == (
-        ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1)
+        ReliabilityPolicy.RELIABLE,
+        DurabilityPolicy.TRANSIENT_LOCAL,
+        1,
+    )
     qos = replay_qos([reliable, best_effort])
     assert (qos.reliability, qos.durability, qos.depth) == (
-        ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE, 1000)
+        ReliabilityPolicy.BEST_EFFORT,
+        DurabilityPolicy.VOLATILE,
+        1000,
+    )
     qos = replay_qos([latched, reliable])
     assert qos.durability == DurabilityPolicy.VOLATILE
     assert replay_qos([]).reliability == ReliabilityPolicy.RELIABLE
@@ -187,6 +203,7 @@ def test_clock_source_is_one_of_bag_or_synthetic_never_both():
 
 
 # --- the replay process ------------------------------------------------------------------------
+
 
 def test_rate_two_replays_every_message_in_order_at_half_the_intervals(bag, ros_env, children, probe):
     listener = probe({X: SyncError, Y: SyncError})
@@ -207,8 +224,9 @@ def test_rate_two_replays_every_message_in_order_at_half_the_intervals(bag, ros_
 
 def test_topics_and_start_offset_select_what_is_replayed(bag, ros_env, children, probe):
     listener = probe({X: SyncError, Y: SyncError})
-    process = _replay([bag, "--topics", X, "--start-offset", 0.5, "--rate", 4,
-                       "--wait-for-subscribers", 1], ros_env, children)
+    process = _replay(
+        [bag, "--topics", X, "--start-offset", 0.5, "--rate", 4, "--wait-for-subscribers", 1], ros_env, children
+    )
     out = _finish(process)
     assert listener.wait_for(100, timeout=10) == 100
     # Steps 100..199 are logged at or after start + 0.5 s; Y was not asked for.
@@ -218,13 +236,11 @@ def test_topics_and_start_offset_select_what_is_replayed(bag, ros_env, children,
 
 def test_synthetic_clock_carries_the_log_time_and_sim_time_nodes_follow_it(bag, ros_env, children, probe):
     listener = probe({"/clock": Clock, X: SyncError}, use_sim_time=True)
-    process = _replay([bag, "--clock", 50, "--topics", X, "--wait-for-subscribers", 1],
-                      ros_env, children)
+    process = _replay([bag, "--clock", 50, "--topics", X, "--wait-for-subscribers", 1], ros_env, children)
     out = _finish(process)
     assert "clock synthetic" in out
     listener.wait_for(200 + 45, timeout=10)
-    ticks = [deserialize_message(raw, Clock).clock for topic, _, raw in listener.received
-             if topic == "/clock"]
+    ticks = [deserialize_message(raw, Clock).clock for topic, _, raw in listener.received if topic == "/clock"]
     stamps = np.array([t.sec * 1_000_000_000 + t.nanosec for t in ticks], dtype=np.int64)
     end = T0 + 199 * PERIOD_NS + 1
     # 0.995 s of bag at 50 Hz: ticks at 0, 20, ..., 980 ms of bag time.
@@ -237,20 +253,19 @@ def test_synthetic_clock_carries_the_log_time_and_sim_time_nodes_follow_it(bag, 
 def test_clock_of_a_sim_time_bag_is_replayed_as_recorded_and_alone(clock_bag, ros_env, children, probe):
     listener = probe({"/clock": Clock, X: SyncError})
     # --topics leaves /clock out, --clock brings the recorded one back; no synthetic one is added.
-    process = _replay([clock_bag, "--clock", "--topics", X, "--rate", 2, "--wait-for-subscribers", 1],
-                      ros_env, children)
+    process = _replay(
+        [clock_bag, "--clock", "--topics", X, "--rate", 2, "--wait-for-subscribers", 1], ros_env, children
+    )
     out = _finish(process)
     assert "clock bag" in out and "replay: 100 messages on 2 topics" in out
     assert listener.wait_for(100, timeout=10) == 100
-    stamps = [deserialize_message(raw, Clock).clock for topic, _, raw in listener.received
-              if topic == "/clock"]
+    stamps = [deserialize_message(raw, Clock).clock for topic, _, raw in listener.received if topic == "/clock"]
     assert [s.sec * 1_000_000_000 + s.nanosec for s in stamps] == [k * 10_000_000 for k in range(50)]
 
 
 def test_loop_starts_over_until_sigint(bag, ros_env, children, probe):
     listener = probe({Y: SyncError})
-    process = _replay([bag, "--loop", "--topics", Y, "--rate", 4, "--wait-for-subscribers", 1],
-                      ros_env, children)
+    process = _replay([bag, "--loop", "--topics", Y, "--rate", 4, "--wait-for-subscribers", 1], ros_env, children)
     assert listener.wait_for(50) >= 50
     os.kill(process.pid, signal.SIGINT)
     out = _finish(process)
@@ -259,17 +274,21 @@ def test_loop_starts_over_until_sigint(bag, ros_env, children, probe):
     assert [raw for _, _, raw in listener.received[:50]] == one_pass * 2 + one_pass[:10]
 
 
-@pytest.mark.parametrize("args, words", [
-    (["{missing}"], ["no such bag"]),
-    (["{bag}", "--rate", "0"], ["--rate", "[0.01, 100.0]"]),
-    (["{bag}", "--topics", "/nope"], ["/nope", X]),
-    (["{bag}", "--start-offset", "5"], ["--start-offset", "lasts only 0.995 s"]),
-    (["{bag}", "--clock", "0.5"], ["--clock", "Hz"]),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["{missing}"], ["no such bag"]),
+        (["{bag}", "--rate", "0"], ["--rate", "[0.01, 100.0]"]),
+        (["{bag}", "--topics", "/nope"], ["/nope", X]),
+        (["{bag}", "--start-offset", "5"], ["--start-offset", "lasts only 0.995 s"]),
+        (["{bag}", "--clock", "0.5"], ["--clock", "Hz"]),
+    ],
+)
 def test_bad_input_is_one_error_line_and_exit_2(bag, tmp_path, args, words):
     argv = [a.format(bag=bag, missing=tmp_path / "missing") for a in args]
-    done = subprocess.run([sys.executable, "-m", "sync_tools.bag.replay", *argv],
-                          capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_tools.bag.replay", *argv], capture_output=True, text=True, timeout=60
+    )
     assert done.returncode == 2
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith("replay: error:") and all(w in last for w in words), done.stderr

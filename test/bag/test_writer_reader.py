@@ -32,26 +32,30 @@ TYPES = {SYNC: SYNC_TYPE, JOINTS: JOINT_TYPE}
 N_SYNC = 600
 T0 = 1_700_000_000_000_000_000
 JOINT_QOS = {
-    "history": "keep_last", "depth": 5, "reliability": "best_effort", "durability": "volatile",
-    "deadline": {"sec": 0, "nsec": 0}, "lifespan": {"sec": 0, "nsec": 0},
-    "liveliness": "automatic", "liveliness_lease_duration": {"sec": 0, "nsec": 0},
-    "avoid_ros_namespace_conventions": False}
+    "history": "keep_last",
+    "depth": 5,
+    "reliability": "best_effort",
+    "durability": "volatile",
+    "deadline": {"sec": 0, "nsec": 0},
+    "lifespan": {"sec": 0, "nsec": 0},
+    "liveliness": "automatic",
+    "liveliness_lease_duration": {"sec": 0, "nsec": 0},
+    "avoid_ros_namespace_conventions": False,
+}
 
 
 # Every float64[] is non-empty: for each empty one, rclpy's serialize_message (rmw_fastrtps)
 # returns 4 stray bytes after the CDR payload, and rosbags rejects more than 3. Raw subscriptions
 # get exact payloads off the wire, so recorded bags are not affected.
 def _sync_error(i):
-    msg = SyncError(agent=3, step=i, e=[0.1 * i, -0.2 * i], w=[1.5 * i], w_dot=[0.0],
-                    eps=[-1.0], z=[2.0], status=i % 3)
+    msg = SyncError(agent=3, step=i, e=[0.1 * i, -0.2 * i], w=[1.5 * i], w_dot=[0.0], eps=[-1.0], z=[2.0], status=i % 3)
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(i * 10_000_000, 1_000_000_000)
     msg.header.frame_id = f"f{i}"
     return msg
 
 
 def _joint_state(i):
-    return JointState(name=["shoulder", "elbow"], position=[0.01 * i, -0.01 * i],
-                      velocity=[float(i)], effort=[0.5])
+    return JointState(name=["shoulder", "elbow"], position=[0.01 * i, -0.01 * i], velocity=[float(i)], effort=[0.5])
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +67,7 @@ def sample(tmp_path_factory):
     """
     directory = tmp_path_factory.mktemp("sample") / "run"
     expected = []
-    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     with BagWriter(directory, chunk_size_bytes=8 * 1024) as bag:
         bag.add_topic(SYNC, SYNC_TYPE, [latched])
         bag.add_topic(JOINTS, JOINT_TYPE, [JOINT_QOS])
@@ -81,11 +84,9 @@ def sample(tmp_path_factory):
 
 def _check_message(topic, msg, step):
     if topic == SYNC:
-        assert (msg.agent, msg.step, list(msg.e), list(msg.w)) == (
-            3, step, [0.1 * step, -0.2 * step], [1.5 * step])
+        assert (msg.agent, msg.step, list(msg.e), list(msg.w)) == (3, step, [0.1 * step, -0.2 * step], [1.5 * step])
         assert msg.header.frame_id == f"f{step}"
-        assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == divmod(
-            step * 10_000_000, 1_000_000_000)
+        assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == divmod(step * 10_000_000, 1_000_000_000)
     else:
         assert list(msg.name) == ["shoulder", "elbow"]
         assert list(msg.position) == [0.01 * step, -0.01 * step]
@@ -101,8 +102,7 @@ def test_rosbags_reader_sees_counts_order_qos_hash_and_raw_bytes(sample):
         assert connections[JOINTS].msgcount == N_SYNC // 2
         assert connections[SYNC].digest == type_hash(SYNC_TYPE)
         qos = connections[SYNC].ext.offered_qos_profiles[0]
-        assert (qos.reliability.name, qos.durability.name, qos.depth) == (
-            "RELIABLE", "TRANSIENT_LOCAL", 10)
+        assert (qos.reliability.name, qos.durability.name, qos.depth) == ("RELIABLE", "TRANSIENT_LOCAL", 10)
         assert connections[JOINTS].ext.offered_qos_profiles[0].reliability.name == "BEST_EFFORT"
         got = [(c.topic, t, raw) for c, t, raw in reader.messages()]
     assert [(topic, t) for topic, t, _ in got] == [(topic, t) for topic, t, _ in expected]
@@ -113,8 +113,7 @@ def test_rosbags_reader_sees_counts_order_qos_hash_and_raw_bytes(sample):
 def test_anyreader_builds_every_type_from_the_bags_own_definitions(sample):
     directory, expected = sample
     with AnyReader([directory], default_typestore=get_typestore(Stores.EMPTY)) as reader:
-        got = [(c.topic, t, reader.deserialize(raw, c.msgtype))
-               for c, t, raw in reader.messages()]
+        got = [(c.topic, t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages()]
     assert [(topic, t) for topic, t, _ in got] == [(topic, t) for topic, t, _ in expected]
     for (topic, _, msg), (_, _, step) in zip(got, expected):
         _check_message(topic, msg, step)
@@ -158,8 +157,11 @@ def test_schema_text_is_msg_text_then_dependencies_depth_first():
     rule = "=" * 80
     assert message_definition(SYNC_TYPE) == (
         msg_text("sync_msgs", "SyncError")
-        + f"\n{rule}\nMSG: std_msgs/Header\n" + msg_text("std_msgs", "Header")
-        + f"\n{rule}\nMSG: builtin_interfaces/Time\n" + msg_text("builtin_interfaces", "Time"))
+        + f"\n{rule}\nMSG: std_msgs/Header\n"
+        + msg_text("std_msgs", "Header")
+        + f"\n{rule}\nMSG: builtin_interfaces/Time\n"
+        + msg_text("builtin_interfaces", "Time")
+    )
 
 
 def test_own_reader_filters_decodes_and_summarises(sample):
@@ -172,8 +174,10 @@ def test_own_reader_filters_decodes_and_summarises(sample):
     assert info["complete"] is True
     assert info["message_count"] == len(expected)
     assert info["start_ns"] == expected[0][1] and info["end_ns"] == expected[-1][1]
-    assert info["topics"] == {SYNC: {"type": SYNC_TYPE, "message_count": N_SYNC},
-                              JOINTS: {"type": JOINT_TYPE, "message_count": N_SYNC // 2}}
+    assert info["topics"] == {
+        SYNC: {"type": SYNC_TYPE, "message_count": N_SYNC},
+        JOINTS: {"type": JOINT_TYPE, "message_count": N_SYNC // 2},
+    }
     assert info["size_bytes"] == (directory / "run_0.mcap").stat().st_size
 
 
@@ -222,14 +226,22 @@ def test_a_bag_recorded_with_an_older_message_definition_is_decoded_by_its_store
     path = tmp_path / "old.mcap"
     with open(path, "wb") as stream:
         writer = Writer(stream)
-        old = writer.register_msgdef("sync_msgs/msg/RingStatus", "std_msgs/Header header\nuint32 n\nbool closed\n"
-                                     "uint32[] abandoned\n" + "=" * 80 + "\nMSG: std_msgs/Header\n"
-                                     "builtin_interfaces/Time stamp\nstring frame_id\n" + "=" * 80 +
-                                     "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n")
-        writer.write_message("/ring", old, {"header": {"stamp": {"sec": 1, "nanosec": 2}, "frame_id": ""},
-                                            "n": 3, "closed": True, "abandoned": [2]}, log_time=5)
+        old = writer.register_msgdef(
+            "sync_msgs/msg/RingStatus",
+            "std_msgs/Header header\nuint32 n\nbool closed\n"
+            "uint32[] abandoned\n" + "=" * 80 + "\nMSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\nstring frame_id\n"
+            + "=" * 80
+            + "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n",
+        )
+        writer.write_message(
+            "/ring",
+            old,
+            {"header": {"stamp": {"sec": 1, "nanosec": 2}, "frame_id": ""}, "n": 3, "closed": True, "abandoned": [2]},
+            log_time=5,
+        )
         writer.finish()
-    (topic, type_name, log_time, msg), = read_decoded(path)
+    ((topic, type_name, log_time, msg),) = read_decoded(path)
     assert (topic, type_name, log_time) == ("/ring", "sync_msgs/msg/RingStatus", 5)
     assert (msg.n, msg.closed, list(msg.abandoned), msg.header.stamp.nanosec) == (3, True, [2], 2)
     assert not hasattr(msg, "reasons")

@@ -6,6 +6,7 @@ records the same run as the source tree's `launch.sh`.
 Marked exclusive: the build keeps both cores busy for about 30 s, which would starve other
 modules' realtime graphs.
 """
+
 import json
 import os
 import re
@@ -28,13 +29,23 @@ SCENARIO = SCENARIOS / "ch3_tracking_sync.yaml"
 SHORT = ["--set", "duration=0.2"]
 # The variables a sourced env.sh or install/setup.bash sets: stripped, so that each shell below
 # starts as a user's new terminal would.
-OVERLAY_VARS = ("AMENT_PREFIX_PATH", "CMAKE_PREFIX_PATH", "COLCON_PREFIX_PATH", "LD_LIBRARY_PATH",
-                "PYTHONPATH", "VIRTUAL_ENV", "SYNC_ROOT", "_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+OVERLAY_VARS = (
+    "AMENT_PREFIX_PATH",
+    "CMAKE_PREFIX_PATH",
+    "COLCON_PREFIX_PATH",
+    "LD_LIBRARY_PATH",
+    "PYTHONPATH",
+    "VIRTUAL_ENV",
+    "SYNC_ROOT",
+    "_ROS_WHEELS_BOOTSTRAP_COMPLETE",
+)
 # The console scripts the setup.py files declare, by the module the launcher runs with `python -m`.
-EXECUTABLES = {"sync_control.nodes.agent": "sync_control/lib/sync_control/controller",
-               "sync_control.nodes.planner": "sync_control/lib/sync_control/planner",
-               "sync_sim.nodes.sim": "sync_sim/lib/sync_sim/sim",
-               "sync_tools.bag.recorder": "sync_tools/lib/sync_tools/recorder"}
+EXECUTABLES = {
+    "sync_control.nodes.agent": "sync_control/lib/sync_control/controller",
+    "sync_control.nodes.planner": "sync_control/lib/sync_control/planner",
+    "sync_sim.nodes.sim": "sync_sim/lib/sync_sim/sim",
+    "sync_tools.bag.recorder": "sync_tools/lib/sync_tools/recorder",
+}
 
 # The launcher from the install prefix, starting each child as the installed executable instead of
 # `python -m MODULE`, and sampling each child's /proc/PID/maps for the sync_msgs libraries it loaded.
@@ -114,8 +125,9 @@ def plain_env(**extra) -> dict:
 
 def sourced(script: Path, env: dict) -> dict:
     """The environment of a bash that sourced `script` (and nothing else) from `env`."""
-    done = subprocess.run(["bash", "-c", f"source {shlex.quote(str(script))} >&2 && env -0"], env=env,
-                          capture_output=True, timeout=60)
+    done = subprocess.run(
+        ["bash", "-c", f"source {shlex.quote(str(script))} >&2 && env -0"], env=env, capture_output=True, timeout=60
+    )
     assert done.returncode == 0, done.stderr.decode()[-2000:]
     return dict(item.split("=", 1) for item in done.stdout.decode().split("\0") if "=" in item)
 
@@ -125,14 +137,31 @@ def install(tmp_path_factory):
     """A colcon build of a copy of src/ (so concurrent edits cannot reach it mid-build), from the repo
     root with colcon.meta, into a temporary build, install and log base; the install prefix."""
     base = tmp_path_factory.mktemp("colcon")
-    shutil.copytree(ROOT / "src", base / "src",
-                    ignore=shutil.ignore_patterns("*.egg-info", "__pycache__", "build", "install", "log"))
+    shutil.copytree(
+        ROOT / "src",
+        base / "src",
+        ignore=shutil.ignore_patterns("*.egg-info", "__pycache__", "build", "install", "log"),
+    )
     t0 = time.monotonic()
-    done = subprocess.run([str(ROOT / "scripts" / "colcon_build.sh"), "--base-paths", str(base / "src"),
-                           "--build-base", str(base / "build"), "--install-base", str(base / "install"),
-                           "--event-handlers", "console_direct-", "console_cohesion-"],
-                          cwd=base, env=plain_env(COLCON_LOG_PATH=str(base / "log")),
-                          capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [
+            str(ROOT / "scripts" / "colcon_build.sh"),
+            "--base-paths",
+            str(base / "src"),
+            "--build-base",
+            str(base / "build"),
+            "--install-base",
+            str(base / "install"),
+            "--event-handlers",
+            "console_direct-",
+            "console_cohesion-",
+        ],
+        cwd=base,
+        env=plain_env(COLCON_LOG_PATH=str(base / "log")),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
     assert "4 packages finished" in done.stdout, done.stdout[-2000:]
     print(f"colcon build: {time.monotonic() - t0:.1f} s")
@@ -159,11 +188,16 @@ def test_installed_sync_msgs_libraries_load_in_every_process_whatever_the_hash_s
     # The wheels' hook reorders LD_LIBRARY_PATH through a set, so the order changed with the hash
     # seed (seeds 1, 4 and 5 put the venv first); start from the wrong order, too.
     for seed in range(1, 7):
-        env = installed_env(install, domain_id, PYTHONHASHSEED=str(seed),
-                            LD_LIBRARY_PATH=f"{VENV / 'lib'}:{install / 'sync_msgs' / 'lib'}")
+        env = installed_env(
+            install,
+            domain_id,
+            PYTHONHASHSEED=str(seed),
+            LD_LIBRARY_PATH=f"{VENV / 'lib'}:{install / 'sync_msgs' / 'lib'}",
+        )
         python = shutil.which("python", path=env["PATH"])
-        done = subprocess.run([python, "-c", PROBE, str(domain_id)], env=env, capture_output=True, text=True,
-                              timeout=60)
+        done = subprocess.run(
+            [python, "-c", PROBE, str(domain_id)], env=env, capture_output=True, text=True, timeout=60
+        )
         assert done.returncode == 0, done.stderr[-2000:]
         probe = json.loads(done.stdout.strip().splitlines()[-1])
         for module in probe["modules"]:
@@ -176,23 +210,46 @@ def test_colcon_installed_graph_runs_from_its_executables_and_equals_the_source_
         assert os.access(install / executable, os.X_OK), f"{module}: no installed {executable}"
 
     source_env = sourced(ROOT / "scripts" / "env.sh", plain_env(ROS_DOMAIN_ID=str(domain_id)))
-    source = subprocess.run([str(ROOT / "scripts" / "launch.sh"), str(SCENARIO), "--record", str(tmp_path / "source"),
-                             *SHORT], env=source_env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    source = subprocess.run(
+        [str(ROOT / "scripts" / "launch.sh"), str(SCENARIO), "--record", str(tmp_path / "source"), *SHORT],
+        env=source_env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert source.returncode == 0, source.stderr[-2000:]
 
     env = installed_env(install, domain_id, TEST_COLCON_EXECUTABLES=json.dumps(EXECUTABLES))
     report = tmp_path / "installed.json"
-    installed = subprocess.run([shutil.which("python", path=env["PATH"]), "-c", DRIVER, str(install), str(report),
-                                str(SCENARIO), "--record", str(tmp_path / "installed"), *SHORT],
-                               env=env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    installed = subprocess.run(
+        [
+            shutil.which("python", path=env["PATH"]),
+            "-c",
+            DRIVER,
+            str(install),
+            str(report),
+            str(SCENARIO),
+            "--record",
+            str(tmp_path / "installed"),
+            *SHORT,
+        ],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert installed.returncode == 0, installed.stderr[-2000:]
 
     started = json.loads(report.read_text())
     assert started["launch"].startswith(str(install) + os.sep), started["launch"]
     executables = sorted(p["executable"] for p in started["processes"].values())
-    assert executables == sorted(str(install / EXECUTABLES[m]) for m in
-                                 ["sync_control.nodes.agent"] * 3 + ["sync_control.nodes.planner",
-                                                                     "sync_sim.nodes.sim", "sync_tools.bag.recorder"])
+    assert executables == sorted(
+        str(install / EXECUTABLES[m])
+        for m in ["sync_control.nodes.agent"] * 3
+        + ["sync_control.nodes.planner", "sync_sim.nodes.sim", "sync_tools.bag.recorder"]
+    )
     for p in started["processes"].values():
         assert_installed(p["libraries"], install, p["executable"])
 
@@ -202,7 +259,12 @@ def test_colcon_installed_graph_runs_from_its_executables_and_equals_the_source_
         assert np.array_equal(getattr(a, field), getattr(b, field)), field
     # The launcher's last line names the run and its steps, the same from both but for the bag and
     # the run's timing (rate, start-up).
-    last = [re.sub(r" \(\d+ steps/s in layout .*? of which the check [\d.]+ s\)", "",
-                   done.stdout.strip().splitlines()[-1].replace(str(tmp_path / name), "BAG"))
-            for name, done in (("source", source), ("installed", installed))]
+    last = [
+        re.sub(
+            r" \(\d+ steps/s in layout .*? of which the check [\d.]+ s\)",
+            "",
+            done.stdout.strip().splitlines()[-1].replace(str(tmp_path / name), "BAG"),
+        )
+        for name, done in (("source", source), ("installed", installed))
+    ]
     assert last[0] == last[1] and last[0].startswith("launch: ch3_tracking_sync: 800 steps done"), last

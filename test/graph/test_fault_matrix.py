@@ -6,6 +6,7 @@ process that failed first (not a neighbour that starved), no process is left beh
 bag keeps what was recorded and says the run failed (its metadata, also after `bag.sh reindex`).
 The README's "Faults and limits" table lists what each case prints and how long it takes.
 """
+
 import os
 import signal
 import subprocess
@@ -15,20 +16,37 @@ from pathlib import Path
 
 import pytest
 
-from support import SCENARIOS, child_with, child_env, start_launch, wait_for_line
+from support import SCENARIOS, child_env, child_with, start_launch, wait_for_line
 from sync_tools.bag.reader import bag_info
 from sync_tools.launch import stop_process
 from sync_tools.rundir import read_outcome, recorded_run_dir
 from sync_tools.runs import load_bag
 
 MODES = {
-    "lockstep": (SCENARIOS / "ch3_tracking_sync.yaml", ["--set", "duration=30.0", "--set", "lockstep_timeout=2.0",
-                                                        "--set", "check.points=4"]),
-    "realtime": (SCENARIOS / "ch3_live_tuning.yaml", ["--set", "duration=60.0", "--set", "lockstep_timeout=2.0",
-                                                      "--set", "faults.hold_after_s=1.0", "--set", "check.points=4"]),
+    "lockstep": (
+        SCENARIOS / "ch3_tracking_sync.yaml",
+        ["--set", "duration=30.0", "--set", "lockstep_timeout=2.0", "--set", "check.points=4"],
+    ),
+    "realtime": (
+        SCENARIOS / "ch3_live_tuning.yaml",
+        [
+            "--set",
+            "duration=60.0",
+            "--set",
+            "lockstep_timeout=2.0",
+            "--set",
+            "faults.hold_after_s=1.0",
+            "--set",
+            "check.points=4",
+        ],
+    ),
 }
-TARGETS = {"agent": ("__ns:=/agent_2", "/agent_2/controller"), "sim": ("__node:=sim", "/sim"),
-           "planner": ("__node:=planner", "/planner"), "recorder": ("sync_tools.bag.recorder", "recorder")}
+TARGETS = {
+    "agent": ("__ns:=/agent_2", "/agent_2/controller"),
+    "sim": ("__node:=sim", "/sim"),
+    "planner": ("__node:=planner", "/planner"),
+    "recorder": ("sync_tools.bag.recorder", "recorder"),
+}
 EXIT_WITHIN_S = 20.0
 
 
@@ -73,8 +91,9 @@ def test_a_fault_ends_the_run_naming_the_node_that_failed_first(tmp_path, domain
     text = log.read_text()
     failure = [line for line in text.splitlines() if line.startswith("launch: failed: ")]
     assert code == 1 and len(failure) == 1, text[-3000:]
-    assert failure[0].startswith(f"launch: failed: {name} ") or failure[0].startswith(f"launch: failed: the {name} "), \
+    assert failure[0].startswith(f"launch: failed: {name} ") or failure[0].startswith(f"launch: failed: the {name} "), (
         failure[0]
+    )
     assert took < EXIT_WITHIN_S, f"{took:.1f} s to end the run"
     print(f"fault {sig} {target} {mode}: exit {code} {took:.1f} s after the signal; {failure[0]}")
     assert not [pid for pid in children if alive(pid)], "a child outlived the launcher"
@@ -84,11 +103,19 @@ def test_a_fault_ends_the_run_naming_the_node_that_failed_first(tmp_path, domain
     assert outcome["recording"].startswith("cut short")
     info = bag_info(bag)
     assert not info["complete"] and info["cut_short"]
-    reindexed = subprocess.run([sys.executable, "-m", "sync_tools.bag.cli", "reindex", str(bag)],
-                               env=child_env(domain_id), capture_output=True, text=True)
+    reindexed = subprocess.run(
+        [sys.executable, "-m", "sync_tools.bag.cli", "reindex", str(bag)],
+        env=child_env(domain_id),
+        capture_output=True,
+        text=True,
+    )
     assert reindexed.returncode == 0, reindexed.stderr
-    again = subprocess.run([sys.executable, "-m", "sync_tools.bag.cli", "info", str(bag)],
-                           env=child_env(domain_id), capture_output=True, text=True)
+    again = subprocess.run(
+        [sys.executable, "-m", "sync_tools.bag.cli", "info", str(bag)],
+        env=child_env(domain_id),
+        capture_output=True,
+        text=True,
+    )
     assert again.returncode == 0 and "is incomplete: cut short" in again.stderr, again.stderr
     run = load_bag(bag)
     assert not run.complete and run.run.t.size > 10

@@ -6,6 +6,7 @@ to its two ring neighbours' sync_error and nothing else. From the bag: the run e
 in-process reference bit for bit, abandonment included (decided at a step, not a wall-clock
 instant), and after it the other 19 recover.
 """
+
 import re
 import time
 

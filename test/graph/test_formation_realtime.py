@@ -3,6 +3,7 @@
 keep the shape, the run ends normally and the bag is intact. And `/planner/abandon` on a running
 realtime triangle: refusals with their reasons, an accepted request on /ring.
 """
+
 import os
 import signal
 import time
@@ -22,9 +23,17 @@ SILENCE_S = 0.3  # the scenario's supervision.silence_s
 
 def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_the_shape(domain_id, tmp_path):
     bag_dir, log = tmp_path / "realtime", tmp_path / "launch.log"
-    proc = start_launch(SCENARIOS / "ch8_realtime_formation.yaml", "--record", bag_dir,
-                        # the abandonment is under test, not the sim's hold: 23 processes on 2 cores run late
-                        "--set", "faults.hold_after_s=600", domain=domain_id, log=log, udp_only=True)
+    proc = start_launch(
+        SCENARIOS / "ch8_realtime_formation.yaml",
+        "--record",
+        bag_dir,
+        # the abandonment is under test, not the sim's hold: 23 processes on 2 cores run late
+        "--set",
+        "faults.hold_after_s=600",
+        domain=domain_id,
+        log=log,
+        udp_only=True,
+    )
     try:
         deadline = time.monotonic() + 180.0
         while True:
@@ -67,8 +76,19 @@ def test_the_abandon_service_refuses_with_a_reason_and_records_what_it_accepts(d
     """Three robots in realtime (the §8.5 triangles at 5 Hz, long enough to talk to): an unknown
     agent and one of the last min_live = 2 are refused; an accepted request is latched on /ring."""
     log = tmp_path / "launch.log"
-    proc = start_launch(SCENARIOS / "ch8_triangle_sync.yaml", "--mode", "realtime", "--set", "duration=120",
-                        "--set", "check.points=4", "--set", "faults.hold_after_s=600", domain=domain_id, log=log)
+    proc = start_launch(
+        SCENARIOS / "ch8_triangle_sync.yaml",
+        "--mode",
+        "realtime",
+        "--set",
+        "duration=120",
+        "--set",
+        "check.points=4",
+        "--set",
+        "faults.hold_after_s=600",
+        domain=domain_id,
+        log=log,
+    )
     try:
         deadline = time.monotonic() + 120.0
         while True:
@@ -79,6 +99,7 @@ def test_the_abandon_service_refuses_with_a_reason_and_records_what_it_accepts(d
 
         def abandon(agent):
             return synctl("--timeout", "20", "abandon", agent, "--reason", "test request", domain=domain_id)
+
         unknown = abandon(4)
         assert unknown.returncode == 1 and "abandon refused: agent 4 is not on the ring (1..3)" in unknown.stderr
         accepted = abandon(2)

@@ -1,4 +1,5 @@
 """The graph as a graph: real node processes over DDS, started by the launcher."""
+
 import os
 import subprocess
 import sys
@@ -71,15 +72,21 @@ def _ring6(tmp_path) -> str:
 
 
 def _set(node, client, name, value):
-    request = SetParameters.Request(parameters=[Parameter(
-        name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+    request = SetParameters.Request(
+        parameters=[Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))]
+    )
     return call_service(node, client, request).results[0]
 
 
 def test_ring_of_six_agents_subscribes_to_neighbours_only_and_tunes_live(tmp_path, domain_id):
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
-    proc = subprocess.Popen([sys.executable, "-m", "sync_tools.launch", _ring6(tmp_path)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.launch", _ring6(tmp_path)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     node = rclpy.create_node("graph_probe", context=context)

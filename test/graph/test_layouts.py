@@ -1,6 +1,7 @@
 """The same graph in every layout: one process per node, agents grouped k per process, all nodes in
 one process. Every agent stays its own node (own name, parameters, neighbour-only subscriptions),
 and a lockstep run gives the same numbers bit for bit in each, equal to the in-process reference."""
+
 import os
 
 import numpy as np
@@ -25,14 +26,29 @@ def test_lockstep_results_are_the_same_in_every_layout(tmp_path, domain_id):
     runs = {}
     for layout, processes in LAYOUTS.items():
         bag, run_dir = tmp_path / layout.replace(":", "_"), tmp_path / f"{layout.replace(':', '_')}.run"
-        done = launch(SCENARIOS / "ch3_disturbed_sync.yaml", "--record", bag, "--run-dir", run_dir,
-                      "--layout", layout, "--set", "duration=0.1", domain=domain_id)
+        done = launch(
+            SCENARIOS / "ch3_disturbed_sync.yaml",
+            "--record",
+            bag,
+            "--run-dir",
+            run_dir,
+            "--layout",
+            layout,
+            "--set",
+            "duration=0.1",
+            domain=domain_id,
+        )
         assert done.returncode == 0, done.stderr[-2000:]
         outcome = read_outcome(run_dir)
         assert (outcome["layout"], outcome["processes"]) == (layout.split(":")[0], processes)
         assert outcome["timing"]["steps"] == 400 and outcome["timing"]["cpu_s"] > 0
-        assert sorted(outcome["nodes"]) == ["/agent_1/controller", "/agent_2/controller", "/agent_3/controller",
-                                            "/planner", "/sim"]
+        assert sorted(outcome["nodes"]) == [
+            "/agent_1/controller",
+            "/agent_2/controller",
+            "/agent_3/controller",
+            "/planner",
+            "/sim",
+        ]
         runs[layout] = run_from_bag(bag)
     reference = run_reference(load(SCENARIOS / "ch3_disturbed_sync.yaml", ["duration=0.1"]))
     for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
@@ -60,8 +76,9 @@ def test_every_agent_is_its_own_node_with_neighbour_only_subscriptions(tmp_path,
         # Each node answers its own parameter service with its own parameters.
         for i in (1, n):
             client = node.create_client(GetParameters, f"/agent_{i}/controller/get_parameters")
-            index, sim_time = call_service(node, client, GetParameters.Request(names=["index", "use_sim_time"]),
-                                           timeout=20.0).values
+            index, sim_time = call_service(
+                node, client, GetParameters.Request(names=["index", "use_sim_time"]), timeout=20.0
+            ).values
             assert (index.integer_value, sim_time.bool_value) == (i, False)
     finally:
         node.destroy_node()
@@ -75,6 +92,8 @@ def test_a_layout_the_machine_cannot_host_is_refused_with_the_way_out(tmp_path, 
     scenario = tmp_path / "ring.yaml"
     scenario.write_text(yaml.safe_dump(ring_scenario(n, 10)))
     done = launch(scenario, "--layout", "process", domain=domain_id)
-    assert done.returncode == 2 and f"{n + 2} processes" in done.stderr and "--layout grouped or composed" in done.stderr
+    assert (
+        done.returncode == 2 and f"{n + 2} processes" in done.stderr and "--layout grouped or composed" in done.stderr
+    )
     done = launch(scenario, "--layout", "grouped:0", domain=domain_id)
     assert done.returncode == 2 and "K (agents per process) must be an integer >= 1" in done.stderr

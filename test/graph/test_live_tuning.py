@@ -8,6 +8,7 @@ ring-solve term z_2 uses agent 3's z of the same step, which the law takes from 
 signal, so every step replays exactly). The commands must split at one step k*: the old gain
 before it, the new one from it on, bit for bit.
 """
+
 import subprocess
 import time
 
@@ -26,8 +27,8 @@ from sync_tools.launch import stop_process
 from sync_tools.scenario import load
 
 AGENT, SUCCESSOR, PREDECESSOR = 2, 3, 1
-NEW_K_P = 1          # typed as an integer: synctl sends it as the double 1.0
-REFUSED_K_P = 2e6    # above the range [0, 1e6]
+NEW_K_P = 1  # typed as an integer: synctl sends it as the double 1.0
+REFUSED_K_P = 2e6  # above the range [0, 1e6]
 # Long enough (7500 lockstep steps, tens of seconds here) that both synctl calls land mid-run.
 OVERRIDES = ["mode=lockstep", "duration=30.0"]
 RTOL = 1e-9
@@ -43,8 +44,12 @@ class ClockProbe:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.dt_ns, self.received = dt_ns, []
-        self.node.create_subscription(Clock, "/clock", lambda m: self.received.append(convert.stamp_ns(m.clock)),
-                                      QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self.node.create_subscription(
+            Clock,
+            "/clock",
+            lambda m: self.received.append(convert.stamp_ns(m.clock)),
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT),
+        )
 
     def step_at_least(self, k: int, timeout: float) -> int:
         """Spin until a /clock arriving from now on reaches step k; returns that step."""
@@ -64,8 +69,14 @@ class ClockProbe:
 def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothing(tmp_path, domain_id):
     scenario = load(SCENARIOS / "ch3_live_tuning.yaml", OVERRIDES)
     bag = tmp_path / "bag"
-    proc = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--record", bag,
-                        *[a for o in OVERRIDES for a in ("--set", o)], domain=domain_id, log=tmp_path / "launch.log")
+    proc = start_launch(
+        SCENARIOS / "ch3_live_tuning.yaml",
+        "--record",
+        bag,
+        *[a for o in OVERRIDES for a in ("--set", o)],
+        domain=domain_id,
+        log=tmp_path / "launch.log",
+    )
     probe = ClockProbe(domain_id, scenario.dt_ns)
     try:
         probe.step_at_least(250, timeout=120.0)
@@ -87,8 +98,9 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
             code = stop_process(proc)
     assert code == 0, (tmp_path / "launch.log").read_text()[-3000:]
 
-    topics = [f"/agent_{AGENT}/state", f"/agent_{AGENT}/desired", f"/agent_{AGENT}/command"] + \
-             [f"/agent_{i}/sync_error" for i in (PREDECESSOR, AGENT, SUCCESSOR)]
+    topics = [f"/agent_{AGENT}/state", f"/agent_{AGENT}/desired", f"/agent_{AGENT}/command"] + [
+        f"/agent_{i}/sync_error" for i in (PREDECESSOR, AGENT, SUCCESSOR)
+    ]
     msgs = {t: {} for t in topics}
     for topic, type_name, _t, raw in read_messages(bag, topics=topics):
         m = decode(type_name, raw)
@@ -96,10 +108,15 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
         msgs[topic][k] = m
     steps = scenario.steps
     # The planner sends blocks of desired states: each message's samples, from its stamp's step on.
-    desired_samples = {k + j: d for k, m in msgs[f"/agent_{AGENT}/desired"].items()
-                       for j, d in enumerate(convert.desired_from_msg(m, 1))}
+    desired_samples = {
+        k + j: d
+        for k, m in msgs[f"/agent_{AGENT}/desired"].items()
+        for j, d in enumerate(convert.desired_from_msg(m, 1))
+    }
     assert len(desired_samples) == steps
-    assert all(len(msgs[t]) == steps for t in topics if not t.endswith("/desired")), {t: len(v) for t, v in msgs.items()}
+    assert all(len(msgs[t]) == steps for t in topics if not t.endswith("/desired")), {
+        t: len(v) for t, v in msgs.items()
+    }
 
     spec = scenario.agents[AGENT - 1]
     gains = thaw(spec.gains)
@@ -113,15 +130,17 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
     for k in range(steps):
         state = convert.state_from_msg(msgs[f"/agent_{AGENT}/state"][k], 1)
         desired = desired_samples[k]
-        own, pred, succ = (convert.signal_from_msg(msgs[f"/agent_{i}/sync_error"][k], 1)
-                           for i in (AGENT, PREDECESSOR, SUCCESSOR))
+        own, pred, succ = (
+            convert.signal_from_msg(msgs[f"/agent_{i}/sync_error"][k], 1) for i in (AGENT, PREDECESSOR, SUCCESSOR)
+        )
         recorded[k] = msgs[f"/agent_{AGENT}/command"][k].effort[0]
         effort_old[k] = old.effort(law_state, state, desired, own, pred, succ).tau[0]
         effort_new[k] = new.effort(law_state, state, desired, own, pred, succ).tau[0]
-        coupled_error[k] = (own.e + alpha * (own.w - succ.w))[0]      # E of (3.13): tau is linear in k_p E
+        coupled_error[k] = (own.e + alpha * (own.w - succ.w))[0]  # E of (3.13): tau is linear in k_p E
 
     def matches(model):
         return np.abs(recorded - model) <= RTOL * np.maximum(np.abs(recorded), 1e-300)
+
     is_old, is_new = matches(effort_old), matches(effort_new)
     assert (is_old | is_new).all(), f"steps matching neither gain: {np.flatnonzero(~(is_old | is_new))[:10]}"
     switch = np.flatnonzero(is_new & ~is_old)
@@ -134,5 +153,7 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
     assert (~is_old[k_star:]).sum() > 1000, "too few steps after the switch to show the new gain holds"
     refused_effort = effort_old + (REFUSED_K_P - old.gains.k_p[0]) * coupled_error
     assert not (matches(refused_effort) & ~(is_old & is_new)).any(), "a command used the refused k_p"
-    print(f"set started at step >= {k_before}, new k_p from step {k_star} on, clock at {k_after} after "
-          f"the refused set, {steps} steps")
+    print(
+        f"set started at step >= {k_before}, new k_p from step {k_star} on, clock at {k_after} after "
+        f"the refused set, {steps} steps"
+    )

@@ -6,6 +6,7 @@ wheel torques as JointState efforts of the wheel joints, the planner latches the
 sync_msgs/FormationShape and visualization_msgs/MarkerArray; the run equals the reference bit for
 bit and the report draws the formation and the wheel torques.
 """
+
 import math
 import subprocess
 import sys
@@ -68,5 +69,9 @@ def test_the_run_equals_the_reference_and_the_report_draws_wheels(recorded):
         assert np.array_equal(getattr(bag.run, name), getattr(ref, name)), name
     done = subprocess.run([sys.executable, "-m", "sync_tools.report", str(bag_dir)], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    assert {p.name for p in (bag_dir / "plots").iterdir()} == {"formation.png", "formation_errors.png", "wheel_torques.png"}
+    assert {p.name for p in (bag_dir / "plots").iterdir()} == {
+        "formation.png",
+        "formation_errors.png",
+        "wheel_torques.png",
+    }
     assert "c_i guard (p_min 0.2) clamped c on this share of the steps: robot 1:" in done.stdout

@@ -12,6 +12,7 @@ nodes spread over them (`launch.sh --exec-prefix`), DDS discovery by explicit un
   accounting, and it ends done or held by the safe reaction, never diverged.
 Needs root (namespaces, nft), as CI here has.
 """
+
 import os
 import re
 import subprocess
@@ -69,14 +70,20 @@ def hosts():
 
 def run_across(hosts, scenario, bag, domain, *extra, profile=False, timeout=300.0):
     names, addresses = hosts
-    prefixes = [arg for pattern, i in PLACES.items()
-                for arg in ("--exec-prefix", f"{pattern}=ip netns exec {names[i - 1]}")]
+    prefixes = [
+        arg for pattern, i in PLACES.items() for arg in ("--exec-prefix", f"{pattern}=ip netns exec {names[i - 1]}")
+    ]
     env = dict(child_env(domain, udp_only=True), ROS_STATIC_PEERS=";".join(addresses))
     if profile:
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(PROFILE)
     t0 = time.monotonic()
-    done = subprocess.run([sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag),
-                           *prefixes, *extra], env=env, capture_output=True, text=True, timeout=timeout)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag), *prefixes, *extra],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     return done, time.monotonic() - t0
 
 
@@ -87,10 +94,42 @@ def steps_per_s(stderr: str) -> float:
 def drop_udp(names, percent: int) -> None:
     for name in names:
         sh("ip", "netns", "exec", name, "nft", "add", "table", "inet", "loss")
-        sh("ip", "netns", "exec", name, "nft", "add", "chain", "inet", "loss", "input",
-           "{ type filter hook input priority 0 ; }")
-        sh("ip", "netns", "exec", name, "nft", "add", "rule", "inet", "loss", "input", "meta", "l4proto", "udp",
-           "numgen", "random", "mod", "100", "<", str(percent), "counter", "drop")
+        sh(
+            "ip",
+            "netns",
+            "exec",
+            name,
+            "nft",
+            "add",
+            "chain",
+            "inet",
+            "loss",
+            "input",
+            "{ type filter hook input priority 0 ; }",
+        )
+        sh(
+            "ip",
+            "netns",
+            "exec",
+            name,
+            "nft",
+            "add",
+            "rule",
+            "inet",
+            "loss",
+            "input",
+            "meta",
+            "l4proto",
+            "udp",
+            "numgen",
+            "random",
+            "mod",
+            "100",
+            "<",
+            str(percent),
+            "counter",
+            "drop",
+        )
 
 
 def dropped(names) -> int:
@@ -114,16 +153,19 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
     # With Fast DDS's default reliability a lost sample waits for the next heartbeat (every 3 s): a
     # manual run made 1 step/s (README "Faults and limits"), too slow and too uneven for the suite.
     bag = tmp_path / "lossy"
-    done, _ = run_across(hosts, LOCKSTEP, bag, domain_id, "--set", "duration=0.1", "--set", "lockstep_timeout=60",
-                         profile=True)
+    done, _ = run_across(
+        hosts, LOCKSTEP, bag, domain_id, "--set", "duration=0.1", "--set", "lockstep_timeout=60", profile=True
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
         assert np.array_equal(getattr(load_bag(bag).run, field), getattr(reference, field)), field
     lost = dropped(lossy_hosts)
     assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
     lossy_rate = steps_per_s(done.stderr)
-    print(f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
-          f"{lossy_rate:.0f} steps/s with {PROFILE.name} ({lost} packets dropped)")
+    print(
+        f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
+        f"{lossy_rate:.0f} steps/s with {PROFILE.name} ({lost} packets dropped)"
+    )
     assert lossy_rate > 0.2 * clean_rate, (clean_rate, lossy_rate)
 
     done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
@@ -131,9 +173,11 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
     outcome = read_outcome(recorded_run_dir(tmp_path / "realtime"))
     if done.returncode == 1:
         assert "plants held" in outcome["reason"], outcome
-    late = [int(next(kv.value for kv in status.values if kv.key == "late"))
-            for _t, _type, _s, msg in read_decoded(tmp_path / "realtime", lambda t: t == "/diagnostics")
-            for status in msg.status]
+    late = [
+        int(next(kv.value for kv in status.values if kv.key == "late"))
+        for _t, _type, _s, msg in read_decoded(tmp_path / "realtime", lambda t: t == "/diagnostics")
+        for status in msg.status
+    ]
     assert late and max(late) > 0, "the sim's accounting saw no late command under loss"
     run = load_bag(tmp_path / "realtime").run
     bound = 10 * np.abs(run_reference(load(REALTIME, ["duration=5.0"])).e).max()

@@ -7,6 +7,7 @@ Here the test itself is that client: a plain rclpy node calling the agent's stan
 converts on its own). An accepted integer is stored as the double it names; an out-of-range one and
 a string are refused with a reason.
 """
+
 import time
 from contextlib import contextmanager
 
@@ -19,7 +20,7 @@ from support import SCENARIOS, start_launch
 from sync_tools.launch import stop_process
 
 NODE = "/agent_1/controller"
-START_TIMEOUT_S = 120.0   # the launcher's start check and the nodes' start, on a loaded machine
+START_TIMEOUT_S = 120.0  # the launcher's start check and the nodes' start, on a loaded machine
 CALL_TIMEOUT_S = 30.0
 
 
@@ -82,8 +83,10 @@ def running_graph(scenario, *args, tmp_path, domain: int):
     proc = start_launch(scenario, *args, domain=domain, log=log)
     client = None
     try:
+
         def alive():
             assert proc.poll() is None, f"the launcher exited {proc.returncode}:\n{log.read_text()[-3000:]}"
+
         client = ParameterClient(domain, NODE)
         client.wait(alive)
         yield client
@@ -98,13 +101,14 @@ def running_graph(scenario, *args, tmp_path, domain: int):
 def test_integers_for_a_scalar_double_gain(tmp_path, domain_id):
     # The live-tuning ring (realtime, until stopped) with its guard: k_p = 2 is inside its guarantees.
     # a realtime graph the test talks to for a while: not held by the sim when the loaded machine runs it late
-    with running_graph(SCENARIOS / "ch3_live_tuning.yaml", "--set", "faults.hold_after_s=600", tmp_path=tmp_path,
-                       domain=domain_id) as client:
+    with running_graph(
+        SCENARIOS / "ch3_live_tuning.yaml", "--set", "faults.hold_after_s=600", tmp_path=tmp_path, domain=domain_id
+    ) as client:
         done = client.set("k_p", integer(2))
         assert done.successful, done.reason
         got = client.get("k_p")
         assert got.type == ParameterType.PARAMETER_DOUBLE and got.double_value == 2.0
-        refused = client.set("k_p", integer(2_000_000))          # range [0, 1e6]
+        refused = client.set("k_p", integer(2_000_000))  # range [0, 1e6]
         assert not refused.successful and "out of range" in refused.reason, refused.reason
         refused = client.set("k_p", string("2"))
         assert not refused.successful, refused.reason
@@ -115,13 +119,14 @@ def test_integers_for_a_scalar_double_gain(tmp_path, domain_id):
 
 def test_integers_for_a_per_dof_gain(tmp_path, domain_id):
     # Two 3-DOF arms in lockstep, long enough to be running throughout: k_r is a DOUBLE_ARRAY gain.
-    with running_graph(SCENARIOS / "ch5_crs_sync.yaml", "--set", "duration=600", tmp_path=tmp_path,
-                       domain=domain_id) as client:
+    with running_graph(
+        SCENARIOS / "ch5_crs_sync.yaml", "--set", "duration=600", tmp_path=tmp_path, domain=domain_id
+    ) as client:
         done = client.set("k_r", integers(90, 90, 100))
         assert done.successful, done.reason
         got = client.get("k_r")
         assert got.type == ParameterType.PARAMETER_DOUBLE_ARRAY and list(got.double_array_value) == [90.0, 90.0, 100.0]
-        done = client.set("k_r", integer(100))                   # one value for every DOF
+        done = client.set("k_r", integer(100))  # one value for every DOF
         assert done.successful, done.reason
         got = client.get("k_r")
         assert got.type == ParameterType.PARAMETER_DOUBLE and got.double_value == 100.0

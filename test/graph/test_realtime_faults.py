@@ -11,17 +11,18 @@ The recorded commands show that w = 0 reached the law: on every stale step agent
 own SyncError. The graph runs on UDP only, so the frozen process holds no shared-memory ports of
 other tests.
 """
+
 import os
 import signal
 import time
 
 import numpy as np
+from sync_msgs.msg import NodeStatus, SyncError
 
 from support import SCENARIOS, child_pid, start_launch, synctl
 from sync_control.core.signals import SyncSignal
 from sync_control.core.specs import build_stepper
 from sync_control.ros import convert
-from sync_msgs.msg import NodeStatus, SyncError
 from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import stop_process
 from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
@@ -55,11 +56,26 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     # and the sim would hold the plants after faults.hold_after_s without agent 2's commands (the
     # fault matrix tests that reaction): here the recovery is under test.
     bag = tmp_path / "bag"
-    graph = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--set", "duration=120.0",
-                         "--set", "faults.policy=virtual", "--set", "faults.stale_after_steps=25",
-                         "--set", "lockstep_timeout=300.0", "--set", "faults.hold_after_s=600",
-                         "--record", bag, "--topics", "/agent_1/*",
-                         domain=domain_id, log=tmp_path / "launch.log", udp_only=True)
+    graph = start_launch(
+        SCENARIOS / "ch3_live_tuning.yaml",
+        "--set",
+        "duration=120.0",
+        "--set",
+        "faults.policy=virtual",
+        "--set",
+        "faults.stale_after_steps=25",
+        "--set",
+        "lockstep_timeout=300.0",
+        "--set",
+        "faults.hold_after_s=600",
+        "--record",
+        bag,
+        "--topics",
+        "/agent_1/*",
+        domain=domain_id,
+        log=tmp_path / "launch.log",
+        udp_only=True,
+    )
     try:
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)
         frozen = child_pid(graph.pid, "/agent_2")
@@ -80,7 +96,9 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
         stop_process(graph)
     steps, stale, matching = virtual_successor_steps(bag)
     assert len(stale) > 25, f"only {len(stale)} stale steps recorded"
-    assert matching[stale].all(), f"stale steps whose command is not the virtual-neighbour one: {stale[~matching[stale]][:5]}"
+    assert matching[stale].all(), (
+        f"stale steps whose command is not the virtual-neighbour one: {stale[~matching[stale]][:5]}"
+    )
     fresh = steps[~np.isin(steps, stale)]
     assert fresh.size > 100 and matching[fresh].mean() < 0.01, "the formula would also explain the fresh steps"
 
@@ -104,9 +122,14 @@ def virtual_successor_steps(bag):
     stale = []
     virtual = SyncSignal.virtual(1)
     for k in steps:
-        effort = law.effort(law.initial_state(), convert.state_from_msg(by["state"][k], 1),
-                            convert.desired_from_msg(by["desired"][k], 1)[0],  # one step a message at 100 Hz
-                            convert.signal_from_msg(by["sync_error"][k], 1), None, virtual).tau[0]
+        effort = law.effort(
+            law.initial_state(),
+            convert.state_from_msg(by["state"][k], 1),
+            convert.desired_from_msg(by["desired"][k], 1)[0],  # one step a message at 100 Hz
+            convert.signal_from_msg(by["sync_error"][k], 1),
+            None,
+            virtual,
+        ).tau[0]
         recorded = by["command"][k].effort[0]
         matching[k] = effort == recorded
         after = by["sync_error"].get(k + 1)

@@ -8,6 +8,7 @@ or FAILED by the sim's safe reaction (plants held, the reason naming the deadlin
 must stay within the bound of a stable loop; each node's status must change a few times, not
 every step; and the bag must hold the sim's deadline accounting (late, missed, command age).
 """
+
 import subprocess
 import sys
 
@@ -36,9 +37,16 @@ def test_a_realtime_run_under_load_ends_done_or_held_never_diverged(tmp_path, do
     busy = []
     try:
         wait_for_line(log, "running:", graph)
-        busy = [subprocess.Popen([sys.executable, "-c",
-                                  f"import time\nend = time.monotonic() + {LOAD_S}\nwhile time.monotonic() < end: pass"])
-                for _ in range(BUSY)]
+        busy = [
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-c",
+                    f"import time\nend = time.monotonic() + {LOAD_S}\nwhile time.monotonic() < end: pass",
+                ]
+            )
+            for _ in range(BUSY)
+        ]
         code = graph.wait(timeout=DURATION_S + 60)
     finally:
         stop_processes(busy)
@@ -68,7 +76,16 @@ def test_a_realtime_run_under_load_ends_done_or_held_never_diverged(tmp_path, do
     sim = [msg for msg in diagnostics if msg.status and msg.status[0].name.startswith("/sim: ")]
     assert sim, "no accounting of the sim in the bag"
     last = {kv.key: kv.value for kv in sim[-1].status[0].values}
-    assert {"late", "missed", "age_p50_ms", "age_p99_ms", "tick_jitter_p99_ms", "tick_overruns",
-            "behind_wall_clock_s"} <= set(last)
-    print(f"load test: exit {code}, {outcome['reason'] or 'done'}; |e| max {e.max():.3g} rad (bound {bound:.3g}); "
-          f"status messages {changes}; last accounting of agent 1: {last}")
+    assert {
+        "late",
+        "missed",
+        "age_p50_ms",
+        "age_p99_ms",
+        "tick_jitter_p99_ms",
+        "tick_overruns",
+        "behind_wall_clock_s",
+    } <= set(last)
+    print(
+        f"load test: exit {code}, {outcome['reason'] or 'done'}; |e| max {e.max():.3g} rad (bound {bound:.3g}); "
+        f"status messages {changes}; last accounting of agent 1: {last}"
+    )

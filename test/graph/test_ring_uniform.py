@@ -1,4 +1,5 @@
 """The proofs of Ch.4-5 need beta, Lambda, K_eps equal on every agent: checked at start and live."""
+
 import time
 
 from support import SCENARIOS, launch, start_launch, synctl
@@ -33,8 +34,10 @@ def test_a_live_change_on_one_agent_is_reported_and_cleared_when_all_agree(domai
     graph = start_launch(SCENARIO, "--set", "duration=60.0", domain=domain_id, log=tmp_path / "launch.log")
     try:
         _wait_for(domain_id, "state: 1")  # READY
-        assert "Set parameter successful" in _synctl(domain_id, "param", "set", "/agent_1/controller", "beta",
-                                                     "100.0").stdout
+        assert (
+            "Set parameter successful"
+            in _synctl(domain_id, "param", "set", "/agent_1/controller", "beta", "100.0").stdout
+        )
         status = _wait_for(domain_id, "beta differs")
         assert "agent 1: [100.0], agent 2: [170.0]" in status
         done = _synctl(domain_id, "param", "set", "--all-agents", "beta", "100.0")

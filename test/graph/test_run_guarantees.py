@@ -1,5 +1,6 @@
 """The guarantees in the launcher, the nodes and synctl: refused before start, named when a run
 diverges (last line, report), checked on every live gain change, reported on request."""
+
 import subprocess
 import sys
 import time
@@ -38,8 +39,13 @@ def test_a_run_that_diverges_is_named_by_the_launcher_and_the_report(domain_id, 
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith("launch: failed: /agent_2/controller exited 1 first: diverged at step 300"), last
     assert "limit cycle" in last
-    report = subprocess.run([sys.executable, "-m", "sync_tools.report", "--no-plots", str(bag)],
-                            capture_output=True, text=True, env=child_env(domain_id), timeout=120)
+    report = subprocess.run(
+        [sys.executable, "-m", "sync_tools.report", "--no-plots", str(bag)],
+        capture_output=True,
+        text=True,
+        env=child_env(domain_id),
+        timeout=120,
+    )
     assert report.returncode == 0, report.stderr
     assert "RUN FAILED: /agent_2/controller: diverged at step 300" in report.stdout
     assert "unproven (started outside its guarantees): Theorem 3.2" in report.stdout
@@ -55,15 +61,24 @@ def _wait(predicate, timeout=60.0):
 
 
 def test_live_changes_are_checked_and_synctl_check_reports(domain_id, tmp_path):
-    graph = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--mode", "lockstep", "--set", "duration=60.0",
-                         domain=domain_id, log=tmp_path / "launch.log")
+    graph = start_launch(
+        SCENARIOS / "ch3_live_tuning.yaml",
+        "--mode",
+        "lockstep",
+        "--set",
+        "duration=60.0",
+        domain=domain_id,
+        log=tmp_path / "launch.log",
+    )
     try:
         checked = _wait(lambda: (r := synctl("--timeout", "10", "check", domain=domain_id)).returncode == 0 and r)
         assert "verdict: inside its guarantees" in checked.stdout and "sampled loop" in checked.stdout
         refused = synctl("param", "set", "/agent_2/controller", "k_d", "0.5", domain=domain_id)
         assert refused.returncode == 1
         assert "Setting parameter failed: outside the run's guarantees: sampled loop" in refused.stderr
-        assert synctl("param", "get", "/agent_2/controller", "k_d", domain=domain_id).stdout == "Double value is: 0.01\n"
+        assert (
+            synctl("param", "get", "/agent_2/controller", "k_d", domain=domain_id).stdout == "Double value is: 0.01\n"
+        )
         accepted = synctl("param", "set", "/agent_2/controller", "k_d", "0.012", domain=domain_id)
         assert accepted.stdout == "Set parameter successful\n", accepted.stderr
         status = synctl("--timeout", "10", "topic", "echo", "/planner/status", "--once", domain=domain_id).stdout

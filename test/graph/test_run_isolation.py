@@ -11,6 +11,7 @@ The run must equal the in-process reference bit for bit, the nodes must have cou
 dropped, and the recorder must have left the foreign messages out. A second launch on the same
 domain is refused naming the live one; `--domain auto` runs it on a free one.
 """
+
 import time
 
 import numpy as np
@@ -71,8 +72,12 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         step = {"k": 0, "dt_ns": 250_000}
-        node.create_subscription(JointState, "/agent_1/state",
-                                 lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // step["dt_ns"]), DATA)
+        node.create_subscription(
+            JointState,
+            "/agent_1/state",
+            lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // step["dt_ns"]),
+            DATA,
+        )
         commands = node.create_publisher(JointState, "/agent_1/command", DATA)
         errors = node.create_publisher(SyncError, "/agent_2/sync_error", DATA)
         states = node.create_publisher(JointState, "/agent_1/state", DATA)
@@ -117,8 +122,11 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
         assert np.array_equal(getattr(run, field), getattr(reference, field)), field
 
     # statuses carry the sim time of their change: the sim's DONE is at the end of the run, t = 0.5 s
-    done_stamps = [stamp_ns(msg.header.stamp) for topic, _type, _t, msg in read_decoded(bag, lambda t: t == "/sim/status")
-                   if msg.state == NodeStatus.DONE]
+    done_stamps = [
+        stamp_ns(msg.header.stamp)
+        for topic, _type, _t, msg in read_decoded(bag, lambda t: t == "/sim/status")
+        if msg.state == NodeStatus.DONE
+    ]
     assert done_stamps == [STEPS * 250_000]
 
     outcome = read_outcome(recorded_run_dir(bag))
@@ -129,7 +137,10 @@ def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_pat
     assert dropped["/agent_3/controller"].get("foreign", 0) > 30, dropped  # agent 3's predecessor is 2
     assert int(read_custom_data(bag)[FOREIGN_KEY]) > 300
     assert "messages dropped by the nodes" in log.read_text()
-    print(f"isolation: {sent} intruder rounds; dropped {dropped}; the recorder left out {read_custom_data(bag)[FOREIGN_KEY]}")
+    print(
+        f"isolation: {sent} intruder rounds; dropped {dropped}; "
+        f"the recorder left out {read_custom_data(bag)[FOREIGN_KEY]}"
+    )
 
 
 def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wrong_run(tmp_path, domain_id):
@@ -152,8 +163,9 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         step = {"k": None}
-        node.create_subscription(JointState, "/agent_1/state",
-                                 lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // 250_000), DATA)
+        node.create_subscription(
+            JointState, "/agent_1/state", lambda m: step.__setitem__("k", stamp_ns(m.header.stamp) // 250_000), DATA
+        )
         errors = node.create_publisher(SyncError, "/agent_2/sync_error", DATA)
         states = node.create_publisher(JointState, "/agent_1/state", DATA)
         desired = node.create_publisher(DesiredState, "/agent_1/desired", DATA)
@@ -167,9 +179,11 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
             k = step["k"]
             if k is None or k < 50:  # stamps in the past need a past
                 continue
-            bad = [SyncError(agent=2, step=k, e=[], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
-                   SyncError(agent=2, step=k, e=[float("nan")], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
-                   SyncError(agent=5, step=k, e=[0.0], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0])]
+            bad = [
+                SyncError(agent=2, step=k, e=[], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
+                SyncError(agent=2, step=k, e=[float("nan")], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
+                SyncError(agent=5, step=k, e=[0.0], w=[0.0], w_dot=[0.0], eps=[0.0], z=[0.0]),
+            ]
             for msg in bad:
                 msg.header.stamp, msg.header.frame_id = time_msg(k * 250_000), run_id
                 errors.publish(msg)
@@ -177,7 +191,9 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
                 msg = JointState(position=position, velocity=[0.0] * len(position), effort=[0.0] * len(position))
                 msg.header.stamp, msg.header.frame_id = time_msg(k_state * 250_000), run_id
                 states.publish(msg)
-            wish = DesiredState(agent=1, x=[float("inf")], x_dot=[0.0], x_ddot=[0.0], c=[1.0], c_dot=[0.0], c_ddot=[0.0])
+            wish = DesiredState(
+                agent=1, x=[float("inf")], x_dot=[0.0], x_ddot=[0.0], c=[1.0], c_dot=[0.0], c_ddot=[0.0]
+            )
             wish.header.stamp, wish.header.frame_id = time_msg((k + 1) * 250_000), run_id
             desired.publish(wish)
             command = JointState(effort=[1.0, 2.0])
@@ -198,5 +214,5 @@ def test_malformed_messages_of_the_run_are_counted_drops_never_a_crash_or_a_wron
     dropped = {name: node["dropped"] for name, node in read_outcome(recorded_run_dir(bag))["nodes"].items()}
     assert dropped["/agent_1/controller"].get("malformed", 0) > 3 * 20, dropped  # states, desired, sync_error
     assert dropped["/agent_3/controller"].get("malformed", 0) > 3 * 20, dropped  # agent 2's three kinds
-    assert dropped["/sim"].get("malformed", 0) > 20, dropped                     # wrong-length commands
+    assert dropped["/sim"].get("malformed", 0) > 20, dropped  # wrong-length commands
     print(f"malformed: {sent} rounds; dropped {dropped}")

@@ -4,6 +4,7 @@ Four agents, so that a ring neighbour (i +- 1) and a non-neighbour (i + 2) diffe
 runs synctl as its own process, as a user would, on the test's ROS domain. A second, lockstep
 graph has an agent frozen (SIGSTOP) to see --timeout honoured against a node that never answers.
 """
+
 import math
 import os
 import re
@@ -80,8 +81,10 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
     assert list(msg) == ["header", "agent", "step", "e", "w", "w_dot", "eps", "z", "status"]
     assert msg["agent"] == 2 and len(msg["w"]) == 1 and isinstance(msg["w"][0], float)
     assert msg["header"]["stamp"]["sec"] * 10**9 + msg["header"]["stamp"]["nanosec"] == round(msg["step"] * DT * 1e9)
-    steps = [yaml.safe_load(doc) for doc in _ok(run("topic", "echo", "/agent_1/sync_error", "-n", "3",
-                                                    "--field", "step")).split("---\n")[:-1]]
+    steps = [
+        yaml.safe_load(doc)
+        for doc in _ok(run("topic", "echo", "/agent_1/sync_error", "-n", "3", "--field", "step")).split("---\n")[:-1]
+    ]
     assert len(steps) == 3 and steps == sorted(steps) and len(set(steps)) == 3
     done = run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "nope")
     assert done.returncode == 1 and "'nope' is not a field of SyncError" in done.stderr
@@ -89,8 +92,9 @@ def test_synctl_inspects_and_tunes_a_running_graph(graph):
     # hz: the rate at which the sim actually steps (at most 1 / dt = 100 Hz; a loaded machine
     # runs the realtime timer slower), measured independently from the step counter over the same span
     def step_now():
-        return yaml.safe_load(_ok(run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "step"))
-                              .split("---\n")[0]), time.monotonic()
+        return yaml.safe_load(
+            _ok(run("topic", "echo", "/agent_1/sync_error", "--once", "--field", "step")).split("---\n")[0]
+        ), time.monotonic()
 
     k0, t0 = step_now()
     out = _ok(run("topic", "hz", "/agent_1/state", "--duration", "4", "--window", "300"))
@@ -192,27 +196,44 @@ def test_timeout_is_honoured_against_a_frozen_node(tmp_path, domain_id):
     # the plants and fails after faults.hold_after_s); UDP only, as the frozen process would hold
     # shared-memory ports (support.child_env).
     log = tmp_path / "launch.log"
-    proc = start_launch(SCENARIOS / "ch3_live_tuning.yaml", "--mode", "lockstep", "--set", "lockstep_timeout=300.0",
-                        domain=domain_id, log=log, udp_only=True)
+    proc = start_launch(
+        SCENARIOS / "ch3_live_tuning.yaml",
+        "--mode",
+        "lockstep",
+        "--set",
+        "lockstep_timeout=300.0",
+        domain=domain_id,
+        log=log,
+        udp_only=True,
+    )
     try:
         _until_running(domain_id, proc, log, 3)
         frozen = child_pid(proc.pid, "/agent_1")
         os.kill(frozen, signal.SIGSTOP)
         try:
-            for timeout, args in ((FROZEN_TIMEOUT_S, ("param", "get", "/agent_1/controller", "alpha")),
-                                  (LISTING_TIMEOUT_S, ("node", "list")), (LISTING_TIMEOUT_S, ("ring",))):
+            for timeout, args in (
+                (FROZEN_TIMEOUT_S, ("param", "get", "/agent_1/controller", "alpha")),
+                (LISTING_TIMEOUT_S, ("node", "list")),
+                (LISTING_TIMEOUT_S, ("ring",)),
+            ):
                 t0 = time.monotonic()
                 done = synctl("--timeout", timeout, *args, domain=domain_id)
                 took = time.monotonic() - t0
-                print(f"synctl --timeout {timeout:g} {' '.join(args)}, /agent_1 frozen: "
-                      f"exit {done.returncode} after {took:.2f} s: {done.stderr.strip()}")
+                print(
+                    f"synctl --timeout {timeout:g} {' '.join(args)}, /agent_1 frozen: "
+                    f"exit {done.returncode} after {took:.2f} s: {done.stderr.strip()}"
+                )
                 errors = done.stderr.strip().splitlines()
                 assert done.returncode == 1 and len(errors) == 1, done.stderr
                 assert errors[0].startswith("synctl: error: ") and "/agent_1/controller" in errors[0], done.stderr
                 assert took < timeout + START_OVERHEAD_S, f"{' '.join(args)} took {took:.1f} s"
                 if args == ("node", "list"):  # what was found is still listed
-                    assert set(done.stdout.split()) == {"/agent_2/controller", "/agent_3/controller", "/sim",
-                                                        "/planner"}, done.stdout
+                    assert set(done.stdout.split()) == {
+                        "/agent_2/controller",
+                        "/agent_3/controller",
+                        "/sim",
+                        "/planner",
+                    }, done.stdout
         finally:
             os.kill(frozen, signal.SIGCONT)
     finally:

@@ -6,6 +6,7 @@ for most of the move, and while all are saturated the coupling has no authority.
 runs show only a small peak-eps gain; the in-process ablation with an unlimited drive shows the
 gain the law gives where it is linear (README).
 """
+
 import dataclasses
 
 import pytest
@@ -21,7 +22,9 @@ from sync_tools.scenario import load, validate
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    bags = record_runs(tmp_path_factory.mktemp("ch3_setpoint"), {"sync": (SCENARIOS / "ch3_setpoint_sync.yaml", [], 210)})
+    bags = record_runs(
+        tmp_path_factory.mktemp("ch3_setpoint"), {"sync": (SCENARIOS / "ch3_setpoint_sync.yaml", [], 210)}
+    )
     return {"sync": run_from_bag(bags["sync"]), "pd": run_reference(load(SCENARIOS / "ch3_setpoint_pd.yaml"))}
 
 
@@ -39,10 +42,12 @@ def test_saturated_setpoint_sync_still_not_worse(runs):
 
 def test_unsaturated_setpoint_ablation_shows_the_coupling_gain():
     """Same scenarios with an ideal (unlimited) drive, in-process: peak eps at least 1.5x smaller."""
+
     def run(name):
         raw = thaw(load(SCENARIOS / f"ch3_setpoint_{name}.yaml").scenario)
         for agent in raw["agents"]:
             agent["plant"] = dataclasses.asdict(AXIS_PRESETS[agent["plant"]]) | {"current_limit_A": float("inf")}
         return metrics(run_reference(validate(raw)))
+
     sync, pd = run("sync"), run("pd")
     assert pd.peak_eps.max() / sync.peak_eps.max() > 1.5

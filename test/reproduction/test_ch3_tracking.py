@@ -11,6 +11,7 @@ The encoder ablation rows (in-process; the lockstep graph equals the reference b
 sensor too, test_graph.py) measure every axis as the book's hardware does: its 10,000 counts/rev
 encoder (6.28e-4 rad per count) and the velocity from counts differenced over the period.
 """
+
 import math
 
 import numpy as np
@@ -22,7 +23,11 @@ from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import load
 
-GRAPH_RUNS = {"sync": "ch3_tracking_sync.yaml", "pd": "ch3_tracking_pd.yaml", "disturbed_sync": "ch3_disturbed_sync.yaml"}
+GRAPH_RUNS = {
+    "sync": "ch3_tracking_sync.yaml",
+    "pd": "ch3_tracking_pd.yaml",
+    "disturbed_sync": "ch3_disturbed_sync.yaml",
+}
 IN_PROCESS = {
     "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["law.gains.alpha=0.1"]),
     # Outside the sampled loop's stability (the start check refuses it; README): a limit cycle bounded
@@ -35,11 +40,14 @@ IN_PROCESS = {
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    bags = record_runs(tmp_path_factory.mktemp("ch3_tracking"),
-                       {name: (SCENARIOS / scenario, [], 200 + offset)
-                        for offset, (name, scenario) in enumerate(GRAPH_RUNS.items())})
-    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
-            **{name: run_reference(load(SCENARIOS / scenario, sets)) for name, (scenario, sets) in IN_PROCESS.items()}}
+    bags = record_runs(
+        tmp_path_factory.mktemp("ch3_tracking"),
+        {name: (SCENARIOS / scenario, [], 200 + offset) for offset, (name, scenario) in enumerate(GRAPH_RUNS.items())},
+    )
+    return {
+        **{name: run_from_bag(bag) for name, bag in bags.items()},
+        **{name: run_reference(load(SCENARIOS / scenario, sets)) for name, (scenario, sets) in IN_PROCESS.items()},
+    }
 
 
 def peak_eps(run):
@@ -117,6 +125,7 @@ def test_differenced_velocity_makes_the_synchronous_loop_limit_cycle(encoded, ru
     assert at_limit(encoded["sync"]) > 0.2, at_limit(encoded["sync"])
     assert pd.peak_eps.max() / sync.peak_eps.max() < 0.5
     assert peak_eps(runs["pd"]) / peak_eps(runs["sync"]) > 1.3
-    fine = run_reference(load(SCENARIOS / "ch3_tracking_encoder.yaml",
-                              [f"agents.{i}.sensor.counts_per_rev=1.0e9" for i in range(3)]))
+    fine = run_reference(
+        load(SCENARIOS / "ch3_tracking_encoder.yaml", [f"agents.{i}.sensor.counts_per_rev=1.0e9" for i in range(3)])
+    )
     assert at_limit(fine) > 0.2, at_limit(fine)

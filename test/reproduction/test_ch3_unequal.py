@@ -4,6 +4,7 @@ run-time watch (test/graph/test_run_guarantees.py); normalized (alpha_i = alpha 
 check calls it stable, and synchronization beats PD again, as with equal c (1.75x there). The
 normalized run goes through the graph (its bag and the check's report beside it), PD in process
 (the graph equals the reference bit for bit, test_graph.py)."""
+
 import pytest
 
 from support import SCENARIOS, record_runs
@@ -16,10 +17,13 @@ from sync_tools.scenario import load
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    bag = record_runs(tmp_path_factory.mktemp("ch3_unequal"),
-                      {"normalized": (SCENARIOS / "ch3_unequal_normalized.yaml", [], 222)})["normalized"]
-    return {"normalized": (run_from_bag(bag), (recorded_run_dir(bag) / CHECK_FILE).read_text()),
-            "pd": (run_reference(load(SCENARIOS / "ch3_unequal_pd.yaml")), None)}
+    bag = record_runs(
+        tmp_path_factory.mktemp("ch3_unequal"), {"normalized": (SCENARIOS / "ch3_unequal_normalized.yaml", [], 222)}
+    )["normalized"]
+    return {
+        "normalized": (run_from_bag(bag), (recorded_run_dir(bag) / CHECK_FILE).read_text()),
+        "pd": (run_reference(load(SCENARIOS / "ch3_unequal_pd.yaml")), None),
+    }
 
 
 def test_the_check_calls_the_normalized_loop_stable(runs):

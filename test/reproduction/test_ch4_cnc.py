@@ -13,6 +13,7 @@ too, test_graph.py) measure both axes through a 10,000 counts/rev motor encoder 
 quadrature), 1 um of carriage per count over the 10 mm lead, the velocity from counts differenced
 over the 1 ms period; the errors are those of the true state.
 """
+
 import numpy as np
 import pytest
 
@@ -27,10 +28,14 @@ RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml"}
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    bags = record_runs(tmp_path_factory.mktemp("ch4_cnc"),
-                       {name: (SCENARIOS / scenario, [], 212 + offset) for offset, (name, scenario) in enumerate(RUNS.items())})
-    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
-            "ablation": run_reference(load(SCENARIOS / "ch4_cnc_ablation.yaml"))}
+    bags = record_runs(
+        tmp_path_factory.mktemp("ch4_cnc"),
+        {name: (SCENARIOS / scenario, [], 212 + offset) for offset, (name, scenario) in enumerate(RUNS.items())},
+    )
+    return {
+        **{name: run_from_bag(bag) for name, bag in bags.items()},
+        "ablation": run_reference(load(SCENARIOS / "ch4_cnc_ablation.yaml")),
+    }
 
 
 def peak_eps_mm(run):

@@ -9,6 +9,7 @@ ablations (beta = 0 with K_eps kept) run in-process too: the graph equals the re
 (test_the_graph_equals_the_reference). Last, the proof's Lyapunov function (4.14) along a graph run
 of the model-based law (4.12).
 """
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -19,8 +20,8 @@ from sync_control.core.tasks import CartesianSpace
 from sync_control.core.urdf import robot_model
 from sync_control.ros.convert import desired_from_msg, stamp_ns
 from sync_tools.bag.reader import decode, read_messages
-from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.reference import run_reference
+from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import RunSpec, load
 
@@ -30,14 +31,18 @@ IN_PROCESS = ("crs_independent", "four_arms_sync", "four_arms_independent", "fou
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory):
-    return record_runs(tmp_path_factory.mktemp("ch5"),
-                       {name: (SCENARIOS / f"ch5_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()})
+    return record_runs(
+        tmp_path_factory.mktemp("ch5"),
+        {name: (SCENARIOS / f"ch5_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()},
+    )
 
 
 @pytest.fixture(scope="module")
 def runs(bags):
-    return {**{name: run_from_bag(bag) for name, bag in bags.items()},
-            **{name: run_reference(load(SCENARIOS / f"ch5_{name}.yaml")) for name in IN_PROCESS}}
+    return {
+        **{name: run_from_bag(bag) for name, bag in bags.items()},
+        **{name: run_reference(load(SCENARIOS / f"ch5_{name}.yaml")) for name in IN_PROCESS},
+    }
 
 
 def peak_eps(run):
@@ -57,6 +62,7 @@ def test_the_graph_equals_the_reference(runs):
 
 # --- Sec 5.4: two CRS A460 arms -----------------------------------------------------------------
 
+
 def test_crs_synchronization_errors_are_several_times_smaller(runs):
     """Figs 5.5 vs 5.8: joint sync errors about 5x smaller with synchronization (C5)."""
     sync = np.max(np.abs(runs["crs_sync"].eps()), axis=(0, 1))
@@ -72,12 +78,14 @@ def test_crs_tracking_is_similar(runs):
 
 def test_crs_ablation_keeps_most_of_the_independent_error():
     """beta = 0 with K_eps = 10 kept: the peak sync error stays within 20 % of independent control."""
-    ablation, independent = (np.max(np.abs(run_reference(load(SCENARIOS / f"ch5_crs_{n}.yaml")).eps()))
-                             for n in ("ablation", "independent"))
+    ablation, independent = (
+        np.max(np.abs(run_reference(load(SCENARIOS / f"ch5_crs_{n}.yaml")).eps())) for n in ("ablation", "independent")
+    )
     assert ablation == pytest.approx(independent, rel=0.2)
 
 
 # --- Sec 5.5: four planar arms ------------------------------------------------------------------
+
 
 def test_four_arm_tracking_is_similar_and_converges(runs):
     """C7 (Figs 5.10, 5.12): peaks of a few mm to about 10 mm in both, converging by 5 s."""
@@ -86,8 +94,9 @@ def test_four_arm_tracking_is_similar_and_converges(runs):
         peak = np.linalg.norm(run.e, axis=2).max(axis=0)
         assert np.all((2e-3 < peak) & (peak < 20e-3)), (name, peak)
         assert np.linalg.norm(run.e[-1], axis=1).max() < 0.05 * peak.max()
-    ratio = (np.linalg.norm(runs["four_arms_sync"].e, axis=2).max(axis=0)
-             / np.linalg.norm(runs["four_arms_independent"].e, axis=2).max(axis=0))
+    ratio = np.linalg.norm(runs["four_arms_sync"].e, axis=2).max(axis=0) / np.linalg.norm(
+        runs["four_arms_independent"].e, axis=2
+    ).max(axis=0)
     assert np.all((0.75 < ratio) & (ratio < 1.33)), ratio
 
 
@@ -107,17 +116,23 @@ def test_four_arm_ablation_shows_most_of_the_gain_is_beta(runs):
 def test_a_push_on_arm_1_moves_every_arm_only_under_synchronization(runs):
     """C9-C10 (Figs 5.14-5.17): with coupling all four arms answer the push on arm 1; without it
     arms 2-4 run exactly as undisturbed while arm 1 deviates, and eps_1, eps_4 grow large."""
+
     def response(name):
         return np.linalg.norm(runs[f"four_arms_disturbed_{name}"].e - runs[f"four_arms_{name}"].e, axis=2).max(axis=0)
+
     sync, independent = response("sync"), response("independent")
     assert np.all(sync[1:] > 0.1 * sync[0]), sync
     assert independent[0] > 0.0 and np.all(independent[1:] == 0.0), independent
-    eps_sync, eps_independent = peak_eps(runs["four_arms_disturbed_sync"]), peak_eps(runs["four_arms_disturbed_independent"])
+    eps_sync, eps_independent = (
+        peak_eps(runs["four_arms_disturbed_sync"]),
+        peak_eps(runs["four_arms_disturbed_independent"]),
+    )
     assert eps_independent[0] > 10 * eps_sync[0] and eps_independent[3] > 10 * eps_sync[3]
     assert independent[0] > 2.0 * sync.max()
 
 
 # --- Lyapunov function of the model-based law -----------------------------------------------------
+
 
 def lyapunov_along(bag):
     """V(t_k) of (4.14) from a recorded run: joint states, desired motion and the published w."""
@@ -127,7 +142,9 @@ def lyapunov_along(bag):
     tasks = []
     for agent in s.agents:
         model, config = robot_model(agent.robot_description), agent.model
-        tasks.append((model, model.createData(), CartesianSpace(model, config["frame"], config["axes"], config["base"])))
+        tasks.append(
+            (model, model.createData(), CartesianSpace(model, config["frame"], config["axes"], config["base"]))
+        )
     by_topic = {}
     for topic, type_name, _t, raw in read_messages(bag):
         if topic.endswith(("/state", "/desired", "/sync_error")):

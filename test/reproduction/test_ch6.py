@@ -8,14 +8,15 @@ the ordering on every row, the eps and delta ratios at or above the book's, and 
 most of the e gain comes from the robust and feed-forward terms, and the coupling itself trades
 some tangential e for contour accuracy (the ablation, beta = k_eps = 0).
 """
+
 import json
 
 import numpy as np
 import pytest
 
 from support import SCENARIOS, record_runs
-from sync_control.core.specs import thaw
 from sync_control.core.plans import build_plan
+from sync_control.core.specs import thaw
 from sync_tools import report
 from sync_tools.contouring import contour_errors
 from sync_tools.plots import write_plots
@@ -29,16 +30,21 @@ CONTOURS = ("linear", "nonlinear")
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory):
-    paths = record_runs(tmp_path_factory.mktemp("ch6"),
-                        {name: (SCENARIOS / f"ch6_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()})
+    paths = record_runs(
+        tmp_path_factory.mktemp("ch6"),
+        {name: (SCENARIOS / f"ch6_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()},
+    )
     return {name: load_bag(path) for name, path in paths.items()}
 
 
 def peaks(plan, run) -> dict:
     """Table 6.3's rows of one run: max |e_i|, |eps_i|, |delta_i| per axis (m)."""
     delta = contour_errors(plan, run).exact
-    return {"e": np.max(np.abs(run.e_true), axis=0), "eps": np.max(np.abs(run.eps(true_state=True)), axis=0),
-            "delta": np.max(np.abs(delta), axis=0)}
+    return {
+        "e": np.max(np.abs(run.e_true), axis=0),
+        "eps": np.max(np.abs(run.eps(true_state=True)), axis=0),
+        "delta": np.max(np.abs(delta), axis=0),
+    }
 
 
 def reference(name: str, sets=()):
@@ -143,9 +149,14 @@ def test_where_it_stops_a_control_period_beyond_the_loop_and_the_books_own_gains
     axes hundreds of um behind: worse than our PID (README)."""
     _, fast = reference("linear_sync", ["dt=0.004"])
     assert np.max(np.abs(fast.e)) > 1e-2
-    book = ["law.gains={beta: 0.5, lam: 0.5, k_eps: 1.2, k_r: 0.4, k_c: 0.1, delta_h: 1.2, delta_c: 0.1, k_s: 1.2, "
-            "robust_width: 0.002}", "agents.0.gains={k_h: 1.4}", "agents.1.gains={k_h: 3.8}",
-            "agents.2.gains={k_h: 1.1, g: 0.39}", "allow_unproven=true"]
+    book = [
+        "law.gains={beta: 0.5, lam: 0.5, k_eps: 1.2, k_r: 0.4, k_c: 0.1, delta_h: 1.2, delta_c: 0.1, k_s: 1.2, "
+        "robust_width: 0.002}",
+        "agents.0.gains={k_h: 1.4}",
+        "agents.1.gains={k_h: 3.8}",
+        "agents.2.gains={k_h: 1.1, g: 0.39}",
+        "allow_unproven=true",
+    ]
     as_printed = peaks(*reference("linear_sync", book))
     pid = peaks(*reference("linear_pid"))
     assert np.all(as_printed["e"] > pid["e"]) and np.all(as_printed["delta"] > pid["delta"])

@@ -9,6 +9,7 @@ Table 7.2 (max |error| per row, PID / Slotine-Li adaptive / synchronous): platfo
 every row. Our plant (the closed chain, sync_sim.plants.parallel) and gains (README "Chapter 7")
 give the ordering on every row; the magnitudes differ (README: why).
 """
+
 import json
 
 import numpy as np
@@ -32,8 +33,13 @@ def table_7_2(run, errors) -> dict:
     """Table 7.2's rows of one run: max |error| of platform x, y (m), phi (deg), of each joint (m),
     of each eps_i (c = 1/q^d, so eps is dimensionless)."""
     peak = np.max(np.abs(errors.error), axis=0)
-    return {"x": peak[0], "y": peak[1], "phi": np.degrees(peak[2]), "q": np.max(np.abs(run.e_true), axis=0).ravel(),
-            "eps": np.max(np.abs(run.eps(true_state=True)), axis=0).ravel()}
+    return {
+        "x": peak[0],
+        "y": peak[1],
+        "phi": np.degrees(peak[2]),
+        "q": np.max(np.abs(run.e_true), axis=0).ravel(),
+        "eps": np.max(np.abs(run.eps(true_state=True)), axis=0).ravel(),
+    }
 
 
 def rows(name: str, sets=()) -> dict:
@@ -45,8 +51,10 @@ def rows(name: str, sets=()) -> dict:
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory):
-    paths = record_runs(tmp_path_factory.mktemp("ch7"),
-                        {name: (SCENARIOS / f"ch7_prr_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()})
+    paths = record_runs(
+        tmp_path_factory.mktemp("ch7"),
+        {name: (SCENARIOS / f"ch7_prr_{name}.yaml", [], domain) for name, domain in GRAPH_RUNS.items()},
+    )
     return {name: load_bag(path) for name, path in paths.items()}
 
 
@@ -61,7 +69,12 @@ def test_synchronous_beats_adaptive_beats_pid_on_every_row_of_table_7_2(table):
     orientation 1.5x (1.8x measured); the adaptive law's at least 2x below PID's (4x measured)."""
     sync, adaptive, pid = table["sync"], table["adaptive"], table["pid"]
     for row in ROWS:
-        assert np.all(sync[row] < adaptive[row]) and np.all(adaptive[row] < pid[row]), (row, sync[row], adaptive[row], pid[row])
+        assert np.all(sync[row] < adaptive[row]) and np.all(adaptive[row] < pid[row]), (
+            row,
+            sync[row],
+            adaptive[row],
+            pid[row],
+        )
     for row, factor in (("x", 3.0), ("y", 3.0), ("q", 3.0), ("eps", 10.0), ("phi", 1.5)):
         assert np.min(adaptive[row] / sync[row]) >= factor, (row, adaptive[row] / sync[row])
         assert np.min(pid[row] / adaptive[row]) >= 2.0, (row, pid[row] / adaptive[row])
@@ -90,7 +103,10 @@ def test_the_report_gives_the_platform_rows_and_draws_the_platform(bags, table, 
     assert report.main([str(bag.path), "--json", "--no-plots"]) == 0
     platform = json.loads(capsys.readouterr().out)["bags"][0]["platform"]
     assert [platform["peak_x"], platform["peak_y"], platform["peak_phi_deg"]] == pytest.approx(
-        [table["sync"]["x"], table["sync"]["y"], table["sync"]["phi"]], rel=1e-12)
+        [table["sync"]["x"], table["sync"]["y"], table["sync"]["phi"]], rel=1e-12
+    )
     assert min(platform["min_singularity"]) > 0.4
     written = write_plots(bag, tmp_path, ["platform", "platform_errors", "contour"])
-    assert sorted(written) == ["platform", "platform_errors"] and all(p.stat().st_size > 10_000 for p in written.values())
+    assert sorted(written) == ["platform", "platform_errors"] and all(
+        p.stat().st_size > 10_000 for p in written.values()
+    )

@@ -1,10 +1,11 @@
 """Book Ch.7 (Table 7.2) in process, next to the shipped runs (test_ch7.py asserts those; the
 in-process reference is the graph bit for bit): what the coupling itself buys, nearby cases, and
 where the claim stops."""
+
 import numpy as np
 import pytest
-
 from test_ch7 import ROWS, rows
+
 from support import SCENARIOS
 from sync_tools.reference import Diverged, run_reference
 from sync_tools.scenario import load
@@ -45,9 +46,12 @@ def test_the_baselines_gap_is_learning_friction_and_coupling(sync):
 
 NEIGHBOURS = {
     # poses of our choice inside the workspace: other q^d, so other c_i = 1/q_i^d
-    "another triangle": ["plan.poses=[[0.015, 0.020, 42.0], [0.055, 0.055, 46.0], [0.020, 0.060, 44.0], "
-                         "[0.015, 0.020, 42.0]]", "agents.0.initial.q=[0.033633965]",
-                         "agents.1.initial.q=[0.08457484]", "agents.2.initial.q=[0.08337674]"],
+    "another triangle": [
+        "plan.poses=[[0.015, 0.020, 42.0], [0.055, 0.055, 46.0], [0.020, 0.060, 44.0], [0.015, 0.020, 42.0]]",
+        "agents.0.initial.q=[0.033633965]",
+        "agents.1.initial.q=[0.08457484]",
+        "agents.2.initial.q=[0.08337674]",
+    ],
     "twice the control period": ["dt=0.002"],
     "a faster task (0.5 m/s, 6 m/s^2)": ["plan.profile.speed=0.5", "plan.profile.accel=6.0"],
     # the BM200's 1,000-line encoder read in quadrature: 1.5 um of slider a count on the 6 mm lead
@@ -84,7 +88,10 @@ def test_where_it_stops_a_long_control_period_and_the_books_own_gains(sync):
     assert np.max(rows("sync", ["dt=0.003"])["q"]) > 20 * np.max(sync["q"])
     assert np.max(rows("sync", ["dt=0.004"])["q"]) > 5e-3
     assert np.min(rows("sync", ["plan.profile.accel=100.0"])["q"]) > 5e-3
-    book = ["law.gains={beta: 0.15, lam: 0.06, k_eps: 0.01, k_r: 0.002, k_h: 0.014, k_c: 1.6, delta_h: 0.013, "
-            "delta_c: 1.2, k_s: 1.4, robust_width: 0.21}", "allow_unproven=true"]
+    book = [
+        "law.gains={beta: 0.15, lam: 0.06, k_eps: 0.01, k_r: 0.002, k_h: 0.014, k_c: 1.6, delta_h: 0.013, "
+        "delta_c: 1.2, k_s: 1.4, robust_width: 0.21}",
+        "allow_unproven=true",
+    ]
     with pytest.raises(Diverged, match="the P-R-R mechanism cannot move on: forward kinematics"):
         run_reference(load(SCENARIOS / "ch7_prr_sync.yaml", book))

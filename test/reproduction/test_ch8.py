@@ -6,6 +6,7 @@ synchronous formation error smaller than the non-synchronous one (Figs 8.5-8.6: 
 with the magnitudes our plants give (README "Ch. 8"), an ablation that shows where the reduction
 comes from, and a nearby control period.
 """
+
 import numpy as np
 import pytest
 
@@ -19,16 +20,23 @@ def peaks(name: str, *overrides: str) -> dict:
     """Peak |e| and |eps| for x and y over the run (m), and the largest |e| at the end."""
     run = run_reference(load(SCENARIOS / f"{name}.yaml", list(overrides)))
     eps = run.eps()
-    return {"e_x": np.abs(run.e[:, :, 0]).max(), "e_y": np.abs(run.e[:, :, 1]).max(),
-            "eps_x": np.abs(eps[:, :, 0]).max(), "eps_y": np.abs(eps[:, :, 1]).max(),
-            "final_e": np.abs(run.e[-1, :, :2]).max()}
+    return {
+        "e_x": np.abs(run.e[:, :, 0]).max(),
+        "e_y": np.abs(run.e[:, :, 1]).max(),
+        "eps_x": np.abs(eps[:, :, 0]).max(),
+        "eps_y": np.abs(eps[:, :, 1]).max(),
+        "final_e": np.abs(run.e[-1, :, :2]).max(),
+    }
 
 
 @pytest.fixture(scope="module")
 def superellipse():
-    return {"sync": peaks("ch8_superellipse_sync"), "nonsync": peaks("ch8_superellipse_nonsync"),
-            "beta_only": peaks("ch8_superellipse_sync", "law.gains.k_eps=0"),
-            "k_eps_only": peaks("ch8_superellipse_sync", "law.gains.beta=0")}
+    return {
+        "sync": peaks("ch8_superellipse_sync"),
+        "nonsync": peaks("ch8_superellipse_nonsync"),
+        "beta_only": peaks("ch8_superellipse_sync", "law.gains.k_eps=0"),
+        "k_eps_only": peaks("ch8_superellipse_sync", "law.gains.beta=0"),
+    }
 
 
 def test_20_robots_synchronous_control_holds_the_shape_better(superellipse):
@@ -79,9 +87,11 @@ def test_the_books_200_ms_experiments_are_outside_the_guarantees_for_a_9_kg_robo
     scenarios run unproven. Case 2 (ellipse arcs, linearized with M_hat at the plant's M): the
     sampled loop is stable, at the edge (spectral radius within 1e-5 of 1), and Theorem 8.1 fails
     for robots 1 and 3 only."""
+
     def verdict(name):
         spec = load(SCENARIOS / f"{name}.yaml")
         return check.evaluate(spec, check.prepare(spec).check)
+
     triangle, ellipse = verdict("ch8_triangle_sync"), verdict("ch8_ellipse_adaptive_sync")
     assert not triangle.margin.stable and any(v.startswith("Theorem 8.1") for v in triangle.violations())
     assert ellipse.margin.stable and ellipse.margin.rho > 1 - 1e-5

@@ -6,6 +6,7 @@ guarantees"): Ch.3 with unequal c in the book's form (c_2 = 3, and c = (1, 2, 1.
 alpha = 1, the four arms pushed on other arms at 1 ms (fine at 0.5 ms), and the first live-tuning
 gains with commands one step late.
 """
+
 import dataclasses
 import glob
 from pathlib import Path
@@ -26,8 +27,15 @@ SHIPPED = sorted(Path(p).name for p in glob.glob(str(SCENARIOS / "*.yaml")))
 # ch8_triangle_diff_drive: the point-mass law on wheels, outside Theorem 8.1 by its plant.
 # ch3_tracking_encoder: the book's gains with velocity from differenced counts, outside the sampled
 # loop's stability (shipped to show it; test below).
-KNOWN_OUTSIDE = {"ch3_unequal_sync.yaml", "ch3_tracking_encoder.yaml", "ch8_triangle_sync.yaml", "ch8_triangle_nonsync.yaml",
-                 "ch8_ellipse_adaptive_sync.yaml", "ch8_ellipse_adaptive_nonsync.yaml", "ch8_triangle_diff_drive.yaml"}
+KNOWN_OUTSIDE = {
+    "ch3_unequal_sync.yaml",
+    "ch3_tracking_encoder.yaml",
+    "ch8_triangle_sync.yaml",
+    "ch8_triangle_nonsync.yaml",
+    "ch8_ellipse_adaptive_sync.yaml",
+    "ch8_ellipse_adaptive_nonsync.yaml",
+    "ch8_triangle_diff_drive.yaml",
+}
 
 
 def verdict(name, overrides=()):
@@ -43,8 +51,9 @@ def test_shipped_scenarios_are_inside_what_they_claim(name):
     spec, prepared, report = verdict(name)
     assert report.margin.stable, report.margin.describe()
     assert prepared.check.reference_failure is None, prepared.check.reference_failure
-    assert all(v.startswith("Theorem 3.2") and prepared.check.allowed(v) for v in report.violations()), \
+    assert all(v.startswith("Theorem 3.2") and prepared.check.allowed(v) for v in report.violations()), (
         report.violations()
+    )
 
 
 def test_unequal_c_in_the_books_form_is_called_unstable():
@@ -77,8 +86,13 @@ def test_alpha_one_is_outside_the_sampled_loop_and_alpha_half_inside():
     assert verdict("ch3_tracking_sync.yaml")[2].margin.stable
 
 
-@pytest.mark.parametrize("push", ["{agent: 2, start: 0.5, end: 0.75, force: [0.0, -5.0, 0.0]}",
-                                  "{agent: 3, start: 1.0, end: 1.25, force: [0.0, 5.0, 0.0]}"])
+@pytest.mark.parametrize(
+    "push",
+    [
+        "{agent: 2, start: 0.5, end: 0.75, force: [0.0, -5.0, 0.0]}",
+        "{agent: 3, start: 1.0, end: 1.25, force: [0.0, 5.0, 0.0]}",
+    ],
+)
 def test_pushes_that_diverge_at_1_ms_are_refused_and_fine_at_half_a_millisecond(push):
     overrides = [f"disturbances=[{push}]", "duration=2.5"]
     _, prepared, report = verdict("ch5_four_arms_disturbed_sync.yaml", overrides)
@@ -91,8 +105,15 @@ def test_the_first_live_tuning_gains_fail_with_late_commands_the_shipped_ones_do
     """The first live-tuning gains at 250 Hz (k_p 0.6, k_e 0.005, the book's K_H, K_C, Delta and a
     tanh width of 1 rad/s, a large velocity gain K_N / width during motion) go unstable with one
     step of command delay; the shipped ones at 100 Hz stand one (and neighbour data 4 old)."""
-    old = {"k_p": 0.6, "k_e": 0.005, "k_h": 3.18e-4, "k_c": 3.18e-4, "delta_h": 1.59e-4, "delta_c": 1.59e-4,
-           "robust_width": 1.0}
+    old = {
+        "k_p": 0.6,
+        "k_e": 0.005,
+        "k_h": 3.18e-4,
+        "k_c": 3.18e-4,
+        "delta_h": 1.59e-4,
+        "delta_c": 1.59e-4,
+        "robust_width": 1.0,
+    }
     overrides = [f"law.gains.{k}={v}" for k, v in old.items()] + ["dt=0.004", "sim.substeps=4"]
     assert verdict("ch3_live_tuning.yaml", overrides + ["check.command_delay_steps=1"])[2].margin.rho > 1.1
     spec, prepared, report = verdict("ch3_live_tuning.yaml")
@@ -114,8 +135,13 @@ def _at_rest(scale: float, offsets=(0.0, 0.0, 0.0), sensor=None):
     gravity; an encoder's counts far below the deviations)."""
     raw = yaml.safe_load((SCENARIOS / "ch3_tracking_sync.yaml").read_text())
     raw["agents"][2]["plant"] = "pcb_drill_x"
-    raw["plan"] = {"kind": "waypoints", "profile": {"kind": "cubic"}, "times": [0.0, 1.0],
-                   "points": [[0.0, 0.0]] * 3, "coupling": [1.0, 2.0, 4.0 / 3.0]}
+    raw["plan"] = {
+        "kind": "waypoints",
+        "profile": {"kind": "cubic"},
+        "times": [0.0, 1.0],
+        "points": [[0.0, 0.0]] * 3,
+        "coupling": [1.0, 2.0, 4.0 / 3.0],
+    }
     raw["duration"] = 0.05
     raw["law"]["gains"] = {k: v * scale if k in ("k_p", "k_d", "k_e") else v for k, v in raw["law"]["gains"].items()}
     for agent, offset in zip(raw["agents"], offsets):
@@ -142,7 +168,7 @@ def test_the_linearization_is_the_loop_the_graph_runs(scale):
     while len(predicted) < deviation.shape[0] and np.abs(x[0::3]).max() < 1e-8:
         predicted.append(x[0::3].copy())
         x = A @ x
-    predicted, actual = np.array(predicted), deviation[:len(predicted)]
+    predicted, actual = np.array(predicted), deviation[: len(predicted)]
     assert len(predicted) >= 15
     assert np.abs(predicted - actual).max() < 1e-5 * np.abs(actual).max()
     rho = point_spectrum(laws, nominal.topology, point).max()
@@ -171,6 +197,7 @@ def test_the_linearization_with_encoders_is_the_loop_they_measure(sensor):
             out.append(x[0:9:3].copy())
             x = A @ x
         return np.array(out)
+
     scale = np.abs(deviation).max()
     assert np.abs(predicted(point, True) - deviation).max() < 5e-3 * scale
     exact = dataclasses.replace(point, agents=tuple(dataclasses.replace(a, velocity_estimate=()) for a in point.agents))

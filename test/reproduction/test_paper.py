@@ -7,6 +7,7 @@ settings (stated per test) chosen where the regime does not depend on them (READ
 claims hold and where they stop). C3 runs on the graph: a master node, a slave node, the sim and
 the recorder, asserted from the bag, which equals the in-process reference bit for bit.
 """
+
 import copy
 
 import numpy as np
@@ -41,21 +42,25 @@ def batch(name: str, points: list[dict], steps=128, transient=100, sampled=50, s
     system = build_system(cases)
     run = strobe(system, system.initial_state(), steps, transient, sampled, tangent=True, samples=samples)
     n = system.n
-    found = [classify(run.points[i, :, :2 * n], run.lyapunov[i], float(system.period[i]), n, run.series[i, :, 0], samples)
-             for i in range(len(points))]
+    found = [
+        classify(run.points[i, :, : 2 * n], run.lyapunov[i], float(system.period[i]), n, run.series[i, :, 0], samples)
+        for i in range(len(points))
+    ]
     return found, run, system
 
 
-ROTATION = [{"friction.viscous": 1.0},                                  # chaotic
-            {"friction.viscous": 2.51},                                 # lambda_1 ~ 0: the 2 -> 4 flip
-            {"friction.viscous": 3.0},                                  # period-2
-            {"friction.viscous": 3.0, "friction.static": 3.0},          # C7: chaotic
-            {"friction.viscous": 3.5, "friction.coulomb": 0.25},        # C8: period-2
-            {"friction.viscous": 3.5, "friction.coulomb": 1.0},         # C8: chaotic
-            {"friction.viscous": 2.5, "controller.B.1": 0.1},           # C4: period-4
-            {"friction.viscous": 2.5, "controller.B.1": 0.6},           # C4: chaotic
-            {"friction.viscous": 2.1},                                  # period-4, towards a flip
-            {"friction.viscous": 3.55}]                                 # period-2, towards a fold
+ROTATION = [
+    {"friction.viscous": 1.0},  # chaotic
+    {"friction.viscous": 2.51},  # lambda_1 ~ 0: the 2 -> 4 flip
+    {"friction.viscous": 3.0},  # period-2
+    {"friction.viscous": 3.0, "friction.static": 3.0},  # C7: chaotic
+    {"friction.viscous": 3.5, "friction.coulomb": 0.25},  # C8: period-2
+    {"friction.viscous": 3.5, "friction.coulomb": 1.0},  # C8: chaotic
+    {"friction.viscous": 2.5, "controller.B.1": 0.1},  # C4: period-4
+    {"friction.viscous": 2.5, "controller.B.1": 0.6},  # C4: chaotic
+    {"friction.viscous": 2.1},  # period-4, towards a flip
+    {"friction.viscous": 3.55},
+]  # period-2, towards a fold
 
 
 @pytest.fixture(scope="module")
@@ -93,9 +98,10 @@ def test_c2_mrac_pd_orbits_close():
 
 @pytest.fixture(scope="module")
 def master_slave_bag(tmp_path_factory):
-    paths = record_runs(tmp_path_factory.mktemp("paper"),
-                        {"adaptive": (SCENARIOS / "paper_master_slave_adaptive.yaml", ["--set", "duration=4"],
-                                      GRAPH_DOMAIN)})
+    paths = record_runs(
+        tmp_path_factory.mktemp("paper"),
+        {"adaptive": (SCENARIOS / "paper_master_slave_adaptive.yaml", ["--set", "duration=4"], GRAPH_DOMAIN)},
+    )
     return load_bag(paths["adaptive"])
 
 
@@ -124,13 +130,14 @@ def test_c4_the_opcl_coefficients_move_the_motion_through_its_regimes(rotation):
 
 def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     """Fig. 7 along F_v: the rotation is chaotic at F_v = 1.0 and period-2 at 3.0 N m s/rad; the
-    small swing is period-1 (here at 2.0; along the whole range in the README's sweep). At 2.51,
-    where the period-2 orbit doubles, lambda_1 T is within +-0.01 like a torus's, but the section
-    creeps towards the period-2 points: unsettled, not quasi-periodic (the paper's quasi-periodic
-    regime does not appear in our configuration: README). C5: at the chaotic point the largest exponent is
-    positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 25 %
-    of each other: 40-period estimates on orbits that chaos separates) and per joint by Rosenstein on each angle's series; the paper's 0.5496 and
-    0.1431 are matched in sign and order of magnitude only (README)."""
+        small swing is period-1 (here at 2.0; along the whole range in the README's sweep). At 2.51,
+        where the period-2 orbit doubles, lambda_1 T is within +-0.01 like a torus's, but the section
+        creeps towards the period-2 points: unsettled, not quasi-periodic (the paper's quasi-periodic
+        regime does not appear in our configuration: README). C5: at the chaotic point the largest exponent is
+        positive by the complex-step tangent, by Benettin/QR on Pinocchio's derivatives (within 25 %
+        of each other: 40-period estimates on orbits that chaos separates) and per joint by Rosenstein on
+    each angle's series; the paper's 0.5496 and
+        0.1431 are matched in sign and order of magnitude only (README)."""
     found, run, system = rotation
     assert [r["regime"] for r in found[:3]] == ["chaotic", "unsettled", "period-n"], found[:3]
     assert found[2]["period"] == 2
@@ -138,7 +145,7 @@ def test_c5_c6_fv_regimes_and_the_chaotic_exponents(rotation):
     swing, _, _ = batch("opcl_swing", [{"friction.viscous": 2.0}], transient=30, sampled=10)
     assert swing[0]["regime"] == "period-1", swing
     spec = spectrum(system, 0, run.points[0, 0], 128, 0, 40, t0=151 * float(system.period[0]))  # the window's first 40
-    lam = run.lyapunov_trace[0, 40]                              # the tangent's estimate over the same ones
+    lam = run.lyapunov_trace[0, 40]  # the tangent's estimate over the same ones
     assert lam > 0.05 and spec.exponents[0] > 0.05, (lam, spec.exponents)
     assert spec.exponents[0] == pytest.approx(lam, rel=0.25)
     joints = per_joint(run.series[0, :, :2], float(system.period[0]) / 16)
@@ -153,6 +160,7 @@ def test_c6_the_periodic_orbits_end_at_real_multipliers_and_no_torus_is_born(rot
     period-2 orbit's positive at 3.55 (towards the fold at 3.56 where chaos returns), and between
     them its complex pair stays small (3.0). The swing's slow complex pair is largest at F_v = 0
     and still well inside the circle there."""
+
     def leading(found, run, system, transient, picks):
         end = (transient + run.points.shape[1]) * system.period
         mu = multipliers(system.cases, run.points[:, -1], end, 128, [r["period"] for r in found])

@@ -8,6 +8,7 @@ from joint 1 plus l2 / 2 from joint 2, and it turns with inertia m2 l2^2 / 12 ab
 and the Christoffel symbols of M give C(q, q') q' = th3 sin q2 [-(2 q1' q2' + q2'^2), q1'^2].
 With gravity g along -y (the vertical-plane arm) U = g [(m1 l1/2 + m2 l1) sin q1 + m2 l2/2 sin(q1+q2)].
 """
+
 import math
 
 import numpy as np
@@ -20,9 +21,9 @@ from sync_sim.plants.disturbances import ForcePulse
 from sync_sim.plants.integrators import step_rk4
 
 G0 = 9.80665
-L = (0.4, 0.25)                 # an unequal arm, so that l1 and l2 (m1, m2) cannot be swapped unnoticed
+L = (0.4, 0.25)  # an unequal arm, so that l1 and l2 (m1, m2) cannot be swapped unnoticed
 MASS = (1.5, 0.7)
-VERTICAL = [0.0, -G0, 0.0]      # the x-y plane made vertical, y up
+VERTICAL = [0.0, -G0, 0.0]  # the x-y plane made vertical, y up
 STATES = [((0.3, 0.8), (3.0, -2.0)), ((-2.1, 2.9), (-0.7, 4.0)), ((1.0, -1.3), (0.0, 0.0)), ((0.0, 0.0), (5.0, 5.0))]
 
 
@@ -32,7 +33,7 @@ def arm(lengths=L, masses=MASS, **options) -> Manipulator:
 
 def theta(lengths=L, masses=MASS) -> np.ndarray:
     (l1, l2), (m1, m2) = lengths, masses
-    return np.array([m1 * l1 ** 2 / 3 + m2 * l1 ** 2, m2 * l2 ** 2 / 3, 0.5 * m2 * l1 * l2])
+    return np.array([m1 * l1**2 / 3 + m2 * l1**2, m2 * l2**2 / 3, 0.5 * m2 * l1 * l2])
 
 
 def closed_form_M(q) -> np.ndarray:
@@ -84,10 +85,11 @@ def test_mass_matrix_and_coriolis_match_the_closed_form(q, v):
     q, v = np.array(q), np.array(v)
     data = plant.model.createData()
     m = pin.crba(plant.model, data, q)
-    m = np.triu(m) + np.triu(m, 1).T                # crba fills the upper triangle
+    m = np.triu(m) + np.triu(m, 1).T  # crba fills the upper triangle
     assert m == pytest.approx(closed_form_M(q), rel=1e-12, abs=1e-15)
     assert pin.computeCoriolisMatrix(plant.model, data, q, v) @ v == pytest.approx(
-        closed_form_Cqd(q, v), rel=1e-12, abs=1e-14)
+        closed_form_Cqd(q, v), rel=1e-12, abs=1e-14
+    )
     # and the plant's own q'' is M^-1 (tau - C q') with these closed forms
     tau = np.array([0.7, -0.2])
     expected = np.linalg.solve(closed_form_M(q), tau - closed_form_Cqd(q, v))
@@ -106,8 +108,9 @@ def test_gravity_torque_of_the_vertical_arm_matches_the_closed_form(q, _):
     assert free == pytest.approx(np.linalg.solve(closed_form_M(q), -closed_form_gravity(q)), rel=1e-11, abs=1e-12)
     # the book's horizontal arm (default gravity, along -z) feels none; gravity off is exactly zero
     for horizontal in (arm(), arm(gravity=False)):
-        assert pin.computeGeneralizedGravity(horizontal.model, horizontal.model.createData(), q) == \
-            pytest.approx([0, 0], abs=1e-15)
+        assert pin.computeGeneralizedGravity(horizontal.model, horizontal.model.createData(), q) == pytest.approx(
+            [0, 0], abs=1e-15
+        )
 
 
 def _coast(plant, q, v, seconds, dt=1e-3, substeps=2, tau=np.zeros(2)):
@@ -134,8 +137,8 @@ def test_energy_is_conserved_without_input_and_friction_to_rk4_accuracy():
     # h = 0.5 ms (the setting recommended for arms); 1e-7 leaves margin for other BLAS/compilers. A
     # wrong model term (say a Coriolis sign) would not conserve energy at any h.
     assert drift[2] < 1e-7
-    assert 12.0 < drift[1] / drift[2] < 20.0        # halving h divides it by ~2^4 = 16
-    e, _, _ = _coast(arm(), q0, v0, 2.0)              # the book's horizontal plane: kinetic energy only
+    assert 12.0 < drift[1] / drift[2] < 20.0  # halving h divides it by ~2^4 = 16
+    e, _, _ = _coast(arm(), q0, v0, 2.0)  # the book's horizontal plane: kinetic energy only
     assert np.max(np.abs(e - e[0])) / e[0] < 1e-11
 
 
@@ -145,9 +148,9 @@ def test_friction_strictly_dissipates_at_the_rate_v_dot_friction():
     dt, substeps = 1e-3, 2
     h = dt / substeps
     energies, power = [plant.energy(q, v)], []
-    for k in range(1000):
+    for _ in range(1000):
         # Record the dissipated power v . F(v) on the RK4 substep grid, integrated by Simpson.
-        for j in range(substeps):
+        for _sub in range(substeps):
             vs = [v]
             for _ in range(2):
                 q, v = step_rk4(lambda t, q, v: plant.acceleration(t, q, v, np.zeros(2)), 0.0, q, v, h / 2, 1)
@@ -156,9 +159,9 @@ def test_friction_strictly_dissipates_at_the_rate_v_dot_friction():
             power.append(h / 6 * (f[0] + 4 * f[1] + f[2]))
         energies.append(plant.energy(q, v))
     energies = np.array(energies)
-    assert np.all(np.diff(energies) < 0)               # strictly decreasing, every period
+    assert np.all(np.diff(energies) < 0)  # strictly decreasing, every period
     lost = energies[0] - energies[-1]
-    assert lost > 1.0                                  # J: more than the initial kinetic energy, 0.94 J
+    assert lost > 1.0  # J: more than the initial kinetic energy, 0.94 J
     assert lost == pytest.approx(sum(power), rel=1e-6)  # E(0) - E(T) = integral of v . F(v)
 
 
@@ -172,33 +175,39 @@ def test_force_torque_is_the_virtual_work_of_the_tip_force(q, _):
     assert tau == pytest.approx(tool_jacobian(q).T @ f[:2], rel=1e-12, abs=1e-14)
     # virtual work by central differences of the tool position from Pinocchio's forward kinematics
     data = plant.model.createData()
+
     def tip(qq):
         pin.framesForwardKinematics(plant.model, data, qq)
         return data.oMf[plant.ee_frame_id].translation.copy()
+
     eps = 1e-6
     fd = [f @ (tip(q + eps * e) - tip(q - eps * e)) / (2 * eps) for e in np.eye(2)]
     assert tau == pytest.approx(fd, rel=1e-7, abs=1e-8)
     # the plant folds it into the torque: same q'' as a joint torque J^T f
     v = np.array([0.4, -1.0])
-    assert plant.acceleration(0.0, q, v, np.zeros(2), 0.0, [(plant.ee_frame_id, f)]) == \
-        pytest.approx(plant.acceleration(0.0, q, v, tau), rel=1e-13, abs=1e-13)
+    assert plant.acceleration(0.0, q, v, np.zeros(2), 0.0, [(plant.ee_frame_id, f)]) == pytest.approx(
+        plant.acceleration(0.0, q, v, tau), rel=1e-13, abs=1e-13
+    )
 
 
 @pytest.mark.parametrize("q, _", STATES)
 def test_payload_raises_the_mass_matrix_as_m_JtJ_predicts(q, _):
     q = np.array(q)
     bare = pin.crba(arm().model, arm().model.createData(), q)
+
     def loaded(payload):
         plant = arm(payload=payload)
         return pin.crba(plant.model, plant.model.createData(), q)
+
     m = 0.5
     # a point mass at the tool: M + m J_v^T J_v
     jac = tool_jacobian(q)
     assert loaded(Payload(mass=m)) - bare == pytest.approx(m * jac.T @ jac, rel=1e-12, abs=1e-14)
     # 0.1 m further out along the tool's x: the same as a point mass on a 0.35 m second link
     far = tool_jacobian(q, (L[0], L[1] + 0.1))
-    assert loaded(Payload(mass=m, offset=[0.1, 0.0, 0.0])) - bare == pytest.approx(m * far.T @ far, rel=1e-12,
-                                                                                     abs=1e-14)
+    assert loaded(Payload(mass=m, offset=[0.1, 0.0, 0.0])) - bare == pytest.approx(
+        m * far.T @ far, rel=1e-12, abs=1e-14
+    )
     # a rotational inertia izz about the centre adds izz J_w^T J_w, J_w = [1, 1] for a planar arm
     izz = 2e-3
     extra = loaded(Payload(mass=m, inertia=[1e-3, 1e-3, izz, 0, 0, 0])) - bare
@@ -212,7 +221,8 @@ def test_torque_limit_saturates_command_plus_effort_disturbance_per_joint():
     assert plant.applied_effort(np.array([2.0, 0.0]), np.array([-0.5, 0.0])) == pytest.approx([1.5, 0.0])
     q, v = np.array([0.2, 0.4]), np.zeros(2)
     assert plant.acceleration(0.0, q, v, np.array([9.0, 0.1])) == pytest.approx(
-        np.linalg.solve(closed_form_M(q), [2.0, 0.1]), rel=1e-11)
+        np.linalg.solve(closed_form_M(q), [2.0, 0.1]), rel=1e-11
+    )
 
 
 def _arm_entry(**plant):
@@ -231,17 +241,19 @@ def test_plantset_force_pulse_acts_in_its_window_and_is_not_recorded_as_effort()
         for s in (pushed, quiet):
             s.step(t, 1e-3, tau)
         moved.append(not np.array_equal(pushed.q[0], quiet.q[0]))
-        assert np.array_equal(pushed.q[1], quiet.q[1])          # agent 2 is never pushed
-        assert np.array_equal(pushed.applied[0], tau[0])         # effort = what the drive delivers
-    assert moved.index(True) == 10                               # the first period with t >= start
+        assert np.array_equal(pushed.q[1], quiet.q[1])  # agent 2 is never pushed
+        assert np.array_equal(pushed.applied[0], tau[0])  # effort = what the drive delivers
+    assert moved.index(True) == 10  # the first period with t >= start
     # after the window the pushed arm coasts with the impulse it received: ~ J^-T f over 10 ms
     assert np.linalg.norm(pushed.v[0] - quiet.v[0]) > 0.1
 
 
 def test_effort_pulse_on_an_arm_adds_joint_torques():
     plants = [resolve_plant(_arm_entry()), resolve_plant(_arm_entry())]
-    raw = [{"agent": 2, "start": 0.0, "end": 1.0, "amplitude": [0.3, -0.1]},
-           {"agent": 2, "start": 0.0, "end": 1.0, "amplitude": 0.1}]
+    raw = [
+        {"agent": 2, "start": 0.0, "end": 1.0, "amplitude": [0.3, -0.1]},
+        {"agent": 2, "start": 0.0, "end": 1.0, "amplitude": 0.1},
+    ]
     s = PlantSet(plants, build_disturbances(resolve_disturbances(raw, plants)), "rk4", 2)
     s.step(0.0, 1e-3, [np.zeros(2), np.array([1.0, 1.0])])
     assert s.applied[1] == pytest.approx([1.4, 1.0])
@@ -251,8 +263,13 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
     path = tmp_path / "arm.urdf"
     path.write_text(planar_arm_urdf(L, MASS))
     from_file = resolve_plant({"kind": "arm", "plant": {"urdf": str(path)}, "initial": {"q": [0.1, 0.2]}})
-    generated = resolve_plant({"kind": "arm", "plant": {"model": "planar_arm", "lengths": list(L),
-                                                      "masses": list(MASS)}, "initial": {"q": [0.1, 0.2]}})
+    generated = resolve_plant(
+        {
+            "kind": "arm",
+            "plant": {"model": "planar_arm", "lengths": list(L), "masses": list(MASS)},
+            "initial": {"q": [0.1, 0.2]},
+        }
+    )
     assert from_file.robot_description == generated.robot_description == path.read_text()
     q, v, tau = np.array([0.1, 0.2]), np.array([1.0, 2.0]), np.array([0.3, 0.4])
     assert np.array_equal(from_file.model.acceleration(0, q, v, tau), generated.model.acceleration(0, q, v, tau))
@@ -261,32 +278,60 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
     assert axis.robot_description is None and axis.joint_names(3) == ["agent_3_joint_1"]
 
 
-@pytest.mark.parametrize("entry, message", [
-    ({"kind": "robot"}, r"agents\.0\.kind: 'robot' is not one of 'axis', 'arm'"),
-    ({"kind": "arm", "plant": "planar_2link"}, r"agents\.0\.plant: an arm needs a mapping"),
-    ({"kind": "arm", "plant": {}}, r"agents\.0\.plant: give either urdf"),
-    ({"kind": "arm", "plant": {"urdf": "nope"}}, r"agents\.0\.plant\.urdf: 'nope' is neither a shipped URDF \(.*planar_2link"),
-    ({"kind": "arm", "plant": {"model": "scara", "lengths": [1], "masses": [1]}}, r"agents\.0\.plant\.model: 'scara'"),
-    ({"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.0], "masses": [1, 1]}},
-     r"agents\.0\.plant\.lengths: need one or more finite number\(s\) > 0"),
-    ({"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.3], "masses": [1]}},
-     r"agents\.0\.plant\.masses: need 2 finite number\(s\) > 0"),
-    (_arm_entry(speed=1), r"agents\.0\.plant\.speed: unknown field for kind arm; allowed: urdf, model"),
-    (_arm_entry(gravity=[0, 9.8]), r"agents\.0\.plant\.gravity: need 3 finite numbers"),
-    (_arm_entry(gravity="on"), r"agents\.0\.plant\.gravity: expected finite numbers, got 'on'"),
-    (_arm_entry(viscous=[0.1, -0.1]), r"agents\.0\.plant\.viscous: need one number or 2 numbers in \[0, inf\)"),
-    (_arm_entry(coulomb=[0.1, 0.1, 0.1]), r"agents\.0\.plant\.coulomb: need one number or 2 numbers"),
-    (_arm_entry(coulomb_velocity=0.0), r"agents\.0\.plant\.coulomb_velocity: need a finite number in \(0, inf\)"),
-    (_arm_entry(torque_limit=[0.0, 1.0]), r"agents\.0\.plant\.torque_limit: need one number or 2 numbers in \(0, inf\]"),
-    (_arm_entry(ee_frame="hand"), r"agents\.0\.plant\.ee_frame: 'hand' is not a frame of 'planar_2link'; frames: .*tool"),
-    (_arm_entry(payload={"mass": -1}), r"agents\.0\.plant\.payload\.mass: need a finite number in \(0, inf\)"),
-    (_arm_entry(payload={"frame": "tool"}), r"agents\.0\.plant\.payload\.mass: missing"),
-    (_arm_entry(payload={"mass": 1, "colour": "red"}), r"agents\.0\.plant\.payload\.colour: unknown field; allowed: mass, frame, offset, inertia"),
-    (_arm_entry(payload={"mass": 1, "frame": "base_link"}), r"agents\.0\.plant\.payload\.frame: 'base_link' is fixed"),
-    (_arm_entry(payload={"mass": 1, "offset": [0, 0]}), r"agents\.0\.plant\.payload\.offset: need 3 finite"),
-    (_arm_entry(payload={"mass": 1, "inertia": [1, 1, 5, 0, 0, 0]}), r"agents\.0\.plant\.payload\.inertia: .* not the inertia of a real body"),
-    ({**_arm_entry(), "initial": {"q": [0.1]}}, r"agents\.0\.initial\.q: need 2 finite number\(s\)"),
-])
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ({"kind": "robot"}, r"agents\.0\.kind: 'robot' is not one of 'axis', 'arm'"),
+        ({"kind": "arm", "plant": "planar_2link"}, r"agents\.0\.plant: an arm needs a mapping"),
+        ({"kind": "arm", "plant": {}}, r"agents\.0\.plant: give either urdf"),
+        (
+            {"kind": "arm", "plant": {"urdf": "nope"}},
+            r"agents\.0\.plant\.urdf: 'nope' is neither a shipped URDF \(.*planar_2link",
+        ),
+        (
+            {"kind": "arm", "plant": {"model": "scara", "lengths": [1], "masses": [1]}},
+            r"agents\.0\.plant\.model: 'scara'",
+        ),
+        (
+            {"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.0], "masses": [1, 1]}},
+            r"agents\.0\.plant\.lengths: need one or more finite number\(s\) > 0",
+        ),
+        (
+            {"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.3], "masses": [1]}},
+            r"agents\.0\.plant\.masses: need 2 finite number\(s\) > 0",
+        ),
+        (_arm_entry(speed=1), r"agents\.0\.plant\.speed: unknown field for kind arm; allowed: urdf, model"),
+        (_arm_entry(gravity=[0, 9.8]), r"agents\.0\.plant\.gravity: need 3 finite numbers"),
+        (_arm_entry(gravity="on"), r"agents\.0\.plant\.gravity: expected finite numbers, got 'on'"),
+        (_arm_entry(viscous=[0.1, -0.1]), r"agents\.0\.plant\.viscous: need one number or 2 numbers in \[0, inf\)"),
+        (_arm_entry(coulomb=[0.1, 0.1, 0.1]), r"agents\.0\.plant\.coulomb: need one number or 2 numbers"),
+        (_arm_entry(coulomb_velocity=0.0), r"agents\.0\.plant\.coulomb_velocity: need a finite number in \(0, inf\)"),
+        (
+            _arm_entry(torque_limit=[0.0, 1.0]),
+            r"agents\.0\.plant\.torque_limit: need one number or 2 numbers in \(0, inf\]",
+        ),
+        (
+            _arm_entry(ee_frame="hand"),
+            r"agents\.0\.plant\.ee_frame: 'hand' is not a frame of 'planar_2link'; frames: .*tool",
+        ),
+        (_arm_entry(payload={"mass": -1}), r"agents\.0\.plant\.payload\.mass: need a finite number in \(0, inf\)"),
+        (_arm_entry(payload={"frame": "tool"}), r"agents\.0\.plant\.payload\.mass: missing"),
+        (
+            _arm_entry(payload={"mass": 1, "colour": "red"}),
+            r"agents\.0\.plant\.payload\.colour: unknown field; allowed: mass, frame, offset, inertia",
+        ),
+        (
+            _arm_entry(payload={"mass": 1, "frame": "base_link"}),
+            r"agents\.0\.plant\.payload\.frame: 'base_link' is fixed",
+        ),
+        (_arm_entry(payload={"mass": 1, "offset": [0, 0]}), r"agents\.0\.plant\.payload\.offset: need 3 finite"),
+        (
+            _arm_entry(payload={"mass": 1, "inertia": [1, 1, 5, 0, 0, 0]}),
+            r"agents\.0\.plant\.payload\.inertia: .* not the inertia of a real body",
+        ),
+        ({**_arm_entry(), "initial": {"q": [0.1]}}, r"agents\.0\.initial\.q: need 2 finite number\(s\)"),
+    ],
+)
 def test_scenario_builder_names_the_bad_field(entry, message):
     with pytest.raises(ValueError, match=message):
         resolve_plant(entry, "agents.0.")
@@ -300,20 +345,42 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
         resolve_plant({"kind": "arm", "plant": {"urdf": str(path)}}, "agents.1.")
 
 
-@pytest.mark.parametrize("entry, message", [
-    ({"agent": 1, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.force: agent 1 is not an arm"),
-    ({"agent": 2, "start": 0, "end": 1, "force": [1, 0]}, r"disturbances\.0: ForcePulse\.force must be 3 finite"),
-    ({"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "frame": "hand"},
-     r"disturbances\.0\.frame: 'hand' is not a frame of 'planar_2link'"),
-    ({"agent": 2, "start": 1, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0: ForcePulse\.end_s must be > start_s"),
-    ({"agent": 2, "start": 0, "end": 1, "amplitude": [1, 2, 3]}, r"disturbances\.0\.amplitude: 3 values for agent 2's 2 DOF"),
-    ({"agent": 2, "start": 0, "end": 1, "amplitude": 1, "force": [1, 0, 0]}, r"disturbances\.0: need agent, start, end and either"),
-    ({"agent": 3, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: 3 outside 1\.\.2"),
-    ({"start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: missing; a force pulse needs agent, start"),
-    ({"agent": 2, "start": 0, "end": 1, "amplitud": 1}, r"disturbances\.0\.amplitud: unknown field; allowed: agent"),
-    ({"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "efficency": 1},
-     r"disturbances\.0\.efficency: unknown field for a force pulse; allowed: agent, start, end, force, frame$"),
-])
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ({"agent": 1, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.force: agent 1 is not an arm"),
+        ({"agent": 2, "start": 0, "end": 1, "force": [1, 0]}, r"disturbances\.0: ForcePulse\.force must be 3 finite"),
+        (
+            {"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "frame": "hand"},
+            r"disturbances\.0\.frame: 'hand' is not a frame of 'planar_2link'",
+        ),
+        (
+            {"agent": 2, "start": 1, "end": 1, "force": [1, 0, 0]},
+            r"disturbances\.0: ForcePulse\.end_s must be > start_s",
+        ),
+        (
+            {"agent": 2, "start": 0, "end": 1, "amplitude": [1, 2, 3]},
+            r"disturbances\.0\.amplitude: 3 values for agent 2's 2 DOF",
+        ),
+        (
+            {"agent": 2, "start": 0, "end": 1, "amplitude": 1, "force": [1, 0, 0]},
+            r"disturbances\.0: need agent, start, end and either",
+        ),
+        ({"agent": 3, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: 3 outside 1\.\.2"),
+        (
+            {"start": 0, "end": 1, "force": [1, 0, 0]},
+            r"disturbances\.0\.agent: missing; a force pulse needs agent, start",
+        ),
+        (
+            {"agent": 2, "start": 0, "end": 1, "amplitud": 1},
+            r"disturbances\.0\.amplitud: unknown field; allowed: agent",
+        ),
+        (
+            {"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "efficency": 1},
+            r"disturbances\.0\.efficency: unknown field for a force pulse; allowed: agent, start, end, force, frame$",
+        ),
+    ],
+)
 def test_disturbance_builder_checks_pulses_against_the_plants(entry, message):
     plants = [resolve_plant({"kind": "axis", "plant": "pcb_drill_x"}), resolve_plant(_arm_entry())]
     with pytest.raises(ValueError, match=message):

@@ -1,6 +1,7 @@
 """The bench's and the floor's arguments (refused before any run starts: one error line, exit 2),
 and the bench's table arithmetic and formatting on fake results. Nothing here runs a graph or
 measures time: benchmarks are not tests."""
+
 import subprocess
 import sys
 
@@ -24,8 +25,9 @@ def _refusal(parse, argv, capsys) -> str:
 
 
 def test_help_lists_every_option_and_exits_0(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "sync_bench.bench", "--help"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_bench.bench", "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=60
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage: bench.sh")
     for option in OPTIONS:
@@ -33,18 +35,21 @@ def test_help_lists_every_option_and_exits_0(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("argv, named", [
-    (["--n", "0"], "argument --n: expected an integer >= 2, got '0'"),
-    (["--n", "3", "x"], "argument --n: expected an integer >= 2, got 'x'"),
-    (["--n", "--5"], "argument --n: expected at least one argument"),
-    (["--n", "-5"], "argument --n: expected an integer >= 2, got '-5'"),
-    (["--n"], "argument --n: expected at least one argument"),
-    (["--layouts", "foo"], "argument --layouts: invalid choice: 'foo'"),
-    (["--steps-scale", "0"], "argument --steps-scale: expected a positive number, got '0'"),
-    (["--steps-scale", "nan"], "argument --steps-scale: expected a positive number, got 'nan'"),
-    (["--json", "/no/such/dir/bench.json"], "--json /no/such/dir/bench.json: no directory /no/such/dir"),
-    (["--no-such-option"], "unrecognized arguments: --no-such-option"),
-])
+@pytest.mark.parametrize(
+    "argv, named",
+    [
+        (["--n", "0"], "argument --n: expected an integer >= 2, got '0'"),
+        (["--n", "3", "x"], "argument --n: expected an integer >= 2, got 'x'"),
+        (["--n", "--5"], "argument --n: expected at least one argument"),
+        (["--n", "-5"], "argument --n: expected an integer >= 2, got '-5'"),
+        (["--n"], "argument --n: expected at least one argument"),
+        (["--layouts", "foo"], "argument --layouts: invalid choice: 'foo'"),
+        (["--steps-scale", "0"], "argument --steps-scale: expected a positive number, got '0'"),
+        (["--steps-scale", "nan"], "argument --steps-scale: expected a positive number, got 'nan'"),
+        (["--json", "/no/such/dir/bench.json"], "--json /no/such/dir/bench.json: no directory /no/such/dir"),
+        (["--no-such-option"], "unrecognized arguments: --no-such-option"),
+    ],
+)
 def test_bad_bench_arguments_are_one_error_line_and_exit_2(argv, named, capsys):
     assert named in _refusal(bench.parse_args, argv, capsys)
 
@@ -57,17 +62,23 @@ def test_defaults():
     assert not (args.no_realtime or args.no_micro or args.big_process)
 
 
-@pytest.mark.parametrize("argv, env, named", [
-    (["--n", "3", "--steps", "10", "--layout", "composed"], {}, "ROS_DOMAIN_ID is not set"),
-    (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "233"}, "ROS_DOMAIN_ID='233'"),
-    (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "x"}, "ROS_DOMAIN_ID='x'"),
-    (["--n", "1", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --n"),
-    (["--n", "3", "--steps", "0", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --steps"),
-    (["--n", "3", "--steps", "10", "--layout", "foo"], {"ROS_DOMAIN_ID": "5"}, "argument --layout: invalid choice"),
-    (["--n", "3", "--steps", "10"], {"ROS_DOMAIN_ID": "5"}, "the following arguments are required: --layout"),
-    (["--n", "3", "--steps", "10", "--layout", "process", "--dt-ms", "-1"], {"ROS_DOMAIN_ID": "5"},
-     "argument --dt-ms"),
-])
+@pytest.mark.parametrize(
+    "argv, env, named",
+    [
+        (["--n", "3", "--steps", "10", "--layout", "composed"], {}, "ROS_DOMAIN_ID is not set"),
+        (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "233"}, "ROS_DOMAIN_ID='233'"),
+        (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "x"}, "ROS_DOMAIN_ID='x'"),
+        (["--n", "1", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --n"),
+        (["--n", "3", "--steps", "0", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --steps"),
+        (["--n", "3", "--steps", "10", "--layout", "foo"], {"ROS_DOMAIN_ID": "5"}, "argument --layout: invalid choice"),
+        (["--n", "3", "--steps", "10"], {"ROS_DOMAIN_ID": "5"}, "the following arguments are required: --layout"),
+        (
+            ["--n", "3", "--steps", "10", "--layout", "process", "--dt-ms", "-1"],
+            {"ROS_DOMAIN_ID": "5"},
+            "argument --dt-ms",
+        ),
+    ],
+)
 def test_bad_floor_arguments_are_one_error_line_and_exit_2(argv, env, named, capsys, monkeypatch):
     monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
     for key, value in env.items():
@@ -83,8 +94,13 @@ def test_ring_neighbours_are_the_two_beside_modulo_n():
 
 def test_a_stamp_gives_back_its_step():
     dt_ns = 250_000
-    assert [floor.step_of(floor.stamp(k, dt_ns), dt_ns) for k in (0, 1, 3999, 4000, 123_456_789)] == \
-        [0, 1, 3999, 4000, 123_456_789]
+    assert [floor.step_of(floor.stamp(k, dt_ns), dt_ns) for k in (0, 1, 3999, 4000, 123_456_789)] == [
+        0,
+        1,
+        3999,
+        4000,
+        123_456_789,
+    ]
 
 
 def test_percentiles_are_values_that_occurred():
@@ -112,8 +128,14 @@ def _rows():
 
 def test_ratios_compare_each_graph_row_with_its_floor():
     ratios = {row["what"]: row.get("ratio") for row in _rows()}
-    assert ratios == {"floor process": None, "floor composed": None, "graph process": 0.25,
-                      "graph grouped:2": 0.5, "graph composed": None, "reference": None}
+    assert ratios == {
+        "floor process": None,
+        "floor composed": None,
+        "graph process": 0.25,
+        "graph grouped:2": 0.5,
+        "graph composed": None,
+        "reference": None,
+    }
 
 
 def test_cpu_is_per_agent_step_in_microseconds():
@@ -132,16 +154,32 @@ def test_a_missing_figure_is_a_dash_and_a_note_follows_the_cells():
 
 
 def test_graph_figures_read_the_launchers_timing():
-    timing = {"check_s": 1.5, "first_step_s": 4.0, "run_s": 10.0, "steps": 3000, "steps_per_s": 300.0,
-              "step_ms_p50": 3.0, "step_ms_p99": 9.0, "cpu_s": 12.0, "sim_share": 0.2}
+    timing = {
+        "check_s": 1.5,
+        "first_step_s": 4.0,
+        "run_s": 10.0,
+        "steps": 3000,
+        "steps_per_s": 300.0,
+        "step_ms_p50": 3.0,
+        "step_ms_p99": 9.0,
+        "cpu_s": 12.0,
+        "sim_share": 0.2,
+    }
     figures = bench.graph_figures({"timing": timing})
     assert figures["startup_s"] == 4.0 and figures["check_s"] == 1.5 and figures["steps"] == 3000
     assert bench.graph_figures({}) == {}
 
 
 def test_realtime_rows_read_the_deadlines_wherever_the_outcome_puts_them(monkeypatch):
-    deadlines = {"missed_fraction": 0.01, "late_fraction": 0.2, "age_p50_steps": 1, "age_p99_steps": 3,
-                 "jitter_p50_ms": 0.5, "jitter_p99_ms": 4.0, "overruns": 7}
+    deadlines = {
+        "missed_fraction": 0.01,
+        "late_fraction": 0.2,
+        "age_p50_steps": 1,
+        "age_p99_steps": 3,
+        "jitter_p50_ms": 0.5,
+        "jitter_p99_ms": 4.0,
+        "overruns": 7,
+    }
     for outcome in ({"timing": {"deadlines": deadlines}}, {"timing": {}, "deadlines": deadlines}):
         monkeypatch.setattr(bench, "run_graph", lambda raw, layout, overrides, outcome=outcome: outcome)
         row = bench.realtime_row(6, "process", 2000)
@@ -171,7 +209,8 @@ def test_realtime_scenario_is_the_ring_at_200_hz():
 
 def test_repeated_runs_give_the_median_run_and_the_range():
     rates = iter([300.0, 100.0, 200.0])
-    row = bench.measured(3, "floor process", 10, lambda: {"steps": 10, "steps_per_s": next(rates), "cpu_s": 1.0},
-                         repeat=3)
+    row = bench.measured(
+        3, "floor process", 10, lambda: {"steps": 10, "steps_per_s": next(rates), "cpu_s": 1.0}, repeat=3
+    )
     assert (row["steps_per_s"], row["range"]) == (200.0, "100-300")
     assert bench.parse_args(["--repeat", "3"]).repeat == 3

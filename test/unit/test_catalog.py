@@ -1,4 +1,5 @@
 """The scenario listing: every shipped scenario with its name, file, mode, agents and description."""
+
 import subprocess
 import sys
 
@@ -24,8 +25,10 @@ def test_every_shipped_scenario_is_listed_with_its_fields():
 
 
 def test_the_description_is_its_first_sentence_within_the_width():
-    assert summary("Book Ch.3 Exp.1 (Figs 3.3-3.4). Three axes of a PCB drilling machine move.\n") == \
-        "Book Ch.3 Exp.1 (Figs 3.3-3.4)."
+    assert (
+        summary("Book Ch.3 Exp.1 (Figs 3.3-3.4). Three axes of a PCB drilling machine move.\n")
+        == "Book Ch.3 Exp.1 (Figs 3.3-3.4)."
+    )
     assert summary("First line, no full stop\nsecond line") == "First line, no full stop"
     assert summary(None) == ""
     long = summary("word " * 100)
@@ -44,12 +47,15 @@ def test_a_file_that_is_not_a_scenario_is_listed_with_the_reason(tmp_path):
 
 def test_the_module_prints_the_listing_and_refuses_a_missing_directory(tmp_path):
     def run(*args):
-        return subprocess.run([sys.executable, "-m", "sync_tools.catalog", *map(str, args)],
-                              capture_output=True, text=True, timeout=60)
+        return subprocess.run(
+            [sys.executable, "-m", "sync_tools.catalog", *map(str, args)], capture_output=True, text=True, timeout=60
+        )
+
     done = run()
     assert done.returncode == 0 and done.stdout.splitlines() == scenario_lines(SCENARIOS)
     missing = run(tmp_path / "nope")
     assert missing.returncode == 1 and missing.stderr.strip().splitlines() == [
-        f"catalog: error: {tmp_path / 'nope'}: not a directory"]
+        f"catalog: error: {tmp_path / 'nope'}: not a directory"
+    ]
     empty = run(tmp_path)
     assert empty.returncode == 1 and "no *.yaml scenario" in empty.stderr

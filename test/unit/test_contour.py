@@ -1,5 +1,6 @@
 """The five-axis contour (core/contour.py): exact derivatives, the inverse kinematics (6.1), the
 coupling (6.12), the contour error and the book's estimate (6.4)-(6.6), and bad input."""
+
 import math
 import re
 
@@ -10,12 +11,24 @@ from sync_control.core.contour import C_FLOOR, FiveAxisKinematics, coupling_of, 
 from sync_control.core.jet import Jet
 from sync_control.core.plans import build_plan
 
-WAVE = {"kind": "contour",
-        "path": {"kind": "wave", "start": [0, 0, 0], "span": [0.03, 0.03, 0.014], "amplitude": [0, 0.006, -0.001],
-                 "cycles": [1, 1, 2]},
-        "rotary": {"a_deg": [0, -5], "c_deg": [0, -10]}, "dz": 0.05, "profile": {"duration": 1.2, "ramp": 0.2}}
-LINE = {"kind": "contour", "path": {"kind": "line", "start": [0, 0, 0], "end": [0.03, 0.025, 0.014]},
-        "profile": {"duration": 1.2, "ramp": 0.2}}
+WAVE = {
+    "kind": "contour",
+    "path": {
+        "kind": "wave",
+        "start": [0, 0, 0],
+        "span": [0.03, 0.03, 0.014],
+        "amplitude": [0, 0.006, -0.001],
+        "cycles": [1, 1, 2],
+    },
+    "rotary": {"a_deg": [0, -5], "c_deg": [0, -10]},
+    "dz": 0.05,
+    "profile": {"duration": 1.2, "ramp": 0.2},
+}
+LINE = {
+    "kind": "contour",
+    "path": {"kind": "line", "start": [0, 0, 0], "end": [0.03, 0.025, 0.014]},
+    "profile": {"duration": 1.2, "ramp": 0.2},
+}
 
 
 def with_(base, **changes):
@@ -29,9 +42,9 @@ def test_jets_give_the_derivatives_of_their_function():
     x = Jet.variable(0.7)
     s, _ = (x * x).sin_cos()
     f = s / (x + 1.0).sqrt()
-    g = lambda v: math.sin(v * v) / math.sqrt(1 + v)  # noqa: E731
+    g = lambda v: math.sin(v * v) / math.sqrt(1 + v)
     h = 1e-3
-    numeric = [g(0.7), (g(0.7 + h) - g(0.7 - h)) / (2 * h), (g(0.7 + h) - 2 * g(0.7) + g(0.7 - h)) / h ** 2]
+    numeric = [g(0.7), (g(0.7 + h) - g(0.7 - h)) / (2 * h), (g(0.7 + h) - 2 * g(0.7) + g(0.7 - h)) / h**2]
     assert [f.value(k) for k in range(3)] == pytest.approx(numeric, rel=1e-5)
 
 
@@ -91,18 +104,21 @@ def test_the_estimate_agrees_with_the_exact_contour_error_to_first_order_in_e_ov
     assert gaps[1] < gaps[0] / 50
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"path": {"end": [0.03, 0.025, 0.0]}}, "c_1 of (6.12) falls to 0"),
-    ({"path": {"start": [0, 0]}}, "plan.path.start: need [x, y, z]"),
-    ({"path": {"kind": "spiral"}}, "plan.path.kind: 'spiral' is not one of 'line', 'wave'"),
-    ({"path": {"kind": []}}, "plan.path.kind: [] is not one of"),
-    ({"rotary": 0}, "plan.rotary: expected a mapping"),
-    ({"guard": []}, "plan.guard: expected a mapping"),
-    ({"profile": {"duration": 1.2, "ramp": 0.7}}, "plan.profile.ramp"),
-    ({"guard": {"c_min": 0.5}}, "plan.guard.c_min"),
-    ({"rotary": {"a_deg": [0, 200]}}, "plan.rotary.a_deg"),
-    ({"speed": 3}, "plan.speed: unknown field"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"path": {"end": [0.03, 0.025, 0.0]}}, "c_1 of (6.12) falls to 0"),
+        ({"path": {"start": [0, 0]}}, "plan.path.start: need [x, y, z]"),
+        ({"path": {"kind": "spiral"}}, "plan.path.kind: 'spiral' is not one of 'line', 'wave'"),
+        ({"path": {"kind": []}}, "plan.path.kind: [] is not one of"),
+        ({"rotary": 0}, "plan.rotary: expected a mapping"),
+        ({"guard": []}, "plan.guard: expected a mapping"),
+        ({"profile": {"duration": 1.2, "ramp": 0.7}}, "plan.profile.ramp"),
+        ({"guard": {"c_min": 0.5}}, "plan.guard.c_min"),
+        ({"rotary": {"a_deg": [0, 200]}}, "plan.rotary.a_deg"),
+        ({"speed": 3}, "plan.speed: unknown field"),
+    ],
+)
 def test_bad_contours_are_refused_naming_the_field(change, message):
     with pytest.raises(ValueError, match=re.escape(message)):
         build_plan(with_(LINE, **change), [0.0, 0.0, 0.0])

@@ -1,4 +1,5 @@
 """Deadline accounting (`core.deadlines`): late and missed counts, age percentiles, tick jitter."""
+
 import numpy as np
 import pytest
 

@@ -1,12 +1,12 @@
 """The run's ROS domain (`sync_tools.domain`): checked, locked, a live graph found by its ports."""
+
 import subprocess
 import sys
 import time
 
 import pytest
 
-from sync_tools.domain import (DomainError, _is_participant, claim, discovery_env, live_graph, parse_domain,
-                               participants)
+from sync_tools.domain import DomainError, _is_participant, claim, discovery_env, live_graph, parse_domain, participants
 
 
 @pytest.mark.parametrize("text", ["241", "-1", "abc", "1.5", ""])
@@ -32,9 +32,11 @@ def test_a_process_of_a_graph_on_the_domain_is_found_by_its_port():
     domain = 230
     port = 7400 + 250 * domain + 10 + 2 * 3  # participant 3's unicast pair
     # A stand-in whose command line names the sim's module and which holds a participant's port pair.
-    code = (f"import socket, time; a, b = (socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in '..'); "
-            f"a.bind(('127.0.0.1', {port})); b.bind(('127.0.0.1', {port + 1})); print('bound', flush=True); "
-            "time.sleep(60)")
+    code = (
+        f"import socket, time; a, b = (socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in '..'); "
+        f"a.bind(('127.0.0.1', {port})); b.bind(('127.0.0.1', {port + 1})); print('bound', flush=True); "
+        "time.sleep(60)"
+    )
     proc = subprocess.Popen([sys.executable, "-c", code, "sync_sim.nodes.sim"], stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "bound"

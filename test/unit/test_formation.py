@@ -1,4 +1,5 @@
 """Formation plans of book Ch.8: shape schedules, analytic derivatives, the c_i guard and refusals."""
+
 import math
 
 import numpy as np
@@ -8,14 +9,39 @@ from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.plans.shapes import SHAPES, ShapeSample, schedule, sgnpow
 
 # §8.4: 20 robots on a superellipse, angles off the axes (9 + 18 k deg).
-SUPERELLIPSE = {"kind": "formation", "shape": "superellipse", "a": 20, "b": 40, "m0": 1, "mf": 0.125,
-                "tau_m": 1.0, "phi_deg": [9.0 + 18.0 * k for k in range(20)], "guard": "none"}
+SUPERELLIPSE = {
+    "kind": "formation",
+    "shape": "superellipse",
+    "a": 20,
+    "b": 40,
+    "m0": 1,
+    "mf": 0.125,
+    "tau_m": 1.0,
+    "phi_deg": [9.0 + 18.0 * k for k in range(20)],
+    "guard": "none",
+}
 # §8.5 case 1 with angles that stay inside their quadrants (no guard needed).
-CIRCLE = {"kind": "formation", "shape": "circumcircle", "R0": 2.4, "Rf": 4.8,
-          "phi0_deg": [10.0, 100.0, 200.0], "phif_deg": [80.0, 170.0, 260.0], "guard": "none"}
+CIRCLE = {
+    "kind": "formation",
+    "shape": "circumcircle",
+    "R0": 2.4,
+    "Rf": 4.8,
+    "phi0_deg": [10.0, 100.0, 200.0],
+    "phif_deg": [80.0, 170.0, 260.0],
+    "guard": "none",
+}
 # §8.5 case 2 with robot 2 moved off the axis (the book's starts on it).
-ARCS = {"kind": "formation", "shape": "ellipse_arcs", "a0": 3, "af": 5, "b0": 1, "bf": 3,
-        "alpha0_deg": [30.0, -5.0, -30.0], "alphaf_deg": [75.0, -25.0, -75.0], "guard": "none"}
+ARCS = {
+    "kind": "formation",
+    "shape": "ellipse_arcs",
+    "a0": 3,
+    "af": 5,
+    "b0": 1,
+    "bf": 3,
+    "alpha0_deg": [30.0, -5.0, -30.0],
+    "alphaf_deg": [75.0, -25.0, -75.0],
+    "guard": "none",
+}
 # The likely intent of case 1 (a rigid 120 deg turn, seeds §3) and the book's case 2: both cross axes.
 TURN = {**CIRCLE, "phi0_deg": [0.0, 120.0, 240.0], "phif_deg": [120.0, 240.0, 360.0], "guard": {"p_min": 0.1}}
 BOOK_ARCS = {**ARCS, "alpha0_deg": [30.0, 0.0, -30.0], "guard": {"p_min": 0.1}}
@@ -35,17 +61,20 @@ def test_schedule_function_of_section_8_5():
     assert schedule(0.0)[0] == 0.0 and schedule(1.0)[0] == 0.5
     assert schedule(3.0)[0] == pytest.approx(0.957, abs=5e-4)
     assert schedule(8.0)[0] == pytest.approx(0.99989, abs=1e-5)
-    assert schedule(0.0)[1] == pytest.approx(1.0 / math.e, rel=1e-12)       # moves at once
+    assert schedule(0.0)[1] == pytest.approx(1.0 / math.e, rel=1e-12)  # moves at once
     assert schedule(-1.0) == (0.0, 0.0, 0.0)
     h = 1e-4
     for t in (0.01, 0.05, 0.15, 0.5, 1.0, 2.5, 6.0):
         s_minus, s, s_plus = (schedule(t + k * h)[0] for k in (-1, 0, 1))
         assert schedule(t)[1] == pytest.approx((s_plus - s_minus) / (2 * h), abs=1e-8)
-        assert schedule(t)[2] == pytest.approx((s_plus - 2 * s + s_minus) / h ** 2, abs=1e-6)
+        assert schedule(t)[2] == pytest.approx((s_plus - 2 * s + s_minus) / h**2, abs=1e-6)
 
 
-@pytest.mark.parametrize("config", [SUPERELLIPSE, CIRCLE, ARCS, TURN, BOOK_ARCS],
-                         ids=["superellipse", "circumcircle", "ellipse_arcs", "turn_guarded", "book_arcs_guarded"])
+@pytest.mark.parametrize(
+    "config",
+    [SUPERELLIPSE, CIRCLE, ARCS, TURN, BOOK_ARCS],
+    ids=["superellipse", "circumcircle", "ellipse_arcs", "turn_guarded", "book_arcs_guarded"],
+)
 def test_derivatives_match_central_differences(config):
     """x', x'', c', c'' against central differences of x and c.
 
@@ -62,14 +91,23 @@ def test_derivatives_match_central_differences(config):
             for h, derivative, tolerance in ((1e-5, 1, 1e-8), (2e-4, 2, 5e-6)):
                 stencil = [t - h, t, t + h]
                 before, here, after = (_rows(plan, i, tk) for tk in stencil)
-                if any(plan.guard_active(i, tk) != plan.guard_active(i, t) for tk in stencil) \
-                        or np.any(np.sign(before[3]) != np.sign(after[3])):
+                if any(plan.guard_active(i, tk) != plan.guard_active(i, t) for tk in stencil) or np.any(
+                    np.sign(before[3]) != np.sign(after[3])
+                ):
                     continue
                 for value, rate in ((0, derivative), (3, 3 + derivative)):
-                    numeric = ((after[value] - before[value]) / (2 * h) if derivative == 1
-                               else (after[value] - 2 * here[value] + before[value]) / h ** 2)
-                    assert np.all(np.abs(numeric - exact[rate]) <= tolerance * (1 + np.abs(exact[rate]))), \
-                        (i, t, derivative, numeric, exact[rate])
+                    numeric = (
+                        (after[value] - before[value]) / (2 * h)
+                        if derivative == 1
+                        else (after[value] - 2 * here[value] + before[value]) / h**2
+                    )
+                    assert np.all(np.abs(numeric - exact[rate]) <= tolerance * (1 + np.abs(exact[rate]))), (
+                        i,
+                        t,
+                        derivative,
+                        numeric,
+                        exact[rate],
+                    )
                     compared += 1
     assert compared >= 4 * 8 * 2
 
@@ -108,9 +146,9 @@ def test_desired_layout_heading_center_and_coefficient():
     assert d.x_dot[2] == d.x_ddot[2] == d.c_dot[2] == d.c_ddot[2] == 0.0
     assert all(a.shape == (3,) for a in (d.x, d.x_dot, d.x_ddot, d.c, d.c_dot, d.c_ddot))
     superellipse = _plan(SUPERELLIPSE)
-    d = superellipse.desired(3, 0.5)      # c_i = A_i^-1: c x^d = [a, b] on every robot (C of (8.2))
+    d = superellipse.desired(3, 0.5)  # c_i = A_i^-1: c x^d = [a, b] on every robot (C of (8.2))
     assert np.allclose(d.c[:2] * d.x[:2], [20.0, 40.0], atol=1e-12)
-    m, phi = superellipse.shape(0.5).parameters["m"], math.radians(45.0)     # (8.34)
+    m, phi = superellipse.shape(0.5).parameters["m"], math.radians(45.0)  # (8.34)
     assert np.allclose(d.x[:2], [20.0 * sgnpow(math.cos(phi), m), 40.0 * sgnpow(math.sin(phi), m)], atol=1e-12)
     assert sgnpow(-0.25, 0.5) == -0.5 and sgnpow(0.0, 0.125) == 0.0
     assert (plan.n, plan.horizon, superellipse.n, superellipse.horizon) == (3, 8.0, 20, 5.0)
@@ -121,7 +159,7 @@ def test_shape_sample_and_outline():
     sample = plan.shape(1.0)
     assert isinstance(sample, ShapeSample) and sample.kind == "ellipse_arcs"
     assert sample.parameters == pytest.approx({"a": 4.0, "b": 2.0}) and sample.center == (1.0, 2.0)
-    for i, phi in enumerate(sample.angles_rad, start=1):       # the angles and parameters give q^d
+    for i, phi in enumerate(sample.angles_rad, start=1):  # the angles and parameters give q^d
         x, y, _ = plan.desired(i, 1.0).x
         assert (x, y) == pytest.approx((1.0 + 4.0 * math.cos(phi), 2.0 + 2.0 * math.sin(phi)), abs=1e-12)
     curve = plan.outline(1.0, points=50)
@@ -149,8 +187,9 @@ def test_guard_holds_the_clamped_coefficient(config):
                     active[axis] += 1
                     assert abs(d.c[axis]) == 10.0 and d.c_dot[axis] == 0.0 and d.c_ddot[axis] == 0.0
                 else:
-                    assert d.c[axis] * (math.cos, math.sin)[axis](plan.shape(t).angles_rad[i - 1]) \
-                        == pytest.approx(1.0, abs=1e-9)
+                    assert d.c[axis] * (math.cos, math.sin)[axis](plan.shape(t).angles_rad[i - 1]) == pytest.approx(
+                        1.0, abs=1e-9
+                    )
     assert sum(active) > 0
     # exact q^d where clamped: the book's robot 2 starts on the x axis, c_y = +1/p_min (sign(0) = +1)
     if config is BOOK_ARCS:
@@ -161,7 +200,7 @@ def test_guard_holds_the_clamped_coefficient(config):
 
 def test_superellipse_guard_clamps_the_signed_power():
     plan = _plan({**SUPERELLIPSE, "phi_deg": [0.0, 45.0, 90.0], "guard": {"p_min": 0.2}}, n=3)
-    d = plan.desired(3, 0.0)                  # on the y axis: exactly there, c_x held at 1/p_min
+    d = plan.desired(3, 0.0)  # on the y axis: exactly there, c_x held at 1/p_min
     assert d.x[0] == 0.0 and d.x[1] == 40.0 and d.c[0] == 5.0 and d.c_dot[0] == d.c_ddot[0] == 0.0
     assert plan.guard_active(3, 0.0) == (True, False) and plan.guard_active(2, 0.0) == (False, False)
     assert not any(_plan(SUPERELLIPSE).guard_active(1, 0.0))
@@ -181,17 +220,23 @@ def _time_of(s: float) -> float:
 
 
 def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
-    with pytest.raises(ValueError, match=r"plan\.alpha0_deg\.1: robot 2 is on the shape's x axis at t = 0\.000 s "
-                                         r"\(sin phi = 0; c_i = A_i\^-1 is singular there\); .*plan\.guard"):
+    with pytest.raises(
+        ValueError,
+        match=r"plan\.alpha0_deg\.1: robot 2 is on the shape's x axis at t = 0\.000 s "
+        r"\(sin phi = 0; c_i = A_i\^-1 is singular there\); .*plan\.guard",
+    ):
         _plan({**BOOK_ARCS, "guard": "none"})
-    with pytest.raises(ValueError, match=r"plan\.phi_deg\.2: robot 3 is on the shape's y axis at t = 0\.000 s "
-                                         r"\(sgnpow\(cos phi, m\) = 0"):
+    with pytest.raises(
+        ValueError,
+        match=r"plan\.phi_deg\.2: robot 3 is on the shape's y axis at t = 0\.000 s "
+        r"\(sgnpow\(cos phi, m\) = 0",
+    ):
         _plan({**SUPERELLIPSE, "phi_deg": [10.0, 20.0, 90.0]}, n=3)
     # robot 2 turns 20 -> 100 deg and crosses the y axis where |cos phi| = |cos(20 + 80 s)| < 1e-3
     with pytest.raises(ValueError, match=r"plan\.phi0_deg\.1, plan\.phif_deg\.1: robot 2 .* y axis at t = ") as err:
         _plan({**CIRCLE, "phi0_deg": [10.0, 20.0, 200.0], "phif_deg": [80.0, 100.0, 260.0]})
-    s_cross = (70.0 - math.degrees(math.asin(1e-3))) / 80.0           # where cos phi reaches 1e-3
-    assert _reported_time(err) == pytest.approx(_time_of(s_cross), abs=6e-4)    # printed to 1 ms
+    s_cross = (70.0 - math.degrees(math.asin(1e-3))) / 80.0  # where cos phi reaches 1e-3
+    assert _reported_time(err) == pytest.approx(_time_of(s_cross), abs=6e-4)  # printed to 1 ms
     # a robot that ends on an axis is caught as it approaches it: 1.396 rad (1 - s) = 1e-3
     with pytest.raises(ValueError, match=r"robot 1 is on the shape's y axis at t = ") as err:
         _plan({**CIRCLE, "phif_deg": [90.0, 170.0, 260.0]})
@@ -205,25 +250,31 @@ def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
         _plan({**TURN, "guard": "none"})
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"shape": "square"}, r"plan\.shape: 'square' is not one of " + ", ".join(repr(k) for k in SHAPES)),
-    ({"phi_deg": [10.0] * 19}, r"plan\.phi_deg: 19 angles for 20 robots"),
-    ({"phi_deg": "all"}, r"plan\.phi_deg: need a list of 20 angles"),
-    ({"phi_deg": [10.0] * 19 + [float("nan")]}, r"plan\.phi_deg\.19: nan is not a finite angle \(deg\)"),
-    ({"a": 0}, r"plan\.a: 0 is not a length in \(0, 1e4\] m"),
-    ({"b": -3.0}, r"plan\.b: -3\.0 is not a length in \(0, 1e4\] m"),
-    ({"a": 2e4}, r"plan\.a: 20000\.0 is not a length"),
-    ({"a": True}, r"plan\.a: True is not a length"),
-    ({"m0": 0.001}, r"plan\.m0: 0\.001 is not an exponent in \[0\.01, 10\]"),
-    ({"mf": 11}, r"plan\.mf: 11 is not an exponent"),
-    ({"tau_m": 0.0}, r"plan\.tau_m: 0\.0 is not a time constant in \(0, 1e3\] s"),
-    ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 is not a number in \(0, 0\.5\]"),
-    ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard\.x: unknown field; allowed: p_min"),
-    ({"guard": "yes"}, r"plan\.guard: need none or"),
-    ({"center": [0.0]}, r"plan\.center: need \[x, y\]"),
-    ({"tau": 1.0}, r"plan\.tau: unknown field for shape superellipse; allowed: kind, repeat, shape, center, guard, a, b"),
-    ({"R0": 1.0}, r"plan\.R0: unknown field for shape superellipse"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"shape": "square"}, r"plan\.shape: 'square' is not one of " + ", ".join(repr(k) for k in SHAPES)),
+        ({"phi_deg": [10.0] * 19}, r"plan\.phi_deg: 19 angles for 20 robots"),
+        ({"phi_deg": "all"}, r"plan\.phi_deg: need a list of 20 angles"),
+        ({"phi_deg": [10.0] * 19 + [float("nan")]}, r"plan\.phi_deg\.19: nan is not a finite angle \(deg\)"),
+        ({"a": 0}, r"plan\.a: 0 is not a length in \(0, 1e4\] m"),
+        ({"b": -3.0}, r"plan\.b: -3\.0 is not a length in \(0, 1e4\] m"),
+        ({"a": 2e4}, r"plan\.a: 20000\.0 is not a length"),
+        ({"a": True}, r"plan\.a: True is not a length"),
+        ({"m0": 0.001}, r"plan\.m0: 0\.001 is not an exponent in \[0\.01, 10\]"),
+        ({"mf": 11}, r"plan\.mf: 11 is not an exponent"),
+        ({"tau_m": 0.0}, r"plan\.tau_m: 0\.0 is not a time constant in \(0, 1e3\] s"),
+        ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 is not a number in \(0, 0\.5\]"),
+        ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard\.x: unknown field; allowed: p_min"),
+        ({"guard": "yes"}, r"plan\.guard: need none or"),
+        ({"center": [0.0]}, r"plan\.center: need \[x, y\]"),
+        (
+            {"tau": 1.0},
+            r"plan\.tau: unknown field for shape superellipse; allowed: kind, repeat, shape, center, guard, a, b",
+        ),
+        ({"R0": 1.0}, r"plan\.R0: unknown field for shape superellipse"),
+    ],
+)
 def test_bad_fields_are_refused_naming_the_field(change, message):
     with pytest.raises(ValueError, match=message):
         _plan({**SUPERELLIPSE, **change}, n=20)

@@ -1,11 +1,15 @@
 """The formation laws (8.12), (8.23), (8.28)-(8.31) on single steps with hand-computed values."""
+
 import math
 
 import numpy as np
 import pytest
 
-from sync_control.core.laws.formation import (AdaptiveFormationSynchronizationLaw, FormationSynchronizationLaw,
-                                              MobileModel)
+from sync_control.core.laws.formation import (
+    AdaptiveFormationSynchronizationLaw,
+    FormationSynchronizationLaw,
+    MobileModel,
+)
 from sync_control.core.signals import AgentState, Desired, SyncSignal
 from sync_control.core.topology import Topology
 
@@ -14,8 +18,14 @@ GAINS = {"beta": 0.0, "lam": 2.0, "k_eps": 0.0, "k_r": 3.0, "k_p": 4.0, "k_v": 5
 
 
 def desired(x=(1.0, 2.0), v=(0.5, -0.5), a=(0.1, 0.2), c=(1.0, 1.0)):
-    return Desired(x=np.array([*x, 0.0]), x_dot=np.array([*v, 0.0]), x_ddot=np.array([*a, 0.0]),
-                   c=np.array([*c, 1.0]), c_dot=np.zeros(3), c_ddot=np.zeros(3))
+    return Desired(
+        x=np.array([*x, 0.0]),
+        x_dot=np.array([*v, 0.0]),
+        x_ddot=np.array([*a, 0.0]),
+        c=np.array([*c, 1.0]),
+        c_dot=np.zeros(3),
+        c_ddot=np.zeros(3),
+    )
 
 
 def step(law, own, d, pred=None, succ=None):
@@ -55,8 +65,9 @@ def test_the_coupling_enters_through_eps_only_on_x_and_y():
 
 
 def test_the_adaptive_mass_moves_along_c_inv_accel_times_c_inv_r():
-    law = AdaptiveFormationSynchronizationLaw(1, Topology.ring(3), gains={**GAINS, "gamma": 0.1}, dt=DT,
-                                              model=MobileModel(0.0, 0.5))
+    law = AdaptiveFormationSynchronizationLaw(
+        1, Topology.ring(3), gains={**GAINS, "gamma": 0.1}, dt=DT, model=MobileModel(0.0, 0.5)
+    )
     own = AgentState(q=np.array([0.9, 2.1, 0.0]), v=np.array([0.4, -0.3, 0.0]))
     _, effort, state = step(law, own, desired())
     after = law.update(state, effort)
@@ -65,8 +76,9 @@ def test_the_adaptive_mass_moves_along_c_inv_accel_times_c_inv_r():
 
 
 def test_a_differential_drive_gets_wheel_torques():
-    law = FormationSynchronizationLaw(1, Topology.ring(3), gains=GAINS, dt=DT,
-                                      model=MobileModel(9.0, 0.26, wheel_radius=0.0975, half_track=0.165))
+    law = FormationSynchronizationLaw(
+        1, Topology.ring(3), gains=GAINS, dt=DT, model=MobileModel(9.0, 0.26, wheel_radius=0.0975, half_track=0.165)
+    )
     own = AgentState(q=np.array([0.9, 2.1, 0.0]), v=np.array([0.4, -0.3, 0.0]))
     _, effort, _ = step(law, own, desired())
     assert effort.tau.shape == (2,)

@@ -1,5 +1,6 @@
 """The checks of core.guarantees: delays in the sampled loop, conserved ring modes, the theorems'
 conditions and what a live change may do."""
+
 import dataclasses
 
 import numpy as np
@@ -15,8 +16,15 @@ from sync_tools.scenario import load
 def test_delays_enter_the_loop_as_the_scalar_theory_says():
     """x' = a x + b tau, tau = -k x: no delay a - b k; commands one step late z^2 - a z + b k = 0."""
     a, b, k = 1.0, 0.5, 1.2
-    args = dict(S=np.zeros((0, 1)), Tx=np.array([[-k]]), Tn=np.zeros((1, 0)), Ux=np.zeros((1, 1)),
-                Un=np.zeros((1, 0)), plant=np.array([[a]]), gamma=np.array([[b]]))
+    args = dict(
+        S=np.zeros((0, 1)),
+        Tx=np.array([[-k]]),
+        Tn=np.zeros((1, 0)),
+        Ux=np.zeros((1, 1)),
+        Un=np.zeros((1, 0)),
+        plant=np.array([[a]]),
+        gamma=np.array([[b]]),
+    )
     assert G._assemble(**args, neighbour_delay=0, command_delay=0)[0, 0] == pytest.approx(a - b * k)
     late = np.linalg.eigvals(G._assemble(**args, neighbour_delay=0, command_delay=1))
     assert sorted(np.abs(late)) == pytest.approx(sorted(np.abs(np.roots([1.0, -a, b * k]))))
@@ -36,7 +44,7 @@ def test_the_uncoupled_loop_is_each_plant_closed_by_its_pd(pd_check):
     for i, agent in enumerate(point.agents):
         phi, gamma = np.array(agent.phi), np.array(agent.gamma)
         expected = phi - gamma @ np.array([[2069.0, 1.114]])
-        assert A[2 * i:2 * i + 2, 2 * i:2 * i + 2] == pytest.approx(expected, rel=1e-7, abs=1e-9)
+        assert A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] == pytest.approx(expected, rel=1e-7, abs=1e-9)
     assert np.count_nonzero(A - np.kron(np.eye(3), np.ones((2, 2))) * A) == 0  # no coupling at all
 
 
@@ -82,8 +90,9 @@ def test_a_live_change_is_refused_only_for_what_it_breaks():
     assert ring.refusal(1, {"beta": 100.0}) is None  # ring-uniform: rolled out agent by agent
     assert "VIOLATED" in ring.report(ring.candidate(1, {"beta": 100.0})).violations()[0]
     assert "sampled loop" in ring.refusal(2, {"k_r": 5000.0})
-    lenient = RingCheck(spec.agents, dataclasses.replace(prepared.check, allow_unproven=("sampled loop",)),
-                        spec.topology)
+    lenient = RingCheck(
+        spec.agents, dataclasses.replace(prepared.check, allow_unproven=("sampled loop",)), spec.topology
+    )
     assert lenient.refusal(2, {"k_r": 5000.0}) is None
     ring.accept(2, {"k_r": 120.0})
     assert ring.laws[1].gains.k_r.tolist() == [120.0] and ring.report().proven

@@ -1,4 +1,5 @@
 """Status hysteresis (`core.hysteresis`): one DEGRADED for a cause that comes and goes every step."""
+
 from sync_control.core.hysteresis import StatusHysteresis
 
 RUNNING, DEGRADED, DONE = 2, 3, 4

@@ -1,5 +1,6 @@
 """The run's identity on the wire and the command authenticator (`sync_control.ros.identity`), and
 the recorder's raw identity filter on real serialized messages."""
+
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
@@ -22,11 +23,11 @@ def test_a_signed_command_verifies_and_any_change_does_not(key):
     frame = command_frame(run, key, 2, 5_000_000, tau)
     assert frame.startswith(run + ":")
     assert command_is_authentic(frame, run, key, 2, 5_000_000, tau)
-    assert not command_is_authentic(frame, run, key, 3, 5_000_000, tau)          # another agent's topic
-    assert not command_is_authentic(frame, run, key, 2, 10_000_000, tau)         # another step (a replay)
+    assert not command_is_authentic(frame, run, key, 3, 5_000_000, tau)  # another agent's topic
+    assert not command_is_authentic(frame, run, key, 2, 10_000_000, tau)  # another step (a replay)
     assert not command_is_authentic(frame, run, key, 2, 5_000_000, tau + 1e-12)  # other efforts
     assert not command_is_authentic(frame, new_run_id(), key, 2, 5_000_000, tau)  # another run
-    assert not command_is_authentic(run, run, key, 2, 5_000_000, tau)             # identity without a tag
+    assert not command_is_authentic(run, run, key, 2, 5_000_000, tau)  # identity without a tag
     assert not command_is_authentic(f"{run}:{'0' * 32}", run, key, 2, 5_000_000, tau)
     other = bytes(reversed(key))
     assert not command_is_authentic(frame, run, other, 2, 5_000_000, tau)

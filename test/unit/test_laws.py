@@ -1,10 +1,15 @@
 """The Ch.3 laws against hand-derived values, the PD baseline, and the ring solve of (I + alpha T)^-1."""
+
 import numpy as np
 import pytest
 
 from sync_control.core.laws import build_law
-from sync_control.core.laws.multiaxis import (DampingSolveState, PDLaw, SetpointSynchronizationLaw,
-                                              SynchronousTrackingLaw)
+from sync_control.core.laws.multiaxis import (
+    DampingSolveState,
+    PDLaw,
+    SetpointSynchronizationLaw,
+    SynchronousTrackingLaw,
+)
 from sync_control.core.signals import AgentState, Desired
 from sync_control.core.topology import Topology
 
@@ -13,8 +18,9 @@ ZERO = np.zeros(1)
 
 
 def desired(x, x_dot=0.0, x_ddot=0.0, c=1.0):
-    return Desired(x=np.array([x]), x_dot=np.array([x_dot]), x_ddot=np.array([x_ddot]), c=np.array([c]),
-                   c_dot=ZERO, c_ddot=ZERO)
+    return Desired(
+        x=np.array([x]), x_dot=np.array([x_dot]), x_ddot=np.array([x_ddot]), c=np.array([c]), c_dot=ZERO, c_ddot=ZERO
+    )
 
 
 def state(q, v=0.0):
@@ -48,8 +54,9 @@ def test_setpoint_law_matches_hand_derivation():
 
 def test_tracking_law_without_coupling_is_exactly_pd():
     gains = {"k_p": 2069.0, "k_d": 1.114, "k_h": 3.18e-4, "k_c": 3.18e-4}
-    sync = SynchronousTrackingLaw(2, Topology.ring(3), gains=gains | {"alpha": 0.0, "k_e": 0.0,
-                                                                      "delta_h": 0.0, "delta_c": 0.0})
+    sync = SynchronousTrackingLaw(
+        2, Topology.ring(3), gains=gains | {"alpha": 0.0, "k_e": 0.0, "delta_h": 0.0, "delta_c": 0.0}
+    )
     pd = PDLaw(2, Topology.ring(3), gains=gains)
     rng = np.random.default_rng(1)
     s, p = sync.initial_state(), pd.initial_state()
@@ -63,9 +70,11 @@ def test_tracking_law_without_coupling_is_exactly_pd():
 
 
 def test_robust_term_sign_and_tanh():
-    law = SynchronousTrackingLaw(1, Topology.ring(2, closed=False),
-                                 gains={"k_p": 0.0, "k_d": 0.0, "k_e": 0.0, "k_h": 0.0, "k_c": 0.0,
-                                        "delta_h": 2.0, "delta_c": 3.0})
+    law = SynchronousTrackingLaw(
+        1,
+        Topology.ring(2, closed=False),
+        gains={"k_p": 0.0, "k_d": 0.0, "k_e": 0.0, "k_h": 0.0, "k_c": 0.0, "delta_h": 2.0, "delta_c": 3.0},
+    )
     own, d, s = state(q=0.0, v=0.0), desired(x=0.0, x_dot=1.0, x_ddot=-4.0), law.initial_state()
     k_n = 2.0 * 4.0 + 3.0 * 1.0
     assert law.effort(s, own, d, law.signal(s, own, d), None, None).tau[0] == pytest.approx(k_n)  # sign(E' = 1)
@@ -77,8 +86,10 @@ def test_robust_term_sign_and_tanh():
 def test_ring_solve_converges_to_the_dense_inverse(alpha):
     """Repeated steps with fixed e' converge to z = (I + alpha T)^-1 K_e e' (one Jacobi sweep a step)."""
     n, ring = 3, Topology.ring(3)
-    laws = [SetpointSynchronizationLaw(i, ring, gains={"alpha": alpha, "k_e": 0.955, "k_p": 0.0, "k_d": 0.0})
-            for i in (1, 2, 3)]
+    laws = [
+        SetpointSynchronizationLaw(i, ring, gains={"alpha": alpha, "k_e": 0.955, "k_p": 0.0, "k_d": 0.0})
+        for i in (1, 2, 3)
+    ]
     v = np.array([3.0, -1.0, 2.0])
     states = [state(0.0, v[i]) for i in range(n)]
     law_states = [law.initial_state() for law in laws]
@@ -87,8 +98,10 @@ def test_ring_solve_converges_to_the_dense_inverse(alpha):
     errors, effort_errors = [], []
     for _ in range(40):
         signals = [law.signal(s, x, d) for law, s, x in zip(laws, law_states, states)]
-        efforts = [laws[i].effort(law_states[i], states[i], d, signals[i], signals[i - 1], signals[(i + 1) % n])
-                   for i in range(n)]
+        efforts = [
+            laws[i].effort(law_states[i], states[i], d, signals[i], signals[i - 1], signals[(i + 1) % n])
+            for i in range(n)
+        ]
         law_states = [law.update(s, e) for law, s, e in zip(laws, law_states, efforts)]
         errors.append(np.abs(np.array([s.z[0] for s in signals]) - dense).max())
         # With K_P = K_D = 0 the command is the damping term alone, solved with this step's successor y.
@@ -96,7 +109,7 @@ def test_ring_solve_converges_to_the_dense_inverse(alpha):
     assert errors[-1] < 1e-9 * np.abs(dense).max()
     assert effort_errors[-1] < 1e-9 * np.abs(dense).max()
     r = alpha / (1 + alpha)
-    assert errors[10] <= errors[0] * (r ** 10) * 10  # geometric, ratio alpha c / (1 + alpha c)
+    assert errors[10] <= errors[0] * (r**10) * 10  # geometric, ratio alpha c / (1 + alpha c)
 
 
 def test_gains_refuse_bad_values_and_keep_the_old_one():

@@ -11,13 +11,19 @@ carries beta (eps_i' - eps_{i-1}'), so the explicit update becomes unstable. It 
 limit, not the law's: the continuous-time V is non-increasing.) Control period 1 ms (not in the
 book), plant integrated with RK4 on pinocchio.aba with the torque held over a period.
 """
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from sync_control.core.laws import build_law
-from sync_control.core.laws.manipulator import (AdaptiveSynchronizationLaw, SynchronizationState, build_model,
-                                                lyapunov_function, resolve_model)
+from sync_control.core.laws.manipulator import (
+    AdaptiveSynchronizationLaw,
+    SynchronizationState,
+    build_model,
+    lyapunov_function,
+    resolve_model,
+)
 from sync_control.core.signals import AgentState, Desired
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
@@ -31,8 +37,14 @@ DT = 1e-3
 
 def desired(x, x_dot, x_ddot, c):
     n = len(x)
-    return Desired(x=np.asarray(x, float), x_dot=np.asarray(x_dot, float), x_ddot=np.asarray(x_ddot, float),
-                   c=np.full(n, float(c)), c_dot=np.zeros(n), c_ddot=np.zeros(n))
+    return Desired(
+        x=np.asarray(x, float),
+        x_dot=np.asarray(x_dot, float),
+        x_ddot=np.asarray(x_ddot, float),
+        c=np.full(n, float(c)),
+        c_dot=np.zeros(n),
+        c_ddot=np.zeros(n),
+    )
 
 
 def model_of(config, urdf=None, n_dof=1):
@@ -92,11 +104,17 @@ def test_one_axis_against_hand_derivation():
     gains = {"beta": 4.0, "lam": 3.0, "k_eps": 2.0, "k_r": 7.0, "gamma": 0.5}
     law = build_law("adaptive_synchronization", 2, Topology.ring(3), 1, gains, dt=0.01, model=model)
     state = law.initial_state()
-    d = Desired(x=np.array([1.0]), x_dot=np.array([0.4]), x_ddot=np.array([-0.2]), c=np.array([2.0]),
-                c_dot=np.array([0.5]), c_ddot=np.array([0.1]))
+    d = Desired(
+        x=np.array([1.0]),
+        x_dot=np.array([0.4]),
+        x_ddot=np.array([-0.2]),
+        c=np.array([2.0]),
+        c_dot=np.array([0.5]),
+        c_ddot=np.array([0.1]),
+    )
     own = AgentState(q=np.array([0.9]), v=np.array([0.1]))
     pred = law.signal(state, AgentState(q=np.array([0.95]), v=np.array([0.5])), d)  # w = 0.1, w' = 0.025 + 2 * -0.1
-    succ = law.signal(state, AgentState(q=np.array([0.8]), v=np.array([0.2])), d)   # w = 0.4, w' = 0.1 + 0.4
+    succ = law.signal(state, AgentState(q=np.array([0.8]), v=np.array([0.2])), d)  # w = 0.4, w' = 0.1 + 0.4
     sig = law.signal(state, own, d)
     e, e_dot = 0.1, 0.3
     w, w_dot = 2.0 * e, 0.5 * e + 2.0 * e_dot
@@ -119,8 +137,7 @@ def test_one_axis_against_hand_derivation():
 
 def test_open_chain_ends_have_zero_eps_outside():
     model = model_of({"regressor": "axis", "theta": [1.0, 0.0]})
-    law = build_law("model_based_synchronization", 1, Topology.ring(3, closed=False), 1,
-                    BOOK_GAINS, dt=DT, model=model)
+    law = build_law("model_based_synchronization", 1, Topology.ring(3, closed=False), 1, BOOK_GAINS, dt=DT, model=model)
     d, own = desired([1.0], [0.0], [0.0], c=1.0), AgentState(q=np.array([0.0]), v=np.array([0.0]))
     state = law.initial_state()
     succ = law.signal(state, AgentState(q=np.array([0.5]), v=np.array([0.0])), d)
@@ -132,8 +149,7 @@ def test_open_chain_ends_have_zero_eps_outside():
 
 def test_projection_keeps_the_estimate_in_its_box():
     model = model_of({"regressor": "axis", "theta": [0.5, 0.0], "theta_min": [0.2, -0.1], "theta_max": [1.0, 0.1]})
-    law = build_law("adaptive_synchronization", 1, Topology.ring(2), 1, BOOK_GAINS | {"gamma": 1e3}, dt=DT,
-                    model=model)
+    law = build_law("adaptive_synchronization", 1, Topology.ring(2), 1, BOOK_GAINS | {"gamma": 1e3}, dt=DT, model=model)
     d = desired([0.0], [5.0], [50.0], c=1.0)
     state = law.initial_state()
     for k in range(200):
@@ -161,13 +177,25 @@ def test_cartesian_closed_loop_is_the_books_error_equation():
     time derivative of its q'_r: u' (with the neighbours' w'), J' and J^-1 all enter."""
     robot = robot_model(read_urdf("planar_2link"))
     data = robot.createData()
-    model = model_of({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
-                      "base": [0.1, -0.2, 0.0]}, "planar_2link", 2)
+    model = model_of(
+        {
+            "regressor": "two_link_planar",
+            "task": "cartesian",
+            "frame": "tool",
+            "axes": [0, 1],
+            "base": [0.1, -0.2, 0.0],
+        },
+        "planar_2link",
+        2,
+    )
     gains = {"beta": 20.0, "lam": 4.0, "k_eps": 3.0, "k_r": 2.0}
     law = build_law("model_based_synchronization", 1, Topology.ring(2), 2, gains, dt=DT, model=model)
     q, v = np.array([0.7, 1.2]), np.array([0.4, -0.9])
-    x_d = lambda t: (np.array([0.2, 0.3]) + np.array([0.5, -0.2]) * t + np.array([-1.0, 0.7]) * t * t,
-                     np.array([0.5, -0.2]) + 2 * np.array([-1.0, 0.7]) * t, 2 * np.array([-1.0, 0.7]))
+    x_d = lambda t: (
+        np.array([0.2, 0.3]) + np.array([0.5, -0.2]) * t + np.array([-1.0, 0.7]) * t * t,
+        np.array([0.5, -0.2]) + 2 * np.array([-1.0, 0.7]) * t,
+        2 * np.array([-1.0, 0.7]),
+    )
     w_n = lambda t: (np.array([0.05, -0.02]) + np.array([0.3, 0.1]) * t, np.array([0.3, 0.1]))
     c = 3.0
 
@@ -221,10 +249,16 @@ def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
     for i in range(4):
         pin.framesForwardKinematics(model, data, q0[i])
         base = np.append(x0[i] - data.oMf[tool].translation[:2], 0.0)
-        config = {"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
-                  "base": base.tolist()} | ({"theta": theta} if theta is not None else {})
-        laws.append(build_law(law_name, i + 1, Topology.ring(4), 2, gains, dt=DT,
-                              model=model_of(config, "planar_2link", 2)))
+        config = {
+            "regressor": "two_link_planar",
+            "task": "cartesian",
+            "frame": "tool",
+            "axes": [0, 1],
+            "base": base.tolist(),
+        } | ({"theta": theta} if theta is not None else {})
+        laws.append(
+            build_law(law_name, i + 1, Topology.ring(4), 2, gains, dt=DT, model=model_of(config, "planar_2link", 2))
+        )
     law_states = [law.initial_state() for law in laws]
     q = q0 + offsets
     v = np.zeros((4, 2))
@@ -238,12 +272,15 @@ def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
 
     for k in range(steps):
         decay = np.exp(-k * DT)
-        ds = [desired(x0[i] + (xf[i] - x0[i]) * (1 - decay), (xf[i] - x0[i]) * decay, -(xf[i] - x0[i]) * decay, C[i])
-              for i in range(4)]
+        ds = [
+            desired(x0[i] + (xf[i] - x0[i]) * (1 - decay), (xf[i] - x0[i]) * decay, -(xf[i] - x0[i]) * decay, C[i])
+            for i in range(4)
+        ]
         states = [AgentState(q=q[i].copy(), v=v[i].copy()) for i in range(4)]
         sigs = [law.signal(s, x, d) for law, s, x, d in zip(laws, law_states, states, ds)]
-        efforts = [laws[i].effort(law_states[i], states[i], ds[i], sigs[i], sigs[i - 1], sigs[(i + 1) % 4])
-                   for i in range(4)]
+        efforts = [
+            laws[i].effort(law_states[i], states[i], ds[i], sigs[i], sigs[i - 1], sigs[(i + 1) % 4]) for i in range(4)
+        ]
         taus = [e.tau for e in efforts]
         inertia = []
         for i in range(4):
@@ -252,10 +289,16 @@ def four_arm_run(law_name, gains, theta=None, duration=5.0, offsets=OFFSETS):
             inertia.append(j_inv.T @ (np.triu(h) + np.triu(h, 1).T) @ j_inv)
         adaptive = isinstance(laws[0], AdaptiveSynchronizationLaw)
         out["V"][k] = lyapunov_function(
-            inertia, [e.terms.s for e in efforts], [e.terms.eps for e in efforts],
-            [s.integral for s in law_states], beta=gains["beta"], lam=gains["lam"], k_eps=gains["k_eps"],
+            inertia,
+            [e.terms.s for e in efforts],
+            [e.terms.eps for e in efforts],
+            [s.integral for s in law_states],
+            beta=gains["beta"],
+            lam=gains["lam"],
+            k_eps=gains["k_eps"],
             theta_tilde=[THETA - s.theta for s in law_states] if adaptive else None,
-            gamma=[gains.get("gamma", 1.0)] * 4)
+            gamma=[gains.get("gamma", 1.0)] * 4,
+        )
         out["e"][k] = [np.max(np.abs(s.e)) for s in sigs]
         out["eps"][k] = [np.max(np.abs(e.terms.eps)) for e in efforts]
         out["theta"][k] = [s.theta for s in law_states]
@@ -278,14 +321,19 @@ def model_based():
 
 @pytest.fixture(scope="module")
 def adaptive():
-    return four_arm_run("adaptive_synchronization", BOOK_GAINS | {"gamma": 0.1}, theta=THETA_HAT_0,
-                        offsets=0.0 * OFFSETS)
+    return four_arm_run(
+        "adaptive_synchronization", BOOK_GAINS | {"gamma": 0.1}, theta=THETA_HAT_0, offsets=0.0 * OFFSETS
+    )
 
 
 @pytest.fixture(scope="module")
 def independent():
-    return four_arm_run("adaptive_synchronization", BOOK_GAINS | {"gamma": 0.1, "beta": 0.0, "k_eps": 0.0},
-                        theta=THETA_HAT_0, offsets=0.0 * OFFSETS)
+    return four_arm_run(
+        "adaptive_synchronization",
+        BOOK_GAINS | {"gamma": 0.1, "beta": 0.0, "k_eps": 0.0},
+        theta=THETA_HAT_0,
+        offsets=0.0 * OFFSETS,
+    )
 
 
 def test_model_based_law_converges_and_its_lyapunov_function_does_not_grow(model_based):

@@ -1,5 +1,6 @@
 """The nonlinear-dynamics paper's pieces, pure (no ROS): Stribeck friction, the batched planar arm,
 the variational matrix, and each controller's Lyapunov function along a run (paper (11)-(28))."""
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -41,16 +42,18 @@ def test_stribeck_friction_and_its_slope():
 def test_the_arm_plant_takes_stribeck_friction():
     """kind arm with `static` (F_s != F_c): q'' is ABA of tau minus the Stribeck torque (smoothing =
     coulomb_velocity), and its one-step Jacobian in q' matches central differences."""
-    arm = Manipulator(read_urdf("paper_2link"), viscous=0.3, coulomb=0.5, static=1.0, coulomb_velocity=0.05,
-                      stribeck_velocity=0.1)
+    arm = Manipulator(
+        read_urdf("paper_2link"), viscous=0.3, coulomb=0.5, static=1.0, coulomb_velocity=0.05, stribeck_velocity=0.1
+    )
     friction = StribeckFriction.of(viscous=0.3, coulomb=0.5, static=1.0, stribeck_velocity=0.1, smoothing=0.05)
     q, v, tau = np.array([0.3, -0.2]), np.array([0.05, -0.4]), np.array([1.0, 2.0])
     data = arm.model.createData()
     expected = pin.aba(arm.model, data, q, v, tau - friction.torque(v))
     assert np.max(np.abs(arm.acceleration(0.0, q, v, tau) - expected)) < 1e-12
     _, a_v, _ = arm.acceleration_jacobian(0.0, q, v, tau)
-    fd = np.array([(arm.acceleration(0.0, q, v + e, tau) - arm.acceleration(0.0, q, v - e, tau)) / 2e-7
-                   for e in np.eye(2) * 1e-7]).T
+    fd = np.array(
+        [(arm.acceleration(0.0, q, v + e, tau) - arm.acceleration(0.0, q, v - e, tau)) / 2e-7 for e in np.eye(2) * 1e-7]
+    ).T
     assert np.max(np.abs(a_v - fd)) < 1e-6
     assert arm.config()["static"] == [1.0, 1.0] and arm.config()["stribeck_velocity"] == 0.1
 
@@ -80,8 +83,9 @@ def test_the_opcl_loops_variational_matrix_matches_finite_differences():
     rng = np.random.default_rng(5)
     for _ in range(5):
         x, t = rng.uniform(-2, 2, 4), float(rng.uniform(0, 2))
-        fd = np.array([(system.rhs_point(0, t, x + e) - system.rhs_point(0, t, x - e)) / 2e-6
-                       for e in np.eye(4) * 1e-6]).T
+        fd = np.array(
+            [(system.rhs_point(0, t, x + e) - system.rhs_point(0, t, x - e)) / 2e-6 for e in np.eye(4) * 1e-6]
+        ).T
         assert np.max(np.abs(system.jacobian(0, t, x) - fd)) < 1e-6 * max(1.0, np.abs(fd).max())
         assert np.max(np.abs(system.rhs(np.array([t]), x[None])[0] - system.rhs_point(0, t, x))) < 1e-12
 
@@ -107,9 +111,13 @@ def test_mrac_pd_lyapunov_function_never_increases_on_a_matched_plant():
     converge without persistent excitation of all three)."""
     zeta, wn, beta, a, c = 0.8, 4.0, 2.0, 0.5, 3.0
     p = lyapunov_p(zeta, wn)
-    law = MRACPD(zeta=np.array([zeta]), omega_n=np.array([wn]), rates=np.array([[20.0], [20.0], [20.0]]),
-                 p=np.array([p[0, 1], p[1, 1]]))
-    k_star = np.array([[wn ** 2 / beta], [(c - wn ** 2) / beta], [(a - 2 * zeta * wn) / beta]])
+    law = MRACPD(
+        zeta=np.array([zeta]),
+        omega_n=np.array([wn]),
+        rates=np.array([[20.0], [20.0], [20.0]]),
+        p=np.array([p[0, 1], p[1, 1]]),
+    )
+    k_star = np.array([[wn**2 / beta], [(c - wn**2) / beta], [(a - 2 * zeta * wn) / beta]])
 
     def f(t, x):
         r = np.array([np.sin(1.3 * t) + 0.5 * np.sin(0.4 * t)])
@@ -133,7 +141,8 @@ def _arm_pair():
     tool = slave.getFrameId("tool")
     frame = slave.frames[tool]
     slave.inertias[frame.parentJoint] = slave.inertias[frame.parentJoint] + frame.placement.act(
-        pin.Inertia.FromSphere(1.0, 0.02))
+        pin.Inertia.FromSphere(1.0, 0.02)
+    )
     return master, slave
 
 
@@ -148,8 +157,9 @@ def test_adaptive_synchronization_lyapunov_function_never_increases_and_the_slav
     regressor = PinocchioRegressor(model_of("paper_3link"))
     regressor.model.gravity = pin.Motion(np.array([0.0, 0.0, -9.80665]), np.zeros(3))
     true_p = PinocchioRegressor(slave).theta()
-    law = AdaptiveMasterSlaveSynchronization(regressor, r=5.0, kp=np.full(3, 100.0), kv=np.full(3, 20.0),
-                                             gamma=np.full(true_p.size, 0.5))
+    law = AdaptiveMasterSlaveSynchronization(
+        regressor, r=5.0, kp=np.full(3, 100.0), kv=np.full(3, 20.0), gamma=np.full(true_p.size, 0.5)
+    )
     amp, w = np.array([0.6, 0.5, 0.4]), np.pi
 
     def master_motion(t):
@@ -179,8 +189,12 @@ def test_adaptive_synchronization_lyapunov_function_never_increases_and_the_slav
         pin.framesForwardKinematics(model, d, q)
         return d.oMf[tool].translation.copy()
 
-    gap = np.array([np.linalg.norm(tip(slave, x[:3]) - tip(master, master_motion(100 * k * h)[0]))
-                    for k, x in enumerate(xs[::100])])
+    gap = np.array(
+        [
+            np.linalg.norm(tip(slave, x[:3]) - tip(master, master_motion(100 * k * h)[0]))
+            for k, x in enumerate(xs[::100])
+        ]
+    )
     assert gap[-10:].max() < 0.05 * gap[0], (gap[0], gap[-10:].max())
 
 
@@ -194,8 +208,15 @@ def test_robust_synchronization_keeps_its_bound_under_a_bounded_model_error(dist
     data = model.createData()
     regressor = PinocchioRegressor(model)
     k, eps = 20.0, 0.01
-    law = RobustSynchronization(regressor, regressor.theta(), delta=5.0, k=np.full(3, k),
-                                rho0=max(disturbance * np.sqrt(3), 1e-3), rho1=0.0, epsilon=eps)
+    law = RobustSynchronization(
+        regressor,
+        regressor.theta(),
+        delta=5.0,
+        k=np.full(3, k),
+        rho0=max(disturbance * np.sqrt(3), 1e-3),
+        rho1=0.0,
+        epsilon=eps,
+    )
     amp, w = np.array([0.5, 0.4, 0.3]), np.pi
 
     def f(t, x):

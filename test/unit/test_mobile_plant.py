@@ -1,14 +1,25 @@
 """The Ch.8 mobile robots (8.1) and their wheels (Appendix (8.44)-(8.48)), and actuator faults on
 every plant kind."""
+
 import math
 
 import numpy as np
 import pytest
 
-from sync_sim.plants import (MOBILE_PRESETS, ActuatorFault, DiffDriveRobot, PlantSet, PointMassRobot,
-                             build_disturbances, build_plant, point_mass_config, resolve_disturbances, resolve_plant)
-from sync_sim.plants.integrators import step_rk4
 from sync_control.core.laws.formation import wheel_torques
+from sync_sim.plants import (
+    MOBILE_PRESETS,
+    ActuatorFault,
+    DiffDriveRobot,
+    PlantSet,
+    PointMassRobot,
+    build_disturbances,
+    build_plant,
+    point_mass_config,
+    resolve_disturbances,
+    resolve_plant,
+)
+from sync_sim.plants.integrators import step_rk4
 
 P3DX = dict(MOBILE_PRESETS["pioneer_p3dx"])
 R_WHEEL, HALF_TRACK, MASS, YAW = P3DX["wheel_radius_m"], P3DX["half_track_m"], P3DX["mass_kg"], P3DX["yaw_inertia_kgm2"]
@@ -37,7 +48,7 @@ def test_point_mass_under_constant_force_moves_as_f_t2_over_2m():
     tau = np.array([3.0, -1.0, 0.05])
     q, v = drive(plant.model, plant.q0, plant.v0, tau, 1.0)
     # RK4 integrates a constant acceleration exactly, so only round-off remains (1e-12 relative)
-    expected = 0.5 * np.array([3.0 / 2.0, -1.0 / 2.0, 0.05 / 0.1]) * 1.0 ** 2
+    expected = 0.5 * np.array([3.0 / 2.0, -1.0 / 2.0, 0.05 / 0.1]) * 1.0**2
     assert q == pytest.approx(expected, rel=1e-12)
     assert v == pytest.approx(2.0 * expected, rel=1e-12)
 
@@ -46,7 +57,7 @@ def test_equal_wheel_torques_drive_straight_along_the_heading():
     theta = 0.7
     model = mobile(q=(1.0, 2.0, theta)).model
     q, v = drive(model, np.array([1.0, 2.0, theta]), np.zeros(3), np.array([0.2, 0.2]), 1.0)
-    distance = 0.5 * (0.4 / R_WHEEL / MASS) * 1.0 ** 2  # F = (tau_l + tau_r) / r, s = F t^2 / (2 M)
+    distance = 0.5 * (0.4 / R_WHEEL / MASS) * 1.0**2  # F = (tau_l + tau_r) / r, s = F t^2 / (2 M)
     assert q == pytest.approx([1.0 + distance * math.cos(theta), 2.0 + distance * math.sin(theta), theta], rel=1e-12)
     assert v[2] == 0.0
 
@@ -64,8 +75,14 @@ def test_opposite_wheel_torques_spin_in_place_counter_clockwise_for_a_stronger_r
 def test_no_lateral_slip_over_a_curved_drive():
     model = mobile().model
     worst = []
-    q, v = drive(model, np.zeros(3), np.zeros(3), np.array([0.2, 0.3]), 2.0,
-                 observe=lambda q, v: worst.append(abs(lateral(q, v))))
+    q, v = drive(
+        model,
+        np.zeros(3),
+        np.zeros(3),
+        np.array([0.2, 0.3]),
+        2.0,
+        observe=lambda q, v: worst.append(abs(lateral(q, v))),
+    )
     assert v[2] > 1.0 and np.hypot(v[0], v[1]) > 1.0  # a real curve: > 1 rad/s and > 1 m/s at the end
     assert max(worst) < 1e-9
 
@@ -84,6 +101,7 @@ def test_the_laws_wheel_map_realizes_a_force_along_the_heading():
 def central_jacobians(model, q, v, tau, h=1e-6):
     def acc(x, u):
         return model.acceleration(0.0, x[:3], x[3:], u)
+
     x = np.concatenate([q, v])
     dx = np.column_stack([(acc(x + h * e, tau) - acc(x - h * e, tau)) / (2 * h) for e in np.eye(6)])
     du = np.column_stack([(acc(x, tau + h * e) - acc(x, tau - h * e)) / (2 * h) for e in np.eye(tau.size)])
@@ -118,6 +136,7 @@ def test_one_period_jacobians_equal_central_differences_of_the_step_with_a_fault
             taus[i] = u
             s.step(0.0, dt, taus)
             return np.concatenate([s.q[i], s.v[i]])
+
         x0, u0 = np.concatenate([q0, v0]), efforts[i]
         fd_phi = np.column_stack([(step(x0 + h * e, u0) - step(x0 - h * e, u0)) / (2 * h) for e in np.eye(6)])
         fd_gamma = np.column_stack([(step(x0, u0 + h * e) - step(x0, u0 - h * e)) / (2 * h) for e in np.eye(u0.size)])
@@ -135,7 +154,7 @@ def test_presets_resolve_and_round_trip_through_the_spec():
     assert isinstance(p3dx.model, DiffDriveRobot) and isinstance(point.model, PointMassRobot)
     assert (p3dx.n_dof, p3dx.n_effort, point.n_effort) == (3, 2, 3)
     assert p3dx.model.inertia(None) == pytest.approx(point.model.inertia(None))
-    assert YAW == pytest.approx(9.0 * (0.455 ** 2 + 0.381 ** 2) / 12.0)
+    assert YAW == pytest.approx(9.0 * (0.455**2 + 0.381**2) / 12.0)
     assert p3dx.joint_names(2) == ["agent_2_x", "agent_2_y", "agent_2_theta"]
     assert p3dx.effort_names(2) == ["agent_2_wheel_left", "agent_2_wheel_right"]
     assert point.effort_names(2) == ["agent_2_force_x", "agent_2_force_y", "agent_2_torque_theta"]
@@ -160,21 +179,46 @@ def test_ch8_point_mass_helper_and_effort_limit():
     assert "limit" in plant.model.bounds(np.zeros((1, 3)))["outside"]
 
 
-@pytest.mark.parametrize("plant, message", [
-    ({"model": "point_mass", "mass_kg": -1, "yaw_inertia_kgm2": 0.1}, r"agents\.3\.plant\.mass_kg: -1 must be > 0 \(kg\)"),
-    ({"model": "point_mass", "mass_kg": 0.0, "yaw_inertia_kgm2": 0.1}, r"agents\.3\.plant\.mass_kg: 0\.0 must be > 0 \(kg\)"),
-    ({"model": "point_mass", "mass_kg": 2e4, "yaw_inertia_kgm2": 0.1}, r"agents\.3\.plant\.mass_kg: 20000\.0 must be <= 10000"),
-    ({"model": "point_mass", "mass_kg": 1.0}, r"agents\.3\.plant\.yaw_inertia_kgm2: missing"),
-    ({"model": "diff_drive", "mass_kg": 1.0, "yaw_inertia_kgm2": 0.1, "wheel_radius_m": 0.1},
-     r"agents\.3\.plant\.half_track_m: missing"),
-    ({**P3DX, "wheel_radius_m": math.nan}, r"agents\.3\.plant\.wheel_radius_m: nan must be a finite number > 0 \(m\)"),
-    ({"model": "unicycle", "mass_kg": 1.0}, r"agents\.3\.plant\.model: 'unicycle' is not one of 'point_mass', 'diff_drive'"),
-    ({"model": "point_mass", "mass_kg": 1.0, "yaw_inertia_kgm2": 0.1, "wheel_radius_m": 0.1},
-     r"agents\.3\.plant\.wheel_radius_m: unknown field for model point_mass"),
-    ({**P3DX, "effort_limit": [1.0, 0.0]}, r"agents\.3\.plant\.effort_limit: \[1\.0, 0\.0\] must be one number or 2 numbers in \(0, inf\]"),
-    ("pioneer", r"agents\.3\.plant: unknown preset 'pioneer'; presets: pioneer_p3dx, pioneer_point_mass"),
-    (7, r"agents\.3\.plant: a preset name"),
-])
+@pytest.mark.parametrize(
+    "plant, message",
+    [
+        (
+            {"model": "point_mass", "mass_kg": -1, "yaw_inertia_kgm2": 0.1},
+            r"agents\.3\.plant\.mass_kg: -1 must be > 0 \(kg\)",
+        ),
+        (
+            {"model": "point_mass", "mass_kg": 0.0, "yaw_inertia_kgm2": 0.1},
+            r"agents\.3\.plant\.mass_kg: 0\.0 must be > 0 \(kg\)",
+        ),
+        (
+            {"model": "point_mass", "mass_kg": 2e4, "yaw_inertia_kgm2": 0.1},
+            r"agents\.3\.plant\.mass_kg: 20000\.0 must be <= 10000",
+        ),
+        ({"model": "point_mass", "mass_kg": 1.0}, r"agents\.3\.plant\.yaw_inertia_kgm2: missing"),
+        (
+            {"model": "diff_drive", "mass_kg": 1.0, "yaw_inertia_kgm2": 0.1, "wheel_radius_m": 0.1},
+            r"agents\.3\.plant\.half_track_m: missing",
+        ),
+        (
+            {**P3DX, "wheel_radius_m": math.nan},
+            r"agents\.3\.plant\.wheel_radius_m: nan must be a finite number > 0 \(m\)",
+        ),
+        (
+            {"model": "unicycle", "mass_kg": 1.0},
+            r"agents\.3\.plant\.model: 'unicycle' is not one of 'point_mass', 'diff_drive'",
+        ),
+        (
+            {"model": "point_mass", "mass_kg": 1.0, "yaw_inertia_kgm2": 0.1, "wheel_radius_m": 0.1},
+            r"agents\.3\.plant\.wheel_radius_m: unknown field for model point_mass",
+        ),
+        (
+            {**P3DX, "effort_limit": [1.0, 0.0]},
+            r"agents\.3\.plant\.effort_limit: \[1\.0, 0\.0\] must be one number or 2 numbers in \(0, inf\]",
+        ),
+        ("pioneer", r"agents\.3\.plant: unknown preset 'pioneer'; presets: pioneer_p3dx, pioneer_point_mass"),
+        (7, r"agents\.3\.plant: a preset name"),
+    ],
+)
 def test_bad_plants_are_refused_naming_the_field(plant, message):
     with pytest.raises(ValueError, match=message):
         mobile(plant)
@@ -189,8 +233,11 @@ def test_an_initial_velocity_sliding_sideways_is_refused():
 
 
 def _fault_run(raw):
-    entries = [{"kind": "mobile", "plant": "pioneer_p3dx"}, {"kind": "axis", "plant": "pcb_drill_x"},
-               {"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2.0944, -0.5236]}}]
+    entries = [
+        {"kind": "mobile", "plant": "pioneer_p3dx"},
+        {"kind": "axis", "plant": "pcb_drill_x"},
+        {"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2.0944, -0.5236]}},
+    ]
     plants = [resolve_plant(e) for e in entries]
     s = PlantSet(plants, build_disturbances(resolve_disturbances(raw, plants)), "rk4", 4)
     efforts = [np.array([0.5, 0.4]), np.array([2.0]), np.array([0.3, -0.2])]
@@ -217,32 +264,52 @@ def test_actuator_fault_scales_the_effort_of_its_agent_only_and_only_from_its_st
 
 
 def test_actuator_fault_with_an_end_and_a_pulse_composes_as_sat_eta_tau_plus_d():
-    raw = [{"agent": 1, "start": 0.5, "end": 1.0, "efficiency": 0.5},
-           {"agent": 1, "start": 0.0, "end": 2.0, "amplitude": [0.1, -0.1]}]
+    raw = [
+        {"agent": 1, "start": 0.5, "end": 1.0, "efficiency": 0.5},
+        {"agent": 1, "start": 0.0, "end": 2.0, "amplitude": [0.1, -0.1]},
+    ]
     _, efforts, applied = _fault_run(raw)
-    assert applied[50][0] == pytest.approx(efforts[0] + [0.1, -0.1])         # t = 0.25 s: pulse only
+    assert applied[50][0] == pytest.approx(efforts[0] + [0.1, -0.1])  # t = 0.25 s: pulse only
     assert applied[150][0] == pytest.approx(0.5 * efforts[0] + [0.1, -0.1])  # t = 0.75 s: fault and pulse
-    assert applied[250][0] == pytest.approx(efforts[0] + [0.1, -0.1])        # t = 1.25 s: fault ended
+    assert applied[250][0] == pytest.approx(efforts[0] + [0.1, -0.1])  # t = 1.25 s: fault ended
     resolved = resolve_disturbances(raw[:1], [resolve_plant({"kind": "axis", "plant": "pcb_drill_x"})])
     assert resolved == ({"kind": "fault", "agent": 1, "start_s": 0.5, "efficiency": 0.5, "end_s": 1.0},)
     assert build_disturbances(resolved) == [ActuatorFault(agent=1, start_s=0.5, efficiency=0.5, end_s=1.0)]
 
 
-@pytest.mark.parametrize("entry, message", [
-    ({"agent": 1, "start": 1.0, "efficiency": 1.5}, r"disturbances\.0\.efficiency: 1\.5 must be in \[0, 1\]"),
-    ({"agent": 1, "start": 1.0, "efficiency": -0.1}, r"disturbances\.0\.efficiency: -0\.1 must be in \[0, 1\]"),
-    ({"agent": 1, "start": 1.0, "efficiency": "half"}, r"disturbances\.0\.efficiency: 'half' must be in \[0, 1\]"),
-    ({"agent": 1, "start": 1.0, "end": 1.0, "efficiency": 0.5}, r"disturbances\.0\.end: 1\.0 must be a time in s > start"),
-    ({"agent": 1, "start": math.nan, "efficiency": 0.5}, r"disturbances\.0\.start: nan must be a finite time in s"),
-    ({"agent": 0, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 0 must be a ring index >= 1"),
-    ({"agent": 4, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 4 outside 1\.\.3"),
-    ({"start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: missing"),
-    ({"agent": 1, "efficiency": 0.5}, r"disturbances\.0\.start: missing"),
-    ({"agent": 1, "start": 1.0, "efficiency": 0.5, "frame": "tool"}, r"disturbances\.0\.frame: unknown field for an actuator fault"),
-    ({"agent": 1, "start": 1.0, "efficiency": 0.5, "amplitude": 1.0}, r"disturbances\.0: need agent, start, end and either"),
-    ({"agent": 1, "start": 0, "end": 1, "amplitude": [1.0, 2.0, 3.0]}, r"disturbances\.0\.amplitude: 3 values for agent 1's 2 actuators"),
-    ({"agent": 1, "start": 0, "end": 1, "force": [1.0, 0.0, 0.0]}, r"disturbances\.0\.force: agent 1 is not an arm"),
-])
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ({"agent": 1, "start": 1.0, "efficiency": 1.5}, r"disturbances\.0\.efficiency: 1\.5 must be in \[0, 1\]"),
+        ({"agent": 1, "start": 1.0, "efficiency": -0.1}, r"disturbances\.0\.efficiency: -0\.1 must be in \[0, 1\]"),
+        ({"agent": 1, "start": 1.0, "efficiency": "half"}, r"disturbances\.0\.efficiency: 'half' must be in \[0, 1\]"),
+        (
+            {"agent": 1, "start": 1.0, "end": 1.0, "efficiency": 0.5},
+            r"disturbances\.0\.end: 1\.0 must be a time in s > start",
+        ),
+        ({"agent": 1, "start": math.nan, "efficiency": 0.5}, r"disturbances\.0\.start: nan must be a finite time in s"),
+        ({"agent": 0, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 0 must be a ring index >= 1"),
+        ({"agent": 4, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 4 outside 1\.\.3"),
+        ({"start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: missing"),
+        ({"agent": 1, "efficiency": 0.5}, r"disturbances\.0\.start: missing"),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": 0.5, "frame": "tool"},
+            r"disturbances\.0\.frame: unknown field for an actuator fault",
+        ),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": 0.5, "amplitude": 1.0},
+            r"disturbances\.0: need agent, start, end and either",
+        ),
+        (
+            {"agent": 1, "start": 0, "end": 1, "amplitude": [1.0, 2.0, 3.0]},
+            r"disturbances\.0\.amplitude: 3 values for agent 1's 2 actuators",
+        ),
+        (
+            {"agent": 1, "start": 0, "end": 1, "force": [1.0, 0.0, 0.0]},
+            r"disturbances\.0\.force: agent 1 is not an arm",
+        ),
+    ],
+)
 def test_bad_faults_are_refused_naming_the_field_and_range(entry, message):
     plants = [mobile(), resolve_plant({"kind": "axis", "plant": "pcb_drill_x"}), mobile("pioneer_point_mass")]
     with pytest.raises(ValueError, match=message):

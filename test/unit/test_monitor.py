@@ -1,4 +1,5 @@
 """The run-time watch: divergence named when it happens, a bang-bang move left alone, delays counted."""
+
 import math
 
 import numpy as np
@@ -23,14 +24,14 @@ def test_a_limit_cycle_between_the_limits_is_named():
 
 
 def test_one_sided_saturation_and_a_bang_bang_move_are_not_divergence():
-    accelerate = [15.0] * 300 + [-15.0] * 300 + [3.0] * 100   # one reversal
-    ringing = [15.0, -15.0] * 3 + [0.5] * 200                 # a few reversals while settling (6 < 20)
+    accelerate = [15.0] * 300 + [-15.0] * 300 + [3.0] * 100  # one reversal
+    ringing = [15.0, -15.0] * 3 + [0.5] * 200  # a few reversals while settling (6 < 20)
     assert feed(LoopMonitor(LIMIT), accelerate) is None
     assert feed(LoopMonitor(LIMIT), ringing + accelerate) is None
 
 
 def test_reversals_older_than_the_window_do_not_count():
-    burst = [15.0, -15.0] * 8 + [0.0] * 250                   # 15 reversals, then quiet
+    burst = [15.0, -15.0] * 8 + [0.0] * 250  # 15 reversals, then quiet
     assert feed(LoopMonitor(LIMIT), burst * 3) is None
 
 

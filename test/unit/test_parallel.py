@@ -1,5 +1,6 @@
 """The P-R-R manipulator of Ch.7 without ROS: kinematics, the platform plan's refusals, and the
 closed chain's dynamics (Pinocchio tree + loop closures in the sliders' coordinates)."""
+
 import dataclasses
 import math
 
@@ -20,8 +21,13 @@ TRIANGLE = [[0.005, 0.005, 44.3], [0.045, 0.070, 44.3], [0.060, 0.030, 42.3], [0
 
 
 def plan_config(**changes) -> dict:
-    return {"kind": "platform", "mechanism": "ch7_prr", "poses": TRIANGLE, "profile": {"speed": 0.3, "accel": 3.0},
-            **changes}
+    return {
+        "kind": "platform",
+        "mechanism": "ch7_prr",
+        "poses": TRIANGLE,
+        "profile": {"speed": 0.3, "accel": 3.0},
+        **changes,
+    }
 
 
 @pytest.fixture(scope="module")
@@ -78,20 +84,32 @@ def test_the_coupling_is_one_over_q_d(plan):
     for i in (1, 2, 3):
         d = plan.desired(i, t)
         assert d.c[0] == pytest.approx(1.0 / d.x[0], rel=1e-15)
-        assert d.c_dot[0] == pytest.approx((plan.desired(i, t + h).c[0] - plan.desired(i, t - h).c[0]) / (2 * h), rel=1e-6)
-        assert d.c_ddot[0] == pytest.approx((plan.desired(i, t + h).c_dot[0] - plan.desired(i, t - h).c_dot[0]) / (2 * h),
-                                            rel=1e-4)
+        assert d.c_dot[0] == pytest.approx(
+            (plan.desired(i, t + h).c[0] - plan.desired(i, t - h).c[0]) / (2 * h), rel=1e-6
+        )
+        assert d.c_ddot[0] == pytest.approx(
+            (plan.desired(i, t + h).c_dot[0] - plan.desired(i, t - h).c_dot[0]) / (2 * h), rel=1e-4
+        )
 
 
-@pytest.mark.parametrize("config, message", [
-    (plan_config(poses=[TRIANGLE[0], [0.25, 0.0, 44.3]]), "plan.poses.1: pose (250.0 mm, 0.0 mm, 44.3 deg) is outside the workspace"),
-    (plan_config(poses=[[0.0325, 0.0375, 43.3], [0.025, 0.040, 0.0]]), "parallel (the links' lines meet) singularity"),
-    (plan_config(poses=[TRIANGLE[0], TRIANGLE[0]]), "plan.poses.1: the same pose as plan.poses.0"),
-    (plan_config(poses=[[0.005, 0.005]]), "plan.poses: need at least two poses"),
-    (plan_config(profile={"speed": 0.0, "accel": 3.0}), "plan.profile.speed: 0.0; need a number in (0, 5]"),
-    (plan_config(guard={"q_min": 0.5}), "plan.guard.q_min: 0.5; need a number in (0, 0.01]"),
-    (plan_config(mechanism="delta"), "plan.mechanism: unknown mechanism 'delta'"),
-])
+@pytest.mark.parametrize(
+    "config, message",
+    [
+        (
+            plan_config(poses=[TRIANGLE[0], [0.25, 0.0, 44.3]]),
+            "plan.poses.1: pose (250.0 mm, 0.0 mm, 44.3 deg) is outside the workspace",
+        ),
+        (
+            plan_config(poses=[[0.0325, 0.0375, 43.3], [0.025, 0.040, 0.0]]),
+            "parallel (the links' lines meet) singularity",
+        ),
+        (plan_config(poses=[TRIANGLE[0], TRIANGLE[0]]), "plan.poses.1: the same pose as plan.poses.0"),
+        (plan_config(poses=[[0.005, 0.005]]), "plan.poses: need at least two poses"),
+        (plan_config(profile={"speed": 0.0, "accel": 3.0}), "plan.profile.speed: 0.0; need a number in (0, 5]"),
+        (plan_config(guard={"q_min": 0.5}), "plan.guard.q_min: 0.5; need a number in (0, 0.01]"),
+        (plan_config(mechanism="delta"), "plan.mechanism: unknown mechanism 'delta'"),
+    ],
+)
 def test_a_bad_platform_plan_is_refused_naming_the_field(config, message):
     with pytest.raises(ValueError, match=None) as err:
         build_plan(config, None)
@@ -103,8 +121,11 @@ def test_a_link_that_cannot_close_the_chain_is_refused(geometry):
     short = geometry.config()
     for chain in short["chains"]:
         chain["link"] = 0.06
-    with pytest.raises(ValueError, match=r"plan.poses.0: .* outside the workspace: chain \d's attachment is [\d.]+ mm "
-                                         r"from its guide, its link 60.0 mm long"):
+    with pytest.raises(
+        ValueError,
+        match=r"plan.poses.0: .* outside the workspace: chain \d's attachment is [\d.]+ mm "
+        r"from its guide, its link 60.0 mm long",
+    ):
         build_plan(plan_config(mechanism=short), None)
 
 
@@ -129,13 +150,21 @@ def test_the_scenario_refuses_mismatched_sliders_and_starts():
     with pytest.raises(ScenarioError, match="agents.initial: the sliders start at"):
         load(shipped, ["agents.0.initial.q=[0.02]"])
     with pytest.raises(ScenarioError, match="plan.mechanism: not the agents' geometry"):
-        load(shipped, ["plan.mechanism={chains: [{home: [-0.1675, -0.1225], angle_deg: 0, link: 0.18, "
-                       "attach: [-0.027433, -0.029111], branch: -1}, {home: [0.271064, -0.055705], angle_deg: 120, "
-                       "link: 0.18, attach: [0.038927, -0.009202], branch: -1}, {home: [-0.006064, 0.290705], "
-                       "angle_deg: 240, link: 0.181, attach: [-0.011494, 0.038313], branch: -1}]}"])
+        load(
+            shipped,
+            [
+                "plan.mechanism={chains: [{home: [-0.1675, -0.1225], angle_deg: 0, link: 0.18, "
+                "attach: [-0.027433, -0.029111], branch: -1}, {home: [0.271064, -0.055705], angle_deg: 120, "
+                "link: 0.18, attach: [0.038927, -0.009202], branch: -1}, {home: [-0.006064, 0.290705], "
+                "angle_deg: 240, link: 0.181, attach: [-0.011494, 0.038313], branch: -1}]}"
+            ],
+        )
     with pytest.raises(ScenarioError, match="agents of kind prr need a platform plan"):
-        load(SCENARIOS / "ch6_linear_sync.yaml", [f"agents.{i}.kind=prr" for i in range(3)]
-             + [f"agents.{i}.plant={{mechanism: ch7_prr, chain: {i + 1}}}" for i in range(3)])
+        load(
+            SCENARIOS / "ch6_linear_sync.yaml",
+            [f"agents.{i}.kind=prr" for i in range(3)]
+            + [f"agents.{i}.plant={{mechanism: ch7_prr, chain: {i + 1}}}" for i in range(3)],
+        )
 
 
 def test_theorem_7_1_is_checked_before_start_and_a_violation_refused():
@@ -151,8 +180,12 @@ def test_theorem_7_1_is_checked_before_start_and_a_violation_refused():
     assert all(c.statement == "k_r >= H (d/dt c^-1) c along the plan" and 1.5 < c.rhs < 4.0 for c in failed)
     violations = report.violations()
     assert len(violations) == 3 and not [v for v in violations if not prepared.check.allowed(v)] == []
-    allowed = dataclasses.replace(prepared.check, allow_unproven=load(
-        SCENARIOS / "ch7_prr_sync.yaml", ["law.gains.k_r=1.0", "allow_unproven=true", *short]).allow_unproven)
+    allowed = dataclasses.replace(
+        prepared.check,
+        allow_unproven=load(
+            SCENARIOS / "ch7_prr_sync.yaml", ["law.gains.k_r=1.0", "allow_unproven=true", *short]
+        ).allow_unproven,
+    )
     assert all(allowed.allowed(v) for v in violations)
 
 
@@ -221,9 +254,11 @@ def test_the_coupled_linearization_is_the_sims_own_step():
         for column, h in ((0, 1e-6), (1, 1e-4)):
             bump = [np.full(1, h) if j == i else np.zeros(1) for j in range(3)]
             plus = stepped(bump, zero, zero) if column == 0 else stepped(zero, bump, zero)
-            minus = (stepped([-b for b in bump], zero, zero) if column == 0 else stepped(zero, [-b for b in bump], zero))
+            minus = stepped([-b for b in bump], zero, zero) if column == 0 else stepped(zero, [-b for b in bump], zero)
             numeric = [(plus[0][i] - minus[0][i]) / (2 * h), (plus[1][i] - minus[1][i]) / (2 * h)]
             assert np.allclose(phi[:, column], numeric, rtol=1e-5, atol=1e-8)
         bump = [np.full(1, 1e-3) if j == i else np.zeros(1) for j in range(3)]
         plus, minus = stepped(zero, zero, bump), stepped(zero, zero, [-b for b in bump])
-        assert np.allclose(gamma[:, 0], [(plus[0][i] - minus[0][i]) / 2e-3, (plus[1][i] - minus[1][i]) / 2e-3], rtol=1e-5)
+        assert np.allclose(
+            gamma[:, 0], [(plus[0][i] - minus[0][i]) / 2e-3, (plus[1][i] - minus[1][i]) / 2e-3], rtol=1e-5
+        )

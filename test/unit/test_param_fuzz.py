@@ -1,13 +1,16 @@
 """Parameter values fuzzed against a real rclpy node's gains (hypothesis, derandomized): every value,
 of every parameter type the service can carry, is either applied within the gain's range or refused
 with a reason; the law never holds a value it refused, a NaN, or one out of range."""
+
 import math
 
 import numpy as np
 import pytest
 import rclpy
-from hypothesis import HealthCheck, given, settings, strategies as st
-from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
 
 from sync_control.core.laws import build_law
 from sync_control.core.laws.manipulator import build_model
@@ -17,14 +20,20 @@ from sync_control.ros.params import declare_gains
 EXAMPLES = 600
 value = st.one_of(
     st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v), st.floats()),
-    st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=v),
-              st.integers(-2**63, 2**63 - 1)),
+    st.builds(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=v),
+        st.integers(-(2**63), 2**63 - 1),
+    ),
     st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=v), st.text(max_size=20)),
     st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=v), st.booleans()),
-    st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v),
-              st.lists(st.floats(), max_size=5)),
-    st.builds(lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER_ARRAY, integer_array_value=v),
-              st.lists(st.integers(-2**63, 2**63 - 1), max_size=5)),
+    st.builds(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v),
+        st.lists(st.floats(), max_size=5),
+    ),
+    st.builds(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER_ARRAY, integer_array_value=v),
+        st.lists(st.integers(-(2**63), 2**63 - 1), max_size=5),
+    ),
 )
 
 
@@ -33,8 +42,15 @@ def nodes():
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=232)  # no graph: the node talks to nobody
     axis = build_law("synchronous_tracking", 1, Topology.ring(3), 1, {"alpha": 0.5})
-    arm = build_law("model_based_synchronization", 1, Topology.ring(2), 3, {}, dt=1e-3,
-                    model=build_model({"regressor": "axis", "theta": [1.0, 0.0] * 3}, None, 3))
+    arm = build_law(
+        "model_based_synchronization",
+        1,
+        Topology.ring(2),
+        3,
+        {},
+        dt=1e-3,
+        model=build_model({"regressor": "axis", "theta": [1.0, 0.0] * 3}, None, 3),
+    )
     made = []
     for i, law in enumerate((axis, arm)):
         node = rclpy.create_node(f"param_fuzz_{i}", context=context, start_parameter_services=False)
@@ -60,10 +76,14 @@ def test_a_gain_takes_a_value_in_its_range_or_refuses_it_with_a_reason(nodes, wh
     name = names[index % len(names)]
     before = np.array(getattr(law.gains, name), dtype=float, copy=True)
     try:
-        result = node.set_parameters([rclpy.parameter.Parameter.from_parameter_msg(
-            ParameterMsg(name=name, value=raw))])[0]
-    except (rclpy.exceptions.InvalidParameterTypeException, rclpy.exceptions.InvalidParameterValueException,
-            rclpy.exceptions.ParameterImmutableException) as refused:
+        result = node.set_parameters(
+            [rclpy.parameter.Parameter.from_parameter_msg(ParameterMsg(name=name, value=raw))]
+        )[0]
+    except (
+        rclpy.exceptions.InvalidParameterTypeException,
+        rclpy.exceptions.InvalidParameterValueException,
+        rclpy.exceptions.ParameterImmutableException,
+    ) as refused:
         result = None
         assert str(refused)
     if result is None or not result.successful:

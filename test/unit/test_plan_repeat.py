@@ -1,11 +1,15 @@
 """plan.repeat: the move forward, then backwards in time, with period P; continuous at every turn."""
+
 import numpy as np
 import pytest
 
 from sync_control.core.plans import BackAndForth, build_plan, repeat_plan
 
-MOVE = {"kind": "line", "displacement": [6.28, -3.14],
-        "profile": {"kind": "rest_to_rest", "v_max": 30.0, "a_max": 300.0, "j_max": 3000.0}}
+MOVE = {
+    "kind": "line",
+    "displacement": [6.28, -3.14],
+    "profile": {"kind": "rest_to_rest", "v_max": 30.0, "a_max": 300.0, "j_max": 3000.0},
+}
 
 
 def _plan(period):
@@ -37,7 +41,7 @@ def test_desired_motion_is_continuous_at_the_reversal_and_the_restart():
             assert np.allclose(before, after, rtol=0, atol=1e-5), (turn, i, before, after)
     x = np.array([_sample(plan, 1, t)[0] for t in np.arange(0.0, 4.0, 1e-3)])
     assert x.min() == 0.0 and x.max() == 6.28
-    assert np.abs(np.diff(x)).max() < 30.0 * 1e-3 * 1.001      # never faster than v_max
+    assert np.abs(np.diff(x)).max() < 30.0 * 1e-3 * 1.001  # never faster than v_max
 
 
 def test_no_repeat_is_the_plan_itself_and_bad_periods_are_refused():

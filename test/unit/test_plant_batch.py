@@ -6,6 +6,7 @@ model's own `acceleration`. Mobile robots, arms and axes without Coulomb frictio
 bit; axes with Coulomb friction to round-off, as numpy's vectorized tanh and the C library's
 differ by an ulp in about a third of the arguments.
 """
+
 import math
 from dataclasses import asdict
 
@@ -38,14 +39,26 @@ class LoopPlantSet(PlantSet):
             extra = (forces,) if forces else ()
             self.q[i], self.v[i] = self.integrate(
                 lambda tk, q, v, model=model, tau=tau, d=d, extra=extra: model.acceleration(tk, q, v, tau, d, *extra),
-                t, self.q[i], self.v[i], dt, self.substeps)
+                t,
+                self.q[i],
+                self.v[i],
+                dt,
+                self.substeps,
+            )
 
 
 def axis_entries(presets, rng):
-    return [{"kind": "axis", "plant": name,
-             "initial": {"q": [rng.normal(scale=0.01 if AXIS_PRESETS[name].position_unit == "carriage_m" else 1.0)],
-                         "v": [rng.normal()]}}
-            for name in presets]
+    return [
+        {
+            "kind": "axis",
+            "plant": name,
+            "initial": {
+                "q": [rng.normal(scale=0.01 if AXIS_PRESETS[name].position_unit == "carriage_m" else 1.0)],
+                "v": [rng.normal()],
+            },
+        }
+        for name in presets
+    ]
 
 
 def both(entries, raw_disturbances, integrator, substeps):
@@ -53,8 +66,9 @@ def both(entries, raw_disturbances, integrator, substeps):
     out = []
     for cls in (PlantSet, LoopPlantSet):
         plants = [resolve_plant(e) for e in entries]
-        out.append(cls(plants, build_disturbances(resolve_disturbances(raw_disturbances, plants)),
-                       integrator, substeps))
+        out.append(
+            cls(plants, build_disturbances(resolve_disturbances(raw_disturbances, plants)), integrator, substeps)
+        )
     return out
 
 
@@ -88,11 +102,11 @@ def run_axes(stacked, loop, steps=AXIS_STEPS):
 
 
 AXIS_DISTURBANCES = [
-    {"agent": 3, "start": 0.09, "end": 0.13, "amplitude": 1.0},        # the book's Fig 3.11 pulse
+    {"agent": 3, "start": 0.09, "end": 0.13, "amplitude": 1.0},  # the book's Fig 3.11 pulse
     {"agent": 5, "start": 0.2, "end": 0.3, "amplitude": -4.0},
-    {"agent": 2, "start": 0.15, "efficiency": 0.3},                    # a weak drive from 0.15 s on
-    {"agent": 5, "start": 0.25, "end": 0.4, "efficiency": 0.5},        # overlaps agent 5's pulse
-    {"agent": 7, "start": 0.05, "end": 0.35, "efficiency": 0.0},       # a dead drive, then back
+    {"agent": 2, "start": 0.15, "efficiency": 0.3},  # a weak drive from 0.15 s on
+    {"agent": 5, "start": 0.25, "end": 0.4, "efficiency": 0.5},  # overlaps agent 5's pulse
+    {"agent": 7, "start": 0.05, "end": 0.35, "efficiency": 0.0},  # a dead drive, then back
 ]
 
 
@@ -123,12 +137,23 @@ def mixed_entries():
         {"kind": "axis", "plant": "pcb_drill_x", "initial": {"q": [0.2], "v": [1.0]}},
         {"kind": "mobile", "plant": "pioneer_p3dx", "initial": {"q": [0.1, -0.2, 0.8]}},
         arm,
-        {"kind": "mobile", "plant": {"model": "point_mass", "mass_kg": 2.0, "yaw_inertia_kgm2": 0.1,
-                                     "effort_limit": [3.0, 3.0, 0.5]}},
+        {
+            "kind": "mobile",
+            "plant": {"model": "point_mass", "mass_kg": 2.0, "yaw_inertia_kgm2": 0.1, "effort_limit": [3.0, 3.0, 0.5]},
+        },
         {"kind": "axis", "plant": "cnc_table_y"},
-        {"kind": "mobile", "plant": {"model": "diff_drive", "mass_kg": 5.0, "yaw_inertia_kgm2": 0.2,
-                                     "wheel_radius_m": 0.05, "half_track_m": 0.2, "effort_limit": 0.4},
-         "initial": {"q": [1.0, 2.0, -2.5], "v": [0.3 * math.cos(-2.5), 0.3 * math.sin(-2.5), 0.1]}},
+        {
+            "kind": "mobile",
+            "plant": {
+                "model": "diff_drive",
+                "mass_kg": 5.0,
+                "yaw_inertia_kgm2": 0.2,
+                "wheel_radius_m": 0.05,
+                "half_track_m": 0.2,
+                "effort_limit": 0.4,
+            },
+            "initial": {"q": [1.0, 2.0, -2.5], "v": [0.3 * math.cos(-2.5), 0.3 * math.sin(-2.5), 0.1]},
+        },
         arm,
         {"kind": "mobile", "plant": "pioneer_point_mass", "initial": {"v": [0.2, -0.1, 0.3]}},
         {"kind": "axis", "plant": "pcb_drill_z"},
@@ -137,7 +162,7 @@ def mixed_entries():
 
 MIXED_DISTURBANCES = [
     {"agent": 2, "start": 0.3, "end": 0.6, "amplitude": [0.2, -0.1]},
-    {"agent": 4, "start": 0.1, "end": 0.5, "amplitude": 2.0},            # into the saturation
+    {"agent": 4, "start": 0.1, "end": 0.5, "amplitude": 2.0},  # into the saturation
     {"agent": 6, "start": 0.2, "efficiency": 0.4},
     {"agent": 3, "start": 0.5, "end": 0.75, "force": [5.0, -3.0, 0.0]},  # a push on an arm
     {"agent": 7, "start": 0.2, "end": 0.7, "efficiency": 0.7},
@@ -188,7 +213,7 @@ def test_a_kept_state_is_not_overwritten_and_a_rebound_state_is_stepped_from():
     stacked.step(0.0, 1e-3, efforts)
     assert all(np.array_equal(a, b) for a, b in zip(kept, before))
     for s in (stacked, loop):
-        s.q[1] = np.array([5.0, 5.0, 0.3])   # one agent of a stack moved by hand
+        s.q[1] = np.array([5.0, 5.0, 0.3])  # one agent of a stack moved by hand
         s.v = [np.zeros_like(v) for v in s.v]  # and every velocity rebound
     loop.q[:] = [q.copy() for q in stacked.q]
     for s in (stacked, loop):

@@ -1,6 +1,7 @@
 """The plants' one-period Jacobians (the sampled-loop check's) against central differences of
 PlantSet.step itself: axes, arms with gravity, friction and a payload, an end-effector push, both
 integrators."""
+
 import numpy as np
 import pytest
 
@@ -20,6 +21,7 @@ def finite_differences(plants: PlantSet, i: int, t: float, dt: float, efforts, h
         taus[i] = u
         plants.step(t, dt, taus)
         return np.concatenate([np.atleast_1d(plants.q[i]), np.atleast_1d(plants.v[i])])
+
     x0, u0 = np.concatenate([q0[i], v0[i]]), np.array(efforts[i], dtype=float)
     phi = np.column_stack([(step(x0 + h * e, u0) - step(x0 - h * e, u0)) / (2 * h) for e in np.eye(2 * n)])
     gamma = np.column_stack([(step(x0, u0 + h * e) - step(x0, u0 - h * e)) / (2 * h) for e in np.eye(n)])
@@ -27,12 +29,15 @@ def finite_differences(plants: PlantSet, i: int, t: float, dt: float, efforts, h
     return phi, gamma
 
 
-@pytest.mark.parametrize("name, overrides, t", [
-    ("ch3_disturbed_sync.yaml", [], 0.1),
-    ("ch4_cnc_sync.yaml", ["sim.integrator=semi_implicit_euler"], 0.0),
-    ("ch5_crs_sync.yaml", [], 0.0),
-    ("ch5_four_arms_disturbed_sync.yaml", [], 0.6),  # during the push on arm 1
-])
+@pytest.mark.parametrize(
+    "name, overrides, t",
+    [
+        ("ch3_disturbed_sync.yaml", [], 0.1),
+        ("ch4_cnc_sync.yaml", ["sim.integrator=semi_implicit_euler"], 0.0),
+        ("ch5_crs_sync.yaml", [], 0.0),
+        ("ch5_four_arms_disturbed_sync.yaml", [], 0.6),  # during the push on arm 1
+    ],
+)
 def test_one_period_jacobians_equal_central_differences_of_the_step(name, overrides, t):
     spec = load(SCENARIOS / name, overrides)
     plants = PlantSet.from_spec(spec.sim)

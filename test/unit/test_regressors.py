@@ -1,11 +1,19 @@
 """Regressors and task maps against Pinocchio: Y theta = H a_r + C(q, v) v_r + F at random states."""
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from sync_control.core.laws.manipulator import build_model, resolve_model
-from sync_control.core.regressors import (AxisRegressor, CrsA460Regressor, PinocchioRegressor,
-                                          TwoLinkPlanarRegressor, fit_theta, inverse_dynamics, true_theta)
+from sync_control.core.regressors import (
+    AxisRegressor,
+    CrsA460Regressor,
+    PinocchioRegressor,
+    TwoLinkPlanarRegressor,
+    fit_theta,
+    inverse_dynamics,
+    true_theta,
+)
 from sync_control.core.tasks import CartesianSpace, SingularConfiguration
 from sync_control.core.urdf import robot_model
 from sync_sim.plants.arm import read_urdf
@@ -78,16 +86,20 @@ def test_crs_a460_twelve_parameter_model_reproduces_pinocchio():
     worst = 0.0
     for q, v, v_r, a_r in random_states(np.random.default_rng(4), 3):
         h, c, g = dynamics_terms(model, q, v)
-        worst = max(worst, np.max(np.abs(regressor(q, v, v_r, a_r) @ theta
-                                          - (h @ a_r + c @ v_r + g + model.damping * v_r))))
+        worst = max(
+            worst, np.max(np.abs(regressor(q, v, v_r, a_r) @ theta - (h @ a_r + c @ v_r + g + model.damping * v_r)))
+        )
         assert np.allclose(regressor(q, v, v, a_r) @ theta, inverse_dynamics(model, data, q, v, a_r), atol=1e-10)
     assert worst < 1e-10
     w = dict(zip(regressor.names, theta))
     # The geometry's closed forms: forearm + 1 kg tool, 3.5 kg with its centre 0.194 m out, upper arm 0.305 m.
     b = (2.5 * 0.14 + 1.0 * 0.33) / 3.5
     assert w["w1"] == pytest.approx(3.5 * 0.305 * b, rel=1e-10)
-    assert w["w2"] == pytest.approx(w["w4"], rel=1e-10) == pytest.approx(3.5 * b**2 + 0.023 + 1.0 * (0.33 - b)**2
-                                                                            + 2.5 * (b - 0.14)**2, rel=1e-10)
+    assert (
+        w["w2"]
+        == pytest.approx(w["w4"], rel=1e-10)
+        == pytest.approx(3.5 * b**2 + 0.023 + 1.0 * (0.33 - b) ** 2 + 2.5 * (b - 0.14) ** 2, rel=1e-10)
+    )
     assert w["g31"] == pytest.approx(-3.5 * 9.81 * b, rel=1e-10)
     assert [w["fv1"], w["fv2"], w["fv3"]] == pytest.approx([1.5, 1.5, 0.8], rel=1e-10)
 
@@ -107,8 +119,12 @@ def test_crs_a460_printed_c22_c23_break_skew_symmetry_and_ours_keep_it():
 
     step = 1e-6
     h_dot = (h_of(q + step * v) - h_of(q - step * v)) / (2 * step)
-    c = np.column_stack([regressor(q, v, eye[j], zero) @ theta - regressor(q, v, zero, zero) @ theta
-                         - theta[9:] * eye[j] for j in range(3)])
+    c = np.column_stack(
+        [
+            regressor(q, v, eye[j], zero) @ theta - regressor(q, v, zero, zero) @ theta - theta[9:] * eye[j]
+            for j in range(3)
+        ]
+    )
     n = h_dot - 2 * c
     assert np.max(np.abs(n + n.T)) < 1e-8
     printed = c.copy()
@@ -141,8 +157,9 @@ def test_cartesian_map_of_the_planar_arm():
     # J' q' is the tool's classical acceleration at q'' = 0, and J' = dJ/dt along q'.
     data = model.createData()
     pin.forwardKinematics(model, data, q, v, np.zeros(2))
-    accel = pin.getFrameClassicalAcceleration(model, data, model.getFrameId("tool"),
-                                              pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).linear[:2]
+    accel = pin.getFrameClassicalAcceleration(
+        model, data, model.getFrameId("tool"), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    ).linear[:2]
     assert point.jacobian_dot @ v == pytest.approx(accel, abs=1e-12)
     step = 1e-6
     ahead, behind = task.update(q + step * v, v), task.update(q - step * v, v)
@@ -162,12 +179,15 @@ def test_singular_arm_is_refused():
         task.update(np.array([0.3, 0.0]), np.zeros(2))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"frame": "hand", "axes": [0, 1]}, "frame: 'hand' is not a frame"),
-    ({"frame": "tool", "axes": [0, 0]}, "axes: need 2 distinct world axes"),
-    ({"frame": "tool", "axes": [0, 3]}, "axes: need 2 distinct"),
-    ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: need 3 finite numbers"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"frame": "hand", "axes": [0, 1]}, "frame: 'hand' is not a frame"),
+        ({"frame": "tool", "axes": [0, 0]}, "axes: need 2 distinct world axes"),
+        ({"frame": "tool", "axes": [0, 3]}, "axes: need 2 distinct"),
+        ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: need 3 finite numbers"),
+    ],
+)
 def test_cartesian_map_refuses_bad_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         CartesianSpace(model_of("planar_2link"), **kwargs)
@@ -176,37 +196,66 @@ def test_cartesian_map_refuses_bad_arguments(kwargs, message):
 def test_build_model_defaults_theta_to_the_urdf():
     model = resolved_model({"regressor": "crs_a460"}, "crs_a460_3dof", 3)
     assert model.theta == pytest.approx(fit_theta(CrsA460Regressor(), model_of("crs_a460_3dof"))[0], abs=1e-12)
-    planar = resolved_model({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1],
-                             "base": [1.0, 0.0, 0.0]}, "planar_2link", 2)
+    planar = resolved_model(
+        {"regressor": "two_link_planar", "task": "cartesian", "frame": "tool", "axes": [0, 1], "base": [1.0, 0.0, 0.0]},
+        "planar_2link",
+        2,
+    )
     assert planar.theta == pytest.approx(BOOK_THETA, abs=1e-12)
     assert isinstance(planar.task, CartesianSpace)
-    given = resolved_model({"regressor": "axis", "theta": [1.0, 2.0], "theta_min": [0.0, 0.0],
-                            "theta_max": [5.0, 5.0]}, None, 1)
+    given = resolved_model(
+        {"regressor": "axis", "theta": [1.0, 2.0], "theta_min": [0.0, 0.0], "theta_max": [5.0, 5.0]}, None, 1
+    )
     assert given.theta.tolist() == [1.0, 2.0] and given.theta_max.tolist() == [5.0, 5.0]
 
 
-@pytest.mark.parametrize("config, urdf, n_dof, message", [
-    ([1, 2], None, 2, "law.model: expected a mapping"),
-    ({"regressor": "axis", "theta": [1, 2], "gain": 1}, None, 1, "law.model.gain: unknown field for task joint; allowed: regressor, task, theta"),
-    ({"regressor": "scara"}, None, 2, "law.model.regressor: 'scara' is not one of 'axis', 'two_link_planar'"),
-    ({"regressor": "two_link_planar", "theta": [1, 2, 3]}, None, 3, "two_link_planar has 2 DOF, the agent 3"),
-    ({"regressor": "axis"}, None, 1, "law.model.theta: required for the axis regressor \\(H_1, C_1\\)"),
-    ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: expected 2 finite numbers"),
-    ({"regressor": "axis", "theta": [1.0, float("nan")]}, None, 1, "law.model.theta: expected finite numbers"),
-    ({"regressor": "axis", "theta": ["1", 2.0]}, None, 1, "law.model.theta: expected finite numbers"),
-    ({"regressor": "crs_a460"}, None, 3, "robot_description: law.model without theta needs the robot's URDF"),
-    ({"regressor": "two_link_planar", "friction": True}, None, 2, "law.model.friction: only the pinocchio"),
-    ({"regressor": "two_link_planar", "task": "polar"}, None, 2, "law.model.task: 'polar' is not one of"),
-    ({"regressor": "two_link_planar", "task": "cartesian", "frame": "tool"}, None, 2,
-     "robot_description: task cartesian needs"),
-    ({"regressor": "two_link_planar", "task": "cartesian", "frame": "hand"}, "planar_2link", 2,
-     "law.model.frame: 'hand' is not a frame"),
-    ({"regressor": "two_link_planar", "frame": "tool"}, None, 2, "law.model.frame: unknown field for task joint; allowed: regressor"),
-    ({"regressor": "crs_a460"}, "planar_2link", 3, "robot_description: the URDF has 2 joints, the agent 3"),
-    ({"regressor": "two_link_planar"}, "crs_a460_3dof", 2, "robot_description: the URDF has 3 joints"),
-    ({"regressor": "axis", "theta": [1, 2], "theta_min": [2, 0], "theta_max": [1, 3]}, None, 1,
-     "law.model.theta_min: above theta_max"),
-])
+@pytest.mark.parametrize(
+    "config, urdf, n_dof, message",
+    [
+        ([1, 2], None, 2, "law.model: expected a mapping"),
+        (
+            {"regressor": "axis", "theta": [1, 2], "gain": 1},
+            None,
+            1,
+            "law.model.gain: unknown field for task joint; allowed: regressor, task, theta",
+        ),
+        ({"regressor": "scara"}, None, 2, "law.model.regressor: 'scara' is not one of 'axis', 'two_link_planar'"),
+        ({"regressor": "two_link_planar", "theta": [1, 2, 3]}, None, 3, "two_link_planar has 2 DOF, the agent 3"),
+        ({"regressor": "axis"}, None, 1, "law.model.theta: required for the axis regressor \\(H_1, C_1\\)"),
+        ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: expected 2 finite numbers"),
+        ({"regressor": "axis", "theta": [1.0, float("nan")]}, None, 1, "law.model.theta: expected finite numbers"),
+        ({"regressor": "axis", "theta": ["1", 2.0]}, None, 1, "law.model.theta: expected finite numbers"),
+        ({"regressor": "crs_a460"}, None, 3, "robot_description: law.model without theta needs the robot's URDF"),
+        ({"regressor": "two_link_planar", "friction": True}, None, 2, "law.model.friction: only the pinocchio"),
+        ({"regressor": "two_link_planar", "task": "polar"}, None, 2, "law.model.task: 'polar' is not one of"),
+        (
+            {"regressor": "two_link_planar", "task": "cartesian", "frame": "tool"},
+            None,
+            2,
+            "robot_description: task cartesian needs",
+        ),
+        (
+            {"regressor": "two_link_planar", "task": "cartesian", "frame": "hand"},
+            "planar_2link",
+            2,
+            "law.model.frame: 'hand' is not a frame",
+        ),
+        (
+            {"regressor": "two_link_planar", "frame": "tool"},
+            None,
+            2,
+            "law.model.frame: unknown field for task joint; allowed: regressor",
+        ),
+        ({"regressor": "crs_a460"}, "planar_2link", 3, "robot_description: the URDF has 2 joints, the agent 3"),
+        ({"regressor": "two_link_planar"}, "crs_a460_3dof", 2, "robot_description: the URDF has 3 joints"),
+        (
+            {"regressor": "axis", "theta": [1, 2], "theta_min": [2, 0], "theta_max": [1, 3]},
+            None,
+            1,
+            "law.model.theta_min: above theta_max",
+        ),
+    ],
+)
 def test_build_model_refuses_bad_config(config, urdf, n_dof, message):
     with pytest.raises(ValueError, match=message):
         resolved_model(config, urdf, n_dof)

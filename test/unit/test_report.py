@@ -1,4 +1,5 @@
 """The report's metrics on synthetic runs with hand-computed answers, and its handling of bad bags."""
+
 import json
 import math
 import subprocess
@@ -40,8 +41,9 @@ def run():
 def test_peak_rms_and_final_values(run):
     m = metrics(run)
     np.testing.assert_allclose(m.peak_e, [4.0, 1.0, 1.0])
-    np.testing.assert_allclose(m.rms_e, [math.sqrt((9 + 16 + 0.09) / 100), math.sqrt(97 / 100),
-                                         math.sqrt((50 + 50 * 0.04) / 100)])
+    np.testing.assert_allclose(
+        m.rms_e, [math.sqrt((9 + 16 + 0.09) / 100), math.sqrt(97 / 100), math.sqrt((50 + 50 * 0.04) / 100)]
+    )
     np.testing.assert_allclose(m.final_e, [0.0, 0.0, 0.2])
 
 
@@ -183,16 +185,20 @@ def test_ratio_view_names_the_reference(tmp_path, capsys):
 
 
 def _report(*args):
-    return subprocess.run([sys.executable, "-m", "sync_tools.report", *map(str, args)],
-                          capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-m", "sync_tools.report", *map(str, args)], capture_output=True, text=True, timeout=60
+    )
 
 
-@pytest.mark.parametrize("case, reason", [
-    ("missing", "no such file or directory"),
-    ("empty_dir", "not a rosbag2 bag: no .mcap file in it"),
-    ("text_file", "is not an MCAP file"),
-    ("no_sync_error", "no /agent_1..n/sync_error topics"),
-])
+@pytest.mark.parametrize(
+    "case, reason",
+    [
+        ("missing", "no such file or directory"),
+        ("empty_dir", "not a rosbag2 bag: no .mcap file in it"),
+        ("text_file", "is not an MCAP file"),
+        ("no_sync_error", "no /agent_1..n/sync_error topics"),
+    ],
+)
 def test_bad_input_is_one_error_line_and_exit_1(tmp_path, case, reason):
     path = tmp_path / case
     if case == "empty_dir":

@@ -1,4 +1,5 @@
 """The Ch.6-7 laws: robust cross-coupled synchronization (6.18)-(6.19) and the PID baseline."""
+
 import numpy as np
 import pytest
 
@@ -72,8 +73,10 @@ def test_the_rings_integrals_sum_to_zero_step_after_step():
         own = [state(*rng.normal(size=2)) for _ in laws]
         d = [desired(*rng.normal(size=3), c=c) for c in (0.3, 0.2, 0.45)]
         sig = [x.signal(s, o, dd) for x, s, o, dd in zip(laws, states, own, d)]
-        efforts = [x.effort(s, o, dd, sig[i], sig[i - 1], sig[(i + 1) % 3])
-                   for i, (x, s, o, dd) in enumerate(zip(laws, states, own, d))]
+        efforts = [
+            x.effort(s, o, dd, sig[i], sig[i - 1], sig[(i + 1) % 3])
+            for i, (x, s, o, dd) in enumerate(zip(laws, states, own, d))
+        ]
         states = [x.update(s, ef) for x, s, ef in zip(laws, states, efforts)]
     assert abs(sum(s.integral[0] for s in states)) < 1e-12
 

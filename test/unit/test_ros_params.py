@@ -1,4 +1,5 @@
 """ros/params.py on a real rclpy node (no graph): gain descriptors, refusals, structural values, the spec file."""
+
 import json
 
 import pytest
@@ -21,6 +22,7 @@ def make_node(domain_id):
         node = rclpy.create_node(f"params_probe_{len(nodes)}", context=context, parameter_overrides=list(overrides))
         nodes.append(node)
         return node
+
     yield make
     for node in nodes:
         node.destroy_node()
@@ -49,8 +51,7 @@ def test_gains_are_declared_with_ranges_and_refused_changes_leave_the_law_alone(
 
 def test_per_dof_gains_take_one_value_or_one_per_dof(make_node):
     node = make_node([Parameter("k_r", value=[80.0, 80.0, 100.0])])
-    law = build_law("model_based_synchronization", 1, Topology.ring(2), 3, {}, dt=1e-3,
-                    model=_axis_model(3))
+    law = build_law("model_based_synchronization", 1, Topology.ring(2), 3, {}, dt=1e-3, model=_axis_model(3))
     declare_gains(node, law.gains)
     assert law.gains.k_r.tolist() == [80.0, 80.0, 100.0]  # the override at start was applied
     assert node.describe_parameter("k_r").type == ParameterType.PARAMETER_DOUBLE_ARRAY
@@ -65,6 +66,7 @@ def test_per_dof_gains_take_one_value_or_one_per_dof(make_node):
 
 def _axis_model(n):
     from sync_control.core.laws.manipulator import build_model
+
     return build_model({"regressor": "axis", "theta": [1.0, 0.0] * n}, None, n)
 
 
@@ -95,8 +97,12 @@ def test_a_gain_change_the_ring_check_refuses_changes_nothing(make_node):
     node = make_node()
     law = build_law("synchronous_tracking", 1, Topology.ring(3), 1, {"alpha": 0.5})
     seen = []
-    declare_gains(node, law.gains, validate=lambda changes: "too much" if changes.get("k_d", [0])[0] > 2 else None,
-                  accepted=seen.append)
+    declare_gains(
+        node,
+        law.gains,
+        validate=lambda changes: "too much" if changes.get("k_d", [0])[0] > 2 else None,
+        accepted=seen.append,
+    )
     refused = node.set_parameters([Parameter("k_d", value=3.0)])[0]
     assert not refused.successful and refused.reason == "outside the run's guarantees: too much"
     assert law.gains.k_d.tolist() == [1.114] and seen == []
@@ -115,16 +121,20 @@ def test_integers_for_double_gains_are_taken_as_doubles(make_node):
     got = node.get_parameter("alpha")
     assert got.type_ == Parameter.Type.DOUBLE and got.value == 1.0 and isinstance(got.value, float)
     assert law.gains.alpha.tolist() == [1.0] and seen == [{"alpha": [1.0]}]
-    assert node.set_parameters_atomically([Parameter("k_p", Parameter.Type.INTEGER, 2000),
-                                           Parameter("other", Parameter.Type.INTEGER, 4)]).successful
+    assert node.set_parameters_atomically(
+        [Parameter("k_p", Parameter.Type.INTEGER, 2000), Parameter("other", Parameter.Type.INTEGER, 4)]
+    ).successful
     assert node.get_parameter("k_p").type_ == Parameter.Type.DOUBLE and law.gains.k_p.tolist() == [2000.0]
     assert node.get_parameter("other").type_ == Parameter.Type.INTEGER and node.get_parameter("other").value == 4
     # Out of range as an integer: the descriptor's range refuses the converted value.
     refused = node.set_parameters([Parameter("alpha", Parameter.Type.INTEGER, 11)])[0]
     assert not refused.successful and "out of range" in refused.reason
     # Not numbers: refused by rclpy's type check, as before.
-    for wrong in (Parameter("alpha", Parameter.Type.STRING, "1"), Parameter("alpha", Parameter.Type.BOOL, True),
-                  Parameter("alpha", Parameter.Type.INTEGER_ARRAY, [1])):
+    for wrong in (
+        Parameter("alpha", Parameter.Type.STRING, "1"),
+        Parameter("alpha", Parameter.Type.BOOL, True),
+        Parameter("alpha", Parameter.Type.INTEGER_ARRAY, [1]),
+    ):
         refused = node.set_parameters([wrong])[0]
         assert not refused.successful and "Wrong parameter type, expected 'Type.DOUBLE'" in refused.reason, wrong.type_
     assert law.gains.alpha.tolist() == [1.0] and node.get_parameter("alpha").value == 1.0

@@ -1,4 +1,5 @@
 """Scenario resolution: one RunSpec with every node's spec, defaults explicit, frozen, exact in JSON."""
+
 import dataclasses
 import json
 
@@ -64,29 +65,39 @@ def test_the_json_form_reads_back_exactly_and_runs_the_same(tmp_path, name):
     assert np.array_equal(a.tau, b.tau) and np.array_equal(a.q, b.q)
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda r: r.update(colour="red"), "colour: unknown field"),
-    (lambda r: r.update(dt=0.0), "dt: 0.0 outside the allowed range"),
-    (lambda r: r.update(agents=r["agents"][:1]), "agents: need a list of at least 2 agents"),
-    (lambda r: r["law"].update(model={"regressor": "axis"}), "law.model: law synchronous_tracking takes no model"),
-    (lambda r: r["law"].update(name="fuzzy"), "law.name: 'fuzzy' is not one of"),
-    (lambda r: r["law"]["gains"].update(alpha=-1.0), "law.gains.alpha: -1.0 outside the allowed range"),
-    (lambda r: r["plan"].update(displacement=[1.0]), "plan.displacement: need a list of 3 numbers"),
-    (lambda r: r.update(faults={"policy": "panic"}), "faults.policy: 'panic' is not one of hold, virtual"),
-    (lambda r: r.update(sim={"integrator": "euler"}), "sim.integrator: 'euler' is not one of"),
-    (lambda r: r.update(disturbances=[{"agent": 4, "start": 0, "end": 1, "amplitude": 1}]),
-     "disturbances.0.agent: 4 outside 1..3"),
-    (lambda r: r.update(allow_unproven="yes"), "allow_unproven: expected true, false or a list"),
-    (lambda r: r.update(allow_unproven=["Lemma 2"]), "allow_unproven: expected true, false or a list"),
-    (lambda r: r.update(check={"points": 0}), "check.points: 0 outside the allowed range \\[1, 500\\]"),
-    (lambda r: r.update(check={"command_delay_steps": 1}), "check.command_delay_steps: lockstep runs have no delay"),
-    (lambda r: r.update(check={"every": 3}), "check.every: unknown field"),
-    (lambda r: r.update(monitor={"max_limit_reversals": 500}), "monitor.max_limit_reversals: 500 outside"),
-    (lambda r: r["law"].update(normalize_alpha="yes"), "law.normalize_alpha: expected true or false"),
-    (lambda r: r["law"].update(extra=1), "law.extra: unknown field"),
-    (lambda r: (r["law"].update(normalize_alpha=True), r["agents"][1].update(gains={"alpha": 0.2})),
-     "agents.1.gains.alpha: law.normalize_alpha sets each agent's alpha"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda r: r.update(colour="red"), "colour: unknown field"),
+        (lambda r: r.update(dt=0.0), "dt: 0.0 outside the allowed range"),
+        (lambda r: r.update(agents=r["agents"][:1]), "agents: need a list of at least 2 agents"),
+        (lambda r: r["law"].update(model={"regressor": "axis"}), "law.model: law synchronous_tracking takes no model"),
+        (lambda r: r["law"].update(name="fuzzy"), "law.name: 'fuzzy' is not one of"),
+        (lambda r: r["law"]["gains"].update(alpha=-1.0), "law.gains.alpha: -1.0 outside the allowed range"),
+        (lambda r: r["plan"].update(displacement=[1.0]), "plan.displacement: need a list of 3 numbers"),
+        (lambda r: r.update(faults={"policy": "panic"}), "faults.policy: 'panic' is not one of hold, virtual"),
+        (lambda r: r.update(sim={"integrator": "euler"}), "sim.integrator: 'euler' is not one of"),
+        (
+            lambda r: r.update(disturbances=[{"agent": 4, "start": 0, "end": 1, "amplitude": 1}]),
+            "disturbances.0.agent: 4 outside 1..3",
+        ),
+        (lambda r: r.update(allow_unproven="yes"), "allow_unproven: expected true, false or a list"),
+        (lambda r: r.update(allow_unproven=["Lemma 2"]), "allow_unproven: expected true, false or a list"),
+        (lambda r: r.update(check={"points": 0}), "check.points: 0 outside the allowed range \\[1, 500\\]"),
+        (
+            lambda r: r.update(check={"command_delay_steps": 1}),
+            "check.command_delay_steps: lockstep runs have no delay",
+        ),
+        (lambda r: r.update(check={"every": 3}), "check.every: unknown field"),
+        (lambda r: r.update(monitor={"max_limit_reversals": 500}), "monitor.max_limit_reversals: 500 outside"),
+        (lambda r: r["law"].update(normalize_alpha="yes"), "law.normalize_alpha: expected true or false"),
+        (lambda r: r["law"].update(extra=1), "law.extra: unknown field"),
+        (
+            lambda r: (r["law"].update(normalize_alpha=True), r["agents"][1].update(gains={"alpha": 0.2})),
+            "agents.1.gains.alpha: law.normalize_alpha sets each agent's alpha",
+        ),
+    ],
+)
 def test_bad_fields_are_named(edit, message):
     scenario = raw("ch3_tracking_sync.yaml")
     edit(scenario)
@@ -95,8 +106,10 @@ def test_bad_fields_are_named(edit, message):
 
 
 def test_allow_unproven_and_normalize_alpha_resolve():
-    spec = load(SCENARIOS / "ch3_tracking_sync.yaml", ["plan.displacement=[6.28, 3.14, 4.71]",
-                                                     "law.normalize_alpha=true", "allow_unproven=true"])
+    spec = load(
+        SCENARIOS / "ch3_tracking_sync.yaml",
+        ["plan.displacement=[6.28, 3.14, 4.71]", "law.normalize_alpha=true", "allow_unproven=true"],
+    )
     assert [a.gains["alpha"] for a in spec.agents] == [(0.5,), (0.25,), (0.375,)]
     assert spec.allow_unproven == ("",)
     assert load(SCENARIOS / "ch3_tracking_sync.yaml").allow_unproven == ("Theorem 3.2",)

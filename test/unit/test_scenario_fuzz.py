@@ -11,6 +11,7 @@ The examples derive from a fixed seed (`derandomize`), so every run checks the s
 EXAMPLES mutated scenarios, SET_EXAMPLES lists of --set assignments, MESSAGE_EXAMPLES of each
 message check; nothing is stored between runs (`database=None`).
 """
+
 import copy
 import signal
 import warnings
@@ -24,10 +25,10 @@ from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, SyncError
 
 from support import SCENARIOS
-from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.laws import LAWS
 from sync_control.core.params import field_path
 from sync_control.core.plans import PLANS
+from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.regressors import REGRESSORS
 from sync_control.core.tasks import TASKS
 from sync_control.ros.convert import desired_from_msg, effort_from_msg, signal_from_msg, state_from_msg
@@ -38,8 +39,13 @@ EXAMPLES = 2500
 SET_EXAMPLES = 1200
 MESSAGE_EXAMPLES = 800
 TIME_LIMIT_S = 20.0
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 
 FILES = sorted(SCENARIOS.glob("*.yaml"))
 RAW = {path.name: yaml.load(path.read_text(), Loader=ScenarioLoader) for path in FILES}
@@ -58,25 +64,65 @@ def _keys(node, out: set) -> set:
 
 
 # Names the readers look up, so that mutations reach past the first `is not one of`.
-NAMES = sorted({*PLANS, *SHAPES, *PLANT_KINDS, *TASKS, *REGRESSORS, *LAWS, *AXIS_PRESETS, *MOBILE_PRESETS,
-                "setpoint", "rest_to_rest", "trapezoidal", "cubic", "exponential", "point_mass", "diff_drive",
-                "planar_arm", "planar_2link", "crs_a460_3dof", "tool", "base_link", "auto", "none", "hold",
-                "virtual", "rk4", "lockstep", "realtime", "Theorem 3.2", "1e9", "abc", ""})
+NAMES = sorted(
+    {
+        *PLANS,
+        *SHAPES,
+        *PLANT_KINDS,
+        *TASKS,
+        *REGRESSORS,
+        *LAWS,
+        *AXIS_PRESETS,
+        *MOBILE_PRESETS,
+        "setpoint",
+        "rest_to_rest",
+        "trapezoidal",
+        "cubic",
+        "exponential",
+        "point_mass",
+        "diff_drive",
+        "planar_arm",
+        "planar_2link",
+        "crs_a460_3dof",
+        "tool",
+        "base_link",
+        "auto",
+        "none",
+        "hold",
+        "virtual",
+        "rk4",
+        "lockstep",
+        "realtime",
+        "Theorem 3.2",
+        "1e9",
+        "abc",
+        "",
+    }
+)
 KEYS = sorted({str(k) for raw in RAW.values() for k in _keys(raw, set())})
 LEAVES = st.one_of(
-    st.none(), st.booleans(), st.integers(-3, 30), st.integers(),
-    st.sampled_from([10 ** 400, -10 ** 400, 2 ** 63, 1e308, -1e308, 5e-324, 1e9, -2e5]),
-    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12), st.sampled_from(NAMES))
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 30),
+    st.integers(),
+    st.sampled_from([10**400, -(10**400), 2**63, 1e308, -1e308, 5e-324, 1e9, -2e5]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=12),
+    st.sampled_from(NAMES),
+)
 NEW_KEYS = st.one_of(st.sampled_from(KEYS), st.text(max_size=10), st.integers(-1, 3), st.none())
-VALUES = st.recursive(LEAVES, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(NEW_KEYS, inner, max_size=4),
-                      max_leaves=10)
+VALUES = st.recursive(
+    LEAVES, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(NEW_KEYS, inner, max_size=4), max_leaves=10
+)
 
 
 @contextmanager
 def _time_limit(seconds: float):
     """A TimeoutError instead of a hang (SIGALRM; the tests run in their process's main thread)."""
+
     def expire(signum, frame):
         raise TimeoutError(f"no answer within {seconds} s")
+
     previous = signal.signal(signal.SIGALRM, expire)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
@@ -148,25 +194,51 @@ def test_mutated_scenarios_resolve_or_are_refused_naming_the_field(data, rnd):
     assert message is None or _names_a_field(message, raw), message
 
 
-SET_KEYS = st.lists(st.one_of(st.sampled_from(KEYS), st.sampled_from(["0", "1", "2", "19", "-1", "²", "01"]),
-                              st.text(max_size=6)), min_size=1, max_size=5).map(".".join)
+SET_KEYS = st.lists(
+    st.one_of(st.sampled_from(KEYS), st.sampled_from(["0", "1", "2", "19", "-1", "²", "01"]), st.text(max_size=6)),
+    min_size=1,
+    max_size=5,
+).map(".".join)
 SET_VALUES = st.one_of(
     VALUES.map(lambda v: yaml.safe_dump(v, default_flow_style=True).strip()),
-    st.sampled_from(["1e9", "1E-3", "-2e5", "abc", "[", "{a: 1", "&a [*a]", "2024-13-01", "1" * 5000, ".nan",
-                     "!!binary aGk=", "!!set {a}", "!!pairs [a: 1]", "[" * 500 + "]" * 500, "'x\ny'", "\x07"]),
-    st.text(max_size=20))
+    st.sampled_from(
+        [
+            "1e9",
+            "1E-3",
+            "-2e5",
+            "abc",
+            "[",
+            "{a: 1",
+            "&a [*a]",
+            "2024-13-01",
+            "1" * 5000,
+            ".nan",
+            "!!binary aGk=",
+            "!!set {a}",
+            "!!pairs [a: 1]",
+            "[" * 500 + "]" * 500,
+            "'x\ny'",
+            "\x07",
+        ]
+    ),
+    st.text(max_size=20),
+)
 
 
 @settings(FUZZ, max_examples=SET_EXAMPLES)
-@given(st.sampled_from([path.name for path in FILES]),
-       st.lists(st.tuples(SET_KEYS, st.sampled_from(["=", "=", ""]), SET_VALUES).map("".join), min_size=1, max_size=3))
+@given(
+    st.sampled_from([path.name for path in FILES]),
+    st.lists(st.tuples(SET_KEYS, st.sampled_from(["=", "=", ""]), SET_VALUES).map("".join), min_size=1, max_size=3),
+)
 def test_set_assignments_resolve_or_are_refused_naming_the_field(name, assignments):
     path = SCENARIOS / name
     message = _resolve_or_refuse(lambda: load(path, assignments))
     if message is not None:
         assert message.startswith(f"{path}: "), message
-        rest = message[len(f"{path}: "):]
-        assert rest.startswith("--set") or _names_a_field(rest, [a.partition("=")[0].split(".")[0] for a in assignments]), message
+        rest = message[len(f"{path}: ") :]
+        assert rest.startswith("--set") or _names_a_field(
+            rest, [a.partition("=")[0].split(".")[0] for a in assignments]
+        ), message
 
 
 FLOATS = st.floats(allow_nan=True, allow_infinity=True)
@@ -176,8 +248,10 @@ MESSAGES = settings(max_examples=MESSAGE_EXAMPLES, deadline=None, derandomize=Tr
 @st.composite
 def _arrays(draw, n_dof: int, count: int) -> list[list[float]]:
     """`count` float arrays, each n_dof long or of a random length, with NaN and inf among their values."""
-    return [draw(st.lists(FLOATS, min_size=length, max_size=length))
-            for length in draw(st.lists(st.one_of(st.just(n_dof), st.integers(0, 8)), min_size=count, max_size=count))]
+    return [
+        draw(st.lists(FLOATS, min_size=length, max_size=length))
+        for length in draw(st.lists(st.one_of(st.just(n_dof), st.integers(0, 8)), min_size=count, max_size=count))
+    ]
 
 
 def _valid_or_value_error(call, arrays_of) -> None:
@@ -212,10 +286,16 @@ def test_state_messages_are_valid_or_refused(case):
 def test_signal_messages_are_valid_or_refused(case):
     n_dof, (e, w, w_dot, z) = case
     msg = SyncError(e=e, w=w, w_dot=w_dot, z=z)
-    _valid_or_value_error(lambda: signal_from_msg(msg, n_dof),
-                          lambda s: [(s.e, n_dof), (s.w, n_dof), (s.w_dot, n_dof),
-                                     # z: empty, or one, two or three values per DOF (the master-slave q, q', a_r)
-                                     (s.z, s.z.size if s.z.size in (0, n_dof, 2 * n_dof, 3 * n_dof) else -1)])
+    _valid_or_value_error(
+        lambda: signal_from_msg(msg, n_dof),
+        lambda s: [
+            (s.e, n_dof),
+            (s.w, n_dof),
+            (s.w_dot, n_dof),
+            # z: empty, or one, two or three values per DOF (the master-slave q, q', a_r)
+            (s.z, s.z.size if s.z.size in (0, n_dof, 2 * n_dof, 3 * n_dof) else -1),
+        ],
+    )
 
 
 @MESSAGES
@@ -224,5 +304,7 @@ def test_desired_messages_are_valid_or_refused(case):
     n_dof, arrays = case
     fields = ("x", "x_dot", "x_ddot", "c", "c_dot", "c_ddot")
     msg = DesiredState(**dict(zip(fields, arrays)))
-    _valid_or_value_error(lambda: desired_from_msg(msg, n_dof),
-                          lambda samples: [(getattr(d, name), n_dof) for d in samples for name in fields])
+    _valid_or_value_error(
+        lambda: desired_from_msg(msg, n_dof),
+        lambda samples: [(getattr(d, name), n_dof) for d in samples for name in fields],
+    )

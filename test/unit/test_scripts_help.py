@@ -5,6 +5,7 @@ refuses an unknown option with one error line and a non-zero exit.
 one), the bags/ tree (demo.sh and make_example_bags.sh write there) and the time it takes (a
 bench or demo run takes minutes; help, with the bootstrap's warm check, about a second).
 """
+
 import os
 import subprocess
 import time
@@ -13,8 +14,19 @@ import pytest
 
 from support import ROOT
 
-SCRIPTS = ["bag.sh", "bench.sh", "demo.sh", "launch.sh", "make_example_bags.sh", "record.sh", "replay.sh",
-           "report.sh", "test.sh", "synctl", "analyze.sh"]
+SCRIPTS = [
+    "bag.sh",
+    "bench.sh",
+    "demo.sh",
+    "launch.sh",
+    "make_example_bags.sh",
+    "record.sh",
+    "replay.sh",
+    "report.sh",
+    "test.sh",
+    "synctl",
+    "analyze.sh",
+]
 # Generous: the bootstrap's warm check may wait for another bootstrap of this work tree (its lock).
 HELP_S = 60.0
 
@@ -23,8 +35,13 @@ HELP_S = 60.0
 def bootstrapped():
     """Bring the venv up to date first, so that no script's help pays for a rebuild (after a change
     of the requirements or of src/sync_msgs) and only its own time is measured."""
-    subprocess.run([str(ROOT / "scripts" / "bootstrap.sh")], env=dict(os.environ, BOOTSTRAP_QUIET="1"),
-                   check=True, capture_output=True, timeout=900)
+    subprocess.run(
+        [str(ROOT / "scripts" / "bootstrap.sh")],
+        env=dict(os.environ, BOOTSTRAP_QUIET="1"),
+        check=True,
+        capture_output=True,
+        timeout=900,
+    )
 
 
 def _tree(directory):
@@ -36,8 +53,9 @@ def _tree(directory):
 def _run(script, *args, cwd, domain):
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     t0 = time.monotonic()
-    done = subprocess.run([str(ROOT / "scripts" / script), *args], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=300)
+    done = subprocess.run(
+        [str(ROOT / "scripts" / script), *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
+    )
     return done, time.monotonic() - t0
 
 

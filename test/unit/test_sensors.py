@@ -1,5 +1,6 @@
 """Encoders (sync_sim.plants.sensors): counts floored, velocity by differenced counts, the optional
 low-pass, the scenario's sensor field refused with a reason, and the true state left alone."""
+
 import math
 import subprocess
 import sys
@@ -24,7 +25,13 @@ def encoder(q0=0.0, v0=0.0, cutoff_hz=None, n=COUNTS_PER_RAD) -> Encoder:
 def test_position_is_floored_to_counts_from_the_start_in_both_directions():
     enc = encoder(q0=0.3)
     quantum = 1.0 / COUNTS_PER_RAD
-    for q in (0.3 + 0.4 * quantum, 0.3 + 1.0001 * quantum, 0.3 + 7.9 * quantum, 0.3 - 0.2 * quantum, 0.3 - 3.5 * quantum):
+    for q in (
+        0.3 + 0.4 * quantum,
+        0.3 + 1.0001 * quantum,
+        0.3 + 7.9 * quantum,
+        0.3 - 0.2 * quantum,
+        0.3 - 3.5 * quantum,
+    ):
         enc.read(np.array([q]))
         counts = math.floor((q - 0.3) * COUNTS_PER_RAD)
         assert enc.counts[0] == counts and enc.q[0] == 0.3 + counts / COUNTS_PER_RAD
@@ -82,26 +89,39 @@ def test_resolutions_follow_the_plant_geometry():
     assert spec.cutoff_hz == 100.0 and resolve_encoder(None, arm, 1e-3, "s") is None
 
 
-@pytest.mark.parametrize("sensor, message", [
-    ("{counts_per_rev: 0}", "agents.0.sensor.counts_per_rev: 0 is not an encoder resolution; need a finite number "
-                            "of counts in (0, 1e+12]"),
-    ("{counts_per_rev: -10000}", "agents.0.sensor.counts_per_rev: -10000 is not an encoder resolution"),
-    ("{counts_per_rev: .nan}", "agents.0.sensor.counts_per_rev: nan is not an encoder resolution"),
-    ("{counts_per_rev: .inf}", "agents.0.sensor.counts_per_rev: inf is not an encoder resolution"),
-    ("{counts_per_rev: true}", "agents.0.sensor.counts_per_rev: True is not an encoder resolution"),
-    ("{counts_per_rev: '10000'}", "agents.0.sensor.counts_per_rev: '10000' is not an encoder resolution"),
-    ("{counts_per_rev: [100, 100]}", "agents.0.sensor.counts_per_rev: 2 values for a plant of 1 DOF"),
-    ("{counts_per_m: 1.0e13}", "agents.0.sensor.counts_per_m: 10000000000000.0 is not an encoder resolution"),
-    ("{counts_per_rev: 100, counts_per_m: 100}", "agents.0.sensor: give exactly one of counts_per_rev"),
-    ("{cutoff_hz: 100.0}", "agents.0.sensor: give exactly one of counts_per_rev (a rotary encoder) and "
-                           "counts_per_m (a linear scale), got neither"),
-    ("{counts_per_rev: 100, cutoff_hz: 2000.0}", "agents.0.sensor.cutoff_hz: 2000.0 is not a velocity filter "
-                                                 "cutoff; need a finite number in (0, 2000) Hz"),
-    ("{counts_per_rev: 100, cutoff_hz: 0.0}", "agents.0.sensor.cutoff_hz: 0.0 is not a velocity filter cutoff"),
-    ("{counts_per_rev: 100, lines: 2500}", "agents.0.sensor.lines: unknown field for sensor; allowed: "
-                                           "counts_per_rev, counts_per_m, cutoff_hz"),
-    ("10000", "agents.0.sensor: expected a mapping of counts_per_rev, counts_per_m, cutoff_hz"),
-])
+@pytest.mark.parametrize(
+    "sensor, message",
+    [
+        (
+            "{counts_per_rev: 0}",
+            "agents.0.sensor.counts_per_rev: 0 is not an encoder resolution; need a finite number "
+            "of counts in (0, 1e+12]",
+        ),
+        ("{counts_per_rev: -10000}", "agents.0.sensor.counts_per_rev: -10000 is not an encoder resolution"),
+        ("{counts_per_rev: .nan}", "agents.0.sensor.counts_per_rev: nan is not an encoder resolution"),
+        ("{counts_per_rev: .inf}", "agents.0.sensor.counts_per_rev: inf is not an encoder resolution"),
+        ("{counts_per_rev: true}", "agents.0.sensor.counts_per_rev: True is not an encoder resolution"),
+        ("{counts_per_rev: '10000'}", "agents.0.sensor.counts_per_rev: '10000' is not an encoder resolution"),
+        ("{counts_per_rev: [100, 100]}", "agents.0.sensor.counts_per_rev: 2 values for a plant of 1 DOF"),
+        ("{counts_per_m: 1.0e13}", "agents.0.sensor.counts_per_m: 10000000000000.0 is not an encoder resolution"),
+        ("{counts_per_rev: 100, counts_per_m: 100}", "agents.0.sensor: give exactly one of counts_per_rev"),
+        (
+            "{cutoff_hz: 100.0}",
+            "agents.0.sensor: give exactly one of counts_per_rev (a rotary encoder) and "
+            "counts_per_m (a linear scale), got neither",
+        ),
+        (
+            "{counts_per_rev: 100, cutoff_hz: 2000.0}",
+            "agents.0.sensor.cutoff_hz: 2000.0 is not a velocity filter cutoff; need a finite number in (0, 2000) Hz",
+        ),
+        ("{counts_per_rev: 100, cutoff_hz: 0.0}", "agents.0.sensor.cutoff_hz: 0.0 is not a velocity filter cutoff"),
+        (
+            "{counts_per_rev: 100, lines: 2500}",
+            "agents.0.sensor.lines: unknown field for sensor; allowed: counts_per_rev, counts_per_m, cutoff_hz",
+        ),
+        ("10000", "agents.0.sensor: expected a mapping of counts_per_rev, counts_per_m, cutoff_hz"),
+    ],
+)
 def test_a_bad_sensor_is_refused_naming_the_field_and_what_is_allowed(sensor, message):
     with pytest.raises(ScenarioError) as err:
         load(SCENARIOS / "ch3_tracking_sync.yaml", [f"agents.0.sensor={sensor}"])
@@ -114,9 +134,20 @@ def test_a_mobile_robot_takes_no_encoder():
 
 
 def test_the_launcher_refuses_a_zero_resolution_with_exit_2_before_anything_starts():
-    done = subprocess.run([sys.executable, "-m", "sync_tools.launch", str(SCENARIOS / "ch3_tracking_encoder.yaml"),
-                           "--set", "agents.2.sensor.counts_per_rev=0", "--check"],
-                          capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sync_tools.launch",
+            str(SCENARIOS / "ch3_tracking_encoder.yaml"),
+            "--set",
+            "agents.2.sensor.counts_per_rev=0",
+            "--check",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 2
     assert "agents.2.sensor.counts_per_rev: 0 is not an encoder resolution" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
@@ -124,8 +155,9 @@ def test_the_launcher_refuses_a_zero_resolution_with_exit_2_before_anything_star
 
 def test_the_format_lists_the_sensor_fields():
     from sync_tools.schema import describe
+
     text = describe()
-    section = text[text.index("agents[i].sensor"):]
+    section = text[text.index("agents[i].sensor") :]
     assert all(name in section.split("\n\n")[0] for name in ("counts_per_rev", "counts_per_m", "cutoff_hz"))
 
 

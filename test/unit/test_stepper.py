@@ -3,6 +3,7 @@
 Agent 1 of a 3-ring runs (3.16) with K_P = alpha = 1 and no damping, so tau_1 = e_1 + (w_1 - w_2):
 the command shows exactly which successor data the step used (agent 2's w, or 0 for a virtual one).
 """
+
 import numpy as np
 import pytest
 

@@ -1,14 +1,15 @@
 """Strict input: every level of a scenario refuses unknown fields, numbers are YAML 1.2's, every error
 is one line naming the field; the format documents itself from the same declarations."""
+
 import dataclasses
 
 import pytest
 
 from support import SCENARIOS
-from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.laws import LAWS
 from sync_control.core.params import check_fields
 from sync_control.core.plans import PLANS
+from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.tasks import TASKS
 from sync_sim.plants import DISTURBANCE_FIELDS, PLANT_KINDS, AxisParameters
 from sync_sim.plants.axis import AxisKind
@@ -18,27 +19,50 @@ from sync_tools.schema import describe
 TRACKING = SCENARIOS / "ch3_tracking_sync.yaml"
 
 
-@pytest.mark.parametrize("assignment, message", [
-    ("plan.profile.vmax=120", "plan.profile.vmax: unknown field for profile rest_to_rest; allowed: kind, v_max, a_max, j_max"),
-    ("agents.0.initail={q: [0]}", "agents.0.initail: unknown field; allowed: kind, plant, initial, gains, model"),
-    ("sim.substep=2", "sim.substep: unknown field; allowed: integrator, substeps"),
-    ("faults.stale_after=3", "faults.stale_after: unknown field; allowed: stale_after_steps, policy"),
-    ("topology.close=true", "topology.close: unknown field; allowed: closed"),
-    ("law.nmae=pd", "law.nmae: unknown field; allowed: name, gains, model, normalize_alpha"),
-    ("disturbances=[{agent: 3, start: 0.09, end: 0.13, amplitud: 1.0}]",
-     "disturbances.0.amplitud: unknown field; allowed: agent, start, end, amplitude, force, frame, efficiency"),
-    ("law.gains.k_x=1", "law.gains.k_x: unknown field for law synchronous_tracking; allowed: k_p, k_d"),
-    ("agents.2.plant={rotor_inertia_kgm2: 1}", "agents.2.plant.load_mass_kg: missing"),
-    ("agents.2.plant={colour: red}", "agents.2.plant.colour: unknown field for kind axis; allowed: rotor_inertia_kgm2"),
-])
+@pytest.mark.parametrize(
+    "assignment, message",
+    [
+        (
+            "plan.profile.vmax=120",
+            "plan.profile.vmax: unknown field for profile rest_to_rest; allowed: kind, v_max, a_max, j_max",
+        ),
+        ("agents.0.initail={q: [0]}", "agents.0.initail: unknown field; allowed: kind, plant, initial, gains, model"),
+        ("sim.substep=2", "sim.substep: unknown field; allowed: integrator, substeps"),
+        ("faults.stale_after=3", "faults.stale_after: unknown field; allowed: stale_after_steps, policy"),
+        ("topology.close=true", "topology.close: unknown field; allowed: closed"),
+        ("law.nmae=pd", "law.nmae: unknown field; allowed: name, gains, model, normalize_alpha"),
+        (
+            "disturbances=[{agent: 3, start: 0.09, end: 0.13, amplitud: 1.0}]",
+            "disturbances.0.amplitud: unknown field; allowed: agent, start, end, amplitude, force, frame, efficiency",
+        ),
+        ("law.gains.k_x=1", "law.gains.k_x: unknown field for law synchronous_tracking; allowed: k_p, k_d"),
+        ("agents.2.plant={rotor_inertia_kgm2: 1}", "agents.2.plant.load_mass_kg: missing"),
+        (
+            "agents.2.plant={colour: red}",
+            "agents.2.plant.colour: unknown field for kind axis; allowed: rotor_inertia_kgm2",
+        ),
+    ],
+)
 def test_a_misspelt_field_is_named_with_the_allowed_ones(assignment, message):
     with pytest.raises(ScenarioError) as refused:
         load(TRACKING, [assignment])
     assert str(refused.value).startswith(f"{TRACKING}: {message}")
 
 
-@pytest.mark.parametrize("text, value", [("1e9", 1e9), ("1E-3", 1e-3), ("-2e5", -2e5), ("1.5e3", 1500.0),
-                                          ("+.5e1", 5.0), ("1_000", 1000), ("0x1f", 31), ("e9", "e9"), ("1e", "1e")])
+@pytest.mark.parametrize(
+    "text, value",
+    [
+        ("1e9", 1e9),
+        ("1E-3", 1e-3),
+        ("-2e5", -2e5),
+        ("1.5e3", 1500.0),
+        ("+.5e1", 5.0),
+        ("1_000", 1000),
+        ("0x1f", 31),
+        ("e9", "e9"),
+        ("1e", "1e"),
+    ],
+)
 def test_numbers_are_read_as_yaml_1_2_has_them(text, value):
     parsed = parse_yaml(text, "--set x")
     assert parsed == value and type(parsed) is type(value)
@@ -53,18 +77,21 @@ def test_a_set_value_and_a_file_read_exponents_as_numbers(tmp_path):
         load(TRACKING, ["duration=1e9"])
 
 
-@pytest.mark.parametrize("assignment, message", [
-    ("law.gains.k_p=abc", "law.gains.k_p: expected a number, got 'abc'"),
-    ('law.gains.alpha="abc"', "law.gains.alpha: expected a number, got 'abc'"),
-    ("law.gains.k_p=true", "law.gains.k_p: expected a number, got True"),
-    ("agents.1.gains={k_d: [x]}", "agents.1.gains.k_d: expected numbers, got ['x']"),
-    ("agents.0.initial.q=[true]", "agents.0.initial.q: expected finite numbers, got [True]"),
-    ("agents.0.initial.q=['1']", "agents.0.initial.q: expected finite numbers, got ['1']"),
-    ("plan.displacement=[6.28, abc, 1]", "plan.displacement: expected finite numbers"),
-    ("sim.substeps=2.5", "sim.substeps: 2.5 is not an integer"),
-    ("dt=" + "1" * 400, "dt: an integer beyond the range of a double"),
-    ("plan.profile=&a {kind: setpoint, x: *a}", "plan.profile.x: a YAML alias that contains itself"),
-])
+@pytest.mark.parametrize(
+    "assignment, message",
+    [
+        ("law.gains.k_p=abc", "law.gains.k_p: expected a number, got 'abc'"),
+        ('law.gains.alpha="abc"', "law.gains.alpha: expected a number, got 'abc'"),
+        ("law.gains.k_p=true", "law.gains.k_p: expected a number, got True"),
+        ("agents.1.gains={k_d: [x]}", "agents.1.gains.k_d: expected numbers, got ['x']"),
+        ("agents.0.initial.q=[true]", "agents.0.initial.q: expected finite numbers, got [True]"),
+        ("agents.0.initial.q=['1']", "agents.0.initial.q: expected finite numbers, got ['1']"),
+        ("plan.displacement=[6.28, abc, 1]", "plan.displacement: expected finite numbers"),
+        ("sim.substeps=2.5", "sim.substeps: 2.5 is not an integer"),
+        ("dt=" + "1" * 400, "dt: an integer beyond the range of a double"),
+        ("plan.profile=&a {kind: setpoint, x: *a}", "plan.profile.x: a YAML alias that contains itself"),
+    ],
+)
 def test_a_value_of_the_wrong_type_is_refused_by_its_path(assignment, message):
     with pytest.raises(ScenarioError) as refused:
         load(TRACKING, [assignment])
@@ -76,8 +103,9 @@ def test_invalid_yaml_is_one_line_with_line_and_column(tmp_path):
     path.write_text("name: x\nagents: [1, 2\ndt: 0.1\n")
     with pytest.raises(ScenarioError) as refused:
         load(path)
-    assert str(refused.value) == (f"{path}:3:3: not valid YAML: while parsing a flow sequence: "
-                                  "expected ',' or ']', but got ':'")
+    assert str(refused.value) == (
+        f"{path}:3:3: not valid YAML: while parsing a flow sequence: expected ',' or ']', but got ':'"
+    )
     path.write_text('name: "\x07"\n')
     with pytest.raises(ScenarioError, match=r"bad.yaml:1:8: not valid YAML: special characters are not allowed"):
         load(path)
@@ -87,12 +115,18 @@ def test_invalid_yaml_is_one_line_with_line_and_column(tmp_path):
         load(TRACKING, ["dt=2024-13-01"])
 
 
-@pytest.mark.parametrize("urdf, message", [
-    ('<robot name="x"><link name="a"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
-     '</joint><link name="b"/></robot>', r"not a valid URDF \(Joint \[j\] is of type REVOLUTE but it does not specify limits\)"),
-    ('<robot name="x"><link', r"not well-formed XML \(unclosed token: line 1, column 16\)"),
-    ('<robt name="x"/>', r"the root element is <robt>; a URDF's is <robot>"),
-])
+@pytest.mark.parametrize(
+    "urdf, message",
+    [
+        (
+            '<robot name="x"><link name="a"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+            '</joint><link name="b"/></robot>',
+            r"not a valid URDF \(Joint \[j\] is of type REVOLUTE but it does not specify limits\)",
+        ),
+        ('<robot name="x"><link', r"not well-formed XML \(unclosed token: line 1, column 16\)"),
+        ('<robt name="x"/>', r"the root element is <robt>; a URDF's is <robot>"),
+    ],
+)
 def test_a_bad_urdf_is_one_line_and_nothing_on_stderr(tmp_path, capfd, urdf, message):
     path = tmp_path / "arm.urdf"
     path.write_text(urdf)
@@ -134,7 +168,7 @@ def test_the_format_lists_every_registered_kind_and_field():
         assert f"plan, kind {kind}" in text and all(f"  {field} " in text for field in plan.fields)
     for kind, shape in SHAPES.items():
         assert f"with shape {kind}" in text and all(f"  {field} " in text for field in shape.fields)
-    for name, task in TASKS.items():
+    for task in TASKS.values():
         assert all(f"  {field} " in text for field in task.fields)
     for name, law in LAWS.items():
         assert f"law.gains, law {name}" in text and all(f"  {spec.name} " in text for spec in law.parameters)

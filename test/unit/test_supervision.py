@@ -1,4 +1,5 @@
 """The planner's supervision policy (core.supervision) and the Ch.8 scenario checks, without ROS."""
+
 import numpy as np
 import pytest
 
@@ -37,15 +38,18 @@ def test_the_silence_rule():
     assert sup.silent({1: 0.9, 3: 0.9}, from_step=41) == []  # the last two stay
 
 
-@pytest.mark.parametrize("override, message", [
-    ("plan.shape=heart", "plan.shape: 'heart' is not one of"),
-    ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: 2 angles for 20 robots"),
-    ("plan.phi_deg.4=90.0", "robot 5 is on the shape's y axis at t = 0.000 s"),
-    ("agents.3.plant.mass_kg=-1", "agents.3.plant.mass_kg: -1"),
-    ("supervision.error_bound=-1", "supervision.error_bound: -1 outside the allowed range"),
-    ("supervision.nope=1", "supervision.nope: unknown field"),
-    ("law.model.mass=-2", "law.model.mass: -2 is not a finite number >= 0"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("plan.shape=heart", "plan.shape: 'heart' is not one of"),
+        ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: 2 angles for 20 robots"),
+        ("plan.phi_deg.4=90.0", "robot 5 is on the shape's y axis at t = 0.000 s"),
+        ("agents.3.plant.mass_kg=-1", "agents.3.plant.mass_kg: -1"),
+        ("supervision.error_bound=-1", "supervision.error_bound: -1 outside the allowed range"),
+        ("supervision.nope=1", "supervision.nope: unknown field"),
+        ("law.model.mass=-2", "law.model.mass: -2 is not a finite number >= 0"),
+    ],
+)
 def test_bad_formation_input_gets_one_error_naming_the_field(override, message):
     with pytest.raises(ScenarioError) as err:
         load(SCENARIOS / "ch8_failure.yaml", [override])

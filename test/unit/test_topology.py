@@ -1,4 +1,5 @@
 """The topology object: neighbours, eps and the Laplacian term for ring, chain and leader-follower."""
+
 import numpy as np
 import pytest
 

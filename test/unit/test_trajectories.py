@@ -1,4 +1,5 @@
 """Desired trajectories: the setpoint step and the jerk-limited S-curve of book Ch.3."""
+
 import math
 
 import numpy as np
@@ -6,14 +7,14 @@ import pytest
 
 from sync_control.core.trajectories import RestToRest, Setpoint
 
-V, A, J = 2.0, 4.0, 20.0            # a_max reached iff v j >= a^2 (40 >= 16): T_j = 0.2 s
+V, A, J = 2.0, 4.0, 20.0  # a_max reached iff v j >= a^2 (40 >= 16): T_j = 0.2 s
 # distance -> regime with (V, A, J): v_max needs >= v T_acc = 2 (2 0.2 + 0.3) = 1.4,
 # a_max needs >= 2 a^3 / j^2 = 0.32
 REGIMES = {
     "v_and_a": (5.0, V, A, J),
     "a_only": (1.0, V, A, J),
     "neither": (0.2, V, A, J),
-    "v_only": (2.0, 1.0, 5.0, 20.0),    # v j = 20 < a^2 = 25: a_max just out of reach
+    "v_only": (2.0, 1.0, 5.0, 20.0),  # v j = 20 < a^2 = 25: a_max just out of reach
 }
 
 
@@ -58,7 +59,7 @@ def test_derivatives_are_consistent_with_position(regime):
     d, v_max, a_max, j_max = REGIMES[regime]
     traj = RestToRest(0.0, d, v_max, a_max, j_max)
     h = 1e-6
-    for t in (np.arange(36) + 0.37) / 36 * traj.duration:      # off the kinks of x''
+    for t in (np.arange(36) + 0.37) / 36 * traj.duration:  # off the kinks of x''
         x_m, v_m, _ = traj.sample(t - h)
         x, v, a = traj.sample(t)
         x_p, v_p, _ = traj.sample(t + h)
@@ -92,7 +93,7 @@ def test_peaks_and_duration_per_regime():
     t = RestToRest(0.0, 0.2, V, A, J)
     t_j = (0.2 / (2 * J)) ** (1 / 3)
     assert t.peak_acceleration == pytest.approx(J * t_j) and t.peak_acceleration < A
-    assert t.peak_velocity == pytest.approx(J * t_j ** 2)
+    assert t.peak_velocity == pytest.approx(J * t_j**2)
     assert t.duration == pytest.approx(4 * t_j)
     # v_only: T_j = sqrt(v / j), peak acceleration sqrt(v j) < a_max, cruise (2 - v 2 T_j) / v
     t = RestToRest(0.0, 2.0, 1.0, 5.0, 20.0)
@@ -122,8 +123,8 @@ def test_book_exp2_limits_give_a_jerk_limited_move():
     assert t_j == pytest.approx(0.063936, abs=1e-6)
     assert traj.duration == pytest.approx(4 * t_j, rel=1e-12)
     assert traj.duration == pytest.approx(0.2557, abs=1e-4)
-    assert traj.peak_velocity == pytest.approx(49.11, abs=0.01)       # < 120.14
-    assert traj.peak_acceleration == pytest.approx(768.1, abs=0.1)    # < 1201.4
+    assert traj.peak_velocity == pytest.approx(49.11, abs=0.01)  # < 120.14
+    assert traj.peak_acceleration == pytest.approx(768.1, abs=0.1)  # < 1201.4
     # no constant-acceleration or cruise phase
     ts = traj.switch_times
     assert ts[1] == ts[2] and ts[3] == ts[4] and ts[5] == ts[6]
@@ -150,7 +151,7 @@ def test_zero_distance_stays_put():
 def test_vector_move_is_a_synchronized_straight_line():
     start, target = np.array([0.0, 1.0, 2.0]), np.array([5.0, -1.5, 2.0])
     traj = RestToRest(start, target, V, A, J)
-    assert traj.duration == RestToRest(0.0, 5.0, V, A, J).duration   # the largest displacement
+    assert traj.duration == RestToRest(0.0, 5.0, V, A, J).duration  # the largest displacement
     for t in np.linspace(-0.1, traj.duration + 0.1, 101):
         x, v, a = traj.sample(t)
         assert x.shape == v.shape == a.shape == (3,)
@@ -169,13 +170,22 @@ def test_setpoint_steps_at_zero():
     x, v, a = Setpoint([0.0, 0.0], [6.28, 3.14]).sample(0.1)
     assert np.array_equal(x, [6.28, 3.14]) and not v.any() and not a.any()
     with pytest.raises(ValueError):
-        x[0] = 1.0                                   # shared arrays are read-only
+        x[0] = 1.0  # shared arrays are read-only
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(v_max=0.0), dict(a_max=-1.0), dict(j_max=math.inf), dict(v_max=math.nan),
-    dict(a_max=True), dict(target=math.nan), dict(target=[1.0, 2.0]), dict(start=[[0.0]]),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(v_max=0.0),
+        dict(a_max=-1.0),
+        dict(j_max=math.inf),
+        dict(v_max=math.nan),
+        dict(a_max=True),
+        dict(target=math.nan),
+        dict(target=[1.0, 2.0]),
+        dict(start=[[0.0]]),
+    ],
+)
 def test_bad_arguments_are_refused(kwargs):
     args = dict(start=0.0, target=1.0, v_max=V, a_max=A, j_max=J) | kwargs
     with pytest.raises(ValueError):
@@ -183,6 +193,7 @@ def test_bad_arguments_are_refused(kwargs):
 
 
 # --- Ch.4-5 moves -------------------------------------------------------------------------------
+
 
 def _derivative_errors(traj, duration, n=20001):
     """Max |d/dt x - x'| and |d/dt x' - x''| away from the acceleration steps, by central differences."""
@@ -197,6 +208,7 @@ def _derivative_errors(traj, duration, n=20001):
 
 def test_trapezoidal_move_covers_the_distance_in_the_duration_at_the_given_acceleration():
     from sync_control.core.trajectories import TrapezoidalMove
+
     move = TrapezoidalMove(np.array([0.0, 0.1]), np.array([0.5, -0.2]), 4.0, 0.5)
     x_end, v_end, _ = move.sample(4.0)
     assert np.allclose(x_end, [0.5, -0.2]) and np.allclose(v_end, 0.0)
@@ -209,12 +221,14 @@ def test_trapezoidal_move_covers_the_distance_in_the_duration_at_the_given_accel
 
 def test_trapezoidal_move_refuses_an_acceleration_too_low_for_the_distance():
     from sync_control.core.trajectories import TrapezoidalMove
+
     with pytest.raises(ValueError, match="need accel >= 4"):
         TrapezoidalMove(0.0, 1.0, 1.0, 0.5)
 
 
 def test_cubic_move_rests_at_both_ends_and_peaks_at_mid_time():
     from sync_control.core.trajectories import CubicMove
+
     move = CubicMove(np.radians([73.334, 60.333]), np.radians([90.0, 63.609]), 3.0)
     x, v, _ = move.sample(1.5)
     assert np.allclose(x, np.radians([(73.334 + 90) / 2, (60.333 + 63.609) / 2]))
@@ -226,6 +240,7 @@ def test_cubic_move_rests_at_both_ends_and_peaks_at_mid_time():
 
 def test_exponential_approach_is_book_5_33():
     from sync_control.core.trajectories import ExponentialApproach
+
     move = ExponentialApproach(np.array([1.0, 2.0]), np.array([1.5, 1.0]), 1.0)
     x, v, a = move.sample(0.7)
     decay = np.exp(-0.7)
@@ -235,24 +250,42 @@ def test_exponential_approach_is_book_5_33():
 
 def test_waypoint_plan_gives_each_agent_its_knots_and_coupling():
     from sync_control.core.plans import build_plan
-    plan = build_plan({"kind": "waypoints", "profile": {"kind": "trapezoidal", "accel": 0.5},
-                       "times": [[0, 4], [0, 2, 4]], "points": [[0, 0.5], [0, 0.3, 0]], "coupling": [1, 2]},
-                      [0.0, 0.0])
+
+    plan = build_plan(
+        {
+            "kind": "waypoints",
+            "profile": {"kind": "trapezoidal", "accel": 0.5},
+            "times": [[0, 4], [0, 2, 4]],
+            "points": [[0, 0.5], [0, 0.3, 0]],
+            "coupling": [1, 2],
+        },
+        [0.0, 0.0],
+    )
     assert plan.n == 2
     assert plan.desired(2, 2.0).x == pytest.approx([0.3]) and plan.desired(2, 2.0).x_dot == pytest.approx([0.0])
     assert plan.desired(2, 3.0).x_dot[0] < 0.0 < plan.desired(1, 3.0).x_dot[0]
     assert plan.desired(2, 1.0).c == pytest.approx([2.0])
 
 
-@pytest.mark.parametrize("config, message", [
-    ({"profile": {"kind": "spline"}}, "plan.profile.kind"),
-    ({"profile": {"kind": "trapezoidal"}, "points": [[0, 1], [0, 1]], "times": [0, 1]}, "plan.profile.accel"),
-    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0]}, "plan.times"),
-    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, [1, 2]]], "times": [0, 1]}, "plan.points.1"),
-    ({"profile": {"kind": "exponential", "time_constant": 1.0}, "points": [[0, 1, 2], [0, 1, 2]]}, "exactly 2 knots"),
-    ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0, 1], "coupling": [1, 0]}, "plan.coupling.1"),
-])
+@pytest.mark.parametrize(
+    "config, message",
+    [
+        ({"profile": {"kind": "spline"}}, "plan.profile.kind"),
+        ({"profile": {"kind": "trapezoidal"}, "points": [[0, 1], [0, 1]], "times": [0, 1]}, "plan.profile.accel"),
+        ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0]}, "plan.times"),
+        ({"profile": {"kind": "cubic"}, "points": [[0, 1], [0, [1, 2]]], "times": [0, 1]}, "plan.points.1"),
+        (
+            {"profile": {"kind": "exponential", "time_constant": 1.0}, "points": [[0, 1, 2], [0, 1, 2]]},
+            "exactly 2 knots",
+        ),
+        (
+            {"profile": {"kind": "cubic"}, "points": [[0, 1], [0, 1]], "times": [0, 1], "coupling": [1, 0]},
+            "plan.coupling.1",
+        ),
+    ],
+)
 def test_waypoint_plan_errors_name_the_field(config, message):
     from sync_control.core.plans import build_plan
+
     with pytest.raises(ValueError, match=message):
         build_plan({"kind": "waypoints", **config}, [0.0, 0.0])

@@ -1,4 +1,4 @@
-"""`analyze.sh bench` (python -m sync_bench.analysis): how fast a sweep integrates, batched against the plain per-point loop.
+"""`analyze.sh bench` (python -m sync_bench.analysis): a sweep's speed, batched against the plain loop.
 
 In one run, on the same case and the same RK4 steps:
 
@@ -13,6 +13,7 @@ In one run, on the same case and the same RK4 steps:
 Each figure is point-periods per second (a point integrated over one goal period); the ratio is
 batched over plain, and the projections say what the 416-point, 400-period sweep would take.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,10 +40,17 @@ def _timed(function) -> float:
     return time.perf_counter() - start
 
 
-def bench(case: dict, points: int = 416, plain_points: int = 4, periods: int = 4, workers: int = 2,
-          scheduler: str | None = None) -> dict:
+def bench(
+    case: dict,
+    points: int = 416,
+    plain_points: int = 4,
+    periods: int = 4,
+    workers: int = 2,
+    scheduler: str | None = None,
+) -> dict:
     """The figures above as a mapping, for F_v over the paper's [0, 4.15] (point-periods per second,
-    ratios, projected seconds)."""
+    ratios, projected seconds).
+    """
     case = check_case(case)
     parameter = "friction.viscous"
     steps = case["integration"]["steps_per_period"]
@@ -59,13 +67,16 @@ def bench(case: dict, points: int = 416, plain_points: int = 4, periods: int = 4
     out["plain_point_periods_per_s"] = plain_points * periods / seconds
     out["ratio_batched_over_plain"] = out["batched_point_periods_per_s"] / out["plain_point_periods_per_s"]
     work = FULL_POINTS * FULL_PERIODS
-    out["projected_full_sweep_s"] = {"plain_one_core": work / out["plain_point_periods_per_s"],
-                                     "batched_one_core": work / out["batched_point_periods_per_s"],
-                                     "batched_with_exponent_one_core": work / out["batched_with_exponent_point_periods_per_s"]}
+    out["projected_full_sweep_s"] = {
+        "plain_one_core": work / out["plain_point_periods_per_s"],
+        "batched_one_core": work / out["batched_point_periods_per_s"],
+        "batched_with_exponent_one_core": work / out["batched_with_exponent_point_periods_per_s"],
+    }
     raw = as_plain(case)
     raw["integration"] = dict(raw["integration"], transient_periods=0, sampled_periods=periods)
-    plan = SweepPlan(case=raw, parameter=parameter, values=tuple(float(v) for v in values),
-                     chunk_size=-(-points // workers))
+    plan = SweepPlan(
+        case=raw, parameter=parameter, values=tuple(float(v) for v in values), chunk_size=-(-points // workers)
+    )
     with tempfile.TemporaryDirectory() as tmp:
         seconds = _timed(lambda: run_sweep(plan, Path(tmp) / "local", workers=workers, progress=False))
         out["engine_local_point_periods_per_s"] = points * periods / seconds
@@ -77,31 +88,40 @@ def bench(case: dict, points: int = 416, plain_points: int = 4, periods: int = 4
 
 
 def report(figures: dict) -> str:
-    lines = [f"{figures['points']} points (batched) and {figures['plain_points']} (plain), {figures['periods']} periods "
-             f"of {figures['case_steps_per_period']} RK4 steps each; point-periods per second:",
-             f"  plain per-point loop on Pinocchio      {figures['plain_point_periods_per_s']:10.1f}",
-             f"  batched (core.planar)                  {figures['batched_point_periods_per_s']:10.1f}"
-             f"   {figures['ratio_batched_over_plain']:.0f}x the plain loop",
-             f"  batched, with the exponent             {figures['batched_with_exponent_point_periods_per_s']:10.1f}",
-             f"  sweep engine, local pool of {figures['engine_local_workers']}          "
-             f"{figures['engine_local_point_periods_per_s']:10.1f}   (with the exponent)"]
+    lines = [
+        f"{figures['points']} points (batched) and {figures['plain_points']} (plain), {figures['periods']} periods "
+        f"of {figures['case_steps_per_period']} RK4 steps each; point-periods per second:",
+        f"  plain per-point loop on Pinocchio      {figures['plain_point_periods_per_s']:10.1f}",
+        f"  batched (core.planar)                  {figures['batched_point_periods_per_s']:10.1f}"
+        f"   {figures['ratio_batched_over_plain']:.0f}x the plain loop",
+        f"  batched, with the exponent             {figures['batched_with_exponent_point_periods_per_s']:10.1f}",
+        f"  sweep engine, local pool of {figures['engine_local_workers']}          "
+        f"{figures['engine_local_point_periods_per_s']:10.1f}   (with the exponent)",
+    ]
     if "engine_cluster_point_periods_per_s" in figures:
         lines.append(f"  sweep engine, Dask cluster             {figures['engine_cluster_point_periods_per_s']:10.1f}")
     p = figures["projected_full_sweep_s"]
-    lines.append(f"the {FULL_POINTS}-point, {FULL_PERIODS}-period sweep on one core: plain {p['plain_one_core'] / 3600:.1f} h, "
-                 f"batched {p['batched_one_core'] / 60:.1f} min, with the exponent {p['batched_with_exponent_one_core'] / 60:.1f} min")
+    lines.append(
+        f"the {FULL_POINTS}-point, {FULL_PERIODS}-period sweep on one core: plain {p['plain_one_core'] / 3600:.1f} h, "
+        f"batched {p['batched_one_core'] / 60:.1f} min, "
+        f"with the exponent {p['batched_with_exponent_one_core'] / 60:.1f} min"
+    )
     return "\n".join(lines)
 
 
 def parser() -> argparse.ArgumentParser:
     """The options of `analyze.sh bench`."""
-    p = argparse.ArgumentParser(prog="analyze.sh bench",
-                                description="The F_v sweep's speed: batched against the plain per-point Pinocchio loop.")
+    p = argparse.ArgumentParser(
+        prog="analyze.sh bench",
+        description="The F_v sweep's speed: batched against the plain per-point Pinocchio loop.",
+    )
     add_case_arguments(p, plots=False)
     p.add_argument("--points", type=count_type(2, 100000), default=416, help="batched points (default 416)")
     p.add_argument("--plain-points", type=count_type(1, 1000), default=4, help="points of the plain loop (default 4)")
     p.add_argument("--periods", type=count_type(1, 1000), default=4, help="periods per point (default 4)")
-    p.add_argument("--workers", type=count_type(1, 256), default=2, help="local processes of the engine run (default 2)")
+    p.add_argument(
+        "--workers", type=count_type(1, 256), default=2, help="local processes of the engine run (default 2)"
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="also time the engine on this Dask scheduler")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     return p
@@ -110,8 +130,14 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
-        figures = bench(as_plain(case_of(args)), points=args.points, plain_points=args.plain_points,
-                        periods=args.periods, workers=args.workers, scheduler=args.scheduler)
+        figures = bench(
+            as_plain(case_of(args)),
+            points=args.points,
+            plain_points=args.plain_points,
+            periods=args.periods,
+            workers=args.workers,
+            scheduler=args.scheduler,
+        )
     except (ValueError, ConnectionError) as err:
         print(f"analyze: error: {err}", file=sys.stderr)
         return 2

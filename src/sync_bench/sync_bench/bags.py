@@ -9,6 +9,7 @@
 3. That bag replayed at rate 1 into a recorder: the replay's publish-time error p50 / p99.
 Absolute numbers depend on the machine's load; the run prints the load average it saw.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,17 +28,20 @@ from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from sync_tools.bag.reader import bag_info, read_messages
-from .bench import ring_scenario
 from sync_tools.launch import stop_process
+
+from .bench import ring_scenario
 
 MATCH_TIMEOUT_S = 30.0
 TOPIC = "/bench_burst"
 
 
 def _start_recorder(bag: Path, ready: Path, *topics: str) -> subprocess.Popen:
-    recorder = subprocess.Popen([sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(bag),
-                                 "--ready-file", str(ready), *topics],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(bag), "--ready-file", str(ready), *topics],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + MATCH_TIMEOUT_S
     while not ready.exists():
         if recorder.poll() is not None or time.monotonic() > deadline:
@@ -49,13 +53,15 @@ def _start_recorder(bag: Path, ready: Path, *topics: str) -> subprocess.Popen:
 def burst(count: int, workdir: Path) -> dict:
     """Publish `count` messages as fast as possible into a recorder; rate and loss as recorded."""
     from sync_msgs.msg import SyncError
+
     bag = workdir / "burst"
     recorder = _start_recorder(bag, workdir / "burst.ready", TOPIC)
     rclpy.init()
     node = rclpy.create_node("bench_burst", enable_rosout=False, start_parameter_services=False)
     try:
         publisher = node.create_publisher(
-            SyncError, TOPIC, QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
+            SyncError, TOPIC, QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+        )
         deadline = time.monotonic() + MATCH_TIMEOUT_S
         while publisher.get_subscription_count() == 0:
             if time.monotonic() > deadline:
@@ -74,8 +80,12 @@ def burst(count: int, workdir: Path) -> dict:
     stop_process(recorder, signal.SIGINT)
     times = [t for _, _, t, _ in read_messages(bag, [TOPIC])]
     span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else float("nan")
-    return {"published": count, "recorded": len(times), "publish_rate": count / published_s,
-            "record_rate": len(times) / span}
+    return {
+        "published": count,
+        "recorded": len(times),
+        "publish_rate": count / published_s,
+        "record_rate": len(times) / span,
+    }
 
 
 def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
@@ -86,8 +96,9 @@ def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
     scenario.write_text(yaml.safe_dump(raw))
     bag = workdir / "ring6"
     started = time.monotonic()
-    done = subprocess.run([sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag)],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "sync_tools.launch", str(scenario), "--record", str(bag)], capture_output=True, text=True
+    )
     wall = time.monotonic() - started
     found = re.search(r"\((\d+) steps/s\)", done.stderr + done.stdout)
     if done.returncode != 0 or not found:
@@ -97,25 +108,38 @@ def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
     # Messages per step, as recorded: per agent its state, sync_error and command, its desired
     # states a block at a time, /clock (all of them every step at this 1 ms period but desired).
     per_step = info["message_count"] / steps
-    return bag, {"steps": steps, "steps_per_s": rate, "messages": info["message_count"],
-                 "recorded_rate": per_step * rate, "bytes": info["size_bytes"],
-                 "bytes_per_minute": info["size_bytes"] / (steps * raw["dt"]) * 60.0,
-                 "wall_s": wall}
+    return bag, {
+        "steps": steps,
+        "steps_per_s": rate,
+        "messages": info["message_count"],
+        "recorded_rate": per_step * rate,
+        "bytes": info["size_bytes"],
+        "bytes_per_minute": info["size_bytes"] / (steps * raw["dt"]) * 60.0,
+        "wall_s": wall,
+    }
 
 
 def replay_timing(bag: Path, workdir: Path) -> dict:
     recorder = _start_recorder(workdir / "replayed", workdir / "replayed.ready")
     try:
-        done = subprocess.run([sys.executable, "-m", "sync_tools.bag.replay", str(bag),
-                               "--wait-for-subscribers", "1"], capture_output=True, text=True)
+        done = subprocess.run(
+            [sys.executable, "-m", "sync_tools.bag.replay", str(bag), "--wait-for-subscribers", "1"],
+            capture_output=True,
+            text=True,
+        )
     finally:
         stop_process(recorder, signal.SIGINT)
     found = re.search(r"replay: (\d+) messages .* p50 (\d+) us, p99 (\d+) us, max (\d+) us", done.stdout)
     if done.returncode != 0 or not found:
         raise SystemExit(f"sync_bench.bags: replay failed:\n{done.stderr[-2000:]}")
     count, p50, p99, worst = map(int, found.groups())
-    return {"messages": count, "p50_us": p50, "p99_us": p99, "max_us": worst,
-            "rerecorded": bag_info(workdir / "replayed")["message_count"]}
+    return {
+        "messages": count,
+        "p50_us": p50,
+        "p99_us": p99,
+        "max_us": worst,
+        "rerecorded": bag_info(workdir / "replayed")["message_count"],
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -134,14 +158,20 @@ def main(argv: list[str] | None = None) -> int:
         bag, r = ring_at_1khz(args.steps, workdir)
         t = replay_timing(bag, workdir)
     print(f"load average at start: {load:.1f} ({os.cpu_count()} cores)")
-    print(f"recorder burst: {b['recorded']}/{b['published']} recorded ({b['published'] - b['recorded']} lost), "
-          f"published at {b['publish_rate']:.0f} msg/s, recorded at {b['record_rate']:.0f} msg/s")
-    print(f"6 agents at 1 kHz, lockstep, {r['steps']} steps: {r['steps_per_s']:.0f} steps/s "
-          f"= {r['recorded_rate']:.0f} recorded msg/s, {r['messages']} messages, "
-          f"bag {r['bytes'] / 1024:.0f} KiB = {r['bytes_per_minute'] / 2**20:.1f} MiB per minute of run time")
-    print(f"replay of that bag at rate 1 into a recorder: {t['messages']} messages "
-          f"({t['rerecorded']} re-recorded), timing error p50 {t['p50_us']} us, p99 {t['p99_us']} us, "
-          f"max {t['max_us']} us")
+    print(
+        f"recorder burst: {b['recorded']}/{b['published']} recorded ({b['published'] - b['recorded']} lost), "
+        f"published at {b['publish_rate']:.0f} msg/s, recorded at {b['record_rate']:.0f} msg/s"
+    )
+    print(
+        f"6 agents at 1 kHz, lockstep, {r['steps']} steps: {r['steps_per_s']:.0f} steps/s "
+        f"= {r['recorded_rate']:.0f} recorded msg/s, {r['messages']} messages, "
+        f"bag {r['bytes'] / 1024:.0f} KiB = {r['bytes_per_minute'] / 2**20:.1f} MiB per minute of run time"
+    )
+    print(
+        f"replay of that bag at rate 1 into a recorder: {t['messages']} messages "
+        f"({t['rerecorded']} re-recorded), timing error p50 {t['p50_us']} us, p99 {t['p99_us']} us, "
+        f"max {t['max_us']} us"
+    )
     return 0
 
 

@@ -5,6 +5,7 @@ agent's law step, the guarantees' start and live checks).
 
 Ratios measured in one run on one machine are what to compare; absolute numbers depend on load.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,20 +22,19 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .plants import ARM, us_per_step
-
 from sync_control.core.guarantees import RingCheck
 from sync_control.core.laws import LAWS
 from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import thaw
-
 from sync_tools import check
 from sync_tools.domain import DomainError, claim
-from .floor import at_least, positive_float
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome
 from sync_tools.scenario import load, validate
+
+from .floor import at_least, positive_float
+from .plants import ARM, us_per_step
 
 ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_NS = (3, 6, 20, 50)
@@ -51,16 +51,32 @@ RUN_TIMEOUT_S = 900.0
 CHECKED = ("ch3_tracking_sync.yaml", "ch4_cnc_sync.yaml", "ch5_four_arms_sync.yaml")
 MISSING = "–"
 # (column title, row key, format); CPU and ratio are derived (`derived`).
-COLUMNS = (("n", "n", "d"), ("what", "what", ""), ("steps", "steps", "d"), ("steps/s", "steps_per_s", ".0f"),
-           ("range", "range", ""),
-           ("ratio", "ratio", ".2f"), ("CPU us/agent-step", "cpu_us", ".1f"), ("step p50 ms", "step_ms_p50", ".3f"),
-           ("step p99 ms", "step_ms_p99", ".3f"), ("plants %", "plants_pct", ".1f"), ("start-up s", "startup_s", ".2f"),
-           ("check s", "check_s", ".2f"))
-REALTIME_COLUMNS = (("n", "n", "d"), ("layout", "layout", ""), ("steps", "steps", "d"),
-                    ("missed %", "missed_pct", ".2f"), ("late %", "late_pct", ".2f"),
-                    ("age p50 steps", "age_p50_steps", ".1f"), ("age p99 steps", "age_p99_steps", ".1f"),
-                    ("jitter p50 ms", "jitter_p50_ms", ".3f"), ("jitter p99 ms", "jitter_p99_ms", ".3f"),
-                    ("overruns", "overruns", "d"))
+COLUMNS = (
+    ("n", "n", "d"),
+    ("what", "what", ""),
+    ("steps", "steps", "d"),
+    ("steps/s", "steps_per_s", ".0f"),
+    ("range", "range", ""),
+    ("ratio", "ratio", ".2f"),
+    ("CPU us/agent-step", "cpu_us", ".1f"),
+    ("step p50 ms", "step_ms_p50", ".3f"),
+    ("step p99 ms", "step_ms_p99", ".3f"),
+    ("plants %", "plants_pct", ".1f"),
+    ("start-up s", "startup_s", ".2f"),
+    ("check s", "check_s", ".2f"),
+)
+REALTIME_COLUMNS = (
+    ("n", "n", "d"),
+    ("layout", "layout", ""),
+    ("steps", "steps", "d"),
+    ("missed %", "missed_pct", ".2f"),
+    ("late %", "late_pct", ".2f"),
+    ("age p50 steps", "age_p50_steps", ".1f"),
+    ("age p99 steps", "age_p99_steps", ".1f"),
+    ("jitter p50 ms", "jitter_p50_ms", ".3f"),
+    ("jitter p99 ms", "jitter_p99_ms", ".3f"),
+    ("overruns", "overruns", "d"),
+)
 FLOOR_FIGURES = ("steps", "steps_per_s", "cpu_s", "step_ms_p50", "step_ms_p99", "startup_s", "run_s")
 # Each graph row is compared with the floor of the same hosting: one process per node, or one process.
 RATIO_BASE = {"graph process": "floor process", "graph grouped": "floor process", "graph composed": "floor composed"}
@@ -82,7 +98,8 @@ def ring_scenario(n: int, steps: int) -> dict:
 def realtime_scenario(n: int, steps: int) -> dict:
     """The ring at 200 Hz in realtime. The Ch.3 experiment's 4 kHz gains are unstable sampled at
     200 Hz (the start check refuses them), so the law, the profile and the sim's sub-steps are
-    ch3_live_tuning's: chosen for a realtime loop with a period of command delay."""
+    ch3_live_tuning's: chosen for a realtime loop with a period of command delay.
+    """
     live = yaml.safe_load((ROOT / "scenarios" / "ch3_live_tuning.yaml").read_text())
     raw = ring_scenario(n, steps)
     raw.update(mode="realtime", dt=REALTIME_DT, duration=steps * REALTIME_DT, law=live["law"], sim=live["sim"])
@@ -125,7 +142,8 @@ def last_error(done: subprocess.CompletedProcess) -> str:
 
 def run_child(command: list[str], env: dict | None = None) -> subprocess.CompletedProcess:
     """Run a floor or a launcher to its end (RunFailed past RUN_TIMEOUT_S: it is killed, and its
-    own children go with it, which they are started to do)."""
+    own children go with it, which they are started to do).
+    """
     try:
         return subprocess.run(command, env=env, capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
     except subprocess.TimeoutExpired:
@@ -139,8 +157,21 @@ def run_floor(n: int, layout: str, steps: int) -> dict:
     except DomainError as err:
         raise RunFailed(f"failed: {err}") from None
     try:
-        done = run_child([sys.executable, "-m", "sync_bench.floor", "--n", str(n), "--steps", str(steps),
-                          "--layout", layout, "--json"], env={**os.environ, "ROS_DOMAIN_ID": str(lock.domain)})
+        done = run_child(
+            [
+                sys.executable,
+                "-m",
+                "sync_bench.floor",
+                "--n",
+                str(n),
+                "--steps",
+                str(steps),
+                "--layout",
+                layout,
+                "--json",
+            ],
+            env={**os.environ, "ROS_DOMAIN_ID": str(lock.domain)},
+        )
     finally:
         lock.release()
     if done.returncode != 0:
@@ -156,8 +187,21 @@ def run_graph(raw: dict, layout: str, overrides: tuple[str, ...] = ()) -> dict:
         path.write_text(yaml.safe_dump(raw))
         run_dir = Path(tmp) / "run"
         sets = [word for override in overrides for word in ("--set", override)]
-        done = run_child([sys.executable, "-m", "sync_tools.launch", str(path), "--layout", layout,
-                          "--run-dir", str(run_dir), "--domain", "auto", *sets])
+        done = run_child(
+            [
+                sys.executable,
+                "-m",
+                "sync_tools.launch",
+                str(path),
+                "--layout",
+                layout,
+                "--run-dir",
+                str(run_dir),
+                "--domain",
+                "auto",
+                *sets,
+            ]
+        )
         if done.returncode != 0:
             raise RunFailed(last_error(done))
         return read_outcome(run_dir) or {}
@@ -166,8 +210,11 @@ def run_graph(raw: dict, layout: str, overrides: tuple[str, ...] = ()) -> dict:
 def graph_figures(outcome: dict) -> dict:
     """A graph row's figures from the launcher's `timing` (absent keys stay absent: shown as –)."""
     timing = outcome.get("timing") or {}
-    figures = {k: timing[k] for k in ("steps", "steps_per_s", "cpu_s", "step_ms_p50", "step_ms_p99", "check_s",
-                                      "run_s", "sim_share") if k in timing}
+    figures = {
+        k: timing[k]
+        for k in ("steps", "steps_per_s", "cpu_s", "step_ms_p50", "step_ms_p99", "check_s", "run_s", "sim_share")
+        if k in timing
+    }
     if "first_step_s" in timing:
         figures["startup_s"] = timing["first_step_s"]
     return figures
@@ -178,8 +225,11 @@ def reference_figures(raw: dict) -> dict:
     spec = validate(raw)
     t0, c0 = time.perf_counter(), time.process_time()
     run_reference(spec)
-    return {"steps": spec.steps, "steps_per_s": spec.steps / (time.perf_counter() - t0),
-            "cpu_s": time.process_time() - c0}
+    return {
+        "steps": spec.steps,
+        "steps_per_s": spec.steps / (time.perf_counter() - t0),
+        "cpu_s": time.process_time() - c0,
+    }
 
 
 def make_row(n: int, what: str, steps: int, figures: dict | None = None, note: str = "") -> dict:
@@ -189,7 +239,8 @@ def make_row(n: int, what: str, steps: int, figures: dict | None = None, note: s
 
 def derived(row: dict, rows: list[dict]) -> dict:
     """The row with its CPU per agent-step (us) and its ratio to the floor of the same n and hosting,
-    from the rows measured before it (None where a figure is missing)."""
+    from the rows measured before it (None where a figure is missing).
+    """
     out = dict(row)
     if row.get("cpu_s") is not None and row.get("steps"):
         out["cpu_us"] = row["cpu_s"] * 1e6 / (row["n"] * row["steps"])
@@ -213,8 +264,10 @@ def cell(value, spec: str) -> str:
 
 def format_line(values: list[str], columns) -> str:
     """Cells in columns: text left-aligned, numbers right-aligned under their titles."""
-    return "  ".join(value.ljust(18) if spec == "" else value.rjust(max(len(title), 6))
-                     for value, (title, _key, spec) in zip(values, columns))
+    return "  ".join(
+        value.ljust(18) if spec == "" else value.rjust(max(len(title), 6))
+        for value, (title, _key, spec) in zip(values, columns)
+    )
 
 
 def header(columns) -> str:
@@ -230,17 +283,30 @@ def format_row(row: dict, columns=COLUMNS) -> str:
 def machine() -> dict:
     """What the numbers were measured on: cores, CPU model, Python, the date and the load."""
     try:
-        model = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                      if line.startswith("model name")), platform.processor())
+        model = next(
+            (
+                line.split(":", 1)[1].strip()
+                for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")
+            ),
+            platform.processor(),
+        )
     except OSError:
         model = platform.processor()
-    return {"cores": os.cpu_count(), "cpu": model or "unknown CPU", "python": platform.python_version(),
-            "date": time.strftime("%Y-%m-%d %H:%M"), "load_1min": os.getloadavg()[0]}
+    return {
+        "cores": os.cpu_count(),
+        "cpu": model or "unknown CPU",
+        "python": platform.python_version(),
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "load_1min": os.getloadavg()[0],
+    }
 
 
 def machine_line(m: dict) -> str:
-    return (f"bench: {m['date']}, {m['cores']} cores ({m['cpu']}), Python {m['python']}, "
-            f"load {m['load_1min']:.2f} at the start")
+    return (
+        f"bench: {m['date']}, {m['cores']} cores ({m['cpu']}), Python {m['python']}, "
+        f"load {m['load_1min']:.2f} at the start"
+    )
 
 
 def lockstep_rows(n: int, args: argparse.Namespace):
@@ -248,19 +314,32 @@ def lockstep_rows(n: int, args: argparse.Namespace):
     steps = steps_for(n, args.steps_scale)
     skip = process_skip(n, args.big_process)
     for layout in ("process", "composed"):
-        yield measured(n, f"floor {layout}", steps, lambda: run_floor(n, layout, steps),
-                       skip if layout == "process" else "", args.repeat)
+        yield measured(
+            n,
+            f"floor {layout}",
+            steps,
+            lambda layout=layout: run_floor(n, layout, steps),
+            skip if layout == "process" else "",
+            args.repeat,
+        )
     raw = ring_scenario(n, steps)
     for layout in args.layouts:
         launched = grouped_layout(n) if layout == "grouped" else layout
-        yield measured(n, f"graph {launched}", steps, lambda: graph_figures(run_graph(raw, launched)),
-                       skip if layout == "process" else "", args.repeat)
+        yield measured(
+            n,
+            f"graph {launched}",
+            steps,
+            lambda launched=launched: graph_figures(run_graph(raw, launched)),
+            skip if layout == "process" else "",
+            args.repeat,
+        )
     yield measured(n, "reference", steps, lambda: reference_figures(raw), repeat=args.repeat)
 
 
 def measured(n: int, what: str, steps: int, run, skip: str = "", repeat: int = 1) -> dict:
     """A row from `run()`'s figures, run `repeat` times: the run of median steps/s, with the range
-    of all of them; a skipped or failed run is a row with its note."""
+    of all of them; a skipped or failed run is a row with its note.
+    """
     if skip:
         return make_row(n, what, steps, note=skip)
     try:
@@ -281,8 +360,13 @@ def realtime_row(n: int, layout: str, steps: int) -> dict:
     except RunFailed as err:
         return {**row, "note": str(err)}
     deadlines = (outcome.get("timing") or {}).get("deadlines") or outcome.get("deadlines") or {}
-    row.update({k: deadlines[k] for k in ("age_p50_steps", "age_p99_steps", "jitter_p50_ms", "jitter_p99_ms",
-                                          "overruns") if k in deadlines})
+    row.update(
+        {
+            k: deadlines[k]
+            for k in ("age_p50_steps", "age_p99_steps", "jitter_p50_ms", "jitter_p99_ms", "overruns")
+            if k in deadlines
+        }
+    )
     for key in ("missed", "late"):
         if f"{key}_fraction" in deadlines:
             row[f"{key}_pct"] = deadlines[f"{key}_fraction"] * 100
@@ -328,48 +412,86 @@ def micro() -> dict:
     arms = four_arms_scenario(2000)
     sim = arms.get("sim") or {}
     integrator, substeps = sim.get("integrator", "rk4"), sim.get("substeps", 4)
-    return {"plant_us": us_per_step([ARM] * 4, integrator, substeps, arms["dt"], 2000),
-            "integrator": integrator, "substeps": substeps,
-            "law_step_us": {"(3.26)": law_step_us(ring_scenario(3, 10)),
-                            "adaptive Cartesian 2-link": law_step_us(four_arms_scenario(10))},
-            "checks": {name: dict(zip(("start_s", "live_s"), check_seconds(name))) for name in CHECKED}}
+    return {
+        "plant_us": us_per_step([ARM] * 4, integrator, substeps, arms["dt"], 2000),
+        "integrator": integrator,
+        "substeps": substeps,
+        "law_step_us": {
+            "(3.26)": law_step_us(ring_scenario(3, 10)),
+            "adaptive Cartesian 2-link": law_step_us(four_arms_scenario(10)),
+        },
+        "checks": {name: dict(zip(("start_s", "live_s"), check_seconds(name))) for name in CHECKED},
+    }
 
 
 def micro_lines(m: dict) -> list[str]:
     laws = m["law_step_us"]
-    lines = [f"sim plant cost, four arms ({m['integrator']} x {m['substeps']}): {m['plant_us']:.0f} us/step",
-             "one agent's law step (signal + effort + update): "
-             + ", ".join(f"{name} {us:.0f} us" for name, us in laws.items())]
-    lines += [f"guarantees, {name}: start check {c['start_s']:.2f} s, live check of one gain change {c['live_s']:.2f} s"
-              for name, c in m["checks"].items()]
+    lines = [
+        f"sim plant cost, four arms ({m['integrator']} x {m['substeps']}): {m['plant_us']:.0f} us/step",
+        "one agent's law step (signal + effort + update): "
+        + ", ".join(f"{name} {us:.0f} us" for name, us in laws.items()),
+    ]
+    lines += [
+        f"guarantees, {name}: start check {c['start_s']:.2f} s, live check of one gain change {c['live_s']:.2f} s"
+        for name, c in m["checks"].items()
+    ]
     return lines
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The options, checked before any run starts (one error line, exit 2)."""
     parser = argparse.ArgumentParser(
-        prog="bench.sh", description=__doc__.split("\n\n")[0],
+        prog="bench.sh",
+        description=__doc__.split("\n\n")[0],
         epilog="Each run takes a free ROS domain (the launcher's --domain auto; the floor's the same way). "
-               "About 8 minutes with the defaults on 2 cores. Benchmarks are not tests: nothing is asserted.")
-    parser.add_argument("--n", type=at_least(2), nargs="+", default=list(DEFAULT_NS), metavar="N",
-                        help="ring sizes, agents (>= 2; default 3 6 20 50)")
-    parser.add_argument("--layouts", choices=LAYOUTS, nargs="+", default=list(LAYOUTS), metavar="LAYOUT",
-                        help="the graph's layouts: process (one process per node), grouped (K = ceil(n / cores) "
-                             "agents per process), composed (one process); default all three")
-    parser.add_argument("--steps-scale", type=positive_float, default=1.0, metavar="F",
-                        help=f"scale every run's step count (default 1: {AGENT_STEPS} / n steps, so a run takes "
-                             "5-15 s here)")
-    parser.add_argument("--repeat", type=at_least(1), default=1, metavar="R",
-                        help="run every lockstep row R times and show the run of median steps/s with the range "
-                             "(default 1)")
+        "About 8 minutes with the defaults on 2 cores. Benchmarks are not tests: nothing is asserted.",
+    )
+    parser.add_argument(
+        "--n",
+        type=at_least(2),
+        nargs="+",
+        default=list(DEFAULT_NS),
+        metavar="N",
+        help="ring sizes, agents (>= 2; default 3 6 20 50)",
+    )
+    parser.add_argument(
+        "--layouts",
+        choices=LAYOUTS,
+        nargs="+",
+        default=list(LAYOUTS),
+        metavar="LAYOUT",
+        help="the graph's layouts: process (one process per node), grouped (K = ceil(n / cores) "
+        "agents per process), composed (one process); default all three",
+    )
+    parser.add_argument(
+        "--steps-scale",
+        type=positive_float,
+        default=1.0,
+        metavar="F",
+        help=f"scale every run's step count (default 1: {AGENT_STEPS} / n steps, so a run takes 5-15 s here)",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=at_least(1),
+        default=1,
+        metavar="R",
+        help="run every lockstep row R times and show the run of median steps/s with the range (default 1)",
+    )
     parser.add_argument("--json", metavar="PATH", type=Path, help="also write every table as JSON to PATH")
-    parser.add_argument("--no-realtime", action="store_true",
-                        help="leave out the realtime rows (the ring at 200 Hz: 6 agents in process, 20 composed)")
-    parser.add_argument("--no-micro", action="store_true",
-                        help="leave out the micro numbers (plant cost, law step, guarantee checks)")
-    parser.add_argument("--big-process", action="store_true",
-                        help=f"run the one-process-per-node rows up to n = {BIG_PROCESS_MAX} (default: up to "
-                             f"{PROCESSES_PER_CORE} per core, the launcher's limit)")
+    parser.add_argument(
+        "--no-realtime",
+        action="store_true",
+        help="leave out the realtime rows (the ring at 200 Hz: 6 agents in process, 20 composed)",
+    )
+    parser.add_argument(
+        "--no-micro", action="store_true", help="leave out the micro numbers (plant cost, law step, guarantee checks)"
+    )
+    parser.add_argument(
+        "--big-process",
+        action="store_true",
+        help=f"run the one-process-per-node rows up to n = {BIG_PROCESS_MAX} (default: up to "
+        f"{PROCESSES_PER_CORE} per core, the launcher's limit)",
+    )
     args = parser.parse_args(argv)
     if args.json is not None and not args.json.parent.is_dir():
         parser.error(f"--json {args.json}: no directory {args.json.parent} to write it in")

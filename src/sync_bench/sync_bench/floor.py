@@ -16,6 +16,7 @@ latched topic once its publishers have matched their readers, and the sim starts
 agent has and its own state publishers have matched. ROS_DOMAIN_ID must be set (0..232): the caller
 picks a free domain.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,18 +41,21 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import UInt32
-from sync_msgs.msg import SyncError
 
 from sync_control.ros.names import command_topic, state_topic, sync_error_topic
 from sync_control.ros.qos import DATA, LATCHED, inbound
-
+from sync_msgs.msg import SyncError
 from sync_tools.domain import MAX_DOMAIN, discovery_env
 
 LAYOUTS = ("process", "composed")
 READY_TOPIC = "/floor/ready"
 # The sim reads every agent's one latched readiness sample: keep all, so none overwrites another.
-READY_IN = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+READY_IN = QoSProfile(
+    depth=1000,
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 JOINT = ["j"]
 POLL_S = 0.02  # discovery poll and stall watch
 SPIN_SLICE_S = 0.1  # the EventsExecutor's timeout-less spin hangs in this wheel
@@ -90,7 +94,8 @@ def percentile(values: list[float], q: float) -> float:
 
 class CpuWindow:
     """CPU seconds of this process (all its threads, DDS's included) between start() and stop():
-    the cost of stepping, without start-up and discovery."""
+    the cost of stepping, without start-up and discovery.
+    """
 
     def __init__(self):
         self.began: float | None = None
@@ -105,7 +110,8 @@ class CpuWindow:
 
 class FloorAgent(Node):
     """Agent i: state in, SyncError out; with its own state and both neighbours' SyncError of a
-    step, its command out. Its only work is copying numbers, so the cost is the messaging's."""
+    step, its command out. Its only work is copying numbers, so the cost is the messaging's.
+    """
 
     def __init__(self, i: int, n: int, steps: int, dt_ns: int):
         super().__init__("controller", namespace=f"/agent_{i}")
@@ -115,8 +121,10 @@ class FloorAgent(Node):
         self.command_pub = self.create_publisher(JointState, command_topic(i), DATA)
         self.ready_pub = self.create_publisher(UInt32, READY_TOPIC, LATCHED)
         self.state_sub = self.create_subscription(JointState, state_topic(i), self.on_state, inbound(True))
-        self.neighbour_subs = [self.create_subscription(SyncError, sync_error_topic(j), self.on_neighbour,
-                                                        inbound(True)) for j in self.neighbours]
+        self.neighbour_subs = [
+            self.create_subscription(SyncError, sync_error_topic(j), self.on_neighbour, inbound(True))
+            for j in self.neighbours
+        ]
         self.own: dict[int, float] = {}  # step -> own w
         self.heard: dict[int, dict[int, float]] = {}  # step -> {neighbour: its w}
         self.cpu = CpuWindow()
@@ -126,11 +134,14 @@ class FloorAgent(Node):
     def check_ready(self) -> None:
         """Report ready once each publisher has matched its readers (a reliable volatile writer
         delivers only to matched readers, so step 0 would be lost otherwise) and each
-        subscription has its publisher."""
-        if (self.error_pub.get_subscription_count() >= len(self.neighbours)
-                and self.command_pub.get_subscription_count() >= 1
-                and self.state_sub.get_publisher_count() >= 1
-                and all(s.get_publisher_count() >= 1 for s in self.neighbour_subs)):
+        subscription has its publisher.
+        """
+        if (
+            self.error_pub.get_subscription_count() >= len(self.neighbours)
+            and self.command_pub.get_subscription_count() >= 1
+            and self.state_sub.get_publisher_count() >= 1
+            and all(s.get_publisher_count() >= 1 for s in self.neighbour_subs)
+        ):
             self.ready_pub.publish(UInt32(data=self.i))
             self.ready_timer.cancel()
 
@@ -139,8 +150,9 @@ class FloorAgent(Node):
         if k == 0:
             self.cpu.start()
         w = msg.position[0]
-        error = SyncError(agent=self.i, step=k, e=[w], w=[w], w_dot=[msg.velocity[0]], eps=[0.0], z=[0.0],
-                          status=SyncError.STATUS_OK)
+        error = SyncError(
+            agent=self.i, step=k, e=[w], w=[w], w_dot=[msg.velocity[0]], eps=[0.0], z=[0.0], status=SyncError.STATUS_OK
+        )
         error.header.stamp = msg.header.stamp
         self.error_pub.publish(error)
         self.own[k] = w
@@ -174,14 +186,17 @@ class FloorAgent(Node):
 
 class FloorSim(Node):
     """The sim: publishes every agent's state of step k once all commands of k-1 are in; records
-    each step's wall time (publication to the last command) and its CPU while stepping."""
+    each step's wall time (publication to the last command) and its CPU while stepping.
+    """
 
     def __init__(self, n: int, steps: int, dt_ns: int):
         super().__init__("sim")
         self.n, self.steps, self.dt_ns = n, steps, dt_ns
         self.state_pubs = [self.create_publisher(JointState, state_topic(i), DATA) for i in range(1, n + 1)]
-        self.command_subs = [self.create_subscription(JointState, command_topic(i), partial(self.on_command, i),
-                                                      inbound(True)) for i in range(1, n + 1)]
+        self.command_subs = [
+            self.create_subscription(JointState, command_topic(i), partial(self.on_command, i), inbound(True))
+            for i in range(1, n + 1)
+        ]
         self.ready: set[int] = set()
         self.create_subscription(UInt32, READY_TOPIC, lambda msg: self.ready.add(msg.data), READY_IN)
         self.created = time.monotonic()
@@ -200,10 +215,16 @@ class FloorSim(Node):
     def unready(self) -> list[str]:
         """What step 0 still waits for (empty when it can start)."""
         missing = [f"agent {i} not ready" for i in range(1, self.n + 1) if i not in self.ready]
-        missing += [f"state of agent {i} unmatched" for i, p in enumerate(self.state_pubs, start=1)
-                    if p.get_subscription_count() < 1]
-        missing += [f"command of agent {i} has no publisher" for i, s in enumerate(self.command_subs, start=1)
-                    if s.get_publisher_count() < 1]
+        missing += [
+            f"state of agent {i} unmatched"
+            for i, p in enumerate(self.state_pubs, start=1)
+            if p.get_subscription_count() < 1
+        ]
+        missing += [
+            f"command of agent {i} has no publisher"
+            for i, s in enumerate(self.command_subs, start=1)
+            if s.get_publisher_count() < 1
+        ]
         return missing
 
     def watch(self) -> None:
@@ -220,8 +241,10 @@ class FloorSim(Node):
             elif now - self.created > STARTUP_TIMEOUT_S:
                 self.error = f"not started after {STARTUP_TIMEOUT_S:.0f} s: " + ", ".join(missing[:5])
         elif now - self.last_progress > STALL_TIMEOUT_S:
-            self.error = (f"step {self.k} stalled for {STALL_TIMEOUT_S:.0f} s: commands of agents "
-                          f"{sorted(set(range(1, self.n + 1)) - self.got)} missing")
+            self.error = (
+                f"step {self.k} stalled for {STALL_TIMEOUT_S:.0f} s: commands of agents "
+                f"{sorted(set(range(1, self.n + 1)) - self.got)} missing"
+            )
 
     def publish(self, k: int) -> None:
         """Every agent's state of step k (position t_k: a number to copy, nothing to integrate)."""
@@ -256,8 +279,13 @@ class FloorSim(Node):
         return self.done or self.error is not None
 
     def result(self) -> dict:
-        return {"error": self.error, "t0": self.t0, "t_end": self.t_end, "step_s": self.step_s,
-                "cpu_s": self.cpu.seconds}
+        return {
+            "error": self.error,
+            "t0": self.t0,
+            "t_end": self.t_end,
+            "step_s": self.step_s,
+            "cpu_s": self.cpu.seconds,
+        }
 
 
 def spin_until(executor: EventsExecutor, over) -> None:
@@ -268,12 +296,22 @@ def spin_until(executor: EventsExecutor, over) -> None:
 
 def summary(n: int, layout: str, steps: int, dt_ms: float, started: float, sim: dict, cpu_s: float) -> dict:
     """The run's figures from the sim's record; `started` is the floor's start (CLOCK_MONOTONIC,
-    the same clock in every process of this machine)."""
+    the same clock in every process of this machine).
+    """
     run_s = sim["t_end"] - sim["t0"]
     step_ms = [s * 1e3 for s in sim["step_s"]]
-    return {"n": n, "layout": layout, "steps": steps, "dt_ms": dt_ms, "run_s": run_s, "steps_per_s": steps / run_s,
-            "step_ms_p50": percentile(step_ms, 50), "step_ms_p99": percentile(step_ms, 99), "cpu_s": cpu_s,
-            "startup_s": sim["t0"] - started}
+    return {
+        "n": n,
+        "layout": layout,
+        "steps": steps,
+        "dt_ms": dt_ms,
+        "run_s": run_s,
+        "steps_per_s": steps / run_s,
+        "step_ms_p50": percentile(step_ms, 50),
+        "step_ms_p99": percentile(step_ms, 99),
+        "cpu_s": cpu_s,
+        "startup_s": sim["t0"] - started,
+    }
 
 
 def make_node(role: str, args: argparse.Namespace) -> FloorSim | FloorAgent:
@@ -287,7 +325,8 @@ def make_node(role: str, args: argparse.Namespace) -> FloorSim | FloorAgent:
 def run_child(args: argparse.Namespace) -> int:
     """One node of the process layout: spin until its part is done, write its result file, flush.
     SIGTERM keeps its default action, so the parent ends it at once; SIGINT (a Ctrl-C reaches the
-    whole process group) is left to the parent, which then ends every child."""
+    whole process group) is left to the parent, which then ends every child.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     try:
@@ -316,8 +355,23 @@ def _end_with_parent() -> None:
 
 
 def start_child(role: str, args: argparse.Namespace, result: Path) -> subprocess.Popen:
-    command = [sys.executable, "-m", "sync_bench.floor", "--n", str(args.n), "--steps", str(args.steps),
-               "--layout", "process", "--dt-ms", repr(args.dt_ms), "--node", role, "--result", str(result)]
+    command = [
+        sys.executable,
+        "-m",
+        "sync_bench.floor",
+        "--n",
+        str(args.n),
+        "--steps",
+        str(args.steps),
+        "--layout",
+        "process",
+        "--dt-ms",
+        repr(args.dt_ms),
+        "--node",
+        role,
+        "--result",
+        str(result),
+    ]
     return subprocess.Popen(command, preexec_fn=_end_with_parent)
 
 
@@ -338,7 +392,8 @@ def stop_children(procs: list[subprocess.Popen]) -> None:
 def wait_children(procs: dict[str, subprocess.Popen]) -> None:
     """Wait for the sim to finish and the agents to exit on their own, at most EXIT_GRACE_S after
     the sim (rclpy's teardown can hang under load; such an agent has written its result and is
-    ended by its PID); FloorError on the first child that fails."""
+    ended by its PID); FloorError on the first child that fails.
+    """
     sim_done_at = None
     while any(p.poll() is None for p in procs.values()):
         for role, proc in procs.items():
@@ -384,7 +439,8 @@ def run_process(args: argparse.Namespace, started: float) -> dict:
 
 def run_composed(args: argparse.Namespace, started: float) -> dict:
     """Every node in this process on one EventsExecutor; its CPU while stepping is the sim's window.
-    SIGINT and SIGTERM are noted and end the spin loop, not raised inside a node's callback."""
+    SIGINT and SIGTERM are noted and end the spin loop, not raised inside a node's callback.
+    """
     signals: list[int] = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda s, _frame: signals.append(s))
@@ -411,6 +467,7 @@ def run_composed(args: argparse.Namespace, started: float) -> dict:
 
 def at_least(low: int):
     """An argparse type: an integer >= low, so a bad count is refused before anything starts."""
+
     def parse(text: str) -> int:
         try:
             value = int(text)
@@ -419,6 +476,7 @@ def at_least(low: int):
         if value < low:
             raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
         return value
+
     return parse
 
 
@@ -435,15 +493,25 @@ def positive_float(text: str) -> float:
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The options, checked before anything starts (one error line, exit 2), ROS_DOMAIN_ID included."""
-    parser = argparse.ArgumentParser(prog="python -m sync_bench.floor", description=__doc__.split("\n\n")[0],
-                                     epilog="Needs ROS_DOMAIN_ID (0..232) set to a domain no other graph uses.")
+    parser = argparse.ArgumentParser(
+        prog="python -m sync_bench.floor",
+        description=__doc__.split("\n\n")[0],
+        epilog="Needs ROS_DOMAIN_ID (0..232) set to a domain no other graph uses.",
+    )
     parser.add_argument("--n", type=at_least(2), required=True, help="agents in the ring (>= 2)")
     parser.add_argument("--steps", type=at_least(1), required=True, help="lockstep steps to run (>= 1)")
-    parser.add_argument("--layout", choices=LAYOUTS, required=True,
-                        help="process: one OS process per node; composed: every node in one process")
-    parser.add_argument("--dt-ms", type=positive_float, default=0.25,
-                        help="the sample time in the stamps, ms (default 0.25, the Ch.3 axes'); steps run "
-                             "as fast as they can")
+    parser.add_argument(
+        "--layout",
+        choices=LAYOUTS,
+        required=True,
+        help="process: one OS process per node; composed: every node in one process",
+    )
+    parser.add_argument(
+        "--dt-ms",
+        type=positive_float,
+        default=0.25,
+        help="the sample time in the stamps, ms (default 0.25, the Ch.3 axes'); steps run as fast as they can",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary line")
     parser.add_argument("--node", help=argparse.SUPPRESS)  # a child of the process layout: sim or an agent index
     parser.add_argument("--result", help=argparse.SUPPRESS)  # where that child writes its figures
@@ -475,10 +543,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(result))
     else:
-        print(f"floor: {result['n']} agents, {result['layout']}: {result['steps']} steps in {result['run_s']:.2f} s "
-              f"({result['steps_per_s']:.0f} steps/s); step p50 {result['step_ms_p50']:.3f} ms, "
-              f"p99 {result['step_ms_p99']:.3f} ms; CPU {result['cpu_s']:.2f} s; "
-              f"start-up {result['startup_s']:.2f} s")
+        print(
+            f"floor: {result['n']} agents, {result['layout']}: {result['steps']} steps in {result['run_s']:.2f} s "
+            f"({result['steps_per_s']:.0f} steps/s); step p50 {result['step_ms_p50']:.3f} ms, "
+            f"p99 {result['step_ms_p99']:.3f} ms; CPU {result['cpu_s']:.2f} s; "
+            f"start-up {result['startup_s']:.2f} s"
+        )
     return 0
 
 

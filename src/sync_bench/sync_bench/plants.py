@@ -7,6 +7,7 @@ arms are the book's Ch.5 simulation arms (planar_2link, 1 ms period); the axes t
 (pcb_drill x, y, z repeated, 0.25 ms period, RK4 with the scenarios' default 4 substeps); the
 mobile robots the Ch.8 ones (pioneer_p3dx and pioneer_point_mass, 50 ms period).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,13 @@ def main(argv=None) -> int:
     for integrator, substeps in ARM_SETTINGS:
         row("4 x planar_2link", [ARM] * 4, integrator, substeps, 1e-3)
     for n in AXIS_COUNTS:
-        row(f"{n} x pcb_drill", [{"kind": "axis", "plant": f"pcb_drill_{'xyz'[i % 3]}"} for i in range(n)],
-            "rk4", 4, 2.5e-4)
+        row(
+            f"{n} x pcb_drill",
+            [{"kind": "axis", "plant": f"pcb_drill_{'xyz'[i % 3]}"} for i in range(n)],
+            "rk4",
+            4,
+            2.5e-4,
+        )
     for preset in ("pioneer_p3dx", "pioneer_point_mass"):
         for n in MOBILE_COUNTS:
             row(f"{n} x {preset}", [{"kind": "mobile", "plant": preset}] * n, "rk4", 4, 0.05)

@@ -7,6 +7,7 @@ URDF or check, and a scenario that would not validate is still listed. The descr
 the first sentence of the description's first line (the shipped ones are folded paragraphs),
 cut to DESCRIPTION_WIDTH characters. A file that is not a YAML mapping is listed with the reason.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,7 +32,7 @@ def summary(description) -> str:
     first = SENTENCE_END.split(text.splitlines()[0] if text else "", maxsplit=1)[0]
     if len(first) <= DESCRIPTION_WIDTH:
         return first
-    return first[:DESCRIPTION_WIDTH - 1].rsplit(" ", 1)[0] + "…"
+    return first[: DESCRIPTION_WIDTH - 1].rsplit(" ", 1)[0] + "…"
 
 
 def entry(path: Path) -> tuple[str, str, str, str, str]:
@@ -44,8 +45,13 @@ def entry(path: Path) -> tuple[str, str, str, str, str]:
         return ("?", path.name, "-", "-", "not a scenario: not a YAML mapping")
     agents = raw.get("agents")
     count = f"{len(agents)} agents" if isinstance(agents, list) else "? agents"
-    return (str(raw.get("name", path.stem)), path.name, str(raw.get("mode", DEFAULT_MODE)), count,
-            summary(raw.get("description")))
+    return (
+        str(raw.get("name", path.stem)),
+        path.name,
+        str(raw.get("mode", DEFAULT_MODE)),
+        count,
+        summary(raw.get("description")),
+    )
 
 
 def scenario_lines(directory: str | Path = SCENARIOS) -> list[str]:
@@ -56,10 +62,16 @@ def scenario_lines(directory: str | Path = SCENARIOS) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sync_tools.catalog",
-                                     description="The scenarios of a directory, one line each.")
-    parser.add_argument("directory", nargs="?", type=Path, default=SCENARIOS,
-                        help=f"where the *.yaml scenarios are (default {SCENARIOS})")
+    parser = argparse.ArgumentParser(
+        prog="python -m sync_tools.catalog", description="The scenarios of a directory, one line each."
+    )
+    parser.add_argument(
+        "directory",
+        nargs="?",
+        type=Path,
+        default=SCENARIOS,
+        help=f"where the *.yaml scenarios are (default {SCENARIOS})",
+    )
     directory = parser.parse_args(argv).directory
     if not directory.is_dir():
         print(f"catalog: error: {directory}: not a directory", file=sys.stderr)
@@ -70,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print("\n".join(lines))
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -28,6 +28,7 @@ a jump at every count). The in-process run measures through them like the graph,
 counts do (dither, limit cycles between counts) is the run-time watch's to find; the check's
 report names every agent's sensor among the terms outside the theorems' models.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -36,8 +37,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sync_control.core.guarantees import (AgentPoint, CheckReport, CheckSpec, OperatingPoint, PlantBounds,
-                                          check_run, sampled_margin, stable_delays)
+from sync_control.core.guarantees import (
+    AgentPoint,
+    CheckReport,
+    CheckSpec,
+    OperatingPoint,
+    PlantBounds,
+    check_run,
+    sampled_margin,
+    stable_delays,
+)
 from sync_control.core.laws import LAWS
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.plans import build_plan
@@ -59,7 +68,8 @@ class _Stop(Exception):
 class Snapshot:
     """An operating point as plain lists: every agent on its plan at step k (q, v), the laws' states
     at rest there, the desired motion and the laws' commands; enough to linearize it again (at
-    another period too)."""
+    another period too).
+    """
 
     k: int
     t: float
@@ -112,9 +122,23 @@ def _points(spec: RunSpec, snapshots: list[Snapshot], dt_ns: int | None = None) 
             # Disturbances are inputs to the loop, not part of it (a push's J(q)^T f has a geometric
             # stiffness of its own); what they do is the in-process run's to show.
             jac = plants.linearize(snap.t, dt, snap.efforts, disturbed=False)
-        points.append(OperatingPoint(snap.k, tuple(
-            AgentPoint(q=snap.q[i], v=snap.v[i], law_state=snap.law_states[i], desired=snap.desired[i],
-                       phi=phi, gamma=gamma, velocity_estimate=estimates[i]) for i, (phi, gamma) in enumerate(jac))))
+        points.append(
+            OperatingPoint(
+                snap.k,
+                tuple(
+                    AgentPoint(
+                        q=snap.q[i],
+                        v=snap.v[i],
+                        law_state=snap.law_states[i],
+                        desired=snap.desired[i],
+                        phi=phi,
+                        gamma=gamma,
+                        velocity_estimate=estimates[i],
+                    )
+                    for i, (phi, gamma) in enumerate(jac)
+                ),
+            )
+        )
     return tuple(points)
 
 
@@ -124,8 +148,11 @@ def _nominal_efforts(laws, states, nominal, desired, topology) -> list:
     out = []
     for i, (law, s, x, d) in enumerate(zip(laws, states, nominal, desired), start=1):
         p, n = topology.predecessor(i), topology.successor(i)
-        out.append(law.effort(s, x, d, signals[i - 1], None if p is None else signals[p - 1],
-                              None if n is None else signals[n - 1]).tau)
+        out.append(
+            law.effort(
+                s, x, d, signals[i - 1], None if p is None else signals[p - 1], None if n is None else signals[n - 1]
+            ).tau
+        )
     return out
 
 
@@ -133,13 +160,16 @@ def _along_plan(spec: RunSpec, steps: int):
     """Snapshots at the point steps, and the nominal paths, c, c', the coupling-rate term of
     Theorems 4.1/5.1 and each agent's largest |x^d'|, |x^d''| at sampled steps: the plan walked
     step by step, every agent on its desired motion (inverse kinematics seeded at the previous
-    sample, from the initial state)."""
+    sample, from the initial state).
+    """
     plant_set = PlantSet.from_spec(spec.sim)
     plants = plant_set.plants
     laws = laws_of(spec)
     plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
-    equilibrium = [law.equilibrium_state(plant_set.true_parameters(i, law.regressor) if law.regressor else None)
-                   for i, law in enumerate(laws)]
+    equilibrium = [
+        law.equilibrium_state(plant_set.true_parameters(i, law.regressor) if law.regressor else None)
+        for i, law in enumerate(laws)
+    ]
     chosen = _point_steps(spec, steps)
     stride = max(1, steps // BOUND_SAMPLES)
     near = [AgentState(q=p.q0, v=p.v0) for p in plants]
@@ -151,9 +181,17 @@ def _along_plan(spec: RunSpec, steps: int):
         near = [law.nominal_state(d, x) for law, d, x in zip(laws, desired, near)]
         if k in chosen:
             efforts = _nominal_efforts(laws, equilibrium, near, desired, spec.topology)
-            snapshots.append(Snapshot(k, t, [x.q.tolist() for x in near], [x.v.tolist() for x in near],
-                                      [s.vector().tolist() for s in equilibrium], [_desired_values(d) for d in desired],
-                                      efforts))
+            snapshots.append(
+                Snapshot(
+                    k,
+                    t,
+                    [x.q.tolist() for x in near],
+                    [x.v.tolist() for x in near],
+                    [s.vector().tolist() for s in equilibrium],
+                    [_desired_values(d) for d in desired],
+                    efforts,
+                )
+            )
         if k % stride == 0:
             coupling.append([d.c.tolist() for d in desired])
             rate.append([d.c_dot.tolist() for d in desired])
@@ -165,8 +203,10 @@ def _along_plan(spec: RunSpec, steps: int):
                     inertia_rate[i] = max(inertia_rate[i], _task_inertia_rate(inertia, law, x, d))
     sensors = spec.sim.sensors or (None,) * spec.n
     plant_bounds = plant_set.bounds([np.array(path) for path in paths])
-    bounds = tuple(PlantBounds(task_inertia_rate=rate_i, **_with_sensor(b, sensor, plant.model.unit))
-                   for plant, b, rate_i, sensor in zip(plants, plant_bounds, inertia_rate, sensors))
+    bounds = tuple(
+        PlantBounds(task_inertia_rate=rate_i, **_with_sensor(b, sensor, plant.model.unit))
+        for plant, b, rate_i, sensor in zip(plants, plant_bounds, inertia_rate, sensors)
+    )
     return snapshots, bounds, coupling, rate, [[m.tolist() for m in pair] for pair in motion]
 
 
@@ -174,8 +214,10 @@ def _with_sensor(bounds: dict, sensor, unit: str) -> dict:
     """A plant's bounds with its sensor, if any, among the terms outside the checks (module docstring)."""
     if sensor is None:
         return bounds
-    text = (f"{sensor.describe(unit)}: the sampled loop is checked with the estimated velocity but the exact "
-            "position (quantization is not linear); the in-process run measures through it")
+    text = (
+        f"{sensor.describe(unit)}: the sampled loop is checked with the estimated velocity but the exact "
+        "position (quantization is not linear); the in-process run measures through it"
+    )
     return {**bounds, "outside": {**bounds["outside"], "sensor": text}}
 
 
@@ -190,6 +232,7 @@ def _watched_run(spec: RunSpec, steps: int) -> str | None:
             reason = monitor.observe(k, result.tau, result.e)  # as the agent node does
             if reason:
                 raise _Stop(f"agent {i} {reason}")
+
     try:
         with np.errstate(all="ignore"):
             run_reference(spec, on_step=on_step, steps=steps)
@@ -202,21 +245,32 @@ def _watched_run(spec: RunSpec, steps: int) -> str | None:
 
 def prepare(spec: RunSpec) -> Prepared:
     """The CheckSpec of a run (module docstring): the plan walked for the operating points and
-    bounds, and the in-process run with the watch on."""
+    bounds, and the in-process run with the watch on.
+    """
     steps = horizon_steps(spec)
     snapshots, bounds, coupling, rate, motion = _along_plan(spec, steps)
     failure = _watched_run(spec, steps)
     settings = spec.check_settings
-    check = CheckSpec(points=_points(spec, snapshots), bounds=bounds, coupling=coupling, coupling_rate=rate, motion=motion,
-                      neighbour_delay_steps=settings.neighbour_delay_steps,
-                      command_delay_steps=settings.command_delay_steps, max_delay_steps=settings.max_delay_steps,
-                      reference_failure=failure, reference_steps=steps, allow_unproven=spec.allow_unproven)
+    check = CheckSpec(
+        points=_points(spec, snapshots),
+        bounds=bounds,
+        coupling=coupling,
+        coupling_rate=rate,
+        motion=motion,
+        neighbour_delay_steps=settings.neighbour_delay_steps,
+        command_delay_steps=settings.command_delay_steps,
+        max_delay_steps=settings.max_delay_steps,
+        reference_failure=failure,
+        reference_steps=steps,
+        allow_unproven=spec.allow_unproven,
+    )
     return Prepared(check, snapshots)
 
 
 def _task_inertia_rate(inertia: np.ndarray, law, state: AgentState, desired) -> float:
     """lambda_max(sym(H_s diag(-c'/c))) with H_s the plant's joint inertia `inertia` in the space of
-    c^-1 r (Theorems 4.1, 5.1, 6.1, 7.1)."""
+    c^-1 r (Theorems 4.1, 5.1, 6.1, 7.1).
+    """
     m = law.task_inertia(inertia, state) @ np.diag(-desired.c_dot / desired.c)
     return float(np.linalg.eigvalsh(0.5 * (m + m.T)).max())
 
@@ -241,22 +295,31 @@ def evaluate(spec: RunSpec, check: CheckSpec, gains: dict | None = None) -> Chec
 
         def most(d):
             return "none" if d is None else f"{d} step(s)"
-        report.extra.append(f"realtime: stable with neighbour data up to {most(neighbour)} old (commands {dc} late) "
-                            f"and commands up to {most(command)} late (neighbour data {dn} old); "
-                            f"scanned to {check.max_delay_steps}")
+
+        report.extra.append(
+            f"realtime: stable with neighbour data up to {most(neighbour)} old (commands {dc} late) "
+            f"and commands up to {most(command)} late (neighbour data {dn} old); "
+            f"scanned to {check.max_delay_steps}"
+        )
         report.delay_limits = (neighbour, command)
     return report
 
 
 def attach(spec: RunSpec, check: CheckSpec, report: CheckReport) -> RunSpec:
     """The run spec the nodes start from: the check data for their live checks, the violations the
-    planner reports (an unproven run), and the delay limits of the run-time watch."""
+    planner reports (an unproven run), and the delay limits of the run-time watch.
+    """
     neighbour, command = report.delay_limits or (None, None)
-    agents = tuple(dataclasses.replace(a, monitor=dataclasses.replace(a.monitor, delay_limit=neighbour))
-                   for a in spec.agents)
-    return dataclasses.replace(spec, check=check, agents=agents,
-                               planner=dataclasses.replace(spec.planner, unproven=tuple(report.violations())),
-                               sim=dataclasses.replace(spec.sim, command_delay_limit=command))
+    agents = tuple(
+        dataclasses.replace(a, monitor=dataclasses.replace(a.monitor, delay_limit=neighbour)) for a in spec.agents
+    )
+    return dataclasses.replace(
+        spec,
+        check=check,
+        agents=agents,
+        planner=dataclasses.replace(spec.planner, unproven=tuple(report.violations())),
+        sim=dataclasses.replace(spec.sim, command_delay_limit=command),
+    )
 
 
 def _largest(stable, start: float, low: float, high: float, iterations: int = 12) -> float | None:
@@ -301,15 +364,27 @@ def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
             def value(v):
                 v = v * (x / current) if current > 0 else np.full_like(v, x)
                 return v.tolist() if spec_range.per_dof else float(v[0])
+
             return {i: {name: value(v)} for i, v in now.items()}
+
         found = _largest(lambda x: _stable_gains(spec, check, coupling(x)), current, 0.0, spec_range.high)
-        together = "; the agents' values scaled together" if current > 0 and len({tuple(v) for v in now.values()}) > 1 else ""
-        out.append(f"largest stable {name} (every agent): " + ("none" if found is None else f"{found:.4g}")
-                   + f" (now {current:g}{together})")
+        together = (
+            "; the agents' values scaled together" if current > 0 and len({tuple(v) for v in now.values()}) > 1 else ""
+        )
+        out.append(
+            f"largest stable {name} (every agent): "
+            + ("none" if found is None else f"{found:.4g}")
+            + f" (now {current:g}{together})"
+        )
 
     def scaled(s):
-        return {a.index: {g: (np.asarray(v, dtype=float) * s).tolist() for g, v in thaw(a.gains).items()
-                          if g != "robust_width"} for a in spec.agents}
+        return {
+            a.index: {
+                g: (np.asarray(v, dtype=float) * s).tolist() for g, v in thaw(a.gains).items() if g != "robust_width"
+            }
+            for a in spec.agents
+        }
+
     found = _largest(lambda s: _stable_gains(spec, check, scaled(s)), 1.0, 0.0, 1e3)
     out.append("largest stable scale of every gain: " + ("none" if found is None else f"{found:.4g} x"))
 
@@ -317,9 +392,13 @@ def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
         dt_ns = max(1, round(dt * 1e9))
         points = _points(spec, prepared.snapshots, dt_ns)
         return sampled_margin(laws_of(spec, dt_ns=dt_ns), top, dataclasses.replace(check, points=points)).stable
+
     found = _largest(stable_dt, spec.dt, 0.0, 100 * spec.dt, iterations=10)
-    out.append("largest stable control period (same gains): " + ("none" if found is None else f"{found * 1e3:.4g} ms")
-               + f" (now {spec.dt * 1e3:g} ms)")
+    out.append(
+        "largest stable control period (same gains): "
+        + ("none" if found is None else f"{found * 1e3:.4g} ms")
+        + f" (now {spec.dt * 1e3:g} ms)"
+    )
     return out
 
 

@@ -10,6 +10,7 @@ every layout, and an agent still subscribes only to its ring neighbours. What a 
 its start-up (imports, a DDS participant, discovery) and one wake-up per message it shares with
 its other nodes.
 """
+
 from __future__ import annotations
 
 import argparse

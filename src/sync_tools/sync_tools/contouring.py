@@ -9,6 +9,7 @@ x = x^d - e (the plants' state; with sensors the true one, `runs.score_true_stat
 
 All are (steps, 3) arrays in the state unit (m), x, y, z per column.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,7 +18,6 @@ import numpy as np
 
 from sync_control.core.contour import estimated_contour_error, state_dependence
 from sync_control.core.plans.contour import ContourPlan
-
 
 
 @dataclass(frozen=True)
@@ -29,12 +29,16 @@ class ContourErrors:
 
 def contour_errors(plan, run) -> ContourErrors | None:
     """The contour errors of `run` (a `runs.Run`) under `plan`, or None if the plan is not a
-    contour. A recorded run's are `BagRun.contour_errors`, computed once."""
+    contour. A recorded run's are `BagRun.contour_errors`, computed once.
+    """
     if not isinstance(plan, ContourPlan):
         return None
     e = run.e_true
     x = run.x_d - e
     sigma = np.array([plan.sigma(float(t))[0] for t in run.t])
     point = plan.contour.at(sigma)
-    return ContourErrors(exact=plan.contour_error(x, sigma), estimate=estimated_contour_error(point, e),
-                         state_dependence=state_dependence(point, e))
+    return ContourErrors(
+        exact=plan.contour_error(x, sigma),
+        estimate=estimated_contour_error(point, e),
+        state_dependence=state_dependence(point, e),
+    )

@@ -2,7 +2,8 @@
 
 Fast DDS (RTPS) gives every participant of domain d UDP ports in [7400 + 250 d, 7400 + 250 d + 249]
 (port base 7400, domain gain 250), so d must be in 0..232 and the participants of this host (this
-network namespace) are found by their well-known ports in /proc/net/udp{,6} (`_is_participant`). A domain is refused when a graph is live on it: a process of another launch
+network namespace) are found by their well-known ports in /proc/net/udp{,6} (`_is_participant`).
+A domain is refused when a graph is live on it: a process of another launch
 (the lock every launcher holds on its domain for the run), or any process running one of the
 graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST on with no
 participant at all.
@@ -11,6 +12,7 @@ Discovery is this host only by default (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)
 run says so: explicit peers in ROS_STATIC_PEERS (unicast, no multicast), or `--discovery subnet`;
 the environment's own range is kept when it has one.
 """
+
 from __future__ import annotations
 
 import fcntl
@@ -23,8 +25,12 @@ MAX_DOMAIN = 232
 PORT_BASE, DOMAIN_GAIN = 7400, 250
 AUTO_FIRST = 1
 DISCOVERY_RANGES = ("localhost", "subnet")
-GRAPH_MODULES = (b"sync_sim.nodes.sim", b"sync_control.nodes.agent", b"sync_control.nodes.planner",
-                 b"sync_tools.bag.replay")
+GRAPH_MODULES = (
+    b"sync_sim.nodes.sim",
+    b"sync_control.nodes.agent",
+    b"sync_control.nodes.planner",
+    b"sync_tools.bag.replay",
+)
 
 
 class DomainError(ValueError):
@@ -38,8 +44,10 @@ def parse_domain(text: str, source: str) -> int:
     except ValueError:
         domain = -1
     if not 0 <= domain <= MAX_DOMAIN or str(domain) != text.strip():
-        raise DomainError(f"{source}={text!r}: a ROS domain is an integer in 0..{MAX_DOMAIN} (Fast DDS's port "
-                          "range); choose one, or --domain auto for a free one")
+        raise DomainError(
+            f"{source}={text!r}: a ROS domain is an integer in 0..{MAX_DOMAIN} (Fast DDS's port "
+            "range); choose one, or --domain auto for a free one"
+        )
     return domain
 
 
@@ -68,7 +76,8 @@ def _is_participant(ports: set[int], domain: int) -> bool:
     """RTPS's well-known ports of a participant of `domain`: the multicast discovery port (7400 + 250 d,
     bound where multicast is on), or a participant id p's unicast pair 7410 + 250 d + 2p and
     7411 + 250 d + 2p. A pair, not one port, so that a random (ephemeral) sending socket that happens to
-    fall in the range is not taken for one."""
+    fall in the range is not taken for one.
+    """
     base = PORT_BASE + DOMAIN_GAIN * domain
     return base in ports or any(port + 1 in ports for port in ports if port >= base + 10 and (port - base) % 2 == 0)
 
@@ -142,7 +151,8 @@ def _try_lock(domain: int, label: str) -> DomainLock | None:
 
 def claim(requested: str, label: str) -> DomainLock:
     """Take the domain `requested` ("auto" or an id) for a run described by `label`; DomainError
-    (what is live there and how to choose another) if a graph is live on it."""
+    (what is live there and how to choose another) if a graph is live on it.
+    """
     if requested == "auto":
         for domain in range(AUTO_FIRST, MAX_DOMAIN + 1):
             if participants(domain):
@@ -155,20 +165,25 @@ def claim(requested: str, label: str) -> DomainLock:
     lock = _try_lock(domain, label)
     if lock is None:
         holder = (_lock_dir() / f"{domain}.lock").read_text().strip()
-        raise DomainError(f"ROS_DOMAIN_ID={domain}: another launch runs on it ({holder}); choose another "
-                          "ROS_DOMAIN_ID, or --domain auto for a free one")
+        raise DomainError(
+            f"ROS_DOMAIN_ID={domain}: another launch runs on it ({holder}); choose another "
+            "ROS_DOMAIN_ID, or --domain auto for a free one"
+        )
     live = live_graph(domain)
     if live:
         lock.release()
-        raise DomainError(f"ROS_DOMAIN_ID={domain}: a graph is live on it ({'; '.join(live)}); its messages would "
-                          "mix with this run's: choose another ROS_DOMAIN_ID, or --domain auto for a free one")
+        raise DomainError(
+            f"ROS_DOMAIN_ID={domain}: a graph is live on it ({'; '.join(live)}); its messages would "
+            "mix with this run's: choose another ROS_DOMAIN_ID, or --domain auto for a free one"
+        )
     return lock
 
 
 def discovery_env(environ: dict, discovery: str | None) -> dict:
     """The discovery range of the run's nodes: `discovery` if given, else the environment's own
     ROS_AUTOMATIC_DISCOVERY_RANGE, else this host only. Peers in ROS_STATIC_PEERS are reached by
-    unicast in any range, so a multi-host run with explicit peers needs no multicast."""
+    unicast in any range, so a multi-host run with explicit peers needs no multicast.
+    """
     if discovery is not None:
         return {"ROS_AUTOMATIC_DISCOVERY_RANGE": discovery.upper()}
     if "ROS_AUTOMATIC_DISCOVERY_RANGE" in environ:

@@ -21,6 +21,7 @@ The run ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node,
 is stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0; a failed
 run names the process that failed first. How the run ended goes to outcome.yaml and into the bag.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,19 +40,43 @@ import yaml
 
 from sync_control.core.specs import thaw
 from sync_control.ros.identity import new_run_id, write_secret
+from sync_control.ros.names import (
+    CLOCK_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    FORMATION_MARKERS_TOPIC,
+    FORMATION_TOPIC,
+    PLANNER_NODE,
+    RING_TOPIC,
+    SCENARIO_TOPIC,
+    SIM_NODE,
+    command_topic,
+    controller_node,
+    desired_topic,
+    odom_topic,
+    robot_description_topic,
+    state_topic,
+    status_topic,
+    sync_error_topic,
+    true_state_topic,
+)
 from sync_control.ros.params import parameter_file_text
-from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, PLANNER_NODE, RING_TOPIC,
-                                    SCENARIO_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic, odom_topic,
-                                    robot_description_topic, state_topic, status_topic, sync_error_topic,
-                                    true_state_topic)
 
 from . import check
 from .bag.metadata import METADATA_FILE, RECORDING_KEY, update_custom_data
 from .bag.reader import reindex
 from .catalog import scenario_lines
 from .domain import DISCOVERY_RANGES, DomainError, claim, discovery_env, parse_domain
-from .rundir import (ABANDONED_FILE, CHECK_FILE, RUN_SPEC_FILE, SECRET_FILE, STATUS_DIR, abandoned, final_statuses,
-                     recorded_run_dir, write_outcome)
+from .rundir import (
+    ABANDONED_FILE,
+    CHECK_FILE,
+    RUN_SPEC_FILE,
+    SECRET_FILE,
+    STATUS_DIR,
+    abandoned,
+    final_statuses,
+    recorded_run_dir,
+    write_outcome,
+)
 from .scenario import HOSTINGS, RunSpec, ScenarioError, load
 from .schema import describe
 
@@ -59,36 +84,57 @@ STOP_GRACE_S = 5.0
 EXIT_GRACE_PER_AGENT_S = 1.0  # each process's teardown takes about 0.5-1 s of CPU; 2 cores share them
 
 
-IDENTITY_TYPES = {"sensor_msgs/msg/JointState", "sync_msgs/msg/SyncError", "sync_msgs/msg/DesiredState",
-                  "sync_msgs/msg/NodeStatus", "sync_msgs/msg/RingStatus",
-                  "diagnostic_msgs/msg/DiagnosticArray"}  # header.frame_id = run id
+IDENTITY_TYPES = {
+    "sensor_msgs/msg/JointState",
+    "sync_msgs/msg/SyncError",
+    "sync_msgs/msg/DesiredState",
+    "sync_msgs/msg/NodeStatus",
+    "sync_msgs/msg/RingStatus",
+    "diagnostic_msgs/msg/DiagnosticArray",
+}  # header.frame_id = run id
 
 
 def graph_topics(s: RunSpec) -> list[dict]:
     """Every topic of the scenario's graph with its type (what --record records); `identity`
-    marks those whose messages carry the run's identity (`sync_control.ros.identity`)."""
+    marks those whose messages carry the run's identity (`sync_control.ros.identity`).
+    """
     n = s.n
-    topics = [{"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
-              {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"},
-              {"name": SCENARIO_TOPIC, "type": "std_msgs/msg/String"}]
+    topics = [
+        {"name": CLOCK_TOPIC, "type": "rosgraph_msgs/msg/Clock"},
+        {"name": RING_TOPIC, "type": "sync_msgs/msg/RingStatus"},
+        {"name": SCENARIO_TOPIC, "type": "std_msgs/msg/String"},
+    ]
     for node in [SIM_NODE, PLANNER_NODE] + [controller_node(i) for i in range(1, n + 1)]:
         topics.append({"name": status_topic(node), "type": "sync_msgs/msg/NodeStatus"})
     for i in range(1, n + 1):
-        topics += [{"name": state_topic(i), "type": "sensor_msgs/msg/JointState"},
-                   {"name": command_topic(i), "type": "sensor_msgs/msg/JointState"},
-                   {"name": desired_topic(i), "type": "sync_msgs/msg/DesiredState"},
-                   {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"}]
-    topics += [{"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
-               for i, agent in enumerate(s.agents, start=1) if agent.robot_description is not None]
-    topics += [{"name": odom_topic(i), "type": "nav_msgs/msg/Odometry"}
-               for i, plant in enumerate(s.sim.plants, start=1) if plant.kind == "mobile"]
-    topics += [{"name": true_state_topic(i), "type": "sensor_msgs/msg/JointState"}
-               for i, sensor in enumerate(s.sim.sensors, start=1) if sensor is not None]
+        topics += [
+            {"name": state_topic(i), "type": "sensor_msgs/msg/JointState"},
+            {"name": command_topic(i), "type": "sensor_msgs/msg/JointState"},
+            {"name": desired_topic(i), "type": "sync_msgs/msg/DesiredState"},
+            {"name": sync_error_topic(i), "type": "sync_msgs/msg/SyncError"},
+        ]
+    topics += [
+        {"name": robot_description_topic(i), "type": "std_msgs/msg/String"}
+        for i, agent in enumerate(s.agents, start=1)
+        if agent.robot_description is not None
+    ]
+    topics += [
+        {"name": odom_topic(i), "type": "nav_msgs/msg/Odometry"}
+        for i, plant in enumerate(s.sim.plants, start=1)
+        if plant.kind == "mobile"
+    ]
+    topics += [
+        {"name": true_state_topic(i), "type": "sensor_msgs/msg/JointState"}
+        for i, sensor in enumerate(s.sim.sensors, start=1)
+        if sensor is not None
+    ]
     if s.mode == "realtime":
         topics.append({"name": DIAGNOSTICS_TOPIC, "type": "diagnostic_msgs/msg/DiagnosticArray"})
     if s.planner.plan.get("kind") == "formation":
-        topics += [{"name": FORMATION_TOPIC, "type": "sync_msgs/msg/FormationShape"},
-                   {"name": FORMATION_MARKERS_TOPIC, "type": "visualization_msgs/msg/MarkerArray"}]
+        topics += [
+            {"name": FORMATION_TOPIC, "type": "sync_msgs/msg/FormationShape"},
+            {"name": FORMATION_MARKERS_TOPIC, "type": "visualization_msgs/msg/MarkerArray"},
+        ]
     return [{**t, "identity": t["type"] in IDENTITY_TYPES} for t in topics]
 
 
@@ -98,24 +144,30 @@ def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
         return topics
     for pattern in patterns:
         if not any(fnmatch.fnmatchcase(t["name"], pattern) for t in topics):
-            raise ValueError(f"--topics {pattern!r}: matches no topic of this graph; topics: "
-                             + ", ".join(t["name"] for t in topics))
+            raise ValueError(
+                f"--topics {pattern!r}: matches no topic of this graph; topics: " + ", ".join(t["name"] for t in topics)
+            )
     return [t for t in topics if any(fnmatch.fnmatchcase(t["name"], p) for p in patterns)]
 
 
 def node_parameters(s: RunSpec, run_dir: Path, run_id: str, recording: bool) -> dict:
     """The ROS 2 parameter file content: one section per node, keyed by its full name. Each node
     finds its part of the run in the run spec; agents also get their ring index; the sim and the
-    agents the run's command key."""
+    agents the run's command key.
+    """
     common = {"expect_recorder": recording, "spec_file": str(run_dir / RUN_SPEC_FILE), "run_id": run_id}
     keyed = {**common, "secret_file": str(run_dir / SECRET_FILE)}
-    params = {SIM_NODE: keyed,
-              PLANNER_NODE: {**common, "use_sim_time": True, "abandoned_file": str(run_dir / ABANDONED_FILE)}}
+    params = {
+        SIM_NODE: keyed,
+        PLANNER_NODE: {**common, "use_sim_time": True, "abandoned_file": str(run_dir / ABANDONED_FILE)},
+    }
     for i in range(1, s.n + 1):
         params[controller_node(i)] = {**keyed, "index": i}
     status = run_dir / STATUS_DIR
-    return {name: {"ros__parameters": {**p, "status_file": str(status / f"{name.strip('/').replace('/', '.')}.yaml")}}
-            for name, p in params.items()}
+    return {
+        name: {"ros__parameters": {**p, "status_file": str(status / f"{name.strip('/').replace('/', '.')}.yaml")}}
+        for name, p in params.items()
+    }
 
 
 NODE_MODULES = {SIM_NODE: "sync_sim.nodes.sim", PLANNER_NODE: "sync_control.nodes.planner"}
@@ -136,14 +188,17 @@ def hosts(s: RunSpec, cores: int) -> dict[str, list[str]]:
     """The processes of the run's layout, in start order (agents, planner, sim), each with the full
     names of the nodes it hosts: one process per node; agents in groups (`layout.group_size`,
     default n / cores rounded up: one group per core) beside a process each for the planner and
-    the sim; or every node in one process ("graph")."""
+    the sim; or every node in one process ("graph").
+    """
     agents = [controller_node(i) for i in range(1, s.n + 1)]
     if s.layout.hosting == "composed":
         return {"graph": agents + [PLANNER_NODE, SIM_NODE]}
     if s.layout.hosting == "grouped":
         size = s.layout.group_size or -(-s.n // cores)
-        groups = {f"agents {i + 1}-{min(i + size, s.n)}" if size > 1 else agents[i]: agents[i:i + size]
-                  for i in range(0, s.n, size)}
+        groups = {
+            f"agents {i + 1}-{min(i + size, s.n)}" if size > 1 else agents[i]: agents[i : i + size]
+            for i in range(0, s.n, size)
+        }
     else:
         groups = {name: [name] for name in agents}
     return {**groups, PLANNER_NODE: [PLANNER_NODE], SIM_NODE: [SIM_NODE]}
@@ -159,8 +214,18 @@ def host_command(nodes: list[str], params_file: Path) -> list[str]:
 
 
 def _node_command(module: str, namespace: str, name: str, params_file: Path) -> list[str]:
-    return [sys.executable, "-m", module, "--ros-args", "-r", f"__ns:={namespace}", "-r", f"__node:={name}",
-            "--params-file", str(params_file)]
+    return [
+        sys.executable,
+        "-m",
+        module,
+        "--ros-args",
+        "-r",
+        f"__ns:={namespace}",
+        "-r",
+        f"__node:={name}",
+        "--params-file",
+        str(params_file),
+    ]
 
 
 _PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when its parent dies
@@ -168,7 +233,8 @@ _PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when its parent dies
 
 def _die_with_parent() -> None:
     """In the child before exec: SIGTERM when the launcher dies, even by SIGKILL, so no node or
-    recorder outlives it (SIGTERM closes a bag and ends a node cleanly)."""
+    recorder outlives it (SIGTERM closes a bag and ends a node cleanly).
+    """
     ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
@@ -183,7 +249,8 @@ def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
 
 def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[int]:
     """End children by their PIDs, all at once: `first` to every one still running, then SIGTERM,
-    then SIGKILL to those left, each round with one grace period; their exit codes."""
+    then SIGKILL to those left, each round with one grace period; their exit codes.
+    """
     for sig in (first, signal.SIGTERM, signal.SIGKILL):
         alive = [p for p in procs if p.poll() is None]
         if not alive:
@@ -217,9 +284,11 @@ def check_machine(s: RunSpec, cores: int) -> None:
     processes = len(hosts(s, cores))
     limit = MAX_PROCESSES_PER_CORE * cores
     if processes > limit + 2:
-        raise ScenarioError(f"agents: {s.n} agents in layout {s.layout.hosting} need {processes} processes; this "
-                            f"machine ({cores} cores) runs at most {limit + 2} ({MAX_PROCESSES_PER_CORE} agents' "
-                            "processes per core, and the planner's and the sim's): use --layout grouped or composed")
+        raise ScenarioError(
+            f"agents: {s.n} agents in layout {s.layout.hosting} need {processes} processes; this "
+            f"machine ({cores} cores) runs at most {limit + 2} ({MAX_PROCESSES_PER_CORE} agents' "
+            "processes per core, and the planner's and the sim's): use --layout grouped or composed"
+        )
 
 
 FROZEN_S = 1.0  # a child stopped (SIGSTOP) this long is frozen: the recorder then fails the run
@@ -250,11 +319,20 @@ class Launch:
 
     `exits` records, in the order the launcher saw them, every node whose process ended on its own
     before the launcher stopped the rest: the first one that failed is the run's cause. A node's
-    exit code is its process's, or, for a process hosting several, the code in its final status."""
+    exit code is its process's, or, for a process hosting several, the code in its final status.
+    """
 
-    def __init__(self, spec: RunSpec, run_dir: Path, bag_dir: Path | None,
-                 record_topics: list[dict] | None = None, prefixes: list[tuple[str, list[str]]] = (),
-                 cores: int | None = None, launched: float | None = None, check_s: float = 0.0):
+    def __init__(
+        self,
+        spec: RunSpec,
+        run_dir: Path,
+        bag_dir: Path | None,
+        record_topics: list[dict] | None = None,
+        prefixes: list[tuple[str, list[str]]] = (),
+        cores: int | None = None,
+        launched: float | None = None,
+        check_s: float = 0.0,
+    ):
         self.spec = spec
         self.hosts = hosts(spec, cores or os.cpu_count() or 1)
         self.prefixes = list(prefixes)
@@ -281,8 +359,9 @@ class Launch:
         (self.run_dir / SECRET_FILE).unlink(missing_ok=True)
         write_secret(self.run_dir / SECRET_FILE)
         params_file = self.run_dir / "params.yaml"
-        params_file.write_text(parameter_file_text(node_parameters(self.spec, self.run_dir, self.run_id,
-                                                                   self.bag_dir is not None)))
+        params_file.write_text(
+            parameter_file_text(node_parameters(self.spec, self.run_dir, self.run_id, self.bag_dir is not None))
+        )
         return params_file
 
     def start_recorder(self) -> None:
@@ -294,10 +373,23 @@ class Launch:
         unselected = [t["name"] for t in every if t not in self.record_topics]
         ready = self.run_dir / "recorder.ready"
         ready.unlink(missing_ok=True)
-        self.procs["recorder"] = self._start("recorder",
-            [sys.executable, "-m", "sync_tools.bag.recorder", "-o", str(self.bag_dir),
-             "--topics-file", str(topics_file), "--ready-file", str(ready), "--run-id", self.run_id]
-            + (["--match-only", *unselected] if unselected else []))
+        self.procs["recorder"] = self._start(
+            "recorder",
+            [
+                sys.executable,
+                "-m",
+                "sync_tools.bag.recorder",
+                "-o",
+                str(self.bag_dir),
+                "--topics-file",
+                str(topics_file),
+                "--ready-file",
+                str(ready),
+                "--run-id",
+                self.run_id,
+            ]
+            + (["--match-only", *unselected] if unselected else []),
+        )
         deadline = time.monotonic() + 30.0
         while not ready.exists():
             if self.procs["recorder"].poll() is not None or time.monotonic() > deadline:
@@ -306,10 +398,12 @@ class Launch:
 
     def _start(self, name: str, command: list[str]) -> subprocess.Popen:
         """Start process `name` (a node's full name, a group's, or "recorder"), behind the first
-        --exec-prefix whose pattern matches it or one of the nodes it hosts."""
+        --exec-prefix whose pattern matches it or one of the nodes it hosts.
+        """
         names = [name, *self.hosts.get(name, ())]
-        prefix = next((words for pattern, words in self.prefixes
-                       if any(fnmatch.fnmatchcase(n, pattern) for n in names)), [])
+        prefix = next(
+            (words for pattern, words in self.prefixes if any(fnmatch.fnmatchcase(n, pattern) for n in names)), []
+        )
         return _child(prefix + command)
 
     def start_nodes(self, params_file: Path) -> None:
@@ -320,12 +414,15 @@ class Launch:
         """The exit code of each node of an ended process: the process's, or for one hosting several
         (not killed), each node's own from its final status. A process whose every node had finished
         (final status, exit code 0) but that did not end cleanly (rclpy rarely hangs in its teardown,
-        holding the GIL, until its watchdog or our stop ends it) is done: its work was complete."""
+        holding the GIL, until its watchdog or our stop ends it) is done: its work was complete.
+        """
         nodes = self.hosts[process]
         statuses = {s["node"]: s for s in final_statuses(self.run_dir)} if code else {}
         if code and all(statuses.get(name, {}).get("exit_code") == 0 for name in nodes):
-            print(f"launch: {process} had finished but {describe_exit(code)} in its teardown; counted as done",
-                  file=sys.stderr)
+            print(
+                f"launch: {process} had finished but {describe_exit(code)} in its teardown; counted as done",
+                file=sys.stderr,
+            )
             return {name: 0 for name in nodes}
         if len(nodes) == 1 or code < 0:
             return {name: code for name in nodes}
@@ -341,8 +438,10 @@ class Launch:
                 since = self._stopped_since.setdefault(name, now)
                 if now - since >= at_least and name not in self.frozen:
                     self.frozen[name] = since - self.started
-                    print(f"launch: {name} is frozen (stopped, e.g. by SIGSTOP) since "
-                          f"{since - self.started:.1f} s", file=sys.stderr)
+                    print(
+                        f"launch: {name} is frozen (stopped, e.g. by SIGSTOP) since {since - self.started:.1f} s",
+                        file=sys.stderr,
+                    )
             else:
                 self._stopped_since.pop(name, None)
 
@@ -351,7 +450,8 @@ class Launch:
         Returns every node's exit code. An agent that exits early ends the run, unless the planner
         had abandoned it (Ch.8): its code is then in `self.abandoned_codes`, and the run goes on
         without it. The recorder is a node the run needs: if it ends, the run fails at once (its
-        bag would be cut short)."""
+        bag would be cut short).
+        """
         procs = {k: p for k, p in self.procs.items() if k != "recorder"}
         recorder = self.procs.get("recorder")
         agents = {controller_node(i) for i in range(1, self.spec.n + 1)}
@@ -381,10 +481,14 @@ class Launch:
             gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
             for name in gone:
                 self.abandoned_codes[name] = codes.pop(name)
-                print(f"launch: {name} exited {self.abandoned_codes[name]} after the planner abandoned it; "
-                      "the run goes on without it", file=sys.stderr)
-            pending = {name for name in left - gone if name in agents and grace is not None
-                       and now - exited[name] < grace}
+                print(
+                    f"launch: {name} exited {self.abandoned_codes[name]} after the planner abandoned it; "
+                    "the run goes on without it",
+                    file=sys.stderr,
+                )
+            pending = {
+                name for name in left - gone if name in agents and grace is not None and now - exited[name] < grace
+            }
             if SIM_NODE in codes or any(code for name, code in codes.items() if name not in pending):
                 break
             time.sleep(0.05)
@@ -424,22 +528,33 @@ class Launch:
         """Why the run failed, naming first the process that failed first; None if none did."""
         statuses = {s["node"]: s for s in final_statuses(self.run_dir)}
         if self.recorder_lost is not None:
-            return (f"the recorder {describe_exit(self.recorder_lost)} "
-                    f"{self.exits[-1][2]:.1f} s after the start: the bag {self.bag_dir} is cut short there")
+            return (
+                f"the recorder {describe_exit(self.recorder_lost)} "
+                f"{self.exits[-1][2]:.1f} s after the start: the bag {self.bag_dir} is cut short there"
+            )
         if "recorder" in self.frozen:
-            return (f"the recorder was frozen (stopped) from {self.frozen['recorder']:.1f} s: the bag {self.bag_dir} "
-                    "misses what it did not take in")
+            return (
+                f"the recorder was frozen (stopped) from {self.frozen['recorder']:.1f} s: the bag {self.bag_dir} "
+                "misses what it did not take in"
+            )
         if any(codes.values()) and self.frozen:
             name, since = min(self.frozen.items(), key=lambda f: f[1])
-            return (f"{name} was frozen (stopped, e.g. by SIGSTOP) from {since:.1f} s, first; the nodes waiting on "
-                    f"it then failed ({self.failure_after_frozen(codes, statuses)})")
+            return (
+                f"{name} was frozen (stopped, e.g. by SIGSTOP) from {since:.1f} s, first; the nodes waiting on "
+                f"it then failed ({self.failure_after_frozen(codes, statuses)})"
+            )
         first = self.first_failure(codes, statuses)
         if first is None:
             return None
         name, code = first
         status = statuses.get(name)
-        cause = (f": {status['detail']}" if status and status.get("detail") else
-                 "" if code < 0 else " with no final status (it crashed: its log is above)")
+        cause = (
+            f": {status['detail']}"
+            if status and status.get("detail")
+            else ""
+            if code < 0
+            else " with no final status (it crashed: its log is above)"
+        )
         on_their_own = {n for n, _c, _t in self.exits}
         others = sorted(n for n, c in codes.items() if c and n != name and n in on_their_own)
         return f"{name} {describe_exit(code)} first{cause}" + (f"; then {', '.join(others)} exited" if others else "")
@@ -447,13 +562,22 @@ class Launch:
     def first_failure(self, codes: dict[str, int], statuses: dict) -> tuple[str, int] | None:
         """The process that failed first: one killed (it could not say why: the first seen), else
         one that failed for its own reason (its final status does not pass on another's failure
-        or a signal), else the first to exit non-zero; None if every code is 0."""
+        or a signal), else the first to exit non-zero; None if every code is 0.
+        """
         killed = next(((name, code) for name, code, _t in self.exits if code < 0 and name in codes), None)
         if killed is not None:
             return killed
-        own = sorted((name for name, s in statuses.items() if s["state"] == "FAILED" and name in codes
-                      and " failed: " not in s["detail"] and not s["detail"].startswith("stopped by")),
-                     key=lambda name: next((t for n, _c, t in self.exits if n == name), float("inf")))
+        own = sorted(
+            (
+                name
+                for name, s in statuses.items()
+                if s["state"] == "FAILED"
+                and name in codes
+                and " failed: " not in s["detail"]
+                and not s["detail"].startswith("stopped by")
+            ),
+            key=lambda name: next((t for n, _c, t in self.exits if n == name), float("inf")),
+        )
         if own:
             return own[0], codes[own[0]]
         first = next(((name, code) for name, code, _t in self.exits if code and name in codes), None)
@@ -478,27 +602,49 @@ class Launch:
         for name in sorted(codes | self.abandoned_codes):
             code = codes.get(name, self.abandoned_codes.get(name))
             status = statuses.get(name, {})
-            nodes[name] = {"exit_code": code, "state": status.get("state", "none"), "detail": status.get("detail", ""),
-                           "dropped": status.get("dropped", {})}
-        recording = ("none" if self.bag_dir is None else "complete" if self.recorder_lost is None and state == "done"
-                     else f"cut short: the run {state}" + (f" ({reason})" if reason else ""))
+            nodes[name] = {
+                "exit_code": code,
+                "state": status.get("state", "none"),
+                "detail": status.get("detail", ""),
+                "dropped": status.get("dropped", {}),
+            }
+        recording = (
+            "none"
+            if self.bag_dir is None
+            else "complete"
+            if self.recorder_lost is None and state == "done"
+            else f"cut short: the run {state}" + (f" ({reason})" if reason else "")
+        )
         sim = statuses.get(SIM_NODE, {})
-        return {"outcome": state, "reason": reason or "", "run_id": self.run_id, "domain": domain,
-                "recording": recording, "layout": self.spec.layout.hosting, "processes": len(self.hosts),
-                "nodes": nodes, "timing": self.timing(statuses),
-                **({"deadlines": sim["deadlines"]} if "deadlines" in sim else {})}
+        return {
+            "outcome": state,
+            "reason": reason or "",
+            "run_id": self.run_id,
+            "domain": domain,
+            "recording": recording,
+            "layout": self.spec.layout.hosting,
+            "processes": len(self.hosts),
+            "nodes": nodes,
+            "timing": self.timing(statuses),
+            **({"deadlines": sim["deadlines"]} if "deadlines" in sim else {}),
+        }
 
     def timing(self, statuses: dict) -> dict:
         """How long the run took: the start check, launch.sh to the sim's step 0, step 0 to the last
         step, its rate and step times (the sim's view), the CPU of the node processes while they
-        stepped, and the plants' share of the run (`SimNode.final_report`)."""
+        stepped, and the plants' share of the run (`SimNode.final_report`).
+        """
         out = {"check_s": self.check_s}
         sim = statuses.get(SIM_NODE, {}).get("timing")
         if not sim:
             return out
-        out.update(first_step_s=sim["first_step_monotonic_s"] - self.launched, run_s=sim["run_s"],
-                   steps=sim["steps"], steps_per_s=sim["steps"] / sim["run_s"] if sim["run_s"] > 0 else 0.0,
-                   sim_share=sim["plant_s"] / sim["run_s"] if sim["run_s"] > 0 else 0.0)
+        out.update(
+            first_step_s=sim["first_step_monotonic_s"] - self.launched,
+            run_s=sim["run_s"],
+            steps=sim["steps"],
+            steps_per_s=sim["steps"] / sim["run_s"] if sim["run_s"] > 0 else 0.0,
+            sim_share=sim["plant_s"] / sim["run_s"] if sim["run_s"] > 0 else 0.0,
+        )
         out.update({k: sim[k] for k in ("step_ms_p50", "step_ms_p99") if k in sim})
         cpu: dict[int, tuple[float, float]] = {}  # pid -> (CPU s when its first node ran, at its last exit)
         for status in statuses.values():
@@ -511,16 +657,24 @@ class Launch:
 
 def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
     """Write how the run ended to the run directory and, for a recorded run, into the bag's metadata
-    (a bag whose recorder was killed is reindexed first, so it has one)."""
+    (a bag whose recorder was killed is reindexed first, so it has one).
+    """
     outcome = launch.outcome(codes, domain)
     write_outcome(launch.run_dir, outcome)
     bag = launch.bag_dir
     if bag is not None and bag.is_dir() and any(bag.glob("*.mcap")):
         if launch.recorder_lost is not None or not (bag / METADATA_FILE).is_file():
             reindex(bag)
-        update_custom_data(bag, {RECORDING_KEY: outcome["recording"], "sync_control.outcome": outcome["outcome"],
-                                 "sync_control.reason": outcome["reason"], "sync_control.run_id": launch.run_id,
-                                 "sync_control.nodes": json.dumps(outcome["nodes"], sort_keys=True)})
+        update_custom_data(
+            bag,
+            {
+                RECORDING_KEY: outcome["recording"],
+                "sync_control.outcome": outcome["outcome"],
+                "sync_control.reason": outcome["reason"],
+                "sync_control.run_id": launch.run_id,
+                "sync_control.nodes": json.dumps(outcome["nodes"], sort_keys=True),
+            },
+        )
     return outcome
 
 
@@ -529,31 +683,62 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario", nargs="?", help="scenario YAML file")
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios with their descriptions")
     parser.add_argument("--format", action="store_true", help="print the scenario format (every section and field)")
-    parser.add_argument("--check", action="store_true",
-                        help="print the theorem conditions, the sampled-loop margins and the in-process run's "
-                             "verdict, without running (exit 0 inside the guarantees, 1 outside)")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="print the theorem conditions, the sampled-loop margins and the in-process run's "
+        "verdict, without running (exit 0 inside the guarantees, 1 outside)",
+    )
     parser.add_argument("--record", metavar="DIR", help="record every topic to a rosbag2 MCAP directory DIR")
-    parser.add_argument("--topics", metavar="PATTERN", nargs="+",
-                        help="with --record: record only the graph topics matching these fnmatch patterns, "
-                             "e.g. '/agent_*/sync_error' (default: every topic)")
+    parser.add_argument(
+        "--topics",
+        metavar="PATTERN",
+        nargs="+",
+        help="with --record: record only the graph topics matching these fnmatch patterns, "
+        "e.g. '/agent_*/sync_error' (default: every topic)",
+    )
     parser.add_argument("--mode", choices=("lockstep", "realtime"), help="override the scenario's mode")
-    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
-                        help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)")
-    parser.add_argument("--domain", metavar="ID|auto",
-                        help="the ROS domain to run on (default: ROS_DOMAIN_ID, else 0); auto takes a free one")
-    parser.add_argument("--exec-prefix", metavar="NODE=COMMAND", action="append", default=[], dest="prefixes",
-                        help="start the processes matching the fnmatch pattern NODE (a node's full name, e.g. "
-                             "'/agent_2/*', or recorder) behind COMMAND, e.g. 'ip netns exec host2' (test hosts in "
-                             "network namespaces); the first matching pattern wins (repeatable)")
-    parser.add_argument("--layout", metavar="process|composed|grouped[:K]",
-                        help="how the nodes are hosted: one process per node (process, the default), K agents "
-                             "per process (grouped; K default n / cores), or every node in one process (composed); "
-                             "overrides the scenario's layout")
-    parser.add_argument("--run-dir", metavar="DIR",
-                        help="the run directory (default: runs/<name>-<time>, or .<bag>.run beside a --record bag)")
-    parser.add_argument("--discovery", choices=DISCOVERY_RANGES,
-                        help="DDS discovery range of the nodes: localhost (the default, this host only) or subnet "
-                             "(a multi-host run; or give the peers in ROS_STATIC_PEERS)")
+    parser.add_argument(
+        "--set",
+        metavar="KEY=VALUE",
+        action="append",
+        default=[],
+        dest="overrides",
+        help="override a scenario field, e.g. --set law.gains.alpha=1.0 (repeatable)",
+    )
+    parser.add_argument(
+        "--domain",
+        metavar="ID|auto",
+        help="the ROS domain to run on (default: ROS_DOMAIN_ID, else 0); auto takes a free one",
+    )
+    parser.add_argument(
+        "--exec-prefix",
+        metavar="NODE=COMMAND",
+        action="append",
+        default=[],
+        dest="prefixes",
+        help="start the processes matching the fnmatch pattern NODE (a node's full name, e.g. "
+        "'/agent_2/*', or recorder) behind COMMAND, e.g. 'ip netns exec host2' (test hosts in "
+        "network namespaces); the first matching pattern wins (repeatable)",
+    )
+    parser.add_argument(
+        "--layout",
+        metavar="process|composed|grouped[:K]",
+        help="how the nodes are hosted: one process per node (process, the default), K agents "
+        "per process (grouped; K default n / cores), or every node in one process (composed); "
+        "overrides the scenario's layout",
+    )
+    parser.add_argument(
+        "--run-dir",
+        metavar="DIR",
+        help="the run directory (default: runs/<name>-<time>, or .<bag>.run beside a --record bag)",
+    )
+    parser.add_argument(
+        "--discovery",
+        choices=DISCOVERY_RANGES,
+        help="DDS discovery range of the nodes: localhost (the default, this host only) or subnet "
+        "(a multi-host run; or give the peers in ROS_STATIC_PEERS)",
+    )
     args = parser.parse_args(argv)
     if args.list:
         print("\n".join(scenario_lines(SCENARIOS_DIR)))
@@ -590,17 +775,22 @@ def main(argv: list[str] | None = None) -> int:
     report = check.evaluate(scenario, prepared.check)
     check_s = time.monotonic() - checking
     if args.check:
-        print(f"check: {scenario.name} ({scenario.agents[0].law}, {scenario.n} agents, dt {scenario.dt * 1e3:g} ms, "
-              f"{scenario.mode}; {len(prepared.check.points)} operating points over {check.horizon_steps(scenario)} "
-              "steps)")
+        print(
+            f"check: {scenario.name} ({scenario.agents[0].law}, {scenario.n} agents, dt {scenario.dt * 1e3:g} ms, "
+            f"{scenario.mode}; {len(prepared.check.points)} operating points over {check.horizon_steps(scenario)} "
+            "steps)"
+        )
         print("\n".join(report.lines() + ["margins:"] + [f"  {m}" for m in check.margins(scenario, prepared)]))
         return 0 if report.proven else 1
     violations = report.violations()
     refused = [v for v in violations if not prepared.check.allowed(v)]
     if refused:
-        print(f"launch: error: {args.scenario}: outside its guarantees: " + "; ".join(refused)
-              + " (launch.sh --check shows every condition and margin; allow_unproven runs it anyway)",
-              file=sys.stderr)
+        print(
+            f"launch: error: {args.scenario}: outside its guarantees: "
+            + "; ".join(refused)
+            + " (launch.sh --check shows every condition and margin; allow_unproven runs it anyway)",
+            file=sys.stderr,
+        )
         return 2
     if violations:
         print("launch: warning: running unproven (allow_unproven): " + "; ".join(violations), file=sys.stderr)
@@ -636,6 +826,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def on_signal(signum, _frame):
         launch.interrupted = True
+
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     codes: dict[str, int] = {}
@@ -659,19 +850,31 @@ def main(argv: list[str] | None = None) -> int:
     if outcome["reason"]:
         print(f"launch: failed: {outcome['reason']}", file=sys.stderr)
         return 1
-    dropped = {kind: sum(node["dropped"].get(kind, 0) for node in outcome["nodes"].values())
-               for kind in ("foreign", "malformed", "unsigned")}
+    dropped = {
+        kind: sum(node["dropped"].get(kind, 0) for node in outcome["nodes"].values())
+        for kind in ("foreign", "malformed", "unsigned")
+    }
     if any(dropped.values()):
-        print("launch: warning: messages dropped by the nodes: "
-              + ", ".join(f"{count} {kind}" for kind, count in dropped.items() if count), file=sys.stderr)
+        print(
+            "launch: warning: messages dropped by the nodes: "
+            + ", ".join(f"{count} {kind}" for kind, count in dropped.items() if count),
+            file=sys.stderr,
+        )
     gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(run_dir)]
     timing = outcome["timing"]
-    print(f"launch: {scenario.name}: {scenario.steps} steps done" + (f", bag {bag_dir}" if bag_dir else "")
-          + (f" ({timing['steps_per_s']:.0f} steps/s in layout {scenario.layout.hosting}, {len(launch.hosts)} "
-             f"processes; first step {timing['first_step_s']:.2f} s after launch.sh, of which the check "
-             f"{timing['check_s']:.2f} s)" if "steps_per_s" in timing else "")
-          + (f"; abandoned: {'; '.join(gone)}" if gone else "")
-          + (" (unproven: outside its guarantees, see check.txt)" if violations else ""))
+    print(
+        f"launch: {scenario.name}: {scenario.steps} steps done"
+        + (f", bag {bag_dir}" if bag_dir else "")
+        + (
+            f" ({timing['steps_per_s']:.0f} steps/s in layout {scenario.layout.hosting}, {len(launch.hosts)} "
+            f"processes; first step {timing['first_step_s']:.2f} s after launch.sh, of which the check "
+            f"{timing['check_s']:.2f} s)"
+            if "steps_per_s" in timing
+            else ""
+        )
+        + (f"; abandoned: {'; '.join(gone)}" if gone else "")
+        + (" (unproven: outside its guarantees, see check.txt)" if violations else "")
+    )
     return 0
 
 

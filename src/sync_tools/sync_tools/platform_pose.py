@@ -11,6 +11,7 @@ desired pose, in the plan's assembly mode), and
 
 All are (steps, 3) arrays, `singularity` (steps, 2).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,7 +31,8 @@ class PlatformErrors:
 
 def platform_errors(plan, run) -> PlatformErrors | None:
     """The platform pose and error of `run` (a `runs.Run`) under `plan`, or None if the plan is not a
-    platform plan. A recorded run's are `BagRun.platform_errors`, computed once."""
+    platform plan. A recorded run's are `BagRun.platform_errors`, computed once.
+    """
     if not isinstance(plan, PlatformPlan):
         return None
     q = (run.x_d - run.e_true).reshape(run.t.size, 3)

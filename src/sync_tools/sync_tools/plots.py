@@ -3,13 +3,15 @@
 `FIGURES` maps a kind to a function `(BagRun) -> Figure | None` (None: the kind does not apply to
 this run, e.g. a contour plot of a one-DOF ring). Later systems add kinds with `@figure("contour")`
 without touching the table code. Time is in s; errors in the scenario's state unit, or in its
-thousandths when they stay below one (`runs.display_unit`); every figure names the scenario and law and has a legend per agent.
+thousandths when they stay below one (`runs.display_unit`); every figure names the scenario and
+law and has a legend per agent.
 Figures are built on matplotlib's object API with the Agg canvas: no pyplot state, no display.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from matplotlib import colormaps
@@ -28,9 +30,11 @@ HUES = colormaps["hsv"]
 
 def figure(kind: str) -> Callable[[FigureFunction], FigureFunction]:
     """Register a figure function under `kind` (its file is <plots dir>/<kind>.png)."""
+
     def register(function: FigureFunction) -> FigureFunction:
         FIGURES[kind] = function
         return function
+
     return register
 
 
@@ -59,7 +63,9 @@ def _shade_disturbances(bag: BagRun, ax) -> None:
     """Grey spans over the scenario's disturbance windows, labelled with the agent they act on."""
     for d in (bag.scenario or {}).get("disturbances") or []:
         if isinstance(d, dict) and isinstance(d.get("start"), (int, float)) and isinstance(d.get("end"), (int, float)):
-            ax.axvspan(d["start"], d["end"], color="0.85", zorder=0, label=f"disturbance on agent {d.get('agent', '?')}")
+            ax.axvspan(
+                d["start"], d["end"], color="0.85", zorder=0, label=f"disturbance on agent {d.get('agent', '?')}"
+            )
 
 
 def _components(x: np.ndarray) -> np.ndarray:
@@ -72,8 +78,14 @@ def _per_agent_lines(bag: BagRun, ax, x: np.ndarray, factor: float) -> None:
     m = xs.shape[2]
     for i in range(xs.shape[1]):
         for j in range(m):
-            ax.plot(bag.run.t, xs[:, i, j] * factor, color=f"C{i}", lw=1.0,
-                    ls=("-", "--", ":", "-.")[j % 4], label=f"agent {i + 1}" + (f", DOF {j + 1}" if m > 1 else ""))
+            ax.plot(
+                bag.run.t,
+                xs[:, i, j] * factor,
+                color=f"C{i}",
+                lw=1.0,
+                ls=("-", "--", ":", "-.")[j % 4],
+                label=f"agent {i + 1}" + (f", DOF {j + 1}" if m > 1 else ""),
+            )
 
 
 def _true_state_note(bag: BagRun) -> str:
@@ -99,10 +111,15 @@ def tracking(bag: BagRun) -> Figure | None:
         for j in range(xd.shape[2]):
             # The actual line is wide and under the dashed desired one, so both stay visible
             # where they coincide to within a line width (they do, at mrad errors).
-            ax.plot(run.t, xa[:, i, j], color=f"C{i}", lw=2.4,
-                    label=_actual_label(i + 1, measured) if j == 0 else None)
-            ax.plot(run.t, xd[:, i, j], color="k", lw=1.0, ls="--",
-                    label=f"agent {i + 1}: desired $x_{{d,{i + 1}}}$" if j == 0 else None)
+            ax.plot(run.t, xa[:, i, j], color=f"C{i}", lw=2.4, label=_actual_label(i + 1, measured) if j == 0 else None)
+            ax.plot(
+                run.t,
+                xd[:, i, j],
+                color="k",
+                lw=1.0,
+                ls="--",
+                label=f"agent {i + 1}: desired $x_{{d,{i + 1}}}$" if j == 0 else None,
+            )
         ax.set_ylabel(f"$x_{{{i + 1}}}$ ({bag.unit})")
         ax.legend(loc="lower right", fontsize=8)
     return fig
@@ -125,13 +142,16 @@ def errors(bag: BagRun) -> Figure | None:
 @figure("sync_errors")
 def sync_errors(bag: BagRun) -> Figure | None:
     """Synchronization errors eps_i = w_i - w_{i+1} (2.9) from the recorded w of both neighbours,
-    of the true state (formations: `formation_errors`)."""
+    of the true state (formations: `formation_errors`).
+    """
     if bag.coupled_dof is not None:
         return None
     eps = bag.run.eps(bag.topology, true_state=True)
     factor, shown = display_unit(bag.unit, np.nanmax(np.abs(eps)))
     ring = "closed ring" if bag.closed else "open chain, $\\varepsilon_n := 0$"
-    fig, (ax,) = _new(bag, f"synchronization errors $\\varepsilon_i = w_i - w_{{i+1}}$ ({ring})" + _true_state_note(bag))
+    fig, (ax,) = _new(
+        bag, f"synchronization errors $\\varepsilon_i = w_i - w_{{i+1}}$ ({ring})" + _true_state_note(bag)
+    )
     _shade_disturbances(bag, ax)
     _per_agent_lines(bag, ax, eps, factor)
     ax.set_ylabel(f"$\\varepsilon_i$ ({shown})")
@@ -153,7 +173,8 @@ def _positions(bag: BagRun) -> np.ndarray:
 
 def _robot_color(i: int, n: int):
     """Robot i's (0-based) colour of n: distinct hues (up to 20, then repeating), none grey (grey
-    marks an abandoned robot)."""
+    marks an abandoned robot).
+    """
     return HUES((i % 20) / (min(n, 20) + 1))
 
 
@@ -162,7 +183,8 @@ SNAPSHOTS = 4  # instants at which the formation figure draws the shape and the 
 
 def _draw_formation(ax, bag: BagRun, plan, k: int, trail_from: int = 0) -> None:
     """Paths up to step k, the shape at t_k with the robots' targets on it, the robots at t_k;
-    an abandoned robot grey with a cross from its step on."""
+    an abandoned robot grey with a cross from its step on.
+    """
     run, xy = bag.run, _positions(bag)
     t = run.t[k]
     outline = plan.outline(t)
@@ -170,7 +192,7 @@ def _draw_formation(ax, bag: BagRun, plan, k: int, trail_from: int = 0) -> None:
     for i in range(run.n):
         gone = run.abandoned.get(i + 1)
         color = "0.5" if gone is not None and gone <= k else _robot_color(i, run.n)
-        ax.plot(xy[trail_from:k + 1, i, 0], xy[trail_from:k + 1, i, 1], color=color, lw=0.8)
+        ax.plot(xy[trail_from : k + 1, i, 0], xy[trail_from : k + 1, i, 1], color=color, lw=0.8)
         target = plan.desired(i + 1, t).x
         ax.plot(*target[:2], marker="o", ms=3, mfc="none", color="k")
         ax.plot(*xy[k, i], marker="x" if color == "0.5" else ".", ms=6, color=color)
@@ -183,7 +205,8 @@ CONTOUR_ERROR_SHARE = 0.08
 @figure("contour")
 def contour(bag: BagRun) -> Figure | None:
     """Ch.6: the desired machine path in 3-D (dashed) and the tool path with its contour error
-    magnified, c - M delta (delta = c - x exact, c the nearest contour point, M in the title)."""
+    magnified, c - M delta (delta = c - x exact, c the nearest contour point, M in the title).
+    """
     errors = bag.contour_errors
     if errors is None:
         return None
@@ -210,7 +233,8 @@ def contour(bag: BagRun) -> Figure | None:
 @figure("contour_errors")
 def contour_errors(bag: BagRun) -> Figure | None:
     """Ch.6: the contour error delta per axis along the run, exact (solid) and the book's estimate
-    T e of (6.4)-(6.6) (dashed)."""
+    T e of (6.4)-(6.6) (dashed).
+    """
     errors = bag.contour_errors
     if errors is None:
         return None
@@ -218,8 +242,14 @@ def contour_errors(bag: BagRun) -> Figure | None:
     fig, (ax,) = _new(bag, "contour error $\\delta = c - x$ per axis: exact (solid), $T e$ of (6.4) (dashed)")
     for j, name in enumerate("XYZ"):
         ax.plot(bag.run.t, errors.exact[:, j] * factor, color=f"C{j}", lw=1.4, label=f"$\\delta_{name}$ exact")
-        ax.plot(bag.run.t, errors.estimate[:, j] * factor, color="k", lw=0.8, ls="--",
-                label="$T e$ (6.4)" if j == 0 else None)
+        ax.plot(
+            bag.run.t,
+            errors.estimate[:, j] * factor,
+            color="k",
+            lw=0.8,
+            ls="--",
+            label="$T e$ (6.4)" if j == 0 else None,
+        )
     ax.set_ylabel(f"$\\delta$ ({shown})")
     ax.legend(fontsize=8, ncol=2)
     return fig
@@ -232,7 +262,8 @@ PLATFORM_ERROR_SHARE = 0.08
 @figure("platform")
 def platform(bag: BagRun) -> Figure | None:
     """Ch.7: the platform's desired path in the plane (dashed) with its poses' vertices, and the
-    path of the true sliders' pose (forward kinematics) with its error magnified (M in the legend)."""
+    path of the true sliders' pose (forward kinematics) with its error magnified (M in the legend).
+    """
     errors = bag.platform_errors
     if errors is None:
         return None
@@ -258,7 +289,8 @@ def platform(bag: BagRun) -> Figure | None:
 @figure("platform_errors")
 def platform_errors(bag: BagRun) -> Figure | None:
     """Ch.7: the platform's pose error X_p^d - X_p along the run (x, y in the run's length unit,
-    phi in deg), as Table 7.2's platform rows."""
+    phi in deg), as Table 7.2's platform rows.
+    """
     errors = bag.platform_errors
     if errors is None:
         return None
@@ -277,7 +309,8 @@ def platform_errors(bag: BagRun) -> Figure | None:
 @figure("formation")
 def formation(bag: BagRun) -> Figure | None:
     """XY paths of every robot, the shape (dashed) at several instants with the targets on it
-    (circles) and the robots (dots); an abandoned robot is grey with a cross."""
+    (circles) and the robots (dots); an abandoned robot is grey with a cross.
+    """
     plan = _formation_plan(bag)
     if plan is None:
         return None
@@ -288,9 +321,19 @@ def formation(bag: BagRun) -> Figure | None:
     instants = np.linspace(0, steps - 1, SNAPSHOTS).round().astype(int)
     for k in instants:
         _draw_formation(ax, bag, plan, int(k))
-    gone = ", ".join(f"robot {a} abandoned at {bag.run.t[min(k, steps - 1)]:.3f} s" for a, k in bag.run.abandoned.items())
-    fig.suptitle(_title(bag, "formation: XY paths, shape at t = " + ", ".join(f"{bag.run.t[k]:.2f}" for k in instants)
-                        + " s" + (f"; {gone}" if gone else "")), fontsize=9)
+    gone = ", ".join(
+        f"robot {a} abandoned at {bag.run.t[min(k, steps - 1)]:.3f} s" for a, k in bag.run.abandoned.items()
+    )
+    fig.suptitle(
+        _title(
+            bag,
+            "formation: XY paths, shape at t = "
+            + ", ".join(f"{bag.run.t[k]:.2f}" for k in instants)
+            + " s"
+            + (f"; {gone}" if gone else ""),
+        ),
+        fontsize=9,
+    )
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -301,14 +344,16 @@ def formation(bag: BagRun) -> Figure | None:
 @figure("formation_errors")
 def formation_errors(bag: BagRun) -> Figure | None:
     """e and eps of every robot, for x and y (two scalar rings), as the ring had them: an abandoned
-    robot's e up to its abandonment (marked), its w = 0 in its neighbours' eps after."""
+    robot's e up to its abandonment (marked), its w = 0 in its neighbours' eps after.
+    """
     if bag.coupled_dof is None:
         return None
     run = bag.run
     e, eps = run.e_on_ring(), run.eps(bag.topology)
     fig, axes = _new(bag, "formation errors: $e$ and $\\varepsilon = w_i - w_{i+1}$ for x and y", rows=4)
-    for ax, (name, x, j) in zip(axes, (("e_x", e, 0), ("e_y", e, 1), ("\\varepsilon_x", eps, 0),
-                                        ("\\varepsilon_y", eps, 1))):
+    for ax, (name, x, j) in zip(
+        axes, (("e_x", e, 0), ("e_y", e, 1), ("\\varepsilon_x", eps, 0), ("\\varepsilon_y", eps, 1))
+    ):
         for i in range(run.n):
             ax.plot(run.t, x[:, i, j], color=_robot_color(i, run.n), lw=0.8, label=f"robot {i + 1}")
         for a, k in run.abandoned.items():
@@ -338,7 +383,8 @@ def wheel_torques(bag: BagRun) -> Figure | None:
 
 def animate_formation(bag: BagRun, path: Path, frame_s: float = 0.05, trail_s: float = 1.0) -> Path:
     """A GIF of the formation (`formation`'s drawing, one frame per frame_s of sim time, trails of
-    trail_s); ValueError if the run is not a formation of mobile robots."""
+    trail_s); ValueError if the run is not a formation of mobile robots.
+    """
     from PIL import Image  # Pillow comes with matplotlib; only the animation needs it
 
     plan = _formation_plan(bag)

@@ -10,6 +10,7 @@ that goes silent, an agent abandoned from a step) and runs the planner's supervi
 (`core.supervision`) on the same steps as the graph's planner, so a lockstep run in which the
 policy abandons an agent is reproduced bit for bit. It is also the fast way to study a law.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -59,7 +60,8 @@ class Diverged(RuntimeError):
 def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, steps: int | None = None) -> Run:
     """Run `spec` in-process (its first `steps` steps, default all). `on_step(k, t, plants, steppers,
     desired, results)`, if given, sees every step after its commands (each agent's StepResult) and
-    before the plants move."""
+    before the plants move.
+    """
     plants = PlantSet.from_spec(spec.sim)
     steppers = [build_stepper(a) for a in spec.agents]
     plan = build_plan(thaw(spec.planner.plan), list(spec.planner.start))
@@ -98,13 +100,18 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
         for i, stepper in enumerate(steppers, start=1):
             result = stepper.complete()
             if result is None:
-                raise StepWaits(f"step {k}: agent {i} waits for a neighbour's signal that never comes "
-                                "(a lockstep graph would time out)")
+                raise StepWaits(
+                    f"step {k}: agent {i} waits for a neighbour's signal that never comes "
+                    "(a lockstep graph would time out)"
+                )
             results.append(result)
         efforts = [r.tau for r in results]
         # What the planner judges at step k takes effect at the first step it has not published.
-        supervisor.judge(k, {i: signals[i - 1].e[:supervision.error_dof] for i in supervisor.live()},
-                         k + spec.planner.lookahead_steps)
+        supervisor.judge(
+            k,
+            {i: signals[i - 1].e[: supervision.error_dof] for i in supervisor.live()},
+            k + spec.planner.lookahead_steps,
+        )
         if k == 0 and max(s.z.size for s in signals) > shape[2]:
             # a law whose signal z is wider than the state (the master-slave law's q, q', a_r)
             rec["z"] = np.zeros((steps, n, max(s.z.size for s in signals)))
@@ -114,8 +121,8 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
             rec["e"][k, i] = signal.e
             rec["w"][k, i] = signal.w
             rec["w_dot"][k, i] = signal.w_dot
-            rec["z"][k, i, :signal.z.size] = signal.z
-            rec["tau"][k, i, :efforts[i].size] = efforts[i]
+            rec["z"][k, i, : signal.z.size] = signal.z
+            rec["tau"][k, i, : efforts[i].size] = efforts[i]
         if on_step is not None:
             on_step(k, t, plants, steppers, desired_k, results)
         plants.step(t, step_time(1, dt_ns), efforts)
@@ -124,6 +131,9 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
             raise Diverged(reason)
     squeeze = shape[2] == 1 and rec["tau"].shape[2] == 1
     abandoned = {a.agent: a.from_step for a in supervisor.abandoned.values()}
-    run = Run(t=np.arange(steps) * dt_ns * 1e-9, abandoned=abandoned,
-              **{k: (v[:, :, 0] if squeeze and v.shape[2] == 1 else v) for k, v in rec.items()})
+    run = Run(
+        t=np.arange(steps) * dt_ns * 1e-9,
+        abandoned=abandoned,
+        **{k: (v[:, :, 0] if squeeze and v.shape[2] == 1 else v) for k, v in rec.items()},
+    )
     return score_true_state(run, spec)

@@ -15,6 +15,7 @@ sensor (encoders) they are recomputed from the recorded true state (`runs.score_
 Errors are shown in thousandths of the scenario's state unit (mrad for rad); JSON has them in
 state units. Bad input: one error line naming the bag, exit 1.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,22 +35,36 @@ BAND_RANGE = (1e-12, 1e6)
 # A signal that still leaves its band in this last share of the run is not called settled.
 SETTLE_HOLD_FRACTION = 0.05
 # Metric name -> (table heading, kind): "error" in state units, "time" in s.
-COLUMNS = {"peak_e": ("peak|e|", "error"), "rms_e": ("rms e", "error"), "final_e": ("|e(T)|", "error"),
-           "peak_eps": ("peak|ε|", "error"), "rms_eps": ("rms ε", "error"), "final_eps": ("|ε(T)|", "error"),
-           "settle_e": ("t_s(e) s", "time"), "settle_eps": ("t_s(ε) s", "time")}
+COLUMNS = {
+    "peak_e": ("peak|e|", "error"),
+    "rms_e": ("rms e", "error"),
+    "final_e": ("|e(T)|", "error"),
+    "peak_eps": ("peak|ε|", "error"),
+    "rms_eps": ("rms ε", "error"),
+    "final_eps": ("|ε(T)|", "error"),
+    "settle_e": ("t_s(e) s", "time"),
+    "settle_eps": ("t_s(ε) s", "time"),
+}
 # An error metric below this share of its signal's largest peak (over both runs and every agent)
 # is round-off, not a measurement: far below any error a run resolves (sensors, drive limits),
 # far above the 1e-16 relative rounding of doubles that a converged |e(T)| ends up at.
 ROUNDOFF_REL = 1e-9
 # Each error metric and the peak whose scale decides whether it is round-off.
-SCALE_OF = {"peak_e": "peak_e", "rms_e": "peak_e", "final_e": "peak_e",
-            "peak_eps": "peak_eps", "rms_eps": "peak_eps", "final_eps": "peak_eps"}
+SCALE_OF = {
+    "peak_e": "peak_e",
+    "rms_e": "peak_e",
+    "final_e": "peak_e",
+    "peak_eps": "peak_eps",
+    "rms_eps": "peak_eps",
+    "final_eps": "peak_eps",
+}
 
 
 @dataclass
 class Metrics:
     """Per-agent arrays (length n) of one run; errors in state units, settling times in s (NaN:
-    not settled within the run)."""
+    not settled within the run).
+    """
 
     peak_e: np.ndarray
     rms_e: np.ndarray
@@ -62,12 +77,18 @@ class Metrics:
 
     def summary(self) -> dict[str, float]:
         """The ring as one row: peak and final = max over agents, RMS = mean, settling = max (NaN if
-        any is); a final e of an abandoned agent (NaN) is left out."""
-        return {"peak_e": float(np.max(self.peak_e)), "rms_e": float(np.mean(self.rms_e)),
-                "final_e": float(np.nanmax(self.final_e)),
-                "peak_eps": float(np.max(self.peak_eps)), "rms_eps": float(np.mean(self.rms_eps)),
-                "final_eps": float(np.max(self.final_eps)),
-                "settle_e": float(np.max(self.settle_e)), "settle_eps": float(np.max(self.settle_eps))}
+        any is); a final e of an abandoned agent (NaN) is left out.
+        """
+        return {
+            "peak_e": float(np.max(self.peak_e)),
+            "rms_e": float(np.mean(self.rms_e)),
+            "final_e": float(np.nanmax(self.final_e)),
+            "peak_eps": float(np.max(self.peak_eps)),
+            "rms_eps": float(np.mean(self.rms_eps)),
+            "final_eps": float(np.max(self.final_eps)),
+            "settle_e": float(np.max(self.settle_e)),
+            "settle_eps": float(np.max(self.settle_eps)),
+        }
 
     def agent(self, i: int) -> dict[str, float]:
         """The COLUMNS metrics of agent i (0-based)."""
@@ -81,7 +102,7 @@ def magnitude(x: np.ndarray) -> np.ndarray:
 
 def rms(x: np.ndarray) -> np.ndarray:
     """sqrt(mean x^2) over the steps (and the DOF) of each agent, skipping unrecorded steps."""
-    return np.sqrt(np.nanmean((x ** 2).reshape(x.shape[0], x.shape[1], -1), axis=(0, 2)))
+    return np.sqrt(np.nanmean((x**2).reshape(x.shape[0], x.shape[1], -1), axis=(0, 2)))
 
 
 def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
@@ -99,16 +120,27 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
     return np.where(outside.any(axis=0), settle, t[0])
 
 
-TOPOLOGY_NAMES = {"ring": "closed ring", "chain": "open chain", "leader_follower": "leader-follower (agent 1 the master)"}
+TOPOLOGY_NAMES = {
+    "ring": "closed ring",
+    "chain": "open chain",
+    "leader_follower": "leader-follower (agent 1 the master)",
+}
 
 
-def metrics(run: Run, topology: bool | str = True, band_percent: float = DEFAULT_BAND_PERCENT,
-            band: float | None = None, dof: int | None = None, measured: bool = False) -> Metrics:
+def metrics(
+    run: Run,
+    topology: bool | str = True,
+    band_percent: float = DEFAULT_BAND_PERCENT,
+    band: float | None = None,
+    dof: int | None = None,
+    measured: bool = False,
+) -> Metrics:
     """The metrics of a run over its first `dof` DOF (the coupled ones; None: all), of the plants'
     true state (or, `measured`, of the state the controllers saw: differs only with sensors).
     Settling bands (around the final value): `band` (state units) if given, else `band_percent` of
     each agent's own peak |e_i| (for t_s(e)) and peak |eps_i|. An abandoned agent's e counts until
-    its abandonment. `topology` as `Run.eps` takes it."""
+    its abandonment. `topology` as `Run.eps` takes it.
+    """
     e, eps = run.e_on_ring(true_state=not measured), run.eps(topology, true_state=not measured)
     if dof is not None:
         e, eps = e[:, :, :dof], eps[:, :, :dof]
@@ -116,15 +148,22 @@ def metrics(run: Run, topology: bool | str = True, band_percent: float = DEFAULT
     peak_e, peak_eps = np.nanmax(e_mag, axis=0), np.nanmax(eps_mag, axis=0)
     band_e = peak_e * band_percent / 100.0 if band is None else np.full(run.n, band)
     band_eps = peak_eps * band_percent / 100.0 if band is None else np.full(run.n, band)
-    return Metrics(peak_e=peak_e, rms_e=rms(e), peak_eps=peak_eps, rms_eps=rms(eps),
-                   final_e=e_mag[-1], final_eps=eps_mag[-1],
-                   settle_e=settling_time(run.t, e, band_e),
-                   settle_eps=settling_time(run.t, eps, band_eps))
+    return Metrics(
+        peak_e=peak_e,
+        rms_e=rms(e),
+        peak_eps=peak_eps,
+        rms_eps=rms(eps),
+        final_e=e_mag[-1],
+        final_eps=eps_mag[-1],
+        settle_e=settling_time(run.t, e, band_e),
+        settle_eps=settling_time(run.t, eps, band_eps),
+    )
 
 
 def ratio(value: float, reference: float, floor: float = 0.0) -> float:
     """value / reference; NaN where it has no meaning: a zero or unsettled reference, or either
-    value below `floor` (round-off, whose ratio is noise: 1e-12 over 1e-21 is not 1e9 times worse)."""
+    value below `floor` (round-off, whose ratio is noise: 1e-12 over 1e-21 is not 1e9 times worse).
+    """
     if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0.0:
         return math.nan
     if abs(value) < floor or abs(reference) < floor:
@@ -134,10 +173,13 @@ def ratio(value: float, reference: float, floor: float = 0.0) -> float:
 
 def roundoff_floors(m: Metrics, reference: Metrics) -> dict[str, float]:
     """Per error metric: ROUNDOFF_REL x the largest peak of its signal (e or eps) over every agent of
-    both runs, the table's scale; values below it are round-off. Time metrics have no floor."""
+    both runs, the table's scale; values below it are round-off. Time metrics have no floor.
+    """
+
     def largest(name: str) -> float:
         peaks = np.concatenate([getattr(m, name), getattr(reference, name)])
         return float(np.max(peaks[np.isfinite(peaks)], initial=0.0))
+
     return {metric: ROUNDOFF_REL * largest(peak) for metric, peak in SCALE_OF.items()}
 
 
@@ -154,8 +196,11 @@ def ratios(m: Metrics, reference: Metrics) -> dict:
 
     def over(values: dict, ref: dict) -> dict:
         return {name: ratio(v, ref[name], floors.get(name, 0.0)) for name, v in values.items()}
-    agents = [over(m.agent(i), reference.agent(i)) if i < n_ref else dict.fromkeys(COLUMNS, math.nan)
-              for i in range(m.peak_e.size)]
+
+    agents = [
+        over(m.agent(i), reference.agent(i)) if i < n_ref else dict.fromkeys(COLUMNS, math.nan)
+        for i in range(m.peak_e.size)
+    ]
     return {"agents": agents, "all": over(m.summary(), reference.summary())}
 
 
@@ -199,10 +244,11 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
     factor, shown = display_unit(b.unit)
     steps = b.run.t.size
     dt = b.run.t[1] - b.run.t[0]
-    lines = [f"{report.label}  [{b.name}: {b.path}]",
-             f"  {b.run.n} agents, {steps} steps over {steps * dt:.4g} s, "
-             f"{TOPOLOGY_NAMES.get(b.topology, b.topology)}; errors in {shown}; "
-             + band_text(band_percent, band, b.unit)]
+    lines = [
+        f"{report.label}  [{b.name}: {b.path}]",
+        f"  {b.run.n} agents, {steps} steps over {steps * dt:.4g} s, "
+        f"{TOPOLOGY_NAMES.get(b.topology, b.topology)}; errors in {shown}; " + band_text(band_percent, band, b.unit),
+    ]
     if scored_text(report):
         lines.append(f"  {scored_text(report)}")
     if b.failure:
@@ -213,8 +259,9 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
     lines += [head, "  " + "-" * (len(head) - 2)]
     rows = [(str(i + 1), m.agent(i)) for i in range(b.run.n)] + [("all", m.summary())]
     for name, values in rows:
-        lines.append(f"  {name:>5s}" + "".join(f" {_fmt(values[k], kind, factor):>10s}"
-                                              for k, (_, kind) in COLUMNS.items()))
+        lines.append(
+            f"  {name:>5s}" + "".join(f" {_fmt(values[k], kind, factor):>10s}" for k, (_, kind) in COLUMNS.items())
+        )
     return "\n".join(lines)
 
 
@@ -228,10 +275,12 @@ def ratio_table(reports: list[Report]) -> str:
     """Each later bag's metrics over the first bag's, per agent and for the ring."""
     reference = reports[0]
     width = max(len(r.label) for r in reports)
-    lines = [f"Ratios to the reference (the first bag) {reference.label}: each bag's metric / the reference's",
-             f"(—: undefined: a zero or unsettled reference, or an error below {ROUNDOFF_REL:g} of the largest peak "
-             "of its signal, round-off)",
-             f"{'bag':{width}s} {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())]
+    lines = [
+        f"Ratios to the reference (the first bag) {reference.label}: each bag's metric / the reference's",
+        f"(—: undefined: a zero or unsettled reference, or an error below {ROUNDOFF_REL:g} of the largest peak "
+        "of its signal, round-off)",
+        f"{'bag':{width}s} {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values()),
+    ]
     lines.append("-" * len(lines[-1]))
     for r in reports[1:]:
         rs = ratios(r.metrics, reference.metrics)
@@ -248,6 +297,7 @@ def _finite(value: float) -> float | None:
 
 def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, band: float | None = None) -> dict:
     """The JSON report: metrics per bag and agent in state units and s, ratios to the first bag."""
+
     def clean(values: dict) -> dict:
         return {k: _finite(v) for k, v in values.items()}
 
@@ -255,32 +305,60 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
     for r in reports:
         b = r.bag
         guard = b.guard_activity()
-        bags.append({
-            "label": r.label, "path": str(b.path), "scenario": b.name, "unit": b.unit, "n": b.run.n,
-            "steps": int(b.run.t.size), "dt_s": float(b.run.t[1] - b.run.t[0]),
-            "closed": b.closed, "topology": b.topology, "complete": b.complete, "agent_messages": b.messages, "warnings": b.warnings,
-            "failure": b.failure, "unproven": b.unproven, "sensed": b.sensed,
-            "scored": "measured" if r.measured else "true",
-            "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],
-            "all": clean(r.metrics.summary()),
-            "abandoned": [{"agent": a, "from_step": k, "reason": b.abandon_reasons.get(a, "")}
-                          for a, k in sorted(b.run.abandoned.items())],
-            "guard_activity": None if guard is None else [{"agent": i + 1, "x": float(x), "y": float(y)}
-                                                          for i, (x, y) in enumerate(guard)],
-            "contour": contour_peaks(b),
-            "platform": platform_peaks(b),
-            "plots": {kind: str(path) for kind, path in r.plots.items()}})
-    out = {"reference": reports[0].label,
-           "settling": {"band_percent": None if band is not None else band_percent, "band": band,
-                        "definition": "first sample time after |x_i - x_i(T)| last exceeds the band "
-                                      "(x_i(T): final value); null if that is within the last "
-                                      f"{SETTLE_HOLD_FRACTION:.0%} of the run"},
-           "bags": bags, "ratios": []}
+        bags.append(
+            {
+                "label": r.label,
+                "path": str(b.path),
+                "scenario": b.name,
+                "unit": b.unit,
+                "n": b.run.n,
+                "steps": int(b.run.t.size),
+                "dt_s": float(b.run.t[1] - b.run.t[0]),
+                "closed": b.closed,
+                "topology": b.topology,
+                "complete": b.complete,
+                "agent_messages": b.messages,
+                "warnings": b.warnings,
+                "failure": b.failure,
+                "unproven": b.unproven,
+                "sensed": b.sensed,
+                "scored": "measured" if r.measured else "true",
+                "agents": [{"agent": i + 1, **clean(r.metrics.agent(i))} for i in range(b.run.n)],
+                "all": clean(r.metrics.summary()),
+                "abandoned": [
+                    {"agent": a, "from_step": k, "reason": b.abandon_reasons.get(a, "")}
+                    for a, k in sorted(b.run.abandoned.items())
+                ],
+                "guard_activity": None
+                if guard is None
+                else [{"agent": i + 1, "x": float(x), "y": float(y)} for i, (x, y) in enumerate(guard)],
+                "contour": contour_peaks(b),
+                "platform": platform_peaks(b),
+                "plots": {kind: str(path) for kind, path in r.plots.items()},
+            }
+        )
+    out = {
+        "reference": reports[0].label,
+        "settling": {
+            "band_percent": None if band is not None else band_percent,
+            "band": band,
+            "definition": "first sample time after |x_i - x_i(T)| last exceeds the band "
+            "(x_i(T): final value); null if that is within the last "
+            f"{SETTLE_HOLD_FRACTION:.0%} of the run",
+        },
+        "bags": bags,
+        "ratios": [],
+    }
     for r in reports[1:]:
         rs = ratios(r.metrics, reports[0].metrics)
-        out["ratios"].append({"bag": r.label, "reference": reports[0].label,
-                              "agents": [{"agent": i + 1, **clean(v)} for i, v in enumerate(rs["agents"])],
-                              "all": clean(rs["all"])})
+        out["ratios"].append(
+            {
+                "bag": r.label,
+                "reference": reports[0].label,
+                "agents": [{"agent": i + 1, **clean(v)} for i, v in enumerate(rs["agents"])],
+                "all": clean(rs["all"]),
+            }
+        )
     return out
 
 
@@ -290,19 +368,23 @@ def guard_text(bag) -> str:
     if activity is None:
         return ""
     used = [f"robot {i}: x {100 * x:.1f} %, y {100 * y:.1f} %" for i, (x, y) in enumerate(activity, start=1) if x or y]
-    return (f"\n  c_i guard (p_min {bag.plan.p_min:g}) clamped c on this share of the steps: "
-            + ("; ".join(used) if used else "never"))
+    return f"\n  c_i guard (p_min {bag.plan.p_min:g}) clamped c on this share of the steps: " + (
+        "; ".join(used) if used else "never"
+    )
 
 
 def contour_peaks(bag) -> dict | None:
     """A contour run's (Ch.6) contour error of the true state: the peak |delta_i| per axis and of
-    |delta|, exact, and how far the book's estimate T e (6.4) came from it; None for other plans."""
+    |delta|, exact, and how far the book's estimate T e (6.4) came from it; None for other plans.
+    """
     errors = bag.contour_errors
     if errors is None:
         return None
-    return {"peak_delta": np.max(np.abs(errors.exact), axis=0).tolist(),
-            "peak_delta_norm": float(np.max(np.linalg.norm(errors.exact, axis=1))),
-            "estimate_gap": float(np.max(np.abs(errors.exact - errors.estimate)))}
+    return {
+        "peak_delta": np.max(np.abs(errors.exact), axis=0).tolist(),
+        "peak_delta_norm": float(np.max(np.linalg.norm(errors.exact, axis=1))),
+        "estimate_gap": float(np.max(np.abs(errors.exact - errors.estimate))),
+    }
 
 
 def contour_text(bag) -> str:
@@ -311,21 +393,28 @@ def contour_text(bag) -> str:
         return ""
     factor, shown = display_unit(bag.unit)
     per_axis = " / ".join(f"{v * factor:.4g}" for v in peaks["peak_delta"])
-    return (f"\n  contour error δ = c - x (c the nearest contour point; true state), {shown}: peak |δ| "
-            f"X / Y / Z {per_axis}, peak ‖δ‖ {peaks['peak_delta_norm'] * factor:.4g}; the book's T e (6.4) "
-            f"within {peaks['estimate_gap'] * factor:.3g} of it")
+    return (
+        f"\n  contour error δ = c - x (c the nearest contour point; true state), {shown}: peak |δ| "
+        f"X / Y / Z {per_axis}, peak ‖δ‖ {peaks['peak_delta_norm'] * factor:.4g}; the book's T e (6.4) "
+        f"within {peaks['estimate_gap'] * factor:.3g} of it"
+    )
 
 
 def platform_peaks(bag) -> dict | None:
     """A platform run's (Ch.7) Table 7.2 platform rows from the true state: peak |x_p^d - x_p|,
     |y_p^d - y_p| (m) and |phi^d - phi| (deg), and the smallest singularity distances passed
-    (serial, parallel); None for other plans."""
+    (serial, parallel); None for other plans.
+    """
     errors = bag.platform_errors
     if errors is None:
         return None
     peak = np.max(np.abs(errors.error), axis=0)
-    return {"peak_x": float(peak[0]), "peak_y": float(peak[1]), "peak_phi_deg": float(np.degrees(peak[2])),
-            "min_singularity": np.min(errors.singularity, axis=0).tolist()}
+    return {
+        "peak_x": float(peak[0]),
+        "peak_y": float(peak[1]),
+        "peak_phi_deg": float(np.degrees(peak[2])),
+        "min_singularity": np.min(errors.singularity, axis=0).tolist(),
+    }
 
 
 def platform_text(bag) -> str:
@@ -333,9 +422,11 @@ def platform_text(bag) -> str:
     if peaks is None:
         return ""
     serial, parallel = peaks["min_singularity"]
-    return (f"\n  platform pose error X_p^d - X_p (forward kinematics of the true sliders): peak |x| "
-            f"{peaks['peak_x'] * 1e3:.4g} mm, |y| {peaks['peak_y'] * 1e3:.4g} mm, |phi| {peaks['peak_phi_deg']:.4g} deg; "
-            f"singularity distance at least {serial:.3f} (serial), {parallel:.3f} (parallel)")
+    return (
+        f"\n  platform pose error X_p^d - X_p (forward kinematics of the true sliders): peak |x| "
+        f"{peaks['peak_x'] * 1e3:.4g} mm, |y| {peaks['peak_y'] * 1e3:.4g} mm, |phi| {peaks['peak_phi_deg']:.4g} deg; "
+        f"singularity distance at least {serial:.3f} (serial), {parallel:.3f} (parallel)"
+    )
 
 
 def labels(paths: list[Path]) -> list[str]:
@@ -353,25 +444,45 @@ def _in_range(low: float, high: float):
         if not (math.isfinite(value) and low <= value <= high):
             raise argparse.ArgumentTypeError(f"{text} outside the allowed range [{low:g}, {high:g}]")
         return value
+
     return parse
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="report.sh", description="Metrics table and plots of recorded graph runs.")
-    parser.add_argument("bags", nargs="+", type=Path, help="rosbag2 MCAP directories recorded with launch.sh --record; "
-                                                           "the first is the reference of the ratios")
+    parser.add_argument(
+        "bags",
+        nargs="+",
+        type=Path,
+        help="rosbag2 MCAP directories recorded with launch.sh --record; the first is the reference of the ratios",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON document instead of the tables")
     bands = parser.add_mutually_exclusive_group()
-    bands.add_argument("--band-percent", type=_in_range(*BAND_PERCENT_RANGE), default=DEFAULT_BAND_PERCENT,
-                       metavar="P", help=f"settling band, %% of each agent's peak (default {DEFAULT_BAND_PERCENT:g}, "
-                                         f"range {BAND_PERCENT_RANGE[0]:g}..{BAND_PERCENT_RANGE[1]:g})")
-    bands.add_argument("--band", type=_in_range(*BAND_RANGE), metavar="B",
-                       help=f"absolute settling band in state units (range {BAND_RANGE[0]:g}..{BAND_RANGE[1]:g})")
+    bands.add_argument(
+        "--band-percent",
+        type=_in_range(*BAND_PERCENT_RANGE),
+        default=DEFAULT_BAND_PERCENT,
+        metavar="P",
+        help=f"settling band, %% of each agent's peak (default {DEFAULT_BAND_PERCENT:g}, "
+        f"range {BAND_PERCENT_RANGE[0]:g}..{BAND_PERCENT_RANGE[1]:g})",
+    )
+    bands.add_argument(
+        "--band",
+        type=_in_range(*BAND_RANGE),
+        metavar="B",
+        help=f"absolute settling band in state units (range {BAND_RANGE[0]:g}..{BAND_RANGE[1]:g})",
+    )
     parser.add_argument("--no-plots", action="store_true", help="do not write <bag>/plots/*.png")
-    parser.add_argument("--measured", action="store_true",
-                        help="score the errors the controllers saw through their sensors (default: of the true state)")
-    parser.add_argument("--animate", action="store_true",
-                        help="also write <bag>/plots/formation.gif, an animation of a formation run (Ch.8)")
+    parser.add_argument(
+        "--measured",
+        action="store_true",
+        help="score the errors the controllers saw through their sensors (default: of the true state)",
+    )
+    parser.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write <bag>/plots/formation.gif, an animation of a formation run (Ch.8)",
+    )
     args = parser.parse_args(argv)
     reports = []
     for label, path in zip(labels(args.bags), args.bags):
@@ -386,10 +497,12 @@ def main(argv: list[str] | None = None) -> int:
         reports.append(Report(label, bag, m, {}, args.measured))
     if not args.no_plots:
         from .plots import write_plots  # matplotlib is imported only when plots are wanted
+
         for r in reports:
             r.plots = write_plots(r.bag, r.bag.path / "plots")
     if args.animate:
         from .plots import animate_formation
+
         for r in reports:
             try:
                 r.plots["animation"] = animate_formation(r.bag, r.bag.path / "plots" / "formation.gif")
@@ -400,8 +513,12 @@ def main(argv: list[str] | None = None) -> int:
         json.dump(document(reports, args.band_percent, args.band), sys.stdout, indent=2, ensure_ascii=False)
         print()
         return 0
-    print("\n\n".join(table(r, args.band_percent, args.band) + guard_text(r.bag) + contour_text(r.bag)
-                      + platform_text(r.bag) for r in reports))
+    print(
+        "\n\n".join(
+            table(r, args.band_percent, args.band) + guard_text(r.bag) + contour_text(r.bag) + platform_text(r.bag)
+            for r in reports
+        )
+    )
     if len(reports) > 1:
         print("\n" + ratio_table(reports))
     for r in reports:

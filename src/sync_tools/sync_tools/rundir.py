@@ -1,14 +1,15 @@
 """The run directory the launcher writes beside a bag (`.<bag>.run/`) or under runs/.
 
-    scenario.yaml    the scenario as given, with --set applied
-    run_spec.json    the resolved spec every node reads its part of (with the start check's data)
-    params.yaml      the ROS 2 parameter file of the nodes
-    check.txt        the start check's report (conditions, sampled loop, in-process run)
-    status/<node>.yaml  each node's final status (state, detail, exit code, messages dropped)
-    abandoned.yaml   the agents the planner abandoned (agent, from_step, reason), if any
-    outcome.yaml     how the run ended (`write_outcome`): also in a recorded bag's metadata.yaml
-    secret           the run's command key (0600; deleted when the run ends)
+scenario.yaml    the scenario as given, with --set applied
+run_spec.json    the resolved spec every node reads its part of (with the start check's data)
+params.yaml      the ROS 2 parameter file of the nodes
+check.txt        the start check's report (conditions, sampled loop, in-process run)
+status/<node>.yaml  each node's final status (state, detail, exit code, messages dropped)
+abandoned.yaml   the agents the planner abandoned (agent, from_step, reason), if any
+outcome.yaml     how the run ended (`write_outcome`): also in a recorded bag's metadata.yaml
+secret           the run's command key (0600; deleted when the run ends)
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -30,7 +31,8 @@ def recorded_run_dir(bag_dir: Path) -> Path:
 
 def final_statuses(run_dir: Path) -> list[dict]:
     """The nodes' final statuses (GraphNode.finish), root causes first: a node that failed for its
-    own reason before one that failed because another did ("... failed: ...")."""
+    own reason before one that failed because another did ("... failed: ...").
+    """
     found = [yaml.safe_load(p.read_text()) for p in sorted((Path(run_dir) / STATUS_DIR).glob("*.yaml"))]
     return sorted((s for s in found if s), key=lambda s: (s["state"] != "FAILED", " failed: " in s["detail"]))
 
@@ -46,7 +48,8 @@ def abandoned(run_dir: Path) -> list[dict]:
 
 def write_outcome(run_dir: Path, outcome: dict) -> None:
     """How the run ended: {outcome: done|failed|interrupted, reason, run_id, domain, recording:
-    complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}."""
+    complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}.
+    """
     (Path(run_dir) / OUTCOME_FILE).write_text(yaml.safe_dump(outcome, sort_keys=False))
 
 

@@ -9,6 +9,7 @@ states: the measured one its controller saw (/agent_<i>/state, and the e, w it p
 plant's true one (/agent_<i>/true_state). `score_true_state` gives every run the errors of the
 true state, e = x^d - x(q_true) and w = c e, by the same code for both sources.
 """
+
 from __future__ import annotations
 
 from collections import Counter
@@ -19,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.laws.manipulator import task_map
 from sync_control.core.plans import build_plan
+from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
@@ -38,11 +39,17 @@ from .scenario import UNKNOWN_UNIT, RunSpec, ScenarioError, validate
 
 # The per-step quantities of a graph run: Run field -> (agent topic suffix, message field, indexed by).
 # sync_error carries its step index; the other topics are matched to steps by their stamp.
-_FIELDS = {"e": ("sync_error", "e", "step"), "w": ("sync_error", "w", "step"),
-           "w_dot": ("sync_error", "w_dot", "step"), "z": ("sync_error", "z", "step"),
-           "tau": ("command", "effort", "stamp"), "q": ("state", "position", "stamp"),
-           "q_true": ("true_state", "position", "stamp"), "x_d": ("desired", "x", "stamp"),
-           "c": ("desired", "c", "stamp")}
+_FIELDS = {
+    "e": ("sync_error", "e", "step"),
+    "w": ("sync_error", "w", "step"),
+    "w_dot": ("sync_error", "w_dot", "step"),
+    "z": ("sync_error", "z", "step"),
+    "tau": ("command", "effort", "stamp"),
+    "q": ("state", "position", "stamp"),
+    "q_true": ("true_state", "position", "stamp"),
+    "x_d": ("desired", "x", "stamp"),
+    "c": ("desired", "c", "stamp"),
+}
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 # SI state units that tables and plots show in thousandths: Ch.3 errors are fractions of a mrad.
 _MILLI = ("rad", "m")
@@ -50,7 +57,8 @@ _MILLI = ("rad", "m")
 
 def display_unit(unit: str, peak: float = 0.0) -> tuple[float, str]:
     """(factor, label) to show errors of a state `unit`: mrad for rad, mm for m, else unscaled;
-    unscaled too if their `peak` reaches one unit (a plot of a 6 rad step reads better in rad)."""
+    unscaled too if their `peak` reaches one unit (a plot of a 6 rad step reads better in rad).
+    """
     return (1e3, "m" + unit) if unit in _MILLI and peak < 1.0 else (1.0, unit)
 
 
@@ -92,7 +100,8 @@ class Run:
         """eps_i = w_i - w_{i+1} (2.9) from every agent's published w (or, true_state, from the w of
         the plants' true state), as the ring computed it: an abandoned agent's w is 0 from its step
         on (a virtual robot); eps_n := 0 on an open chain; eps_i = w_i - w_1 for a follower.
-        `topology`: a `Topology` kind, or True (closed ring) / False (open chain)."""
+        `topology`: a `Topology` kind, or True (closed ring) / False (open chain).
+        """
         w = self.w_true if true_state else self.w
         if self.abandoned:
             w = w.copy()
@@ -103,7 +112,8 @@ class Run:
 
     def e_on_ring(self, true_state: bool = False) -> np.ndarray:
         """e (or, true_state, e of the true state) of every agent while it is on the ring: NaN from
-        the step it was abandoned on."""
+        the step it was abandoned on.
+        """
         e = self.e_true if true_state else self.e
         if not self.abandoned:
             return e
@@ -142,7 +152,8 @@ class BagRun:
     @property
     def failure(self) -> str | None:
         """Why the run failed, from the recorded statuses: the first node that failed for its own
-        reason (one whose detail does not just pass on another's failure); None if none did."""
+        reason (one whose detail does not just pass on another's failure); None if none did.
+        """
         failed = [(node, detail) for node, (state, detail) in self.statuses.items() if state == "FAILED"]
         failed.sort(key=lambda f: " failed: " in f[1])
         return f"{failed[0][0]}: {failed[0][1]}" if failed else None
@@ -152,7 +163,7 @@ class BagRun:
         """What the start check found outside the guarantees of a run started with allow_unproven."""
         for _node, detail in self.degraded:
             if detail.startswith("unproven: "):
-                return detail[len("unproven: "):]
+                return detail[len("unproven: ") :]
         return None
 
     @property
@@ -162,7 +173,8 @@ class BagRun:
     @cached_property
     def spec(self) -> RunSpec | None:
         """The run spec beside the bag, or the one its scenario resolves into (bags recorded before
-        run specs); None if neither. Cached: plots ask once per agent."""
+        run specs); None if neither. Cached: plots ask once per agent.
+        """
         spec_file = recorded_run_dir(self.path.resolve()) / RUN_SPEC_FILE
         try:
             if spec_file.is_file():
@@ -180,18 +192,21 @@ class BagRun:
     @cached_property
     def contour_errors(self) -> ContourErrors | None:
         """A contour run's (Ch.6) contour errors (`contouring.contour_errors`), None for other plans.
-        Cached: the report and two figures read them."""
+        Cached: the report and two figures read them.
+        """
         return contour_errors(self.plan, self.run)
 
     @cached_property
     def platform_errors(self) -> PlatformErrors | None:
         """A platform run's (Ch.7) pose and pose error (`platform_pose.platform_errors`), None for other
-        plans. Cached: the report and two figures read them."""
+        plans. Cached: the report and two figures read them.
+        """
         return platform_errors(self.plan, self.run)
 
     def guard_activity(self) -> np.ndarray | None:
         """A formation's c_i guard: the fraction of the run's steps on which it clamped each robot's
-        x and y coefficient, shape (n, 2); None for a plan without a guard."""
+        x and y coefficient, shape (n, 2); None for a plan without a guard.
+        """
         plan = self.plan
         if not isinstance(plan, FormationPlan) or plan.p_min is None:
             return None
@@ -212,7 +227,8 @@ class BagRun:
     @property
     def coupled_dof(self) -> int | None:
         """How many leading DOF of e and w the ring couples: 2 (x, y) for mobile robots, whose third
-        is the heading; None (all) otherwise."""
+        is the heading; None (all) otherwise.
+        """
         return self.spec.coupled_dof if self.spec is not None else None
 
 
@@ -220,7 +236,8 @@ def score_true_state(run: Run, spec: RunSpec | None) -> Run:
     """`run` with q_true, e_true, w_true set: for an agent measured through a sensor (`spec.sim.sensors`)
     the recorded true positions and e = x^d - x(q_true) (2.1), w = c e, x() its law's task map (the
     state itself for the Ch.3 laws and joint tasks, the tool position for a Cartesian one); for
-    every other agent (and without a spec) the measured arrays, which are then the true state."""
+    every other agent (and without a spec) the measured arrays, which are then the true state.
+    """
     sensed = [i for i, sensor in enumerate(spec.sim.sensors) if sensor is not None] if spec is not None else []
     if not sensed:
         run.q_true, run.e_true, run.w_true = run.q, run.e, run.w
@@ -236,7 +253,8 @@ def score_true_state(run: Run, spec: RunSpec | None) -> Run:
 
 def _task_position(agent, q: np.ndarray) -> np.ndarray:
     """x(q) of every step's q (rows; NaN rows stay NaN) in the task of the agent's law: q itself
-    unless its law.model maps it (`core.tasks`)."""
+    unless its law.model maps it (`core.tasks`).
+    """
     if agent.model is None:
         return q
     robot = robot_model(agent.robot_description) if agent.robot_description else None
@@ -251,18 +269,23 @@ def _task_position(agent, q: np.ndarray) -> np.ndarray:
 
 def _float_arrays(msg) -> list[str]:
     """The float64[] fields of a message: by its type, or, decoded by a bag's stored definition
-    (an older release's type, a plain namespace), the fields that hold lists of floats."""
+    (an older release's type, a plain namespace), the fields that hold lists of floats.
+    """
     fields = getattr(type(msg), "get_fields_and_field_types", None)
     if fields is not None:
         return [name for name, kind in fields().items() if kind == "sequence<double>"]
-    return [name for name, value in vars(msg).items()
-            if isinstance(value, (list, tuple)) and all(isinstance(v, float) for v in value)]
+    return [
+        name
+        for name, value in vars(msg).items()
+        if isinstance(value, (list, tuple)) and all(isinstance(v, float) for v in value)
+    ]
 
 
 def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> tuple[dict, int]:
     """The message of each step 0..steps-1 the nodes would have used: the first one that is whole
     (every float array finite, and as long as most of the topic's messages have it) and, a
-    SyncError, names the topic's agent; and how many others there were."""
+    SyncError, names the topic's agent; and how many others there were.
+    """
     if not messages:
         return {}, 0
     names = _float_arrays(messages[0])
@@ -273,8 +296,12 @@ def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> t
         k = msg.step if index == "step" else stamp_ns(msg.header.stamp) // dt_ns
         if not 0 <= k < steps:
             continue
-        if (k in chosen or length != shape or getattr(msg, "agent", agent) != agent
-                or not all(np.all(np.isfinite(getattr(msg, name))) for name in names)):
+        if (
+            k in chosen
+            or length != shape
+            or getattr(msg, "agent", agent) != agent
+            or not all(np.all(np.isfinite(getattr(msg, name))) for name in names)
+        ):
             skipped += 1
             continue
         chosen[k] = msg
@@ -284,7 +311,8 @@ def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> t
 def _desired_samples(messages: list, dt_ns: int) -> list:
     """DesiredStates one per step: a block (`steps` > 1) split into its samples, each stamped with
     its own period (a block whose arrays do not divide into its steps is kept whole, and skipped
-    as malformed like any message of the wrong length)."""
+    as malformed like any message of the wrong length).
+    """
     out = []
     for msg in messages:
         steps = getattr(msg, "steps", 0) or 1
@@ -294,8 +322,12 @@ def _desired_samples(messages: list, dt_ns: int) -> list:
             continue
         first = stamp_ns(msg.header.stamp)
         for j in range(steps):
-            sample = DesiredState(agent=msg.agent, steps=1, abandoned=msg.abandoned,
-                                  **{name: getattr(msg, name)[j * m:(j + 1) * m] for name in DESIRED_FIELDS})
+            sample = DesiredState(
+                agent=msg.agent,
+                steps=1,
+                abandoned=msg.abandoned,
+                **{name: getattr(msg, name)[j * m : (j + 1) * m] for name in DESIRED_FIELDS},
+            )
             sample.header.stamp, sample.header.frame_id = time_msg(first + j * dt_ns), msg.header.frame_id
             out.append(sample)
     return out
@@ -305,11 +337,12 @@ def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int
     """Stack the messages into (steps, n[, m]) arrays; m is taken from each field's first message.
 
     Per topic and step only the message the nodes would have used counts (`_usable`; they drop
-    the others); how many others there were is returned with the run."""
+    the others); how many others there were is returned with the run.
+    """
     fields, skipped = {}, 0
     usable = {}
     for topic, messages in by_topic.items():
-        agent = int(topic.split("/")[1][len("agent_"):]) if topic.startswith("/agent_") else 0
+        agent = int(topic.split("/")[1][len("agent_") :]) if topic.startswith("/agent_") else 0
         index = "step" if topic.endswith("/sync_error") else "stamp"
         usable[topic], count = _usable(messages, agent, index, steps, dt_ns)
         skipped += count
@@ -328,7 +361,7 @@ def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int
         width = max(a.shape[1] for a in per_agent)
         stacked = np.full((steps, n, width), np.nan)
         for i, a in enumerate(per_agent):
-            stacked[:, i, :a.shape[1]] = a
+            stacked[:, i, : a.shape[1]] = a
         fields[name] = stacked[:, :, 0] if width == 1 else stacked
     return Run(t=np.arange(steps) * dt_ns * 1e-9, **fields), skipped
 
@@ -367,10 +400,15 @@ def load_bag(bag: str | Path) -> BagRun:
     statuses: dict[str, tuple[str, str]] = {}
     degraded: list[tuple[str, str]] = []
     scenario_text = None
+
     def wanted(topic: str) -> bool:
-        return (topic in ("/ring", SCENARIO_TOPIC) or topic.endswith("/status")
-                or topic.startswith("/agent_")
-                and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "true_state", "desired"))
+        return (
+            topic in ("/ring", SCENARIO_TOPIC)
+            or topic.endswith("/status")
+            or topic.startswith("/agent_")
+            and topic.rsplit("/", 1)[1] in ("sync_error", "command", "state", "true_state", "desired")
+        )
+
     for topic, type_name, _t, msg in read_decoded(bag, wanted):
         if topic == "/ring":
             ring = msg
@@ -386,8 +424,10 @@ def load_bag(bag: str | Path) -> BagRun:
     n = sum(1 for t in by_topic if t.endswith("/sync_error"))
     if n == 0 or any(f"/agent_{i}/sync_error" not in by_topic for i in range(1, n + 1)):
         found = ", ".join(sorted(by_topic)) or "none"
-        raise ValueError(f"no /agent_1..n/sync_error topics (agent topics found: {found}); "
-                         "record a graph run with launch.sh --record")
+        raise ValueError(
+            f"no /agent_1..n/sync_error topics (agent topics found: {found}); "
+            "record a graph run with launch.sh --record"
+        )
     errors = [by_topic[f"/agent_{i}/sync_error"] for i in range(1, n + 1)]
     # Steps 0..steps-1 that every agent still on the ring has (a killed recorder leaves the last
     # ones ragged; an abandoned agent whose process ended has none after it, NaN in the arrays).
@@ -408,7 +448,9 @@ def load_bag(bag: str | Path) -> BagRun:
     # recorded from a replay has no run directory of its own).
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
     scenario = yaml.safe_load(scenario_file.read_text() if scenario_file.is_file() else scenario_text or "null")
-    closed = bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
+    closed = (
+        bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
+    )
     topology = ((scenario or {}).get("topology") or {}).get("kind") or ("ring" if closed else "chain")
     info = bag_info(bag)
     messages = sum(len(v) for v in by_topic.values())
@@ -416,30 +458,49 @@ def load_bag(bag: str | Path) -> BagRun:
     if info["cut_short"]:
         warnings.append(f"the recording is incomplete, {info['cut_short']}: {steps} steps recorded")
     elif not info["complete"]:
-        warnings.append(f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
-                        f"({messages} of agents) up to its last complete chunk, {steps} steps")
+        warnings.append(
+            f"the recorder did not close this bag (killed?): read {info['message_count']} messages "
+            f"({messages} of agents) up to its last complete chunk, {steps} steps"
+        )
     if skipped:
-        warnings.append(f"{skipped} recorded agent messages skipped: a wrong length, values not finite, or a "
-                        "second message for a step (the nodes drop such messages too)")
+        warnings.append(
+            f"{skipped} recorded agent messages skipped: a wrong length, values not finite, or a "
+            "second message for a step (the nodes drop such messages too)"
+        )
     missing = int(np.isnan(run.e_on_ring()).any(axis=tuple(range(1, run.e.ndim))).sum())
     if missing:
         warnings.append(f"{missing} of {steps} steps lack some agent's sync_error; metrics skip them")
     if scenario is None:
         warnings.append(f"no scenario at {scenario_file} nor on {SCENARIO_TOPIC} in the bag; units unknown")
     custom = info["custom_data"]
-    result = BagRun(bag, run, scenario, closed, info["complete"], messages, warnings, statuses, degraded, reasons,
-                    outcome=custom.get("sync_control.outcome"), outcome_reason=custom.get("sync_control.reason", ""),
-                    topology=topology)
+    result = BagRun(
+        bag,
+        run,
+        scenario,
+        closed,
+        info["complete"],
+        messages,
+        warnings,
+        statuses,
+        degraded,
+        reasons,
+        outcome=custom.get("sync_control.outcome"),
+        outcome_reason=custom.get("sync_control.reason", ""),
+        topology=topology,
+    )
     score_true_state(run, result.spec)
     for i in result.sensed:
         if f"/agent_{i}/true_state" not in by_topic:
-            warnings.append(f"agent {i} measured through a sensor, but its /agent_{i}/true_state was not recorded: "
-                            "its true-state errors are unknown (NaN); --measured scores what its controller saw")
+            warnings.append(
+                f"agent {i} measured through a sensor, but its /agent_{i}/true_state was not recorded: "
+                "its true-state errors are unknown (NaN); --measured scores what its controller saw"
+            )
     if result.failure:
         warnings.append(f"the run FAILED: {result.failure}")
     elif result.outcome not in (None, "done"):
-        warnings.append(f"the run {result.outcome.upper()}" + (f": {result.outcome_reason}" if result.outcome_reason
-                                                               else ""))
+        warnings.append(
+            f"the run {result.outcome.upper()}" + (f": {result.outcome_reason}" if result.outcome_reason else "")
+        )
     if result.unproven:
         warnings.append(f"the run was started outside its guarantees (allow_unproven): {result.unproven}")
     return result

@@ -10,6 +10,7 @@ resolved into the `RunSpec`: the sim's `SimSpec`, the planner's `PlannerSpec` an
     from sync_tools.reference import run_reference
     run = run_reference(load("scenarios/ch3_tracking_sync.yaml", ["law.gains.alpha=0.3"]))
 """
+
 from __future__ import annotations
 
 import copy
@@ -22,20 +23,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_control.core.laws import LAWS, build_law
 from sync_control.core.guarantees import CheckSpec
+from sync_control.core.laws import LAWS, build_law
 from sync_control.core.monitor import MonitorSpec
+from sync_control.core.parallel import resolve_geometry
 from sync_control.core.params import Fields, check_fields, field_path, is_number, one_of, ring_uniform_mismatch
 from sync_control.core.plans import build_plan
-from sync_control.core.parallel import resolve_geometry
 from sync_control.core.plans.platform import PlatformPlan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
 from sync_control.core.supervision import SupervisionSpec
 from sync_control.core.topology import KINDS, Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_encoder, resolve_plant
-from sync_sim.plants.parallel import PRRChain
 from sync_sim.plants.base import ENTRY_FIELDS
+from sync_sim.plants.parallel import PRRChain
 
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
@@ -59,7 +60,7 @@ TOP_LEVEL: Fields = {
     "faults": "how an agent treats a late neighbour, and when the sim holds the plants (a mapping, below)",
     "lockstep_timeout": "how long a lockstep node waits for a step's data before it fails (s, [0.1, 600]), default 10",
     "allow_unproven": "false (default), true, or a list of what may stand unproven: theorem names "
-                      "('Theorem 3.2'), 'sampled loop', 'in-process run'",
+    "('Theorem 3.2'), 'sampled loop', 'in-process run'",
     "check": "the start check's settings (a mapping, below)",
     "monitor": "the run-time watch's thresholds (a mapping, below)",
     "supervision": "the planner's abandonment policy (a mapping, below; none by default)",
@@ -68,7 +69,7 @@ TOP_LEVEL: Fields = {
 TOPOLOGY_FIELDS: Fields = {
     "closed": "true (default): a closed ring; false: an open chain",
     "kind": "ring (default), chain (as closed: false) or leader_follower: agent 1 is the master and every "
-            "other agent reads only its signal (the master-slave paper)",
+    "other agent reads only its signal (the master-slave paper)",
 }
 AGENT_FIELDS: Fields = {
     **ENTRY_FIELDS,
@@ -81,7 +82,7 @@ LAW_FIELDS: Fields = {
     "gains": "the law's gains for every agent (per law, below); unset ones take their default",
     "model": "the plant model of a law that has one (per law, below)",
     "normalize_alpha": "true: alpha_i = alpha / c_i, each agent's own error gain 1 + alpha (laws with alpha, "
-                       "constant c); default false",
+    "constant c); default false",
 }
 SIM_FIELDS: Fields = {
     "integrator": "rk4 (default) or semi_implicit_euler",
@@ -89,27 +90,27 @@ SIM_FIELDS: Fields = {
 }
 FAULTS_FIELDS: Fields = {
     "stale_after_steps": "realtime: a neighbour's signal older than this is stale (steps, an integer in [1, 1e6]), "
-                         "default 10",
+    "default 10",
     "policy": "a stale neighbour is held (hold, default) or taken as virtual, w = 0 (virtual)",
     "hold_after_s": "realtime: the sim holds the plants and fails the run when an agent's newest command is this "
-                    "old, or more than half the steps ran beyond the checked delay this long (s, [0.05, 3600]), "
-                    "default 2",
+    "old, or more than half the steps ran beyond the checked delay this long (s, [0.05, 3600]), "
+    "default 2",
 }
 CHECK_FIELDS: Fields = {
     "points": "operating points of the sampled-loop check (an integer in [1, 500]), default 24",
     "horizon": "the in-process run's length (s, [10 dt, 3600]), default the plan's",
     "neighbour_delay_steps": "delay of neighbour data the run must tolerate (steps, [0, 50]; realtime only), "
-                             "default 1 in realtime",
+    "default 1 in realtime",
     "command_delay_steps": "delay of commands the run must tolerate (steps, [0, 50]; realtime only), default 0",
     "max_delay_steps": "how far the delay scans go (steps, [the delays, 50]), default 4",
 }
 MONITOR_FIELDS: Fields = {
     "window_steps": "the watch's window (steps, an integer in [10, 1e6]), default 200",
     "max_limit_reversals": "reversals between the drive limits within a window that mean divergence "
-                           "([0, window_steps]), default 20",
+    "([0, window_steps]), default 20",
     "error_bound": "an error beyond this means divergence (task units, [0, 1e12]), default 1e12",
     "delay_fraction": "realtime: the share of a window's steps with neighbour data older than the checked "
-                      "delay that makes the run DEGRADED ([0, 1]), default 0.05",
+    "delay that makes the run DEGRADED ([0, 1]), default 0.05",
 }
 SUPERVISION_FIELDS: Fields = {
     "error_bound": "abandon an agent whose |e| stays above this (task units, [1e-12, 1e6])",
@@ -120,7 +121,7 @@ SUPERVISION_FIELDS: Fields = {
 }
 LAYOUT_FIELDS: Fields = {
     "hosting": "process (default: one process per node, the distributed graph), grouped (group_size agents per "
-               "process; the sim and the planner alone) or composed (every node in one process)",
+    "process; the sim and the planner alone) or composed (every node in one process)",
     "group_size": "grouped: agents per process (an integer in [1, 1000]), default n / cores rounded up",
 }
 HOSTINGS = ("process", "grouped", "composed")
@@ -134,24 +135,29 @@ class ScenarioError(ValueError):
 
 class ScenarioLoader(yaml.SafeLoader):
     """PyYAML's safe loader with YAML 1.2's floats: YAML 1.1 reads an exponent without a dot or
-    without a sign (1e9, 1E-3, -2e5, 1.5e3) as a string, which no number field takes."""
+    without a sign (1e9, 1E-3, -2e5, 1.5e3) as a string, which no number field takes.
+    """
 
 
 ScenarioLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
-    list("-+.0123456789"))
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"),
+)
 
 
 def parse_yaml(text: str, where: str):
     """The value of YAML `text` (ScenarioLoader), or a one-line ScenarioError: `where`, then the line
-    and column of the problem, then what PyYAML found."""
+    and column of the problem, then what PyYAML found.
+    """
     try:
         return yaml.load(text, Loader=ScenarioLoader)
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         what = ": ".join(x for x in (err.context, err.problem) if x)
-        raise ScenarioError(f"{where}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {' '.join(what.split())}") \
-            from None
+        raise ScenarioError(
+            f"{where}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {' '.join(what.split())}"
+        ) from None
     except yaml.reader.ReaderError as err:  # a character YAML does not allow; it has a position, no mark
         line = text.count("\n", 0, err.position) + 1
         column = err.position - text.rfind("\n", 0, err.position)
@@ -164,7 +170,8 @@ def parse_yaml(text: str, where: str):
 
 def _check_values(raw) -> None:
     """Refuse what no field takes before any field is read: integers beyond a double (every number
-    is read as one), a YAML alias inside itself, and more than MAX_VALUES values."""
+    is read as one), a YAML alias inside itself, and more than MAX_VALUES values.
+    """
     count = 0
 
     def walk(value, path: str, inside: frozenset) -> None:
@@ -239,7 +246,7 @@ def apply_override(raw: dict, assignment: str) -> None:
     value = parse_yaml(text, f"--set {key} value {text!r}")
     node = raw
     for depth, part in enumerate(parts):
-        where = ".".join(parts[:depth + 1])
+        where = ".".join(parts[: depth + 1])
         last = depth == len(parts) - 1
         if isinstance(node, list):
             # ASCII digits only: "²".isdigit() is true, but it is no index.
@@ -263,7 +270,8 @@ class CheckSettings:
     run's horizon (s; None: the plan's, see `check.prepare`), the delays (steps) the run must
     tolerate (realtime; lockstep has none): of neighbour data (default 1: a neighbour's signal of
     the same step has usually not arrived yet) and of commands (default 0: a command that arrives
-    within the period is applied at the next tick), and how far the delay scans go."""
+    within the period is applied at the next tick), and how far the delay scans go.
+    """
 
     points: int = 24
     horizon: float | None = None
@@ -276,7 +284,8 @@ class CheckSettings:
 class Layout:
     """How the launcher hosts the nodes (scenario `layout`): one process per node, agents in groups
     of `group_size` (None: n / cores rounded up, chosen by the launcher), or all in one process.
-    Every agent stays its own rclpy node in every layout; lockstep results do not depend on it."""
+    Every agent stays its own rclpy node in every layout; lockstep results do not depend on it.
+    """
 
     hosting: str = "process"
     group_size: int | None = None
@@ -287,7 +296,8 @@ class RunSpec:
     """A checked scenario resolved into the specs of its nodes; `scenario` is the raw mapping.
 
     `check` holds what the start check computed (`check.prepare`), for the nodes' live checks;
-    None before it ran."""
+    None before it ran.
+    """
 
     name: str
     description: str
@@ -336,19 +346,22 @@ class RunSpec:
         write_json(path, self)
 
     @classmethod
-    def read(cls, path: Path) -> "RunSpec":
+    def read(cls, path: Path) -> RunSpec:
         return from_data(cls, read_json(path))
 
 
 def _float_gains(gains: dict) -> dict:
     """Gains as doubles (YAML integers like k_r: [80, 80, 100] would declare integer parameters)."""
-    return {k: ([float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)) if not isinstance(v, bool) else v
-            for k, v in gains.items()}
+    return {
+        k: ([float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)) if not isinstance(v, bool) else v
+        for k, v in gains.items()
+    }
 
 
 def _agent_gains(raw: dict, law, i: int, n_dof: int) -> dict:
     """law.gains, overridden by agents[i].gains (0-based i), each checked against the law's gain
-    (`ParameterSpec.check`, for agent i's n_dof) where it is given."""
+    (`ParameterSpec.check`, for agent i's n_dof) where it is given.
+    """
     specs = {spec.name: spec for spec in law.parameters}
     fields = {spec.name: spec.doc() for spec in law.parameters}
     gains = {}
@@ -380,15 +393,18 @@ ALLOWABLE = ("Theorem", "sampled loop", "in-process run")
 
 def _allow_unproven(value) -> tuple[str, ...]:
     """allow_unproven: false, true (every violation may stand), or a list of what may: theorem names
-    ("Theorem 3.2"), "sampled loop", "in-process run" (each a prefix of the violations it allows)."""
+    ("Theorem 3.2"), "sampled loop", "in-process run" (each a prefix of the violations it allows).
+    """
     if value is False:
         return ()
     if value is True:
         return ("",)
     if isinstance(value, list) and value and all(isinstance(v, str) and v.startswith(ALLOWABLE) for v in value):
         return tuple(value)
-    raise ScenarioError(f"allow_unproven: expected true, false or a list of theorem names ('Theorem 3.2'), "
-                        f"'sampled loop', 'in-process run'; got {value!r}")
+    raise ScenarioError(
+        f"allow_unproven: expected true, false or a list of theorem names ('Theorem 3.2'), "
+        f"'sampled loop', 'in-process run'; got {value!r}"
+    )
 
 
 def _check_settings(raw: dict, mode: str, dt: float) -> CheckSettings:
@@ -397,35 +413,45 @@ def _check_settings(raw: dict, mode: str, dt: float) -> CheckSettings:
     if horizon is not None:
         horizon = _number(check, "horizon", 10 * dt, 3600.0, path="check.")
     realtime = mode == "realtime"
-    delays = [_integer(check, key, 0, 50, default if realtime else 0, "check.")
-              for key, default in (("neighbour_delay_steps", 1), ("command_delay_steps", 0))]
+    delays = [
+        _integer(check, key, 0, 50, default if realtime else 0, "check.")
+        for key, default in (("neighbour_delay_steps", 1), ("command_delay_steps", 0))
+    ]
     for key, d in zip(("neighbour_delay_steps", "command_delay_steps"), delays):
         if d and not realtime:
             raise ScenarioError(f"check.{key}: lockstep runs have no delay; only mode realtime takes one")
-    return CheckSettings(points=_integer(check, "points", 1, 500, 24, "check."), horizon=horizon,
-                         neighbour_delay_steps=delays[0], command_delay_steps=delays[1],
-                         max_delay_steps=_integer(check, "max_delay_steps", max(delays), 50, max(4, *delays), "check."))
+    return CheckSettings(
+        points=_integer(check, "points", 1, 500, 24, "check."),
+        horizon=horizon,
+        neighbour_delay_steps=delays[0],
+        command_delay_steps=delays[1],
+        max_delay_steps=_integer(check, "max_delay_steps", max(delays), 50, max(4, *delays), "check."),
+    )
 
 
 def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
     monitor = _section(raw, "monitor", MONITOR_FIELDS)
     window = _integer(monitor, "window_steps", 10, 1e6, 200, "monitor.")
-    return MonitorSpec(window_steps=window,
-                       max_limit_reversals=_integer(monitor, "max_limit_reversals", 0, window, 20, "monitor."),
-                       error_bound=_number(monitor, "error_bound", 0.0, 1e12, 1e12, "monitor."),
-                       delay_fraction=_number(monitor, "delay_fraction", 0.0, 1.0, 0.05, "monitor."),
-                       effort_limit=plant.model.effort_limit)
+    return MonitorSpec(
+        window_steps=window,
+        max_limit_reversals=_integer(monitor, "max_limit_reversals", 0, window, 20, "monitor."),
+        error_bound=_number(monitor, "error_bound", 0.0, 1e12, 1e12, "monitor."),
+        delay_fraction=_number(monitor, "delay_fraction", 0.0, 1.0, 0.05, "monitor."),
+        effort_limit=plant.model.effort_limit,
+    )
 
 
 def coupled_dof(plant_kinds) -> int | None:
     """How many leading DOF of e and w the ring couples, from the agents' plant kinds: 2 (x, y) when
-    every agent is a mobile robot (the third is its heading, which no law couples); None (all)."""
+    every agent is a mobile robot (the third is its heading, which no law couples); None (all).
+    """
     return 2 if all(kind == "mobile" for kind in plant_kinds) else None
 
 
 def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
     """The `supervision` section (core.supervision): the policy, the planner's lookahead (steps) and
-    whether a policy is given. The error rule measures a mobile robot's x and y only."""
+    whether a policy is given. The error rule measures a mobile robot's x and y only.
+    """
     if "supervision" not in raw:
         return SupervisionSpec(), 50, False
     section = _section(raw, "supervision", SUPERVISION_FIELDS)
@@ -435,10 +461,13 @@ def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpe
     silence = _number(section, "silence_s", 0.01, 600.0, path="supervision.") if "silence_s" in section else None
     if bound is None and silence is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
-    spec = SupervisionSpec(error_bound=bound, error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1,
-                                                                   "supervision."),
-                           silence_s=silence, min_live=_integer(section, "min_live", 1, n, min(2, n), "supervision."),
-                           error_dof=coupled_dof(p.spec.kind for p in plants))
+    spec = SupervisionSpec(
+        error_bound=bound,
+        error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1, "supervision."),
+        silence_s=silence,
+        min_live=_integer(section, "min_live", 1, n, min(2, n), "supervision."),
+        error_dof=coupled_dof(p.spec.kind for p in plants),
+    )
     return spec, _integer(section, "lookahead_steps", 1, 1000, 4, "supervision."), True
 
 
@@ -494,8 +523,10 @@ def _resolve(raw: dict) -> RunSpec:
     allow_unproven = _allow_unproven(raw.get("allow_unproven", False))
     check_settings = _check_settings(raw, mode, dt)
     plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
-    sensors = tuple(resolve_encoder(a.get("sensor"), p.model, dt_ns * 1e-9, f"agents.{i}.sensor")
-                    for i, (a, p) in enumerate(zip(agents, plants)))
+    sensors = tuple(
+        resolve_encoder(a.get("sensor"), p.model, dt_ns * 1e-9, f"agents.{i}.sensor")
+        for i, (a, p) in enumerate(zip(agents, plants))
+    )
     start = [q for p in plants for q in p.spec.q0]
     _check_mechanism(raw.get("plan"), plants)
     plan = build_plan(raw.get("plan"), start)
@@ -516,37 +547,82 @@ def _resolve(raw: dict) -> RunSpec:
         built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
         complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
         uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
-        agent_specs.append(AgentSpec(
-            index=i, n=topology.n, topology=topology.kind, virtual=topology.virtual, law=law.name,
-            gains=complete, model=config, n_dof=plant.n_dof, effort_names=plant.effort_names(i),
-            robot_description=plant.robot_description, unit=_unit(law, plant, config, robot), dt_ns=dt_ns,
-            mode=mode, stale_after_steps=stale, fault_policy=policy, lockstep_timeout=timeout,
-            monitor=_monitor(raw, plant)))
+        agent_specs.append(
+            AgentSpec(
+                index=i,
+                n=topology.n,
+                topology=topology.kind,
+                virtual=topology.virtual,
+                law=law.name,
+                gains=complete,
+                model=config,
+                n_dof=plant.n_dof,
+                effort_names=plant.effort_names(i),
+                robot_description=plant.robot_description,
+                unit=_unit(law, plant, config, robot),
+                dt_ns=dt_ns,
+                mode=mode,
+                stale_after_steps=stale,
+                fault_policy=policy,
+                lockstep_timeout=timeout,
+                monitor=_monitor(raw, plant),
+            )
+        )
     disturbances = raw.get("disturbances")
     disturbances = resolve_disturbances([] if disturbances is None else disturbances, plants)
     supervision, lookahead, supervised = _supervision(raw, topology.n, plants)
     _check_ring_uniform(law, uniform)
     layout = _section(raw, "layout", LAYOUT_FIELDS)
     group_size = layout.get("group_size")
-    layout = Layout(_choice(layout, "hosting", HOSTINGS, "process", "layout."),
-                    None if group_size is None else _integer(layout, "group_size", 1, 1000, path="layout."))
+    layout = Layout(
+        _choice(layout, "hosting", HOSTINGS, "process", "layout."),
+        None if group_size is None else _integer(layout, "group_size", 1, 1000, path="layout."),
+    )
     return RunSpec(
-        name=name, description=description, mode=mode, dt_ns=dt_ns, steps=steps,
+        name=name,
+        description=description,
+        mode=mode,
+        dt_ns=dt_ns,
+        steps=steps,
         lockstep_timeout=timeout,
-        sim=SimSpec(plants=tuple(p.spec for p in plants), disturbances=disturbances, integrator=integrator,
-                    substeps=substeps, dt_ns=dt_ns, steps=steps, mode=mode, lockstep_timeout=timeout,
-                    hold_after_s=hold_after, sensors=sensors),
-        planner=PlannerSpec(n=topology.n, topology=topology.kind, virtual=topology.virtual, dt_ns=dt_ns, steps=steps,
-                            plan=raw["plan"], start=start, law=law.name,
-                            ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs),
-                            lookahead_steps=lookahead, supervision=supervision, supervised=supervised),
-        agents=tuple(agent_specs), scenario=raw, allow_unproven=allow_unproven, check_settings=check_settings,
-        layout=layout)
+        sim=SimSpec(
+            plants=tuple(p.spec for p in plants),
+            disturbances=disturbances,
+            integrator=integrator,
+            substeps=substeps,
+            dt_ns=dt_ns,
+            steps=steps,
+            mode=mode,
+            lockstep_timeout=timeout,
+            hold_after_s=hold_after,
+            sensors=sensors,
+        ),
+        planner=PlannerSpec(
+            n=topology.n,
+            topology=topology.kind,
+            virtual=topology.virtual,
+            dt_ns=dt_ns,
+            steps=steps,
+            plan=raw["plan"],
+            start=start,
+            law=law.name,
+            ring_uniform=tuple({name: a.gains[name] for name in uniform[a.index]} for a in agent_specs),
+            lookahead_steps=lookahead,
+            supervision=supervision,
+            supervised=supervised,
+        ),
+        agents=tuple(agent_specs),
+        scenario=raw,
+        allow_unproven=allow_unproven,
+        check_settings=check_settings,
+        layout=layout,
+    )
 
 
 def _check_plan_size(plan, plants: list[Plant]) -> None:
     """Refuse a plan for another number of agents, or with task coordinates an agent does not have
-    (every law's task has one coordinate per DOF)."""
+    (every law's task has one coordinate per DOF).
+    """
     if plan.n != len(plants):
         raise ScenarioError(f"plan: describes {plan.n} agents; the scenario has {len(plants)}")
     for i, plant in enumerate(plants, start=1):
@@ -558,50 +634,72 @@ def _check_plan_size(plan, plants: list[Plant]) -> None:
 def _check_mechanism(plan: dict | None, plants: list[Plant]) -> None:
     """A P-R-R manipulator is three agents of kind prr, its chains 1-3, under a platform plan of
     the same geometry (the planner's inverse kinematics must be the plant's); checked before the
-    plan, whose start check would otherwise report the other geometry's start."""
+    plan, whose start check would otherwise report the other geometry's start.
+    """
     chains = [(i, p) for i, p in enumerate(plants) if isinstance(p.model, PRRChain)]
     platform = isinstance(plan, Mapping) and plan.get("kind") == PlatformPlan.kind
     if not chains and not platform:
         return
     if len(chains) != len(plants) or not platform:
-        raise ScenarioError("plan: kind platform drives the three sliders of a P-R-R manipulator, agents of kind prr, "
-                            "and agents of kind prr need a platform plan")
+        raise ScenarioError(
+            "plan: kind platform drives the three sliders of a P-R-R manipulator, agents of kind prr, "
+            "and agents of kind prr need a platform plan"
+        )
     first = chains[0][1].model
     for i, p in chains:
         if p.model.mechanism_config != first.mechanism_config:
-            raise ScenarioError(f"agents.{i}.plant.mechanism: not the mechanism of agents.0; the three sliders are one machine")
+            raise ScenarioError(
+                f"agents.{i}.plant.mechanism: not the mechanism of agents.0; the three sliders are one machine"
+            )
     seen = set()
     for i, p in chains:
         if p.model.chain in seen:
-            raise ScenarioError(f"agents.{i}.plant.chain: chain {p.model.chain} is driven by an earlier agent too; "
-                                "each of chains 1, 2, 3 needs one")
+            raise ScenarioError(
+                f"agents.{i}.plant.chain: chain {p.model.chain} is driven by an earlier agent too; "
+                "each of chains 1, 2, 3 needs one"
+            )
         seen.add(p.model.chain)
-    if "mechanism" in plan and not _same_geometry(resolve_geometry(plan["mechanism"], "plan.mechanism"), first.geometry):
-        raise ScenarioError("plan.mechanism: not the agents' geometry (agents.0.plant.mechanism.geometry); the planner's "
-                            "inverse kinematics must be the plant's")
+    if "mechanism" in plan and not _same_geometry(
+        resolve_geometry(plan["mechanism"], "plan.mechanism"), first.geometry
+    ):
+        raise ScenarioError(
+            "plan.mechanism: not the agents' geometry (agents.0.plant.mechanism.geometry); the planner's "
+            "inverse kinematics must be the plant's"
+        )
 
 
 def _same_geometry(a, b) -> bool:
     """Equal to rounding: a preset and its written-out mapping differ by the degrees' conversion."""
-    numbers = [[float(x) for c in g.config()["chains"] for x in (*c["home"], c["angle_deg"], c["link"], *c["attach"],
-                                                             c["branch"])] for g in (a, b)]
+    numbers = [
+        [
+            float(x)
+            for c in g.config()["chains"]
+            for x in (*c["home"], c["angle_deg"], c["link"], *c["attach"], c["branch"])
+        ]
+        for g in (a, b)
+    ]
     return bool(np.allclose(numbers[0], numbers[1], rtol=0.0, atol=1e-12))
 
 
 def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt: float) -> list[float]:
     """alpha_i = alpha / c_i per DOF (law.normalize_alpha): every agent's own error gain in E_i is
     then 1 + alpha, whatever its c_i (the book's (3.13) with alpha diagonal, as it allows). Needs
-    the Ch.3 laws' constant c and one common alpha."""
+    the Ch.3 laws' constant c and one common alpha.
+    """
     if "alpha" not in {p.name for p in law.parameters}:
         raise ValueError(f"law.normalize_alpha: law {law.name} has no alpha")
     if "alpha" in _mapping(raw["agents"][i - 1], "gains", f"agents.{i - 1}."):
-        raise ValueError(f"agents.{i - 1}.gains.alpha: law.normalize_alpha sets each agent's alpha from c_i; "
-                         "give one alpha in law.gains")
+        raise ValueError(
+            f"agents.{i - 1}.gains.alpha: law.normalize_alpha sets each agent's alpha from c_i; "
+            "give one alpha in law.gains"
+        )
     start, end = plan.desired(i, 0.0), plan.desired(i, (steps - 1) * dt)
     if np.any(start.c_dot) or np.any(start.c != end.c):
         raise ValueError("law.normalize_alpha: needs a constant c_i (the Ch.3 laws' plans)")
-    alpha = np.broadcast_to(np.asarray(gains.get("alpha", next(p.default for p in law.parameters
-                                                                if p.name == "alpha")), dtype=float), start.c.shape)
+    alpha = np.broadcast_to(
+        np.asarray(gains.get("alpha", next(p.default for p in law.parameters if p.name == "alpha")), dtype=float),
+        start.c.shape,
+    )
     return (alpha / np.abs(start.c)).tolist()
 
 
@@ -614,7 +712,8 @@ def _check_ring_uniform(law, values: dict[int, dict[str, np.ndarray]]) -> None:
         raise ScenarioError(
             f"agents.{i - 1}.gains.{name}: {values[i][name].tolist()} differs from agent 1's "
             f"{values[1][name].tolist()}; the stability proof (Theorems 4.1, 5.1) needs "
-            f"{', '.join(uniform)} equal on every agent")
+            f"{', '.join(uniform)} equal on every agent"
+        )
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> RunSpec:

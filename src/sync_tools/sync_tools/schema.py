@@ -7,6 +7,7 @@ the code that reads it (plans, shapes, plant kinds, task maps, laws and their ga
 
     python -c "from sync_tools.schema import describe; print(describe())"
 """
+
 from __future__ import annotations
 
 from sync_control.core.laws import LAWS
@@ -36,7 +37,8 @@ def _section(title: str, fields: Fields) -> list[str]:
 
 def _with_parts(title: str, fields: Fields, owner, note: str = "") -> list[str]:
     """The section of a registered kind's fields (its title with `note`), then those of its
-    `parts()` (nested mappings, fields a choice adds), if it has any."""
+    `parts()` (nested mappings, fields a choice adds), if it has any.
+    """
     parts = getattr(owner, "parts", None)
     lines = _section(title + note, fields)
     for label, part in (parts() if parts else {}).items():
@@ -50,7 +52,8 @@ def _first_line(doc: str | None) -> str:
 
 def describe() -> str:
     """The scenario format: per section and per registered kind, each field with a line on its
-    meaning, type, unit, range and default."""
+    meaning, type, unit, range and default.
+    """
     lines = [HEADER]
     lines += _section("top level", scenario.TOP_LEVEL)
     lines += _section("topology", scenario.TOPOLOGY_FIELDS)
@@ -68,13 +71,20 @@ def describe() -> str:
             lines += _section(f"law.model, law {name}", law.model_fields)
     for name, task in TASKS.items():
         lines += _section(f"law.model: with task {name}", task.fields)
-    lines += _section("law.model.regressor: one of", {name: _first_line(cls.__doc__) for name, cls in REGRESSORS.items()})
+    lines += _section(
+        "law.model.regressor: one of", {name: _first_line(cls.__doc__) for name, cls in REGRESSORS.items()}
+    )
     for kind, plan in PLANS.items():
         lines += _with_parts(f"plan, kind {kind}", plan_fields(plan), plan)
     for kind, fields in DISTURBANCE_FIELDS.items():
         lines += _section(f"disturbances[j], {DISTURBANCE_NAMES[kind]}", fields)
-    for title, fields in (("sim", scenario.SIM_FIELDS), ("faults", scenario.FAULTS_FIELDS),
-                          ("check", scenario.CHECK_FIELDS), ("monitor", scenario.MONITOR_FIELDS),
-                          ("supervision", scenario.SUPERVISION_FIELDS), ("layout", scenario.LAYOUT_FIELDS)):
+    for title, fields in (
+        ("sim", scenario.SIM_FIELDS),
+        ("faults", scenario.FAULTS_FIELDS),
+        ("check", scenario.CHECK_FIELDS),
+        ("monitor", scenario.MONITOR_FIELDS),
+        ("supervision", scenario.SUPERVISION_FIELDS),
+        ("layout", scenario.LAYOUT_FIELDS),
+    ):
         lines += _section(title, fields)
     return "\n".join(lines) + "\n"

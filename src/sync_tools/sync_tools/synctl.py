@@ -28,6 +28,7 @@ bool); an integer given for a double parameter is sent as a double, so `k_p 2000
 input prints one error line and exits 1 (usage errors exit 2). synctl's own node is hidden
 (its name starts with "_"), as ros2cli's is.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -51,18 +52,26 @@ from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
-from sync_msgs.msg import NodeStatus, RingStatus, SyncError
-from sync_msgs.srv import Abandon
 
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
-from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, RING_TOPIC, SIM_NODE, controller_node, status_topic,
-                                    sync_error_topic)
+from sync_control.ros.names import (
+    CLOCK_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    PLANNER_NODE,
+    RING_TOPIC,
+    SIM_NODE,
+    controller_node,
+    status_topic,
+    sync_error_topic,
+)
 from sync_control.ros.qos import DATA, LATCHED
+from sync_msgs.msg import NodeStatus, RingStatus, SyncError
+from sync_msgs.srv import Abandon
 
 from .bag.qos import discovered, weakest_qos
-from .scenario import ScenarioLoader
 from .bag.reader import message_class as bag_message_class
+from .scenario import ScenarioLoader
 
 DEFAULT_TIMEOUT_S = 5.0
 # The graph counts as discovered once nothing new appeared for this long (and every agent /ring
@@ -75,11 +84,16 @@ DEFER_STEPS = 10
 AGENT_NODE = re.compile(r"^/agent_(\d+)/controller$")
 STATE_NAMES = {getattr(NodeStatus, s): s for s in ("STARTING", "READY", "RUNNING", "DEGRADED", "DONE", "FAILED")}
 TYPE_STRINGS = {
-    ParameterType.PARAMETER_BOOL: "boolean", ParameterType.PARAMETER_INTEGER: "integer",
-    ParameterType.PARAMETER_DOUBLE: "double", ParameterType.PARAMETER_STRING: "string",
-    ParameterType.PARAMETER_BYTE_ARRAY: "byte array", ParameterType.PARAMETER_BOOL_ARRAY: "boolean array",
-    ParameterType.PARAMETER_INTEGER_ARRAY: "integer array", ParameterType.PARAMETER_DOUBLE_ARRAY: "double array",
-    ParameterType.PARAMETER_STRING_ARRAY: "string array", ParameterType.PARAMETER_NOT_SET: "not set",
+    ParameterType.PARAMETER_BOOL: "boolean",
+    ParameterType.PARAMETER_INTEGER: "integer",
+    ParameterType.PARAMETER_DOUBLE: "double",
+    ParameterType.PARAMETER_STRING: "string",
+    ParameterType.PARAMETER_BYTE_ARRAY: "byte array",
+    ParameterType.PARAMETER_BOOL_ARRAY: "boolean array",
+    ParameterType.PARAMETER_INTEGER_ARRAY: "integer array",
+    ParameterType.PARAMETER_DOUBLE_ARRAY: "double array",
+    ParameterType.PARAMETER_STRING_ARRAY: "string array",
+    ParameterType.PARAMETER_NOT_SET: "not set",
 }
 # ros2 param get's labels and the ParameterValue field each type lives in.
 VALUE_FIELDS = {
@@ -111,11 +125,14 @@ def parse_value(text: str, declared_type: int) -> ParameterValue:
     except yaml.YAMLError:
         return ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=text)
     value = get_parameter_value(string_value=text)
-    if (declared_type == ParameterType.PARAMETER_DOUBLE and isinstance(raw, (int, float))
-            and not isinstance(raw, bool)):
+    if declared_type == ParameterType.PARAMETER_DOUBLE and isinstance(raw, (int, float)) and not isinstance(raw, bool):
         return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(raw))
-    if (declared_type == ParameterType.PARAMETER_DOUBLE_ARRAY and isinstance(raw, list) and raw
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in raw)):
+    if (
+        declared_type == ParameterType.PARAMETER_DOUBLE_ARRAY
+        and isinstance(raw, list)
+        and raw
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in raw)
+    ):
         return ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=[float(v) for v in raw])
     return value
 
@@ -141,8 +158,9 @@ _Dumper.add_representer(OrderedDict, lambda dumper, data: dumper.represent_dict(
 
 def message_to_yaml(value) -> str:
     """YAML of a message or field, block style, fields in message order (as ros2 topic echo)."""
-    return yaml.dump(_plain(value), Dumper=_Dumper, default_flow_style=False, allow_unicode=True,
-                     width=sys.maxsize, sort_keys=False)
+    return yaml.dump(
+        _plain(value), Dumper=_Dumper, default_flow_style=False, allow_unicode=True, width=sys.maxsize, sort_keys=False
+    )
 
 
 def message_class(type_name: str):
@@ -162,7 +180,8 @@ def hz_stats(stamps_ns: list[int]) -> tuple[float, float, float, float, int]:
 
 def ring_eps(w: dict[int, np.ndarray], n: int, closed: bool) -> dict[int, np.ndarray]:
     """eps_i = w_i - w_{i+1} (2.9, `Topology.eps`) for every i whose w_i and successor's w are both
-    known; eps_n := 0 on a chain."""
+    known; eps_n := 0 on a chain.
+    """
     topology, eps = Topology.ring(n, closed), {}
     for i in range(1, n + 1):
         j = topology.successor(i)
@@ -178,8 +197,9 @@ class Graph:
         self.timeout = timeout
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = rclpy.create_node(f"_synctl_{os.getpid()}", context=self.context, enable_rosout=False,
-                                      start_parameter_services=False)
+        self.node = rclpy.create_node(
+            f"_synctl_{os.getpid()}", context=self.context, enable_rosout=False, start_parameter_services=False
+        )
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -204,23 +224,32 @@ class Graph:
 
     def nodes(self) -> list[str]:
         """Fully qualified names of the visible nodes (hidden ones start with '_', like ours)."""
-        names = {f"{ns.rstrip('/')}/{name}" for name, ns in self.node.get_node_names_and_namespaces()
-                 if not name.startswith("_")}
+        names = {
+            f"{ns.rstrip('/')}/{name}"
+            for name, ns in self.node.get_node_names_and_namespaces()
+            if not name.startswith("_")
+        }
         return sorted(names)
 
     def topics(self) -> dict[str, list[str]]:
-        return {name: types for name, types in self.node.get_topic_names_and_types()
-                if not any(part.startswith("_") for part in name.split("/"))}
+        return {
+            name: types
+            for name, types in self.node.get_topic_names_and_types()
+            if not any(part.startswith("_") for part in name.split("/"))
+        }
 
     def watch_ring(self) -> None:
         """Subscribe to the planner's latched /ring: it tells how many agents the graph has."""
+
         def on_ring(msg: RingStatus) -> None:
             self.ring = msg
+
         self.node.create_subscription(RingStatus, RING_TOPIC, on_ring, LATCHED)
 
     def expected_nodes(self) -> set[str]:
         """The nodes /ring implies (none while it is unknown): /sim, /planner and every agent it has
-        not abandoned (an abandoned agent's process may have exited)."""
+        not abandoned (an abandoned agent's process may have exited).
+        """
         if self.ring is None:
             return set()
         abandoned = set(self.ring.abandoned)
@@ -228,7 +257,8 @@ class Graph:
 
     def discover(self) -> str:
         """Poll until the nodes /ring implies are visible and nothing changed for SETTLE_S, or until
-        --timeout; returns why the graph is still incomplete then (`incomplete`), "" if it is not."""
+        --timeout; returns why the graph is still incomplete then (`incomplete`), "" if it is not.
+        """
         self.watch_ring()
         state = {"snapshot": None, "since": time.monotonic()}
 
@@ -239,36 +269,48 @@ class Graph:
                 state["snapshot"], state["since"] = snapshot, now
                 return False
             ring_known = RING_TOPIC not in snapshot[1] or self.ring is not None
-            return (bool(snapshot[0]) and ring_known and self.expected_nodes() <= set(snapshot[0])
-                    and now - state["since"] >= SETTLE_S)
+            return (
+                bool(snapshot[0])
+                and ring_known
+                and self.expected_nodes() <= set(snapshot[0])
+                and now - state["since"] >= SETTLE_S
+            )
+
         self.poll(settled)
         return self.incomplete()
 
     def incomplete(self) -> str:
         """What discovery lacks: /ring, which names the ring's nodes, or nodes it names that are not
         on the graph (a stopped, exited or unreachable process never appears to a new participant);
-        "" when neither."""
+        "" when neither.
+        """
         if RING_TOPIC in self.topics() and self.ring is None:
             return f"{RING_TOPIC} (from {PLANNER_NODE}, naming the ring's nodes) not received within {self.timeout:g} s"
         missing = sorted(self.expected_nodes() - set(self.nodes()))
         if missing:
-            return (f"{', '.join(missing)} not on the graph within {self.timeout:g} s, though {RING_TOPIC} announces "
-                    f"{'them' if len(missing) > 1 else 'it'} (a stopped, exited or unreachable process)")
+            return (
+                f"{', '.join(missing)} not on the graph within {self.timeout:g} s, though {RING_TOPIC} announces "
+                f"{'them' if len(missing) > 1 else 'it'} (a stopped, exited or unreachable process)"
+            )
         return ""
 
     def require_node(self, name: str) -> str:
         name = name if name.startswith("/") else f"/{name}"
         if not self.poll(lambda: name in self.nodes()):
-            raise SynctlError(f"node {name} not found on the graph within {self.timeout:g} s "
-                              f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}); nodes: "
-                              f"{', '.join(self.nodes()) or 'none'}")
+            raise SynctlError(
+                f"node {name} not found on the graph within {self.timeout:g} s "
+                f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}); nodes: "
+                f"{', '.join(self.nodes()) or 'none'}"
+            )
         return name
 
     def require_topic(self, topic: str) -> str:
         topic = topic if topic.startswith("/") else f"/{topic}"
         if not self.poll(lambda: topic in self.topics() and self.node.get_publishers_info_by_topic(topic)):
-            raise SynctlError(f"topic {topic}: no publisher on the graph within {self.timeout:g} s; topics: "
-                              f"{', '.join(sorted(self.topics())) or 'none'}")
+            raise SynctlError(
+                f"topic {topic}: no publisher on the graph within {self.timeout:g} s; topics: "
+                f"{', '.join(sorted(self.topics())) or 'none'}"
+            )
         types = self.topics()[topic]
         if len(types) != 1:
             raise SynctlError(f"topic {topic} has more than one type: {', '.join(types)}")
@@ -279,8 +321,10 @@ class Graph:
         incomplete = self.discover()
         found = sorted((n for n in self.nodes() if AGENT_NODE.match(n)), key=lambda n: int(AGENT_NODE.match(n)[1]))
         if not found:
-            raise SynctlError(f"no /agent_<i>/controller node on the graph within {self.timeout:g} s "
-                              f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')})")
+            raise SynctlError(
+                f"no /agent_<i>/controller node on the graph within {self.timeout:g} s "
+                f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')})"
+            )
         # A command on every agent must not silently act on some of them.
         if incomplete:
             raise SynctlError(incomplete)
@@ -292,8 +336,9 @@ class Graph:
 
     def call_all(self, calls: list[tuple[str, type, str, object]]) -> list:
         """Call several services at once: (node, service type, service suffix, request) -> responses."""
-        clients = [(node, suffix, self.node.create_client(srv, f"{node}/{suffix}"), req)
-                   for node, srv, suffix, req in calls]
+        clients = [
+            (node, suffix, self.node.create_client(srv, f"{node}/{suffix}"), req) for node, srv, suffix, req in calls
+        ]
         if not self.poll(lambda: all(c.service_is_ready() for _, _, c, _ in clients)):
             silent = [f"{node} ({suffix})" for node, suffix, c, _ in clients if not c.service_is_ready()]
             raise SynctlError(f"service not available within {self.timeout:g} s: {', '.join(silent)}")
@@ -313,16 +358,19 @@ class Graph:
 
     def descriptors(self, nodes: list[str], name: str) -> list:
         """Each node's descriptor of `name`; SynctlError naming the node if it has no such parameter."""
-        responses = self.call_all([(n, DescribeParameters, "describe_parameters",
-                                    DescribeParameters.Request(names=[name])) for n in nodes])
+        responses = self.call_all(
+            [(n, DescribeParameters, "describe_parameters", DescribeParameters.Request(names=[name])) for n in nodes]
+        )
         for node, response in zip(nodes, responses):
             if not response.descriptors:
-                raise SynctlError(f"{node} has no parameter {name!r}; parameters: "
-                                  f"{', '.join(self.parameter_names(node))}")
+                raise SynctlError(
+                    f"{node} has no parameter {name!r}; parameters: {', '.join(self.parameter_names(node))}"
+                )
         return [r.descriptors[0] for r in responses]
 
 
 # --- commands ---------------------------------------------------------------------------------
+
 
 def cmd_node_list(g: Graph, args) -> int:
     incomplete = g.discover()
@@ -346,7 +394,11 @@ def _resolve_field(msg, path: str):
     value = msg
     for part in path.split("."):
         if not hasattr(value, "get_fields_and_field_types") or part not in value.get_fields_and_field_types():
-            fields = ", ".join(value.get_fields_and_field_types()) if hasattr(value, "get_fields_and_field_types") else "none"
+            fields = (
+                ", ".join(value.get_fields_and_field_types())
+                if hasattr(value, "get_fields_and_field_types")
+                else "none"
+            )
             raise SynctlError(f"--field {path}: {part!r} is not a field of {type(value).__name__}; fields: {fields}")
         value = getattr(value, part)
     return value
@@ -365,6 +417,7 @@ def cmd_topic_echo(g: Graph, args) -> int:
             received.append(msg)
             value = _resolve_field(msg, args.field) if args.field else msg
             print(message_to_yaml(value), end="---\n", flush=True)
+
     g.node.create_subscription(cls, topic, on_msg, g.qos_for(topic, 10))
     if wanted is None:
         g.poll(lambda: False, timeout=math.inf)
@@ -382,6 +435,7 @@ def cmd_topic_hz(g: Graph, args) -> int:
         stamps.append(g.now_ns())
         if len(stamps) > args.window + 1:
             del stamps[0]
+
     # raw: the rate needs no deserialization, which keeps up with kHz topics.
     g.node.create_subscription(cls, topic, on_msg, g.qos_for(topic, 1000), raw=True)
     if not g.poll(lambda: len(stamps) >= 2):
@@ -390,8 +444,10 @@ def cmd_topic_hz(g: Graph, args) -> int:
     while time.monotonic() < end:
         g.poll(lambda: False, timeout=min(1.0, end - time.monotonic()))
         rate, low, high, std, window = hz_stats(stamps)
-        print(f"average rate: {rate:.3f}\n\tmin: {low:.3f}s max: {high:.3f}s std dev: {std:.5f}s window: {window}",
-              flush=True)
+        print(
+            f"average rate: {rate:.3f}\n\tmin: {low:.3f}s max: {high:.3f}s std dev: {std:.5f}s window: {window}",
+            flush=True,
+        )
     return 0
 
 
@@ -435,9 +491,15 @@ def cmd_param_set(g: Graph, args) -> int:
             args.parser.error("param set takes NODE NAME VALUE (or --all-agents NAME VALUE)")
         nodes, name, text = [g.require_node(args.targets[0])], args.targets[1], args.targets[2]
     descriptors = g.descriptors(nodes, name)
-    requests = [(n, SetParameters, "set_parameters",
-                 SetParameters.Request(parameters=[Parameter(name=name, value=parse_value(text, d.type))]))
-                for n, d in zip(nodes, descriptors)]
+    requests = [
+        (
+            n,
+            SetParameters,
+            "set_parameters",
+            SetParameters.Request(parameters=[Parameter(name=name, value=parse_value(text, d.type))]),
+        )
+        for n, d in zip(nodes, descriptors)
+    ]
     failed = 0
     # One agent after the other: each checks its change against the ring's guarantees with the
     # changes before it already applied (it follows the others' accepted gains).
@@ -448,7 +510,9 @@ def cmd_param_set(g: Graph, args) -> int:
             print(prefix + "Set parameter successful" + (f": {result.reason}" if result.reason else ""))
         else:
             failed += 1
-            print(prefix + "Setting parameter failed" + (f": {result.reason}" if result.reason else ""), file=sys.stderr)
+            print(
+                prefix + "Setting parameter failed" + (f": {result.reason}" if result.reason else ""), file=sys.stderr
+            )
     return 1 if failed else 0
 
 
@@ -486,17 +550,20 @@ def _follow_agents(g: Graph, agents: list[int]) -> dict:
     def on_error(msg: SyncError) -> None:
         seen["newest"][msg.agent] = msg
         seen["w"].setdefault(msg.step, {})[msg.agent] = (msg.header.stamp, np.asarray(msg.w, dtype=float))
+
     g.node.create_subscription(ClockMsg, CLOCK_TOPIC, on_clock, DATA)
     for i in agents:
-        g.node.create_subscription(NodeStatus, status_topic(controller_node(i)),
-                                   lambda msg, i=i: on_status(i, msg), LATCHED)
+        g.node.create_subscription(
+            NodeStatus, status_topic(controller_node(i)), lambda msg, i=i: on_status(i, msg), LATCHED
+        )
         g.node.create_subscription(SyncError, sync_error_topic(i), on_error, DATA)
     return seen
 
 
 def cmd_check(g: Graph, args) -> int:
     """The run's theorem conditions and sampled-loop margin with the gains the agents run with now
-    (the planner's `/planner/check`); exit 1 if it is outside its guarantees."""
+    (the planner's `/planner/check`); exit 1 if it is outside its guarantees.
+    """
     response = g.call(g.require_node(PLANNER_NODE), Trigger, "check", Trigger.Request())
     print(response.message)
     return 0 if response.success else 1
@@ -510,9 +577,11 @@ def _agent_index(text: str) -> int:
 
 def cmd_abandon(g: Graph, args) -> int:
     """Ask the planner to abandon an agent (`/planner/abandon`, book Ch.8 Remark 8.3); exit 1 if it
-    refuses (unknown agent, already abandoned, one of the last live agents)."""
-    response = g.call(g.require_node(PLANNER_NODE), Abandon, "abandon", Abandon.Request(agent=args.agent,
-                                                                                      reason=args.reason))
+    refuses (unknown agent, already abandoned, one of the last live agents).
+    """
+    response = g.call(
+        g.require_node(PLANNER_NODE), Abandon, "abandon", Abandon.Request(agent=args.agent, reason=args.reason)
+    )
     if not response.accepted:
         print(f"abandon refused: {response.message}", file=sys.stderr)
         return 1
@@ -522,13 +591,15 @@ def cmd_abandon(g: Graph, args) -> int:
 
 def _sim_deadlines(g: Graph) -> dict:
     """The newest deadline accounting of the sim (realtime; on /diagnostics once a second), by
-    agent node name: {node: {key: value}}; filled as it arrives."""
+    agent node name: {node: {key: value}}; filled as it arrives.
+    """
     found: dict[str, dict[str, str]] = {}
 
     def on_diagnostics(msg: DiagnosticArray) -> None:
         for status in msg.status:
             if status.name.startswith(f"{SIM_NODE}: commands of "):
                 found[status.hardware_id] = {kv.key: kv.value for kv in status.values}
+
     g.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, on_diagnostics, DATA)
     return found
 
@@ -540,19 +611,30 @@ def cmd_ring(g: Graph, args) -> int:
     realtime = any(i.node_name == "sim" for i in g.node.get_publishers_info_by_topic(DIAGNOSTICS_TOPIC))
     deadlines = _sim_deadlines(g) if realtime else {}
     clocked = bool(g.node.get_publishers_info_by_topic(CLOCK_TOPIC))
-    g.poll(lambda: len(seen["status"]) == len(agents) and len(seen["newest"]) == len(agents)
-           and (seen["clock_ns"] is not None or not clocked) and (not realtime or set(names) <= set(deadlines)))
+    g.poll(
+        lambda: (
+            len(seen["status"]) == len(agents)
+            and len(seen["newest"]) == len(agents)
+            and (seen["clock_ns"] is not None or not clocked)
+            and (not realtime or set(names) <= set(deadlines))
+        )
+    )
     # The graph's time is at least the newest stamp any agent published: /clock may reach us later.
     stamps = [stamp_ns(m.header.stamp) for m in seen["newest"].values()]
     clock_ns = max([seen["clock_ns"], *stamps]) if seen["clock_ns"] is not None else None
     ring = g.ring
-    header = f"ring: {len(agents)} agents" + (f", {'closed ring' if ring.closed else 'open chain'} (/ring)" if ring else "")
+    header = f"ring: {len(agents)} agents" + (
+        f", {'closed ring' if ring.closed else 'open chain'} (/ring)" if ring else ""
+    )
     if ring and ring.abandoned:
-        header += ", abandoned: " + "; ".join(f"{a} from step {k} ({why})" for a, k, why in
-                                             zip(ring.abandoned, ring.abandoned_from_step, ring.reasons))
+        header += ", abandoned: " + "; ".join(
+            f"{a} from step {k} ({why})" for a, k, why in zip(ring.abandoned, ring.abandoned_from_step, ring.reasons)
+        )
     print(header + (f"; /clock {clock_ns * 1e-9:.3f} s" if clock_ns is not None else "; no /clock"))
-    print(f"{'agent':<6} {'node':<22} {'sync_error from':<16} {'state':<9} {'newest sync_error':<26}"
-          + (" commands (sim): late, missed of steps; age p50/p99 ms" if realtime else ""))
+    print(
+        f"{'agent':<6} {'node':<22} {'sync_error from':<16} {'state':<9} {'newest sync_error':<26}"
+        + (" commands (sim): late, missed of steps; age p50/p99 ms" if realtime else "")
+    )
     for i, name in zip(agents, names):
         subs = [t for t, _ in g.node.get_subscriber_names_and_types_by_node("controller", f"/agent_{i}")]
         sources = sorted(int(m[1]) for m in (re.match(r"^/agent_(\d+)/sync_error$", t) for t in subs) if m)
@@ -567,8 +649,12 @@ def cmd_ring(g: Graph, args) -> int:
         line = f"{i:<6} {name:<22} {', '.join(map(str, sources)) or '-':<16} {state:<9} {newest:<26}"
         if realtime:
             d = deadlines.get(name)
-            line += (f" {d['late']}, {d['missed']} of {d['steps']}; {float(d['age_p50_ms']):.1f}/"
-                     f"{float(d['age_p99_ms']):.1f}" if d else f" none within {g.timeout:g} s")
+            line += (
+                f" {d['late']}, {d['missed']} of {d['steps']}; {float(d['age_p50_ms']):.1f}/"
+                f"{float(d['age_p99_ms']):.1f}"
+                if d
+                else f" none within {g.timeout:g} s"
+            )
         print(line.rstrip())
     return 0
 
@@ -578,8 +664,11 @@ def cmd_watch(g: Graph, args) -> int:
     agents = [int(AGENT_NODE.match(n)[1]) for n in names]
     n, closed = len(agents), g.ring.closed if g.ring else True
     seen = _follow_agents(g, agents)
-    print(f"peak |eps_i| over each {args.period:g} s, eps_i = w_i - w_(i+1) (state units); agents {agents[0]}..{agents[-1]}",
-          flush=True)
+    print(
+        f"peak |eps_i| over each {args.period:g} s, eps_i = w_i - w_(i+1) (state units); "
+        f"agents {agents[0]}..{agents[-1]}",
+        flush=True,
+    )
     end = time.monotonic() + (args.duration if args.duration is not None else math.inf)
     lines = 0
     while time.monotonic() < end and (args.lines is None or lines < args.lines):
@@ -591,7 +680,7 @@ def cmd_watch(g: Graph, args) -> int:
         peaks = np.zeros(n)
         complete = 0
         newest = None
-        for step, ws in sorted(by_step.items()):
+        for _step, ws in sorted(by_step.items()):
             eps = ring_eps({a: w for a, (_, w) in ws.items()}, n, closed)
             if len(eps) == n:
                 complete += 1
@@ -606,11 +695,21 @@ def cmd_watch(g: Graph, args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--timeout", type=float, default=argparse.SUPPRESS, metavar="S",
-                        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})")
+    common.add_argument(
+        "--timeout",
+        type=float,
+        default=argparse.SUPPRESS,
+        metavar="S",
+        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})",
+    )
     parser = argparse.ArgumentParser(prog="synctl", description="Inspect and tune a running synchronization graph.")
-    parser.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S",
-                        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="S",
+        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})",
+    )
     groups = parser.add_subparsers(dest="group", required=True)
 
     node = groups.add_parser("node", help="nodes").add_subparsers(dest="verb", required=True)
@@ -629,8 +728,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_topic_echo)
     p = topic.add_parser("hz", parents=[common], help="receive rate, printed every second")
     p.add_argument("topic")
-    p.add_argument("-w", "--window", type=_positive_int, default=HZ_WINDOW, metavar="N",
-                   help=f"intervals averaged over (default {HZ_WINDOW})")
+    p.add_argument(
+        "-w",
+        "--window",
+        type=_positive_int,
+        default=HZ_WINDOW,
+        metavar="N",
+        help=f"intervals averaged over (default {HZ_WINDOW})",
+    )
     p.add_argument("--duration", type=_positive_float, metavar="S", help="stop after S seconds (default: Ctrl-C)")
     p.set_defaults(run=cmd_topic_hz)
 
@@ -638,8 +743,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = param.add_parser("list", parents=[common], help="parameter names of NODE (or of every node)")
     p.add_argument("node", nargs="?")
     p.set_defaults(run=cmd_param_list)
-    for verb, run, help_ in (("get", cmd_param_get, "a parameter's value"),
-                             ("describe", cmd_param_describe, "a parameter's descriptor")):
+    for verb, run, help_ in (
+        ("get", cmd_param_get, "a parameter's value"),
+        ("describe", cmd_param_describe, "a parameter's descriptor"),
+    ):
         p = param.add_parser(verb, parents=[common], help=help_)
         p.add_argument("node")
         p.add_argument("name")

@@ -1,4 +1,5 @@
 """A condition of a theorem, evaluated: what the laws declare and `guarantees` reports."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,5 +31,7 @@ class Condition:
     def describe(self) -> str:
         who = "ring" if self.agent is None else f"agent {self.agent}"
         verdict = "holds" if self.holds else "VIOLATED"
-        return (f"{self.theorem}, {who}: {self.statement}: {self.lhs:.4g} {'>' if self.strict else '>='} "
-                f"{self.rhs:.4g}  {verdict} (margin {self.lhs - self.rhs:+.3g})")
+        return (
+            f"{self.theorem}, {who}: {self.statement}: {self.lhs:.4g} {'>' if self.strict else '>='} "
+            f"{self.rhs:.4g}  {verdict} (margin {self.lhs - self.rhs:+.3g})"
+        )

@@ -34,6 +34,7 @@ the runs, `state_dependence`). A c_i that comes near 0 (a contour parallel to a 
 makes c_i^-1 in the law unbounded: such a contour is refused unless the plan sets a guard
 `c_min`, which holds |c_i| >= c_min (sign kept; c_i' = c_i'' = 0 where it holds).
 """
+
 from __future__ import annotations
 
 import math
@@ -56,19 +57,22 @@ def _norm(v: Sequence[Jet]) -> Jet:
 
 # ---- paths in the workpiece frame (m) ------------------------------------------------------------
 
+
 class LinePath:
     """p(sigma) = start + sigma (end - start): the linear 3-D contour (Figs 6.5-6.7)."""
 
     kind = "line"
-    fields: Fields = {"kind": "line: a straight segment",
-                      "start": "[x, y, z] of the start (m, workpiece frame)",
-                      "end": "[x, y, z] of the end (m, workpiece frame)"}
+    fields: Fields = {
+        "kind": "line: a straight segment",
+        "start": "[x, y, z] of the start (m, workpiece frame)",
+        "end": "[x, y, z] of the end (m, workpiece frame)",
+    }
 
     def __init__(self, start, end):
         self.start, self.end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
 
     @classmethod
-    def from_config(cls, config: Mapping, where: str) -> "LinePath":
+    def from_config(cls, config: Mapping, where: str) -> LinePath:
         return cls(_point(config, "start", where), _point(config, "end", where))
 
     def point(self, s: Jet) -> list[Jet]:
@@ -77,21 +81,24 @@ class LinePath:
 
 class WavePath:
     """p_j(sigma) = start_j + span_j sigma + amplitude_j sin(pi cycles_j sigma), j = x, y, z: a
-    smooth nonlinear 3-D contour (our choice for Figs 6.8-6.10, which give no formula)."""
+    smooth nonlinear 3-D contour (our choice for Figs 6.8-6.10, which give no formula).
+    """
 
     kind = "wave"
-    fields: Fields = {"kind": "wave: start + span sigma + amplitude sin(pi cycles sigma) per axis",
-                      "start": "[x, y, z] at sigma = 0 (m, workpiece frame)",
-                      "span": "[x, y, z] travelled from sigma = 0 to 1 (m)",
-                      "amplitude": "[x, y, z] of the sine term (m), default 0",
-                      "cycles": "[x, y, z] half-periods of the sine over the contour, default 1"}
+    fields: Fields = {
+        "kind": "wave: start + span sigma + amplitude sin(pi cycles sigma) per axis",
+        "start": "[x, y, z] at sigma = 0 (m, workpiece frame)",
+        "span": "[x, y, z] travelled from sigma = 0 to 1 (m)",
+        "amplitude": "[x, y, z] of the sine term (m), default 0",
+        "cycles": "[x, y, z] half-periods of the sine over the contour, default 1",
+    }
 
     def __init__(self, start, span, amplitude, cycles):
         self.start, self.span = np.asarray(start, dtype=float), np.asarray(span, dtype=float)
         self.amplitude, self.cycles = np.asarray(amplitude, dtype=float), np.asarray(cycles, dtype=float)
 
     @classmethod
-    def from_config(cls, config: Mapping, where: str) -> "WavePath":
+    def from_config(cls, config: Mapping, where: str) -> WavePath:
         amplitude = _point(config, "amplitude", where) if "amplitude" in config else np.zeros(3)
         cycles = _point(config, "cycles", where) if "cycles" in config else np.ones(3)
         return cls(_point(config, "start", where), _point(config, "span", where), amplitude, cycles)
@@ -118,6 +125,7 @@ def _point(config: Mapping, name: str, where: str) -> np.ndarray:
 
 # ---- the machine --------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class FiveAxisKinematics:
     """The table-tilting five-axis machine's inverse kinematics (6.1); dz (m) the offset Dz."""
@@ -139,7 +147,8 @@ class FiveAxisKinematics:
 class PathPoint:
     """The machine path at sigma (arrays over samples, last axis x, y, z where a vector):
     X and its sigma-derivatives X1, X2; the unit tangent t, unit normal n, curvature kappa (1/m),
-    and the coupling c of (6.12) with T_v = t and its sigma-derivatives c1, c2."""
+    and the coupling c of (6.12) with T_v = t and its sigma-derivatives c1, c2.
+    """
 
     x: np.ndarray
     x1: np.ndarray
@@ -180,10 +189,17 @@ class Contour:
         t1 = _vector([j.value(1) for j in t])  # dt/dsigma = kappa |X'| n
         bend = np.sqrt(np.sum(t1 * t1, axis=-1))
         n = t1 / np.where(bend > 0.0, bend, 1.0)[..., None]
-        return PathPoint(x=_vector([j.value(0) for j in x]), x1=_vector([j.value(1) for j in x]),
-                         x2=_vector([j.value(2) for j in x]), t=_vector([j.value(0) for j in t]), n=n,
-                         kappa=bend / speed.value(0), c=_vector([j.value(0) for j in c]),
-                         c1=_vector([j.value(1) for j in c]), c2=_vector([j.value(2) for j in c]))
+        return PathPoint(
+            x=_vector([j.value(0) for j in x]),
+            x1=_vector([j.value(1) for j in x]),
+            x2=_vector([j.value(2) for j in x]),
+            t=_vector([j.value(0) for j in t]),
+            n=n,
+            kappa=bend / speed.value(0),
+            c=_vector([j.value(0) for j in c]),
+            c1=_vector([j.value(1) for j in c]),
+            c2=_vector([j.value(2) for j in c]),
+        )
 
 
 def _vector(parts: list) -> np.ndarray:
@@ -200,7 +216,8 @@ def estimated_contour_error(point: PathPoint, e: np.ndarray) -> np.ndarray:
 
 def state_dependence(point: PathPoint, e: np.ndarray) -> np.ndarray:
     """|c_i(e_t) - c_i(0)| / |c_i(0)| per sample and axis: what the book's state-dependent T_v
-    (6.6) would change in the plan's c_i (module docstring)."""
+    (6.6) would change in the plan's c_i (module docstring).
+    """
     e_t = np.sum(e * point.t, axis=-1, keepdims=True)
     tv = point.t - 0.5 * e_t * point.kappa[..., None] * point.n
     full = np.stack(coupling_of(np.moveaxis(tv, -1, 0)), axis=-1)

@@ -5,6 +5,7 @@ with A_i invertible, c_i = A_i^-1 and the synchronization goal is c_1 e_1 = ... 
 Coefficients here are diagonal (one per DOF), which covers the book's multi-axis and joint-space
 examples; a scale common to all agents does not change the goal.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,9 +24,9 @@ def coupling_from_constraint(a: Sequence[float]) -> np.ndarray:
 
 def line_direction(theta_rad: float, beta_rad: float) -> np.ndarray:
     """Unit direction of the 3-D straight line (3.1): (cos b cos t, cos b sin t, sin b)."""
-    return np.array([math.cos(beta_rad) * math.cos(theta_rad),
-                     math.cos(beta_rad) * math.sin(theta_rad),
-                     math.sin(beta_rad)])
+    return np.array(
+        [math.cos(beta_rad) * math.cos(theta_rad), math.cos(beta_rad) * math.sin(theta_rad), math.sin(beta_rad)]
+    )
 
 
 def line_coupling(displacement: Sequence[float]) -> np.ndarray:

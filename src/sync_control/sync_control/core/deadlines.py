@@ -8,6 +8,7 @@ for) missed. The counts are kept for the whole run, the percentiles over the las
 steps, so a report says how the loop is doing now, and over the whole run (`Histogram`), for its
 summary.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -15,7 +16,8 @@ import numpy as np
 
 class Histogram:
     """Counts of values in bins of `width` from 0 (the last bin takes everything beyond): the whole
-    run's percentiles in constant memory and time per value."""
+    run's percentiles in constant memory and time per value.
+    """
 
     def __init__(self, width: float, bins: int):
         self.width = width
@@ -26,7 +28,8 @@ class Histogram:
 
     def add_counts(self, values: np.ndarray) -> None:
         """Integer values (width 1): one each; a negative one counts as 0 (a neighbour's data can be
-        newer than the agent's own step, e.g. after the agent was frozen)."""
+        newer than the agent's own step, e.g. after the agent was frozen).
+        """
         self.counts += np.bincount(np.clip(values, 0, self.counts.size - 1), minlength=self.counts.size)
 
     @property
@@ -35,7 +38,8 @@ class Histogram:
 
     def percentile(self, q: float) -> float:
         """The lower edge of the bin holding the q-th percentile (0 for no values): exact for
-        integers in bins of 1, within one width below otherwise."""
+        integers in bins of 1, within one width below otherwise.
+        """
         total = self.total
         if total == 0:
             return 0.0
@@ -69,7 +73,7 @@ class AgeStats:
 
     def percentiles(self) -> tuple[np.ndarray, np.ndarray]:
         """Each source's p50 and p99 age (steps) over the window."""
-        seen = self._ages[:min(self.steps, self._ages.shape[0])]
+        seen = self._ages[: min(self.steps, self._ages.shape[0])]
         if seen.size == 0:
             zero = np.zeros(len(self.sources))
             return zero, zero
@@ -78,22 +82,35 @@ class AgeStats:
     def run_summary(self) -> dict:
         """The whole run, every source together: the share of data late and missed, age p50/p99 (steps)."""
         seen = max(1, self.steps * len(self.sources))
-        return {"late_fraction": float(self.late.sum()) / seen, "missed_fraction": float(self.missed.sum()) / seen,
-                "age_p50_steps": self.run.percentile(50), "age_p99_steps": self.run.percentile(99)}
+        return {
+            "late_fraction": float(self.late.sum()) / seen,
+            "missed_fraction": float(self.missed.sum()) / seen,
+            "age_p50_steps": self.run.percentile(50),
+            "age_p99_steps": self.run.percentile(99),
+        }
 
     def summary(self, dt_s: float) -> list[dict]:
         """One entry per source: steps, late, missed, worst age, p50/p99 age (ms)."""
         p50, p99 = self.percentiles()
-        return [{"source": name, "steps": self.steps, "late": int(self.late[j]), "missed": int(self.missed[j]),
-                 "worst_steps": int(self.worst[j]), "age_p50_ms": float(p50[j]) * dt_s * 1e3,
-                 "age_p99_ms": float(p99[j]) * dt_s * 1e3}
-                for j, name in enumerate(self.sources)]
+        return [
+            {
+                "source": name,
+                "steps": self.steps,
+                "late": int(self.late[j]),
+                "missed": int(self.missed[j]),
+                "worst_steps": int(self.worst[j]),
+                "age_p50_ms": float(p50[j]) * dt_s * 1e3,
+                "age_p99_ms": float(p99[j]) * dt_s * 1e3,
+            }
+            for j, name in enumerate(self.sources)
+        ]
 
 
 class Jitter:
     """How far a periodic loop's periods are from the nominal one (s): p50, p99, worst, and the
     overruns: periods longer than 1.5 nominal ones (a tick missed its deadline; the loop's time
-    then falls behind the wall clock)."""
+    then falls behind the wall clock).
+    """
 
     def __init__(self, period_s: float, window: int):
         self.period_s = period_s
@@ -116,7 +133,7 @@ class Jitter:
         self._last = now_s
 
     def percentiles(self) -> tuple[float, float]:
-        seen = self._dev[:min(self.count, self._dev.size)]
+        seen = self._dev[: min(self.count, self._dev.size)]
         if seen.size == 0:
             return 0.0, 0.0
         return float(np.percentile(seen, 50)), float(np.percentile(seen, 99))

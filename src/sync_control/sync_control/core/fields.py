@@ -40,9 +40,17 @@ def range_text(low, high, open_low: bool = False, open_high: bool = False) -> st
     return f"{left}{low_text}, {high_text}{right}"
 
 
-def check_number(value, where: str, low: float | None = None, high: float | None = None,
-                 open_low: bool = False, open_high: bool = False, integer: bool = False,
-                 unit: str = "", magnitude: bool = False) -> float:
+def check_number(
+    value,
+    where: str,
+    low: float | None = None,
+    high: float | None = None,
+    open_low: bool = False,
+    open_high: bool = False,
+    integer: bool = False,
+    unit: str = "",
+    magnitude: bool = False,
+) -> float:
     """Check one number against its range.
 
     Parameters
@@ -141,12 +149,14 @@ class Field:
 
     def bounds(self, given: Mapping[str, float] | None = None) -> tuple[float | None, float | None]:
         """The numeric bounds, named ones taken from `given`."""
+
         def resolve(bound):
             if isinstance(bound, str):
                 if not given or bound not in given:
                     raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
                 return float(given[bound])
             return bound
+
         return resolve(self.low), resolve(self.high)
 
     def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
@@ -174,8 +184,17 @@ class Field:
         """
         if self.kind in ("number", "integer"):
             low, high = self.bounds(bounds)
-            number = check_number(value, where, low, high, self.open_low, self.open_high,
-                                  integer=self.kind == "integer", unit=self.unit, magnitude=self.magnitude)
+            number = check_number(
+                value,
+                where,
+                low,
+                high,
+                self.open_low,
+                self.open_high,
+                integer=self.kind == "integer",
+                unit=self.unit,
+                magnitude=self.magnitude,
+            )
             return int(number) if self.kind == "integer" else number
         if self.kind == "numbers":
             return self.check_array(value, where, bounds)
@@ -197,8 +216,9 @@ class Field:
         low, high = self.bounds(bounds)
         for index, entry in np.ndenumerate(array):
             path = where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}"
-            check_number(float(entry), path, low, high, self.open_low, self.open_high, unit=self.unit,
-                         magnitude=self.magnitude)
+            check_number(
+                float(entry), path, low, high, self.open_low, self.open_high, unit=self.unit, magnitude=self.magnitude
+            )
         return array
 
     def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
@@ -228,12 +248,14 @@ class Field:
             try:
                 value = float(text) if self.kind == "number" else int(text, 10)
             except ValueError:
-                raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.kind == 'integer' else 'a number'}") \
-                    from None
+                raise argparse.ArgumentTypeError(
+                    f"{text!r} is not {'an integer' if self.kind == 'integer' else 'a number'}"
+                ) from None
             try:
                 return self.check(value, option)
             except ValueError as err:
                 raise argparse.ArgumentTypeError(str(err).removeprefix(f"{option}: ")) from None
+
         return parse
 
 
@@ -256,6 +278,7 @@ def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
     string is not a list of characters and a boolean is not 1. Callers check the shape.
     Raises a ValueError naming `path` otherwise.
     """
+
     def entries(v):
         if isinstance(v, (list, tuple)):
             for x in v:

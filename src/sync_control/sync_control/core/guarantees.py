@@ -23,6 +23,7 @@ Discontinuous terms (sign(E') in (3.26)) have zero slope almost everywhere and l
 linearization (`SynchronizationLaw.linearizable`); saturation is not linearized either (a saturated
 drive has no feedback): the run-time watch (`core.monitor`) reports what they do.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -44,7 +45,8 @@ NEUTRAL = 1e-6
 class PlantBounds:
     """One agent's plant over the run's path, per DOF: the range of its inertia's diagonal, its
     viscous coefficient, the largest lambda_max(sym(H_s diag(-c'/c))) in the law's task space
-    (Theorems 4.1, 5.1), and the plant terms (by kind) that the theorems' plant models leave out."""
+    (Theorems 4.1, 5.1), and the plant terms (by kind) that the theorems' plant models leave out.
+    """
 
     inertia_min: tuple[float, ...]
     inertia_max: tuple[float, ...]
@@ -62,7 +64,8 @@ class AgentPoint:
     """One agent at an operating point: state, law state (`LawState.vector`), desired motion
     (x, x_dot, x_ddot, c, c_dot, c_ddot) and its plant's one-period Jacobians Phi, Gamma; for an
     agent measured through encoders, the velocity its law sees as (g, r): v^_k = g (q_k - q_{k-1})
-    + r v^_{k-1} (g in 1/s; empty: the exact velocity)."""
+    + r v^_{k-1} (g in 1/s; empty: the exact velocity).
+    """
 
     q: tuple[float, ...]
     v: tuple[float, ...]
@@ -92,7 +95,8 @@ class CheckSpec:
     plan (samples x agents x DOF), per agent the largest |x^d'| and |x^d''| along it (`motion`:
     agents x 2 x DOF), the delays the run must tolerate (steps: neighbour data, and
     commands, both 0 in lockstep), how far the delay scans go, and how the in-process run of the
-    scenario ended (None: it finished)."""
+    scenario ended (None: it finished).
+    """
 
     points: tuple[OperatingPoint, ...]
     bounds: tuple[PlantBounds, ...]
@@ -126,7 +130,8 @@ class CheckSpec:
 class SampledMargin:
     """The sampled loop with `delays` (neighbour data, commands; steps): the largest |eigenvalue|
     outside the neutral band over the points (`rho`, at step `k`), how many points had an
-    eigenvalue beyond 1 + NEUTRAL, and the neutral modes' count at the worst point."""
+    eigenvalue beyond 1 + NEUTRAL, and the neutral modes' count at the worst point.
+    """
 
     delays: tuple[int, int]
     rho: float
@@ -142,10 +147,12 @@ class SampledMargin:
     def describe(self) -> str:
         verdict = "stable" if self.stable else f"UNSTABLE at {self.unstable_points} of {self.points} points"
         neutral = f", {self.neutral} neutral mode(s)" if self.neutral else ""
-        delay = "" if self.delays == (0, 0) else (f", neighbour data {self.delays[0]} and commands "
-                                                  f"{self.delays[1]} step(s) old")
-        return (f"sampled loop{delay}: spectral radius {self.rho:.6f} "
-                f"(worst at step {self.k}{neutral}): {verdict}")
+        delay = (
+            ""
+            if self.delays == (0, 0)
+            else (f", neighbour data {self.delays[0]} and commands {self.delays[1]} step(s) old")
+        )
+        return f"sampled loop{delay}: spectral radius {self.rho:.6f} (worst at step {self.k}{neutral}): {verdict}"
 
 
 def _signal_vector(s: SyncSignal) -> np.ndarray:
@@ -153,7 +160,7 @@ def _signal_vector(s: SyncSignal) -> np.ndarray:
 
 
 def _signal_from(vec: np.ndarray, n: int, nz: int) -> SyncSignal:
-    return SyncSignal(e=vec[:n], w=vec[n:2 * n], w_dot=vec[2 * n:3 * n], z=vec[3 * n:3 * n + nz])
+    return SyncSignal(e=vec[:n], w=vec[n : 2 * n], w_dot=vec[2 * n : 3 * n], z=vec[3 * n : 3 * n + nz])
 
 
 def _desired(values) -> Desired:
@@ -173,12 +180,18 @@ class _Agent:
         own = self.signal(self.x0)
         self.nz = own.z.size
         # tau's size: the plant's actuators (a differential drive's two wheels for three DOF)
-        self.ne = self.law.effort(self.template.from_vector(np.asarray(point.law_state, dtype=float)),
-                                  self.split(self.x0)[0], self.desired, own, own, own).tau.size
+        self.ne = self.law.effort(
+            self.template.from_vector(np.asarray(point.law_state, dtype=float)),
+            self.split(self.x0)[0],
+            self.desired,
+            own,
+            own,
+            own,
+        ).tau.size
 
     def split(self, x: np.ndarray):
         m = self.m
-        return AgentState(q=x[:m].copy(), v=x[m:2 * m].copy()), self.template.from_vector(x[2 * m:])
+        return AgentState(q=x[:m].copy(), v=x[m : 2 * m].copy()), self.template.from_vector(x[2 * m :])
 
     def signal(self, x: np.ndarray) -> SyncSignal:
         own, state = self.split(x)
@@ -206,13 +219,17 @@ def _jacobian(f, x0: np.ndarray) -> np.ndarray:
 
 def _fingerprint(law: SynchronizationLaw) -> tuple:
     """What a law's linearization depends on besides the point: its class, gains and period."""
-    return (type(law).__name__, getattr(law, "dt", None),
-            tuple((name, tuple(v)) for name, v in sorted(law.gains.as_dict().items())))
+    return (
+        type(law).__name__,
+        getattr(law, "dt", None),
+        tuple((name, tuple(v)) for name, v in sorted(law.gains.as_dict().items())),
+    )
 
 
 def _agent_blocks(agents: list[_Agent], i: int, topology: Topology):
     """Agent i's (0-based) Jacobians: d sigma_i/d x_i, and of [tau_i; next law state] w.r.t. x_i and
-    each neighbour's signal ({j: block}), by central differences."""
+    each neighbour's signal ({j: block}), by central differences.
+    """
     a = agents[i]
     s_jac = _jacobian(lambda x: _signal_vector(a.signal(x)), a.x0)
     j_p, j_s = topology.predecessor(i + 1), topology.successor(i + 1)
@@ -221,28 +238,35 @@ def _agent_blocks(agents: list[_Agent], i: int, topology: Topology):
     sizes = {j: _signal_vector(agents[j - 1].signal(agents[j - 1].x0)).size for j in unique}
 
     def f(u):
-        x, rest, vals = u[:a.x0.size], u[a.x0.size:], {}
+        x, rest, vals = u[: a.x0.size], u[a.x0.size :], {}
         for j in unique:
             b = agents[j - 1]
-            vals[j], rest = _signal_from(rest[:sizes[j]], b.m, b.nz), rest[sizes[j]:]
+            vals[j], rest = _signal_from(rest[: sizes[j]], b.m, b.nz), rest[sizes[j] :]
         return a.step(x, vals.get(j_p), vals.get(j_s))
+
     u0 = np.concatenate([a.x0] + [_signal_vector(agents[j - 1].signal(agents[j - 1].x0)) for j in unique])
     jac = _jacobian(f, u0)
     blocks, col = {}, a.x0.size
     for j in unique:
-        blocks[j] = jac[:, col:col + sizes[j]]
+        blocks[j] = jac[:, col : col + sizes[j]]
         col += sizes[j]
-    return s_jac, jac[:, :a.x0.size], blocks
+    return s_jac, jac[:, : a.x0.size], blocks
 
 
-def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: OperatingPoint,
-                delays: tuple[int, int] = (0, 0), cache: dict | None = None) -> np.ndarray:
+def closed_loop(
+    laws: list[SynchronizationLaw],
+    topology: Topology,
+    point: OperatingPoint,
+    delays: tuple[int, int] = (0, 0),
+    cache: dict | None = None,
+) -> np.ndarray:
     """The linearized closed loop over one period at `point`, with neighbour signals delays[0] and
     commands delays[1] steps old (`_assemble`); x = every agent's [q; v; law state] (then the
     encoders' memory, `_through_encoders`), sigma = every agent's published signal, tau = every
     command. With `cache` (a dict kept by the caller), an
     agent's Jacobians are reused while its own and its neighbours' laws are unchanged, so a live
-    change of one agent's gains relinearizes three agents, not the ring."""
+    change of one agent's gains relinearizes three agents, not the ring.
+    """
     agents = [_Agent(law, p) for law, p in zip(laws, point.agents)]
     prints = [_fingerprint(law) for law in laws]
     x_size = [a.x0.size for a in agents]
@@ -251,12 +275,12 @@ def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: Opera
     s_at = np.concatenate(([0], np.cumsum(s_size)))
     m_at = np.concatenate(([0], np.cumsum([a.ne for a in agents])))
     nx, ns, nt = x_at[-1], s_at[-1], m_at[-1]
-    S = np.zeros((ns, nx))       # sigma = S x
-    Tx = np.zeros((nt, nx))      # tau = Tx x + Tn sigma_used
+    S = np.zeros((ns, nx))  # sigma = S x
+    Tx = np.zeros((nt, nx))  # tau = Tx x + Tn sigma_used
     Tn = np.zeros((nt, ns))
-    Ux = np.zeros((nx, nx))      # next law state (in x's layout) = Ux x + Un sigma_used
+    Ux = np.zeros((nx, nx))  # next law state (in x's layout) = Ux x + Un sigma_used
     Un = np.zeros((nx, ns))
-    plant = np.zeros((nx, nx))   # next [q; v] (in x's layout) = plant x + Gamma tau_applied
+    plant = np.zeros((nx, nx))  # next [q; v] (in x's layout) = plant x + Gamma tau_applied
     gamma = np.zeros((nx, nt))
     for i, a in enumerate(agents):
         xi, m, ne = slice(x_at[i], x_at[i + 1]), a.m, a.ne
@@ -267,19 +291,20 @@ def closed_loop(laws: list[SynchronizationLaw], topology: Topology, point: Opera
             if cache is not None:
                 cache[key] = blocks
         s_jac, x_jac, neighbour_jac = blocks
-        S[s_at[i]:s_at[i + 1], xi] = s_jac
+        S[s_at[i] : s_at[i + 1], xi] = s_jac
         law_rows = slice(x_at[i] + 2 * m, x_at[i + 1])
-        Tx[m_at[i]:m_at[i + 1], xi] = x_jac[:ne]
+        Tx[m_at[i] : m_at[i + 1], xi] = x_jac[:ne]
         Ux[law_rows, xi] = x_jac[ne:]
         for j, jac in neighbour_jac.items():
-            Tn[m_at[i]:m_at[i + 1], s_at[j - 1]:s_at[j]] += jac[:ne]
-            Un[law_rows, s_at[j - 1]:s_at[j]] += jac[ne:]
+            Tn[m_at[i] : m_at[i + 1], s_at[j - 1] : s_at[j]] += jac[:ne]
+            Un[law_rows, s_at[j - 1] : s_at[j]] += jac[ne:]
         phi, g = np.array(point.agents[i].phi), np.array(point.agents[i].gamma)
         plant_rows = slice(x_at[i], x_at[i] + 2 * m)
-        plant[plant_rows, x_at[i]:x_at[i] + 2 * m] = phi
-        gamma[plant_rows, m_at[i]:m_at[i + 1]] = g
-    sensed = [(x_at[i], a.m, p.velocity_estimate) for i, (a, p) in enumerate(zip(agents, point.agents))
-              if p.velocity_estimate]
+        plant[plant_rows, x_at[i] : x_at[i] + 2 * m] = phi
+        gamma[plant_rows, m_at[i] : m_at[i + 1]] = g
+    sensed = [
+        (x_at[i], a.m, p.velocity_estimate) for i, (a, p) in enumerate(zip(agents, point.agents)) if p.velocity_estimate
+    ]
     if sensed:
         S, Tx, Ux, Un, plant, gamma = _through_encoders(sensed, S, Tx, Ux, Un, plant, gamma)
     return _assemble(S, Tx, Tn, Ux, Un, plant, gamma, *delays)
@@ -289,10 +314,11 @@ def _through_encoders(sensed, S, Tx, Ux, Un, plant, gamma):
     """The loop's matrices with the laws of the `sensed` agents ((offset of the agent's [q; v] in x,
     its DOF, (g, r))) seeing v^_k = g (q_k - q_{k-1}) + r v^_{k-1} for v: x grows by [q_{k-1};
     v^_{k-1}] per sensed agent, after every agent's [q; v; law state], and the laws' view of x is
-    P x; the plants move the true q, v as before."""
+    P x; the plants move the true q, v as before.
+    """
     nx = S.shape[1]
     extra = 2 * sum(m for _, m, _ in sensed)
-    P = np.eye(nx, nx + extra)        # the laws' [q; v^; law state] from the grown x
+    P = np.eye(nx, nx + extra)  # the laws' [q; v^; law state] from the grown x
     memory = np.zeros((extra, nx + extra))  # [q_k; v^_k], the next step's [q_{k-1}; v^_{k-1}]
     row = 0
     for at, m, (g, r) in sensed:
@@ -300,19 +326,21 @@ def _through_encoders(sensed, S, Tx, Ux, Un, plant, gamma):
         q_prev, v_prev = slice(nx + row, nx + row + m), slice(nx + row + m, nx + row + 2 * m)
         P[v, v] = 0.0
         P[v, q], P[v, q_prev], P[v, v_prev] = g * eye, -g * eye, r * eye
-        memory[row:row + m, q] = eye
-        memory[row + m:row + 2 * m] = P[v]
+        memory[row : row + m, q] = eye
+        memory[row + m : row + 2 * m] = P[v]
         row += 2 * m
 
     def grown(a: np.ndarray) -> np.ndarray:
         return np.vstack((a, np.zeros((extra, a.shape[1]))))
+
     plant = np.vstack((np.hstack((plant, np.zeros((nx, extra)))), memory))
     return S @ P, Tx @ P, grown(Ux @ P), grown(Un), plant, grown(gamma)
 
 
 def _assemble(S, Tx, Tn, Ux, Un, plant, gamma, neighbour_delay: int, command_delay: int) -> np.ndarray:
     """Z(k+1) = A Z(k) with Z = [x(k); sigma(k-1..k-dn); tau(k-1..k-dc)]: each agent uses its
-    neighbours' signals of k - dn, and the plants get the commands of k - dc."""
+    neighbours' signals of k - dn, and the plants get the commands of k - dc.
+    """
     nx, ns, nt = S.shape[1], S.shape[0], Tx.shape[0]
     dn, dc = neighbour_delay, command_delay
     size = nx + dn * ns + dc * nt
@@ -322,19 +350,19 @@ def _assemble(S, Tx, Tn, Ux, Un, plant, gamma, neighbour_delay: int, command_del
     if dn == 0:
         sig_used[:, :nx] = S
     else:
-        sig_used[:, nx + (dn - 1) * ns:nx + dn * ns] = np.eye(ns)
+        sig_used[:, nx + (dn - 1) * ns : nx + dn * ns] = np.eye(ns)
     tau_now = Tx @ np.eye(nx, size) + Tn @ sig_used
     tau_applied = tau_now if dc == 0 else np.eye(nt, size, nx + dn * ns + (dc - 1) * nt)
     A[:nx] = (plant + Ux) @ np.eye(nx, size) + Un @ sig_used + gamma @ tau_applied
     if dn:
-        A[nx:nx + ns, :nx] = S
+        A[nx : nx + ns, :nx] = S
         for j in range(1, dn):
-            A[nx + j * ns:nx + (j + 1) * ns, nx + (j - 1) * ns:nx + j * ns] = np.eye(ns)
+            A[nx + j * ns : nx + (j + 1) * ns, nx + (j - 1) * ns : nx + j * ns] = np.eye(ns)
     if dc:
         start = nx + dn * ns
-        A[start:start + nt] = tau_now
+        A[start : start + nt] = tau_now
         for j in range(1, dc):
-            A[start + j * nt:start + (j + 1) * nt, start + (j - 1) * nt:start + j * nt] = np.eye(nt)
+            A[start + j * nt : start + (j + 1) * nt, start + (j - 1) * nt : start + j * nt] = np.eye(nt)
     return A
 
 
@@ -345,7 +373,7 @@ def _invariants(laws: list[SynchronizationLaw], size: int) -> np.ndarray:
     for direction in laws[0].ring_invariants():
         row = np.zeros(size)
         for law, start in zip(laws, offsets):
-            row[start + 2 * law.n_dof:start + 2 * law.n_dof + direction.size] = direction
+            row[start + 2 * law.n_dof : start + 2 * law.n_dof + direction.size] = direction
         rows.append(row)
     return np.array(rows).reshape(len(rows), size)
 
@@ -358,13 +386,18 @@ def point_spectrum(laws, topology, point, delays: tuple[int, int] = (0, 0), cach
     rows = rows[[float(np.abs(r @ A - r).max()) <= scale for r in rows]] if rows.size else rows
     if rows.size:
         # The complement of the conserved directions is invariant under A (l A = l); restrict to it.
-        basis = np.linalg.svd(rows)[2][rows.shape[0]:].T
+        basis = np.linalg.svd(rows)[2][rows.shape[0] :].T
         A = basis.T @ A @ basis
     return np.abs(np.linalg.eigvals(A))
 
 
-def sampled_margin(laws: list[SynchronizationLaw], topology: Topology, check: CheckSpec,
-                   delays: tuple[int, int] | None = None, cache: dict | None = None) -> SampledMargin:
+def sampled_margin(
+    laws: list[SynchronizationLaw],
+    topology: Topology,
+    check: CheckSpec,
+    delays: tuple[int, int] | None = None,
+    cache: dict | None = None,
+) -> SampledMargin:
     """The sampled loop's stability over every operating point of `check` (at its delays by default)."""
     delays = check.delays if delays is None else delays
     worst, worst_k, unstable, neutral = 0.0, 0, 0, 0
@@ -381,7 +414,8 @@ def sampled_margin(laws: list[SynchronizationLaw], topology: Topology, check: Ch
 def stable_delays(laws, topology, check: CheckSpec, cache: dict | None = None) -> tuple[int | None, int | None]:
     """The largest neighbour-data delay (with the run's command delay) and the largest command delay
     (with the run's neighbour delay), each <= check.max_delay_steps, up to which the loop is stable
-    for every smaller one too; None where even the smallest is unstable."""
+    for every smaller one too; None where even the smallest is unstable.
+    """
     found = []
     for vary in (0, 1):
         best = None
@@ -421,8 +455,11 @@ class CheckReport:
         return not self.violations()
 
     def lines(self) -> list[str]:
-        out = ["conditions:"] + [f"  {c.describe()}" for c in self.conditions] + (
-            ["  (this law declares none)"] if not self.conditions else [])
+        out = (
+            ["conditions:"]
+            + [f"  {c.describe()}" for c in self.conditions]
+            + (["  (this law declares none)"] if not self.conditions else [])
+        )
         if self.margin is not None:
             out.append(self.margin.describe())
         if self.reference_failure:
@@ -434,8 +471,11 @@ class CheckReport:
             out.append("outside the theorems' plant models (not checked; the run-time watch reports their effects):")
             out += [f"  {o}" for o in self.outside]
         verdict = self.violations()
-        out.append("verdict: inside its guarantees" if not verdict else
-                   f"verdict: OUTSIDE its guarantees ({len(verdict)} violation(s))")
+        out.append(
+            "verdict: inside its guarantees"
+            if not verdict
+            else f"verdict: OUTSIDE its guarantees ({len(verdict)} violation(s))"
+        )
         return out
 
 
@@ -448,21 +488,31 @@ class ConditionContext:
     check: CheckSpec
 
 
-def check_run(laws: list[SynchronizationLaw], topology: Topology, check: CheckSpec,
-              with_margin: bool = True, cache: dict | None = None) -> CheckReport:
+def check_run(
+    laws: list[SynchronizationLaw],
+    topology: Topology,
+    check: CheckSpec,
+    with_margin: bool = True,
+    cache: dict | None = None,
+) -> CheckReport:
     """Every condition of the ring's law and (with_margin) the sampled loop at the run's delays."""
     context = ConditionContext(laws, topology, check)
     conditions = type(laws[0]).conditions(context)
     covered = laws[0].model_covers()
-    outside = [f"agent {i}: {text}" for i, b in enumerate(check.bounds, start=1)
-               for kind, text in b.outside.items() if kind not in covered]
+    outside = [
+        f"agent {i}: {text}"
+        for i, b in enumerate(check.bounds, start=1)
+        for kind, text in b.outside.items()
+        if kind not in covered
+    ]
     margin = sampled_margin(laws, topology, check, cache=cache) if with_margin and check.points else None
     return CheckReport(conditions, margin, outside, check.reference_failure, check.reference_steps)
 
 
 class RingCheck:
     """The checks of a running ring, for live gain changes: every agent's law (rebuilt from its spec
-    and its accepted gains), the run's CheckSpec and a Jacobian cache."""
+    and its accepted gains), the run's CheckSpec and a Jacobian cache.
+    """
 
     def __init__(self, agents: tuple[AgentSpec, ...], check: CheckSpec, topology: Topology):
         self.agents, self.check, self.topology = agents, check, topology
@@ -474,7 +524,8 @@ class RingCheck:
     @property
     def laws(self) -> list[SynchronizationLaw]:
         """Every agent's law with its accepted gains, built at the first check: every agent of a
-        ring of n holds a RingCheck, so building them at start-up would cost n^2 laws."""
+        ring of n holds a RingCheck, so building them at start-up would cost n^2 laws.
+        """
         if self._laws is None:
             self._laws = [self._law(i, self.gains[i - 1]) for i in range(1, len(self.agents) + 1)]
         return self._laws
@@ -507,7 +558,8 @@ class RingCheck:
         """Why a live change of agent `index`'s gains must be refused: the violations it would add
         (a condition that held breaks, or the sampled loop becomes unstable) that the scenario's
         allow_unproven does not let stand, conditions only a ring-wide change can meet aside; None
-        if none."""
+        if none.
+        """
         before = self.report()
         after = self.report(self.candidate(index, changes))
         broken = {c.key for c in before.conditions if not c.holds}

@@ -6,6 +6,7 @@ DEGRADED is reported at once; RUNNING again only once nothing has asked for DEGR
 a new DEGRADED detail at most every `hold_s`. Every other state (STARTING, READY, DONE, FAILED)
 passes at once.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

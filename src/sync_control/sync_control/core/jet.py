@@ -1,5 +1,7 @@
 """Exact derivatives of a path by truncated Taylor series (`Jet`), for the plans whose desired
-motion and coupling are formulas of a path parameter (the Ch.6 contour, the Ch.7 platform path)."""
+motion and coupling are formulas of a path parameter (the Ch.6 contour, the Ch.7 platform path).
+"""
+
 from __future__ import annotations
 
 import math
@@ -23,7 +25,7 @@ class Jet:
         self.a = a
 
     @classmethod
-    def variable(cls, sigma, order: int = ORDER) -> "Jet":
+    def variable(cls, sigma, order: int = ORDER) -> Jet:
         """sigma_0 + h, to order `order`."""
         return cls([sigma, 1.0] + [0.0] * (order - 1))
 
@@ -56,13 +58,13 @@ class Jet:
             q.append((x[k] - sum(y[j] * q[k - j] for j in range(1, k + 1))) / y[0])
         return Jet(q)
 
-    def sqrt(self) -> "Jet":
+    def sqrt(self) -> Jet:
         x, y = self.a, [np.sqrt(self.a[0])]
         for k in range(1, len(x)):
             y.append((x[k] - sum(y[j] * y[k - j] for j in range(1, k))) / (2.0 * y[0]))
         return Jet(y)
 
-    def sin_cos(self) -> tuple["Jet", "Jet"]:
+    def sin_cos(self) -> tuple[Jet, Jet]:
         """(sin, cos) by s' = c x', c' = -s x' in coefficients."""
         x, s, c = self.a, [np.sin(self.a[0])], [np.cos(self.a[0])]
         for k in range(1, len(x)):
@@ -70,7 +72,7 @@ class Jet:
             c.append(-sum(j * x[j] * s[k - j] for j in range(1, k + 1)) / k)
         return Jet(s), Jet(c)
 
-    def derivative(self) -> "Jet":
+    def derivative(self) -> Jet:
         """d/dsigma, one order shorter."""
         return Jet([k * self.a[k] for k in range(1, len(self.a))])
 

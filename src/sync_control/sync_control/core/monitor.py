@@ -11,6 +11,7 @@ neighbour data it used) and says when the loop has left what the checks cover:
 - outside the checked delay (DEGRADED, realtime): neighbour data older than the largest delay the
   sampled-loop check found stable, on more than `delay_fraction` of the window.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,7 +24,8 @@ import numpy as np
 @dataclass(frozen=True)
 class MonitorSpec:
     """Thresholds of the watch; effort_limit per DOF (the drive's, inf for none); delay_limit the
-    largest stable delay in steps (None: the check found none, or there is no realtime check)."""
+    largest stable delay in steps (None: the check found none, or there is no realtime check).
+    """
 
     window_steps: int = 200
     max_limit_reversals: int = 20
@@ -55,7 +57,8 @@ class LoopMonitor:
         """The reason the loop diverged at step k, or None; updates `late_detail` (delay).
 
         Runs every step on a few numbers: plain Python on their lists is several times cheaper
-        than numpy calls on arrays this small."""
+        than numpy calls on arrays this small.
+        """
         s = self.spec
         taus, errors = tau.tolist(), e.tolist()
         if not all(map(math.isfinite, taus)):
@@ -78,15 +81,23 @@ class LoopMonitor:
                 self._reversals.popleft()
             if len(self._reversals) > s.max_limit_reversals:
                 limit = ", ".join(f"{x:g}" for x in self.limit)
-                return (f"diverged at step {k}: the command went from one drive limit (+-{limit}) to the other "
-                        f"{len(self._reversals)} times in the last {s.window_steps} steps (a sampled-loop limit "
-                        f"cycle; monitor.max_limit_reversals = {s.max_limit_reversals})")
+                return (
+                    f"diverged at step {k}: the command went from one drive limit (+-{limit}) to the other "
+                    f"{len(self._reversals)} times in the last {s.window_steps} steps (a sampled-loop limit "
+                    f"cycle; monitor.max_limit_reversals = {s.max_limit_reversals})"
+                )
         if s.delay_limit is not None:
             late = age > s.delay_limit
             self._late_count += int(late) - int(self._late[slot])
             self._late[slot] = late
             fraction = self._late_count / min(self._seen, s.window_steps)
-            self.late_detail = (f"neighbour data older than the {s.delay_limit} step(s) the loop is checked stable "
-                                f"for, on more than {s.delay_fraction:.0%} of the last {s.window_steps} steps "
-                                "(outside its guarantees)") if fraction > s.delay_fraction else None
+            self.late_detail = (
+                (
+                    f"neighbour data older than the {s.delay_limit} step(s) the loop is checked stable "
+                    f"for, on more than {s.delay_fraction:.0%} of the last {s.window_steps} steps "
+                    "(outside its guarantees)"
+                )
+                if fraction > s.delay_fraction
+                else None
+            )
         return None

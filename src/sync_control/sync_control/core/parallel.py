@@ -23,6 +23,7 @@ parallel: the platform gains a free motion, the parallel singularity). `singular
 reports both as numbers in [0, 1] (1 far from either). Forward kinematics is Newton's method on the
 three constraints from a nearby pose, so the assembly mode of a run is the one it started in.
 """
+
 from __future__ import annotations
 
 import math
@@ -68,9 +69,10 @@ class PRRGeometry:
     chains: tuple[Chain, Chain, Chain]
 
     @classmethod
-    def from_config(cls, config, where: str) -> "PRRGeometry":
+    def from_config(cls, config, where: str) -> PRRGeometry:
         """The geometry of a mapping {chains: [3 x {home, angle_deg, link, attach, branch}]};
-        ValueError naming `where`.<field>."""
+        ValueError naming `where`.<field>.
+        """
         config = check_fields(config, MECHANISM_FIELDS, where, "a P-R-R mechanism")
         raw = config.get("chains")
         if not isinstance(raw, list) or len(raw) != 3:
@@ -94,20 +96,32 @@ class PRRGeometry:
                 raise ValueError(f"{at}.link: {c['link']!r}; need a length in (0, 10] (m)")
             if c["branch"] not in (1, -1) or isinstance(c["branch"], bool):
                 raise ValueError(f"{at}.branch: {c['branch']!r}; need 1 or -1")
-            chains.append(Chain(tuple(home.tolist()), math.radians(angle), link, tuple(attach.tolist()), int(c["branch"])))
+            chains.append(
+                Chain(tuple(home.tolist()), math.radians(angle), link, tuple(attach.tolist()), int(c["branch"]))
+            )
         return cls(tuple(chains))
 
     def config(self) -> dict:
         """The mapping `from_config` takes back."""
-        return {"chains": [{"home": list(c.home), "angle_deg": math.degrees(c.angle_rad), "link": c.link_m,
-                            "attach": list(c.attach), "branch": c.branch} for c in self.chains]}
+        return {
+            "chains": [
+                {
+                    "home": list(c.home),
+                    "angle_deg": math.degrees(c.angle_rad),
+                    "link": c.link_m,
+                    "attach": list(c.attach),
+                    "branch": c.branch,
+                }
+                for c in self.chains
+            ]
+        }
 
     def __post_init__(self) -> None:
         # The chains' numbers as (3, 2) and (3,) arrays: the forward kinematics runs at every stage of the sim.
         object.__setattr__(self, "_home", np.array([c.home for c in self.chains]))
         object.__setattr__(self, "_u", np.array([c.u for c in self.chains]))
         object.__setattr__(self, "_attach", np.array([c.attach for c in self.chains]))
-        object.__setattr__(self, "_length2", np.array([c.link_m ** 2 for c in self.chains]))
+        object.__setattr__(self, "_length2", np.array([c.link_m**2 for c in self.chains]))
 
     def _turned(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
         """(R(phi) b_i, E R(phi) b_i) as (3, 2) arrays."""
@@ -134,11 +148,17 @@ class PRRGeometry:
         radicand = self.reach(pose)
         if np.any(radicand < 0.0):
             i = int(np.argmin(radicand))
-            raise ValueError(f"pose {_pose_text(pose)} is outside the workspace: chain {i + 1}'s attachment is "
-                             f"{math.sqrt(self.chains[i].link_m ** 2 - radicand[i]) * 1e3:.1f} mm from its guide, "
-                             f"its link {self.chains[i].link_m * 1e3:.1f} mm long")
-        return np.array([(point - c.home) @ c.u + c.branch * math.sqrt(rad)
-                         for c, point, rad in zip(self.chains, self.attachments(pose), radicand)])
+            raise ValueError(
+                f"pose {_pose_text(pose)} is outside the workspace: chain {i + 1}'s attachment is "
+                f"{math.sqrt(self.chains[i].link_m ** 2 - radicand[i]) * 1e3:.1f} mm from its guide, "
+                f"its link {self.chains[i].link_m * 1e3:.1f} mm long"
+            )
+        return np.array(
+            [
+                (point - c.home) @ c.u + c.branch * math.sqrt(rad)
+                for c, point, rad in zip(self.chains, self.attachments(pose), radicand)
+            ]
+        )
 
     def inverse_jets(self, pose: Sequence[Jet]) -> list[Jet]:
         """rho_i as Jets of the path parameter, from the pose's Jets (x, y, phi); the radicands must be > 0."""
@@ -151,7 +171,7 @@ class PRRGeometry:
             ux, uy = c.u
             along = rx * ux + ry * uy
             across = rx * uy - ry * ux
-            out.append(along + (-(across * across) + c.link_m ** 2).sqrt() * c.branch)
+            out.append(along + (-(across * across) + c.link_m**2).sqrt() * c.branch)
         return out
 
     def _matrices(self, pose, rho) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -169,7 +189,8 @@ class PRRGeometry:
     def singularity_distance(self, pose, rho) -> tuple[float, float]:
         """(serial, parallel), each in [0, 1]: min_i |d_i . u_i| / l_i (0: a link across its guide), and
         the smallest singular value of A with each row scaled to unit force and moment arms taken
-        over the platform's size (0: the links' lines concurrent or parallel)."""
+        over the platform's size (0: the links' lines concurrent or parallel).
+        """
         a, b, _ = self._matrices(pose, rho)
         links = np.array([c.link_m for c in self.chains])
         size = max(math.hypot(*c.attach) for c in self.chains) or 1.0
@@ -181,10 +202,13 @@ class PRRGeometry:
         |C_i - B_i|^2 - l_i^2 = 0 (gradient 2 A), in the assembly mode of `guess`; ValueError if it
         does not converge or lands on the other branch of a chain. In plain floats (3 x 3 by
         Cramer's rule): it runs at every integrator stage, where numpy's per-call cost on arrays
-        this small is ten times the arithmetic."""
+        this small is ten times the arithmetic.
+        """
         x, y, phi = (float(v) for v in guess)
-        chains = [(c.home[0] + r * c.u[0], c.home[1] + r * c.u[1], c.attach[0], c.attach[1], c.link_m ** 2)
-                  for c, r in zip(self.chains, (float(v) for v in rho))]
+        chains = [
+            (c.home[0] + r * c.u[0], c.home[1] + r * c.u[1], c.attach[0], c.attach[1], c.link_m**2)
+            for c, r in zip(self.chains, (float(v) for v in rho))
+        ]
         scale = tol * max(c[4] for c in chains)
         for _ in range(iterations):
             cos, sin = math.cos(phi), math.sin(phi)
@@ -200,25 +224,32 @@ class PRRGeometry:
             step = solve3(rows, f)
             x, y, phi = x - step[0], y - step[1], phi - step[2]
         else:
-            raise ValueError(f"forward kinematics of rho = {np.round(np.asarray(rho) * 1e3, 3).tolist()} mm did not "
-                             f"converge from {_pose_text(guess)} (the mechanism cannot close there)")
+            raise ValueError(
+                f"forward kinematics of rho = {np.round(np.asarray(rho) * 1e3, 3).tolist()} mm did not "
+                f"converge from {_pose_text(guess)} (the mechanism cannot close there)"
+            )
         # d_i . u_i = -sigma_i sqrt(...) on the pose's branch (module docstring)
         if any((dx * ux + dy * uy) * c.branch > 0.0 for c, (dx, dy), (ux, uy) in zip(self.chains, links, self._u)):
-            raise ValueError(f"forward kinematics of rho = {np.round(np.asarray(rho) * 1e3, 3).tolist()} mm left the "
-                             f"assembly mode (a chain changed branch): the mechanism passed a serial singularity")
+            raise ValueError(
+                f"forward kinematics of rho = {np.round(np.asarray(rho) * 1e3, 3).tolist()} mm left the "
+                f"assembly mode (a chain changed branch): the mechanism passed a serial singularity"
+            )
         return np.array([x, y, phi])
 
 
 def solve3(rows, f) -> tuple[float, float, float]:
     """x with rows x = f (3 x 3 as nested sequences) by Cramer's rule, in floats: numpy's solve costs
-    ten times as much on a system this small. ZeroDivisionError where rows is singular."""
+    ten times as much on a system this small. ZeroDivisionError where rows is singular.
+    """
     (a, b, c), (d, e, g), (h, i, j) = rows
     co = (e * j - g * i, g * h - d * j, d * i - e * h)
     det = a * co[0] + b * co[1] + c * co[2]
     f0, f1, f2 = f
-    return ((f0 * co[0] + f1 * (c * i - b * j) + f2 * (b * g - c * e)) / det,
-            (f0 * co[1] + f1 * (a * j - c * h) + f2 * (c * d - a * g)) / det,
-            (f0 * co[2] + f1 * (b * h - a * i) + f2 * (a * e - b * d)) / det)
+    return (
+        (f0 * co[0] + f1 * (c * i - b * j) + f2 * (b * g - c * e)) / det,
+        (f0 * co[1] + f1 * (a * j - c * h) + f2 * (c * d - a * g)) / det,
+        (f0 * co[2] + f1 * (b * h - a * i) + f2 * (a * e - b * d)) / det,
+    )
 
 
 def _pose_text(pose) -> str:
@@ -245,8 +276,15 @@ def ch7_geometry() -> PRRGeometry:
         foot = centre + inradius * np.array([math.cos(normal), math.sin(normal)])
         home = foot - half_rail * np.array([math.cos(alpha), math.sin(alpha)])
         facing = normal - math.radians(43.3)
-        chains.append(Chain(tuple(home.round(6).tolist()), alpha, link,
-                            tuple((radius * np.array([math.cos(facing), math.sin(facing)])).round(6).tolist()), -1))
+        chains.append(
+            Chain(
+                tuple(home.round(6).tolist()),
+                alpha,
+                link,
+                tuple((radius * np.array([math.cos(facing), math.sin(facing)])).round(6).tolist()),
+                -1,
+            )
+        )
     return PRRGeometry(tuple(chains))
 
 
@@ -262,4 +300,3 @@ def resolve_geometry(raw, where: str) -> PRRGeometry:
     if not isinstance(raw, Mapping):
         raise ValueError(f"{where}: a preset name ({', '.join(GEOMETRY_PRESETS)}) or a mapping {{chains}}, got {raw!r}")
     return PRRGeometry.from_config(dict(raw), where)
-

@@ -9,6 +9,7 @@ Every other mapping of a scenario (a plan, a plant, a shape, a task map, a distu
 its `Fields` next to the code that reads it, and is checked by `check_fields`: one rule, one
 message, at every level. `sync_tools.schema.describe` prints the declarations as the format.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,7 +25,8 @@ Fields = Mapping[str, str]
 
 def field_path(path: str, name) -> str:
     """The dotted path of field `name` under `path` ("" for the top level). A name that is not
-    printable text (a newline in it) shows as its repr, so that a message stays one line."""
+    printable text (a newline in it) shows as its repr, so that a message stays one line.
+    """
     shown = name if isinstance(name, str) and name.isprintable() else repr(name)
     return f"{path}.{shown}" if path else shown
 
@@ -32,10 +34,12 @@ def field_path(path: str, name) -> str:
 def check_fields(value, fields: Fields, path: str, owner: str = "") -> Mapping:
     """`value` if it is a mapping of declared `fields` only, else a ValueError naming the first
     unknown field by its dotted path (under `path`) and listing the allowed ones. `owner` says whose
-    fields they are when that depends on a choice ("model diff_drive")."""
+    fields they are when that depends on a choice ("model diff_drive").
+    """
     if not isinstance(value, Mapping):
-        raise ValueError(f"{path or 'the scenario'}: expected a mapping of {', '.join(fields)}, "
-                         f"got {type(value).__name__} {value!r}")
+        raise ValueError(
+            f"{path or 'the scenario'}: expected a mapping of {', '.join(fields)}, got {type(value).__name__} {value!r}"
+        )
     # By their text: YAML keys may be numbers, None or booleans, which do not sort with strings.
     unknown = sorted((k for k in value if k not in fields), key=str)
     if unknown:
@@ -63,7 +67,9 @@ def is_number(value) -> bool:
 def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
     """A number or (nested) lists of numbers as a float array; ValueError naming `path` unless
     every entry is a finite number (or inf, if `inf_ok`) and the lists are of equal length. A
-    string is not a list of characters and a boolean is not 1. Callers check the shape."""
+    string is not a list of characters and a boolean is not 1. Callers check the shape.
+    """
+
     def entries(v):
         if isinstance(v, (list, tuple)):
             for x in v:

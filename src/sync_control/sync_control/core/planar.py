@@ -18,6 +18,7 @@ and C q' + g is the recursive Newton-Euler pass with q'' = 0 (Featherstone 2008,
 planar form. Every function is analytic in (q, q'), so complex inputs give exact directional
 derivatives by the complex step (`sync_tools.analysis.systems`). Tested against `pinocchio.aba`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -41,8 +42,9 @@ class PlanarArmBatch:
         for j in range(1, model.njoints):
             joint = model.joints[j]
             if joint.shortname() != "JointModelRZ":
-                raise ValueError(f"planar arm: joint {model.names[j]!r} is {joint.shortname()}, "
-                                 "need revolute joints about z")
+                raise ValueError(
+                    f"planar arm: joint {model.names[j]!r} is {joint.shortname()}, need revolute joints about z"
+                )
             placement = model.jointPlacements[j]
             if j == 1:
                 mount = placement.rotation
@@ -56,11 +58,11 @@ class PlanarArmBatch:
             masses.append(inertia.mass)
             levers.append(inertia.lever[:2])
             inertias.append(inertia.inertia[2, 2])
-        self.offsets = np.array(offsets)       # (n, 2), p_j in the parent frame
-        self.angles = np.array(angles)         # (n,), the placement's rotation about z
+        self.offsets = np.array(offsets)  # (n, 2), p_j in the parent frame
+        self.angles = np.array(angles)  # (n,), the placement's rotation about z
         self.masses = np.array(masses)
-        self.levers = np.array(levers)         # (n, 2), the centre of mass in link j's frame
-        self.inertias = np.array(inertias)     # (n,), I_zz about the centre of mass
+        self.levers = np.array(levers)  # (n, 2), the centre of mass in link j's frame
+        self.inertias = np.array(inertias)  # (n,), I_zz about the centre of mass
         self.gravity = (mount.T @ model.gravity.linear)[:2]
         if n == 2:
             self._two_link_constants()
@@ -69,7 +71,8 @@ class PlanarArmBatch:
         """The closed form of a 2-link arm: with theta = q_2 + a_2 and h(theta) = o_2 . d_2 (the
         elbow vector times link 2's lever) = P cos theta + Q sin theta,
         M_11 = k_11 + 2 m_2 h, M_12 = k_12 + m_2 h, M_22 = k_22 and, from the Christoffel symbols,
-        C q' = m_2 h'(theta) (2 q_1' q_2' + q_2'^2, -q_1'^2)."""
+        C q' = m_2 h'(theta) (2 q_1' q_2' + q_2'^2, -q_1'^2).
+        """
         (p2x, p2y), (s1x, s1y), (s2x, s2y) = self.offsets[1], self.levers[0], self.levers[1]
         m1, m2 = self.masses
         i1, i2 = self.inertias
@@ -82,7 +85,8 @@ class PlanarArmBatch:
 
     def _kinematics(self, q):
         """Per link: the absolute angle, the joint position o_j, the placement r_j = o_j - o_{j-1}
-        and the lever s_j = c_j - o_j (world axes), each a list over links of arrays (...)."""
+        and the lever s_j = c_j - o_j (world axes), each a list over links of arrays (...).
+        """
         phi_prev = np.zeros_like(q[..., 0])
         ox, oy = np.zeros_like(phi_prev), np.zeros_like(phi_prev)
         out = []
@@ -110,7 +114,9 @@ class PlanarArmBatch:
             arms = [(cx - links[k][1], cy - links[k][2]) for k in range(j + 1)]
             for k in range(j + 1):
                 for l in range(k, j + 1):
-                    m[..., k, l] += self.masses[j] * (arms[k][0] * arms[l][0] + arms[k][1] * arms[l][1]) + self.inertias[j]
+                    m[..., k, l] += (
+                        self.masses[j] * (arms[k][0] * arms[l][0] + arms[k][1] * arms[l][1]) + self.inertias[j]
+                    )
         for k in range(n):
             for l in range(k):
                 m[..., k, l] = m[..., l, k]
@@ -128,10 +134,10 @@ class PlanarArmBatch:
         for j in range(n):
             _, _, _, rx, ry, sx, sy = links[j]
             w2_prev = w_prev * w_prev
-            ax, ay = ax - w2_prev * rx, ay - w2_prev * ry          # joint j's origin
+            ax, ay = ax - w2_prev * rx, ay - w2_prev * ry  # joint j's origin
             w = w_prev + v[..., j]
             w2 = w * w
-            acx, acy = ax - w2 * sx, ay - w2 * sy                 # centre of link j
+            acx, acy = ax - w2 * sx, ay - w2 * sy  # centre of link j
             forces.append((self.masses[j] * (acx - gx), self.masses[j] * (acy - gy)))
             w_prev = w
         # backward: force F_j and moment N_j (about o_j) that link j-1 exerts on link j
@@ -160,7 +166,8 @@ class PlanarArmBatch:
 
     def _two_link_acceleration(self, q, v, tau):
         """`acceleration` of a 2-link arm in closed form (`_two_link_constants`): about a quarter of
-        the general path's numpy calls, which is what a batch step costs at sweep sizes."""
+        the general path's numpy calls, which is what a batch step costs at sweep sizes.
+        """
         q1, q2, v1, v2 = q[..., 0], q[..., 1], v[..., 0], v[..., 1]
         phi1 = q1 + self.angles[0]
         theta = q2 + self.angles[1]
@@ -172,7 +179,7 @@ class PlanarArmBatch:
         # gravity: g_i = -sum_j m_j g . (z x (c_j - o_i)), with g . (z x r) = g_y r_x - g_x r_y
         (p2x, p2y), (l1x, l1y), (l2x, l2y) = self.offsets[1], self.levers[0], self.levers[1]
         gx, gy = self.gravity
-        c2, s2 = c1 * ct - s1 * st, s1 * ct + c1 * st          # of phi_2 = phi_1 + theta
+        c2, s2 = c1 * ct - s1 * st, s1 * ct + c1 * st  # of phi_2 = phi_1 + theta
         c1x, c1y = c1 * l1x - s1 * l1y, s1 * l1x + c1 * l1y
         ox, oy = c1 * p2x - s1 * p2y, s1 * p2x + c1 * p2y
         dx, dy = c2 * l2x - s2 * l2y, s2 * l2x + c2 * l2y

@@ -17,6 +17,7 @@ three joints (Sec 5.4, 12 parameters) and a general one from Pinocchio. `fit_the
 them to a Pinocchio model by least squares (the "true" theta of a URDF). `REGRESSORS` maps a
 scenario's `law.model.regressor` to its class; a new regressor registers with `register_regressor`.
 """
+
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
@@ -36,7 +37,7 @@ class Regressor(ABC):
     names: tuple[str, ...]
 
     @classmethod
-    def from_config(cls, robot: pin.Model | None, n_dof: int, friction: bool) -> "Regressor":
+    def from_config(cls, robot: pin.Model | None, n_dof: int, friction: bool) -> Regressor:
         """The regressor for an agent of n_dof with URDF model `robot` (None for an axis)."""
         _no_friction_columns(friction)
         return cls()
@@ -52,8 +53,7 @@ class Regressor(ABC):
 
 def _no_friction_columns(friction: bool) -> None:
     if friction:
-        raise ValueError("friction: only the pinocchio regressor takes viscous columns "
-                         "(crs_a460 has its own fv1..fv3)")
+        raise ValueError("friction: only the pinocchio regressor takes viscous columns (crs_a460 has its own fv1..fv3)")
 
 
 REGRESSORS: dict[str, type[Regressor]] = {}
@@ -61,7 +61,8 @@ REGRESSORS: dict[str, type[Regressor]] = {}
 
 class TranslationMassRegressor(Regressor):
     """A mobile robot's translation (8.1): Y = [a_r,x, a_r,y, 0]^T, theta = [M], so Y theta = M q''_r
-    on x and y (the heading has its own loop). The formation laws' model; not a `law.model` choice."""
+    on x and y (the heading has its own loop). The formation laws' model; not a `law.model` choice.
+    """
 
     name = "translation_mass"
     n_dof = 3
@@ -120,10 +121,12 @@ class TwoLinkPlanarRegressor(Regressor):
     def __call__(self, q, v, v_r, a_r):
         c2, s2 = np.cos(q[1]), np.sin(q[1])
         a1, a2 = a_r
-        return np.array([
-            [a1, a1 + a2, (2.0 * a1 + a2) * c2 - (v[1] * v_r[0] + (v[0] + v[1]) * v_r[1]) * s2],
-            [0.0, a1 + a2, a1 * c2 + v[0] * v_r[0] * s2],
-        ])
+        return np.array(
+            [
+                [a1, a1 + a2, (2.0 * a1 + a2) * c2 - (v[1] * v_r[0] + (v[0] + v[1]) * v_r[1]) * s2],
+                [0.0, a1 + a2, a1 * c2 + v[0] * v_r[0] * s2],
+            ]
+        )
 
 
 @register_regressor
@@ -203,8 +206,11 @@ class PinocchioRegressor(Regressor):
         self.n_dof = model.nv
         self.friction = friction
         links = [model.names[j] for j in range(1, model.njoints)]
-        names = [f"{link}.{p}" for link in links
-                 for p in ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")]
+        names = [
+            f"{link}.{p}"
+            for link in links
+            for p in ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+        ]
         if friction:
             names += [f"{link}.fv" for link in links]
         self.names = tuple(names)
@@ -221,8 +227,10 @@ class PinocchioRegressor(Regressor):
     def __call__(self, q, v, v_r, a_r):
         m, d, zero = self.model, self.data, self._zero
         y = pin.computeJointTorqueRegressor(m, d, q, zero, a_r)
-        y += 0.25 * (pin.computeJointTorqueRegressor(m, d, q, v + v_r, zero)
-                     - pin.computeJointTorqueRegressor(m, d, q, v - v_r, zero))
+        y += 0.25 * (
+            pin.computeJointTorqueRegressor(m, d, q, v + v_r, zero)
+            - pin.computeJointTorqueRegressor(m, d, q, v - v_r, zero)
+        )
         if not self.friction:
             return y
         friction = np.zeros((self.n_dof, self.n_dof))
@@ -237,18 +245,22 @@ def inverse_dynamics(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndar
 
 def true_theta(regressor: Regressor, model: pin.Model, tolerance: float = 1e-8) -> np.ndarray:
     """The theta of `model` in `regressor`'s parameters: exact for a PinocchioRegressor, else
-    `fit_theta`; ValueError if the regressor's structure does not fit the model."""
+    `fit_theta`; ValueError if the regressor's structure does not fit the model.
+    """
     if isinstance(regressor, PinocchioRegressor):
         return regressor.theta()
     theta, residual = fit_theta(regressor, model)
     if residual > tolerance:
-        raise ValueError(f"the regressor {type(regressor).__name__} does not fit this model "
-                         f"(torque residual {residual:.3g} > {tolerance})")
+        raise ValueError(
+            f"the regressor {type(regressor).__name__} does not fit this model "
+            f"(torque residual {residual:.3g} > {tolerance})"
+        )
     return theta
 
 
-def fit_theta(regressor: Regressor, model: pin.Model, samples: int | None = None,
-              seed: int = 0) -> tuple[np.ndarray, float]:
+def fit_theta(
+    regressor: Regressor, model: pin.Model, samples: int | None = None, seed: int = 0
+) -> tuple[np.ndarray, float]:
     """Least-squares theta with Y(q, v, v, a) theta = `inverse_dynamics` at random states.
 
     Returns (theta, the largest torque residual). A residual at round-off says the regressor's

@@ -1,4 +1,5 @@
 """The plain data a law reads and writes at one control step (no ROS types here)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,7 +40,7 @@ class SyncSignal:
     z: np.ndarray
 
     @staticmethod
-    def virtual(n_dof: int) -> "SyncSignal":
+    def virtual(n_dof: int) -> SyncSignal:
         """A virtual neighbour with w = 0 (book Ch.8 Remark 8.3): stands in for an abandoned agent."""
         zero = np.zeros(n_dof)
         return SyncSignal(e=zero, w=zero, w_dot=zero, z=zero)

@@ -7,6 +7,7 @@ objects from these specs and never see the scenario file. A spec is a frozen dat
 containers are frozen too (`freeze`); `to_data` / `from_data` give and take its JSON form, with
 floats written so that they read back bit for bit.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -126,23 +127,26 @@ class AgentSpec:
 
     def __post_init__(self) -> None:
         for name in ("gains", "model", "effort_names", "virtual"):
-            object.__setattr__(self, name, freeze(getattr(self, name)) if name != "virtual"
-                               else frozenset(getattr(self, name)))
+            object.__setattr__(
+                self, name, freeze(getattr(self, name)) if name != "virtual" else frozenset(getattr(self, name))
+            )
 
     def ring(self) -> Topology:
         return Topology(self.n, self.topology, self.virtual)
 
     def policy(self) -> NeighbourPolicy:
-        return NeighbourPolicy(lockstep=self.mode == "lockstep", stale_after_steps=self.stale_after_steps,
-                               virtual_when_stale=self.fault_policy == "virtual")
+        return NeighbourPolicy(
+            lockstep=self.mode == "lockstep",
+            stale_after_steps=self.stale_after_steps,
+            virtual_when_stale=self.fault_policy == "virtual",
+        )
 
 
 def build_stepper(spec: AgentSpec) -> AgentStepper:
     """The agent's law (with its model, from the URDF parsed once) inside its stepper."""
     robot = robot_model(spec.robot_description) if spec.robot_description else None
     model = None if spec.model is None else LAWS[spec.law].build_model(thaw(spec.model), robot, spec.n_dof)
-    law = build_law(spec.law, spec.index, spec.ring(), spec.n_dof, thaw(spec.gains), dt=spec.dt_ns * 1e-9,
-                    model=model)
+    law = build_law(spec.law, spec.index, spec.ring(), spec.n_dof, thaw(spec.gains), dt=spec.dt_ns * 1e-9, model=model)
     return AgentStepper(law, spec.ring(), spec.policy())
 
 

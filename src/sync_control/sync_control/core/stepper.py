@@ -19,6 +19,7 @@ signal (marked abandoned, which its neighbours ignore) and commands no effort: i
 `offer_desired`, `offer_signal`) and asks for the two phases (`publish`, `complete`), each of
 which does its work only once its inputs are there.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,15 +40,19 @@ class NeighbourPolicy:
     virtual_when_stale: bool = False  # faults.policy: virtual (w = 0) instead of hold
 
     def __post_init__(self) -> None:
-        if isinstance(self.stale_after_steps, bool) or not isinstance(self.stale_after_steps, int) \
-                or self.stale_after_steps < 1:
+        if (
+            isinstance(self.stale_after_steps, bool)
+            or not isinstance(self.stale_after_steps, int)
+            or self.stale_after_steps < 1
+        ):
             raise ValueError(f"faults.stale_after_steps: need an integer >= 1, got {self.stale_after_steps!r}")
 
 
 @dataclass(frozen=True, slots=True)
 class StepResult:
     """What phase 2 of step k produced: the command, the agent's own error e and eps_i of the step,
-    and stale neighbours."""
+    and stale neighbours.
+    """
 
     k: int
     tau: np.ndarray
@@ -140,7 +145,8 @@ class AgentStepper:
 
     def complete(self) -> StepResult | None:
         """Phase 2 of step k, once the neighbours' data are available: tau_i, then the state
-        moves to k+1 and the step's inputs are dropped. None while waiting (lockstep)."""
+        moves to k+1 and the step's inputs are dropped. None while waiting (lockstep).
+        """
         if self._own is None:
             return None
         ok_p, pred, stale_p, age_p = self.neighbour(self.predecessor)

@@ -16,6 +16,7 @@ first step whose desired motion is not yet published, k + lookahead_steps (the p
 lookahead), in the graph and in the
 in-process reference alike (the set travels with each step's DesiredState).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -64,8 +65,10 @@ class Supervisor:
         if agent in self.abandoned:
             return f"agent {agent} is already abandoned (from step {self.abandoned[agent].from_step})"
         if len(self.live()) <= self.spec.min_live:
-            return (f"agent {agent} is one of the last {self.spec.min_live} live agents; "
-                    "the ring needs them (supervision.min_live)")
+            return (
+                f"agent {agent} is one of the last {self.spec.min_live} live agents; "
+                "the ring needs them (supervision.min_live)"
+            )
         return None
 
     def abandon(self, agent: int, from_step: int, reason: str) -> Abandonment:
@@ -76,7 +79,8 @@ class Supervisor:
 
     def judge(self, k: int, errors: dict[int, np.ndarray], from_step: int) -> list[Abandonment]:
         """Step k, with every live agent's error e of the step: the abandonments the error rule
-        decides there (effective from `from_step`)."""
+        decides there (effective from `from_step`).
+        """
         bound = self.spec.error_bound
         if bound is None:
             return []
@@ -90,19 +94,28 @@ class Supervisor:
                 continue
             first = self._over_since.setdefault(agent, k)
             if (k - first + 1) * self.dt > self.spec.error_time_s and self.refusal(agent) is None:
-                out.append(self.abandon(agent, from_step, f"|e| = {size:.3g} above {bound:g} for "
-                                                          f"{(k - first + 1) * self.dt:.3g} s (error rule)"))
+                out.append(
+                    self.abandon(
+                        agent,
+                        from_step,
+                        f"|e| = {size:.3g} above {bound:g} for {(k - first + 1) * self.dt:.3g} s (error rule)",
+                    )
+                )
         return out
 
     def silent(self, seconds_since: dict[int, float], from_step: int) -> list[Abandonment]:
         """Realtime: abandonments for agents silent longer than silence_s (seconds since each live
-        agent's last message)."""
+        agent's last message).
+        """
         limit = self.spec.silence_s
         if limit is None:
             return []
         out = []
         for agent, seconds in sorted(seconds_since.items()):
             if agent not in self.abandoned and seconds > limit and self.refusal(agent) is None:
-                out.append(self.abandon(agent, from_step, f"no message for {seconds:.2f} s, more than "
-                                                          f"{limit:g} s (silence rule)"))
+                out.append(
+                    self.abandon(
+                        agent, from_step, f"no message for {seconds:.2f} s, more than {limit:g} s (silence rule)"
+                    )
+                )
         return out

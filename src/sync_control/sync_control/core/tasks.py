@@ -14,6 +14,7 @@ has joints, as the book's J^-1 assumes.
 `TASKS` maps a scenario's `law.model.task` to its map; each map builds itself from the model
 config (`from_config`) and declares the fields it adds to `law.model` (`fields`) and the unit of x.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -72,7 +73,7 @@ class JointSpace:
         self.n_dof = n_dof
 
     @classmethod
-    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> "JointSpace":
+    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> JointSpace:
         return cls(n_dof)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
@@ -104,15 +105,16 @@ class CartesianSpace:
     }
     unit: ClassVar[str | None] = "m"
 
-    def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0),
-                 singular_tolerance: float = 1e-3):
+    def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0), singular_tolerance: float = 1e-3):
         if not model.existFrame(frame):
             names = ", ".join(f.name for f in model.frames)
             raise ValueError(f"frame: {frame!r} is not a frame of the model; frames: {names}")
         axes = [int(a) for a in axes]
         if len(axes) != model.nv or len(set(axes)) != len(axes) or not all(0 <= a <= 2 for a in axes):
-            raise ValueError(f"axes: need {model.nv} distinct world axes out of 0, 1, 2 (the model has "
-                             f"{model.nv} joints), got {axes}")
+            raise ValueError(
+                f"axes: need {model.nv} distinct world axes out of 0, 1, 2 (the model has "
+                f"{model.nv} joints), got {axes}"
+            )
         base = np.asarray(base, dtype=float)
         if base.shape != (3,) or not np.all(np.isfinite(base)):
             raise ValueError(f"base: need 3 finite numbers (world x, y, z of the robot's base), got {base.tolist()}")
@@ -127,7 +129,7 @@ class CartesianSpace:
         self.singular_tolerance = singular_tolerance
 
     @classmethod
-    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> "CartesianSpace":
+    def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> CartesianSpace:
         """From law.model: frame (required), axes (default 0..n_dof-1), base, singular_tolerance."""
         if robot is None:
             raise ValueError("robot_description: task cartesian needs the robot's URDF, none was given")
@@ -138,8 +140,11 @@ class CartesianSpace:
         if not isinstance(axes, (list, tuple)) or any(isinstance(a, bool) or not isinstance(a, int) for a in axes):
             raise ValueError(f"axes: expected a list of world axes (0, 1, 2), got {axes!r}")
         base = config.get("base", (0.0, 0.0, 0.0))
-        if (not isinstance(base, (list, tuple)) or len(base) != 3
-                or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in base)):
+        if (
+            not isinstance(base, (list, tuple))
+            or len(base) != 3
+            or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in base)
+        ):
             raise ValueError(f"base: expected 3 finite numbers or auto, got {base!r}")
         tolerance = config.get("singular_tolerance", 1e-3)
         if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
@@ -159,13 +164,16 @@ class CartesianSpace:
         if not abs(det) > self.singular_tolerance * scale:
             raise SingularConfiguration(
                 f"frame {self.frame!r}: singular configuration at q = {np.round(q, 6).tolist()} "
-                f"(|det J| = {abs(det):.3g}, below {self.singular_tolerance} x the column norms' product {scale:.3g})")
-        return TaskPoint(self.base + d.oMf[f].translation[self.axes], jacobian @ v, jacobian, jacobian_dot,
-                         np.linalg.inv(jacobian))
+                f"(|det J| = {abs(det):.3g}, below {self.singular_tolerance} x the column norms' product {scale:.3g})"
+            )
+        return TaskPoint(
+            self.base + d.oMf[f].translation[self.axes], jacobian @ v, jacobian, jacobian_dot, np.linalg.inv(jacobian)
+        )
 
     def nominal(self, x: np.ndarray, x_dot: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q') with x(q) = x and J q' = x_dot: Newton's method from q_guess (inverse kinematics
-        on the branch of q_guess; SingularConfiguration if it meets a singularity)."""
+        on the branch of q_guess; SingularConfiguration if it meets a singularity).
+        """
         q = np.array(q_guess, dtype=float)
         zero = np.zeros(self.n_dof)
         for _ in range(50):

@@ -19,5 +19,6 @@ def step_time(k: int, dt_ns: int) -> float:
 
 def clock_stride(dt_ns: int) -> int:
     """Steps between two /clock messages: the fewest that span at least CLOCK_MIN_PERIOD_NS
-    (4 at the Ch.3 axes' 0.25 ms, 1 at 1 ms and longer periods)."""
+    (4 at the Ch.3 axes' 0.25 ms, 1 at 1 ms and longer periods).
+    """
     return max(1, -(-CLOCK_MIN_PERIOD_NS // dt_ns))

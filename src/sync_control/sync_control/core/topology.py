@@ -17,6 +17,7 @@ Members marked `virtual` are stand-ins whose w is 0 (book Ch.8 Remark 8.3: a rob
 formation is replaced by a virtual one on its desired path); `neighbour_signal` returns
 `SyncSignal.virtual` for them.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -45,7 +46,7 @@ class Topology:
             raise ValueError(f"topology.virtual: agent {outside[0]} outside 1..{self.n}")
 
     @classmethod
-    def ring(cls, n: int, closed: bool = True) -> "Topology":
+    def ring(cls, n: int, closed: bool = True) -> Topology:
         return cls(n, "ring" if closed else "chain")
 
     @property
@@ -68,7 +69,8 @@ class Topology:
 
     def predecessor(self, i: int) -> int | None:
         """Whose eps_{i-1} agent i also drives: i-1 (wrapping on a ring); None on a chain's first
-        agent and in a leader-follower pair (a follower's only coupling is to its leader)."""
+        agent and in a leader-follower pair (a follower's only coupling is to its leader).
+        """
         self._check(i)
         if self.kind == "leader_follower":
             return None
@@ -82,7 +84,8 @@ class Topology:
 
     def readers(self, i: int) -> tuple[int, ...]:
         """Agents that read agent i's errors: its neighbours on a ring or chain; every follower for
-        the leader and nobody for a follower."""
+        the leader and nobody for a follower.
+        """
         self._check(i)
         return tuple(j for j in range(1, self.n + 1) if j != i and i in self.neighbours(j))
 
@@ -92,8 +95,9 @@ class Topology:
         return w_own - w_successor if w_successor is not None else np.zeros_like(w_own)
 
     @classmethod
-    def laplacian(cls, w_predecessor: np.ndarray | None, w_own: np.ndarray,
-                  w_successor: np.ndarray | None) -> np.ndarray:
+    def laplacian(
+        cls, w_predecessor: np.ndarray | None, w_own: np.ndarray, w_successor: np.ndarray | None
+    ) -> np.ndarray:
         """eps_i - eps_{i-1}, with eps_{i-1} = w_{i-1} - w_i = 0 where there is no predecessor.
 
         The same form with w' in place of w gives eps_i' - eps_{i-1}'.

@@ -5,6 +5,7 @@ Each trajectory has `sample(t) -> (x, x_dot, x_ddot)` (state units, per s, per s
 which may be shared and read-only: copy before modifying. Time is measured from the start of the
 move; before it the trajectory rests at start, after it at target.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,8 +25,10 @@ def _endpoints(start, target):
     start = np.array(start, dtype=float)
     target = np.array(target, dtype=float)
     if start.ndim != 1 or start.shape != target.shape or start.size == 0:
-        raise ValueError(f"start and target must be scalars or 1-D arrays of equal length, "
-                         f"got shapes {start.shape} and {target.shape}")
+        raise ValueError(
+            f"start and target must be scalars or 1-D arrays of equal length, "
+            f"got shapes {start.shape} and {target.shape}"
+        )
     if not (np.isfinite(start).all() and np.isfinite(target).all()):
         raise ValueError(f"start and target must be finite, got {start} and {target}")
     start.flags.writeable = False
@@ -79,8 +82,7 @@ class RestToRest:
     def __init__(self, start, target, v_max: float, a_max: float, j_max: float):
         self.start, self.target = _endpoints(start, target)
         for name, value in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max)):
-            if isinstance(value, bool) or not (isinstance(value, Real) and math.isfinite(value)
-                                               and value > 0.0):
+            if isinstance(value, bool) or not (isinstance(value, Real) and math.isfinite(value) and value > 0.0):
                 raise ValueError(f"RestToRest.{name} must be a finite number > 0, got {value!r}")
         self.v_max, self.a_max, self.j_max = float(v_max), float(a_max), float(j_max)
         delta = self.target - self.start
@@ -197,11 +199,13 @@ class TrapezoidalMove(_TimedMove):
         a = _positive("TrapezoidalMove", "accel", accel)
         delta = np.asarray(self.target - self.start, dtype=float)
         distance = np.abs(delta)
-        discriminant = a * a * self._duration ** 2 - 4.0 * a * distance
+        discriminant = a * a * self._duration**2 - 4.0 * a * distance
         if np.any(discriminant < 0.0):
-            needed = 4.0 * float(np.max(distance)) / self._duration ** 2
-            raise ValueError(f"TrapezoidalMove: accel {a} cannot cover {float(np.max(distance))} in "
-                             f"{self._duration} s; need accel >= {needed:.6g}")
+            needed = 4.0 * float(np.max(distance)) / self._duration**2
+            raise ValueError(
+                f"TrapezoidalMove: accel {a} cannot cover {float(np.max(distance))} in "
+                f"{self._duration} s; need accel >= {needed:.6g}"
+            )
         cruise = 0.5 * (a * self._duration - np.sqrt(discriminant))
         self._accel = np.sign(delta) * a
         self._t_ramp = np.where(distance > 0.0, cruise / a, 0.0)
@@ -234,8 +238,11 @@ class CubicMove(_TimedMove):
         T = self._duration
         s = t / T
         d = self.target - self.start
-        return (self.start + d * (s * s * (3.0 - 2.0 * s)), d * (6.0 * s * (1.0 - s) / T),
-                d * ((6.0 - 12.0 * s) / (T * T)))
+        return (
+            self.start + d * (s * s * (3.0 - 2.0 * s)),
+            d * (6.0 * s * (1.0 - s) / T),
+            d * ((6.0 - 12.0 * s) / (T * T)),
+        )
 
 
 class ExponentialApproach:

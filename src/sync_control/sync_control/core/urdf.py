@@ -5,14 +5,15 @@ scenario's checks, the sim's plant); `robot_model` parses each distinct URDF onc
 the same `pinocchio.Model`. Consumers must not change it: one that needs its own (the plant sets
 gravity and adds a payload) copies it with `pinocchio.Model(model)`.
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import pinocchio as pin
 
 
-@lru_cache(maxsize=None)
+@cache
 def robot_model(urdf_xml: str) -> pin.Model:
     """The model of a URDF XML string; ValueError if it is not a valid URDF."""
     try:

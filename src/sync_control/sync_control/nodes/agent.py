@@ -8,29 +8,38 @@ gains are ROS 2 parameters, and a change is checked against the ring's guarantee
 (`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
 watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
 ones make the agent DEGRADED; in realtime it accounts how old its neighbours' data was at each
-step (`core.deadlines`, on /diagnostics once a second). It takes only messages of its own run and signs each command with
-the run's key (`ros.identity`, parameter `secret_file`), so the sim can tell it from anyone else's.
+step (`core.deadlines`, on /diagnostics once a second). It takes only messages of its own run and
+signs each command with the run's key (`ros.identity`, parameter `secret_file`), so the sim can
+tell it from anyone else's.
 """
+
 from __future__ import annotations
 
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
-from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 
 from sync_control.core.deadlines import AgeStats
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.ros import convert
 from sync_control.ros.diagnostics import deadline_array
-from sync_control.ros.identity import command_frame, read_secret
 from sync_control.ros.guard import follow_ring_gains, ring_check
-from sync_control.ros.names import (DIAGNOSTICS_TOPIC, SIM_NODE, command_topic, controller_node, desired_topic,
-                                    state_topic, sync_error_topic)
+from sync_control.ros.identity import command_frame, read_secret
+from sync_control.ros.names import (
+    DIAGNOSTICS_TOPIC,
+    SIM_NODE,
+    command_topic,
+    controller_node,
+    desired_topic,
+    state_topic,
+    sync_error_topic,
+)
 from sync_control.ros.params import declare_config, declare_gains, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, inbound
 from sync_control.ros.runtime import GraphNode, run
+from sync_msgs.msg import DesiredState, NodeStatus, SyncError
 
 
 class ControllerNode(GraphNode):
@@ -50,17 +59,21 @@ class ControllerNode(GraphNode):
         declare_spec(self, "law", spec.law, "control law")
         declare_spec(self, "dt_ns", spec.dt_ns, "control period (ns)")
         declare_spec(self, "mode", spec.mode, "lockstep or realtime")
-        declare_spec(self, "robot_description", spec.robot_description or "",
-                     "URDF XML of this agent's arm (empty for an axis)")
+        declare_spec(
+            self, "robot_description", spec.robot_description or "", "URDF XML of this agent's arm (empty for an axis)"
+        )
         self.index, self.dt_ns, self.lockstep = index, spec.dt_ns, spec.mode == "lockstep"
         self.data_in = inbound(self.lockstep)
         self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.stepper = build_stepper(spec)
         self.monitor = LoopMonitor(spec.monitor)
         self.check = ring_check(self)
-        declare_gains(self, self.stepper.law.gains,
-                      validate=None if self.check is None else lambda changes: self.check.refusal(index, changes),
-                      accepted=None if self.check is None else lambda changes: self.check.accept(index, changes))
+        declare_gains(
+            self,
+            self.stepper.law.gains,
+            validate=None if self.check is None else lambda changes: self.check.refusal(index, changes),
+            accepted=None if self.check is None else lambda changes: self.check.accept(index, changes),
+        )
         if self.check is not None:
             follow_ring_gains(self, self.check, exclude=index)
         topology = spec.ring()
@@ -69,12 +82,17 @@ class ControllerNode(GraphNode):
         self.command_pub = self.create_publisher(JointState, command_topic(index), DATA)
         self.signal_msg, self.command_msg = SyncError(), JointState()  # filled and published every step
         self.signal_msg.header.frame_id = self.run_id
-        self.subs = [self.create_subscription(JointState, state_topic(index), self.on_state, self.data_in),
-                     self.create_subscription(DesiredState, desired_topic(index), self.on_desired, self.data_in)]
+        self.subs = [
+            self.create_subscription(JointState, state_topic(index), self.on_state, self.data_in),
+            self.create_subscription(DesiredState, desired_topic(index), self.on_desired, self.data_in),
+        ]
         self.sync_readers = self.readers(*(controller_node(j) for j in topology.readers(index)))
-        self.subs += [self.create_subscription(SyncError, sync_error_topic(j),
-                                               lambda msg, j=j: self.on_neighbour(j, msg), self.data_in)
-                      for j in topology.neighbours(index)]
+        self.subs += [
+            self.create_subscription(
+                SyncError, sync_error_topic(j), lambda msg, j=j: self.on_neighbour(j, msg), self.data_in
+            )
+            for j in topology.neighbours(index)
+        ]
         self.follow_sim()
 
         self.last_progress = time.monotonic()  # the steady clock, cheaper per step than a ROS Clock
@@ -89,7 +107,8 @@ class ControllerNode(GraphNode):
 
     def now_ns(self) -> int:
         """The sim time of the step the agent is at: it takes its time from its data's stamps and
-        follows no /clock (one message less per step for every agent)."""
+        follows no /clock (one message less per step for every agent).
+        """
         return 0 if self.stepper is None else self.stepper.k * self.dt_ns
 
     def check_ready(self) -> None:
@@ -146,8 +165,11 @@ class ControllerNode(GraphNode):
             try:
                 signal = stepper.publish()
                 if signal is not None:
-                    self.sync_pub.publish(convert.signal_to_msg(self.index, k, k * self.dt_ns, signal, stepper.eps,
-                                                                self.status_code(), self.signal_msg))
+                    self.sync_pub.publish(
+                        convert.signal_to_msg(
+                            self.index, k, k * self.dt_ns, signal, stepper.eps, self.status_code(), self.signal_msg
+                        )
+                    )
                     if self.state == NodeStatus.READY:
                         self.set_status(NodeStatus.RUNNING)
                 result = stepper.complete()
@@ -175,8 +197,16 @@ class ControllerNode(GraphNode):
 
     def publish_deadlines(self) -> None:
         if self.deadlines.steps:
-            self.diagnostics_pub.publish(deadline_array(self.get_fully_qualified_name(), "signals", self.deadlines,
-                                                        self.dt_ns * 1e-9, self.stepper.k * self.dt_ns, self.run_id))
+            self.diagnostics_pub.publish(
+                deadline_array(
+                    self.get_fully_qualified_name(),
+                    "signals",
+                    self.deadlines,
+                    self.dt_ns * 1e-9,
+                    self.stepper.k * self.dt_ns,
+                    self.run_id,
+                )
+            )
 
     def status_code(self) -> int:
         """ABANDONED, or NEIGHBOUR_STALE if the last step used a stale neighbour's data, else OK."""

@@ -1,8 +1,8 @@
 """The planner node `/planner`: desired motion and coupling for every agent, and the ring.
 
 It latches the scenario as run (YAML) on /scenario, so a bag, and a bag recorded from its replay,
-knows its units and settings. It owns the task geometry (the run spec's plan): for each agent i and step k it publishes a
-DesiredState (x^d, x^d', x^d'', c, c', c'' and the agents abandoned as of k) on
+knows its units and settings. It owns the task geometry (the run spec's plan): for each agent i
+and step k it publishes a DesiredState (x^d, x^d', x^d'', c, c', c'' and the agents abandoned as of k) on
 /agent_<i>/desired, staying `lookahead_steps` ahead of the sim's /clock so agents never wait for
 it, a block of steps per message (up to DESIRED_BLOCK_S of sim time) so an agent takes one message
 per block, not one per step. A formation plan's shape goes on /formation (sync_msgs/FormationShape) and
@@ -18,6 +18,7 @@ an agent that exited. DEGRADED while ring-uniform gains differ or when the run w
 outside its guarantees, and the service `/planner/check` (std_srvs/Trigger) reports the
 conditions and the sampled loop with the gains the agents run with now.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -28,24 +29,31 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from sync_msgs.msg import DesiredState, FormationShape, NodeStatus, RingStatus, SyncError
-from sync_msgs.srv import Abandon
 from visualization_msgs.msg import MarkerArray
 
 from sync_control.core.params import ring_uniform_mismatch
-from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.plans import build_plan
+from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.supervision import Supervisor
 from sync_control.core.timebase import clock_stride, step_time
 from sync_control.ros import convert
 from sync_control.ros.guard import follow_ring_gains, ring_check
-from sync_control.ros.names import (CLOCK_TOPIC, FORMATION_MARKERS_TOPIC, FORMATION_TOPIC, RING_TOPIC,
-                                    SCENARIO_TOPIC, controller_node, desired_topic, sync_error_topic)
+from sync_control.ros.names import (
+    CLOCK_TOPIC,
+    FORMATION_MARKERS_TOPIC,
+    FORMATION_TOPIC,
+    RING_TOPIC,
+    SCENARIO_TOPIC,
+    controller_node,
+    desired_topic,
+    sync_error_topic,
+)
 from sync_control.ros.params import declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED, inbound
 from sync_control.ros.runtime import GraphNode, run
-
+from sync_msgs.msg import DesiredState, FormationShape, NodeStatus, RingStatus, SyncError
+from sync_msgs.srv import Abandon
 
 DESIRED_BLOCK_S = 0.004  # sim time a DesiredState covers at most: 16 periods at 0.25 ms, 1 at 5 ms
 MAX_DESIRED_BLOCK = 16
@@ -79,8 +87,10 @@ class PlannerNode(GraphNode):
         self.published = 0
         self.shape_pubs = None
         if isinstance(self.plan, FormationPlan):
-            self.shape_pubs = (self.create_publisher(FormationShape, FORMATION_TOPIC, LATCHED),
-                               self.create_publisher(MarkerArray, FORMATION_MARKERS_TOPIC, LATCHED))
+            self.shape_pubs = (
+                self.create_publisher(FormationShape, FORMATION_TOPIC, LATCHED),
+                self.create_publisher(MarkerArray, FORMATION_MARKERS_TOPIC, LATCHED),
+            )
             # a multiple of the /clock stride, so that a /clock falls on every shape's step
             self.shape_every = self.stride * max(1, round(SHAPE_PERIOD_S * 1e9 / (self.dt_ns * self.stride)))
         self.watch_gains()
@@ -108,8 +118,9 @@ class PlannerNode(GraphNode):
         self.create_service(Abandon, "~/abandon", self.on_abandon)
         if spec.supervised:
             for i in range(1, self.n + 1):
-                self.create_subscription(SyncError, sync_error_topic(i), lambda msg, i=i: self.on_error(i, msg),
-                                         self.data_in)
+                self.create_subscription(
+                    SyncError, sync_error_topic(i), lambda msg, i=i: self.on_error(i, msg), self.data_in
+                )
             if spec.supervision.silence_s is not None and not self.gated:
                 self.steady_timer(0.02, self.watch_silence)
 
@@ -123,7 +134,7 @@ class PlannerNode(GraphNode):
         self.last_seen[agent] = self.steady.now()
         if not self.gated or msg.step <= self.judged:
             return
-        self.errors.setdefault(msg.step, {})[agent] = np.array(msg.e[:self.spec.supervision.error_dof])
+        self.errors.setdefault(msg.step, {})[agent] = np.array(msg.e[: self.spec.supervision.error_dof])
         while True:
             k, live = self.judged + 1, self.supervisor.live()
             errors = self.errors.get(k, {})
@@ -138,8 +149,10 @@ class PlannerNode(GraphNode):
         if self.state in (NodeStatus.STARTING, None) or not self.last_seen:
             return
         now = self.steady.now()
-        since = {i: (now - self.last_seen[i]).nanoseconds * 1e-9 if i in self.last_seen else 0.0
-                 for i in self.supervisor.live()}
+        since = {
+            i: (now - self.last_seen[i]).nanoseconds * 1e-9 if i in self.last_seen else 0.0
+            for i in self.supervisor.live()
+        }
         self.announce(self.supervisor.silent(since, self.published))
 
     def on_abandon(self, request, response):
@@ -149,7 +162,9 @@ class PlannerNode(GraphNode):
             response.accepted, response.message = False, refusal
             self.get_logger().warning(f"abandon request refused: {refusal}")
             return response
-        found = self.supervisor.abandon(request.agent, self.published, f"requested: {request.reason or 'no reason given'}")
+        found = self.supervisor.abandon(
+            request.agent, self.published, f"requested: {request.reason or 'no reason given'}"
+        )
         self.announce([found])
         response.accepted, response.from_step = True, found.from_step
         response.message = f"agent {found.agent} abandoned from step {found.from_step}"
@@ -161,16 +176,24 @@ class PlannerNode(GraphNode):
             return
         every = sorted(self.supervisor.abandoned.values(), key=lambda a: a.agent)
         for a in abandonments:
-            self.get_logger().warning(f"abandoned agent {a.agent} from step {a.from_step} "
-                                      f"(t = {step_time(a.from_step, self.dt_ns):.3f} s): {a.reason}")
-        msg = RingStatus(n=self.n, closed=self.spec.ring().closed, abandoned=[a.agent for a in every],
-                         abandoned_from_step=[a.from_step for a in every], reasons=[a.reason for a in every])
+            self.get_logger().warning(
+                f"abandoned agent {a.agent} from step {a.from_step} "
+                f"(t = {step_time(a.from_step, self.dt_ns):.3f} s): {a.reason}"
+            )
+        msg = RingStatus(
+            n=self.n,
+            closed=self.spec.ring().closed,
+            abandoned=[a.agent for a in every],
+            abandoned_from_step=[a.from_step for a in every],
+            reasons=[a.reason for a in every],
+        )
         msg.header.stamp = convert.time_msg(every[-1].from_step * self.dt_ns)
         msg.header.frame_id = self.run_id
         self.ring_pub.publish(msg)
         if self.record is not None:
-            self.record.write_text(yaml.safe_dump([{"agent": a.agent, "from_step": a.from_step, "reason": a.reason}
-                                                   for a in every]))
+            self.record.write_text(
+                yaml.safe_dump([{"agent": a.agent, "from_step": a.from_step, "reason": a.reason} for a in every])
+            )
         self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a.agent}" for a in every))
 
     def watch_gains(self) -> None:
@@ -198,12 +221,15 @@ class PlannerNode(GraphNode):
 
     def on_gains(self) -> None:
         """After an agent's accepted change: the ring-uniform gains, then the whole check again (a
-        change each agent accepted on its own can still take the ring outside its guarantees)."""
+        change each agent accepted on its own can still take the ring outside its guarantees).
+        """
         names = self.spec.ring_uniform[0].keys()
         if not names:
             return self.settle_status()
-        uniform = {i: {name: np.atleast_1d(np.asarray(gains[name], dtype=float)) for name in names}
-                   for i, gains in enumerate(self.check.gains, start=1)}
+        uniform = {
+            i: {name: np.atleast_1d(np.asarray(gains[name], dtype=float)) for name in names}
+            for i, gains in enumerate(self.check.gains, start=1)
+        }
         found = ring_uniform_mismatch(uniform)
         mismatch = None
         if found is not None:
@@ -211,8 +237,10 @@ class PlannerNode(GraphNode):
             listing = ", ".join(f"agent {j}: {gains[name].tolist()}" for j, gains in sorted(uniform.items()))
             mismatch = f"{name} differs ({listing})"
         if mismatch and mismatch != self.mismatch:
-            self.get_logger().error(f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
-                                    "agent; each agent keeps its own value (synctl param set --all-agents sets all)")
+            self.get_logger().error(
+                f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
+                "agent; each agent keeps its own value (synctl param set --all-agents sets all)"
+            )
             self.set_status(NodeStatus.DEGRADED, mismatch)
         elif not mismatch:
             if self.mismatch:
@@ -222,7 +250,8 @@ class PlannerNode(GraphNode):
 
     def settle_status(self, note: str = "") -> None:
         """READY; DEGRADED for a run started outside its guarantees (allow_unproven), or one that live
-        changes took outside them (checked after each change; not at start, the launcher did)."""
+        changes took outside them (checked after each change; not at start, the launcher did).
+        """
         live = []
         if self.check is not None and self.state not in (NodeStatus.STARTING, None):
             live = [v for v in self.check.report().violations() if not self.check.check.allowed(v)]
@@ -237,7 +266,8 @@ class PlannerNode(GraphNode):
 
     def publish_until(self, k_end: int) -> None:
         """Publish every agent's desired states for steps published..k_end-1, in blocks of at most
-        `block` steps over which the abandoned agents are the same."""
+        `block` steps over which the abandoned agents are the same.
+        """
         k_end = min(k_end, self.steps)
         while self.published < k_end:
             first = self.published
@@ -247,8 +277,11 @@ class PlannerNode(GraphNode):
                 last += 1
             times = [step_time(k, self.dt_ns) for k in range(first, last)]
             for i, pub in enumerate(self.pubs, start=1):
-                pub.publish(convert.desired_to_msg(i, first * self.dt_ns, [self.plan.desired(i, t) for t in times],
-                                                   abandoned, self.desired_msg))
+                pub.publish(
+                    convert.desired_to_msg(
+                        i, first * self.dt_ns, [self.plan.desired(i, t) for t in times], abandoned, self.desired_msg
+                    )
+                )
             self.published = last
 
     def publish_shape(self, k: int) -> None:
@@ -258,8 +291,9 @@ class PlannerNode(GraphNode):
         t, t_ns = step_time(k, self.dt_ns), k * self.dt_ns
         targets = [self.plan.desired(i, t).x for i in range(1, self.n + 1)]
         self.shape_pubs[0].publish(convert.shape_to_msg(t_ns, self.plan.shape(t)))
-        self.shape_pubs[1].publish(convert.shape_markers(t_ns, self.plan.outline(t), targets,
-                                                         self.supervisor.abandoned_at(k)))
+        self.shape_pubs[1].publish(
+            convert.shape_markers(t_ns, self.plan.outline(t), targets, self.supervisor.abandoned_at(k))
+        )
 
     def check_ready(self) -> None:
         pubs = [(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)]

@@ -9,6 +9,7 @@ the message `out` the node keeps for its publisher (publish serializes at once, 
 publisher does; building a JointState costs about 13 us, filling one 2), and the checks run on
 the message's own array.array before one copy to numpy.
 """
+
 from __future__ import annotations
 
 import math
@@ -20,10 +21,10 @@ from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
-from sync_msgs.msg import DesiredState, FormationShape, SyncError
 from visualization_msgs.msg import Marker, MarkerArray
 
 from sync_control.core.signals import AgentState, Desired, SyncSignal
+from sync_msgs.msg import DesiredState, FormationShape, SyncError
 
 FORMATION_FRAME = "odom"  # the robots' odometry frame: shape, paths and poses share it
 
@@ -71,8 +72,9 @@ def desired_from_msg(msg: DesiredState, n_dof: int) -> list[Desired]:
     return [Desired(*(a[j] for a in rows)) for j in range(steps)]
 
 
-def desired_to_msg(agent: int, t_ns: int, samples: list[Desired], abandoned=(),
-                   out: DesiredState | None = None) -> DesiredState:
+def desired_to_msg(
+    agent: int, t_ns: int, samples: list[Desired], abandoned=(), out: DesiredState | None = None
+) -> DesiredState:
     """`samples` of consecutive periods from t_ns (one or a block) as one DesiredState."""
     msg = DesiredState() if out is None else out
     msg.agent, msg.steps, msg.abandoned = agent, len(samples), sorted(abandoned)
@@ -87,21 +89,30 @@ def signal_from_msg(msg: SyncError, n_dof: int) -> SyncSignal:
     # (the master-slave law's q, q', a_r: 3 per DOF).
     width = len(msg.z) if len(msg.z) in (n_dof, 2 * n_dof, 3 * n_dof) else n_dof
     z = _array(msg.z, 0, "z") if len(msg.z) == 0 else _array(msg.z, width, "z")
-    return SyncSignal(e=_array(msg.e, n_dof, "e"), w=_array(msg.w, n_dof, "w"),
-                      w_dot=_array(msg.w_dot, n_dof, "w_dot"), z=z)
+    return SyncSignal(
+        e=_array(msg.e, n_dof, "e"), w=_array(msg.w, n_dof, "w"), w_dot=_array(msg.w_dot, n_dof, "w_dot"), z=z
+    )
 
 
-def signal_to_msg(agent: int, step: int, t_ns: int, s: SyncSignal, eps: np.ndarray, status: int,
-                  out: SyncError | None = None) -> SyncError:
+def signal_to_msg(
+    agent: int, step: int, t_ns: int, s: SyncSignal, eps: np.ndarray, status: int, out: SyncError | None = None
+) -> SyncError:
     msg = SyncError() if out is None else out
     msg.agent, msg.step, msg.status = agent, step, status
-    msg.e, msg.w, msg.w_dot, msg.eps, msg.z = _doubles(s.e), _doubles(s.w), _doubles(s.w_dot), _doubles(eps), _doubles(s.z)
+    msg.e, msg.w, msg.w_dot, msg.eps, msg.z = (
+        _doubles(s.e),
+        _doubles(s.w),
+        _doubles(s.w_dot),
+        _doubles(eps),
+        _doubles(s.z),
+    )
     set_stamp(msg.header, t_ns)
     return msg
 
 
-def state_to_msg(t_ns: int, names: list[str], q: np.ndarray, v: np.ndarray, effort: np.ndarray,
-                 out: JointState | None = None) -> JointState:
+def state_to_msg(
+    t_ns: int, names: list[str], q: np.ndarray, v: np.ndarray, effort: np.ndarray, out: JointState | None = None
+) -> JointState:
     msg = JointState() if out is None else out
     msg.name, msg.position, msg.velocity, msg.effort = names, _doubles(q), _doubles(v), _doubles(effort)
     set_stamp(msg.header, t_ns)
@@ -121,7 +132,8 @@ def effort_from_msg(msg: JointState, n_dof: int) -> np.ndarray:
 
 def odom_to_msg(t_ns: int, frame_id: str, child_frame_id: str, q, v) -> Odometry:
     """A mobile robot's q = [x, y, theta], v = [x', y', theta'] as nav_msgs/Odometry: pose in
-    `frame_id`, twist in the robot's own frame (forward, lateral, yaw rate), as REP 105 has it."""
+    `frame_id`, twist in the robot's own frame (forward, lateral, yaw rate), as REP 105 has it.
+    """
     msg = Odometry()
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id, msg.child_frame_id = frame_id, child_frame_id
@@ -137,10 +149,14 @@ def odom_to_msg(t_ns: int, frame_id: str, child_frame_id: str, q, v) -> Odometry
 
 def shape_to_msg(t_ns: int, sample) -> FormationShape:
     """A formation plan's `ShapeSample` at t as sync_msgs/FormationShape."""
-    msg = FormationShape(kind=sample.kind, parameter_names=list(sample.parameters),
-                         parameter_values=[float(v) for v in sample.parameters.values()],
-                         center_x=float(sample.center[0]), center_y=float(sample.center[1]),
-                         angles=[float(a) for a in sample.angles_rad])
+    msg = FormationShape(
+        kind=sample.kind,
+        parameter_names=list(sample.parameters),
+        parameter_values=[float(v) for v in sample.parameters.values()],
+        center_x=float(sample.center[0]),
+        center_y=float(sample.center[1]),
+        angles=[float(a) for a in sample.angles_rad],
+    )
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = FORMATION_FRAME
     return msg
@@ -148,7 +164,8 @@ def shape_to_msg(t_ns: int, sample) -> FormationShape:
 
 def shape_markers(t_ns: int, outline: np.ndarray, targets, abandoned) -> MarkerArray:
     """The shape's outline (a line strip) and every robot's desired position on it (spheres; an
-    abandoned robot's grey) as visualization_msgs/MarkerArray, for RViz and Foxglove."""
+    abandoned robot's grey) as visualization_msgs/MarkerArray, for RViz and Foxglove.
+    """
     line = Marker(ns="formation", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
     line.scale.x = 0.02 * max(1.0, float(np.ptp(outline[:, 0])) / 10.0)
     line.color = ColorRGBA(r=0.2, g=0.4, b=1.0, a=1.0)
@@ -157,8 +174,10 @@ def shape_markers(t_ns: int, outline: np.ndarray, targets, abandoned) -> MarkerA
     dots.scale.x = dots.scale.y = dots.scale.z = 4.0 * line.scale.x
     dots.pose.orientation.w = line.pose.orientation.w = 1.0
     dots.points = [Point(x=float(x[0]), y=float(x[1])) for x in targets]
-    dots.colors = [ColorRGBA(r=0.5, g=0.5, b=0.5, a=1.0) if i in abandoned else ColorRGBA(r=1.0, g=0.3, b=0.1, a=1.0)
-                   for i in range(1, len(targets) + 1)]
+    dots.colors = [
+        ColorRGBA(r=0.5, g=0.5, b=0.5, a=1.0) if i in abandoned else ColorRGBA(r=1.0, g=0.3, b=0.1, a=1.0)
+        for i in range(1, len(targets) + 1)
+    ]
     for m in (line, dots):
         m.header.stamp = time_msg(t_ns)
         m.header.frame_id = FORMATION_FRAME

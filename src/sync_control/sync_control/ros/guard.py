@@ -5,6 +5,7 @@ An agent checks a change of its own gains against it before accepting it; the pl
 `/planner/check` with the whole report. Both follow the other agents' accepted changes on
 /parameter_events, so a check always sees the gains the ring runs with.
 """
+
 from __future__ import annotations
 
 import functools
@@ -24,7 +25,8 @@ from .params import read_spec_file
 def ring_check(node) -> RingCheck | None:
     """A RingCheck of the node's run spec (`node.run_spec`, from `spec_file`), or None if it
     carries no check. Each node gets its own (it follows the live gains), built from the frozen
-    specs its process converts once (nodes sharing a process share them)."""
+    specs its process converts once (nodes sharing a process share them).
+    """
     if node.run_spec.get("check") is None:
         return None
     agents, check = _check_specs(node.get_parameter("spec_file").value)
@@ -39,17 +41,20 @@ def _check_specs(spec_file: str) -> tuple[tuple[AgentSpec, ...], CheckSpec]:
 
 def follow_ring_gains(node: Node, check: RingCheck, exclude: int | None = None, on_change=None) -> None:
     """Keep `check` up to date with every agent's (but `exclude`'s) accepted gain changes;
-    `on_change(index, changes)` is called after each."""
+    `on_change(index, changes)` is called after each.
+    """
     controllers = {controller_node(i): i for i in range(1, len(check.agents) + 1) if i != exclude}
 
     def on_event(msg: ParameterEvent) -> None:
         i = controllers.get(msg.node)
         if i is None:
             return
-        changes = {p.name: parameter_value_to_python(p.value) for p in msg.changed_parameters
-                   if p.name in check.gains[i - 1]}
+        changes = {
+            p.name: parameter_value_to_python(p.value) for p in msg.changed_parameters if p.name in check.gains[i - 1]
+        }
         if changes:
             check.accept(i, changes)
             if on_change is not None:
                 on_change(i, changes)
+
     node.create_subscription(ParameterEvent, "/parameter_events", on_event, qos_profile_parameter_events)

@@ -16,6 +16,7 @@ deletes when the run ends. The sim applies only commands whose tag verifies, so 
 publisher (`ros2 topic pub /agent_1/command ...`) cannot drive an axis; a recorded command replayed
 later is refused by its stamp (lockstep takes only the current step's, realtime only a newer one).
 """
+
 from __future__ import annotations
 
 import hmac

@@ -13,13 +13,13 @@ type is left as sent and refused as before. A change is checked by the law's own
 parameter service and leaves the law as it was; an accepted one is applied at once, so it is used
 from the next control step on.
 """
+
 from __future__ import annotations
 
 import functools
 
 import yaml
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -48,10 +48,12 @@ def declare_gains(node: Node, gains: Gains, validate=None, accepted=None) -> Non
             name=name,
             type=ParameterType.PARAMETER_DOUBLE if scalar else ParameterType.PARAMETER_DOUBLE_ARRAY,
             description=f"{spec.description} [{spec.unit}]{uniform}",
-            additional_constraints=f"finite, in [{spec.low}, {spec.high}]" + ("" if scalar else f", one or {n_dof} values"),
+            additional_constraints=f"finite, in [{spec.low}, {spec.high}]"
+            + ("" if scalar else f", one or {n_dof} values"),
             floating_point_range=[FloatingPointRange(from_value=spec.low, to_value=spec.high)] if scalar else [],
             # A per-DOF gain takes one value for all DOFs or one per DOF (`k_r 100` or `k_r [80, 80, 100]`).
-            dynamic_typing=not scalar)
+            dynamic_typing=not scalar,
+        )
         value = getattr(gains, name)
         given = node.declare_parameter(name, float(value[0]) if scalar else value.tolist(), descriptor).value
         gains.set(name, given)
@@ -64,7 +66,8 @@ def _as_doubles(gains: Gains, per_dof: set[str], params: list[Parameter]) -> lis
     """The parameters to set, a gain's INTEGER as a DOUBLE and a per-DOF gain's INTEGER_ARRAY as a
     DOUBLE_ARRAY (`ros2 param set` sends `alpha 1` as an integer); everything else as given, so
     strings, booleans and a scalar gain's array are refused with the usual reason, and the range
-    checks see the converted value."""
+    checks see the converted value.
+    """
     converted = []
     for p in params:
         if p.name in gains.specs and p.type_ == Parameter.Type.INTEGER:
@@ -114,8 +117,10 @@ def declare_config(node: Node, name: str, default, description: str, low=None, h
     try:
         value = node.declare_parameter(name, default, descriptor).value
     except (InvalidParameterValueException, InvalidParameterTypeException):
-        raise ValueError(f"parameter {name}: outside the allowed range [{low}, {high}] or of the wrong type "
-                         f"(expected {type(default).__name__})") from None
+        raise ValueError(
+            f"parameter {name}: outside the allowed range [{low}, {high}] or of the wrong type "
+            f"(expected {type(default).__name__})"
+        ) from None
     if low is not None and not low <= value <= high:
         raise ValueError(f"parameter {name} = {value} outside the allowed range [{low}, {high}]")
     return value
@@ -123,8 +128,11 @@ def declare_config(node: Node, name: str, default, description: str, low=None, h
 
 def declare_spec(node: Node, name: str, value, description: str) -> None:
     """A read-only parameter showing a value of the node's spec; an override must agree with it."""
-    given = node.declare_parameter(name, value, ParameterDescriptor(
-        name=name, description=f"{description} (from the run spec; read-only)", read_only=True)).value
+    given = node.declare_parameter(
+        name,
+        value,
+        ParameterDescriptor(name=name, description=f"{description} (from the run spec; read-only)", read_only=True),
+    ).value
     if given != value:
         raise ValueError(f"parameter {name} = {given!r}: the run spec sets {value!r}; drop the override")
 
@@ -140,7 +148,8 @@ def read_spec(node: Node) -> dict:
 @functools.lru_cache(maxsize=4)
 def read_spec_file(path: str) -> dict:
     """The run spec file's JSON, parsed once per process (nodes sharing a process share it: they
-    only read it; a 100-agent spec is 2.7 MB)."""
+    only read it; a 100-agent spec is 2.7 MB).
+    """
     return read_json(path)
 
 
@@ -153,10 +162,13 @@ def section(spec: dict, key: str):
 
 class _QuotedStrings(yaml.SafeDumper):
     """Every string double-quoted: rcl's parameter-file parser types an unquoted scalar by what it
-    reads as (`6850161722e0` is a DOUBLE to it, a plain string to PyYAML's YAML 1.1 resolver)."""
+    reads as (`6850161722e0` is a DOUBLE to it, a plain string to PyYAML's YAML 1.1 resolver).
+    """
 
 
-_QuotedStrings.add_representer(str, lambda dumper, text: dumper.represent_scalar("tag:yaml.org,2002:str", text, style='"'))
+_QuotedStrings.add_representer(
+    str, lambda dumper, text: dumper.represent_scalar("tag:yaml.org,2002:str", text, style='"')
+)
 
 
 def parameter_file_text(params: dict) -> str:

@@ -11,6 +11,7 @@ Timers run on the steady clock: with use_sim_time a ROS timer would not fire bef
 Every message it takes in is checked for the run's identity (`ros.identity`, parameter `run_id`)
 before anything else; another graph's or a stray publisher's is dropped and counted.
 """
+
 from __future__ import annotations
 
 import faulthandler
@@ -22,21 +23,19 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import yaml
-
 import rclpy
+import yaml
 from rclpy.clock import Clock, ClockType
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from sync_msgs.msg import NodeStatus
 
 from sync_control.core.hysteresis import StatusHysteresis
+from sync_msgs.msg import NodeStatus
 
 from .convert import time_msg
 from .names import RECORDER_NODE, SIM_NODE, status_topic
 from .qos import LATCHED
-
 
 CLEANUP_TIMEOUT_S = 3.0
 CLEANUP_BACKSTOP_S = 2.0
@@ -77,7 +76,8 @@ class GraphNode(Node):
 
     def report_status(self, state: int, detail: str = "") -> None:
         """The status as a step finds it, published through the hysteresis: for what is judged
-        every step (a stale neighbour, late commands), which must not flap."""
+        every step (a stale neighbour, late commands), which must not flap.
+        """
         if state == NodeStatus.DEGRADED and not detail:
             raise ValueError("a DEGRADED status needs its reason")
         shown = self._hysteresis.offer(state, detail, time.monotonic())  # the steady clock, cheaply
@@ -95,8 +95,11 @@ class GraphNode(Node):
         """True for a message of this run; another's is dropped, counted and logged once a second."""
         if msg.header.frame_id == self.run_id:
             return True
-        self.drop("foreign", f"{topic}: a message of another graph or publisher "
-                             f"(frame_id {msg.header.frame_id[:40]!r}, this run is {self.run_id!r})")
+        self.drop(
+            "foreign",
+            f"{topic}: a message of another graph or publisher "
+            f"(frame_id {msg.header.frame_id[:40]!r}, this run is {self.run_id!r})",
+        )
         return False
 
     def drop(self, kind: str, what: str) -> None:
@@ -111,21 +114,38 @@ class GraphNode(Node):
         """End the node's run: publish the final status; the spin loop then exits with `code`.
 
         Only a node that fails for its own reason logs an error; one that ends because another
-        failed, or that a signal stopped, says so at a lower level, so the log names the first."""
+        failed, or that a signal stopped, says so at a lower level, so the log names the first.
+        """
         if self.exit_code is None:
             if detail:
                 log = self.get_logger()
-                (log.info if not code or detail.startswith("stopped by") else
-                 log.warning if caused_by_other else log.error)(detail)
+                (
+                    log.info
+                    if not code or detail.startswith("stopped by")
+                    else log.warning
+                    if caused_by_other
+                    else log.error
+                )(detail)
             self.set_status(state, detail)
             self.exit_code = code
             self.finished_at = time.monotonic()
             if self.status_file:
                 # pid and CPU seconds: nodes sharing a process (grouped, composed) report the same process
-                Path(self.status_file).write_text(yaml.safe_dump(
-                    {"node": self.get_fully_qualified_name(), "state": STATE_NAMES.get(state, str(state)),
-                     "detail": detail, "exit_code": code, "dropped": dict(self.dropped), "pid": os.getpid(),
-                     "cpu_s": time.process_time(), "cpu_s_running": self.cpu_running, **self.final_report()}))
+                Path(self.status_file).write_text(
+                    yaml.safe_dump(
+                        {
+                            "node": self.get_fully_qualified_name(),
+                            "state": STATE_NAMES.get(state, str(state)),
+                            "detail": detail,
+                            "exit_code": code,
+                            "dropped": dict(self.dropped),
+                            "pid": os.getpid(),
+                            "cpu_s": time.process_time(),
+                            "cpu_s_running": self.cpu_running,
+                            **self.final_report(),
+                        }
+                    )
+                )
 
     def final_report(self) -> dict:
         """What the node adds to its final status file (the sim: its timing and deadlines)."""
@@ -133,6 +153,7 @@ class GraphNode(Node):
 
     def follow_sim(self) -> None:
         """Exit when the sim reports DONE (code 0) or FAILED (code 1)."""
+
         def on_status(msg: NodeStatus) -> None:
             if not self.ours(msg, status_topic(SIM_NODE)):
                 return
@@ -140,6 +161,7 @@ class GraphNode(Node):
                 self.finish(0, NodeStatus.DONE)
             elif msg.state == NodeStatus.FAILED:
                 self.finish(1, NodeStatus.FAILED, f"sim failed: {msg.detail}", caused_by_other=True)
+
         self.create_subscription(NodeStatus, status_topic(SIM_NODE), on_status, LATCHED)
 
     def readers(self, *nodes: str) -> set[str]:
@@ -191,6 +213,7 @@ def run_nodes(makers: list[Callable[[], GraphNode]], argv: list[str] | None = No
         def on_signal(signum, _frame):
             for node in nodes:
                 node.finish(128 + signum, NodeStatus.FAILED, f"stopped by {signal.Signals(signum).name}")
+
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, on_signal)
         executor = EventsExecutor()

@@ -30,17 +30,17 @@ It applies only commands its agents signed with the run's key (`ros.identity`, p
 they come, and in its final status). A second publisher of /clock means another graph (or a
 replay) is live on the domain: the run fails at once rather than mix with it.
 """
+
 from __future__ import annotations
 
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from sync_msgs.msg import NodeStatus, RingStatus
 
 from sync_control.core.deadlines import AgeStats, Histogram, Jitter
 from sync_control.core.specs import from_data
@@ -48,11 +48,24 @@ from sync_control.core.timebase import clock_stride, step_time
 from sync_control.ros import convert
 from sync_control.ros.diagnostics import deadline_array
 from sync_control.ros.identity import command_is_authentic, read_secret
-from sync_control.ros.names import (CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PLANNER_NODE, SIM_NODE, RING_TOPIC, command_topic, controller_node, odom_topic,
-                                    robot_description_topic, state_topic, status_topic, true_state_topic)
+from sync_control.ros.names import (
+    CLOCK_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    PLANNER_NODE,
+    RING_TOPIC,
+    SIM_NODE,
+    command_topic,
+    controller_node,
+    odom_topic,
+    robot_description_topic,
+    state_topic,
+    status_topic,
+    true_state_topic,
+)
 from sync_control.ros.params import declare_config, declare_spec, read_spec, section
 from sync_control.ros.qos import DATA, LATCHED, inbound
 from sync_control.ros.runtime import GraphNode, run
+from sync_msgs.msg import NodeStatus, RingStatus
 from sync_sim.plants import PlantSet, SimSpec
 
 STARTUP_TIMEOUT_S = 60.0
@@ -94,17 +107,26 @@ class SimNode(GraphNode):
         self.state_pubs = [self.create_publisher(JointState, state_topic(i), DATA) for i in range(1, self.n + 1)]
         self.clock_msg, self.state_msgs = Clock(), [JointState() for _ in range(self.n)]  # filled every step
         # Agents measured through a sensor: (0-based agent, publisher, message) of their true state.
-        self.true_states = [(i - 1, self.create_publisher(JointState, true_state_topic(i), DATA), JointState())
-                            for i, encoder in enumerate(self.plants.encoders, start=1) if encoder is not None]
+        self.true_states = [
+            (i - 1, self.create_publisher(JointState, true_state_topic(i), DATA), JointState())
+            for i, encoder in enumerate(self.plants.encoders, start=1)
+            if encoder is not None
+        ]
         for msg in self.state_msgs + [msg for _, _, msg in self.true_states]:
             msg.header.frame_id = self.run_id
-        self.odom_pubs = {i: self.create_publisher(Odometry, odom_topic(i), DATA)
-                          for i, plant in enumerate(self.plants.plants, start=1) if plant.spec.kind == "mobile"}
+        self.odom_pubs = {
+            i: self.create_publisher(Odometry, odom_topic(i), DATA)
+            for i, plant in enumerate(self.plants.plants, start=1)
+            if plant.spec.kind == "mobile"
+        }
         self.abandoned_from: dict[int, int] = {}
         self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
-        self.command_subs = [self.create_subscription(JointState, command_topic(i),
-                                                      lambda msg, i=i: self.on_command(i, msg), self.data_in)
-                             for i in range(1, self.n + 1)]
+        self.command_subs = [
+            self.create_subscription(
+                JointState, command_topic(i), lambda msg, i=i: self.on_command(i, msg), self.data_in
+            )
+            for i in range(1, self.n + 1)
+        ]
         self.ready_nodes: set[str] = set()
         self.waiting_for = {controller_node(i) for i in range(1, self.n + 1)} | {PLANNER_NODE}
         for name in self.waiting_for:
@@ -140,8 +162,12 @@ class SimNode(GraphNode):
         if not self.ours(msg, status_topic(msg.node)):
             return
         if msg.state == NodeStatus.FAILED and self.exit_code is None:
-            self.finish(1, NodeStatus.FAILED, f"{msg.node} failed: {msg.detail}",
-                        caused_by_other=msg.detail.startswith("stopped by"))
+            self.finish(
+                1,
+                NodeStatus.FAILED,
+                f"{msg.node} failed: {msg.detail}",
+                caused_by_other=msg.detail.startswith("stopped by"),
+            )
         elif msg.state != NodeStatus.STARTING:
             self.ready_nodes.add(msg.node)
 
@@ -156,8 +182,10 @@ class SimNode(GraphNode):
             self.start_timer.cancel()
             self.set_status(NodeStatus.RUNNING)
             self.last_progress = self.run_started = self.progress_logged = time.monotonic()
-            self.get_logger().info(f"running: {self.n} agents and the planner ready "
-                                   f"{self.run_started - self.started:.2f} s after the sim started")
+            self.get_logger().info(
+                f"running: {self.n} agents and the planner ready "
+                f"{self.run_started - self.started:.2f} s after the sim started"
+            )
             self.first_step_at = time.monotonic()
             self.publish_step()
             if not self.lockstep:
@@ -171,22 +199,35 @@ class SimNode(GraphNode):
         clocks = self.get_publishers_info_by_topic(CLOCK_TOPIC)
         if len(clocks) > 1:
             others = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in clocks})
-            return self.finish(1, NodeStatus.FAILED, f"another publisher of {CLOCK_TOPIC} on this ROS domain "
-                                                     f"({', '.join(others)}): another graph or a replay is live here")
+            return self.finish(
+                1,
+                NodeStatus.FAILED,
+                f"another publisher of {CLOCK_TOPIC} on this ROS domain "
+                f"({', '.join(others)}): another graph or a replay is live here",
+            )
         if self.state == NodeStatus.STARTING:
             if now - self.started > STARTUP_TIMEOUT_S:
                 missing = sorted(self.waiting_for - self.ready_nodes)
-                self.finish(1, NodeStatus.FAILED, f"not ready after {STARTUP_TIMEOUT_S:.0f} s: {', '.join(missing) or 'links'}")
+                self.finish(
+                    1, NodeStatus.FAILED, f"not ready after {STARTUP_TIMEOUT_S:.0f} s: {', '.join(missing) or 'links'}"
+                )
         elif self.lockstep and now - self.last_progress > self.timeout_s:
-            missing = [f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok and not self.is_abandoned(i)]
-            self.finish(1, NodeStatus.FAILED,
-                        f"no command for step {self.k} within {self.timeout_s} s from {', '.join(missing)}")
+            missing = [
+                f"/agent_{i}" for i, ok in enumerate(self.answered, start=1) if not ok and not self.is_abandoned(i)
+            ]
+            self.finish(
+                1,
+                NodeStatus.FAILED,
+                f"no command for step {self.k} within {self.timeout_s} s from {', '.join(missing)}",
+            )
         elif now - self.progress_logged >= PROGRESS_PERIOD_S:
             self.progress_logged = now
             seconds = now - self.run_started
             rate = self.k / seconds
-            self.get_logger().info(f"step {self.k}/{self.steps} ({self.k / self.steps:.0%}), {rate:.0f} steps/s, "
-                                   f"about {(self.steps - self.k) / max(rate, 1e-9):.0f} s to go")
+            self.get_logger().info(
+                f"step {self.k}/{self.steps} ({self.k / self.steps:.0%}), {rate:.0f} steps/s, "
+                f"about {(self.steps - self.k) / max(rate, 1e-9):.0f} s to go"
+            )
 
     def publish_step(self) -> None:
         self.step_started = time.perf_counter()
@@ -198,11 +239,17 @@ class SimNode(GraphNode):
             q, v = self.plants.measured(i)
             pub.publish(convert.state_to_msg(t_ns, self.names[i], q, v, self.plants.applied[i], self.state_msgs[i]))
         for i, pub, msg in self.true_states:
-            pub.publish(convert.state_to_msg(t_ns, self.names[i], self.plants.q[i], self.plants.v[i],
-                                             self.plants.applied[i], msg))
+            pub.publish(
+                convert.state_to_msg(
+                    t_ns, self.names[i], self.plants.q[i], self.plants.v[i], self.plants.applied[i], msg
+                )
+            )
         for i, pub in self.odom_pubs.items():
-            pub.publish(convert.odom_to_msg(t_ns, convert.FORMATION_FRAME, f"agent_{i}/base_link",
-                                            self.plants.q[i - 1], self.plants.v[i - 1]))
+            pub.publish(
+                convert.odom_to_msg(
+                    t_ns, convert.FORMATION_FRAME, f"agent_{i}/base_link", self.plants.q[i - 1], self.plants.v[i - 1]
+                )
+            )
 
     def on_ring(self, msg: RingStatus) -> None:
         if not self.ours(msg, RING_TOPIC):
@@ -223,8 +270,11 @@ class SimNode(GraphNode):
         stamp = convert.stamp_ns(msg.header.stamp)
         if not command_is_authentic(msg.header.frame_id, self.run_id, self.key, i, stamp, effort):
             self.last_unsigned = (time.monotonic(), command_topic(i))
-            return self.drop("unsigned", f"a command on {command_topic(i)} that its controller did not sign "
-                                         "(an outside publisher on this ROS domain?)")
+            return self.drop(
+                "unsigned",
+                f"a command on {command_topic(i)} that its controller did not sign "
+                "(an outside publisher on this ROS domain?)",
+            )
         step = stamp // self.dt_ns
         if self.lockstep and step != self.k or not self.lockstep and step < self.command_steps[i - 1]:
             return
@@ -241,7 +291,8 @@ class SimNode(GraphNode):
 
     def try_advance(self) -> None:
         """Lockstep: step once every agent not abandoned has answered (abandoned ones get no
-        effort). Counted, not scanned: with n agents a scan on each command is n^2 per step."""
+        effort). Counted, not scanned: with n agents a scan on each command is n^2 per step.
+        """
         for i in self.abandoned_from:
             if self.is_abandoned(i):
                 self.commands[i - 1][:] = 0.0
@@ -272,70 +323,104 @@ class SimNode(GraphNode):
         self.report_status(*self.health())
         if self.k >= self.steps:
             seconds = time.monotonic() - self.run_started
-            self.finish(0, NodeStatus.DONE, f"done: {self.steps} steps in {seconds:.2f} s "
-                                            f"({self.steps / seconds:.0f} steps/s)")
+            self.finish(
+                0, NodeStatus.DONE, f"done: {self.steps} steps in {seconds:.2f} s ({self.steps / seconds:.0f} steps/s)"
+            )
         else:
             self.publish_step()
 
     def health(self) -> tuple[int, str]:
         """RUNNING, or DEGRADED with every reason that holds now: commands older than the checked
-        delay (realtime), unsigned commands within the last second."""
+        delay (realtime), unsigned commands within the last second.
+        """
         reasons = []
         if self.delay_limit is not None and not self.lockstep:
             age = self.k - 1 - min(self.command_steps)
             self.late[self.k % self.late.size] = age > self.delay_limit
-            fraction = float(self.late[:min(self.k, self.late.size)].mean())
+            fraction = float(self.late[: min(self.k, self.late.size)].mean())
             if fraction > self.delay_fraction:
-                reasons.append(f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, "
-                               f"on more than {self.delay_fraction:.0%} of the last {self.late.size} steps "
-                               "(outside its guarantees)")
+                reasons.append(
+                    f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, "
+                    f"on more than {self.delay_fraction:.0%} of the last {self.late.size} steps "
+                    "(outside its guarantees)"
+                )
             if fraction > HOLD_FRACTION:
                 self.late_since = self.late_since or self.last_progress
             else:
                 self.late_since = None
         if self.last_unsigned is not None and self.last_progress - self.last_unsigned[0] < UNSIGNED_HOLD_S:
-            reasons.append(f"rejecting unsigned commands on {self.last_unsigned[1]} ({self.dropped['unsigned']} so far)")
+            reasons.append(
+                f"rejecting unsigned commands on {self.last_unsigned[1]} ({self.dropped['unsigned']} so far)"
+            )
         return (NodeStatus.DEGRADED, "; ".join(reasons)) if reasons else (NodeStatus.RUNNING, "")
 
     def watch_deadlines(self) -> str:
         """Realtime, before integrating step k: account the command ages; the reason to hold the
-        plants and fail (module docstring), or ""."""
+        plants and fail (module docstring), or "".
+        """
         ages = [0 if self.is_abandoned(i) else self.k - self.command_steps[i - 1] for i in range(1, self.n + 1)]
         self.deadlines.observe(ages)
-        held = f"plants held at step {self.k} (t = {self.k * self.dt:.3f} s; faults.hold_after_s = {self.hold_after_s:g})"
+        held = (
+            f"plants held at step {self.k} (t = {self.k * self.dt:.3f} s; faults.hold_after_s = {self.hold_after_s:g})"
+        )
         oldest = max(range(self.n), key=lambda j: ages[j])
         if ages[oldest] * self.dt > self.hold_after_s:
-            return (f"no new command from {controller_node(oldest + 1)} for {ages[oldest] * self.dt:.2f} s "
-                    f"({ages[oldest]} steps): {held}")
+            return (
+                f"no new command from {controller_node(oldest + 1)} for {ages[oldest] * self.dt:.2f} s "
+                f"({ages[oldest]} steps): {held}"
+            )
         if self.late_since is not None and time.monotonic() - self.late_since > self.hold_after_s:
-            return (f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, on more "
-                    f"than {HOLD_FRACTION:.0%} of the steps for {self.hold_after_s:g} s: {held}")
+            return (
+                f"commands older than the {self.delay_limit} step(s) the loop is checked stable for, on more "
+                f"than {HOLD_FRACTION:.0%} of the steps for {self.hold_after_s:g} s: {held}"
+            )
         return ""
 
     def publish_deadlines(self) -> None:
         """The deadline accounting on /diagnostics (`ros.diagnostics`), with the tick jitter."""
         p50, p99 = self.jitter.percentiles()
         behind = time.monotonic() - self.run_started - self.k * self.dt
-        self.diagnostics_pub.publish(deadline_array(
-            SIM_NODE, "commands", self.deadlines, self.dt, self.now_ns(), self.run_id,
-            {"tick_jitter_p50_ms": p50 * 1e3, "tick_jitter_p99_ms": p99 * 1e3,
-             "tick_jitter_worst_ms": self.jitter.worst * 1e3, "tick_overruns": self.jitter.overruns,
-             "ticks": self.jitter.count, "behind_wall_clock_s": behind}))
+        self.diagnostics_pub.publish(
+            deadline_array(
+                SIM_NODE,
+                "commands",
+                self.deadlines,
+                self.dt,
+                self.now_ns(),
+                self.run_id,
+                {
+                    "tick_jitter_p50_ms": p50 * 1e3,
+                    "tick_jitter_p99_ms": p99 * 1e3,
+                    "tick_jitter_worst_ms": self.jitter.worst * 1e3,
+                    "tick_overruns": self.jitter.overruns,
+                    "ticks": self.jitter.count,
+                    "behind_wall_clock_s": behind,
+                },
+            )
+        )
 
     def final_report(self) -> dict:
         """The run's timing (`timing`) and, in realtime, its deadline accounting (`deadlines`)."""
         if self.first_step_at is None or self.last_step_at is None:
             return {}
-        timing = {"first_step_monotonic_s": self.first_step_at, "run_s": self.last_step_at - self.first_step_at,
-                  "steps": self.k, "plant_s": self.plant_s}
+        timing = {
+            "first_step_monotonic_s": self.first_step_at,
+            "run_s": self.last_step_at - self.first_step_at,
+            "steps": self.k,
+            "plant_s": self.plant_s,
+        }
         if self.lockstep:
-            timing.update(step_ms_p50=self.step_times.percentile(50) * 1e3,
-                          step_ms_p99=self.step_times.percentile(99) * 1e3)
+            timing.update(
+                step_ms_p50=self.step_times.percentile(50) * 1e3, step_ms_p99=self.step_times.percentile(99) * 1e3
+            )
             return {"timing": timing}
         deadlines = self.deadlines.run_summary()
-        deadlines.update(jitter_p50_ms=self.jitter.run.percentile(50) * 1e3,
-                         jitter_p99_ms=self.jitter.run.percentile(99) * 1e3, overruns=self.jitter.overruns,
-                         ticks=self.jitter.count)
+        deadlines.update(
+            jitter_p50_ms=self.jitter.run.percentile(50) * 1e3,
+            jitter_p99_ms=self.jitter.run.percentile(99) * 1e3,
+            overruns=self.jitter.overruns,
+            ticks=self.jitter.count,
+        )
         return {"timing": timing, "deadlines": deadlines}
 
     def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:

@@ -13,6 +13,7 @@ so back-EMF and winding dynamics do not appear.
 The book gives no plant numbers (seeds/book-ch1-3.md §3), so `AxisParameters` builds H, C, G, F_c
 from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
 """
+
 from __future__ import annotations
 
 import math
@@ -69,8 +70,10 @@ class AxisParameters:
 
     def __post_init__(self) -> None:
         if self.position_unit not in self.POSITION_UNITS:
-            raise ValueError(f"AxisParameters.position_unit must be one of {', '.join(self.POSITION_UNITS)}, "
-                             f"got {self.position_unit!r}")
+            raise ValueError(
+                f"AxisParameters.position_unit must be one of {', '.join(self.POSITION_UNITS)}, "
+                f"got {self.position_unit!r}"
+            )
         for f in fields(self):
             if f.name not in self._RANGES:
                 continue
@@ -79,14 +82,14 @@ class AxisParameters:
             allowed = f"{'[' if low_ok else '('}{low:g}, inf{']' if inf_ok else ')'}"
             real = isinstance(value, Real) and not isinstance(value, bool)
             x = float(value) if real else math.nan
-            if (math.isnan(x) or (math.isinf(x) and not inf_ok)
-                    or x < low or (x == low and not low_ok)):
-                raise ValueError(f"AxisParameters.{f.name} must be a real number in {allowed}, "
-                                 f"got {value!r}")
+            if math.isnan(x) or (math.isinf(x) and not inf_ok) or x < low or (x == low and not low_ok):
+                raise ValueError(f"AxisParameters.{f.name} must be a real number in {allowed}, got {value!r}")
         if self.gravity_load_kg > self.load_mass_kg:
-            raise ValueError(f"AxisParameters.gravity_load_kg must be in [0, load_mass_kg = "
-                             f"{self.load_mass_kg:g}]: the lifted mass is part of the moved mass, "
-                             f"got {self.gravity_load_kg!r}")
+            raise ValueError(
+                f"AxisParameters.gravity_load_kg must be in [0, load_mass_kg = "
+                f"{self.load_mass_kg:g}]: the lifted mass is part of the moved mass, "
+                f"got {self.gravity_load_kg!r}"
+            )
 
     @property
     def screw_ratio_m_per_rad(self) -> float:
@@ -96,8 +99,7 @@ class AxisParameters:
     @property
     def reflected_inertia_kgm2(self) -> float:
         """J = J_rotor + J_screw + m (lead / 2 pi)^2, the total inertia seen by the motor."""
-        return (self.rotor_inertia_kgm2 + self.screw_inertia_kgm2
-                + self.load_mass_kg * self.screw_ratio_m_per_rad ** 2)
+        return self.rotor_inertia_kgm2 + self.screw_inertia_kgm2 + self.load_mass_kg * self.screw_ratio_m_per_rad**2
 
     @property
     def motor_rad_per_unit(self) -> float:
@@ -117,8 +119,7 @@ class AxisParameters:
     @property
     def G(self) -> float:
         """Holding current against gravity, m_g g lead / 2 pi / K_t (A); 0 on horizontal axes."""
-        return (self.gravity_load_kg * STANDARD_GRAVITY_M_S2 * self.screw_ratio_m_per_rad
-                / self.torque_constant_Nm_per_A)
+        return self.gravity_load_kg * STANDARD_GRAVITY_M_S2 * self.screw_ratio_m_per_rad / self.torque_constant_Nm_per_A
 
     @property
     def F_c(self) -> float:
@@ -184,7 +185,8 @@ class MotionAxis:
         """Per encoder kind (`sensors.resolve_encoder`), what one state unit is to it: motor
         revolutions for a rotary encoder on the motor (counts_per_rev; 1/2 pi per motor rad, 1/lead
         per carriage m), metres for a linear scale on the carriage (counts_per_m; lead/2 pi per
-        motor rad, 1 per carriage m)."""
+        motor rad, 1 per carriage m).
+        """
         lead = self.params.screw_lead_m
         if self.params.position_unit == "carriage_m":
             return {"counts_per_rev": (1.0 / lead,), "counts_per_m": (1.0,)}
@@ -202,12 +204,16 @@ class MotionAxis:
         the run-time watch, not the linearization, reports); friction by its tanh slope at x'.
         """
         slope = 1.0 - math.tanh(_scalar(v) * self._inv_v_s) ** 2
-        return (np.zeros((1, 1)), np.full((1, 1), -(self._c + self._f_c * self._inv_v_s * slope) * self._inv_h),
-                np.full((1, 1), self._inv_h))
+        return (
+            np.zeros((1, 1)),
+            np.full((1, 1), -(self._c + self._f_c * self._inv_v_s * slope) * self._inv_h),
+            np.full((1, 1), self._inv_h),
+        )
 
     def true_parameters(self, regressor) -> np.ndarray:
         """This axis's theta in `regressor`'s parameters: [H, C] of the axis regressor (its viscous C;
-        gravity and Coulomb friction are not in that model)."""
+        gravity and Coulomb friction are not in that model).
+        """
         if regressor.name != "axis":
             raise ValueError(f"an axis has no parameters in the {regressor.name} regressor")
         return np.array([self.params.H, self.params.C])
@@ -220,7 +226,8 @@ class MotionAxis:
         """What the theorems' conditions need of this plant over the path, and its terms they leave out.
 
         H and C are constant (per DOF); `outside` names the plant's terms that (3.17) H x'' + C x' = tau
-        does not have."""
+        does not have.
+        """
         p = self.params
         outside = {}
         if p.G:
@@ -229,8 +236,13 @@ class MotionAxis:
             outside["coulomb"] = f"Coulomb friction F_c = {p.F_c:.3g} A"
         if math.isfinite(self._limit):
             outside["limit"] = f"drive limit {self._limit:g} A"
-        return {"inertia_min": (p.H,), "inertia_max": (p.H,), "viscous_min": (p.C,), "viscous_max": (p.C,),
-                "outside": outside}
+        return {
+            "inertia_min": (p.H,),
+            "inertia_max": (p.H,),
+            "viscous_min": (p.C,),
+            "viscous_max": (p.C,),
+            "outside": outside,
+        }
 
 
 class AxisBatch:
@@ -297,7 +309,7 @@ def _scalar(x) -> float:
 
 def _steel_shaft_inertia_kgm2(diameter_m: float, length_m: float) -> float:
     """Polar inertia of a solid steel cylinder, pi rho L d^4 / 32 (rho = 7850 kg/m^3)."""
-    return math.pi * 7850.0 * length_m * diameter_m ** 4 / 32.0
+    return math.pi * 7850.0 * length_m * diameter_m**4 / 32.0
 
 
 def ch3_pcb_drill_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters]:
@@ -405,9 +417,17 @@ def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
 
     def axis(load_kg: float, coulomb_Nm: float) -> AxisParameters:
         return AxisParameters(
-            rotor_inertia_kgm2=2.651e-4, load_mass_kg=load_kg, screw_lead_m=0.010,
-            screw_inertia_kgm2=screw_inertia, torque_constant_Nm_per_A=1.0, viscous_Nms_per_rad=1.0e-3,
-            coulomb_Nm=coulomb_Nm, coulomb_velocity_rad_s=0.1, current_limit_A=9.5, position_unit="carriage_m")
+            rotor_inertia_kgm2=2.651e-4,
+            load_mass_kg=load_kg,
+            screw_lead_m=0.010,
+            screw_inertia_kgm2=screw_inertia,
+            torque_constant_Nm_per_A=1.0,
+            viscous_Nms_per_rad=1.0e-3,
+            coulomb_Nm=coulomb_Nm,
+            coulomb_velocity_rad_s=0.1,
+            current_limit_A=9.5,
+            position_unit="carriage_m",
+        )
 
     return axis(100.0, 0.15), axis(40.0, 0.10)
 
@@ -452,10 +472,18 @@ def ch6_five_axis_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters
     def axis(screw_length_m, load_kg, blocks, gravity_kg) -> AxisParameters:
         coulomb = 0.012 + 1.5 * blocks * lead / (2.0 * math.pi * 0.9)
         return AxisParameters(
-            rotor_inertia_kgm2=1.0e-5, load_mass_kg=load_kg, screw_lead_m=lead,
-            screw_inertia_kgm2=_steel_shaft_inertia_kgm2(0.012, screw_length_m), torque_constant_Nm_per_A=0.08,
-            viscous_Nms_per_rad=1.0e-5, coulomb_Nm=coulomb, coulomb_velocity_rad_s=0.1, gravity_load_kg=gravity_kg,
-            current_limit_A=12.0, position_unit="carriage_m")
+            rotor_inertia_kgm2=1.0e-5,
+            load_mass_kg=load_kg,
+            screw_lead_m=lead,
+            screw_inertia_kgm2=_steel_shaft_inertia_kgm2(0.012, screw_length_m),
+            torque_constant_Nm_per_A=0.08,
+            viscous_Nms_per_rad=1.0e-5,
+            coulomb_Nm=coulomb,
+            coulomb_velocity_rad_s=0.1,
+            gravity_load_kg=gravity_kg,
+            current_limit_A=12.0,
+            position_unit="carriage_m",
+        )
 
     return axis(0.35, 10.0, 4, 0.0), axis(0.35, 14.0, 4, 0.0), axis(0.2, 4.0, 2, 4.0)
 

@@ -27,6 +27,7 @@ A model whose dynamics vectorize may offer `batch(models)` (models: several of i
 a(t, q, v) on stacked (m, n_dof) states for a period with the applied effort u held. Row j must be
 model j's own `applied_effort` and `acceleration`, elementwise, in their order of operations.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -119,7 +120,8 @@ def _vector(raw: dict, key: str, n_dof: int, path: str) -> tuple[float, ...]:
 
 def resolve_plant(raw: dict, path: str = "") -> Plant:
     """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`.
-    The entry's other fields (`ENTRY_FIELDS` are this one's) are the caller's to check."""
+    The entry's other fields (`ENTRY_FIELDS` are this one's) are the caller's to check.
+    """
     if not isinstance(raw, dict):
         raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
     kind = one_of(PLANT_KINDS, raw.get("kind"), f"{path}kind")

@@ -14,6 +14,7 @@ foldback). It is one physical reading of the book's failure run (Fig 8.7: robot 
 after the start", mechanism unspecified; seeds/book-ch6-8.md §3) [ext]; scenarios/ch8_failure.yaml
 has its drives fail: ``ActuatorFault(agent=18, start_s=0.1, efficiency=0.0)``.
 """
+
 from __future__ import annotations
 
 import math
@@ -43,11 +44,12 @@ class EffortPulse:
         per_dof = np.ndim(self.amplitude) > 0
         values = tuple(self.amplitude) if per_dof else (self.amplitude,)
         if not values or not all(_finite(a) for a in values):
-            raise ValueError(f"EffortPulse.amplitude must be a finite number or a non-empty list "
-                             f"of finite numbers, got {self.amplitude!r}")
+            raise ValueError(
+                f"EffortPulse.amplitude must be a finite number or a non-empty list "
+                f"of finite numbers, got {self.amplitude!r}"
+            )
         # Normalised so that equal pulses compare equal and hashing works on the frozen object.
-        object.__setattr__(self, "amplitude",
-                           tuple(float(a) for a in values) if per_dof else float(values[0]))
+        object.__setattr__(self, "amplitude", tuple(float(a) for a in values) if per_dof else float(values[0]))
 
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
@@ -145,8 +147,7 @@ def disturbance_at(pulses: Iterable[EffortPulse], agent: int, t: float, n_dof: i
             continue
         # Checked on every call, not only inside the window, so a bad scenario fails at t = 0.
         if isinstance(p.amplitude, tuple) and len(p.amplitude) != n_dof:
-            raise ValueError(f"EffortPulse on agent {agent} has {len(p.amplitude)} amplitudes "
-                             f"for {n_dof} DOF")
+            raise ValueError(f"EffortPulse on agent {agent} has {len(p.amplitude)} amplitudes for {n_dof} DOF")
         if p.active(t):
             d += p.amplitude
     return d
@@ -168,20 +169,34 @@ _WINDOW: Fields = {
     "end": "when it ends (s, > start)",
 }
 DISTURBANCE_FIELDS: dict[str, Fields] = {
-    "effort": {**_WINDOW, "amplitude": "effort added to the command before the drive's limit (the agent's "
-                                       "effort units; one value or one per actuator)"},
-    "force": {**_WINDOW, "force": "[fx, fy, fz] on the frame's origin (N, world axes; arms only)",
-              "frame": "the frame pushed, default the arm's ee_frame"},
-    "fault": {"agent": _WINDOW["agent"], "start": _WINDOW["start"],
-              "efficiency": "the share of the commanded effort the drives deliver ([0, 1])",
-              "end": "when it ends (s, > start), default inf (never)"},
+    "effort": {
+        **_WINDOW,
+        "amplitude": "effort added to the command before the drive's limit (the agent's "
+        "effort units; one value or one per actuator)",
+    },
+    "force": {
+        **_WINDOW,
+        "force": "[fx, fy, fz] on the frame's origin (N, world axes; arms only)",
+        "frame": "the frame pushed, default the arm's ee_frame",
+    },
+    "fault": {
+        "agent": _WINDOW["agent"],
+        "start": _WINDOW["start"],
+        "efficiency": "the share of the commanded effort the drives deliver ([0, 1])",
+        "end": "when it ends (s, > start), default inf (never)",
+    },
 }
 """A disturbance's fields, per kind; an entry is of the kind whose last required field it has."""
-_REQUIRED = {"effort": ("agent", "start", "end", "amplitude"), "force": ("agent", "start", "end", "force"),
-             "fault": ("agent", "start", "efficiency")}
+_REQUIRED = {
+    "effort": ("agent", "start", "end", "amplitude"),
+    "force": ("agent", "start", "end", "force"),
+    "fault": ("agent", "start", "efficiency"),
+}
 DISTURBANCE_NAMES = {"effort": "an effort pulse", "force": "a force pulse", "fault": "an actuator fault"}
-_NEED = ("need agent, start, end and either amplitude (effort) or force (arm), "
-         "or agent, start, efficiency and optional end (actuator fault)")
+_NEED = (
+    "need agent, start, end and either amplitude (effort) or force (arm), "
+    "or agent, start, efficiency and optional end (actuator fault)"
+)
 
 
 def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
@@ -193,8 +208,9 @@ def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
     start, efficiency in [0, 1], end (s, default inf)} (`DISTURBANCE_FIELDS`).
     """
     if not isinstance(raw, list):
-        raise ValueError("disturbances: expected a list of {agent, start, end, amplitude or force} "
-                         "or {agent, start, efficiency}")
+        raise ValueError(
+            "disturbances: expected a list of {agent, start, end, amplitude or force} or {agent, start, efficiency}"
+        )
     n = len(plants)
     out = []
     for j, d in enumerate(raw):
@@ -212,8 +228,10 @@ def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
             m = model.n_effort
             if len(disturbance.amplitude) != m:
                 what = "DOF" if m == model.n_dof else "actuators"
-                raise ValueError(f"{where}.amplitude: {len(disturbance.amplitude)} values for agent "
-                                 f"{disturbance.agent}'s {m} {what} (give one value or {m})")
+                raise ValueError(
+                    f"{where}.amplitude: {len(disturbance.amplitude)} values for agent "
+                    f"{disturbance.agent}'s {m} {what} (give one value or {m})"
+                )
         out.append({"kind": _DISTURBANCE_KINDS[type(disturbance)], **asdict(disturbance)})
     return tuple(out)
 

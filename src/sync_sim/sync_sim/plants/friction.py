@@ -12,6 +12,7 @@ Every function is plain numpy arithmetic on broadcastable arrays and analytic in
 works on a batch of sweep points and on complex numbers (the complex-step tangents of
 `sync_tools.analysis`). Parameters are arrays (one per joint, or per sweep point and joint).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,10 +31,15 @@ class StribeckFriction:
     smoothing: np.ndarray
 
     @classmethod
-    def of(cls, viscous=0.0, coulomb=0.0, static=None, stribeck_velocity=0.1, smoothing=0.05) -> "StribeckFriction":
+    def of(cls, viscous=0.0, coulomb=0.0, static=None, stribeck_velocity=0.1, smoothing=0.05) -> StribeckFriction:
         """The model with F_s = F_c (no Stribeck peak) unless `static` is given; ValueError names a bad field."""
-        values = {"viscous": viscous, "coulomb": coulomb, "static": coulomb if static is None else static,
-                  "stribeck_velocity": stribeck_velocity, "smoothing": smoothing}
+        values = {
+            "viscous": viscous,
+            "coulomb": coulomb,
+            "static": coulomb if static is None else static,
+            "stribeck_velocity": stribeck_velocity,
+            "smoothing": smoothing,
+        }
         arrays = {}
         for name, value in values.items():
             a = np.asarray(value, dtype=float)
@@ -47,7 +53,7 @@ class StribeckFriction:
 
     def torque(self, v):
         """tau_f(q') (same shape as the broadcast of v and the parameters)."""
-        peak = self.coulomb + (self.static - self.coulomb) * np.exp(-(v / self.stribeck_velocity) ** 2)
+        peak = self.coulomb + (self.static - self.coulomb) * np.exp(-((v / self.stribeck_velocity) ** 2))
         return peak * np.tanh(v / self.smoothing) + self.viscous * v
 
     def slope(self, v):
@@ -61,5 +67,10 @@ class StribeckFriction:
 
     def config(self) -> dict:
         """The fields as lists (what `of` takes back)."""
-        return {"viscous": self.viscous.tolist(), "coulomb": self.coulomb.tolist(), "static": self.static.tolist(),
-                "stribeck_velocity": self.stribeck_velocity.tolist(), "smoothing": self.smoothing.tolist()}
+        return {
+            "viscous": self.viscous.tolist(),
+            "coulomb": self.coulomb.tolist(),
+            "static": self.static.tolist(),
+            "stribeck_velocity": self.stribeck_velocity.tolist(),
+            "smoothing": self.smoothing.tolist(),
+        }

@@ -14,6 +14,7 @@ Each integrator has a tangent twin that also returns the exact Jacobian of its o
 (Phi, Gamma) with d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau), from the plant's derivatives
 `jacobian_fn(t, q, v) -> (dq''/dq, dq''/dv, dq''/dtau)` at every stage (the sampled-loop check).
 """
+
 from __future__ import annotations
 
 import math
@@ -70,7 +71,7 @@ def _tangent_seeds(q: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.nd
     """d q / d[q0, v0, tau], d v / d[...] at the start, and d tau / d[...] (held over the period)."""
     n = q.size
     eye = np.eye(2 * n + m)
-    return eye[:n], eye[n:2 * n], eye[2 * n:]
+    return eye[:n], eye[n : 2 * n], eye[2 * n :]
 
 
 def _stage(jacobian_fn, t, q, v, dq, dv, du):
@@ -80,11 +81,12 @@ def _stage(jacobian_fn, t, q, v, dq, dv, du):
 
 def _split(dq: np.ndarray, dv: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     tangent = np.vstack((dq, dv))
-    return tangent[:, :2 * n], tangent[:, 2 * n:]
+    return tangent[:, : 2 * n], tangent[:, 2 * n :]
 
 
-def step_rk4_tangent(accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int,
-                     m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def step_rk4_tangent(
+    accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int, m: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`step_rk4` on arrays, and (Phi, Gamma) of its map, forward-mode through every stage; m inputs."""
     _check(dt, substeps)
     h = dt / substeps
@@ -104,8 +106,9 @@ def step_rk4_tangent(accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarr
     return (q, v, *_split(dq, dv, q.size))
 
 
-def step_semi_implicit_euler_tangent(accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float,
-                                     substeps: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def step_semi_implicit_euler_tangent(
+    accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int, m: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`step_semi_implicit_euler` on arrays, and (Phi, Gamma) of its map; m inputs."""
     _check(dt, substeps)
     h = dt / substeps

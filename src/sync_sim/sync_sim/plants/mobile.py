@@ -16,6 +16,7 @@ Sign: the book's printed (8.44) B = (1/r) [cos, cos; sin, sin; R, -R] gives tau_
 R (tau_l - tau_r) / r, clockwise positive (seeds/book-ch6-8.md §3 [?]); here yaw is
 counter-clockwise positive like theta, so a faster right wheel turns the robot left.
 """
+
 from __future__ import annotations
 
 import math
@@ -88,8 +89,12 @@ class MobileRobot:
 
     def config(self) -> dict:
         """The canonical plant fields (every default explicit): what `MobileKind.build` takes back."""
-        return {"model": self.MODEL, "mass_kg": self.mass_kg, "yaw_inertia_kgm2": self.yaw_inertia_kgm2,
-                "effort_limit": list(self.effort_limit)}
+        return {
+            "model": self.MODEL,
+            "mass_kg": self.mass_kg,
+            "yaw_inertia_kgm2": self.yaw_inertia_kgm2,
+            "effort_limit": list(self.effort_limit),
+        }
 
     @staticmethod
     def joint_names(index: int) -> list[str]:
@@ -109,13 +114,19 @@ class MobileRobot:
 
     def bounds(self, q_path) -> dict:
         """What the theorems' conditions need over the path: constant M, M, I, no viscous term;
-        `outside` names what (8.1) M q'' = tau_q, I theta'' = tau_theta leaves out."""
+        `outside` names what (8.1) M q'' = tau_q, I theta'' = tau_theta leaves out.
+        """
         inertia = (self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2)
         outside = self._outside()
         if self._limited:
             outside["limit"] = f"effort limit {list(self.effort_limit)} ({self.EFFORT_UNITS})"
-        return {"inertia_min": inertia, "inertia_max": inertia, "viscous_min": (0.0,) * 3,
-                "viscous_max": (0.0,) * 3, "outside": outside}
+        return {
+            "inertia_min": inertia,
+            "inertia_max": inertia,
+            "viscous_min": (0.0,) * 3,
+            "viscous_max": (0.0,) * 3,
+            "outside": outside,
+        }
 
     def _outside(self) -> dict:
         return {}
@@ -144,7 +155,8 @@ class PointMassRobot(MobileRobot):
 
     def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
         """[x'', y'', theta''] = sat(tau + d) / [M, M, I] (a new array; t, q, v unused: (8.1) is
-        time-invariant and has no velocity terms, but they are part of the plant interface)."""
+        time-invariant and has no velocity terms, but they are part of the plant interface).
+        """
         u = self.applied_effort(tau, disturbance)
         u *= self._inv_inertia
         return u
@@ -164,9 +176,11 @@ class DiffDriveRobot(MobileRobot):
 
     MODEL = "diff_drive"
     n_effort = 2
-    FIELDS: Fields = {**MobileRobot.FIELDS,
-                      "wheel_radius_m": f"wheel radius r (m, >= {SMALLEST:g})",
-                      "half_track_m": f"half the wheel separation R (m, >= {SMALLEST:g})"}
+    FIELDS: Fields = {
+        **MobileRobot.FIELDS,
+        "wheel_radius_m": f"wheel radius r (m, >= {SMALLEST:g})",
+        "half_track_m": f"half the wheel separation R (m, >= {SMALLEST:g})",
+    }
     EFFORT_UNITS = "N m per wheel"
 
     def __init__(self, config):
@@ -192,8 +206,10 @@ class DiffDriveRobot(MobileRobot):
         """Refuse a start velocity that slides sideways: the wheels' constraint holds from t = 0."""
         lateral = -v0[0] * math.sin(q0[2]) + v0[1] * math.cos(q0[2])
         if abs(lateral) > LATERAL_TOLERANCE_M_S:
-            raise ValueError(f"{path}v: lateral velocity -x' sin(theta) + y' cos(theta) = {lateral:.6g} m/s; "
-                             f"a diff_drive robot cannot slide sideways (|.| must be <= {LATERAL_TOLERANCE_M_S:g})")
+            raise ValueError(
+                f"{path}v: lateral velocity -x' sin(theta) + y' cos(theta) = {lateral:.6g} m/s; "
+                f"a diff_drive robot cannot slide sideways (|.| must be <= {LATERAL_TOLERANCE_M_S:g})"
+            )
 
     def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
         """[x'', y'', theta''] of the rolling robot (a new array; t unused but part of the interface).
@@ -201,7 +217,8 @@ class DiffDriveRobot(MobileRobot):
         With forward speed s = x' cos theta + y' sin theta: s' = F / M, x'' = s' cos theta -
         s theta' sin theta, y'' = s' sin theta + s theta' cos theta, theta'' = tau_theta / I. This
         keeps d/dt(-x' sin theta + y' cos theta) = 0 exactly, so the lateral velocity stays what it
-        started as (0; the integrator's error only)."""
+        started as (0; the integrator's error only).
+        """
         left, right = self.applied_effort(tau, disturbance).tolist()
         theta = float(q[2])
         cos, sin = math.cos(theta), math.sin(theta)
@@ -224,7 +241,8 @@ class DiffDriveRobot(MobileRobot):
         """(d acc/dq 3x3, d acc/dv 3x3, d acc/dtau 3x2) at (q, v), the drive unsaturated.
 
         With c, s_ = cos theta, sin theta, s the forward and l = -x' s_ + y' c the lateral speed
-        (ds/dtheta = l): only theta enters through q, and the velocity enters through s omega."""
+        (ds/dtheta = l): only theta enters through q, and the velocity enters through s omega.
+        """
         u = np.add(tau, disturbance, dtype=float)
         theta = float(q[2])
         c, s_ = math.cos(theta), math.sin(theta)
@@ -234,9 +252,13 @@ class DiffDriveRobot(MobileRobot):
         a_q = np.zeros((3, 3))
         a_q[0, 2] = -speed_dot * s_ - (lateral * s_ + speed * c) * omega
         a_q[1, 2] = speed_dot * c + (lateral * c - speed * s_) * omega
-        a_v = np.array([[-c * s_ * omega, -s_ * s_ * omega, -speed * s_],
-                        [c * c * omega, s_ * c * omega, speed * c],
-                        [0.0, 0.0, 0.0]])
+        a_v = np.array(
+            [
+                [-c * s_ * omega, -s_ * s_ * omega, -speed * s_],
+                [c * c * omega, s_ * c * omega, speed * c],
+                [0.0, 0.0, 0.0],
+            ]
+        )
         g = self._force_gain
         a_u = np.array([[c * g, c * g], [s_ * g, s_ * g], [-self._yaw_gain, self._yaw_gain]])
         return a_q, a_v, a_u
@@ -278,7 +300,8 @@ class PointMassBatch(MobileBatch):
 
     def acceleration(self, u: np.ndarray):
         """The integrator's a(t, q, v) (a new (m, 3) array, m/s^2 and rad/s^2) for one period with the
-        applied effort u (N, N, N m; (m, 3)) held: constant, as (8.1) has no state terms."""
+        applied effort u (N, N, N m; (m, 3)) held: constant, as (8.1) has no state terms.
+        """
         acc = u * self._inv_inertia
         # A new array per call all the same: the integrators may keep every stage's result.
         return lambda t, q, v: acc.copy()
@@ -330,7 +353,7 @@ def build_mobile(config: Mapping) -> PointMassRobot | DiffDriveRobot:
 
 def box_yaw_inertia_kgm2(mass_kg: float, length_m: float, width_m: float) -> float:
     """I = m (l^2 + w^2) / 12: a uniform box (or plate) about its vertical axis through the centre."""
-    return mass_kg * (length_m ** 2 + width_m ** 2) / 12.0
+    return mass_kg * (length_m**2 + width_m**2) / 12.0
 
 
 def point_mass_config(mass_kg: float, side_m: float = 0.5) -> dict:
@@ -341,8 +364,11 @@ def point_mass_config(mass_kg: float, side_m: float = 0.5) -> dict:
     for M_1 = 0.575 kg) [ext]; a real robot is heavier at the rim (motors, battery), which a
     scenario can state with its own yaw_inertia_kgm2.
     """
-    return {"model": "point_mass", "mass_kg": float(mass_kg),
-            "yaw_inertia_kgm2": box_yaw_inertia_kgm2(mass_kg, side_m, side_m)}
+    return {
+        "model": "point_mass",
+        "mass_kg": float(mass_kg),
+        "yaw_inertia_kgm2": box_yaw_inertia_kgm2(mass_kg, side_m, side_m),
+    }
 
 
 # Pioneer P3-DX-like values [ext, unverified; the book gives no geometry or mass, seeds/book-ch6-8.md
@@ -353,13 +379,22 @@ def point_mass_config(mass_kg: float, side_m: float = 0.5) -> dict:
 _P3DX_MASS_KG = 9.0
 _P3DX_YAW_INERTIA_KGM2 = box_yaw_inertia_kgm2(_P3DX_MASS_KG, 0.455, 0.381)
 
-MOBILE_PRESETS = MappingProxyType({
-    "pioneer_p3dx": MappingProxyType({"model": "diff_drive", "mass_kg": _P3DX_MASS_KG,
-                                      "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2, "wheel_radius_m": 0.0975,
-                                      "half_track_m": 0.165}),
-    "pioneer_point_mass": MappingProxyType({"model": "point_mass", "mass_kg": _P3DX_MASS_KG,
-                                            "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2}),
-})
+MOBILE_PRESETS = MappingProxyType(
+    {
+        "pioneer_p3dx": MappingProxyType(
+            {
+                "model": "diff_drive",
+                "mass_kg": _P3DX_MASS_KG,
+                "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2,
+                "wheel_radius_m": 0.0975,
+                "half_track_m": 0.165,
+            }
+        ),
+        "pioneer_point_mass": MappingProxyType(
+            {"model": "point_mass", "mass_kg": _P3DX_MASS_KG, "yaw_inertia_kgm2": _P3DX_YAW_INERTIA_KGM2}
+        ),
+    }
+)
 
 
 @register_plant_kind
@@ -373,8 +408,11 @@ class MobileKind:
     @staticmethod
     def parts() -> dict[str, Fields]:
         """The format's sections of the fields a model adds to the common ones."""
-        return {f"with model {name}": {k: doc for k, doc in cls.FIELDS.items() if k not in MobileRobot.FIELDS}
-                for name, cls in MOBILE_MODELS.items() if set(cls.FIELDS) - set(MobileRobot.FIELDS)}
+        return {
+            f"with model {name}": {k: doc for k, doc in cls.FIELDS.items() if k not in MobileRobot.FIELDS}
+            for name, cls in MOBILE_MODELS.items()
+            if set(cls.FIELDS) - set(MobileRobot.FIELDS)
+        }
 
     @staticmethod
     def resolve(plant, path: str) -> PointMassRobot | DiffDriveRobot:
@@ -383,8 +421,10 @@ class MobileKind:
                 raise ValueError(f"{path}plant: unknown preset {plant!r}; presets: {', '.join(MOBILE_PRESETS)}")
             return build_mobile(MOBILE_PRESETS[plant])
         if not isinstance(plant, dict):
-            raise ValueError(f"{path}plant: a preset name ({', '.join(MOBILE_PRESETS)}) or a mapping with model "
-                             f"({', '.join(MOBILE_MODELS)}), mass_kg, yaw_inertia_kgm2 and the model's fields")
+            raise ValueError(
+                f"{path}plant: a preset name ({', '.join(MOBILE_PRESETS)}) or a mapping with model "
+                f"({', '.join(MOBILE_MODELS)}), mass_kg, yaw_inertia_kgm2 and the model's fields"
+            )
         try:
             return build_mobile(plant)
         except ValueError as err:

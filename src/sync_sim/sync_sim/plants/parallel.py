@@ -26,6 +26,7 @@ inertia reflected to the carriage (A s^2/m), C_d, F_c the drive's viscous and Co
 The controllers' model (7.2) is the diagonal H_i rho_i'' + C_i rho_i' = tau_i: the off-diagonal
 S^T M S / f (the chains pushing one another through the platform) is real model error.
 """
+
 from __future__ import annotations
 
 import math
@@ -62,12 +63,15 @@ class MechanismMasses:
                 raise ValueError(f"{f.name}: {value!r}; need a number in (0, 1000]")
 
 
-MASS_FIELDS: Fields = {f.name: f"{f.name.split('_')[0]} {'mass (kg' if f.name.endswith('kg') else 'inertia about Z (kg m^2'}"
-                       f", (0, 1000])" for f in fields(MechanismMasses)}
+MASS_FIELDS: Fields = {
+    f.name: f"{f.name.split('_')[0]} {'mass (kg' if f.name.endswith('kg') else 'inertia about Z (kg m^2'}, (0, 1000])"
+    for f in fields(MechanismMasses)
+}
 MECHANISM_PLANT_FIELDS: Fields = {
     "geometry": "the guides, links and platform: a preset name (ch7_prr) or a mapping {chains}",
     "drive": "every slider's drive: a mapping of the axis kind's fields (position_unit carriage_m, load_mass_kg 0)",
-    "masses": "the moving bodies: a mapping {slider_kg, link_kg, link_inertia_kgm2, platform_kg, platform_inertia_kgm2}",
+    "masses": "the moving bodies: a mapping {slider_kg, link_kg, link_inertia_kgm2, platform_kg, "
+    "platform_inertia_kgm2}",
 }
 
 
@@ -79,32 +83,50 @@ def ch7_drive() -> AxisParameters:
     (3.1e-6 kg m^2), viscous 2e-5 N m s/rad, Coulomb 0.02 N m (seals, nut preload), current limit
     10 A (the amplifier's peak). The carriage is in the mechanism's masses: load_mass_kg = 0.
     """
-    return AxisParameters(rotor_inertia_kgm2=6.0e-5, load_mass_kg=0.0, screw_lead_m=0.006,
-                          screw_inertia_kgm2=math.pi * 7850.0 * 0.4 * 0.010 ** 4 / 32.0,
-                          torque_constant_Nm_per_A=0.2, viscous_Nms_per_rad=2.0e-5, coulomb_Nm=0.02,
-                          coulomb_velocity_rad_s=0.1, current_limit_A=10.0, position_unit="carriage_m")
+    return AxisParameters(
+        rotor_inertia_kgm2=6.0e-5,
+        load_mass_kg=0.0,
+        screw_lead_m=0.006,
+        screw_inertia_kgm2=math.pi * 7850.0 * 0.4 * 0.010**4 / 32.0,
+        torque_constant_Nm_per_A=0.2,
+        viscous_Nms_per_rad=2.0e-5,
+        coulomb_Nm=0.02,
+        coulomb_velocity_rad_s=0.1,
+        current_limit_A=10.0,
+        position_unit="carriage_m",
+    )
 
 
 def ch7_masses() -> MechanismMasses:
     """KR33 carriage with the joint housing 0.6 kg; aluminium links 180 x 20 x 10 mm (0.1 kg, m l^2 / 12);
-    a 6 mm aluminium plate of 100 mm across with three joints 0.3 kg (m r^2 / 2 with r = 45 mm)."""
-    return MechanismMasses(slider_kg=0.6, link_kg=0.1, link_inertia_kgm2=0.1 * 0.18 ** 2 / 12.0,
-                           platform_kg=0.3, platform_inertia_kgm2=0.3 * 0.045 ** 2 / 2.0)
+    a 6 mm aluminium plate of 100 mm across with three joints 0.3 kg (m r^2 / 2 with r = 45 mm).
+    """
+    return MechanismMasses(
+        slider_kg=0.6,
+        link_kg=0.1,
+        link_inertia_kgm2=0.1 * 0.18**2 / 12.0,
+        platform_kg=0.3,
+        platform_inertia_kgm2=0.3 * 0.045**2 / 2.0,
+    )
 
 
-MECHANISM_PRESETS = {"ch7_prr": lambda: {"geometry": "ch7_prr", "drive": asdict(ch7_drive()),
-                                         "masses": asdict(ch7_masses())}}
+MECHANISM_PRESETS = {
+    "ch7_prr": lambda: {"geometry": "ch7_prr", "drive": asdict(ch7_drive()), "masses": asdict(ch7_masses())}
+}
 
 
 class PRRMechanism:
     """The closed chain's dynamics in the sliders' coordinates (module docstring). Not thread-safe:
-    it keeps the last pose, the start of the next forward kinematics."""
+    it keeps the last pose, the start of the next forward kinematics.
+    """
 
     def __init__(self, geometry: PRRGeometry, drive: AxisParameters, masses: MechanismMasses, start_pose=None):
         self.geometry, self.drive, self.masses = geometry, drive, masses
         self.model = self._tree()
         self.data = self.model.createData()
-        self._frames = [(self.model.getFrameId(f"link_{i}_end"), self.model.getFrameId(f"platform_c{i}")) for i in (2, 3)]
+        self._frames = [
+            (self.model.getFrameId(f"link_{i}_end"), self.model.getFrameId(f"platform_c{i}")) for i in (2, 3)
+        ]
         self.active = [0, 3, 5]  # rho_1..3 in q_t
         self.passive = [1, 2, 4, 6]
         self._s = np.zeros((7, 3))
@@ -124,12 +146,20 @@ class PRRMechanism:
         m = self.masses
         for i, chain in enumerate(self.geometry.chains, start=1):
             axis = np.array([*chain.u, 0.0])
-            slider = model.addJoint(0, pin.JointModelPrismaticUnaligned(axis),
-                                    pin.SE3(np.eye(3), np.array([*chain.home, 0.0])), f"slider_{i}")
-            model.appendBodyToJoint(slider, pin.Inertia(m.slider_kg, np.zeros(3), np.diag([1e-6, 1e-6, 1e-6])), pin.SE3.Identity())
+            slider = model.addJoint(
+                0,
+                pin.JointModelPrismaticUnaligned(axis),
+                pin.SE3(np.eye(3), np.array([*chain.home, 0.0])),
+                f"slider_{i}",
+            )
+            model.appendBodyToJoint(
+                slider, pin.Inertia(m.slider_kg, np.zeros(3), np.diag([1e-6, 1e-6, 1e-6])), pin.SE3.Identity()
+            )
             link = model.addJoint(slider, pin.JointModelRZ(), pin.SE3.Identity(), f"link_{i}")
             rod = np.diag([1e-9, m.link_inertia_kgm2, m.link_inertia_kgm2])
-            model.appendBodyToJoint(link, pin.Inertia(m.link_kg, np.array([chain.link_m / 2, 0.0, 0.0]), rod), pin.SE3.Identity())
+            model.appendBodyToJoint(
+                link, pin.Inertia(m.link_kg, np.array([chain.link_m / 2, 0.0, 0.0]), rod), pin.SE3.Identity()
+            )
             end = pin.SE3(np.eye(3), np.array([chain.link_m, 0.0, 0.0]))
             if i == 1:
                 # The platform frame: origin C_1, turned by phi from the world (theta_1 + psi_1 = phi).
@@ -140,8 +170,15 @@ class PRRMechanism:
                 model.appendBodyToJoint(platform, pin.Inertia(m.platform_kg, centre, disc), pin.SE3.Identity())
                 for k in (2, 3):
                     bk = np.array(self.geometry.chains[k - 1].attach)
-                    model.addFrame(pin.Frame(f"platform_c{k}", platform, 0,
-                                             pin.SE3(np.eye(3), np.array([*(bk - b1), 0.0])), pin.FrameType.OP_FRAME))
+                    model.addFrame(
+                        pin.Frame(
+                            f"platform_c{k}",
+                            platform,
+                            0,
+                            pin.SE3(np.eye(3), np.array([*(bk - b1), 0.0])),
+                            pin.FrameType.OP_FRAME,
+                        )
+                    )
             else:
                 model.addFrame(pin.Frame(f"link_{i}_end", link, 0, end, pin.FrameType.OP_FRAME))
         return model
@@ -158,8 +195,9 @@ class PRRMechanism:
         """G (4 x 7): d(link end - platform point)/dq_t in x, y, for chains 2 and 3 (after forward kinematics)."""
         rows = []
         for link_end, platform_point in self._frames:
-            j = (pin.getFrameJacobian(self.model, self.data, link_end, pin.LOCAL_WORLD_ALIGNED)
-                 - pin.getFrameJacobian(self.model, self.data, platform_point, pin.LOCAL_WORLD_ALIGNED))
+            j = pin.getFrameJacobian(self.model, self.data, link_end, pin.LOCAL_WORLD_ALIGNED) - pin.getFrameJacobian(
+                self.model, self.data, platform_point, pin.LOCAL_WORLD_ALIGNED
+            )
             rows.append(j[:2])
         return np.vstack(rows)
 
@@ -168,8 +206,10 @@ class PRRMechanism:
         pin.forwardKinematics(self.model, self.data, q_t, v_t)
         pin.updateFramePlacements(self.model, self.data)
         pin.computeJointJacobians(self.model, self.data, q_t)
-        gap = max(float(np.max(np.abs(self.data.oMf[a].translation[:2] - self.data.oMf[b].translation[:2])))
-                  for a, b in self._frames)
+        gap = max(
+            float(np.max(np.abs(self.data.oMf[a].translation[:2] - self.data.oMf[b].translation[:2])))
+            for a, b in self._frames
+        )
         return gap, float(np.max(np.abs(self._constraint_jacobian(q_t) @ v_t)))
 
     def _terms(self, rho, rho_dot):
@@ -183,10 +223,15 @@ class PRRMechanism:
         s[self.passive] = -g_p_inv @ g[:, self.active]
         v_t = s @ rho_dot
         pin.forwardKinematics(self.model, self.data, q_t, v_t, self._zero)
-        gamma = np.concatenate([
-            (pin.getFrameClassicalAcceleration(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED).linear
-             - pin.getFrameClassicalAcceleration(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED).linear)[:2]
-            for a, b in self._frames])
+        gamma = np.concatenate(
+            [
+                (
+                    pin.getFrameClassicalAcceleration(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED).linear
+                    - pin.getFrameClassicalAcceleration(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED).linear
+                )[:2]
+                for a, b in self._frames
+            ]
+        )
         s0 = np.zeros(7)
         s0[self.passive] = -g_p_inv @ gamma
         mass = pin.crba(self.model, self.data, q_t)  # its upper triangle
@@ -220,7 +265,8 @@ class PRRMechanism:
         """(d rho''/d rho, d rho''/d rho', d rho''/d u) (3 x 3 each) by central differences (the
         forward kinematics inside has no closed form to differentiate; steps 1e-7 m, 1e-5 m/s,
         1e-4 A, where the truncation and rounding errors are both below 1e-6 of the entries); the
-        drive unsaturated."""
+        drive unsaturated.
+        """
         point = [np.array(x, dtype=float) for x in (rho, rho_dot, u)]
         pose = self.pose.copy()
         out = []
@@ -251,8 +297,10 @@ def mechanism_of(config: Mapping, where: str) -> tuple[PRRGeometry, AxisParamete
     except (TypeError, ValueError) as err:
         raise ValueError(f"{where}.drive: {err}") from None
     if drive.position_unit != "carriage_m" or drive.load_mass_kg != 0.0 or drive.gravity_load_kg != 0.0:
-        raise ValueError(f"{where}.drive: need position_unit carriage_m and load_mass_kg = gravity_load_kg = 0 "
-                         f"(the carriage is in masses.slider_kg, the plane is horizontal)")
+        raise ValueError(
+            f"{where}.drive: need position_unit carriage_m and load_mass_kg = gravity_load_kg = 0 "
+            f"(the carriage is in masses.slider_kg, the plane is horizontal)"
+        )
     masses = check_fields(config["masses"], MASS_FIELDS, f"{where}.masses")
     try:
         masses = MechanismMasses(**masses)
@@ -263,7 +311,8 @@ def mechanism_of(config: Mapping, where: str) -> tuple[PRRGeometry, AxisParamete
 
 class PRRChain:
     """One agent of a P-R-R manipulator: the slider of chain `chain` (1..3). State q = [rho_i] (m),
-    effort the drive's current (A). Its dynamics are the mechanism's (`PRRBatch`): alone it has none."""
+    effort the drive's current (A). Its dynamics are the mechanism's (`PRRBatch`): alone it has none.
+    """
 
     n_dof = 1
     n_effort = 1
@@ -293,13 +342,14 @@ class PRRChain:
         return {"counts_per_rev": (1.0 / self.drive.screw_lead_m,), "counts_per_m": (1.0,)}
 
     @staticmethod
-    def batch(models: list["PRRChain"]) -> "PRRBatch":
+    def batch(models: list[PRRChain]) -> PRRBatch:
         return PRRBatch(models)
 
 
 class PRRBatch:
     """The three chains of one mechanism integrated together: rows are agents, coupled through the
-    platform (`PlantSet.linearize` linearizes it whole and keeps each agent's block)."""
+    platform (`PlantSet.linearize` linearizes it whole and keeps each agent's block).
+    """
 
     n_dof = 1
     n_effort = 1
@@ -308,7 +358,9 @@ class PRRBatch:
     def __init__(self, models: list[PRRChain]):
         order = [m.chain for m in models]
         if sorted(order) != [1, 2, 3] or any(m.mechanism_config != models[0].mechanism_config for m in models):
-            raise ValueError("a P-R-R manipulator needs exactly three agents of kind prr, chains 1, 2 and 3 of one mechanism")
+            raise ValueError(
+                "a P-R-R manipulator needs exactly three agents of kind prr, chains 1, 2 and 3 of one mechanism"
+            )
         self.rows = [c - 1 for c in order]  # row j holds chain order[j]
         m0 = models[0]
         self.mechanism = PRRMechanism(m0.geometry, m0.drive, m0.masses)
@@ -330,7 +382,8 @@ class PRRBatch:
     def acceleration(self, u: np.ndarray):
         """The integrator's a(t, q, v) for a period with u held. Where the sliders stand where the
         chain cannot close (they were driven past a singularity), the acceleration is NaN and
-        `failure` says why: the state stops being finite and the run ends, naming it."""
+        `failure` says why: the state stops being finite and the run ends, naming it.
+        """
         applied = self._chains(u)
 
         def accel(t, q, v):
@@ -355,7 +408,8 @@ class PRRBatch:
 
     def bounds(self, paths: list[np.ndarray]) -> list[dict]:
         """Per row, what the theorems need over the rows' paths: the range of its diagonal inertia,
-        its viscous coefficient, and the terms the diagonal model (7.2) leaves out."""
+        its viscous coefficient, and the terms the diagonal model (7.2) leaves out.
+        """
         samples = np.column_stack([np.asarray(p, dtype=float).reshape(-1) for p in paths])
         start = self.mechanism.pose.copy()
         diagonal, coupling = [], 0.0
@@ -367,23 +421,37 @@ class PRRBatch:
         self.mechanism.pose = start
         diagonal = np.array(diagonal)
         d = self.mechanism.drive
-        outside = {"coupling": f"the chains' inertial coupling through the platform: off-diagonal inertia up to "
-                               f"{coupling:.2%} of the diagonal, and the velocity terms S^T (M s_0 + b); the check "
-                               f"linearizes each slider with the others held",
-                   "coulomb": f"Coulomb friction F_c = {d.F_c:.3g} A", "limit": f"drive limit {d.current_limit_A:g} A"}
-        return [{"inertia_min": (float(diagonal[:, j].min()),), "inertia_max": (float(diagonal[:, j].max()),),
-                 "viscous_min": (d.C,), "viscous_max": (d.C,), "outside": outside} for j in range(3)]
+        outside = {
+            "coupling": f"the chains' inertial coupling through the platform: off-diagonal inertia up to "
+            f"{coupling:.2%} of the diagonal, and the velocity terms S^T (M s_0 + b); the check "
+            f"linearizes each slider with the others held",
+            "coulomb": f"Coulomb friction F_c = {d.F_c:.3g} A",
+            "limit": f"drive limit {d.current_limit_A:g} A",
+        }
+        return [
+            {
+                "inertia_min": (float(diagonal[:, j].min()),),
+                "inertia_max": (float(diagonal[:, j].max()),),
+                "viscous_min": (d.C,),
+                "viscous_max": (d.C,),
+                "outside": outside,
+            }
+            for j in range(3)
+        ]
 
 
 @register_plant_kind
 class PRRKind:
     """`kind: prr`: `plant` is {mechanism: a preset name (ch7_prr) or a mapping {geometry, drive,
-    masses}, chain: 1..3}; the three agents of a run are the mechanism's three chains."""
+    masses}, chain: 1..3}; the three agents of a run are the mechanism's three chains.
+    """
 
     name = "prr"
     presets = MECHANISM_PRESETS
-    fields: Fields = {"mechanism": "the manipulator: a preset name (ch7_prr) or a mapping {geometry, drive, masses}",
-                      "chain": "which chain's slider this agent drives: 1, 2 or 3"}
+    fields: Fields = {
+        "mechanism": "the manipulator: a preset name (ch7_prr) or a mapping {geometry, drive, masses}",
+        "chain": "which chain's slider this agent drives: 1, 2 or 3",
+    }
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
@@ -400,11 +468,15 @@ class PRRKind:
         mechanism = plant.get("mechanism")
         if isinstance(mechanism, str):
             if mechanism not in MECHANISM_PRESETS:
-                raise ValueError(f"{path}plant.mechanism: unknown preset {mechanism!r}; presets: {', '.join(MECHANISM_PRESETS)}")
+                raise ValueError(
+                    f"{path}plant.mechanism: unknown preset {mechanism!r}; presets: {', '.join(MECHANISM_PRESETS)}"
+                )
             mechanism = MECHANISM_PRESETS[mechanism]()
         if not isinstance(mechanism, dict):
-            raise ValueError(f"{path}plant.mechanism: a preset name ({', '.join(MECHANISM_PRESETS)}) or a mapping "
-                             f"{{geometry, drive, masses}}, got {mechanism!r}")
+            raise ValueError(
+                f"{path}plant.mechanism: a preset name ({', '.join(MECHANISM_PRESETS)}) or a mapping "
+                f"{{geometry, drive, masses}}, got {mechanism!r}"
+            )
         try:
             return PRRChain(mechanism, chain)
         except ValueError as err:

@@ -3,6 +3,7 @@
 The sim node and the in-process reference both step through `PlantSet.step` and read
 `PlantSet.measured`, so they compute identical numbers.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -13,7 +14,15 @@ import numpy as np
 from sync_control.core.specs import freeze
 
 from .base import Plant, PlantSpec, build_plant
-from .disturbances import ActuatorFault, Disturbance, EffortPulse, ForcePulse, build_disturbances, disturbance_at, efficiency_at
+from .disturbances import (
+    ActuatorFault,
+    Disturbance,
+    EffortPulse,
+    ForcePulse,
+    build_disturbances,
+    disturbance_at,
+    efficiency_at,
+)
 from .integrators import INTEGRATORS, TANGENTS
 from .sensors import Encoder, EncoderSpec
 
@@ -22,7 +31,8 @@ from .sensors import Encoder, EncoderSpec
 class SimSpec:
     """What the sim integrates: every agent's plant, the disturbances, the integrator, the clock,
     and what it measures: `sensors`, per agent its encoders or None (the exact state); empty (a
-    spec from before sensors) means none on any agent."""
+    spec from before sensors) means none on any agent.
+    """
 
     plants: tuple[PlantSpec, ...]
     disturbances: tuple[Mapping, ...]
@@ -74,15 +84,26 @@ class PlantSet:
     (and the exact initial state at step 0).
     """
 
-    def __init__(self, plants: list[Plant], pulses: list[Disturbance], integrator: str = "rk4",
-                 substeps: int = 4, encoders: list[Encoder | None] | None = None):
+    def __init__(
+        self,
+        plants: list[Plant],
+        pulses: list[Disturbance],
+        integrator: str = "rk4",
+        substeps: int = 4,
+        encoders: list[Encoder | None] | None = None,
+    ):
         self.plants = plants
         self.pulses = [p for p in pulses if isinstance(p, EffortPulse)]
         self.faults = [p for p in pulses if isinstance(p, ActuatorFault)]
         # Per agent: its force pulses with the frame resolved to Pinocchio's index once.
-        self.forces = [[(p, plant.model.frame_id(p.frame or plant.model.ee_frame)) for p in pulses
-                        if isinstance(p, ForcePulse) and p.agent == i]
-                       for i, plant in enumerate(plants, start=1)]
+        self.forces = [
+            [
+                (p, plant.model.frame_id(p.frame or plant.model.ee_frame))
+                for p in pulses
+                if isinstance(p, ForcePulse) and p.agent == i
+            ]
+            for i, plant in enumerate(plants, start=1)
+        ]
         self.integrate = INTEGRATORS[integrator]
         self.tangent = TANGENTS[integrator]
         self.substeps = substeps
@@ -101,23 +122,33 @@ class PlantSet:
                 self._alone.append(i)
         # Per stack: its agents (0-based), its batch, and the (row, agent) pairs that have a fault or
         # an effort pulse at all, so that a step looks up eta and d only for those.
-        self._stacks = [(rows, plants[rows[0]].model.batch([plants[i].model for i in rows]),
-                         [(j, i) for j, i in enumerate(rows) if any(f.agent == i + 1 for f in self.faults)],
-                         [(j, i) for j, i in enumerate(rows) if any(p.agent == i + 1 for p in self.pulses)])
-                        for rows in stacks.values()]
+        self._stacks = [
+            (
+                rows,
+                plants[rows[0]].model.batch([plants[i].model for i in rows]),
+                [(j, i) for j, i in enumerate(rows) if any(f.agent == i + 1 for f in self.faults)],
+                [(j, i) for j, i in enumerate(rows) if any(p.agent == i + 1 for p in self.pulses)],
+            )
+            for rows in stacks.values()
+        ]
         # Per agent of a coupled batch: (its stack's agents, its row there, the batch).
-        self._coupled = {i: (rows, j, batch) for rows, batch, _, _ in self._stacks if getattr(batch, "coupled", False)
-                         for j, i in enumerate(rows)}
+        self._coupled = {
+            i: (rows, j, batch)
+            for rows, batch, _, _ in self._stacks
+            if getattr(batch, "coupled", False)
+            for j, i in enumerate(rows)
+        }
 
     @classmethod
-    def from_spec(cls, spec: SimSpec) -> "PlantSet":
+    def from_spec(cls, spec: SimSpec) -> PlantSet:
         plants = [build_plant(p) for p in spec.plants]
         encoders = [None if s is None else Encoder(s, p.q0, p.v0, spec.dt) for s, p in zip(spec.sensors, plants)]
         return cls(plants, build_disturbances(spec.disturbances), spec.integrator, spec.substeps, encoders)
 
     def measured(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Agent i's (0-based) state as its controller sees it: (q, v), its encoders' reading (arrays
-        they rewrite at the next step: copy to keep) or, without a sensor, the true state."""
+        they rewrite at the next step: copy to keep) or, without a sensor, the true state.
+        """
         encoder = self.encoders[i]
         return (self.q[i], self.v[i]) if encoder is None else (encoder.q, encoder.v)
 
@@ -143,16 +174,25 @@ class PlantSet:
             if eta != 1.0:
                 tau = eta * np.asarray(tau, dtype=float)
             self.applied[i] = np.array(model.applied_effort(tau, d), dtype=float, ndmin=1)
-            if forces:
-                accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d, forces)
-            else:
-                accel = lambda tk, q, v: model.acceleration(tk, q, v, tau, d)
+            extra = (forces,) if forces else ()
+
+            def accel(tk, q, v, model=model, tau=tau, d=d, extra=extra):
+                return model.acceleration(tk, q, v, tau, d, *extra)
+
             self.q[i], self.v[i] = self.integrate(accel, t, self.q[i], self.v[i], dt, self.substeps)
         for i, encoder in self._encoded:
             encoder.read(self.q[i])
 
-    def _step_stack(self, rows: list[int], batch, faulted: list[tuple[int, int]], pulsed: list[tuple[int, int]],
-                    t: float, dt: float, efforts: list[np.ndarray]) -> None:
+    def _step_stack(
+        self,
+        rows: list[int],
+        batch,
+        faulted: list[tuple[int, int]],
+        pulsed: list[tuple[int, int]],
+        t: float,
+        dt: float,
+        efforts: list[np.ndarray],
+    ) -> None:
         """`step` for the agents `rows` of one batch: (m, n_effort) efforts, (m, n_dof) states."""
         m = len(rows)
         tau = np.array([efforts[i] for i in rows], dtype=float).reshape(m, batch.n_effort)
@@ -183,12 +223,14 @@ class PlantSet:
                 return f"diverged at step {k}: the state of agent {i} is not finite (its plant blew up)"
         return None
 
-    def linearize(self, t: float, dt: float, efforts: list[np.ndarray],
-                  disturbed: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
+    def linearize(
+        self, t: float, dt: float, efforts: list[np.ndarray], disturbed: bool = True
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
         """Per agent, (Phi, Gamma) of the period from t at the current states with `efforts` held:
         d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau) (Gamma: 2 n_dof x n_effort), exactly as
         `step` integrates (the drive unsaturated; without the disturbances and faults unless
-        `disturbed`); the states are not changed."""
+        `disturbed`); the states are not changed.
+        """
         out, coupled = [], {}
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
             if i in self._coupled:
@@ -204,13 +246,25 @@ class PlantSet:
             # The drives get eta tau; eta = 1 leaves every number as it was (1.0 x == x exactly).
             delivered = eta * np.asarray(tau, dtype=float)
             q, v = np.atleast_1d(self.q[i]).astype(float), np.atleast_1d(self.v[i]).astype(float)
+
+            def accel(tk, qk, vk, model=model, delivered=delivered, d=d, extra=extra):
+                return np.atleast_1d(model.acceleration(tk, qk, vk, delivered, d, *extra))
+
+            def jacobian(tk, qk, vk, model=model, delivered=delivered, d=d, extra=extra, eta=eta):
+                return _input_scaled(model.acceleration_jacobian(tk, qk, vk, delivered, d, *extra), eta)
+
             _, _, phi, gamma = self.tangent(
-                lambda tk, qk, vk: np.atleast_1d(model.acceleration(tk, qk, vk, delivered, d, *extra)),
-                lambda tk, qk, vk: _input_scaled(model.acceleration_jacobian(tk, qk, vk, delivered, d, *extra), eta),
-                t, q, v, dt, self.substeps, model.n_effort)
+                accel,
+                jacobian,
+                t,
+                q,
+                v,
+                dt,
+                self.substeps,
+                model.n_effort,
+            )
             out.append((phi, gamma))
         return out
-
 
     def _linearize_coupled(self, rows: list[int], batch, t: float, dt: float, efforts, disturbed: bool):
         """(Phi, Gamma) of a coupled batch's whole period (2m x 2m, 2m x m: [q rows; v rows])."""
@@ -226,15 +280,16 @@ class PlantSet:
             a_q, a_v, a_u = batch.jacobian(qk, vk, u)
             return a_q, a_v, a_u * eta
 
-        _, _, phi, gamma = self.tangent(lambda tk, qk, vk: accel(tk, qk, vk).reshape(-1), jacobian,
-                                        t, q, v, dt, self.substeps, len(rows))
+        _, _, phi, gamma = self.tangent(
+            lambda tk, qk, vk: accel(tk, qk, vk).reshape(-1), jacobian, t, q, v, dt, self.substeps, len(rows)
+        )
         return phi, gamma
 
     def inertia(self, i: int, q: list) -> np.ndarray:
         """Agent i's (0-based) inertia matrix with the agents at q (one array per agent)."""
         if i in self._coupled:
             rows, j, batch = self._coupled[i]
-            return batch.inertia(np.array([q[k] for k in rows], dtype=float).reshape(-1))[j:j + 1, j:j + 1]
+            return batch.inertia(np.array([q[k] for k in rows], dtype=float).reshape(-1))[j : j + 1, j : j + 1]
         return self.plants[i].model.inertia(q[i])
 
     def bounds(self, paths: list[np.ndarray]) -> list[dict]:
@@ -252,7 +307,8 @@ class PlantSet:
 
     def true_parameters(self, i: int, regressor) -> np.ndarray:
         """Agent i's (0-based) own theta in `regressor`'s parameters, at the current states: for a
-        coupled slider [H_ii, C] of the axis regressor (its diagonal inertia there)."""
+        coupled slider [H_ii, C] of the axis regressor (its diagonal inertia there).
+        """
         if i not in self._coupled:
             return self.plants[i].model.true_parameters(regressor)
         if regressor.name != "axis":

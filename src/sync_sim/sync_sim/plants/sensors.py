@@ -31,6 +31,7 @@ scenario's counts per revolution or per metre and the plant's geometry, `resolve
 Only what the controllers see is measured: the plant integrates its true state, which the sim
 publishes as well (/agent_<i>/true_state) and the reports score by default.
 """
+
 from __future__ import annotations
 
 import math
@@ -47,11 +48,11 @@ keeps every count an exact integer in a double over any travel the plants make."
 
 SENSOR_FIELDS: Fields = {
     "counts_per_rev": "a rotary encoder: counts per revolution (after quadrature, 4 x the lines) of the motor "
-                      "(axis) or of the joint (arm); one number or one per DOF, each in (0, 1e12]",
+    "(axis) or of the joint (arm); one number or one per DOF, each in (0, 1e12]",
     "counts_per_m": "a linear scale: counts per metre of carriage travel (axis) or of a prismatic joint (arm); "
-                    "one number or one per DOF, each in (0, 1e12]",
+    "one number or one per DOF, each in (0, 1e12]",
     "cutoff_hz": "the measured velocity's first-order low-pass cutoff (Hz, in (0, 1/(2 dt)), below the control "
-                 "period's Nyquist frequency); default none: the plain difference of counts",
+    "period's Nyquist frequency); default none: the plain difference of counts",
 }
 """An agent's `sensor` mapping: exactly one of counts_per_rev and counts_per_m, and cutoff_hz."""
 
@@ -61,7 +62,8 @@ RESOLUTIONS = ("counts_per_rev", "counts_per_m")
 @dataclass(frozen=True)
 class EncoderSpec:
     """One agent's encoders, resolved: counts per state unit per DOF (N of the module docstring: per
-    motor rad, carriage m or joint rad) and the velocity low-pass cutoff (Hz; None: no filter)."""
+    motor rad, carriage m or joint rad) and the velocity low-pass cutoff (Hz; None: no filter).
+    """
 
     counts_per_unit: tuple[float, ...]
     cutoff_hz: float | None = None
@@ -71,15 +73,17 @@ class EncoderSpec:
 
     def velocity_estimate(self, dt: float) -> tuple[float, float]:
         """(g, r) of the measured velocity as a linear map of the positions, quantization aside:
-        v^_k = g (q_k - q_{k-1}) + r v^_{k-1}, g = a / dt (1/s), r = 1 - a (the sampled-loop check's view)."""
+        v^_k = g (q_k - q_{k-1}) + r v^_{k-1}, g = a / dt (1/s), r = 1 - a (the sampled-loop check's view).
+        """
         a = filter_gain(self.cutoff_hz, dt)
         return a / dt, 1.0 - a
 
     def describe(self, unit: str) -> str:
         """One line: the quantum per DOF in state units, and how the velocity is formed."""
         quanta = ", ".join(f"{1.0 / n:.3g}" for n in self.counts_per_unit)
-        velocity = ("velocity from counts differenced over the control period"
-                    + (f", low-passed at {self.cutoff_hz:g} Hz" if self.cutoff_hz is not None else ""))
+        velocity = "velocity from counts differenced over the control period" + (
+            f", low-passed at {self.cutoff_hz:g} Hz" if self.cutoff_hz is not None else ""
+        )
         return f"encoder quantum {quanta} {unit} per count (position floored to counts), {velocity}"
 
 
@@ -124,7 +128,8 @@ class Encoder:
 
 def filter_gain(cutoff_hz: float | None, dt: float) -> float:
     """a = 1 - exp(-2 pi f_c dt) of the velocity low-pass over a period of dt s; 1 (the plain
-    difference) without a cutoff."""
+    difference) without a cutoff.
+    """
     return 1.0 if cutoff_hz is None else 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
 
 
@@ -143,12 +148,16 @@ def resolve_encoder(raw, model, dt: float, path: str) -> EncoderSpec | None:
     check_fields(raw, SENSOR_FIELDS, path, "sensor")
     scale = getattr(model, "encoder_scale", None)
     if scale is None:
-        raise ValueError(f"{path}: this plant has no encoder model (its state is not shaft angles or "
-                         "carriage positions); sensors fit axes and arms")
+        raise ValueError(
+            f"{path}: this plant has no encoder model (its state is not shaft angles or "
+            "carriage positions); sensors fit axes and arms"
+        )
     given = [name for name in RESOLUTIONS if name in raw]
     if len(given) != 1:
-        raise ValueError(f"{path}: give exactly one of counts_per_rev (a rotary encoder) and counts_per_m "
-                         f"(a linear scale), got {' and '.join(given) or 'neither'}")
+        raise ValueError(
+            f"{path}: give exactly one of counts_per_rev (a rotary encoder) and counts_per_m "
+            f"(a linear scale), got {' and '.join(given) or 'neither'}"
+        )
     name = given[0]
     counts = _per_dof(raw[name], model.n_dof, f"{path}.{name}")
     per_unit = []
@@ -161,8 +170,10 @@ def resolve_encoder(raw, model, dt: float, path: str) -> EncoderSpec | None:
     if cutoff is not None:
         nyquist = 0.5 / dt
         if not (is_number(cutoff) and 0.0 < cutoff < nyquist):
-            raise ValueError(f"{path}.cutoff_hz: {cutoff!r} is not a velocity filter cutoff; need a finite number "
-                             f"in (0, {nyquist:g}) Hz, below the Nyquist frequency 1/(2 dt) of the {dt:g} s period")
+            raise ValueError(
+                f"{path}.cutoff_hz: {cutoff!r} is not a velocity filter cutoff; need a finite number "
+                f"in (0, {nyquist:g}) Hz, below the Nyquist frequency 1/(2 dt) of the {dt:g} s period"
+            )
         cutoff = float(cutoff)
     return EncoderSpec(tuple(per_unit), cutoff)
 
@@ -174,6 +185,7 @@ def _per_dof(value, n_dof: int, path: str) -> list[float]:
         raise ValueError(f"{path}: {len(values)} values for a plant of {n_dof} DOF; give one number or {n_dof}")
     for v in values:
         if not (is_number(v) and 0.0 < v <= MAX_COUNTS):
-            raise ValueError(f"{path}: {v!r} is not an encoder resolution; need a finite number of counts in "
-                             f"(0, {MAX_COUNTS:g}]")
+            raise ValueError(
+                f"{path}: {v!r} is not an encoder resolution; need a finite number of counts in (0, {MAX_COUNTS:g}]"
+            )
     return [float(v) for v in values] * (n_dof if len(values) == 1 else 1)

@@ -12,6 +12,7 @@ P=V` changes one number of the case first (P a sweepable parameter, checked agai
 Errors name the offending option or field and exit 2; Ctrl-C stops a sweep, keeps its finished
 chunks (a rerun of the same command resumes) and exits 130.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -71,10 +72,19 @@ def cmd_cases(args) -> int:
 
 def cmd_run(args) -> int:
     case = case_of(args)
-    result = analyze_point(as_plain(case), spectrum_periods=args.spectrum_periods, check_tolerance=args.check_tolerance,
-                           embedding=Embedding(args.embedding_dimension, args.embedding_lag))
-    summary = {"case": args.case, "set": args.set or [], "config": as_plain(case), "versions": versions(),
-               **result.summary()}
+    result = analyze_point(
+        as_plain(case),
+        spectrum_periods=args.spectrum_periods,
+        check_tolerance=args.check_tolerance,
+        embedding=Embedding(args.embedding_dimension, args.embedding_lag),
+    )
+    summary = {
+        "case": args.case,
+        "set": args.set or [],
+        "config": as_plain(case),
+        "versions": versions(),
+        **result.summary(),
+    }
     text = json.dumps(summary, indent=1, default=_finite)
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -85,6 +95,7 @@ def cmd_run(args) -> int:
         np.savez(args.out / "result.npz", **arrays)
         if not args.no_plots:
             from .plots import point_figures
+
             point_figures(result, args.out / "plots", _title(args))
     _print_point(result)
     return 0
@@ -98,18 +109,27 @@ def _print_point(result) -> None:
     r = result.regime
     print(f"regime: {r['regime']}" + (f" (period {r['period']})" if r["period"] else ""))
     if "multipliers" in r:
-        print("Floquet multipliers |mu| (of the period-n orbit, largest first): "
-              + ", ".join(f"{abs(complex(*m)):.4f}" for m in r["multipliers"]) + f"; the largest {r['leading_type']}")
+        print(
+            "Floquet multipliers |mu| (of the period-n orbit, largest first): "
+            + ", ".join(f"{abs(complex(*m)):.4f}" for m in r["multipliers"])
+            + f"; the largest {r['leading_type']}"
+        )
     print(f"lambda_1 (complex-step tangent): {result.lyapunov_complex_step:+.4f} 1/s")
     if result.spectrum is not None:
-        print("spectrum (Benettin/QR, Pinocchio derivatives): "
-              + ", ".join(f"{x:+.4f}" for x in result.spectrum) + " 1/s")
+        print(
+            "spectrum (Benettin/QR, Pinocchio derivatives): " + ", ".join(f"{x:+.4f}" for x in result.spectrum) + " 1/s"
+        )
     if result.per_joint is not None:
-        print("per-joint largest (Rosenstein, nolds): "
-              + ", ".join(f"q_{j + 1} {x:+.4f}" for j, x in enumerate(result.per_joint)) + " 1/s")
+        print(
+            "per-joint largest (Rosenstein, nolds): "
+            + ", ".join(f"q_{j + 1} {x:+.4f}" for j, x in enumerate(result.per_joint))
+            + " 1/s"
+        )
     if result.check:
-        print(f"DOP853 check (rtol = atol = {result.check['rtol']:g}): section points differ from RK4 by "
-              f"{result.check['max_section_difference']:.3g} over {result.check['periods_compared']} periods")
+        print(
+            f"DOP853 check (rtol = atol = {result.check['rtol']:g}): section points differ from RK4 by "
+            f"{result.check['max_section_difference']:.3g} over {result.check['periods_compared']} periods"
+        )
 
 
 def cmd_sweep(args) -> int:
@@ -121,14 +141,16 @@ def cmd_sweep(args) -> int:
     if not args.chunk:
         # One chunk per worker: a batch's cost grows slower than its size (numpy's per-call overhead).
         plan = SweepPlan(**{**plan.__dict__, "chunk_size": max(1, -(-len(plan.values) // args.workers))})
-    merged = run_sweep(plan, args.out, workers=args.workers, scheduler=args.scheduler,
-                       connect_timeout_s=args.connect_timeout)
+    merged = run_sweep(
+        plan, args.out, workers=args.workers, scheduler=args.scheduler, connect_timeout_s=args.connect_timeout
+    )
     for run in merged["intervals"]:
         ends = ""
         if "leading_modulus" in run:
             ends = "; leading multiplier " + ", ".join(
-                f"|mu| {m:.2f} {kind} at {v:.4g}" for m, kind, v in
-                zip(run["leading_modulus"], run["leading_type"], (run["from"], run["to"])))
+                f"|mu| {m:.2f} {kind} at {v:.4g}"
+                for m, kind, v in zip(run["leading_modulus"], run["leading_type"], (run["from"], run["to"]))
+            )
         print(f"{args.param} {run['from']:.4g}..{run['to']:.4g}: {run['regime']} ({run['points']} points{ends})")
     if not args.no_plots:
         _sweep_plots(args.out, plan, merged)
@@ -137,6 +159,7 @@ def cmd_sweep(args) -> int:
 
 def _sweep_plots(out: Path, plan: SweepPlan, merged: dict) -> None:
     from .plots import sweep_figures
+
     n = len(check_case(plan.case)["initial"]["q"])
     sweep_figures(merged, plan.parameter, n, out / "plots", f"sweep of {plan.parameter}")
 
@@ -147,6 +170,7 @@ def cmd_plot(args) -> int:
         raise ValueError(f"DIR: {args.dir} holds no sweep (no manifest.json)")
     plan = SweepPlan.from_json(json.dumps(json.loads(manifest.read_text())["plan"]))
     from .sweep import _load_chunk
+
     chunks = [_load_chunk(args.dir / "chunks", i) for i in range(len(plan.chunks))]
     missing = [i for i, c in enumerate(chunks) if c is None]
     if missing:
@@ -165,10 +189,12 @@ def add_case_arguments(s: argparse.ArgumentParser, plots: bool = True) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="analyze.sh", description="Nonlinear dynamics of synchronized manipulators: "
-                                "Poincare sections, bifurcation sweeps, Lyapunov exponents.")
+    p = argparse.ArgumentParser(
+        prog="analyze.sh",
+        description="Nonlinear dynamics of synchronized manipulators: "
+        "Poincare sections, bifurcation sweeps, Lyapunov exponents.",
+    )
     sub = p.add_subparsers(dest="command", required=True)
-
 
     s = sub.add_parser("cases", help="list the cases")
     s.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
@@ -176,8 +202,12 @@ def parser() -> argparse.ArgumentParser:
     s = sub.add_parser("run", help="one case in full")
     add_case_arguments(s)
     s.add_argument("--out", type=Path, help="write result.json, result.npz and plots/ here")
-    s.add_argument("--spectrum-periods", type=count_type(0, 100000), default=100,
-                   help="periods of the Benettin/QR spectrum (0: none; default 100)")
+    s.add_argument(
+        "--spectrum-periods",
+        type=count_type(0, 100000),
+        default=100,
+        help="periods of the Benettin/QR spectrum (0: none; default 100)",
+    )
     s.add_argument("--check-tolerance", type=_tolerance, help="also integrate by DOP853 at this rtol = atol")
     s.add_argument("--embedding-dimension", type=count_type(2, 50), default=Embedding.dimension)
     s.add_argument("--embedding-lag", type=count_type(1, 1000), default=Embedding.lag)
@@ -204,6 +234,7 @@ def parser() -> argparse.ArgumentParser:
 
 def count_type(low: int, high: int):
     """An argparse type: an integer in [low, high]."""
+
     def parse(text: str) -> int:
         try:
             value = int(text)
@@ -212,6 +243,7 @@ def count_type(low: int, high: int):
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(f"need an integer in [{low}, {high}], got {value}")
         return value
+
     return parse
 
 

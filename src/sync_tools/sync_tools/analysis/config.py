@@ -14,6 +14,7 @@ Every number has a range (`FIELDS`); a value outside it, an unknown field or a m
 ValueError naming its dotted path. A sweep parameter is a dotted path to a number field
 (`friction.viscous`: every joint; `friction.viscous.2`: joint 2 only).
 """
+
 from __future__ import annotations
 
 import copy
@@ -31,7 +32,12 @@ INF = math.inf
 # name -> (low, high, unit, per_joint, meaning); low < value <= high where low is exclusive ("(", ...)
 FIELDS: dict[str, dict[str, tuple]] = {
     "arm": {
-        "gravity": ((-100.0, 100.0), "m/s^2", False, "[gx, gy, gz] in the world frame (the paper URDFs hang at q = 0 for [0, 0, -g])"),
+        "gravity": (
+            (-100.0, 100.0),
+            "m/s^2",
+            False,
+            "[gx, gy, gz] in the world frame (the paper URDFs hang at q = 0 for [0, 0, -g])",
+        ),
     },
     "friction": {
         "viscous": ((0.0, 100.0), "N m s/rad", True, "F_v, [0, 100]"),
@@ -74,13 +80,27 @@ FIELDS: dict[str, dict[str, tuple]] = {
         "v": ((-1000.0, 1000.0), "rad/s", True, "initial joint rates"),
     },
 }
-POSITIVE = {"friction.stribeck_velocity", "friction.smoothing", "opcl.omega",
-            "opcl.gain", "opcl.limit", "neuron.tau_r", "neuron.tau_a", "neuron.s", "mrac_pd.omega",
-            "mrac_pd.zeta", "mrac_pd.omega_n"}
+POSITIVE = {
+    "friction.stribeck_velocity",
+    "friction.smoothing",
+    "opcl.omega",
+    "opcl.gain",
+    "opcl.limit",
+    "neuron.tau_r",
+    "neuron.tau_a",
+    "neuron.s",
+    "mrac_pd.omega",
+    "mrac_pd.zeta",
+    "mrac_pd.omega_n",
+}
 """Fields whose low end is excluded (the others include it)."""
 SYSTEMS = ("opcl", "neuron", "mrac_pd")
-INTEGRATION = {"steps_per_period": (8, 100000), "transient_periods": (0, 100000),
-               "sampled_periods": (1, 100000), "samples_per_period": (0, 100000)}
+INTEGRATION = {
+    "steps_per_period": (8, 100000),
+    "transient_periods": (0, 100000),
+    "sampled_periods": (1, 100000),
+    "samples_per_period": (0, 100000),
+}
 SECTION_KINDS = ("stroboscopic", "event")
 TOP = ("system", "arm", "friction", "controller", "initial", "integration", "section", "description")
 
@@ -127,8 +147,11 @@ def check_case(case, name: str = "case") -> dict:
         n = PlanarArmBatch(robot_model(xml)).n_dof
     except ValueError as err:
         raise _where(f"{name}.arm.urdf", str(err)) from None
-    out["arm"] = {"urdf": arm["urdf"], "xml": xml,
-                  "gravity": _values("arm", "gravity", arm["gravity"], 3, f"{name}.arm.gravity")}
+    out["arm"] = {
+        "urdf": arm["urdf"],
+        "xml": xml,
+        "gravity": _values("arm", "gravity", arm["gravity"], 3, f"{name}.arm.gravity"),
+    }
     out["friction"] = _section(case, "friction", "friction", n, name)
     out["controller"] = _section(case, "controller", system, n, name)
     out["initial"] = _section(case, "initial", "initial", n, name)
@@ -165,8 +188,10 @@ def _integration(raw, path: str) -> dict:
     if unknown:
         raise _where(f"{path}.{unknown[0]}", f"unknown field; allowed: {', '.join(INTEGRATION)}")
     if out["samples_per_period"] and out["steps_per_period"] % out["samples_per_period"]:
-        raise _where(f"{path}.samples_per_period", f"{out['samples_per_period']} must divide steps_per_period "
-                                                   f"{out['steps_per_period']}")
+        raise _where(
+            f"{path}.samples_per_period",
+            f"{out['samples_per_period']} must divide steps_per_period {out['steps_per_period']}",
+        )
     return out
 
 
@@ -181,8 +206,9 @@ def _section_kind(raw, n: int, path: str, system: str) -> dict:
         return {"kind": "stroboscopic"}
     joint, direction = raw.get("joint"), raw.get("direction", "up")
     if isinstance(joint, bool) or not isinstance(joint, int) or not 1 <= joint <= n:
-        raise _where(f"{path}.joint", f"need the joint (1..{n}) whose rate q'_j = 0 crossings are the section, "
-                                      f"got {joint!r}")
+        raise _where(
+            f"{path}.joint", f"need the joint (1..{n}) whose rate q'_j = 0 crossings are the section, got {joint!r}"
+        )
     if direction not in ("up", "down"):
         raise _where(f"{path}.direction", f"need up or down, got {direction!r}")
     unknown = sorted(str(k) for k in raw if k not in ("kind", "joint", "direction"))
@@ -204,7 +230,8 @@ def parameter_names(case: dict) -> list[str]:
 
 def with_value(case: dict, parameter: str, value: float, option: str = "--param") -> dict:
     """A copy of the checked case with `parameter` set to `value` (checked against its range);
-    an error names `option`, where the user gave the parameter."""
+    an error names `option`, where the user gave the parameter.
+    """
     names = parameter_names(case)
     if parameter not in names:
         raise ValueError(f"{option}: {parameter!r} is not a parameter of this case; one of {', '.join(names)}")
@@ -228,8 +255,15 @@ def stack(cases: list[dict], section: str, key: str) -> np.ndarray:
 
 def as_plain(case: dict) -> dict:
     """The checked case as `check_case` reads it, lists in place of arrays (for JSON); the arm by its
-    URDF's XML, so a plan needs no file on a cluster's workers."""
-    out = {k: ({kk: vv.tolist() if isinstance(vv, np.ndarray) else vv for kk, vv in v.items()}
-               if isinstance(v, dict) else v) for k, v in case.items()}
+    URDF's XML, so a plan needs no file on a cluster's workers.
+    """
+    out = {
+        k: (
+            {kk: vv.tolist() if isinstance(vv, np.ndarray) else vv for kk, vv in v.items()}
+            if isinstance(v, dict)
+            else v
+        )
+        for k, v in case.items()
+    }
     out["arm"] = {"urdf": case["arm"]["xml"], "gravity": case["arm"]["gravity"].tolist()}
     return out

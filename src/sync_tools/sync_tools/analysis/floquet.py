@@ -15,6 +15,7 @@ copies of the point start at x* + i eta e_j, and after n periods Im x / eta is M
 without the step of finite differences). Only for stroboscopic sections (t = k T): there the
 section map is the flow over whole goal periods.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,7 +29,8 @@ COMPLEX_TOL = 1e-6
 
 def monodromy(cases: list[dict], x: np.ndarray, t0: np.ndarray, steps_per_period: int, periods: int) -> np.ndarray:
     """M of B points of one system: x (B, n_state) at times t0 (B,), s, over `periods` goal periods.
-    Returns (B, n_state, n_state)."""
+    Returns (B, n_state, n_state).
+    """
     b, m = x.shape
     system = build_system([case for case in cases for _ in range(m)])
     if hasattr(system, "prepare"):
@@ -42,10 +44,12 @@ def monodromy(cases: list[dict], x: np.ndarray, t0: np.ndarray, steps_per_period
     return (z.imag / TANGENT_STEP).reshape(b, m, m).transpose(0, 2, 1)
 
 
-def multipliers(cases: list[dict], x: np.ndarray, t0: np.ndarray, steps_per_period: int,
-                periods: list[int | None]) -> list[np.ndarray | None]:
+def multipliers(
+    cases: list[dict], x: np.ndarray, t0: np.ndarray, steps_per_period: int, periods: list[int | None]
+) -> list[np.ndarray | None]:
     """The Floquet multipliers (largest |mu| first) of each point whose period n is given (None: not
-    periodic, no multipliers). Points of equal n are integrated as one batch."""
+    periodic, no multipliers). Points of equal n are integrated as one batch.
+    """
     out: list[np.ndarray | None] = [None] * len(cases)
     for n in sorted({p for p in periods if p}):
         rows = [i for i, p in enumerate(periods) if p == n]
@@ -58,17 +62,23 @@ def multipliers(cases: list[dict], x: np.ndarray, t0: np.ndarray, steps_per_peri
 
 def evidence(mu: np.ndarray) -> dict:
     """The multipliers (as [re, im]) and the largest one's modulus and type: "negative" (a flip at
-    -1), "positive" (a fold at +1) or "complex" (a pair, Neimark-Sacker on the unit circle)."""
+    -1), "positive" (a fold at +1) or "complex" (a pair, Neimark-Sacker on the unit circle).
+    """
     top = mu[0]
     kind = "complex" if abs(top.imag) > COMPLEX_TOL else ("negative" if top.real < 0 else "positive")
-    return {"multipliers": [[float(m.real), float(m.imag)] for m in mu], "leading_modulus": float(abs(top)),
-            "leading_type": kind}
+    return {
+        "multipliers": [[float(m.real), float(m.imag)] for m in mu],
+        "leading_modulus": float(abs(top)),
+        "leading_type": kind,
+    }
 
 
-def add_to_evidence(cases: list[dict], regimes: list[dict], x_end: np.ndarray, t_end: np.ndarray,
-                    steps_per_period: int) -> None:
+def add_to_evidence(
+    cases: list[dict], regimes: list[dict], x_end: np.ndarray, t_end: np.ndarray, steps_per_period: int
+) -> None:
     """Each period-n point's multipliers into its regime evidence (`regimes.classify`'s mappings),
-    from its final states x_end (B, n_state) at times t_end (B,)."""
+    from its final states x_end (B, n_state) at times t_end (B,).
+    """
     found = multipliers(cases, x_end, t_end, steps_per_period, [r["period"] for r in regimes])
     for regime, mu in zip(regimes, found):
         if mu is not None:

@@ -13,6 +13,7 @@ cubic Hermite interpolant of the step's end states and slopes.
 atol (an error-controlled check on the fixed-step results, and the integrator for systems whose
 step cannot divide a period).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,13 +29,13 @@ eta * |delta| far above the smallest double for |delta| = 1."""
 class Strobe:
     """What `strobe` returns for B points: the section, the exponent, events, sampled series."""
 
-    points: np.ndarray          # (B, P, n_state): the state at t = (transient + p) T, p = 1..P
+    points: np.ndarray  # (B, P, n_state): the state at t = (transient + p) T, p = 1..P
     lyapunov: np.ndarray | None  # (B,): the largest exponent (1/s) over the sampled periods
     lyapunov_trace: np.ndarray | None  # (B, P): its running estimate after each sampled period
-    events: np.ndarray | None   # (B, E, n_state): event states (NaN past each point's count)
+    events: np.ndarray | None  # (B, E, n_state): event states (NaN past each point's count)
     event_times: np.ndarray | None  # (B, E)
     event_counts: np.ndarray | None  # (B,)
-    series: np.ndarray | None   # (B, P * samples, n_state): the state sampled within sampled periods
+    series: np.ndarray | None  # (B, P * samples, n_state): the state sampled within sampled periods
     steps: int
 
 
@@ -58,13 +59,13 @@ def _hermite(x0, x1, f0, f1, h, s):
     s = s[:, None]
     hc = h[:, None]
     s2, s3 = s * s, s * s * s
-    return ((2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * hc * f0
-            + (-2 * s3 + 3 * s2) * x1 + (s3 - s2) * hc * f1)
+    return (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * hc * f0 + (-2 * s3 + 3 * s2) * x1 + (s3 - s2) * hc * f1
 
 
 def _root_fraction(x0, x1, f0, f1, h, index, mask):
     """Where in the step the component `index` of the Hermite interpolant crosses 0 (bisection,
-    40 halvings: below 1e-12 of a step), for the points in `mask`."""
+    40 halvings: below 1e-12 of a step), for the points in `mask`.
+    """
     lo = np.zeros(len(h))
     hi = np.ones(len(h))
     sign0 = np.sign(x0[:, index])
@@ -77,9 +78,20 @@ def _root_fraction(x0, x1, f0, f1, h, index, mask):
     return 0.5 * (lo + hi)
 
 
-def strobe(system, x0, steps_per_period: int, transient: int, sampled: int, *, period=None,
-           tangent: bool = False, event: tuple[int, int] | None = None, max_events: int = 0,
-           samples: int = 0, progress=None) -> Strobe:
+def strobe(
+    system,
+    x0,
+    steps_per_period: int,
+    transient: int,
+    sampled: int,
+    *,
+    period=None,
+    tangent: bool = False,
+    event: tuple[int, int] | None = None,
+    max_events: int = 0,
+    samples: int = 0,
+    progress=None,
+) -> Strobe:
     """Integrate B points of `system` for `transient` + `sampled` periods from t = 0.
 
     The period is the system's goal period (`system.period`, s, shape (B,)), or `period` for an
@@ -121,8 +133,7 @@ def strobe(system, x0, steps_per_period: int, transient: int, sampled: int, *, p
             t = start + k * h
             x_next, f0 = rk4_step(rhs, t, x, h, k)
             if event and p >= transient:
-                _record_events(rhs, event, x.real, x_next.real, f0.real, t, h, 2 * k + 2, events, event_times,
-                               counts)
+                _record_events(rhs, event, x.real, x_next.real, f0.real, t, h, 2 * k + 2, events, event_times, counts)
             if samples and p >= transient and k % stride == 0:
                 series[:, (p - transient) * samples + k // stride] = x.real
             x = x_next
@@ -139,9 +150,16 @@ def strobe(system, x0, steps_per_period: int, transient: int, sampled: int, *, p
                 trace[:, p - transient] = log_growth / ((p - transient + 1) * period)
         if progress is not None:
             progress(p + 1)
-    return Strobe(points=points, lyapunov=trace[:, -1].copy() if tangent else None, lyapunov_trace=trace,
-                  events=events, event_times=event_times, event_counts=counts if event else None,
-                  series=series, steps=(transient + sampled) * steps_per_period)
+    return Strobe(
+        points=points,
+        lyapunov=trace[:, -1].copy() if tangent else None,
+        lyapunov_trace=trace,
+        events=events,
+        event_times=event_times,
+        event_counts=counts if event else None,
+        series=series,
+        steps=(transient + sampled) * steps_per_period,
+    )
 
 
 def _record_events(rhs, event, x0, x1, f0, t, h, phase, events, times, counts):
@@ -164,11 +182,12 @@ def _record_events(rhs, event, x0, x1, f0, t, h, phase, events, times, counts):
 def solve_adaptive(rhs_one, x0, t_span, t_eval, rtol: float = 1e-10, atol: float = 1e-10):
     """One point by DOP853 (scipy), states at `t_eval`: rhs_one(t, x) of one state (n_state,)."""
     from scipy.integrate import solve_ivp
+
     if not (0 < rtol < 1 and 0 < atol < 1):
         raise ValueError(f"integration: rtol and atol must be in (0, 1), got {rtol!r}, {atol!r}")
-    result = solve_ivp(rhs_one, t_span, np.asarray(x0, dtype=float), method="DOP853", t_eval=t_eval,
-                       rtol=rtol, atol=atol)
+    result = solve_ivp(
+        rhs_one, t_span, np.asarray(x0, dtype=float), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
+    )
     if not result.success:
         raise RuntimeError(f"DOP853 failed: {result.message}")
     return result.y.T, int(result.nfev)
-

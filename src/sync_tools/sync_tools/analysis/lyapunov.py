@@ -15,6 +15,7 @@ whose dimension, lag and fit range are returned with the result. nolds gives the
 sample; dividing by the sample interval gives 1/s. This is what the paper's two per-joint
 numbers (0.5496, 0.1431) most likely are.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,16 +29,18 @@ QR_PER_PERIOD = 16
 
 @dataclass
 class Spectrum:
-    exponents: np.ndarray        # (n_state,), 1/s, descending
-    trace: np.ndarray            # (periods, n_state): the running estimates after each period
+    exponents: np.ndarray  # (n_state,), 1/s, descending
+    trace: np.ndarray  # (periods, n_state): the running estimates after each period
     final_state: np.ndarray
     periods: int
 
 
-def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: int, periods: int,
-             t0: float = 0.0) -> Spectrum:
+def spectrum(
+    system, i: int, x0: np.ndarray, steps_per_period: int, transient: int, periods: int, t0: float = 0.0
+) -> Spectrum:
     """The Lyapunov spectrum of point i of `system` from x0 at time t0 (s; a giant rotation's goal
-    is not periodic in the angle, so x0 must be paired with its own time), after `transient` periods."""
+    is not periodic in the angle, so x0 must be paired with its own time), after `transient` periods.
+    """
     n = system.n_state
     period = float(system.period[i])
     h = period / steps_per_period
@@ -79,7 +82,8 @@ def spectrum(system, i: int, x0: np.ndarray, steps_per_period: int, transient: i
 @dataclass(frozen=True)
 class Embedding:
     """Rosenstein's parameters (nolds.lyap_r): dimension, lag (samples), the minimal temporal
-    separation of neighbours (samples) and the length of the divergence curve fitted (samples)."""
+    separation of neighbours (samples) and the length of the divergence curve fitted (samples).
+    """
 
     dimension: int = 6
     lag: int = 4
@@ -89,13 +93,21 @@ class Embedding:
 
 def per_joint(series: np.ndarray, sample_s: float, embedding: Embedding = Embedding()) -> np.ndarray:
     """The largest exponent (1/s) of each column of `series` (samples, joints) by Rosenstein's
-    method, each angle detrended first (a giant rotation's steady turning is not stationary)."""
+    method, each angle detrended first (a giant rotation's steady turning is not stationary).
+    """
     import nolds
+
     out = []
     k = np.arange(len(series))
     for column in np.asarray(series, dtype=float).T:
         column = column - np.polyval(np.polyfit(k, column, 1), k)
-        lam = nolds.lyap_r(column, emb_dim=embedding.dimension, lag=embedding.lag,
-                           min_tsep=embedding.min_separation, trajectory_len=embedding.trajectory_len, fit="poly")
+        lam = nolds.lyap_r(
+            column,
+            emb_dim=embedding.dimension,
+            lag=embedding.lag,
+            min_tsep=embedding.min_separation,
+            trajectory_len=embedding.trajectory_len,
+            fit="poly",
+        )
         out.append(lam / sample_s)
     return np.array(out)

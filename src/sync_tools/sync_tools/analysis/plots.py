@@ -1,5 +1,7 @@
 """PNG figures of the analysis: time histories, phase portraits, Poincare maps, the bifurcation
-diagram and exponent convergence (matplotlib's object API on the Agg canvas, no pyplot state)."""
+diagram and exponent convergence (matplotlib's object API on the Agg canvas, no pyplot state).
+"""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,8 +12,14 @@ from matplotlib.figure import Figure
 
 from .regimes import REGIMES, wrapped
 
-COLOURS = {"period-1": "tab:blue", "period-n": "tab:green", "quasi-periodic": "tab:orange",
-           "chaotic": "tab:red", "unsettled": "tab:gray", "no-section": "black"}
+COLOURS = {
+    "period-1": "tab:blue",
+    "period-n": "tab:green",
+    "quasi-periodic": "tab:orange",
+    "chaotic": "tab:red",
+    "unsettled": "tab:gray",
+    "no-section": "black",
+}
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -37,7 +45,7 @@ def point_figures(result, out: Path, title: str) -> list[Path]:
     fig = Figure(figsize=(4 * n, 4))
     for j in range(n):
         ax = fig.add_subplot(1, n, j + 1)
-        q = wrapped(result.series[:, j:j + 1], 1)[:, 0]
+        q = wrapped(result.series[:, j : j + 1], 1)[:, 0]
         ax.plot(q, result.series[:, n + j], ",", color="tab:blue")
         ax.set(xlabel=f"q_{j + 1} (rad, wrapped)", ylabel=f"q'_{j + 1} (rad/s)", title=f"phase portrait, joint {j + 1}")
     paths.append(_save(fig, out / "phase.png"))
@@ -46,8 +54,11 @@ def point_figures(result, out: Path, title: str) -> list[Path]:
     for j in range(n):
         ax = fig.add_subplot(1, n, j + 1)
         ax.plot(section[:, j], section[:, n + j], ".", ms=3, color=COLOURS.get(result.regime["regime"], "k"))
-        ax.set(xlabel=f"q_{j + 1} (rad)", ylabel=f"q'_{j + 1} (rad/s)",
-               title=f"Poincare map, joint {j + 1}: {result.regime['regime']}")
+        ax.set(
+            xlabel=f"q_{j + 1} (rad)",
+            ylabel=f"q'_{j + 1} (rad/s)",
+            title=f"Poincare map, joint {j + 1}: {result.regime['regime']}",
+        )
     paths.append(_save(fig, out / "poincare.png"))
     fig = Figure(figsize=(7, 4))
     ax = fig.add_subplot()
@@ -55,8 +66,13 @@ def point_figures(result, out: Path, title: str) -> list[Path]:
     ax.plot(periods, result.lyapunov_trace, label="lambda_1, complex-step tangent")
     if result.spectrum_trace is not None:
         for i in range(result.spectrum_trace.shape[1]):
-            ax.plot(np.arange(1, len(result.spectrum_trace) + 1), result.spectrum_trace[:, i], "--", lw=0.8,
-                    label=f"lambda_{i + 1}, Benettin/QR")
+            ax.plot(
+                np.arange(1, len(result.spectrum_trace) + 1),
+                result.spectrum_trace[:, i],
+                "--",
+                lw=0.8,
+                label=f"lambda_{i + 1}, Benettin/QR",
+            )
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set(xlabel="periods averaged", ylabel="exponent (1/s)", title=f"{title}: exponent convergence")
     ax.legend(fontsize=7)
@@ -66,7 +82,8 @@ def point_figures(result, out: Path, title: str) -> list[Path]:
 
 def sweep_figures(merged: dict, parameter: str, n_joints: int, out: Path, title: str) -> list[Path]:
     """bifurcation (each joint's section angle against the parameter, coloured by regime) and
-    lyapunov (lambda_1 against the parameter)."""
+    lyapunov (lambda_1 against the parameter).
+    """
     out.mkdir(parents=True, exist_ok=True)
     values = merged["values"]
     regimes = [r["regime"] for r in merged["regimes"]]
@@ -78,7 +95,7 @@ def sweep_figures(merged: dict, parameter: str, n_joints: int, out: Path, title:
             idx = [i for i, r in enumerate(regimes) if r == regime]
             if not idx:
                 continue
-            q = wrapped(section[idx][..., j:j + 1], 1)[..., 0]
+            q = wrapped(section[idx][..., j : j + 1], 1)[..., 0]
             ax.plot(np.repeat(values[idx], q.shape[1]), q.ravel(), ",", color=COLOURS[regime])
             ax.plot([], [], ".", color=COLOURS[regime], label=regime)
         ax.set(xlabel=parameter, ylabel=f"q_{j + 1} on the section (rad)")

@@ -12,6 +12,7 @@ point) with the complex-step exponent and a sampled series; then
   at rtol = atol = `check_tolerance`, and the largest difference of its section points from
   RK4's (meaningful for a periodic motion; a chaotic one separates by its exponent).
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
@@ -31,21 +32,26 @@ class PointResult:
     case: dict
     n_joints: int
     regime: dict
-    section: np.ndarray               # (P, n_state) stroboscopic, or the event points
-    series: np.ndarray                # (P * samples, n_state)
+    section: np.ndarray  # (P, n_state) stroboscopic, or the event points
+    series: np.ndarray  # (P * samples, n_state)
     sample_s: float
-    lyapunov_complex_step: float      # 1/s
+    lyapunov_complex_step: float  # 1/s
     lyapunov_trace: np.ndarray
-    spectrum: np.ndarray | None = None          # 1/s, descending
+    spectrum: np.ndarray | None = None  # 1/s, descending
     spectrum_trace: np.ndarray | None = None
-    per_joint: np.ndarray | None = None         # 1/s
+    per_joint: np.ndarray | None = None  # 1/s
     embedding: dict = field(default_factory=dict)
     check: dict | None = None
 
     def summary(self) -> dict:
         """The JSON-ready numbers (arrays as lists)."""
-        out = {"regime": self.regime, "lyapunov_complex_step_per_s": self.lyapunov_complex_step,
-               "sample_s": self.sample_s, "embedding": self.embedding, "check": self.check}
+        out = {
+            "regime": self.regime,
+            "lyapunov_complex_step_per_s": self.lyapunov_complex_step,
+            "sample_s": self.sample_s,
+            "embedding": self.embedding,
+            "check": self.check,
+        }
         if self.spectrum is not None:
             out["spectrum_per_s"] = self.spectrum.tolist()
         if self.per_joint is not None:
@@ -53,8 +59,13 @@ class PointResult:
         return out
 
 
-def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedding = Embedding(),
-                  check_tolerance: float | None = None, joints_exponents: bool = True) -> PointResult:
+def analyze_point(
+    raw_case: dict,
+    spectrum_periods: int = 100,
+    embedding: Embedding = Embedding(),
+    check_tolerance: float | None = None,
+    joints_exponents: bool = True,
+) -> PointResult:
     """Analyse one case (a raw or checked case mapping)."""
     case = check_case(raw_case)
     integration, section = case["integration"], case["section"]
@@ -64,25 +75,43 @@ def analyze_point(raw_case: dict, spectrum_periods: int = 100, embedding: Embedd
     event = None
     if section["kind"] == "event":
         event = (n + section["joint"] - 1, 1 if section["direction"] == "up" else -1)
-    run = strobe(system, system.initial_state(), integration["steps_per_period"], integration["transient_periods"],
-                 integration["sampled_periods"], tangent=True, event=event,
-                 max_events=8 * integration["sampled_periods"] if event else 0, samples=samples)
+    run = strobe(
+        system,
+        system.initial_state(),
+        integration["steps_per_period"],
+        integration["transient_periods"],
+        integration["sampled_periods"],
+        tangent=True,
+        event=event,
+        max_events=8 * integration["sampled_periods"] if event else 0,
+        samples=samples,
+    )
     period = float(system.period[0])
     points = run.points[0]
     if event:
         count = min(int(run.event_counts[0]), run.events.shape[1])
         if count < 2:
-            raise ValueError(f"section: joint {section['joint']}'s rate crossed 0 {section['direction']}wards "
-                             f"{count} time(s) in {integration['sampled_periods']} sampled windows; "
-                             "no section to read (pick another joint or direction, or a stroboscopic section)")
+            raise ValueError(
+                f"section: joint {section['joint']}'s rate crossed 0 {section['direction']}wards "
+                f"{count} time(s) in {integration['sampled_periods']} sampled windows; "
+                "no section to read (pick another joint or direction, or a stroboscopic section)"
+            )
         points = run.events[0, :count]
     series = run.series[0]
-    regime = classify(points[:, :2 * n], run.lyapunov[0], period, n, series[:, 0], samples)
+    regime = classify(points[:, : 2 * n], run.lyapunov[0], period, n, series[:, 0], samples)
     if not event:
         end = (integration["transient_periods"] + integration["sampled_periods"]) * period
         add_to_evidence([case], [regime], run.points[:, -1], np.array([end]), integration["steps_per_period"])
-    result = PointResult(case=case, n_joints=n, regime=regime, section=points, series=series, sample_s=period / samples,
-                         lyapunov_complex_step=float(run.lyapunov[0]), lyapunov_trace=run.lyapunov_trace[0])
+    result = PointResult(
+        case=case,
+        n_joints=n,
+        regime=regime,
+        section=points,
+        series=series,
+        sample_s=period / samples,
+        lyapunov_complex_step=float(run.lyapunov[0]),
+        lyapunov_trace=run.lyapunov_trace[0],
+    )
     if hasattr(system, "jacobian") and spectrum_periods:
         sampled = integration["sampled_periods"] > 0
         x_start = run.points[0, 0] if sampled else system.initial_state()[0]
@@ -103,8 +132,20 @@ def _adaptive_check(system, case, tolerance: float, rk4_points: np.ndarray) -> d
     transient = integration["transient_periods"]
     compare = min(10, integration["sampled_periods"])
     times = period * np.arange(transient + 1, transient + compare + 1)
-    states, evaluations = solve_adaptive(lambda t, x: system.rhs_point(0, t, x), system.initial_state()[0],
-                                         (0.0, times[-1]), times, rtol=tolerance, atol=tolerance)
+    states, evaluations = solve_adaptive(
+        lambda t, x: system.rhs_point(0, t, x),
+        system.initial_state()[0],
+        (0.0, times[-1]),
+        times,
+        rtol=tolerance,
+        atol=tolerance,
+    )
     difference = float(np.max(np.abs(states - rk4_points[:compare])))
-    return {"method": "DOP853", "rtol": tolerance, "atol": tolerance, "evaluations": evaluations,
-            "periods_compared": compare, "max_section_difference": difference}
+    return {
+        "method": "DOP853",
+        "rtol": tolerance,
+        "atol": tolerance,
+        "evaluations": evaluations,
+        "periods_compared": compare,
+        "max_section_difference": difference,
+    }

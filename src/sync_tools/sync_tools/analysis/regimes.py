@@ -23,6 +23,7 @@ multiples of the goal frequency omega) and the share of power at multiples of om
 periodic motion puts all power on that comb, a quasi-periodic one adds incommensurate lines,
 a chaotic one spreads it (broadband).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -63,7 +64,8 @@ def period_of(points: np.ndarray, n_angles: int, tol: float = POINT_TOL, max_per
 
 def approaching(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD) -> int | None:
     """The smallest n whose return distances |P_{k+n} - P_k| shrink over the window (the last
-    quarter's median below CONVERGING times the first quarter's), or None."""
+    quarter's median below CONVERGING times the first quarter's), or None.
+    """
     for n in range(1, min(max_period, len(points) // 4) + 1):
         d = _distance(points[n:], points[:-n], n_angles)
         quarter = max(1, len(d) // 4)
@@ -74,7 +76,8 @@ def approaching(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD)
 
 def clustered(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD) -> int | None:
     """The smallest n whose subsequences P_{j::n} each stay within CLUSTER of the section's spread
-    (per coordinate, angles wrapped), or None."""
+    (per coordinate, angles wrapped), or None.
+    """
     section = wrapped(points, n_angles)
     whole = np.ptp(section, axis=0)
     for n in range(1, min(max_period, len(points) // 2) + 1):
@@ -85,26 +88,35 @@ def clustered(points: np.ndarray, n_angles: int, max_period: int = MAX_PERIOD) -
 
 def spectrum_evidence(q1: np.ndarray, samples_per_period: int, period_n: int | None, peaks: int = 5) -> dict:
     """The amplitude spectrum of one sampled coordinate, detrended: top peaks (frequency / omega, relative
-    amplitude) and the power share on the comb of multiples of omega / n (n = 1 if not periodic)."""
+    amplitude) and the power share on the comb of multiples of omega / n (n = 1 if not periodic).
+    """
     x = np.asarray(q1, dtype=float)
     k = np.arange(len(x))
-    x = x - np.polyval(np.polyfit(k, x, 1), k)    # a giant rotation's steady turning is no line
+    x = x - np.polyval(np.polyfit(k, x, 1), k)  # a giant rotation's steady turning is no line
     periods = len(x) / samples_per_period
     amplitude = np.abs(np.fft.rfft(x * np.hanning(len(x))))
-    frequency = np.arange(len(amplitude)) / periods          # in multiples of omega
-    power = amplitude ** 2
+    frequency = np.arange(len(amplitude)) / periods  # in multiples of omega
+    power = amplitude**2
     total = power[1:].sum()
     top = np.argsort(-amplitude[1:])[:peaks] + 1
     n = period_n or 1
-    comb = np.abs(frequency * n - np.round(frequency * n)) * periods / n <= 1.0   # within a bin of k omega / n
+    comb = np.abs(frequency * n - np.round(frequency * n)) * periods / n <= 1.0  # within a bin of k omega / n
     share = float(power[1:][comb[1:]].sum() / total) if total > 0 else 1.0
-    return {"peaks_over_omega": [round(float(frequency[k]), 4) for k in top],
-            "peak_amplitudes": [round(float(amplitude[k] / amplitude[top[0]]), 4) for k in top],
-            "comb_power_share": round(share, 4)}
+    return {
+        "peaks_over_omega": [round(float(frequency[k]), 4) for k in top],
+        "peak_amplitudes": [round(float(amplitude[k] / amplitude[top[0]]), 4) for k in top],
+        "comb_power_share": round(share, 4),
+    }
 
 
-def classify(points: np.ndarray, lyapunov_per_s: float | None, period_s: float, n_angles: int,
-             q1_series: np.ndarray | None = None, samples_per_period: int = 0) -> dict:
+def classify(
+    points: np.ndarray,
+    lyapunov_per_s: float | None,
+    period_s: float,
+    n_angles: int,
+    q1_series: np.ndarray | None = None,
+    samples_per_period: int = 0,
+) -> dict:
     """The regime of one sweep point and its evidence (a JSON-ready mapping)."""
     n = period_of(points, n_angles)
     lam_t = None if lyapunov_per_s is None else float(lyapunov_per_s) * period_s
@@ -122,9 +134,13 @@ def classify(points: np.ndarray, lyapunov_per_s: float | None, period_s: float, 
         regime = "unsettled"
     spread = np.ptp(wrapped(points, n_angles), axis=0)
     near = (approaching(points, n_angles) or clustered(points, n_angles)) if regime == "unsettled" else None
-    evidence = {"period": n, "approaching": near,
-                "lyapunov_per_s": None if lam_t is None else float(lyapunov_per_s),
-                "lyapunov_per_period": lam_t, "section_spread": [float(s) for s in spread]}
+    evidence = {
+        "period": n,
+        "approaching": near,
+        "lyapunov_per_s": None if lam_t is None else float(lyapunov_per_s),
+        "lyapunov_per_period": lam_t,
+        "section_spread": [float(s) for s in spread],
+    }
     if q1_series is not None and samples_per_period:
         evidence["spectrum"] = spectrum_evidence(q1_series, samples_per_period, n)
     return {"regime": regime, **evidence}

@@ -18,6 +18,7 @@ Result directory (`rundir` of `analyze.sh sweep --out`):
   regimes.json    per value: regime and evidence (a period-n point's Floquet multipliers too); and
                   the regime intervals along the parameter, a periodic one's leading multipliers at its ends
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -54,8 +55,9 @@ def sweep_values(start, stop, step) -> np.ndarray:
     if step <= 0:
         raise ValueError(f"--step: need a step > 0, got {step!r}")
     if stop <= start:
-        raise ValueError(f"--stop: the range [{start!r}, {stop!r}] is {'empty' if stop == start else 'inverted'}; "
-                         "need stop > start")
+        raise ValueError(
+            f"--stop: the range [{start!r}, {stop!r}] is {'empty' if stop == start else 'inverted'}; need stop > start"
+        )
     count = (stop - start) / step
     whole = round(count)
     if abs(count - whole) > 1e-9 * max(1.0, count):
@@ -81,17 +83,21 @@ class SweepPlan:
     def __post_init__(self):
         if self.policy not in POLICIES:
             raise ValueError(f"--policy: {self.policy!r} is not one of {', '.join(POLICIES)}")
-        if isinstance(self.chunk_size, bool) or not isinstance(self.chunk_size, int) or not 1 <= self.chunk_size <= MAX_POINTS:
+        if (
+            isinstance(self.chunk_size, bool)
+            or not isinstance(self.chunk_size, int)
+            or not 1 <= self.chunk_size <= MAX_POINTS
+        ):
             raise ValueError(f"--chunk: need an integer in [1, {MAX_POINTS}], got {self.chunk_size!r}")
         case = check_case(self.case)
-        with_value(case, self.parameter, self.values[0])    # the parameter exists and the ends are in range
+        with_value(case, self.parameter, self.values[0])  # the parameter exists and the ends are in range
         with_value(case, self.parameter, self.values[-1])
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
 
     @classmethod
-    def from_json(cls, text: str) -> "SweepPlan":
+    def from_json(cls, text: str) -> SweepPlan:
         raw = json.loads(text)
         raw["values"] = tuple(raw["values"])
         return cls(**raw)
@@ -112,19 +118,31 @@ def versions() -> dict:
     """The versions a sweep's numbers depend on (recorded in the manifest and by each chunk)."""
     import pinocchio
     import scipy
+
     root = Path(__file__).resolve().parents[4]
     try:
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
-                                timeout=10).stdout.strip() or "unknown"
+        commit = (
+            subprocess.run(
+                ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10
+            ).stdout.strip()
+            or "unknown"
+        )
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"
-    return {"python": platform.python_version(), "numpy": np.__version__, "pinocchio": pinocchio.__version__,
-            "scipy": scipy.__version__, "machine": platform.machine(), "commit": commit}
+    return {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": pinocchio.__version__,
+        "scipy": scipy.__version__,
+        "machine": platform.machine(),
+        "commit": commit,
+    }
 
 
 def run_chunk(plan_json: str, index: int, progress=None) -> dict:
     """Integrate chunk `index` of the plan: its section points, exponents, regimes (picklable).
-    `progress` (a queue, local pool only) receives (index, fraction done) once per period."""
+    `progress` (a queue, local pool only) receives (index, fraction done) once per period.
+    """
     plan = SweepPlan.from_json(plan_json)
     case = check_case(plan.case)
     first, end = plan.chunks[index]
@@ -135,8 +153,12 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         event = (case["initial"]["q"].size + section["joint"] - 1, 1 if section["direction"] == "up" else -1)
     samples = integration["samples_per_period"]
     total = integration["transient_periods"] + integration["sampled_periods"]
-    args = dict(tangent=plan.tangent, event=event, max_events=4 * integration["sampled_periods"] if event else 0,
-                samples=samples)
+    args = dict(
+        tangent=plan.tangent,
+        event=event,
+        max_events=4 * integration["sampled_periods"] if event else 0,
+        samples=samples,
+    )
     if progress is not None:
         steps = [0]
         count = len(cases) if plan.policy == "continuation" else 1
@@ -144,19 +166,34 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
         def report(done: int) -> None:
             steps[0] += 1
             progress.put((index, steps[0] / (total * count)))
+
         args["progress"] = report
     started = time.perf_counter()
     if plan.policy == "fresh":
         system = build_system(cases)
-        runs = [strobe(system, system.initial_state(), integration["steps_per_period"],
-                       integration["transient_periods"], integration["sampled_periods"], **args)]
+        runs = [
+            strobe(
+                system,
+                system.initial_state(),
+                integration["steps_per_period"],
+                integration["transient_periods"],
+                integration["sampled_periods"],
+                **args,
+            )
+        ]
         period = system.period
     else:
         runs, x0, period = [], None, []
         for one in cases:
             system = build_system([one])
-            run = strobe(system, system.initial_state() if x0 is None else x0, integration["steps_per_period"],
-                         integration["transient_periods"], integration["sampled_periods"], **args)
+            run = strobe(
+                system,
+                system.initial_state() if x0 is None else x0,
+                integration["steps_per_period"],
+                integration["transient_periods"],
+                integration["sampled_periods"],
+                **args,
+            )
             x0 = system.restarted(run.points[:, -1], total * system.period)
             runs.append(run)
             period.append(system.period[0])
@@ -173,17 +210,37 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
             count = min(int(run.event_counts[row]), run.events.shape[1])
             section_points = run.events[row, :count]
             if count < 2:
-                regimes.append({"regime": "no-section", "period": None, "events": count,
-                                "lyapunov_per_s": None if lyapunov is None else float(lyapunov[j])})
+                regimes.append(
+                    {
+                        "regime": "no-section",
+                        "period": None,
+                        "events": count,
+                        "lyapunov_per_s": None if lyapunov is None else float(lyapunov[j]),
+                    }
+                )
                 continue
         series = run.series[row, :, 0] if samples else None
-        regimes.append(classify(section_points[:, :2 * n_angles], None if lyapunov is None else lyapunov[j], float(period[j]),
-                                n_angles, series, samples))
+        regimes.append(
+            classify(
+                section_points[:, : 2 * n_angles],
+                None if lyapunov is None else lyapunov[j],
+                float(period[j]),
+                n_angles,
+                series,
+                samples,
+            )
+        )
     if not event:
         add_to_evidence(cases, regimes, points[:, -1], total * period, integration["steps_per_period"])
     seconds = time.perf_counter() - started
-    out = {"index": index, "points": points, "regimes": regimes, "seconds": seconds, "versions": versions(),
-           "final": points[:, -1]}
+    out = {
+        "index": index,
+        "points": points,
+        "regimes": regimes,
+        "seconds": seconds,
+        "versions": versions(),
+        "final": points[:, -1],
+    }
     if plan.tangent:
         out["lyapunov"] = lyapunov
         out["lyapunov_trace"] = np.concatenate([r.lyapunov_trace for r in runs])
@@ -195,7 +252,8 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
 
 class Progress:
     """A progress bar with an ETA on stderr, from each chunk's fraction done (per period on the
-    local pool, per chunk on a cluster); a terminal gets one line redrawn, a log a line every 5 %."""
+    local pool, per chunk on a cluster); a terminal gets one line redrawn, a log a line every 5 %.
+    """
 
     def __init__(self, sizes: dict[int, int], finished: set[int], stream=sys.stderr):
         self.sizes, self.stream = sizes, stream
@@ -221,8 +279,10 @@ class Progress:
         eta = elapsed / fresh * (self.total - done) if fresh > 0 else float("nan")
         width = 30
         filled = int(width * done / self.total)
-        line = (f"sweep [{'#' * filled}{'.' * (width - filled)}] {done:.0f}/{self.total} points, "
-                f"{elapsed:.0f} s, ETA {eta:.0f} s")
+        line = (
+            f"sweep [{'#' * filled}{'.' * (width - filled)}] {done:.0f}/{self.total} points, "
+            f"{elapsed:.0f} s, ETA {eta:.0f} s"
+        )
         self.stream.write(("\r" + line) if self.tty else line + "\n")
         if self.tty and done >= self.total:
             self.stream.write("\n")
@@ -237,8 +297,12 @@ def _save_chunk(folder: Path, result: dict) -> None:
     tmp = stem.with_suffix(".tmp.npz")
     np.savez(tmp, **arrays)
     os.replace(tmp, stem.with_suffix(".npz"))
-    meta = {"index": result["index"], "regimes": result["regimes"], "seconds": result["seconds"],
-            "versions": result["versions"]}
+    meta = {
+        "index": result["index"],
+        "regimes": result["regimes"],
+        "seconds": result["seconds"],
+        "versions": result["versions"],
+    }
     tmp = stem.with_suffix(".tmp.json")
     tmp.write_text(json.dumps(meta, indent=1))
     os.replace(tmp, stem.with_suffix(".json"))
@@ -258,16 +322,25 @@ def _load_chunk(folder: Path, index: int) -> dict | None:
 def _connect(address: str, timeout_s: float):
     """A Dask client of the scheduler at `address`; one clear error if it cannot be reached."""
     from distributed import Client
+
     try:
         return Client(address, timeout=f"{timeout_s}s")
     except (OSError, TimeoutError, ValueError) as err:
-        raise ConnectionError(f"--scheduler: no Dask scheduler answered at {address!r} within {timeout_s:g} s "
-                              f"({type(err).__name__}: {err}); start one with `dask scheduler` and workers with "
-                              f"`dask worker {address}`, or run without --scheduler for the local pool") from None
+        raise ConnectionError(
+            f"--scheduler: no Dask scheduler answered at {address!r} within {timeout_s:g} s "
+            f"({type(err).__name__}: {err}); start one with `dask scheduler` and workers with "
+            f"`dask worker {address}`, or run without --scheduler for the local pool"
+        ) from None
 
 
-def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | None = None,
-              connect_timeout_s: float = 10.0, progress: bool = True) -> dict:
+def run_sweep(
+    plan: SweepPlan,
+    out: Path,
+    workers: int = 2,
+    scheduler: str | None = None,
+    connect_timeout_s: float = 10.0,
+    progress: bool = True,
+) -> dict:
     """Run (or resume) a sweep into `out`; returns the merged result (see `merge`).
 
     The finished chunks of an earlier run of the same plan are kept; a directory holding another
@@ -278,13 +351,21 @@ def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | Non
     if manifest_path.exists():
         old = json.loads(manifest_path.read_text())
         if old.get("digest") != plan.digest:
-            raise ValueError(f"--out: {out} holds another sweep (plan {old.get('digest')}, this one {plan.digest}); "
-                             "choose another directory")
+            raise ValueError(
+                f"--out: {out} holds another sweep (plan {old.get('digest')}, this one {plan.digest}); "
+                "choose another directory"
+            )
     out.mkdir(parents=True, exist_ok=True)
     chunk_dir = out / "chunks"
-    manifest = {"digest": plan.digest, "plan": json.loads(plan.to_json()), "points": len(plan.values),
-                "chunks": len(plan.chunks), "executor": scheduler or f"local process pool ({workers})",
-                "versions": versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    manifest = {
+        "digest": plan.digest,
+        "plan": json.loads(plan.to_json()),
+        "points": len(plan.values),
+        "chunks": len(plan.chunks),
+        "executor": scheduler or f"local process pool ({workers})",
+        "versions": versions(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
     manifest_path.write_text(json.dumps(manifest, indent=1))
     results = {i: r for i in range(len(plan.chunks)) if (r := _load_chunk(chunk_dir, i)) is not None}
     todo = [i for i in range(len(plan.chunks)) if i not in results]
@@ -298,14 +379,23 @@ def run_sweep(plan: SweepPlan, out: Path, workers: int = 2, scheduler: str | Non
         else:
             _run_locally(text, todo, workers, chunk_dir, results, bar)
     merged = merge(plan, [results[i] for i in range(len(plan.chunks))])
-    manifest.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "wall_s": time.monotonic() - started,
-                     "chunk_seconds": [results[i]["seconds"] for i in range(len(plan.chunks))],
-                     "worker_versions": sorted({json.dumps(results[i]["versions"], sort_keys=True)
-                                                for i in range(len(plan.chunks))})})
+    manifest.update(
+        {
+            "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "wall_s": time.monotonic() - started,
+            "chunk_seconds": [results[i]["seconds"] for i in range(len(plan.chunks))],
+            "worker_versions": sorted(
+                {json.dumps(results[i]["versions"], sort_keys=True) for i in range(len(plan.chunks))}
+            ),
+        }
+    )
     manifest_path.write_text(json.dumps(manifest, indent=1))
     np.savez(out / "sweep.npz", **{k: v for k, v in merged.items() if isinstance(v, np.ndarray)})
-    (out / "regimes.json").write_text(json.dumps({"parameter": plan.parameter, "points": merged["regimes"],
-                                                  "intervals": merged["intervals"]}, indent=1))
+    (out / "regimes.json").write_text(
+        json.dumps(
+            {"parameter": plan.parameter, "points": merged["regimes"], "intervals": merged["intervals"]}, indent=1
+        )
+    )
     return merged
 
 
@@ -315,8 +405,12 @@ def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
     # spawn, not fork: a forked child of a process with threads (Dask, rclpy) can hang. The workers
     # ignore SIGINT (a terminal's Ctrl-C reaches the whole group): the parent stops them.
     context = get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context,
-                               initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(todo)),
+        mp_context=context,
+        initializer=signal.signal,
+        initargs=(signal.SIGINT, signal.SIG_IGN),
+    )
     manager = context.Manager() if bar else None
     queue = manager.Queue() if manager else None
     pending = {pool.submit(run_chunk, text, i, queue) for i in todo}
@@ -345,6 +439,7 @@ def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
 
 def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar) -> None:
     from distributed import as_completed
+
     client = _connect(scheduler, timeout_s)
     futures = client.map(run_chunk, [text] * len(todo), todo, pure=False)
     try:
@@ -394,5 +489,6 @@ def intervals(values, regimes) -> list[dict]:
 def plan_for(case: dict, parameter: str, start: float, stop: float, step: float, **options) -> SweepPlan:
     """A plan from a case mapping (checked) and a range."""
     values = sweep_values(start, stop, step)
-    return SweepPlan(case=as_plain(check_case(case)), parameter=parameter, values=tuple(float(v) for v in values),
-                     **options)
+    return SweepPlan(
+        case=as_plain(check_case(case)), parameter=parameter, values=tuple(float(v) for v in values), **options
+    )

@@ -10,6 +10,7 @@ analytic ABA derivatives and the controller's and friction's slopes (the Benetti
 The arm obeys M(q) q'' + C q' + g = tau - tau_f(q'), with tau the controller's torque and tau_f
 the Stribeck friction of `sync_sim.plants.friction`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -66,14 +67,18 @@ class ArmSystem:
         self.n_state = 2 * self.n + self.controller_states
         self.batch = PlanarArmBatch(self.model)
         self.pinocchio = PinocchioArm(self.model)
-        self.friction = StribeckFriction.of(**{k: stack(cases, "friction", k) for k in
-                                               ("viscous", "coulomb", "static", "stribeck_velocity", "smoothing")})
+        self.friction = StribeckFriction.of(
+            **{
+                k: stack(cases, "friction", k)
+                for k in ("viscous", "coulomb", "static", "stribeck_velocity", "smoothing")
+            }
+        )
 
     def initial_state(self) -> np.ndarray:
         x = np.zeros((len(self.cases), self.n_state))
-        x[:, :self.n] = stack(self.cases, "initial", "q")
-        x[:, self.n:2 * self.n] = stack(self.cases, "initial", "v")
-        x[:, 2 * self.n:] = self.controller_initial()
+        x[:, : self.n] = stack(self.cases, "initial", "q")
+        x[:, self.n : 2 * self.n] = stack(self.cases, "initial", "v")
+        x[:, 2 * self.n :] = self.controller_initial()
         return x
 
     def controller_initial(self) -> np.ndarray:
@@ -81,7 +86,8 @@ class ArmSystem:
 
     def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The states x (B, n_state) of time t (B,), whole goal periods, as states of t = 0 (the
-        goal repeats each period, so they are the same)."""
+        goal repeats each period, so they are the same).
+        """
         return np.array(x, dtype=float)
 
     def _accelerate(self, q, v, tau):
@@ -98,19 +104,33 @@ class OPCLSystem(ArmSystem):
         super().__init__(cases, dynamics)
         c = {k: stack(cases, "controller", k) for k in cases[0]["controller"]}
         self.goal = HarmonicGoal(omega=c["omega"], A=c["A"], B=c["B"], offset=c["offset"], rate=c["rate"])
-        self.law = ImprovedOPCL(goal=self.goal, model=self.batch, kp=c["kp"], kd=c["kd"], gain=c["gain"],
-                                limit=c["limit"])
-        self._one = [ImprovedOPCL(goal=HarmonicGoal(*(np.asarray(f)[i] for f in (
-            self.goal.omega, self.goal.A, self.goal.B, self.goal.offset, self.goal.rate))),
-            model=self.pinocchio, kp=c["kp"][i], kd=c["kd"][i], gain=c["gain"][i], limit=c["limit"][i])
-            for i in range(len(cases))]
+        self.law = ImprovedOPCL(
+            goal=self.goal, model=self.batch, kp=c["kp"], kd=c["kd"], gain=c["gain"], limit=c["limit"]
+        )
+        self._one = [
+            ImprovedOPCL(
+                goal=HarmonicGoal(
+                    *(
+                        np.asarray(f)[i]
+                        for f in (self.goal.omega, self.goal.A, self.goal.B, self.goal.offset, self.goal.rate)
+                    )
+                ),
+                model=self.pinocchio,
+                kp=c["kp"][i],
+                kd=c["kd"][i],
+                gain=c["gain"][i],
+                limit=c["limit"][i],
+            )
+            for i in range(len(cases))
+        ]
         self._friction_rows = [_friction_row(self.friction, i) for i in range(len(cases))]
         self.period = self.goal.period[:, 0]
         self._table = None
 
     def prepare(self, steps_per_period: int) -> None:
         """Tabulate the goal and its inverse dynamics at the 2 N half-step phases of a period, when
-        they repeat from period to period (no rotation, or whole turns per period)."""
+        they repeat from period to period (no rotation, or whole turns per period).
+        """
         turns = self.goal.rate * self.period[:, None] / (2.0 * np.pi)
         self._table = None
         if self.dynamics == "batch" and np.all(np.abs(turns - np.round(turns)) < 1e-12):
@@ -120,9 +140,10 @@ class OPCLSystem(ArmSystem):
 
     def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
         """As `ArmSystem.restarted`, less the goal's turning rate t: a giant rotation's angle has
-        turned with its goal, and the arm is the same 2 pi on."""
+        turned with its goal, and the arm is the same 2 pi on.
+        """
         out = np.array(x, dtype=float)
-        out[:, :self.n] -= self.goal.rate * np.asarray(t, dtype=float)[:, None]
+        out[:, : self.n] -= self.goal.rate * np.asarray(t, dtype=float)[:, None]
         return out
 
     def rhs(self, t, x, phase=None):
@@ -140,7 +161,8 @@ class OPCLSystem(ArmSystem):
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
         """The vector field of point i alone (x of shape (n_state,)), by Pinocchio: the plain loop's
-        body, and what DOP853 integrates."""
+        body, and what DOP853 integrates.
+        """
         n = self.n
         q, v = x[:n], x[n:]
         net = self._one[i].torque(t, q, v) - self._friction_rows[i].torque(v)
@@ -164,8 +186,12 @@ class OPCLSystem(ArmSystem):
 
 def _friction_row(friction: StribeckFriction, i: int) -> StribeckFriction:
     """Point i's friction of a batch's (B, n) friction."""
-    return StribeckFriction(*(np.asarray(getattr(friction, f))[i] for f in
-                              ("viscous", "coulomb", "static", "stribeck_velocity", "smoothing")))
+    return StribeckFriction(
+        *(
+            np.asarray(getattr(friction, f))[i]
+            for f in ("viscous", "coulomb", "static", "stribeck_velocity", "smoothing")
+        )
+    )
 
 
 class NeuronSystem(ArmSystem):
@@ -176,9 +202,12 @@ class NeuronSystem(ArmSystem):
     def __init__(self, cases: list[dict], dynamics: str = "batch"):
         super().__init__(cases, dynamics)
         c = {k: stack(cases, "controller", k)[:, 0] for k in cases[0]["controller"]}
-        self.law = NeuronController(MatsuokaOscillator(tau_r=c["tau_r"], tau_a=c["tau_a"], beta=c["beta"],
-                                                       w=c["w"], s=c["s"]),
-                                    feedback=c["feedback"], torque_gain=c["torque"], joint=self.n - 1)
+        self.law = NeuronController(
+            MatsuokaOscillator(tau_r=c["tau_r"], tau_a=c["tau_a"], beta=c["beta"], w=c["w"], s=c["s"]),
+            feedback=c["feedback"],
+            torque_gain=c["torque"],
+            joint=self.n - 1,
+        )
         self.period = np.ones(len(cases))  # no goal: a 1 s window for the integrator and the exponent
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
@@ -192,7 +221,7 @@ class NeuronSystem(ArmSystem):
 
     def rhs(self, t, x, phase=None):
         n = self.n
-        q, v, xi = x[:, :n], x[:, n:2 * n], x[:, 2 * n:]
+        q, v, xi = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
         tau = self.law.torque(q, xi)
         return np.concatenate((v, self._accelerate(q, v, tau), self.law.rate(q, xi)), axis=1)
 
@@ -200,7 +229,8 @@ class NeuronSystem(ArmSystem):
 class MRACPDSystem(ArmSystem):
     """The 2-link (any planar) arm as the slave of per-joint reference models under MRAC-PD (paper
     (11)-(15)); r_j = A_j sin(omega t), the section stroboscopic at r's period. xi = (q_m, q_m',
-    k_0, k_1, k_2), all starting at 0."""
+    k_0, k_1, k_2), all starting at 0.
+    """
 
     def __init__(self, cases: list[dict], dynamics: str = "batch"):
         super().__init__(cases, dynamics)
@@ -208,21 +238,25 @@ class MRACPDSystem(ArmSystem):
         self.n_state = 2 * self.n + self.controller_states
         c = {k: stack(cases, "controller", k) for k in cases[0]["controller"]}
         p = np.array([lyapunov_p(z, w) for z, w in zip(c["zeta"][:, 0], c["omega_n"][:, 0])])
-        self.law = MRACPD(zeta=c["zeta"], omega_n=c["omega_n"],
-                          rates=np.stack((c["rate_0"], c["rate_1"], c["rate_2"])),
-                          p=np.stack((p[:, 0, 1], p[:, 1, 1]), axis=-1)[:, None, :])
+        self.law = MRACPD(
+            zeta=c["zeta"],
+            omega_n=c["omega_n"],
+            rates=np.stack((c["rate_0"], c["rate_1"], c["rate_2"])),
+            p=np.stack((p[:, 0, 1], p[:, 1, 1]), axis=-1)[:, None, :],
+        )
         self.omega, self.amplitude = c["omega"], c["A"]
         self.period = 2.0 * np.pi / self.omega[:, 0]
 
     def rhs(self, t, x, phase=None):
         n = self.n
-        q, v, q_m, v_m = x[:, :n], x[:, n:2 * n], x[:, 2 * n:3 * n], x[:, 3 * n:4 * n]
-        k = x[:, 4 * n:].reshape(len(x), 3, n).transpose(1, 0, 2)
+        q, v, q_m, v_m = x[:, :n], x[:, n : 2 * n], x[:, 2 * n : 3 * n], x[:, 3 * n : 4 * n]
+        k = x[:, 4 * n :].reshape(len(x), 3, n).transpose(1, 0, 2)
         r = self.amplitude * np.sin(self.omega * t[:, None])
         tau = self.law.torque(r, q, v, k)
         rates = self.law.gain_rates(r, q_m, v_m, q, v).transpose(1, 0, 2).reshape(len(x), 3 * n)
-        return np.concatenate((v, self._accelerate(q, v, tau), v_m, self.law.model_acceleration(r, q_m, v_m), rates),
-                              axis=1)
+        return np.concatenate(
+            (v, self._accelerate(q, v, tau), v_m, self.law.model_acceleration(r, q_m, v_m), rates), axis=1
+        )
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
         """The vector field of a one-point system (batch arithmetic; for DOP853)."""

@@ -13,7 +13,6 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import List, Optional
 
 from .metadata import cut_short, read_custom_data
 from .reader import reindex, scan_metadata
@@ -42,8 +41,12 @@ def format_time_point(nanoseconds: int) -> str:
     milliseconds = nanoseconds // 1_000_000
     local = time.localtime(milliseconds // 1000)
     day = f"{local.tm_mday:2d}"
-    return (time.strftime("%b ", local) + day + time.strftime(" %Y %H:%M:%S", local)
-            + f".{milliseconds % 1000} ({_seconds(nanoseconds)})")
+    return (
+        time.strftime("%b ", local)
+        + day
+        + time.strftime(" %Y %H:%M:%S", local)
+        + f".{milliseconds % 1000} ({_seconds(nanoseconds)})"
+    )
 
 
 def directory_size(bag: Path) -> int:
@@ -71,9 +74,12 @@ def format_info(bag: Path, metadata: dict) -> str:
         f"End:               {format_time_point(start + duration)}",
         f"Messages:          {metadata['message_count']}",
     ]
-    rows = [f"Topic: {t['topic_metadata']['name']} | Type: {t['topic_metadata']['type']} | "
-            f"Count: {t['message_count']} | Serialization Format: "
-            f"{t['topic_metadata']['serialization_format']}" for t in topics]
+    rows = [
+        f"Topic: {t['topic_metadata']['name']} | Type: {t['topic_metadata']['type']} | "
+        f"Count: {t['message_count']} | Serialization Format: "
+        f"{t['topic_metadata']['serialization_format']}"
+        for t in topics
+    ]
     lines.append("Topic information: " + (rows[0] if rows else ""))
     lines += [INDENT + row for row in rows[1:]]
     # We record no service events: Jazzy still prints the (empty) service section.
@@ -81,7 +87,7 @@ def format_info(bag: Path, metadata: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bag.sh", description=__doc__.splitlines()[0])
     parser.add_argument("command", choices=("info", "reindex"))
     parser.add_argument("bag", type=Path, help="bag directory (info also takes one .mcap file)")
@@ -91,8 +97,11 @@ def main(argv: Optional[List[str]] = None) -> int:
             metadata, complete = scan_metadata(args.bag)
             sys.stdout.write(format_info(args.bag, metadata))
             if not complete:
-                print(f"bag.sh: {args.bag} was not closed cleanly (read up to its last complete "
-                      f"chunk); `bag.sh reindex {args.bag}` repairs it", file=sys.stderr)
+                print(
+                    f"bag.sh: {args.bag} was not closed cleanly (read up to its last complete "
+                    f"chunk); `bag.sh reindex {args.bag}` repairs it",
+                    file=sys.stderr,
+                )
             cut = cut_short(read_custom_data(args.bag)) if args.bag.is_dir() else None
             if cut:
                 print(f"bag.sh: {args.bag} is incomplete: {cut}", file=sys.stderr)
@@ -101,8 +110,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             raise FileNotFoundError(f"{args.bag}: no such bag directory")
         path = reindex(args.bag)
         metadata, _ = scan_metadata(args.bag)
-        print(f"bag.sh: reindexed {args.bag}: {metadata['message_count']} messages in "
-              f"{len(metadata['relative_file_paths'])} file(s), wrote {path}")
+        print(
+            f"bag.sh: reindexed {args.bag}: {metadata['message_count']} messages in "
+            f"{len(metadata['relative_file_paths'])} file(s), wrote {path}"
+        )
         return 0
     except FileNotFoundError as error:
         print(f"bag.sh: error: {error}", file=sys.stderr)

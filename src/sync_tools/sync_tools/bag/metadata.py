@@ -5,9 +5,9 @@ from the .mcap files of a bag whose recorder was killed. The layout follows Jazz
 `ros2 bag` and rosbags read our bags.
 """
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, List, Optional
 
 import yaml
 
@@ -26,7 +26,7 @@ class TopicStats:
 
     name: str
     type: str
-    offered_qos_profiles: List[dict]
+    offered_qos_profiles: list[dict]
     type_hash: str
     message_count: int = 0
 
@@ -82,7 +82,7 @@ def qos_yaml(profiles: Iterable) -> str:
     return dump_yaml([qos_dict(p) for p in profiles])
 
 
-def parse_qos_yaml(text: str) -> List[dict]:
+def parse_qos_yaml(text: str) -> list[dict]:
     """The inverse of `qos_yaml`; an empty string gives an empty list."""
     return yaml.safe_load(text) or []
 
@@ -146,7 +146,8 @@ def read_metadata_file(directory: Path) -> dict:
 
 def update_custom_data(directory: Path, data: dict) -> None:
     """Merge string entries into the bag's `custom_data` (rosbag2's free map of strings), which
-    `reindex` keeps: how a recording ended stays with the bag."""
+    `reindex` keeps: how a recording ended stays with the bag.
+    """
     metadata = read_metadata_file(directory)
     custom = dict(metadata.get("custom_data") or {})
     custom.update({str(k): str(v) for k, v in data.items()})
@@ -162,8 +163,9 @@ def read_custom_data(directory: Path) -> dict:
         return {}
 
 
-def cut_short(custom: dict) -> Optional[str]:
+def cut_short(custom: dict) -> str | None:
     """Why the recording was cut short, from the bag's custom_data; None if it was not (or no
-    tool said)."""
+    tool said).
+    """
     value = custom.get(RECORDING_KEY, "complete")
     return None if value == "complete" else value

@@ -7,6 +7,7 @@ offers more than the weakest original keeps readers from matching that the origi
 Hence: reliable only if every publisher is, transient-local only if there is one and every one
 is. `ros2 bag record` and `ros2 topic echo` choose the same.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable
@@ -20,15 +21,22 @@ def weakest_qos(offered: Iterable[tuple[bool, bool]], depth: int) -> QoSProfile:
     reliable = all(r for r, _ in offered)
     latched = bool(offered) and all(t for _, t in offered)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 def discovered(endpoints) -> list[tuple[bool, bool]]:
     """The (reliable, transient_local) profiles of `get_publishers_info_by_topic` results."""
-    return [(e.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
-             e.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for e in endpoints]
+    return [
+        (
+            e.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+            e.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        for e in endpoints
+    ]
 
 
 def recorded(profiles: Iterable[dict]) -> list[tuple[bool, bool]]:

@@ -12,9 +12,9 @@ import heapq
 import importlib
 import io
 import struct
+from collections.abc import Callable, Iterable, Iterator
 from operator import itemgetter
 from pathlib import Path
-from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple, Union
 
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
@@ -25,11 +25,20 @@ from rclpy._rclpy_pybind11 import RMWError
 from rclpy.serialization import deserialize_message
 from zstandard import ZstdError
 
-from .metadata import (METADATA_FILE, FileStats, TopicStats, bag_metadata, cut_short, parse_qos_yaml,
-                       read_custom_data, read_metadata_file, write_metadata_file)
+from .metadata import (
+    METADATA_FILE,
+    FileStats,
+    TopicStats,
+    bag_metadata,
+    cut_short,
+    parse_qos_yaml,
+    read_custom_data,
+    read_metadata_file,
+    write_metadata_file,
+)
 from .writer import McapFile
 
-MessageRecord = Tuple[str, str, int, bytes]
+MessageRecord = tuple[str, str, int, bytes]
 
 _MAGIC = b"\x89MCAP0\r\n"
 # What the mcap library raises on a record cut short: a read past the end, a length or CRC made
@@ -37,13 +46,13 @@ _MAGIC = b"\x89MCAP0\r\n"
 _TORN_RECORD = (McapError, struct.error, ValueError, ZstdError)
 
 
-def _split_index(path: Path) -> Tuple[int, str]:
+def _split_index(path: Path) -> tuple[int, str]:
     """Sort key of a bag's files: the split number of `<name>_<i>.mcap`, so _10 follows _9."""
     stem, _, index = path.stem.rpartition("_")
     return (int(index), stem) if index.isdigit() else (-1, path.stem)
 
 
-def _directory_files(bag_dir: Path) -> List[Path]:
+def _directory_files(bag_dir: Path) -> list[Path]:
     if not bag_dir.is_dir():
         raise FileNotFoundError(f"{bag_dir}: no such bag directory or .mcap file")
     paths = sorted(bag_dir.glob("*.mcap"), key=_split_index)
@@ -52,7 +61,7 @@ def _directory_files(bag_dir: Path) -> List[Path]:
     return paths
 
 
-def mcap_files(bag: Union[str, Path]) -> List[Path]:
+def mcap_files(bag: str | Path) -> list[Path]:
     """The .mcap files of a bag directory (from metadata.yaml if present), or the file itself."""
     bag = Path(bag)
     if bag.is_file():
@@ -64,7 +73,7 @@ def mcap_files(bag: Union[str, Path]) -> List[Path]:
     return _directory_files(bag)
 
 
-def _summary(stream) -> Optional[SeekingReader]:
+def _summary(stream) -> SeekingReader | None:
     """A seeking reader over a file whose summary (indexes, statistics) is intact, else None."""
     stream.seek(0, io.SEEK_END)
     if stream.tell() < 2 * len(_MAGIC):
@@ -91,7 +100,7 @@ def _complete_records(stream) -> Iterator:
         return
 
 
-def _file_records(path: Path, topics: Optional[set]) -> Iterator[Tuple[str, Optional[Schema], int, bytes]]:
+def _file_records(path: Path, topics: set | None) -> Iterator[tuple[str, Schema | None, int, bytes]]:
     """(topic, schema, log_time_ns, raw CDR bytes) of one .mcap, in log-time order."""
     with open(path, "rb") as stream:
         reader = _summary(stream)
@@ -99,8 +108,8 @@ def _file_records(path: Path, topics: Optional[set]) -> Iterator[Tuple[str, Opti
             for schema, channel, message in reader.iter_messages(topics=topics):
                 yield channel.topic, schema, message.log_time, message.data
             return
-        schemas: Dict[int, Schema] = {}
-        channels: Dict[int, Tuple[str, Optional[Schema]]] = {}
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, tuple[str, Schema | None]] = {}
         messages = []
         for record in _complete_records(stream):
             if isinstance(record, Schema):
@@ -115,14 +124,13 @@ def _file_records(path: Path, topics: Optional[set]) -> Iterator[Tuple[str, Opti
     yield from messages
 
 
-def _records(bag: Union[str, Path], topics: Optional[set]) -> Iterator[Tuple[str, Optional[Schema], int, bytes]]:
+def _records(bag: str | Path, topics: set | None) -> Iterator[tuple[str, Schema | None, int, bytes]]:
     """`_file_records` of every file of a bag, merged in log-time order."""
     files = [_file_records(path, topics) for path in mcap_files(bag)]
     return files[0] if len(files) == 1 else heapq.merge(*files, key=itemgetter(2))
 
 
-def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
-                  ) -> Iterator[MessageRecord]:
+def read_messages(bag: str | Path, topics: Iterable[str] | None = None) -> Iterator[MessageRecord]:
     """(topic, type_name, log_time_ns, raw CDR bytes) of a bag or .mcap file, in log-time order.
 
     `topics` restricts the result to those topic names. A killed recorder's file (no summary,
@@ -131,11 +139,13 @@ def read_messages(bag: Union[str, Path], topics: Optional[Iterable[str]] = None
     if isinstance(topics, str):
         topics = [topics]
     wanted = None if topics is None else set(topics)
-    return ((topic, schema.name if schema else "", log_time, data)
-            for topic, schema, log_time, data in _records(bag, wanted))
+    return (
+        (topic, schema.name if schema else "", log_time, data)
+        for topic, schema, log_time, data in _records(bag, wanted)
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def message_class(type_name: str):
     """The Python class of a message type such as "sync_msgs/msg/SyncError"."""
     try:
@@ -151,13 +161,15 @@ def decode(type_name: str, raw: bytes):
     return deserialize_message(raw, message_class(type_name))
 
 
-def read_decoded(bag: Union[str, Path], keep: Callable[[str], bool] = lambda topic: True
-                 ) -> Iterator[Tuple[str, str, int, object]]:
+def read_decoded(
+    bag: str | Path, keep: Callable[[str], bool] = lambda topic: True
+) -> Iterator[tuple[str, str, int, object]]:
     """(topic, type_name, log_time_ns, message) of the topics `keep` accepts, in log-time order, each
     message decoded with its type's current definition, or, in a bag recorded with another
     definition of the type (an older release's), with the definition the bag stores: that message
-    is then a plain namespace of the stored fields (a field added since is absent)."""
-    stored: Dict[bytes, object] = {}
+    is then a plain namespace of the stored fields (a field added since is absent).
+    """
+    stored: dict[bytes, object] = {}
     for topic, schema, log_time, raw in _records(bag, None):
         if not keep(topic):
             continue
@@ -174,12 +186,15 @@ def read_decoded(bag: Union[str, Path], keep: Callable[[str], bool] = lambda top
 
 
 def _topic_stats(channel: Channel, type_name: str) -> TopicStats:
-    return TopicStats(channel.topic, type_name,
-                      parse_qos_yaml(channel.metadata.get("offered_qos_profiles", "")),
-                      channel.metadata.get("topic_type_hash", ""))
+    return TopicStats(
+        channel.topic,
+        type_name,
+        parse_qos_yaml(channel.metadata.get("offered_qos_profiles", "")),
+        channel.metadata.get("topic_type_hash", ""),
+    )
 
 
-def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
+def _file_stats(path: Path) -> tuple[FileStats, list[TopicStats], bool]:
     """Message span and per-topic counts of one .mcap, and whether its summary is intact."""
     with open(path, "rb") as stream:
         reader = _summary(stream)
@@ -192,18 +207,18 @@ def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
                 topic = _topic_stats(channel, schema.name if schema else "")
                 topic.message_count = statistics.channel_message_counts.get(channel_id, 0)
                 topics.append(topic)
-            file = FileStats(path.name, statistics.message_start_time,
-                             statistics.message_end_time, statistics.message_count)
+            file = FileStats(
+                path.name, statistics.message_start_time, statistics.message_end_time, statistics.message_count
+            )
             return file, topics, True
-        type_names: Dict[int, str] = {}
-        by_channel: Dict[int, TopicStats] = {}
+        type_names: dict[int, str] = {}
+        by_channel: dict[int, TopicStats] = {}
         count, start, end = 0, 2**63, 0
         for record in _complete_records(stream):
             if isinstance(record, Schema):
                 type_names[record.id] = record.name
             elif isinstance(record, Channel):
-                by_channel.setdefault(
-                    record.id, _topic_stats(record, type_names.get(record.schema_id, "")))
+                by_channel.setdefault(record.id, _topic_stats(record, type_names.get(record.schema_id, "")))
             elif isinstance(record, Message):
                 by_channel[record.channel_id].message_count += 1
                 count += 1
@@ -213,9 +228,9 @@ def _file_stats(path: Path) -> Tuple[FileStats, List[TopicStats], bool]:
     return file, list(by_channel.values()), False
 
 
-def _scan_bag(paths: List[Path]) -> Tuple[dict, List[bool]]:
+def _scan_bag(paths: list[Path]) -> tuple[dict, list[bool]]:
     """The bag's metadata.yaml mapping built from its .mcap files, and which files are intact."""
-    merged: Dict[str, TopicStats] = {}
+    merged: dict[str, TopicStats] = {}
     files, intact = [], []
     for path in paths:
         file, topics, complete = _file_stats(path)
@@ -229,7 +244,7 @@ def _scan_bag(paths: List[Path]) -> Tuple[dict, List[bool]]:
     return bag_metadata(merged.values(), files), intact
 
 
-def scan_metadata(bag: Union[str, Path]) -> Tuple[dict, bool]:
+def scan_metadata(bag: str | Path) -> tuple[dict, bool]:
     """The metadata.yaml mapping of a bag (directory or .mcap) built from its .mcap files alone.
 
     Also returns whether every file is complete (has its summary), i.e. was closed cleanly.
@@ -238,7 +253,7 @@ def scan_metadata(bag: Union[str, Path]) -> Tuple[dict, bool]:
     return metadata, all(intact)
 
 
-def bag_info(bag_dir: Union[str, Path]) -> dict:
+def bag_info(bag_dir: str | Path) -> dict:
     """What `ros2 bag info` shows, as a dict, read from the .mcap files themselves.
 
     Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete (every
@@ -266,9 +281,12 @@ def bag_info(bag_dir: Union[str, Path]) -> dict:
         "cut_short": cut,
         "custom_data": custom,
         "topics": {
-            entry["topic_metadata"]["name"]: {"type": entry["topic_metadata"]["type"],
-                                              "message_count": entry["message_count"]}
-            for entry in metadata["topics_with_message_count"]},
+            entry["topic_metadata"]["name"]: {
+                "type": entry["topic_metadata"]["type"],
+                "message_count": entry["message_count"],
+            }
+            for entry in metadata["topics_with_message_count"]
+        },
     }
 
 
@@ -280,25 +298,25 @@ def _finish_file(path: Path, metadata: dict) -> None:
     """
     tmp = path.with_name(path.name + ".reindex")
     out = McapFile(tmp)
-    schema_ids: Dict[int, int] = {}
-    channel_ids: Dict[int, int] = {}
+    schema_ids: dict[int, int] = {}
+    channel_ids: dict[int, int] = {}
     with open(path, "rb") as stream:
         for record in _complete_records(stream):
             if isinstance(record, Schema) and record.id not in schema_ids:
-                schema_ids[record.id] = out.writer.register_schema(
-                    record.name, record.encoding, record.data)
+                schema_ids[record.id] = out.writer.register_schema(record.name, record.encoding, record.data)
             elif isinstance(record, Channel) and record.id not in channel_ids:
                 channel_ids[record.id] = out.writer.register_channel(
-                    record.topic, record.message_encoding, schema_ids.get(record.schema_id, 0),
-                    record.metadata)
+                    record.topic, record.message_encoding, schema_ids.get(record.schema_id, 0), record.metadata
+                )
             elif isinstance(record, Message):
-                out.writer.add_message(channel_ids[record.channel_id], record.log_time,
-                                       record.data, record.publish_time, record.sequence)
+                out.writer.add_message(
+                    channel_ids[record.channel_id], record.log_time, record.data, record.publish_time, record.sequence
+                )
     out.close(metadata)
     tmp.replace(path)
 
 
-def reindex(bag_dir: Union[str, Path]) -> Path:
+def reindex(bag_dir: str | Path) -> Path:
     """Rebuild metadata.yaml of a bag directory from its .mcap files alone; returns its path.
 
     Files without a summary (a killed recorder) are first rewritten up to their last complete

@@ -21,7 +21,6 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Set
 
 import rclpy
 import yaml
@@ -63,7 +62,7 @@ _FRAME_ID_AT = 12
 def frame_id_is(data: bytes, run_id: bytes) -> bool:
     """True when a header-first message's raw frame_id is `run_id` or starts with `run_id:`."""
     end = _FRAME_ID_AT + 4 + len(run_id)
-    return data[_FRAME_ID_AT + 4:end] == run_id and data[end:end + 1] in (b"\0", b":")
+    return data[_FRAME_ID_AT + 4 : end] == run_id and data[end : end + 1] in (b"\0", b":")
 
 
 def subscription_qos(publishers) -> QoSProfile:
@@ -84,9 +83,15 @@ class Recorder(Node):
     they wait for (`expect_recorder`).
     """
 
-    def __init__(self, bag: BagWriter, topics: Optional[Set[str]], preset: Dict[str, str],
-                 match_only: Set[str] = frozenset(), run_id: Optional[str] = None,
-                 identity: Set[str] = frozenset()):
+    def __init__(
+        self,
+        bag: BagWriter,
+        topics: set[str] | None,
+        preset: dict[str, str],
+        match_only: set[str] = frozenset(),
+        run_id: str | None = None,
+        identity: set[str] = frozenset(),
+    ):
         super().__init__("recorder", enable_rosout=False, start_parameter_services=False)
         self.bag = bag
         self._match_only = set(match_only)
@@ -94,19 +99,18 @@ class Recorder(Node):
         self._identity = set(identity)
         self.foreign = 0
         self._wanted = None if topics is None else set(topics) | set(preset)
-        self._recorded: Dict[str, object] = {}
-        self._unrecordable: Set[str] = set()
+        self._recorded: dict[str, object] = {}
+        self._unrecordable: set[str] = set()
         reliable = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         for name, type_name in preset.items():
             self._subscribe(name, type_name, reliable)
         # Preset topics whose publishers have not been seen yet (see the class docstring).
-        self._unsettled = {name: preset[name] for name in self._recorded
-                           if name not in self._match_only}
+        self._unsettled = {name: preset[name] for name in self._recorded if name not in self._match_only}
         self.create_timer(DISCOVERY_PERIOD_S, self._discover)
         self.create_timer(FLUSH_PERIOD_S, bag.flush)
 
     @property
-    def subscribed_topics(self) -> List[str]:
+    def subscribed_topics(self) -> list[str]:
         return sorted(self._recorded)
 
     def _settle_latched(self) -> None:
@@ -134,8 +138,7 @@ class Recorder(Node):
                 continue
             publishers = self.get_publishers_info_by_topic(name)
             if publishers:
-                self._subscribe(name, types[0], subscription_qos(publishers),
-                                [p.qos_profile for p in publishers])
+                self._subscribe(name, types[0], subscription_qos(publishers), [p.qos_profile for p in publishers])
 
     def _subscribe(self, name: str, type_name: str, qos: QoSProfile, offered=None) -> None:
         """Subscribe raw; with `offered` (the publishers' QoS) also add the topic to the bag."""
@@ -150,8 +153,7 @@ class Recorder(Node):
             self.get_logger().warning(f"not recording {name} ({type_name}): {error}")
             self._unrecordable.add(name)
             return
-        self._recorded[name] = self.create_subscription(
-            msg_class, name, self._callback(name, type_name), qos, raw=True)
+        self._recorded[name] = self.create_subscription(msg_class, name, self._callback(name, type_name), qos, raw=True)
 
     def _callback(self, topic: str, type_name: str):
         if topic in self._match_only:
@@ -165,23 +167,24 @@ class Recorder(Node):
         def on_message(data: bytes) -> None:
             if run_id is not None and not frame_id_is(data, run_id):
                 self.foreign += 1
-                self.get_logger().warning(f"left out {self.foreign} message(s) of another run or publisher "
-                                          f"(last on {topic})", throttle_duration_sec=1.0)
+                self.get_logger().warning(
+                    f"left out {self.foreign} message(s) of another run or publisher (last on {topic})",
+                    throttle_duration_sec=1.0,
+                )
                 return
             now = time.time_ns()
             if not bag.has_topic(topic):
-                bag.add_topic(topic, type_name,
-                              [p.qos_profile for p in self.get_publishers_info_by_topic(topic)])
+                bag.add_topic(topic, type_name, [p.qos_profile for p in self.get_publishers_info_by_topic(topic)])
             write(topic, data, now, now)
 
         return on_message
 
 
-def _read_topics_file(path: Path) -> List[dict]:
+def _read_topics_file(path: Path) -> list[dict]:
     return yaml.safe_load(Path(path).read_text()) or []
 
 
-def _write_ready_file(path: Path, topics: List[str]) -> None:
+def _write_ready_file(path: Path, topics: list[str]) -> None:
     # Written whole and renamed into place, so a poller never reads a partial file.
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
@@ -189,38 +192,60 @@ def _write_ready_file(path: Path, topics: List[str]) -> None:
     tmp.replace(path)
 
 
-def _parse_args(argv: List[str]) -> argparse.Namespace:
+def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="recorder", description=__doc__.splitlines()[0])
-    parser.add_argument("-o", "--output", required=True, type=Path,
-                        help="bag directory to create (must not exist or be empty)")
+    parser.add_argument(
+        "-o", "--output", required=True, type=Path, help="bag directory to create (must not exist or be empty)"
+    )
     parser.add_argument("topics", nargs="*", help="topics to record (default: all discovered)")
-    parser.add_argument("--topics-file", type=Path,
-                        help="YAML list of {name, type} to subscribe to before publishers exist")
-    parser.add_argument("--ready-file", type=Path,
-                        help="file to write once the --topics-file subscriptions exist")
-    parser.add_argument("--match-only", nargs="+", default=[], metavar="TOPIC",
-                        help="subscribe to these topics but write none of their messages")
-    parser.add_argument("--run-id", metavar="ID",
-                        help="record the topics-file topics marked identity: true only from the run ID "
-                             "(header frame_id ID or ID:...)")
-    parser.add_argument("--compression", choices=sorted(COMPRESSIONS), default="zstd",
-                        help="MCAP chunk compression (default zstd, as rosbag2_storage_mcap)")
-    parser.add_argument("--max-bag-size", type=_split_size, default=0, metavar="BYTES",
-                        help=f"split into a new .mcap past this size; 0 (default) or "
-                             f"{MIN_SPLIT_SIZE}..{MAX_SPLIT_SIZE}")
-    parser.add_argument("--max-bag-duration", type=_split_duration, default=0.0, metavar="S",
-                        help=f"split into a new .mcap after this many seconds; 0 (default) or "
-                             f"{MIN_SPLIT_S}..{MAX_SPLIT_S:.0f}")
+    parser.add_argument(
+        "--topics-file", type=Path, help="YAML list of {name, type} to subscribe to before publishers exist"
+    )
+    parser.add_argument("--ready-file", type=Path, help="file to write once the --topics-file subscriptions exist")
+    parser.add_argument(
+        "--match-only",
+        nargs="+",
+        default=[],
+        metavar="TOPIC",
+        help="subscribe to these topics but write none of their messages",
+    )
+    parser.add_argument(
+        "--run-id",
+        metavar="ID",
+        help="record the topics-file topics marked identity: true only from the run ID (header frame_id ID or ID:...)",
+    )
+    parser.add_argument(
+        "--compression",
+        choices=sorted(COMPRESSIONS),
+        default="zstd",
+        help="MCAP chunk compression (default zstd, as rosbag2_storage_mcap)",
+    )
+    parser.add_argument(
+        "--max-bag-size",
+        type=_split_size,
+        default=0,
+        metavar="BYTES",
+        help=f"split into a new .mcap past this size; 0 (default) or {MIN_SPLIT_SIZE}..{MAX_SPLIT_SIZE}",
+    )
+    parser.add_argument(
+        "--max-bag-duration",
+        type=_split_duration,
+        default=0.0,
+        metavar="S",
+        help=f"split into a new .mcap after this many seconds; 0 (default) or {MIN_SPLIT_S}..{MAX_SPLIT_S:.0f}",
+    )
     return parser.parse_args(argv)
 
 
 def _split_limit(kind, low, high, unit: str):
     """An argparse type: 0 (no split) or a `kind` (int or float) in [low, high] `unit`."""
+
     def parse(text: str):
         value = kind(text)
         if value != 0 and not low <= value <= high:
             raise argparse.ArgumentTypeError(f"must be 0 or in [{low}, {high}] {unit}, got {text}")
         return value
+
     return parse
 
 
@@ -228,7 +253,7 @@ _split_size = _split_limit(int, MIN_SPLIT_SIZE, MAX_SPLIT_SIZE, "bytes")
 _split_duration = _split_limit(float, MIN_SPLIT_S, MAX_SPLIT_S, "s")
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv if argv is None else argv
     args = _parse_args(remove_ros_args(argv)[1:])
     entries = _read_topics_file(args.topics_file) if args.topics_file else []
@@ -237,9 +262,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     wanted = set(args.topics) if args.topics or preset else None
 
     try:
-        bag = BagWriter(args.output, compression=args.compression,
-                        max_bag_size_bytes=args.max_bag_size,
-                        max_bag_duration_ns=int(args.max_bag_duration * 1e9))
+        bag = BagWriter(
+            args.output,
+            compression=args.compression,
+            max_bag_size_bytes=args.max_bag_size,
+            max_bag_duration_ns=int(args.max_bag_duration * 1e9),
+        )
     except ValueError as error:
         print(f"recorder: {error}", file=sys.stderr)
         return 2
@@ -265,8 +293,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         bag.close()
         if args.run_id is not None:
             update_custom_data(args.output, {FOREIGN_KEY: node.foreign})
-        node.get_logger().info(
-            f"recorder: {bag.message_count} messages on {bag.topic_count} topics -> {args.output}")
+        node.get_logger().info(f"recorder: {bag.message_count} messages on {bag.topic_count} topics -> {args.output}")
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

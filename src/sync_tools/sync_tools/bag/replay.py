@@ -29,8 +29,8 @@ import sys
 import threading
 import time
 from array import array
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
 import rclpy
@@ -65,26 +65,28 @@ def due_ns(log_ns, origin_ns: int, rate: float):
     return np.round((np.asarray(log_ns, dtype=np.int64) - origin_ns) / rate).astype(np.int64)
 
 
-def timing_summary(errors_ns: Sequence[int]) -> Dict[str, float]:
+def timing_summary(errors_ns: Sequence[int]) -> dict[str, float]:
     """p50, p99 and max of publish-time errors (actual - intended), in nanoseconds."""
     errors = np.asarray(errors_ns, dtype=np.int64)
     if errors.size == 0:
         return {"count": 0, "p50_ns": 0.0, "p99_ns": 0.0, "max_ns": 0.0}
     p50, p99 = np.percentile(errors, [50, 99])
-    return {"count": int(errors.size), "p50_ns": float(p50), "p99_ns": float(p99),
-            "max_ns": float(errors.max())}
+    return {"count": int(errors.size), "p50_ns": float(p50), "p99_ns": float(p99), "max_ns": float(errors.max())}
 
 
-def replay_qos(offered: List[dict]) -> QoSProfile:
+def replay_qos(offered: list[dict]) -> QoSProfile:
     """A publisher QoS from a topic's recorded offered profiles (v9 dicts): `qos.weakest_qos`, so that
-    every subscription the originals matched also matches the replay; depth the largest recorded."""
+    every subscription the originals matched also matches the replay; depth the largest recorded.
+    """
     qos = weakest_qos(recorded(offered), DEFAULT_DEPTH)
     latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
-    qos.depth = max((int(p.get("depth") or 0) for p in offered), default=0) or (LATCHED_DEPTH if latched else DEFAULT_DEPTH)
+    qos.depth = max((int(p.get("depth") or 0) for p in offered), default=0) or (
+        LATCHED_DEPTH if latched else DEFAULT_DEPTH
+    )
     return qos
 
 
-def clock_source(bag_topics: Iterable[str], want_clock: bool) -> Optional[str]:
+def clock_source(bag_topics: Iterable[str], want_clock: bool) -> str | None:
     """Where /clock comes from: "bag" (recorded /clock), "synthetic" (log time) or None."""
     if not want_clock:
         return None
@@ -100,74 +102,98 @@ def _in_range(name: str, low: float, high: float, unit: str = ""):
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(f"{name} must be in [{low}, {high}]{unit}, got {text}")
         return value
+
     return parse
 
 
-def _parse_args(argv: List[str]) -> argparse.Namespace:
+def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="replay", description=__doc__.splitlines()[0])
     parser.add_argument("bag", type=Path, help="bag directory (or one .mcap file)")
-    parser.add_argument("--rate", type=_in_range("--rate", *RATE_RANGE), default=1.0,
-                        help=f"time scale, {RATE_RANGE[0]}..{RATE_RANGE[1]} (default 1)")
+    parser.add_argument(
+        "--rate",
+        type=_in_range("--rate", *RATE_RANGE),
+        default=1.0,
+        help=f"time scale, {RATE_RANGE[0]}..{RATE_RANGE[1]} (default 1)",
+    )
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="replay only these topics")
-    parser.add_argument("--clock", nargs="?", const=DEFAULT_CLOCK_HZ, default=None, metavar="HZ",
-                        type=_in_range("--clock", *CLOCK_HZ_RANGE, " Hz"),
-                        help="publish /clock: the recorded one if the bag has it, else a "
-                             f"synthetic one at HZ (default {DEFAULT_CLOCK_HZ:.0f})")
+    parser.add_argument(
+        "--clock",
+        nargs="?",
+        const=DEFAULT_CLOCK_HZ,
+        default=None,
+        metavar="HZ",
+        type=_in_range("--clock", *CLOCK_HZ_RANGE, " Hz"),
+        help="publish /clock: the recorded one if the bag has it, else a "
+        f"synthetic one at HZ (default {DEFAULT_CLOCK_HZ:.0f})",
+    )
     parser.add_argument("--loop", action="store_true", help="start over at the end, until stopped")
-    parser.add_argument("--start-offset", type=_in_range("--start-offset", 0.0, 1e9, " s"),
-                        default=0.0, metavar="S", help="skip the bag's first S seconds")
-    parser.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
-                        help=f"start once every topic has N subscribers, 0..{MAX_SUBSCRIBERS}")
-    parser.add_argument("--wait-timeout", type=_in_range("--wait-timeout", *WAIT_TIMEOUT_RANGE, " s"),
-                        default=30.0, metavar="S", help="how long to wait for them (default 30)")
+    parser.add_argument(
+        "--start-offset",
+        type=_in_range("--start-offset", 0.0, 1e9, " s"),
+        default=0.0,
+        metavar="S",
+        help="skip the bag's first S seconds",
+    )
+    parser.add_argument(
+        "--wait-for-subscribers",
+        type=int,
+        default=0,
+        metavar="N",
+        help=f"start once every topic has N subscribers, 0..{MAX_SUBSCRIBERS}",
+    )
+    parser.add_argument(
+        "--wait-timeout",
+        type=_in_range("--wait-timeout", *WAIT_TIMEOUT_RANGE, " s"),
+        default=30.0,
+        metavar="S",
+        help="how long to wait for them (default 30)",
+    )
     args = parser.parse_args(argv)
     if not 0 <= args.wait_for_subscribers <= MAX_SUBSCRIBERS:
-        parser.error(f"--wait-for-subscribers must be in [0, {MAX_SUBSCRIBERS}], "
-                     f"got {args.wait_for_subscribers}")
+        parser.error(f"--wait-for-subscribers must be in [0, {MAX_SUBSCRIBERS}], got {args.wait_for_subscribers}")
     return args
 
 
 class Player:
     """Publishers for a bag's topics and the timed publishing loop (no executor needed)."""
 
-    def __init__(self, node, topics: Dict[str, dict], clock: Optional[str], clock_hz: float):
+    def __init__(self, node, topics: dict[str, dict], clock: str | None, clock_hz: float):
         self.node = node
         self.publishers = {}
         for name, topic in topics.items():
             try:
                 msg_class = message_class(topic["type"])
             except (ImportError, AttributeError, ValueError) as error:
-                print(f"replay: skipping {name}: type {topic['type']} unknown here ({error})",
-                      file=sys.stderr)
+                print(f"replay: skipping {name}: type {topic['type']} unknown here ({error})", file=sys.stderr)
                 continue
-            self.publishers[name] = node.create_publisher(
-                msg_class, name, replay_qos(topic["offered_qos_profiles"]))
+            self.publishers[name] = node.create_publisher(msg_class, name, replay_qos(topic["offered_qos_profiles"]))
         self.clock_period_ns = 0
         if clock == "synthetic":
             self.clock_period_ns = int(round(1e9 / clock_hz))
             self.clock_publisher = node.create_publisher(
-                message_class(CLOCK_TYPE), CLOCK_TOPIC,
-                QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_DEPTH,
-                           reliability=ReliabilityPolicy.RELIABLE))
+                message_class(CLOCK_TYPE),
+                CLOCK_TOPIC,
+                QoSProfile(
+                    history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+                ),
+            )
         self.errors_ns = array("q")
         self.count = 0
 
-    def all_publishers(self) -> Dict[str, object]:
+    def all_publishers(self) -> dict[str, object]:
         extra = {CLOCK_TOPIC: self.clock_publisher} if self.clock_period_ns else {}
         return {**self.publishers, **extra}
 
-    def wait_for_subscribers(self, count: int, timeout_s: float, stop: threading.Event) -> List[str]:
+    def wait_for_subscribers(self, count: int, timeout_s: float, stop: threading.Event) -> list[str]:
         """Poll until every publisher has `count` subscribers; the topics still short of them."""
         deadline = time.monotonic() + timeout_s
         while True:
-            short = sorted(name for name, pub in self.all_publishers().items()
-                           if pub.get_subscription_count() < count)
+            short = sorted(name for name, pub in self.all_publishers().items() if pub.get_subscription_count() < count)
             if not short or stop.is_set() or time.monotonic() > deadline:
                 return short
             time.sleep(POLL_S)
 
-    def play(self, messages, origin_ns: int, end_ns: int, rate: float, t0_ns: int,
-             stop: threading.Event) -> None:
+    def play(self, messages, origin_ns: int, end_ns: int, rate: float, t0_ns: int, stop: threading.Event) -> None:
         """Publish one pass of `messages` (log-time order) with pass start t0_ns (steady)."""
         clock_msg = self.clock_publisher.msg_type() if self.clock_period_ns else None
         next_tick = t0_ns
@@ -192,8 +218,7 @@ class Player:
             self._publish_clock(clock_msg, next_tick, t0_ns, origin_ns, rate, stop)
             next_tick += self.clock_period_ns
 
-    def _publish_clock(self, msg, tick_ns: int, t0_ns: int, origin_ns: int, rate: float,
-                       stop: threading.Event) -> None:
+    def _publish_clock(self, msg, tick_ns: int, t0_ns: int, origin_ns: int, rate: float, stop: threading.Event) -> None:
         if not _wait_until(tick_ns, stop):
             return
         bag_ns = origin_ns + int(round((tick_ns - t0_ns) * rate))
@@ -218,30 +243,31 @@ def _fail(message: str) -> int:
     return 2
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv if argv is None else argv
     args = _parse_args(remove_ros_args(argv)[1:])
     try:
         metadata, _complete = scan_metadata(args.bag)
     except FileNotFoundError as error:
         return _fail(str(error))
-    topics = {entry["topic_metadata"]["name"]: {
-                  "type": entry["topic_metadata"]["type"],
-                  "offered_qos_profiles": entry["topic_metadata"]["offered_qos_profiles"]}
-              for entry in metadata["topics_with_message_count"]}
+    topics = {
+        entry["topic_metadata"]["name"]: {
+            "type": entry["topic_metadata"]["type"],
+            "offered_qos_profiles": entry["topic_metadata"]["offered_qos_profiles"],
+        }
+        for entry in metadata["topics_with_message_count"]
+    }
     if args.topics:
         unknown = sorted(set(args.topics) - set(topics))
         if unknown:
-            return _fail(f"--topics {' '.join(unknown)}: not in {args.bag}; "
-                         f"it has {', '.join(sorted(topics))}")
+            return _fail(f"--topics {' '.join(unknown)}: not in {args.bag}; it has {', '.join(sorted(topics))}")
     clock = clock_source(topics, args.clock is not None)
     selected = set(args.topics or topics) | ({CLOCK_TOPIC} if clock == "bag" else set())
     start_ns = metadata["starting_time"]["nanoseconds_since_epoch"]
     end_ns = start_ns + metadata["duration"]["nanoseconds"]
     origin_ns = start_ns + int(round(args.start_offset * 1e9))
     if args.start_offset and origin_ns > end_ns:
-        return _fail(f"--start-offset {args.start_offset} s: the bag lasts only "
-                     f"{(end_ns - start_ns) * 1e-9:.3f} s")
+        return _fail(f"--start-offset {args.start_offset} s: the bag lasts only {(end_ns - start_ns) * 1e-9:.3f} s")
 
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -249,18 +275,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("replay", enable_rosout=False, start_parameter_services=False)
     try:
-        player = Player(node, {n: topics[n] for n in sorted(selected)}, clock,
-                        args.clock or DEFAULT_CLOCK_HZ)
+        player = Player(node, {n: topics[n] for n in sorted(selected)}, clock, args.clock or DEFAULT_CLOCK_HZ)
         if args.wait_for_subscribers:
             short = player.wait_for_subscribers(args.wait_for_subscribers, args.wait_timeout, stop)
             if short and not stop.is_set():
-                print(f"replay: error: fewer than {args.wait_for_subscribers} subscribers after "
-                      f"{args.wait_timeout} s on {', '.join(short)}", file=sys.stderr)
+                print(
+                    f"replay: error: fewer than {args.wait_for_subscribers} subscribers after "
+                    f"{args.wait_timeout} s on {', '.join(short)}",
+                    file=sys.stderr,
+                )
                 return 1
         began = t0 = time.monotonic_ns()
         while not stop.is_set():
-            player.play(read_messages(args.bag, sorted(player.publishers)), origin_ns, end_ns,
-                        args.rate, t0, stop)
+            player.play(read_messages(args.bag, sorted(player.publishers)), origin_ns, end_ns, args.rate, t0, stop)
             if not args.loop:
                 break
             t0 += int(due_ns(end_ns, origin_ns, args.rate))
@@ -268,11 +295,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         elapsed = (time.monotonic_ns() - began) * 1e-9
         player.wait_for_acks()
         timing = timing_summary(player.errors_ns)
-        print(f"replay: {player.count} messages on {len(player.publishers)} topics in "
-              f"{elapsed:.3f} s (rate {args.rate:g}, clock {clock or 'off'})"
-              f"{', interrupted' if stop.is_set() else ''}; timing error "
-              f"p50 {timing['p50_ns'] * 1e-3:.0f} us, p99 {timing['p99_ns'] * 1e-3:.0f} us, "
-              f"max {timing['max_ns'] * 1e-3:.0f} us", flush=True)
+        print(
+            f"replay: {player.count} messages on {len(player.publishers)} topics in "
+            f"{elapsed:.3f} s (rate {args.rate:g}, clock {clock or 'off'})"
+            f"{', interrupted' if stop.is_set() else ''}; timing error "
+            f"p50 {timing['p50_ns'] * 1e-3:.0f} us, p99 {timing['p99_ns'] * 1e-3:.0f} us, "
+            f"max {timing['max_ns'] * 1e-3:.0f} us",
+            flush=True,
+        )
         return 0
     finally:
         node.destroy_node()

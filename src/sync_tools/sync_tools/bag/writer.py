@@ -10,14 +10,13 @@ import functools
 import io
 import json
 import re
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional
 
 from ament_index_python import get_package_share_directory
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
-from .metadata import (FileStats, TopicStats, bag_metadata, dump_yaml, qos_dict, qos_yaml,
-                       write_metadata_file)
+from .metadata import FileStats, TopicStats, bag_metadata, dump_yaml, qos_dict, qos_yaml, write_metadata_file
 
 # rosbag2_storage_mcap's default chunk size.
 DEFAULT_CHUNK_SIZE = 768 * 1024
@@ -28,9 +27,24 @@ LIBRARY = f"sync_tools.bag; {LIBRARY_IDENTIFIER}"
 # The field-type pattern and primitive set of rosbag2's LocalMessageDefinitionSource, so that our
 # schema texts are byte-identical to the ones `ros2 bag record` writes.
 _FIELD_TYPE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
-_PRIMITIVES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
-    "uint32", "int64", "uint64", "string"})
+_PRIMITIVES = frozenset(
+    {
+        "bool",
+        "byte",
+        "char",
+        "float32",
+        "float64",
+        "int8",
+        "uint8",
+        "int16",
+        "uint16",
+        "int32",
+        "uint32",
+        "int64",
+        "uint64",
+        "string",
+    }
+)
 _DELIMITER = "=" * 80
 
 
@@ -47,7 +61,7 @@ def _msg_file(type_name: str, suffix: str) -> Path:
     return Path(get_package_share_directory(package)) / "msg" / f"{name}{suffix}"
 
 
-def _dependencies(text: str, package: str) -> List[str]:
+def _dependencies(text: str, package: str) -> list[str]:
     """The message types a .msg text uses, as `pkg/Type`, sorted like rosbag2's std::set."""
     found = set()
     for match in _FIELD_TYPE.finditer(text):
@@ -57,7 +71,7 @@ def _dependencies(text: str, package: str) -> List[str]:
     return sorted(found)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def message_definition(type_name: str) -> str:
     """The `ros2msg` schema text of a type: its .msg text, then each dependency's.
 
@@ -76,7 +90,7 @@ def message_definition(type_name: str) -> str:
     return expand(type_name)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def type_hash(type_name: str) -> str:
     """The RIHS01 type hash rosidl generated for a message type (from share/<pkg>/msg/<T>.json)."""
     package, name = _split_type(type_name)
@@ -108,13 +122,11 @@ class McapFile:
     `writer` is the mcap library's Writer; `close` ends the file the way rosbag2 does.
     """
 
-    def __init__(self, path: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE,
-                 compression: str = "zstd"):
+    def __init__(self, path: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE, compression: str = "zstd"):
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression {compression!r}: allowed are {', '.join(COMPRESSIONS)}")
         self._stream = _FlushingFile(io.FileIO(path, "wb"))
-        self.writer = Writer(self._stream, chunk_size=chunk_size_bytes,
-                             compression=COMPRESSIONS[compression])
+        self.writer = Writer(self._stream, chunk_size=chunk_size_bytes, compression=COMPRESSIONS[compression])
         self.writer.start(profile="ros2", library=LIBRARY)
 
     @property
@@ -140,9 +152,14 @@ class BagWriter:
     Not thread-safe: call it from one thread (the recorder's executor thread).
     """
 
-    def __init__(self, directory: Path, chunk_size_bytes: int = DEFAULT_CHUNK_SIZE,
-                 compression: str = "zstd", max_bag_size_bytes: int = 0,
-                 max_bag_duration_ns: int = 0):
+    def __init__(
+        self,
+        directory: Path,
+        chunk_size_bytes: int = DEFAULT_CHUNK_SIZE,
+        compression: str = "zstd",
+        max_bag_size_bytes: int = 0,
+        max_bag_duration_ns: int = 0,
+    ):
         directory = Path(directory)
         if directory.exists() and any(directory.iterdir()):
             raise ValueError(f"bag directory {directory} already exists and is not empty")
@@ -156,10 +173,10 @@ class BagWriter:
         self._compression = compression
         self._max_size = max_bag_size_bytes
         self._max_duration = max_bag_duration_ns
-        self._topics: Dict[str, TopicStats] = {}
+        self._topics: dict[str, TopicStats] = {}
         # Per topic [channel id, message count]: one dict lookup per message on the hot path.
-        self._channels: Dict[str, list] = {}
-        self._files: List[FileStats] = []
+        self._channels: dict[str, list] = {}
+        self._files: list[FileStats] = []
         self._closed = False
         self._open_file()
 
@@ -167,10 +184,10 @@ class BagWriter:
         self.path = self.directory / f"{self.directory.name}_{len(self._files)}.mcap"
         self._file = McapFile(self.path, self._chunk_size, self._compression)
         self._mcap = self._file.writer
-        self._schema_ids: Dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}
         # Messages, first and last log time of the current file.
         self._file_count = 0
-        self._start_ns: Optional[int] = None
+        self._start_ns: int | None = None
         self._end_ns = 0
         for topic in self._topics.values():
             self._channels[topic.name][0] = self._register(topic)
@@ -179,12 +196,14 @@ class BagWriter:
         """The channel id of a topic in the current file (its schema registered first, once)."""
         if topic.type not in self._schema_ids:
             self._schema_ids[topic.type] = self._mcap.register_schema(
-                name=topic.type, encoding="ros2msg",
-                data=message_definition(topic.type).encode())
+                name=topic.type, encoding="ros2msg", data=message_definition(topic.type).encode()
+            )
         return self._mcap.register_channel(
-            topic=topic.name, message_encoding="cdr", schema_id=self._schema_ids[topic.type],
-            metadata={"offered_qos_profiles": qos_yaml(topic.offered_qos_profiles),
-                      "topic_type_hash": topic.type_hash})
+            topic=topic.name,
+            message_encoding="cdr",
+            schema_id=self._schema_ids[topic.type],
+            metadata={"offered_qos_profiles": qos_yaml(topic.offered_qos_profiles), "topic_type_hash": topic.type_hash},
+        )
 
     def __enter__(self) -> "BagWriter":
         return self
@@ -214,8 +233,9 @@ class BagWriter:
         except KeyError:
             raise ValueError(f"topic {topic} was not added to the bag") from None
         if self._file_count and (
-                (self._max_size and self._file.size_bytes >= self._max_size)
-                or (self._max_duration and log_time_ns - self._start_ns >= self._max_duration)):
+            (self._max_size and self._file.size_bytes >= self._max_size)
+            or (self._max_duration and log_time_ns - self._start_ns >= self._max_duration)
+        ):
             self._finish_file()
             self._open_file()
         self._mcap.add_message(channel[0], log_time_ns, data, publish_time_ns)
@@ -235,7 +255,7 @@ class BagWriter:
         return len(self._topics)
 
     @property
-    def files(self) -> List[Path]:
+    def files(self) -> list[Path]:
         """The bag's .mcap files so far, the one being written last."""
         return [self.directory / f.path for f in self._files] + [self.path]
 
@@ -243,7 +263,7 @@ class BagWriter:
         """End the current chunk now and hand it to the OS, so a crash cannot lose it."""
         self._mcap.flush()
 
-    def _metadata(self, files: List[FileStats]) -> dict:
+    def _metadata(self, files: list[FileStats]) -> dict:
         for name, channel in self._channels.items():
             self._topics[name].message_count = channel[1]
         return bag_metadata(self._topics.values(), files)
@@ -251,8 +271,9 @@ class BagWriter:
     def _finish_file(self) -> None:
         """End the current file with its summary; its `rosbag2` record describes the bag so far."""
         count = self._file_count
-        self._files.append(FileStats(self.path.name, self._start_ns if count else 0,
-                                     self._end_ns if count else 0, count))
+        self._files.append(
+            FileStats(self.path.name, self._start_ns if count else 0, self._end_ns if count else 0, count)
+        )
         self._file.close(self._metadata(self._files))
 
     def close(self) -> None:

@@ -2,6 +2,7 @@
 
 A new law is a new module here that decorates its class with `register_law`, plus its import below.
 """
+
 from . import formation, manipulator, master_slave, multiaxis, pid, robust  # noqa: F401  (registration)
 from .base import LAWS, Effort, LawState, Stateless, SynchronizationLaw, build_law, register_law
 

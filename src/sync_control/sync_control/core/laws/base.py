@@ -15,6 +15,7 @@ caller keeps (`core.stepper.AgentStepper`), so it can be read, set, copied and l
 Gains are in effort units per state unit: for the Ch.3 motion axes the effort is a motor current
 (A) and the state motor rad, so k_p is in A/rad, k_d in A*s/rad and k_h in A*s^2/rad.
 """
+
 from __future__ import annotations
 
 import copy
@@ -40,13 +41,13 @@ class LawState:
         parts = [np.ravel(getattr(self, f.name)) for f in fields(self)]
         return np.concatenate(parts) if parts else np.zeros(0)
 
-    def from_vector(self, x: np.ndarray) -> "LawState":
+    def from_vector(self, x: np.ndarray) -> LawState:
         """A state of this one's shapes filled from `vector()`'s layout."""
         values, start = {}, 0
         for f in fields(self):
             shape = np.shape(getattr(self, f.name))
             size = int(np.prod(shape))
-            values[f.name] = np.array(x[start:start + size], dtype=float).reshape(shape)
+            values[f.name] = np.array(x[start : start + size], dtype=float).reshape(shape)
             start += size
         return type(self)(**values)
 
@@ -79,8 +80,9 @@ class SynchronizationLaw(ABC):
     # the sampled-loop check reports.
     coupling_gain: ClassVar[str | None] = None
 
-    def __init__(self, index: int, topology: Topology, n_dof: int = 1, gains: dict | None = None, *,
-                 dt: float | None = None):
+    def __init__(
+        self, index: int, topology: Topology, n_dof: int = 1, gains: dict | None = None, *, dt: float | None = None
+    ):
         """`dt`: the control period (s), given to laws with `uses_model` or `needs_dt` (`build_law`)."""
         self.index = index
         self.topology = topology
@@ -92,7 +94,8 @@ class SynchronizationLaw(ABC):
     def resolve_model(cls, config: dict, plant, robot, q0: np.ndarray, x_d0: np.ndarray) -> dict:
         """The agent's `law.model` mapping with every default explicit (laws with `uses_model`);
         `plant` is the agent's plant model (its inertia, config), `robot` its Pinocchio model or None,
-        q0 its start and x_d0 the plan's first point. ValueError names the bad field."""
+        q0 its start and x_d0 the plan's first point. ValueError names the bad field.
+        """
         raise ValueError(f"law.model: law {cls.name} takes no model")
 
     @classmethod
@@ -114,8 +117,15 @@ class SynchronizationLaw(ABC):
         """Phase 1 of step k: what this agent publishes for its neighbours."""
 
     @abstractmethod
-    def effort(self, state: LawState, own: AgentState, desired: Desired, own_signal: SyncSignal,
-               predecessor: SyncSignal | None, successor: SyncSignal | None) -> Effort:
+    def effort(
+        self,
+        state: LawState,
+        own: AgentState,
+        desired: Desired,
+        own_signal: SyncSignal,
+        predecessor: SyncSignal | None,
+        successor: SyncSignal | None,
+    ) -> Effort:
         """Phase 2 of step k: tau_i, given the neighbours' signals of step k.
 
         A neighbour is None only where the topology has none (the ends of an open chain).
@@ -128,12 +138,14 @@ class SynchronizationLaw(ABC):
     @classmethod
     def conditions(cls, context) -> list:
         """The conditions of this law's theorem over the ring, evaluated in a
-        `guarantees.ConditionContext` (every agent's law, plant bounds, c along the plan)."""
+        `guarantees.ConditionContext` (every agent's law, plant bounds, c along the plan).
+        """
         return []
 
-    def linearizable(self) -> "SynchronizationLaw":
+    def linearizable(self) -> SynchronizationLaw:
         """This law as the sampled-loop check linearizes it: terms with zero slope almost everywhere
-        (a sign function) left out, since central differences across their jump would be wrong."""
+        (a sign function) left out, since central differences across their jump would be wrong.
+        """
         return self
 
     @property
@@ -148,12 +160,14 @@ class SynchronizationLaw(ABC):
     def equilibrium_state(self, plant_theta: np.ndarray | None = None) -> LawState:
         """The law state of the loop at rest on its plan (e = 0): what the sampled-loop check
         linearizes about. `plant_theta` is the plant's own parameter vector in the law's model, if
-        it has one (an adaptive estimate at equilibrium equals it)."""
+        it has one (an adaptive estimate at equilibrium equals it).
+        """
         return self.initial_state()
 
     def nominal_state(self, desired: Desired, near: AgentState) -> AgentState:
         """The agent's state on its desired motion (e = 0, e' = 0), on the branch of `near`: the
-        operating point the sampled-loop check linearizes about. Here x = q."""
+        operating point the sampled-loop check linearizes about. Here x = q.
+        """
         return AgentState(q=np.array(desired.x, dtype=float), v=np.array(desired.x_dot, dtype=float))
 
     def ring_invariants(self) -> list[np.ndarray]:
@@ -168,22 +182,35 @@ class SynchronizationLaw(ABC):
 def ring_conditions(law_cls: type[SynchronizationLaw], laws: list[SynchronizationLaw], members: str) -> list[Condition]:
     """The conditions every Ch.4-8 proof shares: each ring-uniform gain of `law_cls` (beta,
     Lambda, K_eps) equal on every agent (the proof sums over the ring), and Lambda > 0; `members`
-    names the agents in the statements ("agent", "axis", "robot")."""
+    names the agents in the statements ("agent", "axis", "robot").
+    """
     out = []
     for spec in law_cls.parameters:
         if spec.ring_uniform:
             values = np.array([getattr(law.gains, spec.name) for law in laws])
-            out.append(Condition(law_cls.theorem, f"{spec.name} equal on every {members}: 0 >= its spread", None, 0.0,
-                                 float(values.max() - values.min()), uniform=True))
-    out.append(Condition(law_cls.theorem, "Lambda > 0", None, min(float(law.gains.lam.min()) for law in laws), 0.0,
-                         strict=True))
+            out.append(
+                Condition(
+                    law_cls.theorem,
+                    f"{spec.name} equal on every {members}: 0 >= its spread",
+                    None,
+                    0.0,
+                    float(values.max() - values.min()),
+                    uniform=True,
+                )
+            )
+    out.append(
+        Condition(
+            law_cls.theorem, "Lambda > 0", None, min(float(law.gains.lam.min()) for law in laws), 0.0, strict=True
+        )
+    )
     return out
 
 
 def without_sign_terms(law: SynchronizationLaw, names: tuple[str, ...]) -> SynchronizationLaw:
     """`law` with the gains `names` of its sign(.) robust term set to 0 on the DOF whose
     robust_width is 0 (a sign, not a tanh): that term's slope is zero almost everywhere, so the
-    sampled-loop check linearizes without it (`linearizable`). `law` itself if every DOF has a width."""
+    sampled-loop check linearizes without it (`linearizable`). `law` itself if every DOF has a width.
+    """
     width = law.gains.robust_width
     if np.all(width > 0.0):
         return law
@@ -202,8 +229,9 @@ LAWS: dict[str, type[SynchronizationLaw]] = {}
 register_law = registrar(LAWS)
 
 
-def build_law(name: str, index: int, topology: Topology, n_dof: int, gains: dict, *,
-              dt: float | None = None, model=None) -> SynchronizationLaw:
+def build_law(
+    name: str, index: int, topology: Topology, n_dof: int, gains: dict, *, dt: float | None = None, model=None
+) -> SynchronizationLaw:
     """The law `name` for agent `index` with `gains`; raises ValueError naming what is wrong.
 
     Laws with `uses_model` (Ch.4-5) also need the control period `dt` (s) and a

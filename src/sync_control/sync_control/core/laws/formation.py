@@ -31,6 +31,7 @@ the book's printed B),
 switching at |cos| = |sin|. Theorem 8.1 covers the point mass only; the wheel map is reported
 as a plant term outside it (`bounds()['outside']` of the plant).
 """
+
 from __future__ import annotations
 
 import math
@@ -46,22 +47,62 @@ from .base import Effort, LawState, SynchronizationLaw, register_law, ring_condi
 from .sliding import coupled_reference
 
 # The book's §8.4 simulation gains as defaults (beta, Lambda, K_eps, K_r = diag{15, 35, 10, 120}).
-BETA = ParameterSpec("beta", 15.0, 0.0, 1e4, "1/s",
-                     "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (8.8), x and y rings; "
-                     "the stability proof needs the same value on every robot", per_dof=False, ring_uniform=True)
-LAM = ParameterSpec("lam", 35.0, 1e-3, 1e4, "1/s", "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (8.10-8.11); "
-                    "the stability proof needs the same value on every robot", per_dof=False, ring_uniform=True)
-K_EPS = ParameterSpec("k_eps", 10.0, 0.0, 1e6, "N/m", "K_eps of the coupling term c_i^T K_eps (eps_i - eps_{i-1}) "
-                      "(8.12); the stability proof needs the same value on every robot", per_dof=False,
-                      ring_uniform=True)
-K_R = ParameterSpec("k_r", 120.0, 0.0, 1e6, "N*s/m",
-                    "K_r of the feedback K_r c^-1 r (8.12); Theorem 8.1 needs K_r >= M (d/dt c^-1) c", per_dof=False)
+BETA = ParameterSpec(
+    "beta",
+    15.0,
+    0.0,
+    1e4,
+    "1/s",
+    "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (8.8), x and y rings; "
+    "the stability proof needs the same value on every robot",
+    per_dof=False,
+    ring_uniform=True,
+)
+LAM = ParameterSpec(
+    "lam",
+    35.0,
+    1e-3,
+    1e4,
+    "1/s",
+    "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (8.10-8.11); "
+    "the stability proof needs the same value on every robot",
+    per_dof=False,
+    ring_uniform=True,
+)
+K_EPS = ParameterSpec(
+    "k_eps",
+    10.0,
+    0.0,
+    1e6,
+    "N/m",
+    "K_eps of the coupling term c_i^T K_eps (eps_i - eps_{i-1}) "
+    "(8.12); the stability proof needs the same value on every robot",
+    per_dof=False,
+    ring_uniform=True,
+)
+K_R = ParameterSpec(
+    "k_r",
+    120.0,
+    0.0,
+    1e6,
+    "N*s/m",
+    "K_r of the feedback K_r c^-1 r (8.12); Theorem 8.1 needs K_r >= M (d/dt c^-1) c",
+    per_dof=False,
+)
 K_P = ParameterSpec("k_p", 10.0, 0.0, 1e6, "1/s^2", "heading stiffness k_p of (8.23)", per_dof=False)
 K_V = ParameterSpec("k_v", 10.0, 0.0, 1e6, "1/s", "heading damping k_v of (8.23)", per_dof=False)
-BEARING_MIN = ParameterSpec("bearing_min", 0.01, 1e-6, 10.0, "m",
-                            "distance to q^d below which the bearing theta^d is held", per_dof=False)
-GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "kg^2/(N*s)",
-                      "adaptation gain Gamma of M_hat' = Gamma c^-1 (u' - c' q') . c^-1 r (8.29)", per_dof=False)
+BEARING_MIN = ParameterSpec(
+    "bearing_min", 0.01, 1e-6, 10.0, "m", "distance to q^d below which the bearing theta^d is held", per_dof=False
+)
+GAMMA = ParameterSpec(
+    "gamma",
+    0.1,
+    0.0,
+    1e4,
+    "kg^2/(N*s)",
+    "adaptation gain Gamma of M_hat' = Gamma c^-1 (u' - c' q') . c^-1 r (8.29)",
+    per_dof=False,
+)
 
 MODEL_FIELDS: Fields = {
     "mass": "M (kg, >= 0; the adaptive law's M_hat(0)), default the plant's",
@@ -74,7 +115,8 @@ MODEL_FIELDS: Fields = {
 @dataclass(frozen=True)
 class MobileModel:
     """What a formation law knows of its robot: mass M (kg; the adaptive law's M_hat(0)), yaw
-    inertia I (kg m^2), and the wheels of a differential drive (radius r, half track R, m) or None."""
+    inertia I (kg m^2), and the wheels of a differential drive (radius r, half track R, m) or None.
+    """
 
     mass: float
     yaw_inertia: float
@@ -102,7 +144,8 @@ def wrap_angle(a: float) -> float:
 @dataclass(frozen=True)
 class FormationState(LawState):
     """Int(eps_i - eps_{i-1}) per DOF (the heading's stays 0), the held bearing theta^d (rad; NaN
-    until the first one), and the mass per axis (the adaptive law's M_hat; M otherwise)."""
+    until the first one), and the mass per axis (the adaptive law's M_hat; M otherwise).
+    """
 
     integral: np.ndarray
     bearing: np.ndarray
@@ -140,7 +183,8 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     @classmethod
     def resolve_model(cls, config, plant, robot, q0, x_d0):
         """mass and yaw_inertia default to the plant's own (its inertia diag(M, M, I) at q0), the
-        wheels to the plant's (a differential drive's radius and half track)."""
+        wheels to the plant's (a differential drive's radius and half track).
+        """
         check_fields(config, MODEL_FIELDS, "law.model")
         if not hasattr(plant, "inertia") or getattr(plant, "n_dof", 0) != 3:
             raise ValueError(f"law.model: law {cls.name} runs mobile robots (kind: mobile)")
@@ -158,10 +202,15 @@ class FormationSynchronizationLaw(SynchronizationLaw):
             value = config.get(key)
             if value is None and not required:
                 return None
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or not value >= low:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or not value >= low
+            ):
                 raise ValueError(f"law.model.{key}: {value!r} is not a finite number >= {low}")
             return float(value)
+
         wheels = [number(k, 1e-6, required=False) for k in ("wheel_radius", "half_track")]
         if (wheels[0] is None) != (wheels[1] is None):
             raise ValueError("law.model.half_track: a differential drive needs both wheel_radius and half_track")
@@ -183,7 +232,8 @@ class FormationSynchronizationLaw(SynchronizationLaw):
 
     def bearing(self, state: FormationState, own: AgentState, desired: Desired) -> tuple[float, float]:
         """theta^d and theta^d' (rad, rad/s): the bearing to q^d, or the held one (the robot's own
-        heading before any) while within bearing_min of q^d."""
+        heading before any) while within bearing_min of q^d.
+        """
         dx, dy = desired.x[0] - own.q[0], desired.x[1] - own.q[1]
         d2 = dx * dx + dy * dy
         if d2 <= self.gains.bearing_min[0] ** 2:
@@ -195,24 +245,37 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     def effort(self, state, own, desired, own_signal, predecessor, successor):
         g = self.gains
         c, c_dot = desired.c, desired.c_dot
-        ref = coupled_reference(g.beta, g.lam, desired, own_signal.e, desired.x_dot - own.v, own_signal,
-                                state.integral, predecessor, successor)
+        ref = coupled_reference(
+            g.beta,
+            g.lam,
+            desired,
+            own_signal.e,
+            desired.x_dot - own.v,
+            own_signal,
+            state.integral,
+            predecessor,
+            successor,
+        )
         accel = (ref.u_dot[:2] - c_dot[:2] * own.v[:2]) / c[:2]
         s = ref.u[:2] / c[:2] - own.v[:2]
         force = state.mass * accel + g.k_r * s + c[:2] * g.k_eps * ref.d_eps[:2]
         bearing, bearing_rate = self.bearing(state, own, desired)
         torque = self.model.yaw_inertia * (g.k_v[0] * (bearing_rate - own.v[2]) + g.k_p[0] * own_signal.e[2])
         if self.model.wheels:
-            tau = np.array(wheel_torques(force[0], force[1], torque, own.q[2], self.model.wheel_radius,
-                                         self.model.half_track))
+            tau = np.array(
+                wheel_torques(force[0], force[1], torque, own.q[2], self.model.wheel_radius, self.model.half_track)
+            )
         else:
             tau = np.array((force[0], force[1], torque))
         return Effort(tau, FormationTerms(d_eps=ref.d_eps, bearing=bearing, accel=accel, s=s, eps=ref.eps))
 
     def update(self, state: FormationState, effort: Effort) -> FormationState:
         terms = effort.terms
-        return FormationState(integral=state.integral + self.dt * terms.d_eps, bearing=np.full(1, terms.bearing),
-                              mass=self.adapt(state.mass, terms))
+        return FormationState(
+            integral=state.integral + self.dt * terms.d_eps,
+            bearing=np.full(1, terms.bearing),
+            mass=self.adapt(state.mass, terms),
+        )
 
     def adapt(self, mass: np.ndarray, terms: FormationTerms) -> np.ndarray:
         """The mass after step k (known here)."""
@@ -221,15 +284,31 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     @classmethod
     def conditions(cls, context) -> list[Condition]:
         """beta, Lambda, K_eps equal on every robot, Lambda > 0, the heading loop's k_p, k_v > 0,
-        and Theorem 8.1's lambda_min(K_r,i) >= lambda_max(M_i (d/dt c_i^-1) c_i) along the plan."""
+        and Theorem 8.1's lambda_min(K_r,i) >= lambda_max(M_i (d/dt c_i^-1) c_i) along the plan.
+        """
         laws = context.laws
         out = ring_conditions(cls, laws, "robot")
         for i, law in enumerate(laws, start=1):
-            out.append(Condition("heading loop (8.23)", "k_p > 0 and k_v > 0", i,
-                                 min(float(law.gains.k_p[0]), float(law.gains.k_v[0])), 0.0, strict=True))
+            out.append(
+                Condition(
+                    "heading loop (8.23)",
+                    "k_p > 0 and k_v > 0",
+                    i,
+                    min(float(law.gains.k_p[0]), float(law.gains.k_v[0])),
+                    0.0,
+                    strict=True,
+                )
+            )
         for i, (law, b) in enumerate(zip(laws, context.check.bounds), start=1):
-            out.append(Condition(cls.theorem, "lambda_min(K_r) >= lambda_max(M (d/dt c^-1) c) along the plan", i,
-                                 float(law.gains.k_r[0]), b.task_inertia_rate))
+            out.append(
+                Condition(
+                    cls.theorem,
+                    "lambda_min(K_r) >= lambda_max(M (d/dt c^-1) c) along the plan",
+                    i,
+                    float(law.gains.k_r[0]),
+                    b.task_inertia_rate,
+                )
+            )
         return out
 
     def equilibrium_state(self, plant_theta=None) -> FormationState:
@@ -260,7 +339,8 @@ class AdaptiveFormationSynchronizationLaw(FormationSynchronizationLaw):
     def conditions(cls, context) -> list[Condition]:
         return super().conditions(context) + [
             Condition("(8.29)", "Gamma > 0", i, float(law.gains.gamma[0]), 0.0, strict=True)
-            for i, law in enumerate(context.laws, start=1)]
+            for i, law in enumerate(context.laws, start=1)
+        ]
 
     def equilibrium_state(self, plant_theta=None):
         """As the model-based law's, with M_hat = the plant's M: only there is e = 0 a rest point."""

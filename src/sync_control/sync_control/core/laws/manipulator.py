@@ -35,6 +35,7 @@ theta_max): after each step theta_hat is clipped into [theta_min, theta_max]. Wi
 that is the projection in the Gamma^-1 metric onto a box, which does not increase
 theta~^T Gamma^-1 theta~ when the true theta lies in the box, so the Lyapunov argument survives.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -52,19 +53,53 @@ from .base import Effort, LawState, SynchronizationLaw, register_law, ring_condi
 from .sliding import coupled_reference
 
 # The book's gains of the 4-arm simulation (Sec 5.5) as defaults.
-BETA = ParameterSpec("beta", 100.0, 0.0, 1e4, "1/s",
-                     "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (4.8); "
-                     "the stability proof needs the same value on every agent", ring_uniform=True)
-LAM = ParameterSpec("lam", 10.0, 1e-3, 1e4, "1/s",
-                    "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (4.10-4.11); "
-                    "the stability proof needs the same value on every agent", ring_uniform=True)
-K_EPS = ParameterSpec("k_eps", 1.0, 0.0, 1e6, "effort/(c^2 * task unit)",
-                      "K_eps of the coupling term c_i K_eps (eps_i - eps_{i-1}) (4.12); "
-                      "the stability proof needs the same value on every agent", ring_uniform=True)
-K_R = ParameterSpec("k_r", 1.0, 0.0, 1e6, "effort*s/task unit",
-                    "K_r of the feedback K_r c^-1 r (4.12); Theorem 4.1 needs K_r >= |H d/dt(c^-1) c|")
-GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "(theta unit)^2/(effort*joint unit)",
-                      "adaptation gain, Gamma = gamma I in theta_hat' = Gamma Y^T c^-1 r (5.16)", per_dof=False)
+BETA = ParameterSpec(
+    "beta",
+    100.0,
+    0.0,
+    1e4,
+    "1/s",
+    "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (4.8); "
+    "the stability proof needs the same value on every agent",
+    ring_uniform=True,
+)
+LAM = ParameterSpec(
+    "lam",
+    10.0,
+    1e-3,
+    1e4,
+    "1/s",
+    "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (4.10-4.11); "
+    "the stability proof needs the same value on every agent",
+    ring_uniform=True,
+)
+K_EPS = ParameterSpec(
+    "k_eps",
+    1.0,
+    0.0,
+    1e6,
+    "effort/(c^2 * task unit)",
+    "K_eps of the coupling term c_i K_eps (eps_i - eps_{i-1}) (4.12); "
+    "the stability proof needs the same value on every agent",
+    ring_uniform=True,
+)
+K_R = ParameterSpec(
+    "k_r",
+    1.0,
+    0.0,
+    1e6,
+    "effort*s/task unit",
+    "K_r of the feedback K_r c^-1 r (4.12); Theorem 4.1 needs K_r >= |H d/dt(c^-1) c|",
+)
+GAMMA = ParameterSpec(
+    "gamma",
+    0.1,
+    0.0,
+    1e4,
+    "(theta unit)^2/(effort*joint unit)",
+    "adaptation gain, Gamma = gamma I in theta_hat' = Gamma Y^T c^-1 r (5.16)",
+    per_dof=False,
+)
 
 # law.model fields: these, plus each task map's own (tasks.TASKS[...].fields).
 MODEL_FIELDS: Fields = {
@@ -150,8 +185,9 @@ def _check_robot(robot: pin.Model | None, n_dof: int, why: str) -> pin.Model:
     return robot
 
 
-def resolve_model(config: Mapping, robot: pin.Model | None, n_dof: int, q0: np.ndarray | None = None,
-                  x_d0: np.ndarray | None = None) -> dict:
+def resolve_model(
+    config: Mapping, robot: pin.Model | None, n_dof: int, q0: np.ndarray | None = None, x_d0: np.ndarray | None = None
+) -> dict:
     """A `law.model` mapping with every default made explicit, as the agent gets it.
 
     `base: auto` (Cartesian task) places the robot's base so that its frame starts on the plan's
@@ -169,8 +205,9 @@ def resolve_model(config: Mapping, robot: pin.Model | None, n_dof: int, q0: np.n
         try:
             base[task.axes] = x_d0 - task.update(q0, np.zeros(n_dof)).x
         except SingularConfiguration as err:
-            raise ValueError(f"law.model.base: auto places the base by the arm's initial q, which is singular "
-                             f"({err})") from None
+            raise ValueError(
+                f"law.model.base: auto places the base by the arm's initial q, which is singular ({err})"
+            ) from None
         resolved["base"] = base.tolist()
     else:
         task_map(config, robot, n_dof)
@@ -218,11 +255,11 @@ class SynchronizationState(LawState):
 class SynchronizationTerms:
     """The values of one step that the state update and the Lyapunov function (4.14) read."""
 
-    y: np.ndarray          # the regressor Y(q, q', q'_r, q''_r)
-    s_joint: np.ndarray    # q'_r - q' = J^-1 c^-1 r
-    s: np.ndarray          # c^-1 r = x'_r - x'
-    eps: np.ndarray        # eps_i
-    d_eps: np.ndarray      # eps_i - eps_{i-1}
+    y: np.ndarray  # the regressor Y(q, q', q'_r, q''_r)
+    s_joint: np.ndarray  # q'_r - q' = J^-1 c^-1 r
+    s: np.ndarray  # c^-1 r = x'_r - x'
+    eps: np.ndarray  # eps_i
+    d_eps: np.ndarray  # eps_i - eps_{i-1}
 
 
 @register_law
@@ -276,8 +313,17 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         c, c_dot = desired.c, desired.c_dot
         point = self.task_point(own)
         x_dot = point.x_dot
-        ref = coupled_reference(g.beta, g.lam, desired, own_signal.e, desired.x_dot - x_dot, own_signal,
-                                state.integral, predecessor, successor)
+        ref = coupled_reference(
+            g.beta,
+            g.lam,
+            desired,
+            own_signal.e,
+            desired.x_dot - x_dot,
+            own_signal,
+            state.integral,
+            predecessor,
+            successor,
+        )
         x_r_dot = ref.u / c
         q_r_dot, q_r_ddot = point.joint_reference(x_r_dot, (ref.u_dot - c_dot * x_dot) / c)
         y = self.model.regressor(own.q, own.v, q_r_dot, q_r_ddot)
@@ -288,8 +334,9 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
     def update(self, state: SynchronizationState, effort: Effort) -> SynchronizationState:
         """Int += dt (eps_i - eps_{i-1}); theta by `adapt` (unchanged in the model-based law)."""
         terms = effort.terms
-        return SynchronizationState(integral=state.integral + self.dt * terms.d_eps,
-                                    theta=self.adapt(state.theta, terms))
+        return SynchronizationState(
+            integral=state.integral + self.dt * terms.d_eps, theta=self.adapt(state.theta, terms)
+        )
 
     def adapt(self, theta: np.ndarray, terms: SynchronizationTerms) -> np.ndarray:
         """theta after step k (the model-based law keeps the true theta)."""
@@ -302,12 +349,20 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
     def conditions(cls, context) -> list[Condition]:
         """beta, Lambda, K_eps equal on every agent (the proof sums over the ring), Lambda > 0, and
         lambda_min(K_r,i) >= lambda_max(H_i (d/dt c_i^-1) c_i) along the plan, with H_i the plant's
-        inertia in the space of c^-1 r (PlantBounds.task_inertia_rate)."""
+        inertia in the space of c^-1 r (PlantBounds.task_inertia_rate).
+        """
         laws = context.laws
         out = ring_conditions(cls, laws, "agent")
         for i, (law, b) in enumerate(zip(laws, context.check.bounds), start=1):
-            out.append(Condition(cls.theorem, "lambda_min(K_r) >= lambda_max(H (d/dt c^-1) c) along the plan", i,
-                                 float(law.gains.k_r.min()), b.task_inertia_rate))
+            out.append(
+                Condition(
+                    cls.theorem,
+                    "lambda_min(K_r) >= lambda_max(H (d/dt c^-1) c) along the plan",
+                    i,
+                    float(law.gains.k_r.min()),
+                    b.task_inertia_rate,
+                )
+            )
         return out
 
     @property
@@ -326,7 +381,8 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
 
     def ring_invariants(self) -> list[np.ndarray]:
         """The ring's integrals sum to zero at every step (sum_i (eps_i - eps_{i-1}) = 0), as the
-        proof needs: each DOF's summed integral is conserved."""
+        proof needs: each DOF's summed integral is conserved.
+        """
         return list(np.eye(self.n_dof))
 
 
@@ -346,7 +402,8 @@ class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
         """Theorem 4.1's, and Gamma_i = gamma_i I > 0 (the Lyapunov function holds Gamma^-1)."""
         return super().conditions(context) + [
             Condition(cls.theorem, "Gamma > 0", i, float(law.gains.gamma[0]), 0.0, strict=True)
-            for i, law in enumerate(context.laws, start=1)]
+            for i, law in enumerate(context.laws, start=1)
+        ]
 
     def model_covers(self) -> frozenset[str]:
         """A payload changes the arm's parameters, which the estimate adapts to."""
@@ -355,8 +412,11 @@ class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
     def equilibrium_state(self, plant_theta=None):
         """Integrals zero and theta_hat = the plant's theta: only there is e = 0 a rest point."""
         state = self.initial_state()
-        return state if plant_theta is None else SynchronizationState(integral=state.integral,
-                                                                     theta=np.array(plant_theta, dtype=float))
+        return (
+            state
+            if plant_theta is None
+            else SynchronizationState(integral=state.integral, theta=np.array(plant_theta, dtype=float))
+        )
 
     def adapt(self, theta, terms):
         theta = theta + (self.dt * self.gains.gamma[0]) * (terms.y.T @ terms.s_joint)
@@ -387,4 +447,3 @@ def lyapunov_function(inertia, s, eps, integral, beta, lam, k_eps, theta_tilde=N
             raise ValueError(f"lyapunov_function: gamma must be > 0 with theta_tilde, got {gamma.tolist()}")
         v += 0.5 * np.sum(np.asarray(theta_tilde, dtype=float) ** 2 / gamma[:, None])
     return float(v)
-

@@ -16,6 +16,7 @@ which arrives after it publishes). e, w of the signal are the
 plan's (x^d - q), as in every law, so the recorded eps_i = w_i - w_1 is the slave's lag behind
 the master when both follow the same plan. Error convention of the law: e = q - reference.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -31,9 +32,15 @@ from .manipulator import MODEL_FIELDS, ManipulatorModel, build_model, resolve_mo
 R = ParameterSpec("r", 5.0, 1e-3, 1e4, "1/s", "r of v_r = q_m' - r e and s = e' + r e (23)")
 KP = ParameterSpec("kp", 50.0, 0.0, 1e6, "N m/rad", "K_p of (23)")
 KV = ParameterSpec("kv", 10.0, 0.0, 1e6, "N m s/rad", "K_v of (23)")
-GAMMA = ParameterSpec("gamma", 0.1, 0.0, 1e4, "(theta unit)^2/(N m s)",
-                      "adaptation gain, Gamma = gamma I in P^' = -Gamma Y^T s (24); the master does not adapt",
-                      per_dof=False)
+GAMMA = ParameterSpec(
+    "gamma",
+    0.1,
+    0.0,
+    1e4,
+    "(theta unit)^2/(N m s)",
+    "adaptation gain, Gamma = gamma I in P^' = -Gamma Y^T s (24); the master does not adapt",
+    per_dof=False,
+)
 
 
 @dataclass(frozen=True)
@@ -70,8 +77,9 @@ class MasterSlaveAdaptiveLaw(SynchronizationLaw):
         super().__init__(index, topology, n_dof, gains, dt=dt)
         g = self.gains
         self.master = index == 1
-        self.core = AdaptiveMasterSlaveSynchronization(model.regressor, g.r, g.kp, g.kv,
-                                                       np.zeros(1) if self.master else g.gamma)
+        self.core = AdaptiveMasterSlaveSynchronization(
+            model.regressor, g.r, g.kp, g.kv, np.zeros(1) if self.master else g.gamma
+        )
 
     @classmethod
     def resolve_model(cls, config, plant, robot, q0, x_d0):
@@ -96,7 +104,7 @@ class MasterSlaveAdaptiveLaw(SynchronizationLaw):
             return desired.x, desired.x_dot, desired.x_ddot
         n = self.n_dof
         z = leader.z
-        return z[:n], z[n:2 * n], z[2 * n:3 * n]
+        return z[:n], z[n : 2 * n], z[2 * n : 3 * n]
 
     def signal(self, state: EstimateState, own: AgentState, desired: Desired) -> SyncSignal:
         out = tracking_signal(own, desired)

@@ -2,6 +2,7 @@
 
 Each uses only its successor's data: eps_i = w_i - w_{i+1} (3.10), from `Topology.eps`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -26,14 +27,16 @@ def _spec(name, default, high, unit, description, **kw) -> ParameterSpec:
 K_P = _spec("k_p", 2069.0, 1e6, "A/rad", "proportional gain K_P on the coupled error E (3.16)")
 K_D = _spec("k_d", 1.114, 1e4, "A*s/rad", "derivative gain K_D on E' (3.16)")
 ALPHA = _spec("alpha", 0.5, 10.0, "1", "coupling weight alpha of eps in E = e + alpha*eps (3.13)")
-K_E = _spec("k_e", 0.955, 1e4, "A*s/rad",
-            "gain K_e of the damping term (I + alpha T)^-1 K_e e' (3.16); Theorem 3.1's C_1 = C_2")
+K_E = _spec(
+    "k_e", 0.955, 1e4, "A*s/rad", "gain K_e of the damping term (I + alpha T)^-1 K_e e' (3.16); Theorem 3.1's C_1 = C_2"
+)
 K_H = _spec("k_h", 3.18e-4, 1e2, "A*s^2/rad", "feedforward gain K_H on x^d'' (3.26), a constant stand-in for H")
 K_C = _spec("k_c", 3.18e-4, 1e4, "A*s/rad", "feedforward gain K_C on x^d' (3.26), a constant stand-in for C")
 DELTA_H = _spec("delta_h", 1.59e-4, 1e2, "A*s^2/rad", "robust bound Delta_H >= |K_H - H| (3.27)")
 DELTA_C = _spec("delta_c", 1.59e-4, 1e4, "A*s/rad", "robust bound Delta_C >= |K_C - C| (3.27)")
-ROBUST_WIDTH = _spec("robust_width", 0.0, 1e4, "rad/s",
-                     "width of tanh(E'/width) replacing sign(E') in the robust term; 0 = sign (3.26)")
+ROBUST_WIDTH = _spec(
+    "robust_width", 0.0, 1e4, "rad/s", "width of tanh(E'/width) replacing sign(E') in the robust term; 0 = sign (3.26)"
+)
 
 
 @dataclass(frozen=True)
@@ -112,7 +115,8 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
         for every c along the plan, with alpha = diag(alpha_i) and c_i as they are (unequal c or
         alpha_i are where it can fail); T constant (c' = 0: the Ch.3 laws have no c' terms, book
         §3.6); and lambda_min(K_e) >= ||alpha T (H'/2 - C)|| with the plants' viscous C (H constant
-        on an axis, so H' = 0), per DOF."""
+        on an axis, so H' = 0), per DOF.
+        """
         laws, check, top = context.laws, context.check, context.topology
         coupling, rate = np.asarray(check.coupling), np.asarray(check.coupling_rate)
         out = []
@@ -125,12 +129,34 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
                 m = np.eye(top.n) + alpha @ top.sync_matrix(c)
                 positive = min(positive, float(np.linalg.eigvalsh(0.5 * (m + m.T)).min()))
                 coupling_norm = max(coupling_norm, float(np.linalg.norm(alpha @ top.sync_matrix(c) @ viscous, 2)))
-            out.append(Condition("Theorem 3.1", f"(I + alpha T) positive: lambda_min of its symmetric part{tag}",
-                                 None, positive, 0.0, strict=True))
-            out.append(Condition("Theorem 3.1", f"T constant: 0 >= max |c_i'| along the plan{tag}", None, 0.0,
-                                 float(np.abs(rate[:, :, d]).max()) if rate.size else 0.0))
-            out.append(Condition("Theorem 3.1", f"lambda_min(K_e) >= ||alpha T (H'/2 - C)||{tag}", None,
-                                 min(law.gains.k_e[d] for law in laws), coupling_norm))
+            out.append(
+                Condition(
+                    "Theorem 3.1",
+                    f"(I + alpha T) positive: lambda_min of its symmetric part{tag}",
+                    None,
+                    positive,
+                    0.0,
+                    strict=True,
+                )
+            )
+            out.append(
+                Condition(
+                    "Theorem 3.1",
+                    f"T constant: 0 >= max |c_i'| along the plan{tag}",
+                    None,
+                    0.0,
+                    float(np.abs(rate[:, :, d]).max()) if rate.size else 0.0,
+                )
+            )
+            out.append(
+                Condition(
+                    "Theorem 3.1",
+                    f"lambda_min(K_e) >= ||alpha T (H'/2 - C)||{tag}",
+                    None,
+                    min(law.gains.k_e[d] for law in laws),
+                    coupling_norm,
+                )
+            )
         return out
 
 
@@ -159,7 +185,8 @@ class SynchronousTrackingLaw(SetpointSynchronizationLaw):
     @classmethod
     def conditions(cls, context) -> list[Condition]:
         """Theorem 3.1's, and Theorem 3.2's robust bounds Delta_H >= |K_H - H_i| and
-        Delta_C >= |K_C - C_i| over each plant's range of H and C (per agent and DOF)."""
+        Delta_C >= |K_C - C_i| over each plant's range of H and C (per agent and DOF).
+        """
         out = super().conditions(context)
         for i, (law, b) in enumerate(zip(context.laws, context.check.bounds), start=1):
             g = law.gains
@@ -185,13 +212,18 @@ class PDLaw(SynchronizationLaw):
     """
 
     name = "pd"
-    parameters = (K_P, K_D, _spec("k_h", 0.0, 1e2, "A*s^2/rad", K_H.description),
-                  _spec("k_c", 0.0, 1e4, "A*s/rad", K_C.description))
+    parameters = (
+        K_P,
+        K_D,
+        _spec("k_h", 0.0, 1e2, "A*s^2/rad", K_H.description),
+        _spec("k_c", 0.0, 1e4, "A*s/rad", K_C.description),
+    )
 
     def signal(self, state, own, desired):
         return tracking_signal(own, desired)
 
     def effort(self, state, own, desired, own_signal, predecessor, successor):
         g = self.gains
-        return Effort(g.k_p * own_signal.e + g.k_d * (desired.x_dot - own.v)
-                      + g.k_h * desired.x_ddot + g.k_c * desired.x_dot)
+        return Effort(
+            g.k_p * own_signal.e + g.k_d * (desired.x_dot - own.v) + g.k_h * desired.x_ddot + g.k_c * desired.x_dot
+        )

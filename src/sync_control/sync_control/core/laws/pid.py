@@ -1,4 +1,5 @@
 """The uncoupled PID baseline of the book's Ch.6-7 comparisons (Tables 6.2, 7.1)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,10 +20,12 @@ class PIDLaw(SynchronizationLaw):
     """
 
     name = "pid"
-    parameters = (ParameterSpec("k_p", 1.0, 0.0, 1e9, f"{EFFORT}/unit", "proportional gain K_p"),
-                  ParameterSpec("k_i", 0.0, 0.0, 1e12, f"{EFFORT}/(unit*s)", "integral gain K_i"),
-                  ParameterSpec("k_d", 0.0, 0.0, 1e9, f"{EFFORT}*s/unit", "derivative gain K_d"),
-                  GRAVITY)
+    parameters = (
+        ParameterSpec("k_p", 1.0, 0.0, 1e9, f"{EFFORT}/unit", "proportional gain K_p"),
+        ParameterSpec("k_i", 0.0, 0.0, 1e12, f"{EFFORT}/(unit*s)", "integral gain K_i"),
+        ParameterSpec("k_d", 0.0, 0.0, 1e9, f"{EFFORT}*s/unit", "derivative gain K_d"),
+        GRAVITY,
+    )
 
     needs_dt = True
 

@@ -24,6 +24,7 @@ of the closed ring (seeds' digest §0).
 Discrete time as in the Ch.4-5 laws: Int (eps_i - eps_{i-1}) is an explicit Euler step with the
 control period.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,31 +38,61 @@ from .base import Effort, LawState, SynchronizationLaw, register_law, ring_condi
 from .sliding import coupled_reference
 
 EFFORT = "effort"  # the agent's effort unit (A for the Ch.6 axes, N for the Ch.7 sliders)
-BETA = ParameterSpec("beta", 0.0, 0.0, 1e4, "1/s",
-                     "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (6.15); "
-                     "the stability proof needs the same value on every axis", ring_uniform=True)
-LAM = ParameterSpec("lam", 1.0, 1e-3, 1e4, "1/s", "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (6.16-6.17); "
-                    "the stability proof needs the same value on every axis", ring_uniform=True)
-K_EPS = ParameterSpec("k_eps", 0.0, 0.0, 1e9, f"{EFFORT}/unit",
-                      "k_eps of the coupling term c_i k_eps (eps_i - eps_{i-1}) (6.18); "
-                      "the stability proof needs the same value on every axis", ring_uniform=True)
-K_R = ParameterSpec("k_r", 1.0, 0.0, 1e9, f"{EFFORT}*s/unit",
-                    "k_r of the feedback k_r c^-1 r (6.18); Theorem 6.1 needs k_r >= -H c'/c")
+BETA = ParameterSpec(
+    "beta",
+    0.0,
+    0.0,
+    1e4,
+    "1/s",
+    "coupling gain beta in E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (6.15); "
+    "the stability proof needs the same value on every axis",
+    ring_uniform=True,
+)
+LAM = ParameterSpec(
+    "lam",
+    1.0,
+    1e-3,
+    1e4,
+    "1/s",
+    "Lambda > 0 in u_i and r_i = E_i' + Lambda E_i (6.16-6.17); the stability proof needs the same value on every axis",
+    ring_uniform=True,
+)
+K_EPS = ParameterSpec(
+    "k_eps",
+    0.0,
+    0.0,
+    1e9,
+    f"{EFFORT}/unit",
+    "k_eps of the coupling term c_i k_eps (eps_i - eps_{i-1}) (6.18); "
+    "the stability proof needs the same value on every axis",
+    ring_uniform=True,
+)
+K_R = ParameterSpec(
+    "k_r", 1.0, 0.0, 1e9, f"{EFFORT}*s/unit", "k_r of the feedback k_r c^-1 r (6.18); Theorem 6.1 needs k_r >= -H c'/c"
+)
 K_H = ParameterSpec("k_h", 0.0, 0.0, 1e6, f"{EFFORT}*s^2/unit", "K^H, the law's estimate of the inertia H (6.18)")
 K_C = ParameterSpec("k_c", 0.0, 0.0, 1e6, f"{EFFORT}*s/unit", "K^C, the law's estimate of the viscous C (6.18)")
 DELTA_H = ParameterSpec("delta_h", 0.0, 0.0, 1e6, f"{EFFORT}*s^2/unit", "Delta^H >= |K^H - H| (6.19)")
 DELTA_C = ParameterSpec("delta_c", 0.0, 0.0, 1e6, f"{EFFORT}*s/unit", "Delta^C >= |K^C - C| (6.19)")
-K_S = ParameterSpec("k_s", 0.0, 0.0, 1e6, EFFORT,
-                    "constant robust gain K^s (Table 6.1); 0 = computed Delta^H |a_r| + Delta^C |v_r| (6.19)")
+K_S = ParameterSpec(
+    "k_s",
+    0.0,
+    0.0,
+    1e6,
+    EFFORT,
+    "constant robust gain K^s (Table 6.1); 0 = computed Delta^H |a_r| + Delta^C |v_r| (6.19)",
+)
 GRAVITY = ParameterSpec("g", 0.0, -1e6, 1e6, EFFORT, "gravity compensation G of (6.18) (effort that holds the axis)")
-ROBUST_WIDTH = ParameterSpec("robust_width", 0.0, 0.0, 1e6, "unit/s",
-                             "width of tanh(s / width) replacing sign(s) in the robust term; 0 = sign")
+ROBUST_WIDTH = ParameterSpec(
+    "robust_width", 0.0, 0.0, 1e6, "unit/s", "width of tanh(s / width) replacing sign(s) in the robust term; 0 = sign"
+)
 
 
 @dataclass(frozen=True)
 class IntegralState(LawState):
     """One integral per DOF, an explicit Euler sum with the control period: Int(eps_i - eps_{i-1})
-    here, Int e in `pid.PIDLaw`."""
+    here, Int e in `pid.PIDLaw`.
+    """
 
     integral: np.ndarray
 
@@ -100,14 +131,22 @@ class RobustSynchronizationLaw(SynchronizationLaw):
     def effort(self, state, own, desired, own_signal, predecessor, successor):
         g = self.gains
         c = desired.c
-        ref = coupled_reference(g.beta, g.lam, desired, own_signal.e, desired.x_dot - own.v, own_signal,
-                                state.integral, predecessor, successor)
+        ref = coupled_reference(
+            g.beta,
+            g.lam,
+            desired,
+            own_signal.e,
+            desired.x_dot - own.v,
+            own_signal,
+            state.integral,
+            predecessor,
+            successor,
+        )
         a_r = (ref.u_dot - desired.c_dot * own.v) / c
         v_r = ref.u / c
         s = v_r - own.v
         k_s = np.where(g.k_s > 0.0, g.k_s, g.delta_h * np.abs(a_r) + g.delta_c * np.abs(v_r))
-        tau = (g.k_h * a_r + g.k_c * v_r + g.g + g.k_r * s + k_s * _sgn(s, g.robust_width)
-               + c * g.k_eps * ref.d_eps)
+        tau = g.k_h * a_r + g.k_c * v_r + g.g + g.k_r * s + k_s * _sgn(s, g.robust_width) + c * g.k_eps * ref.d_eps
         return Effort(tau, RobustTerms(eps=ref.eps, d_eps=ref.d_eps, s=s))
 
     def update(self, state: IntegralState, effort: Effort) -> IntegralState:
@@ -117,7 +156,8 @@ class RobustSynchronizationLaw(SynchronizationLaw):
     @classmethod
     def conditions(cls, context) -> list[Condition]:
         """Theorem 6.1 (7.1) over the ring (module docstring); H_i and C_i over each plant's range
-        along the path, a_r = x^d'' and v_r = x^d' on the plan (e = 0) for the constant K^s."""
+        along the path, a_r = x^d'' and v_r = x^d' on the plan (e = 0) for the constant K^s.
+        """
         laws, check = context.laws, context.check
         out = ring_conditions(cls, laws, "axis")
         for i, (law, b) in enumerate(zip(laws, check.bounds), start=1):
@@ -130,13 +170,23 @@ class RobustSynchronizationLaw(SynchronizationLaw):
                 out.append(Condition(cls.theorem, f"Delta^C >= |K^C - C_i|{tag}", i, g.delta_c[d], viscous))
                 if g.k_s[d] > 0.0 and check.motion:
                     speed, accel = check.motion[i - 1][0][d], check.motion[i - 1][1][d]
-                    out.append(Condition(cls.theorem, f"K^s >= Delta^H |x^d''| + Delta^C |x^d'| along the plan{tag}",
-                                         i, g.k_s[d], g.delta_h[d] * accel + g.delta_c[d] * speed))
-            out.append(Condition(cls.theorem, "k_r >= H (d/dt c^-1) c along the plan", i, float(g.k_r.min()),
-                                 b.task_inertia_rate))
+                    out.append(
+                        Condition(
+                            cls.theorem,
+                            f"K^s >= Delta^H |x^d''| + Delta^C |x^d'| along the plan{tag}",
+                            i,
+                            g.k_s[d],
+                            g.delta_h[d] * accel + g.delta_c[d] * speed,
+                        )
+                    )
+            out.append(
+                Condition(
+                    cls.theorem, "k_r >= H (d/dt c^-1) c along the plan", i, float(g.k_r.min()), b.task_inertia_rate
+                )
+            )
         return out
 
-    def linearizable(self) -> "RobustSynchronizationLaw":
+    def linearizable(self) -> RobustSynchronizationLaw:
         """Without the robust term where it is sign(s) (robust_width = 0): zero slope almost everywhere."""
         return without_sign_terms(self, ("delta_h", "delta_c", "k_s"))
 

@@ -10,6 +10,7 @@
 Only w and w' of the two neighbours enter (`Topology.laplacian`); a missing neighbour (the ends of
 an open chain) contributes eps = 0. c is diagonal: every product is per DOF.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,21 +31,40 @@ class CoupledReference:
     u_dot: np.ndarray
 
 
-def coupled_reference(beta, lam, desired: Desired, e: np.ndarray, e_dot: np.ndarray, own: SyncSignal,
-                      integral: np.ndarray, predecessor: SyncSignal | None,
-                      successor: SyncSignal | None) -> CoupledReference:
+def coupled_reference(
+    beta,
+    lam,
+    desired: Desired,
+    e: np.ndarray,
+    e_dot: np.ndarray,
+    own: SyncSignal,
+    integral: np.ndarray,
+    predecessor: SyncSignal | None,
+    successor: SyncSignal | None,
+) -> CoupledReference:
     """u_i and u_i' of (4.10) from the agent's own errors, its Int(eps_i - eps_{i-1}) and the
-    neighbours' signals of the same step."""
+    neighbours' signals of the same step.
+    """
     c, c_dot = desired.c, desired.c_dot
     w, w_dot = own.w, own.w_dot
     eps = Topology.eps(w, successor.w if successor is not None else None)
-    d_eps = Topology.laplacian(predecessor.w if predecessor is not None else None, w,
-                               successor.w if successor is not None else None)
-    d_eps_dot = Topology.laplacian(predecessor.w_dot if predecessor is not None else None, w_dot,
-                                   successor.w_dot if successor is not None else None)
+    d_eps = Topology.laplacian(
+        predecessor.w if predecessor is not None else None, w, successor.w if successor is not None else None
+    )
+    d_eps_dot = Topology.laplacian(
+        predecessor.w_dot if predecessor is not None else None,
+        w_dot,
+        successor.w_dot if successor is not None else None,
+    )
     big_e = w + beta * integral
     big_e_dot = w_dot + beta * d_eps
     u = c * desired.x_dot + c_dot * e + beta * d_eps + lam * big_e
-    u_dot = (c_dot * desired.x_dot + c * desired.x_ddot + desired.c_ddot * e + c_dot * e_dot
-             + beta * d_eps_dot + lam * big_e_dot)
+    u_dot = (
+        c_dot * desired.x_dot
+        + c * desired.x_ddot
+        + desired.c_ddot * e
+        + c_dot * e_dot
+        + beta * d_eps_dot
+        + lam * big_e_dot
+    )
     return CoupledReference(eps, d_eps, u, u_dot)

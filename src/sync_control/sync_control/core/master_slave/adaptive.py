@@ -16,6 +16,7 @@ this sign, the opposite of (11) (the digest's flag). Then M s' = Y P~ - C s - K_
 
 (`lyapunov`; Slotine and Li 1987): e, e' -> 0 for a bounded master motion.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,10 +29,10 @@ class AdaptiveMasterSlaveSynchronization:
     """tau_s and P^' of (23)-(24); `regressor(q, v, v_r, a_r)` returns Y (n x p)."""
 
     regressor: object
-    r: np.ndarray          # (n,) or scalar, 1/s
-    kp: np.ndarray         # (n,), N m/rad
-    kv: np.ndarray         # (n,), N m s/rad
-    gamma: np.ndarray      # (p,) adaptation gains
+    r: np.ndarray  # (n,) or scalar, 1/s
+    kp: np.ndarray  # (n,), N m/rad
+    kv: np.ndarray  # (n,), N m s/rad
+    gamma: np.ndarray  # (p,) adaptation gains
 
     def references(self, q, v, q_m, v_m, a_m):
         """(e, e', v_r, a_r, s)."""
@@ -51,5 +52,8 @@ class AdaptiveMasterSlaveSynchronization:
     def lyapunov(self, inertia, q, v, q_m, v_m, p_error):
         """V = 1/2 s^T M s + 1/2 e^T (K_p + r K_v) e + 1/2 P~^T Gamma^-1 P~ (P~ = P^ - P)."""
         e, _, _, _, s = self.references(q, v, q_m, v_m, np.zeros_like(q))
-        return 0.5 * s @ inertia @ s + 0.5 * e @ ((self.kp + self.r * self.kv) * e) \
+        return (
+            0.5 * s @ inertia @ s
+            + 0.5 * e @ ((self.kp + self.r * self.kv) * e)
             + 0.5 * p_error @ (p_error / self.gamma)
+        )

@@ -7,6 +7,7 @@ giant rotation, r = 0 the small swing), A and B the harmonic coefficients (rad) 
 The goal's period is T = 2 pi / omega. Every field broadcasts (per joint, or per sweep point and
 joint); t broadcasts against the batch.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

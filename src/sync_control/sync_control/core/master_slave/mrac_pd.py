@@ -19,6 +19,7 @@ obeys q'' = beta tau - a q' - c q (beta > 0; the "matched" plant), V = eps^T P e
 is only approximate, which is why the paper shows orbits, not a proof.
 Error convention: e = q_m - q_s (master minus slave), as (11).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ import numpy as np
 
 def lyapunov_p(zeta: float, omega_n: float, q1: float = 1.0, q2: float = 1.0) -> np.ndarray:
     """P of A^T P + P A = -diag(q1, q2) for the reference model's A (closed form of the 2x2 case)."""
-    a = np.array([[0.0, 1.0], [-omega_n ** 2, -2.0 * zeta * omega_n]])
+    a = np.array([[0.0, 1.0], [-(omega_n**2), -2.0 * zeta * omega_n]])
     # vec(A^T P + P A) = (I kron A^T + A^T kron I) vec(P)
     k = np.kron(np.eye(2), a.T) + np.kron(a.T, np.eye(2))
     p = np.linalg.solve(k, -np.array([q1, 0.0, 0.0, q2])).reshape(2, 2)
@@ -41,8 +42,8 @@ class MRACPD:
 
     zeta: np.ndarray
     omega_n: np.ndarray
-    rates: np.ndarray          # (3, n): lambda_0, lambda_1, lambda_2
-    p: np.ndarray              # (2,) or (n, 2): p_1, p_2 = P_12, P_22
+    rates: np.ndarray  # (3, n): lambda_0, lambda_1, lambda_2
+    p: np.ndarray  # (2,) or (n, 2): p_1, p_2 = P_12, P_22
 
     def torque(self, r, q, v, k):
         """tau_s = k_0 r + k_1 q_s + k_2 q_s' (k of shape (3, ..., n))."""

@@ -13,6 +13,7 @@ entrains the oscillator to the arm. The output drives joint 2 alone, tau_2 = K (
 first link gets energy from the second link" (joint 1 is passive and pumped through the coupling).
 With h = 0 the pair oscillates by itself when 1 + tau_r / tau_a < w < 1 + beta (Matsuoka's condition).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -44,8 +45,9 @@ class MatsuokaOscillator:
         """xi' for external inputs (..., 2) added to each neuron."""
         y = self.output(xi)
         u, v = xi[..., :2], xi[..., 2:]
-        u_dot = (-u - self.beta[..., None] * v - self.w[..., None] * y[..., ::-1] + self.s[..., None] + inputs) \
-            / self.tau_r[..., None]
+        u_dot = (
+            -u - self.beta[..., None] * v - self.w[..., None] * y[..., ::-1] + self.s[..., None] + inputs
+        ) / self.tau_r[..., None]
         v_dot = (-v + y) / self.tau_a[..., None]
         return np.concatenate((u_dot, v_dot), axis=-1)
 

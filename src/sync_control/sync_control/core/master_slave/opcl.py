@@ -20,6 +20,7 @@ coefficients: they set tau_ol.
 
 Error convention: e = g - q (goal minus arm).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

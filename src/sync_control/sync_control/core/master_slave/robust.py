@@ -13,6 +13,7 @@ the only residue is epsilon's. The paper leaves rho's form open; here
 rho = rho_0 + rho_1 |(e, e')|, which bounds a Delta that does not vanish at e = 0.
 Error convention: e = q - q_d (arm minus desired).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -23,12 +24,12 @@ import numpy as np
 @dataclass(frozen=True)
 class RobustSynchronization:
     regressor: object
-    theta: np.ndarray      # the model's parameters in the regressor (known)
-    delta: float           # 1/s
-    k: np.ndarray          # (n,), N m s/rad
-    rho0: float            # N m
-    rho1: float            # N m per unit of |(e, e')|
-    epsilon: float         # N m * (rad/s): the boundary layer
+    theta: np.ndarray  # the model's parameters in the regressor (known)
+    delta: float  # 1/s
+    k: np.ndarray  # (n,), N m s/rad
+    rho0: float  # N m
+    rho1: float  # N m per unit of |(e, e')|
+    epsilon: float  # N m * (rad/s): the boundary layer
 
     def rho(self, e, e_dot) -> float:
         return self.rho0 + self.rho1 * float(np.sqrt(e @ e + e_dot @ e_dot))

@@ -4,6 +4,7 @@ A plan maps (agent index, t) to a `Desired`: the desired motion x_i^d(t) and cou
 every agent. `PLANS` maps a scenario's `plan.kind` to its class, which declares the fields it
 reads (`fields`, added to `PLAN_FIELDS`) and any nested mapping's (`parts`).
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
@@ -33,7 +34,8 @@ register_plan = registrar(PLANS, "kind")
 
 def build_plan(config: dict, start: Sequence[float]):
     """The plan of a scenario's `plan` section (with its `repeat`); `start` are the agents' initial
-    positions. Raises ValueError naming the offending field."""
+    positions. Raises ValueError naming the offending field.
+    """
     if not isinstance(config, Mapping):
         raise ValueError(f"plan: need a mapping with kind ({', '.join(PLANS)}), got {config!r}")
     plan = one_of(PLANS, config.get("kind"), "plan.kind")
@@ -54,8 +56,9 @@ def read_profile(config: Mapping, profiles: dict[str, Fields]) -> tuple[str, dic
     """The kind of `plan.profile` and its other fields, each a number in [1 / LIMIT, LIMIT]."""
     profile = config.get("profile")
     if not isinstance(profile, Mapping):
-        raise ValueError(f"plan.profile: need a mapping with kind ({', '.join(profiles)}) and its fields, "
-                         f"got {profile!r}")
+        raise ValueError(
+            f"plan.profile: need a mapping with kind ({', '.join(profiles)}) and its fields, got {profile!r}"
+        )
     kind = profile.get("kind")
     fields = one_of(profiles, kind, "plan.profile.kind")
     check_fields(profile, fields, "plan.profile", f"profile {kind}")
@@ -65,7 +68,9 @@ def read_profile(config: Mapping, profiles: dict[str, Fields]) -> tuple[str, dic
             continue
         value = profile.get(name)
         if not is_number(value) or not 1 / LIMIT <= value <= LIMIT:
-            raise ValueError(f"plan.profile.{name}: {'missing' if value is None else repr(value)}; "
-                             f"profile {kind} needs a number in [{1 / LIMIT:g}, {LIMIT:g}]")
+            raise ValueError(
+                f"plan.profile.{name}: {'missing' if value is None else repr(value)}; "
+                f"profile {kind} needs a number in [{1 / LIMIT:g}, {LIMIT:g}]"
+            )
         values[name] = float(value)
     return kind, values

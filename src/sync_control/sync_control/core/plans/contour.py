@@ -1,4 +1,5 @@
 """Three linear axes of a five-axis CNC machine along a contour (book Ch.6, `core.contour`)."""
+
 from __future__ import annotations
 
 import math
@@ -12,14 +13,18 @@ from ..signals import Desired
 from ..trajectories import TrapezoidalMove
 from .base import PLAN_FIELDS, register_plan
 
-
-ROTARY_FIELDS: Fields = {"a_deg": "[start, end] of theta_A (deg, in [-120, 120]), linear in sigma; default [0, 0]",
-                         "c_deg": "[start, end] of theta_C (deg, in [-360, 360]), linear in sigma; default [0, 0]"}
-PROFILE_FIELDS: Fields = {"duration": "time from rest to rest along the contour (s, (0, 3600])",
-                          "ramp": "time of the constant acceleration at each end (s, (0, duration/2]): "
-                                  "sigma' is trapezoidal"}
-GUARD_FIELDS: Fields = {"c_min": "hold |c_i| >= c_min (sign kept) where the contour brings it lower "
-                                 f"((0, {C_FLOOR:g}]); without a guard such a contour is refused"}
+ROTARY_FIELDS: Fields = {
+    "a_deg": "[start, end] of theta_A (deg, in [-120, 120]), linear in sigma; default [0, 0]",
+    "c_deg": "[start, end] of theta_C (deg, in [-360, 360]), linear in sigma; default [0, 0]",
+}
+PROFILE_FIELDS: Fields = {
+    "duration": "time from rest to rest along the contour (s, (0, 3600])",
+    "ramp": "time of the constant acceleration at each end (s, (0, duration/2]): sigma' is trapezoidal",
+}
+GUARD_FIELDS: Fields = {
+    "c_min": "hold |c_i| >= c_min (sign kept) where the contour brings it lower "
+    f"((0, {C_FLOOR:g}]); without a guard such a contour is refused"
+}
 
 
 @register_plan
@@ -44,7 +49,7 @@ class ContourPlan:
         return out
 
     @classmethod
-    def from_config(cls, config: Mapping, start: Sequence[float]) -> "ContourPlan":
+    def from_config(cls, config: Mapping, start: Sequence[float]) -> ContourPlan:
         check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind contour")
         path_config = config.get("path")
         if not isinstance(path_config, Mapping):
@@ -91,17 +96,23 @@ class ContourPlan:
         if self.c_min is None and np.any(low < C_FLOOR):
             i = int(np.argmin(low))
             where = float(self.grid[int(np.argmin(np.abs(path.c[:, i])))])
-            raise ValueError(f"plan.path: c_{i + 1} of (6.12) falls to {low[i]:.3g} at sigma = {where:.3f} "
-                             f"(the machine path runs nearly parallel to a coordinate plane there); c_i must stay "
-                             f"at least {C_FLOOR:g} from 0, or set plan.guard.c_min to hold it")
+            raise ValueError(
+                f"plan.path: c_{i + 1} of (6.12) falls to {low[i]:.3g} at sigma = {where:.3f} "
+                f"(the machine path runs nearly parallel to a coordinate plane there); c_i must stay "
+                f"at least {C_FLOOR:g} from 0, or set plan.guard.c_min to hold it"
+            )
         if start is not None:
             start = np.asarray(start, dtype=float)
             x0 = path.x[0]
             if start.shape != (3,):
-                raise ValueError(f"plan: a contour drives three linear axes (x, y, z), the scenario has {start.size} agents")
+                raise ValueError(
+                    f"plan: a contour drives three linear axes (x, y, z), the scenario has {start.size} agents"
+                )
             if np.max(np.abs(start - x0)) > 1e-9:
-                raise ValueError(f"agents.initial: the axes start at {start.tolist()} m but the contour at "
-                                 f"{x0.tolist()} m; set each axis' initial q to the contour's start")
+                raise ValueError(
+                    f"agents.initial: the axes start at {start.tolist()} m but the contour at "
+                    f"{x0.tolist()} m; set each axis' initial q to the contour's start"
+                )
 
     @property
     def n(self) -> int:
@@ -125,15 +136,21 @@ class ContourPlan:
         c, c_dot, c_ddot = point.c[i], point.c1[i] * s1, point.c2[i] * s1 * s1 + point.c1[i] * s2
         if self.c_min is not None and abs(c) < self.c_min:
             c, c_dot, c_ddot = math.copysign(self.c_min, c), 0.0, 0.0
-        return Desired(x=np.array([point.x[i]]), x_dot=np.array([point.x1[i] * s1]),
-                       x_ddot=np.array([point.x2[i] * s1 * s1 + point.x1[i] * s2]), c=np.array([c]),
-                       c_dot=np.array([c_dot]), c_ddot=np.array([c_ddot]))
+        return Desired(
+            x=np.array([point.x[i]]),
+            x_dot=np.array([point.x1[i] * s1]),
+            x_ddot=np.array([point.x2[i] * s1 * s1 + point.x1[i] * s2]),
+            c=np.array([c]),
+            c_dot=np.array([c_dot]),
+            c_ddot=np.array([c_ddot]),
+        )
 
     def contour_error(self, x: np.ndarray, sigma_t: np.ndarray) -> np.ndarray:
         """The exact delta = c - x per sample (rows of x: machine [X, Y, Z], m; sigma_t: the plan's
         sigma at each sample), c the nearest point of the machine path: Newton on
         (X(sigma) - x) . X'(sigma) = 0 from the nearest grid point within sigma_t +- WINDOW (the
-        tool never runs that far off its place), clipped to [0, 1]."""
+        tool never runs that far off its place), clipped to [0, 1].
+        """
         x, sigma_t = np.asarray(x, dtype=float), np.asarray(sigma_t, dtype=float)
         first = np.searchsorted(self.grid, sigma_t - self.WINDOW, side="left")
         last = np.searchsorted(self.grid, sigma_t + self.WINDOW, side="right")

@@ -1,4 +1,5 @@
 """n mobile robots keeping a time-varying formation (book Ch.8)."""
+
 from __future__ import annotations
 
 import math
@@ -43,16 +44,20 @@ class FormationPlan:
         return {"guard": cls.guard_fields, **{f"with shape {kind}": shape.fields for kind, shape in SHAPES.items()}}
 
     @classmethod
-    def from_config(cls, config: dict, start: Sequence[float]) -> "FormationPlan":
+    def from_config(cls, config: dict, start: Sequence[float]) -> FormationPlan:
         if len(start) == 0 or len(start) % 3:
-            raise ValueError(f"plan: a formation needs robots with 3 state DOF [x, y, theta] each, "
-                             f"got {len(start)} start values")
+            raise ValueError(
+                f"plan: a formation needs robots with 3 state DOF [x, y, theta] each, got {len(start)} start values"
+            )
         n = len(start) // 3
         shape = one_of(SHAPES, config.get("shape"), "plan.shape")
         check_fields(config, {**PLAN_FIELDS, **cls.fields, **shape.fields}, "plan", f"shape {shape.kind}")
         center = config.get("center", [0.0, 0.0])
-        if not isinstance(center, list) or len(center) != 2 or any(
-                isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) for v in center):
+        if (
+            not isinstance(center, list)
+            or len(center) != 2
+            or any(isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) for v in center)
+        ):
             raise ValueError(f"plan.center: need [x, y], two finite numbers (m), got {center!r}")
         guard = config.get("guard", "none")
         if guard is None or guard == "none":
@@ -65,7 +70,8 @@ class FormationPlan:
 
     def __init__(self, shape_schedule, p_min: float | None, center: tuple[float, float] = (0.0, 0.0)):
         """`shape_schedule`: one of `SHAPES`; `p_min`: the guard, or None to refuse singular c_i;
-        `center` (m) is added to every q^d."""
+        `center` (m) is added to every q^d.
+        """
         self.shape_schedule = shape_schedule
         self.p_min = p_min
         self.center = center
@@ -80,19 +86,28 @@ class FormationPlan:
     @property
     def horizon(self) -> float:
         """Span (s) of the motion: 5 tau_m (superellipse) or 8 s (s(t)-driven shapes). The shapes
-        approach their final form asymptotically, so x^d never rests exactly."""
+        approach their final form asymptotically, so x^d never rests exactly.
+        """
         return self.shape_schedule.horizon
 
     def desired(self, index: int, t: float) -> Desired:
         """x^d, x^d', x^d'' and c, c', c'' of robot `index` (1-based) at t (s).
 
-        The six are rows of one array: one allocation, as this runs n times per step."""
+        The six are rows of one array: one allocation, as this runs n times per step.
+        """
         p = self.shape_schedule.point(index - 1, t)
         cx, cx_dot, cx_ddot = self._inverse(p.ax, p.ax_dot, p.ax_ddot)
         cy, cy_dot, cy_ddot = self._inverse(p.ay, p.ay_dot, p.ay_ddot)
-        rows = np.array(((p.x + self.center[0], p.y + self.center[1], 0.0), (p.x_dot, p.y_dot, 0.0),
-                         (p.x_ddot, p.y_ddot, 0.0), (cx, cy, 1.0), (cx_dot, cy_dot, 0.0),
-                         (cx_ddot, cy_ddot, 0.0)))
+        rows = np.array(
+            (
+                (p.x + self.center[0], p.y + self.center[1], 0.0),
+                (p.x_dot, p.y_dot, 0.0),
+                (p.x_ddot, p.y_ddot, 0.0),
+                (cx, cy, 1.0),
+                (cx_dot, cy_dot, 0.0),
+                (cx_ddot, cy_ddot, 0.0),
+            )
+        )
         return Desired(*rows)
 
     def guard_active(self, index: int, t: float) -> tuple[bool, bool]:
@@ -129,15 +144,16 @@ class FormationPlan:
         that changed sign since t = 0 crossed 0; the first time of either is found by bisection.
         """
         horizon = self.shape_schedule.horizon
-        times = [*np.linspace(0.0, horizon, CHECK_POINTS), *(horizon * 2.0 ** k for k in range(1, 7))]
+        times = [*np.linspace(0.0, horizon, CHECK_POINTS), *(horizon * 2.0**k for k in range(1, 7))]
         for index in range(self.n):
+
             def entries(t: float, index=index) -> tuple[float, float]:
                 p = self.shape_schedule.point(index, t)
                 return p.ax, p.ay
 
             positive = tuple(u > 0.0 for u in entries(0.0))
 
-            def singular(u: float, axis: int) -> bool:
+            def singular(u: float, axis: int, positive=positive) -> bool:
                 return abs(u) < SINGULAR_BELOW or (u > 0.0) != positive[axis]
 
             regular_t = None
@@ -156,6 +172,8 @@ class FormationPlan:
     def _refuse(self, index: int, axis: int, t: float, value: float) -> None:
         shape = self.shape_schedule
         fields = (shape.start_angles,) if t == 0.0 else tuple(dict.fromkeys((shape.start_angles, shape.final_angles)))
-        raise ValueError(f"{', '.join(f'plan.{f}.{index}' for f in fields)}: robot {index + 1} is on the shape's "
-                         f"{'yx'[axis]} axis at t = {t:.3f} s ({shape.entry_names[axis]} = {value:.2g}; "
-                         f"c_i = A_i^-1 is singular there); move it off the axis or give plan.guard: {{p_min: ...}}")
+        raise ValueError(
+            f"{', '.join(f'plan.{f}.{index}' for f in fields)}: robot {index + 1} is on the shape's "
+            f"{'yx'[axis]} axis at t = {t:.3f} s ({shape.entry_names[axis]} = {value:.2g}; "
+            f"c_i = A_i^-1 is singular there); move it off the axis or give plan.guard: {{p_min: ...}}"
+        )

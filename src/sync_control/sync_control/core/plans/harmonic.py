@@ -1,4 +1,5 @@
 """Harmonic joint goals (the master-slave paper)."""
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -14,7 +15,8 @@ from .base import LIMIT, plan_fields, register_plan
 @register_plan
 class HarmonicPlan:
     """Harmonic joint goals, x_i^d(t) = o_i + A_i sin(omega t) + B_i cos(omega t), c_i = 1 (the
-    master-slave paper's goals, `master_slave.goals.HarmonicGoal`; its horizon is unbounded)."""
+    master-slave paper's goals, `master_slave.goals.HarmonicGoal`; its horizon is unbounded).
+    """
 
     kind = "harmonic"
     fields: Fields = {
@@ -25,7 +27,7 @@ class HarmonicPlan:
     }
 
     @classmethod
-    def from_config(cls, config: dict, start: Sequence[float]) -> "HarmonicPlan":
+    def from_config(cls, config: dict, start: Sequence[float]) -> HarmonicPlan:
         check_fields(config, plan_fields(cls), "plan", "kind harmonic")
         omega = config.get("omega")
         if not is_number(omega) or not 1 / LIMIT <= omega <= LIMIT:
@@ -45,10 +47,16 @@ class HarmonicPlan:
                 if v.ndim > 1 or np.any(np.abs(v) > LIMIT):
                     raise ValueError(f"plan.{key}.{i}: need a number or one per DOF with |x| <= {LIMIT:g}")
         shape = [np.broadcast_shapes(*(np.shape(parts[k][i]) for k in parts)) for i in range(n)]
-        goals = [HarmonicGoal(omega=float(omega), A=np.broadcast_to(parts["A"][i], shape[i]).astype(float),
-                              B=np.broadcast_to(parts["B"][i], shape[i]).astype(float),
-                              offset=np.broadcast_to(parts["offset"][i], shape[i]).astype(float),
-                              rate=np.zeros(shape[i])) for i in range(n)]
+        goals = [
+            HarmonicGoal(
+                omega=float(omega),
+                A=np.broadcast_to(parts["A"][i], shape[i]).astype(float),
+                B=np.broadcast_to(parts["B"][i], shape[i]).astype(float),
+                offset=np.broadcast_to(parts["offset"][i], shape[i]).astype(float),
+                rate=np.zeros(shape[i]),
+            )
+            for i in range(n)
+        ]
         return cls(goals)
 
     def __init__(self, goals: list[HarmonicGoal]):
@@ -66,5 +74,11 @@ class HarmonicPlan:
         g, g_dot, g_ddot = self.goals[index - 1].at(t)
         one = np.ones_like(g)
         zero = np.zeros_like(g)
-        return Desired(x=np.atleast_1d(g), x_dot=np.atleast_1d(g_dot), x_ddot=np.atleast_1d(g_ddot),
-                       c=np.atleast_1d(one), c_dot=np.atleast_1d(zero), c_ddot=np.atleast_1d(zero.copy()))
+        return Desired(
+            x=np.atleast_1d(g),
+            x_dot=np.atleast_1d(g_dot),
+            x_ddot=np.atleast_1d(g_ddot),
+            c=np.atleast_1d(one),
+            c_dot=np.atleast_1d(zero),
+            c_ddot=np.atleast_1d(zero.copy()),
+        )

@@ -1,4 +1,5 @@
 """Axes moving together along a straight line (book Ch.3)."""
+
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
@@ -24,40 +25,47 @@ class LinePlan:
     kind = "line"
     fields: Fields = {
         "displacement": f"one displacement D_i per agent (state units, |D_i| in [{1 / LIMIT:g}, {LIMIT:g}]; "
-                        "c_i = max|D| / D_i)",
+        "c_i = max|D| / D_i)",
         "profile": "the path profile s(t) from 0 to max|D|: a mapping with kind setpoint or rest_to_rest",
     }
     profiles: dict[str, Fields] = {
         "setpoint": {"kind": "setpoint: x^d steps to the target at t = 0 (the book's Exp 1)"},
-        "rest_to_rest": {"kind": "rest_to_rest: the jerk-limited S-curve (the book's Exp 2)",
-                         "v_max": f"velocity limit (state units/s, [{1 / LIMIT:g}, {LIMIT:g}])",
-                         "a_max": f"acceleration limit (state units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
-                         "j_max": f"jerk limit (state units/s^3, [{1 / LIMIT:g}, {LIMIT:g}])"},
+        "rest_to_rest": {
+            "kind": "rest_to_rest: the jerk-limited S-curve (the book's Exp 2)",
+            "v_max": f"velocity limit (state units/s, [{1 / LIMIT:g}, {LIMIT:g}])",
+            "a_max": f"acceleration limit (state units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
+            "j_max": f"jerk limit (state units/s^3, [{1 / LIMIT:g}, {LIMIT:g}])",
+        },
     }
 
     parts = classmethod(lambda cls: profile_parts(cls.profiles))
 
     @classmethod
-    def from_config(cls, config: dict, start: Sequence[float]) -> "LinePlan":
+    def from_config(cls, config: dict, start: Sequence[float]) -> LinePlan:
         check_fields(config, plan_fields(cls), "plan", "kind line")
         if "displacement" not in config:
             raise ValueError("plan.displacement: missing (one displacement per agent, state units)")
         displacement = number_array(config["displacement"], "plan.displacement")
         if displacement.shape != (len(start),):
-            raise ValueError(f"plan.displacement: need a list of {len(start)} numbers (one per agent), "
-                             f"got {config['displacement']!r}")
+            raise ValueError(
+                f"plan.displacement: need a list of {len(start)} numbers (one per agent), "
+                f"got {config['displacement']!r}"
+            )
         if not np.all((1 / LIMIT <= np.abs(displacement)) & (np.abs(displacement) <= LIMIT)):
-            raise ValueError(f"plan.displacement: {displacement.tolist()}: each |D_i| must be in "
-                             f"[{1 / LIMIT:g}, {LIMIT:g}]; an axis that does not move has no c_i "
-                             "(the line must not be perpendicular to an axis)")
+            raise ValueError(
+                f"plan.displacement: {displacement.tolist()}: each |D_i| must be in "
+                f"[{1 / LIMIT:g}, {LIMIT:g}]; an axis that does not move has no c_i "
+                "(the line must not be perpendicular to an axis)"
+            )
         kind, limits = read_profile(config, cls.profiles)
         try:
             return cls(start, displacement, kind, limits)
         except ValueError as err:
             raise ValueError(f"plan: {err}") from None
 
-    def __init__(self, start: Sequence[float], displacement: Sequence[float], profile: str,
-                 limits: Mapping[str, float]):
+    def __init__(
+        self, start: Sequence[float], displacement: Sequence[float], profile: str, limits: Mapping[str, float]
+    ):
         """`profile` is a key of `profiles`, `limits` its numbers (v_max, a_max, j_max)."""
         self.start = np.asarray(start, dtype=float)
         self.displacement = np.asarray(displacement, dtype=float)
@@ -85,6 +93,11 @@ class LinePlan:
         """x_i^d, x_i^d', x_i^d'' and the constant c_i of agent `index` (1-based) at time t (s)."""
         s, s_dot, s_ddot = self.profile.sample(t)
         k = self.scale[index - 1]
-        return Desired(x=np.array([self.start[index - 1] + k * s]), x_dot=np.array([k * s_dot]),
-                       x_ddot=np.array([k * s_ddot]), c=self.coupling[index - 1:index].copy(),
-                       c_dot=self._zero, c_ddot=self._zero)
+        return Desired(
+            x=np.array([self.start[index - 1] + k * s]),
+            x_dot=np.array([k * s_dot]),
+            x_ddot=np.array([k * s_ddot]),
+            c=self.coupling[index - 1 : index].copy(),
+            c_dot=self._zero,
+            c_ddot=self._zero,
+        )

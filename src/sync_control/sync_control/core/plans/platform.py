@@ -14,6 +14,7 @@ whose |q_i^d| falls below Q_FLOOR is refused unless the plan sets `guard.q_min`,
 |q_i^d| >= q_min inside c_i (c_i' = c_i'' = 0 where it holds). A pose out of reach, or a path
 that comes within SINGULAR_FLOOR of a serial or parallel singularity, is refused.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,8 +38,10 @@ SINGULAR_FLOOR = 0.05
 path may reach: at 0.05 a link is within 3 deg of square to its guide, or the platform's stiffness
 against its weakest motion is 5 % of its best."""
 
-PROFILE_FIELDS: Fields = {"speed": "the platform's cruise speed along a segment (m/s, (0, 5])",
-                          "accel": "its acceleration and deceleration (m/s^2, (0, 1000])"}
+PROFILE_FIELDS: Fields = {
+    "speed": "the platform's cruise speed along a segment (m/s, (0, 5])",
+    "accel": "its acceleration and deceleration (m/s^2, (0, 1000])",
+}
 GUARD_FIELDS: Fields = {"q_min": f"hold |q_i^d| >= q_min inside c_i = 1/q_i^d (m, (0, {Q_FLOOR:g}])"}
 
 
@@ -57,11 +60,15 @@ class PlatformPlan:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
-        return {"mechanism": MECHANISM_FIELDS, "mechanism.chains[]": CHAIN_FIELDS, "profile": PROFILE_FIELDS,
-                "guard": GUARD_FIELDS}
+        return {
+            "mechanism": MECHANISM_FIELDS,
+            "mechanism.chains[]": CHAIN_FIELDS,
+            "profile": PROFILE_FIELDS,
+            "guard": GUARD_FIELDS,
+        }
 
     @classmethod
-    def from_config(cls, config: Mapping, start: Sequence[float]) -> "PlatformPlan":
+    def from_config(cls, config: Mapping, start: Sequence[float]) -> PlatformPlan:
         check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind platform")
         if "mechanism" not in config:
             raise ValueError("plan.mechanism: missing; a preset name (ch7_prr) or a mapping {chains}")
@@ -87,8 +94,15 @@ class PlatformPlan:
             raise ValueError(f"plan.guard.q_min: {q_min!r}; need a number in (0, {Q_FLOOR:g}] (m)")
         return cls(geometry, poses, float(speed), float(accel), None if q_min is None else float(q_min), start)
 
-    def __init__(self, geometry: PRRGeometry, poses: np.ndarray, speed: float, accel: float,
-                 q_min: float | None = None, start=None):
+    def __init__(
+        self,
+        geometry: PRRGeometry,
+        poses: np.ndarray,
+        speed: float,
+        accel: float,
+        q_min: float | None = None,
+        start=None,
+    ):
         self.geometry, self.poses, self.q_min = geometry, np.asarray(poses, dtype=float), q_min
         size = max(math.hypot(*c.attach) for c in geometry.chains)
         self.moves, self.starts = [], [0.0]
@@ -127,7 +141,8 @@ class PlatformPlan:
 
     def _check(self, start) -> None:
         """Every pose in reach, no singularity or q_i^d near 0 along the path (or guarded), the
-        sliders starting on it."""
+        sliders starting on it.
+        """
         for k, pose in enumerate(self.poses):
             try:
                 self.geometry.inverse(pose)
@@ -143,23 +158,33 @@ class PlatformPlan:
                     raise ValueError(f"{where}: {err}") from None
                 serial, parallel = self.geometry.singularity_distance(pose, rho)
                 if min(serial, parallel) < SINGULAR_FLOOR:
-                    kind = "serial (a link square to its guide)" if serial < parallel else "parallel (the links' lines meet)"
-                    raise ValueError(f"{where}: passes within {min(serial, parallel):.3f} of a {kind} singularity; "
-                                     f"the path must keep a distance of at least {SINGULAR_FLOOR:g}")
+                    kind = (
+                        "serial (a link square to its guide)"
+                        if serial < parallel
+                        else "parallel (the links' lines meet)"
+                    )
+                    raise ValueError(
+                        f"{where}: passes within {min(serial, parallel):.3f} of a {kind} singularity; "
+                        f"the path must keep a distance of at least {SINGULAR_FLOOR:g}"
+                    )
                 low = np.abs(rho)
                 if self.q_min is None and low.min() < Q_FLOOR:
                     i = int(np.argmin(low))
-                    raise ValueError(f"{where}: q_{i + 1}^d = {rho[i] * 1e3:.2f} mm makes c_{i + 1} = 1/q_{i + 1}^d "
-                                     f"exceed {1 / Q_FLOOR:g} /m; keep |q_i^d| >= {Q_FLOOR * 1e3:g} mm (move the path "
-                                     f"or the guides' homes), or set plan.guard.q_min to hold it")
+                    raise ValueError(
+                        f"{where}: q_{i + 1}^d = {rho[i] * 1e3:.2f} mm makes c_{i + 1} = 1/q_{i + 1}^d "
+                        f"exceed {1 / Q_FLOOR:g} /m; keep |q_i^d| >= {Q_FLOOR * 1e3:g} mm (move the path "
+                        f"or the guides' homes), or set plan.guard.q_min to hold it"
+                    )
         if start is not None:
             start = np.asarray(start, dtype=float)
             if start.shape != (3,):
                 raise ValueError(f"plan: a P-R-R manipulator has three sliders, the scenario has {start.size} agents")
             q0 = self.geometry.inverse(self.poses[0])
             if np.max(np.abs(start - q0)) > 1e-9:
-                raise ValueError(f"agents.initial: the sliders start at {np.round(start, 9).tolist()} m but the first "
-                                 f"pose needs {np.round(q0, 9).tolist()} m; set each slider's initial q to it")
+                raise ValueError(
+                    f"agents.initial: the sliders start at {np.round(start, 9).tolist()} m but the first "
+                    f"pose needs {np.round(q0, 9).tolist()} m; set each slider's initial q to it"
+                )
 
     @property
     def n(self) -> int:
@@ -178,5 +203,11 @@ class PlatformPlan:
             c, c1, c2 = math.copysign(1.0 / self.q_min, q), 0.0, 0.0
         else:
             c, c1, c2 = 1.0 / q, -q1 / (q * q), (2.0 * q1 * q1 - q * q2) / (q * q * q)
-        return Desired(x=np.array([q]), x_dot=np.array([q1]), x_ddot=np.array([q2]), c=np.array([c]),
-                       c_dot=np.array([c1]), c_ddot=np.array([c2]))
+        return Desired(
+            x=np.array([q]),
+            x_dot=np.array([q1]),
+            x_ddot=np.array([q2]),
+            c=np.array([c]),
+            c_dot=np.array([c1]),
+            c_ddot=np.array([c2]),
+        )

@@ -1,4 +1,5 @@
 """A plan played back and forth (`plan.repeat`): forward over half a period, then backwards."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -36,8 +37,10 @@ class BackAndForth:
         for i in range(1, plan.n + 1):
             d = plan.desired(i, half)
             if np.any(d.x_dot != 0.0) or np.any(d.x_ddot != 0.0):
-                raise ValueError(f"plan.repeat: agent {i} still moves at P/2 = {half} s "
-                                 f"(x_d' = {d.x_dot.tolist()}); give P at least twice the move's duration")
+                raise ValueError(
+                    f"plan.repeat: agent {i} still moves at P/2 = {half} s "
+                    f"(x_d' = {d.x_dot.tolist()}); give P at least twice the move's duration"
+                )
 
     @property
     def n(self) -> int:

@@ -21,6 +21,7 @@ c_i = A_i^-1 is singular where a robot is on one of the shape's axes (an entry o
 plan either has no robot within 1e-3 of that (checked when it is built) or a guard `p_min` that
 inverts g(u) = sign(u) max(|u|, p_min) instead of an entry u of A_i (seeds §5.1, [ext]).
 """
+
 from __future__ import annotations
 
 import math
@@ -67,7 +68,7 @@ def schedule(t: float) -> tuple[float, float, float]:
     if t < 0.0:
         return 0.0, 0.0, 0.0
     e = math.exp(1.0 - t)
-    d = t + e          # >= 2 for every t (its minimum is at t = 1)
+    d = t + e  # >= 2 for every t (its minimum is at t = 1)
     return t / d, e * (1.0 + t) / (d * d), -e * (t * d + 2.0 * (1.0 + t) * (1.0 - e)) / (d * d * d)
 
 
@@ -100,7 +101,8 @@ class ShapePoint(NamedTuple):
 class ShapeSample:
     """The shape at one instant, for the planner's message (sync_msgs/FormationShape): its kind, its
     parameters (lengths in m, the superellipse's m without unit), every robot's parametric angle
-    phi_i (rad), which with the parameters gives q_i^d - center, and the centre (m)."""
+    phi_i (rad), which with the parameters gives q_i^d - center, and the centre (m).
+    """
 
     kind: str
     parameters: dict[str, float]
@@ -108,17 +110,36 @@ class ShapeSample:
     center: tuple[float, float] = (0.0, 0.0)
 
 
-def _on_ellipse(a: float, a_dot: float, a_ddot: float, b: float, b_dot: float, b_ddot: float,
-                phi_cos: float, phi_sin: float, phi_dot: float, phi_ddot: float) -> ShapePoint:
+def _on_ellipse(
+    a: float,
+    a_dot: float,
+    a_ddot: float,
+    b: float,
+    b_dot: float,
+    b_ddot: float,
+    phi_cos: float,
+    phi_sin: float,
+    phi_dot: float,
+    phi_ddot: float,
+) -> ShapePoint:
     """q^d = diag(cos phi, sin phi)[a; b] (8.2) and its derivatives, by the product and chain rules."""
     cos_dot, sin_dot = -phi_sin * phi_dot, phi_cos * phi_dot
     cos_ddot = -phi_cos * phi_dot * phi_dot - phi_sin * phi_ddot
     sin_ddot = -phi_sin * phi_dot * phi_dot + phi_cos * phi_ddot
-    return ShapePoint(a * phi_cos, b * phi_sin,
-                      a_dot * phi_cos + a * cos_dot, b_dot * phi_sin + b * sin_dot,
-                      a_ddot * phi_cos + 2.0 * a_dot * cos_dot + a * cos_ddot,
-                      b_ddot * phi_sin + 2.0 * b_dot * sin_dot + b * sin_ddot,
-                      phi_cos, phi_sin, cos_dot, sin_dot, cos_ddot, sin_ddot)
+    return ShapePoint(
+        a * phi_cos,
+        b * phi_sin,
+        a_dot * phi_cos + a * cos_dot,
+        b_dot * phi_sin + b * sin_dot,
+        a_ddot * phi_cos + 2.0 * a_dot * cos_dot + a * cos_ddot,
+        b_ddot * phi_sin + 2.0 * b_dot * sin_dot + b * sin_ddot,
+        phi_cos,
+        phi_sin,
+        cos_dot,
+        sin_dot,
+        cos_ddot,
+        sin_ddot,
+    )
 
 
 def _cos_sin_deg(deg: float) -> tuple[float, float]:
@@ -134,14 +155,20 @@ def _cos_sin_deg(deg: float) -> tuple[float, float]:
     return math.cos(rad), math.sin(rad)
 
 
-def _number(config: dict, name: str, low: float, high: float, open_low: bool, allowed: str,
-            path: str = "plan") -> float:
+def _number(
+    config: dict, name: str, low: float, high: float, open_low: bool, allowed: str, path: str = "plan"
+) -> float:
     """The field `name` of the mapping at `path` as a float in its range, or a ValueError naming it."""
     if name not in config:
         raise ValueError(f"{path}.{name}: missing ({allowed})")
     value = config[name]
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) \
-            or not (low < value if open_low else low <= value) or value > high:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, Real)
+        or not math.isfinite(value)
+        or not (low < value if open_low else low <= value)
+        or value > high
+    ):
         raise ValueError(f"{path}.{name}: {value!r} is not {allowed}")
     return float(value)
 
@@ -190,18 +217,25 @@ class Superellipse:
     entry_names = ("sgnpow(cos phi, m)", "sgnpow(sin phi, m)")
 
     @classmethod
-    def from_config(cls, config: dict, n: int) -> "Superellipse":
-        return cls(_number(config, "a", *_LENGTH), _number(config, "b", *_LENGTH),
-                   _number(config, "m0", *_EXPONENT), _number(config, "mf", *_EXPONENT),
-                   _number(config, "tau_m", *_TIME_CONSTANT), _angles_deg(config, "phi_deg", n))
+    def from_config(cls, config: dict, n: int) -> Superellipse:
+        return cls(
+            _number(config, "a", *_LENGTH),
+            _number(config, "b", *_LENGTH),
+            _number(config, "m0", *_EXPONENT),
+            _number(config, "mf", *_EXPONENT),
+            _number(config, "tau_m", *_TIME_CONSTANT),
+            _angles_deg(config, "phi_deg", n),
+        )
 
     def __init__(self, a: float, b: float, m0: float, mf: float, tau_m: float, phi_deg: Sequence[float]):
         self.a, self.b, self.m0, self.mf, self.tau_m = a, b, m0, mf, tau_m
         self.phi_rad = tuple(math.radians(p) for p in phi_deg)
         # Per robot and axis, once (the angles are fixed): the sign and |u| of u = cos phi_i,
         # sin phi_i, and ln|u| (0 where u = 0: there p = 0 and p' = m' L p is 0 too, its limit).
-        self._bases = [tuple((math.copysign(1.0, u), abs(u), math.log(abs(u)) if u != 0.0 else 0.0)
-                             for u in _cos_sin_deg(deg)) for deg in phi_deg]
+        self._bases = [
+            tuple((math.copysign(1.0, u), abs(u), math.log(abs(u)) if u != 0.0 else 0.0) for u in _cos_sin_deg(deg))
+            for deg in phi_deg
+        ]
 
     @property
     def horizon(self) -> float:
@@ -219,12 +253,24 @@ class Superellipse:
         """Robot `index` (0-based) at t (s)."""
         m, m_dot, m_ddot = self.exponent(t)
         (sign_x, base_x, log_x), (sign_y, base_y, log_y) = self._bases[index]
-        px, py = sign_x * base_x ** m, sign_y * base_y ** m
+        px, py = sign_x * base_x**m, sign_y * base_y**m
         kx, ky = m_dot * log_x, m_dot * log_y
         px_dot, py_dot = kx * px, ky * py
         px_ddot, py_ddot = (m_ddot * log_x + kx * kx) * px, (m_ddot * log_y + ky * ky) * py
-        return ShapePoint(self.a * px, self.b * py, self.a * px_dot, self.b * py_dot,
-                          self.a * px_ddot, self.b * py_ddot, px, py, px_dot, py_dot, px_ddot, py_ddot)
+        return ShapePoint(
+            self.a * px,
+            self.b * py,
+            self.a * px_dot,
+            self.b * py_dot,
+            self.a * px_ddot,
+            self.b * py_ddot,
+            px,
+            py,
+            px_dot,
+            py_dot,
+            px_ddot,
+            py_ddot,
+        )
 
     def parameters(self, t: float) -> dict[str, float]:
         return {"a": self.a, "b": self.b, "m": self.exponent(t)[0]}
@@ -259,9 +305,13 @@ class Circumcircle:
     entry_names = ("cos phi", "sin phi")
 
     @classmethod
-    def from_config(cls, config: dict, n: int) -> "Circumcircle":
-        return cls(_number(config, "R0", *_LENGTH), _number(config, "Rf", *_LENGTH),
-                   _angles_deg(config, "phi0_deg", n), _angles_deg(config, "phif_deg", n))
+    def from_config(cls, config: dict, n: int) -> Circumcircle:
+        return cls(
+            _number(config, "R0", *_LENGTH),
+            _number(config, "Rf", *_LENGTH),
+            _angles_deg(config, "phi0_deg", n),
+            _angles_deg(config, "phif_deg", n),
+        )
 
     def __init__(self, r0: float, rf: float, phi0_deg: Sequence[float], phif_deg: Sequence[float]):
         self.r0, self.rf = r0, rf
@@ -319,13 +369,19 @@ class EllipseArcs:
     entry_names = ("cos phi", "sin phi")
 
     @classmethod
-    def from_config(cls, config: dict, n: int) -> "EllipseArcs":
-        return cls(_number(config, "a0", *_LENGTH), _number(config, "af", *_LENGTH),
-                   _number(config, "b0", *_LENGTH), _number(config, "bf", *_LENGTH),
-                   _angles_deg(config, "alpha0_deg", n), _angles_deg(config, "alphaf_deg", n))
+    def from_config(cls, config: dict, n: int) -> EllipseArcs:
+        return cls(
+            _number(config, "a0", *_LENGTH),
+            _number(config, "af", *_LENGTH),
+            _number(config, "b0", *_LENGTH),
+            _number(config, "bf", *_LENGTH),
+            _angles_deg(config, "alpha0_deg", n),
+            _angles_deg(config, "alphaf_deg", n),
+        )
 
-    def __init__(self, a0: float, af: float, b0: float, bf: float,
-                 alpha0_deg: Sequence[float], alphaf_deg: Sequence[float]):
+    def __init__(
+        self, a0: float, af: float, b0: float, bf: float, alpha0_deg: Sequence[float], alphaf_deg: Sequence[float]
+    ):
         self.a0, self.af, self.b0, self.bf = a0, af, b0, bf
         self.alpha0_rad = tuple(math.radians(p) for p in alpha0_deg)
         self.alphaf_rad = tuple(math.radians(p) for p in alphaf_deg)
@@ -349,7 +405,7 @@ class EllipseArcs:
         v = a * ca
         v_dot = a_dot * ca - a * sa * alpha_dot
         v_ddot = a_ddot * ca - 2.0 * a_dot * sa * alpha_dot - v * alpha_dot * alpha_dot - a * sa * alpha_ddot
-        d = u * u + v * v            # > 0: a, b > 0 and cos, sin never vanish together
+        d = u * u + v * v  # > 0: a, b > 0 and cos, sin never vanish together
         phi_dot = (v * u_dot - u * v_dot) / d
         phi_ddot = (v * u_ddot - u * v_ddot) / d - phi_dot * 2.0 * (u * u_dot + v * v_dot) / d
         # cos(atan2(u, v)) = v / |(u, v)|: exactly 0 on the axes, where math.cos(pi / 2) is not.

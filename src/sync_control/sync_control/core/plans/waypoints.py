@@ -1,4 +1,5 @@
 """Agents through their own knots with constant coupling (book Ch.4 and Ch.5)."""
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -25,16 +26,22 @@ def _agent_points(raw, path: str) -> list[np.ndarray]:
 
 def _knot_times(times, points: list) -> list:
     """plan.times: one list of knot times (s) shared by every agent, or one list per agent."""
-    per_agent = times if isinstance(times, list) and times and all(isinstance(t, list) for t in times) \
+    per_agent = (
+        times
+        if isinstance(times, list) and times and all(isinstance(t, list) for t in times)
         else [times] * len(points)
-    if len(per_agent) != len(points) or any(not isinstance(t, list) or len(p) != len(t)
-                                            for p, t in zip(points, per_agent)):
+    )
+    if len(per_agent) != len(points) or any(
+        not isinstance(t, list) or len(p) != len(t) for p, t in zip(points, per_agent)
+    ):
         raise ValueError(f"plan.times: need one time (s) per knot, shared or one list per agent, got {times!r}")
     out = [number_array(t, "plan.times").tolist() for t in per_agent]
     for t in out:
         if t[0] != 0.0 or t[-1] > MAX_TIME_S or any(b - a < MIN_SEGMENT_S for a, b in zip(t, t[1:])):
-            raise ValueError(f"plan.times: {t} must start at 0 and increase by at least {MIN_SEGMENT_S:g} s "
-                             f"up to at most {MAX_TIME_S:g} s")
+            raise ValueError(
+                f"plan.times: {t} must start at 0 and increase by at least {MIN_SEGMENT_S:g} s "
+                f"up to at most {MAX_TIME_S:g} s"
+            )
     return out
 
 
@@ -52,21 +59,25 @@ class WaypointPlan:
     fields: Fields = {
         "points": f"per agent, its knots (>= 2; each a number or one per task DOF, task units, |x| <= {LIMIT:g})",
         "times": f"knot times (s, from 0, increasing by >= {MIN_SEGMENT_S:g}, up to {MAX_TIME_S:g}): one list "
-                 "shared by all agents or one per agent (not for profile exponential)",
+        "shared by all agents or one per agent (not for profile exponential)",
         "profile": "the motion between knots: a mapping with kind trapezoidal, cubic or exponential",
         "coupling": f"c_i per agent (a number or one per DOF, |c| in [{1 / LIMIT:g}, {LIMIT:g}]), default 1",
     }
     profiles: dict[str, Fields] = {
-        "trapezoidal": {"kind": "trapezoidal: constant acceleration, cruise, deceleration per segment",
-                        "accel": f"the acceleration of every segment (task units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])"},
+        "trapezoidal": {
+            "kind": "trapezoidal: constant acceleration, cruise, deceleration per segment",
+            "accel": f"the acceleration of every segment (task units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
+        },
         "cubic": {"kind": "cubic: a cubic polynomial per segment, at rest at every knot"},
-        "exponential": {"kind": "exponential: x^d approaches the second knot with time constant tau; no times",
-                        "time_constant": f"tau (s, [{1 / LIMIT:g}, {LIMIT:g}])"},
+        "exponential": {
+            "kind": "exponential: x^d approaches the second knot with time constant tau; no times",
+            "time_constant": f"tau (s, [{1 / LIMIT:g}, {LIMIT:g}])",
+        },
     }
     parts = classmethod(lambda cls: profile_parts(cls.profiles))
 
     @classmethod
-    def from_config(cls, config: dict, start: Sequence[float]) -> "WaypointPlan":
+    def from_config(cls, config: dict, start: Sequence[float]) -> WaypointPlan:
         check_fields(config, plan_fields(cls), "plan", "kind waypoints")
         try:
             return cls(config)
@@ -89,6 +100,7 @@ class WaypointPlan:
         else:
             per_agent = _knot_times(config.get("times"), points)
             if kind == "trapezoidal":
+
                 def move(a, b, duration, accel=numbers["accel"]):
                     return TrapezoidalMove(a, b, duration, accel)
             else:
@@ -101,8 +113,10 @@ class WaypointPlan:
         for i, (c, p) in enumerate(zip(coupling, points)):
             c = number_array(c, f"plan.coupling.{i}")
             if c.shape not in ((), p[0].shape) or not np.all((1 / LIMIT <= np.abs(c)) & (np.abs(c) <= LIMIT)):
-                raise ValueError(f"plan.coupling.{i}: c_i must be one or {p[0].size} numbers with |c| in "
-                                 f"[{1 / LIMIT:g}, {LIMIT:g}] (it is inverted), got {coupling[i]!r}")
+                raise ValueError(
+                    f"plan.coupling.{i}: c_i must be one or {p[0].size} numbers with |c| in "
+                    f"[{1 / LIMIT:g}, {LIMIT:g}] (it is inverted), got {coupling[i]!r}"
+                )
             self.coupling.append(np.broadcast_to(c, p[0].shape).copy())
         self._zeros = [np.zeros_like(p[0]) for p in points]
 
@@ -118,6 +132,11 @@ class WaypointPlan:
     def desired(self, index: int, t: float) -> Desired:
         x, x_dot, x_ddot = self.trajectories[index - 1].sample(t)
         zero = self._zeros[index - 1]
-        return Desired(x=np.array(x, dtype=float), x_dot=np.array(x_dot, dtype=float),
-                       x_ddot=np.array(x_ddot, dtype=float), c=self.coupling[index - 1].copy(),
-                       c_dot=zero, c_ddot=zero)
+        return Desired(
+            x=np.array(x, dtype=float),
+            x_dot=np.array(x_dot, dtype=float),
+            x_ddot=np.array(x_ddot, dtype=float),
+            c=self.coupling[index - 1].copy(),
+            c_dot=zero,
+            c_ddot=zero,
+        )
