@@ -13,6 +13,7 @@ exclusive modules first, so none waits for a long module to end while the other 
 the graph, bag and reproduction modules (long, few tests); the unit modules last, short ones that
 even out the two workers' ends.
 """
+
 import fcntl
 import itertools
 import os
@@ -35,15 +36,23 @@ def domain_id() -> int:
 
 
 def pytest_collection_modifyitems(items):
+    # The fast tier (test.sh --fast): every unit test, and the modules that mark themselves fast
+    # (in-process only, no node graph).
+    for item in items:
+        if "unit" in item.path.parts:
+            item.add_marker(pytest.mark.fast)
+
     def rank(item) -> int:
         if item.get_closest_marker("exclusive") is not None:
             return 0
         return 2 if "unit" in item.path.parts else 1
+
     items.sort(key=rank)  # stable: the collection's order within a rank
 
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "exclusive: the module runs with no other test module of the session at once")
+    config.addinivalue_line("markers", "fast: in the fast tier (test.sh --fast): no node graph, seconds each")
 
 
 @pytest.fixture(scope="module", autouse=True)
