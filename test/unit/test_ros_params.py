@@ -60,7 +60,7 @@ def test_per_dof_gains_take_one_value_or_one_per_dof(make_node):
     refused = node.set_parameters([Parameter("k_r", value=[1.0, 2.0])])[0]
     assert not refused.successful and "3 values (one per DOF) or one" in refused.reason
     refused = node.set_parameters([Parameter("k_r", value=[1.0, float("nan"), 2.0])])[0]
-    assert not refused.successful and "nan is not finite" in refused.reason  # no descriptor range on arrays: ours
+    assert not refused.successful and "expected a finite number, got nan" in refused.reason  # ours: no array range
     assert law.gains.k_r.tolist() == [50.0, 50.0, 50.0]
 
 

@@ -25,8 +25,8 @@ from sensor_msgs.msg import JointState
 from sync_msgs.msg import DesiredState, SyncError
 
 from support import SCENARIOS
+from sync_control.core.fields import field_path
 from sync_control.core.laws import LAWS
-from sync_control.core.params import field_path
 from sync_control.core.plans import PLANS
 from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.regressors import REGRESSORS

@@ -6,8 +6,8 @@ import dataclasses
 import pytest
 
 from support import SCENARIOS
+from sync_control.core.fields import check_fields
 from sync_control.core.laws import LAWS
-from sync_control.core.params import check_fields
 from sync_control.core.plans import PLANS
 from sync_control.core.plans.shapes import SHAPES
 from sync_control.core.tasks import TASKS

@@ -23,11 +23,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from sync_control.core.fields import Fields, check_fields, field_path, is_number, one_of
 from sync_control.core.guarantees import CheckSpec
 from sync_control.core.laws import LAWS, build_law
 from sync_control.core.monitor import MonitorSpec
 from sync_control.core.parallel import resolve_geometry
-from sync_control.core.params import Fields, check_fields, field_path, is_number, one_of, ring_uniform_mismatch
+from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plans import build_plan
 from sync_control.core.plans.platform import PlatformPlan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json

@@ -10,8 +10,8 @@ the code that reads it (plans, shapes, plant kinds, task maps, laws and their ga
 
 from __future__ import annotations
 
+from sync_control.core.fields import Fields
 from sync_control.core.laws import LAWS
-from sync_control.core.params import Fields
 from sync_control.core.plans import PLANS, plan_fields
 from sync_control.core.regressors import REGRESSORS
 from sync_control.core.tasks import TASKS

@@ -43,8 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fields import Fields, number_array
 from .jet import Jet
-from .params import Fields, number_array
 
 C_FLOOR = 1e-2
 """Without a guard, the smallest |c_i| a contour may reach (c_i = T_j T_k <= 1/2): below it c_i^-1

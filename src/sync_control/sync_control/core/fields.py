@@ -87,13 +87,70 @@ def check_number(
     below = low is not None and (size <= low if open_low else size < low)
     above = high is not None and (size >= high if open_high else size > high)
     if below or above:
-        shown = f"{value:g}" if isinstance(value, float) else str(value)
+        shown = str(value)
         units = f" {unit}" if unit else ""
         allowed = range_text(low, high, open_low, open_high)
         raise ValueError(f"{where}: {shown} outside the allowed range {'|x| in ' if magnitude else ''}{allowed}{units}")
     if integer and not float(value).is_integer():
         raise ValueError(f"{where}: {value!r} is not an integer")
     return float(value)
+
+
+def field_path(path: str, name) -> str:
+    """The dotted path of field `name` under `path` ("" for the top level).
+
+    A name that is not printable text (a newline in it) shows as its repr, so that a message stays
+    one line.
+    """
+    shown = name if isinstance(name, str) and name.isprintable() else repr(name)
+    return f"{path}.{shown}" if path else shown
+
+
+def check_fields(value, fields: Mapping, path: str, owner: str = "") -> Mapping:
+    """Check that `value` is a mapping of declared fields only.
+
+    Parameters
+    ----------
+    value : object
+        The mapping as read from YAML.
+    fields : mapping
+        The declared fields, by name.
+    path : str
+        The mapping's dotted path ("" for the scenario itself).
+    owner : str
+        Whose fields they are when that depends on a choice ("model diff_drive").
+
+    Returns
+    -------
+    Mapping
+        `value` itself.
+
+    Raises
+    ------
+    ValueError
+        Naming the first unknown field by its dotted path and listing the allowed ones.
+    """
+    if not isinstance(value, Mapping):
+        raise ValueError(
+            f"{path or 'the scenario'}: expected a mapping of {', '.join(fields)}, got {type(value).__name__} {value!r}"
+        )
+    # By their text: YAML keys may be numbers, None or booleans, which do not sort with strings.
+    unknown = sorted((k for k in value if k not in fields), key=str)
+    if unknown:
+        whose = f" for {owner}" if owner else ""
+        raise ValueError(f"{field_path(path, unknown[0])}: unknown field{whose}; allowed: {', '.join(fields)}")
+    return value
+
+
+def one_of(table: Mapping, value, path: str):
+    """table[value] for a name of `table`, else a ValueError naming `path` and the names."""
+    names = ", ".join(map(repr, table))
+    if value is None:
+        raise ValueError(f"{path}: missing; one of {names}")
+    # isinstance first: a list or a mapping cannot even be looked up (unhashable).
+    if not isinstance(value, str) or value not in table:
+        raise ValueError(f"{path}: {value!r} is not one of {names}")
+    return table[value]
 
 
 @dataclass(frozen=True)

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fields import Fields, check_fields, number_array
 from .jet import Jet
-from .params import Fields, check_fields, number_array
 
 _E_T = np.array([[0.0, 1.0], [-1.0, 0.0]])  # E^T, E the rotation by +90 deg: (E v)^T = v^T E^T
 

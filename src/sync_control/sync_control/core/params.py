@@ -1,91 +1,19 @@
-"""Declared parameters of a law (name, default, range, unit, description) and declared fields
-of the config mappings a scenario is made of.
+"""Declared gains of a law: name, default, range, unit and description (`ParameterSpec`).
 
 A law's gains are data, not code: each law class lists its `ParameterSpec`s, the agent node
 declares them as ROS 2 parameters with these ranges, and every change, live or from a scenario,
-goes through `ParameterSpec.check` so that a refused value leaves the running law untouched.
-
-Every other mapping of a scenario (a plan, a plant, a shape, a task map, a disturbance) declares
-its `Fields` next to the code that reads it, and is checked by `check_fields`: one rule, one
-message, at every level. `sync_tools.schema.describe` prints the declarations as the format.
+goes through `ParameterSpec.check` so that a refused value leaves the running law untouched. The
+other fields of a scenario are declared as `core.fields.Field`s.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from numbers import Real
 
 import numpy as np
 
-Fields = Mapping[str, str]
-"""A mapping's declared fields: name -> one line on its meaning, type, unit, range and default."""
-
-
-def field_path(path: str, name) -> str:
-    """The dotted path of field `name` under `path` ("" for the top level). A name that is not
-    printable text (a newline in it) shows as its repr, so that a message stays one line.
-    """
-    shown = name if isinstance(name, str) and name.isprintable() else repr(name)
-    return f"{path}.{shown}" if path else shown
-
-
-def check_fields(value, fields: Fields, path: str, owner: str = "") -> Mapping:
-    """`value` if it is a mapping of declared `fields` only, else a ValueError naming the first
-    unknown field by its dotted path (under `path`) and listing the allowed ones. `owner` says whose
-    fields they are when that depends on a choice ("model diff_drive").
-    """
-    if not isinstance(value, Mapping):
-        raise ValueError(
-            f"{path or 'the scenario'}: expected a mapping of {', '.join(fields)}, got {type(value).__name__} {value!r}"
-        )
-    # By their text: YAML keys may be numbers, None or booleans, which do not sort with strings.
-    unknown = sorted((k for k in value if k not in fields), key=str)
-    if unknown:
-        whose = f" for {owner}" if owner else ""
-        raise ValueError(f"{field_path(path, unknown[0])}: unknown field{whose}; allowed: {', '.join(fields)}")
-    return value
-
-
-def one_of(table: Mapping, value, path: str):
-    """table[value] for a name of `table`, else a ValueError naming `path` and the names."""
-    names = ", ".join(map(repr, table))
-    if value is None:
-        raise ValueError(f"{path}: missing; one of {names}")
-    # isinstance first: a list or a mapping cannot even be looked up (unhashable).
-    if not isinstance(value, str) or value not in table:
-        raise ValueError(f"{path}: {value!r} is not one of {names}")
-    return table[value]
-
-
-def is_number(value) -> bool:
-    """A finite real number; a boolean is not one (YAML's true would otherwise read as 1)."""
-    return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
-    """A number or (nested) lists of numbers as a float array; ValueError naming `path` unless
-    every entry is a finite number (or inf, if `inf_ok`) and the lists are of equal length. A
-    string is not a list of characters and a boolean is not 1. Callers check the shape.
-    """
-
-    def entries(v):
-        if isinstance(v, (list, tuple)):
-            for x in v:
-                yield from entries(x)
-        else:
-            yield v
-
-    def ok(x) -> bool:
-        return is_number(x) or (inf_ok and isinstance(x, Real) and not isinstance(x, bool) and math.isinf(x))
-
-    if not all(ok(x) for x in entries(value)):
-        raise ValueError(f"{path}: expected {'numbers' if inf_ok else 'finite numbers'}, got {value!r}")
-    try:
-        return np.array(value, dtype=float)
-    except ValueError:
-        raise ValueError(f"{path}: expected lists of equal length, got {value!r}") from None
+from .fields import check_number, range_text
 
 
 @dataclass(frozen=True)
@@ -105,7 +33,8 @@ class ParameterSpec:
     def doc(self) -> str:
         """One line for the format: what it is, its unit, range and default."""
         shape = "one value or one per DOF" if self.per_dof else "one value"
-        return f"{self.description} ({self.unit}, [{self.low:g}, {self.high:g}], {shape}, default {self.default:g})"
+        allowed = range_text(self.low, self.high)
+        return f"{self.description} ({self.unit}, {allowed}, {shape}, default {self.default:g})"
 
     def check(self, value, n_dof: int) -> np.ndarray:
         """Return the value as an array of n_dof floats, or raise ValueError saying why not."""
@@ -123,12 +52,7 @@ class ParameterSpec:
                 raise ValueError(f"{self.name}: expected numbers, got {values!r}")
         else:
             raise ValueError(f"{self.name}: expected a number, got {type(value).__name__} {value!r}")
-        for v in values:
-            if not math.isfinite(v):
-                raise ValueError(f"{self.name}: {v} is not finite")
-            if not self.low <= v <= self.high:
-                raise ValueError(f"{self.name}: {v} outside the allowed range [{self.low}, {self.high}] {self.unit}")
-        return np.array(values, dtype=float)
+        return np.array([check_number(v, self.name, self.low, self.high, unit=self.unit) for v in values])
 
 
 class Gains:

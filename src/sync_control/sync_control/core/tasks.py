@@ -24,7 +24,7 @@ from typing import ClassVar
 import numpy as np
 import pinocchio as pin
 
-from .params import Fields
+from .fields import Fields
 from .registry import registrar
 
 

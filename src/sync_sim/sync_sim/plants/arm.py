@@ -41,7 +41,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 
-from sync_control.core.params import Fields, check_fields, number_array
+from sync_control.core.fields import Fields, check_fields, number_array
 from sync_control.core.regressors import fit_theta
 from sync_control.core.urdf import robot_model
 

@@ -23,7 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from sync_control.core.params import Fields, check_fields
+from sync_control.core.fields import Fields, check_fields
 
 from .base import register_plant_kind
 

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.params import Fields, check_fields, number_array, one_of
+from sync_control.core.fields import Fields, check_fields, number_array, one_of
 from sync_control.core.registry import registrar
 from sync_control.core.specs import freeze, thaw
 

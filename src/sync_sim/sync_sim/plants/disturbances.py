@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from sync_control.core.params import Fields, check_fields
+from sync_control.core.fields import Fields, check_fields
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from sync_control.core.params import Fields, check_fields, number_array, one_of
+from sync_control.core.fields import Fields, check_fields, number_array, one_of
 
 from .base import register_plant_kind
 

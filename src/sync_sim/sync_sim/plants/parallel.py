@@ -36,8 +36,8 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 import pinocchio as pin
 
+from sync_control.core.fields import Fields, check_fields, is_number
 from sync_control.core.parallel import PRRGeometry, resolve_geometry, solve3
-from sync_control.core.params import Fields, check_fields, is_number
 
 from .axis import AxisParameters
 from .base import register_plant_kind

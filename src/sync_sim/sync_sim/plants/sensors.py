@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.params import Fields, check_fields, is_number
+from sync_control.core.fields import Fields, check_fields, is_number
 
 MAX_COUNTS = 1e12
 """Counts per revolution or per metre above this are refused: a sanity bound far above real

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from sync_control.core.params import is_number
+from sync_control.core.fields import is_number
 from sync_control.core.planar import PlanarArmBatch
 from sync_control.core.urdf import robot_model
 from sync_sim.plants.arm import read_urdf

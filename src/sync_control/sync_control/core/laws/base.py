@@ -26,7 +26,8 @@ from typing import ClassVar
 import numpy as np
 
 from ..conditions import Condition
-from ..params import Fields, Gains, ParameterSpec
+from ..fields import Fields
+from ..params import Gains, ParameterSpec
 from ..registry import registrar
 from ..signals import AgentState, Desired, SyncSignal
 from ..topology import Topology

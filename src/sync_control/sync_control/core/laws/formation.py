@@ -40,7 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conditions import Condition
-from ..params import Fields, ParameterSpec, check_fields
+from ..fields import Fields, check_fields
+from ..params import ParameterSpec
 from ..regressors import TranslationMassRegressor
 from ..signals import AgentState, Desired, SyncSignal
 from .base import Effort, LawState, SynchronizationLaw, register_law, ring_conditions

@@ -45,7 +45,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..conditions import Condition
-from ..params import Fields, ParameterSpec, check_fields, number_array, one_of
+from ..fields import Fields, check_fields, number_array, one_of
+from ..params import ParameterSpec
 from ..regressors import REGRESSORS, Regressor, true_theta
 from ..signals import AgentState, Desired, SyncSignal, weighted_errors
 from ..tasks import TASKS, SingularConfiguration, TaskPoint

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from ..params import Fields, check_fields, is_number, one_of
+from ..fields import Fields, check_fields, is_number, one_of
 from ..registry import registrar
 from .repeat import repeat_plan
 

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..contour import C_FLOOR, PATHS, Contour, FiveAxisKinematics
-from ..params import Fields, check_fields, is_number, number_array, one_of
+from ..fields import Fields, check_fields, is_number, number_array, one_of
 from ..signals import Desired
 from ..trajectories import TrapezoidalMove
 from .base import PLAN_FIELDS, register_plan

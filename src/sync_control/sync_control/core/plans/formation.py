@@ -8,7 +8,7 @@ from numbers import Real
 
 import numpy as np
 
-from ..params import Fields, check_fields, one_of
+from ..fields import Fields, check_fields, one_of
 from ..signals import Desired
 from .base import PLAN_FIELDS, register_plan
 from .shapes import _P_MIN, BISECTIONS, CHECK_POINTS, SHAPES, SINGULAR_BELOW, ShapeSample, _number

@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..fields import Fields, check_fields, is_number, number_array
 from ..master_slave.goals import HarmonicGoal
-from ..params import Fields, check_fields, is_number, number_array
 from ..signals import Desired
 from .base import LIMIT, plan_fields, register_plan
 

@@ -7,7 +7,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..coupling import line_coupling
-from ..params import Fields, check_fields, number_array
+from ..fields import Fields, check_fields, number_array
 from ..signals import Desired
 from ..trajectories import RestToRest, Setpoint
 from .base import LIMIT, plan_fields, profile_parts, read_profile, register_plan

@@ -23,9 +23,9 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..fields import Fields, check_fields, is_number, number_array
 from ..jet import Jet
 from ..parallel import CHAIN_FIELDS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
-from ..params import Fields, check_fields, is_number, number_array
 from ..signals import Desired
 from ..trajectories import TrapezoidalMove
 from .base import PLAN_FIELDS, register_plan

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..params import Fields
+from ..fields import Fields
 from ..registry import registrar
 
 SHAPES: dict[str, type] = {}

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..params import Fields, check_fields, number_array
+from ..fields import Fields, check_fields, number_array
 from ..signals import Desired
 from ..trajectories import CubicMove, ExponentialApproach, TrapezoidalMove, Waypoints
 from .base import LIMIT, MAX_TIME_S, MIN_SEGMENT_S, plan_fields, profile_parts, read_profile, register_plan
