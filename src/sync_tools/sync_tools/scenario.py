@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_control.core.fields import Fields, check_fields, field_path, is_number, one_of
+from sync_control.core.fields import REQUIRED, Field, Fields, check_fields, field_path, read_fields
 from sync_control.core.guarantees import CheckSpec
 from sync_control.core.laws import LAWS, build_law
 from sync_control.core.monitor import MonitorSpec
@@ -42,90 +42,155 @@ from sync_sim.plants.parallel import PRRChain
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
 INTEGRATORS = ("rk4", "semi_implicit_euler")
+HOSTINGS = ("process", "grouped", "composed")
 UNKNOWN_UNIT = "state units"
+UNSUPERVISED_LOOKAHEAD_STEPS = 50
+"""The planner's lead without a policy: no decision waits on it, so it runs far ahead of the ring."""
 
 # The fields of each section read here; the other sections' are declared by the code that reads
 # them (plans, plants, laws, disturbances). `sync_tools.schema.describe` prints them all.
 TOP_LEVEL: Fields = {
-    "name": "the run's name (a non-empty string; it names the run directory)",
-    "description": "what the run shows (text)",
-    "mode": "lockstep (default: every step waits for every agent's data) or realtime (wall-clock steps)",
-    "dt": "the control period (s, [1e-5, 1])",
-    "duration": "the run's length (s, [dt, 3600])",
-    "topology": "the ring of agents (a mapping, below)",
-    "agents": "one entry per agent (>= 2), in ring order (a mapping each, below)",
-    "law": "the synchronization law every agent runs (a mapping, below)",
-    "plan": "the desired motion (a mapping, per kind below)",
-    "disturbances": "a list of effort pulses, force pulses and actuator faults (below)",
-    "sim": "how the plants are integrated (a mapping, below)",
-    "faults": "how an agent treats a late neighbour, and when the sim holds the plants (a mapping, below)",
-    "lockstep_timeout": "how long a lockstep node waits for a step's data before it fails (s, [0.1, 600]), default 10",
-    "allow_unproven": "false (default), true, or a list of what may stand unproven: theorem names "
-    "('Theorem 3.2'), 'sampled loop', 'in-process run'",
-    "check": "the start check's settings (a mapping, below)",
-    "monitor": "the run-time watch's thresholds (a mapping, below)",
-    "supervision": "the planner's abandonment policy (a mapping, below; none by default)",
-    "layout": "how the nodes are hosted in processes (a mapping, below; launch.sh --layout overrides it)",
+    "name": Field("the run's name; it names the run directory", "text", default=REQUIRED),
+    "description": Field("what the run shows", "text", default=""),
+    "mode": Field(
+        "lockstep: every step waits for every agent's data; realtime: wall-clock steps",
+        "choice",
+        choices=MODES,
+        default="lockstep",
+    ),
+    "dt": Field("the control period", "number", "s", 1e-5, 1.0, default=REQUIRED),
+    "duration": Field("the run's length", "number", "s", "dt", 3600.0, default=REQUIRED),
+    "topology": Field("the graph of neighbours (a mapping, below)", "mapping"),
+    "agents": Field("one entry per agent (>= 2), in ring order (a mapping each, below)", "list", default=REQUIRED),
+    "law": Field("the synchronization law every agent runs (a mapping, below)", "mapping", default=REQUIRED),
+    "plan": Field("the desired motion (a mapping, per kind below)", "mapping", default=REQUIRED),
+    "disturbances": Field("effort pulses, force pulses and actuator faults (below)", "list", default=[]),
+    "sim": Field("how the plants are integrated (a mapping, below)", "mapping"),
+    "faults": Field("how an agent treats a late neighbour, and when the sim holds the plants (below)", "mapping"),
+    "lockstep_timeout": Field(
+        "how long a lockstep node waits for a step's data before it fails", "number", "s", 0.1, 600.0, default=10.0
+    ),
+    "allow_unproven": Field(
+        "true, or a list of what may stand unproven: theorem names ('Theorem 3.2'), 'sampled loop', 'in-process run'",
+        default=False,
+    ),
+    "check": Field("the start check's settings (a mapping, below)", "mapping"),
+    "monitor": Field("the run-time watch's thresholds (a mapping, below)", "mapping"),
+    "supervision": Field("the planner's abandonment policy (a mapping, below); none by default", "mapping"),
+    "layout": Field(
+        "how the nodes are hosted in processes (a mapping, below; launch.sh --layout overrides it)", "mapping"
+    ),
 }
 TOPOLOGY_FIELDS: Fields = {
-    "closed": "true (default): a closed ring; false: an open chain",
-    "kind": "ring (default), chain (as closed: false) or leader_follower: agent 1 is the master and every "
-    "other agent reads only its signal (the master-slave paper)",
+    "closed": Field("true: a closed ring; false: an open chain (as kind chain)", "flag"),
+    "kind": Field(
+        "ring, chain, or leader_follower: agent 1 is the master and every other agent reads only its signal "
+        "(the master-slave paper)",
+        "choice",
+        choices=KINDS,
+        default="ring",
+    ),
 }
 AGENT_FIELDS: Fields = {
     **ENTRY_FIELDS,
-    "gains": "this agent's gains, over law.gains (the law's gains, below)",
-    "model": "this agent's law.model fields, over law.model",
-    "sensor": "what its controller measures: encoders (a mapping, below); default none, the exact state",
+    "gains": Field("this agent's gains, over law.gains (the law's gains, below)", "mapping"),
+    "model": Field("this agent's law.model fields, over law.model", "mapping"),
+    # Any value: `resolve_encoder` reads it and names the fields a sensor takes.
+    "sensor": Field("what its controller measures: encoders (a mapping, below); none: the exact state"),
 }
 LAW_FIELDS: Fields = {
-    "name": "the law (a registered law, below)",
-    "gains": "the law's gains for every agent (per law, below); unset ones take their default",
-    "model": "the plant model of a law that has one (per law, below)",
-    "normalize_alpha": "true: alpha_i = alpha / c_i, each agent's own error gain 1 + alpha (laws with alpha, "
-    "constant c); default false",
+    "name": Field("the law (a registered law, below)", "choice", choices=LAWS, default=REQUIRED),
+    "gains": Field("the law's gains for every agent (per law, below); unset ones take their default", "mapping"),
+    "model": Field("the plant model of a law that has one (per law, below)", "mapping"),
+    "normalize_alpha": Field(
+        "true: alpha_i = alpha / c_i, each agent's own error gain 1 + alpha (laws with alpha, constant c)",
+        "flag",
+        default=False,
+    ),
 }
 SIM_FIELDS: Fields = {
-    "integrator": "rk4 (default) or semi_implicit_euler",
-    "substeps": "integrator steps per control period (an integer in [1, 100]), default 4",
+    "integrator": Field("the integration rule", "choice", choices=INTEGRATORS, default="rk4"),
+    "substeps": Field("integrator steps per control period", "integer", "", 1, 100, default=4),
 }
 FAULTS_FIELDS: Fields = {
-    "stale_after_steps": "realtime: a neighbour's signal older than this is stale (steps, an integer in [1, 1e6]), "
-    "default 10",
-    "policy": "a stale neighbour is held (hold, default) or taken as virtual, w = 0 (virtual)",
-    "hold_after_s": "realtime: the sim holds the plants and fails the run when an agent's newest command is this "
-    "old, or more than half the steps ran beyond the checked delay this long (s, [0.05, 3600]), "
-    "default 2",
+    "stale_after_steps": Field(
+        "realtime: a neighbour's signal older than this is stale", "integer", "steps", 1, 1e6, default=10
+    ),
+    "policy": Field(
+        "a stale neighbour is held (hold) or taken as virtual, w = 0 (virtual)",
+        "choice",
+        choices=FAULT_POLICIES,
+        default="hold",
+    ),
+    "hold_after_s": Field(
+        "realtime: the sim holds the plants and fails the run when an agent's newest command is this old, or more "
+        "than half the steps ran beyond the checked delay this long",
+        "number",
+        "s",
+        0.05,
+        3600.0,
+        default=2.0,
+    ),
 }
 CHECK_FIELDS: Fields = {
-    "points": "operating points of the sampled-loop check (an integer in [1, 500]), default 24",
-    "horizon": "the in-process run's length (s, [10 dt, 3600]), default the plan's",
-    "neighbour_delay_steps": "delay of neighbour data the run must tolerate (steps, [0, 50]; realtime only), "
-    "default 1 in realtime",
-    "command_delay_steps": "delay of commands the run must tolerate (steps, [0, 50]; realtime only), default 0",
-    "max_delay_steps": "how far the delay scans go (steps, [the delays, 50]), default 4",
+    "points": Field("operating points of the sampled-loop check", "integer", "", 1, 500, default=24),
+    "horizon": Field("the in-process run's length; default the plan's", "number", "s", "10 dt", 3600.0),
+    "neighbour_delay_steps": Field(
+        "realtime: delay of neighbour data the run must tolerate; default 1 in realtime", "integer", "steps", 0, 50
+    ),
+    "command_delay_steps": Field(
+        "realtime: delay of commands the run must tolerate; default 0", "integer", "steps", 0, 50
+    ),
+    "max_delay_steps": Field(
+        "how far the delay scans go; default 4, or the larger delay", "integer", "steps", "the delays", 50
+    ),
 }
 MONITOR_FIELDS: Fields = {
-    "window_steps": "the watch's window (steps, an integer in [10, 1e6]), default 200",
-    "max_limit_reversals": "reversals between the drive limits within a window that mean divergence "
-    "([0, window_steps]), default 20",
-    "error_bound": "an error beyond this means divergence (task units, [0, 1e12]), default 1e12",
-    "delay_fraction": "realtime: the share of a window's steps with neighbour data older than the checked "
-    "delay that makes the run DEGRADED ([0, 1]), default 0.05",
+    "window_steps": Field("the watch's window", "integer", "steps", 10, 1e6, default=200),
+    "max_limit_reversals": Field(
+        "reversals between the drive limits within a window that mean divergence",
+        "integer",
+        "",
+        0,
+        "window_steps",
+        default=20,
+    ),
+    "error_bound": Field("an error beyond this means divergence", "number", "task units", 0.0, 1e12, default=1e12),
+    "delay_fraction": Field(
+        "realtime: the share of a window's steps with neighbour data older than the checked delay that makes the "
+        "run DEGRADED",
+        "number",
+        "",
+        0.0,
+        1.0,
+        default=0.05,
+    ),
 }
 SUPERVISION_FIELDS: Fields = {
-    "error_bound": "abandon an agent whose |e| stays above this (task units, [1e-12, 1e6])",
-    "error_time_s": "how long |e| must stay above error_bound (s, [0, 600]), default 0.1",
-    "silence_s": "realtime: abandon an agent silent for longer than this (s, [0.01, 600])",
-    "lookahead_steps": "how many steps ahead the planner publishes the desired motion ([1, 1000]), default 4",
-    "min_live": "the last agents never abandoned ([1, n]), default 2",
+    "error_bound": Field("abandon an agent whose |e| stays above this", "number", "task units", 1e-12, 1e6),
+    "error_time_s": Field("how long |e| must stay above error_bound", "number", "s", 0.0, 600.0, default=0.1),
+    "silence_s": Field("realtime: abandon an agent silent for longer than this", "number", "s", 0.01, 600.0),
+    "lookahead_steps": Field(
+        "how many steps ahead the planner publishes the desired motion; a decision takes effect that many steps "
+        f"later (without a policy the planner runs {UNSUPERVISED_LOOKAHEAD_STEPS} ahead)",
+        "integer",
+        "steps",
+        1,
+        1000,
+        default=4,
+    ),
+    "min_live": Field("the last agents never abandoned", "integer", "", 1, "n", default=2),
 }
 LAYOUT_FIELDS: Fields = {
-    "hosting": "process (default: one process per node, the distributed graph), grouped (group_size agents per "
-    "process; the sim and the planner alone) or composed (every node in one process)",
-    "group_size": "grouped: agents per process (an integer in [1, 1000]), default n / cores rounded up",
+    "hosting": Field(
+        "process: one process per node, the distributed graph; grouped: group_size agents per process (the sim "
+        "and the planner alone); composed: every node in one process",
+        "choice",
+        choices=HOSTINGS,
+        default="process",
+    ),
+    "group_size": Field("grouped: agents per process; default n / cores rounded up", "integer", "", 1, 1000),
 }
-HOSTINGS = ("process", "grouped", "composed")
 MAX_VALUES = 100_000
 """More values than any scenario has (a few thousand): YAML aliases can repeat a list endlessly."""
 
@@ -190,48 +255,6 @@ def _check_values(raw) -> None:
                 walk(item, field_path(path, key), inside | {id(value)})
 
     walk(raw, "", frozenset())
-
-
-def _number(raw: dict, key: str, low: float, high: float, default=None, path: str = "") -> float:
-    value = raw.get(key, default)
-    where = f"{path}{key}"
-    if value is None:
-        raise ScenarioError(f"{where}: missing (a number in [{low}, {high}])")
-    if not is_number(value):
-        raise ScenarioError(f"{where}: expected a finite number, got {value!r}")
-    if not low <= value <= high:
-        raise ScenarioError(f"{where}: {value} outside the allowed range [{low}, {high}]")
-    return float(value)
-
-
-def _integer(raw: dict, key: str, low: float, high: float, default=None, path: str = "") -> int:
-    value = _number(raw, key, low, high, default, path)
-    if not value.is_integer():
-        raise ScenarioError(f"{path}{key}: {raw[key]!r} is not an integer")
-    return int(value)
-
-
-def _choice(raw: dict, key: str, choices, default, path: str = "") -> str:
-    value = raw.get(key, default)
-    if value not in choices:
-        raise ScenarioError(f"{path}{key}: {value!r} is not one of {', '.join(map(str, choices))}")
-    return value
-
-
-def _mapping(raw: dict, key: str, path: str = "") -> dict:
-    """raw[key], a mapping whose fields its reader checks ({} when absent or empty)."""
-    value = raw.get(key)
-    if value is None:
-        return {}
-    if not isinstance(value, dict):
-        raise ScenarioError(f"{path}{key}: expected a mapping, got {value!r}")
-    return value
-
-
-def _section(raw: dict, key: str, fields: Fields, path: str = "", owner: str = "") -> dict:
-    """raw[key], a mapping of `fields` only ({} when absent or empty)."""
-    value = raw.get(key)
-    return {} if value is None else check_fields(value, fields, f"{path}{key}", owner)
 
 
 def apply_override(raw: dict, assignment: str) -> None:
@@ -359,15 +382,14 @@ def _float_gains(gains: dict) -> dict:
     }
 
 
-def _agent_gains(raw: dict, law, i: int, n_dof: int) -> dict:
-    """law.gains, overridden by agents[i].gains (0-based i), each checked against the law's gain
-    (`ParameterSpec.check`, for agent i's n_dof) where it is given.
+def _agent_gains(law, sections: list[tuple[str, Mapping]], n_dof: int) -> dict:
+    """The gains of one agent: law.gains, overridden by its own, each checked against the law's
+    gain (`ParameterSpec.check`, for its n_dof) where it is given; `sections` are (path, section).
     """
     specs = {spec.name: spec for spec in law.parameters}
-    fields = {spec.name: spec.doc() for spec in law.parameters}
     gains = {}
-    for path, section in (("law.", raw["law"]), (f"agents.{i}.", raw["agents"][i])):
-        given = _section(section, "gains", fields, path, f"law {law.name}")
+    for path, section in sections:
+        given = check_fields(section.get("gains") or {}, specs, f"{path}gains", f"law {law.name}")
         for name, value in given.items():
             try:
                 specs[name].check(value, n_dof)
@@ -375,13 +397,6 @@ def _agent_gains(raw: dict, law, i: int, n_dof: int) -> dict:
                 raise ScenarioError(f"{path}gains.{err}") from None
         gains.update(given)
     return gains
-
-
-def _agent_model(raw: dict, i: int) -> dict:
-    """law.model, overridden by agents[i].model (0-based i)."""
-    config = dict(_mapping(raw["law"], "model", "law."))
-    config.update(_mapping(raw["agents"][i], "model", f"agents.{i}."))
-    return config
 
 
 def _unit(law, plant: Plant, model_config: dict | None, robot) -> str:
@@ -408,38 +423,29 @@ def _allow_unproven(value) -> tuple[str, ...]:
     )
 
 
-def _check_settings(raw: dict, mode: str, dt: float) -> CheckSettings:
-    check = _section(raw, "check", CHECK_FIELDS)
-    horizon = check.get("horizon")
-    if horizon is not None:
-        horizon = _number(check, "horizon", 10 * dt, 3600.0, path="check.")
+def _check_settings(section, mode: str, dt: float) -> CheckSettings:
+    """The `check` section; delays only in realtime (neighbour data default 1 step late there)."""
     realtime = mode == "realtime"
-    delays = [
-        _integer(check, key, 0, 50, default if realtime else 0, "check.")
-        for key, default in (("neighbour_delay_steps", 1), ("command_delay_steps", 0))
-    ]
-    for key, d in zip(("neighbour_delay_steps", "command_delay_steps"), delays):
-        if d and not realtime:
+    check = read_fields(section, CHECK_FIELDS, "check", {"10 dt": 10 * dt, "the delays": 0})
+    defaults = {"neighbour_delay_steps": 1 if realtime else 0, "command_delay_steps": 0}
+    delays = {}
+    for key, default in defaults.items():
+        if check[key] and not realtime:
             raise ScenarioError(f"check.{key}: lockstep runs have no delay; only mode realtime takes one")
+        delays[key] = default if check[key] is None else check[key]
+    largest = max(delays.values())
+    scan = CHECK_FIELDS["max_delay_steps"].read(section or {}, "max_delay_steps", "check", {"the delays": largest})
     return CheckSettings(
-        points=_integer(check, "points", 1, 500, 24, "check."),
-        horizon=horizon,
-        neighbour_delay_steps=delays[0],
-        command_delay_steps=delays[1],
-        max_delay_steps=_integer(check, "max_delay_steps", max(delays), 50, max(4, *delays), "check."),
+        points=check["points"],
+        horizon=check["horizon"],
+        max_delay_steps=max(4, largest) if scan is None else scan,
+        **delays,
     )
 
 
-def _monitor(raw: dict, plant: Plant) -> MonitorSpec:
-    monitor = _section(raw, "monitor", MONITOR_FIELDS)
-    window = _integer(monitor, "window_steps", 10, 1e6, 200, "monitor.")
-    return MonitorSpec(
-        window_steps=window,
-        max_limit_reversals=_integer(monitor, "max_limit_reversals", 0, window, 20, "monitor."),
-        error_bound=_number(monitor, "error_bound", 0.0, 1e12, 1e12, "monitor."),
-        delay_fraction=_number(monitor, "delay_fraction", 0.0, 1.0, 0.05, "monitor."),
-        effort_limit=plant.model.effort_limit,
-    )
+def _monitor(section, plant: Plant) -> MonitorSpec:
+    monitor = read_fields(section, MONITOR_FIELDS, "monitor")
+    return MonitorSpec(**monitor, effort_limit=plant.model.effort_limit)
 
 
 def coupled_dof(plant_kinds) -> int | None:
@@ -449,27 +455,82 @@ def coupled_dof(plant_kinds) -> int | None:
     return 2 if all(kind == "mobile" for kind in plant_kinds) else None
 
 
-def _supervision(raw: dict, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
+def _supervision(section, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
     """The `supervision` section (core.supervision): the policy, the planner's lookahead (steps) and
     whether a policy is given. The error rule measures a mobile robot's x and y only.
     """
-    if "supervision" not in raw:
-        return SupervisionSpec(), 50, False
-    section = _section(raw, "supervision", SUPERVISION_FIELDS)
-    if not section:
+    if section is None:
+        return SupervisionSpec(), UNSUPERVISED_LOOKAHEAD_STEPS, False
+    policy = read_fields(section, SUPERVISION_FIELDS, "supervision", {"n": n})
+    if policy["error_bound"] is None and policy["silence_s"] is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
-    bound = _number(section, "error_bound", 1e-12, 1e6, path="supervision.") if "error_bound" in section else None
-    silence = _number(section, "silence_s", 0.01, 600.0, path="supervision.") if "silence_s" in section else None
-    if bound is None and silence is None:
-        raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
-    spec = SupervisionSpec(
-        error_bound=bound,
-        error_time_s=_number(section, "error_time_s", 0.0, 600.0, 0.1, "supervision."),
-        silence_s=silence,
-        min_live=_integer(section, "min_live", 1, n, min(2, n), "supervision."),
-        error_dof=coupled_dof(p.spec.kind for p in plants),
+    lookahead = policy.pop("lookahead_steps")
+    return SupervisionSpec(**policy, error_dof=coupled_dof(p.spec.kind for p in plants)), lookahead, True
+
+
+def _topology(section, n: int) -> Topology:
+    """The `topology` section: its kind, or closed: false for a chain (not both, unless they agree)."""
+    topology = read_fields(section, TOPOLOGY_FIELDS, "topology")
+    closed = topology["closed"]
+    kind = topology["kind"] if "kind" in (section or {}) else "chain" if closed is False else "ring"
+    if closed is not None and kind != ("ring" if closed else "chain"):
+        raise ScenarioError(f"topology.closed: {closed} contradicts topology.kind {kind}; give one of them")
+    return Topology(n, kind)
+
+
+def _plants(agents: list, dt: float) -> tuple[list[Plant], tuple]:
+    """Every agent's plant and its sensor (None: the exact state)."""
+    plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
+    sensors = tuple(
+        resolve_encoder(a.get("sensor"), p.model, dt, f"agents.{i}.sensor")
+        for i, (a, p) in enumerate(zip(agents, plants))
     )
-    return spec, _integer(section, "lookahead_steps", 1, 1000, 4, "supervision."), True
+    return plants, sensors
+
+
+def _law_config(raw: dict, i: int, key: str) -> dict:
+    """law.<key>, overridden by agents[i].<key> (0-based i): the mappings of gains or a model."""
+    config = dict(raw["law"].get(key) or {})
+    config.update(raw["agents"][i].get(key) or {})
+    return config
+
+
+def _agent_spec(raw: dict, law, i: int, plant: Plant, plan, topology: Topology, common: dict):
+    """Agent i's (1-based) spec, and its ring-uniform gains as built."""
+    robot = robot_model(plant.robot_description) if plant.robot_description else None
+    sections = [("law.", raw["law"]), (f"agents.{i - 1}.", raw["agents"][i - 1])]
+    gains = _float_gains(_agent_gains(law, sections, plant.n_dof))
+    if raw["law"].get("normalize_alpha"):
+        gains["alpha"] = _normalized_alpha(raw, law, gains, plan, i, common["steps"], common["dt"])
+    config = _law_config(raw, i - 1, "model") or None
+    if config is not None and not law.uses_model:
+        raise ScenarioError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
+    model = None
+    if law.uses_model:
+        config = law.resolve_model(config or {}, plant.model, robot, plant.q0, plan.desired(i, 0.0).x)
+        model = law.build_model(config, robot, plant.n_dof)
+    built = build_law(law.name, i, topology, plant.n_dof, gains, dt=common["dt"], model=model)
+    uniform = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
+    spec = AgentSpec(
+        index=i,
+        n=topology.n,
+        topology=topology.kind,
+        virtual=topology.virtual,
+        law=law.name,
+        gains={name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()},
+        model=config,
+        n_dof=plant.n_dof,
+        effort_names=plant.effort_names(i),
+        robot_description=plant.robot_description,
+        unit=_unit(law, plant, config, robot),
+        dt_ns=common["dt_ns"],
+        mode=common["mode"],
+        stale_after_steps=common["stale_after_steps"],
+        fault_policy=common["policy"],
+        lockstep_timeout=common["lockstep_timeout"],
+        monitor=_monitor(raw.get("monitor"), plant),
+    )
+    return spec, uniform
 
 
 def validate(raw: dict) -> RunSpec:
@@ -481,122 +542,61 @@ def validate(raw: dict) -> RunSpec:
 
 
 def _resolve(raw: dict) -> RunSpec:
+    """The phases of a scenario's resolution, each section read once, in the order they depend."""
     if not isinstance(raw, dict):
         raise ScenarioError("the scenario must be a YAML mapping")
     _check_values(raw)
-    check_fields(raw, TOP_LEVEL, "")
-    name = raw.get("name")
-    if not isinstance(name, str) or not name:
+    top = read_fields(raw, TOP_LEVEL)
+    if not top["name"]:
         raise ScenarioError("name: missing (a non-empty string)")
-    description = raw.get("description", "")
-    if not isinstance(description, str):
-        raise ScenarioError(f"description: expected text, got {description!r}")
-    mode = _choice(raw, "mode", MODES, "lockstep")
-    dt = _number(raw, "dt", 1e-5, 1.0)
-    duration = _number(raw, "duration", dt, 3600.0)
-    dt_ns, steps = round(dt * 1e9), round(duration / dt)
-    topology_raw = _section(raw, "topology", TOPOLOGY_FIELDS)
-    closed = topology_raw.get("closed", True)
-    if not isinstance(closed, bool):
-        raise ScenarioError("topology.closed: expected true (closed ring) or false (open chain)")
-    kind = _choice(topology_raw, "kind", KINDS, "ring" if closed else "chain", "topology.")
-    if "closed" in topology_raw and kind != ("ring" if closed else "chain"):
-        raise ScenarioError(f"topology.closed: {closed} contradicts topology.kind {kind}; give one of them")
-    agents = raw.get("agents")
-    if not isinstance(agents, list) or len(agents) < 2:
+    agents = top["agents"]
+    if len(agents) < 2:
         raise ScenarioError("agents: need a list of at least 2 agents")
     for i, agent in enumerate(agents):
-        check_fields(agent, AGENT_FIELDS, f"agents.{i}")
-    topology = Topology(len(agents), kind)
-    law_raw = _section(raw, "law", LAW_FIELDS)
-    law = one_of(LAWS, law_raw.get("name"), "law.name")
-    normalize = law_raw.get("normalize_alpha", False)
-    if not isinstance(normalize, bool):
-        raise ScenarioError(f"law.normalize_alpha: expected true or false, got {normalize!r}")
-    faults = _section(raw, "faults", FAULTS_FIELDS)
-    stale = _integer(faults, "stale_after_steps", 1, 1e6, 10, "faults.")
-    policy = _choice(faults, "policy", FAULT_POLICIES, "hold", "faults.")
-    hold_after = _number(faults, "hold_after_s", 0.05, 3600.0, 2.0, "faults.")
-    timeout = _number(raw, "lockstep_timeout", 0.1, 600.0, 10.0)
-    sim = _section(raw, "sim", SIM_FIELDS)
-    integrator = _choice(sim, "integrator", INTEGRATORS, "rk4", "sim.")
-    substeps = _integer(sim, "substeps", 1, 100, 4, "sim.")
-    allow_unproven = _allow_unproven(raw.get("allow_unproven", False))
-    check_settings = _check_settings(raw, mode, dt)
-    plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
-    sensors = tuple(
-        resolve_encoder(a.get("sensor"), p.model, dt_ns * 1e-9, f"agents.{i}.sensor")
-        for i, (a, p) in enumerate(zip(agents, plants))
-    )
+        read_fields(agent, AGENT_FIELDS, f"agents.{i}")
+    dt_ns, steps = round(top["dt"] * 1e9), round(top["duration"] / top["dt"])
+    topology = _topology(top["topology"], len(agents))
+    law = LAWS[read_fields(top["law"], LAW_FIELDS, "law")["name"]]
+    faults = read_fields(top["faults"], FAULTS_FIELDS, "faults")
+    sim = read_fields(top["sim"], SIM_FIELDS, "sim")
+    allow_unproven = _allow_unproven(top["allow_unproven"])
+    check_settings = _check_settings(top["check"], top["mode"], top["dt"])
+    plants, sensors = _plants(agents, dt_ns * 1e-9)
     start = [q for p in plants for q in p.spec.q0]
-    _check_mechanism(raw.get("plan"), plants)
-    plan = build_plan(raw.get("plan"), start)
+    _check_mechanism(top["plan"], plants)
+    plan = build_plan(top["plan"], start)
     _check_plan_size(plan, plants)
-    agent_specs, uniform = [], {}
-    for i, plant in enumerate(plants, start=1):
-        robot = robot_model(plant.robot_description) if plant.robot_description else None
-        gains = _float_gains(_agent_gains(raw, law, i - 1, plant.n_dof))
-        if normalize:
-            gains["alpha"] = _normalized_alpha(raw, law, gains, plan, i, steps, dt)
-        config = _agent_model(raw, i - 1) or None
-        if config is not None and not law.uses_model:
-            raise ScenarioError(f"law.model: law {law.name} takes no model (only the manipulator laws do)")
-        model = None
-        if law.uses_model:
-            config = law.resolve_model(config or {}, plant.model, robot, plant.q0, plan.desired(i, 0.0).x)
-            model = law.build_model(config, robot, plant.n_dof)
-        built = build_law(law.name, i, topology, plant.n_dof, gains, dt=dt_ns * 1e-9, model=model)
-        complete = {name: gains.get(name, spec.default) for name, spec in built.gains.specs.items()}
-        uniform[i] = {spec.name: getattr(built.gains, spec.name) for spec in law.parameters if spec.ring_uniform}
-        agent_specs.append(
-            AgentSpec(
-                index=i,
-                n=topology.n,
-                topology=topology.kind,
-                virtual=topology.virtual,
-                law=law.name,
-                gains=complete,
-                model=config,
-                n_dof=plant.n_dof,
-                effort_names=plant.effort_names(i),
-                robot_description=plant.robot_description,
-                unit=_unit(law, plant, config, robot),
-                dt_ns=dt_ns,
-                mode=mode,
-                stale_after_steps=stale,
-                fault_policy=policy,
-                lockstep_timeout=timeout,
-                monitor=_monitor(raw, plant),
-            )
-        )
-    disturbances = raw.get("disturbances")
-    disturbances = resolve_disturbances([] if disturbances is None else disturbances, plants)
-    supervision, lookahead, supervised = _supervision(raw, topology.n, plants)
+    common = {
+        "dt": dt_ns * 1e-9,
+        "dt_ns": dt_ns,
+        "steps": steps,
+        "mode": top["mode"],
+        "lockstep_timeout": top["lockstep_timeout"],
+        **faults,
+    }
+    built = [_agent_spec(raw, law, i, plant, plan, topology, common) for i, plant in enumerate(plants, start=1)]
+    agent_specs, uniform = [spec for spec, _ in built], {i: u for i, (_, u) in enumerate(built, start=1)}
+    disturbances = resolve_disturbances(top["disturbances"], plants)
+    supervision, lookahead, supervised = _supervision(top["supervision"], topology.n, plants)
     _check_ring_uniform(law, uniform)
-    layout = _section(raw, "layout", LAYOUT_FIELDS)
-    group_size = layout.get("group_size")
-    layout = Layout(
-        _choice(layout, "hosting", HOSTINGS, "process", "layout."),
-        None if group_size is None else _integer(layout, "group_size", 1, 1000, path="layout."),
-    )
+    layout = Layout(**read_fields(top["layout"], LAYOUT_FIELDS, "layout"))
     return RunSpec(
-        name=name,
-        description=description,
-        mode=mode,
+        name=top["name"],
+        description=top["description"],
+        mode=top["mode"],
         dt_ns=dt_ns,
         steps=steps,
-        lockstep_timeout=timeout,
+        lockstep_timeout=top["lockstep_timeout"],
         sim=SimSpec(
             plants=tuple(p.spec for p in plants),
             disturbances=disturbances,
-            integrator=integrator,
-            substeps=substeps,
             dt_ns=dt_ns,
             steps=steps,
-            mode=mode,
-            lockstep_timeout=timeout,
-            hold_after_s=hold_after,
+            mode=top["mode"],
+            lockstep_timeout=top["lockstep_timeout"],
+            hold_after_s=faults["hold_after_s"],
             sensors=sensors,
+            **sim,
         ),
         planner=PlannerSpec(
             n=topology.n,
@@ -689,7 +689,7 @@ def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt:
     """
     if "alpha" not in {p.name for p in law.parameters}:
         raise ValueError(f"law.normalize_alpha: law {law.name} has no alpha")
-    if "alpha" in _mapping(raw["agents"][i - 1], "gains", f"agents.{i - 1}."):
+    if "alpha" in (raw["agents"][i - 1].get("gains") or {}):
         raise ValueError(
             f"agents.{i - 1}.gains.alpha: law.normalize_alpha sets each agent's alpha from c_i; "
             "give one alpha in law.gains"

@@ -32,7 +32,14 @@ def _section(title: str, fields: Fields) -> list[str]:
     if not fields:
         return []
     width = max(len(name) for name in fields)
-    return ["", title] + [f"  {name:<{width}}  {doc}" for name, doc in fields.items()]
+    return ["", title] + [f"  {name:<{width}}  {_doc(field)}" for name, field in fields.items()]
+
+
+def _doc(field) -> str:
+    """A declared field's line (a `Field`, or a gain's `ParameterSpec`); prose until every
+    declaration is a Field.
+    """
+    return field if isinstance(field, str) else field.doc()
 
 
 def _with_parts(title: str, fields: Fields, owner, note: str = "") -> list[str]:
@@ -66,7 +73,7 @@ def describe() -> str:
         lines += _with_parts(f"agents[i].plant, kind {name}", kind.fields, kind, note)
     lines += _section("law", scenario.LAW_FIELDS)
     for name, law in LAWS.items():
-        lines += _section(f"law.gains, law {name}", {spec.name: spec.doc() for spec in law.parameters})
+        lines += _section(f"law.gains, law {name}", {spec.name: spec for spec in law.parameters})
         if law.model_fields:
             lines += _section(f"law.model, law {name}", law.model_fields)
     for name, task in TASKS.items():

@@ -158,7 +158,8 @@ class Field:
     """One declared field: its meaning, type, unit, range and default.
 
     A bound may be a number or the name of a value known only when the scenario is read (``"dt"``,
-    ``"n"``); the reader is then given it in `bounds`.
+    ``"n"``); the reader is then given it in `bounds`. The choices of a choice field may be a
+    registry (a dict filled as its modules register), read when a value is checked.
     """
 
     meaning: str
@@ -169,14 +170,14 @@ class Field:
     open_low: bool = False
     open_high: bool = False
     default: object = None
-    choices: tuple = ()
+    choices: tuple | Mapping = ()
     magnitude: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"Field kind {self.kind!r}: not one of {', '.join(KINDS)}")
-        if self.kind == "choice" and not self.choices:
-            raise ValueError("a choice field needs its choices")
+        if self.kind == "choice" and not isinstance(self.choices, (tuple, Mapping)):
+            raise ValueError("a choice field needs its choices: a tuple or a registry")
 
     @property
     def required(self) -> bool:
@@ -259,8 +260,8 @@ class Field:
             raise ValueError(f"{where}: expected true or false, got {value!r}")
         if self.kind == "text" and not isinstance(value, str):
             raise ValueError(f"{where}: expected text, got {value!r}")
-        if self.kind == "choice" and (not isinstance(value, str) or value not in self.choices):
-            raise ValueError(f"{where}: {value!r} is not one of {', '.join(map(str, self.choices))}")
+        if self.kind == "choice":
+            one_of(dict.fromkeys(self.choices), value, where)
         if self.kind == "mapping" and not isinstance(value, Mapping):
             raise ValueError(f"{where}: expected a mapping, got {value!r}")
         if self.kind == "list" and not isinstance(value, list):
@@ -287,6 +288,8 @@ class Field:
         where = f"{path}.{name}" if path else name
         value = section.get(name)
         if value is None:
+            if self.required and self.kind == "choice":
+                one_of(dict.fromkeys(self.choices), None, where)
             if self.required:
                 allowed = self.range() or self.kind
                 raise ValueError(f"{where}: missing ({self.meaning}{'; ' + allowed if allowed else ''})")
@@ -320,7 +323,46 @@ Fields = Mapping[str, Field]
 """A mapping's declared fields: name -> its `Field`."""
 
 
+def read_fields(
+    section, fields: Fields, path: str = "", bounds: Mapping[str, float] | None = None, owner: str = ""
+) -> dict:
+    """Read every declared field of a mapping, in declaration order.
+
+    Parameters
+    ----------
+    section : object
+        The mapping as read from YAML (None: an empty one).
+    fields : Fields
+        Its declared fields.
+    path : str
+        Its dotted path ("" for the scenario itself).
+    bounds : mapping, optional
+        Values of named bounds; each number read is added, so a field may be bounded by one before
+        it (the run's duration by its dt).
+    owner : str
+        Whose fields they are, for the unknown-field message (`check_fields`).
+
+    Returns
+    -------
+    dict
+        Each field's checked value, or its default where it is absent.
+    """
+    section = {} if section is None else check_fields(section, fields, path, owner)
+    known = dict(bounds or {})
+    values = {}
+    for name, field in fields.items():
+        values[name] = field.read(section, name, path, known)
+        if is_number(values[name]):
+            known[name] = values[name]
+    return values
+
+
 def _shown(value) -> str:
+    """A default as the format shows it: YAML's words for booleans, none for an empty list."""
+    if isinstance(value, (list, tuple)) and not value:
+        return "none"
+    if value == "":
+        return '""'
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):

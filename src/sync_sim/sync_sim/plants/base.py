@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.fields import Fields, check_fields, number_array, one_of
+from sync_control.core.fields import REQUIRED, Field, Fields, check_fields, number_array, one_of
 from sync_control.core.registry import registrar
 from sync_control.core.specs import freeze, thaw
 
@@ -62,15 +62,15 @@ PLANT_KINDS: dict[str, type] = {}
 register_plant_kind = registrar(PLANT_KINDS)
 
 ENTRY_FIELDS: Fields = {
-    "kind": "the plant kind (a registered kind, below)",
-    "plant": "the plant: a preset name or a mapping of the kind's fields",
-    "initial": "the initial state, a mapping {q, v}",
+    "kind": Field("the plant kind (a registered kind, below)", "choice", choices=PLANT_KINDS, default=REQUIRED),
+    "plant": Field("the plant: a preset name or a mapping of the kind's fields"),
+    "initial": Field("the initial state, a mapping {q, v}", "mapping"),
 }
 """The fields of a scenario's agent entry that `resolve_plant` reads."""
 
 INITIAL_FIELDS: Fields = {
-    "q": "initial position, one number per DOF (state units), default 0",
-    "v": "initial velocity, one number per DOF (state units/s), default 0",
+    "q": Field("initial position, one number per DOF", "numbers", "state units", default=0),
+    "v": Field("initial velocity, one number per DOF", "numbers", "state units/s", default=0),
 }
 
 
