@@ -120,8 +120,8 @@ def test_gain_change_applies_from_the_next_step_and_a_refused_one_changes_nothin
 
     spec = scenario.agents[AGENT - 1]
     gains = thaw(spec.gains)
-    old = build_law(spec.law, AGENT, spec.ring(), 1, gains)
-    new = build_law(spec.law, AGENT, spec.ring(), 1, {**gains, "k_p": float(NEW_K_P)})
+    old = build_law(spec.law, AGENT, spec.build_topology(), 1, gains)
+    new = build_law(spec.law, AGENT, spec.build_topology(), 1, {**gains, "k_p": float(NEW_K_P)})
     # With a successor, (3.26)'s damping share uses the successor's y of the step itself, so the
     # law's state does not enter the command.
     law_state = old.initial_state()

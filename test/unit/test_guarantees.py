@@ -8,7 +8,7 @@ import pytest
 
 from support import SCENARIOS
 from sync_control.core import guarantees as G
-from sync_control.core.guarantees import RingCheck
+from sync_control.core.guarantees import LiveCheck
 from sync_tools import check
 from sync_tools.scenario import load
 
@@ -86,11 +86,11 @@ def test_theorem_4_1_needs_k_r_above_the_coupling_rate_term():
 def test_a_live_change_is_refused_only_for_what_it_breaks():
     spec = load(SCENARIOS / "ch4_cnc_sync.yaml", ["duration=0.3"])
     prepared = check.prepare(spec)
-    ring = RingCheck(spec.agents, prepared.check, spec.topology)
+    ring = LiveCheck(spec.agents, prepared.check, spec.topology)
     assert ring.refusal(1, {"beta": 100.0}) is None  # ring-uniform: rolled out agent by agent
     assert "VIOLATED" in ring.report(ring.candidate(1, {"beta": 100.0})).violations()[0]
     assert "sampled loop" in ring.refusal(2, {"k_r": 5000.0})
-    lenient = RingCheck(
+    lenient = LiveCheck(
         spec.agents, dataclasses.replace(prepared.check, allow_unproven=("sampled loop",)), spec.topology
     )
     assert lenient.refusal(2, {"k_r": 5000.0}) is None

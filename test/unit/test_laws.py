@@ -72,7 +72,7 @@ def test_tracking_law_without_coupling_is_exactly_pd():
 def test_robust_term_sign_and_tanh():
     law = SynchronousTrackingLaw(
         1,
-        Topology.ring(2, closed=False),
+        Topology.chain(2),
         gains={"k_p": 0.0, "k_d": 0.0, "k_e": 0.0, "k_h": 0.0, "k_c": 0.0, "delta_h": 2.0, "delta_c": 3.0},
     )
     own, d, s = state(q=0.0, v=0.0), desired(x=0.0, x_dot=1.0, x_ddot=-4.0), law.initial_state()

@@ -137,7 +137,7 @@ def test_one_axis_against_hand_derivation():
 
 def test_open_chain_ends_have_zero_eps_outside():
     model = model_of({"regressor": "axis", "theta": [1.0, 0.0]})
-    law = build_law("model_based_synchronization", 1, Topology.ring(3, closed=False), 1, BOOK_GAINS, dt=DT, model=model)
+    law = build_law("model_based_synchronization", 1, Topology.chain(3), 1, BOOK_GAINS, dt=DT, model=model)
     d, own = desired([1.0], [0.0], [0.0], c=1.0), AgentState(q=np.array([0.0]), v=np.array([0.0]))
     state = law.initial_state()
     succ = law.signal(state, AgentState(q=np.array([0.5]), v=np.array([0.0])), d)

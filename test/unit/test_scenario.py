@@ -142,4 +142,4 @@ def test_from_data_refills_nested_specs():
     spec = load(SCENARIOS / "ch3_setpoint_sync.yaml")
     again = from_data(RunSpec, json.loads(json.dumps(to_data(spec))))
     assert again.sim.plants[2].q0 == spec.sim.plants[2].q0 and thaw(again.planner.plan) == thaw(spec.planner.plan)
-    assert again.topology.closed and again.agents[2].ring().successor(3) == 1
+    assert again.topology.closed and again.agents[2].build_topology().successor(3) == 1

@@ -7,7 +7,7 @@ from sync_control.core.topology import Topology
 
 
 def test_ring_and_chain_neighbours():
-    ring, chain = Topology.ring(4), Topology.ring(4, closed=False)
+    ring, chain = Topology.ring(4), Topology.chain(4)
     assert [ring.successor(i) for i in range(1, 5)] == [2, 3, 4, 1]
     assert [ring.predecessor(i) for i in range(1, 5)] == [4, 1, 2, 3]
     assert chain.successor(4) is None and chain.predecessor(1) is None

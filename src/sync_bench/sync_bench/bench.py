@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sync_control.core.guarantees import RingCheck
+from sync_control.core.guarantees import LiveCheck
 from sync_control.core.laws import LAWS
 from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
@@ -399,7 +399,7 @@ def check_seconds(name: str) -> tuple[float, float]:
     prepared = check.prepare(spec)
     check.evaluate(spec, prepared.check)
     start = time.perf_counter() - t0
-    ring = RingCheck(spec.agents, prepared.check, spec.topology)
+    ring = LiveCheck(spec.agents, prepared.check, spec.topology)
     ring.report()
     gain = LAWS[spec.agents[0].law].parameters[0].name
     t0 = time.perf_counter()

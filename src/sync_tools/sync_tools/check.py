@@ -52,6 +52,7 @@ from sync_control.core.monitor import LoopMonitor
 from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import build_stepper, thaw
+from sync_control.core.tasks import SingularConfiguration
 from sync_sim.plants import PlantSet
 
 from .reference import Diverged, run_reference
@@ -238,7 +239,7 @@ def _watched_run(spec: RunSpec, steps: int) -> str | None:
             run_reference(spec, on_step=on_step, steps=steps)
     except (_Stop, Diverged) as stop:
         return str(stop)
-    except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
+    except (SingularConfiguration, np.linalg.LinAlgError) as err:  # a state the law has no answer for
         return f"fails at step {last[0] + 1}: {err}"
     return None
 

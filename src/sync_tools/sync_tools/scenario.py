@@ -352,7 +352,7 @@ class RunSpec:
 
     @property
     def topology(self) -> Topology:
-        return self.planner.ring()
+        return self.planner.build_topology()
 
     @property
     def coupled_dof(self) -> int | None:

@@ -56,6 +56,7 @@ from std_srvs.srv import Trigger
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import (
+    ABANDON_SERVICE,
     CLOCK_TOPIC,
     DIAGNOSTICS_TOPIC,
     PLANNER_NODE,
@@ -182,7 +183,7 @@ def ring_eps(w: dict[int, np.ndarray], n: int, closed: bool) -> dict[int, np.nda
     """eps_i = w_i - w_{i+1} (2.9, `Topology.eps`) for every i whose w_i and successor's w are both
     known; eps_n := 0 on a chain.
     """
-    topology, eps = Topology.ring(n, closed), {}
+    topology, eps = Topology(n, "ring" if closed else "chain"), {}
     for i in range(1, n + 1):
         j = topology.successor(i)
         if i in w and (j is None or j in w):
@@ -580,7 +581,7 @@ def cmd_abandon(g: Graph, args) -> int:
     refuses (unknown agent, already abandoned, one of the last live agents).
     """
     response = g.call(
-        g.require_node(PLANNER_NODE), Abandon, "abandon", Abandon.Request(agent=args.agent, reason=args.reason)
+        g.require_node(PLANNER_NODE), Abandon, ABANDON_SERVICE, Abandon.Request(agent=args.agent, reason=args.reason)
     )
     if not response.accepted:
         print(f"abandon refused: {response.message}", file=sys.stderr)

@@ -8,7 +8,6 @@ examples; a scale common to all agents does not change the goal.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -20,13 +19,6 @@ def coupling_from_constraint(a: Sequence[float]) -> np.ndarray:
     if not np.all(np.isfinite(a)) or np.any(a == 0.0):
         raise ValueError(f"constraint coefficients A_i must be finite and non-zero (A_i invertible), got {a.tolist()}")
     return 1.0 / a
-
-
-def line_direction(theta_rad: float, beta_rad: float) -> np.ndarray:
-    """Unit direction of the 3-D straight line (3.1): (cos b cos t, cos b sin t, sin b)."""
-    return np.array(
-        [math.cos(beta_rad) * math.cos(theta_rad), math.cos(beta_rad) * math.sin(theta_rad), math.sin(beta_rad)]
-    )
 
 
 def line_coupling(displacement: Sequence[float]) -> np.ndarray:

@@ -509,7 +509,7 @@ def check_run(
     return CheckReport(conditions, margin, outside, check.reference_failure, check.reference_steps)
 
 
-class RingCheck:
+class LiveCheck:
     """The checks of a running ring, for live gain changes: every agent's law (rebuilt from its spec
     and its accepted gains), the run's CheckSpec and a Jacobian cache.
     """
@@ -524,7 +524,7 @@ class RingCheck:
     @property
     def laws(self) -> list[SynchronizationLaw]:
         """Every agent's law with its accepted gains, built at the first check: every agent of a
-        ring of n holds a RingCheck, so building them at start-up would cost n^2 laws.
+        ring of n holds a LiveCheck, so building them at start-up would cost n^2 laws.
         """
         if self._laws is None:
             self._laws = [self._law(i, self.gains[i - 1]) for i in range(1, len(self.agents) + 1)]

@@ -131,7 +131,7 @@ class AgentSpec:
                 self, name, freeze(getattr(self, name)) if name != "virtual" else frozenset(getattr(self, name))
             )
 
-    def ring(self) -> Topology:
+    def build_topology(self) -> Topology:
         return Topology(self.n, self.topology, self.virtual)
 
     def policy(self) -> NeighbourPolicy:
@@ -146,8 +146,10 @@ def build_stepper(spec: AgentSpec) -> AgentStepper:
     """The agent's law (with its model, from the URDF parsed once) inside its stepper."""
     robot = robot_model(spec.robot_description) if spec.robot_description else None
     model = None if spec.model is None else LAWS[spec.law].build_model(thaw(spec.model), robot, spec.n_dof)
-    law = build_law(spec.law, spec.index, spec.ring(), spec.n_dof, thaw(spec.gains), dt=spec.dt_ns * 1e-9, model=model)
-    return AgentStepper(law, spec.ring(), spec.policy())
+    law = build_law(
+        spec.law, spec.index, spec.build_topology(), spec.n_dof, thaw(spec.gains), dt=spec.dt_ns * 1e-9, model=model
+    )
+    return AgentStepper(law, spec.build_topology(), spec.policy())
 
 
 @dataclass(frozen=True)
@@ -176,5 +178,5 @@ class PlannerSpec:
         object.__setattr__(self, "virtual", frozenset(self.virtual))
         object.__setattr__(self, "unproven", tuple(self.unproven))
 
-    def ring(self) -> Topology:
+    def build_topology(self) -> Topology:
         return Topology(self.n, self.topology, self.virtual)

@@ -1,6 +1,6 @@
 """One agent's control step, the same for the agent node and the in-process reference.
 
-The step protocol (DESIGN "Time"): for step k the agent needs its own state and desired motion
+The step protocol (src/ARCHITECTURE.md): for step k the agent needs its own state and desired motion
 of k; it then publishes its `SyncSignal` of k (phase 1), gets its neighbours' signals of k under
 the neighbour rule below, computes tau_i (phase 2) and moves its law's state to k+1.
 
@@ -123,6 +123,8 @@ class AgentStepper:
         if state is None or desired is None:
             return None
         self.abandoned = self._abandoned_at[self.k] | self.topology.virtual
+        # The law's view of the state, kept for phase 2 of the step.
+        self._states[self.k] = state = self.law.observe(state)
         self._own = self.law.signal(self.state, state, desired)
         return self._own
 

@@ -14,7 +14,7 @@ error of the stack is computed here, from the weighted errors w_j = c_j e_j the 
   nonlinear-dynamics paper).
 
 Members marked `virtual` are stand-ins whose w is 0 (book Ch.8 Remark 8.3: a robot that left the
-formation is replaced by a virtual one on its desired path); `neighbour_signal` returns
+formation is replaced by a virtual one on its desired path); the agents' steppers use
 `SyncSignal.virtual` for them.
 """
 
@@ -46,8 +46,14 @@ class Topology:
             raise ValueError(f"topology.virtual: agent {outside[0]} outside 1..{self.n}")
 
     @classmethod
-    def ring(cls, n: int, closed: bool = True) -> Topology:
-        return cls(n, "ring" if closed else "chain")
+    def ring(cls, n: int) -> Topology:
+        """The closed ring of n agents (book Fig 2.5)."""
+        return cls(n, "ring")
+
+    @classmethod
+    def chain(cls, n: int) -> Topology:
+        """The open chain of n agents (book Fig 2.9)."""
+        return cls(n, "chain")
 
     @property
     def closed(self) -> bool:

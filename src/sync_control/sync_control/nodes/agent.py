@@ -5,7 +5,7 @@ desired motion with the agents abandoned as of that step, its neighbours' SyncEr
 /agent_<i-1>/sync_error and /agent_<i+1>/sync_error), publishes its SyncError when the stepper's
 phase 1 is done and its command when phase 2 is. Everything it runs with comes from its resolved spec (`spec_file`); its
 gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
-(`core.guarantees.RingCheck`, following the other agents' gains on /parameter_events). Its loop is
+(`core.guarantees.LiveCheck`, following the other agents' gains on /parameter_events). Its loop is
 watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
 ones make the agent DEGRADED; in realtime it accounts how old its neighbours' data was at each
 step (`core.deadlines`, on /diagnostics once a second). It takes only messages of its own run and
@@ -23,9 +23,10 @@ from sensor_msgs.msg import JointState
 from sync_control.core.deadlines import AgeStats
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
+from sync_control.core.tasks import SingularConfiguration
 from sync_control.ros import convert
 from sync_control.ros.diagnostics import deadline_array
-from sync_control.ros.guard import follow_ring_gains, ring_check
+from sync_control.ros.guard import follow_gains, live_check
 from sync_control.ros.identity import command_frame, read_secret
 from sync_control.ros.names import (
     DIAGNOSTICS_TOPIC,
@@ -67,7 +68,7 @@ class ControllerNode(GraphNode):
         self.key = read_secret(declare_config(self, "secret_file", "", "the run's command key (owner-only file)"))
         self.stepper = build_stepper(spec)
         self.monitor = LoopMonitor(spec.monitor)
-        self.check = ring_check(self)
+        self.check = live_check(self)
         declare_gains(
             self,
             self.stepper.law.gains,
@@ -75,8 +76,8 @@ class ControllerNode(GraphNode):
             accepted=None if self.check is None else lambda changes: self.check.accept(index, changes),
         )
         if self.check is not None:
-            follow_ring_gains(self, self.check, exclude=index)
-        topology = spec.ring()
+            follow_gains(self, self.check, exclude=index)
+        topology = spec.build_topology()
 
         self.sync_pub = self.create_publisher(SyncError, sync_error_topic(index), DATA)
         self.command_pub = self.create_publisher(JointState, command_topic(index), DATA)
@@ -173,8 +174,8 @@ class ControllerNode(GraphNode):
                     if self.state == NodeStatus.READY:
                         self.set_status(NodeStatus.RUNNING)
                 result = stepper.complete()
-            except ValueError as err:  # e.g. a singular configuration the arm was driven into
-                return self.finish(1, NodeStatus.FAILED, f"diverged at step {k}: {err}")
+            except SingularConfiguration as err:  # the arm was driven where its task map has no inverse
+                return self.finish(1, NodeStatus.FAILED, f"stopped at step {k}: {err}")
             if result is None:
                 return
             if not self.lockstep:

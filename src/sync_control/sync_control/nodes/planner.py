@@ -38,8 +38,9 @@ from sync_control.core.specs import PlannerSpec, from_data, thaw
 from sync_control.core.supervision import Supervisor
 from sync_control.core.timebase import clock_stride, step_time
 from sync_control.ros import convert
-from sync_control.ros.guard import follow_ring_gains, ring_check
+from sync_control.ros.guard import follow_gains, live_check
 from sync_control.ros.names import (
+    ABANDON_SERVICE,
     CLOCK_TOPIC,
     FORMATION_MARKERS_TOPIC,
     FORMATION_TOPIC,
@@ -77,7 +78,7 @@ class PlannerNode(GraphNode):
         self.desired_msg = DesiredState()  # filled and published for every agent and step
         self.desired_msg.header.frame_id = self.run_id
         self.ring_pub = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
-        ring = RingStatus(n=self.n, closed=spec.ring().closed)
+        ring = RingStatus(n=self.n, closed=spec.build_topology().closed)
         ring.header.frame_id = self.run_id
         self.ring_pub.publish(ring)
         self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED)
@@ -115,7 +116,7 @@ class PlannerNode(GraphNode):
         self.last_seen: dict[int, Time] = {}  # agent -> steady time of its newest sync_error
         record = str(self.declare_parameter("abandoned_file", "").value)
         self.record = Path(record) if record else None
-        self.create_service(Abandon, "~/abandon", self.on_abandon)
+        self.create_service(Abandon, f"~/{ABANDON_SERVICE}", self.on_abandon)
         if spec.supervised:
             for i in range(1, self.n + 1):
                 self.create_subscription(
@@ -182,7 +183,7 @@ class PlannerNode(GraphNode):
             )
         msg = RingStatus(
             n=self.n,
-            closed=self.spec.ring().closed,
+            closed=self.spec.build_topology().closed,
             abandoned=[a.agent for a in every],
             abandoned_from_step=[a.from_step for a in every],
             reasons=[a.reason for a in every],
@@ -206,11 +207,11 @@ class PlannerNode(GraphNode):
         until they agree again.
         """
         self.mismatch: str | None = None
-        self.check = ring_check(self)
+        self.check = live_check(self)
         if self.check is None:
             return
         self.create_service(Trigger, "~/check", self.on_check)
-        follow_ring_gains(self, self.check, on_change=lambda i, changes: self.on_gains())
+        follow_gains(self, self.check, on_change=lambda i, changes: self.on_gains())
 
     def on_check(self, request, response):
         """`synctl check`: the conditions and the sampled loop with the gains the ring runs with now."""

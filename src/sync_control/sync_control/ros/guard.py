@@ -15,22 +15,22 @@ from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import qos_profile_parameter_events
 
-from sync_control.core.guarantees import CheckSpec, RingCheck
+from sync_control.core.guarantees import CheckSpec, LiveCheck
 from sync_control.core.specs import AgentSpec, from_data
 
 from .names import controller_node
 from .params import read_spec_file
 
 
-def ring_check(node) -> RingCheck | None:
-    """A RingCheck of the node's run spec (`node.run_spec`, from `spec_file`), or None if it
+def live_check(node) -> LiveCheck | None:
+    """A LiveCheck of the node's run spec (`node.run_spec`, from `spec_file`), or None if it
     carries no check. Each node gets its own (it follows the live gains), built from the frozen
     specs its process converts once (nodes sharing a process share them).
     """
     if node.run_spec.get("check") is None:
         return None
     agents, check = _check_specs(node.get_parameter("spec_file").value)
-    return RingCheck(agents, check, agents[0].ring())
+    return LiveCheck(agents, check, agents[0].build_topology())
 
 
 @functools.lru_cache(maxsize=4)
@@ -39,7 +39,7 @@ def _check_specs(spec_file: str) -> tuple[tuple[AgentSpec, ...], CheckSpec]:
     return tuple(from_data(AgentSpec, a) for a in data["agents"]), from_data(CheckSpec, data["check"])
 
 
-def follow_ring_gains(node: Node, check: RingCheck, exclude: int | None = None, on_change=None) -> None:
+def follow_gains(node: Node, check: LiveCheck, exclude: int | None = None, on_change=None) -> None:
     """Keep `check` up to date with every agent's (but `exclude`'s) accepted gain changes;
     `on_change(index, changes)` is called after each.
     """

@@ -1,4 +1,4 @@
-"""Topic and node names of the graph (DESIGN.md "Names"); one place so nodes and tools agree."""
+"""Topic, node and service names of the graph: one place, so nodes and tools agree."""
 
 
 def agent_namespace(i: int) -> str:
@@ -55,7 +55,7 @@ RING_TOPIC = "/ring"
 SCENARIO_TOPIC = "/scenario"  # std_msgs/String, latched: the scenario as run (YAML), so a bag carries it
 FORMATION_TOPIC = "/formation"  # sync_msgs/FormationShape, latched
 FORMATION_MARKERS_TOPIC = "/formation/markers"  # visualization_msgs/MarkerArray of the shape
-ABANDON_SERVICE = "/planner/abandon"  # sync_msgs/srv/Abandon
+ABANDON_SERVICE = "abandon"  # the planner's (/planner/abandon): sync_msgs/srv/Abandon
 
 CLOCK_TOPIC = "/clock"
 DIAGNOSTICS_TOPIC = "/diagnostics"  # diagnostic_msgs/DiagnosticArray: the sim's realtime deadline accounting

@@ -1,6 +1,6 @@
 """Parameters of the graph's nodes: the run spec they start from, structural values, live gains.
 
-A node reads its part of the run spec (`spec_section`) from the resolved JSON the launcher wrote
+A node reads its part of the run spec (`section`) from the resolved JSON the launcher wrote
 (read-only parameter `spec_file`). Structural values are read-only parameters, declared with the
 spec's values so that `ros2 param get` shows what the node runs with (`declare_spec`).
 

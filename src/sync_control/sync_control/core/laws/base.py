@@ -109,6 +109,14 @@ class SynchronizationLaw(ABC):
         """The unit of the law's task coordinates when they are not the plant's state (None: they are)."""
         return None
 
+    def observe(self, own: AgentState) -> AgentState:
+        """What both phases of a step need of the measured state, computed once per step.
+
+        The stepper keeps it between `signal` and `effort`, so a law stays free of caches. Here the
+        state itself; a law with a task map adds the map's value at the state.
+        """
+        return own
+
     def initial_state(self) -> LawState:
         """The state at step 0."""
         return Stateless()

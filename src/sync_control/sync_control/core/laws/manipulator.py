@@ -244,6 +244,13 @@ def build_model(config: Mapping, robot: pin.Model | None, n_dof: int) -> Manipul
     return ManipulatorModel(regressor, task, theta, *bounds)
 
 
+@dataclass(slots=True)
+class TaskState(AgentState):
+    """A measured state with the task map's value at it (`ModelBasedSynchronizationLaw.observe`)."""
+
+    point: TaskPoint
+
+
 @dataclass(frozen=True)
 class SynchronizationState(LawState):
     """Int_0^t (eps_i - eps_{i-1}) (4.8) and theta (the adaptive law's theta_hat)."""
@@ -277,8 +284,6 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
             raise ValueError(f"law.model: {model.n_dof} DOF, the agent {n_dof}")
         self.model = model
         super().__init__(index, topology, n_dof, gains, dt=dt)
-        # signal() and effort() of a step see the same AgentState; the task map is evaluated once.
-        self._seen: tuple[AgentState, TaskPoint] | None = None
 
     @classmethod
     def resolve_model(cls, config, plant, robot, q0, x_d0):
@@ -297,11 +302,13 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
     def initial_state(self) -> SynchronizationState:
         return SynchronizationState(integral=np.zeros(self.n_dof), theta=self.model.theta.copy())
 
+    def observe(self, own: AgentState) -> TaskState:
+        """The state with the task map's value there, for both phases of the step."""
+        return TaskState(own.q, own.v, self.model.task.update(own.q, own.v))
+
     def task_point(self, own: AgentState) -> TaskPoint:
-        """The task map at `own` (x, x', J, J', J^-1), from the cache if signal() already had it."""
-        if self._seen is None or own is not self._seen[0]:
-            self._seen = (own, self.model.task.update(own.q, own.v))
-        return self._seen[1]
+        """The task map at `own` (x, x', J, J', J^-1): the one `observe` gave, or evaluated now."""
+        return own.point if isinstance(own, TaskState) else self.model.task.update(own.q, own.v)
 
     def signal(self, state: LawState, own: AgentState, desired: Desired) -> SyncSignal:
         point = self.task_point(own)

@@ -41,8 +41,6 @@ class ImprovedOPCL:
     gain: np.ndarray
     limit: np.ndarray
 
-    state_size = 0
-
     def open_loop(self, t):
         """(g, g', tau_ol) at t: the goal and its inverse dynamics in the nominal model."""
         g, g_dot, g_ddot = self.goal.at(t)
