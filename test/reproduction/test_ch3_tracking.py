@@ -1,6 +1,6 @@
-"""Book Ch.3 Exp.2 (Figs 3.6-3.12): the shipped synchronous, PD and disturbed synchronous runs
-through the real graph in lockstep, asserted from their bags; the alpha sweep, the ablation and the
-disturbed PD run in process (the lockstep graph equals the reference bit for bit, test_graph.py).
+"""Book Ch.3 Exp.2 (Figs 3.6-3.12): the shipped synchronous and disturbed synchronous runs through
+the real graph in lockstep, asserted from their bags; the PD baselines, the alpha sweep and the
+ablation in process (the lockstep graph equals the reference bit for bit, test_graph.py).
 
 The book's hardware shows ~5x smaller peak eps under synchronization. For three axes with equal
 c the coupling alone scales the synchronization dynamics by |1 + alpha lambda|, lambda = 1.5 +/-
@@ -25,10 +25,10 @@ from sync_tools.scenario import load
 
 GRAPH_RUNS = {
     "sync": "ch3_tracking_sync.yaml",
-    "pd": "ch3_tracking_pd.yaml",
     "disturbed_sync": "ch3_disturbed_sync.yaml",
 }
 IN_PROCESS = {
+    "pd": ("ch3_tracking_pd.yaml", []),
     "sync_alpha_0.1": ("ch3_tracking_sync.yaml", ["law.gains.alpha=0.1"]),
     # Outside the sampled loop's stability (the start check refuses it; README): a limit cycle bounded
     # by the drive limit.

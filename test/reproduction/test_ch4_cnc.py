@@ -1,5 +1,6 @@
-"""Book Ch.4 case study (Sec 4.4, Figs 4.4-4.5) through the real graph in lockstep, from the bags;
-the ablation in process (the lockstep graph equals the reference bit for bit, test_graph.py).
+"""Book Ch.4 case study (Sec 4.4, Figs 4.4-4.5): the synchronous run through the real graph in
+lockstep, from its bag; the independent baseline and the ablation in process (the lockstep graph
+equals the reference bit for bit, test_graph.py).
 
 Two axes of a CNC table under the adaptive law (4.28-4.31) with the book's gains: independent
 (beta = K_eps = 0, Fig 4.4) against synchronized (Fig 4.5). The book reports position errors
@@ -23,7 +24,7 @@ from sync_tools.report import metrics
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import load
 
-RUNS = {"sync": "ch4_cnc_sync.yaml", "independent": "ch4_cnc_independent.yaml"}
+RUNS = {"sync": "ch4_cnc_sync.yaml"}
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +35,7 @@ def runs(tmp_path_factory):
     )
     return {
         **{name: run_from_bag(bag) for name, bag in bags.items()},
+        "independent": run_reference(load(SCENARIOS / "ch4_cnc_independent.yaml")),
         "ablation": run_reference(load(SCENARIOS / "ch4_cnc_ablation.yaml")),
     }
 

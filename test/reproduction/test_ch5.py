@@ -1,6 +1,6 @@
-"""Book Ch.5 (seeds/book-ch4-5.md §4): the CRS arms' synchronized run, the four arms' pushed one and
-the model-based one through the real graph in lockstep, asserted from their bags; the undisturbed
-four-arm synchronized run and the independent baselines in process.
+"""Book Ch.5 (seeds/book-ch4-5.md §4): the CRS arms' synchronized run and the four arms' model-based
+one through the real graph in lockstep, asserted from their bags; the four arms' synchronized runs
+(pushed and not) and the independent baselines in process.
 
 Experiment (Sec 5.4, Figs 5.5-5.8): two CRS A460 arms in joint space, adaptive synchronization
 against independent adaptive control. Simulation (Sec 5.5, Figs 5.10-5.17, claims C7-C10): four
@@ -25,8 +25,14 @@ from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.runs import run_from_bag
 from sync_tools.scenario import RunSpec, load
 
-GRAPH_RUNS = {"crs_sync": 215, "four_arms_disturbed_sync": 219, "four_arms_model_based": 221}
-IN_PROCESS = ("crs_independent", "four_arms_sync", "four_arms_independent", "four_arms_disturbed_independent")
+GRAPH_RUNS = {"crs_sync": 215, "four_arms_model_based": 221}
+IN_PROCESS = (
+    "crs_independent",
+    "four_arms_sync",
+    "four_arms_independent",
+    "four_arms_disturbed_sync",
+    "four_arms_disturbed_independent",
+)
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +62,9 @@ def peak_e(run):
 
 
 def test_the_graph_equals_the_reference(runs):
-    reference = run_reference(load(SCENARIOS / "ch5_four_arms_disturbed_sync.yaml"))
-    assert np.array_equal(runs["four_arms_disturbed_sync"].tau, reference.tau)
+    reference = run_reference(load(SCENARIOS / "ch5_four_arms_model_based.yaml"))
+    assert np.array_equal(runs["four_arms_model_based"].tau, reference.tau)
+    assert np.array_equal(runs["four_arms_model_based"].e, reference.e)
 
 
 # --- Sec 5.4: two CRS A460 arms -----------------------------------------------------------------

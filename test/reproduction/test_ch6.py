@@ -1,6 +1,7 @@
 """Book Ch.6 (Sec 6.4, Table 6.3): contouring of a five-axis CNC machine through synchronization,
-through the real graph in lockstep, asserted from the bags; the ablation and the neighbourhood in
-process (the in-process reference equals a lockstep graph run bit for bit, asserted here once).
+the synchronous runs through the real graph in lockstep, asserted from the bags; the PID baselines,
+the ablation and the neighbourhood in process (the in-process reference equals a lockstep graph run
+bit for bit, asserted here).
 
 Table 6.3 (max |e|, |eps|, |delta| in mm, PID -> synchronous): every row 6-20x smaller on both
 contours. Our plant (sync_sim.plants.axis.ch6_five_axis_axes) and gains (README "Chapter 6") give
@@ -24,7 +25,8 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
-GRAPH_RUNS = {"linear_sync": 225, "linear_pid": 226, "nonlinear_sync": 227, "nonlinear_pid": 228}
+GRAPH_RUNS = {"linear_sync": 225, "nonlinear_sync": 227}
+IN_PROCESS = ("linear_pid", "nonlinear_pid")
 CONTOURS = ("linear", "nonlinear")
 
 
@@ -53,8 +55,17 @@ def reference(name: str, sets=()):
 
 
 @pytest.fixture(scope="module")
-def table(bags):
-    return {name: peaks(bag.plan, bag.run) for name, bag in bags.items()}
+def runs(bags):
+    """(plan, run) of every run of Table 6.3: the graph's from their bags, the baselines' in process."""
+    return {
+        **{name: (bag.plan, bag.run) for name, bag in bags.items()},
+        **{name: reference(name) for name in IN_PROCESS},
+    }
+
+
+@pytest.fixture(scope="module")
+def table(runs):
+    return {name: peaks(plan, run) for name, (plan, run) in runs.items()}
 
 
 @pytest.mark.parametrize("contour", CONTOURS)
@@ -85,20 +96,20 @@ def test_the_graph_run_is_the_in_process_reference_bit_for_bit(bags):
     assert np.array_equal(bags["nonlinear_sync"].run.tau, run.tau)
 
 
-def test_the_books_estimate_tracks_the_exact_contour_error_along_a_run(bags):
+def test_the_books_estimate_tracks_the_exact_contour_error_along_a_run(runs):
     """(6.4)-(6.6): delta ~ T e to first order in e_t / rho inside the contour (near its ends the
     nearest point can be an end point, which no tangent estimate knows):
     along the nonlinear runs the difference stays below 1 % of the peak contour error, and T's
     e_t term matters: without it (T_v = t) the PID run's estimate is 3 times further off (5 measured)."""
     for name in ("nonlinear_sync", "nonlinear_pid"):
-        bag = bags[name]
-        sigma = np.array([bag.plan.sigma(float(t))[0] for t in bag.run.t])
+        plan, run = runs[name]
+        sigma = np.array([plan.sigma(float(t))[0] for t in run.t])
         inside = (0.02 < sigma) & (sigma < 0.98)
-        errors = contour_errors(bag.plan, bag.run)
+        errors = contour_errors(plan, run)
         exact, estimate = errors.exact[inside], errors.estimate[inside]
         assert np.max(np.abs(exact - estimate)) < 0.01 * np.max(np.abs(exact)), name
-    t = bag.plan.contour.at(sigma[inside]).t
-    e = bag.run.e_true[inside]
+    t = plan.contour.at(sigma[inside]).t
+    e = run.e_true[inside]
     tangent_only = e - t * np.sum(t * e, axis=1, keepdims=True)
     assert np.max(np.abs(exact - tangent_only)) > 3 * np.max(np.abs(exact - estimate))
 

@@ -1,7 +1,7 @@
-"""Book Ch.7 (Sec 7.4, Table 7.2): the P-R-R planar parallel manipulator's triangle task, through
-the real graph in lockstep, asserted from the bags (the in-process reference equals a lockstep
-graph run bit for bit, asserted here once); the ablation, the neighbourhood and where the claim
-stops are in test_ch7_neighbourhood.py, in process.
+"""Book Ch.7 (Sec 7.4, Table 7.2): the P-R-R planar parallel manipulator's triangle task, the
+synchronous run through the real graph in lockstep, asserted from its bag (the in-process reference
+equals it bit for bit, asserted here), the adaptive and PID baselines in process; the ablation, the
+neighbourhood and where the claim stops are in test_ch7_neighbourhood.py, in process.
 
 Table 7.2 (max |error| per row, PID / Slotine-Li adaptive / synchronous): platform X 0.679 / 0.672 /
 0.412 mm, Y 0.818 / 0.810 / 0.376 mm, orientation 0.393 / 0.070 / 0.058 deg, joints 0.50-0.76 /
@@ -25,7 +25,8 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
-GRAPH_RUNS = {"sync": 229, "adaptive": 230, "pid": 231}
+GRAPH_RUNS = {"sync": 229}
+IN_PROCESS = ("adaptive", "pid")
 ROWS = ("x", "y", "phi", "q", "eps")
 
 
@@ -60,7 +61,8 @@ def bags(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def table(bags):
-    return {name: table_7_2(bag.run, bag.platform_errors) for name, bag in bags.items()}
+    graph = {name: table_7_2(bag.run, bag.platform_errors) for name, bag in bags.items()}
+    return {**graph, **{name: rows(name) for name in IN_PROCESS}}
 
 
 def test_synchronous_beats_adaptive_beats_pid_on_every_row_of_table_7_2(table):
