@@ -296,23 +296,45 @@ class Field:
             return self.default
         return self.check(value, where, bounds)
 
-    def parse(self, option: str):
-        """An argparse `type` for a command-line option declared by this field.
+    def read_text(self, text: str, where: str, also: tuple = ()):
+        """A number or integer field's value given as text (a command-line option, an environment
+        variable), checked like a value read from YAML.
 
-        The text is read as a number (for number and integer fields) and checked; a bad value is
-        one argparse error naming `option` and the range.
+        `also` are values allowed besides the range (0 for "no limit"). Returns an int for an
+        integer field, else a float. Raises a ValueError of one line naming `where` and what is
+        allowed: for text that is no number, nan or inf as for a value outside the range.
+        """
+        if self.kind not in ("number", "integer"):
+            raise TypeError(f"{where}: a {self.kind} field is not read from text")
+        try:
+            value = int(text, 10) if self.kind == "integer" else float(text)
+        except (TypeError, ValueError):
+            value = None
+        if value is None or not is_number(value):
+            allowed = " ".join(part for part in (self.range(), self.unit) if part)
+            others = "".join(f" or {_shown(x)}" for x in also)
+            what = "an integer" if self.kind == "integer" else "a finite number"
+            raise ValueError(f"{where}: expected {what}{' in ' + allowed if allowed else ''}{others}, got {text!r}")
+        if value in also:
+            return value
+        try:
+            return self.check(value, where)
+        except ValueError as err:
+            if not also:
+                raise
+            raise ValueError(f"{err}; also allowed: {', '.join(map(_shown, also))}") from None
+
+    def parse(self, option: str, also: tuple = ()):
+        """An argparse `type` for a command-line option declared by this field (see `read_text`).
+
+        A bad value is one argparse error (exit 2) naming `option`, which argparse prefixes, and
+        the range.
         """
         import argparse
 
         def parse(text: str):
             try:
-                value = float(text) if self.kind == "number" else int(text, 10)
-            except ValueError:
-                raise argparse.ArgumentTypeError(
-                    f"{text!r} is not {'an integer' if self.kind == 'integer' else 'a number'}"
-                ) from None
-            try:
-                return self.check(value, option)
+                return self.read_text(text, option, also)
             except ValueError as err:
                 raise argparse.ArgumentTypeError(str(err).removeprefix(f"{option}: ")) from None
 
