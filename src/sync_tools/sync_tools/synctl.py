@@ -53,6 +53,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
+from sync_control.core.fields import Field
 from sync_control.core.topology import Topology
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import (
@@ -71,6 +72,7 @@ from sync_msgs.srv import Abandon
 
 from .bag.qos import discovered, weakest_qos
 from .bag.reader import message_class as bag_message_class
+from .options import add_option
 from .scenario import ScenarioLoader
 
 DEFAULT_TIMEOUT_S = 5.0
@@ -81,6 +83,21 @@ POLL_S = 0.02
 HZ_WINDOW = 10000
 # watch: how many newer steps may overtake a step before it is evaluated with the agents it has.
 DEFER_STEPS = 10
+# The options that take a number.
+TIMEOUT = Field(
+    "how long to wait for discovery, a service and each answer",
+    "number",
+    "s",
+    0,
+    open_low=True,
+    default=DEFAULT_TIMEOUT_S,
+)
+DURATION = Field("how long to run, if not until Ctrl-C", "number", "s", 0, open_low=True)
+ECHO_TIMES = Field("print this many messages and exit", "integer", "", 1)
+WINDOW = Field("the intervals the rate is averaged over", "integer", "", 1, default=HZ_WINDOW)
+PERIOD = Field("the time each line covers", "number", "s", 0, open_low=True, default=1.0)
+LINES = Field("how many lines to print, if not until Ctrl-C or --duration", "integer", "", 1)
+AGENT = Field("the agent's ring index, 1..n", "integer", "", 1, 100000)
 AGENT_NODE = re.compile(r"^/agent_(\d+)/controller$")
 STATE_NAMES = {getattr(NodeStatus, s): s for s in ("STARTING", "READY", "RUNNING", "DEGRADED", "DONE", "FAILED")}
 TYPE_STRINGS = {
@@ -569,12 +586,6 @@ def cmd_check(g: Graph, args) -> int:
     return 0 if response.success else 1
 
 
-def _agent_index(text: str) -> int:
-    if not text.isdigit() or not 1 <= int(text) <= 100000:
-        raise argparse.ArgumentTypeError(f"expected a ring index 1..n, got {text!r}")
-    return int(text)
-
-
 def cmd_abandon(g: Graph, args) -> int:
     """Ask the planner to abandon an agent (`/planner/abandon`, book Ch.8 Remark 8.3); exit 1 if it
     refuses (unknown agent, already abandoned, one of the last live agents).
@@ -695,21 +706,9 @@ def cmd_watch(g: Graph, args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument(
-        "--timeout",
-        type=float,
-        default=argparse.SUPPRESS,
-        metavar="S",
-        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})",
-    )
+    add_option(common, TIMEOUT, "--timeout", default=argparse.SUPPRESS, metavar="S")
     parser = argparse.ArgumentParser(prog="synctl", description="Inspect and tune a running synchronization graph.")
-    parser.add_argument(
-        "--timeout",
-        type=float,
-        default=DEFAULT_TIMEOUT_S,
-        metavar="S",
-        help=f"seconds to wait for discovery and answers (default {DEFAULT_TIMEOUT_S:g})",
-    )
+    add_option(parser, TIMEOUT, "--timeout", metavar="S")
     groups = parser.add_subparsers(dest="group", required=True)
 
     node = groups.add_parser("node", help="nodes").add_subparsers(dest="verb", required=True)
@@ -720,36 +719,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-t", "--show-types", action="store_true", help="also show each topic's type")
     p.set_defaults(run=cmd_topic_list)
     p = topic.add_parser("echo", parents=[common], help="print messages as YAML, --- after each")
-    p.add_argument("topic")
+    p.add_argument("topic", help="the topic's name, e.g. /agent_1/sync_error")
     count = p.add_mutually_exclusive_group()
     count.add_argument("--once", action="store_true", help="print one message and exit")
-    count.add_argument("-n", "--times", type=_positive_int, metavar="N", help="print N messages and exit")
+    add_option(count, ECHO_TIMES, "-n", "--times", metavar="N")
     p.add_argument("--field", metavar="F", help="print only this (dotted) field, e.g. header.stamp")
     p.set_defaults(run=cmd_topic_echo)
     p = topic.add_parser("hz", parents=[common], help="receive rate, printed every second")
-    p.add_argument("topic")
-    p.add_argument(
-        "-w",
-        "--window",
-        type=_positive_int,
-        default=HZ_WINDOW,
-        metavar="N",
-        help=f"intervals averaged over (default {HZ_WINDOW})",
-    )
-    p.add_argument("--duration", type=_positive_float, metavar="S", help="stop after S seconds (default: Ctrl-C)")
+    p.add_argument("topic", help="the topic's name, e.g. /agent_1/state")
+    add_option(p, WINDOW, "-w", "--window", metavar="N")
+    add_option(p, DURATION, "--duration", metavar="S")
     p.set_defaults(run=cmd_topic_hz)
 
     param = groups.add_parser("param", help="parameters").add_subparsers(dest="verb", required=True)
     p = param.add_parser("list", parents=[common], help="parameter names of NODE (or of every node)")
-    p.add_argument("node", nargs="?")
+    p.add_argument("node", nargs="?", help="the node's full name, e.g. /agent_1/controller (default: every node)")
     p.set_defaults(run=cmd_param_list)
     for verb, run, help_ in (
         ("get", cmd_param_get, "a parameter's value"),
         ("describe", cmd_param_describe, "a parameter's descriptor"),
     ):
         p = param.add_parser(verb, parents=[common], help=help_)
-        p.add_argument("node")
-        p.add_argument("name")
+        p.add_argument("node", help="the node's full name, e.g. /agent_1/controller")
+        p.add_argument("name", help="the parameter's name, e.g. alpha")
         p.set_defaults(run=run)
     p = param.add_parser("set", parents=[common], help="NODE NAME VALUE, or --all-agents NAME VALUE")
     p.add_argument("--all-agents", action="store_true", help="set NAME on every /agent_<i>/controller")
@@ -759,40 +751,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = groups.add_parser("check", parents=[common], help="the running ring's conditions and sampled-loop margin")
     p.set_defaults(run=cmd_check)
     p = groups.add_parser("abandon", parents=[common], help="AGENT [--reason TEXT]: the planner abandons an agent")
-    p.add_argument("agent", type=_agent_index, help="ring index 1..n")
+    add_option(p, AGENT, "agent")
     p.add_argument("--reason", default="", help="why (logged and recorded in /ring)")
     p.set_defaults(run=cmd_abandon)
     p = groups.add_parser("ring", parents=[common], help="per agent: neighbour subscriptions, state, newest error")
     p.set_defaults(run=cmd_ring)
     p = groups.add_parser("watch", parents=[common], help="per-agent peak |eps| once per period")
-    p.add_argument("--period", type=_positive_float, default=1.0, metavar="S", help="seconds per line (default 1)")
-    p.add_argument("--duration", type=_positive_float, metavar="S", help="stop after S seconds (default: Ctrl-C)")
-    p.add_argument("-n", "--lines", type=_positive_int, metavar="N", help="stop after N lines")
+    add_option(p, PERIOD, "--period", metavar="S")
+    add_option(p, DURATION, "--duration", metavar="S")
+    add_option(p, LINES, "-n", "--lines", metavar="N")
     p.set_defaults(run=cmd_watch)
     return parser
 
 
-def _positive_int(text: str) -> int:
-    if not text.isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer >= 1")
-    return int(text)
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number > 0")
-    return value
-
-
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if not (math.isfinite(args.timeout) and args.timeout > 0):
-        print(f"synctl: error: --timeout {args.timeout}: need a number of seconds > 0", file=sys.stderr)
-        return 2
     graph = Graph(args.timeout)
     try:
         return args.run(graph, args)
