@@ -278,7 +278,7 @@ def test_loop_starts_over_until_sigint(bag, ros_env, children, probe):
     "args, words",
     [
         (["{missing}"], ["no such bag"]),
-        (["{bag}", "--rate", "0"], ["--rate", "[0.01, 100.0]"]),
+        (["{bag}", "--rate", "0"], ["--rate", "[0.01, 100]"]),
         (["{bag}", "--topics", "/nope"], ["/nope", X]),
         (["{bag}", "--start-offset", "5"], ["--start-offset", "lasts only 0.995 s"]),
         (["{bag}", "--clock", "0.5"], ["--clock", "Hz"]),

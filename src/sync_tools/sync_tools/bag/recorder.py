@@ -31,6 +31,9 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.utilities import remove_ros_args
 
+from sync_control.core.fields import Field
+
+from ..options import add_option
 from .metadata import FOREIGN_KEY, update_custom_data
 from .qos import discovered, weakest_qos
 from .reader import message_class
@@ -46,10 +49,13 @@ SPIN_SLICE_S = 0.1
 DEPTH = 10000
 # On shutdown, keep taking messages that already arrived until a slice brings none, at most this.
 DRAIN_LIMIT_S = 2.0
-# Split limits: below 64 KiB or 0.1 s a file would be mostly its own schemas, channels and summary.
-MIN_SPLIT_SIZE = 64 * 1024
-MAX_SPLIT_SIZE = 2**40
-MIN_SPLIT_S, MAX_SPLIT_S = 0.1, 86400.0
+# Split limits (0: none): below 64 KiB or 0.1 s a file would be mostly its own schemas, channels and
+# summary.
+MAX_BAG_SIZE = Field(
+    "split into a new .mcap past this size; 0: never", "integer", "bytes", 64 * 1024, 10**12, default=0
+)
+MAX_BAG_DURATION = Field("split into a new .mcap after this long; 0: never", "number", "s", 0.1, 86400.0, default=0.0)
+NO_SPLIT = (0,)
 # A type without a Python module, a .msg file or a type hash here: such topics are skipped.
 _UNKNOWN_TYPE = (ImportError, AttributeError, KeyError, ValueError, OSError)
 
@@ -220,37 +226,9 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
         default="zstd",
         help="MCAP chunk compression (default zstd, as rosbag2_storage_mcap)",
     )
-    parser.add_argument(
-        "--max-bag-size",
-        type=_split_size,
-        default=0,
-        metavar="BYTES",
-        help=f"split into a new .mcap past this size; 0 (default) or {MIN_SPLIT_SIZE}..{MAX_SPLIT_SIZE}",
-    )
-    parser.add_argument(
-        "--max-bag-duration",
-        type=_split_duration,
-        default=0.0,
-        metavar="S",
-        help=f"split into a new .mcap after this many seconds; 0 (default) or {MIN_SPLIT_S}..{MAX_SPLIT_S:.0f}",
-    )
+    add_option(parser, MAX_BAG_SIZE, "--max-bag-size", also=NO_SPLIT, metavar="BYTES")
+    add_option(parser, MAX_BAG_DURATION, "--max-bag-duration", also=NO_SPLIT, metavar="S")
     return parser.parse_args(argv)
-
-
-def _split_limit(kind, low, high, unit: str):
-    """An argparse type: 0 (no split) or a `kind` (int or float) in [low, high] `unit`."""
-
-    def parse(text: str):
-        value = kind(text)
-        if value != 0 and not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be 0 or in [{low}, {high}] {unit}, got {text}")
-        return value
-
-    return parse
-
-
-_split_size = _split_limit(int, MIN_SPLIT_SIZE, MAX_SPLIT_SIZE, "bytes")
-_split_duration = _split_limit(float, MIN_SPLIT_S, MAX_SPLIT_S, "s")
 
 
 def main(argv: list[str] | None = None) -> int:

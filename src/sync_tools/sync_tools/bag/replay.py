@@ -39,6 +39,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from sync_control.core.fields import Field
+
+from ..options import add_option
 from .qos import recorded, weakest_qos
 from .reader import message_class, read_messages, scan_metadata
 
@@ -48,11 +51,19 @@ CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 DEFAULT_DEPTH = 1000
 # Depth for a transient-local topic recorded without depth: the newest sample, what latching means.
 LATCHED_DEPTH = 1
-RATE_RANGE = (0.01, 100.0)
-CLOCK_HZ_RANGE = (1.0, 10000.0)
-DEFAULT_CLOCK_HZ = 40.0
-WAIT_TIMEOUT_RANGE = (0.1, 3600.0)
-MAX_SUBSCRIBERS = 1000
+# The options that take a number.
+RATE = Field("the time scale: 2 replays twice as fast", "number", "", 0.01, 100.0, default=1.0)
+CLOCK_HZ = Field(
+    "publish /clock: the recorded one if the bag has it, else a synthetic one at HZ",
+    "number",
+    "Hz",
+    1.0,
+    10000.0,
+    default=40.0,
+)
+START_OFFSET = Field("skip the bag's first S seconds", "number", "s", 0.0, 1e9, default=0.0)
+WAIT_FOR_SUBSCRIBERS = Field("start once every topic has N subscribers", "integer", "", 0, 1000, default=0)
+WAIT_TIMEOUT = Field("how long to wait for them", "number", "s", 0.1, 3600.0, default=30.0)
 ACK_TIMEOUT_S = 5.0
 POLL_S = 0.01
 
@@ -93,64 +104,17 @@ def clock_source(bag_topics: Iterable[str], want_clock: bool) -> str | None:
     return "bag" if CLOCK_TOPIC in set(bag_topics) else "synthetic"
 
 
-def _in_range(name: str, low: float, high: float, unit: str = ""):
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{name} must be in [{low}, {high}]{unit}, got {text}")
-        return value
-
-    return parse
-
-
 def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="replay", description=__doc__.splitlines()[0])
     parser.add_argument("bag", type=Path, help="bag directory (or one .mcap file)")
-    parser.add_argument(
-        "--rate",
-        type=_in_range("--rate", *RATE_RANGE),
-        default=1.0,
-        help=f"time scale, {RATE_RANGE[0]}..{RATE_RANGE[1]} (default 1)",
-    )
+    add_option(parser, RATE, "--rate", metavar="R")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="replay only these topics")
-    parser.add_argument(
-        "--clock",
-        nargs="?",
-        const=DEFAULT_CLOCK_HZ,
-        default=None,
-        metavar="HZ",
-        type=_in_range("--clock", *CLOCK_HZ_RANGE, " Hz"),
-        help="publish /clock: the recorded one if the bag has it, else a "
-        f"synthetic one at HZ (default {DEFAULT_CLOCK_HZ:.0f})",
-    )
+    add_option(parser, CLOCK_HZ, "--clock", nargs="?", const=CLOCK_HZ.default, default=None, metavar="HZ")
     parser.add_argument("--loop", action="store_true", help="start over at the end, until stopped")
-    parser.add_argument(
-        "--start-offset",
-        type=_in_range("--start-offset", 0.0, 1e9, " s"),
-        default=0.0,
-        metavar="S",
-        help="skip the bag's first S seconds",
-    )
-    parser.add_argument(
-        "--wait-for-subscribers",
-        type=int,
-        default=0,
-        metavar="N",
-        help=f"start once every topic has N subscribers, 0..{MAX_SUBSCRIBERS}",
-    )
-    parser.add_argument(
-        "--wait-timeout",
-        type=_in_range("--wait-timeout", *WAIT_TIMEOUT_RANGE, " s"),
-        default=30.0,
-        metavar="S",
-        help="how long to wait for them (default 30)",
-    )
+    add_option(parser, START_OFFSET, "--start-offset", metavar="S")
+    add_option(parser, WAIT_FOR_SUBSCRIBERS, "--wait-for-subscribers", metavar="N")
+    add_option(parser, WAIT_TIMEOUT, "--wait-timeout", metavar="S")
     args = parser.parse_args(argv)
-    if not 0 <= args.wait_for_subscribers <= MAX_SUBSCRIBERS:
-        parser.error(f"--wait-for-subscribers must be in [0, {MAX_SUBSCRIBERS}], got {args.wait_for_subscribers}")
     return args
 
 
@@ -275,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("replay", enable_rosout=False, start_parameter_services=False)
     try:
-        player = Player(node, {n: topics[n] for n in sorted(selected)}, clock, args.clock or DEFAULT_CLOCK_HZ)
+        player = Player(node, {n: topics[n] for n in sorted(selected)}, clock, args.clock or CLOCK_HZ.default)
         if args.wait_for_subscribers:
             short = player.wait_for_subscribers(args.wait_for_subscribers, args.wait_timeout, stop)
             if short and not stop.is_set():
