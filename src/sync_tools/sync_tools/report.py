@@ -27,11 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from sync_control.core.fields import Field
+
+from .options import add_option
 from .runs import BagRun, Run, display_unit, load_bag
 
-DEFAULT_BAND_PERCENT = 2.0
-BAND_PERCENT_RANGE = (0.01, 50.0)
-BAND_RANGE = (1e-12, 1e6)
+BAND_PERCENT = Field("settling band, of each agent's peak", "number", "%", 0.01, 50.0, default=2.0)
+BAND = Field("absolute settling band, instead of --band-percent", "number", "state units", 1e-12, 1e6)
+DEFAULT_BAND_PERCENT = BAND_PERCENT.default
 # A signal that still leaves its band in this last share of the run is not called settled.
 SETTLE_HOLD_FRACTION = 0.05
 # Metric name -> (table heading, kind): "error" in state units, "time" in s.
@@ -435,19 +438,6 @@ def labels(paths: list[Path]) -> list[str]:
     return [p.name if names.count(p.name) == 1 else str(p) for p in paths]
 
 
-def _in_range(low: float, high: float):
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number in [{low:g}, {high:g}], got {text!r}") from None
-        if not (math.isfinite(value) and low <= value <= high):
-            raise argparse.ArgumentTypeError(f"{text} outside the allowed range [{low:g}, {high:g}]")
-        return value
-
-    return parse
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="report.sh", description="Metrics table and plots of recorded graph runs.")
     parser.add_argument(
@@ -458,20 +448,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON document instead of the tables")
     bands = parser.add_mutually_exclusive_group()
-    bands.add_argument(
-        "--band-percent",
-        type=_in_range(*BAND_PERCENT_RANGE),
-        default=DEFAULT_BAND_PERCENT,
-        metavar="P",
-        help=f"settling band, %% of each agent's peak (default {DEFAULT_BAND_PERCENT:g}, "
-        f"range {BAND_PERCENT_RANGE[0]:g}..{BAND_PERCENT_RANGE[1]:g})",
-    )
-    bands.add_argument(
-        "--band",
-        type=_in_range(*BAND_RANGE),
-        metavar="B",
-        help=f"absolute settling band in state units (range {BAND_RANGE[0]:g}..{BAND_RANGE[1]:g})",
-    )
+    add_option(bands, BAND_PERCENT, "--band-percent", metavar="P")
+    add_option(bands, BAND, "--band", metavar="B")
     parser.add_argument("--no-plots", action="store_true", help="do not write <bag>/plots/*.png")
     parser.add_argument(
         "--measured",
