@@ -96,4 +96,4 @@ def test_a_layout_the_machine_cannot_host_is_refused_with_the_way_out(tmp_path, 
         done.returncode == 2 and f"{n + 2} processes" in done.stderr and "--layout grouped or composed" in done.stderr
     )
     done = launch(scenario, "--layout", "grouped:0", domain=domain_id)
-    assert done.returncode == 2 and "K (agents per process) must be an integer >= 1" in done.stderr
+    assert done.returncode == 2 and "--layout grouped:K: 0 outside the allowed range [1, 1000]" in done.stderr

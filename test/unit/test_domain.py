@@ -11,7 +11,7 @@ from sync_tools.domain import DomainError, _is_participant, claim, discovery_env
 
 @pytest.mark.parametrize("text", ["241", "-1", "abc", "1.5", ""])
 def test_a_domain_outside_0_232_is_refused_before_anything_starts(text):
-    with pytest.raises(DomainError, match=r"integer in 0\.\.232"):
+    with pytest.raises(DomainError, match=r"^ROS_DOMAIN_ID: .*\[0, 232\].*--domain auto for a free one$"):
         parse_domain(text, "ROS_DOMAIN_ID")
 
 

@@ -21,7 +21,11 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from sync_control.core.fields import Field
+
 MAX_DOMAIN = 232
+DOMAIN = Field("the ROS domain to run on", "integer", "", 0, MAX_DOMAIN)
+"""A domain id (ROS_DOMAIN_ID, --domain): one of Fast DDS's port range."""
 PORT_BASE, DOMAIN_GAIN = 7400, 250
 AUTO_FIRST = 1
 DISCOVERY_RANGES = ("localhost", "subnet")
@@ -38,17 +42,11 @@ class DomainError(ValueError):
 
 
 def parse_domain(text: str, source: str) -> int:
-    """A domain id from `text` (ROS_DOMAIN_ID or --domain); DomainError if not an integer in 0..232."""
+    """A domain id from `text` (ROS_DOMAIN_ID or --domain); DomainError naming `source` if not one."""
     try:
-        domain = int(text)
-    except ValueError:
-        domain = -1
-    if not 0 <= domain <= MAX_DOMAIN or str(domain) != text.strip():
-        raise DomainError(
-            f"{source}={text!r}: a ROS domain is an integer in 0..{MAX_DOMAIN} (Fast DDS's port "
-            "range); choose one, or --domain auto for a free one"
-        )
-    return domain
+        return DOMAIN.read_text(text, source)
+    except ValueError as err:
+        raise DomainError(f"{err}; choose one, or --domain auto for a free one") from None
 
 
 def _ports(domain: int) -> range:

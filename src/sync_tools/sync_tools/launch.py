@@ -65,7 +65,7 @@ from . import check
 from .bag.metadata import METADATA_FILE, RECORDING_KEY, update_custom_data
 from .bag.reader import reindex
 from .catalog import scenario_lines
-from .domain import DISCOVERY_RANGES, DomainError, claim, discovery_env, parse_domain
+from .domain import DISCOVERY_RANGES, DOMAIN, DomainError, claim, discovery_env, parse_domain
 from .rundir import (
     ABANDONED_FILE,
     CHECK_FILE,
@@ -77,7 +77,7 @@ from .rundir import (
     recorded_run_dir,
     write_outcome,
 )
-from .scenario import HOSTINGS, RunSpec, ScenarioError, load
+from .scenario import HOSTINGS, LAYOUT_FIELDS, RunSpec, ScenarioError, load
 from .schema import describe
 
 STOP_GRACE_S = 5.0
@@ -175,13 +175,14 @@ AGENT_MODULE = "sync_control.nodes.agent"
 
 
 def parse_layout(text: str) -> list[str]:
-    """--layout process | composed | grouped[:K] as the scenario overrides it sets."""
+    """--layout process | composed | grouped[:K] as the scenario overrides it sets; K is checked as
+    the scenario's layout.group_size.
+    """
     hosting, _, size = text.partition(":")
     if hosting not in HOSTINGS or (size and hosting != "grouped"):
         raise ValueError(f"--layout {text!r}: expected process, composed, grouped or grouped:K")
-    if size and not (size.isascii() and size.isdigit() and int(size) >= 1):
-        raise ValueError(f"--layout {text!r}: K (agents per process) must be an integer >= 1")
-    return [f"layout.hosting={hosting}"] + ([f"layout.group_size={size}"] if size else [])
+    group = [f"layout.group_size={LAYOUT_FIELDS['group_size'].read_text(size, '--layout grouped:K')}"] if size else []
+    return [f"layout.hosting={hosting}", *group]
 
 
 def hosts(s: RunSpec, cores: int) -> dict[str, list[str]]:
@@ -709,7 +710,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--domain",
         metavar="ID|auto",
-        help="the ROS domain to run on (default: ROS_DOMAIN_ID, else 0); auto takes a free one",
+        help=f"{DOMAIN.doc()}, or auto: a free one (default: ROS_DOMAIN_ID, else 0)",
     )
     parser.add_argument(
         "--exec-prefix",
@@ -725,8 +726,8 @@ def main(argv: list[str] | None = None) -> int:
         "--layout",
         metavar="process|composed|grouped[:K]",
         help="how the nodes are hosted: one process per node (process, the default), K agents "
-        "per process (grouped; K default n / cores), or every node in one process (composed); "
-        "overrides the scenario's layout",
+        f"per process (grouped; K {LAYOUT_FIELDS['group_size'].range()}, default n / cores), or every node "
+        "in one process (composed); overrides the scenario's layout",
     )
     parser.add_argument(
         "--run-dir",
