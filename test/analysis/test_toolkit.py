@@ -28,7 +28,7 @@ def test_bad_sweep_input_gets_one_clear_error():
     for args, match in (
         ((0.0, 0.0, 0.01), "empty"),
         ((1.0, 0.0, 0.01), "inverted"),
-        ((0.0, 1.0, 0.0), "step > 0"),
+        ((0.0, 1.0, 0.0), r"--step: 0.0 outside the allowed range \(0, inf\)"),
         ((0.0, 1.0, 0.3), "whole steps"),
     ):
         with pytest.raises(ValueError, match=match):

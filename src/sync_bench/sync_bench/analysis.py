@@ -21,17 +21,24 @@ import json
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from sync_tools.analysis.cli import add_case_arguments, case_of, count_type
+from sync_control.core.fields import Field
+from sync_tools.analysis.cli import add_case_arguments, case_of
 from sync_tools.analysis.config import as_plain, check_case, with_value
 from sync_tools.analysis.integrate import strobe
-from sync_tools.analysis.sweep import SweepPlan, run_sweep
+from sync_tools.analysis.sweep import WORKERS, SweepPlan, run_sweep
 from sync_tools.analysis.systems import build_system
+from sync_tools.options import add_option
 
 FULL_POINTS, FULL_PERIODS = 416, 400
+# The options that take a number.
+POINTS = Field("batched points", "integer", "", 2, 100000, default=FULL_POINTS)
+PLAIN_POINTS = Field("points of the plain loop", "integer", "", 1, 1000, default=4)
+PERIODS = Field("periods per point", "integer", "", 1, 1000, default=4)
 
 
 def _timed(function) -> float:
@@ -116,12 +123,10 @@ def parser() -> argparse.ArgumentParser:
         description="The F_v sweep's speed: batched against the plain per-point Pinocchio loop.",
     )
     add_case_arguments(p, plots=False)
-    p.add_argument("--points", type=count_type(2, 100000), default=416, help="batched points (default 416)")
-    p.add_argument("--plain-points", type=count_type(1, 1000), default=4, help="points of the plain loop (default 4)")
-    p.add_argument("--periods", type=count_type(1, 1000), default=4, help="periods per point (default 4)")
-    p.add_argument(
-        "--workers", type=count_type(1, 256), default=2, help="local processes of the engine run (default 2)"
-    )
+    add_option(p, POINTS, "--points", metavar="N")
+    add_option(p, PLAIN_POINTS, "--plain-points", metavar="N")
+    add_option(p, PERIODS, "--periods", metavar="N")
+    add_option(p, replace(WORKERS, meaning="local processes of the engine run"), "--workers", metavar="N")
     p.add_argument("--scheduler", metavar="ADDRESS", help="also time the engine on this Dask scheduler")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     return p

@@ -23,12 +23,25 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from sync_control.core.fields import Field
+
+from ..options import add_option
 from .config import as_plain, check_case, with_value
 from .lyapunov import Embedding
 from .point import analyze_point
-from .sweep import SweepPlan, merge, plan_for, run_sweep, versions
+from .sweep import CHUNK, RANGE_FIELDS, WORKERS, SweepPlan, merge, plan_for, run_sweep, versions
 
 DEFAULT_CONFIG = Path(__file__).resolve().parents[4] / "scenarios" / "analysis" / "paper_assumed.yaml"
+# The options that take a number (the sweep's range, chunking and workers are the sweep's own fields).
+SPECTRUM_PERIODS = Field("periods of the Benettin/QR spectrum, 0 for none", "integer", "", 0, 100000, default=100)
+CHECK_TOLERANCE = Field("also integrate by DOP853 at this rtol = atol", "number", "", 0, 1e-3, open_low=True)
+EMBEDDING_DIMENSION = Field(
+    "Rosenstein's embedding dimension for the per-joint exponents", "integer", "", 2, 50, default=Embedding.dimension
+)
+EMBEDDING_LAG = Field(
+    "Rosenstein's embedding lag for the per-joint exponents", "integer", "samples", 1, 1000, default=Embedding.lag
+)
+CONNECT_TIMEOUT = Field("how long to try to reach the scheduler", "number", "s", 0, 3600, open_low=True, default=10.0)
 
 
 def load_cases(path: Path) -> dict:
@@ -197,64 +210,33 @@ def parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("cases", help="list the cases")
-    s.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    s.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="configuration file (default: %(default)s)")
     s.set_defaults(run=cmd_cases)
     s = sub.add_parser("run", help="one case in full")
     add_case_arguments(s)
     s.add_argument("--out", type=Path, help="write result.json, result.npz and plots/ here")
-    s.add_argument(
-        "--spectrum-periods",
-        type=count_type(0, 100000),
-        default=100,
-        help="periods of the Benettin/QR spectrum (0: none; default 100)",
-    )
-    s.add_argument("--check-tolerance", type=_tolerance, help="also integrate by DOP853 at this rtol = atol")
-    s.add_argument("--embedding-dimension", type=count_type(2, 50), default=Embedding.dimension)
-    s.add_argument("--embedding-lag", type=count_type(1, 1000), default=Embedding.lag)
+    add_option(s, SPECTRUM_PERIODS, "--spectrum-periods", metavar="N")
+    add_option(s, CHECK_TOLERANCE, "--check-tolerance", metavar="TOL")
+    add_option(s, EMBEDDING_DIMENSION, "--embedding-dimension", metavar="M")
+    add_option(s, EMBEDDING_LAG, "--embedding-lag", metavar="L")
     s.set_defaults(run=cmd_run)
     s = sub.add_parser("sweep", help="a bifurcation sweep of one parameter")
     add_case_arguments(s)
     s.add_argument("--param", required=True, help="the parameter (e.g. friction.viscous, controller.A.1)")
-    s.add_argument("--start", type=float, required=True)
-    s.add_argument("--stop", type=float, required=True)
-    s.add_argument("--step", type=float, required=True)
+    for (name, field), metavar in zip(RANGE_FIELDS.items(), "ABS"):
+        add_option(s, field, f"--{name}", metavar=metavar)
     s.add_argument("--policy", default="fresh", help="initial conditions: fresh (default) or continuation")
-    s.add_argument("--chunk", type=count_type(1, 100000), help="points per chunk (default: one chunk per worker)")
-    s.add_argument("--workers", type=count_type(1, 256), default=2, help="local processes (default 2)")
+    add_option(s, CHUNK, "--chunk", metavar="N")
+    add_option(s, WORKERS, "--workers", metavar="N")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)")
-    s.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler (default 10)")
+    add_option(s, CONNECT_TIMEOUT, "--connect-timeout", metavar="S")
     s.add_argument("--no-exponent", action="store_true", help="no tangent (no lambda_1; about 1.4x faster)")
     s.add_argument("--out", type=Path, required=True, help="result directory (a rerun resumes it)")
     s.set_defaults(run=cmd_sweep)
     s = sub.add_parser("plot", help="redraw a finished sweep's figures")
-    s.add_argument("dir", type=Path, metavar="DIR")
+    s.add_argument("dir", type=Path, metavar="DIR", help="the sweep's result directory (its --out)")
     s.set_defaults(run=cmd_plot)
     return p
-
-
-def count_type(low: int, high: int):
-    """An argparse type: an integer in [low, high]."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"need an integer in [{low}, {high}], got {text!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"need an integer in [{low}, {high}], got {value}")
-        return value
-
-    return parse
-
-
-def _tolerance(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"need a number in (0, 1e-3], got {text!r}") from None
-    if not 0 < value <= 1e-3:
-        raise argparse.ArgumentTypeError(f"need a number in (0, 1e-3], got {value}")
-    return value
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import platform
 import signal
@@ -37,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sync_control.core.fields import REQUIRED, Field
+
 from .config import as_plain, check_case, with_value
 from .floquet import add_to_evidence
 from .integrate import strobe
@@ -45,15 +46,22 @@ from .systems import build_system
 
 POLICIES = ("fresh", "continuation")
 MAX_POINTS = 100000
+# The sweep's range and chunking, as `analyze.sh sweep` takes them (the parameter's unit is its own).
+RANGE_FIELDS = {
+    "start": Field("the parameter's first value", "number", default=REQUIRED),
+    "stop": Field("the parameter's last value, above start", "number", default=REQUIRED),
+    "step": Field(
+        "the step from value to value, a divisor of stop - start", "number", "", 0, open_low=True, default=REQUIRED
+    ),
+}
+CHUNK = Field("points per chunk, if not one chunk per worker", "integer", "", 1, MAX_POINTS)
+WORKERS = Field("local processes", "integer", "", 1, 256, default=2)
 
 
 def sweep_values(start, stop, step) -> np.ndarray:
     """start, start + step, ..., stop; ValueError for an empty or inverted range or a bad step."""
-    for name, value in (("--start", start), ("--stop", stop), ("--step", step)):
-        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-            raise ValueError(f"{name}: need a finite number, got {value!r}")
-    if step <= 0:
-        raise ValueError(f"--step: need a step > 0, got {step!r}")
+    for name, value in (("start", start), ("stop", stop), ("step", step)):
+        RANGE_FIELDS[name].check(value, f"--{name}")
     if stop <= start:
         raise ValueError(
             f"--stop: the range [{start!r}, {stop!r}] is {'empty' if stop == start else 'inverted'}; need stop > start"
@@ -83,12 +91,7 @@ class SweepPlan:
     def __post_init__(self):
         if self.policy not in POLICIES:
             raise ValueError(f"--policy: {self.policy!r} is not one of {', '.join(POLICIES)}")
-        if (
-            isinstance(self.chunk_size, bool)
-            or not isinstance(self.chunk_size, int)
-            or not 1 <= self.chunk_size <= MAX_POINTS
-        ):
-            raise ValueError(f"--chunk: need an integer in [1, {MAX_POINTS}], got {self.chunk_size!r}")
+        object.__setattr__(self, "chunk_size", CHUNK.check(self.chunk_size, "--chunk"))
         case = check_case(self.case)
         with_value(case, self.parameter, self.values[0])  # the parameter exists and the ends are in range
         with_value(case, self.parameter, self.values[-1])
@@ -400,8 +403,7 @@ def run_sweep(
 
 
 def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
-    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
-        raise ValueError(f"--workers: need an integer in [1, 256], got {workers!r}")
+    workers = WORKERS.check(workers, "--workers")
     # spawn, not fork: a forked child of a process with threads (Dask, rclpy) can hang. The workers
     # ignore SIGINT (a terminal's Ctrl-C reaches the whole group): the parent stops them.
     context = get_context("spawn")
