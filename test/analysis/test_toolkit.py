@@ -37,11 +37,13 @@ def test_bad_sweep_input_gets_one_clear_error():
     case = check_case(short())
     with pytest.raises(ValueError, match="not a parameter of this case; one of friction.viscous"):
         with_value(case, "friction.viscosity", 1.0)
-    with pytest.raises(ValueError, match=r"outside \[0, 100\] N m s/rad"):
+    with pytest.raises(
+        ValueError, match=r"--param friction.viscous: -1.0 outside the allowed range \[0, 100\] N m s/rad"
+    ):
         with_value(case, "friction.viscous", -1.0)
     raw = short()
     raw["friction"] = dict(raw["friction"], smoothing=0.0)
-    with pytest.raises(ValueError, match=r"smoothing: \[0.0, 0.0\] outside \(0, 10\]"):
+    with pytest.raises(ValueError, match=r"friction.smoothing: 0.0 outside the allowed range \(0, 10\] rad/s"):
         check_case(raw)
     with pytest.raises(ValueError, match="cases.x.system"):
         check_case({**short(), "system": "pid"}, "cases.x")
@@ -75,7 +77,7 @@ def test_cli_errors_exit_2_naming_the_option(capsys):
     assert cli.main(["run", "opcl_swing", "--set", "integration.steps=3"]) == 2
     assert "--set: 'integration.steps' is not a parameter of this case" in capsys.readouterr().err
     assert cli.main(["run", "opcl_swing", "--set", "friction.viscous=-1"]) == 2
-    assert "--set friction.viscous: [-1.0, -1.0] outside [0, 100]" in capsys.readouterr().err
+    assert "--set friction.viscous: -1.0 outside the allowed range [0, 100] N m s/rad" in capsys.readouterr().err
 
 
 def test_a_section_event_that_never_occurs_says_so():

@@ -10,98 +10,114 @@ A case is a mapping (one entry of `cases` in `scenarios/analysis/paper_assumed.y
     integration: {steps_per_period, transient_periods, sampled_periods, samples_per_period}
     section: {kind: stroboscopic} | {kind: event, joint, direction}
 
-Every number has a range (`FIELDS`); a value outside it, an unknown field or a missing one is one
-ValueError naming its dotted path. A sweep parameter is a dotted path to a number field
-(`friction.viscous`: every joint; `friction.viscous.2`: joint 2 only).
+Every field is declared (`ARM_FIELDS`, `FIELDS`, `INTEGRATION`, `SECTION`: its meaning, unit and
+range); a value outside it, an unknown field or a missing one is one ValueError naming its dotted
+path, a joint's entry of a list by its number (`friction.viscous.2`). A sweep parameter is a dotted
+path to a number field (`friction.viscous`: every joint; `friction.viscous.2`: joint 2 only).
 """
 
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 
-from sync_control.core.fields import is_number
+from sync_control.core.fields import REQUIRED, Field, check_fields, read_fields
 from sync_control.core.planar import PlanarArmBatch
 from sync_control.core.urdf import robot_model
 from sync_sim.plants.arm import read_urdf
 
-INF = math.inf
-# name -> (low, high, unit, per_joint, meaning); low < value <= high where low is exclusive ("(", ...)
-FIELDS: dict[str, dict[str, tuple]] = {
-    "arm": {
-        "gravity": (
-            (-100.0, 100.0),
-            "m/s^2",
-            False,
-            "[gx, gy, gz] in the world frame (the paper URDFs hang at q = 0 for [0, 0, -g])",
-        ),
-    },
+
+def _joints(meaning: str, unit: str, low: float, high: float, open_low: bool = False) -> Field:
+    """A number per joint; one number given is that of every joint."""
+    return Field(meaning, "numbers", unit, low, high, open_low=open_low, default=REQUIRED)
+
+
+def _number(meaning: str, unit: str, low: float, high: float, open_low: bool = False) -> Field:
+    """One number."""
+    return Field(meaning, "number", unit, low, high, open_low=open_low, default=REQUIRED)
+
+
+ARM_FIELDS = {
+    "urdf": Field("a shipped URDF's name, a .urdf path or the URDF's XML", "text", default=REQUIRED),
+    "gravity": Field(
+        "[gx, gy, gz] in the world frame (the paper URDFs hang at q = 0 for [0, 0, -g])",
+        "numbers",
+        "m/s^2",
+        -100.0,
+        100.0,
+        default=REQUIRED,
+    ),
+}
+FIELDS: dict[str, dict[str, Field]] = {
     "friction": {
-        "viscous": ((0.0, 100.0), "N m s/rad", True, "F_v, [0, 100]"),
-        "coulomb": ((0.0, 1000.0), "N m", True, "F_c, [0, 1000]"),
-        "static": ((0.0, 1000.0), "N m", True, "F_s, [0, 1000]"),
-        "stribeck_velocity": ((0.0, 100.0), "rad/s", True, "v_s, (0, 100]"),
-        "smoothing": ((0.0, 10.0), "rad/s", True, "eps of tanh(q'/eps) for sgn(q'), (0, 10]"),
+        "viscous": _joints("F_v", "N m s/rad", 0.0, 100.0),
+        "coulomb": _joints("F_c", "N m", 0.0, 1000.0),
+        "static": _joints("F_s", "N m", 0.0, 1000.0),
+        "stribeck_velocity": _joints("v_s", "rad/s", 0.0, 100.0, open_low=True),
+        "smoothing": _joints("eps of tanh(q'/eps) for sgn(q')", "rad/s", 0.0, 10.0, open_low=True),
     },
     "opcl": {
-        "omega": ((0.0, 1000.0), "rad/s", False, "goal frequency, (0, 1000]"),
-        "A": ((-100.0, 100.0), "rad", True, "sin coefficient of the goal (feed-forward coefficient A)"),
-        "B": ((-100.0, 100.0), "rad", True, "cos coefficient of the goal (feed-forward coefficient B)"),
-        "offset": ((-100.0, 100.0), "rad", True, "goal offset"),
-        "rate": ((-1000.0, 1000.0), "rad/s", True, "goal rotation rate (giant rotation)"),
-        "kp": ((0.0, 1e6), "N m/rad", True, "closed-loop stiffness, [0, 1e6]"),
-        "kd": ((0.0, 1e6), "N m s/rad", True, "closed-loop damping, [0, 1e6]"),
-        "gain": ((0.0, 100.0), "1", False, "amplifier kappa, (0, 100]"),
-        "limit": ((0.0, 1e6), "N m", True, "limiter L, (0, 1e6]"),
+        "omega": _number("goal frequency", "rad/s", 0.0, 1000.0, open_low=True),
+        "A": _joints("sin coefficient of the goal (feed-forward coefficient A)", "rad", -100.0, 100.0),
+        "B": _joints("cos coefficient of the goal (feed-forward coefficient B)", "rad", -100.0, 100.0),
+        "offset": _joints("goal offset", "rad", -100.0, 100.0),
+        "rate": _joints("goal rotation rate (giant rotation)", "rad/s", -1000.0, 1000.0),
+        "kp": _joints("closed-loop stiffness", "N m/rad", 0.0, 1e6),
+        "kd": _joints("closed-loop damping", "N m s/rad", 0.0, 1e6),
+        "gain": _number("amplifier kappa", "", 0.0, 100.0, open_low=True),
+        "limit": _joints("limiter L", "N m", 0.0, 1e6, open_low=True),
     },
     "neuron": {
-        "tau_r": ((0.0, 100.0), "s", False, "rise time constant, (0, 100]"),
-        "tau_a": ((0.0, 100.0), "s", False, "adaptation time constant, (0, 100]"),
-        "beta": ((0.0, 100.0), "1", False, "self-inhibition (adaptation) weight, [0, 100]"),
-        "w": ((0.0, 100.0), "1", False, "mutual inhibition weight, [0, 100]"),
-        "s": ((0.0, 100.0), "1", False, "tonic input, (0, 100]"),
-        "feedback": ((-1000.0, 1000.0), "1/rad", False, "sensory feedback gain of joint 2's angle"),
-        "torque": ((0.0, 1e6), "N m", False, "output gain: tau_2 = torque (y_1 - y_2), [0, 1e6]"),
+        "tau_r": _number("rise time constant", "s", 0.0, 100.0, open_low=True),
+        "tau_a": _number("adaptation time constant", "s", 0.0, 100.0, open_low=True),
+        "beta": _number("self-inhibition (adaptation) weight", "", 0.0, 100.0),
+        "w": _number("mutual inhibition weight", "", 0.0, 100.0),
+        "s": _number("tonic input", "", 0.0, 100.0, open_low=True),
+        "feedback": _number("sensory feedback gain of joint 2's angle", "1/rad", -1000.0, 1000.0),
+        "torque": _number("output gain: tau_2 = torque (y_1 - y_2)", "N m", 0.0, 1e6),
     },
     "mrac_pd": {
-        "omega": ((0.0, 1000.0), "rad/s", False, "frequency of the reference input r = A sin(omega t), (0, 1000]"),
-        "A": ((-100.0, 100.0), "rad", True, "amplitude of r per joint"),
-        "zeta": ((0.0, 10.0), "1", False, "reference-model damping ratio, (0, 10]"),
-        "omega_n": ((0.0, 1000.0), "rad/s", False, "reference-model natural frequency, (0, 1000]"),
-        "rate_0": ((0.0, 1e6), "1", False, "lambda_0 of k_0' = lambda_0 e^ r, [0, 1e6]"),
-        "rate_1": ((0.0, 1e6), "1", False, "lambda_1 of k_1' = lambda_1 e^ q_s, [0, 1e6]"),
-        "rate_2": ((0.0, 1e6), "1", False, "lambda_2 of k_2' = lambda_2 e^ q_s', [0, 1e6]"),
+        "omega": _number("frequency of the reference input r = A sin(omega t)", "rad/s", 0.0, 1000.0, open_low=True),
+        "A": _joints("amplitude of r per joint", "rad", -100.0, 100.0),
+        "zeta": _number("reference-model damping ratio", "", 0.0, 10.0, open_low=True),
+        "omega_n": _number("reference-model natural frequency", "rad/s", 0.0, 1000.0, open_low=True),
+        "rate_0": _number("lambda_0 of k_0' = lambda_0 e^ r", "", 0.0, 1e6),
+        "rate_1": _number("lambda_1 of k_1' = lambda_1 e^ q_s", "", 0.0, 1e6),
+        "rate_2": _number("lambda_2 of k_2' = lambda_2 e^ q_s'", "", 0.0, 1e6),
     },
     "initial": {
-        "q": ((-100.0, 100.0), "rad", True, "initial joint angles"),
-        "v": ((-1000.0, 1000.0), "rad/s", True, "initial joint rates"),
+        "q": _joints("initial joint angles", "rad", -100.0, 100.0),
+        "v": _joints("initial joint rates", "rad/s", -1000.0, 1000.0),
     },
 }
-POSITIVE = {
-    "friction.stribeck_velocity",
-    "friction.smoothing",
-    "opcl.omega",
-    "opcl.gain",
-    "opcl.limit",
-    "neuron.tau_r",
-    "neuron.tau_a",
-    "neuron.s",
-    "mrac_pd.omega",
-    "mrac_pd.zeta",
-    "mrac_pd.omega_n",
-}
-"""Fields whose low end is excluded (the others include it)."""
+"""The sections of numbers, by name (a controller's by its system); `numbers` fields are per joint."""
 SYSTEMS = ("opcl", "neuron", "mrac_pd")
 INTEGRATION = {
-    "steps_per_period": (8, 100000),
-    "transient_periods": (0, 100000),
-    "sampled_periods": (1, 100000),
-    "samples_per_period": (0, 100000),
+    "steps_per_period": Field("RK4 steps per goal period (h = T / steps)", "integer", "", 8, 100000, default=REQUIRED),
+    "transient_periods": Field(
+        "periods integrated before the section is sampled", "integer", "", 0, 100000, default=REQUIRED
+    ),
+    "sampled_periods": Field("periods sampled", "integer", "", 1, 100000, default=REQUIRED),
+    "samples_per_period": Field(
+        "samples of the series per period (0: none; it divides steps_per_period)", "integer", "", 0, 100000, default=0
+    ),
 }
 SECTION_KINDS = ("stroboscopic", "event")
+SECTION = {
+    "kind": Field(
+        "stroboscopic: at every goal period; event: at the crossings of q'_j = 0",
+        "choice",
+        choices=SECTION_KINDS,
+        default=REQUIRED,
+    ),
+    "joint": Field(
+        "event: the joint j whose rate's crossings are the section", "integer", "", 1, "n", default=REQUIRED
+    ),
+    "direction": Field("event: the crossings' direction", "choice", choices=("up", "down"), default="up"),
+}
 TOP = ("system", "arm", "friction", "controller", "initial", "integration", "section", "description")
 
 
@@ -109,22 +125,35 @@ def _where(path: str, message: str) -> ValueError:
     return ValueError(f"{path}: {message}")
 
 
-def _values(section: str, name: str, value, n: int | None, path: str) -> np.ndarray:
-    (low, high), unit, per_joint, meaning = FIELDS[section][name]
-    values = np.atleast_1d(np.asarray(value, dtype=object))
-    if values.ndim != 1 or not all(is_number(x) for x in values):
-        raise _where(path, f"need {'numbers' if per_joint else 'a number'} ({meaning}, {unit}), got {value!r}")
-    a = values.astype(float)
-    expected = 3 if name == "gravity" else (n or len(a)) if per_joint else 1
-    if per_joint and len(a) == 1 and n:
-        a = np.full(n, a[0])
-    if len(a) != expected:
-        raise _where(path, f"need {expected} number{'s' if expected > 1 else ''} ({meaning}), got {value!r}")
-    strict = f"{section}.{name}" in POSITIVE
-    bad = (a <= low) if strict else (a < low)
-    if np.any(bad | (a > high)):
-        raise _where(path, f"{a.tolist()} outside {'(' if strict else '['}{low:g}, {high:g}] {unit} ({meaning})")
-    return a
+def _mapping(raw, fields: Mapping[str, Field], path: str, owner: str = "") -> Mapping:
+    """`raw` checked as a mapping of `fields` only, with every required one given."""
+    section = check_fields(raw, fields, path, owner)
+    for name, field in fields.items():
+        if field.required and section.get(name) is None:
+            field.read(section, name, path)  # raises: missing, with its meaning
+    return section
+
+
+def _values(field: Field, value, path: str, count: int = 1, each: bool = False) -> np.ndarray:
+    """The `count` numbers of `field` at `path` (one number: that of each of them, where `each`),
+    every one checked against the field (a message names it by its 1-based index in a list).
+    """
+    entries = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    if not all(np.ndim(x) == 0 for x in entries):
+        raise _where(path, f"need {'numbers' if count > 1 else 'a number'} ({field.meaning}), got {value!r}")
+    given = len(entries)
+    if each and given == 1:
+        entries *= count
+    if len(entries) != count:
+        raise _where(path, f"need {count} number{'s' if count > 1 else ''} ({field.meaning}), got {value!r}")
+    one = replace(field, kind="number")  # each entry is one number of the field's range
+    return np.array([one.check(x, path if given == 1 else f"{path}.{j}") for j, x in enumerate(entries, 1)])
+
+
+def _field_values(field: Field, value, n: int, path: str) -> np.ndarray:
+    """A section field's numbers: one per joint for a per-joint field, else one."""
+    per_joint = field.kind == "numbers"
+    return _values(field, value, path, n if per_joint else 1, each=per_joint)
 
 
 def check_case(case, name: str = "case") -> dict:
@@ -138,19 +167,17 @@ def check_case(case, name: str = "case") -> dict:
     if system not in SYSTEMS:
         raise _where(f"{name}.system", f"{system!r} is not one of {', '.join(SYSTEMS)}")
     out = {"system": system, "description": str(case.get("description", ""))}
-    arm = case.get("arm")
-    if not isinstance(arm, Mapping) or set(arm) != {"urdf", "gravity"}:
-        raise _where(f"{name}.arm", f"need a mapping of urdf (a shipped name or a .urdf path) and gravity, got {arm!r}")
+    arm = _mapping(case.get("arm"), ARM_FIELDS, f"{name}.arm")
+    text = ARM_FIELDS["urdf"].check(arm["urdf"], f"{name}.arm.urdf")
     try:
-        text = arm["urdf"]
-        xml = text if isinstance(text, str) and text.lstrip().startswith("<") else read_urdf(text)
+        xml = text if text.lstrip().startswith("<") else read_urdf(text)
         n = PlanarArmBatch(robot_model(xml)).n_dof
     except ValueError as err:
         raise _where(f"{name}.arm.urdf", str(err)) from None
     out["arm"] = {
         "urdf": arm["urdf"],
         "xml": xml,
-        "gravity": _values("arm", "gravity", arm["gravity"], 3, f"{name}.arm.gravity"),
+        "gravity": _values(ARM_FIELDS["gravity"], arm["gravity"], f"{name}.arm.gravity", 3),
     }
     out["friction"] = _section(case, "friction", "friction", n, name)
     out["controller"] = _section(case, "controller", system, n, name)
@@ -160,33 +187,15 @@ def check_case(case, name: str = "case") -> dict:
     return out
 
 
-def _section(case, key: str, table: str, n: int | None, name: str) -> dict:
-    raw = case.get(key)
+def _section(case, key: str, table: str, n: int, name: str) -> dict:
     path = f"{name}.{key}"
     fields = FIELDS[table]
-    if not isinstance(raw, Mapping):
-        raise _where(path, f"need a mapping of {', '.join(fields)}, got {raw!r}")
-    unknown = sorted(str(k) for k in raw if k not in fields)
-    if unknown:
-        raise _where(f"{path}.{unknown[0]}", f"unknown field for {table}; allowed: {', '.join(fields)}")
-    missing = [k for k in fields if k not in raw]
-    if missing:
-        raise _where(f"{path}.{missing[0]}", f"missing ({fields[missing[0]][3]}, {fields[missing[0]][1]})")
-    return {k: _values(table, k, raw[k], n, f"{path}.{k}") for k in fields}
+    raw = _mapping(case.get(key), fields, path, table)
+    return {k: _field_values(field, raw[k], n, f"{path}.{k}") for k, field in fields.items()}
 
 
 def _integration(raw, path: str) -> dict:
-    if not isinstance(raw, Mapping):
-        raise _where(path, f"need a mapping of {', '.join(INTEGRATION)}, got {raw!r}")
-    out = {}
-    for key, (low, high) in INTEGRATION.items():
-        value = raw.get(key, 0 if key == "samples_per_period" else None)
-        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            raise _where(f"{path}.{key}", f"need an integer in [{low}, {high}], got {value!r}")
-        out[key] = value
-    unknown = sorted(str(k) for k in raw if k not in INTEGRATION)
-    if unknown:
-        raise _where(f"{path}.{unknown[0]}", f"unknown field; allowed: {', '.join(INTEGRATION)}")
+    out = read_fields(raw, INTEGRATION, path)
     if out["samples_per_period"] and out["steps_per_period"] % out["samples_per_period"]:
         raise _where(
             f"{path}.samples_per_period",
@@ -196,25 +205,14 @@ def _integration(raw, path: str) -> dict:
 
 
 def _section_kind(raw, n: int, path: str, system: str) -> dict:
-    if not isinstance(raw, Mapping) or raw.get("kind") not in SECTION_KINDS:
-        raise _where(f"{path}.kind", f"need one of {', '.join(SECTION_KINDS)}, got {raw!r}")
-    if raw["kind"] == "stroboscopic":
-        if system == "neuron":
-            raise _where(f"{path}.kind", "the neuron system is autonomous (no goal period): use kind event")
-        if set(raw) - {"kind"}:
-            raise _where(path, "a stroboscopic section has no other fields")
-        return {"kind": "stroboscopic"}
-    joint, direction = raw.get("joint"), raw.get("direction", "up")
-    if isinstance(joint, bool) or not isinstance(joint, int) or not 1 <= joint <= n:
-        raise _where(
-            f"{path}.joint", f"need the joint (1..{n}) whose rate q'_j = 0 crossings are the section, got {joint!r}"
-        )
-    if direction not in ("up", "down"):
-        raise _where(f"{path}.direction", f"need up or down, got {direction!r}")
-    unknown = sorted(str(k) for k in raw if k not in ("kind", "joint", "direction"))
-    if unknown:
-        raise _where(f"{path}.{unknown[0]}", "unknown field; allowed: kind, joint, direction")
-    return {"kind": "event", "joint": joint, "direction": direction}
+    section = check_fields(raw, SECTION, path)
+    if SECTION["kind"].read(section, "kind", path) == "event":
+        return read_fields(section, SECTION, path, {"n": n})
+    if system == "neuron":
+        raise _where(f"{path}.kind", "the neuron system is autonomous (no goal period): use kind event")
+    if set(section) - {"kind"}:
+        raise _where(path, "a stroboscopic section has no other fields")
+    return {"kind": "stroboscopic"}
 
 
 def parameter_names(case: dict) -> list[str]:
@@ -238,13 +236,9 @@ def with_value(case: dict, parameter: str, value: float, option: str = "--param"
     parts = parameter.split(".")
     section, key = parts[0], parts[1]
     table = case["system"] if section == "controller" else section
+    number = _values(FIELDS[table][key], value, f"{option} {parameter}")[0]
     out = copy.deepcopy(case)
-    current = out[section][key].copy()
-    if len(parts) == 3:
-        current[int(parts[2]) - 1] = value
-    else:
-        current[:] = value
-    out[section][key] = _values(table, key, current.tolist(), len(current), f"{option} {parameter}")
+    out[section][key][int(parts[2]) - 1 if len(parts) == 3 else slice(None)] = number
     return out
 
 
