@@ -38,14 +38,14 @@ def test_help_lists_every_option_and_exits_0(tmp_path):
 @pytest.mark.parametrize(
     "argv, named",
     [
-        (["--n", "0"], "argument --n: expected an integer >= 2, got '0'"),
-        (["--n", "3", "x"], "argument --n: expected an integer >= 2, got 'x'"),
+        (["--n", "0"], "argument --n: 0 outside the allowed range [2, inf)"),
+        (["--n", "3", "x"], "argument --n: expected an integer in [2, inf), got 'x'"),
         (["--n", "--5"], "argument --n: expected at least one argument"),
-        (["--n", "-5"], "argument --n: expected an integer >= 2, got '-5'"),
+        (["--n", "-5"], "argument --n: -5 outside the allowed range [2, inf)"),
         (["--n"], "argument --n: expected at least one argument"),
         (["--layouts", "foo"], "argument --layouts: invalid choice: 'foo'"),
-        (["--steps-scale", "0"], "argument --steps-scale: expected a positive number, got '0'"),
-        (["--steps-scale", "nan"], "argument --steps-scale: expected a positive number, got 'nan'"),
+        (["--steps-scale", "0"], "argument --steps-scale: 0.0 outside the allowed range (0, inf)"),
+        (["--steps-scale", "nan"], "argument --steps-scale: expected a finite number in (0, inf), got 'nan'"),
         (["--json", "/no/such/dir/bench.json"], "--json /no/such/dir/bench.json: no directory /no/such/dir"),
         (["--no-such-option"], "unrecognized arguments: --no-such-option"),
     ],
@@ -66,8 +66,16 @@ def test_defaults():
     "argv, env, named",
     [
         (["--n", "3", "--steps", "10", "--layout", "composed"], {}, "ROS_DOMAIN_ID is not set"),
-        (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "233"}, "ROS_DOMAIN_ID='233'"),
-        (["--n", "3", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "x"}, "ROS_DOMAIN_ID='x'"),
+        (
+            ["--n", "3", "--steps", "10", "--layout", "composed"],
+            {"ROS_DOMAIN_ID": "233"},
+            "ROS_DOMAIN_ID: 233 outside the allowed range [0, 232]",
+        ),
+        (
+            ["--n", "3", "--steps", "10", "--layout", "composed"],
+            {"ROS_DOMAIN_ID": "x"},
+            "ROS_DOMAIN_ID: expected an integer in [0, 232], got 'x'",
+        ),
         (["--n", "1", "--steps", "10", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --n"),
         (["--n", "3", "--steps", "0", "--layout", "composed"], {"ROS_DOMAIN_ID": "5"}, "argument --steps"),
         (["--n", "3", "--steps", "10", "--layout", "foo"], {"ROS_DOMAIN_ID": "5"}, "argument --layout: invalid choice"),

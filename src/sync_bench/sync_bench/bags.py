@@ -1,8 +1,8 @@
 """Benchmark of the bag tools, one run: recorder throughput without loss, bag size, replay timing.
 
-    python -m sync_bench.bags [--burst COUNT] [--steps STEPS]
+    python -m sync_bench.bags [--burst N] [--steps K]
 
-1. A burst of COUNT SyncErrors published as fast as one rclpy publisher can (reliable,
+1. A burst of N SyncErrors published as fast as one rclpy publisher can (reliable,
    keep-all) into the recorder: messages/s over the recorded span, and how many were lost.
 2. The n = 6 lockstep ring (bench.py's scenario) at dt = 1 ms (a 1 kHz control loop) recorded by
    `launch --record`: steps/s, recorded messages/s, and the bag's bytes per minute of run time.
@@ -27,13 +27,18 @@ import yaml
 from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from sync_control.core.fields import Field
 from sync_tools.bag.reader import bag_info, read_messages
 from sync_tools.launch import stop_process
+from sync_tools.options import add_option
 
 from .bench import ring_scenario
 
 MATCH_TIMEOUT_S = 30.0
 TOPIC = "/bench_burst"
+# The options that take a number.
+BURST = Field("messages in the burst", "integer", "", 1000, 1_000_000, default=20000)
+STEPS = Field("steps of the 1 kHz run", "integer", "", 100, 600_000, default=3000)
 
 
 def _start_recorder(bag: Path, ready: Path, *topics: str) -> subprocess.Popen:
@@ -144,13 +149,9 @@ def replay_timing(bag: Path, workdir: Path) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sync_bench.bags", description=__doc__.splitlines()[0])
-    parser.add_argument("--burst", type=int, default=20000, help="messages in the burst (1000..1000000)")
-    parser.add_argument("--steps", type=int, default=3000, help="steps of the 1 kHz run (100..600000)")
+    add_option(parser, BURST, "--burst", metavar="N")
+    add_option(parser, STEPS, "--steps", metavar="K")
     args = parser.parse_args(argv)
-    if not 1000 <= args.burst <= 1_000_000:
-        parser.error(f"--burst must be in [1000, 1000000], got {args.burst}")
-    if not 100 <= args.steps <= 600_000:
-        parser.error(f"--steps must be in [100, 600000], got {args.steps}")
     load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)

@@ -17,11 +17,13 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from sync_control.core.fields import Field
 from sync_control.core.guarantees import RingCheck
 from sync_control.core.laws import LAWS
 from sync_control.core.plans import build_plan
@@ -29,17 +31,31 @@ from sync_control.core.signals import AgentState
 from sync_control.core.specs import thaw
 from sync_tools import check
 from sync_tools.domain import DomainError, claim
+from sync_tools.options import add_option
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome
 from sync_tools.scenario import load, validate
 
-from .floor import at_least, positive_float
+from .floor import RING_SIZE
 from .plants import ARM, us_per_step
 
 ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_NS = (3, 6, 20, 50)
 LAYOUTS = ("process", "grouped", "composed")
 AGENT_STEPS = 8000  # agent-steps per run (n x steps): 5-15 s a run on 2 cores, from 3 to 50 agents
+# The options that take a number (a ring size as the floor's).
+RING_SIZES = replace(RING_SIZE, meaning="ring sizes, agents", default=DEFAULT_NS)
+STEPS_SCALE = Field(
+    f"the factor on every run's step count; 1 gives {AGENT_STEPS} / n steps, a run of 5-15 s here",
+    "number",
+    "",
+    0,
+    open_low=True,
+    default=1.0,
+)
+REPEAT = Field(
+    "run every lockstep row R times and show the run of median steps/s with the range", "integer", "", 1, default=1
+)
 # One process per node: the launcher's measured limit is 12 agents' processes per core (24 agents
 # on 2 cores ran at 23 steps/s; 100 never reached their first step). --big-process goes up to 50.
 PROCESSES_PER_CORE = 12
@@ -446,14 +462,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         epilog="Each run takes a free ROS domain (the launcher's --domain auto; the floor's the same way). "
         "About 8 minutes with the defaults on 2 cores. Benchmarks are not tests: nothing is asserted.",
     )
-    parser.add_argument(
-        "--n",
-        type=at_least(2),
-        nargs="+",
-        default=list(DEFAULT_NS),
-        metavar="N",
-        help="ring sizes, agents (>= 2; default 3 6 20 50)",
-    )
+    add_option(parser, RING_SIZES, "--n", nargs="+", metavar="N")
     parser.add_argument(
         "--layouts",
         choices=LAYOUTS,
@@ -463,20 +472,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         help="the graph's layouts: process (one process per node), grouped (K = ceil(n / cores) "
         "agents per process), composed (one process); default all three",
     )
-    parser.add_argument(
-        "--steps-scale",
-        type=positive_float,
-        default=1.0,
-        metavar="F",
-        help=f"scale every run's step count (default 1: {AGENT_STEPS} / n steps, so a run takes 5-15 s here)",
-    )
-    parser.add_argument(
-        "--repeat",
-        type=at_least(1),
-        default=1,
-        metavar="R",
-        help="run every lockstep row R times and show the run of median steps/s with the range (default 1)",
-    )
+    add_option(parser, STEPS_SCALE, "--steps-scale", metavar="F")
+    add_option(parser, REPEAT, "--repeat", metavar="R")
     parser.add_argument("--json", metavar="PATH", type=Path, help="also write every table as JSON to PATH")
     parser.add_argument(
         "--no-realtime",

@@ -42,10 +42,12 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import UInt32
 
+from sync_control.core.fields import REQUIRED, Field
 from sync_control.ros.names import command_topic, state_topic, sync_error_topic
 from sync_control.ros.qos import DATA, LATCHED, inbound
 from sync_msgs.msg import SyncError
-from sync_tools.domain import MAX_DOMAIN, discovery_env
+from sync_tools.domain import DOMAIN, discovery_env
+from sync_tools.options import add_option
 
 LAYOUTS = ("process", "composed")
 READY_TOPIC = "/floor/ready"
@@ -63,6 +65,17 @@ STARTUP_TIMEOUT_S = 300.0  # 51 processes start and discover each other on 2 cor
 STALL_TIMEOUT_S = 30.0
 ACK_TIMEOUT_S = 2.0
 EXIT_GRACE_S = 5.0
+# The options that take a number.
+RING_SIZE = Field("agents in the ring", "integer", "", 2, default=REQUIRED)
+STEPS = Field("lockstep steps to run", "integer", "", 1, default=REQUIRED)
+DT_MS = Field(
+    "the sample time the stamps carry (the default is the Ch.3 axes'; steps run as fast as they can)",
+    "number",
+    "ms",
+    0,
+    open_low=True,
+    default=0.25,
+)
 STOP_GRACE_S = 3.0
 
 
@@ -465,62 +478,33 @@ def run_composed(args: argparse.Namespace, started: float) -> dict:
     return summary(args.n, "composed", args.steps, args.dt_ms, started, found, found["cpu_s"])
 
 
-def at_least(low: int):
-    """An argparse type: an integer >= low, so a bad count is refused before anything starts."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
-        return value
-
-    return parse
-
-
-def positive_float(text: str) -> float:
-    """An argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not 0 < value < float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return value
-
-
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The options, checked before anything starts (one error line, exit 2), ROS_DOMAIN_ID included."""
     parser = argparse.ArgumentParser(
         prog="python -m sync_bench.floor",
         description=__doc__.split("\n\n")[0],
-        epilog="Needs ROS_DOMAIN_ID (0..232) set to a domain no other graph uses.",
+        epilog=f"Needs ROS_DOMAIN_ID (an integer in {DOMAIN.range()}) set to a domain no other graph uses.",
     )
-    parser.add_argument("--n", type=at_least(2), required=True, help="agents in the ring (>= 2)")
-    parser.add_argument("--steps", type=at_least(1), required=True, help="lockstep steps to run (>= 1)")
+    add_option(parser, RING_SIZE, "--n", metavar="N")
+    add_option(parser, STEPS, "--steps", metavar="K")
     parser.add_argument(
         "--layout",
         choices=LAYOUTS,
         required=True,
         help="process: one OS process per node; composed: every node in one process",
     )
-    parser.add_argument(
-        "--dt-ms",
-        type=positive_float,
-        default=0.25,
-        help="the sample time in the stamps, ms (default 0.25, the Ch.3 axes'); steps run as fast as they can",
-    )
+    add_option(parser, DT_MS, "--dt-ms", metavar="MS")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary line")
     parser.add_argument("--node", help=argparse.SUPPRESS)  # a child of the process layout: sim or an agent index
     parser.add_argument("--result", help=argparse.SUPPRESS)  # where that child writes its figures
     args = parser.parse_args(argv)
     domain = os.environ.get("ROS_DOMAIN_ID")
     if domain is None:
-        parser.error(f"ROS_DOMAIN_ID is not set: the floor needs a domain (0..{MAX_DOMAIN}) no other graph uses")
-    if not domain.strip().isdigit() or int(domain) > MAX_DOMAIN:
-        parser.error(f"ROS_DOMAIN_ID={domain!r}: a ROS domain is an integer in 0..{MAX_DOMAIN}")
+        parser.error(f"ROS_DOMAIN_ID is not set: the floor needs a domain ({DOMAIN.range()}) no other graph uses")
+    try:
+        DOMAIN.read_text(domain, "ROS_DOMAIN_ID")
+    except ValueError as err:
+        parser.error(str(err))
     return args
 
 

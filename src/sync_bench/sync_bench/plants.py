@@ -1,6 +1,6 @@
 """Benchmark: microseconds of `PlantSet.step` per control period, for arms, axes and mobile robots.
 
-    python -m sync_bench.plants [--steps N]
+    python -m sync_bench.plants [--steps K]
 
 One run on one machine; compare the rows with each other (absolute numbers depend on load). The
 arms are the book's Ch.5 simulation arms (planar_2link, 1 ms period); the axes the Ch.3 test bed
@@ -16,12 +16,15 @@ import time
 
 import numpy as np
 
+from sync_control.core.fields import Field
 from sync_sim.plants import PlantSet, resolve_plant
+from sync_tools.options import add_option
 
 ARM = {"kind": "arm", "plant": {"urdf": "planar_2link"}, "initial": {"q": [2.0944, -0.5236], "v": [0.5, -0.3]}}
 ARM_SETTINGS = (("rk4", 1), ("rk4", 2), ("rk4", 4), ("semi_implicit_euler", 4))
 AXIS_COUNTS = (3, 6, 20, 50, 100)
 MOBILE_COUNTS = (3, 20)
+STEPS = Field("control periods per row", "integer", "", 1, default=2000)
 
 
 def us_per_step(entries: list[dict], integrator: str, substeps: int, dt: float, steps: int) -> float:
@@ -35,10 +38,8 @@ def us_per_step(entries: list[dict], integrator: str, substeps: int, dt: float, 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000, help="control periods per row (>= 1)")
+    add_option(parser, STEPS, "--steps", metavar="K")
     args = parser.parse_args(argv)
-    if args.steps < 1:
-        parser.error(f"--steps: need an integer >= 1, got {args.steps}")
 
     def row(name: str, entries: list[dict], integrator: str, substeps: int, dt: float) -> None:
         us = us_per_step(entries, integrator, substeps, dt, args.steps)
