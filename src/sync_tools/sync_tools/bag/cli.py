@@ -89,7 +89,12 @@ def format_info(bag: Path, metadata: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bag.sh", description=__doc__.splitlines()[0])
-    parser.add_argument("command", choices=("info", "reindex"))
+    parser.add_argument(
+        "command",
+        choices=("info", "reindex"),
+        help="info: the summary in the layout of ros2 bag info; reindex: finish the .mcap files a killed "
+        "recorder left open and rewrite metadata.yaml",
+    )
     parser.add_argument("bag", type=Path, help="bag directory (info also takes one .mcap file)")
     args = parser.parse_args(argv)
     try:
