@@ -143,12 +143,15 @@ def check_fields(value, fields: Mapping, path: str, owner: str = "") -> Mapping:
 
 
 def one_of(table: Mapping, value, path: str):
-    """table[value] for a name of `table`, else a ValueError naming `path` and the names."""
+    """table[value] for a name (or a number, like a branch's 1 or -1) of `table`, else a ValueError
+    naming `path` and the names.
+    """
     names = ", ".join(map(repr, table))
     if value is None:
         raise ValueError(f"{path}: missing; one of {names}")
-    # isinstance first: a list or a mapping cannot even be looked up (unhashable).
-    if not isinstance(value, str) or value not in table:
+    # isinstance first: a list or a mapping cannot even be looked up (unhashable); a boolean is no
+    # choice, though YAML's true equals 1.
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)) or value not in table:
         raise ValueError(f"{path}: {value!r} is not one of {names}")
     return table[value]
 
@@ -160,6 +163,11 @@ class Field:
     A bound may be a number or the name of a value known only when the scenario is read (``"dt"``,
     ``"n"``); the reader is then given it in `bounds`. The choices of a choice field may be a
     registry (a dict filled as its modules register), read when a value is checked.
+
+    `size` makes a numbers field a list of exactly that many numbers (each checked by itself, so a
+    message names the entry) and a list field a list of that many entries; it may be a name given
+    in `bounds` like a bound (``"n"``: one per agent). `entry` is what each entry of a list field
+    is: every entry is checked against it.
     """
 
     meaning: str
@@ -172,12 +180,18 @@ class Field:
     default: object = None
     choices: tuple | Mapping = ()
     magnitude: bool = False
+    size: int | str | None = None
+    entry: Field | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"Field kind {self.kind!r}: not one of {', '.join(KINDS)}")
         if self.kind == "choice" and not isinstance(self.choices, (tuple, Mapping)):
             raise ValueError("a choice field needs its choices: a tuple or a registry")
+        if (self.size is not None and self.kind not in ("numbers", "list")) or (
+            self.entry is not None and self.kind != "list"
+        ):
+            raise ValueError("only a numbers or list field has a size, only a list field an entry")
 
     @property
     def required(self) -> bool:
@@ -191,31 +205,37 @@ class Field:
         text = range_text(self.low, self.high, self.open_low, self.open_high)
         return f"|x| in {text}" if self.magnitude else text
 
-    def doc(self) -> str:
-        """The field's line in the format reference: meaning (unit, range), default."""
+    def details(self) -> list[str]:
+        """What the format shows in parentheses after the meaning: size, type, unit, range."""
         details = [part for part in (self.unit, self.range()) if part]
         if self.kind == "integer":
             details.insert(0, "an integer")
         if self.kind == "choice":
             details.insert(0, " | ".join(map(str, self.choices)))
+        if self.size is not None:
+            details.insert(0, f"{self.size} {'numbers' if self.kind == 'numbers' else 'entries'}")
+        return details
+
+    def doc(self) -> str:
+        """The field's line in the format reference: meaning (size, unit, range), default, entry."""
+        details = self.details()
         text = self.meaning + (f" ({', '.join(details)})" if details else "")
         if self.required:
-            return f"{text}; required"
-        if self.default is not None:
-            return f"{text}, default {_shown(self.default)}"
-        return text
+            text += "; required"
+        elif self.default is not None:
+            text += f", default {_shown(self.default)}"
+        return text + (f"; each: {self.entry.doc()}" if self.entry is not None else "")
 
     def bounds(self, given: Mapping[str, float] | None = None) -> tuple[float | None, float | None]:
         """The numeric bounds, named ones taken from `given`."""
+        return _resolve(self.low, given), _resolve(self.high, given)
 
-        def resolve(bound):
-            if isinstance(bound, str):
-                if not given or bound not in given:
-                    raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
-                return float(given[bound])
-            return bound
+    def _size(self, given: Mapping[str, float] | None) -> int | None:
+        return None if self.size is None else int(_resolve(self.size, given))
 
-        return resolve(self.low), resolve(self.high)
+    def _about(self) -> str:
+        """The meaning and unit, for a message on the field's shape."""
+        return self.meaning + (f", {self.unit}" if self.unit else "")
 
     def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
         """Check a given value (not None) against the field.
@@ -233,7 +253,7 @@ class Field:
         -------
         object
             The value: a float for a number, an int for an integer, a float array for numbers,
-            else as given.
+            a list of the checked entries for a list with an `entry`, else as given.
 
         Raises
         ------
@@ -264,20 +284,43 @@ class Field:
             one_of(dict.fromkeys(self.choices), value, where)
         if self.kind == "mapping" and not isinstance(value, Mapping):
             raise ValueError(f"{where}: expected a mapping, got {value!r}")
-        if self.kind == "list" and not isinstance(value, list):
-            raise ValueError(f"{where}: expected a list, got {value!r}")
+        if self.kind == "list":
+            return self._check_list(value, where, bounds)
         return value
 
+    def _check_list(self, value, where: str, bounds: Mapping[str, float] | None) -> list:
+        if not isinstance(value, list):
+            raise ValueError(f"{where}: expected a list, got {value!r}")
+        size = self._size(bounds)
+        if size is not None and len(value) != size:
+            raise ValueError(f"{where}: expected a list of {size} entries ({self._about()}), got {value!r}")
+        if self.entry is None:
+            return value
+        return [self.entry.check(v, f"{where}.{i}", bounds) for i, v in enumerate(value)]
+
     def check_array(self, value, where: str, bounds: Mapping[str, float] | None = None) -> np.ndarray:
-        """A number or a list of numbers, each in the field's range, as a float array."""
-        array = number_array(value, where)
+        """A number or a list of numbers (of `size` numbers, if it has one), each in the field's
+        range, as a float array.
+        """
         low, high = self.bounds(bounds)
+        size = self._size(bounds)
+        if size is not None:
+            if not isinstance(value, list) or len(value) != size:
+                raise ValueError(f"{where}: expected {size} finite numbers ({self._about()}), got {value!r}")
+            checked = [self._check_entry(v, f"{where}.{i}", low, high) for i, v in enumerate(value)]
+            return np.array(checked, dtype=float)
+        array = number_array(value, where)
         for index, entry in np.ndenumerate(array):
-            path = where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}"
-            check_number(
-                float(entry), path, low, high, self.open_low, self.open_high, unit=self.unit, magnitude=self.magnitude
+            self._check_entry(
+                float(entry), where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}", low, high
             )
         return array
+
+    def _check_entry(self, value, where: str, low: float | None, high: float | None) -> float:
+        """One number of a numbers field."""
+        return check_number(
+            value, where, low, high, self.open_low, self.open_high, unit=self.unit, magnitude=self.magnitude
+        )
 
     def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
         """Read field `name` of `section` (at dotted `path`), its default where it is absent.
@@ -291,7 +334,7 @@ class Field:
             if self.required and self.kind == "choice":
                 one_of(dict.fromkeys(self.choices), None, where)
             if self.required:
-                allowed = self.range() or self.kind
+                allowed = ", ".join(self.details()) or ("" if self.kind == "any" else self.kind)
                 raise ValueError(f"{where}: missing ({self.meaning}{'; ' + allowed if allowed else ''})")
             return self.default
         return self.check(value, where, bounds)
@@ -355,6 +398,15 @@ def read_fields(
         if is_number(values[name]):
             known[name] = values[name]
     return values
+
+
+def _resolve(bound, given: Mapping[str, float] | None):
+    """A bound (or a size) as a number: a named one taken from `given`."""
+    if isinstance(bound, str):
+        if not given or bound not in given:
+            raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
+        return float(given[bound])
+    return bound
 
 
 def _shown(value) -> str:
