@@ -48,7 +48,10 @@ def test_no_repeat_is_the_plan_itself_and_bad_periods_are_refused():
     once = build_plan(MOVE, [0.0, 1.0])
     assert repeat_plan(once, MOVE) is once and repeat_plan(once, {**MOVE, "repeat": False}) is once
     for bad in (0, -1.0, "2 s", True, 4000.0):
-        with pytest.raises(ValueError, match=r"plan\.repeat: .* is not a period in \(0, 3600\] s"):
+        with pytest.raises(
+            ValueError,
+            match=r"^plan\.repeat: (expected a finite number, got .*|.* outside the allowed range \(0, 3600\] s)$",
+        ):
             _plan(bad)
     with pytest.raises(ValueError, match=r"plan\.repeat: agent 1 still moves at P/2 = 0\.1 s"):
         _plan(0.2)

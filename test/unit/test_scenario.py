@@ -74,7 +74,7 @@ def test_the_json_form_reads_back_exactly_and_runs_the_same(tmp_path, name):
         (lambda r: r["law"].update(model={"regressor": "axis"}), "law.model: law synchronous_tracking takes no model"),
         (lambda r: r["law"].update(name="fuzzy"), "law.name: 'fuzzy' is not one of"),
         (lambda r: r["law"]["gains"].update(alpha=-1.0), "law.gains.alpha: -1.0 outside the allowed range"),
-        (lambda r: r["plan"].update(displacement=[1.0]), "plan.displacement: need a list of 3 numbers"),
+        (lambda r: r["plan"].update(displacement=[1.0]), "plan.displacement: expected 3 finite numbers"),
         (lambda r: r.update(faults={"policy": "panic"}), "faults.policy: 'panic' is not one of 'hold', 'virtual'"),
         (lambda r: r.update(sim={"integrator": "euler"}), "sim.integrator: 'euler' is not one of"),
         (

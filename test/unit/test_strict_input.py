@@ -86,7 +86,7 @@ def test_a_set_value_and_a_file_read_exponents_as_numbers(tmp_path):
         ("agents.1.gains={k_d: [x]}", "agents.1.gains.k_d: expected numbers, got ['x']"),
         ("agents.0.initial.q=[true]", "agents.0.initial.q: expected finite numbers, got [True]"),
         ("agents.0.initial.q=['1']", "agents.0.initial.q: expected finite numbers, got ['1']"),
-        ("plan.displacement=[6.28, abc, 1]", "plan.displacement: expected finite numbers"),
+        ("plan.displacement=[6.28, abc, 1]", "plan.displacement.1: expected a finite number, got 'abc'"),
         ("sim.substeps=2.5", "sim.substeps: 2.5 is not an integer"),
         ("dt=" + "1" * 400, "dt: an integer beyond the range of a double"),
         ("plan.profile=&a {kind: setpoint, x: *a}", "plan.profile.x: a YAML alias that contains itself"),

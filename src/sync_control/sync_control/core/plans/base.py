@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from ..fields import Fields, check_fields, is_number, one_of
+from ..fields import REQUIRED, Field, Fields, check_fields, one_of, read_fields
 from ..registry import registrar
-from .repeat import repeat_plan
+from .repeat import REPEAT, repeat_plan
 
 PLANS: dict[str, type] = {}
 
@@ -22,8 +22,10 @@ MIN_SEGMENT_S = 1e-6
 MAX_TIME_S = 1e6
 
 PLAN_FIELDS: Fields = {
-    "kind": "which plan (a registered kind, below; each adds its own fields)",
-    "repeat": "false (default), or a period P (s, (0, 3600]): the motion forward over P/2, then backwards",
+    "kind": Field(
+        "which plan (a registered kind, below; each adds its own fields)", "choice", choices=PLANS, default=REQUIRED
+    ),
+    "repeat": REPEAT,
 }
 """The fields every plan has; `build_plan` reads them."""
 
@@ -38,7 +40,7 @@ def build_plan(config: dict, start: Sequence[float]):
     """
     if not isinstance(config, Mapping):
         raise ValueError(f"plan: need a mapping with kind ({', '.join(PLANS)}), got {config!r}")
-    plan = one_of(PLANS, config.get("kind"), "plan.kind")
+    plan = PLANS[PLAN_FIELDS["kind"].read(config, "kind", "plan")]
     return repeat_plan(plan.from_config(config, start), config)
 
 
@@ -47,30 +49,34 @@ def plan_fields(plan) -> Fields:
     return {**PLAN_FIELDS, **plan.fields}
 
 
+def read_plan(config: Mapping, fields: Fields, owner: str, bounds: Mapping[str, float] | None = None) -> dict:
+    """A plan's own `fields` of its mapping `config`, each read (`Field.read`) in declaration order.
+
+    `config` may have only these and the fields every plan has (`PLAN_FIELDS`, which `build_plan`
+    reads); `owner` names whose fields they are in the message on an unknown one.
+    """
+    check_fields(config, {**PLAN_FIELDS, **fields}, "plan", owner)
+    return {name: field.read(config, name, "plan", bounds) for name, field in fields.items()}
+
+
+def limit(meaning: str, unit: str) -> Field:
+    """A required number in [1 / LIMIT, LIMIT]: a profile's limit or time constant."""
+    return Field(meaning, "number", unit, 1 / LIMIT, LIMIT, default=REQUIRED)
+
+
+def profile_kind(meaning: str) -> Field:
+    """The `kind` of a plan's profile, the field that names it (`read_profile` looks it up)."""
+    return Field(meaning, default=REQUIRED)
+
+
 def profile_parts(profiles: dict[str, Fields]) -> dict[str, Fields]:
     """A plan's `parts` (the format's sections of its nested mappings): each profile kind's fields."""
     return {f"profile with kind {kind}": fields for kind, fields in profiles.items()}
 
 
-def read_profile(config: Mapping, profiles: dict[str, Fields]) -> tuple[str, dict[str, float]]:
-    """The kind of `plan.profile` and its other fields, each a number in [1 / LIMIT, LIMIT]."""
-    profile = config.get("profile")
-    if not isinstance(profile, Mapping):
-        raise ValueError(
-            f"plan.profile: need a mapping with kind ({', '.join(profiles)}) and its fields, got {profile!r}"
-        )
+def read_profile(profile: Mapping, profiles: dict[str, Fields]) -> tuple[str, dict[str, float]]:
+    """The kind of the mapping `plan.profile` (a key of `profiles`) and its other fields' values."""
     kind = profile.get("kind")
-    fields = one_of(profiles, kind, "plan.profile.kind")
-    check_fields(profile, fields, "plan.profile", f"profile {kind}")
-    values = {}
-    for name in fields:
-        if name == "kind":
-            continue
-        value = profile.get(name)
-        if not is_number(value) or not 1 / LIMIT <= value <= LIMIT:
-            raise ValueError(
-                f"plan.profile.{name}: {'missing' if value is None else repr(value)}; "
-                f"profile {kind} needs a number in [{1 / LIMIT:g}, {LIMIT:g}]"
-            )
-        values[name] = float(value)
+    values = read_fields(profile, one_of(profiles, kind, "plan.profile.kind"), "plan.profile", owner=f"profile {kind}")
+    del values["kind"]
     return kind, values

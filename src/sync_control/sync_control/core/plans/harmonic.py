@@ -6,10 +6,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..fields import Fields, check_fields, is_number, number_array
+from ..fields import REQUIRED, Field, Fields, check_fields
 from ..master_slave.goals import HarmonicGoal
 from ..signals import Desired
 from .base import LIMIT, plan_fields, register_plan
+
+COEFFICIENTS = Field("an agent's coefficients: a number or one per DOF", "numbers", "state units", -LIMIT, LIMIT)
+"""What each agent's entry of A, B and offset is."""
 
 
 @register_plan
@@ -20,36 +23,33 @@ class HarmonicPlan:
 
     kind = "harmonic"
     fields: Fields = {
-        "omega": f"the goals' frequency (rad/s, [{1 / LIMIT:g}, {LIMIT:g}])",
-        "A": f"per agent, the sin coefficients (a number or one per DOF, state units, |A| <= {LIMIT:g})",
-        "B": "per agent, the cos coefficients (as A); default 0",
-        "offset": "per agent, the offsets (as A); default 0",
+        "omega": Field("the goals' frequency", "number", "rad/s", 1 / LIMIT, LIMIT, default=REQUIRED),
+        "A": Field("per agent (>= 2), the sin coefficients", "list", default=REQUIRED, entry=COEFFICIENTS),
+        "B": Field("per agent, the cos coefficients", "list", size="n", default=0.0, entry=COEFFICIENTS),
+        "offset": Field("per agent, the offsets", "list", size="n", default=0.0, entry=COEFFICIENTS),
     }
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> HarmonicPlan:
         check_fields(config, plan_fields(cls), "plan", "kind harmonic")
-        omega = config.get("omega")
-        if not is_number(omega) or not 1 / LIMIT <= omega <= LIMIT:
-            raise ValueError(f"plan.omega: need a number in [{1 / LIMIT:g}, {LIMIT:g}] rad/s, got {omega!r}")
-        if "A" not in config:
-            raise ValueError("plan.A: missing (per agent, the sin coefficients)")
-        n = len(config["A"]) if isinstance(config["A"], list) else 0
-        if n < 2:
+        omega = cls.fields["omega"].read(config, "omega", "plan")
+        a = cls.fields["A"].read(config, "A", "plan")
+        if len(a) < 2:
             raise ValueError(f"plan.A: need one entry per agent (>= 2), got {config['A']!r}")
-        parts = {}
-        for key in ("A", "B", "offset"):
-            raw = config.get(key, [0.0] * n)
-            if not isinstance(raw, list) or len(raw) != n:
-                raise ValueError(f"plan.{key}: need one entry per agent ({n}), got {raw!r}")
-            parts[key] = [number_array(v, f"plan.{key}.{i}") for i, v in enumerate(raw)]
-            for i, v in enumerate(parts[key]):
-                if v.ndim > 1 or np.any(np.abs(v) > LIMIT):
-                    raise ValueError(f"plan.{key}.{i}: need a number or one per DOF with |x| <= {LIMIT:g}")
+        n = len(a)
+        # B and offset after A: their size is the number of agents, that of A.
+        parts = {"A": a}
+        for key in ("B", "offset"):
+            value = cls.fields[key].read(config, key, "plan", {"n": n})
+            parts[key] = value if isinstance(value, list) else [np.array(value)] * n  # the default, for every agent
+        for key, values in parts.items():
+            for i, v in enumerate(values):
+                if v.ndim > 1:
+                    raise ValueError(f"plan.{key}.{i}: need a number or one per DOF, got {v.tolist()!r}")
         shape = [np.broadcast_shapes(*(np.shape(parts[k][i]) for k in parts)) for i in range(n)]
         goals = [
             HarmonicGoal(
-                omega=float(omega),
+                omega=omega,
                 A=np.broadcast_to(parts["A"][i], shape[i]).astype(float),
                 B=np.broadcast_to(parts["B"][i], shape[i]).astype(float),
                 offset=np.broadcast_to(parts["offset"][i], shape[i]).astype(float),

@@ -7,10 +7,10 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..coupling import line_coupling
-from ..fields import Fields, check_fields, number_array
+from ..fields import REQUIRED, Field, Fields
 from ..signals import Desired
 from ..trajectories import RestToRest, Setpoint
-from .base import LIMIT, plan_fields, profile_parts, read_profile, register_plan
+from .base import LIMIT, limit, profile_kind, profile_parts, read_plan, read_profile, register_plan
 
 
 @register_plan
@@ -24,17 +24,29 @@ class LinePlan:
 
     kind = "line"
     fields: Fields = {
-        "displacement": f"one displacement D_i per agent (state units, |D_i| in [{1 / LIMIT:g}, {LIMIT:g}]; "
-        "c_i = max|D| / D_i)",
-        "profile": "the path profile s(t) from 0 to max|D|: a mapping with kind setpoint or rest_to_rest",
+        "displacement": Field(
+            "one displacement D_i per agent, none 0: c_i = max|D| / D_i",
+            "numbers",
+            "state units",
+            1 / LIMIT,
+            LIMIT,
+            magnitude=True,
+            size="n",
+            default=REQUIRED,
+        ),
+        "profile": Field(
+            "the path profile s(t) from 0 to max|D|: a mapping with kind setpoint or rest_to_rest",
+            "mapping",
+            default=REQUIRED,
+        ),
     }
     profiles: dict[str, Fields] = {
-        "setpoint": {"kind": "setpoint: x^d steps to the target at t = 0 (the book's Exp 1)"},
+        "setpoint": {"kind": profile_kind("setpoint: x^d steps to the target at t = 0 (the book's Exp 1)")},
         "rest_to_rest": {
-            "kind": "rest_to_rest: the jerk-limited S-curve (the book's Exp 2)",
-            "v_max": f"velocity limit (state units/s, [{1 / LIMIT:g}, {LIMIT:g}])",
-            "a_max": f"acceleration limit (state units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
-            "j_max": f"jerk limit (state units/s^3, [{1 / LIMIT:g}, {LIMIT:g}])",
+            "kind": profile_kind("rest_to_rest: the jerk-limited S-curve (the book's Exp 2)"),
+            "v_max": limit("velocity limit", "state units/s"),
+            "a_max": limit("acceleration limit", "state units/s^2"),
+            "j_max": limit("jerk limit", "state units/s^3"),
         },
     }
 
@@ -42,24 +54,10 @@ class LinePlan:
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> LinePlan:
-        check_fields(config, plan_fields(cls), "plan", "kind line")
-        if "displacement" not in config:
-            raise ValueError("plan.displacement: missing (one displacement per agent, state units)")
-        displacement = number_array(config["displacement"], "plan.displacement")
-        if displacement.shape != (len(start),):
-            raise ValueError(
-                f"plan.displacement: need a list of {len(start)} numbers (one per agent), "
-                f"got {config['displacement']!r}"
-            )
-        if not np.all((1 / LIMIT <= np.abs(displacement)) & (np.abs(displacement) <= LIMIT)):
-            raise ValueError(
-                f"plan.displacement: {displacement.tolist()}: each |D_i| must be in "
-                f"[{1 / LIMIT:g}, {LIMIT:g}]; an axis that does not move has no c_i "
-                "(the line must not be perpendicular to an axis)"
-            )
-        kind, limits = read_profile(config, cls.profiles)
+        values = read_plan(config, cls.fields, "kind line", {"n": len(start)})
+        kind, limits = read_profile(values["profile"], cls.profiles)
         try:
-            return cls(start, displacement, kind, limits)
+            return cls(start, values["displacement"], kind, limits)
         except ValueError as err:
             raise ValueError(f"plan: {err}") from None
 

@@ -4,21 +4,31 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..fields import Field
 from ..signals import Desired
+
+REPEAT = Field(
+    "false: the motion once; a period P: the motion forward over P/2, then backwards, repeated",
+    "number",
+    "s",
+    0.0,
+    3600.0,
+    open_low=True,
+    default=False,
+)
+"""The field `plan.repeat` of every plan."""
 
 
 def repeat_plan(plan, config: dict):
     """The plan, or its back-and-forth repetition when the `plan.repeat` field gives a period P (s).
 
-    Raises ValueError naming `plan.repeat` if P is not a number in (0, 3600] or the motion is not at
-    rest at P/2 (the reversal would then jump in velocity).
+    Raises ValueError naming `plan.repeat` if P is not a number in its range or the motion is not
+    at rest at P/2 (the reversal would then jump in velocity).
     """
-    period = config.get("repeat", False)
-    if period is False or period is None:
+    period = config.get("repeat")
+    if period is None or period is False:
         return plan
-    if isinstance(period, bool) or not isinstance(period, (int, float)) or not 0.0 < period <= 3600.0:
-        raise ValueError(f"plan.repeat: {period!r} is not a period in (0, 3600] s (or false)")
-    return BackAndForth(plan, float(period))
+    return BackAndForth(plan, REPEAT.check(period, "plan.repeat"))
 
 
 class BackAndForth:

@@ -6,43 +6,48 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..fields import Fields, check_fields, number_array
+from ..fields import REQUIRED, Field, Fields, check_fields
 from ..signals import Desired
 from ..trajectories import CubicMove, ExponentialApproach, TrapezoidalMove, Waypoints
-from .base import LIMIT, MAX_TIME_S, MIN_SEGMENT_S, plan_fields, profile_parts, read_profile, register_plan
+from .base import (
+    LIMIT,
+    MAX_TIME_S,
+    MIN_SEGMENT_S,
+    limit,
+    plan_fields,
+    profile_kind,
+    profile_parts,
+    read_profile,
+    register_plan,
+)
 
 
-def _agent_points(raw, path: str) -> list[np.ndarray]:
-    """One agent's knots: each a number (1 DOF) or a list of numbers (one per DOF)."""
-    if not isinstance(raw, list) or len(raw) < 2:
-        raise ValueError(f"{path}: need a list of >= 2 knots, got {raw!r}")
-    points = [np.atleast_1d(number_array(p, f"{path}.{k}")) for k, p in enumerate(raw)]
+def _agent_points(knots: list, path: str) -> list[np.ndarray]:
+    """One agent's knots (checked numbers): at least two, each 1-D, all of one shape."""
+    given = [p.tolist() for p in knots]
+    if len(knots) < 2:
+        raise ValueError(f"{path}: need a list of >= 2 knots, got {given!r}")
+    points = [np.atleast_1d(p) for p in knots]
     if any(p.ndim != 1 or p.shape != points[0].shape for p in points):
-        raise ValueError(f"{path}: every knot needs the same number of finite values, got {raw!r}")
-    if any(np.any(np.abs(p) > LIMIT) for p in points):
-        raise ValueError(f"{path}: a knot beyond +-{LIMIT:g}, got {raw!r}")
+        raise ValueError(f"{path}: every knot needs the same number of values, got {given!r}")
     return points
 
 
-def _knot_times(times, points: list) -> list:
-    """plan.times: one list of knot times (s) shared by every agent, or one list per agent."""
-    per_agent = (
-        times
-        if isinstance(times, list) and times and all(isinstance(t, list) for t in times)
-        else [times] * len(points)
-    )
-    if len(per_agent) != len(points) or any(
-        not isinstance(t, list) or len(p) != len(t) for p, t in zip(points, per_agent)
-    ):
-        raise ValueError(f"plan.times: need one time (s) per knot, shared or one list per agent, got {times!r}")
-    out = [number_array(t, "plan.times").tolist() for t in per_agent]
-    for t in out:
-        if t[0] != 0.0 or t[-1] > MAX_TIME_S or any(b - a < MIN_SEGMENT_S for a, b in zip(t, t[1:])):
-            raise ValueError(
-                f"plan.times: {t} must start at 0 and increase by at least {MIN_SEGMENT_S:g} s "
-                f"up to at most {MAX_TIME_S:g} s"
-            )
-    return out
+def _knot_times(raw, times: list | None, points: list) -> list:
+    """plan.times, as given (`raw`) and checked (`times`, each entry an array: a time, or one
+    agent's list of them): one list of knot times (s) shared by every agent, or one list per agent.
+    """
+    per_agent = None
+    if times and all(np.ndim(t) == 1 for t in times):
+        per_agent = [t.tolist() for t in times]
+    elif times is not None and all(np.ndim(t) == 0 for t in times):
+        per_agent = [[float(t) for t in times]] * len(points)
+    if per_agent is None or len(per_agent) != len(points) or any(len(p) != len(t) for p, t in zip(points, per_agent)):
+        raise ValueError(f"plan.times: need one time (s) per knot, shared or one list per agent, got {raw!r}")
+    for t in per_agent:
+        if t[0] != 0.0 or any(b - a < MIN_SEGMENT_S for a, b in zip(t, t[1:])):
+            raise ValueError(f"plan.times: {t} must start at 0 and increase by at least {MIN_SEGMENT_S:g} s")
+    return per_agent
 
 
 @register_plan
@@ -57,28 +62,52 @@ class WaypointPlan:
 
     kind = "waypoints"
     fields: Fields = {
-        "points": f"per agent, its knots (>= 2; each a number or one per task DOF, task units, |x| <= {LIMIT:g})",
-        "times": f"knot times (s, from 0, increasing by >= {MIN_SEGMENT_S:g}, up to {MAX_TIME_S:g}): one list "
-        "shared by all agents or one per agent (not for profile exponential)",
-        "profile": "the motion between knots: a mapping with kind trapezoidal, cubic or exponential",
-        "coupling": f"c_i per agent (a number or one per DOF, |c| in [{1 / LIMIT:g}, {LIMIT:g}]), default 1",
+        "points": Field(
+            "per agent (>= 2), its knots",
+            "list",
+            default=REQUIRED,
+            entry=Field(
+                "one agent's knots (>= 2)",
+                "list",
+                entry=Field("a knot: a number or one per task DOF", "numbers", "task units", -LIMIT, LIMIT),
+            ),
+        ),
+        "times": Field(
+            f"the knot times, from 0 and increasing by >= {MIN_SEGMENT_S:g} s: one list shared by all agents or "
+            "one list per agent (not for profile exponential)",
+            "list",
+            entry=Field("a knot time, or an agent's list of them", "numbers", "s", 0.0, MAX_TIME_S),
+        ),
+        "profile": Field(
+            "the motion between knots: a mapping with kind trapezoidal, cubic or exponential",
+            "mapping",
+            default=REQUIRED,
+        ),
+        "coupling": Field(
+            "c_i per agent",
+            "list",
+            size="n",
+            default=1.0,
+            entry=Field(
+                "c_i: a number or one per DOF (it is inverted)", "numbers", "", 1 / LIMIT, LIMIT, magnitude=True
+            ),
+        ),
     }
     profiles: dict[str, Fields] = {
         "trapezoidal": {
-            "kind": "trapezoidal: constant acceleration, cruise, deceleration per segment",
-            "accel": f"the acceleration of every segment (task units/s^2, [{1 / LIMIT:g}, {LIMIT:g}])",
+            "kind": profile_kind("trapezoidal: constant acceleration, cruise, deceleration per segment"),
+            "accel": limit("the acceleration of every segment", "task units/s^2"),
         },
-        "cubic": {"kind": "cubic: a cubic polynomial per segment, at rest at every knot"},
+        "cubic": {"kind": profile_kind("cubic: a cubic polynomial per segment, at rest at every knot")},
         "exponential": {
-            "kind": "exponential: x^d approaches the second knot with time constant tau; no times",
-            "time_constant": f"tau (s, [{1 / LIMIT:g}, {LIMIT:g}])",
+            "kind": profile_kind("exponential: x^d approaches the second knot with time constant tau; no times"),
+            "time_constant": limit("tau", "s"),
         },
     }
     parts = classmethod(lambda cls: profile_parts(cls.profiles))
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> WaypointPlan:
-        check_fields(config, plan_fields(cls), "plan", "kind waypoints")
         try:
             return cls(config)
         except (TypeError, ValueError) as err:
@@ -86,11 +115,14 @@ class WaypointPlan:
             raise ValueError(message if message.startswith("plan.") else f"plan: {message}") from None
 
     def __init__(self, config: dict):
-        kind, numbers = read_profile(config, self.profiles)
-        raw_points = config.get("points")
-        if not isinstance(raw_points, list) or len(raw_points) < 2:
+        check_fields(config, plan_fields(self), "plan", "kind waypoints")
+        # The profile first, which says what the knots are; the coupling last: its size is the
+        # number of agents, that of the points.
+        kind, numbers = read_profile(self.fields["profile"].read(config, "profile", "plan"), self.profiles)
+        values = {name: self.fields[name].read(config, name, "plan") for name in ("points", "times")}
+        if len(values["points"]) < 2:
             raise ValueError("plan.points: need one list of knots per agent (>= 2 agents)")
-        points = [_agent_points(p, f"plan.points.{i}") for i, p in enumerate(raw_points)]
+        points = [_agent_points(p, f"plan.points.{i}") for i, p in enumerate(values["points"])]
         if kind == "exponential":
             if any(len(p) != 2 for p in points):
                 raise ValueError("plan.points: the exponential profile takes exactly 2 knots (start, goal) per agent")
@@ -98,7 +130,7 @@ class WaypointPlan:
                 raise ValueError("plan.times: the exponential profile has none (it never arrives)")
             self.trajectories = [ExponentialApproach(p[0], p[1], numbers["time_constant"]) for p in points]
         else:
-            per_agent = _knot_times(config.get("times"), points)
+            per_agent = _knot_times(config.get("times"), values["times"], points)
             if kind == "trapezoidal":
 
                 def move(a, b, duration, accel=numbers["accel"]):
@@ -106,17 +138,13 @@ class WaypointPlan:
             else:
                 move = CubicMove
             self.trajectories = [Waypoints(p, t, move) for p, t in zip(points, per_agent)]
-        coupling = config.get("coupling", [1.0] * len(points))
-        if not isinstance(coupling, list) or len(coupling) != len(points):
-            raise ValueError(f"plan.coupling: need one c_i per agent ({len(points)}), got {coupling!r}")
+        coupling = self.fields["coupling"].read(config, "coupling", "plan", {"n": len(points)})
+        if not isinstance(coupling, list):  # the default: one number for every agent
+            coupling = [np.array(coupling)] * len(points)
         self.coupling = []
         for i, (c, p) in enumerate(zip(coupling, points)):
-            c = number_array(c, f"plan.coupling.{i}")
-            if c.shape not in ((), p[0].shape) or not np.all((1 / LIMIT <= np.abs(c)) & (np.abs(c) <= LIMIT)):
-                raise ValueError(
-                    f"plan.coupling.{i}: c_i must be one or {p[0].size} numbers with |c| in "
-                    f"[{1 / LIMIT:g}, {LIMIT:g}] (it is inverted), got {coupling[i]!r}"
-                )
+            if c.shape not in ((), p[0].shape):
+                raise ValueError(f"plan.coupling.{i}: c_i must be one or {p[0].size} numbers, got {c.tolist()!r}")
             self.coupling.append(np.broadcast_to(c, p[0].shape).copy())
         self._zeros = [np.zeros_like(p[0]) for p in points]
 
