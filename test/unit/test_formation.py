@@ -170,7 +170,7 @@ def test_shape_sample_and_outline():
     assert square.shape == (200, 2)
     assert np.allclose(np.abs(square[:, 0] / 20) ** (2 / m) + np.abs(square[:, 1] / 40) ** (2 / m), 1.0)
     assert _plan(TURN).shape(3.0).parameters["R"] == pytest.approx(2.4 + 2.4 * schedule(3.0)[0])
-    with pytest.raises(ValueError, match="points must be an integer >= 3"):
+    with pytest.raises(ValueError, match=r"outline\.points: 2 outside the allowed range \[3, inf\)"):
         plan.outline(0.0, points=2)
 
 
@@ -254,20 +254,23 @@ def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
     "change, message",
     [
         ({"shape": "square"}, r"plan\.shape: 'square' is not one of " + ", ".join(repr(k) for k in SHAPES)),
-        ({"phi_deg": [10.0] * 19}, r"plan\.phi_deg: 19 angles for 20 robots"),
-        ({"phi_deg": "all"}, r"plan\.phi_deg: need a list of 20 angles"),
-        ({"phi_deg": [10.0] * 19 + [float("nan")]}, r"plan\.phi_deg\.19: nan is not a finite angle \(deg\)"),
-        ({"a": 0}, r"plan\.a: 0 is not a length in \(0, 1e4\] m"),
-        ({"b": -3.0}, r"plan\.b: -3\.0 is not a length in \(0, 1e4\] m"),
-        ({"a": 2e4}, r"plan\.a: 20000\.0 is not a length"),
-        ({"a": True}, r"plan\.a: True is not a length"),
-        ({"m0": 0.001}, r"plan\.m0: 0\.001 is not an exponent in \[0\.01, 10\]"),
-        ({"mf": 11}, r"plan\.mf: 11 is not an exponent"),
-        ({"tau_m": 0.0}, r"plan\.tau_m: 0\.0 is not a time constant in \(0, 1e3\] s"),
-        ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 is not a number in \(0, 0\.5\]"),
+        (
+            {"phi_deg": [10.0] * 19},
+            r"plan\.phi_deg: expected 20 finite numbers \(each robot's fixed angle phi_i, deg\)",
+        ),
+        ({"phi_deg": "all"}, r"plan\.phi_deg: expected 20 finite numbers .*, got 'all'"),
+        ({"phi_deg": [10.0] * 19 + [float("nan")]}, r"plan\.phi_deg\.19: expected a finite number, got nan"),
+        ({"a": 0}, r"plan\.a: 0 outside the allowed range \(0, 10000\] m"),
+        ({"b": -3.0}, r"plan\.b: -3\.0 outside the allowed range \(0, 10000\] m"),
+        ({"a": 2e4}, r"plan\.a: 20000\.0 outside the allowed range"),
+        ({"a": True}, r"plan\.a: expected a finite number, got True"),
+        ({"m0": 0.001}, r"plan\.m0: 0\.001 outside the allowed range \[0\.01, 10\]"),
+        ({"mf": 11}, r"plan\.mf: 11 outside the allowed range"),
+        ({"tau_m": 0.0}, r"plan\.tau_m: 0\.0 outside the allowed range \(0, 1000\] s"),
+        ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 outside the allowed range \(0, 0\.5\]"),
         ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard\.x: unknown field; allowed: p_min"),
         ({"guard": "yes"}, r"plan\.guard: need none or"),
-        ({"center": [0.0]}, r"plan\.center: need \[x, y\]"),
+        ({"center": [0.0]}, r"plan\.center: expected 2 finite numbers \(\[x, y\] added to every robot's target, m\)"),
         (
             {"tau": 1.0},
             r"plan\.tau: unknown field for shape superellipse; allowed: kind, repeat, shape, center, guard, a, b",
@@ -283,9 +286,9 @@ def test_bad_fields_are_refused_naming_the_field(change, message):
 def test_missing_fields_and_bad_start_are_refused():
     config = dict(CIRCLE)
     del config["Rf"]
-    with pytest.raises(ValueError, match=r"plan\.Rf: missing \(a length in \(0, 1e4\] m\)"):
+    with pytest.raises(ValueError, match=r"plan\.Rf: missing \(final radius; m, \(0, 10000\]\)"):
         _plan(config)
-    with pytest.raises(ValueError, match=r"plan\.phif_deg: need a list of 3 angles"):
+    with pytest.raises(ValueError, match=r"plan\.phif_deg: missing \(each robot's final angle; n numbers, deg\)"):
         _plan({key: value for key, value in CIRCLE.items() if key != "phif_deg"})
     with pytest.raises(ValueError, match=r"3 state DOF \[x, y, theta\] each, got 7 start values"):
         FormationPlan.from_config(CIRCLE, [0.0] * 7)

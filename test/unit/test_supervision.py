@@ -42,12 +42,12 @@ def test_the_silence_rule():
     "override, message",
     [
         ("plan.shape=heart", "plan.shape: 'heart' is not one of"),
-        ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: 2 angles for 20 robots"),
+        ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: expected 20 finite numbers"),
         ("plan.phi_deg.4=90.0", "robot 5 is on the shape's y axis at t = 0.000 s"),
         ("agents.3.plant.mass_kg=-1", "agents.3.plant.mass_kg: -1"),
         ("supervision.error_bound=-1", "supervision.error_bound: -1 outside the allowed range"),
         ("supervision.nope=1", "supervision.nope: unknown field"),
-        ("law.model.mass=-2", "law.model.mass: -2 is not a finite number >= 0"),
+        ("law.model.mass=-2", "law.model.mass: -2 outside the allowed range [0, inf) kg"),
     ],
 )
 def test_bad_formation_input_gets_one_error_naming_the_field(override, message):

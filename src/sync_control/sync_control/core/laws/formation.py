@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conditions import Condition
-from ..fields import Fields, check_fields
+from ..fields import Field, Fields, check_fields, read_fields
 from ..params import ParameterSpec
 from ..regressors import TranslationMassRegressor
 from ..signals import AgentState, Desired, SyncSignal
@@ -105,11 +105,14 @@ GAMMA = ParameterSpec(
     per_dof=False,
 )
 
+# An unset field takes the plant's own value (`resolve_model`): a built model has mass and yaw_inertia.
 MODEL_FIELDS: Fields = {
-    "mass": "M (kg, >= 0; the adaptive law's M_hat(0)), default the plant's",
-    "yaw_inertia": "I (kg m^2, > 0), default the plant's",
-    "wheel_radius": "a differential drive's wheel radius r (m), default the plant's",
-    "half_track": "a differential drive's half wheel separation R (m), default the plant's",
+    "mass": Field("M, the adaptive law's M_hat(0); the plant's if not given", "number", "kg", 0.0),
+    "yaw_inertia": Field("I; the plant's if not given", "number", "kg m^2", 1e-9),
+    "wheel_radius": Field("a differential drive's wheel radius r; the plant's if not given", "number", "m", 1e-6),
+    "half_track": Field(
+        "a differential drive's half wheel separation R; the plant's if not given", "number", "m", 1e-6
+    ),
 }
 
 
@@ -199,23 +202,14 @@ class FormationSynchronizationLaw(SynchronizationLaw):
 
     @classmethod
     def build_model(cls, config, robot, n_dof):
-        def number(key, low, required=True):
-            value = config.get(key)
-            if value is None and not required:
-                return None
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or not value >= low
-            ):
-                raise ValueError(f"law.model.{key}: {value!r} is not a finite number >= {low}")
-            return float(value)
-
-        wheels = [number(k, 1e-6, required=False) for k in ("wheel_radius", "half_track")]
-        if (wheels[0] is None) != (wheels[1] is None):
+        """The model of a resolved `law.model` (mass and yaw_inertia given, the wheels both or neither)."""
+        model = read_fields(config, MODEL_FIELDS, "law.model")
+        for key in ("mass", "yaw_inertia"):
+            if model[key] is None:
+                raise ValueError(f"law.model.{key}: missing; resolve_model fills it in from the plant")
+        if (model["wheel_radius"] is None) != (model["half_track"] is None):
             raise ValueError("law.model.half_track: a differential drive needs both wheel_radius and half_track")
-        return MobileModel(number("mass", 0.0), number("yaw_inertia", 1e-9), *wheels)
+        return MobileModel(**model)
 
     def initial_state(self) -> FormationState:
         return FormationState(integral=np.zeros(3), bearing=np.full(1, np.nan), mass=np.full(2, self.model.mass))

@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from numbers import Real
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..fields import Fields, check_fields, one_of
+from ..fields import REQUIRED, Field, Fields, check_number, read_fields
 from ..signals import Desired
-from .base import PLAN_FIELDS, register_plan
-from .shapes import _P_MIN, BISECTIONS, CHECK_POINTS, SHAPES, SINGULAR_BELOW, ShapeSample, _number
+from .base import read_plan, register_plan
+from .shapes import BISECTIONS, CHECK_POINTS, SHAPES, SINGULAR_BELOW, ShapeSample
 
 
 @register_plan
@@ -30,12 +29,28 @@ class FormationPlan:
 
     kind = "formation"
     fields: Fields = {
-        "shape": "the shape schedule (a registered shape, below; each adds its own fields)",
-        "center": "[x, y] added to every robot's target (m), default [0, 0]",
-        "guard": "none (default: a robot within 1e-3 of a shape axis is refused) or a mapping {p_min}",
+        "shape": Field(
+            "the shape schedule (a registered shape, below; each adds its own fields)",
+            "choice",
+            choices=SHAPES,
+            default=REQUIRED,
+        ),
+        "center": Field("[x, y] added to every robot's target", "numbers", "m", size=2, default=[0.0, 0.0]),
+        "guard": Field(
+            f"none: a robot within {SINGULAR_BELOW:g} of a shape axis is refused; or a mapping {{p_min}} (below)",
+            default="none",
+        ),
     }
     guard_fields: Fields = {
-        "p_min": "c inverts sign(u) max(|u|, p_min) for each entry u of A_i ((0, 0.5])",
+        "p_min": Field(
+            "c inverts sign(u) max(|u|, p_min) for each entry u of A_i",
+            "number",
+            "",
+            0.0,
+            0.5,
+            open_low=True,
+            default=REQUIRED,
+        ),
     }
 
     @classmethod
@@ -50,23 +65,18 @@ class FormationPlan:
                 f"plan: a formation needs robots with 3 state DOF [x, y, theta] each, got {len(start)} start values"
             )
         n = len(start) // 3
-        shape = one_of(SHAPES, config.get("shape"), "plan.shape")
-        check_fields(config, {**PLAN_FIELDS, **cls.fields, **shape.fields}, "plan", f"shape {shape.kind}")
-        center = config.get("center", [0.0, 0.0])
-        if (
-            not isinstance(center, list)
-            or len(center) != 2
-            or any(isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) for v in center)
-        ):
-            raise ValueError(f"plan.center: need [x, y], two finite numbers (m), got {center!r}")
-        guard = config.get("guard", "none")
-        if guard is None or guard == "none":
+        shape = SHAPES[cls.fields["shape"].read(config, "shape", "plan")]
+        values = read_plan(config, {**cls.fields, **shape.fields}, f"shape {shape.kind}", {"n": n})
+        guard = values["guard"]
+        if guard == "none":
             p_min = None
-        elif isinstance(guard, dict):
-            p_min = _number(check_fields(guard, cls.guard_fields, "plan.guard"), "p_min", *_P_MIN, path="plan.guard")
+        elif isinstance(guard, Mapping):
+            p_min = read_fields(guard, cls.guard_fields, "plan.guard")["p_min"]
         else:
-            raise ValueError(f"plan.guard: need none or {{p_min: <number in (0, 0.5]>}}, got {guard!r}")
-        return cls(shape.from_config(config, n), p_min, (float(center[0]), float(center[1])))
+            allowed = cls.guard_fields["p_min"].range()
+            raise ValueError(f"plan.guard: need none or {{p_min: <a number in {allowed}>}}, got {guard!r}")
+        center = values["center"]
+        return cls(shape(*(values[name] for name in shape.fields)), p_min, (float(center[0]), float(center[1])))
 
     def __init__(self, shape_schedule, p_min: float | None, center: tuple[float, float] = (0.0, 0.0)):
         """`shape_schedule`: one of `SHAPES`; `p_min`: the guard, or None to refuse singular c_i;
@@ -124,9 +134,7 @@ class FormationPlan:
 
     def outline(self, t: float, points: int = 200) -> np.ndarray:
         """The closed curve of the shape at t (s), `points` x 2 (m, centre added; last point = first)."""
-        if isinstance(points, bool) or not isinstance(points, int) or points < 3:
-            raise ValueError(f"outline: points must be an integer >= 3, got {points!r}")
-        theta = np.linspace(0.0, 2.0 * math.pi, points)
+        theta = np.linspace(0.0, 2.0 * math.pi, int(check_number(points, "outline.points", 3, integer=True)))
         return self.shape_schedule.outline(t, theta) + np.asarray(self.center)
 
     def _inverse(self, u: float, u_dot: float, u_ddot: float) -> tuple[float, float, float]:

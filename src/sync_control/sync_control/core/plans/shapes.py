@@ -27,17 +27,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from numbers import Real
 from typing import NamedTuple
 
 import numpy as np
 
-from ..fields import Fields
+from ..fields import REQUIRED, Field, Fields
 from ..registry import registrar
 
 SHAPES: dict[str, type] = {}
 
-# Class decorator: make a shape schedule buildable by its `kind` (scenario `plan.shape`).
+# Class decorator: make a shape schedule buildable by its `kind` (scenario `plan.shape`). A shape's
+# `fields` are its constructor's arguments, in order: `FormationPlan` reads them from `plan`.
 register_shape = registrar(SHAPES, "kind")
 
 SINGULAR_BELOW = 1e-3
@@ -52,10 +52,18 @@ CHECK_POINTS = 2001
 BISECTIONS = 40
 """Halvings of a check interval (at most 32 horizons long) to find when a robot reaches an axis."""
 
-_LENGTH = (0.0, 1e4, True, "a length in (0, 1e4] m")
-_EXPONENT = (0.01, 10.0, False, "an exponent in [0.01, 10]")
-_TIME_CONSTANT = (0.0, 1e3, True, "a time constant in (0, 1e3] s")
-_P_MIN = (0.0, 0.5, True, "a number in (0, 0.5]")
+
+def _length(meaning: str) -> Field:
+    return Field(meaning, "number", "m", 0.0, 1e4, open_low=True, default=REQUIRED)
+
+
+def _exponent(meaning: str) -> Field:
+    return Field(meaning, "number", "", 0.01, 10.0, default=REQUIRED)
+
+
+def _angles(meaning: str) -> Field:
+    """One finite angle per robot."""
+    return Field(meaning, "numbers", "deg", size="n", default=REQUIRED)
 
 
 def schedule(t: float) -> tuple[float, float, float]:
@@ -155,37 +163,6 @@ def _cos_sin_deg(deg: float) -> tuple[float, float]:
     return math.cos(rad), math.sin(rad)
 
 
-def _number(
-    config: dict, name: str, low: float, high: float, open_low: bool, allowed: str, path: str = "plan"
-) -> float:
-    """The field `name` of the mapping at `path` as a float in its range, or a ValueError naming it."""
-    if name not in config:
-        raise ValueError(f"{path}.{name}: missing ({allowed})")
-    value = config[name]
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, Real)
-        or not math.isfinite(value)
-        or not (low < value if open_low else low <= value)
-        or value > high
-    ):
-        raise ValueError(f"{path}.{name}: {value!r} is not {allowed}")
-    return float(value)
-
-
-def _angles_deg(config: dict, name: str, n: int) -> tuple[float, ...]:
-    """The field `name`: one finite angle (deg) per robot."""
-    raw = config.get(name)
-    if not isinstance(raw, list):
-        raise ValueError(f"plan.{name}: need a list of {n} angles (deg, one per robot), got {raw!r}")
-    if len(raw) != n:
-        raise ValueError(f"plan.{name}: {len(raw)} angles for {n} robots")
-    for k, value in enumerate(raw):
-        if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
-            raise ValueError(f"plan.{name}.{k}: {value!r} is not a finite angle (deg)")
-    return tuple(float(v) for v in raw)
-
-
 def _blend(start: float, final: float, s: float, s_dot: float, s_ddot: float) -> tuple[float, float, float]:
     """p(t) = p_0 + (p_f - p_0) s(t) of §8.5 and its derivatives."""
     change = final - start
@@ -206,26 +183,15 @@ class Superellipse:
 
     kind = "superellipse"
     fields: Fields = {
-        "a": "half-axis along x (m, (0, 1e4])",
-        "b": "half-axis along y (m, (0, 1e4])",
-        "m0": "exponent m at t = 0 ([0.01, 10]; 1: the ellipse)",
-        "mf": "final exponent ([0.01, 10]; < 1: towards a rectangle, 1/8 in the book)",
-        "tau_m": "time constant of m(t) (s, (0, 1e3])",
-        "phi_deg": "each robot's fixed angle phi_i (deg, one per robot)",
+        "a": _length("half-axis along x"),
+        "b": _length("half-axis along y"),
+        "m0": _exponent("exponent m at t = 0, 1 for the ellipse"),
+        "mf": _exponent("final exponent: below 1 towards a rectangle, 1/8 in the book"),
+        "tau_m": Field("time constant of m(t)", "number", "s", 0.0, 1e3, open_low=True, default=REQUIRED),
+        "phi_deg": _angles("each robot's fixed angle phi_i"),
     }
     start_angles = final_angles = "phi_deg"
     entry_names = ("sgnpow(cos phi, m)", "sgnpow(sin phi, m)")
-
-    @classmethod
-    def from_config(cls, config: dict, n: int) -> Superellipse:
-        return cls(
-            _number(config, "a", *_LENGTH),
-            _number(config, "b", *_LENGTH),
-            _number(config, "m0", *_EXPONENT),
-            _number(config, "mf", *_EXPONENT),
-            _number(config, "tau_m", *_TIME_CONSTANT),
-            _angles_deg(config, "phi_deg", n),
-        )
 
     def __init__(self, a: float, b: float, m0: float, mf: float, tau_m: float, phi_deg: Sequence[float]):
         self.a, self.b, self.m0, self.mf, self.tau_m = a, b, m0, mf, tau_m
@@ -296,22 +262,13 @@ class Circumcircle:
 
     kind = "circumcircle"
     fields: Fields = {
-        "R0": "radius at t = 0 (m, (0, 1e4])",
-        "Rf": "final radius (m, (0, 1e4])",
-        "phi0_deg": "each robot's angle at t = 0 (deg, one per robot)",
-        "phif_deg": "each robot's final angle (deg, one per robot)",
+        "R0": _length("radius at t = 0"),
+        "Rf": _length("final radius"),
+        "phi0_deg": _angles("each robot's angle at t = 0"),
+        "phif_deg": _angles("each robot's final angle"),
     }
     start_angles, final_angles = "phi0_deg", "phif_deg"
     entry_names = ("cos phi", "sin phi")
-
-    @classmethod
-    def from_config(cls, config: dict, n: int) -> Circumcircle:
-        return cls(
-            _number(config, "R0", *_LENGTH),
-            _number(config, "Rf", *_LENGTH),
-            _angles_deg(config, "phi0_deg", n),
-            _angles_deg(config, "phif_deg", n),
-        )
 
     def __init__(self, r0: float, rf: float, phi0_deg: Sequence[float], phif_deg: Sequence[float]):
         self.r0, self.rf = r0, rf
@@ -358,26 +315,15 @@ class EllipseArcs:
 
     kind = "ellipse_arcs"
     fields: Fields = {
-        "a0": "half-axis along x at t = 0 (m, (0, 1e4])",
-        "af": "final half-axis along x (m, (0, 1e4])",
-        "b0": "half-axis along y at t = 0 (m, (0, 1e4])",
-        "bf": "final half-axis along y (m, (0, 1e4])",
-        "alpha0_deg": "each robot's polar angle at t = 0 (deg, one per robot)",
-        "alphaf_deg": "each robot's final polar angle (deg, one per robot)",
+        "a0": _length("half-axis along x at t = 0"),
+        "af": _length("final half-axis along x"),
+        "b0": _length("half-axis along y at t = 0"),
+        "bf": _length("final half-axis along y"),
+        "alpha0_deg": _angles("each robot's polar angle at t = 0"),
+        "alphaf_deg": _angles("each robot's final polar angle"),
     }
     start_angles, final_angles = "alpha0_deg", "alphaf_deg"
     entry_names = ("cos phi", "sin phi")
-
-    @classmethod
-    def from_config(cls, config: dict, n: int) -> EllipseArcs:
-        return cls(
-            _number(config, "a0", *_LENGTH),
-            _number(config, "af", *_LENGTH),
-            _number(config, "b0", *_LENGTH),
-            _number(config, "bf", *_LENGTH),
-            _angles_deg(config, "alpha0_deg", n),
-            _angles_deg(config, "alphaf_deg", n),
-        )
 
     def __init__(
         self, a0: float, af: float, b0: float, bf: float, alpha0_deg: Sequence[float], alphaf_deg: Sequence[float]
