@@ -108,7 +108,7 @@ def test_the_estimate_agrees_with_the_exact_contour_error_to_first_order_in_e_ov
     "change, message",
     [
         ({"path": {"end": [0.03, 0.025, 0.0]}}, "c_1 of (6.12) falls to 0"),
-        ({"path": {"start": [0, 0]}}, "plan.path.start: need [x, y, z]"),
+        ({"path": {"start": [0, 0]}}, "plan.path.start: expected 3 finite numbers ([x, y, z] of the start"),
         ({"path": {"kind": "spiral"}}, "plan.path.kind: 'spiral' is not one of 'line', 'wave'"),
         ({"path": {"kind": []}}, "plan.path.kind: [] is not one of"),
         ({"rotary": 0}, "plan.rotary: expected a mapping"),

@@ -43,12 +43,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fields import Fields, number_array
+from .fields import REQUIRED, Field, Fields, read_fields
 from .jet import Jet
 
 C_FLOOR = 1e-2
 """Without a guard, the smallest |c_i| a contour may reach (c_i = T_j T_k <= 1/2): below it c_i^-1
 amplifies the errors more than 50-fold."""
+
+
+def _point(meaning: str, default=REQUIRED, unit: str = "m") -> Field:
+    """Three numbers of a path, one per axis, each in [-10, 10]."""
+    return Field(meaning, "numbers", unit, -10.0, 10.0, size=3, default=default)
 
 
 def _norm(v: Sequence[Jet]) -> Jet:
@@ -63,9 +68,9 @@ class LinePath:
 
     kind = "line"
     fields: Fields = {
-        "kind": "line: a straight segment",
-        "start": "[x, y, z] of the start (m, workpiece frame)",
-        "end": "[x, y, z] of the end (m, workpiece frame)",
+        "kind": Field("line: a straight segment", default=REQUIRED),
+        "start": _point("[x, y, z] of the start (workpiece frame)"),
+        "end": _point("[x, y, z] of the end (workpiece frame)"),
     }
 
     def __init__(self, start, end):
@@ -73,7 +78,8 @@ class LinePath:
 
     @classmethod
     def from_config(cls, config: Mapping, where: str) -> LinePath:
-        return cls(_point(config, "start", where), _point(config, "end", where))
+        values = read_fields(config, cls.fields, where, owner=f"path {cls.kind}")
+        return cls(values["start"], values["end"])
 
     def point(self, s: Jet) -> list[Jet]:
         return [s * (b - a) + a for a, b in zip(self.start, self.end)]
@@ -86,11 +92,11 @@ class WavePath:
 
     kind = "wave"
     fields: Fields = {
-        "kind": "wave: start + span sigma + amplitude sin(pi cycles sigma) per axis",
-        "start": "[x, y, z] at sigma = 0 (m, workpiece frame)",
-        "span": "[x, y, z] travelled from sigma = 0 to 1 (m)",
-        "amplitude": "[x, y, z] of the sine term (m), default 0",
-        "cycles": "[x, y, z] half-periods of the sine over the contour, default 1",
+        "kind": Field("wave: start + span sigma + amplitude sin(pi cycles sigma) per axis", default=REQUIRED),
+        "start": _point("[x, y, z] at sigma = 0 (workpiece frame)"),
+        "span": _point("[x, y, z] travelled from sigma = 0 to 1"),
+        "amplitude": _point("[x, y, z] of the sine term", [0.0, 0.0, 0.0]),
+        "cycles": _point("[x, y, z] half-periods of the sine over the contour", [1.0, 1.0, 1.0], unit=""),
     }
 
     def __init__(self, start, span, amplitude, cycles):
@@ -99,9 +105,8 @@ class WavePath:
 
     @classmethod
     def from_config(cls, config: Mapping, where: str) -> WavePath:
-        amplitude = _point(config, "amplitude", where) if "amplitude" in config else np.zeros(3)
-        cycles = _point(config, "cycles", where) if "cycles" in config else np.ones(3)
-        return cls(_point(config, "start", where), _point(config, "span", where), amplitude, cycles)
+        values = read_fields(config, cls.fields, where, owner=f"path {cls.kind}")
+        return cls(values["start"], values["span"], values["amplitude"], values["cycles"])
 
     def point(self, s: Jet) -> list[Jet]:
         out = []
@@ -112,15 +117,6 @@ class WavePath:
 
 
 PATHS = {cls.kind: cls for cls in (LinePath, WavePath)}
-
-
-def _point(config: Mapping, name: str, where: str) -> np.ndarray:
-    if name not in config:
-        raise ValueError(f"{where}.{name}: missing ([x, y, z], m)")
-    value = number_array(config[name], f"{where}.{name}")
-    if value.shape != (3,) or not np.all(np.abs(value) <= 10.0):
-        raise ValueError(f"{where}.{name}: need [x, y, z] within +-10 m, got {config[name]!r}")
-    return value
 
 
 # ---- the machine --------------------------------------------------------------------------------

@@ -8,22 +8,39 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..contour import C_FLOOR, PATHS, Contour, FiveAxisKinematics
-from ..fields import Fields, check_fields, is_number, number_array, one_of
+from ..fields import REQUIRED, Field, Fields, check_fields, one_of, read_fields
 from ..signals import Desired
 from ..trajectories import TrapezoidalMove
-from .base import PLAN_FIELDS, register_plan
+from .base import read_plan, register_plan
 
 ROTARY_FIELDS: Fields = {
-    "a_deg": "[start, end] of theta_A (deg, in [-120, 120]), linear in sigma; default [0, 0]",
-    "c_deg": "[start, end] of theta_C (deg, in [-360, 360]), linear in sigma; default [0, 0]",
+    "a_deg": Field("[start, end] of theta_A, linear in sigma", "numbers", "deg", -120.0, 120.0, size=2, default=[0, 0]),
+    "c_deg": Field("[start, end] of theta_C, linear in sigma", "numbers", "deg", -360.0, 360.0, size=2, default=[0, 0]),
 }
 PROFILE_FIELDS: Fields = {
-    "duration": "time from rest to rest along the contour (s, (0, 3600])",
-    "ramp": "time of the constant acceleration at each end (s, (0, duration/2]): sigma' is trapezoidal",
+    "duration": Field(
+        "time from rest to rest along the contour", "number", "s", 0.0, 3600.0, open_low=True, default=REQUIRED
+    ),
+    # Its bound is given when the duration is read.
+    "ramp": Field(
+        "time of the constant acceleration at each end: sigma' is trapezoidal",
+        "number",
+        "s",
+        0.0,
+        "duration / 2",
+        open_low=True,
+        default=REQUIRED,
+    ),
 }
 GUARD_FIELDS: Fields = {
-    "c_min": "hold |c_i| >= c_min (sign kept) where the contour brings it lower "
-    f"((0, {C_FLOOR:g}]); without a guard such a contour is refused"
+    "c_min": Field(
+        "hold |c_i| >= c_min (sign kept) where the contour brings it lower; without a guard such a contour is refused",
+        "number",
+        "",
+        0.0,
+        C_FLOOR,
+        open_low=True,
+    )
 }
 
 
@@ -33,11 +50,15 @@ class ContourPlan:
 
     kind = "contour"
     fields: Fields = {
-        "path": "the workpiece-frame tool path: a mapping with kind line or wave (below)",
-        "rotary": "the rotary axes A, C (open loop, exact): a mapping {a_deg, c_deg}",
-        "dz": "offset Dz between machine and workpiece frames of (6.1) (m, [-1, 1]), default 0",
-        "profile": "how sigma goes from 0 to 1: a mapping {duration, ramp}",
-        "guard": "optional {c_min}: where |c_i| would fall below it (axis-parallel segments)",
+        "path": Field(
+            f"the workpiece-frame tool path: a mapping with kind {' or '.join(PATHS)} (below)",
+            "mapping",
+            default=REQUIRED,
+        ),
+        "rotary": Field("the rotary axes A, C (open loop, exact): a mapping {a_deg, c_deg}", "mapping"),
+        "dz": Field("offset Dz between machine and workpiece frames of (6.1)", "number", "m", -1.0, 1.0, default=0.0),
+        "profile": Field("how sigma goes from 0 to 1: a mapping {duration, ramp}", "mapping", default=REQUIRED),
+        "guard": Field("optional {c_min}: where |c_i| would fall below it (axis-parallel segments)", "mapping"),
     }
     SAMPLES = 2001  # of sigma, for the validation of c and the nearest-point search's start
     WINDOW = 0.05  # of sigma around the plan's, where the nearest-point search starts
@@ -50,33 +71,18 @@ class ContourPlan:
 
     @classmethod
     def from_config(cls, config: Mapping, start: Sequence[float]) -> ContourPlan:
-        check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind contour")
-        path_config = config.get("path")
-        if not isinstance(path_config, Mapping):
-            raise ValueError(f"plan.path: need a mapping with kind ({', '.join(PATHS)}), got {path_config!r}")
-        path_cls = one_of(PATHS, path_config.get("kind"), "plan.path.kind")
-        check_fields(path_config, path_cls.fields, "plan.path", f"path {path_cls.kind}")
-        path = path_cls.from_config(path_config, "plan.path")
-        rotary = check_fields(config.get("rotary", {}), ROTARY_FIELDS, "plan.rotary")
-        a_deg = _pair(rotary.get("a_deg", [0.0, 0.0]), "plan.rotary.a_deg", 120.0)
-        c_deg = _pair(rotary.get("c_deg", [0.0, 0.0]), "plan.rotary.c_deg", 360.0)
-        dz = config.get("dz", 0.0)
-        if not is_number(dz) or not -1.0 <= dz <= 1.0:
-            raise ValueError(f"plan.dz: {dz!r}; need a number in [-1, 1] (m)")
-        if "profile" not in config:
-            raise ValueError("plan.profile: missing; need {duration, ramp} (s)")
-        profile = check_fields(config["profile"], PROFILE_FIELDS, "plan.profile")
-        duration, ramp = profile.get("duration"), profile.get("ramp")
-        if not is_number(duration) or not 0.0 < duration <= 3600.0:
-            raise ValueError(f"plan.profile.duration: {duration!r}; need a number in (0, 3600] (s)")
-        if not is_number(ramp) or not 0.0 < ramp <= duration / 2:
-            raise ValueError(f"plan.profile.ramp: {ramp!r}; need a number in (0, duration / 2 = {duration / 2:g}] (s)")
-        guard = check_fields(config.get("guard", {}), GUARD_FIELDS, "plan.guard")
-        c_min = guard.get("c_min")
-        if c_min is not None and (not is_number(c_min) or not 0.0 < c_min <= C_FLOOR):
-            raise ValueError(f"plan.guard.c_min: {c_min!r}; need a number in (0, {C_FLOOR:g}]")
-        contour = Contour(path, FiveAxisKinematics(float(dz)), np.radians(a_deg), np.radians(c_deg))
-        return cls(contour, float(duration), float(ramp), None if c_min is None else float(c_min), start)
+        values = read_plan(config, cls.fields, "kind contour")
+        path_config = values["path"]
+        path = one_of(PATHS, path_config.get("kind"), "plan.path.kind").from_config(path_config, "plan.path")
+        rotary = read_fields(values["rotary"], ROTARY_FIELDS, "plan.rotary")
+        profile = values["profile"]
+        check_fields(profile, PROFILE_FIELDS, "plan.profile")
+        duration = PROFILE_FIELDS["duration"].read(profile, "duration", "plan.profile")
+        ramp = PROFILE_FIELDS["ramp"].read(profile, "ramp", "plan.profile", {"duration / 2": duration / 2})
+        c_min = read_fields(values["guard"], GUARD_FIELDS, "plan.guard")["c_min"]
+        angles = [np.radians(np.asarray(rotary[key], dtype=float)) for key in ("a_deg", "c_deg")]
+        contour = Contour(path, FiveAxisKinematics(values["dz"]), *angles)
+        return cls(contour, duration, ramp, c_min, start)
 
     def __init__(self, contour: Contour, duration: float, ramp: float, c_min: float | None, start=None):
         self.contour, self.c_min = contour, c_min
@@ -167,10 +173,3 @@ class ContourPlan:
             df = np.sum(p.x1 * p.x1, axis=-1) + np.sum(d * p.x2, axis=-1)
             sigma = np.clip(sigma - f / df, 0.0, 1.0)
         return self.contour.at(sigma).x - x
-
-
-def _pair(raw, where: str, limit: float) -> tuple[float, float]:
-    value = number_array(raw, where)
-    if value.shape != (2,) or not np.all(np.abs(value) <= limit):
-        raise ValueError(f"{where}: need [start, end] within +-{limit:g} deg, got {raw!r}")
-    return float(value[0]), float(value[1])
