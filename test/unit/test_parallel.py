@@ -105,8 +105,11 @@ def test_the_coupling_is_one_over_q_d(plan):
         ),
         (plan_config(poses=[TRIANGLE[0], TRIANGLE[0]]), "plan.poses.1: the same pose as plan.poses.0"),
         (plan_config(poses=[[0.005, 0.005]]), "plan.poses: need at least two poses"),
-        (plan_config(profile={"speed": 0.0, "accel": 3.0}), "plan.profile.speed: 0.0; need a number in (0, 5]"),
-        (plan_config(guard={"q_min": 0.5}), "plan.guard.q_min: 0.5; need a number in (0, 0.01]"),
+        (
+            plan_config(profile={"speed": 0.0, "accel": 3.0}),
+            "plan.profile.speed: 0.0 outside the allowed range (0, 5] m/s",
+        ),
+        (plan_config(guard={"q_min": 0.5}), "plan.guard.q_min: 0.5 outside the allowed range (0, 0.01] m"),
         (plan_config(mechanism="delta"), "plan.mechanism: unknown mechanism 'delta'"),
     ],
 )

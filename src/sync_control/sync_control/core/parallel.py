@@ -32,19 +32,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fields import Fields, check_fields, number_array
+from .fields import REQUIRED, Field, Fields, read_fields
 from .jet import Jet
 
 _E_T = np.array([[0.0, 1.0], [-1.0, 0.0]])  # E^T, E the rotation by +90 deg: (E v)^T = v^T E^T
 
 CHAIN_FIELDS: Fields = {
-    "home": "the guide's home A_i, where rho_i = 0: [x, y] (m)",
-    "angle_deg": "the guide's direction alpha_i to the X axis (deg)",
-    "link": "the passive link's length l_i (m, > 0)",
-    "attach": "the platform's attachment point b_i in the platform frame: [x, y] (m)",
-    "branch": "sigma_i, the inverse kinematics' branch: 1 or -1",
+    "home": Field(
+        "the guide's home A_i, where rho_i = 0: [x, y]", "numbers", "m", -10.0, 10.0, size=2, default=REQUIRED
+    ),
+    "angle_deg": Field("the guide's direction alpha_i to the X axis", "number", "deg", -360.0, 360.0, default=REQUIRED),
+    "link": Field("the passive link's length l_i", "number", "m", 0.0, 10.0, open_low=True, default=REQUIRED),
+    "attach": Field(
+        "the platform's attachment point b_i in the platform frame: [x, y]",
+        "numbers",
+        "m",
+        -10.0,
+        10.0,
+        size=2,
+        default=REQUIRED,
+    ),
+    "branch": Field("sigma_i, the inverse kinematics' branch", "choice", choices=(1, -1), default=REQUIRED),
 }
-MECHANISM_FIELDS: Fields = {"chains": "the three chains, each a mapping of the chain fields"}
+MECHANISM_FIELDS: Fields = {
+    "chains": Field("the chains, each a mapping of the chain fields (below)", "list", size=3, default=REQUIRED)
+}
 
 
 @dataclass(frozen=True)
@@ -73,31 +85,18 @@ class PRRGeometry:
         """The geometry of a mapping {chains: [3 x {home, angle_deg, link, attach, branch}]};
         ValueError naming `where`.<field>.
         """
-        config = check_fields(config, MECHANISM_FIELDS, where, "a P-R-R mechanism")
-        raw = config.get("chains")
-        if not isinstance(raw, list) or len(raw) != 3:
-            raise ValueError(f"{where}.chains: need a list of three chains, got {raw!r}")
+        raw = read_fields(config, MECHANISM_FIELDS, where, owner="a P-R-R mechanism")["chains"]
         chains = []
         for i, c in enumerate(raw):
-            at = f"{where}.chains.{i}"
-            c = check_fields(c, CHAIN_FIELDS, at, "a chain")
-            missing = [k for k in CHAIN_FIELDS if k not in c]
-            if missing:
-                raise ValueError(f"{at}.{missing[0]}: missing ({CHAIN_FIELDS[missing[0]]})")
-            home, attach = (number_array(c[k], f"{at}.{k}") for k in ("home", "attach"))
-            for name, value in (("home", home), ("attach", attach)):
-                if value.shape != (2,) or np.max(np.abs(value)) > 10.0:
-                    raise ValueError(f"{at}.{name}: need [x, y] within +-10 m, got {c[name]!r}")
-            angle = float(number_array(c["angle_deg"], f"{at}.angle_deg"))
-            if not -360.0 <= angle <= 360.0:
-                raise ValueError(f"{at}.angle_deg: {angle!r}; need a number in [-360, 360] (deg)")
-            link = float(number_array(c["link"], f"{at}.link"))
-            if not 0.0 < link <= 10.0:
-                raise ValueError(f"{at}.link: {c['link']!r}; need a length in (0, 10] (m)")
-            if c["branch"] not in (1, -1) or isinstance(c["branch"], bool):
-                raise ValueError(f"{at}.branch: {c['branch']!r}; need 1 or -1")
+            c = read_fields(c, CHAIN_FIELDS, f"{where}.chains.{i}", owner="a chain")
             chains.append(
-                Chain(tuple(home.tolist()), math.radians(angle), link, tuple(attach.tolist()), int(c["branch"]))
+                Chain(
+                    tuple(c["home"].tolist()),
+                    math.radians(c["angle_deg"]),
+                    c["link"],
+                    tuple(c["attach"].tolist()),
+                    int(c["branch"]),
+                )
             )
         return cls(tuple(chains))
 

@@ -23,12 +23,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..fields import Fields, check_fields, is_number, number_array
+from ..fields import REQUIRED, Field, Fields, number_array, read_fields
 from ..jet import Jet
-from ..parallel import CHAIN_FIELDS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
+from ..parallel import CHAIN_FIELDS, GEOMETRY_PRESETS, MECHANISM_FIELDS, PRRGeometry, resolve_geometry
 from ..signals import Desired
 from ..trajectories import TrapezoidalMove
-from .base import PLAN_FIELDS, register_plan
+from .base import read_plan, register_plan
 
 Q_FLOOR = 0.01
 """Without a guard, the smallest |q_i^d| (m) a path may reach: below it c_i = 1/q_i^d exceeds 100 /m."""
@@ -38,11 +38,23 @@ SINGULAR_FLOOR = 0.05
 path may reach: at 0.05 a link is within 3 deg of square to its guide, or the platform's stiffness
 against its weakest motion is 5 % of its best."""
 
-PROFILE_FIELDS: Fields = {
-    "speed": "the platform's cruise speed along a segment (m/s, (0, 5])",
-    "accel": "its acceleration and deceleration (m/s^2, (0, 1000])",
+POSE_FIELDS: Fields = {
+    "x": Field("the platform's x", "number", "m", -10.0, 10.0),
+    "y": Field("the platform's y", "number", "m", -10.0, 10.0),
+    "phi": Field("the platform's angle", "number", "deg", -360.0, 360.0),
 }
-GUARD_FIELDS: Fields = {"q_min": f"hold |q_i^d| >= q_min inside c_i = 1/q_i^d (m, (0, {Q_FLOOR:g}])"}
+"""The three numbers of a pose [x, y, phi], in this order."""
+PROFILE_FIELDS: Fields = {
+    "speed": Field(
+        "the platform's cruise speed along a segment", "number", "m/s", 0.0, 5.0, open_low=True, default=REQUIRED
+    ),
+    "accel": Field(
+        "its acceleration and deceleration", "number", "m/s^2", 0.0, 1000.0, open_low=True, default=REQUIRED
+    ),
+}
+GUARD_FIELDS: Fields = {
+    "q_min": Field("hold |q_i^d| >= q_min inside c_i = 1/q_i^d", "number", "m", 0.0, Q_FLOOR, open_low=True)
+}
 
 
 @register_plan
@@ -51,10 +63,15 @@ class PlatformPlan:
 
     kind = "platform"
     fields: Fields = {
-        "mechanism": "the manipulator's geometry: a preset name (ch7_prr) or a mapping {chains}",
-        "poses": "the platform's poses [x (m), y (m), phi (deg)], at least two, visited in order",
-        "profile": "each segment's speed profile: a mapping {speed, accel}",
-        "guard": "optional {q_min}: where |q_i^d| would fall below it",
+        "mechanism": Field(
+            f"the manipulator's geometry: a preset name ({', '.join(GEOMETRY_PRESETS)}) or a mapping {{chains}}",
+            default=REQUIRED,
+        ),
+        "poses": Field(
+            "the platform's poses [x, y, phi] (below), at least two, visited in order", "list", default=REQUIRED
+        ),
+        "profile": Field("each segment's speed profile: a mapping {speed, accel}", "mapping", default=REQUIRED),
+        "guard": Field("optional {q_min}: where |q_i^d| would fall below it", "mapping"),
     }
     SAMPLES = 400  # per segment, for the path's validation
 
@@ -63,36 +80,26 @@ class PlatformPlan:
         return {
             "mechanism": MECHANISM_FIELDS,
             "mechanism.chains[]": CHAIN_FIELDS,
+            "poses[k] = [x, y, phi]": POSE_FIELDS,
             "profile": PROFILE_FIELDS,
             "guard": GUARD_FIELDS,
         }
 
     @classmethod
     def from_config(cls, config: Mapping, start: Sequence[float]) -> PlatformPlan:
-        check_fields(config, {**PLAN_FIELDS, **cls.fields}, "plan", "kind platform")
-        if "mechanism" not in config:
-            raise ValueError("plan.mechanism: missing; a preset name (ch7_prr) or a mapping {chains}")
-        geometry = resolve_geometry(config["mechanism"], "plan.mechanism")
-        raw = config.get("poses")
-        poses = number_array(raw if raw is not None else [], "plan.poses")
+        values = read_plan(config, cls.fields, "kind platform")
+        geometry = resolve_geometry(values["mechanism"], "plan.mechanism")
+        raw = values["poses"]
+        poses = number_array(raw, "plan.poses")
         if poses.ndim != 2 or poses.shape[1] != 3 or poses.shape[0] < 2:
             raise ValueError(f"plan.poses: need at least two poses [x (m), y (m), phi (deg)], got {raw!r}")
-        if np.max(np.abs(poses[:, :2])) > 10.0 or np.max(np.abs(poses[:, 2])) > 360.0:
-            raise ValueError("plan.poses: x, y must lie within +-10 m and phi within +-360 deg")
+        for k, pose in enumerate(poses):
+            for j, field in enumerate(POSE_FIELDS.values()):
+                field.check(float(pose[j]), f"plan.poses.{k}.{j}")
         poses = np.column_stack([poses[:, :2], np.radians(poses[:, 2])])
-        if "profile" not in config:
-            raise ValueError("plan.profile: missing; need {speed (m/s), accel (m/s^2)}")
-        profile = check_fields(config["profile"], PROFILE_FIELDS, "plan.profile")
-        speed, accel = profile.get("speed"), profile.get("accel")
-        if not is_number(speed) or not 0.0 < speed <= 5.0:
-            raise ValueError(f"plan.profile.speed: {speed!r}; need a number in (0, 5] (m/s)")
-        if not is_number(accel) or not 0.0 < accel <= 1000.0:
-            raise ValueError(f"plan.profile.accel: {accel!r}; need a number in (0, 1000] (m/s^2)")
-        guard = check_fields(config.get("guard", {}), GUARD_FIELDS, "plan.guard")
-        q_min = guard.get("q_min")
-        if q_min is not None and (not is_number(q_min) or not 0.0 < q_min <= Q_FLOOR):
-            raise ValueError(f"plan.guard.q_min: {q_min!r}; need a number in (0, {Q_FLOOR:g}] (m)")
-        return cls(geometry, poses, float(speed), float(accel), None if q_min is None else float(q_min), start)
+        profile = read_fields(values["profile"], PROFILE_FIELDS, "plan.profile")
+        q_min = read_fields(values["guard"], GUARD_FIELDS, "plan.guard")["q_min"]
+        return cls(geometry, poses, profile["speed"], profile["accel"], q_min, start)
 
     def __init__(
         self,
