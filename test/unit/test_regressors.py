@@ -184,8 +184,8 @@ def test_singular_arm_is_refused():
     [
         ({"frame": "hand", "axes": [0, 1]}, "frame: 'hand' is not a frame"),
         ({"frame": "tool", "axes": [0, 0]}, "axes: need 2 distinct world axes"),
-        ({"frame": "tool", "axes": [0, 3]}, "axes: need 2 distinct"),
-        ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: need 3 finite numbers"),
+        ({"frame": "tool", "axes": [0, 3]}, r"axes\.1: 3 outside the allowed range \[0, 2\]"),
+        ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: expected 3 finite numbers"),
     ],
 )
 def test_cartesian_map_refuses_bad_arguments(kwargs, message):
@@ -223,8 +223,13 @@ def test_build_model_defaults_theta_to_the_urdf():
         ({"regressor": "two_link_planar", "theta": [1, 2, 3]}, None, 3, "two_link_planar has 2 DOF, the agent 3"),
         ({"regressor": "axis"}, None, 1, "law.model.theta: required for the axis regressor \\(H_1, C_1\\)"),
         ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: expected 2 finite numbers"),
-        ({"regressor": "axis", "theta": [1.0, float("nan")]}, None, 1, "law.model.theta: expected finite numbers"),
-        ({"regressor": "axis", "theta": ["1", 2.0]}, None, 1, "law.model.theta: expected finite numbers"),
+        (
+            {"regressor": "axis", "theta": [1.0, float("nan")]},
+            None,
+            1,
+            "law.model.theta.1: expected a finite number, got nan",
+        ),
+        ({"regressor": "axis", "theta": ["1", 2.0]}, None, 1, "law.model.theta.0: expected a finite number, got '1'"),
         ({"regressor": "crs_a460"}, None, 3, "robot_description: law.model without theta needs the robot's URDF"),
         ({"regressor": "two_link_planar", "friction": True}, None, 2, "law.model.friction: only the pinocchio"),
         ({"regressor": "two_link_planar", "task": "polar"}, None, 2, "law.model.task: 'polar' is not one of"),

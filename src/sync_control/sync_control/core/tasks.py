@@ -24,7 +24,7 @@ from typing import ClassVar
 import numpy as np
 import pinocchio as pin
 
-from .fields import Fields
+from .fields import REQUIRED, Field, Fields
 from .registry import registrar
 
 
@@ -98,28 +98,42 @@ class CartesianSpace:
 
     name: ClassVar[str] = "cartesian"
     fields: ClassVar[Fields] = {
-        "frame": "the URDF frame whose position is the task (required)",
-        "axes": "which world components (0, 1, 2 = x, y, z) are the task, one per joint; default 0..n-1",
-        "base": "[x, y, z] of the robot's base in the world (m), or auto: the frame starts on the plan; default 0",
-        "singular_tolerance": "refuse J with |det J| / prod |columns| below this ([0, 1), default 1e-3)",
+        "frame": Field("the URDF frame whose position is the task", "text", default=REQUIRED),
+        "axes": Field(
+            "which world components are the task, one per joint; 0..n-1 if not given",
+            "list",
+            entry=Field("a world axis: 0, 1, 2 = x, y, z", "integer", "", 0, 2),
+        ),
+        "base": Field(
+            "[x, y, z] of the robot's base in the world, or auto: the frame starts on the plan",
+            "numbers",
+            "m",
+            size=3,
+            default=[0.0, 0.0, 0.0],
+        ),
+        "singular_tolerance": Field(
+            "refuse J with |det J| / prod |columns| below this", "number", "", 0.0, 1.0, open_high=True, default=1e-3
+        ),
     }
     unit: ClassVar[str | None] = "m"
 
     def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0), singular_tolerance: float = 1e-3):
+        """Every argument is checked against its field (`fields`), named by it; axes and base may
+        be tuples or arrays too.
+        """
+        fields = self.fields
+        frame = fields["frame"].check(frame, "frame")
         if not model.existFrame(frame):
             names = ", ".join(f.name for f in model.frames)
             raise ValueError(f"frame: {frame!r} is not a frame of the model; frames: {names}")
-        axes = [int(a) for a in axes]
-        if len(axes) != model.nv or len(set(axes)) != len(axes) or not all(0 <= a <= 2 for a in axes):
+        axes = fields["axes"].check(_as_list(axes), "axes")
+        if len(axes) != model.nv or len(set(axes)) != len(axes):
             raise ValueError(
                 f"axes: need {model.nv} distinct world axes out of 0, 1, 2 (the model has "
                 f"{model.nv} joints), got {axes}"
             )
-        base = np.asarray(base, dtype=float)
-        if base.shape != (3,) or not np.all(np.isfinite(base)):
-            raise ValueError(f"base: need 3 finite numbers (world x, y, z of the robot's base), got {base.tolist()}")
-        if not 0.0 <= singular_tolerance < 1.0:
-            raise ValueError(f"singular_tolerance: {singular_tolerance} outside [0, 1)")
+        base = fields["base"].check(_as_list(base), "base")
+        singular_tolerance = fields["singular_tolerance"].check(singular_tolerance, "singular_tolerance")
         self.model, self.data = model, model.createData()
         self.n_dof = model.nv
         self.frame_id = model.getFrameId(frame)
@@ -130,26 +144,12 @@ class CartesianSpace:
 
     @classmethod
     def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> CartesianSpace:
-        """From law.model: frame (required), axes (default 0..n_dof-1), base, singular_tolerance."""
+        """From law.model (the other fields there are the law's): its fields, read (`fields`)."""
         if robot is None:
             raise ValueError("robot_description: task cartesian needs the robot's URDF, none was given")
-        frame = config.get("frame")
-        if not isinstance(frame, str):
-            raise ValueError(f"frame: task cartesian needs a frame name, got {frame!r}")
-        axes = config.get("axes", list(range(n_dof)))
-        if not isinstance(axes, (list, tuple)) or any(isinstance(a, bool) or not isinstance(a, int) for a in axes):
-            raise ValueError(f"axes: expected a list of world axes (0, 1, 2), got {axes!r}")
-        base = config.get("base", (0.0, 0.0, 0.0))
-        if (
-            not isinstance(base, (list, tuple))
-            or len(base) != 3
-            or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in base)
-        ):
-            raise ValueError(f"base: expected 3 finite numbers or auto, got {base!r}")
-        tolerance = config.get("singular_tolerance", 1e-3)
-        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
-            raise ValueError(f"singular_tolerance: expected a number in [0, 1), got {tolerance!r}")
-        return cls(robot, frame, axes, base, float(tolerance))
+        values = {name: field.read(config, name) for name, field in cls.fields.items()}
+        axes = list(range(n_dof)) if values["axes"] is None else values["axes"]
+        return cls(robot, values["frame"], axes, values["base"], values["singular_tolerance"])
 
     def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
         """x, x' = J q', J, J' and J^-1 at (q, q')."""
@@ -183,3 +183,8 @@ class CartesianSpace:
             if np.max(np.abs(step)) < 1e-13:
                 break
         return q, self.update(q, zero).inverse @ x_dot
+
+
+def _as_list(value):
+    """A tuple or an array as the list a field takes; anything else as it is (the field refuses it)."""
+    return list(value) if isinstance(value, (tuple, np.ndarray)) else value

@@ -45,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..conditions import Condition
-from ..fields import Fields, check_fields, number_array, one_of
+from ..fields import REQUIRED, Field, Fields, check_fields
 from ..params import ParameterSpec
 from ..regressors import REGRESSORS, Regressor, true_theta
 from ..signals import AgentState, Desired, SyncSignal, weighted_errors
@@ -103,13 +103,26 @@ GAMMA = ParameterSpec(
 )
 
 # law.model fields: these, plus each task map's own (tasks.TASKS[...].fields).
+# A parameter vector has one number per parameter of the regressor, n_params: a size given when it
+# is read.
 MODEL_FIELDS: Fields = {
-    "regressor": "the model's regressor Y (a registered regressor, below)",
-    "task": "the task coordinates x (a registered task map, below; default joint; each adds its own fields)",
-    "theta": "the model's parameters (the adaptive law's theta_hat(0)); default: fitted to the arm's URDF",
-    "theta_min": "lower bounds that clip theta_hat (one per parameter; default none)",
-    "theta_max": "upper bounds that clip theta_hat (one per parameter; default none)",
-    "friction": "true: the pinocchio regressor adds viscous friction columns (default false)",
+    "regressor": Field(
+        "the model's regressor Y (a registered regressor, below)", "choice", choices=REGRESSORS, default=REQUIRED
+    ),
+    "task": Field(
+        "the task coordinates x (a registered task map, below; each adds its own fields)",
+        "choice",
+        choices=TASKS,
+        default="joint",
+    ),
+    "theta": Field(
+        "the model's parameters (the adaptive law's theta_hat(0)), fitted to the arm's URDF if not given",
+        "numbers",
+        size="n_params",
+    ),
+    "theta_min": Field("lower bounds that clip theta_hat, if given", "numbers", size="n_params"),
+    "theta_max": Field("upper bounds that clip theta_hat, if given", "numbers", size="n_params"),
+    "friction": Field("true: the pinocchio regressor adds viscous friction columns", "flag", default=False),
 }
 
 
@@ -132,30 +145,22 @@ class ManipulatorModel:
         return self.regressor.n_dof
 
 
-def _numbers(config: Mapping, key: str, length: int) -> np.ndarray | None:
-    if key not in config:
-        return None
-    value = number_array(config[key], f"law.model.{key}")
-    if value.shape != (length,):
-        raise ValueError(f"law.model.{key}: expected {length} finite numbers, got {config[key]!r}")
-    return value
-
-
-def _choice(config: Mapping, key: str, registry: dict, default=None):
-    return one_of(registry, config.get(key, default), f"law.model.{key}")
+def _read(config: Mapping, key: str, bounds: Mapping[str, float] | None = None):
+    """The field `key` of `law.model` (MODEL_FIELDS), read."""
+    return MODEL_FIELDS[key].read(config, key, "law.model", bounds)
 
 
 def _check_fields(config) -> None:
     if not isinstance(config, Mapping):
         raise ValueError(f"law.model: expected a mapping, got {type(config).__name__}")
-    task = _choice(config, "task", TASKS, "joint")
+    task = TASKS[_read(config, "task")]
     check_fields(config, {**MODEL_FIELDS, **task.fields}, "law.model", f"task {task.name}")
 
 
 def task_map(config: Mapping, robot: pin.Model | None, n_dof: int):
     """The task map of a `law.model` mapping (`tasks.TASKS`); ValueError names the bad field."""
     _check_fields(config)
-    task = _choice(config, "task", TASKS, "joint")
+    task = TASKS[_read(config, "task")]
     try:
         return task.from_config(config, robot, n_dof)
     except ValueError as err:
@@ -164,10 +169,8 @@ def task_map(config: Mapping, robot: pin.Model | None, n_dof: int):
 
 
 def _regressor(config: Mapping, robot: pin.Model | None, n_dof: int) -> Regressor:
-    kind = _choice(config, "regressor", REGRESSORS)
-    friction = config.get("friction", False)
-    if not isinstance(friction, bool):
-        raise ValueError(f"law.model.friction: expected true or false, got {friction!r}")
+    kind = REGRESSORS[_read(config, "regressor")]
+    friction = _read(config, "friction")
     try:
         regressor = kind.from_config(robot, n_dof, friction)
     except ValueError as err:
@@ -235,10 +238,11 @@ def build_model(config: Mapping, robot: pin.Model | None, n_dof: int) -> Manipul
         _check_robot(robot, n_dof, "the law")
     task = task_map(config, robot, n_dof)
     regressor = _regressor(config, robot, n_dof)
-    theta = _numbers(config, "theta", regressor.n_params)
+    size = {"n_params": regressor.n_params}
+    theta = _read(config, "theta", size)
     if theta is None:
         raise ValueError(f"law.model.theta: missing ({', '.join(regressor.names)}); resolve_model fills it in")
-    bounds = [_numbers(config, key, regressor.n_params) for key in ("theta_min", "theta_max")]
+    bounds = [_read(config, key, size) for key in ("theta_min", "theta_max")]
     if bounds[0] is not None and bounds[1] is not None and np.any(bounds[0] > bounds[1]):
         raise ValueError("law.model.theta_min: above theta_max for some parameter")
     return ManipulatorModel(regressor, task, theta, *bounds)
