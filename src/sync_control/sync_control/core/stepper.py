@@ -26,9 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fields import Field
 from .laws import LawState, SynchronizationLaw
 from .signals import AgentState, Desired, SyncSignal
 from .topology import Topology
+
+STALE_AFTER_STEPS = Field(
+    "realtime: a neighbour's signal older than this is stale", "integer", "steps", 1, 1e6, default=10
+)
+"""The field `faults.stale_after_steps`, which a policy is checked against."""
 
 
 @dataclass(frozen=True)
@@ -40,12 +46,7 @@ class NeighbourPolicy:
     virtual_when_stale: bool = False  # faults.policy: virtual (w = 0) instead of hold
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.stale_after_steps, bool)
-            or not isinstance(self.stale_after_steps, int)
-            or self.stale_after_steps < 1
-        ):
-            raise ValueError(f"faults.stale_after_steps: need an integer >= 1, got {self.stale_after_steps!r}")
+        STALE_AFTER_STEPS.check(self.stale_after_steps, "faults.stale_after_steps")
 
 
 @dataclass(frozen=True, slots=True)

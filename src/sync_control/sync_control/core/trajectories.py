@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from numbers import Real
 
 import numpy as np
+
+from .fields import check_number
 
 
 def _endpoints(start, target):
@@ -81,10 +82,9 @@ class RestToRest:
 
     def __init__(self, start, target, v_max: float, a_max: float, j_max: float):
         self.start, self.target = _endpoints(start, target)
-        for name, value in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max)):
-            if isinstance(value, bool) or not (isinstance(value, Real) and math.isfinite(value) and value > 0.0):
-                raise ValueError(f"RestToRest.{name} must be a finite number > 0, got {value!r}")
-        self.v_max, self.a_max, self.j_max = float(v_max), float(a_max), float(j_max)
+        self.v_max = _positive("RestToRest", "v_max", v_max)
+        self.a_max = _positive("RestToRest", "a_max", a_max)
+        self.j_max = _positive("RestToRest", "j_max", j_max)
         delta = self.target - self.start
         length = float(np.max(np.abs(delta)))
         self._zero = _zero_like(self.start)
@@ -158,9 +158,8 @@ class RestToRest:
 
 
 def _positive(owner: str, name: str, value) -> float:
-    if isinstance(value, bool) or not (isinstance(value, Real) and math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{owner}.{name} must be a finite number > 0, got {value!r}")
-    return float(value)
+    """The argument `name` of `owner`, a finite number > 0, as a float."""
+    return check_number(value, f"{owner}.{name}", 0.0, open_low=True)
 
 
 class _TimedMove:
