@@ -109,9 +109,12 @@ def test_an_integer_option_may_allow_a_value_outside_its_range_and_be_required(c
     for argv, message in (
         (
             ["--n", "3", "--size", "5"],
-            "argument --size: 5 outside the allowed range [1024, 1e+06] bytes; also allowed: 0",
+            "argument --size: 5 outside the allowed range [1024, 1000000] bytes; also allowed: 0",
         ),
-        (["--n", "3", "--size", "1.5"], "argument --size: expected an integer in [1024, 1e+06] bytes or 0, got '1.5'"),
+        (
+            ["--n", "3", "--size", "1.5"],
+            "argument --size: expected an integer in [1024, 1000000] bytes or 0, got '1.5'",
+        ),
         ([], "the following arguments are required: --n"),
     ):
         with pytest.raises(SystemExit):

@@ -174,4 +174,4 @@ def test_the_format_lists_every_registered_kind_and_field():
         assert f"law.gains, law {name}" in text and all(f"  {spec.name} " in text for spec in law.parameters)
     for fields in DISTURBANCE_FIELDS.values():
         assert all(f"  {field} " in text for field in fields)
-    assert "  v_max  velocity limit (state units/s, [1e-09, 1e+09])" in text
+    assert "  v_max  velocity limit (state units/s, [1e-9, 1e9])" in text

@@ -32,6 +32,7 @@ from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plans import build_plan
 from sync_control.core.plans.platform import PlatformPlan
 from sync_control.core.specs import AgentSpec, PlannerSpec, freeze, from_data, read_json, write_json
+from sync_control.core.stepper import STALE_AFTER_STEPS
 from sync_control.core.supervision import SupervisionSpec
 from sync_control.core.topology import KINDS, Topology
 from sync_control.core.urdf import robot_model
@@ -113,9 +114,7 @@ SIM_FIELDS: Fields = {
     "substeps": Field("integrator steps per control period", "integer", "", 1, 100, default=4),
 }
 FAULTS_FIELDS: Fields = {
-    "stale_after_steps": Field(
-        "realtime: a neighbour's signal older than this is stale", "integer", "steps", 1, 1e6, default=10
-    ),
+    "stale_after_steps": STALE_AFTER_STEPS,
     "policy": Field(
         "a stale neighbour is held (hold) or taken as virtual, w = 0 (virtual)",
         "choice",

@@ -27,8 +27,15 @@ def is_number(value) -> bool:
 
 
 def format_bound(bound: float | str) -> str:
-    """A range bound as the messages and the format show it (1e-05, 3600, n)."""
-    return bound if isinstance(bound, str) else f"{bound:g}"
+    """A range bound as the messages and the format show it: 1e-5, 3600, 1000000, 1e12, n."""
+    if isinstance(bound, str):
+        return bound
+    if not math.isfinite(bound) or (float(bound).is_integer() and abs(bound) <= 1e6):
+        return f"{bound:g}" if not math.isfinite(bound) else str(int(bound))
+    if 1e-4 <= abs(bound) < 1e7:
+        return f"{bound:.12g}"
+    mantissa, _, exponent = f"{bound:.12e}".partition("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
 def range_text(low, high, open_low: bool = False, open_high: bool = False) -> str:
