@@ -679,7 +679,8 @@ def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
     return outcome
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
+    """The launcher's options."""
     parser = argparse.ArgumentParser(prog="launch.sh", description="Run a scenario as a ROS 2 node graph.")
     parser.add_argument("scenario", nargs="?", help="scenario YAML file")
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios with their descriptions")
@@ -740,6 +741,16 @@ def main(argv: list[str] | None = None) -> int:
         help="DDS discovery range of the nodes: localhost (the default, this host only) or subnet "
         "(a multi-host run; or give the peers in ROS_STATIC_PEERS)",
     )
+    return parser
+
+
+class Refused(Exception):
+    """The launcher refuses before anything starts: one line on stderr, exit 2."""
+
+
+def main(argv: list[str] | None = None) -> int:
+    """launch.sh: the phases of a run, top to bottom (each refusal is one line and exit 2)."""
+    parser = _parser()
     args = parser.parse_args(argv)
     if args.list:
         print("\n".join(scenario_lines(SCENARIOS_DIR)))
@@ -749,19 +760,55 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.scenario is None:
         parser.error("the scenario file is required (launch.sh --list shows the shipped ones)")
-    prefixes = []
-    for given in args.prefixes:
-        pattern, sep, command = given.partition("=")
-        if not sep or not pattern or not shlex.split(command):
-            parser.error(f"--exec-prefix {given!r}: expected NODE=COMMAND, e.g. '/agent_2/*=ip netns exec host2'")
-        prefixes.append((pattern, shlex.split(command)))
     launched = time.monotonic()
+    prefixes, overrides = _exec_prefixes(parser, args.prefixes), _overrides(parser, args)
+    cores = os.cpu_count() or 1
+    try:
+        scenario, requested = _scenario(args, overrides, cores)
+        checking = time.monotonic()
+        prepared = check.prepare(scenario)
+        report = check.evaluate(scenario, prepared.check)
+        check_s = time.monotonic() - checking
+        if args.check:
+            return _print_check(scenario, prepared, report)
+        violations = _allowed_violations(args.scenario, prepared, report)
+        scenario = check.attach(scenario, prepared.check, report)
+        bag_dir, record_topics = _recording(args, scenario)
+        lock = _claim_domain(requested, scenario, args.discovery)
+    except Refused as err:
+        print(f"launch: error: {err}", file=sys.stderr)
+        return 2
+    launch = Launch(
+        scenario, _run_dir(args, scenario, bag_dir), bag_dir, record_topics, prefixes, cores, launched, check_s
+    )
+    code, outcome = _run(launch, report, lock)
+    if code is None:
+        _print_summary(launch, outcome, violations)
+    return code or 0
+
+
+def _exec_prefixes(parser: argparse.ArgumentParser, given: list[str]) -> list[tuple[str, list[str]]]:
+    """--exec-prefix NODE=COMMAND, each as (pattern, command words)."""
+    prefixes = []
+    for text in given:
+        pattern, sep, command = text.partition("=")
+        if not sep or not pattern or not shlex.split(command):
+            parser.error(f"--exec-prefix {text!r}: expected NODE=COMMAND, e.g. '/agent_2/*=ip netns exec host2'")
+        prefixes.append((pattern, shlex.split(command)))
+    return prefixes
+
+
+def _overrides(parser: argparse.ArgumentParser, args) -> list[str]:
+    """The scenario overrides of --set, --mode and --layout, in that order."""
     overrides = list(args.overrides) + ([f"mode={args.mode}"] if args.mode else [])
     try:
-        overrides += parse_layout(args.layout) if args.layout else []
+        return overrides + (parse_layout(args.layout) if args.layout else [])
     except ValueError as err:
         parser.error(str(err))
-    cores = os.cpu_count() or 1
+
+
+def _scenario(args, overrides: list[str], cores: int) -> tuple[RunSpec, str]:
+    """The scenario resolved, for a machine of `cores`, and the domain asked for (a number or auto)."""
     try:
         requested = args.domain if args.domain is not None else os.environ.get("ROS_DOMAIN_ID", "0")
         if requested != "auto":
@@ -769,61 +816,74 @@ def main(argv: list[str] | None = None) -> int:
         scenario = load(args.scenario, overrides)
         check_machine(scenario, cores)
     except (ScenarioError, DomainError) as err:
-        print(f"launch: error: {err}", file=sys.stderr)
-        return 2
-    checking = time.monotonic()
-    prepared = check.prepare(scenario)
-    report = check.evaluate(scenario, prepared.check)
-    check_s = time.monotonic() - checking
-    if args.check:
-        print(
-            f"check: {scenario.name} ({scenario.agents[0].law}, {scenario.n} agents, dt {scenario.dt * 1e3:g} ms, "
-            f"{scenario.mode}; {len(prepared.check.points)} operating points over {check.horizon_steps(scenario)} "
-            "steps)"
-        )
-        print("\n".join(report.lines() + ["margins:"] + [f"  {m}" for m in check.margins(scenario, prepared)]))
-        return 0 if report.proven else 1
+        raise Refused(str(err)) from None
+    return scenario, requested
+
+
+def _print_check(scenario: RunSpec, prepared, report) -> int:
+    """--check: the whole check with the margins; 0 inside the guarantees, 1 outside."""
+    print(
+        f"check: {scenario.name} ({scenario.agents[0].law}, {scenario.n} agents, dt {scenario.dt * 1e3:g} ms, "
+        f"{scenario.mode}; {len(prepared.check.points)} operating points over {check.horizon_steps(scenario)} "
+        "steps)"
+    )
+    print("\n".join(report.lines() + ["margins:"] + [f"  {m}" for m in check.margins(scenario, prepared)]))
+    return 0 if report.proven else 1
+
+
+def _allowed_violations(path: str, prepared, report) -> list[str]:
+    """The check's violations that allow_unproven lets stand (a warning); Refused if any other."""
     violations = report.violations()
     refused = [v for v in violations if not prepared.check.allowed(v)]
     if refused:
-        print(
-            f"launch: error: {args.scenario}: outside its guarantees: "
+        raise Refused(
+            f"{path}: outside its guarantees: "
             + "; ".join(refused)
-            + " (launch.sh --check shows every condition and margin; allow_unproven runs it anyway)",
-            file=sys.stderr,
+            + " (launch.sh --check shows every condition and margin; allow_unproven runs it anyway)"
         )
-        return 2
     if violations:
         print("launch: warning: running unproven (allow_unproven): " + "; ".join(violations), file=sys.stderr)
-    scenario = check.attach(scenario, prepared.check, report)
+    return violations
+
+
+def _recording(args, scenario: RunSpec) -> tuple[Path | None, list[dict]]:
+    """The bag directory of --record (None without) and the topics it records."""
     bag_dir = Path(args.record).resolve() if args.record else None
     if args.topics and bag_dir is None:
-        print("launch: error: --topics: only allowed with --record DIR", file=sys.stderr)
-        return 2
+        raise Refused("--topics: only allowed with --record DIR")
     try:
         record_topics = select_topics(graph_topics(scenario), args.topics)
     except ValueError as err:
-        print(f"launch: error: {err}", file=sys.stderr)
-        return 2
+        raise Refused(str(err)) from None
     if bag_dir is not None and bag_dir.exists() and any(bag_dir.iterdir()):
-        print(f"launch: error: --record {bag_dir}: directory exists and is not empty", file=sys.stderr)
-        return 2
+        raise Refused(f"--record {bag_dir}: directory exists and is not empty")
+    return bag_dir, record_topics
+
+
+def _claim_domain(requested: str, scenario: RunSpec, discovery: str | None):
+    """The run's ROS domain, locked, with the discovery range set for the children."""
     try:
         lock = claim(requested, f"launch.sh {scenario.name}")
     except DomainError as err:
-        print(f"launch: error: {err}", file=sys.stderr)
-        return 2
+        raise Refused(str(err)) from None
     os.environ["ROS_DOMAIN_ID"] = str(lock.domain)
-    os.environ.update(discovery_env(os.environ, args.discovery))
+    os.environ.update(discovery_env(os.environ, discovery))
     if requested == "auto":
         print(f"launch: --domain auto: running on ROS_DOMAIN_ID={lock.domain}", file=sys.stderr)
+    return lock
+
+
+def _run_dir(args, scenario: RunSpec, bag_dir: Path | None) -> Path:
+    """--run-dir, else .<bag>.run beside the bag, else runs/<name>-<time>."""
     if args.run_dir:
-        run_dir = Path(args.run_dir).resolve()
-    elif bag_dir is not None:
-        run_dir = recorded_run_dir(bag_dir)
-    else:
-        run_dir = Path(os.environ.get("SYNC_ROOT", ".")) / "runs" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    launch = Launch(scenario, run_dir, bag_dir, record_topics, prefixes, cores, launched, check_s)
+        return Path(args.run_dir).resolve()
+    if bag_dir is not None:
+        return recorded_run_dir(bag_dir)
+    return Path(os.environ.get("SYNC_ROOT", ".")) / "runs" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def _run(launch: Launch, report, lock) -> tuple[int | None, dict]:
+    """Start, wait, stop and record the outcome; the exit code of a run that did not end done."""
 
     def on_signal(signum, _frame):
         launch.interrupted = True
@@ -833,24 +893,29 @@ def main(argv: list[str] | None = None) -> int:
     codes: dict[str, int] = {}
     try:
         params_file = launch.prepare()
-        (run_dir / CHECK_FILE).write_text("\n".join(report.lines()) + "\n")
-        if bag_dir is not None:
+        (launch.run_dir / CHECK_FILE).write_text("\n".join(report.lines()) + "\n")
+        if launch.bag_dir is not None:
             launch.start_recorder()
         launch.start_nodes(params_file)
         codes = launch.wait()
     except RuntimeError as err:
         print(f"launch: error: {err}", file=sys.stderr)
-        return 1
+        return 1, {}
     finally:
         launch.stop_all()
         outcome = _record_outcome(launch, codes, lock.domain)
         lock.release()
     if launch.interrupted:
         print("launch: interrupted; every node stopped", file=sys.stderr)
-        return 130
+        return 130, outcome
     if outcome["reason"]:
         print(f"launch: failed: {outcome['reason']}", file=sys.stderr)
-        return 1
+        return 1, outcome
+    return None, outcome
+
+
+def _print_summary(launch: Launch, outcome: dict, violations: list[str]) -> None:
+    """The last line of a run that ended done: steps, bag, speed, abandonments; dropped messages."""
     dropped = {
         kind: sum(node["dropped"].get(kind, 0) for node in outcome["nodes"].values())
         for kind in ("foreign", "malformed", "unsigned")
@@ -861,7 +926,8 @@ def main(argv: list[str] | None = None) -> int:
             + ", ".join(f"{count} {kind}" for kind, count in dropped.items() if count),
             file=sys.stderr,
         )
-    gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(run_dir)]
+    scenario, bag_dir = launch.spec, launch.bag_dir
+    gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(launch.run_dir)]
     timing = outcome["timing"]
     print(
         f"launch: {scenario.name}: {scenario.steps} steps done"
@@ -876,7 +942,6 @@ def main(argv: list[str] | None = None) -> int:
         + (f"; abandoned: {'; '.join(gone)}" if gone else "")
         + (" (unproven: outside its guarantees, see check.txt)" if violations else "")
     )
-    return 0
 
 
 if __name__ == "__main__":
