@@ -163,7 +163,7 @@ def install(tmp_path_factory):
         timeout=600,
     )
     assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
-    assert "4 packages finished" in done.stdout, done.stdout[-2000:]
+    assert "5 packages finished" in done.stdout, done.stdout[-2000:]
     print(f"colcon build: {time.monotonic() - t0:.1f} s")
     return base / "install"
 

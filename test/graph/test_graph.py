@@ -52,7 +52,7 @@ def test_a_lockstep_run_through_encoders_equals_the_reference_in_both_states(tmp
 def test_bad_scenario_is_refused_before_any_process_starts(tmp_path, domain_id):
     done = launch(SCENARIOS / "ch3_tracking_sync.yaml", "--set", "law.gains.alpha=-1", domain=domain_id)
     assert done.returncode == 2
-    assert "law.gains" in done.stderr and "alpha" in done.stderr and "[0.0, 10.0]" in done.stderr
+    assert "law.gains" in done.stderr and "alpha" in done.stderr and "[0, 10]" in done.stderr
     done = launch(SCENARIOS / "ch3_tracking_sync.yaml", "--set", "dt=zero", domain=domain_id)
     assert done.returncode == 2 and "dt:" in done.stderr
     done = launch(tmp_path / "missing.yaml", domain=domain_id)

@@ -76,7 +76,7 @@ FUNCTIONS = dict(_public_functions())
 def _arguments(function: ast.FunctionDef) -> list[str]:
     a = function.args
     names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in SKIP]
-    return names + [f"*{a.vararg.arg}"] * bool(a.vararg) + [f"**{a.kwarg.arg}"] * bool(a.kwarg)
+    return names + ([f"*{a.vararg.arg}"] if a.vararg else []) + ([f"**{a.kwarg.arg}"] if a.kwarg else [])
 
 
 def _returns_value(function: ast.FunctionDef) -> bool:

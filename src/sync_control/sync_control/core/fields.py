@@ -95,7 +95,7 @@ def check_number(
     above = high is not None and (size >= high if open_high else size > high)
     if below or above:
         shown = str(value)
-        units = f" {unit}" if unit else ""
+        units = f" {unit}" if unit not in ("", "1") else ""  # "1": dimensionless
         allowed = range_text(low, high, open_low, open_high)
         raise ValueError(f"{where}: {shown} outside the allowed range {'|x| in ' if magnitude else ''}{allowed}{units}")
     if integer and not float(value).is_integer():
