@@ -26,6 +26,16 @@ def is_number(value) -> bool:
     return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
+def _is_real(value) -> bool:
+    """A real number, finite or not (a boolean is not one)."""
+    return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _admits_inf(low, high, open_low: bool, open_high: bool) -> bool:
+    """Whether a range includes an infinity: a bound at +-inf that is not open."""
+    return (high == math.inf and not open_high) or (low == -math.inf and not open_low)
+
+
 def format_bound(bound: float | str) -> str:
     """A range bound as the messages and the format show it (1e-05, 3600, n)."""
     return bound if isinstance(bound, str) else f"{bound:g}"
@@ -50,6 +60,7 @@ def check_number(
     integer: bool = False,
     unit: str = "",
     magnitude: bool = False,
+    allowed: str | None = None,
 ) -> float:
     """Check one number against its range.
 
@@ -60,7 +71,8 @@ def check_number(
     where : str
         What the value is, for the message (a dotted path or an option).
     low, high : float or None
-        The range's bounds; None for no bound.
+        The range's bounds; None for no bound. An infinite bound that is not open admits that
+        infinity (high = inf: the range (0, inf] of a limit that may be absent).
     open_low, open_high : bool
         Whether a bound itself is outside the range.
     integer : bool
@@ -69,6 +81,9 @@ def check_number(
         The value's unit, for the message.
     magnitude : bool
         Whether the range bounds |value| instead of the value.
+    allowed : str, optional
+        The range as the message shows it, where it says more than `low` and `high` (a named
+        bound with its value: ``[0, load_mass_kg = 12]``).
 
     Returns
     -------
@@ -80,16 +95,18 @@ def check_number(
     ValueError
         One line naming `where`, the value and the allowed range.
     """
-    what = "an integer" if integer else "a finite number"
-    if not is_number(value):
+    infinite = _admits_inf(low, high, open_low, open_high)
+    what = "an integer" if integer else "a number" if infinite else "a finite number"
+    if not (is_number(value) or (infinite and _is_real(value) and math.isinf(value))):
         raise ValueError(f"{where}: expected {what}, got {value!r}")
     size = abs(value) if magnitude else value
-    below = low is not None and (size <= low if open_low else size < low)
-    above = high is not None and (size >= high if open_high else size > high)
+    # No bound: any finite value; an infinite one only where the other bound admits it.
+    below = (size <= low if open_low else size < low) if low is not None else size == -math.inf
+    above = (size >= high if open_high else size > high) if high is not None else size == math.inf
     if below or above:
         shown = str(value)
         units = f" {unit}" if unit else ""
-        allowed = range_text(low, high, open_low, open_high)
+        allowed = allowed or range_text(low, high, open_low, open_high)
         raise ValueError(f"{where}: {shown} outside the allowed range {'|x| in ' if magnitude else ''}{allowed}{units}")
     if integer and not float(value).is_integer():
         raise ValueError(f"{where}: {value!r} is not an integer")
@@ -159,7 +176,9 @@ class Field:
 
     A bound may be a number or the name of a value known only when the scenario is read (``"dt"``,
     ``"n"``); the reader is then given it in `bounds`. The choices of a choice field may be a
-    registry (a dict filled as its modules register), read when a value is checked.
+    registry (a dict filled as its modules register), read when a value is checked. A numbers
+    field may have a `size`: how many entries it takes, a number or, like a bound, a name given
+    when it is read (``"DOF"``); with `one_for_all` a single number stands for every entry.
     """
 
     meaning: str
@@ -172,6 +191,8 @@ class Field:
     default: object = None
     choices: tuple | Mapping = ()
     magnitude: bool = False
+    size: int | str | None = None
+    one_for_all: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -194,6 +215,13 @@ class Field:
     def doc(self) -> str:
         """The field's line in the format reference: meaning (unit, range), default."""
         details = [part for part in (self.unit, self.range()) if part]
+        if self.size is not None:
+            per = f"one per {self.size}" if isinstance(self.size, str) else f"{self.size} numbers"
+            if self.one_for_all:
+                per = f"one number or {per}"
+            elif isinstance(self.size, str):
+                per = f"one number per {self.size}"
+            details.insert(0, per)
         if self.kind == "integer":
             details.insert(0, "an integer")
         if self.kind == "choice":
@@ -207,15 +235,23 @@ class Field:
 
     def bounds(self, given: Mapping[str, float] | None = None) -> tuple[float | None, float | None]:
         """The numeric bounds, named ones taken from `given`."""
+        return _resolve(self.low, given), _resolve(self.high, given)
 
-        def resolve(bound):
-            if isinstance(bound, str):
-                if not given or bound not in given:
-                    raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
-                return float(given[bound])
-            return bound
+    def count(self, given: Mapping[str, float] | None = None) -> int | None:
+        """How many entries a numbers field takes (a named size taken from `given`); None: any."""
+        return None if self.size is None else int(_resolve(self.size, given))
 
-        return resolve(self.low), resolve(self.high)
+    def _allowed(self, low, high) -> str | None:
+        """The range with its named bounds and their values ([0, load_mass_kg = 12]); None where
+        no bound is named (the message shows the numbers).
+        """
+        if not isinstance(self.low, str) and not isinstance(self.high, str):
+            return None
+
+        def shown(bound, value):
+            return f"{bound} = {value:g}" if isinstance(bound, str) else bound
+
+        return range_text(shown(self.low, low), shown(self.high, high), self.open_low, self.open_high)
 
     def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
         """Check a given value (not None) against the field.
@@ -252,6 +288,7 @@ class Field:
                 integer=self.kind == "integer",
                 unit=self.unit,
                 magnitude=self.magnitude,
+                allowed=self._allowed(low, high),
             )
             return int(number) if self.kind == "integer" else number
         if self.kind == "numbers":
@@ -269,20 +306,40 @@ class Field:
         return value
 
     def check_array(self, value, where: str, bounds: Mapping[str, float] | None = None) -> np.ndarray:
-        """A number or a list of numbers, each in the field's range, as a float array."""
-        array = number_array(value, where)
+        """A number or a list of numbers, each in the field's range, as a float array; with a
+        `size` n, n of them (one number standing for all where `one_for_all`) as n entries.
+        """
         low, high = self.bounds(bounds)
+        array = number_array(value, where, _admits_inf(low, high, self.open_low, self.open_high))
+        n = self.count(bounds)
+        single = array.ndim <= 1 and array.size == 1
+        if n is not None and array.shape != (n,) and not (single and (self.one_for_all or n == 1)):
+            per = f" (one per {self.size})" if isinstance(self.size, str) else ""
+            need = f"one number or {n}" if self.one_for_all and n != 1 else f"{n} number{'s' if n != 1 else ''}"
+            raise ValueError(f"{where}: need {need}{per}, got {value!r}")
+        allowed = self._allowed(low, high)
         for index, entry in np.ndenumerate(array):
             path = where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}"
             check_number(
-                float(entry), path, low, high, self.open_low, self.open_high, unit=self.unit, magnitude=self.magnitude
+                float(entry),
+                path,
+                low,
+                high,
+                self.open_low,
+                self.open_high,
+                unit=self.unit,
+                magnitude=self.magnitude,
+                allowed=allowed,
             )
-        return array
+        if n is None:
+            return array
+        return array.reshape(n) if array.size == n else np.full(n, array.item())
 
     def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
         """Read field `name` of `section` (at dotted `path`), its default where it is absent.
 
-        Returns the checked value (see `check`), or the default, which is not checked.
+        Returns the checked value (see `check`), or the default, which is not checked (a sized
+        numbers field's default number is given as one entry each).
         Raises a ValueError naming the field when it is required and absent, or not allowed.
         """
         where = f"{path}.{name}" if path else name
@@ -291,8 +348,11 @@ class Field:
             if self.required and self.kind == "choice":
                 one_of(dict.fromkeys(self.choices), None, where)
             if self.required:
-                allowed = self.range() or self.kind
+                allowed = self.range() or (self.kind if self.kind != "any" else "")
                 raise ValueError(f"{where}: missing ({self.meaning}{'; ' + allowed if allowed else ''})")
+            if self.kind == "numbers" and self.size is not None and _is_real(self.default):
+                # A sized field's default number stands for each entry (0: one zero per DOF).
+                return np.full(self.count(bounds), float(self.default))
             return self.default
         return self.check(value, where, bounds)
 
@@ -357,6 +417,15 @@ def read_fields(
     return values
 
 
+def _resolve(bound, given: Mapping[str, float] | None):
+    """A bound (or size) as a number: a named one taken from `given`."""
+    if isinstance(bound, str):
+        if not given or bound not in given:
+            raise KeyError(f"the bound {bound!r} of this field is known only while a scenario is read")
+        return float(given[bound])
+    return bound
+
+
 def _shown(value) -> str:
     """A default as the format shows it: YAML's words for booleans, none for an empty list."""
     if isinstance(value, (list, tuple)) and not value:
@@ -374,9 +443,11 @@ def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
     """A number or nested lists of numbers as a float array.
 
     Every entry must be a finite number (or inf, if `inf_ok`) and the lists of equal length; a
-    string is not a list of characters and a boolean is not 1. Callers check the shape.
-    Raises a ValueError naming `path` otherwise.
+    string is not a list of characters and a boolean is not 1. A numpy array is read as its lists.
+    Callers check the shape. Raises a ValueError naming `path` otherwise.
     """
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
 
     def entries(v):
         if isinstance(v, (list, tuple)):
@@ -386,7 +457,7 @@ def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
             yield v
 
     def ok(x) -> bool:
-        return is_number(x) or (inf_ok and isinstance(x, Real) and not isinstance(x, bool) and math.isinf(x))
+        return is_number(x) or (inf_ok and _is_real(x) and math.isinf(x))
 
     if not all(ok(x) for x in entries(value)):
         raise ValueError(f"{path}: expected {'numbers' if inf_ok else 'finite numbers'}, got {value!r}")
