@@ -17,17 +17,60 @@ from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
 from __future__ import annotations
 
 import math
-from dataclasses import MISSING, asdict, dataclass, fields
-from numbers import Real
-from typing import ClassVar
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from sync_control.core.fields import Fields, check_fields
+from sync_control.core.fields import REQUIRED, Field, Fields, read_fields
 
 from .base import register_plant_kind
 
 STANDARD_GRAVITY_M_S2 = 9.80665
+POSITION_UNITS = ("motor_rad", "carriage_m")
+
+AXIS_FIELDS: Fields = {
+    "rotor_inertia_kgm2": Field("motor rotor inertia", "number", "kg m^2", 0.0, open_low=True, default=REQUIRED),
+    "load_mass_kg": Field(
+        "carriage and everything it carries, moved by the screw", "number", "kg", 0.0, default=REQUIRED
+    ),
+    "screw_lead_m": Field(
+        "carriage travel per motor revolution (direct coupling)", "number", "m", 0.0, open_low=True, default=REQUIRED
+    ),
+    "screw_inertia_kgm2": Field("ball-screw inertia", "number", "kg m^2", 0.0, default=REQUIRED),
+    "torque_constant_Nm_per_A": Field(
+        "motor torque constant K_t; 1 makes the effort a torque",
+        "number",
+        "N m/A",
+        0.0,
+        open_low=True,
+        default=REQUIRED,
+    ),
+    "viscous_Nms_per_rad": Field("viscous friction at the motor shaft", "number", "N m s/rad", 0.0, default=REQUIRED),
+    "coulomb_Nm": Field("Coulomb friction at the motor shaft", "number", "N m", 0.0, default=REQUIRED),
+    "coulomb_velocity_rad_s": Field(
+        "smoothing width v_s of tanh(x'/v_s)", "number", "rad/s", 0.0, open_low=True, default=REQUIRED
+    ),
+    # Bounded by load_mass_kg, read before it: the lifted mass is part of the moved mass.
+    "gravity_load_kg": Field(
+        "mass lifted by a vertical axis, part of the moved mass; 0 for a horizontal axis",
+        "number",
+        "kg",
+        0.0,
+        "load_mass_kg",
+        default=0.0,
+    ),
+    "current_limit_A": Field(
+        "drive peak current; inf for an ideal drive", "number", "A", 0.0, math.inf, open_low=True, default=math.inf
+    ),
+    "position_unit": Field(
+        "the state coordinate: the motor angle (book Ch.3) or the carriage position (Ch.4); the effort unit stays "
+        "that of torque_constant",
+        "choice",
+        choices=POSITION_UNITS,
+        default="motor_rad",
+    ),
+}
+"""The fields of `AxisParameters`, in its order: an axis plant mapping (kind axis) and a drive."""
 
 
 @dataclass(frozen=True)
@@ -35,61 +78,27 @@ class AxisParameters:
     """Physical data of one ball-screw axis driven by a current-controlled servo motor.
 
     Positive motor rotation moves the load in the screw's positive direction; on a vertical axis
-    that direction is up, so gravity pulls x towards negative values.
+    that direction is up, so gravity pulls x towards negative values. The fields, their units,
+    ranges and defaults are `AXIS_FIELDS` (None: the default); a value outside them is a ValueError
+    naming AxisParameters.<field>.
     """
 
     rotor_inertia_kgm2: float
-    load_mass_kg: float  # carriage and everything it carries, moved by the screw
-    screw_lead_m: float  # carriage travel per motor revolution (direct coupling)
+    load_mass_kg: float
+    screw_lead_m: float
     screw_inertia_kgm2: float
     torque_constant_Nm_per_A: float
-    viscous_Nms_per_rad: float  # at the motor shaft
-    coulomb_Nm: float  # at the motor shaft
-    coulomb_velocity_rad_s: float  # smoothing width v_s of tanh(x'/v_s)
-    gravity_load_kg: float = 0.0  # mass lifted by a vertical axis; 0 for a horizontal one
-    current_limit_A: float = math.inf  # drive peak current; inf for an ideal drive
-    # State coordinate: "motor_rad" (the motor angle, book Ch.3) or "carriage_m" (the carriage
-    # position, book Ch.4's table in mm); the effort unit stays that of torque_constant.
-    position_unit: str = "motor_rad"
-
-    POSITION_UNITS: ClassVar[tuple[str, ...]] = ("motor_rad", "carriage_m")
-
-    # Per field: (lower bound, whether the bound itself is allowed, whether inf is allowed).
-    _RANGES: ClassVar[dict[str, tuple[float, bool, bool]]] = {
-        "rotor_inertia_kgm2": (0.0, False, False),
-        "load_mass_kg": (0.0, True, False),
-        "screw_lead_m": (0.0, False, False),
-        "screw_inertia_kgm2": (0.0, True, False),
-        "torque_constant_Nm_per_A": (0.0, False, False),
-        "viscous_Nms_per_rad": (0.0, True, False),
-        "coulomb_Nm": (0.0, True, False),
-        "coulomb_velocity_rad_s": (0.0, False, False),
-        "gravity_load_kg": (0.0, True, False),
-        "current_limit_A": (0.0, False, True),
-    }
+    viscous_Nms_per_rad: float
+    coulomb_Nm: float
+    coulomb_velocity_rad_s: float
+    gravity_load_kg: float | None = None
+    current_limit_A: float | None = None
+    position_unit: str | None = None
 
     def __post_init__(self) -> None:
-        if self.position_unit not in self.POSITION_UNITS:
-            raise ValueError(
-                f"AxisParameters.position_unit must be one of {', '.join(self.POSITION_UNITS)}, "
-                f"got {self.position_unit!r}"
-            )
-        for f in fields(self):
-            if f.name not in self._RANGES:
-                continue
-            low, low_ok, inf_ok = self._RANGES[f.name]
-            value = getattr(self, f.name)
-            allowed = f"{'[' if low_ok else '('}{low:g}, inf{']' if inf_ok else ')'}"
-            real = isinstance(value, Real) and not isinstance(value, bool)
-            x = float(value) if real else math.nan
-            if math.isnan(x) or (math.isinf(x) and not inf_ok) or x < low or (x == low and not low_ok):
-                raise ValueError(f"AxisParameters.{f.name} must be a real number in {allowed}, got {value!r}")
-        if self.gravity_load_kg > self.load_mass_kg:
-            raise ValueError(
-                f"AxisParameters.gravity_load_kg must be in [0, load_mass_kg = "
-                f"{self.load_mass_kg:g}]: the lifted mass is part of the moved mass, "
-                f"got {self.gravity_load_kg!r}"
-            )
+        # The checked values: floats, so that equal axes have equal configs whatever the input's types.
+        for name, value in read_fields(asdict(self), AXIS_FIELDS, "AxisParameters").items():
+            object.__setattr__(self, name, value)
 
     @property
     def screw_ratio_m_per_rad(self) -> float:
@@ -501,20 +510,8 @@ class AxisKind:
 
     name = "axis"
     presets = AXIS_PRESETS
-    # AxisParameters' fields (a test holds them equal); those without a default are required.
-    fields: Fields = {
-        "rotor_inertia_kgm2": "motor rotor inertia (kg m^2, > 0)",
-        "load_mass_kg": "carriage and everything it carries, moved by the screw (kg, >= 0)",
-        "screw_lead_m": "carriage travel per motor revolution (m, > 0)",
-        "screw_inertia_kgm2": "ball-screw inertia (kg m^2, >= 0)",
-        "torque_constant_Nm_per_A": "motor torque constant K_t (N m/A, > 0; 1 makes the effort a torque)",
-        "viscous_Nms_per_rad": "viscous friction at the motor shaft (N m s/rad, >= 0)",
-        "coulomb_Nm": "Coulomb friction at the motor shaft (N m, >= 0)",
-        "coulomb_velocity_rad_s": "smoothing width v_s of tanh(x'/v_s) (rad/s, > 0)",
-        "gravity_load_kg": "mass lifted by a vertical axis (kg, [0, load_mass_kg]), default 0",
-        "current_limit_A": "drive peak current (A, (0, inf]), default inf",
-        "position_unit": "the state: motor_rad (default, motor angle) or carriage_m (carriage position)",
-    }
+    # AxisParameters' fields (a test holds them equal).
+    fields = AXIS_FIELDS
 
     @staticmethod
     def resolve(plant, path: str) -> MotionAxis:
@@ -524,14 +521,7 @@ class AxisKind:
             return MotionAxis(AXIS_PRESETS[plant])
         if not isinstance(plant, dict):
             raise ValueError(f"{path}plant: a preset name ({', '.join(AXIS_PRESETS)}) or a mapping of AxisParameters")
-        check_fields(plant, AxisKind.fields, f"{path}plant", "kind axis")
-        missing = [f.name for f in fields(AxisParameters) if f.default is MISSING and f.name not in plant]
-        if missing:
-            raise ValueError(f"{path}plant.{missing[0]}: missing ({AxisKind.fields[missing[0]]})")
-        try:
-            return AxisKind.build(plant)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"{path}plant: {err}") from None
+        return MotionAxis(AxisParameters(**read_fields(plant, AXIS_FIELDS, f"{path}plant", owner="kind axis")))
 
     @staticmethod
     def build(config: dict) -> MotionAxis:

@@ -31,24 +31,51 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from sync_control.core.fields import Fields, check_fields, is_number
+from sync_control.core.fields import REQUIRED, Field, Fields, read_fields
 from sync_control.core.parallel import PRRGeometry, resolve_geometry, solve3
 
-from .axis import AxisParameters
+from .axis import AXIS_FIELDS, AxisParameters
 from .base import register_plant_kind
 
 # Planar: every body moves in the XY plane and turns about Z, which gravity along -Z does no work on.
 _PLANAR_GRAVITY = np.zeros(3)
 
 
+def _body(meaning: str, unit: str) -> Field:
+    """A mass or an inertia of a moving body: (0, 1000], a sanity bound far above the bench's."""
+    return Field(meaning, "number", unit, 0.0, 1e3, open_low=True, default=REQUIRED)
+
+
+MASS_FIELDS: Fields = {
+    "slider_kg": _body("slider mass: the carriage with its joint housing", "kg"),
+    "link_kg": _body("link mass", "kg"),
+    "link_inertia_kgm2": _body("link inertia about Z through its centre", "kg m^2"),
+    "platform_kg": _body("platform mass", "kg"),
+    "platform_inertia_kgm2": _body("platform inertia about Z through its centre", "kg m^2"),
+}
+MECHANISM_PLANT_FIELDS: Fields = {
+    "geometry": Field(
+        "the guides, links and platform: a preset name (ch7_prr) or a mapping {chains}", default=REQUIRED
+    ),
+    "drive": Field(
+        "every slider's drive: the axis kind's fields, with position_unit carriage_m and load_mass_kg 0",
+        "mapping",
+        default=REQUIRED,
+    ),
+    "masses": Field("the moving bodies (a mapping, below)", "mapping", default=REQUIRED),
+}
+
+
 @dataclass(frozen=True)
 class MechanismMasses:
-    """The moving bodies besides the drives (kg, kg m^2 about Z through the body's centre)."""
+    """The moving bodies besides the drives (`MASS_FIELDS`: kg, kg m^2 about Z through the body's
+    centre); a value outside its range is a ValueError naming MechanismMasses.<field>.
+    """
 
     slider_kg: float
     link_kg: float
@@ -57,22 +84,8 @@ class MechanismMasses:
     platform_inertia_kgm2: float
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not is_number(value) or not 0.0 < value <= 1e3:
-                raise ValueError(f"{f.name}: {value!r}; need a number in (0, 1000]")
-
-
-MASS_FIELDS: Fields = {
-    f.name: f"{f.name.split('_')[0]} {'mass (kg' if f.name.endswith('kg') else 'inertia about Z (kg m^2'}, (0, 1000])"
-    for f in fields(MechanismMasses)
-}
-MECHANISM_PLANT_FIELDS: Fields = {
-    "geometry": "the guides, links and platform: a preset name (ch7_prr) or a mapping {chains}",
-    "drive": "every slider's drive: a mapping of the axis kind's fields (position_unit carriage_m, load_mass_kg 0)",
-    "masses": "the moving bodies: a mapping {slider_kg, link_kg, link_inertia_kgm2, platform_kg, "
-    "platform_inertia_kgm2}",
-}
+        for name, value in read_fields(asdict(self), MASS_FIELDS, "MechanismMasses").items():
+            object.__setattr__(self, name, value)
 
 
 def ch7_drive() -> AxisParameters:
@@ -287,26 +300,16 @@ class PRRMechanism:
 
 def mechanism_of(config: Mapping, where: str) -> tuple[PRRGeometry, AxisParameters, MechanismMasses]:
     """The parts of a plant's `mechanism` mapping {geometry, drive, masses}; ValueError naming `where`."""
-    check_fields(config, MECHANISM_PLANT_FIELDS, where, "a P-R-R mechanism")
-    missing = [k for k in MECHANISM_PLANT_FIELDS if k not in config]
-    if missing:
-        raise ValueError(f"{where}.{missing[0]}: missing ({MECHANISM_PLANT_FIELDS[missing[0]]})")
-    geometry = resolve_geometry(config["geometry"], f"{where}.geometry")
-    try:
-        drive = AxisParameters(**dict(config["drive"]))
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{where}.drive: {err}") from None
+    parts = read_fields(config, MECHANISM_PLANT_FIELDS, where, owner="a P-R-R mechanism")
+    geometry = resolve_geometry(parts["geometry"], f"{where}.geometry")
+    drive = AxisParameters(**read_fields(parts["drive"], AXIS_FIELDS, f"{where}.drive", owner="a slider's drive"))
+    # Not ranges but the model's premises: the carriage is a body of the tree, the plane horizontal.
     if drive.position_unit != "carriage_m" or drive.load_mass_kg != 0.0 or drive.gravity_load_kg != 0.0:
         raise ValueError(
             f"{where}.drive: need position_unit carriage_m and load_mass_kg = gravity_load_kg = 0 "
             f"(the carriage is in masses.slider_kg, the plane is horizontal)"
         )
-    masses = check_fields(config["masses"], MASS_FIELDS, f"{where}.masses")
-    try:
-        masses = MechanismMasses(**masses)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{where}.masses: {err}") from None
-    return geometry, drive, masses
+    return geometry, drive, MechanismMasses(**read_fields(parts["masses"], MASS_FIELDS, f"{where}.masses"))
 
 
 class PRRChain:
@@ -449,8 +452,10 @@ class PRRKind:
     name = "prr"
     presets = MECHANISM_PRESETS
     fields: Fields = {
-        "mechanism": "the manipulator: a preset name (ch7_prr) or a mapping {geometry, drive, masses}",
-        "chain": "which chain's slider this agent drives: 1, 2 or 3",
+        "mechanism": Field(
+            "the manipulator: a preset name (ch7_prr) or a mapping {geometry, drive, masses}", default=REQUIRED
+        ),
+        "chain": Field("which chain's slider this agent drives", "integer", "", 1, 3, default=REQUIRED),
     }
 
     @classmethod
@@ -461,11 +466,8 @@ class PRRKind:
     def resolve(plant, path: str) -> PRRChain:
         if not isinstance(plant, dict):
             raise ValueError(f"{path}plant: need a mapping {{mechanism, chain}} for kind prr, got {plant!r}")
-        check_fields(plant, PRRKind.fields, f"{path}plant", "kind prr")
-        chain = plant.get("chain")
-        if chain not in (1, 2, 3) or isinstance(chain, bool):
-            raise ValueError(f"{path}plant.chain: {chain!r}; need 1, 2 or 3")
-        mechanism = plant.get("mechanism")
+        values = read_fields(plant, PRRKind.fields, f"{path}plant", owner="kind prr")
+        mechanism, chain = values["mechanism"], values["chain"]
         if isinstance(mechanism, str):
             if mechanism not in MECHANISM_PRESETS:
                 raise ValueError(
