@@ -184,15 +184,15 @@ def test_ch8_point_mass_helper_and_effort_limit():
     [
         (
             {"model": "point_mass", "mass_kg": -1, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: -1 must be > 0 \(kg\)",
+            r"agents\.3\.plant\.mass_kg: -1 outside the allowed range \[1e-09, 10000\] kg",
         ),
         (
             {"model": "point_mass", "mass_kg": 0.0, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: 0\.0 must be > 0 \(kg\)",
+            r"agents\.3\.plant\.mass_kg: 0\.0 outside the allowed range \[1e-09, 10000\] kg",
         ),
         (
             {"model": "point_mass", "mass_kg": 2e4, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: 20000\.0 must be <= 10000",
+            r"agents\.3\.plant\.mass_kg: 20000\.0 outside the allowed range \[1e-09, 10000\] kg",
         ),
         ({"model": "point_mass", "mass_kg": 1.0}, r"agents\.3\.plant\.yaw_inertia_kgm2: missing"),
         (
@@ -201,7 +201,7 @@ def test_ch8_point_mass_helper_and_effort_limit():
         ),
         (
             {**P3DX, "wheel_radius_m": math.nan},
-            r"agents\.3\.plant\.wheel_radius_m: nan must be a finite number > 0 \(m\)",
+            r"agents\.3\.plant\.wheel_radius_m: expected a finite number, got nan",
         ),
         (
             {"model": "unicycle", "mass_kg": 1.0},
@@ -213,7 +213,7 @@ def test_ch8_point_mass_helper_and_effort_limit():
         ),
         (
             {**P3DX, "effort_limit": [1.0, 0.0]},
-            r"agents\.3\.plant\.effort_limit: \[1\.0, 0\.0\] must be one number or 2 numbers in \(0, inf\]",
+            r"agents\.3\.plant\.effort_limit\.1: 0\.0 outside the allowed range \(0, inf\] N m per wheel",
         ),
         ("pioneer", r"agents\.3\.plant: unknown preset 'pioneer'; presets: pioneer_p3dx, pioneer_point_mass"),
         (7, r"agents\.3\.plant: a preset name"),

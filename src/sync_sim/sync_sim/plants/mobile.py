@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from numbers import Real
+from dataclasses import replace
 from types import MappingProxyType
 
 import numpy as np
 
-from sync_control.core.fields import Fields, check_fields, number_array, one_of
+from sync_control.core.fields import REQUIRED, Field, Fields, read_fields
 
 from .base import register_plant_kind
 
@@ -34,54 +34,47 @@ MASS_LIMIT_KG = 1e4  # a sanity bound against unit slips (grams for kilograms), 
 SMALLEST = 1e-9  # of a mass, inertia or length: so that its inverse (diag(1/M, 1/M, 1/I)) is finite
 LATERAL_TOLERANCE_M_S = 1e-9
 
-_UNITS = {"mass_kg": "kg", "yaw_inertia_kgm2": "kg m^2", "wheel_radius_m": "m", "half_track_m": "m"}
-
-
-def _positive(config, field: str, upper: float = math.inf) -> float:
-    """config[field] as a float in [SMALLEST, upper]; ValueError naming the field and its unit."""
-    unit = _UNITS[field]
-    if field not in config:
-        raise ValueError(f"{field}: missing (a number > 0, {unit})")
-    value = config[field]
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
-        raise ValueError(f"{field}: {value!r} must be a finite number > 0 ({unit})")
-    if value <= 0:
-        raise ValueError(f"{field}: {value!r} must be > 0 ({unit})")
-    if value < SMALLEST:
-        raise ValueError(f"{field}: {value!r} must be >= {SMALLEST:g} ({unit})")
-    if value > upper:
-        raise ValueError(f"{field}: {value!r} must be <= {upper:g} ({unit})")
-    return float(value)
-
-
-def _effort_limit(value, n: int, units: str) -> np.ndarray:
-    """One limit for every actuator or one per actuator, each in (0, inf]."""
-    a = number_array(value, "effort_limit", inf_ok=True)
-    a = np.full(n, float(a)) if a.ndim == 0 else a
-    if a.shape != (n,) or np.any(a <= 0):
-        raise ValueError(f"effort_limit: {value!r} must be one number or {n} numbers in (0, inf] ({units})")
-    return a
+MOBILE_MODELS: dict[str, type] = {}
+"""The scenario's `model` values and their classes (filled below the classes)."""
 
 
 class MobileRobot:
-    """What both models share: the state, M and I, the drive limit, the checks' view of the plant."""
+    """What both models share: the state, M and I, the drive limit, the checks' view of the plant.
+
+    A model is built from its checked `FIELDS` (`build_mobile` reads them).
+    """
 
     n_dof = 3
     unit = "m"
     robot_description = None
     MODEL = ""  # the scenario's `model` value
     FIELDS: Fields = {
-        "model": "point_mass (the book's (8.1)) or diff_drive (two wheels, no sideways slip)",
-        "mass_kg": f"mass M (kg, [{SMALLEST:g}, {MASS_LIMIT_KG:g}])",
-        "yaw_inertia_kgm2": f"yaw inertia I about the centre (kg m^2, >= {SMALLEST:g})",
-        "effort_limit": "drive limit per actuator (its effort units, (0, inf]; one value or one each), default inf",
+        "model": Field(
+            "point_mass: the book's (8.1); diff_drive: two wheels, no sideways slip",
+            "choice",
+            choices=MOBILE_MODELS,
+            default=REQUIRED,
+        ),
+        "mass_kg": Field("mass M", "number", "kg", SMALLEST, MASS_LIMIT_KG, default=REQUIRED),
+        "yaw_inertia_kgm2": Field("yaw inertia I about the centre", "number", "kg m^2", SMALLEST, default=REQUIRED),
+        "effort_limit": Field(
+            "drive limit per actuator, in its effort units",
+            "numbers",
+            "",
+            0.0,
+            math.inf,
+            open_low=True,
+            default=math.inf,
+            size="actuator",
+            one_for_all=True,
+        ),
     }
     EFFORT_UNITS = ""
 
-    def __init__(self, config):
-        self.mass_kg = _positive(config, "mass_kg", MASS_LIMIT_KG)
-        self.yaw_inertia_kgm2 = _positive(config, "yaw_inertia_kgm2")
-        self.limit = _effort_limit(config.get("effort_limit", math.inf), self.n_effort, self.EFFORT_UNITS)
+    def __init__(self, config: Mapping):
+        self.mass_kg = config["mass_kg"]
+        self.yaw_inertia_kgm2 = config["yaw_inertia_kgm2"]
+        self.limit = config["effort_limit"]
         self.effort_limit = tuple(self.limit.tolist())
         # Hot-path constants: the saturation costs nothing when there is none.
         self._limited = bool(np.any(np.isfinite(self.limit)))
@@ -144,6 +137,10 @@ class PointMassRobot(MobileRobot):
     MODEL = "point_mass"
     n_effort = 3
     EFFORT_UNITS = "N, N, N m"
+    FIELDS: Fields = {
+        **MobileRobot.FIELDS,
+        "effort_limit": replace(MobileRobot.FIELDS["effort_limit"], unit=EFFORT_UNITS),
+    }
 
     def __init__(self, config):
         super().__init__(config)
@@ -176,17 +173,18 @@ class DiffDriveRobot(MobileRobot):
 
     MODEL = "diff_drive"
     n_effort = 2
+    EFFORT_UNITS = "N m per wheel"
     FIELDS: Fields = {
         **MobileRobot.FIELDS,
-        "wheel_radius_m": f"wheel radius r (m, >= {SMALLEST:g})",
-        "half_track_m": f"half the wheel separation R (m, >= {SMALLEST:g})",
+        "effort_limit": replace(MobileRobot.FIELDS["effort_limit"], unit=EFFORT_UNITS),
+        "wheel_radius_m": Field("wheel radius r", "number", "m", SMALLEST, default=REQUIRED),
+        "half_track_m": Field("half the wheel separation R", "number", "m", SMALLEST, default=REQUIRED),
     }
-    EFFORT_UNITS = "N m per wheel"
 
-    def __init__(self, config):
+    def __init__(self, config: Mapping):
         super().__init__(config)
-        self.wheel_radius_m = _positive(config, "wheel_radius_m")
-        self.half_track_m = _positive(config, "half_track_m")
+        self.wheel_radius_m = config["wheel_radius_m"]
+        self.half_track_m = config["half_track_m"]
         r, big_r = self.wheel_radius_m, self.half_track_m
         # s' = (tau_l + tau_r) / (r M), theta'' = R (tau_r - tau_l) / (r I)
         self._force_gain = 1.0 / (r * self.mass_kg)
@@ -340,15 +338,15 @@ class DiffDriveBatch(MobileBatch):
         return accel
 
 
-MOBILE_MODELS = {cls.MODEL: cls for cls in (PointMassRobot, DiffDriveRobot)}
+MOBILE_MODELS.update({cls.MODEL: cls for cls in (PointMassRobot, DiffDriveRobot)})
 
 
-def build_mobile(config: Mapping) -> PointMassRobot | DiffDriveRobot:
-    """The model of a plant mapping (the scenario's fields); ValueError names the bad field."""
-    cls = one_of(MOBILE_MODELS, config.get("model"), "model")
-    # Path "": the kind prefixes its own (agents.<i>.plant.).
-    check_fields(config, cls.FIELDS, "", f"model {cls.MODEL}")
-    return cls(config)
+def build_mobile(config: Mapping, path: str = "") -> PointMassRobot | DiffDriveRobot:
+    """The model of a plant mapping (the scenario's fields, at dotted `path`); ValueError names the
+    bad field.
+    """
+    cls = MOBILE_MODELS[MobileRobot.FIELDS["model"].read(config, "model", path)]
+    return cls(read_fields(config, cls.FIELDS, path, {"actuator": cls.n_effort}, f"model {cls.MODEL}"))
 
 
 def box_yaw_inertia_kgm2(mass_kg: float, length_m: float, width_m: float) -> float:
@@ -425,10 +423,7 @@ class MobileKind:
                 f"{path}plant: a preset name ({', '.join(MOBILE_PRESETS)}) or a mapping with model "
                 f"({', '.join(MOBILE_MODELS)}), mass_kg, yaw_inertia_kgm2 and the model's fields"
             )
-        try:
-            return build_mobile(plant)
-        except ValueError as err:
-            raise ValueError(f"{path}plant.{err}") from None
+        return build_mobile(plant, f"{path}plant")
 
     @staticmethod
     def build(config: dict) -> PointMassRobot | DiffDriveRobot:
