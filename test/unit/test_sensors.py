@@ -94,16 +94,21 @@ def test_resolutions_follow_the_plant_geometry():
     [
         (
             "{counts_per_rev: 0}",
-            "agents.0.sensor.counts_per_rev: 0 is not an encoder resolution; need a finite number "
-            "of counts in (0, 1e+12]",
+            "agents.0.sensor.counts_per_rev: 0.0 outside the allowed range (0, 1e+12] counts/rev",
         ),
-        ("{counts_per_rev: -10000}", "agents.0.sensor.counts_per_rev: -10000 is not an encoder resolution"),
-        ("{counts_per_rev: .nan}", "agents.0.sensor.counts_per_rev: nan is not an encoder resolution"),
-        ("{counts_per_rev: .inf}", "agents.0.sensor.counts_per_rev: inf is not an encoder resolution"),
-        ("{counts_per_rev: true}", "agents.0.sensor.counts_per_rev: True is not an encoder resolution"),
-        ("{counts_per_rev: '10000'}", "agents.0.sensor.counts_per_rev: '10000' is not an encoder resolution"),
-        ("{counts_per_rev: [100, 100]}", "agents.0.sensor.counts_per_rev: 2 values for a plant of 1 DOF"),
-        ("{counts_per_m: 1.0e13}", "agents.0.sensor.counts_per_m: 10000000000000.0 is not an encoder resolution"),
+        (
+            "{counts_per_rev: -10000}",
+            "agents.0.sensor.counts_per_rev: -10000.0 outside the allowed range (0, 1e+12] counts/rev",
+        ),
+        ("{counts_per_rev: .nan}", "agents.0.sensor.counts_per_rev: expected finite numbers, got nan"),
+        ("{counts_per_rev: .inf}", "agents.0.sensor.counts_per_rev: expected finite numbers, got inf"),
+        ("{counts_per_rev: true}", "agents.0.sensor.counts_per_rev: expected finite numbers, got True"),
+        ("{counts_per_rev: '10000'}", "agents.0.sensor.counts_per_rev: expected finite numbers, got '10000'"),
+        ("{counts_per_rev: [100, 100]}", "agents.0.sensor.counts_per_rev: need 1 number (one per DOF), got [100, 100]"),
+        (
+            "{counts_per_m: 1.0e13}",
+            "agents.0.sensor.counts_per_m: 10000000000000.0 outside the allowed range (0, 1e+12] counts/m",
+        ),
         ("{counts_per_rev: 100, counts_per_m: 100}", "agents.0.sensor: give exactly one of counts_per_rev"),
         (
             "{cutoff_hz: 100.0}",
@@ -112,9 +117,12 @@ def test_resolutions_follow_the_plant_geometry():
         ),
         (
             "{counts_per_rev: 100, cutoff_hz: 2000.0}",
-            "agents.0.sensor.cutoff_hz: 2000.0 is not a velocity filter cutoff; need a finite number in (0, 2000) Hz",
+            "agents.0.sensor.cutoff_hz: 2000.0 outside the allowed range (0, 1/(2 dt) = 2000) Hz",
         ),
-        ("{counts_per_rev: 100, cutoff_hz: 0.0}", "agents.0.sensor.cutoff_hz: 0.0 is not a velocity filter cutoff"),
+        (
+            "{counts_per_rev: 100, cutoff_hz: 0.0}",
+            "agents.0.sensor.cutoff_hz: 0.0 outside the allowed range (0, 1/(2 dt) = 2000) Hz",
+        ),
         (
             "{counts_per_rev: 100, lines: 2500}",
             "agents.0.sensor.lines: unknown field for sensor; allowed: counts_per_rev, counts_per_m, cutoff_hz",
@@ -149,7 +157,7 @@ def test_the_launcher_refuses_a_zero_resolution_with_exit_2_before_anything_star
         timeout=120,
     )
     assert done.returncode == 2
-    assert "agents.2.sensor.counts_per_rev: 0 is not an encoder resolution" in done.stderr
+    assert "agents.2.sensor.counts_per_rev: 0.0 outside the allowed range (0, 1e+12] counts/rev" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
 
 

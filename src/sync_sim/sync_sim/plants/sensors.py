@@ -39,20 +39,48 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.fields import Fields, check_fields, is_number
+from sync_control.core.fields import Field, Fields, read_fields
 
 MAX_COUNTS = 1e12
 """Counts per revolution or per metre above this are refused: a sanity bound far above real
 encoders (a 32-bit absolute encoder has 4.3e9 counts/rev, a 1 nm linear scale 1e9 counts/m) that
 keeps every count an exact integer in a double over any travel the plants make."""
 
+NYQUIST = "1/(2 dt)"
+"""The cutoff's bound, the control period's Nyquist frequency: named, known when a scenario is read."""
+
 SENSOR_FIELDS: Fields = {
-    "counts_per_rev": "a rotary encoder: counts per revolution (after quadrature, 4 x the lines) of the motor "
-    "(axis) or of the joint (arm); one number or one per DOF, each in (0, 1e12]",
-    "counts_per_m": "a linear scale: counts per metre of carriage travel (axis) or of a prismatic joint (arm); "
-    "one number or one per DOF, each in (0, 1e12]",
-    "cutoff_hz": "the measured velocity's first-order low-pass cutoff (Hz, in (0, 1/(2 dt)), below the control "
-    "period's Nyquist frequency); default none: the plain difference of counts",
+    "counts_per_rev": Field(
+        "a rotary encoder: counts per revolution (after quadrature, 4 x the lines) of the motor (axis) or of the "
+        "joint (arm)",
+        "numbers",
+        "counts/rev",
+        0.0,
+        MAX_COUNTS,
+        open_low=True,
+        size="DOF",
+        one_for_all=True,
+    ),
+    "counts_per_m": Field(
+        "a linear scale: counts per metre of carriage travel (axis) or of a prismatic joint (arm)",
+        "numbers",
+        "counts/m",
+        0.0,
+        MAX_COUNTS,
+        open_low=True,
+        size="DOF",
+        one_for_all=True,
+    ),
+    "cutoff_hz": Field(
+        "the measured velocity's first-order low-pass cutoff, below the control period's Nyquist frequency; "
+        "none: the plain difference of counts",
+        "number",
+        "Hz",
+        0.0,
+        NYQUIST,
+        open_low=True,
+        open_high=True,
+    ),
 }
 """An agent's `sensor` mapping: exactly one of counts_per_rev and counts_per_m, and cutoff_hz."""
 
@@ -145,47 +173,24 @@ def resolve_encoder(raw, model, dt: float, path: str) -> EncoderSpec | None:
     """
     if raw is None:
         return None
-    check_fields(raw, SENSOR_FIELDS, path, "sensor")
+    sensor = read_fields(raw, SENSOR_FIELDS, path, {"DOF": model.n_dof, NYQUIST: 0.5 / dt}, "sensor")
     scale = getattr(model, "encoder_scale", None)
     if scale is None:
         raise ValueError(
             f"{path}: this plant has no encoder model (its state is not shaft angles or "
             "carriage positions); sensors fit axes and arms"
         )
-    given = [name for name in RESOLUTIONS if name in raw]
+    given = [name for name in RESOLUTIONS if sensor[name] is not None]
     if len(given) != 1:
         raise ValueError(
             f"{path}: give exactly one of counts_per_rev (a rotary encoder) and counts_per_m "
             f"(a linear scale), got {' and '.join(given) or 'neither'}"
         )
     name = given[0]
-    counts = _per_dof(raw[name], model.n_dof, f"{path}.{name}")
     per_unit = []
-    for j, (n, factor) in enumerate(zip(counts, scale()[name]), start=1):
+    for j, (n, factor) in enumerate(zip(sensor[name].tolist(), scale()[name]), start=1):
         if factor is None:
             other = RESOLUTIONS[1 - RESOLUTIONS.index(name)]
             raise ValueError(f"{path}.{name}: DOF {j} of this plant cannot carry that encoder; give {other}")
         per_unit.append(n * factor)
-    cutoff = raw.get("cutoff_hz")
-    if cutoff is not None:
-        nyquist = 0.5 / dt
-        if not (is_number(cutoff) and 0.0 < cutoff < nyquist):
-            raise ValueError(
-                f"{path}.cutoff_hz: {cutoff!r} is not a velocity filter cutoff; need a finite number "
-                f"in (0, {nyquist:g}) Hz, below the Nyquist frequency 1/(2 dt) of the {dt:g} s period"
-            )
-        cutoff = float(cutoff)
-    return EncoderSpec(tuple(per_unit), cutoff)
-
-
-def _per_dof(value, n_dof: int, path: str) -> list[float]:
-    """One resolution per DOF from one number or a list of n_dof; each finite, > 0, <= MAX_COUNTS."""
-    values = list(value) if isinstance(value, (list, tuple)) else [value]
-    if len(values) not in (1, n_dof):
-        raise ValueError(f"{path}: {len(values)} values for a plant of {n_dof} DOF; give one number or {n_dof}")
-    for v in values:
-        if not (is_number(v) and 0.0 < v <= MAX_COUNTS):
-            raise ValueError(
-                f"{path}: {v!r} is not an encoder resolution; need a finite number of counts in (0, {MAX_COUNTS:g}]"
-            )
-    return [float(v) for v in values] * (n_dof if len(values) == 1 else 1)
+    return EncoderSpec(tuple(per_unit), sensor["cutoff_hz"])
