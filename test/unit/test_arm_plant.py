@@ -294,27 +294,36 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
         ),
         (
             {"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.0], "masses": [1, 1]}},
-            r"agents\.0\.plant\.lengths: need one or more finite number\(s\) > 0",
+            r"agents\.0\.plant\.lengths\.1: 0\.0 outside the allowed range \(0, inf\) m$",
         ),
         (
             {"kind": "arm", "plant": {"model": "planar_arm", "lengths": [0.3, 0.3], "masses": [1]}},
-            r"agents\.0\.plant\.masses: need 2 finite number\(s\) > 0",
+            r"agents\.0\.plant\.masses: need 2 numbers \(one per link\), got \[1\]",
         ),
         (_arm_entry(speed=1), r"agents\.0\.plant\.speed: unknown field for kind arm; allowed: urdf, model"),
-        (_arm_entry(gravity=[0, 9.8]), r"agents\.0\.plant\.gravity: need 3 finite numbers"),
+        (_arm_entry(gravity=[0, 9.8]), r"agents\.0\.plant\.gravity: need 3 numbers, got \[0, 9\.8\]"),
         (_arm_entry(gravity="on"), r"agents\.0\.plant\.gravity: expected finite numbers, got 'on'"),
-        (_arm_entry(viscous=[0.1, -0.1]), r"agents\.0\.plant\.viscous: need one number or 2 numbers in \[0, inf\)"),
-        (_arm_entry(coulomb=[0.1, 0.1, 0.1]), r"agents\.0\.plant\.coulomb: need one number or 2 numbers"),
-        (_arm_entry(coulomb_velocity=0.0), r"agents\.0\.plant\.coulomb_velocity: need a finite number in \(0, inf\)"),
+        (
+            _arm_entry(viscous=[0.1, -0.1]),
+            r"agents\.0\.plant\.viscous\.1: -0\.1 outside the allowed range \[0, inf\) N m s/rad",
+        ),
+        (_arm_entry(coulomb=[0.1, 0.1, 0.1]), r"agents\.0\.plant\.coulomb: need one number or 2 \(one per joint\)"),
+        (
+            _arm_entry(coulomb_velocity=0.0),
+            r"agents\.0\.plant\.coulomb_velocity: 0\.0 outside the allowed range \(0, inf\) rad/s",
+        ),
         (
             _arm_entry(torque_limit=[0.0, 1.0]),
-            r"agents\.0\.plant\.torque_limit: need one number or 2 numbers in \(0, inf\]",
+            r"agents\.0\.plant\.torque_limit\.0: 0\.0 outside the allowed range \(0, inf\] N m",
         ),
         (
             _arm_entry(ee_frame="hand"),
             r"agents\.0\.plant\.ee_frame: 'hand' is not a frame of 'planar_2link'; frames: .*tool",
         ),
-        (_arm_entry(payload={"mass": -1}), r"agents\.0\.plant\.payload\.mass: need a finite number in \(0, inf\)"),
+        (
+            _arm_entry(payload={"mass": -1}),
+            r"agents\.0\.plant\.payload\.mass: -1 outside the allowed range \(0, inf\) kg",
+        ),
         (_arm_entry(payload={"frame": "tool"}), r"agents\.0\.plant\.payload\.mass: missing"),
         (
             _arm_entry(payload={"mass": 1, "colour": "red"}),
@@ -324,12 +333,12 @@ def test_programmatic_model_and_file_path_give_the_same_plant(tmp_path):
             _arm_entry(payload={"mass": 1, "frame": "base_link"}),
             r"agents\.0\.plant\.payload\.frame: 'base_link' is fixed",
         ),
-        (_arm_entry(payload={"mass": 1, "offset": [0, 0]}), r"agents\.0\.plant\.payload\.offset: need 3 finite"),
+        (_arm_entry(payload={"mass": 1, "offset": [0, 0]}), r"agents\.0\.plant\.payload\.offset: need 3 numbers"),
         (
             _arm_entry(payload={"mass": 1, "inertia": [1, 1, 5, 0, 0, 0]}),
             r"agents\.0\.plant\.payload\.inertia: .* not the inertia of a real body",
         ),
-        ({**_arm_entry(), "initial": {"q": [0.1]}}, r"agents\.0\.initial\.q: need 2 finite number\(s\)"),
+        ({**_arm_entry(), "initial": {"q": [0.1]}}, r"agents\.0\.initial\.q: need 2 numbers \(one per DOF\)"),
     ],
 )
 def test_scenario_builder_names_the_bad_field(entry, message):

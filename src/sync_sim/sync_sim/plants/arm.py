@@ -33,7 +33,7 @@ import sys
 import tempfile
 from collections.abc import Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 from xml.etree import ElementTree
@@ -41,17 +41,70 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 
-from sync_control.core.fields import Fields, check_fields, number_array
+from sync_control.core.fields import REQUIRED, Field, Fields, check_fields, read_fields
 from sync_control.core.regressors import fit_theta
 from sync_control.core.urdf import robot_model
 
 from .axis import STANDARD_GRAVITY_M_S2
 from .base import register_plant_kind
-from .friction import StribeckFriction
+from .friction import FRICTION_FIELDS, StribeckFriction
 
 URDF_PACKAGE = "sync_sim"
 URDF_DIR = "urdf"
 DEFAULT_GRAVITY = (0.0, 0.0, -STANDARD_GRAVITY_M_S2)
+
+ARM_SOURCE: Fields = {
+    "urdf": Field("a shipped URDF's name (planar_2link, crs_a460_3dof) or a .urdf file's path; or model", "text"),
+    "model": Field(
+        "an arm of uniform rods in the x-y plane, from lengths and masses; or urdf", "choice", choices=("planar_arm",)
+    ),
+    "lengths": Field("with model planar_arm: each link's length", "numbers", "m", 0.0, open_low=True),
+    "masses": Field("with model planar_arm: each link's mass", "numbers", "kg", 0.0, open_low=True, size="link"),
+}
+
+
+def _per_joint(field: Field) -> Field:
+    """A friction parameter of `friction.FRICTION_FIELDS` as an arm takes it: one number for every
+    joint, or one per joint.
+    """
+    return replace(field, size="joint", one_for_all=True)
+
+
+ARM_OPTIONS: Fields = {
+    "gravity": Field(
+        "the gravity vector [gx, gy, gz]; true: 9.80665 m/s^2 along -z, false: none",
+        "numbers",
+        "m/s^2",
+        size=3,
+        default=True,
+    ),
+    "viscous": _per_joint(FRICTION_FIELDS["viscous"]),
+    "coulomb": _per_joint(FRICTION_FIELDS["coulomb"]),
+    "coulomb_velocity": replace(FRICTION_FIELDS["smoothing"], kind="number"),
+    "static": _per_joint(FRICTION_FIELDS["static"]),
+    "stribeck_velocity": replace(FRICTION_FIELDS["stribeck_velocity"], kind="number"),
+    "torque_limit": Field(
+        "drive torque limit",
+        "numbers",
+        "N m",
+        0.0,
+        math.inf,
+        open_low=True,
+        default=math.inf,
+        size="joint",
+        one_for_all=True,
+    ),
+    "payload": Field("a rigid body the arm carries, not in the URDF the controller gets (below)", "mapping"),
+    "ee_frame": Field("the frame force disturbances push by default", "text", default="tool"),
+}
+PAYLOAD_FIELDS: Fields = {
+    "mass": Field("mass", "number", "kg", 0.0, open_low=True, default=REQUIRED),
+    "frame": Field("the frame it is fixed to (on a moving link)", "text", default="tool"),
+    "offset": Field("its centre of mass in that frame, [x, y, z]", "numbers", "m", size=3, default=0),
+    "inertia": Field(
+        "(ixx, iyy, izz, ixy, ixz, iyz) about its centre, in the frame's axes", "numbers", "kg m^2", size=6, default=0
+    ),
+}
 
 
 def shipped_urdfs() -> list[str]:
@@ -127,18 +180,6 @@ def check_urdf(xml: str) -> None:
             ) from None
 
 
-def _positive_list(values, name: str, n: int | None = None) -> list[float]:
-    ok = isinstance(values, Sequence) and not isinstance(values, str) and len(values) > 0
-    ok = ok and (n is None or len(values) == n)
-    ok = ok and all(
-        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in values
-    )
-    if not ok:
-        count = f"{n}" if n is not None else "one or more"
-        raise ValueError(f"{name}: need {count} finite number(s) > 0, got {values!r}")
-    return [float(x) for x in values]
-
-
 def _check_name(value, name: str) -> str:
     if not isinstance(value, str) or not value.replace("_", "").isalnum():
         raise ValueError(f"{name}: need a name of letters, digits and '_', got {value!r}")
@@ -158,8 +199,12 @@ def planar_arm_urdf(
     The joint limits are there because URDF requires them on revolute joints; the plant ignores
     them (its torque limit is a plant option).
     """
-    lengths = _positive_list(lengths, "lengths")
-    masses = _positive_list(masses, "masses", len(lengths))
+    links = np.atleast_1d(ARM_SOURCE["lengths"].check_array(lengths, "lengths"))
+    if links.ndim != 1 or not links.size:
+        raise ValueError(f"lengths: need one or more numbers, got {lengths!r}")
+    # Python floats: their repr is what the URDF's text (and its comment) shows.
+    masses = ARM_SOURCE["masses"].check_array(masses, "masses", {"link": links.size}).tolist()
+    lengths = links.tolist()
     _check_name(name, "name")
     _check_name(tool_frame, "tool_frame")
     lines = [
@@ -206,25 +251,6 @@ def planar_arm_urdf(
     return "\n".join(lines)
 
 
-def _finite_vector(value, name: str, n: int) -> np.ndarray:
-    a = number_array(value, name)
-    if a.shape != (n,):
-        raise ValueError(f"{name}: need {n} finite numbers, got {value!r}")
-    return a
-
-
-def _per_joint(value, name: str, n: int, default: float, positive: bool, inf_ok: bool) -> np.ndarray:
-    """One number for every joint or one per joint, each >= 0 (or > 0), inf only if inf_ok."""
-    allowed = f"{'(' if positive else '['}0, inf{']' if inf_ok else ')'}"
-    if value is None:
-        return np.full(n, default)
-    a = number_array(value, name, inf_ok)
-    a = np.full(n, float(a)) if a.ndim == 0 else a
-    if a.shape != (n,) or np.any(a < 0) or (positive and np.any(a == 0)):
-        raise ValueError(f"{name}: need one number or {n} numbers in {allowed}, got {value!r}")
-    return a
-
-
 def _rotational_inertia(six) -> np.ndarray:
     """The symmetric 3x3 matrix of (ixx, iyy, izz, ixy, ixz, iyz), URDF's order."""
     ixx, iyy, izz, ixy, ixz, iyz = six
@@ -236,32 +262,30 @@ class Payload:
     """A rigid body carried by the arm: mass (kg) with its centre at `offset` (m) in `frame`.
 
     inertia is (ixx, iyy, izz, ixy, ixz, iyz) in kg m^2 about the centre of mass, in the frame's
-    axes; all zero (the default) makes a point mass.
+    axes; all zero makes a point mass. The fields are `PAYLOAD_FIELDS` (None: its default); a
+    value outside them is a ValueError naming payload.<field>.
     """
 
     mass: float
-    frame: str = "tool"
-    offset: Sequence[float] = (0.0, 0.0, 0.0)
-    inertia: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    frame: str | None = None
+    offset: Sequence[float] | None = None
+    inertia: Sequence[float] | None = None
 
     def __post_init__(self) -> None:
-        m = self.mass
-        if isinstance(m, bool) or not isinstance(m, (int, float)) or not math.isfinite(m) or m <= 0:
-            raise ValueError(f"payload.mass: need a finite number in (0, inf) kg, got {m!r}")
-        if not isinstance(self.frame, str):
-            raise ValueError(f"payload.frame: need a frame name, got {self.frame!r}")
-        offset = _finite_vector(self.offset, "payload.offset", 3)
-        principal = np.linalg.eigvalsh(_rotational_inertia(_finite_vector(self.inertia, "payload.inertia", 6)))
+        values = read_fields(asdict(self), PAYLOAD_FIELDS, "payload")
+        inertia = values["inertia"].tolist()
+        principal = np.linalg.eigvalsh(_rotational_inertia(inertia))
         tol = 1e-12 * max(1.0, float(np.abs(principal).max()))
         # A real body: positive semi-definite, and each principal moment at most the sum of the others.
         if principal[0] < -tol or principal[2] > principal[0] + principal[1] + tol:
             raise ValueError(
                 f"payload.inertia: (ixx, iyy, izz, ixy, ixz, iyz) is not the inertia of a real "
-                f"body (principal moments {principal.tolist()}), got {list(self.inertia)!r}"
+                f"body (principal moments {principal.tolist()}), got {inertia!r}"
             )
-        object.__setattr__(self, "mass", float(m))
-        object.__setattr__(self, "offset", tuple(offset.tolist()))
-        object.__setattr__(self, "inertia", tuple(float(x) for x in self.inertia))
+        object.__setattr__(self, "mass", values["mass"])
+        object.__setattr__(self, "frame", values["frame"])
+        object.__setattr__(self, "offset", tuple(values["offset"].tolist()))
+        object.__setattr__(self, "inertia", tuple(inertia))
 
     def spatial_inertia(self) -> pin.Inertia:
         """The payload's spatial inertia expressed in its frame."""
@@ -271,27 +295,12 @@ class Payload:
 class Manipulator:
     """A fixed-base serial arm as a plant: state q, v (one entry per joint), effort in N m (or N).
 
-    Keyword arguments are the scenario's plant fields (their names are in the ValueErrors):
-    gravity True (9.80665 m/s^2 along -z of the base), False (none) or a 3-vector in m/s^2;
-    viscous F_v (N m s/rad) and coulomb F_c (N m), one number or one per joint, >= 0;
-    coulomb_velocity v_s > 0 (rad/s); torque_limit in (0, inf], default inf; payload a `Payload`;
-    ee_frame the end-effector frame that force disturbances act on by default.
+    Keyword arguments are the scenario's plant fields, `ARM_OPTIONS` (their names are in the
+    ValueErrors; the unset ones take their defaults), with payload a `Payload`; ee_frame is the
+    end-effector frame that force disturbances act on by default.
     """
 
-    def __init__(
-        self,
-        urdf_xml: str,
-        *,
-        gravity=True,
-        viscous=None,
-        coulomb=None,
-        coulomb_velocity=0.05,
-        torque_limit=None,
-        payload: Payload | None = None,
-        ee_frame: str = "tool",
-        static=None,
-        stribeck_velocity=0.1,
-    ):
+    def __init__(self, urdf_xml: str, *, payload: Payload | None = None, **options):
         try:
             # Its own copy: gravity and a payload change the model.
             model = pin.Model(robot_model(urdf_xml))
@@ -308,31 +317,20 @@ class Manipulator:
         self.n_effort = model.nv  # one drive per joint
         self.joints = tuple(model.names[1:])
         self.unit = "rad"
-        if gravity is True:
-            g = np.array(DEFAULT_GRAVITY)
-        elif gravity is False:
-            g = np.zeros(3)
-        else:
-            g = _finite_vector(gravity, "gravity", 3)
-        model.gravity = pin.Motion(g, np.zeros(3))
-        n = self.n_dof
-        self.viscous = _per_joint(viscous, "viscous", n, 0.0, positive=False, inf_ok=False)
-        self.coulomb = _per_joint(coulomb, "coulomb", n, 0.0, positive=False, inf_ok=False)
-        vs = coulomb_velocity
-        if isinstance(vs, bool) or not isinstance(vs, (int, float)) or not math.isfinite(vs) or vs <= 0:
-            raise ValueError(f"coulomb_velocity: need a finite number in (0, inf) rad/s, got {vs!r}")
-        self.coulomb_velocity = float(vs)
+        gravity = options.get("gravity")
+        if gravity is None:
+            gravity = ARM_OPTIONS["gravity"].default
+        if isinstance(gravity, bool):
+            # true and false name the usual vectors; any other value is read as [gx, gy, gz].
+            gravity = DEFAULT_GRAVITY if gravity else (0.0, 0.0, 0.0)
+        values = read_fields({**options, "gravity": gravity}, ARM_OPTIONS, "", {"joint": self.n_dof}, "kind arm")
+        model.gravity = pin.Motion(values["gravity"], np.zeros(3))
+        self.viscous, self.coulomb = values["viscous"], values["coulomb"]
+        self.coulomb_velocity = values["coulomb_velocity"]
         # Stribeck's break-away peak (friction.StribeckFriction, smoothing = coulomb_velocity): only
         # where a static level above or below Coulomb's is given, so Coulomb-only arms keep their numbers.
-        self.static = (
-            self.coulomb.copy()
-            if static is None
-            else _per_joint(static, "static", n, 0.0, positive=False, inf_ok=False)
-        )
-        sv = stribeck_velocity
-        if isinstance(sv, bool) or not isinstance(sv, (int, float)) or not math.isfinite(sv) or sv <= 0:
-            raise ValueError(f"stribeck_velocity: need a finite number in (0, inf) rad/s, got {sv!r}")
-        self.stribeck_velocity = float(sv)
+        self.static = self.coulomb.copy() if values["static"] is None else values["static"]
+        self.stribeck_velocity = values["stribeck_velocity"]
         self._stribeck = (
             None
             if np.array_equal(self.static, self.coulomb)
@@ -344,10 +342,10 @@ class Manipulator:
                 smoothing=self.coulomb_velocity,
             )
         )
-        self.torque_limit = _per_joint(torque_limit, "torque_limit", n, math.inf, positive=True, inf_ok=True)
+        self.torque_limit = values["torque_limit"]
         self.effort_limit = tuple(self.torque_limit.tolist())
-        self.ee_frame = ee_frame
-        self.ee_frame_id = self.frame_id(ee_frame, "ee_frame")
+        self.ee_frame = values["ee_frame"]
+        self.ee_frame_id = self.frame_id(self.ee_frame, "ee_frame")
         if payload is not None:
             fid = self.frame_id(payload.frame, "payload.frame")
             frame = model.frames[fid]
@@ -515,31 +513,6 @@ class Manipulator:
         )
 
 
-ARM_SOURCE: Fields = {
-    "urdf": "a shipped URDF's name (planar_2link, crs_a460_3dof) or a .urdf file's path; or model",
-    "model": "planar_arm: an arm of uniform rods in the x-y plane, from lengths and masses; or urdf",
-    "lengths": "with model planar_arm: each link's length (m, > 0)",
-    "masses": "with model planar_arm: each link's mass (kg, > 0)",
-}
-ARM_OPTIONS: Fields = {
-    "gravity": "true (default: 9.80665 m/s^2 along -z), false, or [gx, gy, gz] (m/s^2)",
-    "viscous": "viscous friction F_v (N m s/rad, >= 0; one value or one per joint), default 0",
-    "coulomb": "Coulomb friction F_c (N m, >= 0; one value or one per joint), default 0",
-    "coulomb_velocity": "smoothing width eps of sgn(q') ~ tanh(q'/eps) (rad/s, > 0), default 0.05",
-    "static": "Stribeck break-away friction F_s (N m, >= 0; one value or one per joint), default F_c (no peak)",
-    "stribeck_velocity": "Stribeck velocity v_s of exp(-(q'/v_s)^2) (rad/s, > 0), default 0.1",
-    "torque_limit": "drive torque limit (N m, (0, inf]; one value or one per joint), default inf",
-    "payload": "a rigid body the arm carries (not in the URDF the controller gets): a mapping {mass, ...}",
-    "ee_frame": "the frame force disturbances push by default (default tool)",
-}
-PAYLOAD_FIELDS: Fields = {
-    "mass": "mass (kg, > 0; required)",
-    "frame": "the frame it is fixed to (on a moving link), default tool",
-    "offset": "its centre of mass in that frame, [x, y, z] (m), default 0",
-    "inertia": "(ixx, iyy, izz, ixy, ixz, iyz) about its centre, in the frame's axes (kg m^2), default 0",
-}
-
-
 def _arm_urdf(plant: dict, path: str) -> str:
     """The URDF XML of an arm entry: a shipped name or file (`urdf`) or a generated model."""
     if ("urdf" in plant) == ("model" in plant):
@@ -548,9 +521,8 @@ def _arm_urdf(plant: dict, path: str) -> str:
         if "urdf" in plant:
             if "lengths" in plant or "masses" in plant:
                 raise ValueError("lengths: only with model: planar_arm")
-            return read_urdf(plant["urdf"])
-        if plant["model"] != "planar_arm":
-            raise ValueError(f"model: {plant['model']!r} is not one of 'planar_arm'")
+            return read_urdf(ARM_SOURCE["urdf"].check(plant["urdf"], "urdf"))
+        ARM_SOURCE["model"].check(plant["model"], "model")
         if "lengths" not in plant or "masses" not in plant:
             raise ValueError("lengths: model planar_arm needs lengths and masses (one per link)")
         return planar_arm_urdf(plant["lengths"], plant["masses"])
@@ -581,10 +553,8 @@ class ArmKind:
         except ValueError as err:
             raise ValueError(f"{path}plant.{'urdf' if 'urdf' in plant else 'model'}: {err}") from None
         options = {k: plant[k] for k in ARM_OPTIONS if k in plant}
-        if "payload" in options:
-            check_fields(options["payload"], PAYLOAD_FIELDS, f"{path}plant.payload")
-            if "mass" not in options["payload"]:
-                raise ValueError(f"{path}plant.payload.mass: missing (kg, > 0)")
+        if options.get("payload") is not None:
+            options["payload"] = read_fields(options["payload"], PAYLOAD_FIELDS, f"{path}plant.payload")
         try:
             return ArmKind.build({**options, "urdf": xml})
         except ValueError as err:

@@ -2,7 +2,7 @@
 
 `PLANT_KINDS` maps a scenario's `agents[].kind` to its kind; a module that defines a kind
 registers it with `register_plant_kind`. A kind has
-- `fields`: the fields of its `plant` mapping (`sync_control.core.params.Fields`), optionally
+- `fields`: the fields of its `plant` mapping (`sync_control.core.fields.Fields`), optionally
   `presets` (names `plant` may be instead) and `parts()` (the fields of nested or model-dependent
   mappings, for the format),
 - `resolve(plant, path)`: the model of the entry's `plant` field, validated (ValueError naming
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sync_control.core.fields import REQUIRED, Field, Fields, check_fields, number_array, one_of
+from sync_control.core.fields import REQUIRED, Field, Fields, read_fields
 from sync_control.core.registry import registrar
 from sync_control.core.specs import freeze, thaw
 
@@ -69,8 +69,8 @@ ENTRY_FIELDS: Fields = {
 """The fields of a scenario's agent entry that `resolve_plant` reads."""
 
 INITIAL_FIELDS: Fields = {
-    "q": Field("initial position, one number per DOF", "numbers", "state units", default=0),
-    "v": Field("initial velocity, one number per DOF", "numbers", "state units/s", default=0),
+    "q": Field("initial position", "numbers", "state units", size="DOF", default=0),
+    "v": Field("initial velocity", "numbers", "state units/s", size="DOF", default=0),
 }
 
 
@@ -110,26 +110,16 @@ class Plant:
         return list(self.model.effort_names(index))
 
 
-def _vector(raw: dict, key: str, n_dof: int, path: str) -> tuple[float, ...]:
-    value = raw.get(key, [0.0] * n_dof)
-    a = np.atleast_1d(number_array(value, f"{path}{key}"))
-    if a.shape != (n_dof,):
-        raise ValueError(f"{path}{key}: need {n_dof} finite number(s), got {value!r}")
-    return tuple(a.tolist())
-
-
 def resolve_plant(raw: dict, path: str = "") -> Plant:
     """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`.
     The entry's other fields (`ENTRY_FIELDS` are this one's) are the caller's to check.
     """
     if not isinstance(raw, dict):
         raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
-    kind = one_of(PLANT_KINDS, raw.get("kind"), f"{path}kind")
+    kind = PLANT_KINDS[ENTRY_FIELDS["kind"].read(raw, "kind", path.rstrip("."))]
     model = kind.resolve(raw.get("plant"), path)
-    initial = raw.get("initial")
-    initial = {} if initial is None else check_fields(initial, INITIAL_FIELDS, f"{path}initial")
-    q0 = _vector(initial, "q", model.n_dof, f"{path}initial.")
-    v0 = _vector(initial, "v", model.n_dof, f"{path}initial.")
+    initial = read_fields(raw.get("initial"), INITIAL_FIELDS, f"{path}initial", {"DOF": model.n_dof})
+    q0, v0 = tuple(initial["q"].tolist()), tuple(initial["v"].tolist())
     check_initial = getattr(model, "check_initial", None)
     if check_initial is not None:
         check_initial(q0, v0, f"{path}initial.")

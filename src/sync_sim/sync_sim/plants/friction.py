@@ -19,6 +19,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sync_control.core.fields import Field, Fields, read_fields
+
+FRICTION_FIELDS: Fields = {
+    "viscous": Field("viscous friction F_v", "numbers", "N m s/rad", 0.0, default=0.0),
+    "coulomb": Field("Coulomb friction F_c", "numbers", "N m", 0.0, default=0.0),
+    "static": Field("Stribeck break-away friction F_s; default F_c (no peak)", "numbers", "N m", 0.0),
+    "stribeck_velocity": Field(
+        "Stribeck velocity v_s of exp(-(q'/v_s)^2)", "numbers", "rad/s", 0.0, open_low=True, default=0.1
+    ),
+    "smoothing": Field(
+        "smoothing width eps of sgn(q') ~ tanh(q'/eps)", "numbers", "rad/s", 0.0, open_low=True, default=0.05
+    ),
+}
+"""The model's parameters, each a number or an array (per joint, or per sweep point and joint)."""
+
 
 @dataclass(frozen=True)
 class StribeckFriction:
@@ -31,25 +46,14 @@ class StribeckFriction:
     smoothing: np.ndarray
 
     @classmethod
-    def of(cls, viscous=0.0, coulomb=0.0, static=None, stribeck_velocity=0.1, smoothing=0.05) -> StribeckFriction:
-        """The model with F_s = F_c (no Stribeck peak) unless `static` is given; ValueError names a bad field."""
-        values = {
-            "viscous": viscous,
-            "coulomb": coulomb,
-            "static": coulomb if static is None else static,
-            "stribeck_velocity": stribeck_velocity,
-            "smoothing": smoothing,
-        }
-        arrays = {}
-        for name, value in values.items():
-            a = np.asarray(value, dtype=float)
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name}: need finite numbers, got {value!r}")
-            positive = name in ("stribeck_velocity", "smoothing")
-            if np.any(a <= 0.0) if positive else np.any(a < 0.0):
-                raise ValueError(f"{name}: need numbers {'> 0' if positive else '>= 0'}, got {value!r}")
-            arrays[name] = a
-        return cls(**arrays)
+    def of(cls, **parameters) -> StribeckFriction:
+        """The model of `FRICTION_FIELDS` (the unset ones at their defaults), with F_s = F_c (no
+        Stribeck peak) unless `static` is given; ValueError names a bad field.
+        """
+        values = read_fields(parameters, FRICTION_FIELDS, owner="Stribeck friction")
+        if values["static"] is None:
+            values["static"] = values["coulomb"]
+        return cls(**{name: np.asarray(value, dtype=float) for name, value in values.items()})
 
     def torque(self, v):
         """tau_f(q') (same shape as the broadcast of v and the parameters)."""
