@@ -358,14 +358,14 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
     "entry, message",
     [
         ({"agent": 1, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.force: agent 1 is not an arm"),
-        ({"agent": 2, "start": 0, "end": 1, "force": [1, 0]}, r"disturbances\.0: ForcePulse\.force must be 3 finite"),
+        ({"agent": 2, "start": 0, "end": 1, "force": [1, 0]}, r"disturbances\.0\.force: need 3 numbers, got \[1, 0\]"),
         (
             {"agent": 2, "start": 0, "end": 1, "force": [1, 0, 0], "frame": "hand"},
             r"disturbances\.0\.frame: 'hand' is not a frame of 'planar_2link'",
         ),
         (
             {"agent": 2, "start": 1, "end": 1, "force": [1, 0, 0]},
-            r"disturbances\.0: ForcePulse\.end_s must be > start_s",
+            r"disturbances\.0\.end: 1 outside the allowed range \(start = 1, inf\) s",
         ),
         (
             {"agent": 2, "start": 0, "end": 1, "amplitude": [1, 2, 3]},
@@ -375,7 +375,10 @@ def test_urdf_with_continuous_joints_is_refused(tmp_path):
             {"agent": 2, "start": 0, "end": 1, "amplitude": 1, "force": [1, 0, 0]},
             r"disturbances\.0: need agent, start, end and either",
         ),
-        ({"agent": 3, "start": 0, "end": 1, "force": [1, 0, 0]}, r"disturbances\.0\.agent: 3 outside 1\.\.2"),
+        (
+            {"agent": 3, "start": 0, "end": 1, "force": [1, 0, 0]},
+            r"disturbances\.0\.agent: 3 outside the allowed range \[1, n = 2\]",
+        ),
         (
             {"start": 0, "end": 1, "force": [1, 0, 0]},
             r"disturbances\.0\.agent: missing; a force pulse needs agent, start",

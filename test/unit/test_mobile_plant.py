@@ -280,16 +280,34 @@ def test_actuator_fault_with_an_end_and_a_pulse_composes_as_sat_eta_tau_plus_d()
 @pytest.mark.parametrize(
     "entry, message",
     [
-        ({"agent": 1, "start": 1.0, "efficiency": 1.5}, r"disturbances\.0\.efficiency: 1\.5 must be in \[0, 1\]"),
-        ({"agent": 1, "start": 1.0, "efficiency": -0.1}, r"disturbances\.0\.efficiency: -0\.1 must be in \[0, 1\]"),
-        ({"agent": 1, "start": 1.0, "efficiency": "half"}, r"disturbances\.0\.efficiency: 'half' must be in \[0, 1\]"),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": 1.5},
+            r"disturbances\.0\.efficiency: 1\.5 outside the allowed range \[0, 1\]",
+        ),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": -0.1},
+            r"disturbances\.0\.efficiency: -0\.1 outside the allowed range \[0, 1\]",
+        ),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": "half"},
+            r"disturbances\.0\.efficiency: expected a finite number, got 'half'",
+        ),
         (
             {"agent": 1, "start": 1.0, "end": 1.0, "efficiency": 0.5},
-            r"disturbances\.0\.end: 1\.0 must be a time in s > start",
+            r"disturbances\.0\.end: 1\.0 outside the allowed range \(start = 1, inf\] s",
         ),
-        ({"agent": 1, "start": math.nan, "efficiency": 0.5}, r"disturbances\.0\.start: nan must be a finite time in s"),
-        ({"agent": 0, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 0 must be a ring index >= 1"),
-        ({"agent": 4, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 4 outside 1\.\.3"),
+        (
+            {"agent": 1, "start": math.nan, "efficiency": 0.5},
+            r"disturbances\.0\.start: expected a finite number, got nan",
+        ),
+        (
+            {"agent": 0, "start": 1.0, "efficiency": 0.5},
+            r"disturbances\.0\.agent: 0 outside the allowed range \[1, n = 3\]",
+        ),
+        (
+            {"agent": 4, "start": 1.0, "efficiency": 0.5},
+            r"disturbances\.0\.agent: 4 outside the allowed range \[1, n = 3\]",
+        ),
         ({"start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: missing"),
         ({"agent": 1, "efficiency": 0.5}, r"disturbances\.0\.start: missing"),
         (

@@ -79,7 +79,7 @@ def test_the_json_form_reads_back_exactly_and_runs_the_same(tmp_path, name):
         (lambda r: r.update(sim={"integrator": "euler"}), "sim.integrator: 'euler' is not one of"),
         (
             lambda r: r.update(disturbances=[{"agent": 4, "start": 0, "end": 1, "amplitude": 1}]),
-            "disturbances.0.agent: 4 outside 1..3",
+            "disturbances.0.agent: 4 outside the allowed range \\[1, n = 3\\]",
         ),
         (lambda r: r.update(allow_unproven="yes"), "allow_unproven: expected true, false or a list"),
         (lambda r: r.update(allow_unproven=["Lemma 2"]), "allow_unproven: expected true, false or a list"),

@@ -18,12 +18,52 @@ has its drives fail: ``ActuatorFault(agent=18, start_s=0.1, efficiency=0.0)``.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from sync_control.core.fields import Fields, check_fields
+from sync_control.core.fields import REQUIRED, Field, Fields, check_fields, read_fields
+
+_AGENT = Field("the agent it acts on, by its ring index", "integer", "", 1, "n", default=REQUIRED)
+_START = Field("when it starts", "number", "s", default=REQUIRED)
+_END = Field("when it ends", "number", "s", "start", open_low=True, default=REQUIRED)
+DISTURBANCE_FIELDS: dict[str, Fields] = {
+    "effort": {
+        "agent": _AGENT,
+        "start": _START,
+        "end": _END,
+        "amplitude": Field(
+            "effort added to the command before the drive's limit: one value, or one per actuator",
+            "numbers",
+            "effort units",
+            default=REQUIRED,
+        ),
+    },
+    "force": {
+        "agent": _AGENT,
+        "start": _START,
+        "end": _END,
+        "force": Field(
+            "[fx, fy, fz] on the frame's origin, in world axes; arms only", "numbers", "N", size=3, default=REQUIRED
+        ),
+        "frame": Field("the frame pushed; default the arm's ee_frame", "text"),
+    },
+    "fault": {
+        "agent": _AGENT,
+        "start": _START,
+        "efficiency": Field(
+            "the share of the commanded effort the drives deliver", "number", "", 0.0, 1.0, default=REQUIRED
+        ),
+        "end": replace(_END, meaning="when it ends; inf: never", high=math.inf, default=math.inf),
+    },
+}
+"""A disturbance's fields, per kind (`resolve_disturbances`); the classes' are these, with the
+times' unit in their names (start_s, end_s)."""
+_KIND_MARK = {"effort": "amplitude", "force": "force", "fault": "efficiency"}
+"""The field that tells an entry's kind."""
+_CLASS_NAMES = {"start": "start_s", "end": "end_s"}
+_SCENARIO_NAMES = {name: field for field, name in _CLASS_NAMES.items()}
 
 
 @dataclass(frozen=True)
@@ -40,16 +80,7 @@ class EffortPulse:
     amplitude: float | Sequence[float]
 
     def __post_init__(self) -> None:
-        _check_window(self)
-        per_dof = np.ndim(self.amplitude) > 0
-        values = tuple(self.amplitude) if per_dof else (self.amplitude,)
-        if not values or not all(_finite(a) for a in values):
-            raise ValueError(
-                f"EffortPulse.amplitude must be a finite number or a non-empty list "
-                f"of finite numbers, got {self.amplitude!r}"
-            )
-        # Normalised so that equal pulses compare equal and hashing works on the frozen object.
-        object.__setattr__(self, "amplitude", tuple(float(a) for a in values) if per_dof else float(values[0]))
+        _normalize(self, "effort")
 
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
@@ -72,13 +103,7 @@ class ForcePulse:
     frame: str | None = None
 
     def __post_init__(self) -> None:
-        _check_window(self)
-        values = tuple(self.force) if np.ndim(self.force) == 1 else ()
-        if len(values) != 3 or not all(_finite(f) for f in values):
-            raise ValueError(f"ForcePulse.force must be 3 finite numbers [fx, fy, fz] in N, got {self.force!r}")
-        if self.frame is not None and not isinstance(self.frame, str):
-            raise ValueError(f"ForcePulse.frame must be a frame name, got {self.frame!r}")
-        object.__setattr__(self, "force", tuple(float(f) for f in values))
+        _normalize(self, "force")
 
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
@@ -90,28 +115,16 @@ class ActuatorFault:
     """From start_s on, until end_s (inf: for the rest of the run), agent's drives deliver
     efficiency times the commanded effort, on every actuator.
 
-    agent is the 1-based ring index. Its ValueErrors name the scenario's fields (agent, start,
-    end, efficiency), so the scenario reader only prefixes the entry's path.
+    agent is the 1-based ring index.
     """
 
     agent: int
     start_s: float
     efficiency: float
-    end_s: float = math.inf
+    end_s: float | None = None  # None: DISTURBANCE_FIELDS' default, inf
 
     def __post_init__(self) -> None:
-        if isinstance(self.agent, bool) or not isinstance(self.agent, int) or self.agent < 1:
-            raise ValueError(f"agent: {self.agent!r} must be a ring index >= 1")
-        if not _finite(self.start_s):
-            raise ValueError(f"start: {self.start_s!r} must be a finite time in s")
-        end_ok = not isinstance(self.end_s, bool) and isinstance(self.end_s, (int, float))
-        if not (end_ok and self.end_s > self.start_s):
-            raise ValueError(f"end: {self.end_s!r} must be a time in s > start = {self.start_s!r}, or inf")
-        eta = self.efficiency
-        if not (_finite(eta) and 0.0 <= eta <= 1.0):
-            raise ValueError(f"efficiency: {eta!r} must be in [0, 1] (share of the commanded effort delivered)")
-        for field in ("start_s", "efficiency", "end_s"):
-            object.__setattr__(self, field, float(getattr(self, field)))
+        _normalize(self, "fault")
 
     def active(self, t: float) -> bool:
         """Whether t lies in the window [start_s, end_s)."""
@@ -127,16 +140,30 @@ def efficiency_at(faults: Iterable[ActuatorFault], agent: int, t: float) -> floa
     return eta
 
 
-def _check_window(pulse) -> None:
-    """The fields both pulses share: a ring index >= 1 and a finite window with end > start."""
-    name = type(pulse).__name__
-    if isinstance(pulse.agent, bool) or not isinstance(pulse.agent, int) or pulse.agent < 1:
-        raise ValueError(f"{name}.agent must be a ring index >= 1, got {pulse.agent!r}")
-    for field in ("start_s", "end_s"):
-        if not _finite(getattr(pulse, field)):
-            raise ValueError(f"{name}.{field} must be a finite time in s, got {getattr(pulse, field)!r}")
-    if not pulse.end_s > pulse.start_s:
-        raise ValueError(f"{name}.end_s must be > start_s = {pulse.start_s!r}, got {pulse.end_s!r}")
+def _read(kind: str, entry: Mapping, where: str, n: float = math.inf) -> dict:
+    """The fields of a `kind` disturbance (by the scenario's names) checked against
+    DISTURBANCE_FIELDS, by the classes' names; ValueError naming where.<field>. n is the number of
+    agents; a disturbance alone (not yet in a run) may be on any ring index >= 1.
+    """
+    values = read_fields(entry, DISTURBANCE_FIELDS[kind], where, {"n": n}, DISTURBANCE_NAMES[kind])
+    if kind == "effort":
+        amplitude = values["amplitude"]
+        if amplitude.ndim > 1 or amplitude.size == 0:
+            raise ValueError(f"{where}.amplitude: need one number or a list of numbers, got {entry['amplitude']!r}")
+        # One number stays one (for every DOF): the spec keeps the form it was given in.
+        values["amplitude"] = float(amplitude) if amplitude.ndim == 0 else tuple(amplitude.tolist())
+    if kind == "force":
+        values["force"] = tuple(values["force"].tolist())
+    return {_CLASS_NAMES.get(name, name): value for name, value in values.items()}
+
+
+def _normalize(disturbance, kind: str) -> None:
+    """A disturbance's fields checked (`_read`) and stored as read: floats and tuples, so that
+    equal disturbances compare equal and hashing works on the frozen object.
+    """
+    given = {_SCENARIO_NAMES.get(name, name): value for name, value in asdict(disturbance).items()}
+    for name, value in _read(kind, given, type(disturbance).__name__).items():
+        object.__setattr__(disturbance, name, value)
 
 
 def disturbance_at(pulses: Iterable[EffortPulse], agent: int, t: float, n_dof: int) -> np.ndarray:
@@ -153,45 +180,9 @@ def disturbance_at(pulses: Iterable[EffortPulse], agent: int, t: float, n_dof: i
     return d
 
 
-def _finite(x) -> bool:
-    try:
-        return not isinstance(x, bool) and math.isfinite(x)
-    except TypeError:
-        return False
-
-
 Disturbance = EffortPulse | ForcePulse | ActuatorFault
 _DISTURBANCE_CLASSES = {"effort": EffortPulse, "force": ForcePulse, "fault": ActuatorFault}
 _DISTURBANCE_KINDS = {cls: kind for kind, cls in _DISTURBANCE_CLASSES.items()}
-_WINDOW: Fields = {
-    "agent": "the agent it acts on (1..n, ring order)",
-    "start": "when it starts (s)",
-    "end": "when it ends (s, > start)",
-}
-DISTURBANCE_FIELDS: dict[str, Fields] = {
-    "effort": {
-        **_WINDOW,
-        "amplitude": "effort added to the command before the drive's limit (the agent's "
-        "effort units; one value or one per actuator)",
-    },
-    "force": {
-        **_WINDOW,
-        "force": "[fx, fy, fz] on the frame's origin (N, world axes; arms only)",
-        "frame": "the frame pushed, default the arm's ee_frame",
-    },
-    "fault": {
-        "agent": _WINDOW["agent"],
-        "start": _WINDOW["start"],
-        "efficiency": "the share of the commanded effort the drives deliver ([0, 1])",
-        "end": "when it ends (s, > start), default inf (never)",
-    },
-}
-"""A disturbance's fields, per kind; an entry is of the kind whose last required field it has."""
-_REQUIRED = {
-    "effort": ("agent", "start", "end", "amplitude"),
-    "force": ("agent", "start", "end", "force"),
-    "fault": ("agent", "start", "efficiency"),
-}
 DISTURBANCE_NAMES = {"effort": "an effort pulse", "force": "a force pulse", "fault": "an actuator fault"}
 _NEED = (
     "need agent, start, end and either amplitude (effort) or force (arm), "
@@ -211,13 +202,10 @@ def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
         raise ValueError(
             "disturbances: expected a list of {agent, start, end, amplitude or force} or {agent, start, efficiency}"
         )
-    n = len(plants)
     out = []
     for j, d in enumerate(raw):
         where = f"disturbances.{j}"
-        disturbance = _disturbance(d, where)
-        if disturbance.agent > n:
-            raise ValueError(f"{where}.agent: {disturbance.agent} outside 1..{n}")
+        disturbance = _disturbance(d, where, len(plants))
         model = plants[disturbance.agent - 1].model
         if isinstance(disturbance, ForcePulse):
             if not hasattr(model, "frame_id"):
@@ -236,26 +224,22 @@ def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
     return tuple(out)
 
 
-def _disturbance(entry, where: str) -> Disturbance:
-    """The disturbance of one scenario entry; ValueError naming where.<field>."""
-    kinds = [kind for kind, need in _REQUIRED.items() if isinstance(entry, dict) and need[-1] in entry]
+def _disturbance(entry, where: str, n: int) -> Disturbance:
+    """The disturbance of one scenario entry in a run of n agents; ValueError naming where.<field>."""
+    kinds = [kind for kind, mark in _KIND_MARK.items() if isinstance(entry, dict) and mark in entry]
     if len(kinds) != 1:
         if isinstance(entry, dict) and not kinds:
             # A misspelt amplitude makes no kind: name it rather than what is missing.
-            check_fields(entry, {k: doc for fields in DISTURBANCE_FIELDS.values() for k, doc in fields.items()}, where)
+            check_fields(entry, {k: f for fields in DISTURBANCE_FIELDS.values() for k, f in fields.items()}, where)
         raise ValueError(f"{where}: {_NEED}")
     kind = kinds[0]
     check_fields(entry, DISTURBANCE_FIELDS[kind], where, DISTURBANCE_NAMES[kind])
-    missing = [name for name in _REQUIRED[kind] if name not in entry]
+    # Named here with all the kind needs, which says what the entry was taken for.
+    required = [name for name, field in DISTURBANCE_FIELDS[kind].items() if field.required]
+    missing = [name for name in required if entry.get(name) is None]
     if missing:
-        raise ValueError(f"{where}.{missing[0]}: missing; {DISTURBANCE_NAMES[kind]} needs {', '.join(_REQUIRED[kind])}")
-    # The classes' fields are the scenario's, with the times' unit in their names.
-    args = {{"start": "start_s", "end": "end_s"}.get(name, name): value for name, value in entry.items()}
-    try:
-        return _DISTURBANCE_CLASSES[kind](**args)
-    except ValueError as err:
-        # ActuatorFault names the scenario's fields itself; the pulses name theirs by class.
-        raise ValueError(f"{where}.{err}" if kind == "fault" else f"{where}: {err}") from None
+        raise ValueError(f"{where}.{missing[0]}: missing; {DISTURBANCE_NAMES[kind]} needs {', '.join(required)}")
+    return _DISTURBANCE_CLASSES[kind](**_read(kind, entry, where, n))
 
 
 def build_disturbances(resolved) -> list[Disturbance]:
