@@ -256,9 +256,9 @@ def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
         ({"shape": "square"}, r"plan\.shape: 'square' is not one of " + ", ".join(repr(k) for k in SHAPES)),
         (
             {"phi_deg": [10.0] * 19},
-            r"plan\.phi_deg: expected 20 finite numbers \(each robot's fixed angle phi_i, deg\)",
+            r"plan\.phi_deg: need 20 numbers \(one per n\)",
         ),
-        ({"phi_deg": "all"}, r"plan\.phi_deg: expected 20 finite numbers .*, got 'all'"),
+        ({"phi_deg": "all"}, r"plan\.phi_deg: need 20 numbers .*, got 'all'"),
         ({"phi_deg": [10.0] * 19 + [float("nan")]}, r"plan\.phi_deg\.19: expected a finite number, got nan"),
         ({"a": 0}, r"plan\.a: 0 outside the allowed range \(0, 10000\] m"),
         ({"b": -3.0}, r"plan\.b: -3\.0 outside the allowed range \(0, 10000\] m"),
@@ -270,7 +270,7 @@ def test_singular_schedules_are_refused_without_guard_naming_robot_and_time():
         ({"guard": {"p_min": 0.6}}, r"plan\.guard\.p_min: 0\.6 outside the allowed range \(0, 0\.5\]"),
         ({"guard": {"p_min": 0.1, "x": 1}}, r"plan\.guard\.x: unknown field; allowed: p_min"),
         ({"guard": "yes"}, r"plan\.guard: need none or"),
-        ({"center": [0.0]}, r"plan\.center: expected 2 finite numbers \(\[x, y\] added to every robot's target, m\)"),
+        ({"center": [0.0]}, r"plan\.center: need 2 numbers, got \[0\.0\]"),
         (
             {"tau": 1.0},
             r"plan\.tau: unknown field for shape superellipse; allowed: kind, repeat, shape, center, guard, a, b",
@@ -288,7 +288,8 @@ def test_missing_fields_and_bad_start_are_refused():
     del config["Rf"]
     with pytest.raises(ValueError, match=r"plan\.Rf: missing \(final radius; m, \(0, 10000\]\)"):
         _plan(config)
-    with pytest.raises(ValueError, match=r"plan\.phif_deg: missing \(each robot's final angle; n numbers, deg\)"):
+    missing = r"plan\.phif_deg: missing \(each robot's final angle; one number per n, deg\)"
+    with pytest.raises(ValueError, match=missing):
         _plan({key: value for key, value in CIRCLE.items() if key != "phif_deg"})
     with pytest.raises(ValueError, match=r"3 state DOF \[x, y, theta\] each, got 7 start values"):
         FormationPlan.from_config(CIRCLE, [0.0] * 7)

@@ -184,15 +184,15 @@ def test_ch8_point_mass_helper_and_effort_limit():
     [
         (
             {"model": "point_mass", "mass_kg": -1, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: -1 must be > 0 \(kg\)",
+            r"agents\.3\.plant\.mass_kg: -1 outside the allowed range \[1e-9, 10000\] kg",
         ),
         (
             {"model": "point_mass", "mass_kg": 0.0, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: 0\.0 must be > 0 \(kg\)",
+            r"agents\.3\.plant\.mass_kg: 0\.0 outside the allowed range \[1e-9, 10000\] kg",
         ),
         (
             {"model": "point_mass", "mass_kg": 2e4, "yaw_inertia_kgm2": 0.1},
-            r"agents\.3\.plant\.mass_kg: 20000\.0 must be <= 10000",
+            r"agents\.3\.plant\.mass_kg: 20000\.0 outside the allowed range \[1e-9, 10000\] kg",
         ),
         ({"model": "point_mass", "mass_kg": 1.0}, r"agents\.3\.plant\.yaw_inertia_kgm2: missing"),
         (
@@ -201,7 +201,7 @@ def test_ch8_point_mass_helper_and_effort_limit():
         ),
         (
             {**P3DX, "wheel_radius_m": math.nan},
-            r"agents\.3\.plant\.wheel_radius_m: nan must be a finite number > 0 \(m\)",
+            r"agents\.3\.plant\.wheel_radius_m: expected a finite number, got nan",
         ),
         (
             {"model": "unicycle", "mass_kg": 1.0},
@@ -213,7 +213,7 @@ def test_ch8_point_mass_helper_and_effort_limit():
         ),
         (
             {**P3DX, "effort_limit": [1.0, 0.0]},
-            r"agents\.3\.plant\.effort_limit: \[1\.0, 0\.0\] must be one number or 2 numbers in \(0, inf\]",
+            r"agents\.3\.plant\.effort_limit\.1: 0\.0 outside the allowed range \(0, inf\] N m per wheel",
         ),
         ("pioneer", r"agents\.3\.plant: unknown preset 'pioneer'; presets: pioneer_p3dx, pioneer_point_mass"),
         (7, r"agents\.3\.plant: a preset name"),
@@ -280,16 +280,34 @@ def test_actuator_fault_with_an_end_and_a_pulse_composes_as_sat_eta_tau_plus_d()
 @pytest.mark.parametrize(
     "entry, message",
     [
-        ({"agent": 1, "start": 1.0, "efficiency": 1.5}, r"disturbances\.0\.efficiency: 1\.5 must be in \[0, 1\]"),
-        ({"agent": 1, "start": 1.0, "efficiency": -0.1}, r"disturbances\.0\.efficiency: -0\.1 must be in \[0, 1\]"),
-        ({"agent": 1, "start": 1.0, "efficiency": "half"}, r"disturbances\.0\.efficiency: 'half' must be in \[0, 1\]"),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": 1.5},
+            r"disturbances\.0\.efficiency: 1\.5 outside the allowed range \[0, 1\]",
+        ),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": -0.1},
+            r"disturbances\.0\.efficiency: -0\.1 outside the allowed range \[0, 1\]",
+        ),
+        (
+            {"agent": 1, "start": 1.0, "efficiency": "half"},
+            r"disturbances\.0\.efficiency: expected a finite number, got 'half'",
+        ),
         (
             {"agent": 1, "start": 1.0, "end": 1.0, "efficiency": 0.5},
-            r"disturbances\.0\.end: 1\.0 must be a time in s > start",
+            r"disturbances\.0\.end: 1\.0 outside the allowed range \(start = 1, inf\] s",
         ),
-        ({"agent": 1, "start": math.nan, "efficiency": 0.5}, r"disturbances\.0\.start: nan must be a finite time in s"),
-        ({"agent": 0, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 0 must be a ring index >= 1"),
-        ({"agent": 4, "start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: 4 outside 1\.\.3"),
+        (
+            {"agent": 1, "start": math.nan, "efficiency": 0.5},
+            r"disturbances\.0\.start: expected a finite number, got nan",
+        ),
+        (
+            {"agent": 0, "start": 1.0, "efficiency": 0.5},
+            r"disturbances\.0\.agent: 0 outside the allowed range \[1, n = 3\]",
+        ),
+        (
+            {"agent": 4, "start": 1.0, "efficiency": 0.5},
+            r"disturbances\.0\.agent: 4 outside the allowed range \[1, n = 3\]",
+        ),
         ({"start": 1.0, "efficiency": 0.5}, r"disturbances\.0\.agent: missing"),
         ({"agent": 1, "efficiency": 0.5}, r"disturbances\.0\.start: missing"),
         (

@@ -185,7 +185,7 @@ def test_singular_arm_is_refused():
         ({"frame": "hand", "axes": [0, 1]}, "frame: 'hand' is not a frame"),
         ({"frame": "tool", "axes": [0, 0]}, "axes: need 2 distinct world axes"),
         ({"frame": "tool", "axes": [0, 3]}, r"axes\.1: 3 outside the allowed range \[0, 2\]"),
-        ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: expected 3 finite numbers"),
+        ({"frame": "tool", "axes": [0, 1], "base": [0, 1]}, "base: need 3 numbers"),
     ],
 )
 def test_cartesian_map_refuses_bad_arguments(kwargs, message):
@@ -222,7 +222,7 @@ def test_build_model_defaults_theta_to_the_urdf():
         ({"regressor": "scara"}, None, 2, "law.model.regressor: 'scara' is not one of 'axis', 'two_link_planar'"),
         ({"regressor": "two_link_planar", "theta": [1, 2, 3]}, None, 3, "two_link_planar has 2 DOF, the agent 3"),
         ({"regressor": "axis"}, None, 1, "law.model.theta: required for the axis regressor \\(H_1, C_1\\)"),
-        ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: expected 2 finite numbers"),
+        ({"regressor": "axis", "theta": [1.0]}, None, 1, "law.model.theta: need 2 numbers"),
         (
             {"regressor": "axis", "theta": [1.0, float("nan")]},
             None,

@@ -42,7 +42,7 @@ def test_the_silence_rule():
     "override, message",
     [
         ("plan.shape=heart", "plan.shape: 'heart' is not one of"),
-        ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: expected 20 finite numbers"),
+        ("plan.phi_deg=[9.0, 27.0]", "plan.phi_deg: need 20 numbers (one per n)"),
         ("plan.phi_deg.4=90.0", "robot 5 is on the shape's y axis at t = 0.000 s"),
         ("agents.3.plant.mass_kg=-1", "agents.3.plant.mass_kg: -1"),
         ("supervision.error_bound=-1", "supervision.error_bound: -1 outside the allowed range"),

@@ -26,6 +26,16 @@ def is_number(value) -> bool:
     return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
+def _is_real(value) -> bool:
+    """A real number, finite or not (a boolean is not one)."""
+    return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _admits_inf(low, high, open_low: bool, open_high: bool) -> bool:
+    """Whether a range includes an infinity: a bound at +-inf that is not open."""
+    return (high == math.inf and not open_high) or (low == -math.inf and not open_low)
+
+
 def format_bound(bound: float | str) -> str:
     """A range bound as the messages and the format show it: 1e-5, 3600, 1000000, 1e12, n."""
     if isinstance(bound, str):
@@ -57,6 +67,7 @@ def check_number(
     integer: bool = False,
     unit: str = "",
     magnitude: bool = False,
+    allowed: str | None = None,
 ) -> float:
     """Check one number against its range.
 
@@ -67,7 +78,8 @@ def check_number(
     where : str
         What the value is, for the message (a dotted path or an option).
     low, high : float or None
-        The range's bounds; None for no bound.
+        The range's bounds; None for no bound. An infinite bound that is not open admits that
+        infinity (high = inf: the range (0, inf] of a limit that may be absent).
     open_low, open_high : bool
         Whether a bound itself is outside the range.
     integer : bool
@@ -76,6 +88,9 @@ def check_number(
         The value's unit, for the message.
     magnitude : bool
         Whether the range bounds |value| instead of the value.
+    allowed : str, optional
+        The range as the message shows it, where it says more than `low` and `high` (a named
+        bound with its value: ``[0, load_mass_kg = 12]``).
 
     Returns
     -------
@@ -87,16 +102,18 @@ def check_number(
     ValueError
         One line naming `where`, the value and the allowed range.
     """
-    what = "an integer" if integer else "a finite number"
-    if not is_number(value):
+    infinite = _admits_inf(low, high, open_low, open_high)
+    what = "an integer" if integer else "a number" if infinite else "a finite number"
+    if not (is_number(value) or (infinite and _is_real(value) and math.isinf(value))):
         raise ValueError(f"{where}: expected {what}, got {value!r}")
     size = abs(value) if magnitude else value
-    below = low is not None and (size <= low if open_low else size < low)
-    above = high is not None and (size >= high if open_high else size > high)
+    # No bound: any finite value; an infinite one only where the other bound admits it.
+    below = (size <= low if open_low else size < low) if low is not None else size == -math.inf
+    above = (size >= high if open_high else size > high) if high is not None else size == math.inf
     if below or above:
         shown = str(value)
         units = f" {unit}" if unit not in ("", "1") else ""  # "1": dimensionless
-        allowed = range_text(low, high, open_low, open_high)
+        allowed = allowed or range_text(low, high, open_low, open_high)
         raise ValueError(f"{where}: {shown} outside the allowed range {'|x| in ' if magnitude else ''}{allowed}{units}")
     if integer and not float(value).is_integer():
         raise ValueError(f"{where}: {value!r} is not an integer")
@@ -171,10 +188,11 @@ class Field:
     ``"n"``); the reader is then given it in `bounds`. The choices of a choice field may be a
     registry (a dict filled as its modules register), read when a value is checked.
 
-    `size` makes a numbers field a list of exactly that many numbers (each checked by itself, so a
-    message names the entry) and a list field a list of that many entries; it may be a name given
-    in `bounds` like a bound (``"n"``: one per agent). `entry` is what each entry of a list field
-    is: every entry is checked against it.
+    `size` makes a numbers field a list of that many numbers (each checked by itself, so a message
+    names the entry; with `one_for_all` a single number stands for every entry) and a list field a
+    list of that many entries; it may be a name given in `bounds` like a bound (``"n"``: one per
+    agent, ``"DOF"``). `entry` is what each entry of a list field is: every entry is checked
+    against it.
     """
 
     meaning: str
@@ -189,6 +207,7 @@ class Field:
     magnitude: bool = False
     size: int | str | None = None
     entry: Field | None = None
+    one_for_all: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -215,12 +234,14 @@ class Field:
     def details(self) -> list[str]:
         """What the format shows in parentheses after the meaning: size, type, unit, range."""
         details = [part for part in (self.unit, self.range()) if part]
+        if self.size is not None:
+            one, many = ("number", "numbers") if self.kind == "numbers" else ("entry", "entries")
+            per = f"one {one} per {self.size}" if isinstance(self.size, str) else f"{self.size} {many}"
+            details.insert(0, f"one number or {per}" if self.one_for_all else per)
         if self.kind == "integer":
             details.insert(0, "an integer")
         if self.kind == "choice":
             details.insert(0, " | ".join(map(str, self.choices)))
-        if self.size is not None:
-            details.insert(0, f"{self.size} {'numbers' if self.kind == 'numbers' else 'entries'}")
         return details
 
     def doc(self) -> str:
@@ -237,12 +258,25 @@ class Field:
         """The numeric bounds, named ones taken from `given`."""
         return _resolve(self.low, given), _resolve(self.high, given)
 
-    def _size(self, given: Mapping[str, float] | None) -> int | None:
+    def count(self, given: Mapping[str, float] | None = None) -> int | None:
+        """How many entries a sized field takes (a named size taken from `given`); None: any."""
         return None if self.size is None else int(_resolve(self.size, given))
 
     def _about(self) -> str:
         """The meaning and unit, for a message on the field's shape."""
         return self.meaning + (f", {self.unit}" if self.unit else "")
+
+    def _allowed(self, low, high) -> str | None:
+        """The range with its named bounds and their values ([0, load_mass_kg = 12]); None where
+        no bound is named (the message shows the numbers).
+        """
+        if not isinstance(self.low, str) and not isinstance(self.high, str):
+            return None
+
+        def shown(bound, value):
+            return f"{bound} = {value:g}" if isinstance(bound, str) else bound
+
+        return range_text(shown(self.low, low), shown(self.high, high), self.open_low, self.open_high)
 
     def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
         """Check a given value (not None) against the field.
@@ -279,6 +313,7 @@ class Field:
                 integer=self.kind == "integer",
                 unit=self.unit,
                 magnitude=self.magnitude,
+                allowed=self._allowed(low, high),
             )
             return int(number) if self.kind == "integer" else number
         if self.kind == "numbers":
@@ -298,7 +333,7 @@ class Field:
     def _check_list(self, value, where: str, bounds: Mapping[str, float] | None) -> list:
         if not isinstance(value, list):
             raise ValueError(f"{where}: expected a list, got {value!r}")
-        size = self._size(bounds)
+        size = self.count(bounds)
         if size is not None and len(value) != size:
             raise ValueError(f"{where}: expected a list of {size} entries ({self._about()}), got {value!r}")
         if self.entry is None:
@@ -306,33 +341,49 @@ class Field:
         return [self.entry.check(v, f"{where}.{i}", bounds) for i, v in enumerate(value)]
 
     def check_array(self, value, where: str, bounds: Mapping[str, float] | None = None) -> np.ndarray:
-        """A number or a list of numbers (of `size` numbers, if it has one), each in the field's
-        range, as a float array.
+        """A number or a list of numbers, each in the field's range, as a float array.
+
+        With a `size` n: n numbers, each checked by itself (one standing for all where
+        `one_for_all`, or where n is 1), returned as n entries.
         """
         low, high = self.bounds(bounds)
-        size = self._size(bounds)
-        if size is not None:
-            if not isinstance(value, list) or len(value) != size:
-                raise ValueError(f"{where}: expected {size} finite numbers ({self._about()}), got {value!r}")
-            checked = [self._check_entry(v, f"{where}.{i}", low, high) for i, v in enumerate(value)]
-            return np.array(checked, dtype=float)
-        array = number_array(value, where)
-        for index, entry in np.ndenumerate(array):
-            self._check_entry(
-                float(entry), where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}", low, high
-            )
-        return array
+        allowed = self._allowed(low, high)
+        n = self.count(bounds)
+        if n is None:
+            array = number_array(value, where, _admits_inf(low, high, self.open_low, self.open_high))
+            for index, entry in np.ndenumerate(array):
+                path = where if array.ndim == 0 else f"{where}.{'.'.join(map(str, index))}"
+                self._check_entry(float(entry), path, low, high, allowed)
+            return array
+        listed = isinstance(value, (list, tuple, np.ndarray))
+        if (not listed or len(value) == 1) and (self.one_for_all or n == 1):
+            single = value[0] if listed else value
+            return np.full(n, self._check_entry(single, where, low, high, allowed))
+        if not listed or len(value) != n:
+            per = f" (one per {self.size})" if isinstance(self.size, str) else ""
+            need = f"one number or {n}" if self.one_for_all and n != 1 else f"{n} number{'s' if n != 1 else ''}"
+            raise ValueError(f"{where}: need {need}{per}, got {value!r}")
+        return np.array([self._check_entry(v, f"{where}.{i}", low, high, allowed) for i, v in enumerate(value)])
 
-    def _check_entry(self, value, where: str, low: float | None, high: float | None) -> float:
+    def _check_entry(self, value, where: str, low: float | None, high: float | None, allowed: str | None) -> float:
         """One number of a numbers field."""
         return check_number(
-            value, where, low, high, self.open_low, self.open_high, unit=self.unit, magnitude=self.magnitude
+            value,
+            where,
+            low,
+            high,
+            self.open_low,
+            self.open_high,
+            unit=self.unit,
+            magnitude=self.magnitude,
+            allowed=allowed,
         )
 
     def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
         """Read field `name` of `section` (at dotted `path`), its default where it is absent.
 
-        Returns the checked value (see `check`), or the default, which is not checked.
+        Returns the checked value (see `check`), or the default, which is not checked (a sized
+        numbers field's default number is given as one entry each).
         Raises a ValueError naming the field when it is required and absent, or not allowed.
         """
         where = f"{path}.{name}" if path else name
@@ -343,6 +394,9 @@ class Field:
             if self.required:
                 allowed = ", ".join(self.details()) or ("" if self.kind == "any" else self.kind)
                 raise ValueError(f"{where}: missing ({self.meaning}{'; ' + allowed if allowed else ''})")
+            if self.kind == "numbers" and self.size is not None and _is_real(self.default):
+                # A sized field's default number stands for each entry (0: one zero per DOF).
+                return np.full(self.count(bounds), float(self.default))
             return self.default
         return self.check(value, where, bounds)
 
@@ -455,9 +509,11 @@ def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
     """A number or nested lists of numbers as a float array.
 
     Every entry must be a finite number (or inf, if `inf_ok`) and the lists of equal length; a
-    string is not a list of characters and a boolean is not 1. Callers check the shape.
-    Raises a ValueError naming `path` otherwise.
+    string is not a list of characters and a boolean is not 1. A numpy array is read as its lists.
+    Callers check the shape. Raises a ValueError naming `path` otherwise.
     """
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
 
     def entries(v):
         if isinstance(v, (list, tuple)):
@@ -467,7 +523,7 @@ def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
             yield v
 
     def ok(x) -> bool:
-        return is_number(x) or (inf_ok and isinstance(x, Real) and not isinstance(x, bool) and math.isinf(x))
+        return is_number(x) or (inf_ok and _is_real(x) and math.isinf(x))
 
     if not all(ok(x) for x in entries(value)):
         raise ValueError(f"{path}: expected {'numbers' if inf_ok else 'finite numbers'}, got {value!r}")
