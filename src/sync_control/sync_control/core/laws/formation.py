@@ -1,35 +1,35 @@
 """Synchronized formation control of mobile robots (book Ch.8).
 
 A robot's state is q = [x, y, theta] (m, m, rad). The formation plan gives x^d = [x_d, y_d, 0] and
-c = [c_x, c_y, 1]: x and y form two independent scalar rings (diagonal c_i, (8.7)); the heading
-is not coupled (its w is 0, so its eps is 0 on every robot) and has its own loop.
+c = [c_x, c_y, 1]: x and y form two independent scalar rings with diagonal c_i (8.7). The heading
+is not coupled, its w and eps are 0 on every robot, and it has its own loop.
 
-Translation (8.12), with E, u, r of (8.8)-(8.11) (`sliding.coupled_reference`, beta, Lambda, K_eps
-the same scalar on the x and y rings):
+Translation (8.12), with E, u, r of (8.8)-(8.11), `sliding.coupled_reference`, and beta, Lambda,
+K_eps the same scalar on the x and y rings:
 
     tau_q,i = M_i c_i^-1 (u_i' - c_i' q_i') + K_r,i c_i^-1 r_i + c_i^T K_eps (eps_i - eps_{i-1})
 
-Heading (8.23), theta^d the bearing from the robot to q^d (held while the robot is within
-`bearing_min` of it, where the bearing is undefined):
+Heading (8.23), theta^d the bearing from the robot to q^d, held while the robot is within
+`bearing_min` of q^d, where the bearing is undefined:
 
     tau_theta,i = I_i (theta_d'' + k_v (theta_d' - theta') + k_p wrap(theta_d - theta))
 
-with theta_d' = (dx dy' - dy dx') / |d|^2 for d = q^d - q, and theta_d'' taken as 0 (it needs q'',
-which the robot does not have; the loop's closed form Delta'' + k_v Delta' + k_p Delta = 0 holds up
-to that term).
+with theta_d' = (dx dy' - dy dx') / |d|^2 for d = q^d - q. theta_d'' is taken as 0: it needs q'',
+which the robot does not have, so the loop's closed form Delta'' + k_v Delta' + k_p Delta = 0
+holds up to that term.
 
-Adaptive mass (8.28)-(8.31): M_i -> M_hat_i (per axis), M_hat' = Gamma c^-1 (u' - c' q') . c^-1 r,
-an explicit Euler step with dt; M_hat(0) is the model's `mass` (0 in the book's case 2).
+Adaptive mass (8.28)-(8.31): M_i becomes M_hat_i per axis, M_hat' = Gamma c^-1 (u' - c' q') . c^-1 r,
+an explicit Euler step with dt; M_hat(0) is the model's `mass`, 0 in the book's case 2.
 
-Wheels (Appendix (8.44)-(8.48)): on a differential drive only the force along the heading exists.
-With the forward force F and the yaw torque tau_theta (counter-clockwise positive, the opposite of
-the book's printed B),
+Wheels, Appendix (8.44)-(8.48): a differential drive exerts force only along its heading. With the
+forward force F and the yaw torque tau_theta, counter-clockwise positive, the opposite of the
+book's printed B:
 
     tau_l = (r/2) (F - tau_theta / R),   tau_r = (r/2) (F + tau_theta / R),
     F = tau_qx / cos(theta) near theta = 0, 180 deg (8.47);  tau_qy / sin(theta) near 90, 270 deg (8.48)
 
-switching at |cos| = |sin|. Theorem 8.1 covers the point mass only; the wheel map is reported
-as a plant term outside it (`bounds()['outside']` of the plant).
+switching at |cos| = |sin|. Theorem 8.1 covers the point mass only; the wheel map is reported as a
+plant term outside it, in the plant's `bounds()['outside']`.
 """
 
 from __future__ import annotations
@@ -118,8 +118,10 @@ MODEL_FIELDS: Fields = {
 
 @dataclass(frozen=True)
 class MobileModel:
-    """What a formation law knows of its robot: mass M (kg; the adaptive law's M_hat(0)), yaw
-    inertia I (kg m^2), and the wheels of a differential drive (radius r, half track R, m) or None.
+    """What a formation law knows of its robot: mass, yaw inertia and the wheels of a differential drive.
+
+    `mass` M (kg) is the adaptive law's M_hat(0), `yaw_inertia` I in kg m^2; `wheel_radius` r and
+    `half_track` R (m) are both None without wheels.
     """
 
     mass: float
@@ -133,7 +135,26 @@ class MobileModel:
 
 
 def wheel_torques(tau_qx: float, tau_qy: float, tau_theta: float, theta: float, r: float, half_track: float):
-    """(tau_l, tau_r) of (8.47)/(8.48) (module docstring), N m."""
+    """The wheel torques (tau_l, tau_r) of (8.47), (8.48) that realize a planar force and a yaw torque.
+
+    Parameters
+    ----------
+    tau_qx, tau_qy : float
+        The law's force along x and y (N).
+    tau_theta : float
+        The yaw torque (N m), counter-clockwise positive.
+    theta : float
+        The robot's heading (rad).
+    r : float
+        The wheel radius (m).
+    half_track : float
+        Half the wheel separation, R (m).
+
+    Returns
+    -------
+    tuple of float
+        (tau_l, tau_r), N m.
+    """
     c, s = math.cos(theta), math.sin(theta)
     force = tau_qx / c if abs(c) >= abs(s) else tau_qy / s
     turn = tau_theta / half_track
@@ -141,14 +162,27 @@ def wheel_torques(tau_qx: float, tau_qy: float, tau_theta: float, theta: float, 
 
 
 def wrap_angle(a: float) -> float:
-    """a in (-pi, pi]."""
+    """The angle a wrapped into (-pi, pi].
+
+    Parameters
+    ----------
+    a : float
+        An angle (rad).
+
+    Returns
+    -------
+    float
+        a + 2 pi k in (-pi, pi].
+    """
     return a - 2.0 * math.pi * math.ceil((a - math.pi) / (2.0 * math.pi))
 
 
 @dataclass(frozen=True)
 class FormationState(LawState):
-    """Int(eps_i - eps_{i-1}) per DOF (the heading's stays 0), the held bearing theta^d (rad; NaN
-    until the first one), and the mass per axis (the adaptive law's M_hat; M otherwise).
+    """Int(eps_i - eps_{i-1}) per DOF, the held bearing theta^d and the mass per axis.
+
+    The heading's integral stays 0. The bearing (rad) is NaN until the first one. The mass is the
+    adaptive law's M_hat on x and y, M otherwise.
     """
 
     integral: np.ndarray
@@ -158,7 +192,7 @@ class FormationState(LawState):
 
 @dataclass(frozen=True, slots=True)
 class FormationTerms:
-    """What `update` needs of a step: eps_i - eps_{i-1}, the bearing used, c^-1 (u' - c' q') and c^-1 r."""
+    """What `update` needs of a step: eps_i - eps_{i-1}, the bearing, c^-1 (u' - c' q'), c^-1 r and eps_i."""
 
     d_eps: np.ndarray
     bearing: float
@@ -186,8 +220,10 @@ class FormationSynchronizationLaw(SynchronizationLaw):
 
     @classmethod
     def resolve_model(cls, config, plant, robot, q0, x_d0):
-        """mass and yaw_inertia default to the plant's own (its inertia diag(M, M, I) at q0), the
-        wheels to the plant's (a differential drive's radius and half track).
+        """The model with the plant's own values as defaults: mass and yaw_inertia, and any wheels.
+
+        mass and yaw_inertia come from the plant's inertia diag(M, M, I) at q0, the wheels from a
+        differential drive's radius and half track.
         """
         check_fields(config, MODEL_FIELDS, "law.model")
         if not hasattr(plant, "inertia") or getattr(plant, "n_dof", 0) != 3:
@@ -226,8 +262,23 @@ class FormationSynchronizationLaw(SynchronizationLaw):
         return SyncSignal(e=e, w=w, w_dot=w_dot, z=np.zeros(0))
 
     def bearing(self, state: FormationState, own: AgentState, desired: Desired) -> tuple[float, float]:
-        """theta^d and theta^d' (rad, rad/s): the bearing to q^d, or the held one (the robot's own
-        heading before any) while within bearing_min of q^d.
+        """theta^d and theta^d': the bearing to q^d, or the held one while within bearing_min of q^d.
+
+        Before any bearing is held, the held one is the robot's own heading.
+
+        Parameters
+        ----------
+        state : FormationState
+            The law's state of step k, with the held bearing.
+        own : AgentState
+            The robot's state [x, y, theta] and its rates.
+        desired : Desired
+            The robot's desired motion of step k.
+
+        Returns
+        -------
+        tuple of float
+            theta^d (rad) and theta^d' (rad/s); theta^d' is 0 while held.
         """
         dx, dy = desired.x[0] - own.q[0], desired.x[1] - own.q[1]
         d2 = dx * dx + dy * dy
@@ -273,13 +324,28 @@ class FormationSynchronizationLaw(SynchronizationLaw):
         )
 
     def adapt(self, mass: np.ndarray, terms: FormationTerms) -> np.ndarray:
-        """The mass after step k (known here)."""
+        """The mass per axis for step k+1; known, so unchanged, in the model-based law.
+
+        Parameters
+        ----------
+        mass : numpy.ndarray
+            The mass on x and y of step k (kg), (2,).
+        terms : FormationTerms
+            The terms of step k's effort.
+
+        Returns
+        -------
+        numpy.ndarray
+            The mass of step k+1; here `mass` itself.
+        """
         return mass
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:
-        """beta, Lambda, K_eps equal on every robot, Lambda > 0, the heading loop's k_p, k_v > 0,
-        and Theorem 8.1's lambda_min(K_r,i) >= lambda_max(M_i (d/dt c_i^-1) c_i) along the plan.
+        """Theorem 8.1's conditions and the heading loop's k_p, k_v > 0.
+
+        Theorem 8.1: beta, Lambda, K_eps equal on every robot, Lambda > 0, and
+        lambda_min(K_r,i) >= lambda_max(M_i (d/dt c_i^-1) c_i) along the plan.
         """
         laws = context.laws
         out = ring_conditions(cls, laws, "robot")
@@ -322,7 +388,7 @@ class FormationSynchronizationLaw(SynchronizationLaw):
 
 @register_law
 class AdaptiveFormationSynchronizationLaw(FormationSynchronizationLaw):
-    """Adaptive synchronized formation control (8.28)-(8.31): M_hat per axis, from the model's mass."""
+    """Adaptive synchronized formation control (8.28)-(8.31): M_hat per axis, starting at the model's mass."""
 
     name = "adaptive_formation_synchronization"
     parameters = FormationSynchronizationLaw.parameters + (GAMMA,)

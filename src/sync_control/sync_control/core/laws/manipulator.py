@@ -1,39 +1,27 @@
 """Model-based and adaptive cross-coupled synchronization of manipulators (book Ch.4-5).
 
 Agent i, with w_i = c_i e_i published by every agent (c diagonal, one value per task DOF), forms
-eps_i, E_i, u_i, r_i = u_i - c_i x_i' and u_i' of (4.7)-(4.11) (`sliding.coupled_reference`).
-
+eps_i, E_i, u_i, r_i = u_i - c_i x_i' and u_i' of (4.7)-(4.11), `sliding.coupled_reference`.
 The task-space reference is x'_r = c^-1 u, x''_r = c^-1 (u' - c' x') and c^-1 r = x'_r - x'.
-Model-based cross-coupling (4.12) and adaptive synchronization (4.28-4.31, 5.13-5.16):
+Model-based cross-coupling (4.12) and adaptive synchronization (4.28)-(4.31), (5.13)-(5.16):
 
     tau_i = Y(q, q', q'_r, q''_r) theta_i + J^T (K_r c^-1 r_i + c_i K_eps (eps_i - eps_{i-1}))
     theta_hat' = Gamma Y^T J^-1 c^-1 r_i = Gamma Y^T (q'_r - q')   (adaptive law only)
 
-with q'_r = J^-1 x'_r, q''_r = J^-1 (x''_r - J' q'_r) (tasks.py); J = I in joint space, where
-this is the book's law letter for letter (Y theta = H c^-1 (u' - c' x') + C c^-1 u + F). The
-model-based law uses the true theta; the adaptive law starts from theta_hat(0) and adapts. The
-independent adaptive baseline (Figs 4.4, 5.8, 5.12) is the adaptive law with beta = K_eps = 0,
-which is plain Slotine-Li with c^-1 r = e' + Lambda e.
+with q'_r = J^-1 x'_r and q''_r = J^-1 (x''_r - J' q'_r), `core.tasks`. In joint space J = I
+and this is the book's law, Y theta = H c^-1 (u' - c' x') + C c^-1 u + F. The model-based law
+uses the true theta; the adaptive law starts from theta_hat(0) and adapts. The independent
+adaptive baseline of Figs 4.4, 5.8, 5.12 is the adaptive law with beta = K_eps = 0: Slotine-Li
+with c^-1 r = e' + Lambda e.
 
-Cartesian adaptation: the closed loop is H_q s' + C_q s + J^T K_r J s + J^T c K_eps (eps_i -
-eps_{i-1}) = Y theta~ with s = q'_r - q' = J^-1 c^-1 r, and V (5.18) with the kinetic term
-1/2 s^T H_q s has V' containing s^T Y theta~ - theta~^T Gamma^-1 theta_hat', which cancels for
-theta_hat' = Gamma Y^T s = Gamma Y^T J^-1 c^-1 r: the digest's reading, kept.
+Only w and w' of the two neighbours enter. On an open chain a missing successor gives eps_i = 0,
+a missing predecessor eps_{i-1} = 0. For n = 2 the ring gives eps_2 = -eps_1, so
+eps_1 - eps_0 = 2 eps_1.
 
-Only w and w' of the two neighbours enter (eps' = w' - w'_{i+1}, `Topology.laplacian`); no other
-neighbour data. On an open chain eps_n := 0: a missing successor gives eps_i = 0, a missing
-predecessor eps_{i-1} = 0.
-For n = 2 the ring gives eps_2 = -eps_1, so eps_1 - eps_0 = 2 eps_1 (the book's "eps = e1 - e2"
-leaves the factor open; the ring definition, for which the proof holds, is kept).
-
-Discrete time: the integral Int (eps_i - eps_{i-1}) and theta_hat are explicit Euler steps with
-the control period dt on the sampled signals, updated by update() from the terms of step k's effort().
-Since sum_i (eps_i - eps_{i-1}) = 0 at every step, the agents' integrals still sum to zero.
-
-Projection (an engineering addition, not in the book; off unless the model gives theta_min or
-theta_max): after each step theta_hat is clipped into [theta_min, theta_max]. With Gamma = gamma I
-that is the projection in the Gamma^-1 metric onto a box, which does not increase
-theta~^T Gamma^-1 theta~ when the true theta lies in the box, so the Lyapunov argument survives.
+Int (eps_i - eps_{i-1}) and theta_hat are explicit Euler sums with the control period dt, which
+`update` advances from the terms of step k's `effort`; the agents' integrals sum to zero at every
+step. If the model gives theta_min or theta_max, theta_hat is clipped into [theta_min, theta_max]
+after each step, a projection that is not in the book.
 """
 
 from __future__ import annotations
@@ -158,7 +146,27 @@ def _check_fields(config) -> None:
 
 
 def task_map(config: Mapping, robot: pin.Model | None, n_dof: int):
-    """The task map of a `law.model` mapping (`tasks.TASKS`); ValueError names the bad field."""
+    """The task map of a `law.model` mapping, one of `tasks.TASKS`.
+
+    Parameters
+    ----------
+    config : Mapping
+        The `law.model` mapping; its `task` field picks the map, default joint.
+    robot : pinocchio.Model or None
+        The arm's model from its URDF, which a Cartesian task needs.
+    n_dof : int
+        The agent's degrees of freedom.
+
+    Returns
+    -------
+    tasks.JointSpace or tasks.CartesianSpace
+        The task map x(q), with `update(q, v)` giving x, x', J, J', J^-1.
+
+    Raises
+    ------
+    ValueError
+        Naming the bad field.
+    """
     _check_fields(config)
     task = TASKS[_read(config, "task")]
     try:
@@ -194,10 +202,32 @@ def resolve_model(
 ) -> dict:
     """A `law.model` mapping with every default made explicit, as the agent gets it.
 
-    `base: auto` (Cartesian task) places the robot's base so that its frame starts on the plan's
-    first point x_d0 at the initial joints q0 (book Table 5.2: the bases are where the tools
-    start); a missing theta becomes the robot's own values fitted to the regressor. ValueError
-    names the bad field.
+    `base: auto`, for a Cartesian task, places the robot's base so that its frame starts on the
+    plan's first point x_d0 at the initial joints q0, as in book Table 5.2. A missing theta becomes
+    the robot's own parameters fitted to the regressor.
+
+    Parameters
+    ----------
+    config : Mapping
+        The scenario's `law.model` mapping (`MODEL_FIELDS` and the task's fields).
+    robot : pinocchio.Model or None
+        The arm's model from its URDF; needed for `base: auto`, a Cartesian task and a missing theta.
+    n_dof : int
+        The agent's degrees of freedom.
+    q0 : numpy.ndarray or None
+        The arm's initial joints (rad), for `base: auto`.
+    x_d0 : numpy.ndarray or None
+        The plan's first point x^d(0) (task units), for `base: auto`.
+
+    Returns
+    -------
+    dict
+        The mapping with `base` and `theta` filled in.
+
+    Raises
+    ------
+    ValueError
+        Naming the bad field.
     """
     _check_fields(config)
     resolved = dict(config)
@@ -228,11 +258,27 @@ def resolve_model(
 
 
 def build_model(config: Mapping, robot: pin.Model | None, n_dof: int) -> ManipulatorModel:
-    """A ManipulatorModel from a resolved `law.model` mapping; ValueError names the bad field.
+    """A ManipulatorModel from a resolved `law.model` mapping.
 
-    Fields: regressor (regressors.REGRESSORS), task (tasks.TASKS, default joint) and the task's
-    own fields, theta (required here; `resolve_model` fills it in), theta_min, theta_max
-    (projection bounds, default none), friction (pinocchio only: viscous columns).
+    Parameters
+    ----------
+    config : Mapping
+        A mapping `resolve_model` gave: regressor, task and the task's fields, theta (required
+        here), optionally theta_min, theta_max and friction (`MODEL_FIELDS`).
+    robot : pinocchio.Model or None
+        The arm's model from its URDF, if it has one.
+    n_dof : int
+        The agent's degrees of freedom.
+
+    Returns
+    -------
+    ManipulatorModel
+        The regressor, task map, theta and its bounds.
+
+    Raises
+    ------
+    ValueError
+        Naming the bad field.
     """
     if robot is not None:
         _check_robot(robot, n_dof, "the law")
@@ -311,7 +357,18 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         return TaskState(own.q, own.v, self.model.task.update(own.q, own.v))
 
     def task_point(self, own: AgentState) -> TaskPoint:
-        """The task map at `own` (x, x', J, J', J^-1): the one `observe` gave, or evaluated now."""
+        """The task map's value at `own`: the one `observe` gave, or evaluated now.
+
+        Parameters
+        ----------
+        own : AgentState
+            The agent's state, a `TaskState` if it came from `observe`.
+
+        Returns
+        -------
+        tasks.TaskPoint
+            x, x', J, J' and J^-1 at the state.
+        """
         return own.point if isinstance(own, TaskState) else self.model.task.update(own.q, own.v)
 
     def signal(self, state: LawState, own: AgentState, desired: Desired) -> SyncSignal:
@@ -351,7 +408,20 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         )
 
     def adapt(self, theta: np.ndarray, terms: SynchronizationTerms) -> np.ndarray:
-        """theta after step k (the model-based law keeps the true theta)."""
+        """The parameter vector for step k+1; the model-based law keeps the true theta.
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            theta, or the adaptive law's theta_hat, of step k.
+        terms : SynchronizationTerms
+            The terms of step k's effort.
+
+        Returns
+        -------
+        numpy.ndarray
+            theta of step k+1; here `theta` itself.
+        """
         return theta
 
     theorem = "Theorem 4.1"
@@ -359,9 +429,10 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:
-        """beta, Lambda, K_eps equal on every agent (the proof sums over the ring), Lambda > 0, and
-        lambda_min(K_r,i) >= lambda_max(H_i (d/dt c_i^-1) c_i) along the plan, with H_i the plant's
-        inertia in the space of c^-1 r (PlantBounds.task_inertia_rate).
+        """Theorem 4.1: beta, Lambda, K_eps equal on every agent, Lambda > 0, and K_r dominating H (d/dt c^-1) c.
+
+        The last is lambda_min(K_r,i) >= lambda_max(H_i (d/dt c_i^-1) c_i) along the plan, H_i the
+        plant's inertia in the space of c^-1 r (`PlantBounds.task_inertia_rate`).
         """
         laws = context.laws
         out = ring_conditions(cls, laws, "agent")
@@ -382,7 +453,7 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         return self.model.regressor
 
     def task_inertia(self, inertia: np.ndarray, own: AgentState) -> np.ndarray:
-        """J^-T H_q J^-1 for a Cartesian task (H_q in joint space), H_q itself in joint space."""
+        """J^-T H_q J^-1 for a Cartesian task, H_q itself in joint space."""
         inverse = self.model.task.update(own.q, own.v).inverse
         return inertia if inverse is None else inverse.T @ inertia @ inverse
 
@@ -392,15 +463,13 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
         return AgentState(q=q, v=v)
 
     def ring_invariants(self) -> list[np.ndarray]:
-        """The ring's integrals sum to zero at every step (sum_i (eps_i - eps_{i-1}) = 0), as the
-        proof needs: each DOF's summed integral is conserved.
-        """
+        """Each DOF's integral summed over the ring, conserved: sum_i (eps_i - eps_{i-1}) = 0 at every step."""
         return list(np.eye(self.n_dof))
 
 
 @register_law
 class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
-    """Adaptive synchronization (4.28-4.31, 5.13-5.16): (4.12) with theta_hat, Gamma = gamma I.
+    """Adaptive synchronization (4.28)-(4.31), (5.13)-(5.16): (4.12) with theta_hat, Gamma = gamma I.
 
     theta_hat(k+1) = theta_hat(k) + dt gamma Y^T (q'_r - q'), clipped to the model's bounds if any.
     """
@@ -439,15 +508,40 @@ class AdaptiveSynchronizationLaw(ModelBasedSynchronizationLaw):
 
 
 def lyapunov_function(inertia, s, eps, integral, beta, lam, k_eps, theta_tilde=None, gamma=None) -> float:
-    """V of (4.14), and of (4.33/5.18) when theta_tilde (= theta - theta_hat) is given:
+    """V of (4.14), and of (4.33), (5.18) when theta_tilde is given.
 
         V = sum_i [1/2 s_i^T H_i s_i + 1/2 eps_i^T K_eps eps_i + 1/2 Lambda beta K_eps Int_i^2]
             + sum_i 1/2 theta~_i^T Gamma_i^-1 theta~_i
 
-    Per agent i (first axis): inertia H_i (n, d, d) in the space of s_i = c_i^-1 r_i (the joint
-    inertia in joint space; J^-T H_q J^-1 for a Cartesian task), eps_i and Int_i = Int(eps_i -
-    eps_{i-1}) (n, d); beta, lam, k_eps per DOF (d,) or scalars, equal on all agents as the proof
-    needs; gamma (n,) > 0 with Gamma_i = gamma_i I.
+    Agents are along the first axis of every array, n agents of d task DOF.
+
+    Parameters
+    ----------
+    inertia : array_like
+        H_i, (n, d, d), in the space of s_i = c_i^-1 r_i: the joint inertia in joint space,
+        J^-T H_q J^-1 for a Cartesian task.
+    s : array_like
+        s_i = c_i^-1 r_i, (n, d).
+    eps : array_like
+        eps_i, (n, d).
+    integral : array_like
+        Int_i = Int(eps_i - eps_{i-1}), (n, d).
+    beta, lam, k_eps : array_like
+        The gains, per DOF (d,) or scalars, equal on all agents as the proof needs.
+    theta_tilde : array_like or None
+        theta~_i = theta_i - theta_hat_i, (n, p), for the adaptive law's V.
+    gamma : array_like or None
+        gamma_i > 0 with Gamma_i = gamma_i I, (n,); needed with theta_tilde.
+
+    Returns
+    -------
+    float
+        V.
+
+    Raises
+    ------
+    ValueError
+        A gamma_i <= 0 with theta_tilde given.
     """
     s, eps, integral = (np.asarray(a, dtype=float) for a in (s, eps, integral))
     k_eps = np.asarray(k_eps, dtype=float)

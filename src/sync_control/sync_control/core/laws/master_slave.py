@@ -1,20 +1,20 @@
 """Master-slave adaptive synchronization as a graph law (nonlinear-dynamics paper (22)-(24)).
 
-On the `leader_follower` topology agent 1 is the master and every other agent a slave; one law,
-`master_slave_adaptive`, runs on all of them with the code of `core.master_slave.adaptive`
-(`AdaptiveMasterSlaveSynchronization`, the same class the offline integrator uses):
+On the `leader_follower` topology agent 1 is the master and every other agent a slave. One law,
+`master_slave_adaptive`, runs on all of them with `core.master_slave.adaptive`'s
+`AdaptiveMasterSlaveSynchronization`, the class the offline integrator uses:
 
-- the master tracks its own plan with its known model (Gamma = 0, P^ = the model's theta):
+- the master tracks its own plan with its known model, Gamma = 0 and P^ the model's theta:
   e = q - q^d, v_r = q^d' - r e, a_r = q^d'' - r e';
-- a slave tracks the master: it reads only the master's published signal, whose z carries the
-  master's measured q_m, q_m' and its reference acceleration a_r,m (the acceleration the master's
-  law commands; equal to q_m'' once the master is on its sliding surface), and adapts P^ by (24)
-  with the control period dt (explicit Euler).
+- a slave tracks the master. It reads only the master's signal, whose z carries the master's
+  measured q_m, q_m' and its reference acceleration a_r,m: the acceleration the master's law
+  commands, equal to q_m'' once the master is on its sliding surface. It adapts P^ by (24), an
+  explicit Euler step of the control period dt.
 
-The master publishes z = [q, q', a_r], a slave [q, q', 0] (its a_r needs the master's signal,
-which arrives after it publishes). e, w of the signal are the
-plan's (x^d - q), as in every law, so the recorded eps_i = w_i - w_1 is the slave's lag behind
-the master when both follow the same plan. Error convention of the law: e = q - reference.
+The master publishes z = [q, q', a_r], a slave [q, q', 0]: a slave's a_r needs the master's
+signal, which arrives after it publishes. e and w of the signal are the plan's, e = x^d - q as in
+every law, so the recorded eps_i = w_i - w_1 is the slave's lag behind the master when both follow
+the same plan. The law's own error convention is e = q - reference.
 """
 
 from __future__ import annotations

@@ -48,20 +48,22 @@ class DampingSolveState(LawState):
 
 @register_law
 class SetpointSynchronizationLaw(SynchronizationLaw):
-    """PD-type setpoint synchronization controller (3.16):
+    """PD-type setpoint synchronization controller (3.16), its damping term solved around the ring.
 
-        tau = K_P E + K_D E' + (I + alpha T)^-1 K_e e',   E = e + alpha eps = (I + alpha T) e (3.13)
+        tau = K_P E + K_D E' + (I + alpha T)^-1 K_e e',   E = e + alpha eps = (I + alpha T) e   (3.13)
 
     with eps_i = c_i e_i - c_{i+1} e_{i+1} (3.10). Agent i's rows need only its successor:
     E_i = e_i + alpha_i (w_i - w_{i+1}), E_i' likewise with w'.
 
-    The damping term z = (I + alpha T)^-1 K_e e' is dense in e', so no agent can evaluate it from
-    neighbour data in one shot. It solves (I + alpha T) z = K_e e', whose row i reads
+    The damping term z = (I + alpha T)^-1 K_e e' is dense in e'. Row i of (I + alpha T) z = K_e e'
+    reads
+
         (1 + alpha_i c_i) z_i - alpha_i c_{i+1} z_{i+1} = K_e,i e_i',
-    so each agent solves its own row with its successor's newest z (one Jacobi sweep around the
-    ring per step; a contraction of ratio alpha c / (1 + alpha c) < 1). The published signal carries
-    y_i = c_i z_i computed with the successor's y of the previous step (the state); the effort uses
-    the successor's y of this step. On an open chain the last row of T is zero and z_n = K_e,n e_n'.
+
+    so each agent solves its own row with its successor's newest z: one Jacobi sweep around the
+    ring per step. The signal's z carries y_i = c_i z_i computed with the successor's y of the
+    previous step, the law's state; the effort uses the successor's y of this step. On an open
+    chain the last row of T is zero and z_n = K_e,n e_n'.
     """
 
     name = "setpoint_synchronization"
@@ -87,7 +89,30 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
         return SyncSignal(e=e, w=w, w_dot=w_dot, z=desired.c * self._damping_share(e_dot, desired.c, state.successor_y))
 
     def feedback(self, state, own, desired, own_signal, successor) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """K_P E + K_D E' + z_i, the part (3.16) and (3.26) share; also E' and the successor's y."""
+        """K_P E + K_D E' + z_i, the part (3.16) and (3.26) share.
+
+        Parameters
+        ----------
+        state : DampingSolveState
+            The law's state of step k: the successor's y of step k-1.
+        own : AgentState
+            The agent's state of step k.
+        desired : Desired
+            The agent's desired motion and coupling of step k.
+        own_signal : SyncSignal
+            The agent's own signal of step k.
+        successor : SyncSignal or None
+            The successor's signal of step k; None at the end of an open chain.
+
+        Returns
+        -------
+        tau : numpy.ndarray
+            K_P E + K_D E' + z_i (A).
+        e_big_dot : numpy.ndarray
+            E' (rad/s).
+        successor_y : numpy.ndarray
+            The successor's y used, the law's state for step k+1.
+        """
         g = self.gains
         e_dot = desired.x_dot - own.v
         successor_y = state.successor_y
@@ -111,11 +136,11 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:
-        """Theorem 3.1: (I + alpha T) positive (its symmetric part positive definite, so invertible)
-        for every c along the plan, with alpha = diag(alpha_i) and c_i as they are (unequal c or
-        alpha_i are where it can fail); T constant (c' = 0: the Ch.3 laws have no c' terms, book
-        §3.6); and lambda_min(K_e) >= ||alpha T (H'/2 - C)|| with the plants' viscous C (H constant
-        on an axis, so H' = 0), per DOF.
+        """Theorem 3.1 per DOF: (I + alpha T) positive, T constant, lambda_min(K_e) >= ||alpha T (H'/2 - C)||.
+
+        (I + alpha T) positive: its symmetric part positive definite for every c along the plan,
+        alpha = diag(alpha_i). T constant: c' = 0, as the Ch.3 laws have no c' terms (book §3.6).
+        C is each plant's largest viscous coefficient; H is constant on an axis, so H' = 0.
         """
         laws, check, top = context.laws, context.check, context.topology
         coupling, rate = np.asarray(check.coupling), np.asarray(check.coupling_rate)
@@ -162,13 +187,13 @@ class SetpointSynchronizationLaw(SynchronizationLaw):
 
 @register_law
 class SynchronousTrackingLaw(SetpointSynchronizationLaw):
-    """Synchronous tracking controller (3.26):
+    """Synchronous tracking controller (3.26), the setpoint law with feedforward and a robust term.
 
         tau = K_H x^d'' + K_C x^d' + K_P E + K_D E' + (I + alpha T)^-1 K_e e' + K_N sgn(E')
 
     The book's K_N = Delta_H |x^d''| + Delta_C |x^d'| (3.27) takes norms over all axes; agent i
-    uses its own axis, K_N,i = Delta_H |x_i^d''| + Delta_C |x_i^d'|, the decentralized reading.
-    sgn is sign(E') for robust_width = 0, else tanh(E' / robust_width) against chattering.
+    uses its own axis, K_N,i = Delta_H |x_i^d''| + Delta_C |x_i^d'|. sgn is sign(E') for
+    robust_width = 0, else tanh(E' / robust_width) against chattering.
     """
 
     name = "synchronous_tracking"
@@ -184,8 +209,9 @@ class SynchronousTrackingLaw(SetpointSynchronizationLaw):
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:
-        """Theorem 3.1's, and Theorem 3.2's robust bounds Delta_H >= |K_H - H_i| and
-        Delta_C >= |K_C - C_i| over each plant's range of H and C (per agent and DOF).
+        """Theorem 3.1's, and Theorem 3.2's Delta_H >= |K_H - H_i| and Delta_C >= |K_C - C_i| per agent and DOF.
+
+        H_i and C_i range over each plant's bounds.
         """
         out = super().conditions(context)
         for i, (law, b) in enumerate(zip(context.laws, context.check.bounds), start=1):
@@ -205,10 +231,10 @@ class SynchronousTrackingLaw(SetpointSynchronizationLaw):
 
 @register_law
 class PDLaw(SynchronizationLaw):
-    """Uncoupled PD (with feedforward) baseline: tau = K_P e + K_D e' + K_H x^d'' + K_C x^d'.
+    """Uncoupled PD baseline with feedforward: tau = K_P e + K_D e' + K_H x^d'' + K_C x^d'.
 
-    The book's "standard PD" and "PD-type trajectory control" comparisons (Figs 3.5, 3.8, 3.12):
-    no neighbour data enters. (3.26) with alpha = K_e = Delta = 0 reduces to exactly this.
+    The book's "standard PD" and "PD-type trajectory control" comparisons, Figs 3.5, 3.8, 3.12: no
+    neighbour data enters. (3.26) with alpha = K_e = Delta = 0 reduces to it.
     """
 
     name = "pd"

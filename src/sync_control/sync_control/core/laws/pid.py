@@ -12,11 +12,11 @@ from .robust import EFFORT, GRAVITY, IntegralState
 
 @register_law
 class PIDLaw(SynchronizationLaw):
-    """Uncoupled PID with gravity compensation, the book's Ch.6-7 baseline (Tables 6.2, 7.1):
+    """Uncoupled PID with gravity compensation, the book's Ch.6-7 baseline (Tables 6.2, 7.1).
 
-        tau_i = K_p e_i + K_i Int e_i + K_d e_i' + G,   e = x^d - x.
+        tau_i = K_p e_i + K_i Int e_i + K_d e_i' + G,   e = x^d - x
 
-    No neighbour data enters; Int e is an explicit Euler step with the control period.
+    No neighbour data enters; Int e is an explicit Euler sum with the control period.
     """
 
     name = "pid"

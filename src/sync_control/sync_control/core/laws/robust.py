@@ -1,28 +1,28 @@
-"""Robust cross-coupled synchronization of a ring of single-DOF machine axes (book Ch.6 (6.14)-(6.19),
-Ch.7 (7.14)-(7.15)); the uncoupled PID baseline is `pid.PIDLaw`.
+"""Robust cross-coupled synchronization of machine axes on a ring (book (6.14)-(6.19), (7.14)-(7.15)).
 
-With E_i, u_i, r_i of the coupled sliding reference (`sliding.coupled_reference`, (6.14)-(6.17)),
+With E_i, u_i, r_i of the coupled sliding reference (6.14)-(6.17), `sliding.coupled_reference`,
 the acceleration and velocity references a_r = c^-1 (u' - c' x'), v_r = c^-1 u, and
 s = c^-1 r = v_r - x':
 
     tau_i = K^H a_r + K^C v_r + G + k_r s + K^s sgn(s) + c k_eps (eps_i - eps_{i-1})      (6.18)
     K^s = Delta^H |a_r| + Delta^C |v_r|                                                     (6.19)
 
-K^H, K^C are the law's estimates of the axis' inertia H and viscous coefficient C (in effort units
-per state unit and s^2 or s), G its gravity compensation (effort), Delta^H >= |K^H - H| and
-Delta^C >= |K^C - C| the bounds of the estimates' errors, which K^s dominates. The book runs K^s as
-a constant (Table 6.1: `k_s` > 0 here); 0 computes it by (6.19). sgn is sign(s) for
-robust_width = 0, else tanh(s / robust_width), the book's own recommendation against chattering
-(it gives no width). Ch.7's law (7.14) is the same with G = 0 (a planar mechanism).
+K^H, K^C are the law's estimates of the axis' inertia H and viscous coefficient C, G its gravity
+compensation, Delta^H >= |K^H - H| and Delta^C >= |K^C - C| the bounds of the estimates' errors.
+The book runs K^s as a constant, Table 6.1: `k_s` > 0 here, and `k_s` = 0 computes it by (6.19).
+sgn is sign(s) for robust_width = 0, else tanh(s / robust_width), as the book recommends against
+chattering. Ch.7's law (7.14) is the same with G = 0. The uncoupled PID baseline is `pid.PIDLaw`.
 
-Theorems 6.1, 7.1: the closed loop H c^-1 r' + C c^-1 r + k_r c^-1 r + Z + sgn(.) K^s +
-c k_eps (eps_i - eps_{i-1}) = 0 (Z the estimates' error terms) converges (e_i -> 0, eps_i -> 0)
-when Delta^H >= |K^H - H_i|, Delta^C >= |K^C - C_i|, the constant K^s covers (6.19) along the plan,
-k_r >= H_i (d/dt c_i^-1) c_i = -H_i c_i' / c_i, and beta, Lambda, k_eps are the same on every axis
-of the closed ring (seeds' digest §0).
+Theorems 6.1, 7.1: the closed loop
 
-Discrete time as in the Ch.4-5 laws: Int (eps_i - eps_{i-1}) is an explicit Euler step with the
-control period.
+    H c^-1 r' + C c^-1 r + k_r c^-1 r + Z + sgn(.) K^s + c k_eps (eps_i - eps_{i-1}) = 0,
+
+Z the estimates' error terms, converges (e_i -> 0, eps_i -> 0) when Delta^H >= |K^H - H_i|,
+Delta^C >= |K^C - C_i|, a constant K^s covers (6.19) along the plan,
+k_r >= H_i (d/dt c_i^-1) c_i = -H_i c_i' / c_i, and beta, Lambda, k_eps are equal on every axis
+of the closed ring.
+
+Int (eps_i - eps_{i-1}) is an explicit Euler sum with the control period, as in the Ch.4-5 laws.
 """
 
 from __future__ import annotations
@@ -90,8 +90,9 @@ ROBUST_WIDTH = ParameterSpec(
 
 @dataclass(frozen=True)
 class IntegralState(LawState):
-    """One integral per DOF, an explicit Euler sum with the control period: Int(eps_i - eps_{i-1})
-    here, Int e in `pid.PIDLaw`.
+    """One integral per DOF, an explicit Euler sum with the control period.
+
+    Int(eps_i - eps_{i-1}) here, Int e in `pid.PIDLaw`.
     """
 
     integral: np.ndarray
@@ -113,7 +114,7 @@ def _sgn(s: np.ndarray, width: np.ndarray) -> np.ndarray:
 
 @register_law
 class RobustSynchronizationLaw(SynchronizationLaw):
-    """Robust cross-coupled synchronization (6.18)-(6.19), (7.14)-(7.15) (module docstring)."""
+    """Robust cross-coupled synchronization (6.18)-(6.19), (7.14)-(7.15), as the module docstring states."""
 
     name = "robust_synchronization"
     parameters = (BETA, LAM, K_EPS, K_R, K_H, K_C, DELTA_H, DELTA_C, K_S, GRAVITY, ROBUST_WIDTH)
@@ -155,8 +156,10 @@ class RobustSynchronizationLaw(SynchronizationLaw):
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:
-        """Theorem 6.1 (7.1) over the ring (module docstring); H_i and C_i over each plant's range
-        along the path, a_r = x^d'' and v_r = x^d' on the plan (e = 0) for the constant K^s.
+        """The conditions of Theorems 6.1 and 7.1 of the module docstring, per axis and DOF.
+
+        H_i and C_i range over each plant's bounds along the path. A constant K^s is checked with
+        the plan's peak |x^d''| and |x^d'|, the values of a_r and v_r on the plan, where e = 0.
         """
         laws, check = context.laws, context.check
         out = ring_conditions(cls, laws, "axis")

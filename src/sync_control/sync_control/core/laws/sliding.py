@@ -42,8 +42,27 @@ def coupled_reference(
     predecessor: SyncSignal | None,
     successor: SyncSignal | None,
 ) -> CoupledReference:
-    """u_i and u_i' of (4.10) from the agent's own errors, its Int(eps_i - eps_{i-1}) and the
-    neighbours' signals of the same step.
+    """u_i and u_i' of (4.10) from the agent's own errors, its integral and its neighbours' signals.
+
+    Parameters
+    ----------
+    beta, lam : numpy.ndarray
+        The gains beta (1/s) and Lambda (1/s), per DOF.
+    desired : Desired
+        The agent's desired motion x^d, x^d', x^d'' and coupling c, c', c'' of step k.
+    e, e_dot : numpy.ndarray
+        The agent's errors e = x^d - x and e' of step k (task coordinates).
+    own : SyncSignal
+        The agent's own signal of step k, whose w and w' enter.
+    integral : numpy.ndarray
+        Int_0^t (eps_i - eps_{i-1}) up to step k.
+    predecessor, successor : SyncSignal or None
+        The neighbours' signals of step k; None where there is none (eps = 0 on that side).
+
+    Returns
+    -------
+    CoupledReference
+        eps_i, eps_i - eps_{i-1}, u_i and u_i'.
     """
     c, c_dot = desired.c, desired.c_dot
     w, w_dot = own.w, own.w_dot
