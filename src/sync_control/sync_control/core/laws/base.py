@@ -278,9 +278,11 @@ class SynchronizationLaw(ABC):
         own_signal : SyncSignal
             What `signal` returned for step k.
         predecessor, successor : SyncSignal or None
-            The signals of agents i-1 and i+1 for step k, or stand-ins by the stepper's neighbour
-            rule (w = 0 for a virtual or abandoned one). None only where the topology has no such
-            neighbour: the ends of an open chain.
+            The signals of step k of the topology's predecessor and successor of agent i: i-1 and
+            i+1 on a ring or chain, the leader as a follower's successor. A virtual or abandoned
+            neighbour stands in with w = 0, by the stepper's rule. None only where the topology has
+            no such neighbour: the ends of an open chain, a follower's predecessor, the leader's
+            neighbours.
 
         Returns
         -------
