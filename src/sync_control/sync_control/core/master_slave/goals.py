@@ -17,6 +17,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class HarmonicGoal:
+    """g(t) = offset + rate t + A sin(omega t) + B cos(omega t), per joint (module docstring)."""
+
     omega: np.ndarray
     A: np.ndarray
     B: np.ndarray
@@ -29,7 +31,18 @@ class HarmonicGoal:
         return 2.0 * np.pi / self.omega
 
     def at(self, t):
-        """(g, g', g'') at time t (s); t of shape (...) or (..., 1) against fields of (..., n)."""
+        """The goal and its rates at time t.
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Time (s), of shape (...) or (..., 1) against fields of shape (..., n).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (g, g', g'') in rad, rad/s, rad/s^2.
+        """
         wt = self.omega * t
         s, c = np.sin(wt), np.cos(wt)
         w2 = self.omega * self.omega

@@ -1,4 +1,4 @@
-"""Robust (adaptive) synchronization against a bounded model error Delta (paper (25)-(28)).
+"""Robust synchronization against a bounded model error Delta (paper (25)-(28)).
 
 The arm obeys M q'' + C q' + g + Delta(q, q', t) = tau (25) with |Delta| <= rho(e, e') (27). With
 e = q - q_d, s = e' + delta e and the feed-forward on the desired motion,
@@ -7,11 +7,12 @@ e = q - q_d, s = e' + delta e and the feed-forward on the desired motion,
     v   = s rho^2 / (|s| rho + epsilon)
 
 which is, in the Slotine-Li regressor's terms, tau = Y(q, q', q_d' - delta e, q_d'' - delta e') theta
-- K s - v. Then M s' = -C s - K s - v - Delta and V = 1/2 s^T M s has
-V' <= -s^T K s + epsilon (M' - 2C skew): s is uniformly ultimately bounded, and with Delta = 0
-the only residue is epsilon's. The paper leaves rho's form open; here
-rho = rho_0 + rho_1 |(e, e')|, which bounds a Delta that does not vanish at e = 0.
-Error convention: e = q - q_d (arm minus desired).
+- K s - v. Then M s' = -C s - K s - v - Delta, and V = 1/2 s^T M s has V' <= -s^T K s + epsilon,
+M' - 2C being skew: s is uniformly ultimately bounded, and with Delta = 0 the only residue is
+epsilon's. The paper leaves rho's form open; here rho = rho_0 + rho_1 |(e, e')|, which bounds a
+Delta that does not vanish at e = 0.
+
+Error convention: e = q - q_d, arm minus desired.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class RobustSynchronization:
+    """tau of (26), (28) for an arm with a known model `theta` in the Slotine-Li `regressor`."""
+
     regressor: object
     theta: np.ndarray  # the model's parameters in the regressor (known)
     delta: float  # 1/s
@@ -32,10 +35,35 @@ class RobustSynchronization:
     epsilon: float  # N m * (rad/s): the boundary layer
 
     def rho(self, e, e_dot) -> float:
+        """The bound rho = rho_0 + rho_1 |(e, e')| of (27).
+
+        Parameters
+        ----------
+        e, e_dot : numpy.ndarray
+            The errors e = q - q_d and e' (rad, rad/s), (n,).
+
+        Returns
+        -------
+        float
+            rho (N m).
+        """
         return self.rho0 + self.rho1 * float(np.sqrt(e @ e + e_dot @ e_dot))
 
     def torque(self, q, v, q_d, v_d, a_d):
-        """(tau, s)."""
+        """tau of (26) and the sliding variable s.
+
+        Parameters
+        ----------
+        q, v : numpy.ndarray
+            The arm's joints q, q' (rad, rad/s), (n,).
+        q_d, v_d, a_d : numpy.ndarray
+            The desired motion q_d, q_d', q_d''.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (tau in N m, s = e' + delta e).
+        """
         e, e_dot = q - q_d, v - v_d
         s = e_dot + self.delta * e
         rho = self.rho(e, e_dot)
@@ -45,5 +73,18 @@ class RobustSynchronization:
 
     @staticmethod
     def lyapunov(inertia, s) -> float:
-        """V = 1/2 s^T M s."""
+        """V = 1/2 s^T M s.
+
+        Parameters
+        ----------
+        inertia : numpy.ndarray
+            M(q), n x n.
+        s : numpy.ndarray
+            The sliding variable, (n,).
+
+        Returns
+        -------
+        float
+            V.
+        """
         return 0.5 * s @ inertia @ s
