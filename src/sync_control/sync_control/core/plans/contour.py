@@ -65,12 +65,38 @@ class ContourPlan:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
+        """The format's sections of the nested mappings: each path kind's, rotary, profile and guard.
+
+        Returns
+        -------
+        dict
+            Fields by section title.
+        """
         out = {f"path with kind {kind}": p.fields for kind, p in PATHS.items()}
         out.update({"rotary": ROTARY_FIELDS, "profile": PROFILE_FIELDS, "guard": GUARD_FIELDS})
         return out
 
     @classmethod
     def from_config(cls, config: Mapping, start: Sequence[float]) -> ContourPlan:
+        """The plan of a `plan` mapping of kind contour.
+
+        Parameters
+        ----------
+        config : Mapping
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            The three axes' initial positions X, Y, Z (m), which must be the contour's start.
+
+        Returns
+        -------
+        ContourPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         values = read_plan(config, cls.fields, "kind contour")
         path_config = values["path"]
         path = one_of(PATHS, path_config.get("kind"), "plan.path.kind").from_config(path_config, "plan.path")
@@ -129,11 +155,35 @@ class ContourPlan:
         return self.profile.duration
 
     def sigma(self, t):
-        """sigma, sigma', sigma'' at t (s)."""
+        """The path parameter and its rates at t, a trapezoidal sigma' from rest to rest.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of float
+            sigma, sigma' (1/s), sigma'' (1/s^2).
+        """
         return self.profile.sample(t)
 
     def desired(self, index: int, t: float) -> Desired:
-        """x_i^d, its rates and c_i, c_i', c_i'' of axis `index` (1 = X, 2 = Y, 3 = Z) at t."""
+        """x_i^d, its rates and c_i, c_i', c_i'' of one axis at t.
+
+        Parameters
+        ----------
+        index : int
+            The axis: 1 = X, 2 = Y, 3 = Z.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            One entry each: m, m/s, m/s^2, and c_i of (6.12) with its rates, held at +-c_min where guarded.
+        """
         if self._sample[0] != t:
             profile = self.sigma(t)
             self._sample = (t, profile, self.contour.at(profile[0]))
@@ -152,10 +202,22 @@ class ContourPlan:
         )
 
     def contour_error(self, x: np.ndarray, sigma_t: np.ndarray) -> np.ndarray:
-        """The exact delta = c - x per sample (rows of x: machine [X, Y, Z], m; sigma_t: the plan's
-        sigma at each sample), c the nearest point of the machine path: Newton on
-        (X(sigma) - x) . X'(sigma) = 0 from the nearest grid point within sigma_t +- WINDOW (the
-        tool never runs that far off its place), clipped to [0, 1].
+        """The exact contour error delta = c - x per sample, c the nearest point of the machine path.
+
+        c is found by Newton's method on (X(sigma) - x) . X'(sigma) = 0, from the nearest grid point
+        within sigma_t +- WINDOW, clipped to [0, 1]: the tool never runs that far off its place.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The machine axes' positions [X, Y, Z] (m), one row per sample.
+        sigma_t : numpy.ndarray
+            The plan's sigma at each sample.
+
+        Returns
+        -------
+        numpy.ndarray
+            delta (m), one row per sample.
         """
         x, sigma_t = np.asarray(x, dtype=float), np.asarray(sigma_t, dtype=float)
         first = np.searchsorted(self.grid, sigma_t - self.WINDOW, side="left")

@@ -17,14 +17,13 @@ from .shapes import BISECTIONS, CHECK_POINTS, SHAPES, SINGULAR_BELOW, ShapeSampl
 class FormationPlan:
     """n mobile robots keeping a time-varying formation (book Ch.8), x and y rings coupled by c_i = A_i^-1.
 
-    Built from the scenario's `plan` section: `shape` (a key of `SHAPES`) with its fields, an
-    optional `center: [x, y]` (m, default [0, 0]) added to every q^d, and `guard`: none (the
-    default; a schedule with a robot within 1e-3 of a shape axis is refused) or {p_min: ...} in
-    (0, 0.5]. With the guard, c uses g(u) = sign(u) max(|u|, p_min) (sign(0) = +1) for each entry
-    u of A_i, while q^d stays exact; a clamped component has c = +-1/p_min and c' = c'' = 0. Where
-    a robot crosses an axis its c component changes sign there (+1/p_min to -1/p_min), so w = c e
-    jumps by 2 e / p_min: the one way past the axis that keeps c finite and non-zero.
-    Per robot: x^d = [x_d, y_d, 0], c = [c_x, c_y, 1] (heading: not coupled, c = 1).
+    Per robot x^d = [x_d, y_d, 0] and c = [c_x, c_y, 1]: the heading is not coupled. The `plan`
+    section gives `shape`, a key of `SHAPES`, with its fields; `center: [x, y]` (m, default [0, 0]),
+    added to every q^d; and `guard`. The guard is none, the default, which refuses a schedule with a
+    robot within 1e-3 of a shape axis, or {p_min: ...} in (0, 0.5]. With it, c inverts
+    g(u) = sign(u) max(|u|, p_min), sign(0) = +1, for each entry u of A_i, while q^d stays exact; a
+    clamped component has c = +-1/p_min and c' = c'' = 0. Where a robot crosses an axis, its c
+    component changes sign from +1/p_min to -1/p_min, so w = c e jumps by 2 e / p_min.
     """
 
     kind = "formation"
@@ -55,11 +54,36 @@ class FormationPlan:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
-        """The format's sections of the guard mapping and of the fields each shape adds."""
+        """The format's sections of the guard mapping and of the fields each shape adds.
+
+        Returns
+        -------
+        dict
+            Fields by section title.
+        """
         return {"guard": cls.guard_fields, **{f"with shape {kind}": shape.fields for kind, shape in SHAPES.items()}}
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> FormationPlan:
+        """The plan of a `plan` mapping of kind formation.
+
+        Parameters
+        ----------
+        config : dict
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            Every robot's initial [x, y, theta], concatenated: 3 per robot.
+
+        Returns
+        -------
+        FormationPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         if len(start) == 0 or len(start) % 3:
             raise ValueError(
                 f"plan: a formation needs robots with 3 state DOF [x, y, theta] each, got {len(start)} start values"
@@ -79,8 +103,9 @@ class FormationPlan:
         return cls(shape(*(values[name] for name in shape.fields)), p_min, (float(center[0]), float(center[1])))
 
     def __init__(self, shape_schedule, p_min: float | None, center: tuple[float, float] = (0.0, 0.0)):
-        """`shape_schedule`: one of `SHAPES`; `p_min`: the guard, or None to refuse singular c_i;
-        `center` (m) is added to every q^d.
+        """A formation of `shape_schedule`, one of `SHAPES`, with the guard `p_min` and the centre `center`.
+
+        `p_min` None refuses singular c_i; `center` (m) is added to every q^d.
         """
         self.shape_schedule = shape_schedule
         self.p_min = p_min
@@ -95,15 +120,26 @@ class FormationPlan:
 
     @property
     def horizon(self) -> float:
-        """Span (s) of the motion: 5 tau_m (superellipse) or 8 s (s(t)-driven shapes). The shapes
-        approach their final form asymptotically, so x^d never rests exactly.
+        """Span (s) of the motion: 5 tau_m for a superellipse, 8 s for the s(t)-driven shapes.
+
+        The shapes approach their final form asymptotically, so x^d never rests exactly.
         """
         return self.shape_schedule.horizon
 
     def desired(self, index: int, t: float) -> Desired:
-        """x^d, x^d', x^d'' and c, c', c'' of robot `index` (1-based) at t (s).
+        """x^d, x^d', x^d'' and c, c', c'' of one robot at t.
 
-        The six are rows of one array: one allocation, as this runs n times per step.
+        Parameters
+        ----------
+        index : int
+            The robot, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            [x, y, theta] entries (m, m, rad and rates); c = [c_x, c_y, 1].
         """
         p = self.shape_schedule.point(index - 1, t)
         cx, cx_dot, cx_ddot = self._inverse(p.ax, p.ax_dot, p.ax_ddot)
@@ -121,19 +157,56 @@ class FormationPlan:
         return Desired(*rows)
 
     def guard_active(self, index: int, t: float) -> tuple[bool, bool]:
-        """Whether the guard clamps robot `index`'s (1-based) x and y component of c at t (s)."""
+        """Whether the guard clamps one robot's x and y component of c at t.
+
+        Parameters
+        ----------
+        index : int
+            The robot, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of bool
+            For the x and the y component; both False without a guard.
+        """
         if self.p_min is None:
             return False, False
         p = self.shape_schedule.point(index - 1, t)
         return abs(p.ax) < self.p_min, abs(p.ay) < self.p_min
 
     def shape(self, t: float) -> ShapeSample:
-        """The shape at t (s), with the centre, for the planner's message."""
+        """The shape at t, with the centre, for the planner's message.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        ShapeSample
+            The shape's kind, parameters, every robot's angle and the centre.
+        """
         shape = self.shape_schedule
         return ShapeSample(shape.kind, shape.parameters(t), tuple(shape.angles(t)), self.center)
 
     def outline(self, t: float, points: int = 200) -> np.ndarray:
-        """The closed curve of the shape at t (s), `points` x 2 (m, centre added; last point = first)."""
+        """The closed curve of the shape at t.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        points : int
+            The number of points, at least 3.
+
+        Returns
+        -------
+        numpy.ndarray
+            `points` x 2 (m), centre added; the last point equals the first.
+        """
         theta = np.linspace(0.0, 2.0 * math.pi, int(check_number(points, "outline.points", 3, integer=True)))
         return self.shape_schedule.outline(t, theta) + np.asarray(self.center)
 
@@ -145,11 +218,11 @@ class FormationPlan:
         return c, -u_dot * c * c, (2.0 * u_dot * u_dot * c - u_ddot) * c * c
 
     def _refuse_singular(self) -> None:
-        """ValueError at the first time some robot comes within 1e-3 of a shape axis (an entry of A_i).
+        """ValueError at the first time some robot comes within 1e-3 of a shape axis, an entry of A_i.
 
-        A_i is sampled on [0, horizon] (`CHECK_POINTS`), then at 2, 4, ..., 64 horizons, by when every
-        schedule is at its final shape (1 - s(512 s) = 2e-225, e^(-320) = 1e-139 for m). An entry
-        that changed sign since t = 0 crossed 0; the first time of either is found by bisection.
+        A_i is sampled on [0, horizon] (`CHECK_POINTS`), then at 2, 4, ..., 64 horizons, by when
+        every schedule is at its final shape. An entry that changed sign since t = 0 crossed 0; the
+        first time of either is found by bisection.
         """
         horizon = self.shape_schedule.horizon
         times = [*np.linspace(0.0, horizon, CHECK_POINTS), *(horizon * 2.0**k for k in range(1, 7))]

@@ -17,8 +17,9 @@ COEFFICIENTS = Field("an agent's coefficients: a number or one per DOF", "number
 
 @register_plan
 class HarmonicPlan:
-    """Harmonic joint goals, x_i^d(t) = o_i + A_i sin(omega t) + B_i cos(omega t), c_i = 1 (the
-    master-slave paper's goals, `master_slave.goals.HarmonicGoal`; its horizon is unbounded).
+    """Harmonic joint goals x_i^d(t) = o_i + A_i sin(omega t) + B_i cos(omega t), with c_i = 1.
+
+    The master-slave paper's goals, `master_slave.goals.HarmonicGoal`; the horizon is unbounded.
     """
 
     kind = "harmonic"
@@ -31,6 +32,25 @@ class HarmonicPlan:
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> HarmonicPlan:
+        """The plan of a `plan` mapping of kind harmonic.
+
+        Parameters
+        ----------
+        config : dict
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            The agents' initial positions; not used.
+
+        Returns
+        -------
+        HarmonicPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         check_fields(config, plan_fields(cls), "plan", "kind harmonic")
         omega = cls.fields["omega"].read(config, "omega", "plan")
         a = cls.fields["A"].read(config, "A", "plan")
@@ -71,6 +91,20 @@ class HarmonicPlan:
         return float("inf")
 
     def desired(self, index: int, t: float) -> Desired:
+        """The goal x_i^d, its rates and c_i = 1 of one agent at t.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            One entry per DOF (state units); c' = c'' = 0.
+        """
         g, g_dot, g_ddot = self.goals[index - 1].at(t)
         one = np.ones_like(g)
         zero = np.zeros_like(g)

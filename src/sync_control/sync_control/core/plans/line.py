@@ -54,6 +54,25 @@ class LinePlan:
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> LinePlan:
+        """The plan of a `plan` mapping of kind line.
+
+        Parameters
+        ----------
+        config : dict
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            The axes' initial positions x_i(0), one per axis (state units).
+
+        Returns
+        -------
+        LinePlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         values = read_plan(config, cls.fields, "kind line", {"n": len(start)})
         kind, limits = read_profile(values["profile"], cls.profiles)
         try:
@@ -88,7 +107,20 @@ class LinePlan:
         return self.profile.duration
 
     def desired(self, index: int, t: float) -> Desired:
-        """x_i^d, x_i^d', x_i^d'' and the constant c_i of agent `index` (1-based) at time t (s)."""
+        """x_i^d, x_i^d', x_i^d'' and the constant c_i of one axis at t.
+
+        Parameters
+        ----------
+        index : int
+            The axis, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            One entry each (state units); c_i' = c_i'' = 0.
+        """
         s, s_dot, s_ddot = self.profile.sample(t)
         k = self.scale[index - 1]
         return Desired(

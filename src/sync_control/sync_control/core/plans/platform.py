@@ -1,17 +1,17 @@
 """The platform plan of the book's Ch.7: a P-R-R manipulator's sliders along a path of platform poses.
 
 The platform moves through the plan's poses X_p = (x, y, phi) in straight segments, each from rest
-to rest with a trapezoidal speed along it (the book's task: a triangle at v_max = 0.3 m/s in about
-0.9 s); phi turns in proportion to the distance covered. The sliders' desired motion is the
-inverse kinematics of the pose (`parallel.PRRGeometry.inverse_jets`, derivatives exact), and the
-coupling is the book's choice (7.3)-(7.9) with A_i = q_i^d, B_i = 0:
+to rest with a trapezoidal speed along it; the book's task is a triangle at v_max = 0.3 m/s in
+about 0.9 s. phi turns in proportion to the distance covered. The sliders' desired motion is the
+inverse kinematics of the pose, `parallel.PRRGeometry.inverse_jets`, with exact derivatives, and
+the coupling is the book's choice (7.3)-(7.9) with A_i = q_i^d, B_i = 0:
 
     c_i = 1 / q_i^d,   c_i' = -q_i^d' / q_i^d^2,   c_i'' = (2 q_i^d'^2 - q_i^d q_i^d'') / q_i^d^3,
 
 so the synchronization goal is q_1 / q_1^d = q_2 / q_2^d = q_3 / q_3^d. It needs q_i^d away from 0
-along the whole path (the book splits the workspace into six fan-shaped regions for it): a path
+along the whole path; the book splits the workspace into six fan-shaped regions for it. A path
 whose |q_i^d| falls below Q_FLOOR is refused unless the plan sets `guard.q_min`, which holds
-|q_i^d| >= q_min inside c_i (c_i' = c_i'' = 0 where it holds). A pose out of reach, or a path
+|q_i^d| >= q_min inside c_i, with c_i' = c_i'' = 0 where it holds. A pose out of reach, or a path
 that comes within SINGULAR_FLOOR of a serial or parallel singularity, is refused.
 """
 
@@ -77,6 +77,13 @@ class PlatformPlan:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
+        """The format's sections of the nested mappings: mechanism, chains, poses, profile, guard.
+
+        Returns
+        -------
+        dict
+            Fields by section title.
+        """
         return {
             "mechanism": MECHANISM_FIELDS,
             "mechanism.chains[]": CHAIN_FIELDS,
@@ -87,6 +94,25 @@ class PlatformPlan:
 
     @classmethod
     def from_config(cls, config: Mapping, start: Sequence[float]) -> PlatformPlan:
+        """The plan of a `plan` mapping of kind platform.
+
+        Parameters
+        ----------
+        config : Mapping
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            The three sliders' initial q (m), which must be the first pose's.
+
+        Returns
+        -------
+        PlatformPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         values = read_plan(config, cls.fields, "kind platform")
         geometry = resolve_geometry(values["mechanism"], "plan.mechanism")
         raw = values["poses"]
@@ -126,7 +152,18 @@ class PlatformPlan:
         self._sample = (None, None)  # (t, the sliders' q, q', q'' there): every agent asks at t
 
     def pose(self, t):
-        """X_p, X_p', X_p'' (each (3,): m, m, rad and their rates) at t (s)."""
+        """The platform's pose X_p and its rates at t.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            X_p, X_p', X_p'', each (3,): m, m, rad and their rates.
+        """
         k, s, s1, s2 = self._segment(t)
         delta = self.poses[k + 1] - self.poses[k]
         return self.poses[k] + s * delta, s1 * delta, s2 * delta
@@ -137,7 +174,18 @@ class PlatformPlan:
         return k, s, s1, s2
 
     def joints(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q^d, q^d', q^d'' of the three sliders (m, m/s, m/s^2) at t."""
+        """q^d, q^d', q^d'' of the three sliders at t, by the inverse kinematics of the pose.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            q^d, q^d', q^d'', each (3,): m, m/s, m/s^2.
+        """
         k, s, s1, s2 = self._segment(t)
         a, delta = self.poses[k], self.poses[k + 1] - self.poses[k]
         rho = self.geometry.inverse_jets([Jet([a[j] + s * delta[j], delta[j], 0.0]) for j in range(3)])
@@ -147,9 +195,7 @@ class PlatformPlan:
         return q, q_s * s1, q_ss * s1 * s1 + q_s * s2
 
     def _check(self, start) -> None:
-        """Every pose in reach, no singularity or q_i^d near 0 along the path (or guarded), the
-        sliders starting on it.
-        """
+        """Every pose in reach, no singularity or unguarded q_i^d near 0 on the path, the sliders on it."""
         for k, pose in enumerate(self.poses):
             try:
                 self.geometry.inverse(pose)
@@ -202,7 +248,20 @@ class PlatformPlan:
         return self.starts[-1]
 
     def desired(self, index: int, t: float) -> Desired:
-        """q_i^d, its rates and c_i = 1/q_i^d, c_i', c_i'' of slider `index` (1..3) at t."""
+        """q_i^d, its rates and c_i = 1/q_i^d, c_i', c_i'' of one slider at t.
+
+        Parameters
+        ----------
+        index : int
+            The slider, 1 to 3.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            One entry each (m, m/s, m/s^2; c_i in 1/m), c_i held at +-1/q_min where guarded.
+        """
         if self._sample[0] != t:
             self._sample = (t, self.joints(t))
         q, q1, q2 = (x[index - 1] for x in self._sample[1])

@@ -20,10 +20,25 @@ REPEAT = Field(
 
 
 def repeat_plan(plan, config: dict):
-    """The plan, or its back-and-forth repetition when the `plan.repeat` field gives a period P (s).
+    """The plan, or its back-and-forth repetition when the `plan.repeat` field gives a period P.
 
-    Raises ValueError naming `plan.repeat` if P is not a number in its range or the motion is not
-    at rest at P/2 (the reversal would then jump in velocity).
+    Parameters
+    ----------
+    plan : object
+        A plan (`base` module docstring).
+    config : dict
+        The `plan` mapping; its `repeat` is False, absent or P (s).
+
+    Returns
+    -------
+    object
+        `plan` itself, or a `BackAndForth` of it.
+
+    Raises
+    ------
+    ValueError
+        Naming `plan.repeat` if P is not a number in its range or the motion is not at rest at
+        P/2, where the reversal would jump in velocity.
     """
     period = config.get("repeat")
     if period is None or period is False:
@@ -62,6 +77,20 @@ class BackAndForth:
         return self.period
 
     def desired(self, index: int, t: float) -> Desired:
+        """The plan's desired motion of one agent at the phase tau = t mod P, reversed after P/2.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            As the plan's, with x^d' and c' negated on the way back.
+        """
         tau = t % self.period
         if tau <= 0.5 * self.period:
             return self.plan.desired(index, tau)

@@ -1,25 +1,25 @@
-"""Formations of mobile robots as synchronization (book Ch.8, seeds/book-ch6-8.md §3).
+"""Formations of mobile robots as synchronization (book Ch.8).
 
 Robot i has the state q_i = [x, y, theta] (m, m, rad). Its target q_i^d lies on a closed curve
 that changes with time, written as q_i^d = A_i(t) C(t) with a diagonal A_i(t) and a vector C(t)
-common to all robots ((8.2): A_i = diag(cos phi_i, sin phi_i), C = [a; b]); so c_i = A_i^-1 and
+common to all robots, (8.2): A_i = diag(cos phi_i, sin phi_i), C = [a; b]. So c_i = A_i^-1, and
 the goal c_1 e_1 = ... = c_n e_n splits into two independent scalar rings, x and y (8.7).
 
-A formation plan gives each robot x^d = [x_d, y_d, 0] and c = [c_x, c_y, 1]; the heading is not
-coupled (c = 1, and x^d's heading entry is 0 because the heading law steers to the bearing of
-q^d). The shape schedules, registered in `SHAPES` by `plan.shape`:
+A formation plan gives each robot x^d = [x_d, y_d, 0] and c = [c_x, c_y, 1]. The heading is not
+coupled: c = 1, and x^d's heading entry is 0 because the heading law steers to the bearing of q^d.
+The shape schedules, registered in `SHAPES` by `plan.shape`:
 
 - `superellipse` (8.33)-(8.34), the §8.4 simulation: fixed angles phi_i, exponent m(t) morphing
   an ellipse into a rounded rectangle;
-- `circumcircle`, §8.5 case 1 (triangles on their circumcircle): radius R(t), angles phi_i(t);
+- `circumcircle`, §8.5 case 1, triangles on their circumcircle: radius R(t), angles phi_i(t);
 - `ellipse_arcs`, §8.5 case 2: half-axes a(t), b(t) and polar angles alpha_i(t).
 
-The §8.5 shapes move by the schedule function s(t) = t / (t + e^(1 - t)) (`schedule`). Every
-value and both time derivatives are analytic: the laws' feed-forward needs c', c'' and x^d''.
+The §8.5 shapes move by the schedule function s(t) = t / (t + e^(1 - t)), `schedule`. Every value
+and both time derivatives are analytic: the laws' feed-forward needs c', c'' and x^d''.
 
-c_i = A_i^-1 is singular where a robot is on one of the shape's axes (an entry of A_i is 0). A
-plan either has no robot within 1e-3 of that (checked when it is built) or a guard `p_min` that
-inverts g(u) = sign(u) max(|u|, p_min) instead of an entry u of A_i (seeds §5.1, [ext]).
+c_i = A_i^-1 is singular where a robot is on one of the shape's axes, an entry of A_i being 0. A
+plan either has no robot within 1e-3 of that, checked when it is built, or a guard `p_min` that
+inverts g(u) = sign(u) max(|u|, p_min) instead of an entry u of A_i.
 """
 
 from __future__ import annotations
@@ -67,11 +67,21 @@ def _angles(meaning: str) -> Field:
 
 
 def schedule(t: float) -> tuple[float, float, float]:
-    """s(t) = t / (t + e^(1 - t)) of §8.5 and its derivatives s', s'' (1/s, 1/s^2).
+    """s(t) = t / (t + e^(1 - t)) of §8.5 and its derivatives.
 
-    s(0) = 0, s(1) = 0.5, s(3) = 0.957, s -> 1; s'(0) = 1/e, so the shapes start moving at once.
-    With D = t + E, E = e^(1 - t): s' = E (1 + t) / D^2, s'' = -E (t D + 2 (1 + t)(1 - E)) / D^3.
-    Before t = 0 the schedule rests at s = 0.
+    s(0) = 0, s(1) = 0.5, s -> 1; s'(0) = 1/e, so the shapes start moving at once. With D = t + E,
+    E = e^(1 - t): s' = E (1 + t) / D^2, s'' = -E (t D + 2 (1 + t)(1 - E)) / D^3. Before t = 0 the
+    schedule rests at s = 0.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+
+    Returns
+    -------
+    tuple of float
+        s, s' (1/s), s'' (1/s^2).
     """
     if t < 0.0:
         return 0.0, 0.0, 0.0
@@ -81,14 +91,27 @@ def schedule(t: float) -> tuple[float, float, float]:
 
 
 def sgnpow(u: np.ndarray, m: float) -> np.ndarray:
-    """sign(u) |u|^m, the signed power that makes (8.34) cover all four quadrants ([ext])."""
+    """sign(u) |u|^m, the signed power that makes (8.34) cover all four quadrants.
+
+    Parameters
+    ----------
+    u : numpy.ndarray
+        The bases.
+    m : float
+        The exponent.
+
+    Returns
+    -------
+    numpy.ndarray
+        sign(u) |u|^m, shaped like u.
+    """
     return np.sign(u) * np.abs(u) ** m
 
 
 class ShapePoint(NamedTuple):
     """One robot's target on the shape, q^d = A_i C = [x, y] (m), with the diagonal A_i = diag(ax, ay).
 
-    Each with its first and second time derivative (per s, per s^2); c_i = diag(1/ax, 1/ay).
+    Each with its first and second time derivative, per s and per s^2; c_i = diag(1/ax, 1/ay).
     """
 
     x: float
@@ -107,9 +130,10 @@ class ShapePoint(NamedTuple):
 
 @dataclass(frozen=True)
 class ShapeSample:
-    """The shape at one instant, for the planner's message (sync_msgs/FormationShape): its kind, its
-    parameters (lengths in m, the superellipse's m without unit), every robot's parametric angle
-    phi_i (rad), which with the parameters gives q_i^d - center, and the centre (m).
+    """The shape at one instant, for the planner's message sync_msgs/FormationShape.
+
+    Its kind; its parameters, lengths in m and the superellipse's m without unit; every robot's
+    parametric angle phi_i (rad), which with the parameters gives q_i^d - center; the centre (m).
     """
 
     kind: str
@@ -153,8 +177,8 @@ def _on_ellipse(
 def _cos_sin_deg(deg: float) -> tuple[float, float]:
     """cos and sin of an angle in degrees, exact on the axes.
 
-    Why: cos 90 deg is 6e-17 in floating point, and sgnpow(6e-17, 1/8) = 0.009 would put a robot
-    on the superellipse's y axis 0.009 a beside it.
+    cos 90 deg is 6e-17 in floating point, and sgnpow(6e-17, 1/8) = 0.009 would put a robot on the
+    superellipse's y axis 0.009 a beside it.
     """
     quarter, rest = divmod(deg, 90.0)
     if rest == 0.0:
@@ -174,11 +198,11 @@ class Superellipse:
     """|x/a|^(2/m) + |y/b|^(2/m) = 1 (8.33) with fixed a, b (m) and angles phi_i; the book's §8.4.
 
     q_i^d = [a sgnpow(cos phi_i, m), b sgnpow(sin phi_i, m)] (8.34), so A_i is the diagonal of the
-    two signed powers. The exponent m(t) = m_0 + (m_f - m_0)(1 - e^(-t/tau_m)) (tau_m in s) morphs the
-    shape: m = 1 is the ellipse, m < 1 a hyperellipse (m_f = 1/8: a rounded rectangle), m > 1 a
-    hypoellipse; book m_0 = 1, m_f = 1/8, tau_m = 1 s. With p = sgnpow(u, m) and L = ln|u|,
+    two signed powers. The exponent m(t) = m_0 + (m_f - m_0)(1 - e^(-t/tau_m)), tau_m in s, morphs
+    the shape: m = 1 is the ellipse, m < 1 a hyperellipse (m_f = 1/8: a rounded rectangle), m > 1 a
+    hypoellipse; the book has m_0 = 1, m_f = 1/8, tau_m = 1 s. With p = sgnpow(u, m) and L = ln|u|,
     p' = m' L p and p'' = (m'' L + (m' L)^2) p, so (d/dt c^-1) c = m' diag(L_x, L_y) as in §8.3.
-    Horizon 5 tau_m: m is then within e^-5 = 0.7 % of (m_f - m_0) of m_f.
+    The horizon is 5 tau_m.
     """
 
     kind = "superellipse"
@@ -208,7 +232,18 @@ class Superellipse:
         return 5.0 * self.tau_m
 
     def exponent(self, t: float) -> tuple[float, float, float]:
-        """m(t), m'(t), m''(t); before t = 0 m rests at m_0."""
+        """m(t), m'(t), m''(t); before t = 0 m rests at m_0.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of float
+            m, m' (1/s), m'' (1/s^2).
+        """
         if t < 0.0:
             return self.m0, 0.0, 0.0
         decay = math.exp(-t / self.tau_m)
@@ -216,7 +251,20 @@ class Superellipse:
         return self.mf - (self.mf - self.m0) * decay, rate * decay, -rate * decay / self.tau_m
 
     def point(self, index: int, t: float) -> ShapePoint:
-        """Robot `index` (0-based) at t (s)."""
+        """Robot `index` at t.
+
+        Parameters
+        ----------
+        index : int
+            The robot, 0-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        ShapePoint
+            Its q^d, A_i and their time derivatives.
+        """
         m, m_dot, m_ddot = self.exponent(t)
         (sign_x, base_x, log_x), (sign_y, base_y, log_y) = self._bases[index]
         px, py = sign_x * base_x**m, sign_y * base_y**m
@@ -239,12 +287,50 @@ class Superellipse:
         )
 
     def parameters(self, t: float) -> dict[str, float]:
+        """The shape's parameters at t, for the planner's message.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        dict
+            a, b (m) and the exponent m.
+        """
         return {"a": self.a, "b": self.b, "m": self.exponent(t)[0]}
 
     def angles(self, t: float) -> tuple[float, ...]:
+        """Every robot's parametric angle phi_i at t, which with the parameters gives q_i^d - center.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of float
+            phi_i (rad), one per robot.
+        """
         return self.phi_rad
 
     def outline(self, t: float, theta: np.ndarray) -> np.ndarray:
+        """The shape's closed curve at t, at the parametric angles `theta`, centred on 0.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        theta : numpy.ndarray
+            Parametric angles (rad), (k,).
+
+        Returns
+        -------
+        numpy.ndarray
+            The points (m), k x 2.
+        """
         m = self.exponent(t)[0]
         return np.column_stack((self.a * sgnpow(np.cos(theta), m), self.b * sgnpow(np.sin(theta), m)))
 
@@ -253,11 +339,11 @@ class Superellipse:
 class Circumcircle:
     """§8.5 case 1: the robots on the circumcircle of a triangle, a = b = R, phi_i = alpha_i.
 
-    R(t) = R_0 + (R_f - R_0) s(t) (m; book 2.4 -> 4.8) and phi_i(t) = phi_i0 + (phi_if - phi_i0)
-    s(t); q_i^d = R [cos phi_i, sin phi_i], A_i = diag(cos phi_i, sin phi_i). The printed angles
-    (0 -> 120, 0 -> -120, 0 -> 0 deg) put all three robots on one point on the x axis; the likely
-    intent, a rigid turn 0/120/240 -> 120/240/360 deg, crosses the axes (seeds §3), so it needs
-    the guard.
+    R(t) = R_0 + (R_f - R_0) s(t) in m, the book's 2.4 -> 4.8, and
+    phi_i(t) = phi_i0 + (phi_if - phi_i0) s(t); q_i^d = R [cos phi_i, sin phi_i],
+    A_i = diag(cos phi_i, sin phi_i). The printed angles 0 -> 120, 0 -> -120, 0 -> 0 deg put all
+    three robots on one point on the x axis; the likely intent, a rigid turn 0/120/240 ->
+    120/240/360 deg, crosses the axes, so it needs the guard.
     """
 
     kind = "circumcircle"
@@ -280,20 +366,71 @@ class Circumcircle:
         return S_HORIZON_S
 
     def point(self, index: int, t: float) -> ShapePoint:
-        """Robot `index` (0-based) at t (s)."""
+        """Robot `index` at t.
+
+        Parameters
+        ----------
+        index : int
+            The robot, 0-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        ShapePoint
+            Its q^d, A_i and their time derivatives.
+        """
         s = schedule(t)
         r, r_dot, r_ddot = _blend(self.r0, self.rf, *s)
         phi, phi_dot, phi_ddot = _blend(self.phi0_rad[index], self.phif_rad[index], *s)
         return _on_ellipse(r, r_dot, r_ddot, r, r_dot, r_ddot, math.cos(phi), math.sin(phi), phi_dot, phi_ddot)
 
     def parameters(self, t: float) -> dict[str, float]:
+        """The shape's parameters at t, for the planner's message.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        dict
+            R (m).
+        """
         return {"R": _blend(self.r0, self.rf, *schedule(t))[0]}
 
     def angles(self, t: float) -> tuple[float, ...]:
+        """Every robot's parametric angle phi_i at t, which with the parameters gives q_i^d - center.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of float
+            phi_i (rad), one per robot.
+        """
         s = schedule(t)[0]
         return tuple(p0 + (pf - p0) * s for p0, pf in zip(self.phi0_rad, self.phif_rad))
 
     def outline(self, t: float, theta: np.ndarray) -> np.ndarray:
+        """The shape's closed curve at t, at the parametric angles `theta`, centred on 0.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        theta : numpy.ndarray
+            Parametric angles (rad), (k,).
+
+        Returns
+        -------
+        numpy.ndarray
+            The points (m), k x 2.
+        """
         r = self.parameters(t)["R"]
         return np.column_stack((r * np.cos(theta), r * np.sin(theta)))
 
@@ -303,10 +440,8 @@ class EllipseArcs:
     """§8.5 case 2: the robots on arcs of an ellipse with half-axes a(t), b(t) (m; book 3 -> 5, 1 -> 3).
 
     a, b and the polar angles alpha_i move by s(t) as in `Circumcircle`. The parametric angle is
-    taken as printed, phi_i = atan2(b sin alpha_i, a cos alpha_i) (book tan^-1, seeds §3 [?]: the
-    point on ray alpha_i would be atan2(a sin, b cos)); the printed form is kept because it
-    reproduces the book's "robots start in a straight line" (alpha = 30, 0, -30 deg, a = 3, b = 1:
-    (2.946, +-0.189), (3, 0)). q_i^d = diag(cos phi_i, sin phi_i)[a; b], A_i = diag(cos, sin).
+    the book's as printed, phi_i = atan2(b sin alpha_i, a cos alpha_i);
+    q_i^d = diag(cos phi_i, sin phi_i)[a; b] and A_i = diag(cos phi_i, sin phi_i).
 
     phi depends on t through a, b and alpha: with u = b sin alpha, v = a cos alpha and D = u^2 + v^2,
     phi' = (v u' - u v') / D and phi'' = (v u'' - u v'') / D - phi' D' / D, D' = 2 (u u' + v v').
@@ -340,7 +475,20 @@ class EllipseArcs:
         return _blend(self.a0, self.af, *s), _blend(self.b0, self.bf, *s)
 
     def point(self, index: int, t: float) -> ShapePoint:
-        """Robot `index` (0-based) at t (s)."""
+        """Robot `index` at t.
+
+        Parameters
+        ----------
+        index : int
+            The robot, 0-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        ShapePoint
+            Its q^d, A_i and their time derivatives.
+        """
         s = schedule(t)
         (a, a_dot, a_ddot), (b, b_dot, b_ddot) = self._axes(s)
         alpha, alpha_dot, alpha_ddot = _blend(self.alpha0_rad[index], self.alphaf_rad[index], *s)
@@ -359,15 +507,53 @@ class EllipseArcs:
         return _on_ellipse(a, a_dot, a_ddot, b, b_dot, b_ddot, v / radius, u / radius, phi_dot, phi_ddot)
 
     def parameters(self, t: float) -> dict[str, float]:
+        """The shape's parameters at t, for the planner's message.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        dict
+            a, b (m).
+        """
         (a, _, _), (b, _, _) = self._axes(schedule(t))
         return {"a": a, "b": b}
 
     def angles(self, t: float) -> tuple[float, ...]:
+        """Every robot's parametric angle phi_i at t, which with the parameters gives q_i^d - center.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of float
+            phi_i (rad), one per robot.
+        """
         s = schedule(t)
         (a, _, _), (b, _, _) = self._axes(s)
         alphas = (_blend(a0, af, *s)[0] for a0, af in zip(self.alpha0_rad, self.alphaf_rad))
         return tuple(math.atan2(b * math.sin(alpha), a * math.cos(alpha)) for alpha in alphas)
 
     def outline(self, t: float, theta: np.ndarray) -> np.ndarray:
+        """The shape's closed curve at t, at the parametric angles `theta`, centred on 0.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        theta : numpy.ndarray
+            Parametric angles (rad), (k,).
+
+        Returns
+        -------
+        numpy.ndarray
+            The points (m), k x 2.
+        """
         p = self.parameters(t)
         return np.column_stack((p["a"] * np.cos(theta), p["b"] * np.sin(theta)))

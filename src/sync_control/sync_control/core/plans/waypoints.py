@@ -34,8 +34,9 @@ def _agent_points(knots: list, path: str) -> list[np.ndarray]:
 
 
 def _knot_times(raw, times: list | None, points: list) -> list:
-    """plan.times, as given (`raw`) and checked (`times`, each entry an array: a time, or one
-    agent's list of them): one list of knot times (s) shared by every agent, or one list per agent.
+    """The knot times of `plan.times` as one list (s) per agent, shared or each its own.
+
+    `raw` is the field as given, `times` as checked: each entry an array, a time or one agent's list.
     """
     per_agent = None
     if times and all(np.ndim(t) == 1 for t in times):
@@ -54,10 +55,10 @@ def _knot_times(raw, times: list | None, points: list) -> list:
 class WaypointPlan:
     """Each agent moves through its own knots, with constant coupling c_i.
 
-    Knot times are shared or per agent, on the one time base the ring integrals need
-    (seeds/book-ch4-5.md §5). Book Ch.4 (CNC, Fig 4.3: trapezoidal velocity between knots), Ch.5
-    experiment (Table 5.1: one cubic joint move) and Ch.5 simulation ((5.33): exponential approach
-    in Cartesian space, c = [6, 5, 5, 6] from (5.31)). Knots are in the agent's task space.
+    Knots are in the agent's task space; knot times are shared or per agent, on the one time base
+    the ring integrals need. The profiles: trapezoidal velocity between knots, book Ch.4 CNC,
+    Fig 4.3; one cubic joint move, the Ch.5 experiment, Table 5.1; an exponential approach in
+    Cartesian space, the Ch.5 simulation (5.33) with c = [6, 5, 5, 6] from (5.31).
     """
 
     kind = "waypoints"
@@ -108,6 +109,25 @@ class WaypointPlan:
 
     @classmethod
     def from_config(cls, config: dict, start: Sequence[float]) -> WaypointPlan:
+        """The plan of a `plan` mapping of kind waypoints.
+
+        Parameters
+        ----------
+        config : dict
+            The `plan` mapping: `fields` and the nested mappings of `parts`.
+        start : sequence of float
+            The agents' initial positions; not used: the first knots are the start.
+
+        Returns
+        -------
+        WaypointPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         try:
             return cls(config)
         except (TypeError, ValueError) as err:
@@ -158,6 +178,20 @@ class WaypointPlan:
         return max(t.duration for t in self.trajectories)
 
     def desired(self, index: int, t: float) -> Desired:
+        """x_i^d, its rates and the constant c_i of one agent at t.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1-based.
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        Desired
+            One entry per task DOF (task units); c_i' = c_i'' = 0.
+        """
         x, x_dot, x_ddot = self.trajectories[index - 1].sample(t)
         zero = self._zeros[index - 1]
         return Desired(
