@@ -8,15 +8,15 @@ with Dz the offset between the machine and workpiece frames, gives the linear ax
     Y = -p_x sin c cos a + p_y cos c cos a + (p_z + Dz) sin a
     Z =  p_x sin c sin a - p_y cos c sin a + (p_z + Dz) cos a - Dz
 
-The rotary axes A, C follow their commands exactly (the book's open-loop steppers): they are not
-agents, their errors are 0, and the machine path X(sigma) is what the three linear axes track.
+The rotary axes A, C follow their commands exactly, as the book's open-loop steppers: they are
+not agents, their errors are 0, and the machine path X(sigma) is what the three linear axes track.
 
-Every derivative is exact: the path is evaluated on truncated Taylor series in sigma (`Jet`), so
+Every derivative is exact: the path is evaluated on truncated Taylor series in sigma, `Jet`, so
 X', X'', X''' and the tangent's derivatives come from the same formulas as X itself.
 
-Contour error. With e = x^d - x (machine axes) and c the nearest point of the contour to x, the
-exact contour error is delta = c - x (`ContourPlan.contour_error`, a Newton search for c). The
-book's estimate (6.4)-(6.6), for the three linear axes (e_A = e_C = 0), is
+Contour error. With e = x^d - x on the machine axes and c the nearest point of the contour to x,
+the exact contour error is delta = c - x, which `ContourPlan.contour_error` finds by Newton's
+method. The book's estimate (6.4)-(6.6), for the three linear axes with e_A = e_C = 0, is
 
     delta ~ T e,   T = I - T_v T_v^T with the row vector T_v = [T_x T_y T_z] = t - (e_t / 2 rho) n,
 
@@ -27,12 +27,11 @@ Coupling (6.12), three-axis form: delta = 0 makes c_1 e_1 = c_2 e_2 = c_3 e_3 wi
 
     c_1 = T_y T_z,   c_2 = T_x T_z,   c_3 = T_x T_y.
 
-The plan gives each axis c_i with T_v = t (e_t = 0) and its exact c_i', c_i''. The book's c_i also
-moves with e_t; that needs the other axes' errors of the same instant, which an agent of a
-neighbour-only ring has only a step late, and changes c_i by O(e_t / rho) (README: measured along
-the runs, `state_dependence`). A c_i that comes near 0 (a contour parallel to a coordinate plane)
-makes c_i^-1 in the law unbounded: such a contour is refused unless the plan sets a guard
-`c_min`, which holds |c_i| >= c_min (sign kept; c_i' = c_i'' = 0 where it holds).
+The plan gives each axis c_i with T_v = t, that is e_t = 0, and its exact c_i', c_i''. The book's
+c_i also moves with e_t, by O(e_t / rho) (`state_dependence`). A c_i near 0, on a contour
+parallel to a coordinate plane, makes c_i^-1 in the law unbounded: such a contour is refused
+unless the plan sets a guard `c_min`, which holds |c_i| >= c_min with its sign, c_i' = c_i'' = 0
+where it holds.
 """
 
 from __future__ import annotations
@@ -47,8 +46,10 @@ from .fields import REQUIRED, Field, Fields, read_fields
 from .jet import Jet
 
 C_FLOOR = 1e-2
-"""Without a guard, the smallest |c_i| a contour may reach (c_i = T_j T_k <= 1/2): below it c_i^-1
-amplifies the errors more than 50-fold."""
+"""Without a guard, the smallest |c_i| a contour may reach; c_i = T_j T_k <= 1/2.
+
+Below it c_i^-1 amplifies the errors more than 50-fold.
+"""
 
 
 def _point(meaning: str, default=REQUIRED, unit: str = "m") -> Field:
@@ -78,16 +79,48 @@ class LinePath:
 
     @classmethod
     def from_config(cls, config: Mapping, where: str) -> LinePath:
+        """The path of a `plan.path` mapping of this kind.
+
+        Parameters
+        ----------
+        config : Mapping
+            The mapping, with this kind's `fields`.
+        where : str
+            Its place in the scenario, such as "plan.path", for the messages.
+
+        Returns
+        -------
+        LinePath
+            The path.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         values = read_fields(config, cls.fields, where, owner=f"path {cls.kind}")
         return cls(values["start"], values["end"])
 
     def point(self, s: Jet) -> list[Jet]:
+        """p(sigma) in the workpiece frame (m), as Jets of sigma.
+
+        Parameters
+        ----------
+        s : Jet
+            sigma as a Jet (`Jet.variable`).
+
+        Returns
+        -------
+        list of Jet
+            [p_x, p_y, p_z].
+        """
         return [s * (b - a) + a for a, b in zip(self.start, self.end)]
 
 
 class WavePath:
-    """p_j(sigma) = start_j + span_j sigma + amplitude_j sin(pi cycles_j sigma), j = x, y, z: a
-    smooth nonlinear 3-D contour (our choice for Figs 6.8-6.10, which give no formula).
+    """p_j(sigma) = start_j + span_j sigma + amplitude_j sin(pi cycles_j sigma), j = x, y, z.
+
+    A smooth nonlinear 3-D contour, our choice for Figs 6.8-6.10, which give no formula.
     """
 
     kind = "wave"
@@ -105,10 +138,41 @@ class WavePath:
 
     @classmethod
     def from_config(cls, config: Mapping, where: str) -> WavePath:
+        """The path of a `plan.path` mapping of this kind.
+
+        Parameters
+        ----------
+        config : Mapping
+            The mapping, with this kind's `fields`.
+        where : str
+            Its place in the scenario, such as "plan.path", for the messages.
+
+        Returns
+        -------
+        WavePath
+            The path.
+
+        Raises
+        ------
+        ValueError
+            Naming the bad field.
+        """
         values = read_fields(config, cls.fields, where, owner=f"path {cls.kind}")
         return cls(values["start"], values["span"], values["amplitude"], values["cycles"])
 
     def point(self, s: Jet) -> list[Jet]:
+        """p(sigma) in the workpiece frame (m), as Jets of sigma.
+
+        Parameters
+        ----------
+        s : Jet
+            sigma as a Jet (`Jet.variable`).
+
+        Returns
+        -------
+        list of Jet
+            [p_x, p_y, p_z].
+        """
         out = []
         for a, d, amp, n in zip(self.start, self.span, self.amplitude, self.cycles):
             sine, _ = (s * (math.pi * n)).sin_cos()
@@ -129,7 +193,20 @@ class FiveAxisKinematics:
     dz: float = 0.0
 
     def machine(self, p: Sequence[Jet], a: Jet, c: Jet) -> list[Jet]:
-        """[X, Y, Z] of (6.1) for the workpiece point p and the rotary angles a, c (rad)."""
+        """[X, Y, Z] of (6.1) for a workpiece point and the rotary angles.
+
+        Parameters
+        ----------
+        p : sequence of Jet
+            The workpiece point [p_x, p_y, p_z] (m).
+        a, c : Jet
+            The rotary angles theta_A, theta_C (rad).
+
+        Returns
+        -------
+        list of Jet
+            The machine axes' [X, Y, Z] (m).
+        """
         sa, ca = a.sin_cos()
         sc, cc = c.sin_cos()
         pz = p[2] + self.dz
@@ -141,9 +218,11 @@ class FiveAxisKinematics:
 
 @dataclass(frozen=True)
 class PathPoint:
-    """The machine path at sigma (arrays over samples, last axis x, y, z where a vector):
-    X and its sigma-derivatives X1, X2; the unit tangent t, unit normal n, curvature kappa (1/m),
-    and the coupling c of (6.12) with T_v = t and its sigma-derivatives c1, c2.
+    """The machine path at sigma: X, its frame and the coupling, with their sigma-derivatives.
+
+    X and its sigma-derivatives X1, X2 (m); the unit tangent t, unit normal n, curvature kappa
+    (1/m); the coupling c of (6.12) with T_v = t and its sigma-derivatives c1, c2. Arrays over
+    samples, the last axis x, y, z where a vector.
     """
 
     x: np.ndarray
@@ -158,7 +237,18 @@ class PathPoint:
 
 
 def coupling_of(tv: Sequence) -> list:
-    """(6.12), three-axis form: [T_y T_z, T_x T_z, T_x T_y] (works on numbers, arrays and jets)."""
+    """The coupling (6.12) in its three-axis form, [T_y T_z, T_x T_z, T_x T_y].
+
+    Parameters
+    ----------
+    tv : sequence
+        [T_x, T_y, T_z]: numbers, arrays or Jets.
+
+    Returns
+    -------
+    list
+        [c_1, c_2, c_3], of the entries' type.
+    """
     return [tv[1] * tv[2], tv[0] * tv[2], tv[0] * tv[1]]
 
 
@@ -170,13 +260,36 @@ class Contour:
         self.a_rad, self.c_rad = tuple(map(float, a_rad)), tuple(map(float, c_rad))
 
     def machine_jets(self, sigma) -> list[Jet]:
+        """The machine path X(sigma) as Jets, the rotary angles linear in sigma.
+
+        Parameters
+        ----------
+        sigma : float or numpy.ndarray
+            The path parameter in [0, 1].
+
+        Returns
+        -------
+        list of Jet
+            [X, Y, Z] (m) to order `jet.ORDER`.
+        """
         s = Jet.variable(sigma)
         a = s * (self.a_rad[1] - self.a_rad[0]) + self.a_rad[0]
         c = s * (self.c_rad[1] - self.c_rad[0]) + self.c_rad[0]
         return self.kinematics.machine(self.path.point(s), a, c)
 
     def at(self, sigma) -> PathPoint:
-        """The machine path, its frame and the coupling at sigma (a number or an array)."""
+        """The machine path, its frame and the coupling at sigma.
+
+        Parameters
+        ----------
+        sigma : float or numpy.ndarray
+            The path parameter in [0, 1], a number or one per sample.
+
+        Returns
+        -------
+        PathPoint
+            X, its frame and c with their sigma-derivatives.
+        """
         x = self.machine_jets(sigma)
         x1 = [j.derivative() for j in x]
         speed = _norm(x1)
@@ -204,15 +317,39 @@ def _vector(parts: list) -> np.ndarray:
 
 
 def estimated_contour_error(point: PathPoint, e: np.ndarray) -> np.ndarray:
-    """The book's delta = T e of (6.4)-(6.6) for the linear axes (per sample, last axis x, y, z)."""
+    """The book's estimate delta = T e of (6.4)-(6.6) for the linear axes.
+
+    Parameters
+    ----------
+    point : PathPoint
+        The machine path at the desired positions x^d.
+    e : numpy.ndarray
+        The axes' errors e = x^d - x (m), last axis x, y, z.
+
+    Returns
+    -------
+    numpy.ndarray
+        delta (m), shaped like e.
+    """
     e_t = np.sum(e * point.t, axis=-1, keepdims=True)
     tv = point.t - 0.5 * e_t * point.kappa[..., None] * point.n
     return e - tv * np.sum(tv * e, axis=-1, keepdims=True)
 
 
 def state_dependence(point: PathPoint, e: np.ndarray) -> np.ndarray:
-    """|c_i(e_t) - c_i(0)| / |c_i(0)| per sample and axis: what the book's state-dependent T_v
-    (6.6) would change in the plan's c_i (module docstring).
+    """|c_i(e_t) - c_i(0)| / |c_i(0)|: how much the book's state-dependent T_v (6.6) would change c_i.
+
+    Parameters
+    ----------
+    point : PathPoint
+        The machine path at the desired positions x^d.
+    e : numpy.ndarray
+        The axes' errors e = x^d - x (m), last axis x, y, z.
+
+    Returns
+    -------
+    numpy.ndarray
+        The relative change per sample and axis.
     """
     e_t = np.sum(e * point.t, axis=-1, keepdims=True)
     tv = point.t - 0.5 * e_t * point.kappa[..., None] * point.n

@@ -14,7 +14,23 @@ import numpy as np
 
 
 def coupling_from_constraint(a: Sequence[float]) -> np.ndarray:
-    """c_i = A_i^-1 for diagonal constraint matrices A_i (2.2); refuses a singular A_i."""
+    """c_i = A_i^-1 for diagonal constraint matrices A_i (2.2).
+
+    Parameters
+    ----------
+    a : sequence of float
+        The diagonal entries of A_i.
+
+    Returns
+    -------
+    numpy.ndarray
+        c_i, one per entry.
+
+    Raises
+    ------
+    ValueError
+        An entry 0 or not finite: A_i is singular.
+    """
     a = np.asarray(a, dtype=float)
     if not np.all(np.isfinite(a)) or np.any(a == 0.0):
         raise ValueError(f"constraint coefficients A_i must be finite and non-zero (A_i invertible), got {a.tolist()}")
@@ -26,7 +42,22 @@ def line_coupling(displacement: Sequence[float]) -> np.ndarray:
 
     Axis i moves x_i = A_i d(t) with A_i = D_i / D_ref, D_i its total displacement and D_ref the
     largest |D_i|; so c_i = D_ref / D_i, and equal displacements give the book's c_i = 1 (3.37).
-    An axis that does not move has no A_i^-1: the line must not be perpendicular to any axis.
+
+    Parameters
+    ----------
+    displacement : sequence of float
+        D_i, one per axis, n >= 2 (state units).
+
+    Returns
+    -------
+    numpy.ndarray
+        c_i, one per axis.
+
+    Raises
+    ------
+    ValueError
+        Fewer than two axes, or an axis that does not move: the line must not be perpendicular to
+        any axis.
     """
     d = np.asarray(displacement, dtype=float)
     if d.ndim != 1 or d.size < 2:

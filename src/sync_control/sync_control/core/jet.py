@@ -1,5 +1,7 @@
-"""Exact derivatives of a path by truncated Taylor series (`Jet`), for the plans whose desired
-motion and coupling are formulas of a path parameter (the Ch.6 contour, the Ch.7 platform path).
+"""Exact derivatives of a path by truncated Taylor series, `Jet`.
+
+For the plans whose desired motion and coupling are formulas of a path parameter: the Ch.6 contour
+and the Ch.7 platform path.
 """
 
 from __future__ import annotations
@@ -26,7 +28,20 @@ class Jet:
 
     @classmethod
     def variable(cls, sigma, order: int = ORDER) -> Jet:
-        """sigma_0 + h, to order `order`."""
+        """The variable itself, sigma_0 + h.
+
+        Parameters
+        ----------
+        sigma : float or numpy.ndarray
+            sigma_0, a number or one per sample.
+        order : int
+            The highest power of h kept.
+
+        Returns
+        -------
+        Jet
+            [sigma_0, 1, 0, ...].
+        """
         return cls([sigma, 1.0] + [0.0] * (order - 1))
 
     def __add__(self, other):
@@ -59,13 +74,26 @@ class Jet:
         return Jet(q)
 
     def sqrt(self) -> Jet:
+        """The square root; a[0] must be > 0.
+
+        Returns
+        -------
+        Jet
+            sqrt(f) to the same order.
+        """
         x, y = self.a, [np.sqrt(self.a[0])]
         for k in range(1, len(x)):
             y.append((x[k] - sum(y[j] * y[k - j] for j in range(1, k))) / (2.0 * y[0]))
         return Jet(y)
 
     def sin_cos(self) -> tuple[Jet, Jet]:
-        """(sin, cos) by s' = c x', c' = -s x' in coefficients."""
+        """sin and cos of the series, by s' = c x' and c' = -s x' in coefficients.
+
+        Returns
+        -------
+        tuple of Jet
+            (sin f, cos f).
+        """
         x, s, c = self.a, [np.sin(self.a[0])], [np.cos(self.a[0])]
         for k in range(1, len(x)):
             s.append(sum(j * x[j] * c[k - j] for j in range(1, k + 1)) / k)
@@ -73,9 +101,26 @@ class Jet:
         return Jet(s), Jet(c)
 
     def derivative(self) -> Jet:
-        """d/dsigma, one order shorter."""
+        """d/dsigma, one order shorter.
+
+        Returns
+        -------
+        Jet
+            f'.
+        """
         return Jet([k * self.a[k] for k in range(1, len(self.a))])
 
     def value(self, k: int = 0):
-        """f^(k)(sigma_0)."""
+        """The k-th derivative at sigma_0, f^(k)(sigma_0) = k! a[k].
+
+        Parameters
+        ----------
+        k : int
+            The order, at most the series'.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            f^(k)(sigma_0), a number or one per sample.
+        """
         return math.factorial(k) * self.a[k]
