@@ -1,27 +1,29 @@
 """The P-R-R planar parallel manipulator of the book's Ch.7: geometry and kinematics.
 
-Three chains, each an actuated prismatic joint (the slider B_i on a straight guide) and two passive
-revolute joints (at B_i and at the platform's attachment point C_i), carry a platform with pose
-X_p = (x_p, y_p, phi) (m, m, rad). Chain i's guide starts at its home A_i and runs along the unit
-vector u_i = (cos alpha_i, sin alpha_i); the slider is at B_i = A_i + rho_i u_i (rho_i: the joint
-coordinate q_i, m). The platform carries C_i at b_i in its own frame: C_i = p + R(phi) b_i.
+Three chains carry a platform with pose X_p = (x_p, y_p, phi) (m, m, rad). Each chain is an
+actuated prismatic joint, the slider B_i on a straight guide, and two passive revolute joints, at
+B_i and at the platform's attachment point C_i. Chain i's guide starts at its home A_i and runs
+along the unit vector u_i = (cos alpha_i, sin alpha_i); the slider is at B_i = A_i + rho_i u_i,
+rho_i (m) being the joint coordinate q_i. The platform carries C_i at b_i in its own frame:
+C_i = p + R(phi) b_i.
 
 Inverse kinematics, |C_i(X_p) - B_i(rho_i)| = l_i, in closed form: with r_i = C_i - A_i,
 
     rho_i = r_i . u_i + sigma_i sqrt(l_i^2 - |r_i|^2 + (r_i . u_i)^2),
 
-sigma_i = +-1 the chain's branch (which side of the foot of C_i the slider runs); a negative
-radicand means C_i is out of the link's reach (outside the workspace). Velocity relation (7.1):
-with d_i = C_i - B_i (the link),
+sigma_i = +-1 the chain's branch, the side of the foot of C_i the slider runs on; a negative
+radicand means C_i is out of the link's reach, outside the workspace. Velocity relation (7.1),
+with the link d_i = C_i - B_i:
 
     d_i . (C_i' - rho_i' u_i) = 0   =>   q' = J_p X_p',   J_p = B^-1 A,
     A = rows [d_i^T, d_i^T E R(phi) b_i],   B = diag(d_i . u_i),   E = rotation by +90 deg.
 
-Singularities: d_i . u_i = 0 (the link across its guide: the serial singularity at the edge of
-the workspace, where B is singular) and det A = 0 (the three links' lines meet in one point or are
-parallel: the platform gains a free motion, the parallel singularity). `singularity_distance`
-reports both as numbers in [0, 1] (1 far from either). Forward kinematics is Newton's method on the
-three constraints from a nearby pose, so the assembly mode of a run is the one it started in.
+Singularities: d_i . u_i = 0, the link across its guide, is the serial singularity at the edge of
+the workspace, where B is singular; det A = 0, the three links' lines meeting in one point or
+parallel, is the parallel singularity, where the platform gains a free motion.
+`singularity_distance` reports both as numbers in [0, 1], 1 far from either. Forward kinematics
+is Newton's method on the three constraints from a nearby pose, so the assembly mode of a run is
+the one it started in.
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ MECHANISM_FIELDS: Fields = {
 
 @dataclass(frozen=True)
 class Chain:
-    """One P-R-R chain (module docstring): home A_i (m), direction alpha_i (rad), l_i (m), b_i (m), sigma_i."""
+    """One P-R-R chain: home A_i (m), direction alpha_i (rad), link l_i (m), attachment b_i (m), branch sigma_i."""
 
     home: tuple[float, float]
     angle_rad: float
@@ -82,8 +84,24 @@ class PRRGeometry:
 
     @classmethod
     def from_config(cls, config, where: str) -> PRRGeometry:
-        """The geometry of a mapping {chains: [3 x {home, angle_deg, link, attach, branch}]};
-        ValueError naming `where`.<field>.
+        """The geometry of a mapping {chains: [3 x {home, angle_deg, link, attach, branch}]}.
+
+        Parameters
+        ----------
+        config : Mapping
+            The mapping (`MECHANISM_FIELDS`, `CHAIN_FIELDS`).
+        where : str
+            Its place in the scenario, such as "plan.mechanism", for the messages.
+
+        Returns
+        -------
+        PRRGeometry
+            The three chains.
+
+        Raises
+        ------
+        ValueError
+            Naming `where`.<field>.
         """
         raw = read_fields(config, MECHANISM_FIELDS, where, owner="a P-R-R mechanism")["chains"]
         chains = []
@@ -101,7 +119,13 @@ class PRRGeometry:
         return cls(tuple(chains))
 
     def config(self) -> dict:
-        """The mapping `from_config` takes back."""
+        """The mapping `from_config` takes back.
+
+        Returns
+        -------
+        dict
+            {chains: [...]}, angles in degrees.
+        """
         return {
             "chains": [
                 {
@@ -129,21 +153,70 @@ class PRRGeometry:
         return turned, turned @ _E_T
 
     def attachments(self, pose) -> np.ndarray:
-        """C_i (3 x 2, m) of pose (x, y, phi)."""
+        """The platform's attachment points C_i at a pose.
+
+        Parameters
+        ----------
+        pose : sequence of float
+            The platform's pose (x, y, phi) (m, m, rad).
+
+        Returns
+        -------
+        numpy.ndarray
+            C_i (m), 3 x 2.
+        """
         return self._turned(pose[2])[0] + (pose[0], pose[1])
 
     def sliders(self, rho) -> np.ndarray:
-        """B_i (3 x 2, m) of the joint coordinates rho (m)."""
+        """The sliders' positions B_i = A_i + rho_i u_i.
+
+        Parameters
+        ----------
+        rho : sequence of float
+            The sliders' joint coordinates rho_i (m), (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            B_i (m), 3 x 2.
+        """
         return self._home + np.asarray(rho, dtype=float)[:, None] * self._u
 
     def reach(self, pose) -> np.ndarray:
-        """Per chain, l_i^2 - (distance of C_i from its guide's line)^2 (m^2): < 0 out of reach."""
+        """Per chain, l_i^2 minus the squared distance of C_i from its guide's line, < 0 out of reach.
+
+        Parameters
+        ----------
+        pose : sequence of float
+            The platform's pose (x, y, phi) (m, m, rad).
+
+        Returns
+        -------
+        numpy.ndarray
+            The radicands of the inverse kinematics (m^2), (3,).
+        """
         r = self.attachments(pose) - self._home
         across = r[:, 0] * self._u[:, 1] - r[:, 1] * self._u[:, 0]
         return self._length2 - across * across
 
     def inverse(self, pose) -> np.ndarray:
-        """rho (m) of pose (x, y, phi); ValueError if some C_i is out of its link's reach."""
+        """The inverse kinematics: the sliders' rho_i at a pose, on each chain's branch.
+
+        Parameters
+        ----------
+        pose : sequence of float
+            The platform's pose (x, y, phi) (m, m, rad).
+
+        Returns
+        -------
+        numpy.ndarray
+            rho_i (m), (3,).
+
+        Raises
+        ------
+        ValueError
+            Some C_i is out of its link's reach: the pose is outside the workspace.
+        """
         radicand = self.reach(pose)
         if np.any(radicand < 0.0):
             i = int(np.argmin(radicand))
@@ -160,7 +233,18 @@ class PRRGeometry:
         )
 
     def inverse_jets(self, pose: Sequence[Jet]) -> list[Jet]:
-        """rho_i as Jets of the path parameter, from the pose's Jets (x, y, phi); the radicands must be > 0."""
+        """The inverse kinematics on Jets: rho_i as series of the path parameter.
+
+        Parameters
+        ----------
+        pose : sequence of Jet
+            x, y, phi as Jets of the path parameter; every radicand must be > 0 along them.
+
+        Returns
+        -------
+        list of Jet
+            rho_i (m), one per chain.
+        """
         x, y, phi = pose
         sin, cos = phi.sin_cos()
         out = []
@@ -181,14 +265,41 @@ class PRRGeometry:
         return a, np.einsum("ij,ij->i", links, self._u), links
 
     def jacobian(self, pose, rho) -> np.ndarray:
-        """J_p of (7.1), q' = J_p X_p' (3 x 3: m/s per (m/s, m/s, rad/s))."""
+        """J_p of (7.1), q' = J_p X_p'.
+
+        Parameters
+        ----------
+        pose : sequence of float
+            The platform's pose (x, y, phi) (m, m, rad).
+        rho : sequence of float
+            The sliders' joint coordinates rho_i (m), (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            J_p, 3 x 3: m/s per (m/s, m/s, rad/s).
+        """
         a, b, _ = self._matrices(pose, rho)
         return a / b[:, None]
 
     def singularity_distance(self, pose, rho) -> tuple[float, float]:
-        """(serial, parallel), each in [0, 1]: min_i |d_i . u_i| / l_i (0: a link across its guide), and
-        the smallest singular value of A with each row scaled to unit force and moment arms taken
-        over the platform's size (0: the links' lines concurrent or parallel).
+        """The distances from the serial and the parallel singularity, each in [0, 1], 1 far from it.
+
+        Serial: min_i |d_i . u_i| / l_i, 0 with a link across its guide. Parallel: the smallest
+        singular value of A with each row scaled to unit force and the moment arms taken over the
+        platform's size, divided by sqrt(3); 0 with the links' lines concurrent or parallel.
+
+        Parameters
+        ----------
+        pose : sequence of float
+            The platform's pose (x, y, phi) (m, m, rad).
+        rho : sequence of float
+            The sliders' joint coordinates rho_i (m), (3,).
+
+        Returns
+        -------
+        tuple of float
+            (serial, parallel).
         """
         a, b, _ = self._matrices(pose, rho)
         links = np.array([c.link_m for c in self.chains])
@@ -197,11 +308,32 @@ class PRRGeometry:
         return float(np.min(np.abs(b) / links)), float(np.linalg.svd(scaled, compute_uv=False)[-1] / math.sqrt(3.0))
 
     def forward(self, rho, guess, tol: float = 1e-13, iterations: int = 30) -> np.ndarray:
-        """The pose (x, y, phi) with inverse(pose) = rho nearest `guess`: Newton on
-        |C_i - B_i|^2 - l_i^2 = 0 (gradient 2 A), in the assembly mode of `guess`; ValueError if it
-        does not converge or lands on the other branch of a chain. In plain floats (3 x 3 by
-        Cramer's rule): it runs at every integrator stage, where numpy's per-call cost on arrays
-        this small is ten times the arithmetic.
+        """The forward kinematics: the pose with inverse(pose) = rho nearest `guess`, in its assembly mode.
+
+        Newton's method on |C_i - B_i|^2 - l_i^2 = 0, gradient 2 A, in plain floats: it runs at
+        every integrator stage.
+
+        Parameters
+        ----------
+        rho : sequence of float
+            The sliders' joint coordinates rho_i (m), (3,).
+        guess : sequence of float
+            A nearby pose (x, y, phi) (m, m, rad), such as the previous one.
+        tol : float
+            Convergence when every |C_i - B_i|^2 - l_i^2 is within tol times the largest l_i^2.
+        iterations : int
+            The most Newton steps.
+
+        Returns
+        -------
+        numpy.ndarray
+            The pose (x, y, phi), (3,).
+
+        Raises
+        ------
+        ValueError
+            Newton does not converge, or lands with a chain on its other branch: the mechanism
+            passed a serial singularity.
         """
         x, y, phi = (float(v) for v in guess)
         chains = [
@@ -237,8 +369,24 @@ class PRRGeometry:
 
 
 def solve3(rows, f) -> tuple[float, float, float]:
-    """x with rows x = f (3 x 3 as nested sequences) by Cramer's rule, in floats: numpy's solve costs
-    ten times as much on a system this small. ZeroDivisionError where rows is singular.
+    """x with rows x = f, 3 x 3, by Cramer's rule in floats.
+
+    Parameters
+    ----------
+    rows : sequence of sequence of float
+        The matrix, row by row.
+    f : sequence of float
+        The right-hand side, (3,).
+
+    Returns
+    -------
+    tuple of float
+        x.
+
+    Raises
+    ------
+    ZeroDivisionError
+        The matrix is singular.
     """
     (a, b, c), (d, e, g), (h, i, j) = rows
     co = (e * j - g * i, g * h - d * j, d * i - e * h)
@@ -257,14 +405,19 @@ def _pose_text(pose) -> str:
 
 
 def ch7_geometry() -> PRRGeometry:
-    """A P-R-R manipulator like the book's Ch.7 one (the book gives no geometry; README "Chapter 7").
+    """A P-R-R manipulator like the book's Ch.7 one, which gives no geometry (README "Chapter 7").
 
     The three guides are the sides of an equilateral triangle of inradius 160 mm around the task's
-    centre (32.5, 37.5) mm, each a THK KR33 rail of 400 mm (300 mm stroke), directions 0, 120 and
-    240 deg, homes at the rails' starts. Links 180 mm; the platform is an equilateral plate whose
-    joints lie 40 mm from its centre, turned so that at phi = 43.3 deg (the task's mean) each faces
-    its guide; every chain on branch -1 (each link trails its slider), a rotationally symmetric
-    "turbine" layout whose link lines do not meet at the task's centre.
+    centre (32.5, 37.5) mm, each a THK KR33 rail of 400 mm with 300 mm stroke, directions 0, 120
+    and 240 deg, homes at the rails' starts. The links are 180 mm. The platform is an equilateral
+    plate whose joints lie 40 mm from its centre, turned so that at phi = 43.3 deg, the task's mean,
+    each faces its guide. Every chain is on branch -1, each link trailing its slider: a rotationally
+    symmetric "turbine" layout whose link lines do not meet at the task's centre.
+
+    Returns
+    -------
+    PRRGeometry
+        The geometry, the preset "ch7_prr".
     """
     centre = np.array([0.0325, 0.0375])
     inradius, half_rail, link, radius = 0.160, 0.200, 0.180, 0.040
@@ -291,7 +444,25 @@ GEOMETRY_PRESETS = {"ch7_prr": ch7_geometry}
 
 
 def resolve_geometry(raw, where: str) -> PRRGeometry:
-    """A preset name (GEOMETRY_PRESETS) or a mapping {chains}; ValueError naming `where`."""
+    """The geometry of a preset name or of a mapping {chains}.
+
+    Parameters
+    ----------
+    raw : str or Mapping
+        A key of `GEOMETRY_PRESETS`, or a mapping for `PRRGeometry.from_config`.
+    where : str
+        Its place in the scenario, such as "plan.mechanism", for the messages.
+
+    Returns
+    -------
+    PRRGeometry
+        The geometry.
+
+    Raises
+    ------
+    ValueError
+        Naming `where`: an unknown preset or a bad mapping.
+    """
     if isinstance(raw, str):
         if raw not in GEOMETRY_PRESETS:
             raise ValueError(f"{where}: unknown mechanism {raw!r}; presets: {', '.join(GEOMETRY_PRESETS)}")
