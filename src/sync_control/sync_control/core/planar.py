@@ -1,22 +1,19 @@
 """Planar serial arms, vectorized over a batch of states: the sweeps' dynamics (paper eqs (1)-(2)).
 
-A sweep integrates hundreds of copies of one arm at once. Pinocchio's ABA works on one state at a
-time, so a sweep over it is a Python loop over points; this module computes the same dynamics,
-M(q) q'' + C(q, q') q' + g(q) = tau, for arrays of states of shape (..., n) with numpy, one
-elementwise operation per term for all points together.
+The same dynamics as Pinocchio's, M(q) q'' + C(q, q') q' + g(q) = tau, for arrays of states of
+shape (..., n), one numpy operation per term for all points together.
 
 The arm is read from its Pinocchio model and must be planar: every joint revolute about z and,
-after the first (whose placement, the arm's mount, may be any), every joint placement a
+after the first, whose placement (the arm's mount) may be any, every joint placement a
 translation in the x-y plane and a rotation about z. Gravity is taken into the first joint's
-frame, where its x-y part does work and its z part none. Then with phi_j the
-absolute angle of link j, o_j the position of joint j and s_j the vector from o_j to link j's
-centre of mass,
+frame, where its x-y part does work and its z part none. Then with phi_j the absolute angle of
+link j, o_j the position of joint j and c_j = o_j + s_j link j's centre of mass,
 
     M_kl = sum_{j >= max(k, l)} m_j (c_j - o_k) . (c_j - o_l) + I_j      (I_j about the centre, z)
 
 and C q' + g is the recursive Newton-Euler pass with q'' = 0 (Featherstone 2008, Table 5.1) in its
 planar form. Every function is analytic in (q, q'), so complex inputs give exact directional
-derivatives by the complex step (`sync_tools.analysis.systems`). Tested against `pinocchio.aba`.
+derivatives by the complex step (`sync_tools.analysis.systems`).
 """
 
 from __future__ import annotations
@@ -31,7 +28,18 @@ def _cross(ax, ay, bx, by):
 
 
 class PlanarArmBatch:
-    """Forward dynamics of one planar arm for a batch of states (leading axes are the batch)."""
+    """Forward dynamics of one planar arm for a batch of states, the leading axes being the batch.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The arm; it must be planar (module docstring).
+
+    Raises
+    ------
+    ValueError
+        A joint that is not revolute about z or not placed in the x-y plane.
+    """
 
     def __init__(self, model: pin.Model):
         if model.nq != model.nv:
@@ -68,10 +76,11 @@ class PlanarArmBatch:
             self._two_link_constants()
 
     def _two_link_constants(self) -> None:
-        """The closed form of a 2-link arm: with theta = q_2 + a_2 and h(theta) = o_2 . d_2 (the
-        elbow vector times link 2's lever) = P cos theta + Q sin theta,
-        M_11 = k_11 + 2 m_2 h, M_12 = k_12 + m_2 h, M_22 = k_22 and, from the Christoffel symbols,
-        C q' = m_2 h'(theta) (2 q_1' q_2' + q_2'^2, -q_1'^2).
+        """The constants of a 2-link arm's closed form.
+
+        With theta = q_2 + a_2 and h(theta) = o_2 . d_2, the elbow vector times link 2's lever,
+        = P cos theta + Q sin theta: M_11 = k_11 + 2 m_2 h, M_12 = k_12 + m_2 h, M_22 = k_22 and,
+        from the Christoffel symbols, C q' = m_2 h'(theta) (2 q_1' q_2' + q_2'^2, -q_1'^2).
         """
         (p2x, p2y), (s1x, s1y), (s2x, s2y) = self.offsets[1], self.levers[0], self.levers[1]
         m1, m2 = self.masses
@@ -84,8 +93,9 @@ class PlanarArmBatch:
         self._k22 = m2 * s2sq + i2
 
     def _kinematics(self, q):
-        """Per link: the absolute angle, the joint position o_j, the placement r_j = o_j - o_{j-1}
-        and the lever s_j = c_j - o_j (world axes), each a list over links of arrays (...).
+        """Per link: the absolute angle, the joint position o_j, the placement r_j and the lever s_j.
+
+        r_j = o_j - o_{j-1} and s_j = c_j - o_j in world axes; a list over links of arrays (...).
         """
         phi_prev = np.zeros_like(q[..., 0])
         ox, oy = np.zeros_like(phi_prev), np.zeros_like(phi_prev)
@@ -103,7 +113,20 @@ class PlanarArmBatch:
         return out
 
     def mass_matrix(self, q, links=None):
-        """M(q), shape (..., n, n); `links` the kinematics of q if already computed."""
+        """The mass matrix M(q).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Joint angles (rad), (..., n); real or complex.
+        links : list or None
+            The kinematics of q, if already computed by another call at the same q.
+
+        Returns
+        -------
+        numpy.ndarray
+            M(q) (kg m^2), (..., n, n).
+        """
         n = self.n_dof
         links = links or self._kinematics(q)
         m = np.zeros(q.shape + (n,), dtype=q.dtype)
@@ -123,7 +146,20 @@ class PlanarArmBatch:
         return m
 
     def bias(self, q, v, links=None):
-        """C(q, q') q' + g(q), shape (..., n): Newton-Euler with q'' = 0."""
+        """C(q, q') q' + g(q), by Newton-Euler with q'' = 0.
+
+        Parameters
+        ----------
+        q, v : numpy.ndarray
+            Joint angles and rates (rad, rad/s), (..., n).
+        links : list or None
+            The kinematics of q, if already computed by another call at the same q.
+
+        Returns
+        -------
+        numpy.ndarray
+            The bias torques (N m), (..., n).
+        """
         n = self.n_dof
         links = links or self._kinematics(q)
         gx, gy = self.gravity
@@ -156,7 +192,20 @@ class PlanarArmBatch:
         return tau
 
     def acceleration(self, q, v, tau):
-        """q'' = M(q)^-1 (tau - C q' - g), shape (..., n)."""
+        """The forward dynamics q'' = M(q)^-1 (tau - C q' - g); closed form for a 2-link arm.
+
+        Parameters
+        ----------
+        q, v : numpy.ndarray
+            Joint angles and rates (rad, rad/s), (..., n).
+        tau : numpy.ndarray
+            Joint torques (N m), (..., n).
+
+        Returns
+        -------
+        numpy.ndarray
+            q'' (rad/s^2), (..., n).
+        """
         if self.n_dof == 2:
             return self._two_link_acceleration(q, v, tau)
         links = self._kinematics(q)
@@ -165,9 +214,7 @@ class PlanarArmBatch:
         return np.linalg.solve(m, rhs[..., None])[..., 0]
 
     def _two_link_acceleration(self, q, v, tau):
-        """`acceleration` of a 2-link arm in closed form (`_two_link_constants`): about a quarter of
-        the general path's numpy calls, which is what a batch step costs at sweep sizes.
-        """
+        """`acceleration` of a 2-link arm in closed form (`_two_link_constants`)."""
         q1, q2, v1, v2 = q[..., 0], q[..., 1], v[..., 0], v[..., 1]
         phi1 = q1 + self.angles[0]
         theta = q2 + self.angles[1]

@@ -1,7 +1,7 @@
-"""Desired trajectories x^d(t) for the book's Ch.3 experiments (seeds/book-ch1-3.md §4).
+"""Desired trajectories x^d(t) of the book's experiments: profiles of one move or of knots.
 
-Each trajectory has `sample(t) -> (x, x_dot, x_ddot)` (state units, per s, per s^2) and a
-`duration` in s. Scalar start/target give floats; 1-D arrays (one entry per DOF) give arrays,
+Each trajectory has `sample(t) -> (x, x_dot, x_ddot)` in state units, per s and per s^2, and a
+`duration` in s. Scalar start and target give floats; 1-D arrays, one entry per DOF, give arrays,
 which may be shared and read-only: copy before modifying. Time is measured from the start of the
 move; before it the trajectory rests at start, after it at target.
 """
@@ -60,24 +60,32 @@ class Setpoint:
         return 0.0
 
     def sample(self, t: float):
+        """x^d, x^d', x^d'' at t.
+
+        Parameters
+        ----------
+        t : float
+            Time from the start of the move (s).
+
+        Returns
+        -------
+        tuple
+            (x, x', x''): floats, or arrays per DOF (state units, per s, per s^2).
+        """
         return (self.target if t >= 0.0 else self.start), self._zero, self._zero
 
 
 class RestToRest:
     """Jerk-limited rest-to-rest move: the 7-segment S-curve, piecewise-cubic in position.
 
-    This is the book's "cubic polynomial profile" of Exp 2 (Figs 3.6-3.12), with the limits read as
-    generator limits (seeds/book-ch1-3.md §4): jerk +j, 0, -j, cruise, -j, 0, +j. Depending on the
-    distance the move reaches v_max and a_max, v_max only, a_max only, or neither (pure jerk
-    phases, then peak acceleration j T_j < a_max); it is time-optimal under the three limits.
+    The book's "cubic polynomial profile" of Exp 2, Figs 3.6-3.12, its limits read as a generator's:
+    jerk +j, 0, -j, cruise, -j, 0, +j. Depending on the distance the move reaches v_max and a_max,
+    v_max only, a_max only, or neither, in pure jerk phases with peak acceleration j T_j < a_max; it
+    is time-optimal under the three limits.
 
     With start and target arrays, every DOF moves on the straight line between them, starting and
     stopping together: the profile runs on the largest displacement and the others are scaled
     down, so every DOF stays within the limits.
-
-    Book Exp 2 (6.28 rad, 120.14 rad/s, 1201.4 rad/s^2, 12014 rad/s^3): neither limit is reached,
-    T_j = (6.28 / (2 j))^(1/3) = 63.9 ms, peaks 49.1 rad/s and 768 rad/s^2, duration 4 T_j =
-    0.256 s.
     """
 
     def __init__(self, start, target, v_max: float, a_max: float, j_max: float):
@@ -142,6 +150,18 @@ class RestToRest:
         return (*self._t_starts, self._duration)
 
     def sample(self, t: float):
+        """x^d, x^d', x^d'' at t.
+
+        Parameters
+        ----------
+        t : float
+            Time from the start of the move (s).
+
+        Returns
+        -------
+        tuple
+            (x, x', x''): floats, or arrays per DOF (state units, per s, per s^2).
+        """
         if t >= self._duration:
             return self.target, self._zero, self._zero
         if t <= 0.0:
@@ -178,6 +198,7 @@ class _TimedMove:
         return self._duration
 
     def sample(self, t: float):
+        """x^d, x^d', x^d'' at t (s): at start before the move, at target after it."""
         if t >= self._duration:
             return self.target, self._zero, self._zero
         if t <= 0.0:
@@ -190,7 +211,8 @@ class TrapezoidalMove(_TimedMove):
 
     The book's CNC command is "a trapezoidal signal defined by the acceleration and the distance":
     each DOF accelerates at +a to its cruise speed v, cruises, and decelerates at -a, covering
-    D = v (T - v / a), so v = (a T - sqrt(a^2 T^2 - 4 a |D|)) / 2, which needs a T^2 >= 4 |D|.
+    D = v (T - v / a), so v = (a T - sqrt(a^2 T^2 - 4 a |D|)) / 2, which needs a T^2 >= 4 |D|;
+    a smaller a raises ValueError.
     """
 
     def __init__(self, start, target, duration: float, accel: float):
@@ -226,11 +248,11 @@ class TrapezoidalMove(_TimedMove):
 
 
 class CubicMove(_TimedMove):
-    """Cubic-polynomial rest-to-rest joint move (book Ch.5 experiment, Table 5.1):
+    """Cubic-polynomial rest-to-rest joint move (book Ch.5 experiment, Table 5.1).
 
-        x^d(t) = x_0 + (x_f - x_0)(3 s^2 - 2 s^3),  s = t / T,
+        x^d(t) = x_0 + (x_f - x_0)(3 s^2 - 2 s^3),  s = t / T
 
-    zero velocity at both ends (the acceleration steps at t = 0 and t = T).
+    Zero velocity at both ends; the acceleration steps at t = 0 and t = T.
     """
 
     def _moving(self, t: float):
@@ -261,6 +283,18 @@ class ExponentialApproach:
         return math.inf
 
     def sample(self, t: float):
+        """x^d, x^d', x^d'' at t; it moves from t = 0 on, with x^d'(0) = (x_f - x_0) / tau.
+
+        Parameters
+        ----------
+        t : float
+            Time from the start of the move (s).
+
+        Returns
+        -------
+        tuple
+            (x, x', x''): floats, or arrays per DOF (state units, per s, per s^2).
+        """
         if t < 0.0:  # at t = 0 it already moves: x^d'(0) = (x_f - x_0) / tau
             return self.start, self._zero, self._zero
         tau = self.time_constant
@@ -289,5 +323,17 @@ class Waypoints:
         return self._times[-1]
 
     def sample(self, t: float):
+        """x^d, x^d', x^d'' at t, by the segment that holds t.
+
+        Parameters
+        ----------
+        t : float
+            Time from the start of the move (s).
+
+        Returns
+        -------
+        tuple
+            (x, x', x''): floats, or arrays per DOF (state units, per s, per s^2).
+        """
         k = min(max(bisect_right(self._times, t) - 1, 0), len(self._moves) - 1)
         return self._moves[k].sample(t - self._times[k])
