@@ -17,13 +17,11 @@ from .shapes import BISECTIONS, CHECK_POINTS, SHAPES, SINGULAR_BELOW, ShapeSampl
 class FormationPlan:
     """n mobile robots keeping a time-varying formation (book Ch.8), x and y rings coupled by c_i = A_i^-1.
 
-    Per robot x^d = [x_d, y_d, 0] and c = [c_x, c_y, 1]: the heading is not coupled. The `plan`
-    section gives `shape`, a key of `SHAPES`, with its fields; `center: [x, y]` (m, default [0, 0]),
-    added to every q^d; and `guard`. The guard is none, the default, which refuses a schedule with a
-    robot within 1e-3 of a shape axis, or {p_min: ...} in (0, 0.5]. With it, c inverts
-    g(u) = sign(u) max(|u|, p_min), sign(0) = +1, for each entry u of A_i, while q^d stays exact; a
-    clamped component has c = +-1/p_min and c' = c'' = 0. Where a robot crosses an axis, its c
-    component changes sign from +1/p_min to -1/p_min, so w = c e jumps by 2 e / p_min.
+    Per robot x^d = [x_d, y_d, 0] and c = [c_x, c_y, 1]: the heading is not coupled. Without a guard,
+    a schedule with a robot within 1e-3 of a shape axis is refused. With the guard p_min, c inverts
+    g(u) = sign(u) max(|u|, p_min), sign(0) = +1, for each entry u of A_i, while q^d stays exact: a
+    clamped component has c = +-1/p_min and c' = c'' = 0, and where a robot crosses an axis its c
+    component changes sign, so w = c e jumps by 2 e / p_min.
     """
 
     kind = "formation"
