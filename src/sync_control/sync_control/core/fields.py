@@ -1,9 +1,35 @@
 """Declared fields: each field of a scenario mapping or CLI option says once what it is.
 
-A `Field` holds a field's meaning, type, unit, range and default. Its reader (`Field.read`)
-checks a value against it, and its `doc` is the line the format reference prints, so a range is
-written in one place only. `check_number` is the one number check of the stack: fields, gains
-(`core.params.ParameterSpec`) and command-line options (`Field.parse`) all go through it.
+A `Field` holds a field's meaning, kind, unit, range and default. `Field.read` checks a value
+against it and `Field.doc` is its line in the format reference, so a range is written once. A
+mapping declares its fields as `Fields`, a dict of name to `Field` in the order they are read::
+
+    FIELDS: Fields = {
+        "dt": Field("the control period", "number", "s", 1e-5, 1.0, default=REQUIRED),
+        "duration": Field("the run's length", "number", "s", "dt", 3600.0, default=REQUIRED),
+        "axes": Field("world axes", "list", size="n", entry=Field("an axis", "integer", "", 0, 2)),
+    }
+    values = read_fields(section, FIELDS, "plan", {"n": 2})
+
+The kinds, and what `Field.check` accepts and returns:
+
+- number: a finite real number, as a float; integer: a whole number, as an int;
+- numbers: a number or nested lists of numbers, as a float array; with `size`, a list of exactly
+  `size` numbers;
+- list: a list, of `size` entries if given, each checked against `entry` if given;
+- flag: true or false; text: a string; mapping: a mapping; any: anything, as given;
+- choice: one of `choices`, as given; the choices are a tuple or a registry dict, read when a
+  value is checked.
+
+A boolean is never a number. The range [low, high] applies to every number; None is no bound,
+`open_low` / `open_high` exclude a bound and `magnitude` bounds |x| instead of x. A bound or a
+size may be a name ("dt", "n") whose value the reader is given in `bounds`; `read_fields` adds
+every number it reads, so a field may be bounded by one declared before it. An absent field, or
+one given as null, takes its `default` unchecked; `default=REQUIRED` makes it required. Every
+error is a ValueError of one line that names the field's dotted path.
+
+`check_number` is the one number check of the stack: fields, gains (`core.params.ParameterSpec`)
+and command-line options (`Field.parse`) all go through it.
 """
 
 from __future__ import annotations
@@ -19,15 +45,39 @@ REQUIRED = "required"
 """The default of a field that must be given."""
 
 KINDS = ("number", "integer", "flag", "text", "choice", "numbers", "mapping", "list", "any")
+"""The kinds of field (module docstring)."""
 
 
 def is_number(value) -> bool:
-    """Tell whether `value` is a finite real number (a boolean is not one: YAML's true is 1)."""
+    """Whether `value` is a finite real number; a boolean is not one, though YAML's true equals 1.
+
+    Parameters
+    ----------
+    value : object
+        The value to test.
+
+    Returns
+    -------
+    bool
+        True for a finite int, float or numpy number that is not a bool.
+    """
     return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def format_bound(bound: float | str) -> str:
-    """A range bound as the messages and the format show it: 1e-5, 3600, 1000000, 1e12, n."""
+    """A range bound as the messages and the format show it: 1e-5, 3600, 1000000, 1e12, inf, n.
+
+    Parameters
+    ----------
+    bound : float or str
+        A number, or the name of a bound known when a scenario is read (shown as it is).
+
+    Returns
+    -------
+    str
+        Whole numbers up to 1e6 in digits, 1e-4 <= |x| < 1e7 in up to 12 significant digits,
+        others as a mantissa and exponent without padding (1e-5, 1.5e7).
+    """
     if isinstance(bound, str):
         return bound
     if not math.isfinite(bound) or (float(bound).is_integer() and abs(bound) <= 1e6):
@@ -39,7 +89,20 @@ def format_bound(bound: float | str) -> str:
 
 
 def range_text(low, high, open_low: bool = False, open_high: bool = False) -> str:
-    """A range in interval notation: [1e-05, 1], (0, 3600], [0, inf)."""
+    """A range in interval notation: [1e-5, 1], (0, 3600], [0, inf).
+
+    Parameters
+    ----------
+    low, high : float, str or None
+        The bounds (`format_bound`); None for no bound, shown as an open -inf or inf.
+    open_low, open_high : bool
+        Whether a bound itself is outside the range.
+
+    Returns
+    -------
+    str
+        The interval.
+    """
     low_text = "-inf" if low is None else format_bound(low)
     high_text = "inf" if high is None else format_bound(high)
     left = "(" if open_low or low is None else "["
@@ -104,10 +167,20 @@ def check_number(
 
 
 def field_path(path: str, name) -> str:
-    """The dotted path of field `name` under `path` ("" for the top level).
+    """The dotted path of field `name` under `path`.
 
-    A name that is not printable text (a newline in it) shows as its repr, so that a message stays
-    one line.
+    Parameters
+    ----------
+    path : str
+        The path of the mapping ("" for the top level).
+    name : object
+        The field's name or a list index; one that is not printable text shows as its repr, so
+        that a message stays one line.
+
+    Returns
+    -------
+    str
+        "path.name", or the name alone at the top level.
     """
     shown = name if isinstance(name, str) and name.isprintable() else repr(name)
     return f"{path}.{shown}" if path else shown
@@ -135,7 +208,8 @@ def check_fields(value, fields: Mapping, path: str, owner: str = "") -> Mapping:
     Raises
     ------
     ValueError
-        Naming the first unknown field by its dotted path and listing the allowed ones.
+        If `value` is not a mapping, or naming the first unknown field by its dotted path and
+        listing the allowed ones.
     """
     if not isinstance(value, Mapping):
         raise ValueError(
@@ -150,8 +224,27 @@ def check_fields(value, fields: Mapping, path: str, owner: str = "") -> Mapping:
 
 
 def one_of(table: Mapping, value, path: str):
-    """table[value] for a name (or a number, like a branch's 1 or -1) of `table`, else a ValueError
-    naming `path` and the names.
+    """The entry of `table` that `value` names.
+
+    Parameters
+    ----------
+    table : mapping
+        The choices by name; a name may be a number, like a branch's 1 or -1.
+    value : object
+        The name given; None if it is absent.
+    path : str
+        The dotted path of the value, for the message.
+
+    Returns
+    -------
+    object
+        table[value].
+
+    Raises
+    ------
+    ValueError
+        Naming `path` and the names, if `value` is absent, a boolean, not a str or number, or not
+        a name of `table`.
     """
     names = ", ".join(map(repr, table))
     if value is None:
@@ -165,16 +258,37 @@ def one_of(table: Mapping, value, path: str):
 
 @dataclass(frozen=True)
 class Field:
-    """One declared field: its meaning, type, unit, range and default.
+    """One declared field: its meaning, kind, unit, range and default (module docstring).
 
-    A bound may be a number or the name of a value known only when the scenario is read (``"dt"``,
-    ``"n"``); the reader is then given it in `bounds`. The choices of a choice field may be a
-    registry (a dict filled as its modules register), read when a value is checked.
+    Parameters
+    ----------
+    meaning : str
+        What the field is, as the format reference prints it.
+    kind : str
+        One of `KINDS`.
+    unit : str
+        The unit of its numbers ("" for none).
+    low, high : float, str or None
+        The range's bounds; a name ("dt", "n") is a value given in `bounds` when it is read.
+    open_low, open_high : bool
+        Whether a bound itself is outside the range.
+    default : object
+        The value of an absent field, not checked; `REQUIRED` for a field that must be given.
+    choices : tuple or mapping
+        A choice field's choices: a tuple, or a registry dict read when a value is checked.
+    magnitude : bool
+        Whether the range bounds |x| instead of x.
+    size : int, str or None
+        The number of numbers of a numbers field, or of entries of a list field; may be a name
+        like a bound ("n": one per agent).
+    entry : Field or None
+        What every entry of a list field is checked against.
 
-    `size` makes a numbers field a list of exactly that many numbers (each checked by itself, so a
-    message names the entry) and a list field a list of that many entries; it may be a name given
-    in `bounds` like a bound (``"n"``: one per agent). `entry` is what each entry of a list field
-    is: every entry is checked against it.
+    Raises
+    ------
+    ValueError
+        On an unknown kind, a choice field whose choices are neither a tuple nor a mapping, a
+        size on a field that is neither numbers nor list, or an entry on one that is no list.
     """
 
     meaning: str
@@ -206,14 +320,28 @@ class Field:
         return self.default is REQUIRED
 
     def range(self) -> str:
-        """The allowed range as text, or "" for a field without one."""
+        """The allowed range as text, or "" for a field without one.
+
+        Returns
+        -------
+        str
+            `range_text` of the bounds as declared (names shown as names), prefixed "|x| in "
+            for a magnitude.
+        """
         if self.low is None and self.high is None:
             return ""
         text = range_text(self.low, self.high, self.open_low, self.open_high)
         return f"|x| in {text}" if self.magnitude else text
 
     def details(self) -> list[str]:
-        """What the format shows in parentheses after the meaning: size, type, unit, range."""
+        """What the format shows in parentheses after the meaning.
+
+        Returns
+        -------
+        list of str
+            In this order, those that apply: the size ("3 numbers", "n entries"), "an integer" or
+            the choices ("a | b"), the unit and the range.
+        """
         details = [part for part in (self.unit, self.range()) if part]
         if self.kind == "integer":
             details.insert(0, "an integer")
@@ -224,7 +352,14 @@ class Field:
         return details
 
     def doc(self) -> str:
-        """The field's line in the format reference: meaning (size, unit, range), default, entry."""
+        """The field's line in the format reference.
+
+        Returns
+        -------
+        str
+            The meaning, its `details` in parentheses, then "; required" or ", default x", then
+            "; each: " and the entry's line for a list field with an entry.
+        """
         details = self.details()
         text = self.meaning + (f" ({', '.join(details)})" if details else "")
         if self.required:
@@ -234,7 +369,23 @@ class Field:
         return text + (f"; each: {self.entry.doc()}" if self.entry is not None else "")
 
     def bounds(self, given: Mapping[str, float] | None = None) -> tuple[float | None, float | None]:
-        """The numeric bounds, named ones taken from `given`."""
+        """The numeric bounds, named ones taken from `given`.
+
+        Parameters
+        ----------
+        given : mapping, optional
+            The values of named bounds.
+
+        Returns
+        -------
+        tuple of (float or None, float or None)
+            low and high; None where there is no bound.
+
+        Raises
+        ------
+        KeyError
+            If a bound is a name that `given` does not hold.
+        """
         return _resolve(self.low, given), _resolve(self.high, given)
 
     def _size(self, given: Mapping[str, float] | None) -> int | None:
@@ -245,7 +396,7 @@ class Field:
         return self.meaning + (f", {self.unit}" if self.unit else "")
 
     def check(self, value, where: str, bounds: Mapping[str, float] | None = None):
-        """Check a given value (not None) against the field.
+        """Check a value that is given (not None) against the field.
 
         Parameters
         ----------
@@ -266,6 +417,8 @@ class Field:
         ------
         ValueError
             One line naming `where` and what is allowed.
+        KeyError
+            If a bound or the size is a name that `bounds` does not hold.
         """
         if self.kind in ("number", "integer"):
             low, high = self.bounds(bounds)
@@ -306,8 +459,26 @@ class Field:
         return [self.entry.check(v, f"{where}.{i}", bounds) for i, v in enumerate(value)]
 
     def check_array(self, value, where: str, bounds: Mapping[str, float] | None = None) -> np.ndarray:
-        """A number or a list of numbers (of `size` numbers, if it has one), each in the field's
-        range, as a float array.
+        """Check a numbers field's value: a number or nested lists of numbers, each in range.
+
+        Parameters
+        ----------
+        value : object
+            The value as read from YAML; with a `size`, a list of exactly `size` numbers.
+        where : str
+            The field's dotted path; a message on one entry names it (where.1).
+        bounds : mapping, optional
+            The values of named bounds and of a named size.
+
+        Returns
+        -------
+        numpy.ndarray
+            The numbers as a float array, of the value's shape (0-d for a number).
+
+        Raises
+        ------
+        ValueError
+            One line naming `where` or the entry and what is allowed.
         """
         low, high = self.bounds(bounds)
         size = self._size(bounds)
@@ -330,10 +501,28 @@ class Field:
         )
 
     def read(self, section: Mapping, name: str, path: str = "", bounds: Mapping[str, float] | None = None):
-        """Read field `name` of `section` (at dotted `path`), its default where it is absent.
+        """Read field `name` of a mapping, its default where it is absent or null.
 
-        Returns the checked value (see `check`), or the default, which is not checked.
-        Raises a ValueError naming the field when it is required and absent, or not allowed.
+        Parameters
+        ----------
+        section : mapping
+            The mapping as read from YAML.
+        name : str
+            The field's name in it.
+        path : str
+            The mapping's dotted path ("" for the top level).
+        bounds : mapping, optional
+            The values of named bounds (`check`).
+
+        Returns
+        -------
+        object
+            The checked value (`check`), or the default, which is not checked.
+
+        Raises
+        ------
+        ValueError
+            Naming the field when it is required and absent, or its value is not allowed.
         """
         where = f"{path}.{name}" if path else name
         value = section.get(name)
@@ -347,12 +536,29 @@ class Field:
         return self.check(value, where, bounds)
 
     def read_text(self, text: str, where: str, also: tuple = ()):
-        """A number or integer field's value given as text (a command-line option, an environment
-        variable), checked like a value read from YAML.
+        """A number or integer field's value given as text, checked like a value read from YAML.
 
-        `also` are values allowed besides the range (0 for "no limit"). Returns an int for an
-        integer field, else a float. Raises a ValueError of one line naming `where` and what is
-        allowed: for text that is no number, nan or inf as for a value outside the range.
+        Parameters
+        ----------
+        text : str
+            The text, from a command-line option or an environment variable.
+        where : str
+            The option's or variable's name, for the message.
+        also : tuple
+            Values allowed besides the range, returned as they are (0 for "no limit").
+
+        Returns
+        -------
+        int or float
+            An int for an integer field, else a float.
+
+        Raises
+        ------
+        ValueError
+            One line naming `where` and what is allowed, for text that is no number (nan, inf,
+            "1.5" for an integer) as for a value outside the range.
+        TypeError
+            If the field is neither a number nor an integer field.
         """
         if self.kind not in ("number", "integer"):
             raise TypeError(f"{where}: a {self.kind} field is not read from text")
@@ -375,10 +581,20 @@ class Field:
             raise ValueError(f"{err}; also allowed: {', '.join(map(_shown, also))}") from None
 
     def parse(self, option: str, also: tuple = ()):
-        """An argparse `type` for a command-line option declared by this field (see `read_text`).
+        """An argparse `type` for a command-line option declared by this field.
 
-        A bad value is one argparse error (exit 2) naming `option`, which argparse prefixes, and
-        the range.
+        Parameters
+        ----------
+        option : str
+            The option's name ("--rate").
+        also : tuple
+            Values allowed besides the range (`read_text`).
+
+        Returns
+        -------
+        callable
+            text -> value as `read_text` gives it; a bad value raises argparse.ArgumentTypeError,
+            which argparse reports as one error naming the option (exit 2).
         """
         import argparse
 
@@ -409,8 +625,8 @@ def read_fields(
     path : str
         Its dotted path ("" for the scenario itself).
     bounds : mapping, optional
-        Values of named bounds; each number read is added, so a field may be bounded by one before
-        it (the run's duration by its dt).
+        Values of named bounds; each field's number, read or default, is added under its name, so
+        a field may be bounded by one before it (the run's duration by its dt).
     owner : str
         Whose fields they are, for the unknown-field message (`check_fields`).
 
@@ -418,6 +634,11 @@ def read_fields(
     -------
     dict
         Each field's checked value, or its default where it is absent.
+
+    Raises
+    ------
+    ValueError
+        One line naming the first field that is unknown, missing or not allowed.
     """
     section = {} if section is None else check_fields(section, fields, path, owner)
     known = dict(bounds or {})
@@ -452,11 +673,27 @@ def _shown(value) -> str:
 
 
 def number_array(value, path: str, inf_ok: bool = False) -> np.ndarray:
-    """A number or nested lists of numbers as a float array.
+    """A number or nested lists of numbers as a float array; callers check the shape.
 
-    Every entry must be a finite number (or inf, if `inf_ok`) and the lists of equal length; a
-    string is not a list of characters and a boolean is not 1. Callers check the shape.
-    Raises a ValueError naming `path` otherwise.
+    Parameters
+    ----------
+    value : object
+        The value as read from YAML.
+    path : str
+        Its dotted path, for the message.
+    inf_ok : bool
+        Whether inf and -inf are allowed besides finite numbers.
+
+    Returns
+    -------
+    numpy.ndarray
+        The value as a float array.
+
+    Raises
+    ------
+    ValueError
+        Naming `path`, if an entry is no number (a string, a boolean) or the lists differ in
+        length.
     """
 
     def entries(v):
