@@ -1,27 +1,18 @@
 """Whether a run is inside its guarantees: the theorems' conditions and the sampled loop's stability.
 
-Two checks, both from the same law code the agents run:
+Two checks, both on the law code the agents run:
 
-1. **Conditions.** Each law class declares the conditions of its theorem (`conditions`), evaluated
-   with the gains of every agent and with plant bounds taken from the plant models over the run's
-   path (`PlantBounds`) and the coupling c, c' along the plan (`CheckSpec.coupling`).
-2. **The sampled loop.** The theorems are continuous-time; the graph is a sampled loop with a
-   one-step exchange and, in realtime, delays. `closed_loop` linearizes plants + laws + ring exchange
-   (+ steps of delay on neighbour data and on commands) about the loop's equilibrium at points along
-   the plan (`sync_tools.check` builds them): the plants' exact one-period Jacobians
-   (`CheckSpec.points`, from `PlantSet.linearize`) and the
-   laws' Jacobians by central differences of `signal`/`effort`/`update` (exact to round-off for
-   the linear Ch.3 laws). An agent measured through encoders sees the velocity they estimate,
-   v^_k = g (q_k - q_{k-1}) + r v^_{k-1} (`AgentPoint.velocity_estimate`; its position's
-   quantization has no slope and is left out), which adds [q_{k-1}; v^_{k-1}] to the loop's state
-   (`_through_encoders`). A point is stable when no eigenvalue leaves the unit circle by more than
-   `NEUTRAL`; eigenvalues within NEUTRAL of it are neutral modes the theorems allow (the ring's
-   summed integrals, which the proofs keep at zero, are taken out exactly; parameter estimates
-   without excitation stay where they are).
+1. Conditions. Each law class declares its theorem's conditions (`SynchronizationLaw.conditions`),
+   evaluated with every agent's gains, the plant bounds over the run's path (`PlantBounds`) and
+   the coupling c, c' along the plan (`CheckSpec.coupling`).
+2. The sampled loop. `closed_loop` linearizes plants, laws and the ring exchange, with steps of
+   delay on neighbour data and on commands, about the loop's equilibrium at operating points
+   along the plan (`sync_tools.check` builds them). A point is stable when no eigenvalue leaves
+   the unit circle by more than `NEUTRAL`, once the conserved directions the laws declare (the
+   ring's summed integrals) are taken out.
 
-Discontinuous terms (sign(E') in (3.26)) have zero slope almost everywhere and leave the
-linearization (`SynchronizationLaw.linearizable`); saturation is not linearized either (a saturated
-drive has no feedback): the run-time watch (`core.monitor`) reports what they do.
+Discontinuous terms (sign(E') in (3.26), `SynchronizationLaw.linearizable`) and saturation are
+not linearized; the run-time watch (`core.monitor`) reports what they do.
 """
 
 from __future__ import annotations
@@ -39,13 +30,24 @@ from .specs import AgentSpec, build_stepper, freeze, thaw
 from .topology import Topology
 
 NEUTRAL = 1e-6
+"""How far an eigenvalue's modulus may lie from 1 and count as a neutral mode, not an unstable one."""
 
 
 @dataclass(frozen=True)
 class PlantBounds:
-    """One agent's plant over the run's path, per DOF: the range of its inertia's diagonal, its
-    viscous coefficient, the largest lambda_max(sym(H_s diag(-c'/c))) in the law's task space
-    (Theorems 4.1, 5.1), and the plant terms (by kind) that the theorems' plant models leave out.
+    """One agent's plant over the run's path, as the theorems' conditions use it.
+
+    Parameters
+    ----------
+    inertia_min, inertia_max : tuple of float
+        The range of the inertia matrix's diagonal, per DOF (state units).
+    viscous_min, viscous_max : tuple of float
+        The range of the viscous coefficient, per DOF.
+    outside : mapping
+        Plant terms the theorems' plant models leave out: kind -> one line on it.
+    task_inertia_rate : float
+        The largest lambda_max(sym(H_s diag(-c'/c))) along the path, H_s the inertia in the law's
+        task space (Theorems 4.1, 5.1).
     """
 
     inertia_min: tuple[float, ...]
@@ -61,10 +63,21 @@ class PlantBounds:
 
 @dataclass(frozen=True)
 class AgentPoint:
-    """One agent at an operating point: state, law state (`LawState.vector`), desired motion
-    (x, x_dot, x_ddot, c, c_dot, c_ddot) and its plant's one-period Jacobians Phi, Gamma; for an
-    agent measured through encoders, the velocity its law sees as (g, r): v^_k = g (q_k - q_{k-1})
-    + r v^_{k-1} (g in 1/s; empty: the exact velocity).
+    """One agent at an operating point.
+
+    Parameters
+    ----------
+    q, v : tuple of float
+        The plant's state.
+    law_state : tuple of float
+        The law's state (`LawState.vector`).
+    desired : tuple of tuple of float
+        x, x_dot, x_ddot, c, c_dot, c_ddot.
+    phi, gamma : tuple of tuple of float
+        The plant's one-period Jacobians: [q; v](k+1) = Phi [q; v](k) + Gamma tau(k), linearized.
+    velocity_estimate : tuple of float
+        For an agent measured through encoders, (g, r) of the velocity its law sees,
+        v^_k = g (q_k - q_{k-1}) + r v^_{k-1}, g in 1/s; empty for the exact velocity.
     """
 
     q: tuple[float, ...]
@@ -91,11 +104,29 @@ class OperatingPoint:
 
 @dataclass(frozen=True)
 class CheckSpec:
-    """What the checks need besides the laws: operating points, plant bounds, c and c' along the
-    plan (samples x agents x DOF), per agent the largest |x^d'| and |x^d''| along it (`motion`:
-    agents x 2 x DOF), the delays the run must tolerate (steps: neighbour data, and
-    commands, both 0 in lockstep), how far the delay scans go, and how the in-process run of the
-    scenario ended (None: it finished).
+    """What the checks need besides the laws.
+
+    Parameters
+    ----------
+    points : tuple of OperatingPoint
+        The operating points along the plan.
+    bounds : tuple of PlantBounds
+        Per agent.
+    coupling, coupling_rate : array_like
+        c and c' along the plan, samples x agents x DOF.
+    neighbour_delay_steps, command_delay_steps : int
+        The delays the run must tolerate on neighbour data and on commands (steps; 0 in lockstep).
+    max_delay_steps : int
+        How far the delay scans of `stable_delays` go.
+    reference_failure : str or None
+        How the in-process run of the scenario failed; None if it finished.
+    reference_steps : int
+        The steps of the in-process run.
+    allow_unproven : tuple of str
+        The scenario's allow_unproven: a violation that starts with one of these may stand
+        ("" allows all).
+    motion : array_like
+        Per agent the largest |x^d'| and |x^d''| along the plan, agents x 2 x DOF.
     """
 
     points: tuple[OperatingPoint, ...]
@@ -107,7 +138,6 @@ class CheckSpec:
     max_delay_steps: int = 4
     reference_failure: str | None = None
     reference_steps: int = 0
-    # The scenario's allow_unproven: violations that start with one of these may stand ("" allows all).
     allow_unproven: tuple[str, ...] = ()
     motion: tuple[tuple[tuple[float, ...], ...], ...] = ()
 
@@ -119,18 +149,43 @@ class CheckSpec:
 
     @property
     def delays(self) -> tuple[int, int]:
+        """The run's delays (steps): neighbour data, commands."""
         return self.neighbour_delay_steps, self.command_delay_steps
 
     def allowed(self, violation: str) -> bool:
-        """Whether the scenario's allow_unproven lets `violation` stand."""
+        """Whether the scenario's allow_unproven lets a violation stand.
+
+        Parameters
+        ----------
+        violation : str
+            A line of `CheckReport.violations`.
+
+        Returns
+        -------
+        bool
+            True if it starts with one of `allow_unproven`.
+        """
         return any(violation.startswith(prefix) for prefix in self.allow_unproven)
 
 
 @dataclass(frozen=True)
 class SampledMargin:
-    """The sampled loop with `delays` (neighbour data, commands; steps): the largest |eigenvalue|
-    outside the neutral band over the points (`rho`, at step `k`), how many points had an
-    eigenvalue beyond 1 + NEUTRAL, and the neutral modes' count at the worst point.
+    """The sampled loop's stability over the operating points, at one pair of delays.
+
+    Parameters
+    ----------
+    delays : tuple of int
+        Neighbour data and command delays (steps).
+    rho : float
+        The largest |eigenvalue| outside the neutral band over the points; 0 if there is none.
+    k : int
+        The step of the point where it is.
+    unstable_points : int
+        How many points had an eigenvalue of modulus beyond 1 + NEUTRAL.
+    points : int
+        How many points were checked.
+    neutral : int
+        The number of neutral modes at the worst point.
     """
 
     delays: tuple[int, int]
@@ -142,9 +197,17 @@ class SampledMargin:
 
     @property
     def stable(self) -> bool:
+        """Whether no point had an eigenvalue beyond 1 + NEUTRAL."""
         return self.unstable_points == 0
 
     def describe(self) -> str:
+        """The margin as one line of the report.
+
+        Returns
+        -------
+        str
+            The delays, the spectral radius, its step, the neutral modes and the verdict.
+        """
         verdict = "stable" if self.stable else f"UNSTABLE at {self.unstable_points} of {self.points} points"
         neutral = f", {self.neutral} neutral mode(s)" if self.neutral else ""
         delay = (
@@ -227,8 +290,10 @@ def _fingerprint(law: SynchronizationLaw) -> tuple:
 
 
 def _agent_blocks(agents: list[_Agent], i: int, topology: Topology):
-    """Agent i's (0-based) Jacobians: d sigma_i/d x_i, and of [tau_i; next law state] w.r.t. x_i and
-    each neighbour's signal ({j: block}), by central differences.
+    """Agent i's Jacobians by central differences, i 0-based.
+
+    d sigma_i / d x_i, and those of [tau_i; next law state] with respect to x_i and to each
+    neighbour's signal ({j: block}).
     """
     a = agents[i]
     s_jac = _jacobian(lambda x: _signal_vector(a.signal(x)), a.x0)
@@ -260,12 +325,31 @@ def closed_loop(
     delays: tuple[int, int] = (0, 0),
     cache: dict | None = None,
 ) -> np.ndarray:
-    """The linearized closed loop over one period at `point`, with neighbour signals delays[0] and
-    commands delays[1] steps old (`_assemble`); x = every agent's [q; v; law state] (then the
-    encoders' memory, `_through_encoders`), sigma = every agent's published signal, tau = every
-    command. With `cache` (a dict kept by the caller), an
-    agent's Jacobians are reused while its own and its neighbours' laws are unchanged, so a live
-    change of one agent's gains relinearizes three agents, not the ring.
+    """The linearized closed loop over one period at an operating point.
+
+    The loop's state is Z = [x(k); sigma(k-1..k-dn); tau(k-1..k-dc)] with x every agent's
+    [q; v; law state], then [q_{k-1}; v^_{k-1}] of each agent measured through encoders; sigma
+    is every agent's published signal [e; w; w'; z] and tau every command.
+
+    Parameters
+    ----------
+    laws : list of SynchronizationLaw
+        Every agent's law, agent 1 first.
+    topology : Topology
+        Who couples with whom.
+    point : OperatingPoint
+        Where to linearize.
+    delays : tuple of int
+        dn, dc: neighbour signals and commands are this many steps old.
+    cache : dict, optional
+        Kept by the caller: an agent's Jacobians are reused while its own and its neighbours'
+        laws (class, gains, period) are unchanged, so a live change of one agent's gains
+        relinearizes three agents, not the ring.
+
+    Returns
+    -------
+    numpy.ndarray
+        A with Z(k+1) = A Z(k).
     """
     agents = [_Agent(law, p) for law, p in zip(laws, point.agents)]
     prints = [_fingerprint(law) for law in laws]
@@ -311,10 +395,11 @@ def closed_loop(
 
 
 def _through_encoders(sensed, S, Tx, Ux, Un, plant, gamma):
-    """The loop's matrices with the laws of the `sensed` agents ((offset of the agent's [q; v] in x,
-    its DOF, (g, r))) seeing v^_k = g (q_k - q_{k-1}) + r v^_{k-1} for v: x grows by [q_{k-1};
-    v^_{k-1}] per sensed agent, after every agent's [q; v; law state], and the laws' view of x is
-    P x; the plants move the true q, v as before.
+    """The loop's matrices with the `sensed` agents' laws seeing their encoders' velocity.
+
+    `sensed` holds (offset of the agent's [q; v] in x, its DOF, (g, r)); the law sees
+    v^_k = g (q_k - q_{k-1}) + r v^_{k-1} for v. x grows by [q_{k-1}; v^_{k-1}] per sensed agent,
+    after every agent's [q; v; law state]; the laws see P x and the plants move the true q, v.
     """
     nx = S.shape[1]
     extra = 2 * sum(m for _, m, _ in sensed)
@@ -338,8 +423,9 @@ def _through_encoders(sensed, S, Tx, Ux, Un, plant, gamma):
 
 
 def _assemble(S, Tx, Tn, Ux, Un, plant, gamma, neighbour_delay: int, command_delay: int) -> np.ndarray:
-    """Z(k+1) = A Z(k) with Z = [x(k); sigma(k-1..k-dn); tau(k-1..k-dc)]: each agent uses its
-    neighbours' signals of k - dn, and the plants get the commands of k - dc.
+    """A of Z(k+1) = A Z(k), Z = [x(k); sigma(k-1..k-dn); tau(k-1..k-dc)].
+
+    Each agent uses its neighbours' signals of k - dn, and the plants get the commands of k - dc.
     """
     nx, ns, nt = S.shape[1], S.shape[0], Tx.shape[0]
     dn, dc = neighbour_delay, command_delay
@@ -379,7 +465,21 @@ def _invariants(laws: list[SynchronizationLaw], size: int) -> np.ndarray:
 
 
 def point_spectrum(laws, topology, point, delays: tuple[int, int] = (0, 0), cache: dict | None = None) -> np.ndarray:
-    """|eigenvalues| of the closed loop at `point`, the conserved directions the laws declare taken out."""
+    """The moduli of the closed loop's eigenvalues at a point, the conserved directions taken out.
+
+    A conserved direction is a row l with l A = l that the laws declare (`ring_invariants`: the
+    ring's summed integrals) and A keeps to round-off; A is restricted to their complement.
+
+    Parameters
+    ----------
+    laws, topology, point, delays, cache
+        As for `closed_loop`.
+
+    Returns
+    -------
+    numpy.ndarray
+        |eigenvalues|.
+    """
     A = closed_loop(laws, topology, point, delays, cache)
     rows = _invariants(laws, A.shape[0])
     scale = 1e-7 * max(1.0, float(np.abs(A).max()))
@@ -398,7 +498,26 @@ def sampled_margin(
     delays: tuple[int, int] | None = None,
     cache: dict | None = None,
 ) -> SampledMargin:
-    """The sampled loop's stability over every operating point of `check` (at its delays by default)."""
+    """The sampled loop's stability over every operating point of a check.
+
+    Parameters
+    ----------
+    laws : list of SynchronizationLaw
+        Every agent's law.
+    topology : Topology
+        Who couples with whom.
+    check : CheckSpec
+        The operating points and the run's delays.
+    delays : tuple of int, optional
+        Neighbour data and command delays (steps); the check's by default.
+    cache : dict, optional
+        Jacobians kept between calls (`closed_loop`).
+
+    Returns
+    -------
+    SampledMargin
+        The worst point and the count of unstable ones.
+    """
     delays = check.delays if delays is None else delays
     worst, worst_k, unstable, neutral = 0.0, 0, 0, 0
     for point in check.points:
@@ -412,9 +531,23 @@ def sampled_margin(
 
 
 def stable_delays(laws, topology, check: CheckSpec, cache: dict | None = None) -> tuple[int | None, int | None]:
-    """The largest neighbour-data delay (with the run's command delay) and the largest command delay
-    (with the run's neighbour delay), each <= check.max_delay_steps, up to which the loop is stable
-    for every smaller one too; None where even the smallest is unstable.
+    """The largest delays up to which the sampled loop is stable, each scanned from 0.
+
+    Parameters
+    ----------
+    laws, topology : list of SynchronizationLaw, Topology
+        As for `sampled_margin`.
+    check : CheckSpec
+        The points, the run's delays and `max_delay_steps`, the scans' end.
+    cache : dict, optional
+        Jacobians kept between calls (`closed_loop`).
+
+    Returns
+    -------
+    tuple of (int or None, int or None)
+        The largest neighbour-data delay, at the run's command delay, and the largest command
+        delay, at the run's neighbour delay, such that every delay up to it is stable; None
+        where the loop is unstable even at 0.
     """
     found = []
     for vary in (0, 1):
@@ -431,7 +564,26 @@ def stable_delays(laws, topology, check: CheckSpec, cache: dict | None = None) -
 
 @dataclass
 class CheckReport:
-    """The conditions and the sampled loop of a run, with what is outside the theorems' models."""
+    """The conditions and the sampled loop of a run, with what is outside the theorems' models.
+
+    Parameters
+    ----------
+    conditions : list of Condition
+        Every condition of the law's theorem, evaluated.
+    margin : SampledMargin or None
+        The sampled loop at the run's delays; None if not checked.
+    outside : list of str
+        The plant terms the theorems' models leave out, "agent i: ...".
+    reference_failure : str or None
+        How the in-process run failed; None if it finished.
+    reference_steps : int
+        The in-process run's steps.
+    extra : list of str
+        Lines the caller adds to the report.
+    delay_limits : tuple or None
+        Realtime: the largest stable neighbour-data and command delays (steps, `stable_delays`),
+        for the run-time watch.
+    """
 
     conditions: list[Condition]
     margin: SampledMargin | None
@@ -439,10 +591,17 @@ class CheckReport:
     reference_failure: str | None = None
     reference_steps: int = 0
     extra: list[str] = field(default_factory=list)
-    # Realtime: the largest stable neighbour-data and command delays (steps), for the run-time watch.
     delay_limits: tuple[int | None, int | None] | None = None
 
     def violations(self) -> list[str]:
+        """What takes the run outside its guarantees; allow_unproven is not applied here.
+
+        Returns
+        -------
+        list of str
+            One line each: a condition that does not hold, an unstable sampled loop, a failed
+            in-process run.
+        """
         found = [c.describe() for c in self.conditions if not c.holds]
         if self.margin is not None and not self.margin.stable:
             found.append(self.margin.describe())
@@ -452,9 +611,18 @@ class CheckReport:
 
     @property
     def proven(self) -> bool:
+        """Whether there is no violation."""
         return not self.violations()
 
     def lines(self) -> list[str]:
+        """The report as text.
+
+        Returns
+        -------
+        list of str
+            The conditions, the sampled loop, the in-process run, `extra`, what is outside the
+            models, and the verdict last.
+        """
         out = (
             ["conditions:"]
             + [f"  {c.describe()}" for c in self.conditions]
@@ -495,7 +663,26 @@ def check_run(
     with_margin: bool = True,
     cache: dict | None = None,
 ) -> CheckReport:
-    """Every condition of the ring's law and (with_margin) the sampled loop at the run's delays."""
+    """Check a run: every condition of the ring's law, and the sampled loop at the run's delays.
+
+    Parameters
+    ----------
+    laws : list of SynchronizationLaw
+        Every agent's law; agent 1's class declares the conditions and what its model covers.
+    topology : Topology
+        Who couples with whom.
+    check : CheckSpec
+        What the checks need besides the laws.
+    with_margin : bool
+        Whether to check the sampled loop too (only if `check` has points).
+    cache : dict, optional
+        Jacobians kept between calls (`closed_loop`).
+
+    Returns
+    -------
+    CheckReport
+        The report, without `extra` and `delay_limits`.
+    """
     context = ConditionContext(laws, topology, check)
     conditions = type(laws[0]).conditions(context)
     covered = laws[0].model_covers()
@@ -510,8 +697,19 @@ def check_run(
 
 
 class LiveCheck:
-    """The checks of a running ring, for live gain changes: every agent's law (rebuilt from its spec
-    and its accepted gains), the run's CheckSpec and a Jacobian cache.
+    """The checks of a running ring, for live gain changes.
+
+    It holds every agent's spec and accepted gains, the run's CheckSpec and a Jacobian cache;
+    each agent's law is rebuilt from its spec and its accepted gains.
+
+    Parameters
+    ----------
+    agents : tuple of AgentSpec
+        Every agent's spec, agent 1 first.
+    check : CheckSpec
+        The start check's data.
+    topology : Topology
+        Who couples with whom.
     """
 
     def __init__(self, agents: tuple[AgentSpec, ...], check: CheckSpec, topology: Topology):
@@ -523,9 +721,7 @@ class LiveCheck:
 
     @property
     def laws(self) -> list[SynchronizationLaw]:
-        """Every agent's law with its accepted gains, built at the first check: every agent of a
-        ring of n holds a LiveCheck, so building them at start-up would cost n^2 laws.
-        """
+        """Every agent's law with its accepted gains, built at the first use."""
         if self._laws is None:
             self._laws = [self._law(i, self.gains[i - 1]) for i in range(1, len(self.agents) + 1)]
         return self._laws
@@ -534,7 +730,19 @@ class LiveCheck:
         return build_stepper(dataclasses.replace(self.agents[index - 1], gains=gains)).law
 
     def report(self, laws: list[SynchronizationLaw] | None = None) -> CheckReport:
-        """The check with `laws`, or with the ring's current laws (kept until a change is accepted)."""
+        """The check with other laws, or with the ring's current ones.
+
+        Parameters
+        ----------
+        laws : list of SynchronizationLaw, optional
+            The laws to check; None for the ring's current laws, whose report is kept until a
+            change is accepted.
+
+        Returns
+        -------
+        CheckReport
+            The conditions and the sampled loop at the run's delays.
+        """
         if laws is not None:
             return check_run(laws, self.topology, self.check, cache=self.cache)
         if self._current is None:
@@ -542,23 +750,67 @@ class LiveCheck:
         return self._current
 
     def candidate(self, index: int, changes: dict) -> list[SynchronizationLaw]:
-        """Every agent's law with agent `index`'s gains changed (ValueError if a value is refused)."""
+        """Every agent's law with one agent's gains changed.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1..n.
+        changes : dict
+            Gain name -> new value (a number, or one per DOF).
+
+        Returns
+        -------
+        list of SynchronizationLaw
+            The ring's laws, agent `index`'s rebuilt with the changes.
+
+        Raises
+        ------
+        ValueError
+            If a value is refused by its `ParameterSpec`.
+        """
         laws = list(self.laws)
         laws[index - 1] = self._law(index, {**self.gains[index - 1], **changes})
         return laws
 
     def accept(self, index: int, changes: dict) -> None:
-        """Agent `index` now runs with `changes` applied."""
+        """Record that an agent now runs with changed gains.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1..n.
+        changes : dict
+            Gain name -> accepted value.
+        """
         self.gains[index - 1] = {**self.gains[index - 1], **changes}
         if self._laws is not None:
             self._laws[index - 1] = self._law(index, self.gains[index - 1])
         self._current = None
 
     def refusal(self, index: int, changes: dict) -> str | None:
-        """Why a live change of agent `index`'s gains must be refused: the violations it would add
-        (a condition that held breaks, or the sampled loop becomes unstable) that the scenario's
-        allow_unproven does not let stand, conditions only a ring-wide change can meet aside; None
-        if none.
+        """Why a live change of one agent's gains must be refused, or None.
+
+        A change is refused for the violations it adds: a condition that held breaks, or the
+        sampled loop becomes unstable. Violations that allow_unproven lets stand, and conditions
+        only a ring-wide change can meet (`Condition.uniform`), do not refuse it.
+
+        Parameters
+        ----------
+        index : int
+            The agent, 1..n.
+        changes : dict
+            Gain name -> proposed value.
+
+        Returns
+        -------
+        str or None
+            The added violations, joined by "; "; None if there are none.
+
+        Raises
+        ------
+        ValueError
+            If a value is refused by its `ParameterSpec`.
         """
         before = self.report()
         after = self.report(self.candidate(index, changes))
