@@ -29,9 +29,16 @@ class Desired:
 
 @dataclass(slots=True)
 class SyncSignal:
-    """What an agent publishes for its neighbours at step k (the payload of sync_msgs/SyncError).
+    """What an agent publishes for its neighbours at step k, the payload of sync_msgs/SyncError.
 
-    e: raw error x^d - x; w = c e and w_dot = c' e + c e'; z: a law-specific signal (may be empty).
+    Parameters
+    ----------
+    e : numpy.ndarray
+        The raw error e = x^d - x, per DOF.
+    w, w_dot : numpy.ndarray
+        w = c e and w' = c' e + c e'.
+    z : numpy.ndarray
+        A law-specific signal; may be empty.
     """
 
     e: np.ndarray
@@ -41,23 +48,73 @@ class SyncSignal:
 
     @staticmethod
     def virtual(n_dof: int) -> SyncSignal:
-        """A virtual neighbour with w = 0 (book Ch.8 Remark 8.3): stands in for an abandoned agent."""
+        """A virtual neighbour with w = 0 (book Ch.8 Remark 8.3): stands in for an abandoned agent.
+
+        Parameters
+        ----------
+        n_dof : int
+            The number of DOF.
+
+        Returns
+        -------
+        SyncSignal
+            e, w, w' and z all zero, of n_dof entries each.
+        """
         zero = np.zeros(n_dof)
         return SyncSignal(e=zero, w=zero, w_dot=zero, z=zero)
 
 
 def tracking_errors(own: AgentState, desired: Desired) -> tuple[np.ndarray, np.ndarray]:
-    """e = x^d - x (2.1) and its rate e' = x^d' - x'."""
+    """e = x^d - x (2.1) and its rate e' = x^d' - x'.
+
+    Parameters
+    ----------
+    own : AgentState
+        The measured state, x = q and x' = v.
+    desired : Desired
+        The desired motion.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        e, e'.
+    """
     return desired.x - own.q, desired.x_dot - own.v
 
 
 def weighted_errors(e: np.ndarray, e_dot: np.ndarray, desired: Desired) -> tuple[np.ndarray, np.ndarray]:
-    """w = c e, the quantity the goal (2.7) equalizes, and w' = c' e + c e'."""
+    """w = c e, the quantity the goal (2.7) equalizes, and w' = c' e + c e'.
+
+    Parameters
+    ----------
+    e, e_dot : numpy.ndarray
+        The error and its rate.
+    desired : Desired
+        Its c and c'.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        w, w'.
+    """
     return desired.c * e, desired.c_dot * e + desired.c * e_dot
 
 
 def tracking_signal(own: AgentState, desired: Desired) -> SyncSignal:
-    """The signal of a law that publishes only its errors: e, w, w' of the state itself (no z)."""
+    """The signal of a law that publishes only its errors: e, w, w' of the state itself.
+
+    Parameters
+    ----------
+    own : AgentState
+        The measured state.
+    desired : Desired
+        The desired motion.
+
+    Returns
+    -------
+    SyncSignal
+        e, w, w', and an empty z.
+    """
     e, e_dot = tracking_errors(own, desired)
     w, w_dot = weighted_errors(e, e_dot, desired)
     return SyncSignal(e=e, w=w, w_dot=w_dot, z=np.zeros(0))

@@ -30,7 +30,19 @@ from .urdf import robot_model
 
 
 def freeze(value):
-    """Mappings become read-only mappings and lists tuples, all the way down."""
+    """A value made immutable all the way down.
+
+    Parameters
+    ----------
+    value : object
+        A mapping, list, tuple, array or plain value, nested.
+
+    Returns
+    -------
+    object
+        Mappings as read-only mappings (types.MappingProxyType), lists, tuples and arrays as
+        tuples, other values as they are.
+    """
     if isinstance(value, Mapping):
         return types.MappingProxyType({k: freeze(v) for k, v in value.items()})
     if isinstance(value, (list, tuple)):
@@ -41,7 +53,18 @@ def freeze(value):
 
 
 def thaw(value):
-    """The plain (dict, list) form of a frozen value, for builders that take scenario sections."""
+    """The plain form of a frozen value, for builders that take scenario sections.
+
+    Parameters
+    ----------
+    value : object
+        A frozen value (`freeze`).
+
+    Returns
+    -------
+    object
+        Mappings as dicts and tuples as lists, all the way down.
+    """
     if isinstance(value, Mapping):
         return {k: thaw(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -50,7 +73,19 @@ def thaw(value):
 
 
 def to_data(value):
-    """A spec (or anything in one) as JSON-ready data."""
+    """A spec, or anything in one, as JSON-ready data.
+
+    Parameters
+    ----------
+    value : object
+        A spec dataclass, mapping, tuple, frozenset or plain value.
+
+    Returns
+    -------
+    object
+        Dataclasses as dicts of their fields, mappings as dicts with str keys, frozensets as
+        sorted lists, tuples as lists.
+    """
     if dataclasses.is_dataclass(value):
         return {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, Mapping):
@@ -63,7 +98,20 @@ def to_data(value):
 
 
 def from_data(cls, data):
-    """The spec of type `cls` from `to_data`'s form (nested specs, tuples, frozensets, mappings)."""
+    """A spec from `to_data`'s form, nested specs, tuples, frozensets and mappings converted back.
+
+    Parameters
+    ----------
+    cls : type
+        The spec's dataclass.
+    data : dict
+        Its JSON form; an absent field takes its default.
+
+    Returns
+    -------
+    object
+        The spec, an instance of `cls`.
+    """
     return cls(**{name: _convert(hint, data[name]) for name, hint in _field_hints(cls) if name in data})
 
 
@@ -91,10 +139,36 @@ def _convert(hint, value):
 
 
 def write_json(path: Path, spec) -> None:
+    """Write a spec's JSON form (`to_data`), its floats as they read back bit for bit.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    spec : object
+        The spec.
+    """
     Path(path).write_text(json.dumps(to_data(spec), indent=1))
 
 
 def read_json(path: Path) -> dict:
+    """Read a spec file's JSON.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+
+    Returns
+    -------
+    dict
+        The parsed JSON, for `from_data`.
+
+    Raises
+    ------
+    ValueError
+        Naming the file, if it cannot be read or is not valid JSON.
+    """
     try:
         return json.loads(Path(path).read_text())
     except OSError as err:
@@ -132,9 +206,23 @@ class AgentSpec:
             )
 
     def build_topology(self) -> Topology:
+        """The ring's topology.
+
+        Returns
+        -------
+        Topology
+            n agents of kind `topology`, with the `virtual` ones.
+        """
         return Topology(self.n, self.topology, self.virtual)
 
     def policy(self) -> NeighbourPolicy:
+        """How the agent's steps get their neighbours' data.
+
+        Returns
+        -------
+        NeighbourPolicy
+            From `mode`, `stale_after_steps` and `fault_policy`.
+        """
         return NeighbourPolicy(
             lockstep=self.mode == "lockstep",
             stale_after_steps=self.stale_after_steps,
@@ -143,7 +231,18 @@ class AgentSpec:
 
 
 def build_stepper(spec: AgentSpec) -> AgentStepper:
-    """The agent's law (with its model, from the URDF parsed once) inside its stepper."""
+    """The agent's law inside its stepper.
+
+    Parameters
+    ----------
+    spec : AgentSpec
+        The agent's resolved spec; its URDF is parsed once per process (`urdf.robot_model`).
+
+    Returns
+    -------
+    AgentStepper
+        The stepper of the law, its model built from `spec.model`, at period dt_ns * 1e-9 s.
+    """
     robot = robot_model(spec.robot_description) if spec.robot_description else None
     model = None if spec.model is None else LAWS[spec.law].build_model(thaw(spec.model), robot, spec.n_dof)
     law = build_law(
@@ -179,4 +278,11 @@ class PlannerSpec:
         object.__setattr__(self, "unproven", tuple(self.unproven))
 
     def build_topology(self) -> Topology:
+        """The ring's topology.
+
+        Returns
+        -------
+        Topology
+            n agents of kind `topology`, with the `virtual` ones.
+        """
         return Topology(self.n, self.topology, self.virtual)

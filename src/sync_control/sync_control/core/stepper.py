@@ -51,8 +51,21 @@ class NeighbourPolicy:
 
 @dataclass(frozen=True, slots=True)
 class StepResult:
-    """What phase 2 of step k produced: the command, the agent's own error e and eps_i of the step,
-    and stale neighbours.
+    """What phase 2 of step k produced.
+
+    Parameters
+    ----------
+    k : int
+        The step.
+    tau : numpy.ndarray
+        The command; zero for an abandoned agent.
+    e, eps : numpy.ndarray
+        The agent's own error e = x^d - x and its eps_i of the step.
+    stale : tuple of int
+        The neighbours whose data was stale.
+    ages : tuple of (int, int)
+        (neighbour, age): the steps between k and the step of each neighbour signal used, 0 in
+        lockstep.
     """
 
     k: int
@@ -60,12 +73,21 @@ class StepResult:
     e: np.ndarray
     eps: np.ndarray
     stale: tuple[int, ...] = ()
-    # Steps between k and the step of each neighbour signal used (0 in lockstep), by neighbour.
     ages: tuple[tuple[int, int], ...] = ()
 
 
 class AgentStepper:
-    """Agent i's step: signal -> neighbour data (the rule above) -> effort -> state update."""
+    """Agent i's step: signal, neighbour data by the rule of the module docstring, effort, update.
+
+    Parameters
+    ----------
+    law : SynchronizationLaw
+        Agent i's law; its `index` is i.
+    topology : Topology
+        Who couples with whom; its virtual agents count as abandoned from the start.
+    policy : NeighbourPolicy
+        How a step gets its neighbours' data.
+    """
 
     def __init__(self, law: SynchronizationLaw, topology: Topology, policy: NeighbourPolicy = NeighbourPolicy()):
         self.law = law
@@ -89,7 +111,18 @@ class AgentStepper:
         self._virtual = SyncSignal.virtual(law.n_dof)
 
     def offer_state(self, k: int, state: AgentState) -> None:
-        """The measured state of step k. Realtime: the newest state starts its step at once."""
+        """Offer the measured state of step k; a state of a step already done is ignored.
+
+        In realtime the newest state starts its step at once: the stepper moves to step k and
+        drops the inputs of earlier steps.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+        state : AgentState
+            The measured q, v.
+        """
         if self.policy.lockstep:
             if k >= self.k:
                 self._states[k] = state
@@ -101,13 +134,33 @@ class AgentStepper:
             self._own = None
 
     def offer_desired(self, k: int, desired: Desired, abandoned: frozenset[int] = frozenset()) -> None:
-        """The desired motion of step k and the agents abandoned as of k."""
+        """Offer the desired motion of step k; one of a step already done is ignored.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+        desired : Desired
+            The desired motion x^d, x^d', x^d'' and the coupling c, c', c''.
+        abandoned : frozenset of int
+            The agents abandoned as of step k.
+        """
         if k >= self.k:
             self._desired[k] = desired
             self._abandoned_at[k] = frozenset(abandoned)
 
     def offer_signal(self, j: int, step: int, signal: SyncSignal) -> None:
-        """Neighbour j's signal of `step`; ignored from agents that are not neighbours or abandoned."""
+        """Offer a neighbour's signal; one from an agent that is no neighbour or is abandoned is ignored.
+
+        Parameters
+        ----------
+        j : int
+            The agent that sent it.
+        step : int
+            The step it belongs to.
+        signal : SyncSignal
+            The signal.
+        """
         if j not in self.neighbours or j in self.abandoned:
             return
         if not self.policy.lockstep:
@@ -117,7 +170,18 @@ class AgentStepper:
             self._signals[(j, step)] = signal
 
     def publish(self) -> SyncSignal | None:
-        """Phase 1 of step k: this agent's signal, once its state and desired motion of k are in."""
+        """Phase 1 of step k: this agent's signal, once its state and desired motion of k are in.
+
+        Returns
+        -------
+        SyncSignal or None
+            The signal to publish; None if an input is missing or the step's signal is out already.
+
+        Raises
+        ------
+        SingularConfiguration
+            If the law's task map has no inverse at the state.
+        """
         if self._own is not None:
             return None
         state, desired = self._states.get(self.k), self._desired.get(self.k)
@@ -130,7 +194,20 @@ class AgentStepper:
         return self._own
 
     def neighbour(self, j: int | None) -> tuple[bool, SyncSignal | None, bool, int]:
-        """(available, signal, stale, age in steps) of neighbour j for the current step."""
+        """The data of neighbour j for the current step, by the neighbour rule.
+
+        Parameters
+        ----------
+        j : int or None
+            The neighbour; None where there is none.
+
+        Returns
+        -------
+        tuple
+            (available, signal, stale, age): whether the step may go on (False while lockstep
+            waits), the signal to use (None for no neighbour, `SyncSignal.virtual` for an
+            abandoned one), whether it is stale, and its age in steps.
+        """
         if j is None:
             return True, None, False, 0
         if j in self.abandoned:
@@ -147,8 +224,19 @@ class AgentStepper:
         return True, signal, False, age
 
     def complete(self) -> StepResult | None:
-        """Phase 2 of step k, once the neighbours' data are available: tau_i, then the state
-        moves to k+1 and the step's inputs are dropped. None while waiting (lockstep).
+        """Phase 2 of step k, once the neighbours' data are available: tau_i, and the move to k+1.
+
+        The law's state moves to step k+1 and the step's inputs are dropped.
+
+        Returns
+        -------
+        StepResult or None
+            The step's command and errors; None before phase 1 and while lockstep waits.
+
+        Raises
+        ------
+        SingularConfiguration
+            If the law's task map has no inverse at the state.
         """
         if self._own is None:
             return None
