@@ -1,17 +1,15 @@
 """Task-space maps of a manipulator agent: joint space (identity) or Cartesian (a frame's position).
 
 A law sees its own state in joint space (q, q') and its desired motion in task space (x^d, ...).
-A task map evaluates, at (q, q'), a `TaskPoint`: x(q), x' = J q', and what it takes to turn the
-task-space reference velocity and acceleration into joint ones (book Sec 5.5, the 4-arm
-simulation):
+A task map evaluates, at (q, q'), a `TaskPoint`: x(q), x' = J q', and what turns the task-space
+reference velocity and acceleration into joint ones (book Sec 5.5, the 4-arm simulation):
 
-    q'_r = J^-1 x'_r,   q''_r = J^-1 (x''_r - J' q'_r)
+    q'_r = J^-1 x'_r,   q''_r = J^-1 (x''_r - J' q'_r) = d/dt (J^-1 x'_r)
 
-which is exactly d/dt (J^-1 x'_r) (since d/dt J^-1 = -J^-1 J' J^-1), and a task-space force f
-into joint torques J^T f. The Jacobian is square: the task has as many components as the arm
-has joints, as the book's J^-1 assumes.
+and a task-space force f into joint torques J^T f. The Jacobian is square: the task has as many
+components as the arm has joints, as the book's J^-1 assumes.
 
-`TASKS` maps a scenario's `law.model.task` to its map; each map builds itself from the model
+`TASKS` maps a scenario's `law.model.task` to its map. Each map builds itself from the model
 config (`from_config`) and declares the fields it adds to `law.model` (`fields`) and the unit of x.
 """
 
@@ -34,7 +32,7 @@ class SingularConfiguration(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class TaskPoint:
-    """A task map evaluated at one (q, q'): x, x' and J, J', J^-1 (None in joint space: J = I)."""
+    """A task map evaluated at one (q, q'): x, x' and J, J', J^-1, all None in joint space (J = I)."""
 
     x: np.ndarray
     x_dot: np.ndarray
@@ -43,14 +41,36 @@ class TaskPoint:
     inverse: np.ndarray | None = None
 
     def joint_reference(self, x_r_dot: np.ndarray, x_r_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """q'_r = J^-1 x'_r, q''_r = J^-1 (x''_r - J' q'_r)."""
+        """The joint reference velocity and acceleration: q'_r = J^-1 x'_r, q''_r = J^-1 (x''_r - J' q'_r).
+
+        Parameters
+        ----------
+        x_r_dot, x_r_ddot : numpy.ndarray
+            The task-space reference velocity and acceleration.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            q'_r, q''_r; the arguments themselves in joint space.
+        """
         if self.inverse is None:
             return x_r_dot, x_r_ddot
         q_r_dot = self.inverse @ x_r_dot
         return q_r_dot, self.inverse @ (x_r_ddot - self.jacobian_dot @ q_r_dot)
 
     def to_joint(self, f: np.ndarray) -> np.ndarray:
-        """J^T f."""
+        """A task-space force as joint torques, J^T f.
+
+        Parameters
+        ----------
+        f : numpy.ndarray
+            The force, in task space.
+
+        Returns
+        -------
+        numpy.ndarray
+            J^T f; f itself in joint space.
+        """
         return f if self.jacobian is None else self.jacobian.T @ f
 
 
@@ -74,13 +94,54 @@ class JointSpace:
 
     @classmethod
     def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> JointSpace:
+        """The joint-space map of an agent.
+
+        Parameters
+        ----------
+        config : mapping
+            The scenario's law.model; joint space reads none of it.
+        robot : pinocchio.Model or None
+            The robot's model; not used.
+        n_dof : int
+            The number of joints.
+
+        Returns
+        -------
+        JointSpace
+            The map.
+        """
         return cls(n_dof)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
+        """The map at (q, q').
+
+        Parameters
+        ----------
+        q, v : numpy.ndarray
+            The joint positions and velocities.
+
+        Returns
+        -------
+        TaskPoint
+            x = q, x' = q'.
+        """
         return TaskPoint(q, v)
 
     def nominal(self, x: np.ndarray, x_dot: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q, q') with x(q) = x and x' = x_dot."""
+        """The joint state at a task-space point: (q, q') with x(q) = x and x' = x_dot.
+
+        Parameters
+        ----------
+        x, x_dot : numpy.ndarray
+            The task-space position and velocity.
+        q_guess : numpy.ndarray
+            Not used in joint space.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Copies of x and x_dot as float arrays.
+        """
         return np.array(x, dtype=float), np.array(x_dot, dtype=float)
 
 
@@ -88,12 +149,31 @@ class JointSpace:
 class CartesianSpace:
     """x = (base + p_frame(q))[axes], the world position of `frame` with the robot's base at `base`.
 
-    `axes` picks world components (0, 1, 2 = x, y, z), as many as the model has joints, e.g.
-    (0, 1) for a planar arm moving in the horizontal plane. J and J' are the linear rows of
-    Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian and its time variation, so J' q' is the
-    frame origin's classical acceleration at q'' = 0. `update` raises SingularConfiguration when
-    |det J| / prod(|J columns|) (1 for orthogonal columns, 0 at a singularity; scale-free) is
-    below `singular_tolerance`.
+    `axes` picks world components, 0, 1, 2 = x, y, z, as many as the model has joints: (0, 1)
+    for a planar arm moving in the horizontal plane. J and J' are the linear rows of Pinocchio's
+    LOCAL_WORLD_ALIGNED frame Jacobian and its time variation, so J' q' is the frame origin's
+    classical acceleration at q'' = 0. `update` raises SingularConfiguration when
+    |det J| / prod |J columns| is below `singular_tolerance`; the measure is scale-free, 1 for
+    orthogonal columns and 0 at a singularity.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The arm's model.
+    frame : str
+        The URDF frame whose position is the task.
+    axes : sequence of int
+        The world components of the task, distinct, one per joint.
+    base : sequence of float
+        [x, y, z] of the robot's base in the world (m).
+    singular_tolerance : float
+        In [0, 1): the smallest |det J| / prod |J columns| accepted.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument by its field (`fields`), if one is not allowed or the frame is not in
+        the model.
     """
 
     name: ClassVar[str] = "cartesian"
@@ -118,9 +198,7 @@ class CartesianSpace:
     unit: ClassVar[str | None] = "m"
 
     def __init__(self, model: pin.Model, frame: str, axes, base=(0.0, 0.0, 0.0), singular_tolerance: float = 1e-3):
-        """Every argument is checked against its field (`fields`), named by it; axes and base may
-        be tuples or arrays too.
-        """
+        """Check every argument against its field; axes and base may be lists, tuples or arrays."""
         fields = self.fields
         frame = fields["frame"].check(frame, "frame")
         if not model.existFrame(frame):
@@ -144,7 +222,27 @@ class CartesianSpace:
 
     @classmethod
     def from_config(cls, config: Mapping, robot: pin.Model | None, n_dof: int) -> CartesianSpace:
-        """From law.model (the other fields there are the law's): its fields, read (`fields`)."""
+        """The Cartesian map of an agent, from the fields of law.model it declares (`fields`).
+
+        Parameters
+        ----------
+        config : mapping
+            The scenario's law.model; its other fields are the law's, not checked here.
+        robot : pinocchio.Model or None
+            The robot's model, from its URDF.
+        n_dof : int
+            The number of joints; axes default to 0..n_dof-1.
+
+        Returns
+        -------
+        CartesianSpace
+            The map.
+
+        Raises
+        ------
+        ValueError
+            If there is no robot model, or a field is missing or not allowed.
+        """
         if robot is None:
             raise ValueError("robot_description: task cartesian needs the robot's URDF, none was given")
         values = {name: field.read(config, name) for name, field in cls.fields.items()}
@@ -152,7 +250,23 @@ class CartesianSpace:
         return cls(robot, values["frame"], axes, values["base"], values["singular_tolerance"])
 
     def update(self, q: np.ndarray, v: np.ndarray) -> TaskPoint:
-        """x, x' = J q', J, J' and J^-1 at (q, q')."""
+        """The map at (q, q'): x, x' = J q', J, J' and J^-1.
+
+        Parameters
+        ----------
+        q, v : numpy.ndarray
+            The joint positions and velocities.
+
+        Returns
+        -------
+        TaskPoint
+            x, the frame's world position (m); x', J, J' and J^-1.
+
+        Raises
+        ------
+        SingularConfiguration
+            If |det J| / prod |J columns| is below `singular_tolerance`.
+        """
         m, d, f = self.model, self.data, self.frame_id
         pin.computeJointJacobiansTimeVariation(m, d, q, v)
         pin.updateFramePlacement(m, d, f)
@@ -171,8 +285,27 @@ class CartesianSpace:
         )
 
     def nominal(self, x: np.ndarray, x_dot: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q, q') with x(q) = x and J q' = x_dot: Newton's method from q_guess (inverse kinematics
-        on the branch of q_guess; SingularConfiguration if it meets a singularity).
+        """The joint state at a task-space point: (q, q') with x(q) = x and J q' = x_dot.
+
+        Inverse kinematics on the branch of q_guess: Newton's method from it, at most 50 steps,
+        until a step is below 1e-13; the result is not checked for convergence.
+
+        Parameters
+        ----------
+        x, x_dot : numpy.ndarray
+            The task-space position (m) and velocity (m/s).
+        q_guess : numpy.ndarray
+            The joint positions to start from.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            q, q'.
+
+        Raises
+        ------
+        SingularConfiguration
+            If Newton's method meets a singular configuration.
         """
         q = np.array(q_guess, dtype=float)
         zero = np.zeros(self.n_dof)
