@@ -11,10 +11,9 @@ a range):
 - **request**: `/planner/abandon` with a reason.
 
 The last `min_live` agents are never abandoned. Decisions are made at a step: lockstep judges step
-k once every live agent's error of k is in, and an abandonment decided there takes effect at the
-first step whose desired motion is not yet published, k + lookahead_steps (the planner's
-lookahead), in the graph and in the
-in-process reference alike (the set travels with each step's DesiredState).
+k once every live agent's error of k is in. An abandonment decided there takes effect at the
+first step whose desired motion is not yet published, k + lookahead_steps, in the graph and in
+the in-process reference alike: the abandoned set travels with each step's DesiredState.
 """
 
 from __future__ import annotations
@@ -26,25 +25,50 @@ import numpy as np
 
 @dataclass(frozen=True)
 class SupervisionSpec:
-    """The abandonment policy (module docstring); None disables a rule."""
+    """The abandonment policy of the module docstring; None disables a rule.
+
+    Parameters
+    ----------
+    error_bound : float or None
+        The error rule's bound on |e| (state units).
+    error_time_s : float
+        How long |e| must stay above it (s).
+    silence_s : float or None
+        The silence rule's limit (s of wall time).
+    min_live : int
+        How many agents stay live: the last min_live are never abandoned.
+    error_dof : int or None
+        The error rule measures e's first error_dof entries, the coupled DOF; None for all.
+    """
 
     error_bound: float | None = None
     error_time_s: float = 0.1
     silence_s: float | None = None
     min_live: int = 2
-    # The error rule measures e's first error_dof entries (the coupled DOF; None: all).
     error_dof: int | None = None
 
 
 @dataclass(frozen=True)
 class Abandonment:
+    """An agent abandoned from step `from_step` on, and why."""
+
     agent: int
     from_step: int
     reason: str
 
 
 class Supervisor:
-    """The policy's state over a run: error streaks per agent and the abandonments so far."""
+    """The policy's state over a run: error streaks per agent and the abandonments so far.
+
+    Parameters
+    ----------
+    spec : SupervisionSpec
+        The policy.
+    n : int
+        The number of agents.
+    dt : float
+        The control period (s).
+    """
 
     def __init__(self, spec: SupervisionSpec, n: int, dt: float):
         self.spec, self.n, self.dt = spec, n, dt
@@ -52,14 +76,43 @@ class Supervisor:
         self._over_since: dict[int, int] = {}  # agent -> first step of its current streak above the bound
 
     def live(self) -> list[int]:
+        """The agents not abandoned.
+
+        Returns
+        -------
+        list of int
+            In ascending order.
+        """
         return [i for i in range(1, self.n + 1) if i not in self.abandoned]
 
     def abandoned_at(self, k: int) -> frozenset[int]:
-        """The agents abandoned as of step k."""
+        """The agents abandoned as of a step.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+
+        Returns
+        -------
+        frozenset of int
+            The agents whose abandonment takes effect at k or earlier.
+        """
         return frozenset(a.agent for a in self.abandoned.values() if a.from_step <= k)
 
     def refusal(self, agent: int) -> str | None:
-        """Why `agent` cannot be abandoned now, or None."""
+        """Why an agent cannot be abandoned now, or None.
+
+        Parameters
+        ----------
+        agent : int
+            The agent.
+
+        Returns
+        -------
+        str or None
+            Off the ring, already abandoned, or one of the last `min_live`; None if it can be.
+        """
         if not 1 <= agent <= self.n:
             return f"agent {agent} is not on the ring (1..{self.n})"
         if agent in self.abandoned:
@@ -72,14 +125,42 @@ class Supervisor:
         return None
 
     def abandon(self, agent: int, from_step: int, reason: str) -> Abandonment:
-        """Record an abandonment (the caller checked `refusal`)."""
+        """Record an abandonment; the caller has checked `refusal`.
+
+        Parameters
+        ----------
+        agent : int
+            The agent.
+        from_step : int
+            The first step it is abandoned at.
+        reason : str
+            Why, for the log and /ring.
+
+        Returns
+        -------
+        Abandonment
+            The record.
+        """
         found = Abandonment(agent, from_step, reason)
         self.abandoned[agent] = found
         return found
 
     def judge(self, k: int, errors: dict[int, np.ndarray], from_step: int) -> list[Abandonment]:
-        """Step k, with every live agent's error e of the step: the abandonments the error rule
-        decides there (effective from `from_step`).
+        """The abandonments the error rule decides at step k.
+
+        Parameters
+        ----------
+        k : int
+            The step judged; call it for every step in order, since a streak counts steps.
+        errors : dict of int to numpy.ndarray
+            Every live agent's error e of step k, its first `error_dof` entries.
+        from_step : int
+            The step an abandonment takes effect at.
+
+        Returns
+        -------
+        list of Abandonment
+            The new abandonments; none without an `error_bound`.
         """
         bound = self.spec.error_bound
         if bound is None:
@@ -104,8 +185,19 @@ class Supervisor:
         return out
 
     def silent(self, seconds_since: dict[int, float], from_step: int) -> list[Abandonment]:
-        """Realtime: abandonments for agents silent longer than silence_s (seconds since each live
-        agent's last message).
+        """The abandonments the silence rule decides now (realtime).
+
+        Parameters
+        ----------
+        seconds_since : dict of int to float
+            Each live agent's wall time since its last message (s).
+        from_step : int
+            The step an abandonment takes effect at.
+
+        Returns
+        -------
+        list of Abandonment
+            The new abandonments; none without a `silence_s`.
         """
         limit = self.spec.silence_s
         if limit is None:
