@@ -1,1 +1,1 @@
-"""The pure control core: ring topology, coupling, laws, trajectories and plans (numpy only)."""
+"""The pure control core on numpy and Pinocchio: ring topology, coupling, laws, trajectories and plans."""

@@ -1,10 +1,9 @@
-"""Hysteresis on a node's RUNNING/DEGRADED status, so that a cause that comes and goes every step
-(a neighbour's data stale one step in two under load) gives one DEGRADED, not a status message
-per step.
+"""Hysteresis on a node's RUNNING/DEGRADED status: a cause that comes and goes gives one DEGRADED.
 
-DEGRADED is reported at once; RUNNING again only once nothing has asked for DEGRADED for `hold_s`;
-a new DEGRADED detail at most every `hold_s`. Every other state (STARTING, READY, DONE, FAILED)
-passes at once.
+A neighbour's data stale one step in two under load then gives one DEGRADED, not a status
+message per step. DEGRADED is reported at once; RUNNING again only once nothing has asked for
+DEGRADED for `hold_s`; a new DEGRADED detail at most every `hold_s`. Every other state, STARTING,
+READY, DONE or FAILED, passes at once.
 """
 
 from __future__ import annotations
@@ -14,6 +13,22 @@ from dataclasses import dataclass
 
 @dataclass
 class StatusHysteresis:
+    """The hysteresis of one node's status.
+
+    Parameters
+    ----------
+    running, degraded : int
+        The codes of RUNNING and DEGRADED (sync_msgs/NodeStatus).
+    hold_s : float
+        The hold time (s).
+    shown : tuple of (int, str) or None
+        The (state, detail) shown last; None before the first, or to let the next one pass.
+    shown_at : float
+        When it was shown (s).
+    clear_since : float or None
+        Since when RUNNING has been asked for while DEGRADED is shown (s).
+    """
+
     running: int
     degraded: int
     hold_s: float = 0.5
@@ -22,7 +37,22 @@ class StatusHysteresis:
     clear_since: float | None = None
 
     def offer(self, state: int, detail: str, now_s: float) -> tuple[int, str] | None:
-        """The status to publish now for a requested (state, detail), or None to keep the shown one."""
+        """The status to publish now for a requested one.
+
+        Parameters
+        ----------
+        state : int
+            The requested state.
+        detail : str
+            Its detail.
+        now_s : float
+            The time now (s), of a steady clock.
+
+        Returns
+        -------
+        tuple of (int, str) or None
+            (state, detail) to publish, or None to keep the shown one.
+        """
         wanted = (state, detail)
         if wanted == self.shown:
             self.clear_since = None

@@ -1,15 +1,17 @@
 """The run-time watch of one agent's loop: divergence named when it happens, delays beyond the check.
 
-`LoopMonitor.observe` looks at each completed step (its command and error, and the age of the
-neighbour data it used) and says when the loop has left what the checks cover:
-- diverged (the agent reports FAILED "diverged at step k: <reason>"): a command or error that is
-  not finite; an error beyond the scenario's `monitor.error_bound`; more than
+`LoopMonitor.observe` looks at each completed step, its command, its error and the age of the
+neighbour data it used, and says when the loop has left what the checks cover:
+
+- diverged, and the agent reports FAILED "diverged at step k: <reason>": a command or error that
+  is not finite; an error beyond the scenario's `monitor.error_bound`; or more than
   `max_limit_reversals` reversals between the two drive limits within the last `window_steps`
-  steps (a command at +limit after one at -limit, or back): the limit cycle of a sampled loop that
-  saturation keeps bounded. Saturation on one side, or the few reversals of a bang-bang setpoint
-  move (6-7 in 200 steps for the Ch.3 setpoint step), are not counted as divergence;
-- outside the checked delay (DEGRADED, realtime): neighbour data older than the largest delay the
-  sampled-loop check found stable, on more than `delay_fraction` of the window.
+  steps, a command at +limit after one at -limit or back. That is the limit cycle of a sampled
+  loop that saturation keeps bounded; saturation on one side, or the few reversals of a
+  bang-bang setpoint move, do not count;
+- outside the checked delay, and the agent reports DEGRADED (realtime): neighbour data older
+  than the largest delay the sampled-loop check found stable, on more than `delay_fraction` of
+  the window.
 """
 
 from __future__ import annotations
@@ -23,8 +25,23 @@ import numpy as np
 
 @dataclass(frozen=True)
 class MonitorSpec:
-    """Thresholds of the watch; effort_limit per DOF (the drive's, inf for none); delay_limit the
-    largest stable delay in steps (None: the check found none, or there is no realtime check).
+    """Thresholds of the watch.
+
+    Parameters
+    ----------
+    window_steps : int
+        The window of the reversal and delay counts (steps).
+    max_limit_reversals : int
+        The most reversals between the drive limits the window may hold.
+    error_bound : float
+        The largest |e| of any DOF (state units).
+    delay_fraction : float
+        The largest share of the window's steps with data older than `delay_limit`.
+    effort_limit : tuple of float
+        The drive's limit per DOF; inf for none.
+    delay_limit : int or None
+        The largest stable delay (steps); None if the check found none or there is no realtime
+        check.
     """
 
     window_steps: int = 200
@@ -39,7 +56,13 @@ class MonitorSpec:
 
 
 class LoopMonitor:
-    """Watches one agent's completed steps; see the module docstring."""
+    """The watch of one agent's completed steps (module docstring).
+
+    Parameters
+    ----------
+    spec : MonitorSpec
+        The thresholds.
+    """
 
     def __init__(self, spec: MonitorSpec):
         self.spec = spec
@@ -54,11 +77,28 @@ class LoopMonitor:
         self.late_detail: str | None = None
 
     def observe(self, k: int, tau: np.ndarray, e: np.ndarray, age: int = 0) -> str | None:
-        """The reason the loop diverged at step k, or None; updates `late_detail` (delay).
+        """Watch one completed step: the reason the loop diverged there, or None.
 
-        Runs every step on a few numbers: plain Python on their lists is several times cheaper
-        than numpy calls on arrays this small.
+        With a `delay_limit`, it also sets `late_detail`: the DEGRADED reason while data is too
+        often older than the checked delay, else None.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+        tau : numpy.ndarray
+            Its command.
+        e : numpy.ndarray
+            Its error e = x^d - x.
+        age : int
+            The age of the oldest neighbour data it used (steps).
+
+        Returns
+        -------
+        str or None
+            "diverged at step k: ..." or None.
         """
+        # Plain Python on lists: on a few numbers, several times cheaper than numpy calls.
         s = self.spec
         taus, errors = tau.tolist(), e.tolist()
         if not all(map(math.isfinite, taus)):
