@@ -4,10 +4,10 @@ Float64 arrays cross DDS bit-exactly, so a lockstep graph computes the same numb
 in-process reference. Every inbound message is checked: wrong lengths or NaN/inf are refused with
 a reason (the caller drops and counts it), never used.
 
-These run several times per agent and step, so they are kept cheap: an outbound converter fills
-the message `out` the node keeps for its publisher (publish serializes at once, so one object per
-publisher does; building a JointState costs about 13 us, filling one 2), and the checks run on
-the message's own array.array before one copy to numpy.
+They run several times per agent and step, so they are kept cheap. An outbound converter fills
+the message `out` that the node keeps for its publisher: publish serializes at once, so one object
+per publisher does. The inbound checks run on the message's own array.array before one copy to
+numpy.
 """
 
 from __future__ import annotations
@@ -131,8 +131,10 @@ def effort_from_msg(msg: JointState, n_dof: int) -> np.ndarray:
 
 
 def odom_to_msg(t_ns: int, frame_id: str, child_frame_id: str, q, v) -> Odometry:
-    """A mobile robot's q = [x, y, theta], v = [x', y', theta'] as nav_msgs/Odometry: pose in
-    `frame_id`, twist in the robot's own frame (forward, lateral, yaw rate), as REP 105 has it.
+    """A mobile robot's q = [x, y, theta], v = [x', y', theta'] as nav_msgs/Odometry.
+
+    The pose is in `frame_id`, the twist in the robot's own frame as REP 105 has it: forward,
+    lateral, yaw rate.
     """
     msg = Odometry()
     msg.header.stamp = time_msg(t_ns)
@@ -163,8 +165,9 @@ def shape_to_msg(t_ns: int, sample) -> FormationShape:
 
 
 def shape_markers(t_ns: int, outline: np.ndarray, targets, abandoned) -> MarkerArray:
-    """The shape's outline (a line strip) and every robot's desired position on it (spheres; an
-    abandoned robot's grey) as visualization_msgs/MarkerArray, for RViz and Foxglove.
+    """The shape's outline and every robot's desired position on it as a MarkerArray, for RViz and Foxglove.
+
+    The outline is a line strip, the positions are spheres, an abandoned robot's grey.
     """
     line = Marker(ns="formation", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
     line.scale.x = 0.02 * max(1.0, float(np.ptp(outline[:, 0])) / 10.0)

@@ -1,10 +1,11 @@
-"""The deadline accounting (`core.deadlines`) as diagnostic_msgs/DiagnosticArray on /diagnostics,
-the standard topic of ROS diagnostics (rqt_robot_monitor and the diagnostic aggregator read it).
+"""The deadline accounting (`core.deadlines`) as diagnostic_msgs/DiagnosticArray on /diagnostics.
 
-One DiagnosticStatus per source (an agent's commands for the sim, a neighbour's signals for an
-agent): OK when every step had the newest data, WARN when some ran on older data (late), ERROR when
-some data was older than the delay the start check found stable (missed). Values are strings, as
-KeyValue has them: counts, ages in ms, and whatever the node adds (the sim's tick jitter).
+/diagnostics is the standard topic of ROS diagnostics, which rqt_robot_monitor and the diagnostic
+aggregator read. There is one DiagnosticStatus per source, an agent's commands for the sim or a
+neighbour's signals for an agent: OK when every step had the newest data, WARN when some ran on
+late data, ERROR when some was missed, older than the delay the start check found stable. Values
+are strings, as KeyValue has them: counts, ages in ms, and whatever the node adds, like the sim's
+tick jitter.
 """
 
 from __future__ import annotations

@@ -23,9 +23,10 @@ from .params import read_spec_file
 
 
 def live_check(node) -> LiveCheck | None:
-    """A LiveCheck of the node's run spec (`node.run_spec`, from `spec_file`), or None if it
-    carries no check. Each node gets its own (it follows the live gains), built from the frozen
-    specs its process converts once (nodes sharing a process share them).
+    """A LiveCheck of the node's run spec, or None if the spec carries no check.
+
+    Each node gets its own LiveCheck, since it follows the live gains; the frozen specs it is
+    built from are converted once per process from `spec_file` and shared by its nodes.
     """
     if node.run_spec.get("check") is None:
         return None
@@ -40,7 +41,8 @@ def _check_specs(spec_file: str) -> tuple[tuple[AgentSpec, ...], CheckSpec]:
 
 
 def follow_gains(node: Node, check: LiveCheck, exclude: int | None = None, on_change=None) -> None:
-    """Keep `check` up to date with every agent's (but `exclude`'s) accepted gain changes;
+    """Keep `check` up to date with every agent's accepted gain changes, but those of `exclude`.
+
     `on_change(index, changes)` is called after each.
     """
     controllers = {controller_node(i): i for i in range(1, len(check.agents) + 1) if i != exclude}

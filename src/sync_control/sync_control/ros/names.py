@@ -14,9 +14,10 @@ def state_topic(i: int) -> str:
 
 
 def true_state_topic(i: int) -> str:
-    """The plant's true state (sensor_msgs/JointState) of an agent whose controller measures it
-    through a sensor, published by the sim beside the measured /agent_<i>/state, for bags and
-    reports; an agent without a sensor has none (its state is the true one).
+    """The plant's true state, sensor_msgs/JointState, of an agent measured through a sensor.
+
+    The sim publishes it beside the measured /agent_<i>/state, for bags and reports. An agent
+    without a sensor has none: its state is the true one.
     """
     return f"{agent_namespace(i)}/true_state"
 

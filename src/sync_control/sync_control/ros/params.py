@@ -4,14 +4,11 @@ A node reads its part of the run spec (`section`) from the resolved JSON the lau
 (read-only parameter `spec_file`). Structural values are read-only parameters, declared with the
 spec's values so that `ros2 param get` shows what the node runs with (`declare_spec`).
 
-A law's gains are live parameters: scalar gains of a one-DOF agent are DOUBLE parameters, per-DOF
-gains of a multi-DOF agent DOUBLE_ARRAY. Integers are taken for them: `ros2 param set ... k_p 2000`
-sends an INTEGER (and `k_r "[80, 80, 100]"` an INTEGER_ARRAY), which rclpy's type check would refuse,
-so a pre-set callback turns them into the DOUBLE (DOUBLE_ARRAY) first (`_as_doubles`); any other
-type is left as sent and refused as before. A change is checked by the law's own `ParameterSpec`
-(type, length, finite, range); a refused change returns the reason through the standard
-parameter service and leaves the law as it was; an accepted one is applied at once, so it is used
-from the next control step on.
+A law's gains are live parameters: DOUBLE for a scalar gain or a one-DOF agent, DOUBLE_ARRAY for
+a per-DOF gain of a multi-DOF agent. Integers are taken for them, as `ros2 param set ... k_p 2000`
+sends an INTEGER (`_as_doubles`). A change is checked by the law's own `ParameterSpec`: type,
+length, finite, range. A refused change returns the reason through the standard parameter
+service and leaves the law as it was; an accepted one is used from the next control step on.
 """
 
 from __future__ import annotations
@@ -63,10 +60,10 @@ def declare_gains(node: Node, gains: Gains, validate=None, accepted=None) -> Non
 
 
 def _as_doubles(gains: Gains, per_dof: set[str], params: list[Parameter]) -> list[Parameter]:
-    """The parameters to set, a gain's INTEGER as a DOUBLE and a per-DOF gain's INTEGER_ARRAY as a
-    DOUBLE_ARRAY (`ros2 param set` sends `alpha 1` as an integer); everything else as given, so
-    strings, booleans and a scalar gain's array are refused with the usual reason, and the range
-    checks see the converted value.
+    """The parameters to set, a gain's INTEGER as a DOUBLE and a per-DOF gain's INTEGER_ARRAY as a DOUBLE_ARRAY.
+
+    Everything else is left as given, so strings, booleans and a scalar gain's array are refused
+    with the usual reason; the range checks see the converted value.
     """
     converted = []
     for p in params:
@@ -147,9 +144,7 @@ def read_spec(node: Node) -> dict:
 
 @functools.lru_cache(maxsize=4)
 def read_spec_file(path: str) -> dict:
-    """The run spec file's JSON, parsed once per process (nodes sharing a process share it: they
-    only read it; a 100-agent spec is 2.7 MB).
-    """
+    """The run spec file's JSON, parsed once per process; the nodes of a process share it, read-only."""
     return read_json(path)
 
 
@@ -161,8 +156,10 @@ def section(spec: dict, key: str):
 
 
 class _QuotedStrings(yaml.SafeDumper):
-    """Every string double-quoted: rcl's parameter-file parser types an unquoted scalar by what it
-    reads as (`6850161722e0` is a DOUBLE to it, a plain string to PyYAML's YAML 1.1 resolver).
+    """A YAML dumper that double-quotes every string, so that rcl's parameter-file parser reads it as STRING.
+
+    rcl types an unquoted scalar by what it reads as: `6850161722e0` is a DOUBLE to it, a plain
+    string to PyYAML's YAML 1.1 resolver.
     """
 
 

@@ -13,9 +13,8 @@ DATA = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 # What a lockstep node subscribes data with: keep all. A reader's history is shared by every writer
-# of the topic, so with KEEP_LAST an outside publisher's flood (1,000 forged commands a second)
-# evicted a genuine sample whenever the node fell a second behind, and the lockstep run stalled;
-# with KEEP_ALL a flood can only delay it (the reliable protocol resends what did not fit).
+# of the topic, so under KEEP_LAST an outside publisher's flood can evict a genuine sample; under
+# KEEP_ALL it can only delay it.
 DATA_IN = QoSProfile(
     depth=1000,
     history=HistoryPolicy.KEEP_ALL,
@@ -25,8 +24,10 @@ DATA_IN = QoSProfile(
 
 
 def inbound(lockstep: bool) -> QoSProfile:
-    """The data subscriptions' QoS: every sample in lockstep (DATA_IN); in realtime the newest is
-    what counts, and a frozen node must not wake up to a backlog of the whole freeze (DATA).
+    """The data subscriptions' QoS: DATA_IN, every sample, in lockstep; DATA in realtime.
+
+    In realtime the newest sample is what counts, and a frozen node must not wake up to a backlog
+    of the whole freeze.
     """
     return DATA_IN if lockstep else DATA
 

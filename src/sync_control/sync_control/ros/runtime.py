@@ -75,8 +75,10 @@ class GraphNode(Node):
         self.report_status(state, detail)
 
     def report_status(self, state: int, detail: str = "") -> None:
-        """The status as a step finds it, published through the hysteresis: for what is judged
-        every step (a stale neighbour, late commands), which must not flap.
+        """Publish the status as a step finds it, through the hysteresis, so that it does not flap.
+
+        For what is judged every step: a stale neighbour, late commands. A DEGRADED status needs a
+        detail (ValueError).
         """
         if state == NodeStatus.DEGRADED and not detail:
             raise ValueError("a DEGRADED status needs its reason")
@@ -190,15 +192,15 @@ def run(make_node: Callable[[], GraphNode], argv: list[str] | None = None) -> in
 
 
 def run_nodes(makers: list[Callable[[], GraphNode]], argv: list[str] | None = None) -> int:
-    """Create the nodes, spin them in one executor until every one has finished, flush their
-    publishers; returns the first non-zero exit code in the order the nodes finished (0 if none).
+    """Create the nodes, spin them in one executor until all have finished, flush their publishers.
 
-    Several nodes in one process (the grouped and composed layouts, `sync_tools.container`) stay
+    It returns the first non-zero exit code in the order the nodes finished, 0 if none. Several
+    nodes in one process, the grouped and composed layouts of `sync_tools.container`, stay
     separate rclpy nodes, each with its own name, parameters, topics and status; one DDS
-    participant carries them. A node that finishes early (an abandoned agent) stops stepping and
-    waits for the others. A node that cannot be configured (bad parameters) prints one error line
-    and the process returns 2. SIGINT and SIGTERM end every node cleanly (exit code 130 / 143
-    unless it had finished).
+    participant carries them. A node that finishes early, like an abandoned agent, stops stepping
+    and waits for the others. A node that cannot be configured prints one error line and the
+    process returns 2. SIGINT and SIGTERM end every node cleanly: exit code 130 or 143, unless it
+    had finished.
     """
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[GraphNode] = []
