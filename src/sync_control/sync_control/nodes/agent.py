@@ -1,14 +1,16 @@
 """The agent node `/agent_<i>/controller`: one decentralized synchronization law on the ring.
 
-A thin adapter around `core.stepper.AgentStepper`: it offers what arrives (its own state, its
-desired motion with the agents abandoned as of that step, its neighbours' SyncErrors from
-/agent_<i-1>/sync_error and /agent_<i+1>/sync_error), publishes its SyncError when the stepper's
-phase 1 is done and its command when phase 2 is. Everything it runs with comes from its resolved spec (`spec_file`); its
-gains are ROS 2 parameters, and a change is checked against the ring's guarantees first
-(`core.guarantees.LiveCheck`, following the other agents' gains on /parameter_events). Its loop is
-watched (`core.monitor`): a divergence fails the run with its reason, delays beyond the checked
-ones make the agent DEGRADED; in realtime it accounts how old its neighbours' data was at each
-step (`core.deadlines`, on /diagnostics once a second). It takes only messages of its own run and
+A thin adapter around `core.stepper.AgentStepper`. It offers what arrives: its own state, its
+desired motion with the agents abandoned as of that step, and its neighbours' SyncErrors from
+/agent_<i-1>/sync_error and /agent_<i+1>/sync_error. It publishes its SyncError when the
+stepper's phase 1 is done and its command when phase 2 is.
+
+Everything it runs with comes from its resolved spec (`spec_file`). Its gains are ROS 2
+parameters; a change is checked against the ring's guarantees first (`core.guarantees.LiveCheck`,
+which follows the other agents' gains on /parameter_events). Its loop is watched (`core.monitor`):
+a divergence fails the run with its reason, and delays beyond the checked ones make the agent
+DEGRADED. In realtime it accounts how old its neighbours' data was at each step
+(`core.deadlines`), on /diagnostics once a second. It takes only messages of its own run and
 signs each command with the run's key (`ros.identity`, parameter `secret_file`), so the sim can
 tell it from anyone else's.
 """
@@ -107,8 +109,9 @@ class ControllerNode(GraphNode):
             self.steady_timer(1.0, self.publish_deadlines)
 
     def now_ns(self) -> int:
-        """The sim time of the step the agent is at: it takes its time from its data's stamps and
-        follows no /clock (one message less per step for every agent).
+        """The sim time of the step the agent is at, from its data's stamps.
+
+        The agent follows no /clock, which saves every agent one message per step.
         """
         return 0 if self.stepper is None else self.stepper.k * self.dt_ns
 

@@ -1,22 +1,24 @@
 """The planner node `/planner`: desired motion and coupling for every agent, and the ring.
 
-It latches the scenario as run (YAML) on /scenario, so a bag, and a bag recorded from its replay,
-knows its units and settings. It owns the task geometry (the run spec's plan): for each agent i
-and step k it publishes a DesiredState (x^d, x^d', x^d'', c, c', c'' and the agents abandoned as of k) on
-/agent_<i>/desired, staying `lookahead_steps` ahead of the sim's /clock so agents never wait for
-it, a block of steps per message (up to DESIRED_BLOCK_S of sim time) so an agent takes one message
-per block, not one per step. A formation plan's shape goes on /formation (sync_msgs/FormationShape) and
+It latches the scenario as run, in YAML, on /scenario, so that a bag, and a bag recorded from its
+replay, knows its units and settings. It owns the task geometry, the run spec's plan: for each
+agent i and step k it publishes a DesiredState on /agent_<i>/desired, with x^d, x^d', x^d'',
+c, c', c'' and the agents abandoned as of k. It stays `lookahead_steps` ahead of the sim's /clock
+so agents never wait for it, and sends a block of steps per message, up to DESIRED_BLOCK_S of
+sim time. A formation plan's shape goes on /formation (sync_msgs/FormationShape) and
 /formation/markers (visualization_msgs/MarkerArray, for RViz and Foxglove), latched.
 
-It is level 1 of the book's Fig 8.2 and supervises the ring (`core.supervision`): with a policy
-(scenario `supervision`) it watches every agent's sync_error and abandons an agent by it (in
-lockstep it then publishes step k + lookahead only once it has judged step k, so an abandonment
-takes effect at the same step as in the in-process reference); the service `/planner/abandon`
-(sync_msgs/srv/Abandon) abandons on request. Abandonments go on the latched /ring (RingStatus) and
-into the file the parameter `abandoned_file` names, which the launcher reads before it ends a run for
-an agent that exited. DEGRADED while ring-uniform gains differ or when the run was started
-outside its guarantees, and the service `/planner/check` (std_srvs/Trigger) reports the
-conditions and the sampled loop with the gains the agents run with now.
+It is level 1 of the book's Fig 8.2 and supervises the ring (`core.supervision`). With a policy,
+scenario section `supervision`, it watches every agent's sync_error and abandons an agent by it;
+in lockstep it then publishes step k + lookahead only once it has judged step k, so that an
+abandonment takes effect at the same step as in the in-process reference. The service
+`/planner/abandon` (sync_msgs/srv/Abandon) abandons on request. Abandonments go on the latched
+/ring (RingStatus) and into the file that the parameter `abandoned_file` names, which the
+launcher reads before it ends a run for an agent that exited.
+
+It is DEGRADED while ring-uniform gains differ or when the run was started outside its
+guarantees. The service `/planner/check` (std_srvs/Trigger) reports the conditions and the
+sampled loop with the gains the agents run with now.
 """
 
 from __future__ import annotations
@@ -198,13 +200,12 @@ class PlannerNode(GraphNode):
         self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a.agent}" for a in every))
 
     def watch_gains(self) -> None:
-        """Follow every agent's accepted gains (/parameter_events) for the check service and for the
-        ring-uniform gains (beta, Lambda, K_eps of Ch.4-5).
+        """Follow every agent's accepted gains, for the check service and the ring-uniform gains.
 
-        The proofs (Theorems 4.1, 5.1) need those equal on all agents. A live change on some agents
-        only is not refused (each agent keeps the value it accepted, so a change can be rolled out
-        agent by agent): the planner logs an error and reports DEGRADED with the differing values
-        until they agree again.
+        The gains come from /parameter_events. The proofs of Theorems 4.1 and 5.1 need the ring-uniform gains, beta, Lambda and K_eps of
+        Ch.4-5, equal on all agents. A live change on some agents only is not refused, so that a
+        change can be rolled out agent by agent; the planner logs an error and reports DEGRADED
+        with the differing values until they agree again.
         """
         self.mismatch: str | None = None
         self.check = live_check(self)
@@ -221,8 +222,9 @@ class PlannerNode(GraphNode):
         return response
 
     def on_gains(self) -> None:
-        """After an agent's accepted change: the ring-uniform gains, then the whole check again (a
-        change each agent accepted on its own can still take the ring outside its guarantees).
+        """After an agent's accepted change: check the ring-uniform gains, then the whole ring again.
+
+        A change each agent accepted on its own can still take the ring outside its guarantees.
         """
         names = self.spec.ring_uniform[0].keys()
         if not names:
@@ -250,8 +252,11 @@ class PlannerNode(GraphNode):
         self.mismatch = mismatch
 
     def settle_status(self, note: str = "") -> None:
-        """READY; DEGRADED for a run started outside its guarantees (allow_unproven), or one that live
-        changes took outside them (checked after each change; not at start, the launcher did).
+        """Settle the status: READY, or DEGRADED for a run outside its guarantees.
+
+        DEGRADED for a run started outside them (allow_unproven), or one that live changes took
+        outside them; the latter is checked after each change, not at start, where the launcher
+        checked.
         """
         live = []
         if self.check is not None and self.state not in (NodeStatus.STARTING, None):
@@ -266,8 +271,9 @@ class PlannerNode(GraphNode):
             self.set_status(NodeStatus.READY, note)
 
     def publish_until(self, k_end: int) -> None:
-        """Publish every agent's desired states for steps published..k_end-1, in blocks of at most
-        `block` steps over which the abandoned agents are the same.
+        """Publish every agent's desired states for steps published..k_end-1, at most up to the run's end.
+
+        They go in blocks of at most `block` steps over which the abandoned agents are the same.
         """
         k_end = min(k_end, self.steps)
         while self.published < k_end:
