@@ -202,10 +202,10 @@ class PlannerNode(GraphNode):
     def watch_gains(self) -> None:
         """Follow every agent's accepted gains, for the check service and the ring-uniform gains.
 
-        The gains come from /parameter_events. The proofs of Theorems 4.1 and 5.1 need the ring-uniform gains, beta, Lambda and K_eps of
-        Ch.4-5, equal on all agents. A live change on some agents only is not refused, so that a
-        change can be rolled out agent by agent; the planner logs an error and reports DEGRADED
-        with the differing values until they agree again.
+        The gains come from /parameter_events. The proofs of Theorems 4.1 and 5.1 need the
+        ring-uniform gains, beta, Lambda and K_eps of Ch.4-5, equal on all agents. A live change on
+        some agents only is not refused, so that a change can be rolled out agent by agent; the
+        planner logs an error and reports DEGRADED with the differing values until they agree.
         """
         self.mismatch: str | None = None
         self.check = live_check(self)
