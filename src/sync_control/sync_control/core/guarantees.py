@@ -40,7 +40,7 @@ class PlantBounds:
     Parameters
     ----------
     inertia_min, inertia_max : tuple of float
-        The range of the inertia matrix's diagonal, per DOF (state units).
+        The range of the inertia matrix's diagonal, per DOF.
     viscous_min, viscous_max : tuple of float
         The range of the viscous coefficient, per DOF.
     outside : mapping

@@ -1,20 +1,21 @@
 """A run's identity on the wire, and the sim's proof that a command came from the run's controller.
 
-DDS security (SROS2) is not in the PyPI Fast DDS build: any participant of the domain may publish
+DDS security, SROS2, is not in the PyPI Fast DDS build: any participant of the domain may publish
 on any topic. Two rules keep a run's data its own.
 
 Identity. The launcher gives every run a random `run_id`. Every message of the graph whose header
-frame has no meaning of its own (sensor_msgs/JointState states and commands, sync_msgs SyncError,
-DesiredState, NodeStatus, RingStatus) carries it as `header.frame_id`; a node drops and counts
-whatever does not (another graph's, or a stray publisher's), and the recorder leaves it out of the
-bag. Messages whose frame is a real frame (Odometry, FormationShape, markers) keep it.
+frame has no meaning of its own carries it as `header.frame_id`: the states and commands
+(sensor_msgs/JointState), SyncError, DesiredState, NodeStatus and RingStatus. A node drops and
+counts whatever does not, another graph's or a stray publisher's, and the recorder leaves it out
+of the bag. Messages whose frame is a real frame keep it: Odometry, FormationShape, markers.
 
-Authenticity. A command carries `<run_id>:<tag>`, the tag an HMAC-SHA256 (first 128 bits) over
-the agent, the stamp and the efforts' IEEE bytes, keyed with the run's secret: 32 random bytes the
-launcher writes to an owner-only file (mode 0600) that only the sim and the controllers read, and
-deletes when the run ends. The sim applies only commands whose tag verifies, so an outside
-publisher (`ros2 topic pub /agent_1/command ...`) cannot drive an axis; a recorded command replayed
-later is refused by its stamp (lockstep takes only the current step's, realtime only a newer one).
+Authenticity. A command carries `<run_id>:<tag>`, the tag the first 128 bits of an HMAC-SHA256
+over the agent, the stamp and the efforts' IEEE bytes. Its key is the run's secret: 32 random
+bytes the launcher writes to an owner-only file, mode 0600, that only the sim and the
+controllers read, and deletes when the run ends. The sim applies only commands whose tag
+verifies, so an outside publisher (`ros2 topic pub /agent_1/command ...`) cannot drive an axis.
+A recorded command replayed later is refused by its stamp: lockstep takes only the current
+step's, realtime only a newer one.
 """
 
 from __future__ import annotations
