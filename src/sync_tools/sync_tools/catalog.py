@@ -2,10 +2,10 @@
 
     python -m sync_tools.catalog [DIR]        (default: the repository's scenarios/)
 
-Each file is read as plain YAML (yaml.safe_load) and not resolved: listing needs no plant model,
-URDF or check, and a scenario that would not validate is still listed. The description shown is
-the first sentence of the description's first line (the shipped ones are folded paragraphs),
-cut to DESCRIPTION_WIDTH characters. A file that is not a YAML mapping is listed with the reason.
+Each file is read as plain YAML and not resolved: listing needs no plant model, URDF or check, and
+a scenario that would not validate is still listed. The description shown is the first sentence of
+the description's first line, cut to DESCRIPTION_WIDTH characters. A file that is not a YAML
+mapping is listed with the reason.
 """
 
 from __future__ import annotations

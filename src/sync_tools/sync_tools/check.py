@@ -1,32 +1,27 @@
 """The start check of a run (`launch.sh --check`, and before every launch): conditions, sampled loop.
 
-`prepare` collects what the checks need (`guarantees.CheckSpec`): it walks the plan over the check
-horizon for operating points at evenly spaced steps, the plant bounds along it (the inertia's
-diagonal and viscous range from the plant models, the task-space term of Theorems 4.1/5.1 from
-c') and c, c'; and it runs the scenario in-process over the same horizon with every agent's
-run-time watch on. Lockstep graph runs equal the in-process run bit for bit, so a divergence the
-watch names in it is the graph's own, predicted.
+`prepare` collects what the checks need (`guarantees.CheckSpec`). It walks the plan over the check
+horizon for operating points at evenly spaced steps and for the plant bounds along it: the
+inertia's diagonal and viscous range from the plant models, the task-space term of Theorems 4.1
+and 5.1 from c', and c, c'. It also runs the scenario in-process over the same horizon with every
+agent's run-time watch on; a lockstep graph run equals that run bit for bit. `evaluate` checks the
+conditions and the sampled loop with the agents' laws; `margins`, for --check, finds the largest
+stable coupling gain, gain scale and control period.
 
-An operating point is the loop's equilibrium on its plan at that step: every agent on its
-desired motion (e = 0; inverse kinematics for a Cartesian task, `nominal_state`), the law at rest
-there (`equilibrium_state`: integrals zero, an adaptive estimate equal to the plant's own theta,
-fitted from the plant model), the commands the laws give there, and the plants' exact
-one-period Jacobians about it. That is what the sampled loop's stability means for a tracking
-loop; Jacobians about a transient (e != 0, or estimates that drifted) can have eigenvalues
-outside the unit circle while the errors converge, and inside while the run diverges (a push
-that drives an adaptive estimate to unphysical values), so large-deviation effects are left to
-the in-process run and its watch. `evaluate` checks it with the agents' laws; `margins` (for
---check) finds the largest stable coupling gain, gain scale and period.
+An operating point is the loop's equilibrium on its plan at that step: every agent on its desired
+motion with e = 0 (inverse kinematics for a Cartesian task, `nominal_state`), the law at rest there
+(`equilibrium_state`: integrals zero, an adaptive estimate equal to the plant's own theta), the
+laws' commands there, and the plants' exact one-period Jacobians about it. Large deviations are
+the in-process run's and its watch's to find.
 
-The horizon: the plan's (until x^d rests for good, or one period of a repeated plan) x 1.25 +
-0.1 s, and past the last disturbance, at least 200 steps, at most the run; `check.horizon` sets it.
+The horizon is the plan's, until x^d rests for good or one period of a repeated plan, times 1.25
+plus 0.1 s, and past the last disturbance; at least 200 steps, at most the run. `check.horizon`
+sets it.
 
-Sensors (encoders, `sync_sim.plants.sensors`): the sampled loop is linearized with what is linear
-in them, the velocity from differenced positions and its low-pass (`AgentPoint.velocity_estimate`),
-but with the exact position, since quantization has no slope to linearize (zero almost everywhere,
-a jump at every count). The in-process run measures through them like the graph, so what the
-counts do (dither, limit cycles between counts) is the run-time watch's to find; the check's
-report names every agent's sensor among the terms outside the theorems' models.
+With sensors (`sync_sim.plants.sensors`), the sampled loop is linearized with the velocity from
+differenced positions and its low-pass filter (`AgentPoint.velocity_estimate`) but with the exact
+position. The in-process run measures through the sensors like the graph. The check's report names
+every agent's sensor among the terms outside the theorems' models.
 """
 
 from __future__ import annotations
@@ -62,14 +57,15 @@ BOUND_SAMPLES = 200
 
 
 class _Stop(Exception):
-    """The run-time watch found the in-process run diverged (the reason is the message)."""
+    """The run-time watch found the in-process run diverged; the message is the reason."""
 
 
 @dataclass
 class Snapshot:
-    """An operating point as plain lists: every agent on its plan at step k (q, v), the laws' states
-    at rest there, the desired motion and the laws' commands; enough to linearize it again (at
-    another period too).
+    """An operating point as plain lists, enough to linearize it again, at another period too.
+
+    Every agent on its plan at step k (q, v), the laws' states at rest there, the desired motion and
+    the laws' commands.
     """
 
     k: int
@@ -90,7 +86,7 @@ class Prepared:
 
 
 def horizon_steps(spec: RunSpec) -> int:
-    """Steps of the in-process check run (module docstring)."""
+    """Steps of the check horizon and of the in-process check run (module docstring)."""
     settings = spec.check_settings
     if settings.horizon is not None:
         seconds = settings.horizon
@@ -111,7 +107,7 @@ def _desired_values(d) -> list:
 
 
 def _points(spec: RunSpec, snapshots: list[Snapshot], dt_ns: int | None = None) -> tuple[OperatingPoint, ...]:
-    """Operating points of the snapshots, the plants linearized over a period of dt_ns (default the run's)."""
+    """Operating points of the snapshots, the plants linearized over a period of dt_ns, by default the run's."""
     plants = PlantSet.from_spec(spec.sim)
     dt = (spec.dt_ns if dt_ns is None else dt_ns) * 1e-9
     sensors = spec.sim.sensors or (None,) * spec.n
@@ -158,10 +154,11 @@ def _nominal_efforts(laws, states, nominal, desired, topology) -> list:
 
 
 def _along_plan(spec: RunSpec, steps: int):
-    """Snapshots at the point steps, and the nominal paths, c, c', the coupling-rate term of
-    Theorems 4.1/5.1 and each agent's largest |x^d'|, |x^d''| at sampled steps: the plan walked
-    step by step, every agent on its desired motion (inverse kinematics seeded at the previous
-    sample, from the initial state).
+    """The plan walked step by step, every agent on its desired motion.
+
+    Returns the snapshots at the point steps, the plant bounds along the nominal paths with the
+    coupling-rate term of Theorems 4.1 and 5.1, c and c' at sampled steps, and each agent's largest
+    |x^d'| and |x^d''|. Inverse kinematics is seeded at the previous sample, from the initial state.
     """
     plant_set = PlantSet.from_spec(spec.sim)
     plants = plant_set.plants
@@ -223,7 +220,7 @@ def _with_sensor(bounds: dict, sensor, unit: str) -> dict:
 
 
 def _watched_run(spec: RunSpec, steps: int) -> str | None:
-    """The in-process run of `steps` steps with every agent's run-time watch on: why it failed, or None."""
+    """Why the in-process run of `steps` steps failed with every agent's run-time watch on, or None."""
     monitors = [LoopMonitor(a.monitor) for a in spec.agents]
     last = [0]
 
@@ -245,8 +242,18 @@ def _watched_run(spec: RunSpec, steps: int) -> str | None:
 
 
 def prepare(spec: RunSpec) -> Prepared:
-    """The CheckSpec of a run (module docstring): the plan walked for the operating points and
-    bounds, and the in-process run with the watch on.
+    """What the start check of a run needs (module docstring).
+
+    Parameters
+    ----------
+    spec : RunSpec
+        The resolved run spec (`scenario.validate`).
+
+    Returns
+    -------
+    Prepared
+        The CheckSpec, from the plan walked for the operating points and bounds and from the
+        in-process run with the watch on, and the points' snapshots for `margins`.
     """
     steps = horizon_steps(spec)
     snapshots, bounds, coupling, rate, motion = _along_plan(spec, steps)
@@ -269,15 +276,16 @@ def prepare(spec: RunSpec) -> Prepared:
 
 
 def _task_inertia_rate(inertia: np.ndarray, law, state: AgentState, desired) -> float:
-    """lambda_max(sym(H_s diag(-c'/c))) with H_s the plant's joint inertia `inertia` in the space of
-    c^-1 r (Theorems 4.1, 5.1, 6.1, 7.1).
+    """lambda_max(sym(H_s diag(-c'/c))), H_s the joint inertia `inertia` in the space of c^-1 r.
+
+    The task-space term of Theorems 4.1, 5.1, 6.1 and 7.1.
     """
     m = law.task_inertia(inertia, state) @ np.diag(-desired.c_dot / desired.c)
     return float(np.linalg.eigvalsh(0.5 * (m + m.T)).max())
 
 
 def laws_of(spec: RunSpec, gains: dict | None = None, dt_ns: int | None = None) -> list:
-    """Every agent's law from the spec, with gains overridden per agent ({index: {name: value}})."""
+    """Every agent's law from the spec, gains overridden per agent by {index: {name: value}}, period dt_ns."""
     out = []
     for a in spec.agents:
         changes = (gains or {}).get(a.index, {})
@@ -287,7 +295,23 @@ def laws_of(spec: RunSpec, gains: dict | None = None, dt_ns: int | None = None) 
 
 
 def evaluate(spec: RunSpec, check: CheckSpec, gains: dict | None = None) -> CheckReport:
-    """The conditions and the sampled loop of the run with its (or the given) gains."""
+    """The conditions and the sampled loop of the run, with its gains or the given ones.
+
+    Parameters
+    ----------
+    spec : RunSpec
+        The resolved run spec.
+    check : CheckSpec
+        What `prepare` found (`Prepared.check`).
+    gains : dict, optional
+        Gains that replace the spec's, per agent: {index: {name: value}}.
+
+    Returns
+    -------
+    CheckReport
+        The report. In realtime mode its `delay_limits` are the largest stable neighbour-data age
+        and command lateness in steps, None where even the smallest is unstable.
+    """
     laws, cache = laws_of(spec, gains), {}
     report = check_run(laws, spec.topology, check, cache=cache)
     if spec.mode == "realtime":
@@ -307,8 +331,10 @@ def evaluate(spec: RunSpec, check: CheckSpec, gains: dict | None = None) -> Chec
 
 
 def attach(spec: RunSpec, check: CheckSpec, report: CheckReport) -> RunSpec:
-    """The run spec the nodes start from: the check data for their live checks, the violations the
-    planner reports (an unproven run), and the delay limits of the run-time watch.
+    """The run spec the nodes start from, with the check's results in it.
+
+    These are the check data for the nodes' live checks, the violations the planner reports for an
+    unproven run, and the delay limits of the run-time watch.
     """
     neighbour, command = report.delay_limits or (None, None)
     agents = tuple(
@@ -347,7 +373,7 @@ def _largest(stable, start: float, low: float, high: float, iterations: int = 12
 
 
 def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
-    """Largest stable coupling gain (same on every agent), scale of every gain, and period (s)."""
+    """Report lines: the largest stable coupling gain, scale of every gain and control period."""
     check, top = prepared.check, spec.topology
     if not check.points:
         return []
@@ -404,6 +430,7 @@ def margins(spec: RunSpec, prepared: Prepared) -> list[str]:
 
 
 def _stable_gains(spec, check, gains) -> bool:
+    """Whether the sampled loop is stable with `gains`; False for a gain beyond its range."""
     try:
         return sampled_margin(laws_of(spec, gains), spec.topology, check).stable
     except ValueError:  # a scaled gain beyond its range: not a setting the user could make

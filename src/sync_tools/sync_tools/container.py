@@ -2,13 +2,11 @@
 
     python -m sync_tools.container --params-file FILE NODE [NODE ...]
 
-Each NODE is a node's full name (/sim, /planner, /agent_<i>/controller). Every one is built as its
-own rclpy node, with its own name, parameters (its section of FILE), topics, services and status,
-exactly as it is in its own process, and all of them spin in one executor
-(`sync_control.ros.runtime.run_nodes`): `ros2 node list` and `ros2 param` see the same graph in
-every layout, and an agent still subscribes only to its ring neighbours. What a process saves is
-its start-up (imports, a DDS participant, discovery) and one wake-up per message it shares with
-its other nodes.
+Each NODE is a node's full name: /sim, /planner or /agent_<i>/controller. Each is built as its own
+rclpy node with its own name, parameters from its section of FILE, topics, services and status, as
+in its own process, and all spin in one executor (`sync_control.ros.runtime.run_nodes`).
+`ros2 node list` and `ros2 param` see the same graph in every layout, and an agent still
+subscribes only to its ring neighbours.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Contour errors of a recorded Ch.6 run (`core.contour`): the exact one and the book's estimate.
 
 For a run whose plan is a `ContourPlan`, the tool point is the three axes' true positions
-x = x^d - e (the plants' state; with sensors the true one, `runs.score_true_state`), and
+x = x^d - e, the plants' true state with sensors too (`runs.score_true_state`), and
 
 - `exact`: delta = c - x with c the nearest point of the machine path (`ContourPlan.contour_error`);
 - `estimate`: the book's delta = T e (6.4)-(6.6) at the desired point;
@@ -28,8 +28,9 @@ class ContourErrors:
 
 
 def contour_errors(plan, run) -> ContourErrors | None:
-    """The contour errors of `run` (a `runs.Run`) under `plan`, or None if the plan is not a
-    contour. A recorded run's are `BagRun.contour_errors`, computed once.
+    """The contour errors of `run`, a `runs.Run`, under `plan`; None if the plan is not a contour.
+
+    A recorded run's are `BagRun.contour_errors`, computed once.
     """
     if not isinstance(plan, ContourPlan):
         return None

@@ -1,16 +1,15 @@
 """The ROS domain a run takes: checked before anything starts, never shared with another graph.
 
-Fast DDS (RTPS) gives every participant of domain d UDP ports in [7400 + 250 d, 7400 + 250 d + 249]
-(port base 7400, domain gain 250), so d must be in 0..232 and the participants of this host (this
-network namespace) are found by their well-known ports in /proc/net/udp{,6} (`_is_participant`).
-A domain is refused when a graph is live on it: a process of another launch
-(the lock every launcher holds on its domain for the run), or any process running one of the
-graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST on with no
-participant at all.
+Fast DDS gives every participant of domain d the UDP ports 7400 + 250 d to 7400 + 250 d + 249, so
+d is in 0..232, and the participants of this host's network namespace are found by their
+well-known ports in /proc/net/udp{,6} (`_is_participant`). A domain is refused when a graph is live
+on it: a process of another launch, which holds the domain's lock for its run, or any process
+running one of the graph's nodes or a replay. `auto` takes the lowest free domain from AUTO_FIRST
+on with no participant at all.
 
-Discovery is this host only by default (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); a multi-host
-run says so: explicit peers in ROS_STATIC_PEERS (unicast, no multicast), or `--discovery subnet`;
-the environment's own range is kept when it has one.
+Discovery is this host only by default, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. A multi-host run
+says so by explicit peers in ROS_STATIC_PEERS, reached by unicast, or by `--discovery subnet`; the
+environment's own range is kept when it has one.
 """
 
 from __future__ import annotations
@@ -42,7 +41,7 @@ class DomainError(ValueError):
 
 
 def parse_domain(text: str, source: str) -> int:
-    """A domain id from `text` (ROS_DOMAIN_ID or --domain); DomainError naming `source` if not one."""
+    """A domain id from `text`, of ROS_DOMAIN_ID or --domain; DomainError naming `source` if not one."""
     try:
         return DOMAIN.read_text(text, source)
     except ValueError as err:
@@ -55,7 +54,7 @@ def _ports(domain: int) -> range:
 
 
 def _udp_ports(ports: range) -> dict[int, int]:
-    """Socket inode -> port, for the UDP sockets of this host (network namespace) bound in `ports`."""
+    """Socket inode -> port, for the UDP sockets of this network namespace bound in `ports`."""
     found = {}
     for table in ("/proc/net/udp", "/proc/net/udp6"):
         try:
@@ -71,17 +70,18 @@ def _udp_ports(ports: range) -> dict[int, int]:
 
 
 def _is_participant(ports: set[int], domain: int) -> bool:
-    """RTPS's well-known ports of a participant of `domain`: the multicast discovery port (7400 + 250 d,
-    bound where multicast is on), or a participant id p's unicast pair 7410 + 250 d + 2p and
-    7411 + 250 d + 2p. A pair, not one port, so that a random (ephemeral) sending socket that happens to
-    fall in the range is not taken for one.
+    """Whether `ports` hold RTPS's well-known ports of a participant of `domain`.
+
+    These are the multicast discovery port 7400 + 250 d, bound where multicast is on, or a
+    participant id p's unicast pair 7410 + 250 d + 2p and 7411 + 250 d + 2p. A pair, so that an
+    ephemeral sending socket that falls in the range is not taken for a participant.
     """
     base = PORT_BASE + DOMAIN_GAIN * domain
     return base in ports or any(port + 1 in ports for port in ports if port >= base + 10 and (port - base) % 2 == 0)
 
 
 def participants(domain: int) -> dict[int, bytes]:
-    """The processes that are DDS participants of `domain` on this host: {pid: command line (NUL-separated)}."""
+    """The DDS participants of `domain` on this host: {pid: NUL-separated command line}."""
     sockets = _udp_ports(_ports(domain))
     found = {}
     if not sockets:
@@ -118,13 +118,14 @@ def live_graph(domain: int) -> list[str]:
 
 @dataclass
 class DomainLock:
-    """The launcher's hold on its domain for the run (a host-wide lock file, released on exit)."""
+    """The launcher's hold on its domain for the run: a host-wide lock file, released on exit."""
 
     domain: int
     path: Path
     fd: int
 
     def release(self) -> None:
+        """Release the lock."""
         os.close(self.fd)
 
 
@@ -148,8 +149,9 @@ def _try_lock(domain: int, label: str) -> DomainLock | None:
 
 
 def claim(requested: str, label: str) -> DomainLock:
-    """Take the domain `requested` ("auto" or an id) for a run described by `label`; DomainError
-    (what is live there and how to choose another) if a graph is live on it.
+    """Take the domain `requested`, "auto" or an id, for a run described by `label`.
+
+    Raises DomainError, saying what is live there and how to choose another, if a graph is live on it.
     """
     if requested == "auto":
         for domain in range(AUTO_FIRST, MAX_DOMAIN + 1):
@@ -178,9 +180,11 @@ def claim(requested: str, label: str) -> DomainLock:
 
 
 def discovery_env(environ: dict, discovery: str | None) -> dict:
-    """The discovery range of the run's nodes: `discovery` if given, else the environment's own
-    ROS_AUTOMATIC_DISCOVERY_RANGE, else this host only. Peers in ROS_STATIC_PEERS are reached by
-    unicast in any range, so a multi-host run with explicit peers needs no multicast.
+    """The environment variables that set the discovery range of the run's nodes.
+
+    The range is `discovery` if given, else the environment's own ROS_AUTOMATIC_DISCOVERY_RANGE
+    (nothing to set), else this host only. Peers in ROS_STATIC_PEERS are reached by unicast in any
+    range, so a multi-host run with explicit peers needs no multicast.
     """
     if discovery is not None:
         return {"ROS_AUTOMATIC_DISCOVERY_RANGE": discovery.upper()}

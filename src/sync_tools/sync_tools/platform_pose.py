@@ -1,13 +1,13 @@
-"""The platform pose of a recorded Ch.7 run (`core.plans.platform`): where the platform was, and its error.
+"""The platform pose of a recorded Ch.7 run (`core.plans.platform`) and its error.
 
-For a run whose plan is a `PlatformPlan`, the sliders' true positions q = q^d - e (with sensors the
-true state, `runs.score_true_state`) give the platform pose by forward kinematics (Newton from the
-desired pose, in the plan's assembly mode), and
+For a run whose plan is a `PlatformPlan`, the sliders' true positions q = q^d - e give the platform
+pose by forward kinematics: Newton from the desired pose, in the plan's assembly mode. With sensors,
+q is the true state (`runs.score_true_state`).
 
-- `desired`: the plan's pose X_p^d(t) (x, y in m, phi in rad);
+- `desired`: the plan's pose X_p^d(t), x and y in m, phi in rad;
 - `pose`: the pose of the true slider positions;
 - `error`: X_p^d - X_p, as Table 7.2's platform rows;
-- `singularity`: the (serial, parallel) singularity distances along the run's path.
+- `singularity`: the serial and the parallel singularity distance along the run's path.
 
 All are (steps, 3) arrays, `singularity` (steps, 2).
 """
@@ -30,8 +30,9 @@ class PlatformErrors:
 
 
 def platform_errors(plan, run) -> PlatformErrors | None:
-    """The platform pose and error of `run` (a `runs.Run`) under `plan`, or None if the plan is not a
-    platform plan. A recorded run's are `BagRun.platform_errors`, computed once.
+    """The platform pose and error of `run`, a `runs.Run`, under `plan`; None for another plan.
+
+    A recorded run's are `BagRun.platform_errors`, computed once.
     """
     if not isinstance(plan, PlatformPlan):
         return None

@@ -1,14 +1,12 @@
-"""The in-process reference: the same run spec, the same core objects, no ROS at all.
+"""The in-process reference run: the same run spec and core objects as the graph, no ROS.
 
-It drives every agent's `AgentStepper` exactly as the graph does (offer the state and desired
-motion of step k, publish, hand each signal to the agent's neighbours, complete), then
-`PlantSet.step`, offering each agent what the sim publishes (`PlantSet.measured`: an encoder's
-reading, or the true state), so a lockstep graph run must reproduce its numbers to round-off. Because the
-stepper owns the neighbour rule, the reference also runs what the graph does when data go
-missing: `Delivery` says which signals reach the neighbours when (a realtime delay, an agent
-that goes silent, an agent abandoned from a step) and runs the planner's supervision
-(`core.supervision`) on the same steps as the graph's planner, so a lockstep run in which the
-policy abandons an agent is reproduced bit for bit. It is also the fast way to study a law.
+`run_reference` drives every agent's `AgentStepper` as the graph does: offer the state and desired
+motion of step k, publish, hand each signal to the agent's neighbours, complete; then
+`PlantSet.step`. Each agent is offered what the sim publishes (`PlantSet.measured`: an encoder's
+reading, or the true state), so a lockstep graph run reproduces its numbers to round-off.
+`Delivery` says which signals reach the neighbours when, and the planner's supervision
+(`core.supervision`) runs on the graph planner's steps, so a lockstep run in which an agent is
+abandoned is reproduced bit for bit too.
 """
 
 from __future__ import annotations
@@ -33,11 +31,11 @@ from .scenario import RunSpec
 class Delivery:
     """Which signals reach the neighbours, and when.
 
-    delay_steps: a signal of step k reaches the neighbours before step k + d (realtime only; 0 is
-    the graph's ideal: each step sees its neighbours' newest, the one of k itself).
-    silent: agent -> (first, last + 1) steps whose signals never arrive.
-    abandoned: agent -> the step from which it is abandoned (as a request to /planner/abandon would),
-    besides what the run's supervision policy decides.
+    delay_steps: a signal of step k reaches the neighbours before step k + d, in realtime mode
+    only. 0 is the graph's ideal: each step sees its neighbours' signals of step k itself.
+    silent: agent -> (first, last + 1), the steps whose signals never arrive.
+    abandoned: agent -> the step from which it is abandoned, as a request to /planner/abandon
+    would, besides what the run's supervision policy decides.
     """
 
     delay_steps: int = 0
@@ -45,6 +43,7 @@ class Delivery:
     abandoned: Mapping[int, int] = field(default_factory=dict)
 
     def delivered(self, agent: int, step: int) -> bool:
+        """Whether the signal of `agent` (1-based) at `step` reaches the neighbours."""
         first, end = self.silent.get(agent, (0, 0))
         return not first <= step < end
 
@@ -54,13 +53,38 @@ class StepWaits(RuntimeError):
 
 
 class Diverged(RuntimeError):
-    """A plant's state stopped being finite (the sim fails the graph run with the same reason)."""
+    """A plant's state stopped being finite; the sim fails the graph run with the same reason."""
 
 
 def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, steps: int | None = None) -> Run:
-    """Run `spec` in-process (its first `steps` steps, default all). `on_step(k, t, plants, steppers,
-    desired, results)`, if given, sees every step after its commands (each agent's StepResult) and
-    before the plants move.
+    """Run `spec` in-process, without ROS, as a lockstep or realtime graph would.
+
+    Parameters
+    ----------
+    spec : RunSpec
+        The resolved run spec (`scenario.validate`).
+    delivery : Delivery
+        Which signals reach the neighbours, and when; by default every one at once.
+    on_step : callable, optional
+        `on_step(k, t, plants, steppers, desired, results)`, called at every step k (time t in s)
+        after the commands and before the plants move: `results` holds each agent's StepResult,
+        `desired` its desired motion.
+    steps : int, optional
+        How many steps to run from step 0; by default all of the spec's.
+
+    Returns
+    -------
+    Run
+        The per-step arrays, the true state scored (`runs.score_true_state`).
+
+    Raises
+    ------
+    ValueError
+        `delivery.delay_steps` in a lockstep run.
+    StepWaits
+        A lockstep step cannot complete: an agent waits for a signal that never comes.
+    Diverged
+        A plant's state stopped being finite.
     """
     plants = PlantSet.from_spec(spec.sim)
     steppers = [build_stepper(a) for a in spec.agents]

@@ -30,8 +30,10 @@ def recorded_run_dir(bag_dir: Path) -> Path:
 
 
 def final_statuses(run_dir: Path) -> list[dict]:
-    """The nodes' final statuses (GraphNode.finish), root causes first: a node that failed for its
-    own reason before one that failed because another did ("... failed: ...").
+    """The nodes' final statuses (`GraphNode.finish`), root causes first.
+
+    A node that failed for its own reason comes before one that failed because another did, whose
+    detail reads "... failed: ...".
     """
     found = [yaml.safe_load(p.read_text()) for p in sorted((Path(run_dir) / STATUS_DIR).glob("*.yaml"))]
     return sorted((s for s in found if s), key=lambda s: (s["state"] != "FAILED", " failed: " in s["detail"]))
@@ -47,13 +49,16 @@ def abandoned(run_dir: Path) -> list[dict]:
 
 
 def write_outcome(run_dir: Path, outcome: dict) -> None:
-    """How the run ended: {outcome: done|failed|interrupted, reason, run_id, domain, recording:
-    complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}.
+    """Write how the run ended into outcome.yaml.
+
+    `outcome` is {outcome: done|failed|interrupted, reason, run_id, domain,
+    recording: complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}.
     """
     (Path(run_dir) / OUTCOME_FILE).write_text(yaml.safe_dump(outcome, sort_keys=False))
 
 
 def read_outcome(run_dir: Path) -> dict | None:
+    """The outcome `write_outcome` wrote, None if there is none or it is unreadable."""
     try:
         return yaml.safe_load((Path(run_dir) / OUTCOME_FILE).read_text())
     except (OSError, yaml.YAMLError):

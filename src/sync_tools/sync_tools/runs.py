@@ -4,9 +4,9 @@ Both sources fill the same `Run`, so a lockstep graph run and its reference comp
 `load_bag` also gathers what a report needs around the arrays: the resolved scenario the launcher
 wrote beside the bag, the ring topology, and whether the recorder closed the bag.
 
-An agent whose controller measures through a sensor (encoders, `sync_sim.plants.sensors`) has two
-states: the measured one its controller saw (/agent_<i>/state, and the e, w it published) and the
-plant's true one (/agent_<i>/true_state). `score_true_state` gives every run the errors of the
+An agent whose controller measures through a sensor (`sync_sim.plants.sensors`) has two states:
+the measured one its controller saw, on /agent_<i>/state with the e and w it published, and the
+plant's true one, on /agent_<i>/true_state. `score_true_state` gives every run the errors of the
 true state, e = x^d - x(q_true) and w = c e, by the same code for both sources.
 """
 
@@ -56,20 +56,23 @@ _MILLI = ("rad", "m")
 
 
 def display_unit(unit: str, peak: float = 0.0) -> tuple[float, str]:
-    """(factor, label) to show errors of a state `unit`: mrad for rad, mm for m, else unscaled;
-    unscaled too if their `peak` reaches one unit (a plot of a 6 rad step reads better in rad).
+    """(factor, label) to show errors of a state `unit`: mrad for rad, mm for m, else unscaled.
+
+    Unscaled too if their `peak` reaches one unit: a plot of a 6 rad step reads better in rad.
     """
     return (1e3, "m" + unit) if unit in _MILLI and peak < 1.0 else (1.0, unit)
 
 
 @dataclass
 class Run:
-    """Per-step records, arrays of shape (steps, n) (one-DOF agents; (steps, n, m) for m DOF).
+    """Per-step records: arrays of shape (steps, n) for one-DOF agents, (steps, n, m) for m DOF.
 
-    q: measured positions (what the controllers saw), x_d: desired, c: coupling, e = x_d - q,
-    w = c e, w_dot, z (law signal), tau: command, all as the agents had them. q_true, e_true,
-    w_true: the same of the plants' true state (`score_true_state`); without sensors they are q, e
-    and w themselves. A topic a bag did not record leaves its array NaN.
+    t: the step times (s). q: measured positions, what the controllers saw; x_d: desired;
+    c: coupling; e = x_d - x(q), x(q) = q unless the law has a task map; w = c e; w_dot;
+    z: the law's signal; tau: command; all as the agents had them. q_true, e_true, w_true: the same
+    of the plants' true state (`score_true_state`); without sensors they are q, e and w themselves.
+    abandoned: agent -> the step from which the planner abandoned it (Remark 8.3). A topic a bag
+    did not record leaves its array NaN.
     """
 
     t: np.ndarray
@@ -80,7 +83,6 @@ class Run:
     w_dot: np.ndarray
     z: np.ndarray
     tau: np.ndarray
-    # agent -> the step from which the planner abandoned it (Ch.8 Remark 8.3)
     abandoned: dict[int, int] = field(default_factory=dict)
     q_true: np.ndarray | None = None
     c: np.ndarray | None = None
@@ -94,13 +96,16 @@ class Run:
 
     @property
     def n(self) -> int:
+        """The number of agents."""
         return self.e.shape[1]
 
     def eps(self, topology: bool | str = True, true_state: bool = False) -> np.ndarray:
-        """eps_i = w_i - w_{i+1} (2.9) from every agent's published w (or, true_state, from the w of
-        the plants' true state), as the ring computed it: an abandoned agent's w is 0 from its step
-        on (a virtual robot); eps_n := 0 on an open chain; eps_i = w_i - w_1 for a follower.
-        `topology`: a `Topology` kind, or True (closed ring) / False (open chain).
+        """eps_i = w_i - w_{i+1} (2.9) of every step, as the ring computed it.
+
+        From every agent's published w, or with `true_state` from the w of the plants' true state.
+        An abandoned agent's w is 0 from its step on, a virtual robot; eps_n := 0 on an open chain;
+        eps_i = w_i - w_1 for a follower. `topology` is a `Topology` kind, or True for a closed ring
+        and False for an open chain.
         """
         w = self.w_true if true_state else self.w
         if self.abandoned:
@@ -111,8 +116,9 @@ class Run:
         return Topology(self.n, kind).eps_all(w)
 
     def e_on_ring(self, true_state: bool = False) -> np.ndarray:
-        """e (or, true_state, e of the true state) of every agent while it is on the ring: NaN from
-        the step it was abandoned on.
+        """e of every agent while it is on the ring, NaN from the step it was abandoned on.
+
+        With `true_state`, e of the plants' true state.
         """
         e = self.e_true if true_state else self.e
         if not self.abandoned:
@@ -127,12 +133,14 @@ class Run:
 class BagRun:
     """A recorded run and its context, as `load_bag` reads it.
 
-    scenario: the resolved scenario (raw mapping) the launcher wrote beside the bag, or None.
-    closed: ring topology (from /ring, else the scenario, else closed). complete: the recorder closed
-    the bag (every .mcap has its summary). messages: agent messages read. warnings: for the reader.
+    scenario: the resolved scenario the launcher wrote beside the bag, a raw mapping, or None.
+    closed: a closed ring, from /ring, else the scenario, else True. complete: the recorder closed
+    the bag, every .mcap has its summary. messages: agent messages read. warnings: for the reader.
     statuses: each node's last recorded NodeStatus, {node: (state name, detail)}. degraded: every
-    distinct (node, detail) a node reported DEGRADED with during the run. outcome, outcome_reason:
-    how the launcher found the run ended (the bag's custom_data; None for a bag it did not record).
+    distinct (node, detail) a node reported DEGRADED with during the run. abandon_reasons: agent ->
+    why the planner abandoned it. topology: the `Topology` kind, ring, chain or leader_follower.
+    outcome, outcome_reason: how the launcher found the run ended, done, failed or interrupted, from
+    the bag's custom_data; None for a bag it did not record.
     """
 
     path: Path
@@ -144,15 +152,17 @@ class BagRun:
     warnings: list[str] = field(default_factory=list)
     statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
     degraded: list[tuple[str, str]] = field(default_factory=list)
-    abandon_reasons: dict[int, str] = field(default_factory=dict)  # agent -> why the planner abandoned it
-    topology: str = "ring"  # the Topology kind: ring, chain or leader_follower
-    outcome: str | None = None  # how the run ended, as the launcher recorded it: done, failed, interrupted
+    abandon_reasons: dict[int, str] = field(default_factory=dict)
+    topology: str = "ring"
+    outcome: str | None = None
     outcome_reason: str = ""
 
     @property
     def failure(self) -> str | None:
-        """Why the run failed, from the recorded statuses: the first node that failed for its own
-        reason (one whose detail does not just pass on another's failure); None if none did.
+        """Why the run failed, from the recorded statuses; None if no node failed.
+
+        The first node that failed for its own reason counts, one whose detail does not just pass on
+        another's failure.
         """
         failed = [(node, detail) for node, (state, detail) in self.statuses.items() if state == "FAILED"]
         failed.sort(key=lambda f: " failed: " in f[1])
@@ -168,12 +178,14 @@ class BagRun:
 
     @property
     def name(self) -> str:
+        """The scenario's name, else the bag directory's."""
         return self.scenario["name"] if self.scenario and self.scenario.get("name") else self.path.name
 
     @cached_property
     def spec(self) -> RunSpec | None:
-        """The run spec beside the bag, or the one its scenario resolves into (bags recorded before
-        run specs); None if neither. Cached: plots ask once per agent.
+        """The run spec beside the bag, else the one its scenario resolves into; None if neither.
+
+        Bags recorded before run specs have only the scenario. Cached: plots ask once per agent.
         """
         spec_file = recorded_run_dir(self.path.resolve()) / RUN_SPEC_FILE
         try:
@@ -191,21 +203,24 @@ class BagRun:
 
     @cached_property
     def contour_errors(self) -> ContourErrors | None:
-        """A contour run's (Ch.6) contour errors (`contouring.contour_errors`), None for other plans.
+        """The contour errors of a Ch.6 contour run (`contouring.contour_errors`), None for other plans.
+
         Cached: the report and two figures read them.
         """
         return contour_errors(self.plan, self.run)
 
     @cached_property
     def platform_errors(self) -> PlatformErrors | None:
-        """A platform run's (Ch.7) pose and pose error (`platform_pose.platform_errors`), None for other
-        plans. Cached: the report and two figures read them.
+        """The pose and pose error of a Ch.7 platform run (`platform_pose.platform_errors`), or None.
+
+        None for other plans. Cached: the report and two figures read them.
         """
         return platform_errors(self.plan, self.run)
 
     def guard_activity(self) -> np.ndarray | None:
-        """A formation's c_i guard: the fraction of the run's steps on which it clamped each robot's
-        x and y coefficient, shape (n, 2); None for a plan without a guard.
+        """The fraction of the steps on which a formation's c_i guard clamped each robot's x and y c_i.
+
+        Shape (n, 2); None for a plan without a guard.
         """
         plan = self.plan
         if not isinstance(plan, FormationPlan) or plan.p_min is None:
@@ -226,17 +241,20 @@ class BagRun:
 
     @property
     def coupled_dof(self) -> int | None:
-        """How many leading DOF of e and w the ring couples: 2 (x, y) for mobile robots, whose third
-        is the heading; None (all) otherwise.
+        """How many leading DOF of e and w the ring couples; None for all.
+
+        2, x and y, for mobile robots, whose third DOF is the heading.
         """
         return self.spec.coupled_dof if self.spec is not None else None
 
 
 def score_true_state(run: Run, spec: RunSpec | None) -> Run:
-    """`run` with q_true, e_true, w_true set: for an agent measured through a sensor (`spec.sim.sensors`)
-    the recorded true positions and e = x^d - x(q_true) (2.1), w = c e, x() its law's task map (the
-    state itself for the Ch.3 laws and joint tasks, the tool position for a Cartesian one); for
-    every other agent (and without a spec) the measured arrays, which are then the true state.
+    """`run` with q_true, e_true and w_true set to those of the plants' true state.
+
+    For an agent measured through a sensor (`spec.sim.sensors`): the recorded true positions,
+    e = x^d - x(q_true) (2.1) and w = c e, x() its law's task map: the state itself for the Ch.3
+    laws and joint tasks, the tool position for a Cartesian one. For every other agent, and without
+    a spec, the measured arrays, which are then the true state.
     """
     sensed = [i for i, sensor in enumerate(spec.sim.sensors) if sensor is not None] if spec is not None else []
     if not sensed:
@@ -252,8 +270,9 @@ def score_true_state(run: Run, spec: RunSpec | None) -> Run:
 
 
 def _task_position(agent, q: np.ndarray) -> np.ndarray:
-    """x(q) of every step's q (rows; NaN rows stay NaN) in the task of the agent's law: q itself
-    unless its law.model maps it (`core.tasks`).
+    """x(q) of every step's q, a row each, in the task of the agent's law; NaN rows stay NaN.
+
+    x(q) = q unless its law.model maps it (`core.tasks`).
     """
     if agent.model is None:
         return q
@@ -268,8 +287,10 @@ def _task_position(agent, q: np.ndarray) -> np.ndarray:
 
 
 def _float_arrays(msg) -> list[str]:
-    """The float64[] fields of a message: by its type, or, decoded by a bag's stored definition
-    (an older release's type, a plain namespace), the fields that hold lists of floats.
+    """The float64[] fields of a message.
+
+    By its type, or for a message decoded by a bag's stored definition, an older release's type as
+    a plain namespace, the fields that hold lists of floats.
     """
     fields = getattr(type(msg), "get_fields_and_field_types", None)
     if fields is not None:
@@ -282,9 +303,10 @@ def _float_arrays(msg) -> list[str]:
 
 
 def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> tuple[dict, int]:
-    """The message of each step 0..steps-1 the nodes would have used: the first one that is whole
-    (every float array finite, and as long as most of the topic's messages have it) and, a
-    SyncError, names the topic's agent; and how many others there were.
+    """The message of each step 0..steps-1 the nodes would have used, and how many others there were.
+
+    That is a step's first message that is whole: every float array finite and as long as in most
+    of the topic's messages, and its `agent` field, if it has one, the topic's agent.
     """
     if not messages:
         return {}, 0
@@ -309,9 +331,10 @@ def _usable(messages: list, agent: int, index: str, steps: int, dt_ns: int) -> t
 
 
 def _desired_samples(messages: list, dt_ns: int) -> list:
-    """DesiredStates one per step: a block (`steps` > 1) split into its samples, each stamped with
-    its own period (a block whose arrays do not divide into its steps is kept whole, and skipped
-    as malformed like any message of the wrong length).
+    """DesiredStates one per step, a block of `steps` > 1 split into its samples.
+
+    Each sample is stamped with its own period. A block whose arrays do not divide into its steps is
+    kept whole, and skipped as malformed like any message of the wrong length.
     """
     out = []
     for msg in messages:
@@ -336,8 +359,8 @@ def _desired_samples(messages: list, dt_ns: int) -> list:
 def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int) -> tuple[Run, int]:
     """Stack the messages into (steps, n[, m]) arrays; m is taken from each field's first message.
 
-    Per topic and step only the message the nodes would have used counts (`_usable`; they drop
-    the others); how many others there were is returned with the run.
+    Per topic and step only the message the nodes would have used counts (`_usable`); the nodes
+    drop the others, and how many there were is returned with the run.
     """
     fields, skipped = {}, 0
     usable = {}
@@ -367,7 +390,7 @@ def _run_from_messages(by_topic: dict[str, list], n: int, steps: int, dt_ns: int
 
 
 def _check_readable(bag: Path) -> list[Path]:
-    """The bag's .mcap files; raises ValueError (one line) if `bag` is not a readable MCAP bag."""
+    """The bag's .mcap files; a one-line ValueError if `bag` is not a readable MCAP bag."""
     if not bag.exists():
         raise ValueError("no such file or directory")
     try:
@@ -388,10 +411,26 @@ def _check_readable(bag: Path) -> list[Path]:
 
 
 def load_bag(bag: str | Path) -> BagRun:
-    """Read a recorded graph run; raises ValueError with a one-line reason if it cannot.
+    """Read a recorded graph run and what a report needs around it.
 
     A bag whose recorder was killed is read up to its last complete chunk; the steps every agent
     has are kept, and the warnings say how many messages that was.
+
+    Parameters
+    ----------
+    bag : str or Path
+        The bag directory of a recorded graph run (`launch.sh --record`).
+
+    Returns
+    -------
+    BagRun
+        The per-step arrays (`BagRun.run`, the true state scored) and their context: scenario,
+        topology, node statuses, outcome and warnings.
+
+    Raises
+    ------
+    ValueError
+        With a one-line reason, if the bag is not readable or holds no graph run.
     """
     bag = Path(bag)
     _check_readable(bag)
@@ -507,5 +546,21 @@ def load_bag(bag: str | Path) -> BagRun:
 
 
 def run_from_bag(bag: str | Path) -> Run:
-    """Rebuild the per-step arrays of a recorded graph run from its agents' topics."""
+    """The per-step arrays of a recorded graph run, rebuilt from its agents' topics.
+
+    Parameters
+    ----------
+    bag : str or Path
+        The bag, as for `load_bag`.
+
+    Returns
+    -------
+    Run
+        `load_bag(bag).run`.
+
+    Raises
+    ------
+    ValueError
+        As `load_bag`.
+    """
     return load_bag(bag).run

@@ -36,15 +36,14 @@ def _section(title: str, fields: Fields) -> list[str]:
 
 
 def _doc(field) -> str:
-    """A declared field's line (a `Field`, or a gain's `ParameterSpec`); prose until every
-    declaration is a Field.
-    """
+    """A declared field's line: a `Field`'s or a gain's `ParameterSpec`'s doc, or prose as it is."""
     return field if isinstance(field, str) else field.doc()
 
 
 def _with_parts(title: str, fields: Fields, owner, note: str = "") -> list[str]:
-    """The section of a registered kind's fields (its title with `note`), then those of its
-    `parts()` (nested mappings, fields a choice adds), if it has any.
+    """The section of a registered kind's fields, titled with `note`, then those of its `parts()`.
+
+    Parts are nested mappings and the fields a choice adds.
     """
     parts = getattr(owner, "parts", None)
     lines = _section(title + note, fields)
@@ -54,12 +53,14 @@ def _with_parts(title: str, fields: Fields, owner, note: str = "") -> list[str]:
 
 
 def _first_line(doc: str | None) -> str:
+    """The first line of a docstring, empty if there is none."""
     return doc.strip().splitlines()[0] if doc and doc.strip() else ""
 
 
 def describe() -> str:
-    """The scenario format: per section and per registered kind, each field with a line on its
-    meaning, type, unit, range and default.
+    """The scenario format, per section and per registered kind.
+
+    Each field has a line on its meaning, type, unit, range and default.
     """
     lines = [HEADER]
     lines += _section("top level", scenario.TOP_LEVEL)

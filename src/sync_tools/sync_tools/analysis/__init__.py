@@ -1,5 +1,6 @@
-"""Nonlinear dynamics of synchronized manipulators (the second seed): offline integration,
-Poincare sections, bifurcation sweeps, Lyapunov exponents, regimes (`scripts/analyze.sh`).
+"""Nonlinear dynamics of synchronized manipulators, the second seed (`scripts/analyze.sh`).
+
+Offline integration, Poincare sections, bifurcation sweeps, Lyapunov exponents and regimes:
 
 config    a case's fields and ranges, per-point values of a sweep
 systems   closed loops (planar arm + Stribeck friction + a paper controller), batched or by Pinocchio

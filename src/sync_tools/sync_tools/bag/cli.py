@@ -3,10 +3,10 @@
     bag info DIR       the summary in the layout of Jazzy's `ros2 bag info`
     bag reindex DIR    finish .mcap files a killed recorder left open and rewrite metadata.yaml
 
-`info` reads the .mcap files themselves (their summaries, or record by record up to the last
-complete one), so it also describes a bag whose recorder was killed, and says so on stderr; it
-also says when the tool that recorded the bag found the recording cut short (custom_data
-sync_control.recording: the recorder killed, the run failed), which a reindex keeps.
+`info` reads the .mcap files themselves, their summaries or record by record up to the last
+complete one, so it also describes a bag whose recorder was killed, and says so on stderr. It also
+says when the recording tool found the recording cut short, as custom_data sync_control.recording
+records: the recorder killed, the run failed. A reindex keeps that record.
 """
 
 import argparse
@@ -88,6 +88,7 @@ def format_info(bag: Path, metadata: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """`bag.sh`: the command line; the exit code."""
     parser = argparse.ArgumentParser(prog="bag.sh", description=__doc__.splitlines()[0])
     parser.add_argument(
         "command",

@@ -1,8 +1,8 @@
 """The rosbag2 bag description (`metadata.yaml`, version 9) and its QoS encoding.
 
-Shared by the writer, which produces it when a bag is closed, and by `reindex`, which rebuilds it
-from the .mcap files of a bag whose recorder was killed. The layout follows Jazzy's rosbag2 so that
-`ros2 bag` and rosbags read our bags.
+The writer produces it when a bag is closed; `reindex` rebuilds it from the .mcap files of a bag
+whose recorder was killed. The layout follows Jazzy's rosbag2, so `ros2 bag` and rosbags read our
+bags.
 """
 
 from collections.abc import Iterable
@@ -58,7 +58,7 @@ def _duration(nanoseconds: int) -> dict:
 
 
 def qos_dict(profile) -> dict:
-    """An rclpy QoSProfile as a v9 offered-QoS entry (lowercase policy names, sec/nsec durations).
+    """An rclpy QoSProfile as a v9 offered-QoS entry: lowercase policy names, sec/nsec durations.
 
     A dict is taken to be such an entry already and returned as a copy.
     """
@@ -145,8 +145,9 @@ def read_metadata_file(directory: Path) -> dict:
 
 
 def update_custom_data(directory: Path, data: dict) -> None:
-    """Merge string entries into the bag's `custom_data` (rosbag2's free map of strings), which
-    `reindex` keeps: how a recording ended stays with the bag.
+    """Merge string entries into the bag's `custom_data`, rosbag2's free map of strings.
+
+    `reindex` keeps them, so how a recording ended stays with the bag.
     """
     metadata = read_metadata_file(directory)
     custom = dict(metadata.get("custom_data") or {})
@@ -164,8 +165,6 @@ def read_custom_data(directory: Path) -> dict:
 
 
 def cut_short(custom: dict) -> str | None:
-    """Why the recording was cut short, from the bag's custom_data; None if it was not (or no
-    tool said).
-    """
+    """Why the recording was cut short, from the bag's custom_data; None if it was not or no tool said."""
     value = custom.get(RECORDING_KEY, "complete")
     return None if value == "complete" else value

@@ -1,11 +1,9 @@
 """The one QoS rule for meeting every publisher of a topic, as recorded or as discovered.
 
-DDS matches no best-effort writer to a reliable reader and no volatile writer to a
-transient-local reader, so a reader (the recorder, `synctl topic echo`) that asks for more than
-the weakest publisher offers loses that publisher's messages; and a replayed publisher that
-offers more than the weakest original keeps readers from matching that the original matched.
-Hence: reliable only if every publisher is, transient-local only if there is one and every one
-is. `ros2 bag record` and `ros2 topic echo` choose the same.
+Reliable only if every publisher is, transient-local only if there is one and every one is, as
+`ros2 bag record` and `ros2 topic echo` choose. DDS matches no best-effort writer to a reliable
+reader and no volatile writer to a transient-local reader, so a reader asking for more loses the
+weaker publishers' messages, and a replayed publisher offering more keeps readers from matching.
 """
 
 from __future__ import annotations
