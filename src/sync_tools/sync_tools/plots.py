@@ -1,10 +1,9 @@
 """PNG figures of a recorded run, one file per figure kind, for `report`.
 
-`FIGURES` maps a kind to a function `(BagRun) -> Figure | None` (None: the kind does not apply to
-this run, e.g. a contour plot of a one-DOF ring). Later systems add kinds with `@figure("contour")`
-without touching the table code. Time is in s; errors in the scenario's state unit, or in its
-thousandths when they stay below one (`runs.display_unit`); every figure names the scenario and
-law and has a legend per agent.
+`FIGURES` maps a kind to a function `(BagRun) -> Figure | None`, None where the kind does not apply
+to the run, as a contour plot to a one-DOF ring. A new kind registers with `@figure("contour")`.
+Time is in s; errors are in the scenario's state unit, or in its thousandths when they stay below
+one (`runs.display_unit`). Every figure names the scenario and law and has a legend per agent.
 Figures are built on matplotlib's object API with the Agg canvas: no pyplot state, no display.
 """
 
@@ -29,7 +28,7 @@ HUES = colormaps["hsv"]
 
 
 def figure(kind: str) -> Callable[[FigureFunction], FigureFunction]:
-    """Register a figure function under `kind` (its file is <plots dir>/<kind>.png)."""
+    """Register a figure function under `kind`; its file is <plots dir>/<kind>.png."""
 
     def register(function: FigureFunction) -> FigureFunction:
         FIGURES[kind] = function
@@ -39,7 +38,7 @@ def figure(kind: str) -> Callable[[FigureFunction], FigureFunction]:
 
 
 def _title(bag: BagRun, what: str) -> str:
-    """'<scenario>: <what>' over a line naming the law (with α if it has one) and the bag."""
+    """'<scenario>: <what>' over a line naming the law, with its α if it has one, and the bag."""
     law = (bag.scenario or {}).get("law") or {}
     alpha = (law.get("gains") or {}).get("alpha")
     law_text = f"law {law.get('name', 'unknown')}"
@@ -99,7 +98,7 @@ def _actual_label(i: int, measured: bool) -> str:
 
 @figure("tracking")
 def tracking(bag: BagRun) -> Figure | None:
-    """Desired x_d and actual position per agent, one panel each (actual = x_d - e if no state)."""
+    """Desired x_d and actual position per agent, one panel each; actual = x_d - e without a state."""
     run = bag.run
     if np.isnan(run.x_d).all() or bag.coupled_dof is not None:
         return None
@@ -127,7 +126,7 @@ def tracking(bag: BagRun) -> Figure | None:
 
 @figure("errors")
 def errors(bag: BagRun) -> Figure | None:
-    """Tracking errors e_i of every agent, of the true state (formations: `formation_errors`)."""
+    """Tracking errors e_i of every agent's true state; formations have `formation_errors`."""
     if bag.coupled_dof is not None:
         return None
     factor, shown = display_unit(bag.unit, np.nanmax(np.abs(bag.run.e_true)))
@@ -141,8 +140,9 @@ def errors(bag: BagRun) -> Figure | None:
 
 @figure("sync_errors")
 def sync_errors(bag: BagRun) -> Figure | None:
-    """Synchronization errors eps_i = w_i - w_{i+1} (2.9) from the recorded w of both neighbours,
-    of the true state (formations: `formation_errors`).
+    """Synchronization errors eps_i = w_i - w_{i+1} (2.9) of the true state.
+
+    Computed from the recorded w of both neighbours; formations have `formation_errors`.
     """
     if bag.coupled_dof is not None:
         return None
@@ -160,7 +160,7 @@ def sync_errors(bag: BagRun) -> Figure | None:
 
 
 def _formation_plan(bag: BagRun) -> FormationPlan | None:
-    """The formation plan of a run of mobile robots (book Ch.8), None for other runs."""
+    """The formation plan of a Ch.8 run of mobile robots, None for other runs."""
     return bag.plan if isinstance(bag.plan, FormationPlan) else None
 
 
@@ -172,8 +172,9 @@ def _positions(bag: BagRun) -> np.ndarray:
 
 
 def _robot_color(i: int, n: int):
-    """Robot i's (0-based) colour of n: distinct hues (up to 20, then repeating), none grey (grey
-    marks an abandoned robot).
+    """Robot i's colour of n, i 0-based: distinct hues, up to 20 then repeating, none grey.
+
+    Grey marks an abandoned robot.
     """
     return HUES((i % 20) / (min(n, 20) + 1))
 
@@ -182,8 +183,9 @@ SNAPSHOTS = 4  # instants at which the formation figure draws the shape and the 
 
 
 def _draw_formation(ax, bag: BagRun, plan, k: int, trail_from: int = 0) -> None:
-    """Paths up to step k, the shape at t_k with the robots' targets on it, the robots at t_k;
-    an abandoned robot grey with a cross from its step on.
+    """Paths up to step k, the shape at t_k with the robots' targets on it, and the robots at t_k.
+
+    An abandoned robot is grey with a cross from its step on.
     """
     run, xy = bag.run, _positions(bag)
     t = run.t[k]
@@ -204,8 +206,10 @@ CONTOUR_ERROR_SHARE = 0.08
 
 @figure("contour")
 def contour(bag: BagRun) -> Figure | None:
-    """Ch.6: the desired machine path in 3-D (dashed) and the tool path with its contour error
-    magnified, c - M delta (delta = c - x exact, c the nearest contour point, M in the title).
+    """Ch.6: the desired machine path in 3-D, dashed, and the tool path, its contour error magnified.
+
+    The tool path is drawn as c - M delta, delta = c - x exact, c the nearest contour point and the
+    magnification M in the title.
     """
     errors = bag.contour_errors
     if errors is None:
@@ -232,8 +236,9 @@ def contour(bag: BagRun) -> Figure | None:
 
 @figure("contour_errors")
 def contour_errors(bag: BagRun) -> Figure | None:
-    """Ch.6: the contour error delta per axis along the run, exact (solid) and the book's estimate
-    T e of (6.4)-(6.6) (dashed).
+    """Ch.6: the contour error delta per axis along the run, exact and estimated.
+
+    The exact one solid, the book's estimate T e of (6.4)-(6.6) dashed.
     """
     errors = bag.contour_errors
     if errors is None:
@@ -261,8 +266,10 @@ PLATFORM_ERROR_SHARE = 0.08
 
 @figure("platform")
 def platform(bag: BagRun) -> Figure | None:
-    """Ch.7: the platform's desired path in the plane (dashed) with its poses' vertices, and the
-    path of the true sliders' pose (forward kinematics) with its error magnified (M in the legend).
+    """Ch.7: the platform's desired path in the plane and the path of its true pose.
+
+    The desired path is dashed, with its poses' vertices; the true pose, by forward kinematics of
+    the true sliders, has its error magnified by the M in the legend.
     """
     errors = bag.platform_errors
     if errors is None:
@@ -288,8 +295,9 @@ def platform(bag: BagRun) -> Figure | None:
 
 @figure("platform_errors")
 def platform_errors(bag: BagRun) -> Figure | None:
-    """Ch.7: the platform's pose error X_p^d - X_p along the run (x, y in the run's length unit,
-    phi in deg), as Table 7.2's platform rows.
+    """Ch.7: the platform's pose error X_p^d - X_p along the run, as Table 7.2's platform rows.
+
+    x and y are in the run's length unit, phi in deg.
     """
     errors = bag.platform_errors
     if errors is None:
@@ -308,8 +316,10 @@ def platform_errors(bag: BagRun) -> Figure | None:
 
 @figure("formation")
 def formation(bag: BagRun) -> Figure | None:
-    """XY paths of every robot, the shape (dashed) at several instants with the targets on it
-    (circles) and the robots (dots); an abandoned robot is grey with a cross.
+    """XY paths of every robot, and the shape at several instants with the targets and robots on it.
+
+    The shape is dashed, the targets circles, the robots dots; an abandoned robot is grey with a
+    cross.
     """
     plan = _formation_plan(bag)
     if plan is None:
@@ -343,8 +353,10 @@ def formation(bag: BagRun) -> Figure | None:
 
 @figure("formation_errors")
 def formation_errors(bag: BagRun) -> Figure | None:
-    """e and eps of every robot, for x and y (two scalar rings), as the ring had them: an abandoned
-    robot's e up to its abandonment (marked), its w = 0 in its neighbours' eps after.
+    """e and eps of every robot for x and y, two scalar rings, as the ring had them.
+
+    An abandoned robot's e is drawn up to its abandonment, which is marked; its w = 0 in its
+    neighbours' eps after.
     """
     if bag.coupled_dof is None:
         return None
@@ -365,7 +377,7 @@ def formation_errors(bag: BagRun) -> Figure | None:
 
 @figure("wheel_torques")
 def wheel_torques(bag: BagRun) -> Figure | None:
-    """The wheel torques tau_l, tau_r of every differential-drive robot (Appendix (8.47)-(8.48))."""
+    """The wheel torques tau_l, tau_r of every differential-drive robot, Appendix (8.47)-(8.48)."""
     spec = bag.spec
     if spec is None or not any(p.kind == "mobile" and p.config.get("model") == "diff_drive" for p in spec.sim.plants):
         return None
@@ -382,8 +394,9 @@ def wheel_torques(bag: BagRun) -> Figure | None:
 
 
 def animate_formation(bag: BagRun, path: Path, frame_s: float = 0.05, trail_s: float = 1.0) -> Path:
-    """A GIF of the formation (`formation`'s drawing, one frame per frame_s of sim time, trails of
-    trail_s); ValueError if the run is not a formation of mobile robots.
+    """Write a GIF of the formation to `path`: `formation`'s drawing, one frame per frame_s of sim time.
+
+    Trails are trail_s long. ValueError if the run is not a formation of mobile robots.
     """
     from PIL import Image  # Pillow comes with matplotlib; only the animation needs it
 
@@ -413,7 +426,10 @@ def animate_formation(bag: BagRun, path: Path, frame_s: float = 0.05, trail_s: f
 
 
 def write_plots(bag: BagRun, directory: Path, kinds: list[str] | None = None) -> dict[str, Path]:
-    """Write <directory>/<kind>.png for each registered kind (or `kinds`) that applies; their paths."""
+    """Write <directory>/<kind>.png for each registered kind, or each of `kinds`, that applies.
+
+    Returns {kind: path} of the files written.
+    """
     directory.mkdir(parents=True, exist_ok=True)
     written = {}
     for kind in kinds or list(FIGURES):

@@ -1,19 +1,20 @@
 """Report of recorded runs: per-agent metrics, ratios between runs, JSON, and PNG plots.
 
-    python -m sync_tools.report BAG [BAG ...] [--json] [--band B | --band-percent P] [--no-plots] [--measured]
+    python -m sync_tools.report BAG [BAG ...] [--json] [--band B | --band-percent P]
+                                [--no-plots] [--measured] [--animate]
 
-Per agent i: peak and RMS of the tracking error e_i and of the synchronization error eps_i =
-w_i - w_{i+1} (2.9), recomputed from the recorded w of both neighbours as an observer would (the
-agents' own `SyncError.eps` lags one step), and the settling times of both (`settling_time`). A
-row `all` sums up the ring as the README's tables do: peak = max over agents, RMS = mean of the
-agents' RMS, settling = the last agent's. With several bags, each bag's metrics are also shown as
-ratios to the first bag's (the reference); a ratio of values at round-off is undefined (`ratios`).
-Plots go to <bag>/plots/ (sync_tools.plots).
-The errors are those of the plants' true state: for an agent whose controller measured through a
-sensor (encoders) they are recomputed from the recorded true state (`runs.score_true_state`);
-`--measured` scores the errors the controllers saw instead (their published e and w).
-Errors are shown in thousandths of the scenario's state unit (mrad for rad); JSON has them in
-state units. Bad input: one error line naming the bag, exit 1.
+Per agent i: peak and RMS of the tracking error e_i and of the synchronization error
+eps_i = w_i - w_{i+1} (2.9), and the settling times of both (`settling_time`). eps_i is recomputed
+from the recorded w of both neighbours, as an observer would; the agents' own `SyncError.eps` lags
+one step. A row `all` sums up the ring as the README's tables do: peak = max over agents, RMS = mean
+of the agents' RMS, settling = the last agent's. With several bags, each bag's metrics are also
+shown as ratios to the first bag's, the reference; a ratio of values at round-off is undefined
+(`ratios`). Plots go to <bag>/plots/ (`sync_tools.plots`).
+
+The errors are those of the plants' true state, recomputed from the recorded true state for an
+agent that measured through a sensor (`runs.score_true_state`); `--measured` scores the e and w the
+controllers published instead. Tables show errors in mrad for rad and mm for m, other units as they
+are; JSON has them in state units. Bad input: one error line naming the bag, exit 1.
 """
 
 from __future__ import annotations
@@ -48,9 +49,8 @@ COLUMNS = {
     "settle_e": ("t_s(e) s", "time"),
     "settle_eps": ("t_s(ε) s", "time"),
 }
-# An error metric below this share of its signal's largest peak (over both runs and every agent)
-# is round-off, not a measurement: far below any error a run resolves (sensors, drive limits),
-# far above the 1e-16 relative rounding of doubles that a converged |e(T)| ends up at.
+# An error metric below this share of its signal's largest peak, over both runs and every agent,
+# is round-off: far below any error a run resolves, far above the 1e-16 rounding of doubles.
 ROUNDOFF_REL = 1e-9
 # Each error metric and the peak whose scale decides whether it is round-off.
 SCALE_OF = {
@@ -65,8 +65,9 @@ SCALE_OF = {
 
 @dataclass
 class Metrics:
-    """Per-agent arrays (length n) of one run; errors in state units, settling times in s (NaN:
-    not settled within the run).
+    """Per-agent arrays, length n, of one run: errors in state units, settling times in s.
+
+    A settling time is NaN if the agent did not settle within the run.
     """
 
     peak_e: np.ndarray
@@ -79,8 +80,9 @@ class Metrics:
     settle_eps: np.ndarray
 
     def summary(self) -> dict[str, float]:
-        """The ring as one row: peak and final = max over agents, RMS = mean, settling = max (NaN if
-        any is); a final e of an abandoned agent (NaN) is left out.
+        """The ring as one row: peak and final = max over agents, RMS = mean, settling = max.
+
+        Settling is NaN if any agent's is; the final e of an abandoned agent, NaN, is left out.
         """
         return {
             "peak_e": float(np.max(self.peak_e)),
@@ -99,21 +101,21 @@ class Metrics:
 
 
 def magnitude(x: np.ndarray) -> np.ndarray:
-    """|x_i(t)| per step and agent, shape (steps, n): the largest |component| for m-DOF agents."""
+    """|x_i(t)| per step and agent, shape (steps, n); the largest |component| for m-DOF agents."""
     return np.abs(x) if x.ndim == 2 else np.max(np.abs(x), axis=2)
 
 
 def rms(x: np.ndarray) -> np.ndarray:
-    """sqrt(mean x^2) over the steps (and the DOF) of each agent, skipping unrecorded steps."""
+    """sqrt(mean x^2) over the steps and DOF of each agent, skipping unrecorded steps."""
     return np.sqrt(np.nanmean((x**2).reshape(x.shape[0], x.shape[1], -1), axis=(0, 2)))
 
 
 def settling_time(t: np.ndarray, x: np.ndarray, band: np.ndarray) -> np.ndarray:
     """Settling time of each agent: from when on x_i stays within band_i of its final value.
 
-    t_s,i = t[k_i + 1], k_i = max{k : |x_i(t_k) - x_i(T)| > band_i} (the classic definition, about
-    the final value: a friction-held steady-state error |x_i(T)| is reported on its own); t[0] if
-    x_i never leaves the band; NaN (not settled) if it leaves it within the last
+    t_s,i = t[k_i + 1], k_i = max{k : |x_i(t_k) - x_i(T)| > band_i}: the classic definition, about
+    the final value, so a friction-held steady-state error |x_i(T)| is reported on its own. t[0] if
+    x_i never leaves the band; NaN, not settled, if it leaves it within the last
     SETTLE_HOLD_FRACTION of the run, too late to tell a settled signal from a passing one.
     """
     outside = magnitude(x - x[-1]) > band
@@ -138,11 +140,29 @@ def metrics(
     dof: int | None = None,
     measured: bool = False,
 ) -> Metrics:
-    """The metrics of a run over its first `dof` DOF (the coupled ones; None: all), of the plants'
-    true state (or, `measured`, of the state the controllers saw: differs only with sensors).
-    Settling bands (around the final value): `band` (state units) if given, else `band_percent` of
-    each agent's own peak |e_i| (for t_s(e)) and peak |eps_i|. An abandoned agent's e counts until
-    its abandonment. `topology` as `Run.eps` takes it.
+    """The metrics of a run, of the plants' true state or of the state the controllers saw.
+
+    Settling bands lie around the final value. An abandoned agent's e counts until its abandonment.
+
+    Parameters
+    ----------
+    run : Run
+        The run: `runs.load_bag(bag).run` or `reference.run_reference(spec)`.
+    topology : bool or str
+        As `Run.eps` takes it: a `Topology` kind, or True for a closed ring and False for an open chain.
+    band_percent : float
+        The settling band in % of each agent's own peak: peak |e_i| for t_s(e), peak |eps_i| for t_s(eps).
+    band : float, optional
+        An absolute settling band in state units, instead of `band_percent`.
+    dof : int, optional
+        Score the first `dof` DOF only, the coupled ones (`BagRun.coupled_dof`); None for all.
+    measured : bool
+        Score the state the controllers saw instead of the true one; they differ only with sensors.
+
+    Returns
+    -------
+    Metrics
+        Per agent: peak, RMS and final |e_i| and |eps_i| in state units, settling times in s.
     """
     e, eps = run.e_on_ring(true_state=not measured), run.eps(topology, true_state=not measured)
     if dof is not None:
@@ -164,8 +184,10 @@ def metrics(
 
 
 def ratio(value: float, reference: float, floor: float = 0.0) -> float:
-    """value / reference; NaN where it has no meaning: a zero or unsettled reference, or either
-    value below `floor` (round-off, whose ratio is noise: 1e-12 over 1e-21 is not 1e9 times worse).
+    """value / reference; NaN where it has no meaning.
+
+    That is a zero or unsettled reference, or either value below `floor`: round-off, whose ratio is
+    noise, as 1e-12 over 1e-21 is not 1e9 times worse.
     """
     if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0.0:
         return math.nan
@@ -175,8 +197,10 @@ def ratio(value: float, reference: float, floor: float = 0.0) -> float:
 
 
 def roundoff_floors(m: Metrics, reference: Metrics) -> dict[str, float]:
-    """Per error metric: ROUNDOFF_REL x the largest peak of its signal (e or eps) over every agent of
-    both runs, the table's scale; values below it are round-off. Time metrics have no floor.
+    """Per error metric, the floor below which its values are round-off.
+
+    The floor is ROUNDOFF_REL times the largest peak of its signal, e or eps, over every agent of both
+    runs: the table's scale. Time metrics have no floor.
     """
 
     def largest(name: str) -> float:
@@ -187,12 +211,11 @@ def roundoff_floors(m: Metrics, reference: Metrics) -> dict[str, float]:
 
 
 def ratios(m: Metrics, reference: Metrics) -> dict:
-    """Every metric of `m` over the reference's, per agent (agents beyond the reference's: NaN).
+    """Every metric of `m` over the reference's, per agent and for the ring.
 
-    A ratio is NaN (shown "—", null in JSON) where either value of an error metric is below
-    ROUNDOFF_REL times the largest peak of that signal (e for peak|e|, rms e, |e(T)|; eps for the
-    eps columns) over every agent of both runs (`roundoff_floors`): a run that converged down to
-    rounding has no error left to compare, and a ratio with that value in it is noise.
+    Agents beyond the reference's get NaN. A ratio is NaN, shown "—" and null in JSON, where either
+    value of an error metric is below its floor (`roundoff_floors`): ROUNDOFF_REL times the largest
+    peak of its signal over every agent of both runs, e for the e columns and eps for the eps ones.
     """
     floors = roundoff_floors(m, reference)
     n_ref = reference.peak_e.size
@@ -230,6 +253,7 @@ def scored_text(report: Report) -> str:
 
 
 def band_text(band_percent: float, band: float | None, unit: str) -> str:
+    """The line that defines a table's settling times."""
     if band is not None:
         return f"t_s: last exit from ±{band:g} {unit} around the final value"
     return f"t_s: last exit from ±{band_percent:g} % of the agent's peak around the final value"
@@ -366,7 +390,7 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
 
 
 def guard_text(bag) -> str:
-    """A formation's c_i guard: on how many of the steps it clamped which robot's c (book Ch.8)."""
+    """A Ch.8 formation's c_i guard: on what share of the steps it clamped which robot's c."""
     activity = bag.guard_activity()
     if activity is None:
         return ""
@@ -377,8 +401,9 @@ def guard_text(bag) -> str:
 
 
 def contour_peaks(bag) -> dict | None:
-    """A contour run's (Ch.6) contour error of the true state: the peak |delta_i| per axis and of
-    |delta|, exact, and how far the book's estimate T e (6.4) came from it; None for other plans.
+    """The exact contour error of a Ch.6 contour run's true state; None for other plans.
+
+    The peak |delta_i| per axis and of |delta|, and how far the book's estimate T e (6.4) came from it.
     """
     errors = bag.contour_errors
     if errors is None:
@@ -391,6 +416,7 @@ def contour_peaks(bag) -> dict | None:
 
 
 def contour_text(bag) -> str:
+    """The contour error's line of a table, empty for other plans."""
     peaks = contour_peaks(bag)
     if peaks is None:
         return ""
@@ -404,9 +430,10 @@ def contour_text(bag) -> str:
 
 
 def platform_peaks(bag) -> dict | None:
-    """A platform run's (Ch.7) Table 7.2 platform rows from the true state: peak |x_p^d - x_p|,
-    |y_p^d - y_p| (m) and |phi^d - phi| (deg), and the smallest singularity distances passed
-    (serial, parallel); None for other plans.
+    """A Ch.7 platform run's Table 7.2 platform rows, from the true state; None for other plans.
+
+    The peak |x_p^d - x_p| and |y_p^d - y_p| in m and |phi^d - phi| in deg, and the smallest serial
+    and parallel singularity distances passed.
     """
     errors = bag.platform_errors
     if errors is None:
@@ -421,6 +448,7 @@ def platform_peaks(bag) -> dict | None:
 
 
 def platform_text(bag) -> str:
+    """The platform pose error's line of a table, empty for other plans."""
     peaks = platform_peaks(bag)
     if peaks is None:
         return ""

@@ -1,10 +1,11 @@
 """Scenario files: load, override (--set), validate, and resolve into one spec per node.
 
-A scenario is a YAML mapping (format in the README). It is read and checked once, here, before
-any process starts; the first bad field is reported by its dotted path. Each section is checked
-by the package that owns it (plans and laws by sync_control.core, plants by sync_sim.plants), and
-resolved into the `RunSpec`: the sim's `SimSpec`, the planner's `PlannerSpec` and every agent's
-`AgentSpec`, with every default explicit. Nodes and the in-process reference start from those.
+A scenario is a YAML mapping; the README gives the format. It is read and checked once, here,
+before any process starts, and the first bad field is reported by its dotted path. Each section is
+checked by the package that owns it: plans and laws by sync_control.core, plants by
+sync_sim.plants. The scenario resolves into the `RunSpec`: the sim's `SimSpec`, the planner's
+`PlannerSpec` and every agent's `AgentSpec`, with every default explicit. Nodes and the in-process
+reference start from those.
 
     from sync_tools.scenario import load
     from sync_tools.reference import run_reference
@@ -199,8 +200,10 @@ class ScenarioError(ValueError):
 
 
 class ScenarioLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2's floats: YAML 1.1 reads an exponent without a dot or
-    without a sign (1e9, 1E-3, -2e5, 1.5e3) as a string, which no number field takes.
+    """PyYAML's safe loader with YAML 1.2's floats.
+
+    YAML 1.1 reads an exponent without a dot or without a sign, as in 1e9, 1E-3, -2e5 and 1.5e3, as a
+    string, which no number field takes.
     """
 
 
@@ -212,8 +215,10 @@ ScenarioLoader.add_implicit_resolver(
 
 
 def parse_yaml(text: str, where: str):
-    """The value of YAML `text` (ScenarioLoader), or a one-line ScenarioError: `where`, then the line
-    and column of the problem, then what PyYAML found.
+    """The value of YAML `text`, read by ScenarioLoader.
+
+    Raises a one-line ScenarioError: `where`, then the line and column of the problem, then what
+    PyYAML found.
     """
     try:
         return yaml.load(text, Loader=ScenarioLoader)
@@ -234,8 +239,10 @@ def parse_yaml(text: str, where: str):
 
 
 def _check_values(raw) -> None:
-    """Refuse what no field takes before any field is read: integers beyond a double (every number
-    is read as one), a YAML alias inside itself, and more than MAX_VALUES values.
+    """Refuse what no field takes, before any field is read.
+
+    That is an integer beyond a double, as every number is read as one, a YAML alias inside itself,
+    and more than MAX_VALUES values.
     """
     count = 0
 
@@ -257,7 +264,7 @@ def _check_values(raw) -> None:
 
 
 def apply_override(raw: dict, assignment: str) -> None:
-    """Apply one `dotted.key=value` (value parsed as YAML; list indices are 0-based integers)."""
+    """Apply one `dotted.key=value` to `raw`: the value parsed as YAML, list indices 0-based."""
     key, sep, text = assignment.partition("=")
     if not sep or not key:
         raise ScenarioError(f"--set {assignment!r}: expected dotted.key=value")
@@ -289,11 +296,12 @@ def apply_override(raw: dict, assignment: str) -> None:
 
 @dataclass(frozen=True)
 class CheckSettings:
-    """The scenario's `check` section: operating points of the sampled-loop check, the in-process
-    run's horizon (s; None: the plan's, see `check.prepare`), the delays (steps) the run must
-    tolerate (realtime; lockstep has none): of neighbour data (default 1: a neighbour's signal of
-    the same step has usually not arrived yet) and of commands (default 0: a command that arrives
-    within the period is applied at the next tick), and how far the delay scans go.
+    """The scenario's `check` section.
+
+    points: operating points of the sampled-loop check. horizon: the in-process run's length (s),
+    None for the plan's (`check.prepare`). neighbour_delay_steps, command_delay_steps: the delays
+    the run must tolerate, in steps, realtime only; 1 and 0 there by default. max_delay_steps: how
+    far the delay scans go.
     """
 
     points: int = 24
@@ -305,9 +313,11 @@ class CheckSettings:
 
 @dataclass(frozen=True)
 class Layout:
-    """How the launcher hosts the nodes (scenario `layout`): one process per node, agents in groups
-    of `group_size` (None: n / cores rounded up, chosen by the launcher), or all in one process.
-    Every agent stays its own rclpy node in every layout; lockstep results do not depend on it.
+    """How the launcher hosts the nodes, the scenario's `layout`.
+
+    hosting: process, one process per node; grouped, agents in groups of `group_size`, None for
+    n / cores rounded up; composed, all in one process. Every agent stays its own rclpy node in
+    every layout, and lockstep results do not depend on it.
     """
 
     hosting: str = "process"
@@ -343,14 +353,17 @@ class RunSpec:
 
     @property
     def n(self) -> int:
+        """The number of agents."""
         return len(self.agents)
 
     @property
     def dt(self) -> float:
+        """The control period (s)."""
         return self.dt_ns * 1e-9
 
     @property
     def topology(self) -> Topology:
+        """The graph of neighbours."""
         return self.planner.build_topology()
 
     @property
@@ -360,21 +373,22 @@ class RunSpec:
 
     @property
     def unit(self) -> str:
-        """The agents' task unit ("rad" or "m"; UNKNOWN_UNIT if the agents differ)."""
+        """The agents' task unit, "rad" or "m"; UNKNOWN_UNIT if the agents differ."""
         units = {a.unit for a in self.agents}
         return units.pop() if len(units) == 1 else UNKNOWN_UNIT
 
     def write(self, path: Path) -> None:
-        """The run spec file every node reads its section of (JSON, floats exact)."""
+        """Write the run spec file every node reads its section of: JSON, floats exact."""
         write_json(path, self)
 
     @classmethod
     def read(cls, path: Path) -> RunSpec:
+        """The run spec of a file `write` wrote."""
         return from_data(cls, read_json(path))
 
 
 def _float_gains(gains: dict) -> dict:
-    """Gains as doubles (YAML integers like k_r: [80, 80, 100] would declare integer parameters)."""
+    """Gains as doubles: YAML integers like k_r: [80, 80, 100] would declare integer parameters."""
     return {
         k: ([float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)) if not isinstance(v, bool) else v
         for k, v in gains.items()
@@ -382,8 +396,10 @@ def _float_gains(gains: dict) -> dict:
 
 
 def _agent_gains(law, sections: list[tuple[str, Mapping]], n_dof: int) -> dict:
-    """The gains of one agent: law.gains, overridden by its own, each checked against the law's
-    gain (`ParameterSpec.check`, for its n_dof) where it is given; `sections` are (path, section).
+    """The gains of one agent: law.gains, overridden by its own.
+
+    Each is checked against the law's gain (`ParameterSpec.check`) for its n_dof where it is given.
+    `sections` are (path, section) pairs.
     """
     specs = {spec.name: spec for spec in law.parameters}
     gains = {}
@@ -399,7 +415,7 @@ def _agent_gains(law, sections: list[tuple[str, Mapping]], n_dof: int) -> dict:
 
 
 def _unit(law, plant: Plant, model_config: dict | None, robot) -> str:
-    """The agent's task unit: the law's task coordinates' (Cartesian: m) or else the plant's state unit."""
+    """The agent's task unit: the law's task coordinates', m if Cartesian, else the plant's state unit."""
     return law.task_unit(model_config, robot, plant.n_dof) or plant.model.unit
 
 
@@ -407,8 +423,10 @@ ALLOWABLE = ("Theorem", "sampled loop", "in-process run")
 
 
 def _allow_unproven(value) -> tuple[str, ...]:
-    """allow_unproven: false, true (every violation may stand), or a list of what may: theorem names
-    ("Theorem 3.2"), "sampled loop", "in-process run" (each a prefix of the violations it allows).
+    """The scenario's allow_unproven as prefixes of the violations that may stand.
+
+    false: none; true: every one; or a list of theorem names ("Theorem 3.2"), "sampled loop" and
+    "in-process run", each a prefix of the violations it allows.
     """
     if value is False:
         return ()
@@ -423,7 +441,7 @@ def _allow_unproven(value) -> tuple[str, ...]:
 
 
 def _check_settings(section, mode: str, dt: float) -> CheckSettings:
-    """The `check` section; delays only in realtime (neighbour data default 1 step late there)."""
+    """The `check` section; delays only in realtime, where neighbour data default to 1 step late."""
     realtime = mode == "realtime"
     check = read_fields(section, CHECK_FIELDS, "check", {"10 dt": 10 * dt, "the delays": 0})
     defaults = {"neighbour_delay_steps": 1 if realtime else 0, "command_delay_steps": 0}
@@ -443,20 +461,23 @@ def _check_settings(section, mode: str, dt: float) -> CheckSettings:
 
 
 def _monitor(section, plant: Plant) -> MonitorSpec:
+    """The `monitor` section, with the plant's effort limit."""
     monitor = read_fields(section, MONITOR_FIELDS, "monitor")
     return MonitorSpec(**monitor, effort_limit=plant.model.effort_limit)
 
 
 def coupled_dof(plant_kinds) -> int | None:
-    """How many leading DOF of e and w the ring couples, from the agents' plant kinds: 2 (x, y) when
-    every agent is a mobile robot (the third is its heading, which no law couples); None (all).
+    """How many leading DOF of e and w the ring couples, from the agents' plant kinds; None for all.
+
+    2, x and y, when every agent is a mobile robot: no law couples the third, its heading.
     """
     return 2 if all(kind == "mobile" for kind in plant_kinds) else None
 
 
 def _supervision(section, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
-    """The `supervision` section (core.supervision): the policy, the planner's lookahead (steps) and
-    whether a policy is given. The error rule measures a mobile robot's x and y only.
+    """The `supervision` section: the policy, the planner's lookahead in steps, and whether one is given.
+
+    The policy is `core.supervision`'s; its error rule measures a mobile robot's x and y only.
     """
     if section is None:
         return SupervisionSpec(), UNSUPERVISED_LOOKAHEAD_STEPS, False
@@ -468,7 +489,7 @@ def _supervision(section, n: int, plants: list[Plant]) -> tuple[SupervisionSpec,
 
 
 def _topology(section, n: int) -> Topology:
-    """The `topology` section: its kind, or closed: false for a chain (not both, unless they agree)."""
+    """The `topology` section: its kind, or closed: false for a chain; both only if they agree."""
     topology = read_fields(section, TOPOLOGY_FIELDS, "topology")
     closed = topology["closed"]
     kind = topology["kind"] if "kind" in (section or {}) else "chain" if closed is False else "ring"
@@ -478,7 +499,7 @@ def _topology(section, n: int) -> Topology:
 
 
 def _plants(agents: list, dt: float) -> tuple[list[Plant], tuple]:
-    """Every agent's plant and its sensor (None: the exact state)."""
+    """Every agent's plant and its sensor, None for the exact state."""
     plants = [resolve_plant(a, f"agents.{i}.") for i, a in enumerate(agents)]
     sensors = tuple(
         resolve_encoder(a.get("sensor"), p.model, dt, f"agents.{i}.sensor")
@@ -533,7 +554,23 @@ def _agent_spec(raw: dict, law, i: int, plant: Plant, plan, topology: Topology, 
 
 
 def validate(raw: dict) -> RunSpec:
-    """Check every field and resolve; returns the RunSpec or raises ScenarioError naming the first bad field."""
+    """Check every field of a scenario and resolve it into a RunSpec.
+
+    Parameters
+    ----------
+    raw : dict
+        The scenario, a YAML mapping, overrides applied.
+
+    Returns
+    -------
+    RunSpec
+        The specs of the run's nodes, every default explicit.
+
+    Raises
+    ------
+    ScenarioError
+        The first bad field, named by its dotted path.
+    """
     try:
         return _resolve(raw)
     except ValueError as err:  # the readers' (plans, plants, laws), whose messages name the field
@@ -620,8 +657,9 @@ def _resolve(raw: dict) -> RunSpec:
 
 
 def _check_plan_size(plan, plants: list[Plant]) -> None:
-    """Refuse a plan for another number of agents, or with task coordinates an agent does not have
-    (every law's task has one coordinate per DOF).
+    """Refuse a plan for another number of agents, or with task coordinates an agent does not have.
+
+    Every law's task has one coordinate per DOF.
     """
     if plan.n != len(plants):
         raise ScenarioError(f"plan: describes {plan.n} agents; the scenario has {len(plants)}")
@@ -632,9 +670,11 @@ def _check_plan_size(plan, plants: list[Plant]) -> None:
 
 
 def _check_mechanism(plan: dict | None, plants: list[Plant]) -> None:
-    """A P-R-R manipulator is three agents of kind prr, its chains 1-3, under a platform plan of
-    the same geometry (the planner's inverse kinematics must be the plant's); checked before the
-    plan, whose start check would otherwise report the other geometry's start.
+    """Refuse prr agents that are not one P-R-R manipulator under a platform plan of its geometry.
+
+    A P-R-R manipulator is three agents of kind prr, its chains 1-3, under a platform plan of the
+    same geometry: the planner's inverse kinematics must be the plant's. Checked before the plan is
+    built, whose start check would otherwise report the other geometry's start.
     """
     chains = [(i, p) for i, p in enumerate(plants) if isinstance(p.model, PRRChain)]
     platform = isinstance(plan, Mapping) and plan.get("kind") == PlatformPlan.kind
@@ -669,7 +709,7 @@ def _check_mechanism(plan: dict | None, plants: list[Plant]) -> None:
 
 
 def _same_geometry(a, b) -> bool:
-    """Equal to rounding: a preset and its written-out mapping differ by the degrees' conversion."""
+    """Whether two geometries are equal to rounding, as a preset and its written-out mapping are."""
     numbers = [
         [
             float(x)
@@ -682,9 +722,10 @@ def _same_geometry(a, b) -> bool:
 
 
 def _normalized_alpha(raw: dict, law, gains: dict, plan, i: int, steps: int, dt: float) -> list[float]:
-    """alpha_i = alpha / c_i per DOF (law.normalize_alpha): every agent's own error gain in E_i is
-    then 1 + alpha, whatever its c_i (the book's (3.13) with alpha diagonal, as it allows). Needs
-    the Ch.3 laws' constant c and one common alpha.
+    """alpha_i = alpha / c_i per DOF, for law.normalize_alpha.
+
+    Every agent's own error gain in E_i is then 1 + alpha, whatever its c_i: the book's (3.13) with
+    alpha diagonal, as it allows. Needs the Ch.3 laws' constant c and one common alpha.
     """
     if "alpha" not in {p.name for p in law.parameters}:
         raise ValueError(f"law.normalize_alpha: law {law.name} has no alpha")
@@ -717,7 +758,27 @@ def _check_ring_uniform(law, values: dict[int, dict[str, np.ndarray]]) -> None:
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> RunSpec:
-    """Read, override and resolve a scenario file; errors are prefixed with the file name."""
+    """Read a scenario file, apply overrides and resolve it into a RunSpec.
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario's YAML file.
+    overrides : list of str
+        `dotted.key=value` assignments, as `launch.sh --set` gives them, applied in order: values
+        read as YAML, list indices 0-based.
+
+    Returns
+    -------
+    RunSpec
+        As `validate`.
+
+    Raises
+    ------
+    ScenarioError
+        One line prefixed with the file name: the file unreadable, not YAML, a bad override or a bad
+        field.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
