@@ -1,25 +1,27 @@
 """The launcher: validate a scenario, start every node as its own process, wait, stop cleanly.
 
-    python -m sync_tools.launch SCENARIO [--check] [--record DIR] [--mode lockstep|realtime] [--set key=value]...
-                                [--domain ID|auto] [--discovery localhost|subnet] [--exec-prefix NODE=COMMAND]...
+    python -m sync_tools.launch SCENARIO [--check] [--record DIR [--topics PATTERN ...]] [--set key=value]...
+                                [--mode lockstep|realtime] [--layout process|composed|grouped[:K]]
+                                [--domain ID|auto] [--discovery localhost|subnet] [--run-dir DIR]
+                                [--exec-prefix NODE=COMMAND]...
     python -m sync_tools.launch --list | --format
 
-The scenario is validated before any process starts (one error line naming the bad field, exit
-2), then checked (`check`): the conditions of the law's theorem, the sampled loop's stability and
-the in-process run with the run-time watch. A scenario outside its guarantees is refused (exit 2,
-the violations named) unless its `allow_unproven` lets them stand (true, or a list such as
-[Theorem 3.2]); then it runs and the planner reports DEGRADED. `--check` prints the whole check
-with the margins and exits (0 inside the guarantees, 1 outside) without starting anything.
+The scenario is validated before any process starts: one error line naming the bad field, exit 2.
+Then it is checked (`check`): the conditions of the law's theorem, the sampled loop's stability and
+the in-process run with the run-time watch. A scenario outside its guarantees is refused, exit 2
+with the violations named, unless its `allow_unproven` lets them stand (true, or a list such as
+[Theorem 3.2]); it then runs and the planner reports DEGRADED. `--check` prints the whole check
+with the margins and exits without starting anything: 0 inside the guarantees, 1 outside.
 
 The run takes its ROS domain (`domain`: checked, locked, refused where a graph is live) and gives
 itself an identity and a command key (`sync_control.ros.identity`). The scenario as given, the run
-spec resolved from it (RUN_SPEC_FILE, which every node reads its part of), the ROS 2 parameter file
-and the key go to the run directory (`.<bag>.run/` beside the bag with --record, else
-runs/<name>-<time>/). With --record the recorder starts first and subscribes to every topic of the
-graph up front, so nothing is missed; it is a node the run needs (dead or frozen, the run fails).
-The run ends when the sim finishes; Ctrl-C (SIGINT) or SIGTERM stops every node, and the recorder
-is stopped last with SIGINT so the bag is closed. Exit code 0 only if every node exited 0; a failed
-run names the process that failed first. How the run ended goes to outcome.yaml and into the bag.
+spec every node reads its part of (RUN_SPEC_FILE), the ROS 2 parameter file and the key go to the
+run directory: `.<bag>.run/` beside the bag with --record, else runs/<name>-<time>/. With
+--record the recorder starts first and subscribes to every topic of the graph up front, so nothing
+is missed; the run fails if the recorder dies or freezes. The run ends when the sim finishes.
+SIGINT or SIGTERM stops every node, and the recorder last, with SIGINT, so the bag is closed. The
+exit code is 0 only if every node exited 0; a failed run names the process that failed first. How
+the run ended goes to outcome.yaml and into the bag.
 """
 
 from __future__ import annotations
@@ -95,8 +97,9 @@ IDENTITY_TYPES = {
 
 
 def graph_topics(s: RunSpec) -> list[dict]:
-    """Every topic of the scenario's graph with its type (what --record records); `identity`
-    marks those whose messages carry the run's identity (`sync_control.ros.identity`).
+    """Every topic of the scenario's graph with its type: what --record records.
+
+    `identity` marks those whose messages carry the run's identity (`sync_control.ros.identity`).
     """
     n = s.n
     topics = [
@@ -139,7 +142,7 @@ def graph_topics(s: RunSpec) -> list[dict]:
 
 
 def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
-    """The topics whose name matches one of the fnmatch `patterns` (all of them for None)."""
+    """The topics whose name matches one of the fnmatch `patterns`, all of them for None."""
     if patterns is None:
         return topics
     for pattern in patterns:
@@ -151,9 +154,10 @@ def select_topics(topics: list[dict], patterns: list[str] | None) -> list[dict]:
 
 
 def node_parameters(s: RunSpec, run_dir: Path, run_id: str, recording: bool) -> dict:
-    """The ROS 2 parameter file content: one section per node, keyed by its full name. Each node
-    finds its part of the run in the run spec; agents also get their ring index; the sim and the
-    agents the run's command key.
+    """The ROS 2 parameter file content: one section per node, keyed by its full name.
+
+    Each node finds its part of the run in the run spec; agents also get their ring index, and the
+    sim and the agents the run's command key.
     """
     common = {"expect_recorder": recording, "spec_file": str(run_dir / RUN_SPEC_FILE), "run_id": run_id}
     keyed = {**common, "secret_file": str(run_dir / SECRET_FILE)}
@@ -175,8 +179,9 @@ AGENT_MODULE = "sync_control.nodes.agent"
 
 
 def parse_layout(text: str) -> list[str]:
-    """--layout process | composed | grouped[:K] as the scenario overrides it sets; K is checked as
-    the scenario's layout.group_size.
+    """--layout process | composed | grouped[:K] as the scenario overrides it sets.
+
+    K is checked as the scenario's layout.group_size.
     """
     hosting, _, size = text.partition(":")
     if hosting not in HOSTINGS or (size and hosting != "grouped"):
@@ -186,10 +191,11 @@ def parse_layout(text: str) -> list[str]:
 
 
 def hosts(s: RunSpec, cores: int) -> dict[str, list[str]]:
-    """The processes of the run's layout, in start order (agents, planner, sim), each with the full
-    names of the nodes it hosts: one process per node; agents in groups (`layout.group_size`,
-    default n / cores rounded up: one group per core) beside a process each for the planner and
-    the sim; or every node in one process ("graph").
+    """The processes of the run's layout in start order, agents, planner, sim, with their nodes' full names.
+
+    Layout process: one process per node. Grouped: agents in groups of `layout.group_size`, by
+    default n / cores rounded up, one group per core, beside a process each for the planner and the
+    sim. Composed: every node in one process, "graph".
     """
     agents = [controller_node(i) for i in range(1, s.n + 1)]
     if s.layout.hosting == "composed":
@@ -233,8 +239,9 @@ _PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when its parent dies
 
 
 def _die_with_parent() -> None:
-    """In the child before exec: SIGTERM when the launcher dies, even by SIGKILL, so no node or
-    recorder outlives it (SIGTERM closes a bag and ends a node cleanly).
+    """In the child before exec: SIGTERM when the launcher dies, even by SIGKILL.
+
+    So no node or recorder outlives it; SIGTERM closes a bag and ends a node cleanly.
     """
     ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
@@ -249,8 +256,10 @@ def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
 
 
 def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[int]:
-    """End children by their PIDs, all at once: `first` to every one still running, then SIGTERM,
-    then SIGKILL to those left, each round with one grace period; their exit codes.
+    """End children by their PIDs, all at once; their exit codes.
+
+    `first` goes to every one still running, then SIGTERM, then SIGKILL to those left, each round
+    with one grace period.
     """
     for sig in (first, signal.SIGTERM, signal.SIGKILL):
         alive = [p for p in procs if p.poll() is None]
@@ -270,10 +279,8 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
 
 ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
 SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
-# A process takes about 60 MB and 0.3-1 s of CPU to start and discover the others, and a lockstep
-# step wakes every process three times. Measured on 2 cores with one process per node: 24 agents
-# (26 processes) ran at 23 lockstep steps/s; 100 never reached their first step. The grouped and
-# composed layouts host the agents in fewer processes; the limit is on processes.
+# A process costs memory and CPU to start and discover the others, and a lockstep step wakes every
+# process three times: the limit is on processes, which the grouped and composed layouts reduce.
 MAX_PROCESSES_PER_CORE = 12
 MAX_AGENTS = 1000  # the agents' index parameter's range
 
@@ -297,7 +304,7 @@ FAILED_GRACE_S = 2.0  # after a failure, the others' time to exit on the sim's F
 
 
 def is_stopped(pid: int) -> bool:
-    """True when the process is stopped (state T: SIGSTOP, or t: traced), from /proc/<pid>/stat."""
+    """True when the process is stopped, by SIGSTOP (state T) or traced (t), from /proc/<pid>/stat."""
     try:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] in ("T", "t")
     except (OSError, IndexError):
@@ -315,12 +322,12 @@ def describe_exit(code: int) -> str:
 
 
 class Launch:
-    """One run: its run directory, its processes (those of the layout, `hosts`, and the recorder),
-    how it ended.
+    """One run: its run directory, its processes, and how it ended.
 
-    `exits` records, in the order the launcher saw them, every node whose process ended on its own
-    before the launcher stopped the rest: the first one that failed is the run's cause. A node's
-    exit code is its process's, or, for a process hosting several, the code in its final status.
+    The processes are the layout's (`hosts`) and the recorder. `exits` records, in the order the
+    launcher saw them, every node whose process ended on its own before the launcher stopped the
+    rest; the first one that failed is the run's cause. A node's exit code is its process's, or, for
+    a process hosting several, the code in its final status.
     """
 
     def __init__(
@@ -353,6 +360,7 @@ class Launch:
         self._stopped_since: dict[str, float] = {}
 
     def prepare(self) -> Path:
+        """Write the run directory: scenario, run spec, command key, parameter file; its path."""
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / STATUS_DIR).mkdir(exist_ok=True)
         (self.run_dir / "scenario.yaml").write_text(yaml.safe_dump(thaw(self.spec.scenario), sort_keys=False))
@@ -366,6 +374,7 @@ class Launch:
         return params_file
 
     def start_recorder(self) -> None:
+        """Start the recorder and wait until it has subscribed to every topic of the graph."""
         topics_file = self.run_dir / "topics.yaml"
         every = graph_topics(self.spec)
         topics_file.write_text(yaml.safe_dump(every))
@@ -398,8 +407,9 @@ class Launch:
             time.sleep(0.02)
 
     def _start(self, name: str, command: list[str]) -> subprocess.Popen:
-        """Start process `name` (a node's full name, a group's, or "recorder"), behind the first
-        --exec-prefix whose pattern matches it or one of the nodes it hosts.
+        """Start process `name`: a node's full name, a group's, or "recorder".
+
+        It starts behind the first --exec-prefix whose pattern matches it or one of the nodes it hosts.
         """
         names = [name, *self.hosts.get(name, ())]
         prefix = next(
@@ -408,14 +418,16 @@ class Launch:
         return _child(prefix + command)
 
     def start_nodes(self, params_file: Path) -> None:
+        """Start the layout's processes in order."""
         for name, nodes in self.hosts.items():
             self.procs[name] = self._start(name, host_command(nodes, params_file))
 
     def node_codes(self, process: str, code: int) -> dict[str, int]:
-        """The exit code of each node of an ended process: the process's, or for one hosting several
-        (not killed), each node's own from its final status. A process whose every node had finished
-        (final status, exit code 0) but that did not end cleanly (rclpy rarely hangs in its teardown,
-        holding the GIL, until its watchdog or our stop ends it) is done: its work was complete.
+        """The exit code of each node of an ended process.
+
+        That is the process's, or for one hosting several and not killed, each node's own from its
+        final status. A process whose every node had finished with exit code 0 but that did not end
+        cleanly is done: its work was complete.
         """
         nodes = self.hosts[process]
         statuses = {s["node"]: s for s in final_statuses(self.run_dir)} if code else {}
@@ -433,7 +445,7 @@ class Launch:
         self.exits.append((name, code, time.monotonic() - self.started))
 
     def _watch_frozen(self, now: float, at_least: float = FROZEN_S) -> None:
-        """Note every child stopped for `at_least` s (a frozen node starves the ones waiting on it)."""
+        """Note every child stopped for `at_least` s; a frozen node starves the ones waiting on it."""
         for name, proc in self.procs.items():
             if proc.poll() is None and is_stopped(proc.pid):
                 since = self._stopped_since.setdefault(name, now)
@@ -447,11 +459,11 @@ class Launch:
                 self._stopped_since.pop(name, None)
 
     def wait(self) -> dict[str, int]:
-        """Wait for the sim (the run's end); then every other node, which exits on the sim's DONE.
-        Returns every node's exit code. An agent that exits early ends the run, unless the planner
-        had abandoned it (Ch.8): its code is then in `self.abandoned_codes`, and the run goes on
-        without it. The recorder is a node the run needs: if it ends, the run fails at once (its
-        bag would be cut short).
+        """Wait for the sim, whose end is the run's, then every other node; every node's exit code.
+
+        The other nodes exit on the sim's DONE. An agent that exits early ends the run, unless the
+        planner had abandoned it (Ch.8): its code is then in `self.abandoned_codes`, and the run goes
+        on without it. If the recorder ends, the run fails at once, as its bag would be cut short.
         """
         procs = {k: p for k, p in self.procs.items() if k != "recorder"}
         recorder = self.procs.get("recorder")
@@ -520,6 +532,7 @@ class Launch:
         return codes
 
     def stop_all(self) -> None:
+        """Stop every process, the recorder last, and delete the command key."""
         stop_processes([proc for name, proc in self.procs.items() if name != "recorder"])
         if "recorder" in self.procs:
             stop_process(self.procs["recorder"])
@@ -561,9 +574,11 @@ class Launch:
         return f"{name} {describe_exit(code)} first{cause}" + (f"; then {', '.join(others)} exited" if others else "")
 
     def first_failure(self, codes: dict[str, int], statuses: dict) -> tuple[str, int] | None:
-        """The process that failed first: one killed (it could not say why: the first seen), else
-        one that failed for its own reason (its final status does not pass on another's failure
-        or a signal), else the first to exit non-zero; None if every code is 0.
+        """The process that failed first, with its code; None if every code is 0.
+
+        That is the first one seen killed, since it could not say why; else the first that failed for
+        its own reason, its final status passing on no other's failure or a signal; else the first
+        to exit non-zero.
         """
         killed = next(((name, code) for name, code, _t in self.exits if code < 0 and name in codes), None)
         if killed is not None:
@@ -588,6 +603,7 @@ class Launch:
         return (failed[0], codes[failed[0]]) if failed else None
 
     def failure_after_frozen(self, codes: dict[str, int], statuses: dict) -> str:
+        """What failed after a node froze: the first failure, or "stopped by the launcher"."""
         first = self.first_failure(codes, statuses)
         if first is None:
             return "stopped by the launcher"
@@ -631,9 +647,11 @@ class Launch:
         }
 
     def timing(self, statuses: dict) -> dict:
-        """How long the run took: the start check, launch.sh to the sim's step 0, step 0 to the last
-        step, its rate and step times (the sim's view), the CPU of the node processes while they
-        stepped, and the plants' share of the run (`SimNode.final_report`).
+        """How long the run took, for outcome.yaml.
+
+        The start check, launch.sh to the sim's step 0, step 0 to the last step, its rate and step
+        times as the sim saw them, the CPU of the node processes while they stepped, and the plants'
+        share of the run (`SimNode.final_report`).
         """
         out = {"check_s": self.check_s}
         sim = statuses.get(SIM_NODE, {}).get("timing")
@@ -657,8 +675,9 @@ class Launch:
 
 
 def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
-    """Write how the run ended to the run directory and, for a recorded run, into the bag's metadata
-    (a bag whose recorder was killed is reindexed first, so it has one).
+    """Write how the run ended to the run directory and, for a recorded run, into the bag's metadata.
+
+    A bag whose recorder was killed is reindexed first, so it has metadata.
     """
     outcome = launch.outcome(codes, domain)
     write_outcome(launch.run_dir, outcome)

@@ -1,4 +1,4 @@
-"""synctl: inspect and tune a running graph without the ros2 CLI (which PyPI does not ship).
+"""synctl: inspect and tune a running graph without the ros2 CLI, which PyPI does not ship.
 
     synctl [--timeout S] node list
     synctl topic list [-t]
@@ -9,24 +9,26 @@
     synctl param set NODE NAME VALUE  |  synctl param set --all-agents NAME VALUE
     synctl param describe NODE NAME
     synctl ring
-    synctl watch [--period S] [--duration S]
+    synctl watch [--period S] [--duration S] [-n N]
     synctl check
+    synctl abandon AGENT [--reason TEXT]
 
-It uses only the standard ROS 2 graph API and the standard parameter services (rcl_interfaces
-List/Get/Set/DescribeParameters; `check` calls the planner's std_srvs/Trigger `/planner/check`), and
-prints what ros2cli prints, so `ros2 node/topic/param`
-behave the same against the graph where ROS is installed. Discovery is polled until the graph is
-complete (the agents /ring announces, /sim and /planner, and nothing new for SETTLE_S) or
-`--timeout` passes. Every wait (discovery, a service becoming available, its answer) gives up
-after `--timeout` with one error line naming the node: a stopped (SIGSTOP), exited or unreachable
-node is never discovered by a new participant, and one discovered before it stopped never answers.
-A listing (node, topic, param list) prints what it found, then names the nodes /ring announces
-that did not appear (or /ring itself), and exits 1; a command on every agent (ring, watch,
-param set --all-agents) refuses to act on some of them only.
-Values parse as YAML like `ros2 param set` does (0.5 double, [1.0, 2.0] double array, true
-bool); an integer given for a double parameter is sent as a double, so `k_p 2000` works. Bad
-input prints one error line and exits 1 (usage errors exit 2). synctl's own node is hidden
-(its name starts with "_"), as ros2cli's is.
+It uses only the standard ROS 2 graph API and parameter services (rcl_interfaces
+List/Get/Set/DescribeParameters) and the planner's `/planner/check` and `/planner/abandon`, and
+prints what ros2cli prints, so `ros2 node/topic/param` behave the same against the graph where ROS
+is installed.
+
+Discovery is polled until the graph is complete, that is the agents /ring announces, /sim and
+/planner, with nothing new for SETTLE_S, or until `--timeout` passes. Every wait, for discovery, a
+service or its answer, gives up after `--timeout` with one error line naming the node. A listing
+(node, topic, param list) prints what it found, then names the nodes /ring announces that did not
+appear, or /ring itself, and exits 1. A command on every agent (ring, watch, param set
+--all-agents) refuses to act on some of them only.
+
+Values parse as YAML like `ros2 param set` does: 0.5 a double, [1.0, 2.0] a double array, true a
+bool. An integer given for a double parameter is sent as a double, so `k_p 2000` works. Bad input
+prints one error line and exits 1; usage errors exit 2. synctl's own node is hidden, its name
+starting with "_", as ros2cli's is.
 """
 
 from __future__ import annotations
@@ -132,10 +134,10 @@ class SynctlError(Exception):
 
 
 def parse_value(text: str, declared_type: int) -> ParameterValue:
-    """A command-line value as ros2 param set reads it (YAML), fitted to the declared type.
+    """A command-line value read as YAML, as ros2 param set reads it, fitted to the declared type.
 
-    Integers and YAML 1.2 floats (1e-3, which ros2's YAML 1.1 reads as a string), and lists of
-    them, given for a double (array) parameter become doubles; any other mismatch is sent as typed,
+    Integers and YAML 1.2 floats such as 1e-3, which ros2's YAML 1.1 reads as a string, and lists of
+    them become doubles for a double or double-array parameter. Any other mismatch is sent as typed,
     and the node refuses it with its reason.
     """
     try:
@@ -156,7 +158,7 @@ def parse_value(text: str, declared_type: int) -> ParameterValue:
 
 
 def _plain(value):
-    """A message field as plain Python data, in field order (what ros2 topic echo dumps)."""
+    """A message field as plain Python data in field order, as ros2 topic echo dumps it."""
     if hasattr(value, "get_fields_and_field_types"):
         return OrderedDict((name, _plain(getattr(value, name))) for name in value.get_fields_and_field_types())
     if isinstance(value, (bytes, bytearray)):
@@ -175,7 +177,7 @@ _Dumper.add_representer(OrderedDict, lambda dumper, data: dumper.represent_dict(
 
 
 def message_to_yaml(value) -> str:
-    """YAML of a message or field, block style, fields in message order (as ros2 topic echo)."""
+    """YAML of a message or field, block style, fields in message order, as ros2 topic echo prints it."""
     return yaml.dump(
         _plain(value), Dumper=_Dumper, default_flow_style=False, allow_unicode=True, width=sys.maxsize, sort_keys=False
     )
@@ -197,8 +199,9 @@ def hz_stats(stamps_ns: list[int]) -> tuple[float, float, float, float, int]:
 
 
 def ring_eps(w: dict[int, np.ndarray], n: int, closed: bool) -> dict[int, np.ndarray]:
-    """eps_i = w_i - w_{i+1} (2.9, `Topology.eps`) for every i whose w_i and successor's w are both
-    known; eps_n := 0 on a chain.
+    """eps_i = w_i - w_{i+1} (2.9) for every i whose w_i and successor's w are both known.
+
+    As `Topology.eps`: eps_n := 0 on a chain.
     """
     topology, eps = Topology(n, "ring" if closed else "chain"), {}
     for i in range(1, n + 1):
@@ -232,7 +235,7 @@ class Graph:
         return self.steady.now().nanoseconds
 
     def poll(self, done, timeout: float | None = None) -> bool:
-        """Spin until done() is true or the timeout (default --timeout) passes; returns done()."""
+        """Spin until done() is true or the timeout, by default --timeout, passes; returns done()."""
         deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
         while not done():
             if time.monotonic() >= deadline:
@@ -241,7 +244,7 @@ class Graph:
         return True
 
     def nodes(self) -> list[str]:
-        """Fully qualified names of the visible nodes (hidden ones start with '_', like ours)."""
+        """Fully qualified names of the visible nodes; hidden ones, like ours, start with '_'."""
         names = {
             f"{ns.rstrip('/')}/{name}"
             for name, ns in self.node.get_node_names_and_namespaces()
@@ -265,8 +268,10 @@ class Graph:
         self.node.create_subscription(RingStatus, RING_TOPIC, on_ring, LATCHED)
 
     def expected_nodes(self) -> set[str]:
-        """The nodes /ring implies (none while it is unknown): /sim, /planner and every agent it has
-        not abandoned (an abandoned agent's process may have exited).
+        """The nodes /ring implies, none while it is unknown.
+
+        That is /sim, /planner and every agent it has not abandoned; an abandoned agent's process may
+        have exited.
         """
         if self.ring is None:
             return set()
@@ -274,8 +279,9 @@ class Graph:
         return {controller_node(i) for i in range(1, self.ring.n + 1) if i not in abandoned} | {SIM_NODE, PLANNER_NODE}
 
     def discover(self) -> str:
-        """Poll until the nodes /ring implies are visible and nothing changed for SETTLE_S, or until
-        --timeout; returns why the graph is still incomplete then (`incomplete`), "" if it is not.
+        """Poll until the nodes /ring implies are visible and nothing changed for SETTLE_S, or until --timeout.
+
+        Returns why the graph is still incomplete then (`incomplete`), "" if it is not.
         """
         self.watch_ring()
         state = {"snapshot": None, "since": time.monotonic()}
@@ -298,9 +304,9 @@ class Graph:
         return self.incomplete()
 
     def incomplete(self) -> str:
-        """What discovery lacks: /ring, which names the ring's nodes, or nodes it names that are not
-        on the graph (a stopped, exited or unreachable process never appears to a new participant);
-        "" when neither.
+        """What discovery lacks: /ring, which names the ring's nodes, or nodes it names; "" if neither.
+
+        A stopped, exited or unreachable process never appears to a new participant.
         """
         if RING_TOPIC in self.topics() and self.ring is None:
             return f"{RING_TOPIC} (from {PLANNER_NODE}, naming the ring's nodes) not received within {self.timeout:g} s"
@@ -349,7 +355,7 @@ class Graph:
         return found
 
     def qos_for(self, topic: str, depth: int) -> QoSProfile:
-        """A QoS that meets every publisher of the topic (as ros2 topic echo chooses)."""
+        """A QoS that meets every publisher of the topic, as ros2 topic echo chooses."""
         return weakest_qos(discovered(self.node.get_publishers_info_by_topic(topic)), depth)
 
     def call_all(self, calls: list[tuple[str, type, str, object]]) -> list:
@@ -579,8 +585,9 @@ def _follow_agents(g: Graph, agents: list[int]) -> dict:
 
 
 def cmd_check(g: Graph, args) -> int:
-    """The run's theorem conditions and sampled-loop margin with the gains the agents run with now
-    (the planner's `/planner/check`); exit 1 if it is outside its guarantees.
+    """`synctl check`: the run's conditions and sampled-loop margin with the agents' gains of now.
+
+    The planner's `/planner/check` answers; exit 1 if the run is outside its guarantees.
     """
     response = g.call(g.require_node(PLANNER_NODE), Trigger, "check", Trigger.Request())
     print(response.message)
@@ -588,8 +595,9 @@ def cmd_check(g: Graph, args) -> int:
 
 
 def cmd_abandon(g: Graph, args) -> int:
-    """Ask the planner to abandon an agent (`/planner/abandon`, book Ch.8 Remark 8.3); exit 1 if it
-    refuses (unknown agent, already abandoned, one of the last live agents).
+    """`synctl abandon`: ask the planner to abandon an agent (`/planner/abandon`, Remark 8.3).
+
+    Exit 1 if it refuses: an unknown agent, one already abandoned, one of the last live agents.
     """
     response = g.call(
         g.require_node(PLANNER_NODE), Abandon, ABANDON_SERVICE, Abandon.Request(agent=args.agent, reason=args.reason)
@@ -602,8 +610,10 @@ def cmd_abandon(g: Graph, args) -> int:
 
 
 def _sim_deadlines(g: Graph) -> dict:
-    """The newest deadline accounting of the sim (realtime; on /diagnostics once a second), by
-    agent node name: {node: {key: value}}; filled as it arrives.
+    """The sim's newest deadline accounting by agent node name, {node: {key: value}}.
+
+    Realtime only: the sim publishes it on /diagnostics once a second, and the dict fills as it
+    arrives.
     """
     found: dict[str, dict[str, str]] = {}
 
