@@ -62,7 +62,7 @@ def _directory_files(bag_dir: Path) -> list[Path]:
 
 
 def mcap_files(bag: str | Path) -> list[Path]:
-    """The .mcap files of a bag directory (from metadata.yaml if present), or the file itself."""
+    """The .mcap files of a bag directory, from metadata.yaml if present, or the file itself."""
     bag = Path(bag)
     if bag.is_file():
         return [bag]
@@ -74,7 +74,7 @@ def mcap_files(bag: str | Path) -> list[Path]:
 
 
 def _summary(stream) -> SeekingReader | None:
-    """A seeking reader over a file whose summary (indexes, statistics) is intact, else None."""
+    """A seeking reader over a file whose summary, its indexes and statistics, is intact; else None."""
     stream.seek(0, io.SEEK_END)
     if stream.tell() < 2 * len(_MAGIC):
         return None
@@ -133,8 +133,8 @@ def _records(bag: str | Path, topics: set | None) -> Iterator[tuple[str, Schema 
 def read_messages(bag: str | Path, topics: Iterable[str] | None = None) -> Iterator[MessageRecord]:
     """(topic, type_name, log_time_ns, raw CDR bytes) of a bag or .mcap file, in log-time order.
 
-    `topics` restricts the result to those topic names. A killed recorder's file (no summary,
-    so no index to merge chunks by) is read whole into memory and sorted.
+    `topics` restricts the result to those topic names. A killed recorder's file has no summary,
+    so no index to merge chunks by; it is read whole into memory and sorted.
     """
     if isinstance(topics, str):
         topics = [topics]
@@ -164,10 +164,11 @@ def decode(type_name: str, raw: bytes):
 def read_decoded(
     bag: str | Path, keep: Callable[[str], bool] = lambda topic: True
 ) -> Iterator[tuple[str, str, int, object]]:
-    """(topic, type_name, log_time_ns, message) of the topics `keep` accepts, in log-time order, each
-    message decoded with its type's current definition, or, in a bag recorded with another
-    definition of the type (an older release's), with the definition the bag stores: that message
-    is then a plain namespace of the stored fields (a field added since is absent).
+    """(topic, type_name, log_time_ns, message) of the topics `keep` accepts, in log-time order.
+
+    Each message is decoded with its type's current definition. In a bag recorded with another
+    definition of the type, an older release's, it is decoded with the definition the bag stores,
+    and is then a plain namespace of the stored fields, without the fields added since.
     """
     stored: dict[bytes, object] = {}
     for topic, schema, log_time, raw in _records(bag, None):
@@ -245,9 +246,9 @@ def _scan_bag(paths: list[Path]) -> tuple[dict, list[bool]]:
 
 
 def scan_metadata(bag: str | Path) -> tuple[dict, bool]:
-    """The metadata.yaml mapping of a bag (directory or .mcap) built from its .mcap files alone.
+    """The metadata.yaml mapping of a bag directory or .mcap file, built from its .mcap files alone.
 
-    Also returns whether every file is complete (has its summary), i.e. was closed cleanly.
+    Also returns whether every file has its summary, that is, was closed cleanly.
     """
     metadata, intact = _scan_bag(mcap_files(bag))
     return metadata, all(intact)
@@ -256,11 +257,11 @@ def scan_metadata(bag: str | Path) -> tuple[dict, bool]:
 def bag_info(bag_dir: str | Path) -> dict:
     """What `ros2 bag info` shows, as a dict, read from the .mcap files themselves.
 
-    Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete (every
-    file has its summary, i.e. was closed cleanly, and the launcher did not record the recording as
-    cut short: `cut_short`), cut_short (its reason, or None), custom_data, and topics
-    ({name: {type, message_count}}).
-    `scan_metadata` gives the full metadata.yaml mapping (QoS, type hashes) instead.
+    Keys: path, files, size_bytes, start_ns, end_ns, duration_ns, message_count, complete,
+    cut_short, custom_data, and topics: {name: {type, message_count}}. complete: every file has its
+    summary, so was closed cleanly, and the launcher did not record the recording as cut short;
+    cut_short: the reason it did (`metadata.cut_short`), or None. `scan_metadata` gives the full
+    metadata.yaml mapping, with QoS and type hashes, instead.
     """
     bag_dir = Path(bag_dir)
     paths = mcap_files(bag_dir)
@@ -293,8 +294,8 @@ def bag_info(bag_dir: str | Path) -> dict:
 def _finish_file(path: Path, metadata: dict) -> None:
     """Rewrite a killed recorder's .mcap with its complete records and a summary.
 
-    rosbags (unlike rosbag2) refuses an .mcap without its footer, so reindexing must end the
-    file, not only rebuild metadata.yaml. The torn tail is unreadable anyway and is dropped.
+    rosbags, unlike rosbag2, refuses an .mcap without its footer, so reindexing must end the file,
+    not only rebuild metadata.yaml. The torn tail is unreadable anyway and is dropped.
     """
     tmp = path.with_name(path.name + ".reindex")
     out = McapFile(tmp)
@@ -319,7 +320,7 @@ def _finish_file(path: Path, metadata: dict) -> None:
 def reindex(bag_dir: str | Path) -> Path:
     """Rebuild metadata.yaml of a bag directory from its .mcap files alone; returns its path.
 
-    Files without a summary (a killed recorder) are first rewritten up to their last complete
+    Files without a summary, a killed recorder's, are first rewritten up to their last complete
     record and finished, so every reader can open the bag. No process may still be writing it.
     """
     bag_dir = Path(bag_dir)

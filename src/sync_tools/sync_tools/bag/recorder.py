@@ -1,18 +1,18 @@
-"""The `/recorder` node: records ROS 2 topics into a rosbag2 MCAP bag (there is no `ros2 bag`).
+"""The `/recorder` node: records ROS 2 topics into a rosbag2 MCAP bag, as there is no `ros2 bag`.
 
     recorder -o DIR [TOPIC ...] [--topics-file FILE] [--ready-file PATH] [--run-id ID]
              [--compression zstd|lz4|none] [--max-bag-size BYTES] [--max-bag-duration S]
 
 With no topics it records every topic of the ROS domain: it polls the graph and subscribes to each
-new (non-hidden) topic as it appears, with a QoS that matches all its publishers, and stores
-their offered QoS with the topic. Messages are taken raw (CDR bytes straight into the bag, no
-deserialization), stamped with the wall-clock time of receipt. SIGINT or SIGTERM closes the bag
-cleanly and exits 0; after a SIGKILL every completed chunk stays readable (`bag.sh reindex`).
+new topic that is not hidden as it appears, with a QoS that matches all its publishers, and stores
+their offered QoS with the topic. Messages are taken raw, CDR bytes straight into the bag, and
+stamped with the wall-clock time of receipt. SIGINT or SIGTERM closes the bag cleanly and exits 0;
+after a SIGKILL every completed chunk stays readable (`bag.sh reindex`).
 
-With --run-id, the topics the topics file marks `identity: true` (messages whose header frame_id
-carries the run's identity) are recorded only from that run: a message whose frame_id is neither
-ID nor "ID:..." (another graph's on the same domain, a stray publisher's) is left out, counted,
-and the count stored in the bag's custom_data (sync_control.foreign_messages).
+With --run-id, the topics the topics file marks `identity: true`, whose messages carry the run's
+identity in their header frame_id, are recorded only from that run. A message whose frame_id is
+neither ID nor "ID:...", another graph's on the same domain or a stray publisher's, is left out
+and counted, and the count is stored in the bag's custom_data (sync_control.foreign_messages).
 """
 
 import argparse
@@ -72,21 +72,19 @@ def frame_id_is(data: bytes, run_id: bytes) -> bool:
 
 
 def subscription_qos(publishers) -> QoSProfile:
-    """A QoS that matches every publisher of a topic (from `get_publishers_info_by_topic`)."""
+    """A QoS that matches every publisher of a topic, from `get_publishers_info_by_topic`."""
     return weakest_qos(discovered(publishers), DEPTH)
 
 
 class Recorder(Node):
     """Subscribes raw to the wanted topics and writes what arrives into a BagWriter.
 
-    `topics` None means every topic discovered. `preset` ({name: type}) topics are subscribed at
-    once with reliable volatile QoS of depth DEPTH; they enter the bag on their first message,
-    when the publishers (and so the QoS they offer) are known. A volatile reader never receives
-    what a latched publisher sent before they matched (a /ring published at start-up), so once a
-    preset topic's publishers turn out to be all transient-local and nothing has arrived yet,
-    its subscription is replaced by a transient-local one, which DDS hands the latched sample.
-    `match_only` topics are subscribed but not written: their publishers still see the recorder
-    they wait for (`expect_recorder`).
+    `topics` None means every topic discovered. `preset` topics, {name: type}, are subscribed at
+    once with reliable volatile QoS of depth DEPTH; they enter the bag on their first message, when
+    the publishers and the QoS they offer are known. Once a preset topic's publishers turn out to be
+    all transient-local and nothing has arrived yet, its subscription is replaced by a
+    transient-local one, which DDS hands the latched sample. `match_only` topics are subscribed but
+    not written, so their publishers still see the recorder they wait for (`expect_recorder`).
     """
 
     def __init__(
@@ -147,7 +145,7 @@ class Recorder(Node):
                 self._subscribe(name, types[0], subscription_qos(publishers), [p.qos_profile for p in publishers])
 
     def _subscribe(self, name: str, type_name: str, qos: QoSProfile, offered=None) -> None:
-        """Subscribe raw; with `offered` (the publishers' QoS) also add the topic to the bag."""
+        """Subscribe raw; with `offered`, the publishers' QoS, also add the topic to the bag."""
         try:
             msg_class = message_class(type_name)
             # Resolved now so that adding the topic later, on its first message, cannot fail.

@@ -4,20 +4,19 @@
                [--wait-for-subscribers N] [--wait-timeout S]
 
 Message m is due at t0 + (log_time(m) - origin) / R on the steady clock, t0 being the start of
-the replay and origin the bag's first log time plus the start offset: each deadline comes from
-the recorded time itself, so errors never accumulate. The error actual - intended of every publish
-is measured here and printed with the message count when the replay ends (p50, p99, max).
+the replay and origin the bag's first log time plus the start offset. Each deadline comes from
+the recorded time itself, so errors never accumulate. The error actual - intended of every
+publish is measured, and its p50, p99 and max are printed with the message count at the end.
 
 Each topic is published with the QoS its recorded publishers offered: reliable only if all were,
-transient-local only if all were, keep-last with the largest recorded depth. DDS discovery does
-not carry history and depth, so a recorder stores them as unknown / 0 (rosbag2 does the same);
-then a transient-local topic gets depth 1 (a late subscriber sees the newest sample, as from the
-original latched publisher) and a volatile one depth 1000, so that no burst overwrites a sample.
+transient-local only if all were, keep-last with the largest recorded depth. A recorded depth of
+0, unknown, gives depth 1 to a transient-local topic, so a late subscriber sees the newest sample,
+and depth 1000 to a volatile one, so no burst overwrites a sample.
 
 /clock: without --clock, a recorded /clock is replayed like any other selected topic. With
---clock, a bag that has /clock replays exactly its recorded /clock messages (the sim's time, kept
-even when --topics leaves it out); a bag without one gets a synthetic /clock at HZ (default 40)
-carrying the bag's log time of that instant. Never both, so use_sim_time nodes see one time.
+--clock, a bag that has /clock replays exactly its recorded /clock messages, the sim's time, even
+when --topics leaves it out; a bag without one gets a synthetic /clock at HZ, default 40, carrying
+the bag's log time of that instant. Never both, so use_sim_time nodes see one time.
 
 SIGINT or SIGTERM stops the replay (exit 0). A missing bag or a bad option: one error line, exit 2.
 No subscriber within --wait-timeout: exit 1 naming the topics.
@@ -86,8 +85,9 @@ def timing_summary(errors_ns: Sequence[int]) -> dict[str, float]:
 
 
 def replay_qos(offered: list[dict]) -> QoSProfile:
-    """A publisher QoS from a topic's recorded offered profiles (v9 dicts): `qos.weakest_qos`, so that
-    every subscription the originals matched also matches the replay; depth the largest recorded.
+    """A publisher QoS from a topic's recorded offered profiles, v9 dicts, with the largest recorded depth.
+
+    It is `qos.weakest_qos`, so every subscription the originals matched also matches the replay.
     """
     qos = weakest_qos(recorded(offered), DEFAULT_DEPTH)
     latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
@@ -98,7 +98,7 @@ def replay_qos(offered: list[dict]) -> QoSProfile:
 
 
 def clock_source(bag_topics: Iterable[str], want_clock: bool) -> str | None:
-    """Where /clock comes from: "bag" (recorded /clock), "synthetic" (log time) or None."""
+    """Where /clock comes from: "bag" for the recorded /clock, "synthetic" for log time, or None."""
     if not want_clock:
         return None
     return "bag" if CLOCK_TOPIC in set(bag_topics) else "synthetic"
@@ -119,7 +119,7 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
 
 
 class Player:
-    """Publishers for a bag's topics and the timed publishing loop (no executor needed)."""
+    """Publishers for a bag's topics and the timed publishing loop; it needs no executor."""
 
     def __init__(self, node, topics: dict[str, dict], clock: str | None, clock_hz: float):
         self.node = node
@@ -145,6 +145,7 @@ class Player:
         self.count = 0
 
     def all_publishers(self) -> dict[str, object]:
+        """The bag's topics' publishers and, with a synthetic clock, /clock's: {topic: publisher}."""
         extra = {CLOCK_TOPIC: self.clock_publisher} if self.clock_period_ns else {}
         return {**self.publishers, **extra}
 
@@ -158,7 +159,7 @@ class Player:
             time.sleep(POLL_S)
 
     def play(self, messages, origin_ns: int, end_ns: int, rate: float, t0_ns: int, stop: threading.Event) -> None:
-        """Publish one pass of `messages` (log-time order) with pass start t0_ns (steady)."""
+        """Publish one pass of `messages`, in log-time order, from the steady-clock start t0_ns."""
         clock_msg = self.clock_publisher.msg_type() if self.clock_period_ns else None
         next_tick = t0_ns
         end_due = t0_ns + int(due_ns(end_ns, origin_ns, rate))
@@ -190,6 +191,7 @@ class Player:
         self.clock_publisher.publish(msg)
 
     def wait_for_acks(self) -> None:
+        """Wait, up to ACK_TIMEOUT_S each, until reliable subscribers have acknowledged every message."""
         for publisher in self.all_publishers().values():
             publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
 

@@ -1,9 +1,10 @@
 """Write rosbag2 bags (storage `mcap`, profile `ros2`) from raw CDR messages.
 
-There is no rosbag2 on PyPI, so this reproduces what Jazzy's `rosbag2_storage_mcap` writes, on the
-`mcap` library: `<dirname>_0.mcap` (then `_1`, `_2`, ... when split by size or duration) with
-zstd-compressed chunks (lz4 or none on request), a `ros2msg` schema per type, a `cdr` channel per
-topic carrying the offered QoS and the type hash, a `rosbag2` metadata record, and metadata.yaml.
+There is no rosbag2 on PyPI, so the writer reproduces, on the `mcap` library, what Jazzy's
+`rosbag2_storage_mcap` writes: `<dirname>_0.mcap`, then `_1`, `_2`, ... when split by size or
+duration, with zstd-compressed chunks (lz4 or none on request), a `ros2msg` schema per type, a
+`cdr` channel per topic carrying the offered QoS and the type hash, a `rosbag2` metadata record,
+and metadata.yaml.
 """
 
 import functools
@@ -92,7 +93,7 @@ def message_definition(type_name: str) -> str:
 
 @functools.cache
 def type_hash(type_name: str) -> str:
-    """The RIHS01 type hash rosidl generated for a message type (from share/<pkg>/msg/<T>.json)."""
+    """The RIHS01 type hash rosidl generated for a message type, from share/<pkg>/msg/<T>.json."""
     package, name = _split_type(type_name)
     full_name = f"{package}/msg/{name}"
     path = _msg_file(type_name, ".json")
@@ -105,12 +106,13 @@ def type_hash(type_name: str) -> str:
 class _FlushingFile(io.BufferedWriter):
     """A file that passes every write straight to the OS.
 
-    The mcap writer only writes whole records (a finished chunk, then its message index), so the
+    The mcap writer only writes whole records, a finished chunk and then its message index, so the
     file on disk always holds every completed chunk, and a SIGKILL loses only the chunk that was
     still being built in memory.
     """
 
     def write(self, data) -> int:
+        """Write `data` and flush it to the OS; the bytes written."""
         written = super().write(data)
         self.flush()
         return written
@@ -131,7 +133,7 @@ class McapFile:
 
     @property
     def size_bytes(self) -> int:
-        """Bytes on disk so far: every completed chunk (the one being built is still in memory)."""
+        """Bytes on disk so far: every completed chunk; the one being built is still in memory."""
         return self._stream.tell()
 
     def close(self, metadata: dict) -> None:
@@ -145,11 +147,11 @@ class McapFile:
 class BagWriter:
     """A rosbag2 bag directory being written: add topics, write raw CDR messages, close.
 
-    `max_bag_size_bytes` / `max_bag_duration_ns` (0: no limit) split the bag like `ros2 bag record
-    -b / -d`: once the current file reaches the size (counted in completed chunks) or its first
-    message is that much older than the next, the file is finished and `<dirname>_<i+1>.mcap`
-    begins, with every topic registered again so that each file reads on its own.
-    Not thread-safe: call it from one thread (the recorder's executor thread).
+    `max_bag_size_bytes` and `max_bag_duration_ns`, 0 for no limit, split the bag like `ros2 bag
+    record -b` and `-d`: once the current file reaches the size, counted in completed chunks, or its
+    first message is that much older than the next, the file is finished and `<dirname>_<i+1>.mcap`
+    begins, with every topic registered again so that each file reads on its own. Not thread-safe:
+    call it from one thread, the recorder's executor thread.
     """
 
     def __init__(
@@ -193,7 +195,7 @@ class BagWriter:
             self._channels[topic.name][0] = self._register(topic)
 
     def _register(self, topic: TopicStats) -> int:
-        """The channel id of a topic in the current file (its schema registered first, once)."""
+        """The channel id of a topic in the current file, its schema registered first, once."""
         if topic.type not in self._schema_ids:
             self._schema_ids[topic.type] = self._mcap.register_schema(
                 name=topic.type, encoding="ros2msg", data=message_definition(topic.type).encode()
@@ -212,10 +214,10 @@ class BagWriter:
         self.close()
 
     def add_topic(self, name: str, type_name: str, offered_qos: Iterable = ()) -> None:
-        """Register a topic of a message type (e.g. "sync_msgs/msg/SyncError").
+        """Register a topic of a message type such as "sync_msgs/msg/SyncError".
 
-        `offered_qos` lists the publishers' QoS, as rclpy QoSProfiles or v9 dicts (see
-        `metadata.qos_dict`); replay tools use it to choose the publisher's QoS.
+        `offered_qos` lists the publishers' QoS, as rclpy QoSProfiles or v9 dicts
+        (`metadata.qos_dict`); replay tools use it to choose the publisher's QoS.
         """
         if name in self._topics:
             raise ValueError(f"topic {name} was already added")
@@ -224,10 +226,11 @@ class BagWriter:
         self._topics[name] = topic
 
     def has_topic(self, name: str) -> bool:
+        """Whether topic `name` was added."""
         return name in self._topics
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int) -> None:
-        """Append one serialized message (CDR with its 4-byte header, as rclpy gives it)."""
+        """Append one serialized message: CDR with its 4-byte header, as rclpy gives it."""
         try:
             channel = self._channels[topic]
         except KeyError:
@@ -248,10 +251,12 @@ class BagWriter:
 
     @property
     def message_count(self) -> int:
+        """Messages written so far."""
         return sum(channel[1] for channel in self._channels.values())
 
     @property
     def topic_count(self) -> int:
+        """Topics added so far."""
         return len(self._topics)
 
     @property
@@ -277,7 +282,7 @@ class BagWriter:
         self._file.close(self._metadata(self._files))
 
     def close(self) -> None:
-        """Finish the MCAP (summary, statistics, `rosbag2` record) and write metadata.yaml."""
+        """Finish the MCAP with its summary, statistics and `rosbag2` record, and write metadata.yaml."""
         if self._closed:
             return
         self._closed = True
