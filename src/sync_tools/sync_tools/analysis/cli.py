@@ -7,10 +7,10 @@
     analyze.sh plot DIR                    redraw a finished sweep's figures
     analyze.sh bench CASE                  the sweep's speed (the benchmark, `sync_bench.analysis`)
 
-`--config FILE` reads another configuration (default scenarios/analysis/paper_assumed.yaml); `--set
-P=V` changes one number of the case first (P a sweepable parameter, checked against its range).
-Errors name the offending option or field and exit 2; Ctrl-C stops a sweep, keeps its finished
-chunks (a rerun of the same command resumes) and exits 130.
+`--config FILE` reads another configuration than scenarios/analysis/paper_assumed.yaml. `--set P=V`
+changes one number of the case first: P is a sweepable parameter, V checked against its range.
+Errors name the offending option or field and exit 2. Ctrl-C stops a sweep, keeps its finished
+chunks, so a rerun of the same command resumes, and exits 130.
 """
 
 from __future__ import annotations
@@ -74,6 +74,7 @@ def case_of(args) -> dict:
 
 
 def _title(args) -> str:
+    """The figures' title: the case and its --set items."""
     return args.case + "".join(f" {s}" for s in args.set or [])
 
 

@@ -1,19 +1,20 @@
 """An analysis case: its fields, their ranges, and per-point values for a sweep.
 
-A case is a mapping (one entry of `cases` in `scenarios/analysis/paper_assumed.yaml`):
+A case is a mapping, one entry of `cases` in `scenarios/analysis/paper_assumed.yaml`:
 
     system: opcl | neuron | mrac_pd
-    arm: {urdf, gravity}                               a planar arm (a shipped URDF's name or a path)
+    arm: {urdf, gravity}                               a planar arm: a shipped URDF's name or a path
     friction: {viscous, coulomb, static, stribeck_velocity, smoothing}
-    controller: {...}                                  the system's own fields (below)
+    controller: {...}                                  the system's own fields, `FIELDS[system]`
     initial: {q, v}
     integration: {steps_per_period, transient_periods, sampled_periods, samples_per_period}
     section: {kind: stroboscopic} | {kind: event, joint, direction}
 
-Every field is declared (`ARM_FIELDS`, `FIELDS`, `INTEGRATION`, `SECTION`: its meaning, unit and
-range); a value outside it, an unknown field or a missing one is one ValueError naming its dotted
-path, a joint's entry of a list by its number (`friction.viscous.2`). A sweep parameter is a dotted
-path to a number field (`friction.viscous`: every joint; `friction.viscous.2`: joint 2 only).
+Every field is declared with its meaning, unit and range in `ARM_FIELDS`, `FIELDS`, `INTEGRATION`
+and `SECTION`. A value outside its range, an unknown field or a missing one is one ValueError
+naming its dotted path, a joint's entry of a list by its number (`friction.viscous.2`). A sweep
+parameter is a dotted path to a number field: `friction.viscous` for every joint,
+`friction.viscous.2` for joint 2 only.
 """
 
 from __future__ import annotations
@@ -93,7 +94,7 @@ FIELDS: dict[str, dict[str, Field]] = {
         "v": _joints("initial joint rates", "rad/s", -1000.0, 1000.0),
     },
 }
-"""The sections of numbers, by name (a controller's by its system); `numbers` fields are per joint."""
+"""The sections of numbers by name, a controller's by its system; `numbers` fields are per joint."""
 SYSTEMS = ("opcl", "neuron", "mrac_pd")
 INTEGRATION = {
     "steps_per_period": Field("RK4 steps per goal period (h = T / steps)", "integer", "", 8, 100000, default=REQUIRED),
@@ -122,6 +123,7 @@ TOP = ("system", "arm", "friction", "controller", "initial", "integration", "sec
 
 
 def _where(path: str, message: str) -> ValueError:
+    """The ValueError of a field at `path`."""
     return ValueError(f"{path}: {message}")
 
 
@@ -135,8 +137,10 @@ def _mapping(raw, fields: Mapping[str, Field], path: str, owner: str = "") -> Ma
 
 
 def _values(field: Field, value, path: str, count: int = 1, each: bool = False) -> np.ndarray:
-    """The `count` numbers of `field` at `path` (one number: that of each of them, where `each`),
-    every one checked against the field (a message names it by its 1-based index in a list).
+    """The `count` numbers of `field` at `path`, every one checked against the field.
+
+    With `each`, one number given is that of each of them. A message names an entry of a list by its
+    1-based index.
     """
     entries = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
     if not all(np.ndim(x) == 0 for x in entries):
@@ -157,7 +161,26 @@ def _field_values(field: Field, value, n: int, path: str) -> np.ndarray:
 
 
 def check_case(case, name: str = "case") -> dict:
-    """The case with every field checked and per-joint numbers expanded; ValueError naming the field."""
+    """The case with every field checked and per-joint numbers expanded.
+
+    Parameters
+    ----------
+    case : mapping
+        The case as read from YAML (module docstring).
+    name : str
+        Its name, the first part of every dotted path an error names.
+
+    Returns
+    -------
+    dict
+        The checked case: per-joint fields as arrays of n numbers, the arm with its URDF's XML, every
+        integration and section field given.
+
+    Raises
+    ------
+    ValueError
+        Naming the first bad field by its dotted path.
+    """
     if not isinstance(case, Mapping):
         raise _where(name, f"need a mapping with {', '.join(TOP)}, got {case!r}")
     unknown = sorted(str(k) for k in case if k not in TOP)
@@ -188,6 +211,7 @@ def check_case(case, name: str = "case") -> dict:
 
 
 def _section(case, key: str, table: str, n: int, name: str) -> dict:
+    """The section `key` of a case checked against `FIELDS[table]`, numbers as arrays."""
     path = f"{name}.{key}"
     fields = FIELDS[table]
     raw = _mapping(case.get(key), fields, path, table)
@@ -195,6 +219,7 @@ def _section(case, key: str, table: str, n: int, name: str) -> dict:
 
 
 def _integration(raw, path: str) -> dict:
+    """The `integration` section; samples_per_period must divide steps_per_period."""
     out = read_fields(raw, INTEGRATION, path)
     if out["samples_per_period"] and out["steps_per_period"] % out["samples_per_period"]:
         raise _where(
@@ -205,6 +230,7 @@ def _integration(raw, path: str) -> dict:
 
 
 def _section_kind(raw, n: int, path: str, system: str) -> dict:
+    """The `section` section; the autonomous neuron system needs an event section."""
     section = check_fields(raw, SECTION, path)
     if SECTION["kind"].read(section, "kind", path) == "event":
         return read_fields(section, SECTION, path, {"n": n})
@@ -216,7 +242,18 @@ def _section_kind(raw, n: int, path: str, system: str) -> dict:
 
 
 def parameter_names(case: dict) -> list[str]:
-    """Every sweepable dotted path of a checked case."""
+    """Every sweepable dotted path of a checked case.
+
+    Parameters
+    ----------
+    case : dict
+        A checked case (`check_case`).
+
+    Returns
+    -------
+    list of str
+        `section.key` for every number field, and `section.key.j` for joint j of a per-joint one.
+    """
     names = []
     for section in ("friction", "controller", "initial"):
         for key, value in case[section].items():
@@ -227,8 +264,28 @@ def parameter_names(case: dict) -> list[str]:
 
 
 def with_value(case: dict, parameter: str, value: float, option: str = "--param") -> dict:
-    """A copy of the checked case with `parameter` set to `value` (checked against its range);
-    an error names `option`, where the user gave the parameter.
+    """A copy of the checked case with `parameter` set to `value`.
+
+    Parameters
+    ----------
+    case : dict
+        A checked case (`check_case`).
+    parameter : str
+        One of `parameter_names(case)`; a per-joint field without a joint sets every joint.
+    value : float
+        The value, checked against the field's range.
+    option : str
+        Where the user gave the parameter; an error names it.
+
+    Returns
+    -------
+    dict
+        The new case.
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter, or a value outside its range.
     """
     names = parameter_names(case)
     if parameter not in names:
@@ -243,13 +300,35 @@ def with_value(case: dict, parameter: str, value: float, option: str = "--param"
 
 
 def stack(cases: list[dict], section: str, key: str) -> np.ndarray:
-    """The field of every point, shape (B, n) (or (B, 1) for a scalar field)."""
+    """The field `section.key` of every point.
+
+    Parameters
+    ----------
+    cases : list of dict
+        Checked cases, one per point.
+    section, key : str
+        The field, such as "friction", "viscous".
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (B, n), or (B, 1) for a scalar field.
+    """
     return np.stack([c[section][key] for c in cases])
 
 
 def as_plain(case: dict) -> dict:
-    """The checked case as `check_case` reads it, lists in place of arrays (for JSON); the arm by its
-    URDF's XML, so a plan needs no file on a cluster's workers.
+    """The checked case as `check_case` reads it, with lists in place of arrays, for JSON.
+
+    Parameters
+    ----------
+    case : dict
+        A checked case (`check_case`).
+
+    Returns
+    -------
+    dict
+        The case; its arm's `urdf` is the URDF's XML, so a plan needs no file on a cluster's workers.
     """
     out = {
         k: (

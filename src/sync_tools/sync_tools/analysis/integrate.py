@@ -1,17 +1,17 @@
-"""Offline, deterministic integration of closed-loop systems (never through ROS timers).
+"""Offline, deterministic integration of closed-loop systems, never through ROS timers.
 
-`strobe` is the sweeps' engine: fixed-step RK4 over a batch of points at once (every array
-(B, n_state), t and h per point), with the step h = T / steps_per_period so that the stroboscopic
-section t_k = k T falls on step boundaries and no interpolation enters the Poincare points. With a
-tangent it integrates z = x + i eta delta in complex arithmetic: Im f(x + i eta delta) / eta is
-J(x) delta to round-off (the complex step, Squire and Trapp 1998) for the analytic vector fields
-of `systems`, so the largest Lyapunov exponent of every point comes with its orbit (Benettin's
-renormalization once per period). Events (q'_j = 0 crossings) are located inside a step on the
+`strobe` is the sweeps' engine: fixed-step RK4 over a batch of points at once, every array
+(B, n_state), t and h per point. The step h = T / steps_per_period puts the stroboscopic section
+t_k = k T on step boundaries, so no interpolation enters the Poincare points. With a tangent it
+integrates z = x + i eta delta in complex arithmetic: for the analytic vector fields of `systems`,
+Im f(x + i eta delta) / eta is J(x) delta to round-off, the complex step of Squire and Trapp
+(1998). The largest Lyapunov exponent of every point thus comes with its orbit, with Benettin's
+renormalization once per period. Events, crossings of q'_j = 0, are located inside a step on the
 cubic Hermite interpolant of the step's end states and slopes.
 
-`solve_adaptive` is the adaptive method for one point: scipy's DOP853 with recorded rtol and
-atol (an error-controlled check on the fixed-step results, and the integrator for systems whose
-step cannot divide a period).
+`solve_adaptive` is the adaptive method for one point: scipy's DOP853 with recorded rtol and atol.
+It checks the fixed-step results with error control, and integrates systems whose step cannot
+divide a period.
 """
 
 from __future__ import annotations
@@ -21,29 +21,52 @@ from dataclasses import dataclass
 import numpy as np
 
 TANGENT_STEP = 1e-20
-"""eta of the complex step: any tiny number works (no subtractive cancellation); 1e-20 keeps
-eta * |delta| far above the smallest double for |delta| = 1."""
+"""eta of the complex step; 1e-20 keeps eta |delta| far above the smallest double for |delta| = 1.
+
+Any tiny number works, as the complex step has no subtractive cancellation.
+"""
 
 
 @dataclass
 class Strobe:
-    """What `strobe` returns for B points: the section, the exponent, events, sampled series."""
+    """What `strobe` returns for B points: the section, the exponent, events, sampled series.
 
-    points: np.ndarray  # (B, P, n_state): the state at t = (transient + p) T, p = 1..P
-    lyapunov: np.ndarray | None  # (B,): the largest exponent (1/s) over the sampled periods
-    lyapunov_trace: np.ndarray | None  # (B, P): its running estimate after each sampled period
-    events: np.ndarray | None  # (B, E, n_state): event states (NaN past each point's count)
-    event_times: np.ndarray | None  # (B, E)
-    event_counts: np.ndarray | None  # (B,)
-    series: np.ndarray | None  # (B, P * samples, n_state): the state sampled within sampled periods
+    points: (B, P, n_state), the state at t = (transient + p) T, p = 1..P. lyapunov: (B,), the
+    largest exponent (1/s) over the sampled periods; lyapunov_trace: (B, P), its running estimate
+    after each sampled period. events: (B, E, n_state), event states, NaN past each point's count;
+    event_times: (B, E) in s; event_counts: (B,). series: (B, P * samples, n_state), the state
+    sampled within the sampled periods. steps: RK4 steps taken. Unrequested parts are None.
+    """
+
+    points: np.ndarray
+    lyapunov: np.ndarray | None
+    lyapunov_trace: np.ndarray | None
+    events: np.ndarray | None
+    event_times: np.ndarray | None
+    event_counts: np.ndarray | None
+    series: np.ndarray | None
     steps: int
 
 
 def rk4_step(rhs, t, x, h, phase: int | None = None):
-    """One classical RK4 step for a batch: t, h of shape (B,), x (B, n). Returns (x_next, k1).
+    """One classical RK4 step for a batch of points.
 
-    phase: the step's index k within its period; the stages are then at half-step phases 2k,
-    2k + 1 and 2k + 2 of the period, which `rhs(t, x, phase)` may use to look up periodic terms.
+    Parameters
+    ----------
+    rhs : callable
+        The vector field `rhs(t, x, phase)`, x of shape (B, n).
+    t, h : numpy.ndarray
+        Each point's time and step (s), shape (B,).
+    x : numpy.ndarray
+        The states, shape (B, n), real or complex.
+    phase : int, optional
+        The step's index k within its period. The stages are then at half-step phases 2k, 2k + 1
+        and 2k + 2 of the period, which `rhs` may use to look up periodic terms.
+
+    Returns
+    -------
+    x_next, k1 : numpy.ndarray
+        The states after the step, and the first stage, the slope at (t, x).
     """
     hc = h[:, None]
     j = None if phase is None else 2 * phase
@@ -55,7 +78,7 @@ def rk4_step(rhs, t, x, h, phase: int | None = None):
 
 
 def _hermite(x0, x1, f0, f1, h, s):
-    """The cubic Hermite interpolant at fraction s in [0, 1] of a step (per point, s of shape (B,))."""
+    """The cubic Hermite interpolant at fraction s in [0, 1] of a step, s of shape (B,) per point."""
     s = s[:, None]
     hc = h[:, None]
     s2, s3 = s * s, s * s * s
@@ -63,8 +86,9 @@ def _hermite(x0, x1, f0, f1, h, s):
 
 
 def _root_fraction(x0, x1, f0, f1, h, index, mask):
-    """Where in the step the component `index` of the Hermite interpolant crosses 0 (bisection,
-    40 halvings: below 1e-12 of a step), for the points in `mask`.
+    """Where in the step the component `index` of the Hermite interpolant crosses 0, for the points in `mask`.
+
+    Bisection with 40 halvings, below 1e-12 of a step.
     """
     lo = np.zeros(len(h))
     hi = np.ones(len(h))
@@ -94,16 +118,39 @@ def strobe(
 ) -> Strobe:
     """Integrate B points of `system` for `transient` + `sampled` periods from t = 0.
 
-    The period is the system's goal period (`system.period`, s, shape (B,)), or `period` for an
-    autonomous system (then only the event section is meaningful). `system.rhs(t, x, phase)` is
-    the vector field; `system.prepare(steps_per_period)` (if it has one) tabulates its periodic
-    terms at the stages' phases.
+    `system.rhs(t, x, phase)` is the vector field; `system.prepare(steps_per_period)`, if the system
+    has one, tabulates its periodic terms at the stages' phases.
 
-    tangent: also the largest Lyapunov exponent (rhs must accept complex states).
-    event: (component, direction) records the crossings of x[component] through 0 with that sign
-    of slope (+1 up, -1 down) during the sampled periods, at most `max_events` per point.
-    samples: also the state `samples` times per sampled period (for the FFT and time-series exponents).
-    progress: called with the number of periods done.
+    Parameters
+    ----------
+    system : systems.ArmSystem
+        The closed loop of B points.
+    x0 : array_like
+        The initial states, shape (B, n_state).
+    steps_per_period : int
+        RK4 steps per period: h = T / steps_per_period.
+    transient, sampled : int
+        Periods integrated before the section is sampled, and periods sampled.
+    period : float or array_like, optional
+        The period T (s) per point; by default `system.period`, the goal period. An autonomous
+        system gives one, and then only the event section is meaningful.
+    tangent : bool
+        Also the largest Lyapunov exponent; `rhs` must then accept complex states.
+    event : (int, int), optional
+        (component, direction): record the crossings of x[component] through 0 with slope of that
+        sign, +1 up, -1 down, during the sampled periods.
+    max_events : int
+        The most events kept per point.
+    samples : int
+        Also sample the state `samples` times per sampled period, for the FFT and the time-series
+        exponents; it must divide steps_per_period.
+    progress : callable, optional
+        Called with the number of periods done.
+
+    Returns
+    -------
+    Strobe
+        The section, exponents, events and series asked for.
     """
     x = np.array(x0, dtype=complex if tangent else float)
     b, n_state = x.shape
@@ -163,6 +210,7 @@ def strobe(
 
 
 def _record_events(rhs, event, x0, x1, f0, t, h, phase, events, times, counts):
+    """Record, in place, the event crossings within one step of every point."""
     index, direction = event
     a, b = x0[:, index], x1[:, index]
     crossed = (a < 0.0) & (b >= 0.0) if direction > 0 else (a > 0.0) & (b <= 0.0)
@@ -180,7 +228,33 @@ def _record_events(rhs, event, x0, x1, f0, t, h, phase, events, times, counts):
 
 
 def solve_adaptive(rhs_one, x0, t_span, t_eval, rtol: float = 1e-10, atol: float = 1e-10):
-    """One point by DOP853 (scipy), states at `t_eval`: rhs_one(t, x) of one state (n_state,)."""
+    """One point integrated by scipy's DOP853.
+
+    Parameters
+    ----------
+    rhs_one : callable
+        The vector field `rhs_one(t, x)` of one state x of shape (n_state,).
+    x0 : array_like
+        The initial state.
+    t_span : (float, float)
+        The start and end time (s).
+    t_eval : array_like
+        The times (s) of the states returned.
+    rtol, atol : float
+        DOP853's relative and absolute tolerances, in (0, 1).
+
+    Returns
+    -------
+    states : numpy.ndarray
+        The states at `t_eval`, shape (len(t_eval), n_state).
+    nfev : int
+        The vector field's evaluations.
+
+    Raises
+    ------
+    RuntimeError
+        DOP853 failed.
+    """
     from scipy.integrate import solve_ivp
 
     if not (0 < rtol < 1 and 0 < atol < 1):

@@ -1,19 +1,15 @@
 """Lyapunov exponents, two ways (paper §4.1, C5).
 
 `spectrum`: the full spectrum of one point by Benettin's method (Benettin et al. 1980) on the
-variational equations Phi' = J(t, x) Phi, integrated with the orbit by the same RK4 stages, J from
-Pinocchio's analytic ABA derivatives (`systems.*.jacobian`), Phi re-orthonormalized by QR
-QR_PER_PERIOD times per goal period; lambda_i = (1 / t) sum log |R_ii|. In 1/s. (Once per period is
-too rare: the friction-damped directions shrink by 1e-17 and more in a period of the rotation, below
-the round-off of the growing ones, and their exponents came out as log 0.) A forced system's
-exponents: chaos has lambda_1 > 0, a quasi-periodic torus lambda_1 = 0, a periodic orbit all < 0
-(the phase direction of time is not a state here, so its zero exponent is not in the list).
+variational equations Phi' = J(t, x) Phi, integrated with the orbit by the same RK4 stages. J comes
+from Pinocchio's analytic ABA derivatives (`systems.*.jacobian`), and Phi is re-orthonormalized by
+QR QR_PER_PERIOD times per goal period; lambda_i = (1 / t) sum log |R_ii|, in 1/s. For a forced
+system, chaos has lambda_1 > 0, a quasi-periodic torus lambda_1 = 0 and a periodic orbit all < 0.
+Time is not a state here, so the zero exponent of its direction is not in the list.
 
 `per_joint`: the largest exponent of each joint angle's time series by Rosenstein's method
-(Rosenstein, Collins and De Luca 1993) as `nolds.lyap_r` implements it, from the delay embedding
-whose dimension, lag and fit range are returned with the result. nolds gives the exponent per
-sample; dividing by the sample interval gives 1/s. This is what the paper's two per-joint
-numbers (0.5496, 0.1431) most likely are.
+(Rosenstein, Collins and De Luca 1993) as `nolds.lyap_r` implements it, from a delay embedding
+(`Embedding`). nolds gives the exponent per sample; dividing by the sample interval gives 1/s.
 """
 
 from __future__ import annotations
@@ -23,14 +19,19 @@ from dataclasses import dataclass
 import numpy as np
 
 QR_PER_PERIOD = 16
-"""Re-orthonormalizations per goal period: each keeps the fastest direction's shrinking (about
--20 1/s over T / 16 = 0.125 s: a factor 0.08) far above round-off."""
+"""Re-orthonormalizations per goal period: each keeps the fastest direction's shrinking above round-off."""
 
 
 @dataclass
 class Spectrum:
-    exponents: np.ndarray  # (n_state,), 1/s, descending
-    trace: np.ndarray  # (periods, n_state): the running estimates after each period
+    """A Lyapunov spectrum of one point.
+
+    exponents: (n_state,), in 1/s, descending. trace: (periods, n_state), the running estimates
+    after each period. final_state: the state at the end. periods: the periods averaged over.
+    """
+
+    exponents: np.ndarray
+    trace: np.ndarray
     final_state: np.ndarray
     periods: int
 
@@ -38,8 +39,30 @@ class Spectrum:
 def spectrum(
     system, i: int, x0: np.ndarray, steps_per_period: int, transient: int, periods: int, t0: float = 0.0
 ) -> Spectrum:
-    """The Lyapunov spectrum of point i of `system` from x0 at time t0 (s; a giant rotation's goal
-    is not periodic in the angle, so x0 must be paired with its own time), after `transient` periods.
+    """The Lyapunov spectrum of point i of `system` by Benettin's method (module docstring).
+
+    Parameters
+    ----------
+    system : systems.OPCLSystem
+        A system with `rhs_point` and `jacobian`.
+    i : int
+        The point, 0-based.
+    x0 : numpy.ndarray
+        Its state at t0, shape (n_state,).
+    steps_per_period : int
+        RK4 steps per goal period.
+    transient : int
+        Periods integrated before the exponents are averaged.
+    periods : int
+        Periods averaged over.
+    t0 : float
+        The time of x0 (s). A giant rotation's goal is not periodic in the angle, so x0 must be
+        paired with its own time.
+
+    Returns
+    -------
+    Spectrum
+        The exponents (1/s), descending, and their running estimates.
     """
     n = system.n_state
     period = float(system.period[i])
@@ -81,8 +104,10 @@ def spectrum(
 
 @dataclass(frozen=True)
 class Embedding:
-    """Rosenstein's parameters (nolds.lyap_r): dimension, lag (samples), the minimal temporal
-    separation of neighbours (samples) and the length of the divergence curve fitted (samples).
+    """Rosenstein's parameters, as `nolds.lyap_r` takes them.
+
+    dimension: the embedding dimension. lag, min_separation, trajectory_len: in samples, the delay,
+    the minimal temporal separation of neighbours and the length of the divergence curve fitted.
     """
 
     dimension: int = 6
@@ -92,8 +117,23 @@ class Embedding:
 
 
 def per_joint(series: np.ndarray, sample_s: float, embedding: Embedding = Embedding()) -> np.ndarray:
-    """The largest exponent (1/s) of each column of `series` (samples, joints) by Rosenstein's
-    method, each angle detrended first (a giant rotation's steady turning is not stationary).
+    """The largest Lyapunov exponent of each joint's time series by Rosenstein's method.
+
+    Each angle is detrended first: a giant rotation's steady turning is not stationary.
+
+    Parameters
+    ----------
+    series : numpy.ndarray
+        The joint angles sampled at equal intervals, shape (samples, joints).
+    sample_s : float
+        The sample interval (s).
+    embedding : Embedding
+        The delay embedding.
+
+    Returns
+    -------
+    numpy.ndarray
+        The exponent of each joint (1/s).
     """
     import nolds
 

@@ -1,5 +1,6 @@
-"""PNG figures of the analysis: time histories, phase portraits, Poincare maps, the bifurcation
-diagram and exponent convergence (matplotlib's object API on the Agg canvas, no pyplot state).
+"""PNG figures of the analysis: time histories, phase portraits, Poincare maps, bifurcation diagrams.
+
+Also the exponents' convergence. Figures use matplotlib's object API on the Agg canvas, no pyplot state.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ COLOURS = {
 
 
 def _save(fig: Figure, path: Path) -> Path:
+    """Write `fig` to `path` as PNG; the path."""
     FigureCanvasAgg(fig)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -30,7 +32,22 @@ def _save(fig: Figure, path: Path) -> Path:
 
 
 def point_figures(result, out: Path, title: str) -> list[Path]:
-    """time_history, phase, poincare and exponents of one `point.PointResult`."""
+    """Write the figures of one point: time_history, phase, poincare and exponents.
+
+    Parameters
+    ----------
+    result : point.PointResult
+        The analysed point.
+    out : Path
+        The directory of the PNG files, created if need be.
+    title : str
+        The figures' title.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
     out.mkdir(parents=True, exist_ok=True)
     n = result.n_joints
     t = np.arange(len(result.series)) * result.sample_s
@@ -81,8 +98,28 @@ def point_figures(result, out: Path, title: str) -> list[Path]:
 
 
 def sweep_figures(merged: dict, parameter: str, n_joints: int, out: Path, title: str) -> list[Path]:
-    """bifurcation (each joint's section angle against the parameter, coloured by regime) and
-    lyapunov (lambda_1 against the parameter).
+    """Write the figures of a sweep: bifurcation and, with exponents, lyapunov.
+
+    bifurcation: each joint's section angle against the parameter, coloured by regime. lyapunov:
+    lambda_1 against the parameter.
+
+    Parameters
+    ----------
+    merged : dict
+        The merged sweep (`sweep.merge`).
+    parameter : str
+        The swept parameter's dotted path, the x axis's label.
+    n_joints : int
+        The arm's joints.
+    out : Path
+        The directory of the PNG files, created if need be.
+    title : str
+        The figures' title.
+
+    Returns
+    -------
+    list of Path
+        The files written.
     """
     out.mkdir(parents=True, exist_ok=True)
     values = merged["values"]

@@ -1,16 +1,16 @@
 """One case analysed in full: orbit, section, regime, both kinds of Lyapunov exponents, spectrum.
 
-`analyze_point(case)` integrates the case by RK4 (`integrate.strobe`, the sweeps' engine, one
-point) with the complex-step exponent and a sampled series; then
+`analyze_point(case)` integrates the case by RK4 with the complex-step exponent and a sampled
+series, as `integrate.strobe` does for a sweep of one point; then it finds
 
-- the regime (`regimes.classify`) from the section, lambda_1 and the FFT; a period-n orbit's
-  Floquet multipliers (`floquet`, stroboscopic sections);
+- the regime (`regimes.classify`) from the section, lambda_1 and the FFT, and a period-n orbit's
+  Floquet multipliers (`floquet`) for a stroboscopic section;
 - the full spectrum by Benettin/QR on Pinocchio's derivatives (`lyapunov.spectrum`), started from
-  the orbit after the transient, over `spectrum_periods` periods (systems with a goal period);
+  the orbit after the transient, over `spectrum_periods` periods, for systems with a Jacobian;
 - the per-joint largest exponents of the sampled angles by Rosenstein (`lyapunov.per_joint`);
 - optionally the error-controlled check: DOP853 over the transient and the first sampled periods
   at rtol = atol = `check_tolerance`, and the largest difference of its section points from
-  RK4's (meaningful for a periodic motion; a chaotic one separates by its exponent).
+  RK4's. It is meaningful for a periodic motion; a chaotic one separates by its exponent.
 """
 
 from __future__ import annotations
@@ -29,22 +29,32 @@ from .systems import build_system
 
 @dataclass
 class PointResult:
+    """One case analysed in full (`analyze_point`).
+
+    case: the checked case. regime: `regimes.classify`'s mapping, with the Floquet evidence.
+    section: (P, n_state), stroboscopic or the event points. series: (P * samples, n_state),
+    sampled every sample_s seconds. lyapunov_complex_step: lambda_1 (1/s), lyapunov_trace its
+    running estimate per period. spectrum: the Benettin/QR exponents (1/s), descending, with
+    spectrum_trace. per_joint: the Rosenstein exponents (1/s), with their embedding. check: the
+    DOP853 check, if asked for.
+    """
+
     case: dict
     n_joints: int
     regime: dict
-    section: np.ndarray  # (P, n_state) stroboscopic, or the event points
-    series: np.ndarray  # (P * samples, n_state)
+    section: np.ndarray
+    series: np.ndarray
     sample_s: float
-    lyapunov_complex_step: float  # 1/s
+    lyapunov_complex_step: float
     lyapunov_trace: np.ndarray
-    spectrum: np.ndarray | None = None  # 1/s, descending
+    spectrum: np.ndarray | None = None
     spectrum_trace: np.ndarray | None = None
-    per_joint: np.ndarray | None = None  # 1/s
+    per_joint: np.ndarray | None = None
     embedding: dict = field(default_factory=dict)
     check: dict | None = None
 
     def summary(self) -> dict:
-        """The JSON-ready numbers (arrays as lists)."""
+        """The JSON-ready numbers, arrays as lists."""
         out = {
             "regime": self.regime,
             "lyapunov_complex_step_per_s": self.lyapunov_complex_step,
@@ -66,7 +76,32 @@ def analyze_point(
     check_tolerance: float | None = None,
     joints_exponents: bool = True,
 ) -> PointResult:
-    """Analyse one case (a raw or checked case mapping)."""
+    """Analyse one case in full (module docstring).
+
+    Parameters
+    ----------
+    raw_case : dict
+        The case as read from YAML, or a checked one as `config.as_plain` gives it; it is checked
+        here (`config.check_case`).
+    spectrum_periods : int
+        Periods of the Benettin/QR spectrum; 0 for none.
+    embedding : Embedding
+        The delay embedding of the per-joint exponents.
+    check_tolerance : float, optional
+        rtol = atol of the DOP853 check; None for no check.
+    joints_exponents : bool
+        Whether to compute the per-joint Rosenstein exponents.
+
+    Returns
+    -------
+    PointResult
+        The orbit, section, regime and exponents.
+
+    Raises
+    ------
+    ValueError
+        A bad field, or an event section crossed fewer than twice.
+    """
     case = check_case(raw_case)
     integration, section = case["integration"], case["section"]
     samples = integration["samples_per_period"] or 16
@@ -127,6 +162,7 @@ def analyze_point(
 
 
 def _adaptive_check(system, case, tolerance: float, rk4_points: np.ndarray) -> dict:
+    """DOP853 over the transient and up to 10 sampled periods, and its largest difference from RK4's section."""
     integration = case["integration"]
     period = float(system.period[0])
     transient = integration["transient_periods"]

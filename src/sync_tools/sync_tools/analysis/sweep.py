@@ -2,16 +2,16 @@
 
 A sweep varies one parameter of a case over start, start + step, ..., stop. Its points are cut into
 chunks of `chunk_size` consecutive values; a chunk is the unit of work and is integrated as one
-batch (`integrate.strobe`). Every chunk's result depends only on the plan and its index, so any
-executor (the local pool, a Dask cluster, a rerun) gives the same numbers bit for bit, and a
-finished chunk is a file (`chunks/NNNN.npz`, written atomically) that a rerun after Ctrl-C keeps.
+batch (`integrate.strobe`). Every chunk's result depends only on the plan and its index, so the
+local pool, a Dask cluster and a rerun give the same numbers bit for bit. A finished chunk is a
+file, `chunks/NNNN.npz` written atomically, that a rerun after Ctrl-C keeps.
 
-The initial-condition policy is recorded: `fresh` starts every point from the case's initial
-state (the points are independent, so they batch); `continuation` starts each point from the
-previous point's final state (a path-following diagram that can show hysteresis; inherently
-sequential, so the plan is one chunk and runs one point after another).
+The initial-condition policy is recorded. `fresh` starts every point from the case's initial
+state, so the points are independent and batch. `continuation` starts each point from the previous
+point's final state, a path-following diagram that can show hysteresis; it is sequential, so the
+plan is one chunk and runs one point after another.
 
-Result directory (`rundir` of `analyze.sh sweep --out`):
+Result directory, `analyze.sh sweep --out`:
   manifest.json   the plan (case, parameter, values, policy, chunking, integration), versions, timing
   chunks/NNNN.npz one chunk's arrays;  chunks/NNNN.json its regimes and evidence
   sweep.npz       all points merged: values, section, lyapunov, lyapunov_trace, final
@@ -59,7 +59,23 @@ WORKERS = Field("local processes", "integer", "", 1, 256, default=2)
 
 
 def sweep_values(start, stop, step) -> np.ndarray:
-    """start, start + step, ..., stop; ValueError for an empty or inverted range or a bad step."""
+    """The sweep's values start, start + step, ..., stop.
+
+    Parameters
+    ----------
+    start, stop, step : float
+        The range; step must divide stop - start into whole steps.
+
+    Returns
+    -------
+    numpy.ndarray
+        The values, the last exactly `stop`.
+
+    Raises
+    ------
+    ValueError
+        An empty or inverted range, a bad step, or more than MAX_POINTS values.
+    """
     for name, value in (("start", start), ("stop", stop), ("step", step)):
         RANGE_FIELDS[name].check(value, f"--{name}")
     if stop <= start:
@@ -79,7 +95,12 @@ def sweep_values(start, stop, step) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SweepPlan:
-    """Everything a sweep's numbers depend on (its hash names the result)."""
+    """Everything a sweep's numbers depend on; its hash, `digest`, names the result.
+
+    case: the case as `config.as_plain` gives it. parameter: the swept dotted path. values: its
+    values. policy: "fresh" or "continuation". chunk_size: points per chunk. tangent: whether the
+    largest Lyapunov exponent is integrated too.
+    """
 
     case: dict
     parameter: str
@@ -97,16 +118,19 @@ class SweepPlan:
         with_value(case, self.parameter, self.values[-1])
 
     def to_json(self) -> str:
+        """The plan as JSON text, keys sorted."""
         return json.dumps(asdict(self), sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> SweepPlan:
+        """The plan of `to_json`'s text."""
         raw = json.loads(text)
         raw["values"] = tuple(raw["values"])
         return cls(**raw)
 
     @property
     def digest(self) -> str:
+        """The first 16 hex digits of the SHA-256 of `to_json`."""
         return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
 
     @property
@@ -118,7 +142,13 @@ class SweepPlan:
 
 
 def versions() -> dict:
-    """The versions a sweep's numbers depend on (recorded in the manifest and by each chunk)."""
+    """The versions a sweep's numbers depend on, recorded in the manifest and by each chunk.
+
+    Returns
+    -------
+    dict
+        python, numpy, pinocchio, scipy, machine, and the git commit or "unknown".
+    """
     import pinocchio
     import scipy
 
@@ -143,8 +173,22 @@ def versions() -> dict:
 
 
 def run_chunk(plan_json: str, index: int, progress=None) -> dict:
-    """Integrate chunk `index` of the plan: its section points, exponents, regimes (picklable).
-    `progress` (a queue, local pool only) receives (index, fraction done) once per period.
+    """Integrate chunk `index` of the plan: its section points, exponents and regimes.
+
+    Parameters
+    ----------
+    plan_json : str
+        The plan (`SweepPlan.to_json`).
+    index : int
+        The chunk, 0-based.
+    progress : queue, optional
+        On the local pool only: receives (index, fraction done) once per period.
+
+    Returns
+    -------
+    dict
+        Picklable: index, points, regimes, seconds, versions, final; lyapunov and lyapunov_trace with
+        a tangent; events and event_counts for an event section.
     """
     plan = SweepPlan.from_json(plan_json)
     case = check_case(plan.case)
@@ -254,8 +298,10 @@ def run_chunk(plan_json: str, index: int, progress=None) -> dict:
 
 
 class Progress:
-    """A progress bar with an ETA on stderr, from each chunk's fraction done (per period on the
-    local pool, per chunk on a cluster); a terminal gets one line redrawn, a log a line every 5 %.
+    """A progress bar with an ETA on stderr, from each chunk's fraction done.
+
+    Fractions come per period on the local pool, per chunk on a cluster. A terminal gets one line
+    redrawn, a log a line every 5 %.
     """
 
     def __init__(self, sizes: dict[int, int], finished: set[int], stream=sys.stderr):
@@ -268,9 +314,11 @@ class Progress:
         self.shown = -1
 
     def done(self) -> float:
+        """Points done, fractions of chunks counted."""
         return sum(self.sizes[i] * f for i, f in self.fraction.items())
 
     def update(self, index: int, fraction: float = 1.0) -> None:
+        """Note chunk `index`'s fraction done and redraw the bar."""
         self.fraction[index] = max(self.fraction[index], fraction)
         done = self.done()
         percent = int(100 * done / self.total)
@@ -293,7 +341,7 @@ class Progress:
 
 
 def _save_chunk(folder: Path, result: dict) -> None:
-    """Write one chunk's arrays and regimes atomically (a rename), so a stopped sweep keeps it whole."""
+    """Write one chunk's arrays and regimes atomically, by a rename, so a stopped sweep keeps it whole."""
     folder.mkdir(parents=True, exist_ok=True)
     stem = folder / f"{result['index']:04d}"
     arrays = {k: v for k, v in result.items() if isinstance(v, np.ndarray)}
@@ -312,6 +360,7 @@ def _save_chunk(folder: Path, result: dict) -> None:
 
 
 def _load_chunk(folder: Path, index: int) -> dict | None:
+    """A finished chunk's result as `_save_chunk` wrote it, None if it is not whole."""
     stem = folder / f"{index:04d}"
     try:
         meta = json.loads(stem.with_suffix(".json").read_text())
@@ -344,10 +393,37 @@ def run_sweep(
     connect_timeout_s: float = 10.0,
     progress: bool = True,
 ) -> dict:
-    """Run (or resume) a sweep into `out`; returns the merged result (see `merge`).
+    """Run or resume a sweep into `out`.
 
     The finished chunks of an earlier run of the same plan are kept; a directory holding another
     plan is refused. KeyboardInterrupt stops the workers and keeps what finished.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+        The sweep.
+    out : Path
+        The result directory (module docstring).
+    workers : int
+        Local processes, without a scheduler.
+    scheduler : str, optional
+        A Dask scheduler's address; the chunks then run on its cluster.
+    connect_timeout_s : float
+        How long to wait for the scheduler (s).
+    progress : bool
+        Whether to show a progress bar on stderr.
+
+    Returns
+    -------
+    dict
+        The merged result (`merge`).
+
+    Raises
+    ------
+    ValueError
+        `out` holds another plan's sweep.
+    ConnectionError
+        No scheduler answered at `scheduler`.
     """
     out = Path(out)
     manifest_path = out / "manifest.json"
@@ -403,6 +479,7 @@ def run_sweep(
 
 
 def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
+    """Run the chunks `todo` on a local process pool, saving each as it finishes."""
     workers = WORKERS.check(workers, "--workers")
     # spawn, not fork: a forked child of a process with threads (Dask, rclpy) can hang. The workers
     # ignore SIGINT (a terminal's Ctrl-C reaches the whole group): the parent stops them.
@@ -440,6 +517,7 @@ def _run_locally(text, todo, workers, chunk_dir, results, bar) -> None:
 
 
 def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar) -> None:
+    """Run the chunks `todo` on the Dask cluster of `scheduler`, saving each as it finishes."""
     from distributed import as_completed
 
     client = _connect(scheduler, timeout_s)
@@ -459,7 +537,22 @@ def _run_on_cluster(text, todo, scheduler, timeout_s, chunk_dir, results, bar) -
 
 
 def merge(plan: SweepPlan, chunks: list[dict]) -> dict:
-    """The chunks' arrays concatenated in value order, the regimes and their intervals."""
+    """The chunks' arrays concatenated in value order, the regimes and their intervals.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+        The sweep.
+    chunks : list of dict
+        Every chunk's result (`run_chunk`), in chunk order.
+
+    Returns
+    -------
+    dict
+        values; points, final and, as computed, lyapunov, lyapunov_trace, events and event_counts;
+        regimes, each with its value; intervals (`intervals`), a periodic one with the leading
+        Floquet multiplier's modulus and type at both ends.
+    """
     out = {"values": np.array(plan.values)}
     for key in ("points", "lyapunov", "lyapunov_trace", "final", "events", "event_counts"):
         if key in chunks[0]:
@@ -478,7 +571,20 @@ def merge(plan: SweepPlan, chunks: list[dict]) -> dict:
 
 
 def intervals(values, regimes) -> list[dict]:
-    """Runs of equal regime along the parameter: [{regime, from, to, points}]."""
+    """Runs of equal regime along the parameter.
+
+    Parameters
+    ----------
+    values : sequence of float
+        The parameter's values, in order.
+    regimes : sequence of str
+        The regime of each value.
+
+    Returns
+    -------
+    list of dict
+        {regime, from, to, points} of each run.
+    """
     runs = []
     for v, r in zip(values, regimes):
         if runs and runs[-1]["regime"] == r:
@@ -489,7 +595,29 @@ def intervals(values, regimes) -> list[dict]:
 
 
 def plan_for(case: dict, parameter: str, start: float, stop: float, step: float, **options) -> SweepPlan:
-    """A plan from a case mapping (checked) and a range."""
+    """A sweep plan from a case and a range.
+
+    Parameters
+    ----------
+    case : dict
+        The case as read from YAML; it is checked (`config.check_case`).
+    parameter : str
+        The swept dotted path (`config.parameter_names`).
+    start, stop, step : float
+        The range (`sweep_values`).
+    **options
+        policy, chunk_size and tangent of `SweepPlan`.
+
+    Returns
+    -------
+    SweepPlan
+        The plan.
+
+    Raises
+    ------
+    ValueError
+        A bad field, parameter or range.
+    """
     values = sweep_values(start, stop, step)
     return SweepPlan(
         case=as_plain(check_case(case)), parameter=parameter, values=tuple(float(v) for v in values), **options

@@ -1,11 +1,11 @@
 """Closed loops for the analysis: a planar arm, Stribeck friction and one of the paper's controllers.
 
-A system holds B points (one per sweep value) and gives the vector field of all of them at once,
-`rhs(t, x)` with x of shape (B, n_state), for `integrate.strobe`. Its dynamics are
-`core.planar.PlanarArmBatch` (vectorized), or with `dynamics="pinocchio"` a plain loop over the
-points calling `pinocchio.aba` and `pinocchio.rnea` (the baseline the benchmark compares with; the
-two agree to round-off). `jacobian(t, x)` is the variational matrix of one point from Pinocchio's
-analytic ABA derivatives and the controller's and friction's slopes (the Benettin/QR spectrum).
+A system holds B points, one per sweep value, and gives the vector field of all of them at once,
+`rhs(t, x)` with x of shape (B, n_state), for `integrate.strobe`. Its dynamics are the vectorized
+`core.planar.PlanarArmBatch`, or with `dynamics="pinocchio"` a plain loop over the points calling
+Pinocchio; the two agree to round-off. The OPCL system's `jacobian(i, t, x)` is the variational
+matrix of point i from Pinocchio's analytic ABA derivatives and the controller's and friction's
+slopes, for the Benettin/QR spectrum.
 
 The arm obeys M(q) q'' + C q' + g = tau - tau_f(q'), with tau the controller's torque and tau_f
 the Stribeck friction of `sync_sim.plants.friction`.
@@ -28,7 +28,18 @@ from .config import stack
 
 
 def arm_model(case: dict) -> pin.Model:
-    """The case's arm as its own Pinocchio model with the case's gravity."""
+    """The case's arm as its own Pinocchio model with the case's gravity.
+
+    Parameters
+    ----------
+    case : dict
+        A checked case (`config.check_case`).
+
+    Returns
+    -------
+    pinocchio.Model
+        The arm's model, gravity set.
+    """
     model = pin.Model(robot_model(case["arm"]["xml"]))
     model.gravity = pin.Motion(np.array(case["arm"]["gravity"], dtype=float), np.zeros(3))
     return model
@@ -42,13 +53,16 @@ class PinocchioArm:
         self.n_dof = model.nv
 
     def mass_matrix(self, q):
+        """M(q), by CRBA."""
         m = pin.crba(self.model, self.data, q)
         return np.triu(m) + np.triu(m, 1).T
 
     def bias(self, q, v):
+        """C(q, q') q' + g(q), by NLE."""
         return pin.nle(self.model, self.data, q, v)
 
     def acceleration(self, q, v, tau):
+        """q'' of the torque `tau`, by ABA."""
         return pin.aba(self.model, self.data, q, v, tau)
 
 
@@ -75,6 +89,7 @@ class ArmSystem:
         )
 
     def initial_state(self) -> np.ndarray:
+        """The points' initial states, shape (B, n_state): the cases' q and v, the controller's own."""
         x = np.zeros((len(self.cases), self.n_state))
         x[:, : self.n] = stack(self.cases, "initial", "q")
         x[:, self.n : 2 * self.n] = stack(self.cases, "initial", "v")
@@ -82,11 +97,13 @@ class ArmSystem:
         return x
 
     def controller_initial(self) -> np.ndarray:
+        """The controller states xi of every point at t = 0, zero unless a system says otherwise."""
         return np.zeros((len(self.cases), self.controller_states))
 
     def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """The states x (B, n_state) of time t (B,), whole goal periods, as states of t = 0 (the
-        goal repeats each period, so they are the same).
+        """The states x, shape (B, n_state), of times t, whole goal periods, as states of t = 0.
+
+        The goal repeats each period, so they are the same states.
         """
         return np.array(x, dtype=float)
 
@@ -98,7 +115,7 @@ class ArmSystem:
 
 
 class OPCLSystem(ArmSystem):
-    """The 2-link (any planar) arm under the improved OPCL law (paper §2.2, §4)."""
+    """The 2-link arm, or any planar one, under the improved OPCL law (paper §2.2, §4)."""
 
     def __init__(self, cases: list[dict], dynamics: str = "batch"):
         super().__init__(cases, dynamics)
@@ -128,8 +145,9 @@ class OPCLSystem(ArmSystem):
         self._table = None
 
     def prepare(self, steps_per_period: int) -> None:
-        """Tabulate the goal and its inverse dynamics at the 2 N half-step phases of a period, when
-        they repeat from period to period (no rotation, or whole turns per period).
+        """Tabulate the goal and its inverse dynamics at the 2 N half-step phases of a period.
+
+        Only when they repeat from period to period: no rotation, or whole turns per period.
         """
         turns = self.goal.rate * self.period[:, None] / (2.0 * np.pi)
         self._table = None
@@ -139,14 +157,16 @@ class OPCLSystem(ArmSystem):
             self._table = (g - self.goal.rate * phases[..., None], g_dot, tau)
 
     def restarted(self, x: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """As `ArmSystem.restarted`, less the goal's turning rate t: a giant rotation's angle has
-        turned with its goal, and the arm is the same 2 pi on.
+        """As `ArmSystem.restarted`, less the goal's turning rate times t.
+
+        A giant rotation's angle has turned with its goal, and the arm is the same 2 pi on.
         """
         out = np.array(x, dtype=float)
         out[:, : self.n] -= self.goal.rate * np.asarray(t, dtype=float)[:, None]
         return out
 
     def rhs(self, t, x, phase=None):
+        """The vector field x' of every point, shape (B, n_state); `phase` indexes the tabulated goal."""
         if self.dynamics == "pinocchio":
             return np.array([self.rhs_point(i, t[i], x[i]) for i in range(len(x))])
         n = self.n
@@ -160,8 +180,9 @@ class OPCLSystem(ArmSystem):
         return np.concatenate((v, self._accelerate(q, v, tau)), axis=1)
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
-        """The vector field of point i alone (x of shape (n_state,)), by Pinocchio: the plain loop's
-        body, and what DOP853 integrates.
+        """The vector field of point i alone, x of shape (n_state,), by Pinocchio.
+
+        It is the plain loop's body, and what DOP853 integrates.
         """
         n = self.n
         q, v = x[:n], x[n:]
@@ -169,7 +190,7 @@ class OPCLSystem(ArmSystem):
         return np.concatenate((v, self.pinocchio.acceleration(q, v, net)))
 
     def jacobian(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
-        """d f / d x of point i at (t, x) (x of one point) by Pinocchio's ABA derivatives."""
+        """d f / d x of point i at (t, x), x of one point, by Pinocchio's ABA derivatives."""
         n = self.n
         q, v = x[:n], x[n:]
         law, friction = self._one[i], self._friction_rows[i]
@@ -211,15 +232,17 @@ class NeuronSystem(ArmSystem):
         self.period = np.ones(len(cases))  # no goal: a 1 s window for the integrator and the exponent
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
-        """The vector field of a one-point system (batch arithmetic; for DOP853)."""
+        """The vector field of a one-point system, by batch arithmetic, for DOP853."""
         if len(self.cases) != 1:
             raise ValueError("rhs_point: the neuron system evaluates points one at a time only as a batch of one")
         return self.rhs(np.array([t]), x[None, :])[0]
 
     def controller_initial(self) -> np.ndarray:
+        """The oscillator's initial state for every point."""
         return np.broadcast_to(self.law.oscillator.initial_state(), (len(self.cases), 4)).copy()
 
     def rhs(self, t, x, phase=None):
+        """The vector field x' of every point, shape (B, n_state); the system is autonomous."""
         n = self.n
         q, v, xi = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
         tau = self.law.torque(q, xi)
@@ -227,9 +250,10 @@ class NeuronSystem(ArmSystem):
 
 
 class MRACPDSystem(ArmSystem):
-    """The 2-link (any planar) arm as the slave of per-joint reference models under MRAC-PD (paper
-    (11)-(15)); r_j = A_j sin(omega t), the section stroboscopic at r's period. xi = (q_m, q_m',
-    k_0, k_1, k_2), all starting at 0.
+    """The 2-link arm, or any planar one, as the slave of per-joint reference models under MRAC-PD.
+
+    The paper's (11)-(15), with r_j = A_j sin(omega t) and the section stroboscopic at r's period.
+    xi = (q_m, q_m', k_0, k_1, k_2), all starting at 0.
     """
 
     def __init__(self, cases: list[dict], dynamics: str = "batch"):
@@ -248,6 +272,7 @@ class MRACPDSystem(ArmSystem):
         self.period = 2.0 * np.pi / self.omega[:, 0]
 
     def rhs(self, t, x, phase=None):
+        """The vector field x' of every point, shape (B, n_state)."""
         n = self.n
         q, v, q_m, v_m = x[:, :n], x[:, n : 2 * n], x[:, 2 * n : 3 * n], x[:, 3 * n : 4 * n]
         k = x[:, 4 * n :].reshape(len(x), 3, n).transpose(1, 0, 2)
@@ -259,7 +284,7 @@ class MRACPDSystem(ArmSystem):
         )
 
     def rhs_point(self, i: int, t: float, x: np.ndarray) -> np.ndarray:
-        """The vector field of a one-point system (batch arithmetic; for DOP853)."""
+        """The vector field of a one-point system, by batch arithmetic, for DOP853."""
         if len(self.cases) != 1:
             raise ValueError("rhs_point: the MRAC-PD system evaluates points one at a time only as a batch of one")
         return self.rhs(np.array([t]), x[None, :])[0]
@@ -269,5 +294,18 @@ SYSTEM_CLASSES = {"opcl": OPCLSystem, "neuron": NeuronSystem, "mrac_pd": MRACPDS
 
 
 def build_system(cases: list[dict], dynamics: str = "batch"):
-    """The system of a batch of checked cases (one per point; all of one system and one arm)."""
+    """The system of a batch of checked cases.
+
+    Parameters
+    ----------
+    cases : list of dict
+        Checked cases (`config.check_case`), one per point, all of one system and one arm.
+    dynamics : str
+        "batch" for the vectorized `PlanarArmBatch`, "pinocchio" for a plain loop over the points.
+
+    Returns
+    -------
+    ArmSystem
+        An `OPCLSystem`, `NeuronSystem` or `MRACPDSystem` of B = len(cases) points.
+    """
     return SYSTEM_CLASSES[cases[0]["system"]](cases, dynamics)
