@@ -1,16 +1,16 @@
-"""`analyze.sh bench` (python -m sync_bench.analysis): a sweep's speed, batched against the plain loop.
+"""`analyze.sh bench`, python -m sync_bench.analysis: a sweep's speed, batched against the plain loop.
 
 In one run, on the same case and the same RK4 steps:
 
-- batched: all `points` values of the sweep parameter as one batch (`core.planar` dynamics), once
+- batched: all `points` values of the sweep parameter as one batch of `core.planar` dynamics, once
   without and once with the complex-step exponent;
-- plain: `plain_points` of them one after another, each a batch of one whose vector field is
-  `pinocchio.aba` and `pinocchio.rnea` (`systems.*.rhs_point`), no exponent (Pinocchio's ABA
-  takes no complex numbers) - what a sweep costs written the obvious way;
-- optionally the sweep engine end to end (`sweep.run_sweep`, chunks on the local pool, and on a
-  Dask scheduler with `--scheduler`).
+- plain: `plain_points` of them one after another, each a system of one point on Pinocchio
+  (`systems.*.rhs_point`), without the exponent, as Pinocchio's ABA takes no complex numbers:
+  what a sweep costs written the obvious way;
+- the sweep engine end to end (`sweep.run_sweep`), chunks on the local pool, and with
+  `--scheduler` on a Dask cluster too.
 
-Each figure is point-periods per second (a point integrated over one goal period); the ratio is
+Each figure is point-periods per second, a point integrated over one goal period. The ratio is
 batched over plain, and the projections say what the 416-point, 400-period sweep would take.
 """
 
@@ -55,8 +55,28 @@ def bench(
     workers: int = 2,
     scheduler: str | None = None,
 ) -> dict:
-    """The figures above as a mapping, for F_v over the paper's [0, 4.15] (point-periods per second,
-    ratios, projected seconds).
+    """The figures above as a mapping, for F_v over the paper's [0, 4.15].
+
+    Parameters
+    ----------
+    case : dict
+        The case, as read from YAML or as `config.as_plain` gives it.
+    points : int
+        Points of the batched runs and of the engine's sweep.
+    plain_points : int
+        Points of the plain per-point loop.
+    periods : int
+        Goal periods integrated per point.
+    workers : int
+        Local processes of the engine run.
+    scheduler : str, optional
+        A Dask scheduler's address, to time the engine on its cluster too.
+
+    Returns
+    -------
+    dict
+        Point-periods per second of every run, the ratio batched over plain, and the projected
+        seconds of the full sweep on one core.
     """
     case = check_case(case)
     parameter = "friction.viscous"
@@ -95,6 +115,7 @@ def bench(
 
 
 def report(figures: dict) -> str:
+    """The figures as the lines `analyze.sh bench` prints."""
     lines = [
         f"{figures['points']} points (batched) and {figures['plain_points']} (plain), {figures['periods']} periods "
         f"of {figures['case_steps_per_period']} RK4 steps each; point-periods per second:",

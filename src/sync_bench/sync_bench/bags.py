@@ -2,11 +2,12 @@
 
     python -m sync_bench.bags [--burst N] [--steps K]
 
-1. A burst of N SyncErrors published as fast as one rclpy publisher can (reliable,
-   keep-all) into the recorder: messages/s over the recorded span, and how many were lost.
-2. The n = 6 lockstep ring (bench.py's scenario) at dt = 1 ms (a 1 kHz control loop) recorded by
+1. A burst of N SyncErrors published as fast as one reliable keep-all rclpy publisher can into
+   the recorder: messages/s over the recorded span, and how many were lost.
+2. The n = 6 lockstep ring, bench.py's scenario, at dt = 1 ms, a 1 kHz control loop, recorded by
    `launch --record`: steps/s, recorded messages/s, and the bag's bytes per minute of run time.
-3. That bag replayed at rate 1 into a recorder: the replay's publish-time error p50 / p99.
+3. That bag replayed at rate 1 into a recorder: the replay's publish-time error p50 and p99.
+
 Absolute numbers depend on the machine's load; the run prints the load average it saw.
 """
 
@@ -94,6 +95,7 @@ def burst(count: int, workdir: Path) -> dict:
 
 
 def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
+    """Record the n = 6 ring at 1 kHz for `steps` steps; the bag and its figures."""
     raw = ring_scenario(6, steps)
     raw["dt"] = 0.001
     raw["duration"] = steps * raw["dt"]
@@ -125,6 +127,7 @@ def ring_at_1khz(steps: int, workdir: Path) -> tuple[Path, dict]:
 
 
 def replay_timing(bag: Path, workdir: Path) -> dict:
+    """Replay `bag` into a recorder; the replay's timing figures."""
     recorder = _start_recorder(workdir / "replayed", workdir / "replayed.ready")
     try:
         done = subprocess.run(

@@ -1,7 +1,9 @@
-"""Benchmark, one run: lockstep steps/s of the floor (`sync_bench.floor`, a minimal rclpy ring of the
-graph's shape), of the graph in each layout and of the in-process reference for rings of n Ch.3
-axes; the deadlines of a realtime ring at 200 Hz; and micro numbers (the sim's plant cost, one
-agent's law step, the guarantees' start and live checks).
+"""Benchmark, one run: lockstep steps/s of the floor, the graph in each layout and the reference.
+
+Lockstep rings of n Ch.3 axes run on the floor (`sync_bench.floor`, a minimal rclpy ring of the
+graph's shape), as the graph in each layout, and in-process. Then come the deadlines of a realtime
+ring at 200 Hz, and micro numbers: the sim's plant cost, one agent's law step, and the guarantees'
+start and live checks.
 
 Ratios measured in one run on one machine are what to compare; absolute numbers depend on load.
 """
@@ -103,7 +105,7 @@ class RunFailed(RuntimeError):
 
 
 def ring_scenario(n: int, steps: int) -> dict:
-    """The Ch.3 tracking experiment on a ring of n axes (x, y, z repeated), `steps` steps long."""
+    """The Ch.3 tracking experiment on a ring of n axes, x, y, z repeated, `steps` steps long."""
     raw = yaml.safe_load((ROOT / "scenarios" / "ch3_tracking_sync.yaml").read_text())
     raw["agents"] = [{"kind": "axis", "plant": f"pcb_drill_{'xyz'[i % 3]}"} for i in range(n)]
     raw["plan"]["displacement"] = [6.28] * n
@@ -112,9 +114,10 @@ def ring_scenario(n: int, steps: int) -> dict:
 
 
 def realtime_scenario(n: int, steps: int) -> dict:
-    """The ring at 200 Hz in realtime. The Ch.3 experiment's 4 kHz gains are unstable sampled at
-    200 Hz (the start check refuses them), so the law, the profile and the sim's sub-steps are
-    ch3_live_tuning's: chosen for a realtime loop with a period of command delay.
+    """The ring at 200 Hz in realtime, with ch3_live_tuning's law, profile and sim sub-steps.
+
+    The Ch.3 experiment's 4 kHz gains are unstable sampled at 200 Hz, and the start check refuses
+    them; ch3_live_tuning's are chosen for a realtime loop with a period of command delay.
     """
     live = yaml.safe_load((ROOT / "scenarios" / "ch3_live_tuning.yaml").read_text())
     raw = ring_scenario(n, steps)
@@ -124,7 +127,7 @@ def realtime_scenario(n: int, steps: int) -> dict:
 
 
 def four_arms_scenario(steps: int) -> dict:
-    """The Ch.5 four arms, `steps` steps long (the micro numbers' arm case)."""
+    """The Ch.5 four arms, `steps` steps long: the micro numbers' arm case."""
     raw = yaml.safe_load((ROOT / "scenarios" / "ch5_four_arms_sync.yaml").read_text())
     raw["duration"] = steps * raw["dt"]
     return raw
@@ -136,7 +139,7 @@ def steps_for(n: int, scale: float) -> int:
 
 
 def process_skip(n: int, big: bool) -> str:
-    """Why a one-process-per-node run of n agents is not run here ("" when it is)."""
+    """Why a one-process-per-node run of n agents is not run here; "" when it is."""
     limit = BIG_PROCESS_MAX if big else PROCESSES_PER_CORE * (os.cpu_count() or 1)
     if n <= limit:
         return ""
@@ -157,8 +160,9 @@ def last_error(done: subprocess.CompletedProcess) -> str:
 
 
 def run_child(command: list[str], env: dict | None = None) -> subprocess.CompletedProcess:
-    """Run a floor or a launcher to its end (RunFailed past RUN_TIMEOUT_S: it is killed, and its
-    own children go with it, which they are started to do).
+    """Run a floor or a launcher to its end; RunFailed past RUN_TIMEOUT_S.
+
+    A child past the timeout is killed, and its own children go with it, as they are started to do.
     """
     try:
         return subprocess.run(command, env=env, capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
@@ -167,7 +171,7 @@ def run_child(command: list[str], env: dict | None = None) -> subprocess.Complet
 
 
 def run_floor(n: int, layout: str, steps: int) -> dict:
-    """The floor's figures (its --json), on a free domain held for the run."""
+    """The floor's figures, its --json, on a free domain held for the run."""
     try:
         lock = claim("auto", "bench floor")
     except DomainError as err:
@@ -197,7 +201,7 @@ def run_floor(n: int, layout: str, steps: int) -> dict:
 
 
 def run_graph(raw: dict, layout: str, overrides: tuple[str, ...] = ()) -> dict:
-    """The launcher's outcome.yaml of one run of `raw` in `layout` (RunFailed if the run failed)."""
+    """The launcher's outcome.yaml of one run of `raw` in `layout`; RunFailed if the run failed."""
     with tempfile.TemporaryDirectory(prefix="bench-") as tmp:
         path = Path(tmp) / "bench.yaml"
         path.write_text(yaml.safe_dump(raw))
@@ -224,7 +228,7 @@ def run_graph(raw: dict, layout: str, overrides: tuple[str, ...] = ()) -> dict:
 
 
 def graph_figures(outcome: dict) -> dict:
-    """A graph row's figures from the launcher's `timing` (absent keys stay absent: shown as –)."""
+    """A graph row's figures from the launcher's `timing`; absent keys stay absent, shown as –."""
     timing = outcome.get("timing") or {}
     figures = {
         k: timing[k]
@@ -249,13 +253,15 @@ def reference_figures(raw: dict) -> dict:
 
 
 def make_row(n: int, what: str, steps: int, figures: dict | None = None, note: str = "") -> dict:
-    """One table row: the figures measured (whatever of them the run gave) and a note."""
+    """One table row: the figures the run gave, and a note."""
     return {"n": n, "what": what, "steps": steps, **(figures or {}), "note": note}
 
 
 def derived(row: dict, rows: list[dict]) -> dict:
-    """The row with its CPU per agent-step (us) and its ratio to the floor of the same n and hosting,
-    from the rows measured before it (None where a figure is missing).
+    """The row with its CPU per agent-step (us) and its ratio to the floor of the same n and hosting.
+
+    The floor is among the rows measured before it; a figure that is missing leaves its derived one
+    out.
     """
     out = dict(row)
     if row.get("cpu_s") is not None and row.get("steps"):
@@ -287,11 +293,12 @@ def format_line(values: list[str], columns) -> str:
 
 
 def header(columns) -> str:
+    """The title line of a table."""
     return format_line([title for title, _key, _spec in columns], columns)
 
 
 def format_row(row: dict, columns=COLUMNS) -> str:
-    """One line of a table: its cells, then its note (why a run was skipped or failed)."""
+    """One line of a table: its cells, then its note, why a run was skipped or failed."""
     line = format_line([cell(row.get(key), spec) for _title, key, spec in columns], columns)
     return line + (f"  {row['note']}" if row.get("note") else "")
 
@@ -319,6 +326,7 @@ def machine() -> dict:
 
 
 def machine_line(m: dict) -> str:
+    """The line naming the machine (`machine`)."""
     return (
         f"bench: {m['date']}, {m['cores']} cores ({m['cpu']}), Python {m['python']}, "
         f"load {m['load_1min']:.2f} at the start"
@@ -353,8 +361,9 @@ def lockstep_rows(n: int, args: argparse.Namespace):
 
 
 def measured(n: int, what: str, steps: int, run, skip: str = "", repeat: int = 1) -> dict:
-    """A row from `run()`'s figures, run `repeat` times: the run of median steps/s, with the range
-    of all of them; a skipped or failed run is a row with its note.
+    """A row from `run()`'s figures, run `repeat` times: the run of median steps/s, with the range.
+
+    A skipped or failed run is a row with its note.
     """
     if skip:
         return make_row(n, what, steps, note=skip)
@@ -369,7 +378,7 @@ def measured(n: int, what: str, steps: int, run, skip: str = "", repeat: int = 1
 
 
 def realtime_row(n: int, layout: str, steps: int) -> dict:
-    """The deadline figures of the 200 Hz ring (the hold set out of reach: this run is not about it)."""
+    """The deadline figures of the 200 Hz ring, the sim's hold set out of reach."""
     row = {"n": n, "layout": layout, "steps": steps, "note": ""}
     try:
         outcome = run_graph(realtime_scenario(n, steps), layout, ("faults.hold_after_s=600",))
@@ -390,7 +399,7 @@ def realtime_row(n: int, layout: str, steps: int) -> dict:
 
 
 def law_step_us(raw: dict, repeats: int = 2000) -> float:
-    """Microseconds of agent 1's signal + effort + update at its start (best of 5)."""
+    """Microseconds of agent 1's signal + effort + update at its start, best of 5."""
     spec = validate(raw)
     law = check.laws_of(spec)[0]
     d = spec.agents[0]
@@ -409,7 +418,7 @@ def law_step_us(raw: dict, repeats: int = 2000) -> float:
 
 
 def check_seconds(name: str) -> tuple[float, float]:
-    """(start check: prepare + evaluate, s; live check of one gain change, s) of a shipped scenario."""
+    """Seconds of a shipped scenario's start check, prepare + evaluate, and of a live check of one gain change."""
     spec = load(ROOT / "scenarios" / name)
     t0 = time.perf_counter()
     prepared = check.prepare(spec)
@@ -441,6 +450,7 @@ def micro() -> dict:
 
 
 def micro_lines(m: dict) -> list[str]:
+    """The micro numbers (`micro`) as printed lines."""
     laws = m["law_step_us"]
     lines = [
         f"sim plant cost, four arms ({m['integrator']} x {m['substeps']}): {m['plant_us']:.0f} us/step",
@@ -455,7 +465,7 @@ def micro_lines(m: dict) -> list[str]:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The options, checked before any run starts (one error line, exit 2)."""
+    """The options, checked before any run starts: one error line, exit 2."""
     parser = argparse.ArgumentParser(
         prog="bench.sh",
         description=__doc__.split("\n\n")[0],

@@ -2,19 +2,19 @@
 
     python -m sync_bench.floor --n N --steps S --layout process|composed [--dt-ms 0.25] [--json]
 
-A minimal rclpy ring with exactly the graph's three hops per step and nothing else (no law, plant,
-planner, identity or status): the sim publishes every agent's JointState of step k on
-/agent_<i>/state; each agent publishes its SyncError on /agent_<i>/sync_error, and once it has both
-ring neighbours' SyncError of k its JointState command on /agent_<i>/command; with all n commands
-of k in, the sim publishes step k+1. QoS (`sync_control.ros.qos`: DATA out, KEEP_ALL reliable in)
-and executor (EventsExecutor, spun in slices) are the graph's, so what the graph costs beyond this
-is ours and what this costs is rclpy's and DDS's.
+A minimal rclpy ring with exactly the graph's three hops per step and nothing else: no law, plant,
+planner, identity or status. The sim publishes every agent's JointState of step k on
+/agent_<i>/state. Each agent publishes its SyncError on /agent_<i>/sync_error and, once it has both
+ring neighbours' SyncError of k, its JointState command on /agent_<i>/command. With all n commands
+of k in, the sim publishes step k+1. QoS and executor are the graph's: `sync_control.ros.qos` DATA
+out and KEEP_ALL reliable in, an EventsExecutor spun in slices. So what the graph costs beyond this
+is ours, and what this costs is rclpy's and DDS's.
 
-`process` runs one OS process per node (n agents and the sim, as the launcher does), `composed`
-every node in this one process on one EventsExecutor. Discovery is polled: each agent reports on a
-latched topic once its publishers have matched their readers, and the sim starts step 0 when every
-agent has and its own state publishers have matched. ROS_DOMAIN_ID must be set (0..232): the caller
-picks a free domain.
+`process` runs one OS process per node, n agents and the sim, as the launcher does; `composed`
+runs every node in this one process on one EventsExecutor. Discovery is polled: each agent reports
+on a latched topic once its publishers have matched their readers, and the sim starts step 0 when
+every agent has and its own state publishers have matched. ROS_DOMAIN_ID must be set, 0..232; the
+caller picks a free domain.
 """
 
 from __future__ import annotations
@@ -90,12 +90,12 @@ def stamp(k: int, dt_ns: int) -> Time:
 
 
 def step_of(t: Time, dt_ns: int) -> int:
-    """The step a stamp belongs to (the inverse of `stamp`)."""
+    """The step a stamp belongs to, the inverse of `stamp`."""
     return (t.sec * 1_000_000_000 + t.nanosec + dt_ns // 2) // dt_ns
 
 
 def ring_neighbours(i: int, n: int) -> list[int]:
-    """Agent i's two ring neighbours i-1 and i+1 (1-based, modulo n); one agent when n = 2."""
+    """Agent i's two ring neighbours i-1 and i+1, 1-based modulo n; one agent when n = 2."""
     return sorted({(i - 2) % n + 1, i % n + 1})
 
 
@@ -106,8 +106,9 @@ def percentile(values: list[float], q: float) -> float:
 
 
 class CpuWindow:
-    """CPU seconds of this process (all its threads, DDS's included) between start() and stop():
-    the cost of stepping, without start-up and discovery.
+    """CPU seconds of this process between start() and stop(): the cost of stepping.
+
+    All its threads count, DDS's included; start-up and discovery do not.
     """
 
     def __init__(self):
@@ -115,15 +116,18 @@ class CpuWindow:
         self.seconds: float | None = None
 
     def start(self) -> None:
+        """Open the window."""
         self.began = time.process_time()
 
     def stop(self) -> None:
+        """Close the window; `seconds` is its CPU time."""
         self.seconds = time.process_time() - self.began
 
 
 class FloorAgent(Node):
-    """Agent i: state in, SyncError out; with its own state and both neighbours' SyncError of a
-    step, its command out. Its only work is copying numbers, so the cost is the messaging's.
+    """Agent i: state in, SyncError out, and with both neighbours' SyncError of a step its command out.
+
+    Its only work is copying numbers, so the cost is the messaging's.
     """
 
     def __init__(self, i: int, n: int, steps: int, dt_ns: int):
@@ -145,9 +149,9 @@ class FloorAgent(Node):
         self.ready_timer = self.create_timer(POLL_S, self.check_ready)
 
     def check_ready(self) -> None:
-        """Report ready once each publisher has matched its readers (a reliable volatile writer
-        delivers only to matched readers, so step 0 would be lost otherwise) and each
-        subscription has its publisher.
+        """Report ready once each publisher has matched its readers and each subscription its publisher.
+
+        A reliable volatile writer delivers only to matched readers, so step 0 would be lost otherwise.
         """
         if (
             self.error_pub.get_subscription_count() >= len(self.neighbours)
@@ -190,16 +194,19 @@ class FloorAgent(Node):
             self.finished = True
 
     def over(self) -> bool:
-        """Its part is done once its last command is out (it never fails by itself)."""
+        """Its part is done once its last command is out; it never fails by itself."""
         return self.finished
 
     def result(self) -> dict:
+        """What it writes to its result file: its CPU while stepping."""
         return {"cpu_s": self.cpu.seconds}
 
 
 class FloorSim(Node):
-    """The sim: publishes every agent's state of step k once all commands of k-1 are in; records
-    each step's wall time (publication to the last command) and its CPU while stepping.
+    """The sim: publishes every agent's state of step k once all commands of k-1 are in.
+
+    It records each step's wall time, from publication to the last command, and its CPU while
+    stepping.
     """
 
     def __init__(self, n: int, steps: int, dt_ns: int):
@@ -260,7 +267,7 @@ class FloorSim(Node):
             )
 
     def publish(self, k: int) -> None:
-        """Every agent's state of step k (position t_k: a number to copy, nothing to integrate)."""
+        """Every agent's state of step k: position t_k, a number to copy, nothing to integrate."""
         self.k, self.got = k, set()
         t = stamp(k, self.dt_ns)
         position = [k * self.dt_ns * 1e-9]
@@ -292,6 +299,7 @@ class FloorSim(Node):
         return self.done or self.error is not None
 
     def result(self) -> dict:
+        """What it writes to its result file: error, step times and CPU."""
         return {
             "error": self.error,
             "t0": self.t0,
@@ -308,8 +316,10 @@ def spin_until(executor: EventsExecutor, over) -> None:
 
 
 def summary(n: int, layout: str, steps: int, dt_ms: float, started: float, sim: dict, cpu_s: float) -> dict:
-    """The run's figures from the sim's record; `started` is the floor's start (CLOCK_MONOTONIC,
-    the same clock in every process of this machine).
+    """The run's figures from the sim's record.
+
+    `started` is the floor's start on CLOCK_MONOTONIC, the same clock in every process of this
+    machine.
     """
     run_s = sim["t_end"] - sim["t0"]
     step_ms = [s * 1e3 for s in sim["step_s"]]
@@ -328,7 +338,7 @@ def summary(n: int, layout: str, steps: int, dt_ms: float, started: float, sim: 
 
 
 def make_node(role: str, args: argparse.Namespace) -> FloorSim | FloorAgent:
-    """The node of `role` ("sim" or an agent's index), the same in either layout."""
+    """The node of `role`, "sim" or an agent's index, the same in either layout."""
     dt_ns = round(args.dt_ms * 1e6)
     if role == "sim":
         return FloorSim(args.n, args.steps, dt_ns)
@@ -337,8 +347,9 @@ def make_node(role: str, args: argparse.Namespace) -> FloorSim | FloorAgent:
 
 def run_child(args: argparse.Namespace) -> int:
     """One node of the process layout: spin until its part is done, write its result file, flush.
-    SIGTERM keeps its default action, so the parent ends it at once; SIGINT (a Ctrl-C reaches the
-    whole process group) is left to the parent, which then ends every child.
+
+    SIGTERM keeps its default action, so the parent ends it at once. SIGINT, which a Ctrl-C sends to
+    the whole process group, is left to the parent, which then ends every child.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
@@ -368,6 +379,7 @@ def _end_with_parent() -> None:
 
 
 def start_child(role: str, args: argparse.Namespace, result: Path) -> subprocess.Popen:
+    """Start the process of node `role`, writing its result to `result`."""
     command = [
         sys.executable,
         "-m",
@@ -403,9 +415,10 @@ def stop_children(procs: list[subprocess.Popen]) -> None:
 
 
 def wait_children(procs: dict[str, subprocess.Popen]) -> None:
-    """Wait for the sim to finish and the agents to exit on their own, at most EXIT_GRACE_S after
-    the sim (rclpy's teardown can hang under load; such an agent has written its result and is
-    ended by its PID); FloorError on the first child that fails.
+    """Wait for the sim to finish and the agents to exit on their own, at most EXIT_GRACE_S after it.
+
+    An agent still running then has written its result, as rclpy's teardown can hang under load,
+    and is ended by its PID. FloorError on the first child that fails.
     """
     sim_done_at = None
     while any(p.poll() is None for p in procs.values()):
@@ -452,6 +465,7 @@ def run_process(args: argparse.Namespace, started: float) -> dict:
 
 def run_composed(args: argparse.Namespace, started: float) -> dict:
     """Every node in this process on one EventsExecutor; its CPU while stepping is the sim's window.
+
     SIGINT and SIGTERM are noted and end the spin loop, not raised inside a node's callback.
     """
     signals: list[int] = []
@@ -479,7 +493,7 @@ def run_composed(args: argparse.Namespace, started: float) -> dict:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The options, checked before anything starts (one error line, exit 2), ROS_DOMAIN_ID included."""
+    """The options, checked before anything starts, ROS_DOMAIN_ID included: one error line, exit 2."""
     parser = argparse.ArgumentParser(
         prog="python -m sync_bench.floor",
         description=__doc__.split("\n\n")[0],

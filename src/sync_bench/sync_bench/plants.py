@@ -2,10 +2,10 @@
 
     python -m sync_bench.plants [--steps K]
 
-One run on one machine; compare the rows with each other (absolute numbers depend on load). The
-arms are the book's Ch.5 simulation arms (planar_2link, 1 ms period); the axes the Ch.3 test bed
-(pcb_drill x, y, z repeated, 0.25 ms period, RK4 with the scenarios' default 4 substeps); the
-mobile robots the Ch.8 ones (pioneer_p3dx and pioneer_point_mass, 50 ms period).
+One run on one machine: compare the rows with each other, as absolute numbers depend on load. The
+arms are the book's Ch.5 simulation arms, planar_2link at a 1 ms period. The axes are the Ch.3
+test bed, pcb_drill x, y, z repeated at a 0.25 ms period, RK4 with the scenarios' default 4
+substeps. The mobile robots are the Ch.8 ones, pioneer_p3dx and pioneer_point_mass at 50 ms.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ STEPS = Field("control periods per row", "integer", "", 1, default=2000)
 
 
 def us_per_step(entries: list[dict], integrator: str, substeps: int, dt: float, steps: int) -> float:
+    """Microseconds of one `PlantSet.step` of the plants `entries`, averaged over `steps` periods of dt."""
     plants = PlantSet([resolve_plant(e) for e in entries], [], integrator, substeps)
     efforts = [np.full(p.n_effort, 0.01) for p in plants.plants]
     t0 = time.perf_counter()
