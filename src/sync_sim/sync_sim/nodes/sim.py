@@ -1,34 +1,35 @@
 """The sim node `/sim`: integrates every agent's plant and publishes /clock and the states.
 
-/clock goes out every `core.timebase.clock_stride` steps (every step up to 1 kHz).
+/clock goes out every `core.timebase.clock_stride` steps, every step up to 1 kHz. The sim is the
+time source, so it does not itself use sim time.
 
 Lockstep mode: publish /clock and every /agent_<i>/state for step k, wait until every agent's
-command for step k is in, integrate to k+1, repeat; a missing command fails the run after
+command for step k is in, integrate to k+1, repeat. A missing command fails the run after
 `lockstep_timeout` seconds, naming the agents that did not answer. Realtime mode: a steady-clock
-timer integrates one period at a time with the newest command of each agent (held otherwise).
-The sim is the time source, so it does not itself use sim time. Each arm's URDF is latched once on
-/agent_<i>/robot_description (std_msgs/String), so robot_state_publisher and RViz can show it.
-A mobile robot's state also goes out as nav_msgs/Odometry on /agent_<i>/odom. An agent with a
-sensor (`plants.sensors`: encoders) gets its measured state on /agent_<i>/state and the plant's
-true state on /agent_<i>/true_state (the same JointState fields), for the bag. An agent the
-planner abandoned (/ring, from its step on) gets no effort and is not waited for, so the run goes
-on without it (its drives are off: the robot coasts).
-A plant state that stops being finite fails the run ("diverged at step k: ..."); in realtime, the
-age of the commands it integrates is watched against the largest command delay the start check
-found stable (DEGRADED while too many are older).
+timer integrates one period at a time with the newest command of each agent, held otherwise.
 
-Realtime deadlines: at every tick it accounts each agent's command age (`core.deadlines`: late =
-the step ran on an older command, missed = older than the delay the start check found stable),
-the tick jitter, and publishes them once a second (and at the end) as diagnostic_msgs/DiagnosticArray
-on /diagnostics, where `synctl ring` and the bag find them. Its safe reaction: when an agent's
-newest command is older than `faults.hold_after_s`, or more than half of the commands have been
-older than the checked delay for that long, it holds every plant where it is (integrates no further) and fails
-the run with the reason, instead of integrating a stale loop to divergence.
+Each arm's URDF is latched once on /agent_<i>/robot_description (std_msgs/String) for
+robot_state_publisher and RViz. A mobile robot's state also goes out as nav_msgs/Odometry on
+/agent_<i>/odom. An agent with a sensor (`plants.sensors`) gets its measured state on
+/agent_<i>/state and, for the bag, the plant's true state in the same JointState fields on
+/agent_<i>/true_state. An agent the planner abandoned, from the step /ring names on, gets no effort
+and is not waited for: its drives are off, the robot coasts, and the run goes on without it. A
+plant state that stops being finite fails the run: "diverged at step k: ...".
+
+Realtime deadlines: at every tick the sim accounts each agent's command age (`core.deadlines`).
+Late: the step ran on an older command; missed: older than the delay the start check found
+stable. It publishes these and the tick jitter once a second and at the end as
+diagnostic_msgs/DiagnosticArray on /diagnostics, where `synctl ring` and the bag find them. It is
+DEGRADED while more than `SimSpec.delay_fraction` of the last `SimSpec.delay_window_steps` steps
+ran on commands older than the checked delay. When an agent's newest command is older than
+`faults.hold_after_s`, or more than half of the commands have been older than the checked delay
+for that long, it holds every plant where it is and fails the run with the reason, instead of
+integrating a stale loop to divergence.
 
 It applies only commands its agents signed with the run's key (`ros.identity`, parameter
-`secret_file`): any other is rejected, counted, logged once a second and reported (DEGRADED while
-they come, and in its final status). A second publisher of /clock means another graph (or a
-replay) is live on the domain: the run fails at once rather than mix with it.
+`secret_file`). Any other is rejected, counted, logged once a second and reported: DEGRADED while
+they come, and in its final status. A second publisher of /clock means another graph or a replay
+is live on the domain: the run fails at once rather than mix with it.
 """
 
 from __future__ import annotations
@@ -77,10 +78,12 @@ HOLD_FRACTION = 0.5
 
 
 class SimNode(GraphNode):
+    """The `/sim` node (module docstring)."""
+
     k, dt_ns = 0, 0  # the step being integrated, the period (set from the spec; 0 while starting)
 
     def __init__(self, **node_options):
-        """`node_options` go to rclpy's Node (the container passes its namespace and arguments)."""
+        """`node_options` go to rclpy's Node; the container passes its namespace and arguments."""
         super().__init__("sim", **node_options)
         self.run_spec = read_spec(self)
         spec = from_data(SimSpec, section(self.run_spec, "sim"))
@@ -156,9 +159,11 @@ class SimNode(GraphNode):
         self.steady_timer(0.25, self.watchdog)
 
     def now_ns(self) -> int:
+        """The time of the current step (ns): the sim's own timebase."""
         return self.k * self.dt_ns
 
     def on_status(self, msg: NodeStatus) -> None:
+        """Follow another node's status: fail with a failed node, note a ready one."""
         if not self.ours(msg, status_topic(msg.node)):
             return
         if msg.state == NodeStatus.FAILED and self.exit_code is None:
@@ -172,6 +177,7 @@ class SimNode(GraphNode):
             self.ready_nodes.add(msg.node)
 
     def try_start(self) -> None:
+        """Start step 0 once every node is ready and every link has matched."""
         # The planner follows /clock (use_sim_time); agents take their time from their data.
         agents = [controller_node(i) for i in range(1, self.n + 1)]
         pubs = [(p, self.readers(agent)) for p, agent in zip(self.state_pubs, agents)]
@@ -193,6 +199,7 @@ class SimNode(GraphNode):
                 self.steady_timer(1.0, self.publish_deadlines)
 
     def watchdog(self) -> None:
+        """Fail on a second /clock, a start-up or a lockstep step that takes too long; log progress."""
         if self.exit_code is not None:
             return
         now = time.monotonic()
@@ -230,6 +237,7 @@ class SimNode(GraphNode):
             )
 
     def publish_step(self) -> None:
+        """Publish /clock, on its stride, and every agent's state, true state and odometry of step k."""
         self.step_started = time.perf_counter()
         t_ns = self.k * self.dt_ns
         if self.k % self.clock_stride == 0:
@@ -252,6 +260,7 @@ class SimNode(GraphNode):
             )
 
     def on_ring(self, msg: RingStatus) -> None:
+        """Take the abandoned agents and their steps from /ring."""
         if not self.ours(msg, RING_TOPIC):
             return
         self.abandoned_from = dict(zip(msg.abandoned, msg.abandoned_from_step))
@@ -259,10 +268,11 @@ class SimNode(GraphNode):
             self.try_advance()
 
     def is_abandoned(self, i: int) -> bool:
-        """Agent i (1-based) is abandoned as of the current step."""
+        """Whether agent i, 1-based, is abandoned as of the current step."""
         return self.abandoned_from.get(i, self.steps + 1) <= self.k
 
     def on_command(self, i: int, msg: JointState) -> None:
+        """Take agent i's command if it is signed, well formed and of the step it is for."""
         try:
             effort = convert.effort_from_msg(msg, self.plants.plants[i - 1].model.n_effort)
         except ValueError as err:
@@ -285,13 +295,15 @@ class SimNode(GraphNode):
             self.try_advance()
 
     def answer(self, i: int) -> None:
+        """Note that agent i answered the current step."""
         if not self.answered[i - 1]:
             self.answered[i - 1] = True
             self.unanswered -= 1
 
     def try_advance(self) -> None:
-        """Lockstep: step once every agent not abandoned has answered (abandoned ones get no
-        effort). Counted, not scanned: with n agents a scan on each command is n^2 per step.
+        """Lockstep: step once every agent not abandoned has answered; abandoned ones get no effort.
+
+        Answers are counted, not scanned: with n agents a scan on each command is n^2 per step.
         """
         for i in self.abandoned_from:
             if self.is_abandoned(i):
@@ -302,6 +314,7 @@ class SimNode(GraphNode):
             self.advance()
 
     def advance(self) -> None:
+        """Integrate one period with the commands in, then publish the next step or finish."""
         if not self.lockstep:
             for i in self.abandoned_from:
                 if self.is_abandoned(i):
@@ -330,8 +343,10 @@ class SimNode(GraphNode):
             self.publish_step()
 
     def health(self) -> tuple[int, str]:
-        """RUNNING, or DEGRADED with every reason that holds now: commands older than the checked
-        delay (realtime), unsigned commands within the last second.
+        """RUNNING, or DEGRADED with every reason that holds now.
+
+        The reasons: in realtime, commands older than the checked delay; unsigned commands within
+        the last second.
         """
         reasons = []
         if self.delay_limit is not None and not self.lockstep:
@@ -355,8 +370,9 @@ class SimNode(GraphNode):
         return (NodeStatus.DEGRADED, "; ".join(reasons)) if reasons else (NodeStatus.RUNNING, "")
 
     def watch_deadlines(self) -> str:
-        """Realtime, before integrating step k: account the command ages; the reason to hold the
-        plants and fail (module docstring), or "".
+        """Realtime, before integrating step k: account the command ages; why to hold and fail, or "".
+
+        The hold rule is the module docstring's.
         """
         ages = [0 if self.is_abandoned(i) else self.k - self.command_steps[i - 1] for i in range(1, self.n + 1)]
         self.deadlines.observe(ages)
@@ -377,7 +393,7 @@ class SimNode(GraphNode):
         return ""
 
     def publish_deadlines(self) -> None:
-        """The deadline accounting on /diagnostics (`ros.diagnostics`), with the tick jitter."""
+        """Publish the deadline accounting on /diagnostics (`ros.diagnostics`), with the tick jitter."""
         p50, p99 = self.jitter.percentiles()
         behind = time.monotonic() - self.run_started - self.k * self.dt
         self.diagnostics_pub.publish(
@@ -424,17 +440,20 @@ class SimNode(GraphNode):
         return {"timing": timing, "deadlines": deadlines}
 
     def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:
+        """As `GraphNode.finish`, publishing the realtime deadline accounting a last time first."""
         if self.exit_code is None and not self.lockstep and self.deadlines.steps:
             self.publish_deadlines()
         super().finish(code, state, detail, caused_by_other)
 
     def realtime_tick(self) -> None:
+        """Realtime: one period's tick, its jitter noted."""
         if self.exit_code is None:
             self.jitter.tick(time.monotonic())
             self.advance()
 
 
 def main(argv=None) -> int:
+    """The `/sim` node's process."""
     raise SystemExit(run(SimNode, argv))
 
 
