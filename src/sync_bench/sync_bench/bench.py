@@ -1,4 +1,4 @@
-"""Benchmark, one run: lockstep steps/s of the floor, the graph in each layout and the reference.
+"""Benchmark, one run: lockstep steps/s of the floor, the graph in each layout and the in-process reference.
 
 Lockstep rings of n Ch.3 axes run on the floor (`sync_bench.floor`, a minimal rclpy ring of the
 graph's shape), as the graph in each layout, and in-process. Then come the deadlines of a realtime
