@@ -1,35 +1,29 @@
 """The sim node `/sim`: integrates every agent's plant and publishes /clock and the states.
 
-/clock goes out every `core.timebase.clock_stride` steps, every step up to 1 kHz. The sim is the
-time source, so it does not itself use sim time.
+The sim is the time source and does not itself use sim time; /clock goes out every
+`core.timebase.clock_stride` steps, every step up to 1 kHz. Lockstep: publish /clock and every
+/agent_<i>/state of step k, wait for every agent's command of k, integrate to k+1; a command
+missing for `lockstep_timeout` seconds fails the run, naming the agents. Realtime: a steady-clock
+timer integrates one period at a time with each agent's newest command.
 
-Lockstep mode: publish /clock and every /agent_<i>/state for step k, wait until every agent's
-command for step k is in, integrate to k+1, repeat. A missing command fails the run after
-`lockstep_timeout` seconds, naming the agents that did not answer. Realtime mode: a steady-clock
-timer integrates one period at a time with the newest command of each agent, held otherwise.
+Also published: each arm's URDF, latched on /agent_<i>/robot_description (std_msgs/String); a
+mobile robot's nav_msgs/Odometry on /agent_<i>/odom; for an agent with a sensor
+(`plants.sensors`), the measured state on /agent_<i>/state and the true one on
+/agent_<i>/true_state. An agent the planner abandoned gets no effort from the step /ring names on,
+so its drives are off, and is not waited for. A plant state that stops being finite fails the run.
 
-Each arm's URDF is latched once on /agent_<i>/robot_description (std_msgs/String) for
-robot_state_publisher and RViz. A mobile robot's state also goes out as nav_msgs/Odometry on
-/agent_<i>/odom. An agent with a sensor (`plants.sensors`) gets its measured state on
-/agent_<i>/state and, for the bag, the plant's true state in the same JointState fields on
-/agent_<i>/true_state. An agent the planner abandoned, from the step /ring names on, gets no effort
-and is not waited for: its drives are off, the robot coasts, and the run goes on without it. A
-plant state that stops being finite fails the run: "diverged at step k: ...".
+Realtime deadlines (`core.deadlines`): every tick accounts each agent's command age, late if the
+step ran on an older command, missed if older than the delay the start check found stable. These
+and the tick jitter go out once a second and at the end on /diagnostics. The sim is DEGRADED while
+more than `SimSpec.delay_fraction` of the last `SimSpec.delay_window_steps` steps ran on commands
+older than that delay. It holds every plant where it is and fails the run when an agent's newest
+command is older than `faults.hold_after_s`, or more than half of the commands have been too old
+for that long.
 
-Realtime deadlines: at every tick the sim accounts each agent's command age (`core.deadlines`).
-Late: the step ran on an older command; missed: older than the delay the start check found
-stable. It publishes these and the tick jitter once a second and at the end as
-diagnostic_msgs/DiagnosticArray on /diagnostics, where `synctl ring` and the bag find them. It is
-DEGRADED while more than `SimSpec.delay_fraction` of the last `SimSpec.delay_window_steps` steps
-ran on commands older than the checked delay. When an agent's newest command is older than
-`faults.hold_after_s`, or more than half of the commands have been older than the checked delay
-for that long, it holds every plant where it is and fails the run with the reason, instead of
-integrating a stale loop to divergence.
-
-It applies only commands its agents signed with the run's key (`ros.identity`, parameter
-`secret_file`). Any other is rejected, counted, logged once a second and reported: DEGRADED while
-they come, and in its final status. A second publisher of /clock means another graph or a replay
-is live on the domain: the run fails at once rather than mix with it.
+Only commands signed with the run's key (`ros.identity`, parameter `secret_file`) are applied;
+others are rejected, counted, logged once a second and reported, DEGRADED while they come and in
+the final status. A second publisher of /clock, another graph or a replay on the domain, fails the
+run at once.
 """
 
 from __future__ import annotations
