@@ -1,9 +1,9 @@
 """The start check of a run (`launch.sh --check`, and before every launch): conditions, sampled loop.
 
 `prepare` collects what the checks need (`guarantees.CheckSpec`). It walks the plan over the check
-horizon for operating points at evenly spaced steps and for the plant bounds along it: the
-inertia's diagonal and viscous range from the plant models, the task-space term of Theorems 4.1
-and 5.1 from c', and c, c'. It also runs the scenario in-process over the same horizon with every
+horizon for operating points at evenly spaced steps, for c and c', and for the plant bounds along
+it: the inertia's diagonal and viscous range from the plant models, and the task-space term of
+Theorems 4.1 and 5.1 from c'. It also runs the scenario in-process over the same horizon with every
 agent's run-time watch on; a lockstep graph run equals that run bit for bit. `evaluate` checks the
 conditions and the sampled loop with the agents' laws; `margins`, for --check, finds the largest
 stable coupling gain, gain scale and control period.
