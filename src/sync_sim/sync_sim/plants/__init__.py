@@ -1,10 +1,10 @@
-"""Plant models and their integration (numpy and Pinocchio only; no ROS).
+"""Plant models and their integration, in numpy and Pinocchio without ROS.
 
-A scenario's agent entry is resolved into a `PlantSpec` by its kind (`PLANT_KINDS`: `axis` in
-axis.py, `arm` in arm.py, `mobile` in mobile.py, `prr` in parallel.py; a new kind is a new module
-registering itself, imported below). `plant_set.SimSpec` holds every plant of a run with the
-disturbances (disturbances.py), the integrator and the agents' sensors (sensors.py), and
-`plant_set.PlantSet` integrates them over one control period.
+A scenario's agent entry is resolved into a `PlantSpec` by its kind (`PLANT_KINDS`): `axis` in
+axis.py, `arm` in arm.py, `mobile` in mobile.py, `prr` in parallel.py. A new kind is a new module
+that registers itself, imported below. `plant_set.SimSpec` holds every plant of a run with the
+disturbances (disturbances.py), the integrator (integrators.py) and the agents' sensors
+(sensors.py); `plant_set.PlantSet` integrates them over one control period.
 """
 
 from . import arm, axis, mobile, parallel  # noqa: F401  (plant kind registration)

@@ -1,31 +1,32 @@
-"""What a plant kind is: a scenario entry resolved into a `PlantSpec`, and a model built from it.
+"""Plant kinds: a scenario's agent entry resolved into a `PlantSpec`, and the model built from it.
 
-`PLANT_KINDS` maps a scenario's `agents[].kind` to its kind; a module that defines a kind
-registers it with `register_plant_kind`. A kind has
-- `fields`: the fields of its `plant` mapping (`sync_control.core.fields.Fields`), optionally
-  `presets` (names `plant` may be instead) and `parts()` (the fields of nested or model-dependent
-  mappings, for the format),
-- `resolve(plant, path)`: the model of the entry's `plant` field, validated (ValueError naming
-  the field by `path`), and
-- `build(config)`: the model from the canonical config that `model.config()` gives back, which
-  is what travels in the spec (presets expanded, URDFs inlined, defaults explicit).
+`PLANT_KINDS` maps a scenario's `agents[].kind` to its kind; a module defining a kind registers it
+with `register_plant_kind`. A kind has
+- `fields`: the fields of its `plant` mapping (`sync_control.core.fields.Fields`); optionally
+  `presets`, names `plant` may be instead, and `parts()`, the fields of nested or model-dependent
+  mappings, for the format;
+- `resolve(plant, path)`: the model of the entry's `plant` field, validated; a ValueError names
+  the field by `path`;
+- `build(config)`: the model from the canonical config that `model.config()` gives back, which is
+  what travels in the spec: presets expanded, URDFs inlined, defaults explicit.
 
-Every model offers `n_dof`, `unit` (of q), `robot_description` (URDF XML or None), `n_effort`
-(its actuators: the length of tau and of d; n_dof for axes and arms, 2 wheels for a
-differential-drive robot), `effort_limit` (per actuator), `config()`, `joint_names(index)` (one
-per DOF), `effort_names(index)` (one per actuator), `applied_effort(tau, d)` and
-`acceleration(t, q, v, tau, d[, forces])`. A model whose states are constrained may offer
-`check_initial(q0, v0, path)`, raising ValueError naming `path` + the field when the start breaks
-the constraint (a wheeled robot's initial velocity must not slide sideways). A model whose DOF an
-encoder can measure (axes, arms) offers `encoder_scale()`: per resolution field of an agent's
-`sensor` (`sensors.SENSOR_FIELDS`), what one state unit of each DOF is to that encoder (revolutions
-or metres; None where it cannot measure the DOF).
+Every model offers `n_dof`, `unit` of q, `robot_description` (URDF XML or None), `n_effort` (its
+actuators, the length of tau and of d: n_dof for axes and arms, 2 wheels for a differential-drive
+robot), `effort_limit` per actuator, `config()`, `joint_names(index)` one per DOF,
+`effort_names(index)` one per actuator, `applied_effort(tau, d)`, `acceleration(t, q, v, tau, d[,
+forces])`, and for the start check `acceleration_jacobian`, `inertia(q)`, `bounds(q_path)` and
+`true_parameters(regressor)`. `axis.MotionAxis`, the first kind, documents this interface. A model
+whose states are constrained may offer `check_initial(q0, v0, path)`, raising ValueError naming
+`path` + the field when the start breaks the constraint: a wheeled robot must not start sliding
+sideways. A model whose DOF an encoder can measure (axes, arms, sliders) offers `encoder_scale()`:
+per resolution field of an agent's `sensor` (`sensors.SENSOR_FIELDS`), what one state unit of each
+DOF is to that encoder, in revolutions or metres, None where it cannot measure the DOF.
 
-A model whose dynamics vectorize may offer `batch(models)` (models: several of its class), which
-`PlantSet` uses to integrate them in one call. The batch has `n_dof`, `n_effort`,
-`applied_effort(tau, d)` on stacked (m, n_effort) efforts, and `acceleration(u)`: the integrator's
-a(t, q, v) on stacked (m, n_dof) states for a period with the applied effort u held. Row j must be
-model j's own `applied_effort` and `acceleration`, elementwise, in their order of operations.
+A model whose dynamics vectorize may offer `batch(models)`, models being several of its class,
+which `PlantSet` uses to integrate them in one call; `axis.AxisBatch` documents the batch
+interface. Row j must be model j's own `applied_effort` and `acceleration`, elementwise, in their
+order of operations. A `coupled` batch (`parallel.PRRBatch`) is one mechanism: its models have no
+dynamics alone, and `PlantSet` asks the batch what the start check needs of them.
 """
 
 from __future__ import annotations
@@ -111,8 +112,25 @@ class Plant:
 
 
 def resolve_plant(raw: dict, path: str = "") -> Plant:
-    """The plant of one scenario agent entry; raises ValueError naming the bad field by `path`.
-    The entry's other fields (`ENTRY_FIELDS` are this one's) are the caller's to check.
+    """The plant of one scenario agent entry, its kind's model and initial state checked.
+
+    Parameters
+    ----------
+    raw : dict
+        The agent entry; this function reads `ENTRY_FIELDS` (kind, plant, initial), and the entry's
+        other fields are the caller's to check.
+    path : str
+        The entry's dotted path with a trailing dot (``"agents.0."``), which errors put before the field.
+
+    Returns
+    -------
+    Plant
+        The model and its spec: the kind, the canonical config and q0, v0 (state units, per DOF).
+
+    Raises
+    ------
+    ValueError
+        Naming the bad field by `path`.
     """
     if not isinstance(raw, dict):
         raise ValueError(f"{path.rstrip('.')}: expected a mapping with kind, plant, initial")
@@ -127,5 +145,16 @@ def resolve_plant(raw: dict, path: str = "") -> Plant:
 
 
 def build_plant(spec: PlantSpec) -> Plant:
-    """The plant of a resolved spec."""
+    """The plant of a resolved spec, as the sim node and the reference rebuild it.
+
+    Parameters
+    ----------
+    spec : PlantSpec
+        A spec from `resolve_plant`, whose config is the model's canonical one.
+
+    Returns
+    -------
+    Plant
+        The model built from the config, with `spec`.
+    """
     return Plant(spec, PLANT_KINDS[spec.kind].build(thaw(spec.config)))

@@ -29,9 +29,10 @@ from .sensors import Encoder, EncoderSpec
 
 @dataclass(frozen=True)
 class SimSpec:
-    """What the sim integrates: every agent's plant, the disturbances, the integrator, the clock,
-    and what it measures: `sensors`, per agent its encoders or None (the exact state); empty (a
-    spec from before sensors) means none on any agent.
+    """What the sim integrates: every agent's plant, the disturbances, the integrator, the clock, the sensors.
+
+    `sensors` holds, per agent, its `EncoderSpec` or None for the exact state; empty, as in a spec
+    written before sensors, it means none on any agent.
     """
 
     plants: tuple[PlantSpec, ...]
@@ -60,28 +61,41 @@ class SimSpec:
 
     @property
     def dt(self) -> float:
+        """The control period in s."""
         return self.dt_ns * 1e-9
 
 
 class PlantSet:
     """All agents' plants, their states, and one control period of integration.
 
-    A model class that offers `batch(models)` (axes, mobile robots) is integrated as one stack: its
-    plants' states are stacked row by row (agent order) and the integrator runs once on the stack,
-    with the batch's elementwise acceleration. The others (arms: Pinocchio's dynamics are one model
-    at a time) are integrated one by one. `q`, `v` and `applied` stay lists with one array per
-    agent, which callers read and may rebind; a stacked agent's entries are rows of that step's new
-    arrays, so a state kept from an earlier step is never overwritten.
+    The models of a class that offers `batch(models)`, the axes, mobile robots and P-R-R sliders,
+    are integrated as one stack: their states are stacked row by row in agent order and the
+    integrator runs once on the stack. The others, the arms, whose Pinocchio dynamics take one
+    model at a time, are integrated one by one. `q`, `v` and `applied` stay lists with one array
+    per agent, which callers read and may rebind; a stacked agent's entries are rows of that step's
+    new arrays, so a state kept from an earlier step is never overwritten.
 
-    A batch that is `coupled` (the P-R-R manipulator: several agents' sliders are one mechanism)
-    has rows that act on one another. What the per-agent questions of the start check need of a
-    plant there, its inertia at a state, its bounds along a path, its parameters and its one-period
-    Jacobians, depend on the other rows' states: `inertia`, `bounds`, `true_parameters` and
-    `linearize` answer them for every agent, from the mechanism for a coupled one.
+    In a `coupled` batch, the P-R-R manipulator whose sliders are one mechanism, the rows act on one
+    another: an agent's inertia, bounds, parameters and one-period Jacobians depend on the other
+    rows' states. `inertia`, `bounds`, `true_parameters` and `linearize` answer them for every
+    agent, from the mechanism for a coupled one.
 
-    `q`, `v` are the plants' true states. What the controllers see is `measured(i)`: the true
-    state for an agent without a sensor, else what its `Encoder` read at the end of the last step
-    (and the exact initial state at step 0).
+    `q`, `v` are the plants' true states, in state units and per s; what the controllers see is
+    `measured(i)`. `applied` is each agent's effort delivered over the last period, sat(eta tau + d)
+    at its start.
+
+    Parameters
+    ----------
+    plants : list of Plant
+        The agents' plants, in agent order; each starts at its q0, v0.
+    pulses : list
+        The disturbances (`build_disturbances`): `EffortPulse`, `ForcePulse` and `ActuatorFault`.
+    integrator : str
+        A name of `integrators.INTEGRATORS`, rk4 or semi_implicit_euler.
+    substeps : int
+        The integrator's steps per control period.
+    encoders : list of Encoder or None, optional
+        Per agent its `Encoder` or None, the exact state; None for no encoder on any agent.
     """
 
     def __init__(
@@ -141,13 +155,36 @@ class PlantSet:
 
     @classmethod
     def from_spec(cls, spec: SimSpec) -> PlantSet:
+        """The plant set of a run's spec, as the sim node and the in-process reference build it.
+
+        Parameters
+        ----------
+        spec : SimSpec
+            The run's sim spec; its dt is the encoders' period.
+
+        Returns
+        -------
+        PlantSet
+            Every plant at its initial state, with the spec's disturbances, integrator and encoders.
+        """
         plants = [build_plant(p) for p in spec.plants]
         encoders = [None if s is None else Encoder(s, p.q0, p.v0, spec.dt) for s, p in zip(spec.sensors, plants)]
         return cls(plants, build_disturbances(spec.disturbances), spec.integrator, spec.substeps, encoders)
 
     def measured(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Agent i's (0-based) state as its controller sees it: (q, v), its encoders' reading (arrays
-        they rewrite at the next step: copy to keep) or, without a sensor, the true state.
+        """Agent i's state as its controller sees it: its encoders' reading, or the true state.
+
+        Parameters
+        ----------
+        i : int
+            The agent, 0-based.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (q, v) in state units, and per s. With a sensor, what its encoders read at the end of
+            the last step, the exact initial state at step 0: arrays the next step rewrites, so
+            copy them to keep.
         """
         encoder = self.encoders[i]
         return (self.q[i], self.v[i]) if encoder is None else (encoder.q, encoder.v)
@@ -160,11 +197,21 @@ class PlantSet:
         return eta, d, [(frame_id, np.array(p.force)) for p, frame_id in self.forces[i] if p.active(t)]
 
     def step(self, t: float, dt: float, efforts: list[np.ndarray]) -> None:
-        """Advance every plant from t to t + dt with its effort held (disturbances at t).
+        """Advance every plant from t to t + dt with its effort held, the disturbances taken at t.
 
-        A faulty agent's drives get eta tau (then + d, then saturated). An end-effector force is
-        held over the period too; its joint torque J_v(q)^T f follows q at every integrator stage.
-        The encoders read the new true positions (over the spec's period: `from_spec`'s dt).
+        A faulty agent's drives get eta tau, then + d, then saturated. An end-effector force is held
+        over the period too; its joint torque J_v(q)^T f follows q at every integrator stage. Then
+        `applied` holds the delivered efforts, and the encoders have read the new true positions,
+        over the spec's period (`from_spec`'s dt).
+
+        Parameters
+        ----------
+        t : float
+            The period's start (s).
+        dt : float
+            The control period (s).
+        efforts : list of numpy.ndarray
+            Per agent its command tau, one entry per actuator (effort units).
         """
         for stack in self._stacks:
             self._step_stack(*stack, t, dt, efforts)
@@ -212,7 +259,19 @@ class PlantSet:
             self.applied[i], self.q[i], self.v[i] = u_i, q_i, v_i
 
     def diverged(self, k: int) -> str | None:
-        """Why the plants' states after step k cannot go on (one is not finite), or None."""
+        """Why the plants' states after step k cannot go on, one not being finite, or None.
+
+        Parameters
+        ----------
+        k : int
+            The step just taken, for the message.
+
+        Returns
+        -------
+        str or None
+            The reason, from a coupled batch's `failure` or naming the agent whose state blew up;
+            None while every state is finite.
+        """
         if np.isfinite(np.concatenate(self.q + self.v)).all():  # one check of every state, each step
             return None
         for _, batch, _, _ in self._stacks:
@@ -226,10 +285,29 @@ class PlantSet:
     def linearize(
         self, t: float, dt: float, efforts: list[np.ndarray], disturbed: bool = True
     ) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Per agent, (Phi, Gamma) of the period from t at the current states with `efforts` held:
-        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau) (Gamma: 2 n_dof x n_effort), exactly as
-        `step` integrates (the drive unsaturated; without the disturbances and faults unless
-        `disturbed`); the states are not changed.
+        """Per agent, (Phi, Gamma) of one period from t at the current states, with `efforts` held.
+
+        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau): the exact Jacobians of the map that `step`'s
+        integrator and substeps make of the period. They take the drives unsaturated, and so does a
+        coupled batch's nominal motion. A coupled batch is linearized whole; each of its agents gets its own block,
+        the other rows' deviations zero. The states are not changed.
+
+        Parameters
+        ----------
+        t : float
+            The period's start (s).
+        dt : float
+            The period (s), which may differ from the run's.
+        efforts : list of numpy.ndarray
+            Per agent its command tau, held over the period.
+        disturbed : bool
+            Whether the disturbances and faults active at t enter; False linearizes the loop alone.
+
+        Returns
+        -------
+        list of tuple of numpy.ndarray
+            Per agent (Phi, Gamma): Phi 2 n_dof x 2 n_dof and Gamma 2 n_dof x n_effort, the state
+            ordered [q; v].
         """
         out, coupled = [], {}
         for i, (plant, tau) in enumerate(zip(self.plants, efforts)):
@@ -286,14 +364,43 @@ class PlantSet:
         return phi, gamma
 
     def inertia(self, i: int, q: list) -> np.ndarray:
-        """Agent i's (0-based) inertia matrix with the agents at q (one array per agent)."""
+        """Agent i's inertia matrix with the agents at q.
+
+        Parameters
+        ----------
+        i : int
+            The agent, 0-based.
+        q : list of numpy.ndarray
+            Every agent's position, one array per agent: a coupled agent's inertia depends on the
+            others'.
+
+        Returns
+        -------
+        numpy.ndarray
+            n_dof x n_dof in effort units per state unit/s^2; for a coupled slider its 1 x 1
+            diagonal entry.
+        """
         if i in self._coupled:
             rows, j, batch = self._coupled[i]
             return batch.inertia(np.array([q[k] for k in rows], dtype=float).reshape(-1))[j : j + 1, j : j + 1]
         return self.plants[i].model.inertia(q[i])
 
     def bounds(self, paths: list[np.ndarray]) -> list[dict]:
-        """Per agent, its plant's bounds (`axis.MotionAxis.bounds`) along the agents' paths."""
+        """Per agent, what the theorems' conditions need of its plant along the agents' paths.
+
+        Parameters
+        ----------
+        paths : list of numpy.ndarray
+            Per agent its sampled path, (samples, n_dof) in state units.
+
+        Returns
+        -------
+        list of dict
+            Per agent: `inertia_min` and `inertia_max`, the range of each diagonal entry of its
+            inertia along the path, and `viscous_min` and `viscous_max`, its viscous coefficients,
+            tuples of one per DOF; `outside`, a dict naming with a line of text each the plant's
+            terms the checked model leaves out, such as gravity, Coulomb friction or a drive limit.
+        """
         out, done = [None] * len(self.plants), {}
         for i, plant in enumerate(self.plants):
             if i in self._coupled:
@@ -306,8 +413,25 @@ class PlantSet:
         return out
 
     def true_parameters(self, i: int, regressor) -> np.ndarray:
-        """Agent i's (0-based) own theta in `regressor`'s parameters, at the current states: for a
-        coupled slider [H_ii, C] of the axis regressor (its diagonal inertia there).
+        """Agent i's own theta in `regressor`'s parameters, at the current states.
+
+        Parameters
+        ----------
+        i : int
+            The agent, 0-based.
+        regressor : object
+            A regressor of `sync_control.core.regressors`, known by its `name`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The plant's true theta; for a coupled slider [H_ii, C] of the axis regressor, H_ii its
+            diagonal inertia at the current states.
+
+        Raises
+        ------
+        ValueError
+            If the plant has no parameters in that regressor.
         """
         if i not in self._coupled:
             return self.plants[i].model.true_parameters(regressor)
