@@ -1,17 +1,18 @@
 """Ball-screw motion axes: the book's Ch.3 plant (3.17), one axis per agent.
 
-Each axis obeys, in motor coordinates (x_i in motor rad, effort in drive current A),
+Each axis obeys, in its state unit x_i (motor rad; carriage m with position_unit carriage_m) and
+with the effort in drive current (A),
 
-    H_i x_i'' + C_i x_i' + G_i + F_c,i tanh(x_i' / v_s) = sat(tau_i + d_i(t)),
+    H_i x_i'' + C_i x_i' + G_i + F_c,i tanh(k_i x_i' / v_s) = sat(tau_i + d_i(t)),
 
 the diagonal form of (3.17) H(x)x'' + C(x, x')x' = tau with the gravity and friction terms a real
-axis has and the book's model leaves out. tau_i is the current command, d_i an injected current
-offset (the book's Fig 3.11 disturbance), and sat() the drive's peak-current limit. The drive's
-current loop (20 kHz in the book) is taken as ideal: the commanded current is the motor current,
-so back-EMF and winding dynamics do not appear.
+axis has and the book's model leaves out. k_i is the motor rad per state unit, tau_i the current
+command, d_i an injected current offset (the book's Fig 3.11 disturbance) and sat() the drive's
+peak-current limit. The drive's current loop is taken as ideal: the commanded current is the motor
+current, so back-EMF and winding dynamics do not appear.
 
-The book gives no plant numbers (seeds/book-ch1-3.md §3), so `AxisParameters` builds H, C, G, F_c
-from physical data, and `ch3_pcb_drill_axes` supplies one plausible machine.
+The book gives no plant numbers, so `AxisParameters` builds H, C, G, F_c from physical data, and
+the presets (`AXIS_PRESETS`) are plausible machines of Chapters 3, 4 and 6.
 """
 
 from __future__ import annotations
@@ -79,8 +80,8 @@ class AxisParameters:
 
     Positive motor rotation moves the load in the screw's positive direction; on a vertical axis
     that direction is up, so gravity pulls x towards negative values. The fields, their units,
-    ranges and defaults are `AXIS_FIELDS` (None: the default); a value outside them is a ValueError
-    naming AxisParameters.<field>.
+    ranges and defaults are `AXIS_FIELDS`, None taking the default; a value outside them is a
+    ValueError naming AxisParameters.<field>.
     """
 
     rotor_inertia_kgm2: float
@@ -117,27 +118,30 @@ class AxisParameters:
 
     @property
     def H(self) -> float:
-        """Inertia H_i of (3.17) in effort units, J k / K_t (A s^2/rad for k = 1 motor rad per unit)."""
+        """Inertia H_i of (3.17), J k / K_t in A s^2 per state unit, k motor rad per state unit."""
         return self.reflected_inertia_kgm2 * self.motor_rad_per_unit / self.torque_constant_Nm_per_A
 
     @property
     def C(self) -> float:
-        """Viscous coefficient C_i of (3.17) in effort units, b k / K_t (A s/rad for k = 1)."""
+        """Viscous coefficient C_i of (3.17), b k / K_t in A s per state unit."""
         return self.viscous_Nms_per_rad * self.motor_rad_per_unit / self.torque_constant_Nm_per_A
 
     @property
     def G(self) -> float:
-        """Holding current against gravity, m_g g lead / 2 pi / K_t (A); 0 on horizontal axes."""
+        """Holding current against gravity, m_g g lead / (2 pi K_t) in A; 0 on a horizontal axis."""
         return self.gravity_load_kg * STANDARD_GRAVITY_M_S2 * self.screw_ratio_m_per_rad / self.torque_constant_Nm_per_A
 
     @property
     def F_c(self) -> float:
-        """Coulomb friction level in current units, T_c / K_t (A)."""
+        """Coulomb friction level in current, T_c / K_t in A."""
         return self.coulomb_Nm / self.torque_constant_Nm_per_A
 
 
 class MotionAxis:
-    """One axis of (3.17) as a 1-DOF plant: state q = [x] (motor rad), v = [x'] (rad/s)."""
+    """One axis of (3.17) as a 1-DOF plant: q = [x], v = [x'] in motor rad or carriage m, and per s.
+
+    The first plant kind: its methods document the plant interface (`base`) every model implements.
+    """
 
     n_dof = 1
     n_effort = 1
@@ -161,23 +165,54 @@ class MotionAxis:
 
     @staticmethod
     def joint_names(index: int) -> list[str]:
+        """JointState names of agent `index` (1-based), one per DOF: agent_<index>_joint_1."""
         return [f"agent_{index}_joint_1"]
 
     effort_names = joint_names  # one drive per joint
 
     def applied_effort(self, tau, disturbance=0.0) -> float:
-        """sat(tau + d) in A: the current the drive actually delivers."""
+        """sat(tau + d): the effort the drives deliver, here the current in A.
+
+        The first stage of `acceleration`; `PlantSet.applied` records it per period.
+
+        Parameters
+        ----------
+        tau : float or numpy.ndarray
+            The command per actuator (effort units; A, or N m for K_t = 1). Here a float or a
+            1-element array.
+        disturbance : float or numpy.ndarray
+            The injected offset d, added before the limit: per actuator, or one number for all.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The delivered effort per actuator: a float here, a new array for the other models.
+        """
         u = _scalar(tau) + _scalar(disturbance)
         return min(max(u, -self._limit), self._limit)
 
     def acceleration(self, t: float, q, v, tau, disturbance=0.0):
-        """x'' in rad/s^2: a new 1-element array for array state, a float for float state.
+        """q'' of the plant, here x'' = (sat(tau + d) - G - C x' - F_c tanh(k x' / v_s)) / H.
 
-        q, v are the state (1-element arrays, or floats for the cheaper scalar path: the
-        integrators keep floats as floats, several times faster than 1-element arrays); tau is the
-        command and disturbance the injected offset, both in A (floats or 1-element arrays). t is
-        unused (the axis is time-invariant) but part of the plant interface. Results are never
-        reused buffers, because the integrators keep every stage's result.
+        The integrators' a(t, q, v), with tau and d held over the control period. A result is never
+        a reused buffer: the integrators keep every stage's.
+
+        Parameters
+        ----------
+        t : float
+            Time (s). Unused by a time-invariant model, as here, but part of the interface.
+        q, v : float or numpy.ndarray
+            The state per DOF (state units, and per s). Here floats may stand for 1-element arrays:
+            the integrators keep floats as floats, the cheaper scalar path.
+        tau : float or numpy.ndarray
+            The command per actuator (effort units).
+        disturbance : float or numpy.ndarray
+            The injected offset d per actuator, or one number for all.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            q'' per DOF (state units/s^2), a new array; here a float for a float state.
         """
         is_array = isinstance(v, np.ndarray)
         vel = v.item() if is_array else v
@@ -191,10 +226,11 @@ class MotionAxis:
         return out
 
     def encoder_scale(self) -> dict[str, tuple[float]]:
-        """Per encoder kind (`sensors.resolve_encoder`), what one state unit is to it: motor
-        revolutions for a rotary encoder on the motor (counts_per_rev; 1/2 pi per motor rad, 1/lead
-        per carriage m), metres for a linear scale on the carriage (counts_per_m; lead/2 pi per
-        motor rad, 1 per carriage m).
+        """Per encoder kind (`sensors.resolve_encoder`), what one state unit is to it.
+
+        A rotary encoder on the motor (counts_per_rev) turns 1/2 pi rev per motor rad and 1/lead
+        per carriage m; a linear scale on the carriage (counts_per_m) moves lead/2 pi m per motor
+        rad and 1 m per carriage m.
         """
         lead = self.params.screw_lead_m
         if self.params.position_unit == "carriage_m":
@@ -207,10 +243,21 @@ class MotionAxis:
         return AxisBatch(models)
 
     def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
-        """(dx''/dx, dx''/dx', dx''/dtau) as 1x1 arrays at (x, x'), for the sampled-loop check.
+        """(dq''/dq, dq''/dv, dq''/dtau) at (q, v): what the sampled-loop check integrates.
 
-        The drive is taken unsaturated (small-signal gain 1: a saturated loop has no feedback, which
-        the run-time watch, not the linearization, reports); friction by its tanh slope at x'.
+        The drive is taken unsaturated, with gain 1: a saturated loop has no feedback, which the
+        run-time watch reports, not the linearization. Friction enters by its slope at v, here the
+        tanh's at x'.
+
+        Parameters
+        ----------
+        t, q, v, tau, disturbance
+            As for `acceleration`.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            a_q and a_v (n_dof x n_dof) and a_u (n_dof x n_effort); here 1 x 1 each.
         """
         slope = 1.0 - math.tanh(_scalar(v) * self._inv_v_s) ** 2
         return (
@@ -220,22 +267,23 @@ class MotionAxis:
         )
 
     def true_parameters(self, regressor) -> np.ndarray:
-        """This axis's theta in `regressor`'s parameters: [H, C] of the axis regressor (its viscous C;
-        gravity and Coulomb friction are not in that model).
+        """The axis's theta in `regressor`'s parameters (`PlantSet.true_parameters`): [H, C].
+
+        Only the axis regressor has them; gravity and Coulomb friction are not in its model.
         """
         if regressor.name != "axis":
             raise ValueError(f"an axis has no parameters in the {regressor.name} regressor")
         return np.array([self.params.H, self.params.C])
 
     def inertia(self, q) -> np.ndarray:
-        """H as a 1x1 matrix (effort units per state acceleration)."""
+        """H as a 1 x 1 matrix, in effort units per state unit/s^2, whatever q."""
         return np.full((1, 1), self.params.H)
 
     def bounds(self, q_path: np.ndarray) -> dict:
-        """What the theorems' conditions need of this plant over the path, and its terms they leave out.
+        """The axis's bounds over a path (`PlantSet.bounds`): H and C, constant.
 
-        H and C are constant (per DOF); `outside` names the plant's terms that (3.17) H x'' + C x' = tau
-        does not have.
+        `outside` names the terms (3.17) H x'' + C x' = tau does not have: gravity, Coulomb friction
+        and a finite drive limit.
         """
         p = self.params
         outside = {}
@@ -257,11 +305,11 @@ class MotionAxis:
 class AxisBatch:
     """m axes of (3.17) at once: `MotionAxis.acceleration`'s arithmetic on stacked states.
 
-    Row j of every array is axis j: the state q, v is (m, 1) (motor rad or carriage m, and per s),
-    the efforts tau, d and the applied current u are (m, 1) (A, or N m for K_t = 1), and the
-    constants 1/H_j, C_j, G_j, F_c,j and 1/v_s (per state unit) are (m, 1) columns. Every operation
-    is the scalar model's, elementwise and in its order, so a row differs from that axis integrated
-    alone only where numpy's vectorized tanh rounds differently from the C library's (1 ulp).
+    The first batch: its methods document the batch interface (`base`). Row j of every array is
+    axis j: the state q, v is (m, n_dof), the efforts tau, d and the applied effort u are
+    (m, n_effort), here (m, 1) each. Every operation is the scalar model's, elementwise and in its
+    order, so a row equals that axis integrated alone, but for numpy's vectorized tanh, which may
+    round 1 ulp differently from the C library's.
     """
 
     n_dof = 1
@@ -282,18 +330,40 @@ class AxisBatch:
         self._viscous = np.empty((len(models), 1))
 
     def applied_effort(self, tau: np.ndarray, disturbance) -> np.ndarray:
-        """sat(tau + d) per axis (A, a new (m, 1) array): `MotionAxis.applied_effort` row by row."""
+        """sat(tau + d) per row: each model's `applied_effort` on stacked efforts.
+
+        Parameters
+        ----------
+        tau : numpy.ndarray
+            The commands, (m, n_effort), in effort units (here A, or N m for K_t = 1).
+        disturbance : float or numpy.ndarray
+            d: 0.0, or (m, n_effort).
+
+        Returns
+        -------
+        numpy.ndarray
+            The delivered efforts, a new (m, n_effort) array.
+        """
         u = np.add(tau, disturbance, dtype=float)
         np.maximum(u, self._neg_limit, out=u)
         np.minimum(u, self._limit, out=u)
         return u
 
     def acceleration(self, u: np.ndarray):
-        """The integrator's a(t, q, v) -> x'' (state units/s^2, a new (m, 1) array) for one period
-        with the applied effort u (A, or N m for K_t = 1; (m, 1), from `applied_effort`) held.
+        """The integrators' a(t, q, v) for one period with the delivered effort u held.
 
-        u - G is the same at every stage, so it is formed once; t and q are unused (the axes are
-        time-invariant and position-independent).
+        Here u - G is the same at every stage, so it is formed once; t and q are unused, the axes
+        being time-invariant and position-independent.
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The delivered efforts from `applied_effort`, (m, n_effort).
+
+        Returns
+        -------
+        callable
+            a(t, q, v) -> q'' on (m, n_dof) states (state units/s^2), a new array per call.
         """
         drive = u - self._g
         inv_h, c, f_c, inv_v_s, viscous = self._inv_h, self._c, self._f_c, self._inv_v_s, self._viscous
@@ -324,46 +394,24 @@ def _steel_shaft_inertia_kgm2(diameter_m: float, length_m: float) -> float:
 def ch3_pcb_drill_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters]:
     """The x, y, z axes of a small PCB drilling machine like the book's Ch.3 test bed.
 
-    Chosen once from catalogue-typical data, not fitted to any controller result. All three axes
-    share the motor, the drive and the screw (the book: equal pitch); they differ in what they
-    carry, in screw length and guide friction, and in gravity (z is vertical). The stack is
-    x carries y carries z carries the spindle.
+    Catalogue-typical data, chosen once and not fitted to any controller result; why each value:
+    the architecture notes on plants.axis. The three axes share motor, drive and screw; x carries
+    y carries z carries the spindle, and z is vertical.
 
-    ===================  =====================  =================================================
-    quantity             x / y / z              reasoning
-    ===================  =====================  =================================================
-    motor                same on all axes       medium-inertia 750 W, 3000 rpm, 80 mm flange AC
-                                                servo (the family of the book's Ch.4 Sanyo
-                                                Denki motor, Table 4.1): rated 2.4 Nm at 4.8 A
-    rotor inertia        1.4e-4 kg m^2          catalogue range 1.0-1.6e-4 for that class. Not
-                                                a low-inertia 400 W rotor (~0.3e-4): the book's
-                                                own robust design (3.27) bounds |K_H - H| <=
-                                                Delta_H, i.e. H in [1.59, 4.77]e-4 A s^2/rad,
-                                                and its K_D = 1.114 A s/rad would make a
-                                                lighter axis unstable at 4 kHz (K_D dt / H > 2)
-    K_t                  0.5 Nm/A               2.4 Nm / 4.8 A rated
-    current limit        15 A                   drive peak = 3 x rated, usual servo rating
-    screw lead           10 mm (all)            one motor rev = 10 mm = the book's 6.28 rad move;
-                                                120 rad/s -> 0.19 m/s, a fast PCB driller
-    screw inertia        d 16 mm steel,         strokes ~400 / 300 / 100 mm plus nut and bearing
-                         L 0.5 / 0.4 / 0.2 m    lengths; pi rho L d^4 / 32
-    load mass            20 / 9 / 3 kg          z: 2 kg spindle + 1 kg carriage and clamp;
-                                                y: z's 3 kg + 3.5 kg z column, rails, motor,
-                                                screw + 2.5 kg y carriage; x: y's 9 kg + 6 kg
-                                                y beam, rails, motor, screw + 5 kg x carriage
-    gravity load         0 / 0 / 3 kg           z lifts spindle and carriage, no counterbalance
-    Coulomb torque       0.047 / 0.046 /        0.035 Nm motor seal, nut preload drag and support
-                         0.040 Nm               bearings, plus guide drag F lead / (2 pi 0.9):
-                                                seals 1.5 N per block (4 / 4 / 2 blocks) and
-                                                rolling mu = 0.005 on the weight (horizontal only)
-    viscous              3.0 / 2.5 / 2.0 e-4    grease drag of nut, bearings and guides, ~0.02-
-                         Nm s/rad               0.03 Nm at 100 rad/s; more blocks and longer
-                                                rails lower in the stack
-    v_s                  0.1 rad/s (all)        presliding width (0.16 mm/s); keeps the friction
-                                                stiffness F_c / (H v_s) <= 1e4 /s, inside RK4 and
-                                                semi-implicit Euler stability for substeps of
-                                                0.25 ms / 4
-    ===================  =====================  =================================================
+    ===================  ==================================================
+    quantity             x / y / z
+    ===================  ==================================================
+    motor                750 W, 3000 rpm AC servo, rated 2.4 N m at 4.8 A
+    rotor inertia        1.4e-4 kg m^2
+    K_t                  0.5 N m/A
+    current limit        15 A
+    screw                lead 10 mm, d 16 mm steel, L 0.5 / 0.4 / 0.2 m
+    load mass            20 / 9 / 3 kg
+    gravity load         0 / 0 / 3 kg
+    Coulomb torque       0.047 / 0.046 / 0.040 N m
+    viscous              3.0 / 2.5 / 2.0 e-4 N m s/rad
+    v_s                  0.1 rad/s
+    ===================  ==================================================
     """
     ratio = 0.010 / (2.0 * math.pi)
     guide_efficiency = 0.9  # ball-screw forward efficiency converting guide drag to motor torque
@@ -397,30 +445,26 @@ def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
     """The x and y axes of the book's Ch.4 CNC turret punch / plasma cutter table (Sec 4.4).
 
     The book gives the motor (Table 4.1: Sanyo Denki P50B08100DXS, 1 kW, rotor 2.651e-4 kg m^2,
-    rated 3.18 N m) and the table (600 x 600 mm); the rest is chosen once, from catalogue-typical
-    data, never fitted to a controller result:
+    rated 3.18 N m) and the 600 x 600 mm table; the rest is catalogue-typical data, chosen once and
+    never fitted to a controller result (why each value: the architecture notes on plants.axis).
+    The effort is the motor torque: K_t = 1 makes the effort a torque, as the book's gains are.
 
-    ===================  =====================  =================================================
-    quantity             x / y                  reasoning
-    ===================  =====================  =================================================
-    state                carriage position, m   the book's errors and path are in mm
-    effort               motor torque, N m      the gains are in N m s/rad, N m/rad s (Sec 4.4):
-                                                the controller commands torque and the drive's
-                                                current loop (taken as ideal) divides by K_t =
-                                                0.553 N m/A, so K_t = 1 here makes effort = torque
-    torque limit         9.5 N m                drive peak = 3 x rated 3.18 N m
-    rotor inertia        2.651e-4 kg m^2        Table 4.1
-    screw                lead 10 mm, d 25 mm,   a 600 mm stroke plus nut and bearing lengths
-                         L 0.9 m (2.7e-4 kg m^2)
-    moved mass           100 / 40 kg            y: sheet clamp carriage with a sheet; x: the
-                                                table carrying the y axis, its motor and screw
-    Coulomb torque       0.15 / 0.10 N m        seals, nut preload and four guide blocks
-    viscous              1.0e-3 Nms/rad         grease drag at ~80 rad/s (0.13 m/s)
-    v_s                  0.1 rad/s              presliding width at the motor (0.16 mm/s)
-    ===================  =====================  =================================================
+    ===================  ==================================================
+    quantity             x / y
+    ===================  ==================================================
+    state                carriage position, m
+    effort               motor torque, N m
+    torque limit         9.5 N m
+    rotor inertia        2.651e-4 kg m^2
+    screw                lead 10 mm, d 25 mm, L 0.9 m (2.7e-4 kg m^2)
+    moved mass           100 / 40 kg
+    Coulomb torque       0.15 / 0.10 N m
+    viscous              1.0e-3 N m s/rad
+    v_s                  0.1 rad/s
+    ===================  ==================================================
 
-    H = 0.50 / 0.40 N m s^2/m, so the book's k_r = 100 gives k_r / H = 200-250 /s: the law needs a
-    control period well below 2 H / k_r = 8 ms (README: why we run it at 1 kHz, not the book's 100 Hz).
+    H = 0.50 / 0.40 N m s^2/m, so the book's k_r = 100 needs a control period well below
+    2 H / k_r = 8 ms: the scenarios run it at 1 kHz, not the book's 100 Hz (README).
     """
     screw_inertia = _steel_shaft_inertia_kgm2(0.025, 0.9)
 
@@ -444,35 +488,28 @@ def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
 def ch6_five_axis_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters]:
     """The linear X, Y, Z axes of a small table-tilting five-axis machine like the book's Ch.6 one.
 
-    The book gives: DC brushless motors on THK ball screws of 5 mm pitch with built-in encoders,
-    a DCT0040 motion control and drive system, A and C on the table driven open loop by steppers,
-    and G_Z = 3.4 (no unit). The rest is chosen once from catalogue-typical data, never fitted to a
-    controller result; X carries Z (tool side), Y carries the tilting-rotary table (workpiece side):
+    The book gives brushless motors on THK ball screws of 5 mm pitch with built-in encoders, a
+    DCT0040 motion control and drive system, A and C on the table driven open loop by steppers,
+    and G_Z = 3.4 without a unit. The rest is catalogue-typical data, chosen once and never fitted
+    to a controller result (why each value: the architecture notes on plants.axis). X carries Z on
+    the tool side, Y the tilting-rotary table on the workpiece side.
 
-    ===================  =====================  =================================================
-    quantity             X / Y / Z              reasoning
-    ===================  =====================  =================================================
-    state                carriage position, m   the book's path and errors are in mm
-    effort               motor current, A       a current-mode brushless drive, as the Ch.3 axes
-    motor                same on all axes       100 W, 36-48 V brushless servo of a desktop
-                                                machine: rated 0.32 N m at 4 A
-    rotor inertia        1.0e-5 kg m^2          catalogue range 0.6-1.5e-5 for that class
-    K_t                  0.08 N m/A             0.32 N m / 4 A
-    current limit        12 A                   drive peak = 3 x rated
-    screw                lead 5 mm (book),      strokes ~200 / 200 / 100 mm plus nut and bearing
-                         d 12 mm, L 0.35 /      lengths; pi rho L d^4 / 32
-                         0.35 / 0.2 m
-    load mass            10 / 14 / 4 kg         Z: spindle 2.5 kg + carriage 1.5 kg; X: Z's 4 kg
-                                                + column, rails, motor, screw; Y: the A/C table
-                                                with two steppers and gearboxes and a workpiece
-    gravity load         0 / 0 / 4 kg           Z lifts spindle and carriage, no counterbalance:
-                                                G_Z = m g lead / (2 pi K_t) = 0.39 A
-    Coulomb torque       0.018 / 0.018 /        0.012 N m motor seal, support bearings and nut
-                         0.015 N m              preload, plus guide seals 1.5 N per block
-                                                (4 / 4 / 2 blocks) through the screw (eta 0.9)
-    viscous              1.0e-5 N m s/rad       grease drag, 0.4 mN m at 30 mm/s (38 rad/s)
-    v_s                  0.1 rad/s              presliding width (0.08 mm/s at the carriage)
-    ===================  =====================  =================================================
+    ===================  ==================================================
+    quantity             X / Y / Z
+    ===================  ==================================================
+    state                carriage position, m
+    effort               motor current, A
+    motor                100 W brushless servo, rated 0.32 N m at 4 A
+    rotor inertia        1.0e-5 kg m^2
+    K_t                  0.08 N m/A
+    current limit        12 A
+    screw                lead 5 mm, d 12 mm steel, L 0.35 / 0.35 / 0.2 m
+    load mass            10 / 14 / 4 kg
+    gravity load         0 / 0 / 4 kg, so G_Z = 0.39 A
+    Coulomb torque       0.017 / 0.017 / 0.015 N m
+    viscous              1.0e-5 N m s/rad
+    v_s                  0.1 rad/s
+    ===================  ==================================================
 
     H = 0.34 / 0.38 / 0.25 A s^2/m, C = 0.16 A s/m, F_c = 0.22 / 0.22 / 0.18 A.
     """

@@ -2,15 +2,13 @@
 
     tau_f(q') = [F_c + (F_s - F_c) exp(-(q'/v_s)^2)] tanh(q'/eps) + F_v q'
 
-F_v viscous (N m s/rad), F_c Coulomb (N m), F_s static (N m, the break-away level at q' -> 0),
-v_s the Stribeck velocity (rad/s) and eps the width that smooths sgn(q') into tanh(q'/eps).
-eps is a recorded parameter, never implicit: Poincare maps and Lyapunov exponents depend on it,
-and the vector field is only Lipschitz (so fixed-step and adaptive integrators only converge) for
-eps > 0.
+F_v viscous (N m s/rad), F_c Coulomb (N m), F_s static (N m), the break-away level at q' -> 0,
+v_s the Stribeck velocity (rad/s) and eps > 0 the width that smooths sgn(q') into tanh(q'/eps).
+eps is a recorded parameter, never implicit: Poincare maps and Lyapunov exponents depend on it.
 
-Every function is plain numpy arithmetic on broadcastable arrays and analytic in q', so it
-works on a batch of sweep points and on complex numbers (the complex-step tangents of
-`sync_tools.analysis`). Parameters are arrays (one per joint, or per sweep point and joint).
+Every function is plain numpy arithmetic on broadcastable arrays and analytic in q', so it works
+on a batch of sweep points and on complex numbers, as the complex-step tangents of
+`sync_tools.analysis` need. Parameters are arrays, one per joint or per sweep point and joint.
 """
 
 from __future__ import annotations
@@ -47,8 +45,9 @@ class StribeckFriction:
 
     @classmethod
     def of(cls, **parameters) -> StribeckFriction:
-        """The model of `FRICTION_FIELDS` (the unset ones at their defaults), with F_s = F_c (no
-        Stribeck peak) unless `static` is given; ValueError names a bad field.
+        """The model of `FRICTION_FIELDS` given by name, the unset ones at their defaults.
+
+        F_s = F_c, no Stribeck peak, unless `static` is given. A bad field is a ValueError naming it.
         """
         values = read_fields(parameters, FRICTION_FIELDS, owner="Stribeck friction")
         if values["static"] is None:
@@ -56,12 +55,12 @@ class StribeckFriction:
         return cls(**{name: np.asarray(value, dtype=float) for name, value in values.items()})
 
     def torque(self, v):
-        """tau_f(q') (same shape as the broadcast of v and the parameters)."""
+        """tau_f(q') at v = q', in the shape of v broadcast with the parameters."""
         peak = self.coulomb + (self.static - self.coulomb) * np.exp(-((v / self.stribeck_velocity) ** 2))
         return peak * np.tanh(v / self.smoothing) + self.viscous * v
 
     def slope(self, v):
-        """d tau_f / d q', for the variational equations."""
+        """d tau_f / d q' at v = q', for the variational equations."""
         x = v / self.stribeck_velocity
         bump = np.exp(-x * x)
         peak = self.coulomb + (self.static - self.coulomb) * bump

@@ -1,18 +1,17 @@
 """Fixed-step integrators for second-order plants q' = v, v' = a(t, q, v) over one control period.
 
-The controller's command is held for the whole period (zero-order hold, as a digital drive does
-between position-loop samples: 0.25 ms in the book's Ch.3 test bed), so `accel_fn(t, q, v)`
-closes over tau and the disturbance. The period dt is split into `substeps` equal steps h = dt /
-substeps.
+The controller's command is held for the whole period, a zero-order hold as a digital drive does
+between position-loop samples, so `accel_fn(t, q, v)` closes over tau and the disturbance. The
+period dt is split into `substeps` equal steps h = dt / substeps.
 
-q and v may be floats or ndarrays of any shape (one axis, or the joints of an arm): only
-arithmetic is used, with no conversions, so floats stay floats (several times faster for a single
-axis than 1-element arrays). Neither argument is modified; new (q, v) are returned. accel_fn must
-return a new value each call: RK4 keeps all four stages.
+q and v may be floats or arrays of any shape: only arithmetic is used, without conversions, so
+floats stay floats. Neither argument is modified; new (q, v) are returned. accel_fn must return a
+new value each call: RK4 keeps all four stages.
 
 Each integrator has a tangent twin that also returns the exact Jacobian of its one-period map,
 (Phi, Gamma) with d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau), from the plant's derivatives
-`jacobian_fn(t, q, v) -> (dq''/dq, dq''/dv, dq''/dtau)` at every stage (the sampled-loop check).
+`jacobian_fn(t, q, v) -> (dq''/dq, dq''/dv, dq''/dtau)` at every stage: what the sampled-loop check
+analyses. `INTEGRATORS` and `TANGENTS` map the scenario's `integrator` names to them.
 """
 
 from __future__ import annotations
@@ -30,7 +29,31 @@ def _check(dt: float, substeps: int) -> None:
 
 
 def step_rk4(accel_fn, t: float, q, v, dt: float, substeps: int = 1):
-    """Classic 4th-order Runge-Kutta on (q, v) from t to t + dt; global error O(h^4)."""
+    """Classic 4th-order Runge-Kutta on (q, v) from t to t + dt; global error O(h^4), 4 calls per substep.
+
+    Parameters
+    ----------
+    accel_fn : callable
+        a(t, q, v) -> q'' (state units/s^2), a new value each call.
+    t : float
+        The period's start (s).
+    q, v : float or numpy.ndarray
+        The state at t (state units, and per s); not modified.
+    dt : float
+        The control period (s), finite and > 0.
+    substeps : int
+        The number of equal steps h = dt / substeps, >= 1.
+
+    Returns
+    -------
+    tuple
+        (q, v) at t + dt, new values of q's and v's type.
+
+    Raises
+    ------
+    ValueError
+        If dt or substeps is out of range.
+    """
     _check(dt, substeps)
     h = dt / substeps
     h2 = 0.5 * h
@@ -53,11 +76,26 @@ def step_rk4(accel_fn, t: float, q, v, dt: float, substeps: int = 1):
 
 
 def step_semi_implicit_euler(accel_fn, t: float, q, v, dt: float, substeps: int = 1):
-    """Semi-implicit (symplectic) Euler: v += h a(t, q, v), then q += h v_new; O(h), one call.
+    """Semi-implicit Euler: v += h a(t, q, v), then q += h v_new; O(h), one call per substep.
 
-    Symplectic for conservative forces, so an undamped oscillator's energy oscillates within
-    O(h) of its true value forever instead of drifting as with explicit Euler. Damping terms are
-    still explicit: stable only while h times the largest damping rate (C/H, F_c / (H v_s)) is < 2.
+    Symplectic for conservative forces: an undamped oscillator's energy stays within O(h) of its
+    true value instead of drifting as with explicit Euler. Damping terms are still explicit, stable
+    only while h times the largest damping rate, C/H or F_c / (H v_s), is below 2.
+
+    Parameters
+    ----------
+    accel_fn, t, q, v, dt, substeps
+        As for `step_rk4`.
+
+    Returns
+    -------
+    tuple
+        (q, v) at t + dt.
+
+    Raises
+    ------
+    ValueError
+        If dt or substeps is out of range.
     """
     _check(dt, substeps)
     h = dt / substeps
@@ -87,7 +125,30 @@ def _split(dq: np.ndarray, dv: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
 def step_rk4_tangent(
     accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int, m: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """`step_rk4` on arrays, and (Phi, Gamma) of its map, forward-mode through every stage; m inputs."""
+    """`step_rk4` on arrays, with (Phi, Gamma) of its map, forward-mode through every stage.
+
+    Parameters
+    ----------
+    accel_fn : callable
+        a(t, q, v) -> q'', as for `step_rk4`, on 1-D arrays of n.
+    jacobian_fn : callable
+        (t, q, v) -> (dq''/dq, dq''/dv, dq''/dtau): n x n, n x n and n x m arrays, tau held.
+    t, q, v, dt, substeps
+        As for `step_rk4`; q and v are 1-D arrays of n.
+    m : int
+        The number of inputs, the length of tau.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (q, v, Phi, Gamma): the state at t + dt, Phi (2n x 2n) and Gamma (2n x m) with
+        d[q; v](t + dt) = Phi d[q; v](t) + Gamma d(tau).
+
+    Raises
+    ------
+    ValueError
+        If dt or substeps is out of range.
+    """
     _check(dt, substeps)
     h = dt / substeps
     h2, h6 = 0.5 * h, h / 6.0
@@ -109,7 +170,23 @@ def step_rk4_tangent(
 def step_semi_implicit_euler_tangent(
     accel_fn, jacobian_fn, t: float, q: np.ndarray, v: np.ndarray, dt: float, substeps: int, m: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """`step_semi_implicit_euler` on arrays, and (Phi, Gamma) of its map; m inputs."""
+    """`step_semi_implicit_euler` on arrays, with (Phi, Gamma) of its map.
+
+    Parameters
+    ----------
+    accel_fn, jacobian_fn, t, q, v, dt, substeps, m
+        As for `step_rk4_tangent`.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (q, v, Phi, Gamma), as `step_rk4_tangent`'s.
+
+    Raises
+    ------
+    ValueError
+        If dt or substeps is out of range.
+    """
     _check(dt, substeps)
     h = dt / substeps
     dq, dv, du = _tangent_seeds(q, m)
