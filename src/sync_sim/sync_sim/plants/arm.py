@@ -2,27 +2,27 @@
 
 Each arm obeys, in joint coordinates q (rad for revolute joints, m for prismatic ones),
 
-    M(q) q'' + C(q, q') q' + g(q) + F_v q' + F_c tanh(q' / v_s) = sat(tau + d(t)) + J(q)^T f_ext(t),
+    M(q) q'' + C(q, q') q' + g(q) + F_v q' + F_c tanh(q' / v_s) = sat(tau + d(t)) + J_v(q)^T f_ext(t),
 
 the book's (5.1) H(q) q'' + C(q, q') q' + F(q, q') = tau with F split into gravity g(q), viscous
-friction F_v = diag(viscous) and Coulomb friction F_c = diag(coulomb) smoothed over the velocity
-width v_s (tanh, so the right-hand side stays Lipschitz for the fixed-step integrators); with a
-`static` level F_s != F_c the Coulomb term becomes Stribeck's [F_c + (F_s - F_c) exp(-(q'/v_st)^2)]
-tanh(q'/v_s) (`friction.StribeckFriction`, the nonlinear-dynamics paper's joints). tau is
-the controller's joint torque, d an injected joint-torque offset (an `EffortPulse`), sat() the
-per-joint torque limit of the drives (unlimited by default) and f_ext a force on a frame of the
-arm, expressed in world-aligned axes, mapped to joint torque through the linear rows J_v of that
-frame's LOCAL_WORLD_ALIGNED Jacobian (virtual work, f . dp = (J_v^T f) . dq).
+friction F_v = diag(viscous) and Coulomb friction F_c = diag(coulomb), smoothed over the velocity
+width v_s by tanh so that the right-hand side stays Lipschitz. With a `static` level F_s != F_c
+the Coulomb term becomes Stribeck's [F_c + (F_s - F_c) exp(-(q'/v_st)^2)] tanh(q'/v_s)
+(`friction.StribeckFriction`, the nonlinear-dynamics paper's joints). tau is the controller's
+joint torque, d an injected joint-torque offset (an `EffortPulse`), sat() the drives' per-joint
+torque limit, unlimited by default, and f_ext a force on a frame of the arm in world-aligned axes.
+J_v is the linear rows of that frame's LOCAL_WORLD_ALIGNED Jacobian: by virtual work,
+f . dp = (J_v^T f) . dq.
 
-q'' comes from the articulated-body algorithm (`pinocchio.aba`, Featherstone, *Rigid Body Dynamics
-Algorithms*, 2008, Table 7.1) with the friction and external torques folded into its torque
-argument: q'' = ABA(q, q', sat(tau + d) - F_v q' - F_c tanh(q'/v_s) + J_v^T f).
+q'' comes from the articulated-body algorithm (`pinocchio.aba`; Featherstone, *Rigid Body Dynamics
+Algorithms*, 2008, Table 7.1) with the friction and external torques folded into its torque argument:
 
-A payload is a rigid body (mass m, centre of mass at `offset` in a named frame, rotational inertia
-about that centre in the frame's axes) added to the inertia of the link carrying the frame
-(`model.inertias[parent joint] += placement.act(I_payload)`). It is a plant property: the URDF
-published as robot_description is the arm without it, so an adaptive controller has something to
-learn.
+    q'' = ABA(q, q', sat(tau + d) - F_v q' - F_c tanh(q'/v_s) + J_v^T f).
+
+A payload is a rigid body, of mass m with its centre of mass at `offset` in a named frame and its
+rotational inertia about that centre in the frame's axes, added to the inertia of the link
+carrying the frame. It is a plant property: the URDF published as robot_description is the arm
+without it, so an adaptive controller has something to learn.
 """
 
 from __future__ import annotations
@@ -64,9 +64,7 @@ ARM_SOURCE: Fields = {
 
 
 def _per_joint(field: Field) -> Field:
-    """A friction parameter of `friction.FRICTION_FIELDS` as an arm takes it: one number for every
-    joint, or one per joint.
-    """
+    """A friction parameter of `friction.FRICTION_FIELDS` as an arm takes it: one for all joints, or one per joint."""
     return replace(field, size="joint", one_for_all=True)
 
 
@@ -155,11 +153,10 @@ def _stderr_to(file):
 def check_urdf(xml: str) -> None:
     """ValueError with the reason on one line unless Pinocchio builds a model of the URDF `xml`.
 
-    urdfdom prints why it refuses a URDF on the C-level stderr, which would break a one-line
-    error: the XML is checked first (well-formed, a <robot> root), then parsed with fd 2 captured,
-    the parser's first message becoming the reason. Only for reading a scenario (one thread): a
-    node's other threads could write to fd 2 meanwhile. The model parsed here is cached for the
-    plant (`robot_model`).
+    The XML is checked first, for being well-formed with a <robot> root, then parsed with the
+    C-level stderr (fd 2) captured, whose first error message becomes the reason. For reading a
+    scenario only, in one thread: another thread's writes to fd 2 meanwhile would be captured too.
+    The model parsed here is cached for the plant (`robot_model`).
     """
     try:
         root = ElementTree.fromstring(xml)
@@ -195,9 +192,9 @@ def planar_arm_urdf(
     about the centre diag(0, m_j l_j^2 / 12, m_j l_j^2 / 12) (thin rod), so about its joint
     m_j l_j^2 / 3 as the book's (5.34) uses. Joint j+1 sits at the tip of link j; a fixed frame
     `tool_frame` marks the tip of the last link. The arm moves in the x-y plane, so the default
-    gravity (along -z) does no work; a gravity vector in the plane gives the vertical-plane arm.
-    The joint limits are there because URDF requires them on revolute joints; the plant ignores
-    them (its torque limit is a plant option).
+    gravity along -z does no work; a gravity vector in the plane gives the vertical-plane arm. The
+    plant ignores the joint limits, which URDF requires on revolute joints; its torque limit is a
+    plant option.
     """
     links = np.atleast_1d(ARM_SOURCE["lengths"].check_array(lengths, "lengths"))
     if links.ndim != 1 or not links.size:
@@ -262,8 +259,8 @@ class Payload:
     """A rigid body carried by the arm: mass (kg) with its centre at `offset` (m) in `frame`.
 
     inertia is (ixx, iyy, izz, ixy, ixz, iyz) in kg m^2 about the centre of mass, in the frame's
-    axes; all zero makes a point mass. The fields are `PAYLOAD_FIELDS` (None: its default); a
-    value outside them is a ValueError naming payload.<field>.
+    axes; all zero makes a point mass. The fields are `PAYLOAD_FIELDS`, None taking the default; a
+    value outside them is a ValueError naming payload.<field>, as is an inertia no real body has.
     """
 
     mass: float
@@ -293,10 +290,10 @@ class Payload:
 
 
 class Manipulator:
-    """A fixed-base serial arm as a plant: state q, v (one entry per joint), effort in N m (or N).
+    """A fixed-base serial arm as a plant: q, v one entry per joint, effort the joint torques in N m or N.
 
-    Keyword arguments are the scenario's plant fields, `ARM_OPTIONS` (their names are in the
-    ValueErrors; the unset ones take their defaults), with payload a `Payload`; ee_frame is the
+    The keyword arguments are the scenario's plant fields, `ARM_OPTIONS`, the unset ones at their
+    defaults; a bad one is a ValueError naming it. payload is a `Payload`; ee_frame is the
     end-effector frame that force disturbances act on by default.
     """
 
@@ -402,7 +399,7 @@ class Manipulator:
         raise ValueError(f"{field}: {name!r} is not a frame of {self.model.name!r}; frames: {frames}")
 
     def applied_effort(self, tau, disturbance=0.0) -> np.ndarray:
-        """sat(tau + d) per joint: the torque the drives deliver (a new array)."""
+        """sat(tau + d) per joint in N m, a new array (interface: `MotionAxis.applied_effort`)."""
         u = np.add(tau, disturbance)
         if self._limited:
             np.minimum(u, self.torque_limit, out=u)
@@ -415,12 +412,12 @@ class Manipulator:
         return jac[:3].T @ force
 
     def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau, disturbance=0.0, forces=()) -> np.ndarray:
-        """q'' (a new array) from ABA with friction and external torques folded into tau.
+        """q'' from ABA, friction and external torques folded into tau (interface: `MotionAxis.acceleration`).
 
-        tau and disturbance are joint torques (arrays of n_dof, or a number for d); forces is a
-        sequence of (frame_id, f) pairs, f a world-aligned 3-vector in N. t is unused (the arm is
-        time-invariant; the caller holds tau, d and f over the control period) but part of the
-        plant interface.
+        tau and disturbance are joint torques, d an array of n_dof or one number. forces, the one
+        argument beyond the interface, is a sequence of (frame_id, f) pairs, f a world-aligned
+        3-vector in N whose J_v(q)^T f follows q. t is unused: the caller holds tau, d and f over
+        the control period.
         """
         u = self.applied_effort(tau, disturbance)
         if self._viscous_on:
@@ -434,9 +431,10 @@ class Manipulator:
         return pin.aba(self.model, self.data, q, v, u)
 
     def acceleration_jacobian(self, t: float, q: np.ndarray, v: np.ndarray, tau, disturbance=0.0, forces=()):
-        """(dq''/dq, dq''/dq', dq''/dtau) at (q, q') from Pinocchio's ABA derivatives, for the
-        sampled-loop check: the drives taken unsaturated (small-signal gain 1), friction by its
-        slope at q', an end-effector force's J_v(q)^T f by central differences in q.
+        """(dq''/dq, dq''/dv, dq''/dtau) by Pinocchio's ABA derivatives (`MotionAxis.acceleration_jacobian`).
+
+        The drives are taken unsaturated, friction by its slope at q', and an end-effector force's
+        J_v(q)^T f by central differences in q.
         """
         u = np.add(tau, disturbance)
         damping = np.zeros(self.n_dof)
@@ -461,9 +459,10 @@ class Manipulator:
         return a_q + minv @ dforce, a_v - minv * damping, minv
 
     def encoder_scale(self) -> dict[str, tuple[float | None, ...]]:
-        """Per encoder kind (`sensors.resolve_encoder`), what one state unit of each joint is to it:
-        a revolute joint's rad is 1/2 pi joint revolutions (counts_per_rev, an encoder on the joint's
-        output), a prismatic joint's m is 1 m of its scale (counts_per_m); None where it is the
+        """Per encoder kind (`sensors.resolve_encoder`), what one state unit of each joint is to it.
+
+        A revolute joint's rad is 1/2 pi revolutions of an encoder on the joint's output
+        (counts_per_rev), a prismatic joint's m is 1 m of its scale (counts_per_m); None for the
         other kind.
         """
         prismatic = [joint.shortname().startswith("JointModelP") for joint in self.model.joints[1:]]
@@ -473,20 +472,23 @@ class Manipulator:
         }
 
     def true_parameters(self, regressor) -> np.ndarray:
-        """This arm's theta in `regressor`'s parameters: the least-squares fit to its Pinocchio model
-        (payload and gravity included; Coulomb friction and the plant's own viscous F_v are not).
+        """The arm's theta in `regressor`'s parameters (`PlantSet.true_parameters`), fitted to its model.
+
+        The least-squares fit to its Pinocchio model, payload and gravity included; Coulomb friction
+        and the plant's own viscous F_v are not in it.
         """
         return fit_theta(regressor, self.model)[0]
 
     def inertia(self, q: np.ndarray) -> np.ndarray:
-        """M(q) with the payload (crba fills the upper triangle; symmetrized)."""
+        """M(q) with the payload, symmetrized from the upper triangle crba fills."""
         m = pin.crba(self.model, self.data, q)
         return np.triu(m) + np.triu(m, 1).T
 
     def bounds(self, q_path: np.ndarray) -> dict:
-        """What the theorems' conditions need of this arm over the path q_path (samples, n_dof): the
-        range of each diagonal entry of M(q), the viscous coefficients; `outside` names the terms the
-        URDF the controller gets does not describe (gravity is in it, so is not listed).
+        """The arm's bounds over q_path (samples, n_dof) (`PlantSet.bounds`): M(q)'s diagonal and F_v.
+
+        `outside` names the terms the controller's URDF does not describe: Coulomb or Stribeck
+        friction, a torque limit, the payload. Gravity is in the URDF, so it is not listed.
         """
         diagonal = np.array([np.diag(self.inertia(q)) for q in q_path])
         outside = {}

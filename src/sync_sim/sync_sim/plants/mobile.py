@@ -13,8 +13,8 @@ geometric centre (on the wheel axle), so there are no Coriolis terms:
   only the component of a planar force along the heading is realized (8.44).
 
 Sign: the book's printed (8.44) B = (1/r) [cos, cos; sin, sin; R, -R] gives tau_theta =
-R (tau_l - tau_r) / r, clockwise positive (seeds/book-ch6-8.md §3 [?]); here yaw is
-counter-clockwise positive like theta, so a faster right wheel turns the robot left.
+R (tau_l - tau_r) / r, clockwise positive. Here yaw is counter-clockwise positive like theta, so a
+faster right wheel turns the robot left.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ MOBILE_MODELS: dict[str, type] = {}
 class MobileRobot:
     """What both models share: the state, M and I, the drive limit, the checks' view of the plant.
 
-    A model is built from its checked `FIELDS` (`build_mobile` reads them).
+    A model is built from its checked `FIELDS`, which `build_mobile` reads.
     """
 
     n_dof = 3
@@ -91,10 +91,11 @@ class MobileRobot:
 
     @staticmethod
     def joint_names(index: int) -> list[str]:
+        """JointState names of agent `index` (1-based): agent_<index>_x, _y and _theta."""
         return [f"agent_{index}_x", f"agent_{index}_y", f"agent_{index}_theta"]
 
     def applied_effort(self, tau, disturbance=0.0) -> np.ndarray:
-        """sat(tau + d) per actuator: the effort the drives deliver (a new array of n_effort)."""
+        """sat(tau + d) per actuator, a new array of n_effort (interface: `MotionAxis.applied_effort`)."""
         u = np.add(tau, disturbance, dtype=float)
         if self._limited:
             np.minimum(u, self.limit, out=u)
@@ -106,8 +107,10 @@ class MobileRobot:
         return np.diag([self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2])
 
     def bounds(self, q_path) -> dict:
-        """What the theorems' conditions need over the path: constant M, M, I, no viscous term;
-        `outside` names what (8.1) M q'' = tau_q, I theta'' = tau_theta leaves out.
+        """The robot's bounds over a path (`PlantSet.bounds`): constant M, M, I and no viscous term.
+
+        `outside` names what (8.1) M q'' = tau_q, I theta'' = tau_theta leaves out: a finite drive
+        limit, and for diff_drive the wheels' constraint.
         """
         inertia = (self.mass_kg, self.mass_kg, self.yaw_inertia_kgm2)
         outside = self._outside()
@@ -125,7 +128,7 @@ class MobileRobot:
         return {}
 
     def true_parameters(self, regressor) -> np.ndarray:
-        """[M] in the formation laws' translation_mass regressor (8.1)."""
+        """The robot's theta (`PlantSet.true_parameters`): [M] of (8.1) in the translation_mass regressor."""
         if regressor.name != "translation_mass":
             raise ValueError(f"a mobile robot has no parameters in the {regressor.name} regressor")
         return np.array([self.mass_kg])
@@ -148,11 +151,13 @@ class PointMassRobot(MobileRobot):
 
     @staticmethod
     def effort_names(index: int) -> list[str]:
+        """Actuator names of agent `index` (1-based): agent_<index>_force_x, _force_y, _torque_theta."""
         return [f"agent_{index}_force_x", f"agent_{index}_force_y", f"agent_{index}_torque_theta"]
 
     def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
-        """[x'', y'', theta''] = sat(tau + d) / [M, M, I] (a new array; t, q, v unused: (8.1) is
-        time-invariant and has no velocity terms, but they are part of the plant interface).
+        """[x'', y'', theta''] = sat(tau + d) / [M, M, I], a new array (interface: `MotionAxis.acceleration`).
+
+        t, q and v are unused: (8.1) is time-invariant and has no state terms.
         """
         u = self.applied_effort(tau, disturbance)
         u *= self._inv_inertia
@@ -164,12 +169,12 @@ class PointMassRobot(MobileRobot):
         return PointMassBatch(models)
 
     def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
-        """(d acc/dq, d acc/dv, d acc/dtau): zeros, zeros, diag(1/M, 1/M, 1/I) (drive unsaturated)."""
+        """0, 0 and diag(1/M, 1/M, 1/I), drive unsaturated (interface: `MotionAxis.acceleration_jacobian`)."""
         return np.zeros((3, 3)), np.zeros((3, 3)), np.diag(self._inv_inertia)
 
 
 class DiffDriveRobot(MobileRobot):
-    """The Appendix's two-wheel robot: wheel torques, no lateral slip (module docstring for signs)."""
+    """The Appendix's two-wheel robot: wheel torques [tau_l, tau_r], no lateral slip, signs as the module says."""
 
     MODEL = "diff_drive"
     n_effort = 2
@@ -195,6 +200,7 @@ class DiffDriveRobot(MobileRobot):
 
     @staticmethod
     def effort_names(index: int) -> list[str]:
+        """Actuator names of agent `index` (1-based): agent_<index>_wheel_left and _wheel_right."""
         return [f"agent_{index}_wheel_left", f"agent_{index}_wheel_right"]
 
     def _outside(self) -> dict:
@@ -210,12 +216,12 @@ class DiffDriveRobot(MobileRobot):
             )
 
     def acceleration(self, t: float, q, v, tau, disturbance=0.0) -> np.ndarray:
-        """[x'', y'', theta''] of the rolling robot (a new array; t unused but part of the interface).
+        """[x'', y'', theta''] of the rolling robot, a new array (interface: `MotionAxis.acceleration`).
 
         With forward speed s = x' cos theta + y' sin theta: s' = F / M, x'' = s' cos theta -
-        s theta' sin theta, y'' = s' sin theta + s theta' cos theta, theta'' = tau_theta / I. This
-        keeps d/dt(-x' sin theta + y' cos theta) = 0 exactly, so the lateral velocity stays what it
-        started as (0; the integrator's error only).
+        s theta' sin theta, y'' = s' sin theta + s theta' cos theta, theta'' = tau_theta / I. These
+        keep d/dt(-x' sin theta + y' cos theta) = 0 exactly, so the lateral velocity stays at its
+        start value 0 up to the integrator's error. t is unused.
         """
         left, right = self.applied_effort(tau, disturbance).tolist()
         theta = float(q[2])
@@ -236,10 +242,10 @@ class DiffDriveRobot(MobileRobot):
         return DiffDriveBatch(models)
 
     def acceleration_jacobian(self, t: float, q, v, tau, disturbance=0.0):
-        """(d acc/dq 3x3, d acc/dv 3x3, d acc/dtau 3x2) at (q, v), the drive unsaturated.
+        """3 x 3, 3 x 3 and 3 x 2 at (q, v), drive unsaturated (interface: `MotionAxis.acceleration_jacobian`).
 
-        With c, s_ = cos theta, sin theta, s the forward and l = -x' s_ + y' c the lateral speed
-        (ds/dtheta = l): only theta enters through q, and the velocity enters through s omega.
+        With c, s_ = cos theta, sin theta, s the forward and l = -x' s_ + y' c the lateral speed,
+        ds/dtheta = l: only theta enters through q, and the velocity enters through s omega.
         """
         u = np.add(tau, disturbance, dtype=float)
         theta = float(q[2])
@@ -263,12 +269,12 @@ class DiffDriveRobot(MobileRobot):
 
 
 class MobileBatch:
-    """m robots of one model at once: its `acceleration`'s arithmetic on stacked states.
+    """m robots of one model at once: its `acceleration`'s arithmetic on stacked states (interface: `AxisBatch`).
 
-    Row j of every array is robot j: the state q, v is (m, 3) ([x, y, theta] in m, m, rad, and per
-    s), the efforts tau, d and the applied effort u are (m, n_effort). Every operation is the single
-    robot's, elementwise and in its order (numpy's float64 sin and cos give the C library's results
-    on x86-64), so each row equals that robot integrated alone, bit for bit.
+    Row j of every array is robot j: the state q, v is (m, 3), [x, y, theta] in m, m, rad, and per
+    s; the efforts tau, d and the applied effort u are (m, n_effort). Every operation is the single
+    robot's, elementwise and in its order, so each row equals that robot integrated alone, bit for
+    bit on x86-64.
     """
 
     n_dof = 3
@@ -281,7 +287,7 @@ class MobileBatch:
         self._limited = any(m._limited for m in models)
 
     def applied_effort(self, tau: np.ndarray, disturbance) -> np.ndarray:
-        """sat(tau + d) per actuator (a new (m, n_effort) array): `MobileRobot.applied_effort` row by row."""
+        """sat(tau + d) per row, a new (m, n_effort) array (interface: `AxisBatch.applied_effort`)."""
         u = np.add(tau, disturbance, dtype=float)
         if self._limited:
             np.minimum(u, self._limit, out=u)
@@ -297,8 +303,9 @@ class PointMassBatch(MobileBatch):
         self._inv_inertia = np.array([m._inv_inertia for m in models])
 
     def acceleration(self, u: np.ndarray):
-        """The integrator's a(t, q, v) (a new (m, 3) array, m/s^2 and rad/s^2) for one period with the
-        applied effort u (N, N, N m; (m, 3)) held: constant, as (8.1) has no state terms.
+        """a(t, q, v) = u / [M, M, I] for a period with u held (interface: `AxisBatch.acceleration`).
+
+        u is (m, 3) in N, N, N m; the acceleration is constant, as (8.1) has no state terms.
         """
         acc = u * self._inv_inertia
         # A new array per call all the same: the integrators may keep every stage's result.
@@ -314,11 +321,11 @@ class DiffDriveBatch(MobileBatch):
         self._yaw_gain = np.array([m._yaw_gain for m in models])
 
     def acceleration(self, u: np.ndarray):
-        """The integrator's a(t, q, v) (a new (m, 3) array) for one period with the wheel torques u
-        (N m; (m, 2): left, right) held.
+        """The rolling robots' a(t, q, v) for a period with u held (interface: `AxisBatch.acceleration`).
 
-        s' = (tau_l + tau_r) / (r M) and theta'' = R (tau_r - tau_l) / (r I) do not change over the
-        period, so they are formed once; the heading terms follow q and v at every stage.
+        u is the wheel torques, (m, 2), left and right in N m. s' = (tau_l + tau_r) / (r M) and
+        theta'' = R (tau_r - tau_l) / (r I) do not change over the period, so they are formed once;
+        the heading terms follow q and v at every stage.
         """
         left, right = u[:, 0], u[:, 1]
         speed_dot = (left + right) * self._force_gain
@@ -342,9 +349,7 @@ MOBILE_MODELS.update({cls.MODEL: cls for cls in (PointMassRobot, DiffDriveRobot)
 
 
 def build_mobile(config: Mapping, path: str = "") -> PointMassRobot | DiffDriveRobot:
-    """The model of a plant mapping (the scenario's fields, at dotted `path`); ValueError names the
-    bad field.
-    """
+    """The model of a plant mapping, the scenario's fields at dotted `path`; ValueError names a bad field."""
     cls = MOBILE_MODELS[MobileRobot.FIELDS["model"].read(config, "model", path)]
     return cls(read_fields(config, cls.FIELDS, path, {"actuator": cls.n_effort}, f"model {cls.MODEL}"))
 
@@ -357,10 +362,10 @@ def box_yaw_inertia_kgm2(mass_kg: float, length_m: float, width_m: float) -> flo
 def point_mass_config(mass_kg: float, side_m: float = 0.5) -> dict:
     """A `point_mass` plant mapping for a robot of that mass, I from a uniform square of that side.
 
-    For the book's §8.4 simulation, M_i = 0.5 + 0.075 i kg (i = 1..20) and I_i is not given: a
-    0.5 m square robot of uniform density has I = M (0.5^2 + 0.5^2) / 12 = M / 24 (0.024 kg m^2
-    for M_1 = 0.575 kg) [ext]; a real robot is heavier at the rim (motors, battery), which a
-    scenario can state with its own yaw_inertia_kgm2.
+    For the book's §8.4 simulation, M_i = 0.5 + 0.075 i kg for i = 1..20, and I_i is not given: a
+    0.5 m square robot of uniform density has I = M (0.5^2 + 0.5^2) / 12 = M / 24, 0.024 kg m^2 for
+    M_1 = 0.575 kg [ext]. A real robot is heavier at the rim, which a scenario can state with its
+    own yaw_inertia_kgm2.
     """
     return {
         "model": "point_mass",

@@ -1,30 +1,31 @@
 """The P-R-R planar parallel manipulator as a plant (book Ch.7): one closed chain, three agents.
 
-The mechanism (geometry: `sync_control.core.parallel`) is one rigid-body system. Pinocchio models
-it as a tree, its loop cut at chains 2 and 3: chain 1 is slider - link - platform, chains 2 and 3
-slider - link. Tree coordinates q_t = [rho_1, theta_1, psi_1, rho_2, theta_2, rho_3, theta_3]
-(slider travel m, link angle to the X axis rad, platform angle to link 1 rad). The two cut joints
-are the loop-closure constraints g(q_t) = 0: the end of link i (i = 2, 3) at the platform's point
-C_i, in x and y, with Jacobian G = [G_a, G_p] (columns of the sliders and of the four passive
-coordinates).
+The mechanism, its geometry in `sync_control.core.parallel`, is one rigid-body system. Pinocchio
+models it as a tree, its loop cut at chains 2 and 3: chain 1 is slider - link - platform, chains 2
+and 3 slider - link. The tree coordinates are q_t = [rho_1, theta_1, psi_1, rho_2, theta_2, rho_3,
+theta_3]: slider travel (m), link angle to the X axis (rad), platform angle to link 1 (rad). The two
+cut joints are the loop-closure constraints g(q_t) = 0, the end of link i = 2, 3 at the platform's
+point C_i in x and y, with Jacobian G = [G_a, G_p]: the columns of the sliders and of the four
+passive coordinates.
 
-Dynamics in the sliders' coordinates rho (exact; the natural orthogonal complement the book's
-(7.2) is derived with): rho fixes the pose by forward kinematics (Newton, assembly mode held) and
-so q_t; velocities and accelerations of the tree are q_t' = S rho' and q_t'' = S rho'' + s_0 with
+The dynamics are exact in the sliders' coordinates rho, by the natural orthogonal complement the
+book's (7.2) is derived with. rho fixes the pose by forward kinematics (Newton, assembly mode held)
+and so q_t; the tree's velocities and accelerations are q_t' = S rho' and q_t'' = S rho'' + s_0 with
 
     S = [I; -G_p^-1 G_a] (rows in q_t order),   s_0 = [0; -G_p^-1 gamma],   gamma = G' q_t',
 
-gamma from Pinocchio's classical frame accelerations at zero q_t''. With the tree's M(q_t) (crba)
-and b(q_t, q_t') (nonLinearEffects; no gravity: the mechanism lies in a horizontal plane), the
-constraint forces drop out of S^T(M q_t'' + b) = S^T (forces), and each slider's drive adds its
-own terms (the `axis` model's, `sync_sim.plants.axis`, with the carriage mass in the tree):
+gamma from Pinocchio's classical frame accelerations at zero q_t''. With the tree's M(q_t) from
+crba and b(q_t, q_t') from nonLinearEffects, without gravity since the mechanism lies in a
+horizontal plane, the constraint forces drop out of S^T(M q_t'' + b) = S^T (forces). Each slider's
+drive adds its own terms, those of the `axis` model with the carriage mass in the tree:
 
-    (H_d + S^T M S / f) rho'' = sat(tau + d) - C_d rho' - F_c tanh(rho' / v_s) - S^T (M s_0 + b) / f,
+    (H_d + S^T M S / f) rho'' = sat(tau + d) - C_d rho' - F_c tanh(k rho' / v_s) - S^T (M s_0 + b) / f,
 
-in drive current (A) per agent: f = K_t 2 pi / lead (N per A), H_d the rotor's and screw's
-inertia reflected to the carriage (A s^2/m), C_d, F_c the drive's viscous and Coulomb friction.
-The controllers' model (7.2) is the diagonal H_i rho_i'' + C_i rho_i' = tau_i: the off-diagonal
-S^T M S / f (the chains pushing one another through the platform) is real model error.
+in drive current (A) per agent: f = K_t 2 pi / lead (N per A), k = 2 pi / lead (motor rad per m),
+H_d the rotor's and screw's inertia reflected to the carriage (A s^2/m), C_d and F_c the drive's
+viscous and Coulomb friction. The controllers' model (7.2) is the diagonal H_i rho_i'' + C_i rho_i'
+= tau_i: the off-diagonal S^T M S / f, the chains pushing one another through the platform, is
+real model error.
 """
 
 from __future__ import annotations
@@ -73,8 +74,9 @@ MECHANISM_PLANT_FIELDS: Fields = {
 
 @dataclass(frozen=True)
 class MechanismMasses:
-    """The moving bodies besides the drives (`MASS_FIELDS`: kg, kg m^2 about Z through the body's
-    centre); a value outside its range is a ValueError naming MechanismMasses.<field>.
+    """The moving bodies besides the drives (`MASS_FIELDS`): kg, and kg m^2 about Z through each centre.
+
+    A value outside its range is a ValueError naming MechanismMasses.<field>.
     """
 
     slider_kg: float
@@ -89,12 +91,12 @@ class MechanismMasses:
 
 
 def ch7_drive() -> AxisParameters:
-    """One slider's drive, like the book's hardware: an Aerotech BM200 brushless motor on a THK KR3306
-    (6 mm lead) ball-screw actuator with a BA20 amplifier in current mode (README "Chapter 7").
+    """One slider's drive like the book's: an Aerotech BM200 motor on a THK KR3306 ball screw, 6 mm lead.
 
-    rotor 6.0e-5 kg m^2 and K_t 0.2 N m/A (a 1.2 N m-class 2-inch servo), screw 10 mm x 0.4 m steel
-    (3.1e-6 kg m^2), viscous 2e-5 N m s/rad, Coulomb 0.02 N m (seals, nut preload), current limit
-    10 A (the amplifier's peak). The carriage is in the mechanism's masses: load_mass_kg = 0.
+    A BA20 amplifier in current mode drives it (README "Chapter 7"). Rotor 6.0e-5 kg m^2 and K_t
+    0.2 N m/A, a 1.2 N m-class 2-inch servo; screw 10 mm x 0.4 m steel, 3.1e-6 kg m^2; viscous
+    2e-5 N m s/rad; Coulomb 0.02 N m from seals and nut preload; current limit 10 A, the
+    amplifier's peak. The carriage is in the mechanism's masses: load_mass_kg = 0.
     """
     return AxisParameters(
         rotor_inertia_kgm2=6.0e-5,
@@ -111,8 +113,11 @@ def ch7_drive() -> AxisParameters:
 
 
 def ch7_masses() -> MechanismMasses:
-    """KR33 carriage with the joint housing 0.6 kg; aluminium links 180 x 20 x 10 mm (0.1 kg, m l^2 / 12);
-    a 6 mm aluminium plate of 100 mm across with three joints 0.3 kg (m r^2 / 2 with r = 45 mm).
+    """Moving bodies like the book's Ch.7 bench's: 0.6 kg sliders, 0.1 kg links and a 0.3 kg platform.
+
+    A KR33 carriage with the joint housing, 0.6 kg; aluminium links of 180 x 20 x 10 mm, 0.1 kg,
+    m l^2 / 12; a 6 mm aluminium plate of 100 mm across with three joints, 0.3 kg, m r^2 / 2 with
+    r = 45 mm.
     """
     return MechanismMasses(
         slider_kg=0.6,
@@ -129,8 +134,9 @@ MECHANISM_PRESETS = {
 
 
 class PRRMechanism:
-    """The closed chain's dynamics in the sliders' coordinates (module docstring). Not thread-safe:
-    it keeps the last pose, the start of the next forward kinematics.
+    """The closed chain's dynamics in the sliders' coordinates, as the module docstring derives them.
+
+    Not thread-safe: it keeps the last pose, the start of the next forward kinematics.
     """
 
     def __init__(self, geometry: PRRGeometry, drive: AxisParameters, masses: MechanismMasses, start_pose=None):
@@ -268,17 +274,46 @@ class PRRMechanism:
         return float(tree + 0.5 * self.h_drive * self.force_per_effort * np.dot(rho_dot, rho_dot))
 
     def acceleration(self, rho, rho_dot, u) -> np.ndarray:
-        """rho'' (3,) with the applied effort u (A, (3,), after the drives' limit) (module docstring)."""
+        """rho'' of the module docstring's equation, the delivered effort u held.
+
+        Parameters
+        ----------
+        rho, rho_dot : numpy.ndarray
+            The sliders' positions (m) and velocities (m/s), (3,) in chain order.
+        u : numpy.ndarray
+            The delivered effort sat(tau + d) per chain (A), (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            rho'' (m/s^2), (3,).
+
+        Raises
+        ------
+        ValueError
+            Where the chain cannot close: no pose by forward kinematics, or a singular G_p.
+        """
         _, _, s, s0, mass, bias = self._terms(rho, rho_dot)
         h = self._slider_inertia(s, mass)
         friction = self.c_drive * rho_dot + self.f_c * np.tanh(rho_dot * self.inv_v_s)
         return np.array(solve3(h.tolist(), (u - friction - s.T @ (mass @ s0 + bias) / self.force_per_effort).tolist()))
 
     def acceleration_jacobian(self, rho, rho_dot, u):
-        """(d rho''/d rho, d rho''/d rho', d rho''/d u) (3 x 3 each) by central differences (the
-        forward kinematics inside has no closed form to differentiate; steps 1e-7 m, 1e-5 m/s,
-        1e-4 A, where the truncation and rounding errors are both below 1e-6 of the entries); the
-        drive unsaturated.
+        """(d rho''/d rho, d rho''/d rho', d rho''/d u) by central differences, the drive unsaturated.
+
+        The forward kinematics inside has no closed form to differentiate. The steps, 1e-7 m,
+        1e-5 m/s and 1e-4 A, keep truncation and rounding errors below 1e-6 of the entries. The
+        pose is restored afterwards.
+
+        Parameters
+        ----------
+        rho, rho_dot, u
+            As for `acceleration`.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The three Jacobians, 3 x 3 each in chain order.
         """
         point = [np.array(x, dtype=float) for x in (rho, rho_dot, u)]
         pose = self.pose.copy()
@@ -313,8 +348,10 @@ def mechanism_of(config: Mapping, where: str) -> tuple[PRRGeometry, AxisParamete
 
 
 class PRRChain:
-    """One agent of a P-R-R manipulator: the slider of chain `chain` (1..3). State q = [rho_i] (m),
-    effort the drive's current (A). Its dynamics are the mechanism's (`PRRBatch`): alone it has none.
+    """One agent of a P-R-R manipulator: the slider of chain `chain` (1..3), q = [rho_i] in m, effort in A.
+
+    Its dynamics are the mechanism's (`PRRBatch`): alone it has none, so it offers no `acceleration`
+    and none of the start check's methods; `PlantSet` asks the batch.
     """
 
     n_dof = 1
@@ -328,15 +365,17 @@ class PRRChain:
         self.effort_limit = (self.drive.current_limit_A,)
 
     def config(self) -> dict:
+        """The plant fields {mechanism, chain}: what `PRRKind.build` takes back."""
         return {"mechanism": self.mechanism_config, "chain": self.chain}
 
     def joint_names(self, index: int) -> list[str]:
+        """JointState names of agent `index` (1-based): agent_<index>_slider_<chain>."""
         return [f"agent_{index}_slider_{self.chain}"]
 
     effort_names = joint_names
 
     def applied_effort(self, tau, disturbance=0.0) -> float:
-        """sat(tau + d) in A."""
+        """sat(tau + d) in A (interface: `MotionAxis.applied_effort`)."""
         u = float(np.asarray(tau).reshape(-1)[0]) + float(np.asarray(disturbance).reshape(-1)[0])
         return min(max(u, -self.drive.current_limit_A), self.drive.current_limit_A)
 
@@ -346,12 +385,15 @@ class PRRChain:
 
     @staticmethod
     def batch(models: list[PRRChain]) -> PRRBatch:
+        """The three chains `models` as one mechanism (`PRRBatch`)."""
         return PRRBatch(models)
 
 
 class PRRBatch:
-    """The three chains of one mechanism integrated together: rows are agents, coupled through the
-    platform (`PlantSet.linearize` linearizes it whole and keeps each agent's block).
+    """The three chains of one mechanism integrated together: rows are agents, coupled through the platform.
+
+    A `coupled` batch (interface: `AxisBatch`): `PlantSet.linearize` linearizes it whole and keeps
+    each agent's block, and `PlantSet` asks it for the agents' inertia and bounds.
     """
 
     n_dof = 1
@@ -380,12 +422,15 @@ class PRRBatch:
         return np.asarray(x)[self.rows].reshape(3, 1)
 
     def applied_effort(self, tau: np.ndarray, disturbance) -> np.ndarray:
+        """sat(tau + d) per row in A (interface: `AxisBatch.applied_effort`)."""
         return np.clip(np.add(tau, disturbance, dtype=float), -self.limit, self.limit)
 
     def acceleration(self, u: np.ndarray):
-        """The integrator's a(t, q, v) for a period with u held. Where the sliders stand where the
-        chain cannot close (they were driven past a singularity), the acceleration is NaN and
-        `failure` says why: the state stops being finite and the run ends, naming it.
+        """The mechanism's a(t, q, v) for a period with u held (interface: `AxisBatch.acceleration`).
+
+        Where the sliders stand where the chain cannot close, driven past a singularity, the
+        acceleration is NaN and `failure` says why: the state stops being finite and the run ends,
+        naming it.
         """
         applied = self._chains(u)
 
@@ -399,7 +444,7 @@ class PRRBatch:
         return accel
 
     def jacobian(self, q, v, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The acceleration's Jacobians in row order (3 x 3 each)."""
+        """The acceleration's Jacobians (a_q, a_v, a_u) at rows q, v, u, in row order (3 x 3 each)."""
         a_q, a_v, a_u = self.mechanism.acceleration_jacobian(self._chains(q), self._chains(v), self._chains(u))
         r = self.rows
         return a_q[np.ix_(r, r)], a_v[np.ix_(r, r)], a_u[np.ix_(r, r)]
@@ -410,8 +455,10 @@ class PRRBatch:
         return h[np.ix_(self.rows, self.rows)]
 
     def bounds(self, paths: list[np.ndarray]) -> list[dict]:
-        """Per row, what the theorems need over the rows' paths: the range of its diagonal inertia,
-        its viscous coefficient, and the terms the diagonal model (7.2) leaves out.
+        """Per row, its bounds over the rows' paths (`PlantSet.bounds`).
+
+        The range of its diagonal inertia, its viscous coefficient, and the terms the diagonal model
+        (7.2) leaves out, the chains' coupling among them.
         """
         samples = np.column_stack([np.asarray(p, dtype=float).reshape(-1) for p in paths])
         start = self.mechanism.pose.copy()
@@ -445,8 +492,9 @@ class PRRBatch:
 
 @register_plant_kind
 class PRRKind:
-    """`kind: prr`: `plant` is {mechanism: a preset name (ch7_prr) or a mapping {geometry, drive,
-    masses}, chain: 1..3}; the three agents of a run are the mechanism's three chains.
+    """`kind: prr`: `plant` is {mechanism, chain: 1..3}; the three agents of a run are its three chains.
+
+    mechanism is a preset name (ch7_prr) or a mapping {geometry, drive, masses}.
     """
 
     name = "prr"
@@ -460,6 +508,7 @@ class PRRKind:
 
     @classmethod
     def parts(cls) -> dict[str, Fields]:
+        """The format's sections of the mechanism mapping and of its masses."""
         return {"plant.mechanism": MECHANISM_PLANT_FIELDS, "plant.mechanism.masses": MASS_FIELDS}
 
     @staticmethod
