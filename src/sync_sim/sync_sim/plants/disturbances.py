@@ -4,15 +4,15 @@ An effort pulse is added to an agent's command before the drive saturates. The b
 3.11/3.12 experiment adds +1 A to the current command of axis 3 from 90 to 130 ms:
 ``EffortPulse(agent=3, start_s=0.090, end_s=0.130, amplitude=1.0)``.
 
-A force pulse pushes on a frame of an arm (the book's Ch.5 Figs 5.14-5.17 push robot 1 during
-0.5 <= t < 0.75 s; magnitude and direction are not given): the plant maps it to joint torque
+A force pulse pushes on a frame of an arm, as the book's Ch.5 Figs 5.14-5.17 push robot 1 during
+0.5 <= t < 0.75 s without giving magnitude or direction. The plant maps it to joint torque
 J_v(q)^T f, outside the drive's saturation since it is not the drive's doing.
 
 An actuator fault scales what an agent's drives deliver: from `start_s` on, sat(eta tau + d)
-instead of sat(tau + d), eta in [0, 1] (a weakened motor, a worn gear, a drive in current
-foldback). It is one physical reading of the book's failure run (Fig 8.7: robot 18 "lags soon
-after the start", mechanism unspecified; seeds/book-ch6-8.md §3) [ext]; scenarios/ch8_failure.yaml
-has its drives fail: ``ActuatorFault(agent=18, start_s=0.1, efficiency=0.0)``.
+instead of sat(tau + d), eta in [0, 1], as a weakened motor, a worn gear or a drive in current
+foldback would. It is one physical reading [ext] of the book's failure run, Fig 8.7, where robot
+18 "lags soon after the start" by a mechanism the book leaves open; scenarios/ch8_failure.yaml has
+its drives fail: ``ActuatorFault(agent=18, start_s=0.1, efficiency=0.0)``.
 """
 
 from __future__ import annotations
@@ -58,8 +58,7 @@ DISTURBANCE_FIELDS: dict[str, Fields] = {
         "end": replace(_END, meaning="when it ends; inf: never", high=math.inf, default=math.inf),
     },
 }
-"""A disturbance's fields, per kind (`resolve_disturbances`); the classes' are these, with the
-times' unit in their names (start_s, end_s)."""
+"""A disturbance's fields per kind (`resolve_disturbances`); the classes name the times start_s, end_s."""
 _KIND_MARK = {"effort": "amplitude", "force": "force", "fault": "efficiency"}
 """The field that tells an entry's kind."""
 _CLASS_NAMES = {"start": "start_s", "end": "end_s"}
@@ -70,8 +69,8 @@ _SCENARIO_NAMES = {name: field for field, name in _CLASS_NAMES.items()}
 class EffortPulse:
     """A constant effort offset on one agent over the window start_s <= t < end_s.
 
-    agent is the 1-based ring index. amplitude is in the agent's effort units (A for a motion
-    axis, N m for a joint): one number for every DOF, or one per DOF.
+    agent is the 1-based ring index. amplitude is in the agent's effort units, A for a motion axis
+    and N m for a joint: one number for every actuator, or one per actuator.
     """
 
     agent: int
@@ -91,9 +90,9 @@ class EffortPulse:
 class ForcePulse:
     """A constant force on a frame of one arm over the window start_s <= t < end_s.
 
-    agent is the 1-based ring index; force is (fx, fy, fz) in N in the arm's world-aligned axes
-    (the URDF root frame's orientation); frame names the frame whose origin it acts on, None for
-    the arm's end-effector frame.
+    agent is the 1-based ring index; force is (fx, fy, fz) in N in the arm's world-aligned axes,
+    those of the URDF root frame; frame names the frame whose origin it acts on, None for the arm's
+    end-effector frame.
     """
 
     agent: int
@@ -112,10 +111,10 @@ class ForcePulse:
 
 @dataclass(frozen=True)
 class ActuatorFault:
-    """From start_s on, until end_s (inf: for the rest of the run), agent's drives deliver
-    efficiency times the commanded effort, on every actuator.
+    """From start_s until end_s, the agent's drives deliver efficiency times the commanded effort.
 
-    agent is the 1-based ring index.
+    The fault acts on every actuator; end_s None or inf lasts the rest of the run. agent is the
+    1-based ring index.
     """
 
     agent: int
@@ -141,9 +140,10 @@ def efficiency_at(faults: Iterable[ActuatorFault], agent: int, t: float) -> floa
 
 
 def _read(kind: str, entry: Mapping, where: str, n: float = math.inf) -> dict:
-    """The fields of a `kind` disturbance (by the scenario's names) checked against
-    DISTURBANCE_FIELDS, by the classes' names; ValueError naming where.<field>. n is the number of
-    agents; a disturbance alone (not yet in a run) may be on any ring index >= 1.
+    """The fields of a `kind` disturbance entry, checked, renamed from the scenario's names to the classes'.
+
+    A bad field is a ValueError naming where.<field>. n is the number of agents; a disturbance
+    alone, not yet in a run, may be on any ring index >= 1.
     """
     values = read_fields(entry, DISTURBANCE_FIELDS[kind], where, {"n": n}, DISTURBANCE_NAMES[kind])
     if kind == "effort":
@@ -158,8 +158,9 @@ def _read(kind: str, entry: Mapping, where: str, n: float = math.inf) -> dict:
 
 
 def _normalize(disturbance, kind: str) -> None:
-    """A disturbance's fields checked (`_read`) and stored as read: floats and tuples, so that
-    equal disturbances compare equal and hashing works on the frozen object.
+    """A disturbance's fields checked (`_read`) and stored as read, floats and tuples.
+
+    Equal disturbances then compare equal, and the frozen object hashes.
     """
     given = {_SCENARIO_NAMES.get(name, name): value for name, value in asdict(disturbance).items()}
     for name, value in _read(kind, given, type(disturbance).__name__).items():
@@ -167,7 +168,11 @@ def _normalize(disturbance, kind: str) -> None:
 
 
 def disturbance_at(pulses: Iterable[EffortPulse], agent: int, t: float, n_dof: int) -> np.ndarray:
-    """d_agent(t): the sum of the agent's pulses active at t, zeros elsewhere (shape (n_dof,))."""
+    """d_agent(t): the sum of the agent's pulses active at t, else zeros, of length n_dof.
+
+    n_dof is the length of the agent's effort vector, its n_effort. A pulse with another number of
+    amplitudes is a ValueError, at every call.
+    """
     d = np.zeros(n_dof)
     for p in pulses:
         if p.agent != agent:
@@ -193,10 +198,29 @@ _NEED = (
 def resolve_disturbances(raw: list, plants: list) -> tuple[dict, ...]:
     """The scenario's `disturbances` list, checked against the agents' plants, as their fields.
 
-    Each entry is an effort pulse {agent (1..n), start, end (s), amplitude (effort units, one value
-    or one per actuator)}, on an arm a force pulse {agent, start, end, force: [fx, fy, fz] (N,
-    world-aligned), frame (default: the arm's ee_frame)}, or on any plant an actuator fault {agent,
-    start, efficiency in [0, 1], end (s, default inf)} (`DISTURBANCE_FIELDS`).
+    Each entry is an effort pulse {agent, start, end, amplitude}, on an arm a force pulse {agent,
+    start, end, force, frame}, or on any plant an actuator fault {agent, start, efficiency, end}
+    (`DISTURBANCE_FIELDS`).
+
+    Parameters
+    ----------
+    raw : list
+        The entries. agent is 1..n; start and end are in s; amplitude is in effort units, one value
+        or one per actuator; force is [fx, fy, fz] in N, world-aligned, on frame, by default the
+        arm's ee_frame; efficiency is in [0, 1], and a fault's end is inf by default.
+    plants : list of Plant
+        The run's plants in agent order (`resolve_plant`).
+
+    Returns
+    -------
+    tuple of dict
+        Per entry, its class's fields and its `kind` (effort, force or fault): what travels in the
+        spec and `build_disturbances` takes back.
+
+    Raises
+    ------
+    ValueError
+        Naming disturbances, or disturbances.<j>.<field>.
     """
     if not isinstance(raw, list):
         raise ValueError(
@@ -243,7 +267,18 @@ def _disturbance(entry, where: str, n: int) -> Disturbance:
 
 
 def build_disturbances(resolved) -> list[Disturbance]:
-    """The disturbances of `resolve_disturbances`'s fields."""
+    """The disturbances of `resolve_disturbances`'s fields, as the sim builds them from the spec.
+
+    Parameters
+    ----------
+    resolved : iterable of mapping
+        `resolve_disturbances`'s entries, as `SimSpec.disturbances` holds them.
+
+    Returns
+    -------
+    list
+        The `EffortPulse`, `ForcePulse` and `ActuatorFault` objects, in order.
+    """
     out = []
     for fields in resolved:
         fields = dict(fields)

@@ -1,10 +1,9 @@
 """Encoders: what a controller measures of its plant, as the book's hardware measures it.
 
-The book's test beds read every axis through an incremental encoder (Ch.3: a 10,000 counts/rev
-encoder on each motor, 6.28e-4 rad per count, sampled by the 4 kHz position loop;
-seeds/book-ch1-3.md §3) and have no tachometer: the velocity is the difference of the counts
-over the control period. Without a sensor our controllers see the plant's exact state, which is
-why our errors came out far below the book's (README "Reproduction of book Ch. 3").
+The book's test beds read every axis through an incremental encoder, in Ch.3 one of 10,000
+counts/rev on each motor sampled by the 4 kHz position loop, and have no tachometer: the velocity
+is the difference of the counts over the control period. Without a sensor a controller sees the
+plant's exact state.
 
 `Encoder` models one agent's encoders, one per DOF, read once per control period:
 
@@ -13,23 +12,20 @@ why our errors came out far below the book's (README "Reproduction of book Ch. 3
     v^_k = (n_k - n_{k-1}) / (N dt)         the measured velocity, by differenced counts
     v^_k <- v^_{k-1} + a (v^_k - v^_{k-1})  optionally low-passed, a = 1 - exp(-2 pi f_c dt)
 
-with N the counts per state unit (per motor rad, per carriage m or per joint rad, from the
-scenario's counts per revolution or per metre and the plant's geometry, `resolve_encoder`).
+with N the counts per state unit, per motor rad, carriage m or joint rad, from the scenario's
+counts per revolution or per metre and the plant's geometry (`resolve_encoder`).
 
-- **floor, not round.** A quadrature counter steps at every edge it passes, either way, so its
-  reading is the last edge at or below the true position: 0 to 1 count below it (half a count on
-  average). Rounding would centre that error (+-1/2 count), as an interpolating encoder's reading
-  does; the book's plain incremental encoders truncate.
-- **Step 0.** The counter is zeroed where the agent starts (the machine homed there), so the first
-  measurement is exact: q^_0 = q_0, and v^_0 = v_0 (the controller starts from the initial state it
-  is given, as without a sensor; the filter starts there too). Edges then lie at q_0 + j / N.
+- **floor, not round.** A quadrature counter reads the last edge at or below the true position:
+  0 to 1 count below it, half a count on average, as the book's plain incremental encoders do.
+- **Step 0.** The counter is zeroed where the agent starts, so the first measurement is exact:
+  q^_0 = q_0 and v^_0 = v_0, where the filter starts too. Edges then lie at q_0 + j / N.
 - **Velocity.** The backward difference is the mean velocity over the last period: half a period
-  late, quantized to 1 / (N dt) (Ch.3: 2.5 rad/s per count at 4 kHz). The low-pass (`cutoff_hz`,
-  default none: the plain difference) is the exact discretization of a first-order lag 1/(1 + s/w_c)
-  for an input held over each period; its cutoff must lie below the Nyquist frequency 1/(2 dt).
+  late, quantized to 1 / (N dt), 2.5 rad/s per count at 4 kHz in Ch.3. The low-pass `cutoff_hz`,
+  by default none, is the exact discretization of a first-order lag 1/(1 + s/w_c) for an input
+  held over each period; its cutoff must lie below the Nyquist frequency 1/(2 dt).
 
 Only what the controllers see is measured: the plant integrates its true state, which the sim
-publishes as well (/agent_<i>/true_state) and the reports score by default.
+publishes as well, on /agent_<i>/true_state, and the reports score by default.
 """
 
 from __future__ import annotations
@@ -42,9 +38,8 @@ import numpy as np
 from sync_control.core.fields import Field, Fields, read_fields
 
 MAX_COUNTS = 1e12
-"""Counts per revolution or per metre above this are refused: a sanity bound far above real
-encoders (a 32-bit absolute encoder has 4.3e9 counts/rev, a 1 nm linear scale 1e9 counts/m) that
-keeps every count an exact integer in a double over any travel the plants make."""
+"""Counts per revolution or per metre above this are refused: far above real encoders, it keeps
+every count an exact integer in a double over any travel the plants make."""
 
 NYQUIST = "1/(2 dt)"
 """The cutoff's bound, the control period's Nyquist frequency: named, known when a scenario is read."""
@@ -89,8 +84,10 @@ RESOLUTIONS = ("counts_per_rev", "counts_per_m")
 
 @dataclass(frozen=True)
 class EncoderSpec:
-    """One agent's encoders, resolved: counts per state unit per DOF (N of the module docstring: per
-    motor rad, carriage m or joint rad) and the velocity low-pass cutoff (Hz; None: no filter).
+    """One agent's encoders, resolved: N per DOF and the velocity low-pass cutoff.
+
+    counts_per_unit is N of the module docstring, in counts per motor rad, carriage m or joint rad;
+    cutoff_hz is in Hz, None for no filter.
     """
 
     counts_per_unit: tuple[float, ...]
@@ -100,8 +97,10 @@ class EncoderSpec:
         object.__setattr__(self, "counts_per_unit", tuple(float(n) for n in self.counts_per_unit))
 
     def velocity_estimate(self, dt: float) -> tuple[float, float]:
-        """(g, r) of the measured velocity as a linear map of the positions, quantization aside:
-        v^_k = g (q_k - q_{k-1}) + r v^_{k-1}, g = a / dt (1/s), r = 1 - a (the sampled-loop check's view).
+        """(g, r) of the measured velocity as a linear map of the positions, quantization aside.
+
+        v^_k = g (q_k - q_{k-1}) + r v^_{k-1} with g = a / dt (1/s) and r = 1 - a, over a control
+        period of dt s: the sampled-loop check's view of the encoder.
         """
         a = filter_gain(self.cutoff_hz, dt)
         return a / dt, 1.0 - a
@@ -116,11 +115,11 @@ class EncoderSpec:
 
 
 class Encoder:
-    """One agent's encoders, one per DOF (module docstring): `read` the true position once per
-    control period of `dt` s; `q`, `v` are then the measured state (state units, and per s).
+    """One agent's encoders, one per DOF (module docstring), read once per control period of `dt` s.
 
-    `q` and `v` are this encoder's own arrays, rewritten in place by every `read` (the sim's hot
-    path allocates nothing here): copy them to keep a step's measurement.
+    After a `read`, `q` and `v` are the measured state, in state units and per s. They are the
+    encoder's own arrays, rewritten in place by every `read` so that the sim's hot path allocates
+    nothing: copy them to keep a step's measurement.
     """
 
     def __init__(self, spec: EncoderSpec, q0, v0, dt: float):
@@ -155,21 +154,40 @@ class Encoder:
 
 
 def filter_gain(cutoff_hz: float | None, dt: float) -> float:
-    """a = 1 - exp(-2 pi f_c dt) of the velocity low-pass over a period of dt s; 1 (the plain
-    difference) without a cutoff.
-    """
+    """a = 1 - exp(-2 pi f_c dt) of the velocity low-pass over a period of dt s; 1, no filter, without a cutoff."""
     return 1.0 if cutoff_hz is None else 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
 
 
 def resolve_encoder(raw, model, dt: float, path: str) -> EncoderSpec | None:
-    """The EncoderSpec of an agent's `sensor` mapping (None: no sensor, the exact state), for the
-    plant `model` and the control period `dt` (s); ValueError naming `path` + the field, what it
-    is and what is allowed.
+    """The EncoderSpec of an agent's `sensor` mapping, for its plant and control period.
 
     The model says what one count is in its state units: `encoder_scale()` gives, per resolution
     field, the revolutions (counts_per_rev) or metres (counts_per_m) per state unit of each DOF,
-    None where that encoder cannot measure the DOF (a rotary encoder on a prismatic joint). A model
-    without it (a mobile robot, whose state is a pose, not a shaft angle) takes no sensor.
+    None where that encoder cannot measure the DOF, as a rotary encoder on a prismatic joint. A
+    model without it, such as a mobile robot whose state is a pose, takes no sensor.
+
+    Parameters
+    ----------
+    raw : dict or None
+        The `sensor` mapping (`SENSOR_FIELDS`): exactly one of counts_per_rev and counts_per_m,
+        and optionally cutoff_hz. None: no sensor.
+    model : object
+        The agent's plant model: `n_dof`, and `encoder_scale()` to take a sensor.
+    dt : float
+        The control period (s); cutoff_hz must lie below 1/(2 dt).
+    path : str
+        The mapping's dotted path (``"agents.0.sensor"``), which errors put before the field.
+
+    Returns
+    -------
+    EncoderSpec or None
+        The counts per state unit of each DOF and the cutoff; None without a sensor, the
+        controller then seeing the exact state.
+
+    Raises
+    ------
+    ValueError
+        Naming `path` + the field, what it is and what is allowed.
     """
     if raw is None:
         return None
