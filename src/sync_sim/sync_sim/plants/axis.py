@@ -395,7 +395,7 @@ def ch3_pcb_drill_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters
     """The x, y, z axes of a small PCB drilling machine like the book's Ch.3 test bed.
 
     Catalogue-typical data, chosen once and not fitted to any controller result; why each value:
-    the architecture notes on plants.axis. The three axes share motor, drive and screw; x carries
+    src/DESIGN-NOTES.md, sync_sim.plants.axis. The three axes share motor, drive and screw; x carries
     y carries z carries the spindle, and z is vertical.
 
     ===================  ==================================================
@@ -446,7 +446,7 @@ def ch4_cnc_table_axes() -> tuple[AxisParameters, AxisParameters]:
 
     The book gives the motor (Table 4.1: Sanyo Denki P50B08100DXS, 1 kW, rotor 2.651e-4 kg m^2,
     rated 3.18 N m) and the 600 x 600 mm table; the rest is catalogue-typical data, chosen once and
-    never fitted to a controller result (why each value: the architecture notes on plants.axis).
+    never fitted to a controller result (why each value: src/DESIGN-NOTES.md, sync_sim.plants.axis).
     The effort is the motor torque: K_t = 1 makes the effort a torque, as the book's gains are.
 
     ===================  ==================================================
@@ -491,7 +491,7 @@ def ch6_five_axis_axes() -> tuple[AxisParameters, AxisParameters, AxisParameters
     The book gives brushless motors on THK ball screws of 5 mm pitch with built-in encoders, a
     DCT0040 motion control and drive system, A and C on the table driven open loop by steppers,
     and G_Z = 3.4 without a unit. The rest is catalogue-typical data, chosen once and never fitted
-    to a controller result (why each value: the architecture notes on plants.axis). X carries Z on
+    to a controller result (why each value: src/DESIGN-NOTES.md, sync_sim.plants.axis). X carries Z on
     the tool side, Y the tilting-rotary table on the workpiece side.
 
     ===================  ==================================================
