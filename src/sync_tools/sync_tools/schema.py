@@ -28,16 +28,16 @@ dotted.key=value` sets one field (list indices 0-based), its value read as YAML.
 
 
 def _section(title: str, fields: Fields) -> list[str]:
-    """A title line, then one line per field: its name, padded, and its meaning (none if no fields)."""
-    if not fields:
+    """A title line, then one line per field (a `Field`, or a gain's `ParameterSpec`): its doc."""
+    return _lines(title, {name: field.doc() for name, field in fields.items()})
+
+
+def _lines(title: str, lines: dict[str, str]) -> list[str]:
+    """A title line, then one line per name, padded, and its text (nothing if there are none)."""
+    if not lines:
         return []
-    width = max(len(name) for name in fields)
-    return ["", title] + [f"  {name:<{width}}  {_doc(field)}" for name, field in fields.items()]
-
-
-def _doc(field) -> str:
-    """A declared field's line: a `Field`'s or a gain's `ParameterSpec`'s doc, or prose as it is."""
-    return field if isinstance(field, str) else field.doc()
+    width = max(len(name) for name in lines)
+    return ["", title] + [f"  {name:<{width}}  {text}" for name, text in lines.items()]
 
 
 def _with_parts(title: str, fields: Fields, owner, note: str = "") -> list[str]:
@@ -79,9 +79,7 @@ def describe() -> str:
             lines += _section(f"law.model, law {name}", law.model_fields)
     for name, task in TASKS.items():
         lines += _section(f"law.model: with task {name}", task.fields)
-    lines += _section(
-        "law.model.regressor: one of", {name: _first_line(cls.__doc__) for name, cls in REGRESSORS.items()}
-    )
+    lines += _lines("law.model.regressor: one of", {name: _first_line(cls.__doc__) for name, cls in REGRESSORS.items()})
     for kind, plan in PLANS.items():
         lines += _with_parts(f"plan, kind {kind}", plan_fields(plan), plan)
     for kind, fields in DISTURBANCE_FIELDS.items():
