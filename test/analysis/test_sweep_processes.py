@@ -1,7 +1,7 @@
 """The sweeps' processes: a local pool resumed after a lost chunk, Ctrl-C of analyze.sh, and a real
 Dask cluster (a scheduler and two workers, each its own process) that must give the local pool's
-numbers bit for bit. `exclusive`: these start up to five Python processes, which beside another
-worker's realtime graphs would starve them of CPU."""
+numbers bit for bit. `heavy` (conftest): these start up to five Python processes, which beside
+another worker's realtime graphs would starve them of CPU."""
 
 import json
 import os
@@ -19,7 +19,7 @@ from support import ROOT
 from support import analysis_case as short
 from sync_tools.analysis.sweep import SweepPlan, plan_for, run_sweep
 
-pytestmark = pytest.mark.exclusive
+pytestmark = pytest.mark.heavy  # a process pool on both cores: no graph beside it (conftest)
 
 
 def test_a_stopped_sweep_resumes_and_another_plan_is_refused(tmp_path):
@@ -78,7 +78,8 @@ def test_ctrl_c_keeps_the_finished_chunks(tmp_path):
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(60) == 130, proc.stderr.read()
+    signalled = sorted(p.name for p in (out / "chunks").glob("*.npz"))  # finished when it was sent
+    assert proc.wait(60) == 130, f"SIGINT sent with {signalled} finished\n{proc.stderr.read()}"
     kept = {p.name: p.read_bytes() for p in (out / "chunks").glob("*.npz")}
     assert kept and len(kept) < 17, sorted(kept)
     assert subprocess.run(args, cwd=ROOT, capture_output=True).returncode == 0

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
 
@@ -242,6 +243,9 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    # A shell without job control starts background commands with SIGINT ignored, and Python then
+    # keeps it ignored; Ctrl-C stops a sweep and keeps its chunks however it was started, as launch.sh.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return args.run(args)
     except (ValueError, ConnectionError) as err:
