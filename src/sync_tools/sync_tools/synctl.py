@@ -227,9 +227,14 @@ class Graph:
         self.ring: RingStatus | None = None
 
     def close(self) -> None:
+        """Take the probe's endpoints off the graph.
+
+        The context and its DDS participant are left to the process's end (`__main__`): their
+        teardown rarely hangs (rclpy, Fast DDS), and the graph drops a participant that is gone by
+        its lease.
+        """
         self.executor.shutdown(timeout_sec=1.0)
         self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
     def now_ns(self) -> int:
         return self.steady.now().nanoseconds
@@ -790,4 +795,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # The command's output and exit code, without waiting on the ROS teardown (Graph.close).
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
