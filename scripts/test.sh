@@ -47,6 +47,7 @@ if ! command -v nft >/dev/null || ! command -v ip >/dev/null; then
     echo "test.sh: warning: nft or ip missing and not root: test/graph/test_multi_host.py will fail" >&2
   fi
 fi
-# loadfile keeps a module's shared graph runs on one worker; the modules go in conftest.py's order.
-exec python -m pytest -n 2 --dist loadfile --no-loadscope-reorder -p no:cacheprovider -W ignore::DeprecationWarning \
+# loadgroup with conftest.py's groups: a module's shared graph runs stay on one worker, the exclusive
+# and heavy modules all go to one; the modules go in conftest.py's order.
+exec python -m pytest -n 2 --dist loadgroup --no-loadscope-reorder -p no:cacheprovider -W ignore::DeprecationWarning \
   --durations=12 ${args[@]+"${args[@]}"} test

@@ -4,14 +4,20 @@ Graph tests run in parallel (pytest-xdist); each takes a domain no other test us
 time: 20 + 40 * worker + a per-worker counter modulo 40 (Fast DDS accepts domains up to 232).
 Module-scoped graph runs use fixed domains from 200 up.
 
-A module marked `exclusive` (the 20-robot graphs: 23 processes on 2 cores) runs while no other
-module of the session does; the others share the machine. Run beside another worker's graphs it
-would starve them of CPU (their nodes then miss their exit grace or their realtime deadlines).
+What a module may run beside, by its marker (two locks in the session's temporary directory):
 
-The order the workers take modules in (test.sh: --dist loadfile --no-loadscope-reorder): the
-exclusive modules first, so none waits for a long module to end while the other worker idles; then
-the graph, bag and reproduction modules (long, few tests); the unit modules last, short ones that
-even out the two workers' ends.
+- `exclusive` (the realtime 20-robot graph, the load test): nothing else at all; beside other work
+  its realtime loops would miss their deadlines.
+- `heavy` (the lockstep 20-robot graph, the colcon build, the sweep's process pool): no other
+  graph, whose realtime nodes it would starve, but in-process tests, which have no deadline.
+- `inprocess` (and every unit test): no ROS graph; runs beside anything but an exclusive module.
+- any other module: a graph; beside other graphs and in-process tests.
+
+The order (test.sh: --dist loadgroup --no-loadscope-reorder): the exclusive and heavy modules
+first, as one group that one worker takes (so two of them never wait for each other while the
+other worker idles), exclusive ones first; the in-process and unit modules next, which the other
+worker runs beside the heavy ones; the graph modules last. Every other module is its own group,
+so a module's shared graph runs stay on one worker as with loadfile.
 """
 
 import fcntl
@@ -26,6 +32,7 @@ os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
 _worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw") or 0)
 _domains = itertools.count()
+ALONE_GROUP = "exclusive and heavy modules"
 
 
 @pytest.fixture
@@ -35,36 +42,51 @@ def domain_id() -> int:
     return 20 + 40 * _worker + next(_domains) % 40
 
 
+def _kind(item) -> str:
+    """exclusive, heavy, inprocess or graph: what the item's module may run beside (docstring)."""
+    for kind in ("exclusive", "heavy", "inprocess"):
+        if item.get_closest_marker(kind) is not None:
+            return kind
+    return "inprocess" if "unit" in item.path.parts else "graph"
+
+
 def pytest_collection_modifyitems(items):
-    # The fast tier (test.sh --fast): every unit test, and the modules that mark themselves fast
-    # (in-process only, no node graph).
+    rank = {"exclusive": 0, "heavy": 1, "inprocess": 2, "graph": 3}
     for item in items:
+        kind = _kind(item)
+        # The fast tier (test.sh --fast): every unit test, and the modules that mark themselves fast.
         if "unit" in item.path.parts:
             item.add_marker(pytest.mark.fast)
-
-    def rank(item) -> int:
-        if item.get_closest_marker("exclusive") is not None:
-            return 0
-        return 2 if "unit" in item.path.parts else 1
-
-    items.sort(key=rank)  # stable: the collection's order within a rank
+        alone = kind in ("exclusive", "heavy")
+        item.add_marker(pytest.mark.xdist_group(ALONE_GROUP if alone else str(item.path)))
+    items.sort(key=lambda item: rank[_kind(item)])  # stable: the collection's order within a kind
 
 
 def pytest_configure(config):
-    config.addinivalue_line("markers", "exclusive: the module runs with no other test module of the session at once")
-    config.addinivalue_line("markers", "fast: in the fast tier (test.sh --fast): no node graph, seconds each")
+    for line in (
+        "exclusive: the module runs with no other test module of the session at once",
+        "heavy: the module runs beside no other graph module, only beside in-process ones",
+        "inprocess: the module starts no ROS graph (unit tests are in-process by their folder)",
+        "fast: in the fast tier (test.sh --fast): no node graph, seconds each",
+    ):
+        config.addinivalue_line("markers", line)
 
 
 @pytest.fixture(scope="module", autouse=True)
 def machine_share(request, tmp_path_factory):
-    """An exclusive lock for the module's span if it is marked `exclusive`, else a shared one; the
-    lock file is in the session's temporary directory, which every worker shares (and pytest prunes)."""
+    """The module's locks for its span, by its kind (module docstring): `machine.lock` exclusive for
+    an exclusive module, else shared; `graphs.lock` exclusive for an exclusive or heavy module,
+    shared for a graph module, not taken by an in-process one. The lock files are in the session's
+    temporary directory, which every worker shares (and pytest prunes)."""
     base = tmp_path_factory.getbasetemp()
     session = base.parent if "PYTEST_XDIST_WORKER" in os.environ else base
-    exclusive = request.node.get_closest_marker("exclusive") is not None
-    with open(session / "machine.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+    kind = _kind(request.node)
+    with open(session / "machine.lock", "a") as machine, open(session / "graphs.lock", "a") as graphs:
+        fcntl.flock(machine, fcntl.LOCK_EX if kind == "exclusive" else fcntl.LOCK_SH)
+        if kind != "inprocess":
+            fcntl.flock(graphs, fcntl.LOCK_EX if kind in ("exclusive", "heavy") else fcntl.LOCK_SH)
         try:
             yield
         finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+            fcntl.flock(graphs, fcntl.LOCK_UN)
+            fcntl.flock(machine, fcntl.LOCK_UN)

@@ -64,14 +64,20 @@ def synctl(*args, domain: int, timeout: float = 120.0, udp_only: bool = True) ->
     )
 
 
-def record_runs(base: Path, runs: dict) -> dict:
+REPRODUCTION_LAYOUT = "composed"
+"""How the reproductions host their graph runs: every agent its own rclpy node over DDS, all in one
+process. A lockstep run's numbers do not depend on the layout (test_layouts.py); its CPU is about a
+third of one process per node's (README, Speed)."""
+
+
+def record_runs(base: Path, runs: dict, layout: str = REPRODUCTION_LAYOUT) -> dict:
     """Launch and record each {name: (scenario file, [launcher args], domain)} under `base`, every
-    run on its own fixed domain (module fixtures keep outside conftest.domain_id's range: 200-232);
-    returns {name: bag directory}. Each must end with exit 0."""
+    run on its own fixed domain (module fixtures keep outside conftest.domain_id's range: 200-232)
+    and in `layout`; returns {name: bag directory}. Each must end with exit 0."""
     bags = {}
     for name, (scenario, extra, domain) in runs.items():
         bag = base / name
-        done = launch(scenario, "--record", bag, *extra, domain=domain)
+        done = launch(scenario, "--record", bag, "--layout", layout, *extra, domain=domain)
         assert done.returncode == 0, done.stderr[-2000:]
         bags[name] = bag
     return bags

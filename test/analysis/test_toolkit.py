@@ -21,6 +21,8 @@ from sync_tools.analysis.regimes import classify, period_of
 from sync_tools.analysis.sweep import plan_for, run_sweep, sweep_values
 from sync_tools.analysis.systems import build_system
 
+pytestmark = pytest.mark.inprocess  # no ROS graph (conftest)
+
 CASES = yaml.safe_load((SCENARIOS / "analysis" / "paper_assumed.yaml").read_text())["cases"]
 
 

@@ -19,6 +19,8 @@ from sync_msgs.msg import SyncError
 from sync_tools.bag.reader import bag_info, decode, read_messages
 from sync_tools.bag.writer import BagWriter, message_definition, type_hash
 
+pytestmark = pytest.mark.inprocess  # no ROS graph (conftest)
+
 with warnings.catch_warnings():
     # The module warns that it is deprecated in favour of make_reader; the brief asks for it.
     warnings.simplefilter("ignore", DeprecationWarning)

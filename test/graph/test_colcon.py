@@ -22,7 +22,7 @@ import pytest
 from support import ROOT, SCENARIOS
 from sync_tools.runs import run_from_bag
 
-pytestmark = pytest.mark.exclusive
+pytestmark = pytest.mark.heavy  # the build keeps both cores busy: no graph beside it (conftest)
 
 VENV = ROOT / ".venv"
 SCENARIO = SCENARIOS / "ch3_tracking_sync.yaml"

@@ -1,5 +1,7 @@
-"""Book Ch.8 as a graph: 20 mobile robots in lockstep (23 processes), robot 18's drives fail and the
-planner abandons it by its error rule (Fig 8.7, Remark 8.3).
+"""Book Ch.8 as a graph: 20 mobile robots in lockstep, robot 18's drives fail and the planner
+abandons it by its error rule (Fig 8.7, Remark 8.3). Every robot is its own node, hosted ten to a
+process (layout grouped): a lockstep run's numbers do not depend on the layout, and one process per
+robot is test_formation_realtime's.
 
 Checked on the live graph through the ROS graph API (`synctl ring`): every controller subscribes
 to its two ring neighbours' sync_error and nothing else. From the bag: the run equals the
@@ -19,7 +21,7 @@ from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
 from sync_tools.scenario import load
 
-pytestmark = pytest.mark.exclusive  # 23 processes: alone on the machine (conftest)
+pytestmark = pytest.mark.heavy  # 20 robots in lockstep: no graph beside it (conftest)
 N = 20
 FAILED = 18
 DOMAIN = 214
@@ -30,7 +32,7 @@ def failure_run(tmp_path_factory):
     """Launch ch8_failure with --record; while it runs, `synctl ring` of the live graph."""
     base = tmp_path_factory.mktemp("ch8")
     bag, log = base / "failure", base / "launch.log"
-    proc = start_launch(SCENARIOS / "ch8_failure.yaml", "--record", bag, domain=DOMAIN, log=log)
+    proc = start_launch(SCENARIOS / "ch8_failure.yaml", "--record", bag, "--layout", "grouped", domain=DOMAIN, log=log)
     rows, deadline = {}, time.monotonic() + 240.0
     try:
         while len(rows) < N and proc.poll() is None and time.monotonic() < deadline:

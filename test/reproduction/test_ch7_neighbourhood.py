@@ -10,6 +10,8 @@ from support import SCENARIOS
 from sync_tools.reference import Diverged, run_reference
 from sync_tools.scenario import load
 
+pytestmark = pytest.mark.inprocess  # no ROS graph (conftest)
+
 
 @pytest.fixture(scope="module")
 def sync():

@@ -15,6 +15,8 @@ from sync_tools import check
 from sync_tools.reference import run_reference
 from sync_tools.scenario import load
 
+pytestmark = pytest.mark.inprocess  # no ROS graph (conftest)
+
 
 def peaks(name: str, *overrides: str) -> dict:
     """Peak |e| and |eps| for x and y over the run (m), and the largest |e| at the end."""

@@ -21,6 +21,8 @@ from sync_tools import check
 from sync_tools.reference import run_reference
 from sync_tools.scenario import load, validate
 
+pytestmark = pytest.mark.inprocess  # no ROS graph (conftest)
+
 SHIPPED = sorted(Path(p).name for p in glob.glob(str(SCENARIOS / "*.yaml")))
 # ch3_unequal_sync: shipped to show the run-time watch failing it; the Ch.8 experiments at 200 ms:
 # the book's gains for a 9 kg robot, outside Theorem 8.1 and the sampled loop (test_ch8.py).
