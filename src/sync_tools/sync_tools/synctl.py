@@ -227,14 +227,10 @@ class Graph:
         self.ring: RingStatus | None = None
 
     def close(self) -> None:
-        """Take the probe's endpoints off the graph.
-
-        The context and its DDS participant are left to the process's end (`__main__`): their
-        teardown rarely hangs (rclpy, Fast DDS), and the graph drops a participant that is gone by
-        its lease.
-        """
+        """Leave the graph: the probe's node and its DDS participant, so the graph drops them at once."""
         self.executor.shutdown(timeout_sec=1.0)
         self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
 
     def now_ns(self) -> int:
         return self.steady.now().nanoseconds
@@ -795,7 +791,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    # The command's output and exit code, without waiting on the ROS teardown (Graph.close).
+    # The command's output and exit code, without the interpreter's finalization: rclpy's objects
+    # destroyed there rarely hang it, long after the answer was printed and the graph left.
     code = main()
     sys.stdout.flush()
     sys.stderr.flush()
