@@ -12,6 +12,7 @@ import pytest
 from sync_bench import analysis as bench_analysis
 from sync_bench import bags, bench, floor, plants
 from sync_control.core.fields import REQUIRED, Field
+from sync_control.core.topology import AGENT_INDEX
 from sync_tools import catalog, container, launch, report, synctl
 from sync_tools.analysis import cli as analysis_cli
 from sync_tools.bag import cli as bag_cli
@@ -120,3 +121,14 @@ def test_an_integer_option_may_allow_a_value_outside_its_range_and_be_required(c
         with pytest.raises(SystemExit):
             parser.parse_args(argv)
         assert capsys.readouterr().err.strip().splitlines()[-1] == f"tool: error: {message}"
+
+
+def test_an_agent_index_has_the_range_the_agent_node_declares(capsys):
+    """synctl's agent argument and the launcher's limit on n take AGENT_INDEX, the range of the
+    agent node's read-only `index` parameter: an index the node would refuse is refused before."""
+    top = AGENT_INDEX.high
+    assert synctl.build_parser().parse_args(["abandon", str(top)]).agent == top
+    with pytest.raises(SystemExit):
+        synctl.build_parser().parse_args(["abandon", str(top + 1)])
+    assert f"{top + 1} outside the allowed range [1, {top}]" in capsys.readouterr().err
+    assert launch.MAX_AGENTS == top

@@ -41,6 +41,7 @@ from pathlib import Path
 import yaml
 
 from sync_control.core.specs import thaw
+from sync_control.core.topology import AGENT_INDEX
 from sync_control.ros.identity import new_run_id, write_secret
 from sync_control.ros.names import (
     CLOCK_TOPIC,
@@ -282,7 +283,7 @@ SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
 # A process costs memory and CPU to start and discover the others, and a lockstep step wakes every
 # process three times: the limit is on processes, which the grouped and composed layouts reduce.
 MAX_PROCESSES_PER_CORE = 12
-MAX_AGENTS = 1000  # the agents' index parameter's range
+MAX_AGENTS = AGENT_INDEX.high
 
 
 def check_machine(s: RunSpec, cores: int) -> None:

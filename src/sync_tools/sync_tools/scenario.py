@@ -39,11 +39,11 @@ from sync_control.core.topology import KINDS, Topology
 from sync_control.core.urdf import robot_model
 from sync_sim.plants import Plant, SimSpec, resolve_disturbances, resolve_encoder, resolve_plant
 from sync_sim.plants.base import ENTRY_FIELDS
+from sync_sim.plants.integrators import INTEGRATORS
 from sync_sim.plants.parallel import PRRChain
 
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
-INTEGRATORS = ("rk4", "semi_implicit_euler")
 HOSTINGS = ("process", "grouped", "composed")
 UNKNOWN_UNIT = "state units"
 UNSUPERVISED_LOOKAHEAD_STEPS = 50

@@ -56,7 +56,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from sync_control.core.fields import Field
-from sync_control.core.topology import Topology
+from sync_control.core.topology import AGENT_INDEX, Topology
 from sync_control.ros.convert import stamp_ns
 from sync_control.ros.names import (
     ABANDON_SERVICE,
@@ -100,7 +100,6 @@ ECHO_TIMES = Field("print this many messages and exit", "integer", "", 1)
 WINDOW = Field("the intervals the rate is averaged over", "integer", "", 1, default=HZ_WINDOW)
 PERIOD = Field("the time each line covers", "number", "s", 0, open_low=True, default=1.0)
 LINES = Field("how many lines to print, if not until Ctrl-C or --duration", "integer", "", 1)
-AGENT = Field("the agent's ring index, 1..n", "integer", "", 1, 100000)
 AGENT_NODE = re.compile(r"^/agent_(\d+)/controller$")
 STATE_NAMES = {getattr(NodeStatus, s): s for s in ("STARTING", "READY", "RUNNING", "DEGRADED", "DONE", "FAILED")}
 TYPE_STRINGS = {
@@ -767,7 +766,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = groups.add_parser("check", parents=[common], help="the running ring's conditions and sampled-loop margin")
     p.set_defaults(run=cmd_check)
     p = groups.add_parser("abandon", parents=[common], help="AGENT [--reason TEXT]: the planner abandons an agent")
-    add_option(p, AGENT, "agent")
+    add_option(p, AGENT_INDEX, "agent")
     p.add_argument("--reason", default="", help="why (logged and recorded in /ring)")
     p.set_defaults(run=cmd_abandon)
     p = groups.add_parser("ring", parents=[common], help="per agent: neighbour subscriptions, state, newest error")

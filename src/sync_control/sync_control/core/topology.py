@@ -24,7 +24,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .fields import Field
+
 KINDS = ("ring", "chain", "leader_follower")
+AGENT_INDEX = Field("ring index i of this agent (1..n)", "integer", "", 1, 1000)
+"""An agent's index: its node's read-only `index` parameter, the launcher's limit on n, synctl's
+agent arguments."""
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from sync_control.core.deadlines import AgeStats
 from sync_control.core.monitor import LoopMonitor
 from sync_control.core.specs import AgentSpec, build_stepper, from_data
 from sync_control.core.tasks import SingularConfiguration
+from sync_control.core.topology import AGENT_INDEX
 from sync_control.ros import convert
 from sync_control.ros.diagnostics import deadline_array
 from sync_control.ros.guard import follow_gains, live_check
@@ -52,7 +53,7 @@ class ControllerNode(GraphNode):
         """`node_options` go to rclpy's Node (the container passes its namespace and arguments)."""
         super().__init__("controller", **node_options)
         self.run_spec = read_spec(self)
-        index = declare_config(self, "index", 1, "ring index i of this agent (1..n)", 1, 1000)
+        index = declare_config(self, "index", 1, AGENT_INDEX.meaning, AGENT_INDEX.low, AGENT_INDEX.high)
         agents = section(self.run_spec, "agents")
         if index > len(agents):
             raise ValueError(f"parameter index = {index}: the run spec has agents 1..{len(agents)}")
