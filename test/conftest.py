@@ -54,7 +54,7 @@ def pytest_collection_modifyitems(items):
     rank = {"exclusive": 0, "heavy": 1, "inprocess": 2, "graph": 3}
     for item in items:
         kind = _kind(item)
-        # The fast tier (test.sh --fast): every unit test, and the modules that mark themselves fast.
+        # The fast tier (test.sh --fast): every unit test.
         if "unit" in item.path.parts:
             item.add_marker(pytest.mark.fast)
         alone = kind in ("exclusive", "heavy")
