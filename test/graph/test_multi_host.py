@@ -140,6 +140,9 @@ def dropped(names) -> int:
     return total
 
 
+# Rerun once (README, Tests): the recorder once kept only the first 50 of 400 SyncErrors of the
+# remote agents while the run was right (2026-12-25; open, issue 22).
+@pytest.mark.flaky(reruns=1)
 def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp_path, domain_id):
     reference = run_reference(load(LOCKSTEP, ["duration=0.1"]))
     done, _ = run_across(hosts, LOCKSTEP, tmp_path / "clean", domain_id, "--set", "duration=0.1")

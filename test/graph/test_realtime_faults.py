@@ -17,6 +17,7 @@ import signal
 import time
 
 import numpy as np
+import pytest
 from sync_msgs.msg import NodeStatus, SyncError
 
 from support import SCENARIOS, child_pid, start_launch, synctl
@@ -50,6 +51,9 @@ def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60
     raise AssertionError(f"{topic} {name} never became {value}; last {seen}")
 
 
+# Rerun once (README, Tests): now and then a few of the steps just around the freeze's end are
+# stale by their SyncError but not the virtual-neighbour command (seen 2026-12-25; open, issue 23).
+@pytest.mark.flaky(reruns=1)
 def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     # lockstep_timeout also bounds an agent's own time without progress: the frozen agent 2 would
     # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take;

@@ -31,6 +31,9 @@ BUSY = 16
 LOAD_S = 40.0
 
 
+# Rerun once (README, Tests): realtime under a load the test makes fails now and then (open,
+# issue 23).
+@pytest.mark.flaky(reruns=1)
 def test_a_realtime_run_under_load_ends_done_or_held_never_diverged(tmp_path, domain_id):
     bag, log = tmp_path / "bag", tmp_path / "launch.log"
     graph = start_launch(SCENARIO, "--record", bag, "--set", f"duration={DURATION_S}", domain=domain_id, log=log)

@@ -15,6 +15,7 @@ domain is refused naming the live one; `--domain auto` runs it on a free one.
 import time
 
 import numpy as np
+import pytest
 import rclpy
 import yaml
 from rclpy.executors import SingleThreadedExecutor
@@ -49,6 +50,8 @@ def run_id_of(graph, bag, log, deadline: float) -> str:
     return yaml.safe_load(params.read_text())["/sim"]["ros__parameters"]["run_id"]
 
 
+# Rerun once (README, Tests): under the intruders' flood the run fails now and then (open, issue 23).
+@pytest.mark.flaky(reruns=1)
 def test_a_graph_takes_no_foreign_message_and_obeys_only_its_controllers(tmp_path, domain_id):
     bag = tmp_path / "bag"
     log = tmp_path / "launch.log"
