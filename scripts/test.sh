@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test suite, from nothing: bootstrap (venv, wheels, rosidl build), the linter, then pytest in
-# parallel. --fast runs the edit loop's tier (the unit tests); extra arguments go to pytest.
+# parallel. --fast runs the edit loop's tier (unit and in-process tests); extra arguments go to pytest.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 fast=
@@ -20,8 +20,8 @@ PYTEST_ARGs go to pytest as they are, e.g. test.sh -k ring, test.sh -x -q; pytes
 source scripts/env.sh && python -m pytest --help.
 
   -h, --help  show this help and exit
-  --fast      only the fast tier for the edit loop: the tests marked fast (every unit test; no node
-              graph), about a minute
+  --fast      only the fast tier for the edit loop: the tests marked fast (the unit tests and the
+              in-process modules; no node graph), about two minutes
 USAGE
       exit 0 ;;
     --fast) fast=1 ;;

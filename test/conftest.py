@@ -54,8 +54,8 @@ def pytest_collection_modifyitems(items):
     rank = {"exclusive": 0, "heavy": 1, "inprocess": 2, "graph": 3}
     for item in items:
         kind = _kind(item)
-        # The fast tier (test.sh --fast): every unit test.
-        if "unit" in item.path.parts:
+        # The fast tier (test.sh --fast): every test without a ROS graph, the unit tests included.
+        if kind == "inprocess":
             item.add_marker(pytest.mark.fast)
         alone = kind in ("exclusive", "heavy")
         item.add_marker(pytest.mark.xdist_group(ALONE_GROUP if alone else str(item.path)))
