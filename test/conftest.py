@@ -52,14 +52,14 @@ def _kind(item) -> str:
 
 def pytest_collection_modifyitems(items):
     rank = {"exclusive": 0, "heavy": 1, "inprocess": 2, "graph": 3}
-    for item in items:
-        kind = _kind(item)
+    kinds = {item: _kind(item) for item in items}
+    for item, kind in kinds.items():
         # The fast tier (test.sh --fast): every test without a ROS graph, the unit tests included.
         if kind == "inprocess":
             item.add_marker(pytest.mark.fast)
         alone = kind in ("exclusive", "heavy")
         item.add_marker(pytest.mark.xdist_group(ALONE_GROUP if alone else str(item.path)))
-    items.sort(key=lambda item: rank[_kind(item)])  # stable: the collection's order within a kind
+    items.sort(key=lambda item: rank[kinds[item]])  # stable: the collection's order within a kind
 
 
 def pytest_configure(config):
