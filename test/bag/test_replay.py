@@ -214,8 +214,11 @@ def test_rate_two_replays_every_message_in_order_at_half_the_intervals(bag, ros_
     assert [raw for topic, _, raw in got if topic == X] == _recorded(bag, X)
     assert [raw for topic, _, raw in got if topic == Y] == _recorded(bag, Y)
     arrivals = np.array([t for topic, t, _ in got if topic == X])
-    # Recorded 5 ms apart, replayed at rate 2: 2.5 ms apart, 0.4975 s from first to last.
-    assert np.median(np.diff(arrivals)) == pytest.approx(0.0025, abs=0.0005)
+    # Recorded 5 ms apart, replayed at rate 2: 2.5 ms apart, 0.4975 s from first to last. The
+    # listener is a process on a busy host: it takes messages in bursts, so the intervals are
+    # judged by the slope of arrival against recorded time, which bursts do not move.
+    slope = np.polyfit(np.arange(arrivals.size) * 0.005, arrivals, 1)[0]
+    assert slope == pytest.approx(0.5, abs=0.05)
     assert arrivals[-1] - arrivals[0] == pytest.approx(0.4975, abs=0.15)
     found = re.search(r"replay: 220 messages on 2 topics .* p50 (\d+) us, p99 (\d+) us", out)
     assert found, out

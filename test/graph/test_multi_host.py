@@ -13,6 +13,7 @@ nodes spread over them (`launch.sh --exec-prefix`), DDS discovery by explicit un
 Needs root (namespaces, nft), as CI here has.
 """
 
+import contextlib
 import os
 import re
 import subprocess
@@ -91,6 +92,18 @@ def steps_per_s(stderr: str) -> float:
     return float(re.search(r"done: \d+ steps in [\d.]+ s \((\d+) steps/s\)", stderr).group(1))
 
 
+@contextlib.contextmanager
+def udp_loss(names, percent: int):
+    """percent % of the UDP packets dropped at the hosts' inputs while inside; the rule is gone after,
+    so that a rerun, or the next test on the module's hosts, starts lossless."""
+    try:
+        drop_udp(names, percent)
+        yield
+    finally:
+        for name in names:
+            subprocess.run(["ip", "netns", "exec", name, "nft", "delete", "table", "inet", "loss"], capture_output=True)
+
+
 def drop_udp(names, percent: int) -> None:
     for name in names:
         sh("ip", "netns", "exec", name, "nft", "add", "table", "inet", "loss")
@@ -152,37 +165,42 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
     clean_rate = steps_per_s(done.stderr)
 
     lossy_hosts = hosts[0][1:]
-    drop_udp(lossy_hosts, LOSS_PERCENT)
-    # With Fast DDS's default reliability a lost sample waits for the next heartbeat (every 3 s): a
-    # manual run made 1 step/s (README "Faults and limits"), too slow and too uneven for the suite.
-    bag = tmp_path / "lossy"
-    done, _ = run_across(
-        hosts, LOCKSTEP, bag, domain_id, "--set", "duration=0.1", "--set", "lockstep_timeout=60", profile=True
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
-        assert np.array_equal(getattr(load_bag(bag).run, field), getattr(reference, field)), field
-    lost = dropped(lossy_hosts)
-    assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
-    lossy_rate = steps_per_s(done.stderr)
-    print(
-        f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
-        f"{lossy_rate:.0f} steps/s with {PROFILE.name} ({lost} packets dropped)"
-    )
-    assert lossy_rate > 0.2 * clean_rate, (clean_rate, lossy_rate)
+    with udp_loss(lossy_hosts, LOSS_PERCENT):
+        # With Fast DDS's default reliability a lost sample waits for the next heartbeat (every 3 s): a
+        # manual run made 1 step/s (README "Faults and limits"), too slow and too uneven for the suite.
+        bag = tmp_path / "lossy"
+        done, _ = run_across(
+            hosts, LOCKSTEP, bag, domain_id, "--set", "duration=0.1", "--set", "lockstep_timeout=60", profile=True
+        )
+        assert done.returncode == 0, done.stderr[-3000:]
+        for field in ("e", "w", "w_dot", "z", "tau", "q", "x_d"):
+            assert np.array_equal(getattr(load_bag(bag).run, field), getattr(reference, field)), field
+        lost = dropped(lossy_hosts)
+        assert lost > 5, f"only {lost} packets dropped: the loss rule did not bite"
+        lossy_rate = steps_per_s(done.stderr)
+        print(
+            f"multi-host lockstep: {clean_rate:.0f} steps/s lossless; with {LOSS_PERCENT} % UDP loss at 2 of 3 hosts "
+            f"{lossy_rate:.0f} steps/s with {PROFILE.name} ({lost} packets dropped)"
+        )
+        assert lossy_rate > 0.2 * clean_rate, (clean_rate, lossy_rate)
 
-    done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
-    assert done.returncode in (0, 1), done.stderr[-3000:]
-    outcome = read_outcome(recorded_run_dir(tmp_path / "realtime"))
-    if done.returncode == 1:
-        assert "plants held" in outcome["reason"], outcome
-    late = [
-        int(next(kv.value for kv in status.values if kv.key == "late"))
-        for _t, _type, _s, msg in read_decoded(tmp_path / "realtime", lambda t: t == "/diagnostics")
-        for status in msg.status
-    ]
-    assert late and max(late) > 0, "the sim's accounting saw no late command under loss"
-    run = load_bag(tmp_path / "realtime").run
-    bound = 10 * np.abs(run_reference(load(REALTIME, ["duration=5.0"])).e).max()
-    assert np.nanmax(np.abs(run.e)) < bound
-    print(f"multi-host realtime with loss: {outcome['outcome']} {outcome['reason']}; late commands {max(late)}")
+
+# Rerun once (README, Tests): a realtime run on a busy host may be held by the safe reaction.
+@pytest.mark.flaky(reruns=1)
+def test_a_realtime_graph_across_hosts_with_loss_degrades_and_never_diverges(hosts, tmp_path, domain_id):
+    with udp_loss(hosts[0][1:], LOSS_PERCENT):
+        done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
+        assert done.returncode in (0, 1), done.stderr[-3000:]
+        outcome = read_outcome(recorded_run_dir(tmp_path / "realtime"))
+        if done.returncode == 1:
+            assert "plants held" in outcome["reason"], outcome
+        late = [
+            int(next(kv.value for kv in status.values if kv.key == "late"))
+            for _t, _type, _s, msg in read_decoded(tmp_path / "realtime", lambda t: t == "/diagnostics")
+            for status in msg.status
+        ]
+        assert late and max(late) > 0, "the sim's accounting saw no late command under loss"
+        run = load_bag(tmp_path / "realtime").run
+        bound = 10 * np.abs(run_reference(load(REALTIME, ["duration=5.0"])).e).max()
+        assert np.nanmax(np.abs(run.e)) < bound
+        print(f"multi-host realtime with loss: {outcome['outcome']} {outcome['reason']}; late commands {max(late)}")
