@@ -125,16 +125,70 @@ def test_realtime_a_neighbour_never_heard_is_virtual_and_stale():
     assert result.tau.tolist() == [2.0] and set(result.stale) == {2, 3}
 
 
-def test_realtime_a_newer_state_starts_its_step_and_older_ones_are_dropped():
+def desired_at(x):
+    return Desired(x=np.array([x]), x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO)
+
+
+def test_realtime_the_newest_state_with_its_desired_motion_runs_and_older_inputs_are_dropped():
     s = stepper(NeighbourPolicy(lockstep=False))
-    offer_own(s, 0)
-    s.offer_state(3, AgentState(q=np.array([0.5]), v=ZERO))  # state 3 arrives before step 0 published
-    assert s.publish() is None  # no desired motion for step 3 yet
-    s.offer_desired(3, Desired(x=ONE, x_dot=ZERO, x_ddot=ZERO, c=ONE, c_dot=ZERO, c_ddot=ZERO))
-    assert s.publish().w.tolist() == [0.5]
-    assert s.complete().k == 3 and s.k == 4
-    s.offer_state(2, AgentState(q=ZERO, v=ZERO))  # stale state: ignored
+    s.offer_state(0, AgentState(q=ZERO, v=ZERO))  # no desired motion for step 0 yet
     assert s.publish() is None
+    s.offer_state(3, AgentState(q=np.array([0.5]), v=ZERO))
+    s.offer_desired(3, desired_at(1.0))
+    assert s.publish().w.tolist() == [0.5]  # step 3, not step 0
+    result = s.complete()
+    assert (result.k, result.desired_age, s.k) == (3, 0, 4)
+    s.offer_desired(0, desired_at(1.0))  # the skipped step's: ignored
+    s.offer_state(2, AgentState(q=ZERO, v=ZERO))  # a state older than the step done: ignored
+    assert s.publish() is None
+
+
+def test_realtime_a_planner_a_step_late_never_stops_the_agent():
+    """The desired motion of step k arrives only after the sim's state of k + 1, every step (issue:
+    an agent once completed 117 of 159 steps). Each state after the first late one runs at once on
+    the newest desired motion at hand, two steps old, marked by its age; none is lost."""
+    s = stepper(NeighbourPolicy(lockstep=False))
+    done = []
+    for k in range(20):
+        s.offer_state(k, AgentState(q=ZERO, v=ZERO))
+        s.publish()
+        if k:
+            s.offer_desired(k - 1, desired_at(k - 1.0))
+        for _ in range(2):  # after each arrival, as the node does
+            s.publish()
+            result = s.complete()
+            if result is not None:
+                done.append((result.k, result.desired_age, float(result.e[0])))
+    assert [k for k, _, _ in done] == [0] + list(range(2, 20))
+    assert [age for _, age, _ in done] == [0] + [2] * 18
+    # step k ran on the desired motion of step k - 2: x^d = k - 2
+    assert [e for _, _, e in done[1:]] == [k - 2.0 for k in range(2, 20)]
+
+
+def test_realtime_the_agent_catches_up_once_the_desired_motion_is_early_again():
+    s = stepper(NeighbourPolicy(lockstep=False))
+    s.offer_state(0, AgentState(q=ZERO, v=ZERO))
+    s.offer_desired(0, desired_at(0.0))
+    s.publish(), s.complete()
+    s.offer_state(1, AgentState(q=ZERO, v=ZERO))
+    s.offer_state(2, AgentState(q=ZERO, v=ZERO))  # state 1 had no desired motion: step 2 runs on step 0's
+    s.publish()
+    assert s.complete().desired_age == 2
+    s.offer_desired(3, desired_at(3.0))
+    s.offer_state(3, AgentState(q=ZERO, v=ZERO))
+    s.publish()
+    assert s.complete().desired_age == 0
+    s.offer_state(4, AgentState(q=ZERO, v=ZERO))  # back on time: a missing desired motion is waited for
+    assert s.publish() is None
+
+
+def test_realtime_no_desired_motion_at_all_is_waited_for_with_the_newest_two_states_kept():
+    s = stepper(NeighbourPolicy(lockstep=False))
+    for k in range(5):
+        s.offer_state(k, AgentState(q=np.array([float(k)]), v=ZERO))
+        assert s.publish() is None
+    s.offer_desired(3, desired_at(3.0))
+    assert s.publish().e.tolist() == [0.0]  # state 3, the older of the two kept
 
 
 def test_the_state_moves_only_when_a_step_completes():

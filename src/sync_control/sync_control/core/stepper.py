@@ -11,6 +11,12 @@ The neighbour rule:
 - realtime: its newest signal, whatever its step; older than `stale_after_steps` (or none yet)
   it is stale: the last one is held, or (policy virtual) w = 0 is used, and the step is degraded.
 
+Which step a realtime agent runs: the newest state that has its desired motion. A state whose
+desired motion is still missing when the next state arrives is not waited for: the newer state
+runs with the newest desired motion at hand (held, the step marked degraded), and so does every
+state after a held step until one arrives with its own, so that a planner running late never
+stops an agent.
+
 The abandoned set travels with each step's desired motion (the planner decides it at a step), so
 every agent applies an abandonment from the same step. An abandoned agent still publishes its
 signal (marked abandoned, which its neighbours ignore) and commands no effort: its drives are off.
@@ -66,6 +72,9 @@ class StepResult:
     ages : tuple of (int, int)
         (neighbour, age): the steps between k and the step of each neighbour signal used, 0 in
         lockstep.
+    desired_age : int
+        Realtime: the steps between k and the step of the desired motion used, 0 unless it was
+        held (module docstring).
     """
 
     k: int
@@ -74,6 +83,7 @@ class StepResult:
     eps: np.ndarray
     stale: tuple[int, ...] = ()
     ages: tuple[tuple[int, int], ...] = ()
+    desired_age: int = 0
 
 
 class AgentStepper:
@@ -105,6 +115,8 @@ class AgentStepper:
         self._states: dict[int, AgentState] = {}
         self._desired: dict[int, Desired] = {}
         self._abandoned_at: dict[int, frozenset[int]] = {}
+        self._latest: tuple[int, Desired, frozenset[int]] | None = None  # realtime: the newest desired motion
+        self._desired_age = 0
         self._signals: dict[tuple[int, int], SyncSignal] = {}  # lockstep: (agent, step)
         self._newest: dict[int, tuple[int, SyncSignal]] = {}  # realtime: agent -> (step, signal)
         self._own: SyncSignal | None = None
@@ -113,8 +125,8 @@ class AgentStepper:
     def offer_state(self, k: int, state: AgentState) -> None:
         """Offer the measured state of step k; a state of a step already done is ignored.
 
-        In realtime the newest state starts its step at once: the stepper moves to step k and
-        drops the inputs of earlier steps.
+        In realtime a state is pending until its step runs (module docstring); of the pending
+        states the newest two are kept.
 
         Parameters
         ----------
@@ -123,15 +135,11 @@ class AgentStepper:
         state : AgentState
             The measured q, v.
         """
-        if self.policy.lockstep:
-            if k >= self.k:
-                self._states[k] = state
-        elif k >= self.k:
-            self._states = {k: state}
-            self._desired = {s: d for s, d in self._desired.items() if s >= k}
-            self._abandoned_at = {s: a for s, a in self._abandoned_at.items() if s >= k}
-            self.k = k
-            self._own = None
+        if k < self.k or self._own is not None and k == self.k:
+            return
+        self._states[k] = state
+        if not self.policy.lockstep and len(self._states) > 2:
+            del self._states[min(self._states)]
 
     def offer_desired(self, k: int, desired: Desired, abandoned: frozenset[int] = frozenset()) -> None:
         """Offer the desired motion of step k; one of a step already done is ignored.
@@ -148,6 +156,8 @@ class AgentStepper:
         if k >= self.k:
             self._desired[k] = desired
             self._abandoned_at[k] = frozenset(abandoned)
+        if not self.policy.lockstep and (self._latest is None or k > self._latest[0]):
+            self._latest = (k, desired, frozenset(abandoned))
 
     def offer_signal(self, j: int, step: int, signal: SyncSignal) -> None:
         """Offer a neighbour's signal; one from an agent that is no neighbour or is abandoned is ignored.
@@ -184,6 +194,8 @@ class AgentStepper:
         """
         if self._own is not None:
             return None
+        if not self.policy.lockstep and not self._realtime_step():
+            return None
         state, desired = self._states.get(self.k), self._desired.get(self.k)
         if state is None or desired is None:
             return None
@@ -192,6 +204,28 @@ class AgentStepper:
         self._states[self.k] = state = self.law.observe(state)
         self._own = self.law.signal(self.state, state, desired)
         return self._own
+
+    def _realtime_step(self) -> bool:
+        """Realtime: move to the step to run by the module docstring's rule; False to wait.
+
+        The inputs of the steps before it are dropped.
+        """
+        if not self._states:
+            return False
+        ready = [k for k in self._states if k in self._desired]
+        newest, behind = max(self._states), len(self._states) == 2 or self._desired_age > 0
+        if ready:
+            k, self._desired_age = max(ready), 0
+        elif behind and self._latest is not None and self._latest[0] < newest:
+            k, (held, desired, abandoned) = newest, self._latest
+            self._desired[k], self._abandoned_at[k], self._desired_age = desired, abandoned, k - held
+        else:
+            return False
+        self._states = {s: x for s, x in self._states.items() if s >= k}
+        self._desired = {s: d for s, d in self._desired.items() if s >= k}
+        self._abandoned_at = {s: a for s, a in self._abandoned_at.items() if s >= k}
+        self.k = k
+        return True
 
     def neighbour(self, j: int | None) -> tuple[bool, SyncSignal | None, bool, int]:
         """The data of neighbour j for the current step, by the neighbour rule.
@@ -257,4 +291,4 @@ class AgentStepper:
             self._signals.pop((j, k), None)
         self._own = None
         self.k = k + 1
-        return StepResult(k, tau, own.e, self.eps, stale, ages)
+        return StepResult(k, tau, own.e, self.eps, stale, ages, self._desired_age)

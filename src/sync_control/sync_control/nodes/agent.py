@@ -169,6 +169,7 @@ class ControllerNode(GraphNode):
             k = stepper.k
             try:
                 signal = stepper.publish()
+                k = stepper.k  # a realtime stepper may have moved on to a newer state
                 if signal is not None:
                     self.sync_pub.publish(
                         convert.signal_to_msg(
@@ -192,6 +193,10 @@ class ControllerNode(GraphNode):
             self.command_pub.publish(command)
             if result.stale:
                 self.report_status(NodeStatus.DEGRADED, f"neighbour(s) {', '.join(map(str, result.stale))} stale")
+            elif result.desired_age:
+                self.report_status(
+                    NodeStatus.DEGRADED, f"desired motion late: step {k} ran on that of step {k - result.desired_age}"
+                )
             elif self.monitor.late_detail:
                 self.report_status(NodeStatus.DEGRADED, self.monitor.late_detail)
             else:
