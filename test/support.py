@@ -91,6 +91,15 @@ def child_pid(parent: int, namespace: str) -> int:
 def child_with(parent: int, argument: str) -> int:
     """The PID of the child of `parent` with `argument` on its command line (e.g. "__node:=sim",
     "sync_tools.bag.recorder")."""
+    for pid, cmdline in children(parent):
+        if argument.encode() in cmdline:
+            return pid
+    raise AssertionError(f"no child of {parent} with {argument}")
+
+
+def children(parent: int) -> list[tuple[int, list[bytes]]]:
+    """The live children of `parent`: each one's PID and command line."""
+    found = []
     for proc in Path("/proc").iterdir():
         if not proc.name.isdigit():
             continue
@@ -99,9 +108,21 @@ def child_with(parent: int, argument: str) -> int:
             cmdline = (proc / "cmdline").read_bytes().split(b"\0")
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == parent and argument.encode() in cmdline:
-            return int(proc.name)
-    raise AssertionError(f"no child of {parent} with {argument}")
+        if ppid == parent:
+            found.append((int(proc.name), cmdline))
+    return found
+
+
+def stall_graph(launcher: int, seconds: float) -> int:
+    """Stop the launcher and every process it started at once (SIGSTOP), as a host that stalls as a
+    whole stops them, for `seconds`, then continue them; returns how many were stopped."""
+    pids = [launcher] + [pid for pid, _ in children(launcher)]
+    for pid in pids:
+        os.kill(pid, signal.SIGSTOP)
+    time.sleep(seconds)  # the stall under test
+    for pid in reversed(pids):
+        os.kill(pid, signal.SIGCONT)
+    return len(pids)
 
 
 def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float = 120.0) -> None:

@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 
-from support import SCENARIOS, start_launch, synctl
+from support import SCENARIOS, launch, start_launch, synctl
 from sync_tools.launch import stop_process
 from sync_tools.reference import run_reference
 from sync_tools.runs import load_bag
@@ -74,3 +74,26 @@ def test_after_the_abandonment_the_other_robots_recover_and_the_failed_one_no_lo
     # the others: their peak before the abandonment, then 10x smaller over the last second
     before, last_second = others[:k].max(), others[-200:].max()
     assert last_second < 0.1 * before, (before, last_second)
+
+
+@pytest.mark.parametrize("failing", [(5,), (1, 10)])
+def test_the_failing_robots_are_found_on_the_graph_as_in_the_reference(failing, tmp_path):
+    """Positions where judging |e| abandoned a healthy neighbour first (robot 5: robot 4; robots 1
+    and 10: robots 2 and 9): the graph abandons the failing ones only, at the reference's steps."""
+    drives = ", ".join(f"{{agent: {i}, start: 0.1, efficiency: 0.0}}" for i in failing)
+    overrides = [f"disturbances=[{drives}]", "duration=1.0"]
+    bag = tmp_path / "bag"
+    done = launch(
+        SCENARIOS / "ch8_failure.yaml",
+        "--record",
+        bag,
+        "--layout",
+        "composed",
+        *(a for o in overrides for a in ("--set", o)),
+        domain=DOMAIN,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    ref = run_reference(load(SCENARIOS / "ch8_failure.yaml", overrides))
+    run = load_bag(bag).run
+    assert set(ref.abandoned) == set(failing) and run.abandoned == ref.abandoned
+    assert np.array_equal(run.e, ref.e)

@@ -1,7 +1,9 @@
-"""A 20-robot realtime formation (ch8_realtime_formation, 20 Hz) whose robot 7 controller is killed
-(SIGKILL): the planner's silence rule abandons it within 0.5 s of its last message, the other 19
-keep the shape, the run ends normally and the bag is intact. And `/planner/abandon` on a running
-realtime triangle: refusals with their reasons, an accepted request on /ring.
+"""A 20-robot realtime formation (ch8_realtime_formation, 20 Hz): the whole graph stalled for 1 s
+(every process SIGSTOPped together, as on a host that stalls) abandons nobody; then robot 7's
+controller is killed (SIGKILL), and the planner's silence rule abandons it after silence_s of the
+sim's progress, the other 19 keep the shape, the run ends normally and the bag is intact. And
+`/planner/abandon` on a running realtime triangle: refusals with their reasons, an accepted request
+on /ring.
 """
 
 import os
@@ -11,17 +13,19 @@ import time
 import numpy as np
 import pytest
 
-from support import SCENARIOS, child_pid, start_launch, synctl
+from support import SCENARIOS, child_pid, stall_graph, start_launch, synctl
 from sync_tools.bag.reader import decode, read_messages
 from sync_tools.launch import stop_process
 from sync_tools.runs import load_bag
 
 pytestmark = pytest.mark.exclusive  # 23 processes: alone on the machine (conftest)
 N, KILLED = 20, 7
-SILENCE_S = 0.3  # the scenario's supervision.silence_s
+SILENCE_STEPS = 6  # the scenario's supervision.silence_s, 0.3 s, at dt 0.05 s
+AHEAD = 2 + 1  # its lookahead_steps and the /clock stride: how far beyond /clock a decision applies
+STALL_S = 1.0
 
 
-def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_the_shape(domain_id, tmp_path):
+def test_a_stalled_host_abandons_nobody_and_a_killed_robot_is_abandoned_after_the_silence(domain_id, tmp_path):
     bag_dir, log = tmp_path / "realtime", tmp_path / "launch.log"
     proc = start_launch(
         SCENARIOS / "ch8_realtime_formation.yaml",
@@ -30,6 +34,9 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
         # the abandonment is under test, not the sim's hold: 23 processes on 2 cores run late
         "--set",
         "faults.hold_after_s=600",
+        # 8 s of the scenario, the time to be seen running, the stall and the kill
+        "--set",
+        "duration=14",
         domain=domain_id,
         log=log,
         udp_only=True,
@@ -41,6 +48,7 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
             if ring.count("RUNNING") + ring.count("DEGRADED") >= N:
                 break
             assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[-3000:]
+        assert stall_graph(proc.pid, STALL_S) == N + 4  # the launcher, sim, planner, recorder, agents
         os.kill(child_pid(proc.pid, f"/agent_{KILLED}"), signal.SIGKILL)
         code = proc.wait(timeout=180.0)
     finally:
@@ -50,15 +58,18 @@ def test_a_killed_robot_is_abandoned_within_half_a_second_and_the_others_keep_th
     assert code == 0, text[-3000:]
     assert f"/agent_{KILLED}/controller exited -9 after the planner abandoned it" in text
 
-    last_message, abandoned_at, ring = None, None, None
-    for topic, type_name, t_ns, raw in read_messages(bag_dir):
+    last_step, rings = None, []
+    for topic, type_name, _t_ns, raw in read_messages(bag_dir):
         if topic == f"/agent_{KILLED}/sync_error":
-            last_message = t_ns
+            last_step = decode(type_name, raw).step
         elif topic == "/ring":
-            ring, abandoned_at = decode(type_name, raw), t_ns
-    assert list(ring.abandoned) == [KILLED] and "silence rule" in ring.reasons[0]
-    delay = (abandoned_at - last_message) * 1e-9
-    assert SILENCE_S < delay < 0.5, delay
+            rings.append(decode(type_name, raw))
+    assert [list(r.abandoned) for r in rings if r.abandoned] == [[KILLED]], "abandoned by the stall"
+    assert "silence rule" in rings[-1].reasons[0]
+    # decided once the sim has gone more than SILENCE_STEPS past its last message, applied AHEAD on;
+    # a robot that ran a few steps behind the sim when it was killed is judged from its last step
+    lag = rings[-1].abandoned_from_step[0] - last_step
+    assert SILENCE_STEPS < lag <= 2 * SILENCE_STEPS + AHEAD + 1, lag
 
     bag = load_bag(bag_dir)
     assert bag.complete and bag.statuses["/sim"][0] == "DONE"
@@ -86,6 +97,9 @@ def test_the_abandon_service_refuses_with_a_reason_and_records_what_it_accepts(d
         "check.points=4",
         "--set",
         "faults.hold_after_s=600",
+        # 8 s of the scenario, the time to be seen running, the stall and the kill
+        "--set",
+        "duration=14",
         domain=domain_id,
         log=log,
     )

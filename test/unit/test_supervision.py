@@ -4,15 +4,21 @@ import numpy as np
 import pytest
 
 from support import SCENARIOS
-from sync_control.core.supervision import SupervisionSpec, Supervisor
+from sync_control.core.supervision import ErrorSample, SupervisionSpec, Supervisor
+from sync_control.core.topology import Topology
 from sync_tools.scenario import ScenarioError, load
 
 DT = 0.005
 
 
+def sample(e, c=1.0):
+    e = np.asarray(e, dtype=float)
+    return ErrorSample(e=e, w=c * e, c=np.full_like(e, c))
+
+
 def test_the_error_rule_abandons_after_the_bound_held_longer_than_the_time():
-    sup = Supervisor(SupervisionSpec(error_bound=0.5, error_time_s=0.02), n=4, dt=DT)
-    big, small = np.array([0.6, 0.0]), np.array([0.1, 0.0])
+    sup = Supervisor(SupervisionSpec(error_bound=0.5, error_time_s=0.02), Topology.ring(4), dt=DT)
+    big, small = sample([0.6, 0.0]), sample([0.1, 0.0])
     decided = []
     for k in range(10):
         errors = {i: small for i in sup.live()}
@@ -24,18 +30,50 @@ def test_the_error_rule_abandons_after_the_bound_held_longer_than_the_time():
     assert "error rule" in decided[0].reason and sup.live() == [1, 2, 4]
 
 
+def test_the_coupled_error_subtracts_what_the_coupling_asks_for():
+    """E_i = c_i e_i + beta Int(eps_i - eps_{i-1}) (8.8) from the published w, integrated as the laws
+    do: on a 3-ring with w = (3, 1, 1) held, eps_1 - eps_0 = 2 w_1 - w_2 - w_3 = 4 and agent 2's,
+    agent 3's = -2; after k steps c^-1 E = c^-1 (w + beta k dt L w)."""
+    beta, c = 10.0, 2.0
+    sup = Supervisor(SupervisionSpec(error_bound=1e9, coupling_beta=(beta,)), Topology.ring(3), dt=DT)
+    samples = {1: sample([1.5], c), 2: sample([0.5], c), 3: sample([0.5], c)}
+    for k in range(3):
+        shares = sup.own_errors(k, samples)
+    laplacian = {1: 4.0, 2: -2.0, 3: -2.0}
+    for i, share in shares.items():
+        assert share[0] == pytest.approx((c * samples[i].e[0] + beta * 2 * DT * laplacian[i]) / c)
+    # an abandoned neighbour counts as w = 0 (a virtual robot), as in the agents' laws
+    sup = Supervisor(SupervisionSpec(error_bound=1e9, coupling_beta=(beta,)), Topology.ring(3), dt=DT)
+    sup.abandon(3, 0, "requested")
+    sup.own_errors(0, {1: samples[1], 2: samples[2]})
+    share = sup.own_errors(1, {1: samples[1], 2: samples[2]})[1][0]
+    assert share == pytest.approx((3.0 + beta * DT * (2 * 3.0 - 1.0 - 0.0)) / c)
+
+
+def test_without_a_coupled_error_the_rule_judges_e():
+    sup = Supervisor(SupervisionSpec(error_bound=0.5), Topology.chain(3), dt=DT)
+    assert sup.own_errors(0, {1: sample([0.7], 3.0)})[1].tolist() == [0.7]
+
+
 def test_refusals_unknown_agent_already_abandoned_and_the_last_live_ones():
-    sup = Supervisor(SupervisionSpec(min_live=2), n=3, dt=DT)
+    sup = Supervisor(SupervisionSpec(min_live=2), Topology.ring(3), dt=DT)
     assert "not on the ring (1..3)" in sup.refusal(4)
     sup.abandon(1, 5, "requested")
     assert "already abandoned (from step 5)" in sup.refusal(1)
     assert "last 2 live agents" in sup.refusal(2)
 
 
-def test_the_silence_rule():
-    sup = Supervisor(SupervisionSpec(silence_s=0.5), n=3, dt=DT)
-    assert sup.silent({1: 0.1, 2: 0.6, 3: 0.0}, from_step=40)[0].agent == 2
-    assert sup.silent({1: 0.9, 3: 0.9}, from_step=41) == []  # the last two stay
+def test_the_silence_rule_counts_sim_steps():
+    sup = Supervisor(SupervisionSpec(silence_s=0.5), Topology.ring(3), dt=DT)
+    limit = round(0.5 / DT)
+    assert sup.silent({1: 1, 2: limit, 3: 0}, from_step=40) == []  # exactly silence_s is not more
+    (found,) = sup.silent({1: 1, 2: limit + 1, 3: 0}, from_step=40)
+    assert (found.agent, found.from_step) == (2, 40)
+    assert f"({limit + 1} steps)" in found.reason and "sim time" in found.reason
+    assert sup.silent({1: 10 * limit, 3: 10 * limit}, from_step=41) == []  # the last two stay
+    # 6 x 0.05 s is 0.30000000000000004 s in floating point, and still not more than 0.3 s
+    coarse = Supervisor(SupervisionSpec(silence_s=0.3), Topology.ring(3), dt=0.05)
+    assert coarse.silent({1: 6}, from_step=0) == [] and coarse.silent({1: 7}, from_step=0)[0].agent == 1
 
 
 @pytest.mark.parametrize(

@@ -6,6 +6,9 @@ std_msgs/Header header
 uint32 n
 # true: closed ring (eps_n = c_n e_n - c_1 e_1); false: open chain (eps_n := 0, book Fig 2.9).
 bool closed
+# The topology's kind (sync_control.core.topology): ring, chain or leader_follower. A bag recorded
+# before this field has none: its kind is read from closed.
+string topology
 # Agents the planner abandoned (1-based; Ch.8 Remark 8.3): from step abandoned_from_step[j] on,
 # their neighbours use w = w' = 0 for them (virtual robots, e = 0) and their drives get no effort.
 uint32[] abandoned

@@ -278,7 +278,9 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
     return [p.wait() for p in procs]
 
 
-ABANDON_GRACE_S = 1.0  # beyond the silence rule's time: the planner's decision and its record
+# Beyond the silence rule's time: the planner's decision and its record. The rule counts sim time,
+# which on a busy host runs behind the wall clock the launcher waits in.
+ABANDON_GRACE_S = 5.0
 SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
 # A process costs memory and CPU to start and discover the others, and a lockstep step wakes every
 # process three times: the limit is on processes, which the grouped and composed layouts reduce.
@@ -469,7 +471,7 @@ class Launch:
         procs = {k: p for k, p in self.procs.items() if k != "recorder"}
         recorder = self.procs.get("recorder")
         agents = {controller_node(i) for i in range(1, self.spec.n + 1)}
-        # A realtime planner abandons a silent agent after silence_s: so long, an agent's exit may wait.
+        # A realtime planner abandons a silent agent after silence_s of sim time: so long, an agent's exit may wait.
         silence = self.spec.planner.supervision.silence_s if self.spec.planner.supervised else None
         grace = None if silence is None else silence + ABANDON_GRACE_S
         codes: dict[str, int] = {}

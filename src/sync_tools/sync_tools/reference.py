@@ -19,7 +19,7 @@ import numpy as np
 from sync_control.core.plans import build_plan
 from sync_control.core.signals import AgentState
 from sync_control.core.specs import build_stepper, thaw
-from sync_control.core.supervision import Supervisor
+from sync_control.core.supervision import Supervisor, error_sample
 from sync_control.core.timebase import step_time
 from sync_sim.plants import PlantSet
 
@@ -97,7 +97,7 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
     rec = {name: np.zeros(shape) for name in ("q", "q_true", "x_d", "c", "e", "w", "w_dot", "z")}
     rec["tau"] = np.full((steps, n, max(p.model.n_effort for p in plants.plants)), np.nan)
     supervision = spec.planner.supervision
-    supervisor = Supervisor(supervision, n, spec.dt)
+    supervisor = Supervisor(supervision, spec.planner.build_topology(), spec.dt)
     for j, first in delivery.abandoned.items():
         supervisor.abandon(j, first, "requested")
     sent: dict[int, list] = {}  # step -> [(agent, signal)] not yet delivered
@@ -133,7 +133,7 @@ def run_reference(spec: RunSpec, delivery: Delivery = Delivery(), on_step=None, 
         # What the planner judges at step k takes effect at the first step it has not published.
         supervisor.judge(
             k,
-            {i: signals[i - 1].e[: supervision.error_dof] for i in supervisor.live()},
+            {i: error_sample(signals[i - 1], desired_k[i - 1].c, supervision.error_dof) for i in supervisor.live()},
             k + spec.planner.lookahead_steps,
         )
         if k == 0 and max(s.z.size for s in signals) > shape[2]:

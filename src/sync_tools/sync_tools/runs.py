@@ -26,7 +26,7 @@ from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
-from sync_control.ros.convert import DESIRED_FIELDS, stamp_ns, time_msg
+from sync_control.ros.convert import DESIRED_FIELDS, stamp_ns, time_msg, topology_from_ring
 from sync_control.ros.names import SCENARIO_TOPIC
 from sync_control.ros.runtime import STATE_NAMES
 from sync_msgs.msg import DesiredState, NodeStatus
@@ -490,7 +490,11 @@ def load_bag(bag: str | Path) -> BagRun:
     closed = (
         bool(ring.closed) if ring is not None else bool(((scenario or {}).get("topology") or {}).get("closed", True))
     )
-    topology = ((scenario or {}).get("topology") or {}).get("kind") or ("ring" if closed else "chain")
+    topology = (
+        topology_from_ring(ring).kind
+        if ring is not None and getattr(ring, "topology", "")
+        else ((scenario or {}).get("topology") or {}).get("kind") or ("ring" if closed else "chain")
+    )
     info = bag_info(bag)
     messages = sum(len(v) for v in by_topic.values())
     warnings = []

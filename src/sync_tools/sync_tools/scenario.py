@@ -474,10 +474,11 @@ def coupled_dof(plant_kinds) -> int | None:
     return 2 if all(kind == "mobile" for kind in plant_kinds) else None
 
 
-def _supervision(section, n: int, plants: list[Plant]) -> tuple[SupervisionSpec, int, bool]:
+def _supervision(section, n: int, plants: list[Plant], beta) -> tuple[SupervisionSpec, int, bool]:
     """The `supervision` section: the policy, the planner's lookahead in steps, and whether one is given.
 
-    The policy is `core.supervision`'s; its error rule measures a mobile robot's x and y only.
+    The policy is `core.supervision`'s; its error rule measures a mobile robot's x and y only, and
+    judges the cross-coupled error with `beta` (None for a law without one).
     """
     if section is None:
         return SupervisionSpec(), UNSUPERVISED_LOOKAHEAD_STEPS, False
@@ -485,7 +486,9 @@ def _supervision(section, n: int, plants: list[Plant]) -> tuple[SupervisionSpec,
     if policy["error_bound"] is None and policy["silence_s"] is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
     lookahead = policy.pop("lookahead_steps")
-    return SupervisionSpec(**policy, error_dof=coupled_dof(p.spec.kind for p in plants)), lookahead, True
+    dof = coupled_dof(p.spec.kind for p in plants)
+    coupling = None if beta is None else tuple(float(b) for b in np.atleast_1d(beta)[:dof])
+    return SupervisionSpec(**policy, error_dof=dof, coupling_beta=coupling), lookahead, True
 
 
 def _topology(section, n: int) -> Topology:
@@ -613,7 +616,9 @@ def _resolve(raw: dict) -> RunSpec:
     built = [_agent_spec(raw, law, i, plant, plan, topology, common) for i, plant in enumerate(plants, start=1)]
     agent_specs, uniform = [spec for spec, _ in built], {i: u for i, (_, u) in enumerate(built, start=1)}
     disturbances = resolve_disturbances(top["disturbances"], plants)
-    supervision, lookahead, supervised = _supervision(top["supervision"], topology.n, plants)
+    # beta is ring-uniform (checked next): agent 1's is every agent's
+    beta = uniform[1][law.coupling_gain] if law.cross_coupled_error else None
+    supervision, lookahead, supervised = _supervision(top["supervision"], topology.n, plants, beta)
     _check_ring_uniform(law, uniform)
     layout = Layout(**read_fields(top["layout"], LAYOUT_FIELDS, "layout"))
     return RunSpec(

@@ -57,7 +57,7 @@ from std_srvs.srv import Trigger
 
 from sync_control.core.fields import Field
 from sync_control.core.topology import AGENT_INDEX, Topology
-from sync_control.ros.convert import stamp_ns
+from sync_control.ros.convert import stamp_ns, topology_from_ring
 from sync_control.ros.names import (
     ABANDON_SERVICE,
     CLOCK_TOPIC,
@@ -197,16 +197,27 @@ def hz_stats(stamps_ns: list[int]) -> tuple[float, float, float, float, int]:
     return (1.0 / mean if mean > 0 else 0.0, intervals.min(), intervals.max(), intervals.std(), intervals.size)
 
 
-def ring_eps(w: dict[int, np.ndarray], n: int, closed: bool) -> dict[int, np.ndarray]:
-    """eps_i = w_i - w_{i+1} (2.9) for every i whose w_i and successor's w are both known.
+TOPOLOGY_NAMES = {"ring": "closed ring", "chain": "open chain", "leader_follower": "leader and followers"}
 
-    As `Topology.eps`: eps_n := 0 on a chain.
+
+def ring_eps(w: dict[int, np.ndarray], topology: Topology, abandoned=frozenset()) -> dict[int, np.ndarray]:
+    """eps_i = w_i - w_{i+1} (2.9) of every live i whose w_i and successor's w are both known.
+
+    As the ring computes it (`Topology.eps`): eps_n := 0 on a chain, a follower's successor is the
+    leader, and an abandoned agent is a virtual robot, w = 0.
     """
-    topology, eps = Topology(n, "ring" if closed else "chain"), {}
-    for i in range(1, n + 1):
+    eps = {}
+    for i in range(1, topology.n + 1):
         j = topology.successor(i)
-        if i in w and (j is None or j in w):
-            eps[i] = Topology.eps(np.asarray(w[i], dtype=float), None if j is None else np.asarray(w[j], dtype=float))
+        if i in abandoned or i not in w:
+            continue
+        own = np.asarray(w[i], dtype=float)
+        if j is None:
+            eps[i] = Topology.eps(own, None)
+        elif j in abandoned:
+            eps[i] = Topology.eps(own, np.zeros_like(own))
+        elif j in w:
+            eps[i] = Topology.eps(own, np.asarray(w[j], dtype=float))
     return eps
 
 
@@ -646,7 +657,7 @@ def cmd_ring(g: Graph, args) -> int:
     clock_ns = max([seen["clock_ns"], *stamps]) if seen["clock_ns"] is not None else None
     ring = g.ring
     header = f"ring: {len(agents)} agents" + (
-        f", {'closed ring' if ring.closed else 'open chain'} (/ring)" if ring else ""
+        f", {TOPOLOGY_NAMES[topology_from_ring(ring).kind]} (/ring)" if ring else ""
     )
     if ring and ring.abandoned:
         header += ", abandoned: " + "; ".join(
@@ -684,7 +695,9 @@ def cmd_ring(g: Graph, args) -> int:
 def cmd_watch(g: Graph, args) -> int:
     names = g.agents()
     agents = [int(AGENT_NODE.match(n)[1]) for n in names]
-    n, closed = len(agents), g.ring.closed if g.ring else True
+    n = len(agents)
+    topology = topology_from_ring(g.ring) if g.ring else Topology.ring(n)
+    abandoned = frozenset(g.ring.abandoned) if g.ring else frozenset()
     seen = _follow_agents(g, agents)
     print(
         f"peak |eps_i| over each {args.period:g} s, eps_i = w_i - w_(i+1) (state units); "
@@ -703,8 +716,8 @@ def cmd_watch(g: Graph, args) -> int:
         complete = 0
         newest = None
         for _step, ws in sorted(by_step.items()):
-            eps = ring_eps({a: w for a, (_, w) in ws.items()}, n, closed)
-            if len(eps) == n:
+            eps = ring_eps({a: w for a, (_, w) in ws.items()}, topology, abandoned)
+            if len(eps) == n - len(abandoned):
                 complete += 1
             for i, e in eps.items():
                 peaks[i - 1] = max(peaks[i - 1], float(np.max(np.abs(e))))

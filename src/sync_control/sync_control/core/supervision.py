@@ -5,9 +5,19 @@ error down or cannot communicate; from then on its neighbours treat it as a virt
 and the ring topology is kept. The policy (scenario section `supervision`, every threshold with
 a range):
 
-- **error**: |e_i| (the norm over the coupled DOF) above `error_bound` on every step for longer
-  than `error_time_s`;
-- **silence** (realtime): no message from the agent for longer than `silence_s` of wall time;
+- **error**: the robot's own share of its error above `error_bound` on every step for longer
+  than `error_time_s`. For a law built on the cross-coupled error (4.8, 8.8),
+
+      E_i = c_i e_i + beta Int_0^t (eps_i - eps_{i-1}),
+
+  that share is |c_i^-1 E_i| (state units, the norm over the coupled DOF): the planner integrates
+  eps_i - eps_{i-1} from the w every robot publishes, as the laws do, with w = 0 for an abandoned
+  robot. A healthy robot that the coupling drags after a failing neighbour carries a large e, even
+  larger than the failing one's where its c is smaller, but its controller keeps E_i small: the
+  part of e that the coupling asks for is subtracted. A robot whose drives fail cannot keep its
+  E_i small. For a law without E (Ch.3), it is |e_i|;
+- **silence** (realtime): no message from the agent while the sim advanced more than `silence_s`
+  (sim time: a host that stalls as a whole stalls the sim too);
 - **request**: `/planner/abandon` with a reason.
 
 The last `min_live` agents are never abandoned. Decisions are made at a step: lockstep judges step
@@ -18,9 +28,12 @@ the in-process reference alike: the abandoned set travels with each step's Desir
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .topology import Topology
 
 
 @dataclass(frozen=True)
@@ -34,11 +47,14 @@ class SupervisionSpec:
     error_time_s : float
         How long |e| must stay above it (s).
     silence_s : float or None
-        The silence rule's limit (s of wall time).
+        The silence rule's limit (s of sim time).
     min_live : int
         How many agents stay live: the last min_live are never abandoned.
     error_dof : int or None
         The error rule measures e's first error_dof entries, the coupled DOF; None for all.
+    coupling_beta : tuple of float or None
+        beta of the law's cross-coupled error E (module docstring), one value or one per coupled
+        DOF; None for a law without E, whose error rule judges |e|.
     """
 
     error_bound: float | None = None
@@ -46,6 +62,16 @@ class SupervisionSpec:
     silence_s: float | None = None
     min_live: int = 2
     error_dof: int | None = None
+    coupling_beta: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ErrorSample:
+    """What the error rule reads of agent i at a step: its coupled DOF's e, w = c e and c."""
+
+    e: np.ndarray
+    w: np.ndarray
+    c: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -57,6 +83,28 @@ class Abandonment:
     reason: str
 
 
+def error_sample(signal, c: np.ndarray, dof: int | None) -> ErrorSample:
+    """An agent's ErrorSample from its published signal (e, w) and its c, the first `dof` entries.
+
+    Parameters
+    ----------
+    signal : SyncSignal or sync_msgs/SyncError
+        What the agent published of the step.
+    c : array_like
+        Its c of the step.
+    dof : int or None
+        The coupled DOF, `SupervisionSpec.error_dof`.
+
+    Returns
+    -------
+    ErrorSample
+        Copies, so that a message reused by its sender cannot change them.
+    """
+    return ErrorSample(
+        np.array(signal.e[:dof], dtype=float), np.array(signal.w[:dof], dtype=float), np.array(c[:dof], dtype=float)
+    )
+
+
 class Supervisor:
     """The policy's state over a run: error streaks per agent and the abandonments so far.
 
@@ -64,16 +112,17 @@ class Supervisor:
     ----------
     spec : SupervisionSpec
         The policy.
-    n : int
-        The number of agents.
+    topology : Topology
+        The ring or chain, for the coupled error's eps.
     dt : float
         The control period (s).
     """
 
-    def __init__(self, spec: SupervisionSpec, n: int, dt: float):
-        self.spec, self.n, self.dt = spec, n, dt
+    def __init__(self, spec: SupervisionSpec, topology: Topology, dt: float):
+        self.spec, self.topology, self.n, self.dt = spec, topology, topology.n, dt
         self.abandoned: dict[int, Abandonment] = {}
         self._over_since: dict[int, int] = {}  # agent -> first step of its current streak above the bound
+        self._integral: dict[int, np.ndarray] = {}  # agent -> Int (eps_i - eps_{i-1}) up to the step judged
 
     def live(self) -> list[int]:
         """The agents not abandoned.
@@ -145,15 +194,16 @@ class Supervisor:
         self.abandoned[agent] = found
         return found
 
-    def judge(self, k: int, errors: dict[int, np.ndarray], from_step: int) -> list[Abandonment]:
+    def judge(self, k: int, samples: dict[int, ErrorSample], from_step: int) -> list[Abandonment]:
         """The abandonments the error rule decides at step k.
 
         Parameters
         ----------
         k : int
-            The step judged; call it for every step in order, since a streak counts steps.
-        errors : dict of int to numpy.ndarray
-            Every live agent's error e of step k, its first `error_dof` entries.
+            The step judged; call it for every step in order, since a streak counts steps and
+            the coupled error integrates.
+        samples : dict of int to ErrorSample
+            Every live agent's e, w and c of step k, their first `error_dof` entries.
         from_step : int
             The step an abandonment takes effect at.
 
@@ -165,32 +215,72 @@ class Supervisor:
         bound = self.spec.error_bound
         if bound is None:
             return []
+        shares = self.own_errors(k, samples)
         out = []
-        for agent in sorted(errors):
+        for agent in sorted(shares):
             if agent in self.abandoned:
                 continue
-            size = float(np.linalg.norm(errors[agent]))
+            size = float(np.linalg.norm(shares[agent]))
             if size <= bound:
                 self._over_since.pop(agent, None)
                 continue
             first = self._over_since.setdefault(agent, k)
             if (k - first + 1) * self.dt > self.spec.error_time_s and self.refusal(agent) is None:
+                what = "|e|" if self.spec.coupling_beta is None else "|c^-1 E|"
                 out.append(
                     self.abandon(
                         agent,
                         from_step,
-                        f"|e| = {size:.3g} above {bound:g} for {(k - first + 1) * self.dt:.3g} s (error rule)",
+                        f"{what} = {size:.3g} above {bound:g} for {(k - first + 1) * self.dt:.3g} s (error rule)",
                     )
                 )
         return out
 
-    def silent(self, seconds_since: dict[int, float], from_step: int) -> list[Abandonment]:
-        """The abandonments the silence rule decides now (realtime).
+    def own_errors(self, k: int, samples: dict[int, ErrorSample]) -> dict[int, np.ndarray]:
+        """Each agent's own share of its error at step k (module docstring), and the integral moved on.
 
         Parameters
         ----------
-        seconds_since : dict of int to float
-            Each live agent's wall time since its last message (s).
+        k : int
+            The step.
+        samples : dict of int to ErrorSample
+            Every live agent's sample of step k.
+
+        Returns
+        -------
+        dict of int to numpy.ndarray
+            c_i^-1 E_i per agent, or e_i for a law without E.
+        """
+        if self.spec.coupling_beta is None:
+            return {i: sample.e for i, sample in samples.items()}
+        beta = np.asarray(self.spec.coupling_beta)
+        virtual = self.abandoned_at(k) | self.topology.virtual
+
+        def w(j: int | None) -> np.ndarray | None:
+            if j is None:
+                return None
+            return samples[j].w if j in samples and j not in virtual else np.zeros_like(next(iter(samples.values())).w)
+
+        shares = {}
+        for i, sample in samples.items():
+            integral = self._integral.get(i, np.zeros_like(sample.w))
+            c = np.where(sample.c == 0.0, 1.0, sample.c)
+            shares[i] = (sample.w + beta * integral) / c
+            laplacian = Topology.laplacian(w(self.topology.predecessor(i)), sample.w, w(self.topology.successor(i)))
+            self._integral[i] = integral + self.dt * laplacian
+        return shares
+
+    def silent(self, steps_since: dict[int, int], from_step: int) -> list[Abandonment]:
+        """The abandonments the silence rule decides now (realtime).
+
+        Silence is counted in the graph's progress, not in wall time: a stall of the whole host
+        stops the sim with the agents, and so abandons nobody.
+
+        Parameters
+        ----------
+        steps_since : dict of int to int
+            Each live agent's silence: the sim steps the planner has seen pass since the agent's
+            newest message.
         from_step : int
             The step an abandonment takes effect at.
 
@@ -202,12 +292,16 @@ class Supervisor:
         limit = self.spec.silence_s
         if limit is None:
             return []
+        most = math.floor(limit / self.dt + 1e-9)  # the steps silence_s spans, so that 6 x 0.05 s is not > 0.3 s
         out = []
-        for agent, seconds in sorted(seconds_since.items()):
-            if agent not in self.abandoned and seconds > limit and self.refusal(agent) is None:
+        for agent, steps in sorted(steps_since.items()):
+            if agent not in self.abandoned and steps > most and self.refusal(agent) is None:
                 out.append(
                     self.abandon(
-                        agent, from_step, f"no message for {seconds:.2f} s, more than {limit:g} s (silence rule)"
+                        agent,
+                        from_step,
+                        f"no message for {steps * self.dt:.2f} s of sim time ({steps} steps), "
+                        f"more than {limit:g} s (silence rule)",
                     )
                 )
         return out

@@ -27,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -37,7 +36,7 @@ from sync_control.core.params import ring_uniform_mismatch
 from sync_control.core.plans import build_plan
 from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.specs import PlannerSpec, from_data, thaw
-from sync_control.core.supervision import Supervisor
+from sync_control.core.supervision import ErrorSample, Supervisor, error_sample
 from sync_control.core.timebase import clock_stride, step_time
 from sync_control.ros import convert
 from sync_control.ros.guard import follow_gains, live_check
@@ -80,7 +79,8 @@ class PlannerNode(GraphNode):
         self.desired_msg = DesiredState()  # filled and published for every agent and step
         self.desired_msg.header.frame_id = self.run_id
         self.ring_pub = self.create_publisher(RingStatus, RING_TOPIC, LATCHED)
-        ring = RingStatus(n=self.n, closed=spec.build_topology().closed)
+        topology = spec.build_topology()
+        ring = RingStatus(n=self.n, closed=topology.closed, topology=topology.kind)
         ring.header.frame_id = self.run_id
         self.ring_pub.publish(ring)
         self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED)
@@ -111,11 +111,15 @@ class PlannerNode(GraphNode):
     def supervise(self) -> None:
         """The abandonment policy: the agents' errors, their silence, requests (module docstring)."""
         spec = self.spec
-        self.supervisor = Supervisor(spec.supervision, self.n, step_time(1, self.dt_ns))
+        self.supervisor = Supervisor(spec.supervision, spec.build_topology(), step_time(1, self.dt_ns))
         self.gated = spec.supervised and self.run_spec["mode"] == "lockstep"
         self.judged = -1
-        self.errors: dict[int, dict[int, np.ndarray]] = {}
-        self.last_seen: dict[int, Time] = {}  # agent -> steady time of its newest sync_error
+        self.errors: dict[int, dict[int, ErrorSample]] = {}
+        # Silence is counted in the sim's progress as the planner sees it: stride steps per /clock
+        # taken. A /clock that jumps after a stall counts once, so a stalled planner wakes to no
+        # silence; a dropped /clock only delays an abandonment.
+        self.progress = 0
+        self.last_seen: dict[int, int] = {}  # agent -> self.progress at its newest sync_error
         record = str(self.declare_parameter("abandoned_file", "").value)
         self.record = Path(record) if record else None
         self.create_service(Abandon, f"~/{ABANDON_SERVICE}", self.on_abandon)
@@ -124,8 +128,7 @@ class PlannerNode(GraphNode):
                 self.create_subscription(
                     SyncError, sync_error_topic(i), lambda msg, i=i: self.on_error(i, msg), self.data_in
                 )
-            if spec.supervision.silence_s is not None and not self.gated:
-                self.steady_timer(0.02, self.watch_silence)
+        self.watch_silence = spec.supervised and spec.supervision.silence_s is not None and not self.gated
 
     def on_error(self, agent: int, msg: SyncError) -> None:
         if not self.ours(msg, sync_error_topic(agent)):
@@ -134,10 +137,11 @@ class PlannerNode(GraphNode):
             return self.drop("malformed", f"{sync_error_topic(agent)}: names agent {msg.agent}")
         if agent in self.supervisor.abandoned:
             return
-        self.last_seen[agent] = self.steady.now()
+        self.last_seen[agent] = self.progress
         if not self.gated or msg.step <= self.judged:
             return
-        self.errors.setdefault(msg.step, {})[agent] = np.array(msg.e[: self.spec.supervision.error_dof])
+        c = self.plan.desired(agent, step_time(msg.step, self.dt_ns)).c
+        self.errors.setdefault(msg.step, {})[agent] = error_sample(msg, c, self.spec.supervision.error_dof)
         while True:
             k, live = self.judged + 1, self.supervisor.live()
             errors = self.errors.get(k, {})
@@ -148,15 +152,12 @@ class PlannerNode(GraphNode):
             self.judged = k
             self.publish_until(k + 1 + self.lookahead)
 
-    def watch_silence(self) -> None:
-        if self.state in (NodeStatus.STARTING, None) or not self.last_seen:
-            return
-        now = self.steady.now()
-        since = {
-            i: (now - self.last_seen[i]).nanoseconds * 1e-9 if i in self.last_seen else 0.0
-            for i in self.supervisor.live()
-        }
-        self.announce(self.supervisor.silent(since, self.published))
+    def judge_silence(self) -> None:
+        """The silence rule, at each /clock: every live agent's silence in sim steps seen since its newest message."""
+        self.progress += self.stride
+        if self.last_seen:
+            since = {i: self.progress - self.last_seen.get(i, self.progress) for i in self.supervisor.live()}
+            self.announce(self.supervisor.silent(since, self.published))
 
     def on_abandon(self, request, response):
         """`/planner/abandon`: abandon an agent from the first step not yet published."""
@@ -183,9 +184,11 @@ class PlannerNode(GraphNode):
                 f"abandoned agent {a.agent} from step {a.from_step} "
                 f"(t = {step_time(a.from_step, self.dt_ns):.3f} s): {a.reason}"
             )
+        topology = self.spec.build_topology()
         msg = RingStatus(
             n=self.n,
-            closed=self.spec.build_topology().closed,
+            closed=topology.closed,
+            topology=topology.kind,
             abandoned=[a.agent for a in every],
             abandoned_from_step=[a.from_step for a in every],
             reasons=[a.reason for a in every],
@@ -316,6 +319,8 @@ class PlannerNode(GraphNode):
             return
         k = convert.stamp_ns(msg.clock) // self.dt_ns
         self.publish_shape(k)
+        if self.watch_silence:
+            self.judge_silence()
         if not self.gated and self.published < k + self.stride + self.lookahead:
             self.publish_until(k + self.ahead)
 

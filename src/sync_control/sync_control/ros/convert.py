@@ -24,9 +24,27 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from sync_control.core.signals import AgentState, Desired, SyncSignal
+from sync_control.core.topology import Topology
 from sync_msgs.msg import DesiredState, FormationShape, SyncError
 
 FORMATION_FRAME = "odom"  # the robots' odometry frame: shape, paths and poses share it
+
+
+def topology_from_ring(msg) -> Topology:
+    """The ring's `Topology` from a RingStatus; one recorded before its `topology` field by `closed`.
+
+    Parameters
+    ----------
+    msg : sync_msgs/RingStatus
+        The message, or an older bag's stored form of it.
+
+    Returns
+    -------
+    Topology
+        Its kind and n (the abandoned agents are the message's, not the topology's).
+    """
+    kind = getattr(msg, "topology", "") or ("ring" if msg.closed else "chain")
+    return Topology(int(msg.n), kind)
 
 
 def time_msg(t_ns: int) -> Time:

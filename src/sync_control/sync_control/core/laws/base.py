@@ -121,6 +121,9 @@ class SynchronizationLaw(ABC):
     # The gain that weighs the coupling (alpha in Ch.3, beta in Ch.4-5), whose largest stable value
     # the sampled-loop check reports.
     coupling_gain: ClassVar[str | None] = None
+    # Whether the law drives the cross-coupled error E_i = c_i e_i + beta Int(eps_i - eps_{i-1})
+    # (4.8, 8.8), beta its coupling gain: the planner's error rule then judges c_i^-1 E_i.
+    cross_coupled_error: ClassVar[bool] = False
 
     def __init__(
         self, index: int, topology: Topology, n_dof: int = 1, gains: dict | None = None, *, dt: float | None = None

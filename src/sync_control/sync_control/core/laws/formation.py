@@ -211,6 +211,7 @@ class FormationSynchronizationLaw(SynchronizationLaw):
     model_fields = MODEL_FIELDS
     theorem = "Theorem 8.1"
     coupling_gain = "beta"
+    cross_coupled_error = True
 
     def __init__(self, index, topology, n_dof=3, gains=None, *, dt: float, model: MobileModel):
         if n_dof != 3:

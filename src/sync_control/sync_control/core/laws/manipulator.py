@@ -426,6 +426,7 @@ class ModelBasedSynchronizationLaw(SynchronizationLaw):
 
     theorem = "Theorem 4.1"
     coupling_gain = "beta"
+    cross_coupled_error = True
 
     @classmethod
     def conditions(cls, context) -> list[Condition]:

@@ -120,6 +120,7 @@ class RobustSynchronizationLaw(SynchronizationLaw):
     parameters = (BETA, LAM, K_EPS, K_R, K_H, K_C, DELTA_H, DELTA_C, K_S, GRAVITY, ROBUST_WIDTH)
     theorem = "Theorems 6.1, 7.1"
     coupling_gain = "beta"
+    cross_coupled_error = True
 
     needs_dt = True
 
