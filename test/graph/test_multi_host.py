@@ -25,6 +25,7 @@ import pytest
 
 from support import ROOT, SCENARIOS, child_env
 from sync_tools.bag.reader import read_decoded
+from sync_tools.launch import DEGRADED_EXIT
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome, recorded_run_dir
 from sync_tools.runs import load_bag
@@ -190,7 +191,7 @@ def test_a_graph_across_three_hosts_equals_one_host_and_survives_loss(hosts, tmp
 def test_a_realtime_graph_across_hosts_with_loss_degrades_and_never_diverges(hosts, tmp_path, domain_id):
     with udp_loss(hosts[0][1:], LOSS_PERCENT):
         done, _ = run_across(hosts, REALTIME, tmp_path / "realtime", domain_id, "--set", "duration=5.0", profile=True)
-        assert done.returncode in (0, 1), done.stderr[-3000:]
+        assert done.returncode in (0, 1, DEGRADED_EXIT), done.stderr[-3000:]
         outcome = read_outcome(recorded_run_dir(tmp_path / "realtime"))
         if done.returncode == 1:
             assert "plants held" in outcome["reason"], outcome

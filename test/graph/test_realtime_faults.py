@@ -20,12 +20,12 @@ import numpy as np
 import pytest
 from sync_msgs.msg import NodeStatus, SyncError
 
-from support import SCENARIOS, child_pid, start_launch, synctl
+from support import SCENARIOS, child_pid, child_with, start_launch, synctl, wait_for_line
 from sync_control.core.signals import SyncSignal
 from sync_control.core.specs import build_stepper
 from sync_control.ros import convert
 from sync_tools.bag.reader import decode, read_messages
-from sync_tools.launch import stop_process
+from sync_tools.launch import DEGRADED_EXIT, stop_process
 from sync_tools.rundir import RUN_SPEC_FILE, recorded_run_dir
 from sync_tools.scenario import RunSpec
 
@@ -57,8 +57,9 @@ def wait_for(topic: str, name: str, value: int, domain: int, timeout: float = 60
 def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     # lockstep_timeout also bounds an agent's own time without progress: the frozen agent 2 would
     # fail itself on resuming after a freeze longer than 2 x 10 s, which the probes below can take;
-    # and the sim would hold the plants after faults.hold_after_s without agent 2's commands (the
-    # fault matrix tests that reaction): here the recovery is under test.
+    # the sim would hold the plants after faults.hold_after_s without agent 2's commands (the fault
+    # matrix tests that reaction), and agent 2's axis, driven on by its last command, runs past the
+    # default divergence bound (66 rad at step 1053 once): here the recovery is under test.
     bag = tmp_path / "bag"
     graph = start_launch(
         SCENARIOS / "ch3_live_tuning.yaml",
@@ -72,6 +73,8 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
         "lockstep_timeout=300.0",
         "--set",
         "faults.hold_after_s=600",
+        "--set",
+        "monitor.error_bound=1e6",
         "--record",
         bag,
         "--topics",
@@ -105,6 +108,44 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
     )
     fresh = steps[~np.isin(steps, stale)]
     assert fresh.size > 100 and matching[fresh].mean() < 0.01, "the formula would also explain the fresh steps"
+
+
+@pytest.mark.parametrize("target", ["__node:=sim", "__node:=planner"])
+def test_a_process_stopped_and_continued_is_frozen_only_while_it_is_and_the_run_goes_on(target, domain_id, tmp_path):
+    """The sim, or the planner, stopped (SIGSTOP) past the launcher's FROZEN_S, then continued: the
+    launcher names it frozen, then running again, and the realtime run recovers and ends (done, or
+    degraded by the late data) with every agent stepping to the end. Once a run never recovered after
+    the sim's stop (an agent that dropped the desired motion of the steps it missed waited for it
+    for good) and the launcher blamed the sim, though it had resumed."""
+    bag, log = tmp_path / "bag", tmp_path / "launch.log"
+    duration, dt = 8.0, 0.01
+    graph = start_launch(
+        SCENARIOS / "ch3_live_tuning.yaml",
+        *("--set", f"duration={duration}", "--set", "faults.hold_after_s=600", "--set", "lockstep_timeout=300.0"),
+        *("--record", bag, "--topics", "/agent_*/sync_error", "/sim/status"),
+        domain=domain_id,
+        log=log,
+        udp_only=True,
+    )
+    try:
+        wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)
+        victim = child_with(graph.pid, target)
+        os.kill(victim, signal.SIGSTOP)
+        try:
+            wait_for_line(log, "is frozen (stopped", graph)
+        finally:
+            os.kill(victim, signal.SIGCONT)
+        wait_for_line(log, "runs again at", graph)
+        code = graph.wait(timeout=120)
+    finally:
+        stop_process(graph)
+    text = log.read_text()
+    assert code in (0, DEGRADED_EXIT) and "frozen from" not in text.splitlines()[-1], text[-3000:]
+    last = {}
+    for topic, type_name, _t, raw in read_messages(bag, topics=[f"/agent_{i}/sync_error" for i in (1, 2, 3)]):
+        last[topic] = max(last.get(topic, 0), decode(type_name, raw).step)
+    steps = round(duration / dt)
+    assert len(last) == 3 and min(last.values()) >= steps - 10, last
 
 
 def virtual_successor_steps(bag):

@@ -17,7 +17,7 @@ import pytest
 
 from support import SCENARIOS, start_launch, wait_for_line
 from sync_tools.bag.reader import read_decoded
-from sync_tools.launch import stop_process, stop_processes
+from sync_tools.launch import DEGRADED_EXIT, stop_process, stop_processes
 from sync_tools.reference import run_reference
 from sync_tools.rundir import read_outcome, recorded_run_dir
 from sync_tools.runs import load_bag
@@ -56,9 +56,13 @@ def test_a_realtime_run_under_load_ends_done_or_held_never_diverged(tmp_path, do
         stop_process(graph)
     text = log.read_text()
     outcome = read_outcome(recorded_run_dir(bag))
-    assert code in (0, 1), text[-3000:]
+    # done, degraded (data older than the checked delay on more than DEGRADED_SHARE of the steps) or
+    # held by the safe reaction; never diverged
+    assert code in (0, 1, DEGRADED_EXIT), text[-3000:]
     if code == 1:
         assert outcome["reason"].startswith("/sim exited 1 first:") and "plants held" in outcome["reason"], outcome
+    if code == DEGRADED_EXIT:
+        assert outcome["outcome"] == "degraded" and "older than the delay" in outcome["degraded"][0], outcome
     run = load_bag(bag)
     reference = run_reference(load(SCENARIO, [f"duration={DURATION_S}"]))
     e = np.abs(run.run.e[np.isfinite(run.run.e)])

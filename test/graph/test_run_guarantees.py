@@ -1,12 +1,14 @@
 """The guarantees in the launcher, the nodes and synctl: refused before start, named when a run
-diverges (last line, report), checked on every live gain change, reported on request."""
+diverges (last line, report), checked on every live gain change, reported on request, and a run
+that a live change took outside them ends degraded."""
 
 import subprocess
 import sys
 import time
 
 from support import SCENARIOS, child_env, launch, start_launch, synctl
-from sync_tools.launch import stop_process
+from sync_tools.launch import DEGRADED_EXIT, stop_process
+from sync_tools.rundir import read_outcome, recorded_run_dir
 
 UNEQUAL = SCENARIOS / "ch3_unequal_sync.yaml"
 
@@ -86,3 +88,26 @@ def test_live_changes_are_checked_and_synctl_check_reports(domain_id, tmp_path):
         assert graph.poll() is None, (tmp_path / "launch.log").read_text()[-2000:]
     finally:
         stop_process(graph)
+
+
+def test_a_live_change_that_leaves_the_guarantees_ends_the_run_degraded(domain_id, tmp_path):
+    """ch4_cnc_sync with beta 100 set live on agent 1 only (the ring's is 170): each agent accepts
+    its own change, the proof needs beta equal on every agent. Once this ended `done`, exit 0."""
+    bag, log = tmp_path / "bag", tmp_path / "launch.log"
+    graph = start_launch(SCENARIOS / "ch4_cnc_sync.yaml", "--record", bag, domain=domain_id, log=log)
+    try:
+        _wait(lambda: "RUNNING" in synctl("--timeout", "5", "ring", domain=domain_id).stdout, timeout=120.0)
+        accepted = synctl("param", "set", "/agent_1/controller", "beta", "100", domain=domain_id)
+        assert accepted.stdout == "Set parameter successful\n", accepted.stderr
+        assert graph.poll() is None, "the run ended before the change: make it longer"
+        code = graph.wait(timeout=300)
+    finally:
+        stop_process(graph)
+    text = log.read_text()
+    assert code == DEGRADED_EXIT, text[-3000:]
+    assert "launch: degraded: /planner: outside its guarantees after a live change: ring-uniform gain beta" in text
+    outcome = read_outcome(recorded_run_dir(bag))
+    assert outcome["outcome"] == "degraded" and outcome["recording"] == "complete"
+    assert "beta differs" in outcome["degraded"][0]
+    report = subprocess.run([sys.executable, "-m", "sync_tools.report", str(bag)], capture_output=True, text=True)
+    assert "RUN DEGRADED: /planner: outside its guarantees after a live change" in report.stdout, report.stdout

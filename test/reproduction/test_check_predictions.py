@@ -204,3 +204,16 @@ def test_the_linearization_with_encoders_is_the_loop_they_measure(sensor):
     assert np.abs(predicted(point, True) - deviation).max() < 5e-3 * scale
     exact = dataclasses.replace(point, agents=tuple(dataclasses.replace(a, velocity_estimate=()) for a in point.agents))
     assert np.abs(predicted(exact, False) - deviation).max() > 0.05 * scale
+
+
+def test_every_run_has_a_finite_divergence_bound_from_its_plan():
+    """monitor.error_bound defaults to 10 x the largest |x^d| of the agent's plan (at least 10 units):
+    the Ch.3 line's axes move 6.28, 3.14 and 4.71 rad (as the scenario rounds 2 pi); the formation's
+    robots reach up to 63.8 m."""
+    bounds = [a.monitor.error_bound for a in load(SCENARIOS / "ch3_unequal_sync.yaml").agents]
+    assert bounds == pytest.approx([62.8, 31.4, 47.1])
+    assert load(SCENARIOS / "ch3_unequal_sync.yaml", ["monitor.error_bound=5"]).agents[0].monitor.error_bound == 5.0
+    # 20 Hz with K_r = 400: the formation blows up at once, and the watch names the robot and |e|
+    _, prepared, _ = verdict("ch8_realtime_formation.yaml", ["law.gains.k_r=400"])
+    assert prepared.check.reference_failure.startswith("agent 1 diverged at step 3: |e| = 7722")
+    assert "beyond monitor.error_bound = 637.6" in prepared.check.reference_failure

@@ -226,7 +226,9 @@ def _watched_run(spec: RunSpec, steps: int) -> str | None:
 
     def on_step(k, t, plants, steppers, desired, results):
         last[0] = k
-        for i, (monitor, result) in enumerate(zip(monitors, results), start=1):
+        for i, (monitor, result, stepper) in enumerate(zip(monitors, results, steppers), start=1):
+            if i in stepper.abandoned:  # an abandoned robot coasts off: not watched, as in the agent node
+                continue
             reason = monitor.observe(k, result.tau, result.e)  # as the agent node does
             if reason:
                 raise _Stop(f"agent {i} {reason}")

@@ -20,8 +20,9 @@ run directory: `.<bag>.run/` beside the bag with --record, else runs/<name>-<tim
 --record the recorder starts first and subscribes to every topic of the graph up front, so nothing
 is missed; the run fails if the recorder dies or freezes. The run ends when the sim finishes.
 SIGINT or SIGTERM stops every node, and the recorder last, with SIGINT, so the bag is closed. The
-exit code is 0 only if every node exited 0; a failed run names the process that failed first. How
-the run ended goes to outcome.yaml and into the bag.
+exit code is 0 only if every node exited 0; a failed run names the process that failed first. A
+run that ended but outside its guarantees (`degraded_reasons`) ends `degraded`, exit DEGRADED_EXIT.
+How the run ended goes to outcome.yaml and into the bag.
 """
 
 from __future__ import annotations
@@ -281,6 +282,10 @@ def stop_processes(procs: list[subprocess.Popen], first=signal.SIGINT) -> list[i
 # Beyond the silence rule's time: the planner's decision and its record. The rule counts sim time,
 # which on a busy host runs behind the wall clock the launcher waits in.
 ABANDON_GRACE_S = 5.0
+DEGRADED_SHARE = 0.25
+"""A node that ran on data older than the delay the start check found stable for more than this
+share of its steps (the sim its commands, an agent its neighbours' signals) ends the run degraded."""
+DEGRADED_EXIT = 3
 SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
 # A process costs memory and CPU to start and discover the others, and a lockstep step wakes every
 # process three times: the limit is on processes, which the grouped and composed layouts reduce.
@@ -359,7 +364,7 @@ class Launch:
         self.check_s = check_s  # the start check's seconds
         self.interrupted = False
         self.recorder_lost: int | None = None
-        self.frozen: dict[str, float] = {}  # process -> seconds since the start when it was found stopped
+        self.frozen: dict[str, float] = {}  # process -> seconds since the start it is stopped from, while it is
         self._stopped_since: dict[str, float] = {}
 
     def prepare(self) -> Path:
@@ -448,7 +453,10 @@ class Launch:
         self.exits.append((name, code, time.monotonic() - self.started))
 
     def _watch_frozen(self, now: float, at_least: float = FROZEN_S) -> None:
-        """Note every child stopped for `at_least` s; a frozen node starves the ones waiting on it."""
+        """Note every child stopped for `at_least` s; a frozen node starves the ones waiting on it.
+
+        A child is frozen only while it is: one that continues (SIGCONT) is no longer named.
+        """
         for name, proc in self.procs.items():
             if proc.poll() is None and is_stopped(proc.pid):
                 since = self._stopped_since.setdefault(name, now)
@@ -460,6 +468,12 @@ class Launch:
                     )
             else:
                 self._stopped_since.pop(name, None)
+                if name in self.frozen and proc.poll() is None:
+                    since = self.frozen.pop(name)
+                    print(
+                        f"launch: {name} runs again at {now - self.started:.1f} s (frozen from {since:.1f} s)",
+                        file=sys.stderr,
+                    )
 
     def wait(self) -> dict[str, int]:
         """Wait for the sim, whose end is the run's, then every other node; every node's exit code.
@@ -614,10 +628,12 @@ class Launch:
         return f"{first[0]} {describe_exit(first[1])}" + (f": {detail}" if detail else "")
 
     def outcome(self, codes: dict[str, int], domain: int) -> dict:
-        """How the run ended, for outcome.yaml and the bag's metadata."""
+        """How the run ended, for outcome.yaml and the bag's metadata: done, degraded, failed or interrupted."""
         reason = self.failure(codes)
         state = "interrupted" if self.interrupted else "failed" if reason else "done"
         statuses = {s["node"]: s for s in final_statuses(self.run_dir)}
+        degraded = degraded_reasons(statuses) if state == "done" else []
+        state = "degraded" if degraded else state
         nodes = {}
         for name in sorted(codes | self.abandoned_codes):
             code = codes.get(name, self.abandoned_codes.get(name))
@@ -632,13 +648,14 @@ class Launch:
             "none"
             if self.bag_dir is None
             else "complete"
-            if self.recorder_lost is None and state == "done"
+            if self.recorder_lost is None and state in ("done", "degraded")
             else f"cut short: the run {state}" + (f" ({reason})" if reason else "")
         )
         sim = statuses.get(SIM_NODE, {})
         return {
             "outcome": state,
             "reason": reason or "",
+            **({"degraded": degraded} if degraded else {}),
             "run_id": self.run_id,
             "domain": domain,
             "recording": recording,
@@ -677,6 +694,25 @@ class Launch:
         return out
 
 
+def degraded_reasons(statuses: dict[str, dict]) -> list[str]:
+    """Why a run that ended was outside its guarantees, from its nodes' final statuses; [] if it was not.
+
+    A node noted that it left them (the planner, after a live change the ring check refuses), or
+    ran on data older than the checked delay for more than DEGRADED_SHARE of its steps.
+    """
+    reasons = []
+    for name, status in sorted(statuses.items()):
+        for left in status.get("outside_guarantees") or ():
+            reasons.append(f"{name}: outside its guarantees {left['reason']} (from t = {left['t_s']:.3f} s)")
+        share = (status.get("deadlines") or {}).get("missed_fraction")
+        if share is not None and share > DEGRADED_SHARE:
+            reasons.append(
+                f"{name}: {share:.0%} of the data it ran on older than the delay the start check found stable "
+                f"(more than {DEGRADED_SHARE:.0%})"
+            )
+    return reasons
+
+
 def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
     """Write how the run ended to the run directory and, for a recorded run, into the bag's metadata.
 
@@ -693,7 +729,7 @@ def _record_outcome(launch: Launch, codes: dict[str, int], domain: int) -> dict:
             {
                 RECORDING_KEY: outcome["recording"],
                 "sync_control.outcome": outcome["outcome"],
-                "sync_control.reason": outcome["reason"],
+                "sync_control.reason": outcome["reason"] or "; ".join(outcome.get("degraded", ())),
                 "sync_control.run_id": launch.run_id,
                 "sync_control.nodes": json.dumps(outcome["nodes"], sort_keys=True),
             },
@@ -806,6 +842,9 @@ def main(argv: list[str] | None = None) -> int:
     code, outcome = _run(launch, report, lock)
     if code is None:
         _print_summary(launch, outcome, violations)
+    if code is None and outcome["outcome"] == "degraded":
+        print(f"launch: degraded: {'; '.join(outcome['degraded'])}", file=sys.stderr)
+        return DEGRADED_EXIT
     return code or 0
 
 

@@ -280,6 +280,8 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
         lines.append(f"  {scored_text(report)}")
     if b.failure:
         lines.append(f"  RUN FAILED: {b.failure}")
+    elif b.outcome == "degraded":
+        lines.append(f"  RUN DEGRADED: {b.outcome_reason}")
     if b.unproven:
         lines.append(f"  unproven (started outside its guarantees): {b.unproven}")
     head = f"  {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())

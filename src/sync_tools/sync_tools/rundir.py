@@ -51,8 +51,8 @@ def abandoned(run_dir: Path) -> list[dict]:
 def write_outcome(run_dir: Path, outcome: dict) -> None:
     """Write how the run ended into outcome.yaml.
 
-    `outcome` is {outcome: done|failed|interrupted, reason, run_id, domain,
-    recording: complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}.
+    `outcome` is {outcome: done|degraded|failed|interrupted, reason, degraded (its reasons), run_id,
+    domain, recording: complete|cut|none, nodes: {node: {exit_code, state, detail, dropped}}}.
     """
     (Path(run_dir) / OUTCOME_FILE).write_text(yaml.safe_dump(outcome, sort_keys=False))
 

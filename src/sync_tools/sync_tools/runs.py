@@ -139,7 +139,7 @@ class BagRun:
     statuses: each node's last recorded NodeStatus, {node: (state name, detail)}. degraded: every
     distinct (node, detail) a node reported DEGRADED with during the run. abandon_reasons: agent ->
     why the planner abandoned it. topology: the `Topology` kind, ring, chain or leader_follower.
-    outcome, outcome_reason: how the launcher found the run ended, done, failed or interrupted, from
+    outcome, outcome_reason: how the launcher found the run ended, done, degraded, failed or interrupted, from
     the bag's custom_data; None for a bag it did not record.
     """
 

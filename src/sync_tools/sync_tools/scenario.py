@@ -155,7 +155,14 @@ MONITOR_FIELDS: Fields = {
         "window_steps",
         default=20,
     ),
-    "error_bound": Field("an error beyond this means divergence", "number", "task units", 0.0, 1e12, default=1e12),
+    "error_bound": Field(
+        "an error beyond this means divergence; by default DIVERGENCE_FACTOR times the largest |x^d| of the "
+        "agent's plan over the run, at least DIVERGENCE_FACTOR task units",
+        "number",
+        "task units",
+        0.0,
+        1e12,
+    ),
     "delay_fraction": Field(
         "realtime: the share of a window's steps with neighbour data older than the checked delay that makes the "
         "run DEGRADED",
@@ -460,9 +467,39 @@ def _check_settings(section, mode: str, dt: float) -> CheckSettings:
     )
 
 
-def _monitor(section, plant: Plant) -> MonitorSpec:
-    """The `monitor` section, with the plant's effort limit."""
+DIVERGENCE_FACTOR = 10.0
+"""The default `monitor.error_bound`: this many times the plan's scale (`divergence_bound`)."""
+
+
+def divergence_bound(plan, i: int, duration_s: float) -> float:
+    """Agent i's default `monitor.error_bound`: DIVERGENCE_FACTOR x max(1, max_t |x^d_i(t)|).
+
+    An error ten times the size of everything the plan asks for is divergence whatever the law; the
+    floor of one task unit (m or rad) serves plans that stay near 0.
+
+    Parameters
+    ----------
+    plan : Plan
+        The run's plan.
+    i : int
+        The agent, 1-based.
+    duration_s : float
+        The run's length; x^d is sampled at 65 instants over it.
+
+    Returns
+    -------
+    float
+        The bound (task units).
+    """
+    scale = max(float(np.max(np.abs(plan.desired(i, t).x))) for t in np.linspace(0.0, duration_s, 65))
+    return DIVERGENCE_FACTOR * max(1.0, scale)
+
+
+def _monitor(section, plant: Plant, plan, i: int, duration_s: float) -> MonitorSpec:
+    """The `monitor` section, with the plant's effort limit and the default divergence bound."""
     monitor = read_fields(section, MONITOR_FIELDS, "monitor")
+    if monitor["error_bound"] is None:
+        monitor["error_bound"] = divergence_bound(plan, i, duration_s)
     return MonitorSpec(**monitor, effort_limit=plant.model.effort_limit)
 
 
@@ -551,7 +588,7 @@ def _agent_spec(raw: dict, law, i: int, plant: Plant, plan, topology: Topology, 
         stale_after_steps=common["stale_after_steps"],
         fault_policy=common["policy"],
         lockstep_timeout=common["lockstep_timeout"],
-        monitor=_monitor(raw.get("monitor"), plant),
+        monitor=_monitor(raw.get("monitor"), plant, plan, i, common["steps"] * common["dt"]),
     )
     return spec, uniform
 

@@ -185,7 +185,10 @@ class ControllerNode(GraphNode):
                 return
             if not self.lockstep:
                 self.deadlines.observe([a for _, a in result.ages])
-            reason = self.monitor.observe(k, result.tau, result.e, max((a for _, a in result.ages), default=0))
+            # an abandoned agent's drives are off and it coasts away: its error is no divergence of the loop
+            watched = self.index not in stepper.abandoned
+            age = max((a for _, a in result.ages), default=0)
+            reason = self.monitor.observe(k, result.tau, result.e, age) if watched else None
             if reason:
                 return self.finish(1, NodeStatus.FAILED, reason)
             command = convert.effort_to_msg(k * self.dt_ns, self.spec.effort_names, result.tau, self.command_msg)
@@ -204,6 +207,10 @@ class ControllerNode(GraphNode):
             self.last_progress = time.monotonic()
             if not self.lockstep:
                 return
+
+    def final_report(self) -> dict:
+        """Realtime: the run's accounting of its neighbours' data (`AgeStats.run_summary`)."""
+        return {"deadlines": self.deadlines.run_summary()} if not self.lockstep and self.deadlines.steps else {}
 
     def publish_deadlines(self) -> None:
         if self.deadlines.steps:

@@ -243,6 +243,7 @@ class PlannerNode(GraphNode):
             listing = ", ".join(f"agent {j}: {gains[name].tolist()}" for j, gains in sorted(uniform.items()))
             mismatch = f"{name} differs ({listing})"
         if mismatch and mismatch != self.mismatch:
+            self.note_outside(f"after a live change: ring-uniform gain {mismatch}")
             self.get_logger().error(
                 f"ring-uniform gain {mismatch}: the stability proof needs it equal on every "
                 "agent; each agent keeps its own value (synctl param set --all-agents sets all)"
@@ -265,6 +266,7 @@ class PlannerNode(GraphNode):
         if self.check is not None and self.state not in (NodeStatus.STARTING, None):
             live = [v for v in self.check.report().violations() if not self.check.check.allowed(v)]
         if live:
+            self.note_outside(f"after a live change: {'; '.join(live)}")
             self.get_logger().error(f"outside the run's guarantees after a live change: {'; '.join(live)}")
             self.set_status(NodeStatus.DEGRADED, f"outside its guarantees: {'; '.join(live)}")
         elif self.spec.unproven:

@@ -59,6 +59,7 @@ class GraphNode(Node):
         self.cpu_running: float | None = None  # the process's CPU seconds when this node began to run
         self.state, self.detail = None, ""
         self.dropped: dict[str, int] = {}
+        self.outside: list[dict] = []  # when and how the run left its guarantees (`note_outside`)
         self._hysteresis = StatusHysteresis(NodeStatus.RUNNING, NodeStatus.DEGRADED)
         self._status_pub = self.create_publisher(NodeStatus, status_topic(self.get_fully_qualified_name()), LATCHED)
         self.set_status(NodeStatus.STARTING)
@@ -92,6 +93,15 @@ class GraphNode(Node):
         msg.header.stamp = time_msg(self.now_ns())
         msg.header.frame_id = self.run_id
         self._status_pub.publish(msg)
+
+    def note_outside(self, reason: str) -> None:
+        """Note that the run has left its guarantees (a live change).
+
+        The final status lists it, and the launcher ends such a run `degraded`. A reason already
+        noted is not noted again.
+        """
+        if all(o["reason"] != reason for o in self.outside):
+            self.outside.append({"reason": reason, "t_s": self.now_ns() * 1e-9})
 
     def ours(self, msg, topic: str) -> bool:
         """True for a message of this run; another's is dropped, counted and logged once a second."""
@@ -141,6 +151,7 @@ class GraphNode(Node):
                             "detail": detail,
                             "exit_code": code,
                             "dropped": dict(self.dropped),
+                            "outside_guarantees": list(self.outside),
                             "pid": os.getpid(),
                             "cpu_s": time.process_time(),
                             "cpu_s_running": self.cpu_running,
