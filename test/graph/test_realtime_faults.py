@@ -4,8 +4,9 @@ The agent process of agent 2 is frozen (SIGSTOP) while the realtime graph runs: 
 stepping on the sim's clock, finds agent 2's newest error older than faults.stale_after_steps,
 switches to the virtual neighbour (w = 0, book Remark 8.3), reports DEGRADED on its status and
 NEIGHBOUR_STALE in its own SyncError, and the sim, integrating agent 2's ever older command,
-reports DEGRADED (commands older than the delay the start check found stable); once agent 2
-continues (SIGCONT), both are RUNNING again.
+reports DEGRADED (commands older than the delay the start check found stable); a live change on
+agent 1 meanwhile is refused, naming the delays it measures; once agent 2 continues (SIGCONT), both
+are RUNNING again.
 The recorded commands show that w = 0 reached the law: on every stale step agent 1's command is
 (3.26) with a virtual successor, computed offline from its recorded state, desired motion and
 own SyncError. The graph runs on UDP only, so the frozen process holds no shared-memory ports of
@@ -93,6 +94,12 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
             # The sim integrates agent 2's last command for ever longer: older than the command
             # delay the start check found stable, so the run is outside its guarantees.
             wait_for("/sim/status", "state", NodeStatus.DEGRADED, domain_id)
+            # A live change is checked for the delays the start check found stable; agent 1 measures
+            # its neighbour's data far older than those, so it refuses any, naming them.
+            refused = synctl("param", "set", "/agent_1/controller", "k_p", "1.0", domain=domain_id)
+            assert refused.returncode == 1, refused.stdout
+            assert "the neighbour data is older than the" in refused.stderr, refused.stderr
+            assert "/agent_2/controller p99" in refused.stderr, refused.stderr
         finally:
             os.kill(frozen, signal.SIGCONT)
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)

@@ -3,7 +3,7 @@
     python -m sync_tools.launch SCENARIO [--check] [--record DIR [--topics PATTERN ...]] [--set key=value]...
                                 [--mode lockstep|realtime] [--layout process|composed|grouped[:K]]
                                 [--domain ID|auto] [--discovery localhost|subnet] [--run-dir DIR]
-                                [--exec-prefix NODE=COMMAND]...
+                                [--realtime-priority N] [--exec-prefix NODE=COMMAND]...
     python -m sync_tools.launch --list | --format
 
 The scenario is validated before any process starts: one error line naming the bad field, exit 2.
@@ -41,9 +41,11 @@ from pathlib import Path
 
 import yaml
 
+from sync_control.core.fields import Field
 from sync_control.core.specs import thaw
 from sync_control.core.topology import AGENT_INDEX
 from sync_control.ros.identity import new_run_id, write_secret
+from sync_control.ros.memory import LOCK_MEMORY_ENV
 from sync_control.ros.names import (
     CLOCK_TOPIC,
     DIAGNOSTICS_TOPIC,
@@ -65,11 +67,12 @@ from sync_control.ros.names import (
 )
 from sync_control.ros.params import parameter_file_text
 
-from . import check
+from . import check, scheduling
 from .bag.metadata import METADATA_FILE, RECORDING_KEY, update_custom_data
 from .bag.reader import reindex
 from .catalog import scenario_lines
 from .domain import DISCOVERY_RANGES, DOMAIN, DomainError, claim, discovery_env, parse_domain
+from .options import add_option
 from .rundir import (
     ABANDONED_FILE,
     CHECK_FILE,
@@ -81,7 +84,7 @@ from .rundir import (
     recorded_run_dir,
     write_outcome,
 )
-from .scenario import HOSTINGS, LAYOUT_FIELDS, RunSpec, ScenarioError, load
+from .scenario import HOSTINGS, LAYOUT_FIELDS, SCHEDULING_FIELDS, RunSpec, ScenarioError, load
 from .schema import describe
 
 STOP_GRACE_S = 5.0
@@ -248,8 +251,8 @@ def _die_with_parent() -> None:
     ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
-def _child(command: list[str]) -> subprocess.Popen:
-    return subprocess.Popen(command, preexec_fn=_die_with_parent)
+def _child(command: list[str], env: dict | None = None) -> subprocess.Popen:
+    return subprocess.Popen(command, env=env, preexec_fn=_die_with_parent)
 
 
 def stop_process(proc: subprocess.Popen, first=signal.SIGINT) -> int:
@@ -286,6 +289,14 @@ DEGRADED_SHARE = 0.25
 """A node that ran on data older than the delay the start check found stable for more than this
 share of its steps (the sim its commands, an agent its neighbours' signals) ends the run degraded."""
 DEGRADED_EXIT = 3
+REALTIME_PRIORITY = Field(
+    "run the sim's process under SCHED_FIFO at this priority and the controllers' one below, memory locked "
+    "(the scenario's scheduling section; refused where this user may not)",
+    "integer",
+    "",
+    SCHEDULING_FIELDS["priority"].low,
+    SCHEDULING_FIELDS["priority"].high,
+)
 SCENARIOS_DIR = Path(os.environ.get("SYNC_ROOT", ".")) / "scenarios"
 # A process costs memory and CPU to start and discover the others, and a lockstep step wakes every
 # process three times: the limit is on processes, which the grouped and composed layouts reduce.
@@ -417,13 +428,21 @@ class Launch:
     def _start(self, name: str, command: list[str]) -> subprocess.Popen:
         """Start process `name`: a node's full name, a group's, or "recorder".
 
-        It starts behind the first --exec-prefix whose pattern matches it or one of the nodes it hosts.
+        It starts behind the first --exec-prefix whose pattern matches it or one of the nodes it
+        hosts; one that hosts the sim or controllers under the scenario's realtime scheduling.
         """
         names = [name, *self.hosts.get(name, ())]
         prefix = next(
             (words for pattern, words in self.prefixes if any(fnmatch.fnmatchcase(n, pattern) for n in names)), []
         )
-        return _child(prefix + command)
+        rt = self.spec.scheduling
+        loop = {SIM_NODE} | {controller_node(i) for i in range(1, self.spec.n + 1)}
+        scheduled = rt.realtime and any(n in loop for n in names)
+        if not scheduled:
+            return _child(prefix + command)
+        proc = _child(prefix + command, {**os.environ, LOCK_MEMORY_ENV: "1"} if rt.lock_memory else None)
+        scheduling.schedule(proc.pid, rt, SIM_NODE in names)
+        return proc
 
     def start_nodes(self, params_file: Path) -> None:
         """Start the layout's processes in order."""
@@ -788,6 +807,7 @@ def _parser() -> argparse.ArgumentParser:
         f"per process (grouped; K {LAYOUT_FIELDS['group_size'].range()}, default n / cores), or every node "
         "in one process (composed); overrides the scenario's layout",
     )
+    add_option(parser, REALTIME_PRIORITY, "--realtime-priority", metavar="N")
     parser.add_argument(
         "--run-dir",
         metavar="DIR",
@@ -832,6 +852,9 @@ def main(argv: list[str] | None = None) -> int:
         violations = _allowed_violations(args.scenario, prepared, report)
         scenario = check.attach(scenario, prepared.check, report)
         bag_dir, record_topics = _recording(args, scenario)
+        refused = scheduling.refusal(scenario.scheduling)
+        if refused:
+            raise Refused(refused)
         lock = _claim_domain(requested, scenario, args.discovery)
     except Refused as err:
         print(f"launch: error: {err}", file=sys.stderr)
@@ -860,8 +883,10 @@ def _exec_prefixes(parser: argparse.ArgumentParser, given: list[str]) -> list[tu
 
 
 def _overrides(parser: argparse.ArgumentParser, args) -> list[str]:
-    """The scenario overrides of --set, --mode and --layout, in that order."""
+    """The scenario overrides of --set, --mode, --realtime-priority and --layout, in that order."""
     overrides = list(args.overrides) + ([f"mode={args.mode}"] if args.mode else [])
+    if args.realtime_priority is not None:
+        overrides += ["scheduling.policy=fifo", f"scheduling.priority={args.realtime_priority}"]
     try:
         return overrides + (parse_layout(args.layout) if args.layout else [])
     except ValueError as err:

@@ -42,6 +42,8 @@ from sync_sim.plants.base import ENTRY_FIELDS
 from sync_sim.plants.integrators import INTEGRATORS
 from sync_sim.plants.parallel import PRRChain
 
+from .scheduling import POLICIES, Scheduling
+
 MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold", "virtual")
 HOSTINGS = ("process", "grouped", "composed")
@@ -81,6 +83,11 @@ TOP_LEVEL: Fields = {
     "supervision": Field("the planner's abandonment policy (a mapping, below); none by default", "mapping"),
     "layout": Field(
         "how the nodes are hosted in processes (a mapping, below; launch.sh --layout overrides it)", "mapping"
+    ),
+    "scheduling": Field(
+        "realtime scheduling of the sim's and the controllers' processes (a mapping, below; launch.sh "
+        "--realtime-priority sets it)",
+        "mapping",
     ),
 }
 TOPOLOGY_FIELDS: Fields = {
@@ -197,6 +204,22 @@ LAYOUT_FIELDS: Fields = {
         default="process",
     ),
     "group_size": Field("grouped: agents per process; default n / cores rounded up", "integer", "", 1, 1000),
+}
+SCHEDULING_FIELDS: Fields = {
+    "policy": Field(
+        "other: the OS's normal scheduling; fifo or rr: SCHED_FIFO or SCHED_RR, the sim's process at priority "
+        "and the controllers' one below (sync_tools.scheduling)",
+        "choice",
+        choices=("other", *POLICIES),
+        default="other",
+    ),
+    "priority": Field("the sim's process's realtime priority", "integer", "", 2, 99, default=50),
+    "lock_memory": Field("the scheduled processes lock their memory (mlockall)", "flag", default=True),
+    "cpus": Field(
+        "the CPUs the scheduled processes are pinned to; default any",
+        "list",
+        entry=Field("a CPU", "integer", "", 0, 4095),
+    ),
 }
 MAX_VALUES = 100_000
 """More values than any scenario has (a few thousand): YAML aliases can repeat a list endlessly."""
@@ -353,6 +376,7 @@ class RunSpec:
     check_settings: CheckSettings = CheckSettings()
     check: CheckSpec | None = None
     layout: Layout = Layout()
+    scheduling: Scheduling = Scheduling()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "agents", tuple(self.agents))
@@ -658,6 +682,8 @@ def _resolve(raw: dict) -> RunSpec:
     supervision, lookahead, supervised = _supervision(top["supervision"], topology.n, plants, beta)
     _check_ring_uniform(law, uniform)
     layout = Layout(**read_fields(top["layout"], LAYOUT_FIELDS, "layout"))
+    scheduling = read_fields(top["scheduling"], SCHEDULING_FIELDS, "scheduling")
+    scheduling = Scheduling(**{**scheduling, "cpus": None if scheduling["cpus"] is None else tuple(scheduling["cpus"])})
     return RunSpec(
         name=top["name"],
         description=top["description"],
@@ -695,6 +721,7 @@ def _resolve(raw: dict) -> RunSpec:
         allow_unproven=allow_unproven,
         check_settings=check_settings,
         layout=layout,
+        scheduling=scheduling,
     )
 
 

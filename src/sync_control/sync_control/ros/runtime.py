@@ -34,6 +34,7 @@ from sync_control.core.hysteresis import StatusHysteresis
 from sync_msgs.msg import NodeStatus
 
 from .convert import time_msg
+from .memory import lock_memory
 from .names import RECORDER_NODE, SIM_NODE, status_topic
 from .qos import LATCHED
 
@@ -213,6 +214,11 @@ def run_nodes(makers: list[Callable[[], GraphNode]], argv: list[str] | None = No
     process returns 2. SIGINT and SIGTERM end every node cleanly: exit code 130 or 143, unless it
     had finished.
     """
+    try:
+        lock_memory()
+    except OSError as err:
+        print(f"error: scheduling.lock_memory: {err}", file=sys.stderr)
+        return 2
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[GraphNode] = []
     try:
