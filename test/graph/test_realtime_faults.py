@@ -99,7 +99,7 @@ def test_a_frozen_neighbour_goes_stale_and_recovers(domain_id, tmp_path):
             refused = synctl("param", "set", "/agent_1/controller", "k_p", "1.0", domain=domain_id)
             assert refused.returncode == 1, refused.stdout
             assert "the neighbour data is older than the" in refused.stderr, refused.stderr
-            assert "/agent_2/controller p99" in refused.stderr, refused.stderr
+            assert "/agent_2/controller median" in refused.stderr, refused.stderr
         finally:
             os.kill(frozen, signal.SIGCONT)
         wait_for("/agent_1/controller/status", "state", NodeStatus.RUNNING, domain_id)

@@ -182,6 +182,21 @@ def test_realtime_the_agent_catches_up_once_the_desired_motion_is_early_again():
     assert s.publish() is None
 
 
+def test_realtime_a_desired_motion_is_held_no_longer_than_desired_hold_steps():
+    """A planner that stops for good: the agent holds its last desired motion 3 steps, then waits
+    (the sim's hold then ends the run, where before the agent stopped at once)."""
+    s = stepper(NeighbourPolicy(lockstep=False, desired_hold_steps=3))
+    s.offer_state(0, AgentState(q=ZERO, v=ZERO))
+    s.offer_desired(0, desired_at(0.0))
+    s.publish(), s.complete()
+    ran = []
+    for k in range(1, 8):
+        s.offer_state(k, AgentState(q=ZERO, v=ZERO))
+        if s.publish() is not None:
+            ran.append(s.complete().k)
+    assert ran == [2, 3]  # 1 waited for; 2 and 3 on step 0's; from 4 on it is older than 3 steps
+
+
 def test_realtime_no_desired_motion_at_all_is_waited_for_with_the_newest_two_states_kept():
     s = stepper(NeighbourPolicy(lockstep=False))
     for k in range(5):

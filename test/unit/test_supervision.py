@@ -92,3 +92,29 @@ def test_bad_formation_input_gets_one_error_naming_the_field(override, message):
     with pytest.raises(ScenarioError) as err:
         load(SCENARIOS / "ch8_failure.yaml", [override])
     assert message in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_an_agent_silenced_then_heard_again_for_readmit_after_s_is_taken_back():
+    """dt 0.05 s, silence 0.3 s (6 steps), readmission after 1 s (20 steps) of messages."""
+    spec = SupervisionSpec(silence_s=0.3, readmit_after_s=1.0)
+    sup = Supervisor(spec, Topology.ring(4), dt=0.05)
+    (found,) = sup.silent({2: 7}, from_step=50)
+    assert found.rule == "silence" and sup.abandoned_at(50) == {2}
+    # messages again from progress 60 on, one a step; a gap of 7 steps at 70 starts the count anew
+    heard = [p for p in list(range(60, 65)) + list(range(72, 100)) if sup.heard(2, p, from_step=p + 3)]
+    assert heard == [92]  # 20 steps after 72
+    (record,) = sup.records
+    assert (record.from_step, record.until_step) == (50, 95) and 2 in sup.live()
+    assert sup.abandoned_at(94) == {2} and sup.abandoned_at(95) == frozenset()
+    # abandoned again later: a second record, the first stays closed
+    sup.silent({2: 7}, from_step=120)
+    assert [(r.from_step, r.until_step) for r in sup.records] == [(50, 95), (120, None)]
+
+
+def test_error_and_requested_abandonments_are_never_readmitted():
+    sup = Supervisor(SupervisionSpec(silence_s=0.3, readmit_after_s=0.1), Topology.ring(4), dt=0.05)
+    sup.abandon(1, 10, "requested")
+    assert not any(sup.heard(1, p, from_step=p) for p in range(100))
+    off = Supervisor(SupervisionSpec(silence_s=0.3), Topology.ring(4), dt=0.05)
+    off.silent({3: 7}, from_step=0)
+    assert not any(off.heard(3, p, from_step=p) for p in range(100)) and 3 not in off.live()

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 from sync_msgs.msg import RingStatus
 
-from sync_control.ros.convert import topology_from_ring
+from sync_control.ros.convert import ring_abandoned, ring_records, topology_from_ring
 from sync_tools.synctl import ring_eps
 
 
@@ -31,3 +31,18 @@ def test_eps_uses_w_0_for_an_abandoned_agent_and_the_leader_for_a_follower():
     followers = topology_from_ring(RingStatus(n=3, closed=False, topology="leader_follower"))
     expected = {i: (w[i] - w[followers.successor(i)]).tolist() for i in (2, 3)}
     assert {i: ring_eps(w, followers)[i].tolist() for i in (2, 3)} == expected
+
+
+def test_the_records_of_a_ring_with_a_readmission_and_of_an_older_bag():
+    ring = SimpleNamespace(
+        abandoned=[12, 7, 12],
+        abandoned_from_step=[40, 97, 150],
+        reasons=["silence", "silence", "silence again"],
+        readmitted_at_step=[80, 0, 0],
+    )
+    assert ring_records(ring) == [(12, 40, 80, "silence"), (7, 97, None, "silence"), (12, 150, None, "silence again")]
+    assert ring_abandoned(ring) == {7, 12}
+    ring.readmitted_at_step = [80, 0, 170]
+    assert ring_abandoned(ring) == {7}
+    older = SimpleNamespace(abandoned=[3], abandoned_from_step=[9], reasons=["error rule"])
+    assert ring_records(older) == [(3, 9, None, "error rule")] and ring_abandoned(older) == {3}

@@ -527,7 +527,8 @@ class Launch:
             if "recorder" in self.frozen:
                 break
             left = {name for name, code in codes.items() if code}
-            gone = {controller_node(a["agent"]) for a in abandoned(self.run_dir)} & left if left else set()
+            out = {controller_node(a["agent"]) for a in abandoned(self.run_dir) if a.get("readmitted_at") is None}
+            gone = out & left if left else set()
             for name in gone:
                 self.abandoned_codes[name] = codes.pop(name)
                 print(
@@ -1013,7 +1014,12 @@ def _print_summary(launch: Launch, outcome: dict, violations: list[str]) -> None
             file=sys.stderr,
         )
     scenario, bag_dir = launch.spec, launch.bag_dir
-    gone = [f"agent {a['agent']} from step {a['from_step']} ({a['reason']})" for a in abandoned(launch.run_dir)]
+    gone = [
+        f"agent {a['agent']} from step {a['from_step']}"
+        + (f" to {a['readmitted_at']}, readmitted" if a.get("readmitted_at") is not None else "")
+        + f" ({a['reason']})"
+        for a in abandoned(launch.run_dir)
+    ]
     timing = outcome["timing"]
     print(
         f"launch: {scenario.name}: {scenario.steps} steps done"

@@ -284,6 +284,8 @@ def table(report: Report, band_percent: float = DEFAULT_BAND_PERCENT, band: floa
         lines.append(f"  RUN DEGRADED: {b.outcome_reason}")
     if b.unproven:
         lines.append(f"  unproven (started outside its guarantees): {b.unproven}")
+    for a, k, back, why in b.readmitted:
+        lines.append(f"  agent {a} abandoned from step {k} ({why}), readmitted from step {back}")
     head = f"  {'agent':>5s}" + "".join(f" {h:>10s}" for h, _ in COLUMNS.values())
     lines += [head, "  " + "-" * (len(head) - 2)]
     rows = [(str(i + 1), m.agent(i)) for i in range(b.run.n)] + [("all", m.summary())]
@@ -357,6 +359,10 @@ def document(reports: list[Report], band_percent: float = DEFAULT_BAND_PERCENT, 
                 "abandoned": [
                     {"agent": a, "from_step": k, "reason": b.abandon_reasons.get(a, "")}
                     for a, k in sorted(b.run.abandoned.items())
+                ],
+                "readmitted": [
+                    {"agent": a, "from_step": k, "readmitted_at": back, "reason": why}
+                    for a, k, back, why in b.readmitted
                 ],
                 "guard_activity": None
                 if guard is None

@@ -40,7 +40,10 @@ def final_statuses(run_dir: Path) -> list[dict]:
 
 
 def abandoned(run_dir: Path) -> list[dict]:
-    """The planner's record of abandoned agents ({agent, from_step, reason}), empty if none."""
+    """The planner's record of abandonments ({agent, from_step, reason, readmitted_at}), empty if none.
+
+    readmitted_at is the step a readmitted agent was taken back from, None while it is abandoned.
+    """
     path = Path(run_dir) / ABANDONED_FILE
     try:
         return yaml.safe_load(path.read_text()) or []

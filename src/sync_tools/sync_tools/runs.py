@@ -26,7 +26,7 @@ from sync_control.core.plans.formation import FormationPlan
 from sync_control.core.specs import thaw
 from sync_control.core.topology import Topology
 from sync_control.core.urdf import robot_model
-from sync_control.ros.convert import DESIRED_FIELDS, stamp_ns, time_msg, topology_from_ring
+from sync_control.ros.convert import DESIRED_FIELDS, ring_records, stamp_ns, time_msg, topology_from_ring
 from sync_control.ros.names import SCENARIO_TOPIC
 from sync_control.ros.runtime import STATE_NAMES
 from sync_msgs.msg import DesiredState, NodeStatus
@@ -138,7 +138,9 @@ class BagRun:
     the bag, every .mcap has its summary. messages: agent messages read. warnings: for the reader.
     statuses: each node's last recorded NodeStatus, {node: (state name, detail)}. degraded: every
     distinct (node, detail) a node reported DEGRADED with during the run. abandon_reasons: agent ->
-    why the planner abandoned it. topology: the `Topology` kind, ring, chain or leader_follower.
+    why the planner abandoned it. readmitted: (agent, from step, readmitted at, reason) of each
+    abandonment that ended in a readmission (`run.abandoned` has the agents abandoned at the end).
+    topology: the `Topology` kind, ring, chain or leader_follower.
     outcome, outcome_reason: how the launcher found the run ended, done, degraded, failed or interrupted, from
     the bag's custom_data; None for a bag it did not record.
     """
@@ -153,6 +155,7 @@ class BagRun:
     statuses: dict[str, tuple[str, str]] = field(default_factory=dict)
     degraded: list[tuple[str, str]] = field(default_factory=list)
     abandon_reasons: dict[int, str] = field(default_factory=dict)
+    readmitted: list[tuple[int, int, int, str]] = field(default_factory=list)
     topology: str = "ring"
     outcome: str | None = None
     outcome_reason: str = ""
@@ -470,8 +473,10 @@ def load_bag(bag: str | Path) -> BagRun:
     errors = [by_topic[f"/agent_{i}/sync_error"] for i in range(1, n + 1)]
     # Steps 0..steps-1 that every agent still on the ring has (a killed recorder leaves the last
     # ones ragged; an abandoned agent whose process ended has none after it, NaN in the arrays).
-    # a RingStatus recorded before abandonment existed (an older bag) has no abandoned fields
-    abandoned = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "abandoned_from_step", ())))
+    # a RingStatus recorded before abandonment existed (an older bag) has no abandoned fields; an
+    # agent readmitted is back on the ring at the end
+    records = ring_records(ring) if hasattr(ring, "abandoned") else []
+    abandoned = {a: k for a, k, back, _ in records if back is None}
     gone = set(abandoned)
     steps = min(1 + max(m.step for m in msgs) for i, msgs in enumerate(errors, start=1) if i not in gone)
     sample = next((m for m in errors[0] if m.step > 0), None)
@@ -482,7 +487,7 @@ def load_bag(bag: str | Path) -> BagRun:
         by_topic[topic] = _desired_samples(by_topic[topic], dt_ns)
     run, skipped = _run_from_messages(by_topic, n, steps, dt_ns)
     run.abandoned = abandoned
-    reasons = dict(zip(getattr(ring, "abandoned", ()), getattr(ring, "reasons", ())))
+    reasons = {a: why for a, _, back, why in records if back is None}
     # The run directory beside the bag, else the scenario the planner latched into it (a bag
     # recorded from a replay has no run directory of its own).
     scenario_file = recorded_run_dir(bag.resolve()) / "scenario.yaml"
@@ -530,6 +535,7 @@ def load_bag(bag: str | Path) -> BagRun:
         outcome=custom.get("sync_control.outcome"),
         outcome_reason=custom.get("sync_control.reason", ""),
         topology=topology,
+        readmitted=[r for r in records if r[2] is not None],
     )
     score_true_state(run, result.spec)
     for i in result.sensed:

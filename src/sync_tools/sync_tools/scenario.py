@@ -181,9 +181,35 @@ MONITOR_FIELDS: Fields = {
     ),
 }
 SUPERVISION_FIELDS: Fields = {
-    "error_bound": Field("abandon an agent whose |e| stays above this", "number", "task units", 1e-12, 1e6),
-    "error_time_s": Field("how long |e| must stay above error_bound", "number", "s", 0.0, 600.0, default=0.1),
-    "silence_s": Field("realtime: abandon an agent silent for longer than this", "number", "s", 0.01, 600.0),
+    "error_bound": Field(
+        "abandon an agent whose own share of its error, |c^-1 E| (|e| for a law without E), stays above this",
+        "number",
+        "task units",
+        1e-12,
+        1e6,
+    ),
+    "error_time_s": Field("how long it must stay above error_bound", "number", "s", 0.0, 600.0, default=0.1),
+    "silence_s": Field(
+        "realtime: abandon an agent silent while the sim advanced longer than this",
+        "number",
+        "s (sim time)",
+        0.01,
+        600.0,
+    ),
+    "readmit": Field(
+        "realtime: take an agent the silence rule abandoned back into the ring once it publishes again "
+        "(core.supervision; needs silence_s)",
+        "flag",
+        default=True,
+    ),
+    "readmit_after_s": Field(
+        "how long it must publish again, every message within silence_s of the one before",
+        "number",
+        "s (sim time)",
+        0.01,
+        600.0,
+        default=1.0,
+    ),
     "lookahead_steps": Field(
         "how many steps ahead the planner publishes the desired motion; a decision takes effect that many steps "
         f"later (without a policy the planner runs {UNSUPERVISED_LOOKAHEAD_STEPS} ahead)",
@@ -546,6 +572,14 @@ def _supervision(section, n: int, plants: list[Plant], beta) -> tuple[Supervisio
     policy = read_fields(section, SUPERVISION_FIELDS, "supervision", {"n": n})
     if policy["error_bound"] is None and policy["silence_s"] is None:
         raise ScenarioError("supervision: give error_bound (and error_time_s) and/or silence_s")
+    given = [key for key in ("readmit", "readmit_after_s") if section.get(key) is not None]
+    if policy["silence_s"] is None and given:
+        raise ScenarioError(
+            f"supervision.{given[0]}: readmission takes back agents the silence rule abandoned; "
+            f"give silence_s, or leave {given[0]} out"
+        )
+    if not policy.pop("readmit") or policy["silence_s"] is None:
+        policy["readmit_after_s"] = None
     lookahead = policy.pop("lookahead_steps")
     dof = coupled_dof(p.spec.kind for p in plants)
     coupling = None if beta is None else tuple(float(b) for b in np.atleast_1d(beta)[:dof])
@@ -610,6 +644,7 @@ def _agent_spec(raw: dict, law, i: int, plant: Plant, plan, topology: Topology, 
         dt_ns=common["dt_ns"],
         mode=common["mode"],
         stale_after_steps=common["stale_after_steps"],
+        hold_after_s=common["hold_after_s"],
         fault_policy=common["policy"],
         lockstep_timeout=common["lockstep_timeout"],
         monitor=_monitor(raw.get("monitor"), plant, plan, i, common["steps"] * common["dt"]),

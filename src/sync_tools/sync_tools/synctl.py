@@ -57,7 +57,7 @@ from std_srvs.srv import Trigger
 
 from sync_control.core.fields import Field
 from sync_control.core.topology import AGENT_INDEX, Topology
-from sync_control.ros.convert import stamp_ns, topology_from_ring
+from sync_control.ros.convert import ring_abandoned, ring_records, stamp_ns, topology_from_ring
 from sync_control.ros.names import (
     ABANDON_SERVICE,
     CLOCK_TOPIC,
@@ -286,7 +286,7 @@ class Graph:
         """
         if self.ring is None:
             return set()
-        abandoned = set(self.ring.abandoned)
+        abandoned = ring_abandoned(self.ring)
         return {controller_node(i) for i in range(1, self.ring.n + 1) if i not in abandoned} | {SIM_NODE, PLANNER_NODE}
 
     def discover(self) -> str:
@@ -661,7 +661,8 @@ def cmd_ring(g: Graph, args) -> int:
     )
     if ring and ring.abandoned:
         header += ", abandoned: " + "; ".join(
-            f"{a} from step {k} ({why})" for a, k, why in zip(ring.abandoned, ring.abandoned_from_step, ring.reasons)
+            f"{a} from step {k}" + (f" to {back}, readmitted" if back is not None else "") + f" ({why})"
+            for a, k, back, why in ring_records(ring)
         )
     print(header + (f"; /clock {clock_ns * 1e-9:.3f} s" if clock_ns is not None else "; no /clock"))
     print(
@@ -697,7 +698,7 @@ def cmd_watch(g: Graph, args) -> int:
     agents = [int(AGENT_NODE.match(n)[1]) for n in names]
     n = len(agents)
     topology = topology_from_ring(g.ring) if g.ring else Topology.ring(n)
-    abandoned = frozenset(g.ring.abandoned) if g.ring else frozenset()
+    abandoned = ring_abandoned(g.ring) if g.ring else frozenset()
     seen = _follow_agents(g, agents)
     print(
         f"peak |eps_i| over each {args.period:g} s, eps_i = w_i - w_(i+1) (state units); "

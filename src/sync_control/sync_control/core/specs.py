@@ -198,6 +198,7 @@ class AgentSpec:
     fault_policy: str
     lockstep_timeout: float
     monitor: MonitorSpec = MonitorSpec()
+    hold_after_s: float = 2.0  # faults.hold_after_s: realtime, how long a late desired motion is held
 
     def __post_init__(self) -> None:
         for name in ("gains", "model", "effort_names", "virtual"):
@@ -221,12 +222,13 @@ class AgentSpec:
         Returns
         -------
         NeighbourPolicy
-            From `mode`, `stale_after_steps` and `fault_policy`.
+            From `mode`, `stale_after_steps`, `fault_policy` and `hold_after_s`.
         """
         return NeighbourPolicy(
             lockstep=self.mode == "lockstep",
             stale_after_steps=self.stale_after_steps,
             virtual_when_stale=self.fault_policy == "virtual",
+            desired_hold_steps=max(1, round(self.hold_after_s * 1e9 / self.dt_ns)),
         )
 
 

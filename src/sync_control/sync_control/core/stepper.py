@@ -15,7 +15,9 @@ Which step a realtime agent runs: the newest state that has its desired motion. 
 desired motion is still missing when the next state arrives is not waited for: the newer state
 runs with the newest desired motion at hand (held, the step marked degraded), and so does every
 state after a held step until one arrives with its own, so that a planner running late never
-stops an agent.
+stops an agent. A desired motion is held for at most `desired_hold_steps`, the sim's
+`faults.hold_after_s`: past that the planner is silent, the agent waits, and the sim's hold ends
+the run.
 
 The abandoned set travels with each step's desired motion (the planner decides it at a step), so
 every agent applies an abandonment from the same step. An abandoned agent still publishes its
@@ -50,6 +52,7 @@ class NeighbourPolicy:
     lockstep: bool = True
     stale_after_steps: int = 10
     virtual_when_stale: bool = False  # faults.policy: virtual (w = 0) instead of hold
+    desired_hold_steps: int = 10  # realtime: how long a late desired motion is held (faults.hold_after_s)
 
     def __post_init__(self) -> None:
         STALE_AFTER_STEPS.check(self.stale_after_steps, "faults.stale_after_steps")
@@ -216,7 +219,7 @@ class AgentStepper:
         newest, behind = max(self._states), len(self._states) == 2 or self._desired_age > 0
         if ready:
             k, self._desired_age = max(ready), 0
-        elif behind and self._latest is not None and self._latest[0] < newest:
+        elif behind and self._latest is not None and 0 < newest - self._latest[0] <= self.policy.desired_hold_steps:
             k, (held, desired, abandoned) = newest, self._latest
             self._desired[k], self._abandoned_at[k], self._desired_age = desired, abandoned, k - held
         else:

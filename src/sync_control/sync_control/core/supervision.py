@@ -20,6 +20,12 @@ a range):
   (sim time: a host that stalls as a whole stalls the sim too);
 - **request**: `/planner/abandon` with a reason.
 
+**Readmission** (`readmit_after_s`): an agent the silence rule abandoned that then publishes again,
+every message within `silence_s` of the sim's progress of the one before, for `readmit_after_s` of
+sim time, is taken back into the ring, from the first step not yet published: the silence was a
+stall of its process, not a fault of its robot. Agents abandoned by the error rule or on request
+stay abandoned: their robot, or an operator, is the reason.
+
 The last `min_live` agents are never abandoned. Decisions are made at a step: lockstep judges step
 k once every live agent's error of k is in. An abandonment decided there takes effect at the
 first step whose desired motion is not yet published, k + lookahead_steps, in the graph and in
@@ -28,6 +34,7 @@ the in-process reference alike: the abandoned set travels with each step's Desir
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -55,6 +62,9 @@ class SupervisionSpec:
     coupling_beta : tuple of float or None
         beta of the law's cross-coupled error E (module docstring), one value or one per coupled
         DOF; None for a law without E, whose error rule judges |e|.
+    readmit_after_s : float or None
+        Readmission (module docstring): how long an agent abandoned for silence must publish
+        again (s of sim time); None: never.
     """
 
     error_bound: float | None = None
@@ -63,6 +73,7 @@ class SupervisionSpec:
     min_live: int = 2
     error_dof: int | None = None
     coupling_beta: tuple[float, ...] | None = None
+    readmit_after_s: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,11 +87,20 @@ class ErrorSample:
 
 @dataclass(frozen=True)
 class Abandonment:
-    """An agent abandoned from step `from_step` on, and why."""
+    """An agent abandoned from step `from_step` on (up to `until_step`, if readmitted), and why.
+
+    `rule` is the one that decided it: error, silence or request.
+    """
 
     agent: int
     from_step: int
     reason: str
+    rule: str = "request"
+    until_step: int | None = None
+
+    def covers(self, k: int) -> bool:
+        """Whether the agent is abandoned at step k by this record."""
+        return self.from_step <= k and (self.until_step is None or k < self.until_step)
 
 
 def error_sample(signal, c: np.ndarray, dof: int | None) -> ErrorSample:
@@ -120,8 +140,10 @@ class Supervisor:
 
     def __init__(self, spec: SupervisionSpec, topology: Topology, dt: float):
         self.spec, self.topology, self.n, self.dt = spec, topology, topology.n, dt
-        self.abandoned: dict[int, Abandonment] = {}
+        self.abandoned: dict[int, Abandonment] = {}  # agent -> the record that abandons it now
+        self.records: list[Abandonment] = []  # every abandonment of the run, readmitted ones closed
         self._over_since: dict[int, int] = {}  # agent -> first step of its current streak above the bound
+        self._heard: dict[int, tuple[int, int]] = {}  # silenced agent -> (progress of its return, of its newest)
         self._integral: dict[int, np.ndarray] = {}  # agent -> Int (eps_i - eps_{i-1}) up to the step judged
 
     def live(self) -> list[int]:
@@ -147,7 +169,7 @@ class Supervisor:
         frozenset of int
             The agents whose abandonment takes effect at k or earlier.
         """
-        return frozenset(a.agent for a in self.abandoned.values() if a.from_step <= k)
+        return frozenset(a.agent for a in self.records if a.covers(k))
 
     def refusal(self, agent: int) -> str | None:
         """Why an agent cannot be abandoned now, or None.
@@ -173,7 +195,7 @@ class Supervisor:
             )
         return None
 
-    def abandon(self, agent: int, from_step: int, reason: str) -> Abandonment:
+    def abandon(self, agent: int, from_step: int, reason: str, rule: str = "request") -> Abandonment:
         """Record an abandonment; the caller has checked `refusal`.
 
         Parameters
@@ -184,15 +206,50 @@ class Supervisor:
             The first step it is abandoned at.
         reason : str
             Why, for the log and /ring.
+        rule : str
+            The rule that decided it: error, silence or request.
 
         Returns
         -------
         Abandonment
             The record.
         """
-        found = Abandonment(agent, from_step, reason)
+        found = Abandonment(agent, from_step, reason, rule)
         self.abandoned[agent] = found
+        self.records.append(found)
+        self._over_since.pop(agent, None)
         return found
+
+    def heard(self, agent: int, progress: int, from_step: int) -> Abandonment | None:
+        """Readmission (module docstring): a message of an abandoned agent, as the sim had gone `progress` steps.
+
+        Parameters
+        ----------
+        agent : int
+            The agent that published.
+        progress : int
+            The sim steps the planner has seen pass since the start.
+        from_step : int
+            The step a readmission takes effect at.
+
+        Returns
+        -------
+        Abandonment or None
+            The closed record if the agent is readmitted now, else None.
+        """
+        record, spec = self.abandoned.get(agent), self.spec
+        if record is None or record.rule != "silence" or spec.readmit_after_s is None:
+            return None
+        most = math.floor(spec.silence_s / self.dt + 1e-9)
+        back, newest = self._heard.get(agent, (progress, progress))
+        back = back if progress - newest <= most else progress
+        self._heard[agent] = (back, progress)
+        if progress - back < math.ceil(spec.readmit_after_s / self.dt - 1e-9):
+            return None
+        closed = dataclasses.replace(record, until_step=max(from_step, record.from_step))
+        self.records[self.records.index(record)] = closed
+        del self.abandoned[agent], self._heard[agent]
+        return closed
 
     def judge(self, k: int, samples: dict[int, ErrorSample], from_step: int) -> list[Abandonment]:
         """The abandonments the error rule decides at step k.
@@ -232,6 +289,7 @@ class Supervisor:
                         agent,
                         from_step,
                         f"{what} = {size:.3g} above {bound:g} for {(k - first + 1) * self.dt:.3g} s (error rule)",
+                        "error",
                     )
                 )
         return out
@@ -302,6 +360,7 @@ class Supervisor:
                         from_step,
                         f"no message for {steps * self.dt:.2f} s of sim time ({steps} steps), "
                         f"more than {limit:g} s (silence rule)",
+                        "silence",
                     )
                 )
         return out

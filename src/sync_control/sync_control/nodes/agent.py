@@ -212,12 +212,13 @@ class ControllerNode(GraphNode):
         """Realtime: why no live change can be checked now, or None.
 
         The check takes the delays the start check found stable; while the neighbour data this
-        agent measures is older than those (p99 over the last second), it would not hold.
+        agent runs on is older than those on most steps (its median age over the last second; a
+        hiccup moves only the tail), it would not hold.
         """
         if self.lockstep or not self.deadlines.steps:
             return None
-        limit, (_, p99) = self.deadlines.limit, self.deadlines.percentiles()
-        late = [f"{source} p99 {age:g} steps" for source, age in zip(self.deadlines.sources, p99) if age > limit]
+        limit, (p50, _) = self.deadlines.limit, self.deadlines.percentiles()
+        late = [f"{source} median {age:g} steps" for source, age in zip(self.deadlines.sources, p50) if age > limit]
         if not late:
             return None
         return (

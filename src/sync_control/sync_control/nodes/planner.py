@@ -136,6 +136,10 @@ class PlannerNode(GraphNode):
         if msg.agent != agent:
             return self.drop("malformed", f"{sync_error_topic(agent)}: names agent {msg.agent}")
         if agent in self.supervisor.abandoned:
+            back = self.watch_silence and self.supervisor.heard(agent, self.progress, self.published)
+            if back:
+                self.last_seen[agent] = self.progress
+                self.announce([], back)
             return
         self.last_seen[agent] = self.progress
         if not self.gated or msg.step <= self.judged:
@@ -174,15 +178,21 @@ class PlannerNode(GraphNode):
         response.message = f"agent {found.agent} abandoned from step {found.from_step}"
         return response
 
-    def announce(self, abandonments) -> None:
-        """Log, latch on /ring and record new abandonments."""
-        if not abandonments:
+    def announce(self, abandonments, readmitted=None) -> None:
+        """Log, latch on /ring and record new abandonments, or a readmission."""
+        if not abandonments and readmitted is None:
             return
-        every = sorted(self.supervisor.abandoned.values(), key=lambda a: a.agent)
+        every = self.supervisor.records
         for a in abandonments:
             self.get_logger().warning(
                 f"abandoned agent {a.agent} from step {a.from_step} "
                 f"(t = {step_time(a.from_step, self.dt_ns):.3f} s): {a.reason}"
+            )
+        if readmitted is not None:
+            self.get_logger().info(
+                f"readmitted agent {readmitted.agent} from step {readmitted.until_step} "
+                f"(t = {step_time(readmitted.until_step, self.dt_ns):.3f} s): it published again for "
+                f"{self.spec.supervision.readmit_after_s:g} s of sim time"
             )
         topology = self.spec.build_topology()
         msg = RingStatus(
@@ -192,15 +202,30 @@ class PlannerNode(GraphNode):
             abandoned=[a.agent for a in every],
             abandoned_from_step=[a.from_step for a in every],
             reasons=[a.reason for a in every],
+            readmitted_at_step=[a.until_step or 0 for a in every],
         )
-        msg.header.stamp = convert.time_msg(every[-1].from_step * self.dt_ns)
+        changed = readmitted.until_step if readmitted is not None else every[-1].from_step
+        msg.header.stamp = convert.time_msg(changed * self.dt_ns)
         msg.header.frame_id = self.run_id
         self.ring_pub.publish(msg)
         if self.record is not None:
             self.record.write_text(
-                yaml.safe_dump([{"agent": a.agent, "from_step": a.from_step, "reason": a.reason} for a in every])
+                yaml.safe_dump(
+                    [
+                        {"agent": a.agent, "from_step": a.from_step, "reason": a.reason, "readmitted_at": a.until_step}
+                        for a in every
+                    ]
+                )
             )
-        self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a.agent}" for a in every))
+        now = sorted(self.supervisor.abandoned)
+        if now:
+            self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a}" for a in now))
+        elif self.mismatch:  # the ring's last judgement; the live check itself takes seconds on a big ring
+            self.set_status(NodeStatus.DEGRADED, self.mismatch)
+        elif self.spec.unproven:
+            self.set_status(NodeStatus.DEGRADED, f"unproven: {'; '.join(self.spec.unproven)}")
+        else:
+            self.set_status(NodeStatus.READY, "every agent back on the ring")
 
     def watch_gains(self) -> None:
         """Follow every agent's accepted gains, for the check service and the ring-uniform gains.

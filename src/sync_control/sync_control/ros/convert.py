@@ -47,6 +47,31 @@ def topology_from_ring(msg) -> Topology:
     return Topology(int(msg.n), kind)
 
 
+def ring_records(msg) -> list[tuple[int, int, int | None, str]]:
+    """Every abandonment a RingStatus lists: (agent, from step, readmitted at or None, reason).
+
+    Parameters
+    ----------
+    msg : sync_msgs/RingStatus
+        The message, or an older bag's stored form of it (no readmissions).
+
+    Returns
+    -------
+    list of tuple
+        In the planner's order.
+    """
+    until = list(getattr(msg, "readmitted_at_step", ())) or [0] * len(msg.abandoned)
+    return [
+        (int(a), int(k), int(r) or None, why)
+        for a, k, r, why in zip(msg.abandoned, msg.abandoned_from_step, until, msg.reasons)
+    ]
+
+
+def ring_abandoned(msg) -> frozenset[int]:
+    """The agents a RingStatus says are abandoned now (not readmitted since)."""
+    return frozenset(a for a, _, back, _ in ring_records(msg) if back is None)
+
+
 def time_msg(t_ns: int) -> Time:
     return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
 

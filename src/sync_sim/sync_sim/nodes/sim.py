@@ -9,8 +9,9 @@ timer integrates one period at a time with each agent's newest command.
 Also published: each arm's URDF, latched on /agent_<i>/robot_description (std_msgs/String); a
 mobile robot's nav_msgs/Odometry on /agent_<i>/odom; for an agent with a sensor
 (`plants.sensors`), the measured state on /agent_<i>/state and the true one on
-/agent_<i>/true_state. An agent the planner abandoned gets no effort from the step /ring names on,
-so its drives are off, and is not waited for. A plant state that stops being finite fails the run.
+/agent_<i>/true_state. An agent the planner abandoned gets no effort from the step /ring names on
+(up to the step it is readmitted from, if it is), so its drives are off, and is not waited for. A
+plant state that stops being finite fails the run.
 
 Realtime deadlines (`core.deadlines`): every tick accounts each agent's command age, late if the
 step ran on an older command, missed if older than the delay the start check found stable. These
@@ -116,7 +117,7 @@ class SimNode(GraphNode):
             for i, plant in enumerate(self.plants.plants, start=1)
             if plant.spec.kind == "mobile"
         }
-        self.abandoned_from: dict[int, int] = {}
+        self.abandoned_from: dict[int, list[tuple[int, int]]] = {}  # agent -> [from, until) step spans
         self.create_subscription(RingStatus, RING_TOPIC, self.on_ring, LATCHED)
         self.command_subs = [
             self.create_subscription(
@@ -257,13 +258,17 @@ class SimNode(GraphNode):
         """Take the abandoned agents and their steps from /ring."""
         if not self.ours(msg, RING_TOPIC):
             return
-        self.abandoned_from = dict(zip(msg.abandoned, msg.abandoned_from_step))
+        until = list(getattr(msg, "readmitted_at_step", ())) or [0] * len(msg.abandoned)
+        spans: dict[int, list[tuple[int, int]]] = {}
+        for agent, first, last in zip(msg.abandoned, msg.abandoned_from_step, until):
+            spans.setdefault(agent, []).append((first, last or self.steps + 1))
+        self.abandoned_from = spans
         if self.lockstep and self.state == NodeStatus.RUNNING:
             self.try_advance()
 
     def is_abandoned(self, i: int) -> bool:
         """Whether agent i, 1-based, is abandoned as of the current step."""
-        return self.abandoned_from.get(i, self.steps + 1) <= self.k
+        return any(first <= self.k < last for first, last in self.abandoned_from.get(i, ()))
 
     def on_command(self, i: int, msg: JointState) -> None:
         """Take agent i's command if it is signed, well formed and of the step it is for."""
