@@ -99,7 +99,18 @@ class Abandonment:
     until_step: int | None = None
 
     def covers(self, k: int) -> bool:
-        """Whether the agent is abandoned at step k by this record."""
+        """Whether the agent is abandoned at step k by this record.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+
+        Returns
+        -------
+        bool
+            from_step <= k, and k < until_step if it was readmitted.
+        """
         return self.from_step <= k and (self.until_step is None or k < self.until_step)
 
 

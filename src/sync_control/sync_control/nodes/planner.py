@@ -88,6 +88,7 @@ class PlannerNode(GraphNode):
         self.data_in = inbound(self.run_spec["mode"] == "lockstep")
         self.create_subscription(Clock, CLOCK_TOPIC, self.on_clock, self.data_in)
         self.published = 0
+        self.shaped = -1  # the newest step whose shape went out
         self.shape_pubs = None
         if isinstance(self.plan, FormationPlan):
             self.shape_pubs = (
@@ -331,6 +332,18 @@ class PlannerNode(GraphNode):
         self.shape_pubs[1].publish(
             convert.shape_markers(t_ns, self.plan.outline(t), targets, self.supervisor.abandoned_at(k))
         )
+        self.shaped = k
+
+    def finish(self, code: int, state: int, detail: str = "", caused_by_other: bool = False) -> None:
+        """As `GraphNode.finish`; a run that ended done first gets its last shapes.
+
+        Those of the steps whose /clock the sim's DONE overtook (they come on different topics),
+        so that the bag has every one.
+        """
+        if state == NodeStatus.DONE and self.exit_code is None:
+            for k in range(self.shaped + 1, self.steps):
+                self.publish_shape(k)
+        super().finish(code, state, detail, caused_by_other)
 
     def check_ready(self) -> None:
         pubs = [(p, self.readers(controller_node(i))) for i, p in enumerate(self.pubs, start=1)]
