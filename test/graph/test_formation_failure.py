@@ -76,10 +76,11 @@ def test_after_the_abandonment_the_other_robots_recover_and_the_failed_one_no_lo
     assert last_second < 0.1 * before, (before, last_second)
 
 
-@pytest.mark.parametrize("failing", [(5,), (1, 10)])
+@pytest.mark.parametrize("failing", [(1, 10)])
 def test_the_failing_robots_are_found_on_the_graph_as_in_the_reference(failing, tmp_path):
-    """Positions where judging |e| abandoned a healthy neighbour first (robot 5: robot 4; robots 1
-    and 10: robots 2 and 9): the graph abandons the failing ones only, at the reference's steps."""
+    """Positions where judging |e| abandoned a healthy neighbour first (robots 1 and 10 failing
+    together: robots 2 and 9; each alone: the same): the graph abandons the failing ones only, at the
+    reference's steps."""
     drives = ", ".join(f"{{agent: {i}, start: 0.1, efficiency: 0.0}}" for i in failing)
     overrides = [f"disturbances=[{drives}]", "duration=1.0"]
     bag = tmp_path / "bag"

@@ -75,7 +75,7 @@ class ControllerNode(GraphNode):
         declare_gains(
             self,
             self.stepper.law.gains,
-            validate=None if self.check is None else lambda changes: self.late() or self.check.refusal(index, changes),
+            validate=None if self.check is None else lambda changes: self.check.refusal(index, changes),
             accepted=None if self.check is None else lambda changes: self.check.accept(index, changes),
         )
         if self.check is not None:
@@ -207,24 +207,6 @@ class ControllerNode(GraphNode):
             self.last_progress = time.monotonic()
             if not self.lockstep:
                 return
-
-    def late(self) -> str | None:
-        """Realtime: why no live change can be checked now, or None.
-
-        The check takes the delays the start check found stable; while the neighbour data this
-        agent runs on is older than those on most steps (its median age over the last second; a
-        hiccup moves only the tail), it would not hold.
-        """
-        if self.lockstep or not self.deadlines.steps:
-            return None
-        limit, (p50, _) = self.deadlines.limit, self.deadlines.percentiles()
-        late = [f"{source} median {age:g} steps" for source, age in zip(self.deadlines.sources, p50) if age > limit]
-        if not late:
-            return None
-        return (
-            f"the neighbour data is older than the {limit} step(s) a change is checked for ({', '.join(late)}); "
-            "refused while it is"
-        )
 
     def final_report(self) -> dict:
         """Realtime: the run's accounting of its neighbours' data (`AgeStats.run_summary`)."""
