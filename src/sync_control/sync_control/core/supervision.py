@@ -178,7 +178,8 @@ class Supervisor:
         Returns
         -------
         frozenset of int
-            The agents whose abandonment takes effect at k or earlier.
+            The agents abandoned at step k: from an abandonment that took effect at k or earlier,
+            and not readmitted by k.
         """
         return frozenset(a.agent for a in self.records if a.covers(k))
 
@@ -231,6 +232,18 @@ class Supervisor:
         self._over_since.pop(agent, None)
         return found
 
+    def silence_steps(self) -> int:
+        """The steps `silence_s` spans: more steps without a message are silence.
+
+        Rounded down with a margin, so that 6 x 0.05 s (0.30000000000000004 s) is not more than 0.3 s.
+
+        Returns
+        -------
+        int
+            floor(silence_s / dt).
+        """
+        return math.floor(self.spec.silence_s / self.dt + 1e-9)
+
     def heard(self, agent: int, progress: int, from_step: int) -> Abandonment | None:
         """Readmission (module docstring): a message of an abandoned agent, as the sim had gone `progress` steps.
 
@@ -251,9 +264,8 @@ class Supervisor:
         record, spec = self.abandoned.get(agent), self.spec
         if record is None or record.rule != "silence" or spec.readmit_after_s is None:
             return None
-        most = math.floor(spec.silence_s / self.dt + 1e-9)
         back, newest = self._heard.get(agent, (progress, progress))
-        back = back if progress - newest <= most else progress
+        back = back if progress - newest <= self.silence_steps() else progress
         self._heard[agent] = (back, progress)
         if progress - back < math.ceil(spec.readmit_after_s / self.dt - 1e-9):
             return None
@@ -361,7 +373,7 @@ class Supervisor:
         limit = self.spec.silence_s
         if limit is None:
             return []
-        most = math.floor(limit / self.dt + 1e-9)  # the steps silence_s spans, so that 6 x 0.05 s is not > 0.3 s
+        most = self.silence_steps()
         out = []
         for agent, steps in sorted(steps_since.items()):
             if agent not in self.abandoned and steps > most and self.refusal(agent) is None:

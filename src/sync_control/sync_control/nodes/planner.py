@@ -221,12 +221,10 @@ class PlannerNode(GraphNode):
         now = sorted(self.supervisor.abandoned)
         if now:
             self.set_status(NodeStatus.DEGRADED, "abandoned: " + ", ".join(f"agent {a}" for a in now))
-        elif self.mismatch:  # the ring's last judgement; the live check itself takes seconds on a big ring
+        elif self.mismatch:
             self.set_status(NodeStatus.DEGRADED, self.mismatch)
-        elif self.spec.unproven:
-            self.set_status(NodeStatus.DEGRADED, f"unproven: {'; '.join(self.spec.unproven)}")
         else:
-            self.set_status(NodeStatus.READY, "every agent back on the ring")
+            self.settle_status("every agent back on the ring", recheck=False)
 
     def watch_gains(self) -> None:
         """Follow every agent's accepted gains, for the check service and the ring-uniform gains.
@@ -237,6 +235,7 @@ class PlannerNode(GraphNode):
         planner logs an error and reports DEGRADED with the differing values until they agree.
         """
         self.mismatch: str | None = None
+        self.live_outside: list[str] = []  # the violations the ring's last live check found
         self.check = live_check(self)
         if self.check is None:
             return
@@ -281,20 +280,23 @@ class PlannerNode(GraphNode):
             self.settle_status("ring-uniform gains agree" if self.mismatch else "")
         self.mismatch = mismatch
 
-    def settle_status(self, note: str = "") -> None:
+    def settle_status(self, note: str = "", recheck: bool = True) -> None:
         """Settle the status: READY, or DEGRADED for a run outside its guarantees.
 
         DEGRADED for a run started outside them (allow_unproven), or one that live changes took
         outside them; the latter is checked after each change, not at start, where the launcher
-        checked.
+        checked. Without `recheck` the last check's verdict stands: the check takes seconds on a
+        big ring.
         """
-        live = []
-        if self.check is not None and self.state not in (NodeStatus.STARTING, None):
-            live = [v for v in self.check.report().violations() if not self.check.check.allowed(v)]
-        if live:
-            self.note_outside(f"after a live change: {'; '.join(live)}")
-            self.get_logger().error(f"outside the run's guarantees after a live change: {'; '.join(live)}")
-            self.set_status(NodeStatus.DEGRADED, f"outside its guarantees: {'; '.join(live)}")
+        if recheck and self.check is not None and self.state not in (NodeStatus.STARTING, None):
+            self.live_outside = [v for v in self.check.report().violations() if not self.check.check.allowed(v)]
+            if self.live_outside:
+                self.note_outside(f"after a live change: {'; '.join(self.live_outside)}")
+                self.get_logger().error(
+                    f"outside the run's guarantees after a live change: {'; '.join(self.live_outside)}"
+                )
+        if self.live_outside:
+            self.set_status(NodeStatus.DEGRADED, f"outside its guarantees: {'; '.join(self.live_outside)}")
         elif self.spec.unproven:
             detail = f"unproven: {'; '.join(self.spec.unproven)}" + (f" ({note})" if note else "")
             self.set_status(NodeStatus.DEGRADED, detail)

@@ -258,10 +258,9 @@ class SimNode(GraphNode):
         """Take the abandoned agents and their steps from /ring."""
         if not self.ours(msg, RING_TOPIC):
             return
-        until = list(getattr(msg, "readmitted_at_step", ())) or [0] * len(msg.abandoned)
         spans: dict[int, list[tuple[int, int]]] = {}
-        for agent, first, last in zip(msg.abandoned, msg.abandoned_from_step, until):
-            spans.setdefault(agent, []).append((first, last or self.steps + 1))
+        for agent, first, back, _ in convert.ring_records(msg):
+            spans.setdefault(agent, []).append((first, self.steps + 1 if back is None else back))
         self.abandoned_from = spans
         if self.lockstep and self.state == NodeStatus.RUNNING:
             self.try_advance()
